@@ -1,0 +1,133 @@
+"""Disturbance sources: the sinusoidal wind of Eq 3.26 and seeded sensor noise
+(Section 3.5.4). Both are diagrams of Drake's C++ systems (Sine, constant,
+Adder, RandomSource, Gain), so they cost no Python time in a simulation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    Adder, ConstantVectorSource, Gain, RandomSource, Sine)
+from pydrake.common import RandomDistribution
+
+from drake_quad.plants.parameters import _check
+from drake_quad.plants.quadrotor import WIND_NAMES
+
+N_WIND = len(WIND_NAMES)
+
+
+@dataclass(frozen=True, kw_only=True)
+class WindParams:
+    """Eq 3.26 per velocity row (phi, theta, psi, z, x, y):
+    w_i(t) = alpha_i + beta_i sin(n t). Section 6.4.2: alpha = 0.1,
+    beta = 0.25, n = 2 on every channel."""
+    # [m/s^2 or rad/s^2] constant part alpha_i, one per channel.
+    alpha: tuple = (0.1,) * N_WIND
+    # [m/s^2 or rad/s^2] sinusoid amplitude beta_i, one per channel.
+    beta: tuple = (0.25,) * N_WIND
+    # [rad/s] sinusoid frequency n.
+    frequency: float = 2.0
+
+    def __post_init__(self):
+        for name in ("alpha", "beta"):
+            v = getattr(self, name)
+            if len(v) != N_WIND:
+                raise ValueError(
+                    f"WindParams.{name} must have {N_WIND} entries "
+                    f"{WIND_NAMES}, got {len(v)}")
+            for i, a in enumerate(v):
+                _check("WindParams", f"{name}[{i}]", a, lo=-100.0, hi=100.0)
+        _check("WindParams", "frequency", self.frequency, lo=0.0, hi=1000.0)
+
+    def value(self, t: float) -> np.ndarray:
+        """Eq 3.26 evaluated at time t (for tests and plots)."""
+        return (np.asarray(self.alpha)
+                + np.asarray(self.beta) * np.sin(self.frequency * t))
+
+
+class SinusoidalWind(Diagram):
+    """Eq 3.26 on the six velocity rows of Plant B.
+
+    .. pydrake_system::
+
+        name: SinusoidalWind
+        output_ports:
+        - wind
+
+    ``wind``: alpha + beta sin(n t), 6 channels in the order of the plant's
+    ``wind`` port (phi, theta, psi, z, x, y).
+    """
+
+    def __init__(self, *, params: WindParams | None = None):
+        super().__init__()
+        params = WindParams() if params is None else params
+        self.params = params
+        b = DiagramBuilder()
+        sine = b.AddNamedSystem("sine", Sine(
+            amplitudes=np.asarray(params.beta, dtype=float),
+            frequencies=np.full(N_WIND, params.frequency),
+            phases=np.zeros(N_WIND)))
+        alpha = b.AddNamedSystem(
+            "alpha", ConstantVectorSource(np.asarray(params.alpha, float)))
+        adder = b.AddNamedSystem("sum", Adder(2, N_WIND))
+        b.Connect(sine.get_output_port(0), adder.get_input_port(0))
+        b.Connect(alpha.get_output_port(), adder.get_input_port(1))
+        b.ExportOutput(adder.get_output_port(), "wind")
+        b.BuildInto(self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class NoiseParams:
+    """Zero-mean Gaussian measurement noise n_i with variance sigma_i^2
+    (Section 3.5.4), one sigma per state in thesis order; Table 6.1 gives
+    sigma_z = 0.14 m (state x7)."""
+    # [state units] standard deviation per state x1..x12.
+    sigma: tuple = (0.0,) * 6 + (0.14,) + (0.0,) * 5
+    # [s] each sample is held for this long (the sensor's period).
+    sampling_interval: float = 0.01
+
+    def __post_init__(self):
+        if len(self.sigma) != 12:
+            raise ValueError(
+                f"NoiseParams.sigma must have 12 entries (one per state), "
+                f"got {len(self.sigma)}")
+        for i, s in enumerate(self.sigma):
+            _check("NoiseParams", f"sigma[{i}]", s, lo=0.0, hi=100.0)
+        _check("NoiseParams", "sampling_interval", self.sampling_interval,
+               lo=1e-5, lo_open=False, hi=10.0)
+
+
+class SensorNoise(Diagram):
+    """Adds seeded Gaussian noise to the state (Section 3.5.4).
+
+    .. pydrake_system::
+
+        name: SensorNoise
+        input_ports:
+        - state
+        output_ports:
+        - measured_state
+
+    ``measured_state = state + sigma * n``, n ~ N(0, I) held piecewise
+    constant for ``sampling_interval`` (Drake's RandomSource). The draw is
+    reproducible: ``diagram.SetRandomContext(context, RandomGenerator(seed))``
+    before simulating gives the same noise for the same seed.
+    """
+
+    def __init__(self, *, params: NoiseParams | None = None):
+        super().__init__()
+        params = NoiseParams() if params is None else params
+        self.params = params
+        b = DiagramBuilder()
+        source = b.AddNamedSystem("gaussian", RandomSource(
+            RandomDistribution.kGaussian, 12, params.sampling_interval))
+        gain = b.AddNamedSystem("sigma", Gain(np.asarray(params.sigma, float)))
+        adder = b.AddNamedSystem("sum", Adder(2, 12))
+        b.Connect(source.get_output_port(0), gain.get_input_port())
+        b.Connect(gain.get_output_port(), adder.get_input_port(1))
+        b.ExportInput(adder.get_input_port(0), "state")
+        b.ExportOutput(adder.get_output_port(), "measured_state")
+        b.BuildInto(self)

@@ -1,0 +1,415 @@
+"""Plant A (Eq 4.1) and Plant B (Eq 4.2), z-up, from one implementation.
+
+The dynamics are one function, :func:`quadrotor_dynamics`, written on lists of
+scalars so the same code runs on float, AutoDiffXd and symbolic Expression;
+:class:`QuadrotorPlant` is the Drake TemplateSystem around it.
+
+z-up re-derivation (THESIS_NOTES, fixed convention): thrust acts along body +z,
+R_WB = Rz(psi) Ry(theta) Rx(phi), so Eq 3.16 becomes
+
+    z'' = (G U1 / m) cos(phi) cos(theta) - g
+    x'' = (U1 / m) (cos phi sin theta cos psi + sin phi sin psi)
+    y'' = (U1 / m) (cos phi sin theta sin psi - sin phi cos psi)
+
+The rotational rows are Eq 3.12 (the gyroscopic signs follow from the cross
+product of Eq 3.10: phi'' gets -a2 theta' Omega_r, theta'' gets +a4 phi'
+Omega_r; Eq 3.11's theta'' sign is the inconsistent one). The frame change
+z-down -> z-up flips x and z of the body frame together with y, which leaves
+the Euler equations' form unchanged.
+
+Plant B adds to Plant A (Eq 4.2): drag on every velocity (Eq 3.18, 3.20,
+k = 0.3729 per unit mass/inertia, i.e. [1/s]), ground effect G on the thrust
+(Eq 3.24/3.25, capped), wind on every velocity channel (Eq 3.26, as an
+acceleration), the mass properties of the quadrotor-manipulator with or
+without the capsule, and the CoM-offset coupling of Eq 4.4 (see
+:func:`quadrotor_dynamics`). Both plants rest on the ground on their skids.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_quad.plants import scalar_math as sm
+from drake_quad.plants.parameters import (
+    ArmParams, CapsuleParams, QuadrotorParams, _check,
+    manipulator_mass_properties)
+
+STATE_NAMES = ("phi", "phidot", "theta", "thetadot", "psi", "psidot",
+               "z", "zdot", "x", "xdot", "y", "ydot")
+INPUT_NAMES = ("U1", "U2", "U3", "U4")
+# Wind enters the six velocity rows of Eq 4.2, in state order.
+WIND_NAMES = ("w_phi", "w_theta", "w_psi", "w_z", "w_x", "w_y")
+
+# Index of each entry of the numeric parameter vector.
+_P_NAMES = (
+    "g", "l", "Jr", "kt", "kr", "rho", "r", "G_max", "skid",
+    "kf", "km", "w_max",
+    # Plant A mass properties.
+    "mA", "IxxA", "IyyA", "IzzA",
+    # Plant B without / with the capsule: m, z_G, Ixx, Iyy, Izz.
+    "m0", "zG0", "Ixx0", "Iyy0", "Izz0",
+    "m1", "zG1", "Ixx1", "Iyy1", "Izz1",
+    # Ground contact.
+    "w_ground", "w_tilt", "c_lateral",
+)
+P = {name: i for i, name in enumerate(_P_NAMES)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class GroundParams:
+    """The ground under the skids: a stiff, critically damped unilateral
+    contact (the vehicle rests on its skids, never below z = 0)."""
+    # [rad/s] vertical natural frequency of the skid contact (k = m w^2,
+    # c = 2 m w); 60 rad/s sinks 2.7 mm under 2 kg and keeps a 5 m/s
+    # touchdown 3 cm above z = 0.
+    vertical_frequency: float = 60.0
+    # [rad/s] frequency of the skids' levelling moment on roll/pitch.
+    tilt_frequency: float = 30.0
+    # [1/s] lateral friction rate per unit of normal load (N / (m g)).
+    lateral_damping: float = 20.0
+
+    def __post_init__(self):
+        _check("GroundParams", "vertical_frequency", self.vertical_frequency,
+               lo=1.0, hi=1000.0)
+        _check("GroundParams", "tilt_frequency", self.tilt_frequency,
+               lo=0.0, hi=1000.0)
+        _check("GroundParams", "lateral_damping", self.lateral_damping,
+               lo=0.0, hi=1000.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlantConfig:
+    """Which plant, with which parameters."""
+    # "A" (Eq 4.1: quadrotor alone) or "B" (Eq 4.2: quadrotor-manipulator).
+    model: str = "B"
+    quad: QuadrotorParams = field(default_factory=QuadrotorParams)
+    arm: ArmParams = field(default_factory=ArmParams)
+    capsule: CapsuleParams = field(default_factory=CapsuleParams)
+    ground: GroundParams = field(default_factory=GroundParams)
+    # Model the ground (skid contact). Off for trajectory optimisation and
+    # for pure Eq 4.1/4.2 checks.
+    ground_contact: bool = True
+    # Plant B: payload state when the `payload_attached` port is disconnected.
+    payload_attached: bool = True
+
+    def __post_init__(self):
+        if self.model not in ("A", "B"):
+            raise ValueError(
+                f"PlantConfig.model = {self.model!r}; allowed values: 'A', 'B'")
+        for name in ("ground_contact", "payload_attached"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(
+                    f"PlantConfig.{name} must be true or false, got "
+                    f"{getattr(self, name)!r}")
+        for with_capsule in (False, True):
+            mp = manipulator_mass_properties(
+                self.quad, self.arm, self.capsule, with_capsule=with_capsule)
+            # The CoM coupling of Eq 4.4 is a mass matrix [[m, m z_G],
+            # [m z_G, I]]: it must stay positive definite.
+            if min(mp.Ixx, mp.Iyy) <= mp.mass * mp.z_G ** 2:
+                raise ValueError(
+                    f"ArmParams.z_G = {self.arm.z_G!r} makes the CoM coupling "
+                    f"singular (m z_G^2 = {mp.mass * mp.z_G ** 2:.4g} >= "
+                    f"I = {min(mp.Ixx, mp.Iyy):.4g}); allowed range: "
+                    f"z_G < sqrt(I/m)")
+
+    def parameter_vector(self) -> np.ndarray:
+        q = self.quad
+        m0 = manipulator_mass_properties(q, self.arm, self.capsule,
+                                         with_capsule=False)
+        m1 = manipulator_mass_properties(q, self.arm, self.capsule,
+                                         with_capsule=True)
+        values = dict(
+            g=q.gravity, l=q.arm_length, Jr=q.rotor_inertia,
+            kt=q.drag_translation, kr=q.drag_rotation,
+            rho=q.ground_effect_rho, r=q.rotor_radius,
+            G_max=q.ground_effect_max, skid=q.skid_height,
+            kf=q.k_f, km=q.k_m, w_max=q.max_rotor_speed,
+            mA=q.mass, IxxA=q.Ixx, IyyA=q.Iyy, IzzA=q.Izz,
+            m0=m0.mass, zG0=m0.z_G, Ixx0=m0.Ixx, Iyy0=m0.Iyy, Izz0=m0.Izz,
+            m1=m1.mass, zG1=m1.z_G, Ixx1=m1.Ixx, Iyy1=m1.Iyy, Izz1=m1.Izz,
+            w_ground=self.ground.vertical_frequency,
+            w_tilt=self.ground.tilt_frequency,
+            c_lateral=self.ground.lateral_damping)
+        return np.array([values[n] for n in _P_NAMES], dtype=float)
+
+    def mass(self, payload_attached: bool | None = None) -> float:
+        """[kg] Mass the plant flies with."""
+        if self.model == "A":
+            return self.quad.mass
+        attached = (self.payload_attached if payload_attached is None
+                    else payload_attached)
+        return manipulator_mass_properties(
+            self.quad, self.arm, self.capsule,
+            with_capsule=attached).mass
+
+    def hover_thrust(self, payload_attached: bool | None = None) -> float:
+        """[N] U1 that hovers out of ground effect."""
+        return self.mass(payload_attached) * self.quad.gravity
+
+
+def ground_effect(z_r, rho, r, G_max):
+    """Eq 3.25: G = 1 / (1 - rho (r / (4 z_r))^2), z_r the rotor-plane height.
+
+    Eq 3.25 is singular at z_r = (r/4) sqrt(rho) (0.1397 m for the thesis's
+    r, rho) and negative below it; G is capped at ``G_max``, which it reaches
+    at z_r = (r/4) sqrt(rho / (1 - 1/G_max)). Any scalar type.
+    """
+    ratio = rho / (1.0 - 1.0 / G_max)
+    z_cap = (r / 4.0) * (math.sqrt(ratio) if isinstance(ratio, float)
+                         else np.sqrt(ratio))
+    z_eff = sm.maximum(z_r, z_cap)
+    q = r / (4.0 * z_eff)
+    return 1.0 / (1.0 - rho * q * q)
+
+
+def rotor_relative_speed_from_U(U, kf, km, w_max):
+    """Omega_r = -W1 + W2 - W3 + W4 (Eq 3.2) from U by Eq 3.8, each rotor
+    saturated to [0, w_max]. Used when the `Omega_r` port is disconnected."""
+    U1, U2, U3, U4 = U
+    a, b, c = U1 / (4.0 * kf), 1.0 / (2.0 * kf), U4 / (4.0 * km)
+    sq = (a + b * U3 + c, a - b * U2 - c, a - b * U3 + c, a + b * U2 - c)
+    w = []
+    for s in sq:
+        s = sm.relu(s)
+        s = w_max * w_max - sm.relu(w_max * w_max - s)  # min(s, w_max^2)
+        # sqrt with a derivative-safe zero: sqrt(s + tiny) - sqrt(tiny).
+        w.append(np.sqrt(s + 1e-12) if not isinstance(s, float)
+                 else math.sqrt(s))
+    return -w[0] + w[1] - w[2] + w[3]
+
+
+def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
+                       Omega_r=None, wind=None, payload=None, f_ext=None):
+    """Time derivatives of the 12 states (thesis order), any scalar type.
+
+    Args:
+      x: 12 states; U: [U1..U4]; p: the numeric parameter vector (see ``P``).
+      Omega_r: relative rotor speed [rad/s] (None: from U by Eq 3.8).
+      wind: 6 accelerations on the velocity rows (Plant B; None: zero).
+      payload: 1 = capsule attached, 0 = detached (Plant B).
+      f_ext: external force on the vehicle, world frame [N] (Plant B; the
+        ground coupling of Eq 6.1 enters here).
+
+    Plant B's CoM coupling (Eq 4.4, re-derived z-up, CoM z_G below the body
+    origin): the accelerations appear on both sides,
+
+        x''   = A_x + z_G (theta'' + phi' psi')
+        y''   = A_y - z_G (phi''   - theta' psi')
+        phi''   = A_phi   - (m z_G / Ixx) (y'' + x' psi')
+        theta'' = A_theta + (m z_G / Iyy) (x'' - y' psi')
+
+    whose acceleration terms form the symmetric mass matrices
+    [[m, -m z_G], [-m z_G, Iyy]] (x, theta) and [[m, m z_G], [m z_G, Ixx]]
+    (y, phi) of a body whose CoM hangs z_G below its origin. (The thesis's
+    Eq 4.4 has the y-phi pair with opposite off-diagonal signs, i.e. a
+    non-symmetric, non-physical coupling.) Each 2x2 system is solved exactly
+    at every evaluation. The yaw and altitude terms of Eq 4.4 carry no
+    accelerations and are kept as printed (psi'' += (m z_G/Izz)(y' theta' +
+    x' phi'), Eq 3.32f; z'' -= z_G (phi'^2 - theta'^2)).
+    """
+    phi, dphi, th, dth, psi, dpsi, z, dz, px, dx, py, dy = x
+    U1, U2, U3, U4 = U
+    g, l, Jr = p[P["g"]], p[P["l"]], p[P["Jr"]]
+    if Omega_r is None:
+        Omega_r = rotor_relative_speed_from_U(U, p[P["kf"]], p[P["km"]],
+                                              p[P["w_max"]])
+    if model_b:
+        s = 1.0 if payload is None else payload
+        m = p[P["m0"]] + s * (p[P["m1"]] - p[P["m0"]])
+        zG = p[P["zG0"]] + s * (p[P["zG1"]] - p[P["zG0"]])
+        Ixx = p[P["Ixx0"]] + s * (p[P["Ixx1"]] - p[P["Ixx0"]])
+        Iyy = p[P["Iyy0"]] + s * (p[P["Iyy1"]] - p[P["Iyy0"]])
+        Izz = p[P["Izz0"]] + s * (p[P["Izz1"]] - p[P["Izz0"]])
+    else:
+        m, Ixx, Iyy, Izz = p[P["mA"]], p[P["IxxA"]], p[P["IyyA"]], p[P["IzzA"]]
+    sphi, cphi = sm.sin(phi), sm.cos(phi)
+    sth, cth = sm.sin(th), sm.cos(th)
+    spsi, cpsi = sm.sin(psi), sm.cos(psi)
+
+    # Eq 3.12 (a1..a8 with the plant's inertia).
+    a_phi = (l / Ixx) * U2 - (Jr / Ixx) * dth * Omega_r \
+        + ((Iyy - Izz) / Ixx) * dth * dpsi
+    a_th = (l / Iyy) * U3 + (Jr / Iyy) * dphi * Omega_r \
+        + ((Izz - Ixx) / Iyy) * dphi * dpsi
+    a_psi = (1.0 / Izz) * U4 + ((Ixx - Iyy) / Izz) * dphi * dth
+    # Eq 3.16 written z-up.
+    thrust_over_m = U1 / m
+    a_x = thrust_over_m * (cphi * sth * cpsi + sphi * spsi)
+    a_y = thrust_over_m * (cphi * sth * spsi - sphi * cpsi)
+    if model_b:
+        # Eq 3.24/3.25: ground effect on the altitude thrust, z_r = z.
+        G = ground_effect(z, p[P["rho"]], p[P["r"]], p[P["G_max"]])
+        a_z = G * thrust_over_m * cphi * cth - g
+        kt, kr = p[P["kt"]], p[P["kr"]]
+        # Eq 3.18/3.20: drag on every velocity.
+        a_phi = a_phi - kr * dphi
+        a_th = a_th - kr * dth
+        a_psi = a_psi - kr * dpsi
+        a_z = a_z - kt * dz
+        a_x = a_x - kt * dx
+        a_y = a_y - kt * dy
+        if wind is not None:  # Eq 3.26 / 4.3, one acceleration per row.
+            a_phi, a_th, a_psi = a_phi + wind[0], a_th + wind[1], a_psi + wind[2]
+            a_z, a_x, a_y = a_z + wind[3], a_x + wind[4], a_y + wind[5]
+        if f_ext is not None:
+            a_x = a_x + f_ext[0] / m
+            a_y = a_y + f_ext[1] / m
+            a_z = a_z + f_ext[2] / m
+        # Eq 4.4 (z-up): terms without accelerations.
+        a_x = a_x + zG * dphi * dpsi
+        a_y = a_y + zG * dth * dpsi
+        a_phi = a_phi - (m * zG / Ixx) * dx * dpsi
+        a_th = a_th - (m * zG / Iyy) * dy * dpsi
+        a_psi = a_psi + (m * zG / Izz) * (dy * dth + dx * dphi)
+        a_z = a_z - zG * (dphi * dphi - dth * dth)
+    else:
+        a_z = thrust_over_m * cphi * cth - g
+
+    if ground_contact:
+        # Skid contact: penetration of the skids below z = 0.
+        w_g = p[P["w_ground"]]
+        pen = p[P["skid"]] - z
+        normal = sm.where_positive(
+            pen, sm.relu(m * w_g * w_g * pen - 2.0 * m * w_g * dz), 0.0 * pen)
+        load = normal / (m * g)  # 1 when resting with the full weight
+        a_z = a_z + normal / m
+        c_lat = p[P["c_lateral"]]
+        a_x = a_x - load * c_lat * dx
+        a_y = a_y - load * c_lat * dy
+        w_t = p[P["w_tilt"]]
+        a_phi = a_phi - load * (w_t * w_t * phi + 2.0 * w_t * dphi)
+        a_th = a_th - load * (w_t * w_t * th + 2.0 * w_t * dth)
+        a_psi = a_psi - load * 2.0 * w_t * dpsi
+
+    if model_b:
+        # Eq 4.4: the coupled accelerations, solved exactly (2x2 each).
+        #   x'' - zG th'' = a_x ;  -(m zG/Iyy) x'' + th'' = a_th
+        cx = m * zG / Iyy
+        det = 1.0 - zG * cx
+        ddx = (a_x + zG * a_th) / det
+        ddth = (a_th + cx * a_x) / det
+        #   y'' + zG phi'' = a_y ;  (m zG/Ixx) y'' + phi'' = a_phi
+        cy = m * zG / Ixx
+        det = 1.0 - zG * cy
+        ddy = (a_y - zG * a_phi) / det
+        ddphi = (a_phi - cy * a_y) / det
+    else:
+        ddx, ddy, ddth, ddphi = a_x, a_y, a_th, a_phi
+    return [dphi, ddphi, dth, ddth, dpsi, a_psi, dz, a_z, dx, ddx, dy, ddy]
+
+
+@TemplateSystem.define("QuadrotorPlant_")
+def QuadrotorPlant_(T):
+
+    class Impl(LeafSystem_[T]):
+        """Plant A (Eq 4.1) or Plant B (Eq 4.2) of the thesis, z-up.
+
+        .. pydrake_system::
+
+            name: QuadrotorPlant
+            input_ports:
+            - U
+            - Omega_r (optional)
+            - wind (optional, Plant B)
+            - payload_attached (optional, Plant B)
+            - external_force (optional, Plant B)
+            output_ports:
+            - state
+
+        - ``U`` [N, N, N, N m]: U1..U4 of Eq 3.7.
+        - ``Omega_r`` [rad/s]: relative rotor speed -W1+W2-W3+W4 of the
+          *achieved* rotor speeds (a :class:`RotorMixer` output).
+          Disconnected: computed from U by Eq 3.8, saturated.
+        - ``wind`` [rad/s^2 x3, m/s^2 x3]: accelerations on the velocity rows
+          (phi, theta, psi, z, x, y), Eq 3.26. Disconnected: zero.
+        - ``payload_attached`` [-]: 1 with the capsule (m-bar = 2.0 kg),
+          0 without (1.8 kg). Disconnected: ``config.payload_attached``.
+        - ``external_force`` [N]: a force on the vehicle in the world frame
+          (e.g. the ground coupling of Eq 6.1). Disconnected: zero.
+        - ``state``: the 12 states in thesis order (x1..x12).
+
+        The numeric parameter vector (index ``plant.P[name]``) holds every
+        constant, so Monte Carlo and optimisers can change it per context.
+        """
+
+        def _construct(self, config: PlantConfig | None = None,
+                       converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            config = PlantConfig() if config is None else config
+            if not isinstance(config, PlantConfig):
+                raise ValueError(
+                    f"QuadrotorPlant: config must be a PlantConfig, got "
+                    f"{type(config).__name__}")
+            self._config = config
+            self._model_b = config.model == "B"
+            self._U = self.DeclareVectorInputPort("U", 4)
+            self._Omega_r = self.DeclareVectorInputPort("Omega_r", 1)
+            if self._model_b:
+                self._wind = self.DeclareVectorInputPort("wind", 6)
+                self._payload = self.DeclareVectorInputPort(
+                    "payload_attached", 1)
+                self._f_ext = self.DeclareVectorInputPort(
+                    "external_force", 3)
+            self._p_index = self.DeclareNumericParameter(
+                BasicVector_[T](config.parameter_vector()))
+            x0 = np.zeros(12)
+            x0[6] = config.quad.skid_height
+            self._x_index = self.DeclareContinuousState(
+                BasicVector_[T](x0), 6, 6, 0)
+            self.DeclareStateOutputPort("state", self._x_index)
+            self._default_payload = 1.0 if config.payload_attached else 0.0
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._config, converter=converter)
+
+        def config(self) -> PlantConfig:
+            return self._config
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            if T is float:
+                x = context.get_continuous_state_vector().value().tolist()
+                U = self._U.Eval(context).tolist()
+                p = context.get_numeric_parameter(0).value().tolist()
+            else:
+                x = context.get_continuous_state_vector().CopyToVector()
+                U = self._U.Eval(context)
+                p = context.get_numeric_parameter(0).CopyToVector()
+            Omega_r = None
+            if self._Omega_r.HasValue(context):
+                Omega_r = self._Omega_r.Eval(context)[0]
+            kwargs = {}
+            if self._model_b:
+                if self._wind.HasValue(context):
+                    kwargs["wind"] = self._wind.Eval(context)
+                kwargs["payload"] = (
+                    self._payload.Eval(context)[0]
+                    if self._payload.HasValue(context)
+                    else self._default_payload)
+                if self._f_ext.HasValue(context):
+                    kwargs["f_ext"] = self._f_ext.Eval(context)
+            xdot = quadrotor_dynamics(
+                x, U, p, model_b=self._model_b,
+                ground_contact=self._config.ground_contact,
+                Omega_r=Omega_r, **kwargs)
+            derivatives.get_mutable_vector().SetFromVector(xdot)
+
+    return Impl
+
+
+QuadrotorPlant = QuadrotorPlant_[None]  # float by default
+QuadrotorPlant.P = P
+QuadrotorPlant.STATE_NAMES = STATE_NAMES
+
+
+def hover_state(altitude: float = 5.0, x: float = 0.0, y: float = 0.0,
+                yaw: float = 0.0) -> np.ndarray:
+    """A state at rest at the given position (thesis order)."""
+    s = np.zeros(12)
+    s[4], s[6], s[8], s[10] = yaw, altitude, x, y
+    return s
