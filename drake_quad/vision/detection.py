@@ -1,0 +1,290 @@
+"""Sensor-cap detection: the image-processing algorithm of thesis 5.4.4.1 with OpenCV.
+
+Steps (5.4.4.1): obtain the image -> remove distortion and Gaussian-filter -> colour
+segmentation in HSV -> thresholding and connected components -> blob analysis (area,
+roundness) -> cap detection -> centroid (x_a, y_a) and image centre (x_b, y_b) -> the
+vector between them.
+
+Design choices (documented in the README's thesis-to-code table):
+
+* Search, then refine. Connected components are found on the full-resolution HSV mask
+  of the raw image (cheap); the chosen blob's region is then Gaussian-blurred, segmented
+  again and its centroid taken from saturation-weighted moments (sub-pixel). This keeps a
+  512x512 frame well under 3 ms.
+* Blur. sigma = 5 px (thesis 5.4.4.2) is the upper limit; it is reduced to half the blob's
+  own radius, because a 5 px blur erases a cap 3.5 px across (the cap seen from 5 m). The
+  thesis chose sigma for its own image scale; the purpose (noise removal) is kept.
+* Distortion. For a point feature, undistorting the centroid (cv2.undistortPoints) is
+  equivalent to undistorting the whole image first and far cheaper; ``debug=True`` also
+  returns the undistorted image for the figures.
+* No cap -> None. A blob must pass the hue window, minimum saturation/value, minimum area
+  and minimum roundness; otherwise nothing is returned (never a guess).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+
+@dataclasses.dataclass(frozen=True)
+class DetectionParams:
+    """Thresholds of the blue-cap detector. OpenCV HSV: H in [0, 180), S and V in [0, 255]."""
+
+    hue_min: int = 100  # OpenCV H units (= 200 deg); cap hue is 120 (240 deg, thesis 5.4.4)
+    hue_max: int = 135  # OpenCV H units (= 270 deg); blue mixed with soil drifts to magenta
+    sat_min: int = 100  # of 255 (39 %): pure blue is 255; soil ~ 115 but hue ~ 33 deg
+    val_min: int = 40  # of 255: rejects near-black shading
+    blur_sigma_px: float = 5.0  # px, Gaussian blur (thesis 5.4.4.2), upper limit
+    blur_sigma_per_radius: float = 0.5  # sigma <= this x blob radius (so small caps survive)
+    min_area_px: int = 4  # px, smallest accepted blob (the cap at 5 m is ~ 10 px)
+    max_area_fraction: float = 0.25  # of the image: larger blue regions are not the cap
+    min_roundness: float = 0.45  # minor/major axis ratio from second moments (disc = 1)
+
+    def __post_init__(self):
+        if not (0 <= self.hue_min < self.hue_max <= 179):
+            raise ValueError(
+                f"DetectionParams.hue_min/hue_max must satisfy 0 <= min < max <= 179, got "
+                f"{self.hue_min!r}, {self.hue_max!r}"
+            )
+        for f in ("sat_min", "val_min"):
+            v = getattr(self, f)
+            if not (0 <= v <= 255):
+                raise ValueError(f"DetectionParams.{f} must be in [0, 255], got {v!r}")
+        if not (0.0 <= self.blur_sigma_px <= 50.0):
+            raise ValueError(
+                f"DetectionParams.blur_sigma_px must be in [0, 50] px, got {self.blur_sigma_px!r}"
+            )
+        if not (0.0 < self.blur_sigma_per_radius <= 10.0):
+            raise ValueError(
+                "DetectionParams.blur_sigma_per_radius must be in (0, 10], got "
+                f"{self.blur_sigma_per_radius!r}"
+            )
+        if not (1 <= self.min_area_px <= 100000):
+            raise ValueError(
+                f"DetectionParams.min_area_px must be in [1, 100000] px, got {self.min_area_px!r}"
+            )
+        if not (0.0 < self.max_area_fraction <= 1.0):
+            raise ValueError(
+                "DetectionParams.max_area_fraction must be in (0, 1], got "
+                f"{self.max_area_fraction!r}"
+            )
+        if not (0.0 <= self.min_roundness <= 1.0):
+            raise ValueError(
+                f"DetectionParams.min_roundness must be in [0, 1], got {self.min_roundness!r}"
+            )
+
+
+@dataclasses.dataclass(frozen=True)
+class Detection:
+    """One detected cap. Pixel coordinates follow OpenCV: (u right, v down), pixel centres at
+    integers; ``centroid_px`` is undistorted when distortion coefficients were given."""
+
+    centroid_px: tuple[float, float]  # (u, v) px, sub-pixel (x_a, y_a of 5.4.4.1)
+    area_px: float  # px^2, pixels of the thresholded blob
+    roundness: float  # minor/major axis ratio, 1 for a disc seen head-on
+    confidence: float  # in [0, 1]: roundness x mean saturation of the blob (heuristic)
+    vector_from_centre_px: tuple[float, float]  # (u - c_x, v - c_y), 5.4.4.1 last step
+    blur_sigma_px: float  # px, the blur actually applied
+    stages: dict | None = None  # intermediate images when debug=True (RGB uint8 / masks)
+
+
+def _hsv_mask(hsv, p: DetectionParams):
+    import cv2
+
+    return cv2.inRange(hsv, (p.hue_min, p.sat_min, p.val_min), (p.hue_max, 255, 255))
+
+
+def _roundness(mu20, mu02, mu11) -> float:
+    tr = mu20 + mu02
+    det_term = np.sqrt(max((mu20 - mu02) ** 2 + 4.0 * mu11**2, 0.0))
+    lam_max = 0.5 * (tr + det_term)
+    lam_min = 0.5 * (tr - det_term)
+    if lam_max <= 0.0:
+        return 0.0
+    return float(np.sqrt(max(lam_min, 0.0) / lam_max))
+
+
+def _as_rgb(image) -> np.ndarray:
+    img = np.asarray(image)
+    if img.ndim != 3 or img.shape[2] not in (3, 4) or img.dtype != np.uint8:
+        raise ValueError(
+            f"image_rgb must be an (H, W, 3) RGB or (H, W, 4) RGBA uint8 array, got shape "
+            f"{img.shape} dtype {img.dtype}"
+        )
+    return img[:, :, :3]
+
+
+def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = DetectionParams(),
+                   *, debug: bool = False) -> Detection | None:
+    """Finds the blue cap in an RGB(A) uint8 image; None if there is none.
+
+    ``K`` (3x3) gives the image centre (c_x, c_y) for the vector and is needed with ``dist``
+    (OpenCV distortion coefficients) to undistort the centroid. Without K the centre is
+    ((W-1)/2, (H-1)/2).
+    """
+    import cv2
+
+    rgb = _as_rgb(image_rgb)
+    H, W = rgb.shape[:2]
+    if K is not None:
+        K = np.asarray(K, dtype=float)
+        if K.shape != (3, 3):
+            raise ValueError(f"K must be 3x3, got shape {K.shape}")
+        cx, cy = K[0, 2], K[1, 2]
+    else:
+        cx, cy = (W - 1) / 2.0, (H - 1) / 2.0
+    if dist is not None and K is None:
+        raise ValueError("dist given without K: undistortion needs the intrinsic matrix")
+    p = params
+    stages = {} if debug else None
+
+    # 1. Segmentation of the raw frame for the blob search (thresholding + components).
+    img = np.asarray(image_rgb)
+    bgr = cv2.cvtColor(img, cv2.COLOR_RGBA2BGR if img.shape[2] == 4 else cv2.COLOR_RGB2BGR)
+    hsv = cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
+    mask = _hsv_mask(hsv, p)
+    # components only inside the bounding box of all candidate pixels (usually tiny)
+    bx, by, bw, bh = cv2.boundingRect(mask)
+    if debug:
+        stages["image"] = rgb.copy()
+        stages["search_mask"] = mask.copy()
+        if dist is not None:
+            stages["undistorted"] = cv2.undistort(rgb, K, np.asarray(dist, float))
+    if bw == 0 or bh == 0:
+        if debug:
+            _debug_fill(stages, rgb, mask, None)
+        return None
+    n, labels_b, stats, _ = cv2.connectedComponentsWithStats(
+        np.ascontiguousarray(mask[by:by + bh, bx:bx + bw]), connectivity=8)
+    stats = stats.copy()
+    stats[:, cv2.CC_STAT_LEFT] += bx
+    stats[:, cv2.CC_STAT_TOP] += by
+
+    # 2. Blob analysis: area and roundness (second moments of each component).
+    max_area = p.max_area_fraction * H * W
+    best, best_score = None, -1.0
+    for i in range(1, n):
+        area = stats[i, cv2.CC_STAT_AREA]
+        if area < p.min_area_px or area > max_area:
+            continue
+        x0, y0, w, h = (stats[i, cv2.CC_STAT_LEFT], stats[i, cv2.CC_STAT_TOP],
+                        stats[i, cv2.CC_STAT_WIDTH], stats[i, cv2.CC_STAT_HEIGHT])
+        comp = (labels_b[y0 - by:y0 - by + h, x0 - bx:x0 - bx + w] == i).astype(np.uint8)
+        m = cv2.moments(comp, binaryImage=True)
+        r = _roundness(m["mu20"], m["mu02"], m["mu11"]) if area >= 3 else 0.0
+        if r < p.min_roundness:
+            continue
+        score = area * r
+        if score > best_score:
+            best, best_score = (i, area, x0, y0, w, h), score
+    if best is None:
+        if debug:
+            _debug_fill(stages, rgb, mask, None)
+        return None
+
+    # 3. Gaussian blur of the blob's region (sigma <= 5 px, 5.4.4.2), re-segment, centroid.
+    i, area, x0, y0, w, h = best
+    radius = np.sqrt(area / np.pi)
+    sigma = min(p.blur_sigma_px, p.blur_sigma_per_radius * radius)
+    pad = int(np.ceil(3 * sigma)) + 3
+    xa, ya = max(x0 - pad, 0), max(y0 - pad, 0)
+    xb, yb = min(x0 + w + pad, W), min(y0 + h + pad, H)
+    crop = bgr[ya:yb, xa:xb]
+    if sigma > 0.1:
+        crop_blur = cv2.GaussianBlur(crop, (0, 0), sigmaX=sigma, sigmaY=sigma,
+                                     borderType=cv2.BORDER_REPLICATE)
+    else:
+        crop_blur = crop
+    hsv_c = cv2.cvtColor(crop_blur, cv2.COLOR_BGR2HSV)
+    mask_c = _hsv_mask(hsv_c, p)
+    nc, lab_c, _, _ = cv2.connectedComponentsWithStats(mask_c, connectivity=8)
+    # keep the component under the raw blob's centroid (or the largest overlap with it)
+    raw_c = np.zeros(lab_c.shape, dtype=bool)
+    raw_c[y0 - ya:y0 - ya + h, x0 - xa:x0 - xa + w] = (
+        labels_b[y0 - by:y0 - by + h, x0 - bx:x0 - bx + w] == i)
+    overlap = np.bincount(lab_c[raw_c], minlength=nc)
+    overlap[0] = 0
+    if overlap.max() == 0:
+        if debug:
+            _debug_fill(stages, rgb, mask, None)
+        return None
+    keep = lab_c == int(np.argmax(overlap))
+    # value-weighted moments: sub-pixel, symmetric for a blurred disc, and the dim,
+    # obliquely lit side of the cap counts less than its bright top face
+    sat = hsv_c[:, :, 1].astype(np.float32)
+    val = hsv_c[:, :, 2].astype(np.float32)
+    wgt = np.where(keep, val - (p.val_min - 1), 0.0).astype(np.float32)
+    mw = cv2.moments(wgt, binaryImage=False)
+    if mw["m00"] <= 0.0:
+        return None
+    u = xa + mw["m10"] / mw["m00"]
+    v = ya + mw["m01"] / mw["m00"]
+    mb = cv2.moments(keep.astype(np.uint8), binaryImage=True)
+    roundness = _roundness(mb["mu20"], mb["mu02"], mb["mu11"])
+    blob_area = float(mb["m00"])
+    if roundness < p.min_roundness or blob_area < p.min_area_px:
+        if debug:
+            _debug_fill(stages, rgb, mask, None)
+        return None
+    mean_sat = float(sat[keep].mean()) / 255.0
+
+    # 4. Remove distortion at the feature (equivalent to undistorting the image first).
+    if dist is not None:
+        pts = cv2.undistortPoints(np.array([[[u, v]]], dtype=np.float64), K,
+                                  np.asarray(dist, dtype=float), P=K)
+        u, v = float(pts[0, 0, 0]), float(pts[0, 0, 1])
+
+    if debug:
+        blurred_full = cv2.GaussianBlur(bgr, (0, 0), sigmaX=max(sigma, 0.1))
+        hsv_full = cv2.cvtColor(blurred_full, cv2.COLOR_BGR2HSV)
+        mask_full = _hsv_mask(hsv_full, p)
+        stages["blurred"] = blurred_full[:, :, ::-1].copy()
+        stages["hsv"] = hsv_full
+        seg = blurred_full[:, :, ::-1].copy()
+        seg[mask_full == 0] = 0
+        stages["segmented"] = seg
+        stages["binary"] = mask_full
+        stages["crop_box"] = (xa, ya, xb, yb)
+    return Detection(
+        centroid_px=(float(u), float(v)),
+        area_px=blob_area,
+        roundness=roundness,
+        confidence=float(np.clip(roundness * mean_sat, 0.0, 1.0)),
+        vector_from_centre_px=(float(u - cx), float(v - cy)),
+        blur_sigma_px=float(sigma),
+        stages=stages,
+    )
+
+
+def _debug_fill(stages, rgb, mask, _):
+    import cv2
+
+    blurred = cv2.GaussianBlur(rgb, (0, 0), sigmaX=5.0)
+    stages["blurred"] = blurred
+    seg = blurred.copy()
+    seg[mask == 0] = 0
+    stages["segmented"] = seg
+    stages["binary"] = mask
+
+
+def draw_detection(image_rgb, detection: Detection | None, K=None) -> np.ndarray:
+    """RGB copy of the image with the image centre, the centroid and the vector drawn (Fig 5.20)."""
+    import cv2
+
+    rgb = np.ascontiguousarray(_as_rgb(image_rgb).copy())
+    H, W = rgb.shape[:2]
+    cx, cy = ((K[0][2], K[1][2]) if K is not None else ((W - 1) / 2, (H - 1) / 2))
+    c = (int(round(cx)), int(round(cy)))
+    cv2.drawMarker(rgb, c, (255, 255, 255), cv2.MARKER_CROSS, 20, 1)
+    if detection is not None:
+        u, v = detection.centroid_px
+        q = (int(round(u)), int(round(v)))
+        r = max(4, int(round(np.sqrt(detection.area_px / np.pi))) + 3)
+        cv2.circle(rgb, q, r, (255, 255, 0), 1, cv2.LINE_AA)
+        cv2.arrowedLine(rgb, c, q, (255, 0, 255), 1, cv2.LINE_AA, tipLength=0.05)
+    return rgb
+
+
+__all__ = ["Detection", "DetectionParams", "detect_capsule", "draw_detection"]
