@@ -1,0 +1,158 @@
+"""CapsuleVision: camera image -> capsule world position, at the camera rate, only when enabled.
+
+Thesis 5.4.5: at hover the camera is switched on, the cap's centroid is found (5.4.4) and
+mapped to world coordinates (5.4.3); the result is the set-point of the position loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.sensors import ImageRgba8U
+
+from drake_quad.vision.camera import CameraConfig, camera_intrinsics
+from drake_quad.vision.detection import DetectionParams, detect_capsule
+from drake_quad.vision.projection import pixel_to_ground
+from drake_quad.vision.scene import CapsuleShape, X_WB_from_state
+
+# discrete state layout
+_P = slice(0, 3)  # capsule position in W [m]
+_VALID = 3  # 1 if the last processed frame had a detection
+_T_LAST = 4  # time of the last valid detection [s] (NaN: never)
+_FRAMES = 5  # number of frames processed (images evaluated)
+_HITS = 6  # number of frames with a detection
+_N = 7
+
+
+class CapsuleVision(LeafSystem):
+    """Finds the capsule's blue cap in the eye-in-hand image and outputs its world position.
+
+    .. pydrake_system::
+
+        name: CapsuleVision
+        input_ports:
+        - color_image
+        - state
+        - enabled (optional)
+        output_ports:
+        - capsule_position_W
+        - valid
+        - age
+
+    ``color_image`` is the RgbdSensor's ImageRgba8U; ``state`` the vehicle's 12-state
+    (thesis 3.4), giving the camera pose X_WC = X_WB(state) X_BC at capture (the image and
+    the state are read in the same update, so they belong to the same instant).
+    ``enabled`` (1-vector, > 0.5 = on); disconnected means always enabled.
+
+    A periodic discrete update at ``camera.rate_hz`` runs the detector (5.4.4) and the
+    attitude-compensated projection (5.4.3) only when enabled; when disabled the image
+    port is not evaluated, so nothing is rendered, and the outputs hold.
+
+    ``capsule_position_W``: the capsule's base centre (x, y, ground_height), from the cap
+    centroid projected onto the plane z = ground_height + cap top height (an upright
+    capsule on the ground). ``valid``: 1 if the last processed frame contained the cap,
+    else 0 (the position then keeps the last valid value). ``age``: seconds since the last
+    valid detection, +inf if there has been none.
+    """
+
+    def __init__(self, *, camera: CameraConfig = CameraConfig(), K=None, dist=None,
+                 detection: DetectionParams = DetectionParams(),
+                 capsule: CapsuleShape = CapsuleShape(), ground_height: float = 0.0):
+        super().__init__()
+        if not math.isfinite(ground_height):
+            raise ValueError(f"ground_height must be finite, got {ground_height!r}")
+        self._camera = camera
+        self._K = camera_intrinsics(camera) if K is None else np.asarray(K, dtype=float)
+        if self._K.shape != (3, 3):
+            raise ValueError(f"K must be 3x3, got shape {self._K.shape}")
+        self._dist = None if dist is None else np.asarray(dist, dtype=float)
+        self._detection_params = detection
+        self._ground_height = float(ground_height)
+        self._plane_height = float(ground_height) + capsule.cap_top_height
+        self._X_BC = camera.X_BC
+
+        self._image_port = self.DeclareAbstractInputPort(
+            "color_image", AbstractValue.Make(ImageRgba8U()))
+        self._state_port = self.DeclareVectorInputPort("state", 12)
+        self._enabled_port = self.DeclareVectorInputPort("enabled", 1)
+
+        init = np.zeros(_N)
+        init[_P] = np.nan
+        init[_T_LAST] = np.nan
+        self._xd = self.DeclareDiscreteState(init)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / camera.rate_hz, 0.0, self._update)
+
+        xd = {self.xd_ticket()}
+        self.DeclareVectorOutputPort("capsule_position_W", 3, self._calc_position,
+                                     prerequisites_of_calc=xd)
+        self.DeclareVectorOutputPort("valid", 1, self._calc_valid, prerequisites_of_calc=xd)
+        self.DeclareVectorOutputPort("age", 1, self._calc_age,
+                                     prerequisites_of_calc={self.xd_ticket(), self.time_ticket()})
+
+    # -- events ----------------------------------------------------------------------------
+    def _enabled(self, context) -> bool:
+        if not self._enabled_port.HasValue(context):
+            return True
+        return bool(self._enabled_port.Eval(context)[0] > 0.5)
+
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(self._xd).CopyToVector()
+        if not self._enabled(context):
+            discrete_state.get_mutable_vector(self._xd).SetFromVector(x)
+            return EventStatus.DidNothing()
+        image = self._image_port.Eval(context)  # renders here, and only here
+        X_WC = X_WB_from_state(self._state_port.Eval(context)) @ self._X_BC
+        x[_FRAMES] += 1
+        det = detect_capsule(image.data, self._K, self._dist, self._detection_params)
+        p_W = None
+        if det is not None:
+            try:
+                p_W = pixel_to_ground(det.centroid_px, X_WC, self._K,
+                                      plane_height=self._plane_height)
+            except ValueError:
+                p_W = None  # ray misses the plane (camera above the horizon): no fix
+        if p_W is None:
+            x[_VALID] = 0.0
+        else:
+            x[_P] = [p_W[0], p_W[1], self._ground_height]
+            x[_VALID] = 1.0
+            x[_T_LAST] = context.get_time()
+            x[_HITS] += 1
+        discrete_state.get_mutable_vector(self._xd).SetFromVector(x)
+        return EventStatus.Succeeded()
+
+    # -- outputs ---------------------------------------------------------------------------
+    def _calc_position(self, context, output):
+        output.SetFromVector(context.get_discrete_state(self._xd).value()[_P])
+
+    def _calc_valid(self, context, output):
+        output.SetAtIndex(0, context.get_discrete_state(self._xd).value()[_VALID])
+
+    def _calc_age(self, context, output):
+        t_last = context.get_discrete_state(self._xd).value()[_T_LAST]
+        output.SetAtIndex(0, math.inf if math.isnan(t_last) else context.get_time() - t_last)
+
+    # -- diagnostics -----------------------------------------------------------------------
+    def frames_processed(self, context) -> int:
+        """Number of images this system has evaluated (each one a render)."""
+        return int(context.get_discrete_state(self._xd).value()[_FRAMES])
+
+    def detections(self, context) -> int:
+        return int(context.get_discrete_state(self._xd).value()[_HITS])
+
+    @staticmethod
+    def AddToBuilder(builder, *, sensor, state_port, enabled_port=None,
+                     name: str = "capsule_vision", **kwargs) -> "CapsuleVision":
+        """Adds CapsuleVision, wiring sensor's colour image, the vehicle state and ``enabled``."""
+        system = builder.AddNamedSystem(name, CapsuleVision(**kwargs))
+        builder.Connect(sensor.color_image_output_port(), system.GetInputPort("color_image"))
+        builder.Connect(state_port, system.GetInputPort("state"))
+        if enabled_port is not None:
+            builder.Connect(enabled_port, system.GetInputPort("enabled"))
+        return system
+
+
+__all__ = ["CapsuleVision"]
