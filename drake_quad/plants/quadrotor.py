@@ -161,8 +161,7 @@ def ground_effect(z_r, rho, r, G_max):
     at z_r = (r/4) sqrt(rho / (1 - 1/G_max)). Any scalar type.
     """
     ratio = rho / (1.0 - 1.0 / G_max)
-    z_cap = (r / 4.0) * (math.sqrt(ratio) if isinstance(ratio, float)
-                         else np.sqrt(ratio))
+    z_cap = (r / 4.0) * sm.sqrt(ratio)
     z_eff = sm.maximum(z_r, z_cap)
     q = r / (4.0 * z_eff)
     return 1.0 / (1.0 - rho * q * q)
@@ -179,8 +178,8 @@ def rotor_relative_speed_from_U(U, kf, km, w_max):
         s = sm.relu(s)
         s = w_max * w_max - sm.relu(w_max * w_max - s)  # min(s, w_max^2)
         # sqrt with a derivative-safe zero: sqrt(s + tiny) - sqrt(tiny).
-        w.append(np.sqrt(s + 1e-12) if not isinstance(s, float)
-                 else math.sqrt(s))
+        w.append(math.sqrt(s) if isinstance(s, float)
+                 else sm.sqrt(s + 1e-12))
     return -w[0] + w[1] - w[2] + w[3]
 
 

@@ -1,24 +1,28 @@
 """Scalar functions that work on float, AutoDiffXd and symbolic Expression.
 
 The plant's dynamics are written once, on lists of scalars; these helpers pick
-the fastest implementation per scalar type (``math`` for float, numpy ufuncs,
-which pydrake overloads, for AutoDiffXd and Expression).
+the fastest implementation per scalar type (``math`` for float, ``pydrake.math`` for AutoDiffXd and
+Expression).
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
+import pydrake.math as dm
 from pydrake.symbolic import Expression, if_then_else
 
 
 def sin(v):
-    return math.sin(v) if isinstance(v, float) else np.sin(v)
+    return math.sin(v) if isinstance(v, float) else dm.sin(v)
 
 
 def cos(v):
-    return math.cos(v) if isinstance(v, float) else np.cos(v)
+    return math.cos(v) if isinstance(v, float) else dm.cos(v)
+
+
+def sqrt(v):
+    return math.sqrt(v) if isinstance(v, float) else dm.sqrt(v)
 
 
 def where_positive(v, a, b):
