@@ -214,19 +214,21 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
     """
     phi, dphi, th, dth, psi, dpsi, z, dz, px, dx, py, dy = x
     U1, U2, U3, U4 = U
-    g, l, Jr = p[P["g"]], p[P["l"]], p[P["Jr"]]
+    (g, l, Jr, kt, kr, rho, r, G_max, skid, kf, km, w_max,
+     mA, IxxA, IyyA, IzzA,
+     m0, zG0, Ixx0, Iyy0, Izz0, m1, zG1, Ixx1, Iyy1, Izz1,
+     w_g, w_t, c_lat) = p
     if Omega_r is None:
-        Omega_r = rotor_relative_speed_from_U(U, p[P["kf"]], p[P["km"]],
-                                              p[P["w_max"]])
+        Omega_r = rotor_relative_speed_from_U(U, kf, km, w_max)
     if model_b:
         s = 1.0 if payload is None else payload
-        m = p[P["m0"]] + s * (p[P["m1"]] - p[P["m0"]])
-        zG = p[P["zG0"]] + s * (p[P["zG1"]] - p[P["zG0"]])
-        Ixx = p[P["Ixx0"]] + s * (p[P["Ixx1"]] - p[P["Ixx0"]])
-        Iyy = p[P["Iyy0"]] + s * (p[P["Iyy1"]] - p[P["Iyy0"]])
-        Izz = p[P["Izz0"]] + s * (p[P["Izz1"]] - p[P["Izz0"]])
+        m = m0 + s * (m1 - m0)
+        zG = zG0 + s * (zG1 - zG0)
+        Ixx = Ixx0 + s * (Ixx1 - Ixx0)
+        Iyy = Iyy0 + s * (Iyy1 - Iyy0)
+        Izz = Izz0 + s * (Izz1 - Izz0)
     else:
-        m, Ixx, Iyy, Izz = p[P["mA"]], p[P["IxxA"]], p[P["IyyA"]], p[P["IzzA"]]
+        m, Ixx, Iyy, Izz = mA, IxxA, IyyA, IzzA
     sphi, cphi = sm.sin(phi), sm.cos(phi)
     sth, cth = sm.sin(th), sm.cos(th)
     spsi, cpsi = sm.sin(psi), sm.cos(psi)
@@ -243,9 +245,8 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
     a_y = thrust_over_m * (cphi * sth * spsi - sphi * cpsi)
     if model_b:
         # Eq 3.24/3.25: ground effect on the altitude thrust, z_r = z.
-        G = ground_effect(z, p[P["rho"]], p[P["r"]], p[P["G_max"]])
+        G = ground_effect(z, rho, r, G_max)
         a_z = G * thrust_over_m * cphi * cth - g
-        kt, kr = p[P["kt"]], p[P["kr"]]
         # Eq 3.18/3.20: drag on every velocity.
         a_phi = a_phi - kr * dphi
         a_th = a_th - kr * dth
@@ -272,16 +273,13 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
 
     if ground_contact:
         # Skid contact: penetration of the skids below z = 0.
-        w_g = p[P["w_ground"]]
-        pen = p[P["skid"]] - z
+        pen = skid - z
         normal = sm.where_positive(
             pen, sm.relu(m * w_g * w_g * pen - 2.0 * m * w_g * dz), 0.0 * pen)
         load = normal / (m * g)  # 1 when resting with the full weight
         a_z = a_z + normal / m
-        c_lat = p[P["c_lateral"]]
         a_x = a_x - load * c_lat * dx
         a_y = a_y - load * c_lat * dy
-        w_t = p[P["w_tilt"]]
         a_phi = a_phi - load * (w_t * w_t * phi + 2.0 * w_t * dphi)
         a_th = a_th - load * (w_t * w_t * th + 2.0 * w_t * dth)
         a_psi = a_psi - load * 2.0 * w_t * dpsi
@@ -396,7 +394,7 @@ def QuadrotorPlant_(T):
                 x, U, p, model_b=self._model_b,
                 ground_contact=self._config.ground_contact,
                 Omega_r=Omega_r, **kwargs)
-            derivatives.get_mutable_vector().SetFromVector(xdot)
+            derivatives.SetFromVector(xdot)
 
     return Impl
 
