@@ -1,0 +1,56 @@
+"""Vision benchmarks for ``drake-quad bench``: render and detection time per frame."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def bench_rows(quick: bool) -> list[dict]:
+    from drake_quad.vision.camera import camera_intrinsics
+    from drake_quad.vision.detection import detect_capsule
+    from drake_quad.vision.scene import state_from_pose
+    from drake_quad.vision.testbed import MakeVisionTestbed
+
+    n = 10 if quick else 60
+    bed = MakeVisionTestbed(capsule_xy=(0.2, -0.1), red_xy=(-0.3, 0.2), green_xy=(0.3, 0.3))
+    K = camera_intrinsics(bed.camera_config)
+    rng = np.random.default_rng(0)
+
+    def state(i):
+        return state_from_pose(x=0.01 * i, y=-0.005 * i, z=2.0 + 0.01 * i,
+                               roll=0.02 * np.sin(i), pitch=0.02 * np.cos(i))
+
+    t0 = time.perf_counter()
+    bed.render(state(-1))
+    first = time.perf_counter() - t0
+    for i in range(3):  # warm-up
+        bed.render(state(-2 - i))
+    frames, render_s = [], []
+    for i in range(n):
+        t0 = time.perf_counter()
+        frames.append(bed.render(state(i)))  # a new pose each frame: no cached image
+        render_s.append(time.perf_counter() - t0)
+    for f in frames[:3]:  # warm-up of OpenCV
+        detect_capsule(f, K)
+    detect_s, found = [], 0
+    for _ in range(3 if quick else 5):
+        for j in rng.permutation(len(frames)):
+            f = frames[j]
+            t0 = time.perf_counter()
+            d = detect_capsule(f, K)
+            detect_s.append(time.perf_counter() - t0)
+            found += d is not None
+    w, h = bed.camera_config.width, bed.camera_config.height
+    return [
+        {"name": "vision: render colour frame", "value": 1e3 * float(np.median(render_s)),
+         "unit": "ms/frame", "target": None,
+         "note": f"{w}x{h} RgbdSensor + RenderEngineVtk (EGL, CPU), median of {n}, after "
+                 f"warm-up; first frame {1e3 * first:.0f} ms"},
+        {"name": "vision: detect_capsule", "value": 1e3 * float(np.median(detect_s)),
+         "unit": "ms/frame", "target": "<= 3 ms",
+         "note": f"{w}x{h} RGBA, median of {len(detect_s)} (p95 "
+                 f"{1e3 * float(np.percentile(detect_s, 95)):.2f} ms); cap found in "
+                 f"{found}/{len(detect_s)}"},
+    ]
