@@ -65,8 +65,8 @@ class GroundParams:
     """The ground under the skids: a stiff, critically damped unilateral
     contact (the vehicle rests on its skids, never below z = 0)."""
     # [rad/s] vertical natural frequency of the skid contact (k = m w^2,
-    # c = 2 m w); 60 rad/s sinks 2.7 mm under 2 kg and keeps a 5 m/s
-    # touchdown 3 cm above z = 0.
+    # c = 2 m w); 60 rad/s sags g/w^2 = 2.7 mm at rest and a 5 m/s
+    # touchdown sinks the skids at most v/(w e) = 3.1 cm.
     vertical_frequency: float = 60.0
     # [rad/s] frequency of the skids' levelling moment on roll/pitch.
     tilt_frequency: float = 30.0
