@@ -351,3 +351,68 @@ def test_bad_config_is_rejected():
     from drake_quad.plants import ArmParams
     with pytest.raises(ValueError, match="ArmParams.z_G"):
         PlantConfig(arm=ArmParams(z_G=0.2))
+
+
+def _independent_xdot_B(x, U, cfg, Omega_r, wind, f_ext, attached):
+    """Plant B assembled independently: rotation from Drake's RollPitchYaw,
+    Euler's equations (Eq 3.10) with drag, and the z-up CoM coupling written
+    as a 6x6 mass matrix solved with numpy."""
+    from drake_quad.plants import manipulator_mass_properties
+    q = cfg.quad
+    mp = manipulator_mass_properties(q, cfg.arm, cfg.capsule,
+                                     with_capsule=attached)
+    m, zG = mp.mass, mp.z_G
+    J = np.diag([mp.Ixx, mp.Iyy, mp.Izz])
+    phi, dphi, th, dth, psi, dpsi = x[:6]
+    v = np.array([x[9], x[11], x[7]])        # x', y', z'
+    w = np.array([dphi, dth, dpsi])
+    R = RollPitchYaw(phi, th, psi).ToRotationMatrix().matrix()
+    G = ground_effect(x[6], q.ground_effect_rho, q.rotor_radius,
+                      q.ground_effect_max)
+    thrust = R @ np.array([0, 0, U[0]])
+    thrust[2] *= G
+    F = thrust + np.asarray(f_ext) - m * np.array([0, 0, q.gravity]) \
+        - m * q.drag_translation * v + m * np.array([wind[4], wind[5], wind[3]])
+    Mb = np.array([U[1] * q.arm_length, U[2] * q.arm_length, U[3]])
+    tau = Mb - np.cross(w, J @ w) - np.cross(w, [0, 0, q.rotor_inertia * Omega_r]) \
+        - J @ (q.drag_rotation * w) + J @ np.array(wind[:3])
+    # Velocity-product terms of Eq 4.4 (z-up) as generalised forces.
+    F = F + m * zG * np.array([dphi * dpsi, dth * dpsi, -(dphi**2 - dth**2)])
+    tau = tau + m * zG * np.array([-v[0] * dpsi, -v[1] * dpsi,
+                                   v[1] * dth + v[0] * dphi])
+    # Generalised coordinates q = [x, y, z, phi, theta, psi].
+    M = np.zeros((6, 6))
+    M[:3, :3] = m * np.eye(3)
+    M[3:, 3:] = J
+    M[0, 4] = M[4, 0] = -m * zG   # x - theta
+    M[1, 3] = M[3, 1] = m * zG    # y - phi
+    acc = np.linalg.solve(M, np.concatenate([F, tau]))
+    return np.array([dphi, acc[3], dth, acc[4], dpsi, acc[5],
+                     x[7], acc[2], x[9], acc[0], x[11], acc[1]])
+
+
+def test_plant_b_grid_against_independent_model():
+    plant = QuadrotorPlant(CFG_B)
+    rng = np.random.default_rng(5)
+    for attached in (True, False):
+        for z in (0.18, 0.3, 1.0, 4.0):
+            for _ in range(6):
+                x = 0.5 * rng.normal(size=12)
+                x[6] = z
+                U = [18 + rng.normal(), 0.3 * rng.normal(),
+                     0.3 * rng.normal(), 0.05 * rng.normal()]
+                Omega_r = 30 * rng.normal()
+                wind = rng.normal(size=6)
+                f_ext = rng.normal(size=3)
+                context = _context(plant, x, U)
+                plant.GetInputPort("Omega_r").FixValue(context, [Omega_r])
+                plant.GetInputPort("wind").FixValue(context, wind)
+                plant.GetInputPort("external_force").FixValue(context, f_ext)
+                plant.GetInputPort("payload_attached").FixValue(
+                    context, [1.0 if attached else 0.0])
+                np.testing.assert_allclose(
+                    _xdot(plant, context),
+                    _independent_xdot_B(x, U, CFG_B, Omega_r, wind, f_ext,
+                                        attached),
+                    rtol=1e-9, atol=1e-9,
+                    err_msg=f"z={z} attached={attached}")
