@@ -1,0 +1,272 @@
+"""Backstepping control, Section 4.2, re-derived for z-up (docs/control_derivation.md).
+
+Per channel c in (phi, theta, psi, z) with gains (pa, pb) of Table 6.2:
+
+    e_a = c_r - c                       (Eq 4.12, 4.26)
+    e_b = c' - c_r' - pa e_a            (Eq 4.16, 4.30)
+    c''_design = c_r'' + pa e_a' + e_a - pb e_b
+
+which gives V = (e_a^2 + e_b^2)/2 and V' = -pa e_a^2 - pb e_b^2 (Eq 4.18,
+4.22). The input is then solved from the model so that the channel's
+acceleration equals c''_design: Eq 4.24, 4.38-4.40 for Plant A, Eq 4.59-4.62
+for Plant B with known disturbances (drag, G, z_G, m-bar, wind). The
+position loop (Eq 4.44-4.45) turns the x/y errors into the roll/pitch
+set-points.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_quad.control.gains import BacksteppingGains
+from drake_quad.control.model import ControllerModel
+from drake_quad.control.position_loop import position_loop
+from drake_quad.control.reference import REFERENCE_SIZE
+from drake_quad.plants import scalar_math as sm
+from drake_quad.plants.quadrotor import PlantConfig, ground_effect
+
+# (state index, reference index, gain names) of the four actuated channels.
+_CHANNEL_ROWS = {"phi": (0, 0, ("p1", "p2")), "theta": (2, 3, ("p3", "p4")),
+                 "psi": (4, 6, ("p5", "p6")), "z": (6, 9, ("p7", "p8"))}
+
+
+def _design_acceleration(x, ref, i, j, pa, pb):
+    """c''_design of one channel (see the module docstring)."""
+    e_a = ref[j] - x[i]
+    de_a = ref[j + 1] - x[i + 1]
+    e_b = x[i + 1] - ref[j + 1] - pa * e_a
+    return ref[j + 2] + pa * de_a + e_a - pb * e_b
+
+
+def attitude_setpoints(x, ref, a_T, gains: BacksteppingGains):
+    """Eq 4.44-4.45: (phi_r, theta_r) for thrust acceleration a_T = U1/m."""
+    return position_loop(x, ref, a_T, kpx=gains.kpx, kdx=gains.kdx,
+                         kpy=gains.kpy, kdy=gains.kdy,
+                         max_tilt=gains.max_tilt)
+
+
+def backstepping_law(x, ref, model: ControllerModel, gains: BacksteppingGains,
+                     *, use_position_loop: bool, wind=None, Omega_r=0.0):
+    """U = [U1, U2, U3, U4] and the attitude set-points (phi_r, theta_r).
+
+    Any scalar type (float, AutoDiffXd, Expression). ``wind``: the six
+    wind accelerations known to the controller (Plant B; None = zero).
+    ``Omega_r``: the relative rotor speed of the gyroscopic terms.
+    """
+    ref = list(ref)
+    phi, dphi, th, dth, psi, dpsi, z, dz, px, dx, py, dy = x
+    m, g, l = model.m, model.g, model.l
+    Ixx, Iyy, Izz, Jr = model.Ixx, model.Iyy, model.Izz, model.Jr
+    kt, kr, zG = model.kt, model.kr, model.zG
+    w = [0.0] * 6 if wind is None else list(wind)
+    cphi, sphi = sm.cos(phi), sm.sin(phi)
+    cth, sth = sm.cos(th), sm.sin(th)
+    cpsi, spsi = sm.cos(psi), sm.sin(psi)
+
+    # Altitude first: U1 does not depend on U2..U4 (Eq 4.38 / 4.62, z-up).
+    v_z = _design_acceleration(x, ref, 6, 9, gains.p7, gains.p8)
+    if model.model_b:
+        G = ground_effect(z, model.rho, model.r, model.G_max)
+        # z'' = G U1/m cphi cth - g - kt z' + w_z - zG (phi'^2 - th'^2)
+        U1 = m * (v_z + g + kt * dz - w[3] + zG * (dphi * dphi - dth * dth)) \
+            / (G * cphi * cth)
+    else:
+        U1 = m * (v_z + g) / (cphi * cth)  # Eq 4.38, z-up
+    a_T = U1 / m
+    if use_position_loop:
+        phi_r, th_r = attitude_setpoints(x, ref, a_T, gains)
+        # Set-points of Eq 4.44: their rates/accelerations are taken as zero.
+        ref[0:6] = [phi_r, 0.0 * phi_r, 0.0 * phi_r,
+                    th_r, 0.0 * th_r, 0.0 * th_r]
+    else:
+        phi_r, th_r = ref[0], ref[3]
+    v_phi = _design_acceleration(x, ref, 0, 0, gains.p1, gains.p2)
+    v_th = _design_acceleration(x, ref, 2, 3, gains.p3, gains.p4)
+    v_psi = _design_acceleration(x, ref, 4, 6, gains.p5, gains.p6)
+
+    # Rotational drift terms of Eq 3.12 (+ Plant B's drag, wind, Eq 4.4).
+    r_phi = -(Jr / Ixx) * dth * Omega_r + ((Iyy - Izz) / Ixx) * dth * dpsi
+    r_th = (Jr / Iyy) * dphi * Omega_r + ((Izz - Ixx) / Iyy) * dphi * dpsi
+    r_psi = ((Ixx - Iyy) / Izz) * dphi * dth
+    if not model.model_b:
+        U2 = (Ixx / l) * (v_phi - r_phi)     # Eq 4.24
+        U3 = (Iyy / l) * (v_th - r_th)       # Eq 4.39
+        U4 = Izz * (v_psi - r_psi)           # Eq 4.40
+        return [U1, U2, U3, U4], (phi_r, th_r)
+    cx, cy = m * zG / Iyy, m * zG / Ixx
+    r_phi = r_phi - kr * dphi + w[0] - cy * dx * dpsi
+    r_th = r_th - kr * dth + w[1] - cx * dy * dpsi
+    r_psi = r_psi - kr * dpsi + w[2] + (m * zG / Izz) * (dy * dth + dx * dphi)
+    # Translational accelerations without the coupled theta''/phi'' terms.
+    a_x = a_T * (cphi * sth * cpsi + sphi * spsi) - kt * dx + w[4] \
+        + zG * dphi * dpsi
+    a_y = a_T * (cphi * sth * spsi - sphi * cpsi) - kt * dy + w[5] \
+        + zG * dth * dpsi
+    # Eq 4.4 coupling solved exactly (plants.quadrotor_dynamics):
+    #   phi'' = (a_phi - cy a_y)/det_y, theta'' = (a_th + cx a_x)/det_x.
+    det_x, det_y = 1.0 - zG * cx, 1.0 - zG * cy
+    U2 = (Ixx / l) * (v_phi * det_y + cy * a_y - r_phi)   # Eq 4.59, z-up
+    U3 = (Iyy / l) * (v_th * det_x - cx * a_x - r_th)     # Eq 4.60, z-up
+    U4 = Izz * (v_psi - r_psi)                            # Eq 4.61, z-up
+    return [U1, U2, U3, U4], (phi_r, th_r)
+
+
+def lyapunov(x, ref, gains: BacksteppingGains, channels=("phi", "theta",
+                                                        "psi", "z")):
+    """(V, W) of the backstepping design summed over ``channels``:
+    V = sum (e_a^2 + e_b^2)/2 (Eq 4.18, 4.32), W = sum pa e_a^2 + pb e_b^2
+    (Eq 4.21, 4.35); the design makes V' = -W."""
+    V = W = 0.0
+    for ch in channels:
+        i, j, (na, nb) = _CHANNEL_ROWS[ch]
+        pa, pb = getattr(gains, na), getattr(gains, nb)
+        e_a = ref[j] - x[i]
+        e_b = x[i + 1] - ref[j + 1] - pa * e_a
+        V += 0.5 * (e_a * e_a + e_b * e_b)
+        W += pa * e_a * e_a + pb * e_b * e_b
+    return V, W
+
+
+@TemplateSystem.define("BacksteppingController_")
+def BacksteppingController_(T):
+
+    class Impl(LeafSystem_[T]):
+        """Backstepping controller of Section 4.2 (Plant A: Eq 4.24,
+        4.38-4.40; Plant B with known disturbances: Eq 4.59-4.62), z-up,
+        with the position loop of Eq 4.44-4.45.
+
+        .. pydrake_system::
+
+            name: BacksteppingController
+            input_ports:
+            - state
+            - reference
+            - wind (optional, Plant B)
+            - Omega_r (optional)
+            output_ports:
+            - U_command
+            - attitude_setpoint
+
+        - ``state`` (12): measured state, thesis order.
+        - ``reference`` (18): (phi, theta, psi, z, x, y) x (value, rate,
+          acceleration), channel-major. With the position loop on, the phi
+          and theta entries are ignored (replaced by Eq 4.44's set-points).
+        - ``wind`` (6): the wind accelerations, known to the controller
+          (Section 4.2.5). Disconnected: taken as zero (unknown wind).
+        - ``Omega_r`` (1) [rad/s]: relative rotor speed for the gyroscopic
+          terms. Disconnected: zero (Omega_r = 0 at hover).
+        - ``U_command`` (4): U1..U4 (feed a RotorMixer or the plant).
+        - ``attitude_setpoint`` (2) [rad]: (phi_r, theta_r) in use.
+
+        ``period`` None: continuous (direct feedthrough). ``period`` > 0:
+        the law is sampled every ``period`` seconds and held (zero-order
+        hold, no direct feedthrough). Scalar types: float, AutoDiffXd,
+        Expression (so the closed loop can be linearised).
+        """
+
+        def _construct(self, *, plant_config: PlantConfig | None = None,
+                       gains: BacksteppingGains | None = None,
+                       use_position_loop: bool = True,
+                       period: float | None = 0.001,
+                       payload_attached: bool | None = None,
+                       converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            plant_config = PlantConfig() if plant_config is None \
+                else plant_config
+            gains = BacksteppingGains() if gains is None else gains
+            if not isinstance(gains, BacksteppingGains):
+                raise ValueError(
+                    f"gains must be BacksteppingGains, got "
+                    f"{type(gains).__name__}")
+            if period is not None and not (
+                    isinstance(period, (int, float)) and math.isfinite(period)
+                    and 1e-5 <= period <= 0.1):
+                raise ValueError(
+                    f"period = {period!r}; allowed: None (continuous) or a "
+                    "number of seconds in [1e-5, 0.1]")
+            self._kwargs = dict(
+                plant_config=plant_config, gains=gains,
+                use_position_loop=use_position_loop, period=period,
+                payload_attached=payload_attached)
+            self.plant_config = plant_config
+            self.gains = gains
+            self.model = ControllerModel.from_plant_config(
+                plant_config, payload_attached)
+            self.use_position_loop = bool(use_position_loop)
+            self.period = period
+            self._state = self.DeclareVectorInputPort("state", 12)
+            self._ref = self.DeclareVectorInputPort("reference",
+                                                    REFERENCE_SIZE)
+            self._wind = (self.DeclareVectorInputPort("wind", 6)
+                          if self.model.model_b else None)
+            self._Omega_r = self.DeclareVectorInputPort("Omega_r", 1)
+            if period is None:
+                self.DeclareVectorOutputPort("U_command", 4, self._calc_U)
+                self.DeclareVectorOutputPort("attitude_setpoint", 2,
+                                             self._calc_att)
+            else:
+                x0 = np.zeros(6)
+                x0[0] = self.model.m * self.model.g
+                self._held = self.DeclareDiscreteState(BasicVector_[T](x0))
+                self.DeclarePeriodicDiscreteUpdateEvent(
+                    period_sec=period, offset_sec=0.0, update=self._update)
+                self.DeclareInitializationDiscreteUpdateEvent(
+                    update=self._update)
+                self.DeclareVectorOutputPort(
+                    "U_command", 4, self._out_held_U,
+                    prerequisites_of_calc={
+                        self.discrete_state_ticket(self._held)})
+                self.DeclareVectorOutputPort(
+                    "attitude_setpoint", 2, self._out_held_att,
+                    prerequisites_of_calc={
+                        self.discrete_state_ticket(self._held)})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, **other._kwargs, converter=converter)
+
+        def _law(self, context):
+            if T is float:
+                x = self._state.Eval(context).tolist()
+                ref = self._ref.Eval(context).tolist()
+            else:
+                x = self._state.Eval(context)
+                ref = self._ref.Eval(context)
+            wind = None
+            if self._wind is not None and self._wind.HasValue(context):
+                wind = self._wind.Eval(context)
+            Omega_r = (self._Omega_r.Eval(context)[0]
+                       if self._Omega_r.HasValue(context) else 0.0)
+            return backstepping_law(
+                x, ref, self.model, self.gains,
+                use_position_loop=self.use_position_loop, wind=wind,
+                Omega_r=Omega_r)
+
+        def _calc_U(self, context, output):
+            output.SetFromVector(self._law(context)[0])
+
+        def _calc_att(self, context, output):
+            output.SetFromVector(list(self._law(context)[1]))
+
+        def _update(self, context, discrete_state):
+            U, att = self._law(context)
+            discrete_state.get_mutable_vector(0).SetFromVector(
+                list(U) + list(att))
+
+        def _held_vector(self, context):
+            v = context.get_discrete_state(0)
+            return v.value() if T is float else v.CopyToVector()
+
+        def _out_held_U(self, context, output):
+            output.SetFromVector(self._held_vector(context)[:4])
+
+        def _out_held_att(self, context, output):
+            output.SetFromVector(self._held_vector(context)[4:6])
+
+    return Impl
+
+
+BacksteppingController = BacksteppingController_[None]

@@ -1,0 +1,263 @@
+"""Closed-loop diagram factories: one scenario -> one Drake Diagram.
+
+:func:`MakeClosedLoopDiagram` wires the thesis's Simulink models (Figs
+6.68-6.75) as Drake subsystems, each named, so the exported Graphviz graph
+reads like the figure:
+
+    reference -> controller -> mixer -> plant -> [sensor_noise] -> controller
+    wind -> plant.wind                      (Plant B, Eq 3.26; Fig 6.69/6.71)
+    payload_schedule -> plant.payload_attached   (capsule drop / pick-up)
+    ground_coupling -> plant.external_force      (Eq 6.1, pick-up)
+    arm_reference -> arm_controller -> arm       (Eq 4.100; Fig 6.74)
+    true_disturbance: f = x'' - b0 u from the plant model (for the logs)
+    logger_*: VectorLogSinks of every signal the thesis plots
+
+Every output a user may want is exported as ``<subsystem>.<port>`` (e.g.
+``plant.state``, ``controller.total_disturbance``). Logger names are listed
+in :data:`LOGGERS`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+from pydrake.systems.framework import Diagram, DiagramBuilder, System
+from pydrake.systems.primitives import (
+    ConstantVectorSource, LogVectorOutput, TrajectorySource)
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_quad.analysis.disturbance import TotalDisturbanceMonitor
+from drake_quad.plants import (
+    PlantConfig, PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise,
+    SinusoidalWind)
+from drake_quad.scenario import scenario as sc
+
+# logger name -> what it records (all sampled every scenario.log_period).
+LOGGERS = {
+    "logger_state": "plant.state: true state (12, thesis order)",
+    "logger_measured_state": "state fed to the controller (12; noisy "
+                             "when sensor_noise is on)",
+    "logger_reference": "reference (18, channel-major value/rate/acc)",
+    "logger_U_command": "controller.U_command (4)",
+    "logger_U": "mixer.U: achieved U1..U4 (4)",
+    "logger_rotor_speeds": "mixer.rotor_speeds [rad/s] (4)",
+    "logger_saturated": "mixer.saturated (1)",
+    "logger_true_disturbance": "true total disturbance f = x'' - b0 u (6)",
+    "logger_ground_effect": "G(z) of Eq 3.25 (1)",
+    "logger_estimated_state": "controller.estimated_state (12; ADRC)",
+    "logger_total_disturbance": "controller.total_disturbance (6; ADRC ESO)",
+    "logger_payload": "payload_schedule (1; Plant B)",
+    "logger_arm_state": "arm.arm_state [m, m/s] (2)",
+    "logger_arm_U": "arm_controller.U_tau [N] (1)",
+}
+
+# (scenario, plant_config) -> a controller System with inputs `state`,
+# `reference` and output `U_command` (the Interfaces contract).
+ControllerFactory = Callable[[sc.Scenario, PlantConfig], System]
+
+
+def check_controller_section(scenario: sc.Scenario,
+                             config: PlantConfig) -> None:
+    """Validates scenario.controller.gains / scenario.arm.gains against the
+    gains dataclasses (Tables 6.2-6.5); errors name the field."""
+    from drake_quad.control import gains as g
+    c = scenario.controller
+    sc._build("scenario.controller.gains", _gains_class(c), c.gains)
+    if scenario.arm is not None:
+        sc._build("scenario.arm.gains", g.ArmPdGains, scenario.arm.gains)
+
+
+def _gains_class(c: sc.ControllerSection):
+    from drake_quad.control import gains as g
+    if c.type == "backstepping":
+        return g.BacksteppingGains
+    return g.LandingAdrcGains if c.noise_eso else g.AdrcGains
+
+
+def controller_gains(scenario: sc.Scenario):
+    """The gains dataclass of the scenario's controller, with overrides."""
+    c = scenario.controller
+    return sc._build("scenario.controller.gains", _gains_class(c), c.gains)
+
+
+def adrc_b0_convention(scenario: sc.Scenario, config: PlantConfig):
+    """(b0, u) per channel as ADRC writes x'' = f + b0 u (Section 4.3):
+    roll U2 l/Ixx, pitch U3 l/Iyy, yaw U4 1/Izz, altitude
+    U1 cos(phi)cos(theta)/m (times G when landing, Section 4.3.3); x and y
+    have no input of their own (b0 = 0: f is their acceleration)."""
+    from drake_quad.control.model import ControllerModel
+    m = ControllerModel.from_plant_config(config)
+    with_G = scenario.controller.ground_effect_b0
+
+    def b0_and_u(x, U, G):
+        cz = math.cos(x[0]) * math.cos(x[2]) / m.m
+        b0 = [m.l / m.Ixx, m.l / m.Iyy, 1.0 / m.Izz,
+              cz * (G if with_G else 1.0), 0.0, 0.0]
+        return b0, [U[1], U[2], U[3], U[0], 0.0, 0.0]
+    return b0_and_u
+
+
+def default_controller(scenario: sc.Scenario, config: PlantConfig) -> System:
+    """The controller the scenario names (drake_quad.control factories)."""
+    from drake_quad.control import factories
+    return factories.MakeController(scenario=scenario, plant_config=config)
+
+
+def _step_source(times_values, size: int):
+    """A piecewise-constant source from [(t, value-vector), ...]."""
+    times = [t for t, _ in times_values]
+    values = np.column_stack([np.asarray(v, float).reshape(size)
+                              for _, v in times_values])
+    if len(times) == 1:
+        return ConstantVectorSource(values[:, 0])
+    # ZeroOrderHold needs a breakpoint after the last switch.
+    times = times + [times[-1] + 1e6]
+    values = np.column_stack([values, values[:, -1]])
+    return TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, values))
+
+
+def _reference_system(scenario: sc.Scenario):
+    from drake_quad.control.reference import make_reference
+    v = sc.reference_values(scenario)
+    channels = dict(zip(sc.CHANNELS, v))
+    if scenario.reference.landing is None:
+        return ConstantVectorSource(make_reference(**channels))
+    from drake_quad.control import landing
+    L = scenario.reference.landing
+    return landing.MakeLandingReference(
+        profile=landing.LandingProfile(alpha=L.alpha, beta=L.beta, c=L.c,
+                                       gamma=L.gamma),
+        reference=make_reference(**channels))
+
+
+def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
+                          controller_factory: ControllerFactory | None = None
+                          ) -> Diagram:
+    """The closed loop of ``scenario``, every subsystem named.
+
+    Args:
+      scenario: a validated :class:`drake_quad.scenario.Scenario` (it is
+        validated again here; it is not mutated).
+      controller_factory: builds the flight controller; default: the one the
+        scenario names (backstepping or ADRC from drake_quad.control).
+    """
+    sc.validate(scenario)
+    config = sc.plant_config(scenario)
+    model_b = config.model == "B"
+    period = scenario.log_period
+    b = DiagramBuilder()
+
+    plant = b.AddNamedSystem("plant", QuadrotorPlant(config))
+    mixer = b.AddNamedSystem("mixer", RotorMixer(params=config.quad))
+    reference = b.AddNamedSystem("reference", _reference_system(scenario))
+    factory = controller_factory or default_controller
+    controller = b.AddNamedSystem("controller", factory(scenario, config))
+
+    b.Connect(reference.get_output_port(),
+              controller.GetInputPort("reference"))
+    b.Connect(controller.GetOutputPort("U_command"),
+              mixer.GetInputPort("U_command"))
+    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
+    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
+
+    noise = sc.noise_params(scenario)
+    if noise is not None:
+        sensor = b.AddNamedSystem("sensor_noise", SensorNoise(params=noise))
+        b.Connect(plant.GetOutputPort("state"), sensor.GetInputPort("state"))
+        measured = sensor.GetOutputPort("measured_state")
+    else:
+        measured = plant.GetOutputPort("state")
+    b.Connect(measured, controller.GetInputPort("state"))
+
+    monitor = b.AddNamedSystem("true_disturbance", TotalDisturbanceMonitor(
+        config=config, b0_and_u=adrc_b0_convention(scenario, config)))
+    b.Connect(plant.GetOutputPort("state"), monitor.GetInputPort("state"))
+    b.Connect(mixer.GetOutputPort("U"), monitor.GetInputPort("U"))
+    b.Connect(mixer.GetOutputPort("Omega_r"),
+              monitor.GetInputPort("Omega_r"))
+
+    wind = sc.wind_params(scenario)
+    if wind is not None:
+        w = b.AddNamedSystem("wind", SinusoidalWind(params=wind))
+        b.Connect(w.GetOutputPort("wind"), plant.GetInputPort("wind"))
+        b.Connect(w.GetOutputPort("wind"), monitor.GetInputPort("wind"))
+
+    ev = scenario.payload
+    payload = None
+    if model_b and (ev.drop_time is not None or ev.attach_time is not None):
+        start = 1.0 if scenario.plant.payload_attached else 0.0
+        switch = ev.drop_time if ev.drop_time is not None else ev.attach_time
+        payload = b.AddNamedSystem("payload_schedule", _step_source(
+            [(0.0, [start]), (switch, [1.0 - start])], 1))
+        b.Connect(payload.get_output_port(),
+                  plant.GetInputPort("payload_attached"))
+        b.Connect(payload.get_output_port(),
+                  monitor.GetInputPort("payload_attached"))
+    if model_b and ev.coupling_force > 0.0:
+        # Eq 6.1: 0.98 N pulling the vehicle down for t < coupling_duration.
+        coupling = b.AddNamedSystem("ground_coupling", _step_source(
+            [(0.0, [0.0, 0.0, -ev.coupling_force]),
+             (ev.coupling_duration, [0.0, 0.0, 0.0])], 3))
+        b.Connect(coupling.get_output_port(),
+                  plant.GetInputPort("external_force"))
+        b.Connect(coupling.get_output_port(),
+                  monitor.GetInputPort("external_force"))
+
+    arm = arm_ctrl = None
+    if scenario.arm is not None:
+        from drake_quad.control import arm_pd
+        arm = b.AddNamedSystem("arm", PrismaticArm(
+            config.arm, config.quad.gravity))
+        arm_ref = b.AddNamedSystem("arm_reference", ConstantVectorSource(
+            np.array([scenario.arm.reference, 0.0, 0.0])))
+        arm_ctrl = b.AddNamedSystem("arm_controller", arm_pd.MakeArmPd(
+            gains=sc._build("scenario.arm.gains", arm_pd.ArmPdGains,
+                            scenario.arm.gains),
+            arm=config.arm, gravity=config.quad.gravity))
+        b.Connect(arm_ref.get_output_port(),
+                  arm_ctrl.GetInputPort("arm_reference"))
+        b.Connect(arm.GetOutputPort("arm_state"),
+                  arm_ctrl.GetInputPort("arm_state"))
+        b.Connect(arm_ctrl.GetOutputPort("U_tau"), arm.GetInputPort("U_tau"))
+
+    def log(port, name):
+        sink = LogVectorOutput(port, b, period)
+        sink.set_name(name)
+
+    log(plant.GetOutputPort("state"), "logger_state")
+    log(measured, "logger_measured_state")
+    log(reference.get_output_port(), "logger_reference")
+    log(controller.GetOutputPort("U_command"), "logger_U_command")
+    log(mixer.GetOutputPort("U"), "logger_U")
+    log(mixer.GetOutputPort("rotor_speeds"), "logger_rotor_speeds")
+    log(mixer.GetOutputPort("saturated"), "logger_saturated")
+    log(monitor.GetOutputPort("total_disturbance"), "logger_true_disturbance")
+    log(monitor.GetOutputPort("ground_effect"), "logger_ground_effect")
+    if controller.HasOutputPort("estimated_state"):
+        log(controller.GetOutputPort("estimated_state"),
+            "logger_estimated_state")
+    if controller.HasOutputPort("total_disturbance"):
+        log(controller.GetOutputPort("total_disturbance"),
+            "logger_total_disturbance")
+    if payload is not None:
+        log(payload.get_output_port(), "logger_payload")
+    if arm is not None:
+        log(arm.GetOutputPort("arm_state"), "logger_arm_state")
+        log(arm_ctrl.GetOutputPort("U_tau"), "logger_arm_U")
+
+    # Exported outputs, named <subsystem>.<port>.
+    for system in (plant, mixer, controller, monitor):
+        for i in range(system.num_output_ports()):
+            port = system.get_output_port(i)
+            b.ExportOutput(port, f"{system.get_name()}.{port.get_name()}")
+    if noise is not None:
+        b.ExportOutput(measured, "sensor_noise.measured_state")
+    if arm is not None:
+        b.ExportOutput(arm.GetOutputPort("arm_state"), "arm.arm_state")
+
+    diagram = b.Build()
+    diagram.set_name(f"closed_loop_{scenario.controller.type}_plant_"
+                     f"{config.model}")
+    return diagram

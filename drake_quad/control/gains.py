@@ -1,0 +1,216 @@
+"""Controller gains of Chapter 6 (Tables 6.2-6.5) as validated frozen dataclasses.
+
+Every field carries its unit and its source in a comment. Construction
+validates: each gain is a finite number inside its allowed range, and the
+extended state observer gains of the ADRC controllers must make the ESO's
+characteristic polynomial Hurwitz (Eq 4.66: s^3 + p1 s^2 + p2 s + p3; Eq 4.76:
+s^4 + p1 s^3 + p2 s^2 + p3 s + p4); otherwise a ``ValueError`` names the field
+and the allowed range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+# [rad] Section 4.2.4: the position loop assumes |eps| <= 20 degrees.
+MAX_TILT_DEFAULT = math.radians(20.0)
+
+
+def _check_number(owner: str, name: str, value, *, lo: float = 0.0,
+                  lo_open: bool = True, hi: float = 1e6) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
+    if (value <= lo if lo_open else value < lo) or value > hi:
+        left = "(" if lo_open else "["
+        raise ValueError(
+            f"{owner}.{name} = {value!r} is outside the allowed range "
+            f"{left}{lo}, {hi}]")
+
+
+def _check_all_positive(obj, skip=()) -> None:
+    owner = type(obj).__name__
+    for f in dataclasses.fields(obj):
+        if f.name in skip:
+            continue
+        _check_number(owner, f.name, getattr(obj, f.name))
+
+
+def _check_tilt(obj) -> None:
+    _check_number(type(obj).__name__, "max_tilt", obj.max_tilt, lo=0.0,
+                  lo_open=True, hi=math.radians(60.0))
+
+
+def check_hurwitz(owner: str, names: tuple[str, ...], coeffs) -> None:
+    """Routh-Hurwitz test of s^n + c1 s^(n-1) + ... + cn (n = 3 or 4).
+
+    Raises ValueError naming the coefficient (field) that breaks the
+    condition, with the allowed range of that field given the others.
+    """
+    c = [float(v) for v in coeffs]
+    poly = " + ".join(
+        [f"s^{len(c)}"] + [f"{n} s^{len(c) - 1 - i}" if len(c) - 1 - i > 1
+                           else (f"{n} s" if len(c) - 1 - i == 1 else n)
+                           for i, n in enumerate(names)])
+    for n, v in zip(names, c):
+        if v <= 0.0:
+            raise ValueError(
+                f"{owner}.{n} = {v!r}: the ESO characteristic polynomial "
+                f"{poly} is not Hurwitz; allowed range: {n} > 0")
+    if len(c) == 3:
+        c1, c2, c3 = c
+        if c1 * c2 <= c3:  # Routh: c1 c2 > c3
+            raise ValueError(
+                f"{owner}.{names[2]} = {c3!r}: the ESO characteristic "
+                f"polynomial {poly} is not Hurwitz; allowed range: "
+                f"{names[2]} < {names[0]}*{names[1]} = {c1 * c2:.6g}")
+    elif len(c) == 4:
+        c1, c2, c3, c4 = c
+        if c1 * c2 <= c3:
+            raise ValueError(
+                f"{owner}.{names[2]} = {c3!r}: the ESO characteristic "
+                f"polynomial {poly} is not Hurwitz; allowed range: "
+                f"{names[2]} < {names[0]}*{names[1]} = {c1 * c2:.6g}")
+        # Routh: c1 c2 c3 > c3^2 + c1^2 c4
+        if c1 * c2 * c3 <= c3 * c3 + c1 * c1 * c4:
+            bound = (c1 * c2 * c3 - c3 * c3) / (c1 * c1)
+            raise ValueError(
+                f"{owner}.{names[3]} = {c4!r}: the ESO characteristic "
+                f"polynomial {poly} is not Hurwitz; allowed range: "
+                f"{names[3]} < ({names[0]} {names[1]} {names[2]} - "
+                f"{names[2]}^2)/{names[0]}^2 = {bound:.6g}")
+    else:
+        raise ValueError(f"{owner}: only 3rd/4th order ESOs, got {len(c)}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class BacksteppingGains:
+    """Backstepping gains, Table 6.2 (Eq 4.24, 4.38-4.40, 4.44-4.45, 4.59-4.62).
+
+    Each channel's error dynamics are e' = [[-pa, -1], [1, -pb]] e, so its
+    design poles are the roots of s^2 + (pa + pb) s + (pa pb + 1).
+    """
+    # [1/s] Table 6.2 rows 1-2: roll, Eq 4.24 / 4.59.
+    p1: float = 11.52
+    p2: float = 8.40
+    # [1/s] Table 6.2 rows 3-4: pitch, Eq 4.39 / 4.60.
+    p3: float = 8.00
+    p4: float = 7.50
+    # [1/s] Table 6.2 rows 5-6: yaw, Eq 4.40 / 4.61.
+    p5: float = 13.6263
+    p6: float = 13.5392
+    # [1/s] Table 6.2 rows 7-8: altitude, Eq 4.38 / 4.62.
+    p7: float = 2.54
+    p8: float = 5.49
+    # [1/s^2] Table 6.2 rows 9-10: position loop proportional gains, Eq 4.45.
+    kpx: float = 4.9
+    kpy: float = 4.9
+    # [1/s] Table 6.2 rows 11-12: position loop derivative gains, Eq 4.45.
+    kdx: float = 7.3
+    kdy: float = 8.3
+    # [rad] Section 4.2.4: bound on the roll/pitch set-points of Eq 4.44.
+    max_tilt: float = MAX_TILT_DEFAULT
+
+    def __post_init__(self):
+        _check_all_positive(self, skip=("max_tilt",))
+        _check_tilt(self)
+
+    def channel_gains(self, channel: str) -> tuple[float, float]:
+        """(p_a, p_b) of 'phi', 'theta', 'psi' or 'z'."""
+        return {"phi": (self.p1, self.p2), "theta": (self.p3, self.p4),
+                "psi": (self.p5, self.p6), "z": (self.p7, self.p8)}[channel]
+
+
+@dataclass(frozen=True, kw_only=True)
+class AdrcGains:
+    """ADRC gains of Plant B, Table 6.3 (ESO Eq 4.66, PD Eq 4.83).
+
+    One linear ESO per channel phi, theta, psi, z with the same observer gains
+    p1..p3 (Table 6.3 lists one set); PD gains per channel; x/y go through
+    the position loop of Eq 4.44-4.45 with k1x, k2x, k1y, k2y.
+    """
+    # [1/s] Table 6.3 row 1: ESO gain p1 (Eq 4.66).
+    p1: float = 29.5659
+    # [1/s^2] Table 6.3 row 2: ESO gain p2.
+    p2: float = 2907.0
+    # [1/s^3] Table 6.3 row 3: ESO gain p3.
+    p3: float = 3000.0
+    # [1/s^2], [1/s] Table 6.3 rows 4-11: PD gains k1 (on e), k2 (on e'), Eq 4.83.
+    k1_phi: float = 100.0
+    k2_phi: float = 80.4975
+    k1_theta: float = 100.0
+    k2_theta: float = 21.5361
+    k1_psi: float = 69.8457
+    k2_psi: float = 16.8096
+    k1_z: float = 10.5246
+    k2_z: float = 9.5557
+    # [1/s^2], [1/s] Table 6.3 rows 12-15: position loop, Eq 4.45.
+    k1_x: float = 3.9
+    k2_x: float = 7.3
+    k1_y: float = 3.9
+    k2_y: float = 8.3
+    # [rad] Section 4.2.4: bound on the roll/pitch set-points of Eq 4.44.
+    max_tilt: float = MAX_TILT_DEFAULT
+
+    def __post_init__(self):
+        _check_all_positive(self, skip=("max_tilt",))
+        _check_tilt(self)
+        check_hurwitz("AdrcGains", ("p1", "p2", "p3"),
+                      (self.p1, self.p2, self.p3))
+
+    def eso_gains(self) -> tuple[float, float, float]:
+        return (self.p1, self.p2, self.p3)
+
+    def pd_gains(self, channel: str) -> tuple[float, float]:
+        """(k1, k2) of 'phi', 'theta', 'psi', 'z', 'x' or 'y'."""
+        return (getattr(self, f"k1_{channel}"), getattr(self, f"k2_{channel}"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class LandingAdrcGains:
+    """Landing ADRC gains, Table 6.4: the noise-modified ESO of Eq 4.76
+    (integrated measurement as the fictitious state x0) and the PD of Eq 4.83
+    on the altitude channel."""
+    # [1/s] Table 6.4 row 1: ESO gain p1 (Eq 4.76).
+    p1: float = 32.3993
+    # [1/s^2] Table 6.4 row 2.
+    p2: float = 239.0597
+    # [1/s^3] Table 6.4 row 3.
+    p3: float = 817.1598
+    # [1/s^4] Table 6.4 row 4.
+    p4: float = 2346.6
+    # [1/s^2] Table 6.4 row 5: PD gain on the altitude error, Eq 4.83.
+    k1: float = 1.9628
+    # [1/s] Table 6.4 row 6: PD gain on the altitude-rate error, Eq 4.83.
+    k2: float = 2.8522
+
+    def __post_init__(self):
+        _check_all_positive(self)
+        check_hurwitz("LandingAdrcGains", ("p1", "p2", "p3", "p4"),
+                      (self.p1, self.p2, self.p3, self.p4))
+
+    def eso_gains(self) -> tuple[float, float, float, float]:
+        return (self.p1, self.p2, self.p3, self.p4)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ArmPdGains:
+    """Prismatic-arm PD gains, Table 6.5 (Eq 4.100)."""
+    # [N/m] Table 6.5 row 3: proportional gain k_p.
+    kp: float = 1.3
+    # [N s/m] Table 6.5 row 4: derivative gain k_D.
+    kd: float = 1.1
+
+    def __post_init__(self):
+        _check_all_positive(self)
+
+
+def backstepping_channel_poles(pa: float, pb: float) -> np.ndarray:
+    """Design poles of one backstepping channel: roots of
+    s^2 + (pa + pb) s + (pa pb + 1) (error dynamics of Eq 4.24/4.38)."""
+    return np.roots([1.0, pa + pb, pa * pb + 1.0])
