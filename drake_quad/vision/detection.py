@@ -82,8 +82,8 @@ class Detection:
     integers; ``centroid_px`` is undistorted when distortion coefficients were given."""
 
     centroid_px: tuple[float, float]  # (u, v) px, sub-pixel (x_a, y_a of 5.4.4.1)
-    area_px: float  # px^2, pixels of the thresholded blob
-    roundness: float  # minor/major axis ratio, 1 for a disc seen head-on
+    area_px: float  # px, pixels of the cap's blob in the raw (unblurred) segmentation
+    roundness: float  # minor/major axis ratio of the blurred blob, 1 for a disc seen head-on
     confidence: float  # in [0, 1]: roundness x mean saturation of the blob (heuristic)
     vector_from_centre_px: tuple[float, float]  # (u - c_x, v - c_y), 5.4.4.1 last step
     blur_sigma_px: float  # px, the blur actually applied
@@ -223,8 +223,7 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
     v = ya + mw["m01"] / mw["m00"]
     mb = cv2.moments(keep.astype(np.uint8), binaryImage=True)
     roundness = _roundness(mb["mu20"], mb["mu02"], mb["mu11"])
-    blob_area = float(mb["m00"])
-    if roundness < p.min_roundness or blob_area < p.min_area_px:
+    if roundness < p.min_roundness or mb["m00"] < p.min_area_px:
         if debug:
             _debug_fill(stages, rgb, mask, None)
         return None
@@ -249,7 +248,7 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         stages["crop_box"] = (xa, ya, xb, yb)
     return Detection(
         centroid_px=(float(u), float(v)),
-        area_px=blob_area,
+        area_px=float(area),
         roundness=roundness,
         confidence=float(np.clip(roundness * mean_sat, 0.0, 1.0)),
         vector_from_centre_px=(float(u - cx), float(v - cy)),
