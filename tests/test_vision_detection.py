@@ -170,7 +170,11 @@ def test_detection_fields_and_debug_stages(bed):
     assert det.roundness > 0.8 and 0.5 < det.confidence <= 1.0  # ~13 deg off-axis: an ellipse
     assert det.vector_from_centre_px[0] == pytest.approx(det.centroid_px[0] - K[0, 2])
     assert det.vector_from_centre_px[1] == pytest.approx(det.centroid_px[1] - K[1, 2])
-    assert det.blur_sigma_px == pytest.approx(5.0)  # thesis sigma where the cap is large enough
+    # sigma = 5 px (thesis 5.4.4.2), reduced to half the blob radius for small caps
+    assert det.blur_sigma_px == pytest.approx(min(5.0, 0.5 * math.sqrt(det.area_px / math.pi)))
+    big = detect_capsule(bed.render(state_from_pose(z=0.6), _place_at_pixel(
+        bed, state_from_pose(z=0.6), (255.5, 255.5))), K)
+    assert big.blur_sigma_px == 5.0
     for key in ("image", "blurred", "segmented", "binary"):
         assert det.stages[key].shape[:2] == (512, 512)
     assert det.stages["search_mask"].sum() / 255 == det.area_px  # the only blue blob
