@@ -165,6 +165,7 @@ def test_detection_fields_and_debug_stages(bed):
     xy = _place_at_pixel(bed, state, (330, 200))
     rgb = bed.render(state, xy)
     det = detect_capsule(rgb, K, debug=True)
+    assert np.array_equal(rgb, bed.render(state, xy))
     d_px = K[0, 0] * 0.04 / (1.2 - 0.11 - bed.capsule_shape.cap_top_height)
     assert det.area_px == pytest.approx(math.pi * d_px**2 / 4, rel=0.15)
     assert det.roundness > 0.8 and 0.5 < det.confidence <= 1.0  # ~13 deg off-axis: an ellipse
@@ -181,7 +182,7 @@ def test_detection_fields_and_debug_stages(bed):
     assert det.stages["binary"].sum() / 255 >= det.area_px  # blur + threshold widens it
     drawn = draw_detection(rgb, det, K)
     assert drawn.shape == rgb.shape and not np.array_equal(drawn, rgb)
-    assert np.array_equal(rgb, bed.render())  # drawing did not touch the caller's image
+    assert np.array_equal(rgb, bed.render(state, xy))  # neither call modified the caller's image
 
 
 def test_bad_input_raises():
