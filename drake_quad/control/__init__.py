@@ -13,3 +13,6 @@ from drake_quad.control.reference import (  # noqa: F401
 from drake_quad.control.model import ControllerModel  # noqa: F401
 from drake_quad.control.backstepping import (  # noqa: F401
     BacksteppingController, BacksteppingController_, backstepping_law)
+from drake_quad.control.adrc import (  # noqa: F401
+    AdrcController, AdrcController_, MakeEsoLinearSystem, adrc_law,
+    eso_matrices, true_total_disturbance)

@@ -99,10 +99,32 @@ def adrc_b0_convention(scenario: sc.Scenario, config: PlantConfig):
     return b0_and_u
 
 
+def controller_period(scenario: sc.Scenario) -> float | None:
+    """[s] the controller's sample period; None: continuous."""
+    rate = scenario.controller.rate
+    return None if rate == 0 else 1.0 / rate
+
+
 def default_controller(scenario: sc.Scenario, config: PlantConfig) -> System:
-    """The controller the scenario names (drake_quad.control factories)."""
-    from drake_quad.control import factories
-    return factories.MakeController(scenario=scenario, plant_config=config)
+    """The controller the scenario names: backstepping (Section 4.2) or
+    ADRC (Section 4.3), from drake_quad.control."""
+    c = scenario.controller
+    gains = controller_gains(scenario)
+    if c.type == "backstepping":
+        from drake_quad.control.backstepping import BacksteppingController
+        return BacksteppingController(
+            plant_config=config, gains=gains,
+            use_position_loop=c.position_loop,
+            period=controller_period(scenario))
+    from drake_quad.control import adrc
+    return adrc.MakeAdrcController(
+        scenario_controller=c, plant_config=config, gains=gains,
+        period=controller_period(scenario))
+
+
+def _feedthrough(system: System, output: str) -> bool:
+    return system.HasDirectFeedthrough(
+        int(system.GetOutputPort(output).get_index()))
 
 
 def _step_source(times_values, size: int):
@@ -183,6 +205,17 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
         w = b.AddNamedSystem("wind", SinusoidalWind(params=wind))
         b.Connect(w.GetOutputPort("wind"), plant.GetInputPort("wind"))
         b.Connect(w.GetOutputPort("wind"), monitor.GetInputPort("wind"))
+        # Backstepping for Plant B is designed with the wind known (Section
+        # 4.2.5); ADRC has no wind port (it estimates it).
+        if controller.HasInputPort("wind"):
+            b.Connect(w.GetOutputPort("wind"), controller.GetInputPort("wind"))
+    if controller.HasInputPort("Omega_r") and not _feedthrough(
+            controller, "U_command"):
+        # The gyroscopic term with the achieved rotor speeds; only a sampled
+        # controller can take it (a continuous one would close an algebraic
+        # loop through the mixer).
+        b.Connect(mixer.GetOutputPort("Omega_r"),
+                  controller.GetInputPort("Omega_r"))
 
     ev = scenario.payload
     payload = None

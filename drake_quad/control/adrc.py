@@ -1,0 +1,471 @@
+"""Active disturbance rejection control, Section 4.3, z-up (docs/control_derivation.md).
+
+One extended state observer (ESO) per actuated channel c in (phi, theta,
+psi, z), told nothing of the disturbances: it sees the measured channel
+value y_c and the virtual control v_c = b0_c U_c it commanded, and
+estimates (c, c', F_c) with F_c the total disturbance of
+
+    c'' = F_c + b0_c U_c                                     (Eq 4.63-4.65)
+
+- linear ESO (Eq 4.66), states (c^, c^', F^):
+      c^'  = c^' + p1 (y - c^);  c^'' = F^ + p2 (y - c^) + v;  F^' = p3 (y - c^)
+- noise-modified ESO (Eq 4.75/4.76; Eq 4.81's last row is a typo), with the
+  integrated measurement x0 = int y as the fictitious state. Only the
+  difference eps0 = x0 - x0^ enters, so the realisation keeps eps0:
+      eps0' = y - c^ - p1 eps0;  c^' = c^' + p2 eps0;
+      c^'' = F^ + p3 eps0 + v;   F^' = p4 eps0
+
+The law (Eq 4.67 with the PD of Eq 4.83) is
+
+    v_c = c_r'' + k1 (c_r - c^) + k2 (c_r' - c^') - F^,   U_c = v_c / b0_c
+
+with b0 = l/Ixx (roll), l/Iyy (pitch), 1/Izz (yaw), cos(phi)cos(theta)/m
+(altitude; times G(z_measured) when landing, Section 4.3.3). x and y go
+through the position loop of Eq 4.44-4.45.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.primitives import LinearSystem
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_quad.control.gains import AdrcGains, LandingAdrcGains
+from drake_quad.control.model import ControllerModel
+from drake_quad.control.position_loop import position_loop
+from drake_quad.control.reference import ACTUATED, REFERENCE_SIZE, STATE_INDEX
+from drake_quad.plants import scalar_math as sm
+from drake_quad.plants.quadrotor import (
+    PlantConfig, ground_effect, quadrotor_dynamics)
+
+# Index of the channel in the reference vector (value; rate +1, acc +2).
+_REF = {"phi": 0, "theta": 3, "psi": 6, "z": 9}
+
+
+class EsoLayout:
+    """Where each channel's estimates live in the ESO state vector.
+
+    Channels in order (phi, theta, psi, z); 3 states each (Eq 4.66), the
+    altitude 4 states (eps0 first) when it uses the noise-modified ESO.
+    """
+
+    def __init__(self, *, noise_modified_altitude: bool):
+        self.noise_modified_altitude = noise_modified_altitude
+        self.start = {}
+        n = 0
+        for ch in ACTUATED:
+            self.start[ch] = n
+            n += 4 if (ch == "z" and noise_modified_altitude) else 3
+        self.size = n
+
+    def value(self, ch):
+        """Index of c^ (the estimate of the channel value)."""
+        s = self.start[ch]
+        return s + 1 if (ch == "z" and self.noise_modified_altitude) else s
+
+    def rate(self, ch):
+        return self.value(ch) + 1
+
+    def disturbance(self, ch):
+        return self.value(ch) + 2
+
+
+def eso_matrices(gains: AdrcGains, landing: LandingAdrcGains | None = None):
+    """(A, B_y, B_v, layout) of the ESO bank x^' = A x^ + B_y y + B_v v.
+
+    y = measured (phi, theta, psi, z); v = virtual controls b0 U of the
+    same channels. Eq 4.66 per channel; Eq 4.76 for the altitude if
+    ``landing`` is given.
+    """
+    layout = EsoLayout(noise_modified_altitude=landing is not None)
+    n = layout.size
+    A = np.zeros((n, n))
+    By = np.zeros((n, 4))
+    Bv = np.zeros((n, 4))
+    for k, ch in enumerate(ACTUATED):
+        s = layout.start[ch]
+        if ch == "z" and landing is not None:
+            p1, p2, p3, p4 = landing.eso_gains()
+            # Eq 4.76 on (eps0, c^, c^', F^), eps0 = x0 - x0^, x0 = int y.
+            A[s:s + 4, s:s + 4] = [[-p1, -1.0, 0.0, 0.0],
+                                   [p2, 0.0, 1.0, 0.0],
+                                   [p3, 0.0, 0.0, 1.0],
+                                   [p4, 0.0, 0.0, 0.0]]
+            By[s, k] = 1.0
+            Bv[s + 2, k] = 1.0
+        else:
+            p1, p2, p3 = gains.eso_gains()
+            # Eq 4.66 on (c^, c^', F^).
+            A[s:s + 3, s:s + 3] = [[-p1, 1.0, 0.0],
+                                   [-p2, 0.0, 1.0],
+                                   [-p3, 0.0, 0.0]]
+            By[s:s + 3, k] = [p1, p2, p3]
+            Bv[s + 1, k] = 1.0
+    return A, By, Bv, layout
+
+
+def discretize_eso(A, By, Bv, period: float):
+    """Exact zero-order-hold discretisation: x^[k+1] = Ad x^[k] + Bd [y; v]."""
+    n, m = A.shape[0], By.shape[1] + Bv.shape[1]
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = A
+    M[:n, n:] = np.hstack([By, Bv])
+    E = scipy.linalg.expm(M * period)
+    return E[:n, :n], E[:n, n:]
+
+
+def MakeEsoLinearSystem(*, gains: AdrcGains | None = None,
+                        landing: LandingAdrcGains | None = None,
+                        period: float | None = None) -> LinearSystem:
+    """The ESO bank as a Drake LinearSystem (C++; no Python at run time).
+
+    Input (8): measured (phi, theta, psi, z), then virtual controls
+    v = b0 U of the same channels. Output: the full ESO state (see
+    :class:`EsoLayout`). ``period``: None continuous, else exact ZOH.
+    """
+    gains = AdrcGains() if gains is None else gains
+    A, By, Bv, layout = eso_matrices(gains, landing)
+    B = np.hstack([By, Bv])
+    C = np.eye(layout.size)
+    D = np.zeros((layout.size, 8))
+    if period is None:
+        return LinearSystem(A, B, C, D)
+    Ad, Bd = discretize_eso(A, By, Bv, period)
+    return LinearSystem(Ad, Bd, C, D, period)
+
+
+def input_gains(x, model: ControllerModel, *, landing: bool):
+    """b0 of (phi, theta, psi, z) at the (measured) state x (Section 4.3)."""
+    b_z = sm.cos(x[0]) * sm.cos(x[2]) / model.m
+    if landing:
+        # Section 4.3.3: b0 = G, from the measured altitude.
+        b_z = b_z * ground_effect(x[6], model.rho, model.r, model.G_max)
+    return [model.l / model.Ixx, model.l / model.Iyy, 1.0 / model.Izz, b_z]
+
+
+def adrc_law(x, ref, eso, layout: EsoLayout, model: ControllerModel,
+             gains: AdrcGains, *, landing: LandingAdrcGains | None,
+             use_position_loop: bool, acceleration_feedforward: bool = True):
+    """(U, v, attitude set-points) from the measured state x, the
+    reference and the ESO state. Any scalar type."""
+    ref = list(ref)
+    b0 = input_gains(x, model, landing=landing is not None)
+    ff = 1.0 if acceleration_feedforward else 0.0
+
+    def v_of(ch, k1, k2, r, dr, ddr):
+        c = eso[layout.value(ch)]
+        dc = eso[layout.rate(ch)]
+        F = eso[layout.disturbance(ch)]
+        return ff * ddr + k1 * (r - c) + k2 * (dr - dc) - F  # Eq 4.67, 4.83
+
+    k1z, k2z = ((landing.k1, landing.k2) if landing is not None
+                else gains.pd_gains("z"))
+    j = _REF["z"]
+    v_z = v_of("z", k1z, k2z, ref[j], ref[j + 1], ref[j + 2])
+    U1 = v_z / b0[3]
+    if use_position_loop:
+        # a_T = U1/m: the thrust acceleration the law produces (no G: x and
+        # y feel the bare thrust, Eq 4.2).
+        a_T = U1 / model.m
+        phi_r, th_r = position_loop(
+            x, ref, a_T, kpx=gains.k1_x, kdx=gains.k2_x, kpy=gains.k1_y,
+            kdy=gains.k2_y, max_tilt=gains.max_tilt)
+        z0 = 0.0 * phi_r
+        ref[0:6] = [phi_r, z0, z0, th_r, z0 * th_r, z0 * th_r]
+    else:
+        phi_r, th_r = ref[0], ref[3]
+    v = []
+    for ch in ("phi", "theta", "psi"):
+        k1, k2 = gains.pd_gains(ch)
+        j = _REF[ch]
+        v.append(v_of(ch, k1, k2, ref[j], ref[j + 1], ref[j + 2]))
+    v.append(v_z)
+    U = [U1, v[0] / b0[0], v[1] / b0[1], v[2] / b0[2]]
+    return U, v, (phi_r, th_r)
+
+
+def estimated_state_and_disturbance(x, eso, layout: EsoLayout):
+    """(estimated_state (12), total_disturbance (6)): ESO estimates for
+    phi, theta, psi, z; x and y (no ESO) pass the measurement through, and
+    their total_disturbance entries are zero."""
+    est = list(x)
+    dist = [0.0 * x[0]] * 6
+    for k, ch in enumerate(ACTUATED):
+        i = STATE_INDEX[ch]
+        est[i] = eso[layout.value(ch)]
+        est[i + 1] = eso[layout.rate(ch)]
+        dist[k] = eso[layout.disturbance(ch)]
+    return est, dist
+
+
+def true_total_disturbance(x, U, plant_config: PlantConfig, *,
+                           model: ControllerModel | None = None,
+                           landing: bool = False, Omega_r=None, wind=None,
+                           payload=None, f_ext=None) -> np.ndarray:
+    """The total disturbance F_c = c'' - b0_c U_c the ESO should estimate,
+    channels (phi, theta, psi, z, x, y), from the plant's own equations
+    (quadrotor_dynamics) at the true state; x and y entries are zero.
+
+    ``model``: the ADRC's nominal model (default: from ``plant_config``);
+    ``landing``: b0 of the altitude includes G(z).
+    """
+    model = (ControllerModel.from_plant_config(plant_config)
+             if model is None else model)
+    x = [float(v) for v in x]
+    U = [float(v) for v in U]
+    kwargs = {}
+    if plant_config.model == "B":
+        kwargs = dict(wind=wind, f_ext=f_ext, payload=(
+            (1.0 if plant_config.payload_attached else 0.0)
+            if payload is None else float(payload)))
+    xdot = quadrotor_dynamics(
+        x, U, plant_config.parameter_vector().tolist(),
+        model_b=plant_config.model == "B",
+        ground_contact=plant_config.ground_contact, Omega_r=Omega_r, **kwargs)
+    b0 = input_gains(x, model, landing=landing)
+    acc = [xdot[1], xdot[3], xdot[5], xdot[7]]
+    u = [U[1], U[2], U[3], U[0]]
+    return np.array([a - b * w for a, b, w in zip(acc, b0, u)] + [0.0, 0.0])
+
+
+@TemplateSystem.define("AdrcController_")
+def AdrcController_(T):
+
+    class Impl(LeafSystem_[T]):
+        """ADRC of Section 4.3 (ESO Eq 4.66 or 4.76, law Eq 4.67 + PD Eq
+        4.83) on phi, theta, psi, z, with the position loop of Eq 4.44-4.45.
+
+        .. pydrake_system::
+
+            name: AdrcController
+            input_ports:
+            - state
+            - reference
+            output_ports:
+            - U_command
+            - estimated_state
+            - total_disturbance
+            - attitude_setpoint
+
+        - ``state`` (12): the *measured* state (noise allowed), thesis order.
+          The ESO uses the phi, theta, psi, z entries; the position loop the
+          measured x, x', y, y'; b0 the measured phi, theta (and z when
+          landing).
+        - ``reference`` (18): the contract's layout; with the position loop
+          on, the phi/theta entries are replaced by Eq 4.44's set-points.
+        - ``U_command`` (4): U1..U4.
+        - ``estimated_state`` (12): ESO estimates of phi, phi', theta,
+          theta', psi, psi', z, z'; x, x', y, y' passed through.
+        - ``total_disturbance`` (6): F^ of (phi, theta, psi, z); the x and
+          y entries are 0 (no ESO there).
+        - ``attitude_setpoint`` (2) [rad]: (phi_r, theta_r) in use.
+
+        ``landing``: LandingAdrcGains switches the altitude to the
+        noise-modified ESO (Eq 4.76) with Table 6.4's gains and b0 = G(z)
+        cos(phi)cos(theta)/m (Section 4.3.3). ``period`` None: continuous
+        ESO, direct-feedthrough law. ``period`` > 0: the law is sampled and
+        held and the ESO advanced by its exact ZOH discretisation (no
+        direct feedthrough). The ESO starts at ``initial_state`` (default:
+        at rest on the skids) with zero disturbance estimates; use
+        :meth:`SetInitialEstimate` to change it in a context.
+        """
+
+        def _construct(self, *, plant_config: PlantConfig | None = None,
+                       gains: AdrcGains | None = None,
+                       landing: LandingAdrcGains | None = None,
+                       use_position_loop: bool = True,
+                       period: float | None = 0.001,
+                       acceleration_feedforward: bool = True,
+                       initial_state=None, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            plant_config = PlantConfig() if plant_config is None \
+                else plant_config
+            gains = AdrcGains() if gains is None else gains
+            if not isinstance(gains, AdrcGains):
+                raise ValueError(f"gains must be AdrcGains, got "
+                                 f"{type(gains).__name__}")
+            if landing is not None and not isinstance(landing,
+                                                      LandingAdrcGains):
+                raise ValueError(f"landing must be LandingAdrcGains or None, "
+                                 f"got {type(landing).__name__}")
+            if period is not None and not (
+                    isinstance(period, (int, float)) and math.isfinite(period)
+                    and 1e-5 <= period <= 0.1):
+                raise ValueError(
+                    f"period = {period!r}; allowed: None (continuous) or a "
+                    "number of seconds in [1e-5, 0.1]")
+            if initial_state is None:
+                initial_state = np.zeros(12)
+                initial_state[6] = plant_config.quad.skid_height
+            initial_state = np.asarray(initial_state, dtype=float)
+            if initial_state.shape != (12,) or not np.all(
+                    np.isfinite(initial_state)):
+                raise ValueError(
+                    "initial_state must be 12 finite numbers (thesis order)")
+            self._kwargs = dict(
+                plant_config=plant_config, gains=gains, landing=landing,
+                use_position_loop=use_position_loop, period=period,
+                acceleration_feedforward=acceleration_feedforward,
+                initial_state=initial_state)
+            self.plant_config, self.gains, self.landing = (
+                plant_config, gains, landing)
+            self.model = ControllerModel.from_plant_config(plant_config)
+            self.use_position_loop = bool(use_position_loop)
+            self.acceleration_feedforward = bool(acceleration_feedforward)
+            self.period = period
+            A, By, Bv, self.layout = eso_matrices(gains, landing)
+            self._A, self._By, self._Bv = A, By, Bv
+            n = self.layout.size
+            eso0 = self.initial_eso_state(initial_state)
+            self._state = self.DeclareVectorInputPort("state", 12)
+            self._ref = self.DeclareVectorInputPort("reference",
+                                                    REFERENCE_SIZE)
+            if period is None:
+                self._eso_index = self.DeclareContinuousState(
+                    BasicVector_[T](eso0), 0, 0, n)
+                self.DeclareVectorOutputPort("U_command", 4, self._calc_U)
+                eso_ticket = self.all_state_ticket()
+                self.DeclareVectorOutputPort(
+                    "estimated_state", 12, self._calc_est,
+                    prerequisites_of_calc={eso_ticket,
+                                           self._state.ticket()})
+                self.DeclareVectorOutputPort(
+                    "total_disturbance", 6, self._calc_dist,
+                    prerequisites_of_calc={eso_ticket})
+                self.DeclareVectorOutputPort("attitude_setpoint", 2,
+                                             self._calc_att)
+            else:
+                self._Ad, self._Bd = discretize_eso(A, By, Bv, period)
+                # Discrete state: ESO (n), held U (4), held set-points (2).
+                x0 = np.concatenate([eso0, [self.model.m * self.model.g,
+                                            0.0, 0.0, 0.0, 0.0, 0.0]])
+                self._eso_index = self.DeclareDiscreteState(
+                    BasicVector_[T](x0))
+                self.DeclarePeriodicDiscreteUpdateEvent(
+                    period_sec=period, offset_sec=0.0, update=self._update)
+                ticket = {self.discrete_state_ticket(self._eso_index)}
+                self.DeclareVectorOutputPort(
+                    "U_command", 4,
+                    lambda c, o: o.SetFromVector(self._vec(c)[n:n + 4]),
+                    prerequisites_of_calc=ticket)
+                self.DeclareVectorOutputPort(
+                    "estimated_state", 12, self._calc_est,
+                    prerequisites_of_calc=ticket | {self._state.ticket()})
+                self.DeclareVectorOutputPort(
+                    "total_disturbance", 6, self._calc_dist,
+                    prerequisites_of_calc=ticket)
+                self.DeclareVectorOutputPort(
+                    "attitude_setpoint", 2,
+                    lambda c, o: o.SetFromVector(self._vec(c)[n + 4:n + 6]),
+                    prerequisites_of_calc=ticket)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, **other._kwargs, converter=converter)
+
+        def initial_eso_state(self, state, total_disturbance=None):
+            """ESO state vector estimating ``state`` (12) and
+            ``total_disturbance`` (4 or 6, default zero)."""
+            eso = np.zeros(self.layout.size)
+            for k, ch in enumerate(ACTUATED):
+                i = STATE_INDEX[ch]
+                eso[self.layout.value(ch)] = state[i]
+                eso[self.layout.rate(ch)] = state[i + 1]
+                if total_disturbance is not None:
+                    eso[self.layout.disturbance(ch)] = total_disturbance[k]
+            return eso
+
+        def SetInitialEstimate(self, context, state, total_disturbance=None):
+            """Sets the ESO in ``context`` (this system's) to estimate
+            ``state`` and ``total_disturbance``."""
+            eso = self.initial_eso_state(np.asarray(state, float),
+                                         total_disturbance)
+            if self.period is None:
+                context.SetContinuousState(eso)
+            else:
+                v = context.get_discrete_state(0).CopyToVector()
+                v[:eso.size] = eso
+                context.SetDiscreteState(0, v)
+
+        # -- helpers ---------------------------------------------------
+        def _vec(self, context):
+            if self.period is None:
+                v = context.get_continuous_state_vector()
+            else:
+                v = context.get_discrete_state(0)
+            return v.value() if T is float else v.CopyToVector()
+
+        def _inputs(self, context):
+            if T is float:
+                return (self._state.Eval(context).tolist(),
+                        self._ref.Eval(context).tolist())
+            return self._state.Eval(context), self._ref.Eval(context)
+
+        def _law(self, context, eso):
+            x, ref = self._inputs(context)
+            return x, adrc_law(
+                x, ref, eso, self.layout, self.model, self.gains,
+                landing=self.landing,
+                use_position_loop=self.use_position_loop,
+                acceleration_feedforward=self.acceleration_feedforward)
+
+        def _y(self, x):
+            return [x[0], x[2], x[4], x[6]]
+
+        # -- continuous ------------------------------------------------
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            if self.period is not None:
+                return  # discrete: no continuous state
+            eso = self._vec(context)
+            eso_l = eso.tolist() if T is float else eso
+            x, (U, v, _) = self._law(context, eso_l)
+            if T is float:
+                xdot = (self._A @ eso + self._By @ np.array(self._y(x))
+                        + self._Bv @ np.array(v))
+            else:
+                xdot = (self._A.dot(eso) + self._By.dot(np.array(self._y(x)))
+                        + self._Bv.dot(np.array(v)))
+            derivatives.get_mutable_vector().SetFromVector(xdot)
+
+        def _calc_U(self, context, output):
+            eso = self._vec(context)
+            output.SetFromVector(self._law(
+                context, eso.tolist() if T is float else eso)[1][0])
+
+        def _calc_att(self, context, output):
+            eso = self._vec(context)
+            output.SetFromVector(list(self._law(
+                context, eso.tolist() if T is float else eso)[1][2]))
+
+        def _calc_est(self, context, output):
+            x = self._state.Eval(context)
+            eso = self._vec(context)
+            est, _ = estimated_state_and_disturbance(x, eso, self.layout)
+            output.SetFromVector(est)
+
+        def _calc_dist(self, context, output):
+            eso = self._vec(context)
+            x0 = eso[0] * 0.0
+            _, dist = estimated_state_and_disturbance([x0] * 12, eso,
+                                                      self.layout)
+            output.SetFromVector(dist)
+
+        # -- discrete --------------------------------------------------
+        def _update(self, context, discrete_state):
+            n = self.layout.size
+            vec = self._vec(context)
+            eso = vec[:n]
+            x, (U, v, att) = self._law(
+                context, eso.tolist() if T is float else eso)
+            yv = np.array(self._y(x) + list(v))
+            eso_next = self._Ad.dot(eso) + self._Bd.dot(yv)
+            discrete_state.get_mutable_vector(0).SetFromVector(
+                np.concatenate([eso_next, np.array(list(U) + list(att))]))
+
+    return Impl
+
+
+AdrcController = AdrcController_[None]
