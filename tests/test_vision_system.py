@@ -115,7 +115,7 @@ def test_vehicle_geometry_pose_and_dimensions(bed):
     for gid in inspector.GetGeometries(vg.body_frame_id, Role.kPerception):
         shape, X_BG = inspector.GetShape(gid), inspector.GetPoseInFrame(gid)
         if isinstance(shape, Box):
-            z_min = min(z_min, X_BG.translation()[2] - shape.depth() / 2)
+            z_min = min(z_min, X_BG.translation()[2] - shape.height() / 2)
             x_max = max(x_max, X_BG.translation()[0] + shape.width() / 2)
         elif isinstance(shape, Cylinder) and "_rotor" in inspector.GetName(gid):
             rotor_r.append(shape.radius())
