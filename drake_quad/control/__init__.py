@@ -16,3 +16,7 @@ from drake_quad.control.backstepping import (  # noqa: F401
 from drake_quad.control.adrc import (  # noqa: F401
     AdrcController, AdrcController_, MakeEsoLinearSystem, adrc_law,
     eso_matrices, true_total_disturbance)
+from drake_quad.control.landing_profile import (  # noqa: F401
+    PROFILES, LandingProfile, LandingProfileParams, MakeLandingTrajectory,
+    landing_profile)
+from drake_quad.control.arm_pd import ArmPdController, arm_pd_law  # noqa: F401
