@@ -48,6 +48,8 @@ LOGGERS = {
     "logger_ground_effect": "G(z) of Eq 3.25 (1)",
     "logger_estimated_state": "controller.estimated_state (12; ADRC)",
     "logger_total_disturbance": "controller.total_disturbance (6; ADRC ESO)",
+    "logger_attitude_setpoint": "controller.attitude_setpoint [rad] (2): "
+                                "roll/pitch set-points of Eq 4.44 in use",
     "logger_payload": "payload_schedule (1; Plant B)",
     "logger_arm_state": "arm.arm_state [m, m/s] (2)",
     "logger_arm_U": "arm_controller.U_tau [N] (1)",
@@ -274,6 +276,9 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
     if controller.HasOutputPort("total_disturbance"):
         log(controller.GetOutputPort("total_disturbance"),
             "logger_total_disturbance")
+    if controller.HasOutputPort("attitude_setpoint"):
+        log(controller.GetOutputPort("attitude_setpoint"),
+            "logger_attitude_setpoint")
     if payload is not None:
         log(payload.get_output_port(), "logger_payload")
     if arm is not None:

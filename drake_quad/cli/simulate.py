@@ -1,0 +1,106 @@
+"""``drake-quad simulate diagrams/<name>.yaml --out DIR``: one closed loop.
+
+Writes to DIR: ``log.npz`` and ``log.csv`` (time, true/measured/estimated
+state, ESO total-disturbance estimate and the true one, U, rotor speeds,
+saturation, ...), one PNG per thesis figure the scenario lists (named after
+it, e.g. ``fig6_24_altitude_adrc.png``), ``metrics.json``, the diagram graph
+as ``diagram.dot`` and ``diagram.svg``, and ``scenario.yaml`` (the scenario
+as run, with every default filled in). The scenario is loaded and validated
+before anything is built or written: a bad one exits with code 2 and a
+message naming the field.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import shutil
+import subprocess
+import sys
+
+from drake_quad.scenario import list_scenarios, load_scenario, scenario_path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", nargs="?",
+                        help="a scenario file (diagrams/<name>.yaml) or a "
+                             "scenario name")
+    parser.add_argument("--list", action="store_true",
+                        help="list the scenarios of diagrams/ and exit")
+    parser.add_argument("--out", type=pathlib.Path, default=None,
+                        help="output directory (default out/simulate/<name>)")
+    parser.add_argument("--scenario_text", default=None,
+                        help="YAML overrides merged last, e.g. "
+                             "'{duration: 2.0}'")
+    parser.add_argument("--no-plots", dest="plots", action="store_false",
+                        help="skip the PNG figures")
+
+
+def write_graph(diagram, out_dir: pathlib.Path) -> list[pathlib.Path]:
+    """diagram.dot (GetGraphvizString) and diagram.svg (graphviz dot)."""
+    dot = out_dir / "diagram.dot"
+    dot.write_text(diagram.GetGraphvizString(max_depth=1))
+    written = [dot]
+    if shutil.which("dot"):
+        svg = out_dir / "diagram.svg"
+        subprocess.run(["dot", "-Tsvg", str(dot), "-o", str(svg)],
+                       check=True, capture_output=True)
+        written.append(svg)
+    return written
+
+
+def simulate_to(scenario, out_dir: pathlib.Path, *, name: str,
+                plots: bool = True) -> dict:
+    """Runs ``scenario`` and writes every artefact to ``out_dir``.
+    Returns the metrics dict."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    from drake_quad.analysis.metrics import closed_loop_metrics
+    from drake_quad.analysis.plots import plot_figures
+    from drake_quad.analysis.simulation import run_scenario
+    from drake_quad.scenario import Scenario
+
+    result = run_scenario(scenario)
+    log = result.log
+    if scenario.arm is not None:
+        log.meta["arm_reference"] = scenario.arm.reference
+    metrics = closed_loop_metrics(log)
+    metrics["run"] = {"scenario": name, "section": scenario.section,
+                      "duration": scenario.duration,
+                      "wall_time": result.wall_time,
+                      "realtime_factor": log.meta["realtime_factor"]}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    log.save_npz(out_dir / "log.npz")
+    log.save_csv(out_dir / "log.csv")
+    (out_dir / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    (out_dir / "scenario.yaml").write_text(
+        yaml_dump_typed(scenario, schema=Scenario))
+    write_graph(result.diagram, out_dir)
+    if plots:
+        plot_figures(scenario.figures, log, out_dir)
+    return metrics
+
+
+def run(args) -> int:
+    if args.list:
+        for name, text in list_scenarios():
+            print(f"{name:24s} {text}")
+        return 0
+    if not args.scenario:
+        raise ValueError("give a scenario (diagrams/<name>.yaml) or --list")
+    path = scenario_path(args.scenario)
+    # Load and validate first: nothing is built or written on bad input.
+    scenario = load_scenario(path, scenario_text=args.scenario_text)
+    out = args.out or pathlib.Path("out") / "simulate" / path.stem
+    metrics = simulate_to(scenario, out, name=path.stem, plots=args.plots)
+    ch = metrics["channels"]
+    print(f"{path.stem}: {metrics['run']['duration']:g} s simulated in "
+          f"{metrics['run']['wall_time']:.2f} s "
+          f"({metrics['run']['realtime_factor']:.1f}x real time) -> {out}")
+    for c in ("z", "x", "y", "psi"):
+        m = ch[c]
+        print(f"  {c:5s} rise {m['rise_time']}  settle {m['settling_time']}"
+              f"  overshoot% {m['overshoot_percent']}  "
+              f"sse {m['steady_state_error']:.4g}", file=sys.stdout)
+    return 0

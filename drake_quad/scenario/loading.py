@@ -1,0 +1,151 @@
+"""Strict YAML -> typed dataclass loading, reusable for any schema.
+
+The hardware_sim.py pattern: a dataclass *is* the YAML format, and loading
+stacks layers: ``defaults <- file <- text overrides``. pydrake's
+``yaml_load_typed`` does the typed merge; before it runs, :func:`check_keys`
+walks the YAML against the schema so that a misspelt key fails with the full
+path of the field (``scenario.wind.alpah: unknown field; known fields:
+alpha, beta, frequency``) instead of a bare field name. Every problem is
+raised as ``ValueError`` (the CLI turns it into exit code 2).
+
+Use it for your own schema (mission, trajopt, ...)::
+
+    from drake_quad.scenario.loading import load_typed
+    cfg = load_typed(MyConfig, filename="diagrams/x.yaml",
+                     overrides="{duration: 2}", root="mission")
+
+Schemas must be plain (non-frozen) dataclasses with type hints that
+``yaml_load_typed`` understands: float, int, str, bool, list[T],
+dict[str, T], typing.Optional[T], nested dataclasses and Drake config
+structs (SimulatorConfig, ...). Do not use ``from __future__ import
+annotations`` in the schema module. Validate ranges after loading (a
+``validate()`` function raising ValueError naming the field), since
+``__post_init__`` runs only on the defaults.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+import typing
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+
+def _unwrap_optional(tp):
+    if typing.get_origin(tp) in (typing.Union, getattr(__import__("types"),
+                                                       "UnionType", None)):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if len(args) == 1:
+            return args[0]
+    return tp
+
+
+def _schema_fields(tp) -> dict | None:
+    """Field name -> type for a dataclass or a Drake config struct."""
+    if dataclasses.is_dataclass(tp):
+        hints = typing.get_type_hints(tp)
+        return {f.name: hints[f.name] for f in dataclasses.fields(tp)}
+    fields = getattr(tp, "__fields__", None)  # Drake's bound config structs
+    if fields is not None:
+        return {f.name: f.type for f in fields}
+    return None
+
+
+def check_keys(schema, data, path: str) -> None:
+    """Raises ValueError naming ``path.key`` for any key not in ``schema``."""
+    schema = _unwrap_optional(schema)
+    if data is None:
+        return
+    fields = _schema_fields(schema)
+    origin = typing.get_origin(schema)
+    if fields is not None:
+        if not isinstance(data, dict):
+            raise ValueError(
+                f"{path} must be a mapping with fields "
+                f"{', '.join(fields)}; got {data!r}")
+        for key, value in data.items():
+            if key not in fields:
+                raise ValueError(
+                    f"{path}.{key}: unknown field; known fields: "
+                    f"{', '.join(fields)}")
+            check_keys(fields[key], value, f"{path}.{key}")
+    elif origin is list:
+        if not isinstance(data, list):
+            raise ValueError(f"{path} must be a list; got {data!r}")
+        (item,) = typing.get_args(schema)
+        for i, value in enumerate(data):
+            check_keys(item, value, f"{path}[{i}]")
+    elif origin is dict:
+        if not isinstance(data, dict):
+            raise ValueError(f"{path} must be a mapping; got {data!r}")
+        _, item = typing.get_args(schema)
+        for key, value in data.items():
+            check_keys(item, value, f"{path}.{key}")
+    elif schema is float:
+        if isinstance(data, bool) or not isinstance(data, (int, float)):
+            raise ValueError(f"{path} must be a number; got {data!r}")
+    elif schema is int:
+        if isinstance(data, bool) or not isinstance(data, int):
+            raise ValueError(f"{path} must be an integer; got {data!r}")
+    elif schema is bool:
+        if not isinstance(data, bool):
+            raise ValueError(f"{path} must be true or false; got {data!r}")
+    elif schema is str:
+        if not isinstance(data, str):
+            raise ValueError(f"{path} must be a string; got {data!r}")
+
+
+def _parse(text: str, where: str):
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ValueError(f"{where}: not valid YAML: {e}") from None
+    return {} if data is None else data
+
+
+def load_typed(schema, *, filename: str | pathlib.Path | None = None,
+               overrides: str | None = None, defaults=None,
+               child_name: str | None = None, root: str = "scenario"):
+    """``defaults <- filename <- overrides`` into a new ``schema`` object.
+
+    Args:
+      schema: the dataclass type.
+      filename: a YAML file (optional); ``child_name`` selects one top-level
+        key of it when the file holds several documents by name.
+      overrides: YAML text merged last (e.g. ``"{duration: 2}"``).
+      defaults: the starting object (``schema()`` when None); not mutated.
+      root: the name used at the start of error paths.
+
+    Raises ValueError naming the field for unknown keys, wrong types or
+    unreadable files. Range checks are the caller's (after loading).
+    """
+    result = schema() if defaults is None else defaults
+    layers = []
+    if filename is not None:
+        path = pathlib.Path(filename)
+        if not path.is_file():
+            raise ValueError(f"scenario file {str(path)!r} does not exist")
+        data = _parse(path.read_text(), str(path))
+        if child_name is not None:
+            if not isinstance(data, dict) or child_name not in data:
+                raise ValueError(
+                    f"{path}: no scenario named {child_name!r}")
+            data = data[child_name]
+        layers.append((data, str(path)))
+    if overrides:
+        layers.append((_parse(overrides, "--scenario_text"),
+                       "--scenario_text"))
+    for data, where in layers:
+        try:
+            check_keys(schema, data, root)
+        except ValueError as e:
+            raise ValueError(f"{where}: {e}") from None
+        try:
+            result = yaml_load_typed(schema=schema, data=yaml.safe_dump(data),
+                                     defaults=result)
+        except (RuntimeError, TypeError, ValueError,
+                NotImplementedError) as e:
+            raise ValueError(f"{where}: {root}: {e}") from None
+    return result
