@@ -1,4 +1,4 @@
-"""Checkerboard calibration of the rendered camera (thesis 5.4.2) must recover its true intrinsics."""
+"""Checkerboard calibration of the rendered camera (thesis 5.4.2) recovers its true intrinsics."""
 
 import json
 import math

@@ -75,7 +75,8 @@ def test_world_position_error_over_altitudes_offsets_attitudes(bed, z):
             xy = _place_at_pixel(bed, state, uv)
             err, _ = _world_error(bed, state, xy)
             worst = max(worst, err)
-            assert err <= _tolerance(z), f"z {z}: error {1e3 * err:.2f} mm at pixel {uv}, rpy {r, p, y}"
+            assert err <= _tolerance(z), \
+                f"z {z}: error {1e3 * err:.2f} mm at pixel {uv}, rpy {r, p, y}"
     assert worst > 0.0  # real measurements, not an identity
 
 

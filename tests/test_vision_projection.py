@@ -1,4 +1,4 @@
-"""Projection of thesis 5.4.3 (Eq 5.2-5.7), the camera's intrinsics and the body pose; no rendering."""
+"""Projection of thesis 5.4.3 (Eq 5.2-5.7), camera intrinsics and the body pose; no rendering."""
 
 import math
 

@@ -134,7 +134,8 @@ def calibration_poses(config: CalibrationConfig = CalibrationConfig()) -> list[R
         except ValueError:
             continue
         m = 12.0
-        if np.all((uv[:, 0] > m) & (uv[:, 0] < W - 1 - m) & (uv[:, 1] > m) & (uv[:, 1] < H - 1 - m)):
+        inside = (uv[:, 0] > m) & (uv[:, 0] < W - 1 - m) & (uv[:, 1] > m) & (uv[:, 1] < H - 1 - m)
+        if np.all(inside):
             poses.append(X_WC)
     return poses
 
@@ -174,7 +175,8 @@ def render_calibration_views(config: CalibrationConfig = CalibrationConfig()) ->
     return images
 
 
-def calibrate_from_images(images, board: CheckerboardSpec = CheckerboardSpec()) -> CalibrationResult:
+def calibrate_from_images(images, board: CheckerboardSpec = CheckerboardSpec()
+                          ) -> CalibrationResult:
     """findChessboardCorners + cornerSubPix on each image, then calibrateCamera."""
     import cv2
 

@@ -47,7 +47,8 @@ class CameraConfig:
 
     def __post_init__(self):
         if not (1.0 <= self.fov_y_deg <= 170.0):
-            raise ValueError(f"CameraConfig.fov_y_deg must be in [1, 170] deg, got {self.fov_y_deg!r}")
+            raise ValueError(
+                f"CameraConfig.fov_y_deg must be in [1, 170] deg, got {self.fov_y_deg!r}")
         for f in ("width", "height"):
             v = getattr(self, f)
             if not (isinstance(v, int) and 16 <= v <= 8192):
@@ -58,7 +59,8 @@ class CameraConfig:
                 f"{self.clip_near!r}, {self.clip_far!r}"
             )
         if not (0.1 <= self.rate_hz <= 1000.0):
-            raise ValueError(f"CameraConfig.rate_hz must be in [0.1, 1000] Hz, got {self.rate_hz!r}")
+            raise ValueError(
+                f"CameraConfig.rate_hz must be in [0.1, 1000] Hz, got {self.rate_hz!r}")
         if len(self.p_BC) != 3 or len(self.rpy_BC) != 3:
             raise ValueError("CameraConfig.p_BC and rpy_BC must have 3 entries each")
         if not self.renderer_name:
@@ -100,7 +102,8 @@ def AddVtkRenderer(scene_graph, name: str = "vtk", *, params: RenderEngineVtkPar
     """Adds a RenderEngineVtk called ``name`` to SceneGraph unless it is already there."""
     if scene_graph.HasRenderer(name):
         return
-    scene_graph.AddRenderer(name, MakeRenderEngineVtk(params if params is not None else vtk_params()))
+    params = params if params is not None else vtk_params()
+    scene_graph.AddRenderer(name, MakeRenderEngineVtk(params))
 
 
 def AddEyeInHandCamera(builder, scene_graph, body_frame_id, config: CameraConfig = CameraConfig(),
