@@ -167,7 +167,7 @@ def test_detection_fields_and_debug_stages(bed):
     rgb = bed.render(state, xy)
     det = detect_capsule(rgb, K, debug=True)
     assert np.array_equal(rgb, bed.render(state, xy))
-    d_px = K[0, 0] * 0.04 / (1.2 - 0.11 - bed.capsule_shape.cap_top_height)
+    d_px = K[0, 0] * 0.04 / (1.2 + bed.camera_config.p_BC[2] - bed.capsule_shape.cap_top_height)
     assert det.area_px == pytest.approx(math.pi * d_px**2 / 4, rel=0.15)
     assert det.roundness > 0.8 and 0.5 < det.confidence <= 1.0  # ~13 deg off-axis: an ellipse
     assert det.vector_from_centre_px[0] == pytest.approx(det.centroid_px[0] - K[0, 2])

@@ -9,7 +9,8 @@ from pydrake.systems.analysis import Simulator
 
 from drake_quad.vision.camera import CameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
-from drake_quad.vision.scene import CapsuleShape, X_WB_from_state, state_from_pose
+from drake_quad.plants.parameters import CapsuleParams, QuadrotorParams
+from drake_quad.vision.scene import CapsuleShape, VehicleShape, X_WB_from_state, state_from_pose
 from drake_quad.vision.testbed import MakeVisionTestbed
 
 CAPSULE_XY = (0.35, -0.25)
@@ -138,3 +139,11 @@ def test_depth_image_gives_camera_height(bed):
     assert float(depth[255, 255, 0]) == pytest.approx(expected, abs=2e-3)
     # off-axis pixels see the ground at the same depth Z (planar ground, level camera)
     assert float(depth[40, 470, 0]) == pytest.approx(expected, abs=2e-3)
+
+
+def test_rendered_dimensions_match_the_plant_parameters():
+    assert VehicleShape.from_params(QuadrotorParams()) == VehicleShape()
+    a, b = CapsuleShape.from_params(CapsuleParams()), CapsuleShape()
+    for f in ("cap_diameter", "cap_thickness", "body_radius", "body_height"):
+        assert getattr(a, f) == pytest.approx(getattr(b, f), abs=1e-12), f
+    assert CapsuleShape().cap_top_height == pytest.approx(CapsuleParams().body_length)

@@ -112,7 +112,7 @@ def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
         "figure": "Fig 5.15", "file": rel(f515),
         "claim": "the downward camera sees the capsule's blue cap on the field",
         "check": f"cap expected at pixel ({uv_true[0]:.1f}, {uv_true[1]:.1f}), "
-                 f"{K[0, 0] * 0.04 / (FIG_ALTITUDE - 0.11 - plane):.1f} px across",
+                 f"{K[0, 0] * 0.04 / (FIG_ALTITUDE + bed.camera_config.p_BC[2] - plane):.1f} px across",
     })
 
     # Fig 5.16: pixel values on the cap region.

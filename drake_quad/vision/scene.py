@@ -111,6 +111,12 @@ class VehicleShape:
             if not (0.0 < v < 2.0):
                 raise ValueError(f"VehicleShape.{f.name} must be in (0, 2) m, got {v!r}")
 
+    @staticmethod
+    def from_params(params) -> "VehicleShape":
+        """Arm length, rotor radius and skid height from a plants ``QuadrotorParams``."""
+        return VehicleShape(arm_length=params.arm_length, rotor_radius=params.rotor_radius,
+                            skid_height=params.skid_height)
+
 
 class VehicleGeometry(LeafSystem):
     """Registers the quadrotor and its gripper with SceneGraph and moves them with the state.
@@ -196,14 +202,21 @@ class CapsuleShape:
 
     cap_diameter: float = 0.04  # m (thesis 5.4.1, d_s)
     cap_thickness: float = 0.005  # m (chosen: a thin lid)
-    body_radius: float = 0.02  # m (chosen: same as the cap, so only the cap shows from above)
-    body_height: float = 0.10  # m (chosen)
+    body_radius: float = 0.02  # m (plants CapsuleParams.body_radius; only the cap shows from above)
+    body_height: float = 0.115  # m (CapsuleParams.body_length 0.12 minus the lid)
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if not (0.0 < v < 1.0):
                 raise ValueError(f"CapsuleShape.{f.name} must be in (0, 1) m, got {v!r}")
+
+    @staticmethod
+    def from_params(params, cap_thickness: float = 0.005) -> "CapsuleShape":
+        """Dimensions from a plants ``CapsuleParams`` (total length = body_length)."""
+        return CapsuleShape(cap_diameter=params.cap_diameter, cap_thickness=cap_thickness,
+                            body_radius=params.body_radius,
+                            body_height=params.body_length - cap_thickness)
 
     @property
     def cap_top_height(self) -> float:
