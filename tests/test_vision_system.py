@@ -147,3 +147,29 @@ def test_rendered_dimensions_match_the_plant_parameters():
     for f in ("cap_diameter", "cap_thickness", "body_radius", "body_height"):
         assert getattr(a, f) == pytest.approx(getattr(b, f), abs=1e-12), f
     assert CapsuleShape().cap_top_height == pytest.approx(CapsuleParams().body_length)
+
+
+def test_capsule_geometry_pose_inputs():
+    from pydrake.geometry import SceneGraph
+    from pydrake.math import RollPitchYaw
+
+    from drake_quad.vision.scene import CapsuleGeometry
+
+    sg = SceneGraph()
+    fixed = CapsuleGeometry(scene_graph=sg, position=(1.0, 2.0, 0.0), name="c_fixed")
+    c = fixed.CreateDefaultContext()
+    X = fixed.get_output_port(0).Eval(c).value(fixed.frame_id)
+    np.testing.assert_allclose(X.translation(), [1.0, 2.0, 0.0])  # disconnected: fixed position
+    fixed.get_input_port(0).FixValue(c, [0.5, -0.5, 0.3])  # a falling capsule
+    np.testing.assert_allclose(
+        fixed.get_output_port(0).Eval(c).value(fixed.frame_id).translation(), [0.5, -0.5, 0.3])
+    tumbling = CapsuleGeometry(scene_graph=sg, pose_size=7, name="c_free")
+    c7 = tumbling.CreateDefaultContext()
+    q = RollPitchYaw(0.3, -0.2, 1.0).ToQuaternion()
+    tumbling.get_input_port(0).FixValue(c7, [q.w(), q.x(), q.y(), q.z(), 1.0, 2.0, 3.0])
+    X7 = tumbling.get_output_port(0).Eval(c7).value(tumbling.frame_id)
+    np.testing.assert_allclose(X7.rotation().matrix(),
+                               RollPitchYaw(0.3, -0.2, 1.0).ToRotationMatrix().matrix(), atol=1e-12)
+    np.testing.assert_allclose(X7.translation(), [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="pose_size"):
+        CapsuleGeometry(scene_graph=sg, pose_size=4, name="c_bad")
