@@ -117,13 +117,13 @@ def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
 
     # Fig 5.16: pixel values on the cap region.
     u0, v0 = int(round(uv_true[0])), int(round(uv_true[1]))
-    half = 7
+    half = 12
     crop = rgb[v0 - half:v0 + half + 1, u0 - half:u0 + half + 1]
-    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    fig, ax = plt.subplots(figsize=(8, 8))
     ax.imshow(crop, interpolation="nearest")
     for (r, c) in np.ndindex(crop.shape[:2]):
         if (r + c) % 2 == 0:
-            ax.text(c, r, f"{crop[r, c, 2]}", ha="center", va="center", fontsize=6,
+            ax.text(c, r, f"{crop[r, c, 2]}", ha="center", va="center", fontsize=5,
                     color="white" if crop[r, c].mean() < 128 else "black")
     ax.set_title("Blue channel values around the cap (Fig 5.16)")
     ax.axis("off")
