@@ -8,7 +8,7 @@ section: "6.4.3"
 duration: 6.0
 initial_state: {z: 5.0}
 plant: {model: B, payload_attached: true}
-controller: {type: adrc, position_loop: true, noise_eso: true, ground_effect_b0: true}
+controller: {type: adrc, position_loop: true, landing_eso: true}
 reference:
   x: 0.0
   y: 0.0

@@ -3,7 +3,7 @@
 # bounds (thesis 4.6). Plant B with the capsule, hover at 4 m, step to 5 m.
 problem: altitude_adrc
 duration: 6.0
-time_step: 0.002
+time_step: 0.004
 sample_interval: 0.05
 initial: 4.0
 final: 5.0

@@ -4,7 +4,7 @@
 problem: altitude_backstepping
 # [s] simulated duration; [s] fixed RK3 step; [s] constraint sample spacing
 duration: 6.0
-time_step: 0.002
+time_step: 0.004
 sample_interval: 0.05
 # [m] step from / to
 initial: 4.0

@@ -41,8 +41,8 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None
     plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0)
     controller = diagram.GetSubsystemByName("controller")
     init = getattr(controller, "SetInitialEstimate", None)
-    if init is not None:  # ESOs start at the first measurement
-        init(controller.GetMyMutableContextFromRoot(context), x0)
+    if init is not None:  # ESOs start at the initial state
+        init(context, x0)
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(scenario.duration)

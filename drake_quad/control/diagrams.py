@@ -25,7 +25,8 @@ from typing import Callable
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import (
-    ConstantVectorSource, LogVectorOutput, TrajectorySource)
+    Adder, ConstantVectorSource, LogVectorOutput, MatrixGain,
+    TrajectorySource)
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_quad.analysis.disturbance import TotalDisturbanceMonitor
@@ -62,42 +63,53 @@ ControllerFactory = Callable[[sc.Scenario, PlantConfig], System]
 
 def check_controller_section(scenario: sc.Scenario,
                              config: PlantConfig) -> None:
-    """Validates scenario.controller.gains / scenario.arm.gains against the
+    """Validates scenario.controller gains / scenario.arm.gains against the
     gains dataclasses (Tables 6.2-6.5); errors name the field."""
-    from drake_quad.control import gains as g
-    c = scenario.controller
-    sc._build("scenario.controller.gains", _gains_class(c), c.gains)
+    controller_gains(scenario)
+    landing_gains(scenario)
     if scenario.arm is not None:
-        sc._build("scenario.arm.gains", g.ArmPdGains, scenario.arm.gains)
-
-
-def _gains_class(c: sc.ControllerSection):
-    from drake_quad.control import gains as g
-    if c.type == "backstepping":
-        return g.BacksteppingGains
-    return g.LandingAdrcGains if c.noise_eso else g.AdrcGains
+        arm_gains(scenario)
 
 
 def controller_gains(scenario: sc.Scenario):
-    """The gains dataclass of the scenario's controller, with overrides."""
+    """BacksteppingGains (Table 6.2) or AdrcGains (Table 6.3), overridden
+    by scenario.controller.gains."""
+    from drake_quad.control import gains as g
     c = scenario.controller
-    return sc._build("scenario.controller.gains", _gains_class(c), c.gains)
+    cls = g.BacksteppingGains if c.type == "backstepping" else g.AdrcGains
+    return sc._build("scenario.controller.gains", cls, c.gains)
+
+
+def landing_gains(scenario: sc.Scenario):
+    """LandingAdrcGains (Table 6.4) in ADRC landing mode, else None."""
+    from drake_quad.control import gains as g
+    c = scenario.controller
+    if not c.landing_eso:
+        return None
+    return sc._build("scenario.controller.landing_gains",
+                     g.LandingAdrcGains, c.landing_gains)
+
+
+def arm_gains(scenario: sc.Scenario):
+    """ArmPdGains (Table 6.5), overridden by scenario.arm.gains."""
+    from drake_quad.control import gains as g
+    return sc._build("scenario.arm.gains", g.ArmPdGains, scenario.arm.gains)
 
 
 def adrc_b0_convention(scenario: sc.Scenario, config: PlantConfig):
-    """(b0, u) per channel as ADRC writes x'' = f + b0 u (Section 4.3):
-    roll U2 l/Ixx, pitch U3 l/Iyy, yaw U4 1/Izz, altitude
-    U1 cos(phi)cos(theta)/m (times G when landing, Section 4.3.3); x and y
-    have no input of their own (b0 = 0: f is their acceleration)."""
+    """(b0, u) per channel as ADRC writes x'' = f + b0 u (Section 4.3,
+    drake_quad.control.adrc.input_gains): roll U2 l/Ixx, pitch U3 l/Iyy,
+    yaw U4 1/Izz, altitude U1 cos(phi)cos(theta)/m (times G in landing
+    mode, Section 4.3.3); x and y have no input of their own (b0 = 0: f is
+    their acceleration)."""
+    from drake_quad.control.adrc import input_gains
     from drake_quad.control.model import ControllerModel
-    m = ControllerModel.from_plant_config(config)
-    with_G = scenario.controller.ground_effect_b0
+    model = ControllerModel.from_plant_config(config)
+    landing = scenario.controller.landing_eso
 
     def b0_and_u(x, U, G):
-        cz = math.cos(x[0]) * math.cos(x[2]) / m.m
-        b0 = [m.l / m.Ixx, m.l / m.Iyy, 1.0 / m.Izz,
-              cz * (G if with_G else 1.0), 0.0, 0.0]
-        return b0, [U[1], U[2], U[3], U[0], 0.0, 0.0]
+        b0 = input_gains(x, model, landing=landing)
+        return list(b0) + [0.0, 0.0], [U[1], U[2], U[3], U[0], 0.0, 0.0]
     return b0_and_u
 
 
@@ -118,10 +130,11 @@ def default_controller(scenario: sc.Scenario, config: PlantConfig) -> System:
             plant_config=config, gains=gains,
             use_position_loop=c.position_loop,
             period=controller_period(scenario))
-    from drake_quad.control import adrc
-    return adrc.MakeAdrcController(
-        scenario_controller=c, plant_config=config, gains=gains,
-        period=controller_period(scenario))
+    from drake_quad.control.adrc import AdrcController
+    return AdrcController(
+        plant_config=config, gains=gains, landing=landing_gains(scenario),
+        use_position_loop=c.position_loop, period=controller_period(scenario),
+        initial_state=sc.initial_state(scenario, config.quad.skid_height))
 
 
 def _feedthrough(system: System, output: str) -> bool:
@@ -143,17 +156,35 @@ def _step_source(times_values, size: int):
 
 
 def _reference_system(scenario: sc.Scenario):
+    """Set-point steps (Section 6.2); with a landing profile the altitude
+    block is Eq 4.85 with its derivatives (a C++ TrajectorySource)."""
     from drake_quad.control.reference import make_reference
     v = sc.reference_values(scenario)
     channels = dict(zip(sc.CHANNELS, v))
     if scenario.reference.landing is None:
         return ConstantVectorSource(make_reference(**channels))
-    from drake_quad.control import landing
+    from drake_quad.control.landing_profile import (
+        LandingProfileParams, MakeLandingTrajectory)
     L = scenario.reference.landing
-    return landing.MakeLandingReference(
-        profile=landing.LandingProfile(alpha=L.alpha, beta=L.beta, c=L.c,
-                                       gamma=L.gamma),
-        reference=make_reference(**channels))
+    traj = MakeLandingTrajectory(
+        LandingProfileParams(alpha=L.alpha, beta=L.beta, c=L.c,
+                             gamma=L.gamma),
+        duration=scenario.duration + 1.0)
+    channels["z"] = 0.0
+    ref = make_reference(**channels)
+    b = DiagramBuilder()
+    profile = b.AddNamedSystem("landing_profile", TrajectorySource(
+        traj, output_derivative_order=2))
+    setpoints = b.AddNamedSystem("setpoints", ConstantVectorSource(ref))
+    # reference = setpoints + [0 x9, z_L, z_L', z_L'', 0 x6]
+    embed = b.AddNamedSystem("embed_altitude", MatrixGain(
+        np.vstack([np.zeros((9, 3)), np.eye(3), np.zeros((6, 3))])))
+    total = b.AddNamedSystem("sum", Adder(2, 18))
+    b.Connect(profile.get_output_port(), embed.get_input_port())
+    b.Connect(embed.get_output_port(), total.get_input_port(0))
+    b.Connect(setpoints.get_output_port(), total.get_input_port(1))
+    b.ExportOutput(total.get_output_port(), "reference")
+    return b.Build()
 
 
 def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
@@ -242,15 +273,15 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
 
     arm = arm_ctrl = None
     if scenario.arm is not None:
-        from drake_quad.control import arm_pd
+        from drake_quad.control.arm_pd import ArmPdController
         arm = b.AddNamedSystem("arm", PrismaticArm(
             config.arm, config.quad.gravity))
         arm_ref = b.AddNamedSystem("arm_reference", ConstantVectorSource(
-            np.array([scenario.arm.reference, 0.0, 0.0])))
-        arm_ctrl = b.AddNamedSystem("arm_controller", arm_pd.MakeArmPd(
-            gains=sc._build("scenario.arm.gains", arm_pd.ArmPdGains,
-                            scenario.arm.gains),
-            arm=config.arm, gravity=config.quad.gravity))
+            np.array([scenario.arm.reference, 0.0])))
+        arm_ctrl = b.AddNamedSystem("arm_controller", ArmPdController(
+            arm=config.arm, gains=arm_gains(scenario),
+            gravity=config.quad.gravity, target=scenario.arm.reference,
+            period=controller_period(scenario)))
         b.Connect(arm_ref.get_output_port(),
                   arm_ctrl.GetInputPort("arm_reference"))
         b.Connect(arm.GetOutputPort("arm_state"),

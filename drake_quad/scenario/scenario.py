@@ -101,11 +101,12 @@ class ControllerSection:
     rate: float = 1000.0
     # Overrides of the gains dataclass fields (Tables 6.2-6.4), by name.
     gains: dict[str, float] = dc.field(default_factory=dict)
-    # ADRC only: the altitude ESO with the integrated measurement
-    # (Eq 4.75/4.76, Table 6.4 gains) instead of Eq 4.66.
-    noise_eso: bool = False
-    # ADRC only: b0 = G(z) on the altitude channel (Section 4.3.3).
-    ground_effect_b0: bool = False
+    # ADRC only: landing mode of Section 4.3.3: the altitude channel uses
+    # the noise-modified ESO of Eq 4.75/4.76 (integrated measurement as the
+    # fictitious state, Table 6.4 gains) and b0 = G(z) cos(phi)cos(theta)/m.
+    landing_eso: bool = False
+    # ADRC landing only: overrides of LandingAdrcGains fields (Table 6.4).
+    landing_gains: dict[str, float] = dc.field(default_factory=dict)
 
 
 @dc.dataclass(kw_only=True)
@@ -345,9 +346,9 @@ def validate(scenario: Scenario) -> None:
             f"scenario.controller.rate = {c.rate!r} Hz is faster than the "
             f"fixed integration step {sim.max_step_size} s; allowed range: "
             f"rate <= {1.0 / sim.max_step_size:g} Hz")
-    if c.type != "adrc" and (c.noise_eso or c.ground_effect_b0):
+    if c.type != "adrc" and (c.landing_eso or c.landing_gains):
         raise ValueError(
-            "scenario.controller.noise_eso / ground_effect_b0 apply to "
+            "scenario.controller.landing_eso / landing_gains apply to "
             f"type 'adrc' only (type is {c.type!r})")
     # References: Section 4.2.4 assumes |angle| <= 20 deg.
     r = s.reference
