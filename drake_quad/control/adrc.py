@@ -378,9 +378,12 @@ def AdrcController_(T):
                     eso[self.layout.disturbance(ch)] = total_disturbance[k]
             return eso
 
-        def SetInitialEstimate(self, context, state, total_disturbance=None):
-            """Sets the ESO in ``context`` (this system's) to estimate
-            ``state`` and ``total_disturbance``."""
+        def SetInitialEstimate(self, root_context, state,
+                               total_disturbance=None):
+            """Sets the ESO (in the diagram's ``root_context``, or this
+            system's own context when it is the root) to estimate
+            ``state`` (12) and ``total_disturbance`` (4, default zero)."""
+            context = self.GetMyMutableContextFromRoot(root_context)
             eso = self.initial_eso_state(np.asarray(state, float),
                                          total_disturbance)
             if self.period is None:

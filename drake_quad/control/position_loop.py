@@ -18,6 +18,9 @@ phi_r = -y''_r / a_T (positive roll accelerates -y). Works on any scalar type.
 
 from __future__ import annotations
 
+from pydrake.symbolic import Expression
+from pydrake.symbolic import max as _sym_max
+
 from drake_quad.plants import scalar_math as sm
 
 # [m/s^2] lower bound on the thrust acceleration a_T used to invert Eq 4.44
@@ -25,9 +28,18 @@ from drake_quad.plants import scalar_math as sm
 MIN_THRUST_ACCELERATION = 1.0
 
 
+def _maximum(a, b):
+    """max(a, b); on Expression a symbolic max node, which evaluates each
+    argument once (an if-then-else evaluates one of them twice, and nested
+    ones blow the expression up exponentially)."""
+    if isinstance(a, Expression) or isinstance(b, Expression):
+        return _sym_max(a, b)
+    return sm.maximum(a, b)
+
+
 def clip(v, bound: float):
     """v limited to [-bound, bound], any scalar type."""
-    return -sm.maximum(-sm.maximum(v, -bound), -bound)
+    return -_maximum(-_maximum(v, -bound), -bound)
 
 
 def position_loop(x, ref, a_T, *, kpx, kdx, kpy, kdy, max_tilt):
@@ -43,7 +55,7 @@ def position_loop(x, ref, a_T, *, kpx, kdx, kpy, kdy, max_tilt):
     # Eq 4.45 (+ reference acceleration feedforward).
     ax = ref[14] + kpx * (ref[12] - px) + kdx * (ref[13] - dx)
     ay = ref[17] + kpy * (ref[15] - py) + kdy * (ref[16] - dy)
-    a_T = sm.maximum(a_T, MIN_THRUST_ACCELERATION)
+    a_T = _maximum(a_T, MIN_THRUST_ACCELERATION)
     s, c = sm.sin(psi), sm.cos(psi)
     # Eq 4.44 inverted (z-up).
     phi_r = (s * ax - c * ay) / a_T

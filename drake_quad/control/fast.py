@@ -1,0 +1,308 @@
+"""The ADRC closed loop evaluated in Drake's C++ (no Python at run time).
+
+The plant and the controller are the *same* Python functions as the
+TemplateSystems (:func:`drake_quad.plants.quadrotor.quadrotor_dynamics`,
+:func:`drake_quad.control.adrc.adrc_law`, the ESO matrices of
+:func:`drake_quad.control.adrc.eso_matrices`), evaluated once on symbolic
+Variables; Drake's ``SymbolicVectorSystem`` then evaluates the expressions in
+C++. Wind (SinusoidalWind: Sine + constant + Adder) and noise (SensorNoise:
+RandomSource + Gain + Adder) are C++ already.
+
+``SymbolicVectorSystem`` has one input port, so each is wrapped in a small
+Diagram with a Multiplexer in front, exposing the same ports as the Python
+systems (``QuadrotorPlant``: ``U``, ``wind`` -> ``state``; ``AdrcController``:
+``state``, ``reference`` -> ``U_command``, ``estimated_state``,
+``total_disturbance``, ``attitude_setpoint``). Both SymbolicVectorSystems have
+state (a stateless one in a continuous diagram aborts, DRAKE_NOTES).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.symbolic import MakeVectorVariable
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig, Simulator, SimulatorConfig)
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    ConstantVectorSource, Demultiplexer, Multiplexer, SymbolicVectorSystem,
+    ZeroOrderHold)
+
+from drake_quad.control.adrc import (
+    AdrcController, adrc_law, discretize_eso, eso_matrices,
+    estimated_state_and_disturbance)
+from drake_quad.control.gains import AdrcGains, LandingAdrcGains
+from drake_quad.control.model import ControllerModel
+from drake_quad.control.reference import ACTUATED, REFERENCE_SIZE, STATE_INDEX
+from drake_quad.plants.disturbances import (
+    NoiseParams, SensorNoise, SinusoidalWind, WindParams)
+from drake_quad.plants.quadrotor import (
+    PlantConfig, QuadrotorPlant, quadrotor_dynamics)
+
+
+class SymbolicQuadrotorPlant(Diagram):
+    """Plant A or B (Eq 4.1/4.2) as a C++ SymbolicVectorSystem built from
+    ``quadrotor_dynamics``.
+
+    .. pydrake_system::
+
+        name: SymbolicQuadrotorPlant
+        input_ports:
+        - U
+        - wind (Plant B)
+        output_ports:
+        - state
+
+    Same meaning as :class:`drake_quad.plants.QuadrotorPlant` with
+    ``Omega_r`` computed from U (Eq 3.8), the payload fixed at
+    ``config.payload_attached`` and no external force. ``wind`` must be
+    connected (Plant B); use a zero source for no wind.
+    """
+
+    def __init__(self, *, config: PlantConfig | None = None):
+        super().__init__()
+        config = PlantConfig() if config is None else config
+        self.config = config
+        model_b = config.model == "B"
+        n_u = 10 if model_b else 4
+        x = MakeVectorVariable(12, "x")
+        u = MakeVectorVariable(n_u, "u")
+        kwargs = {}
+        if model_b:
+            kwargs = dict(wind=list(u[4:]),
+                          payload=1.0 if config.payload_attached else 0.0)
+        f = quadrotor_dynamics(
+            list(x), list(u[:4]), config.parameter_vector().tolist(),
+            model_b=model_b, ground_contact=config.ground_contact, **kwargs)
+        b = DiagramBuilder()
+        svs = b.AddNamedSystem("dynamics", SymbolicVectorSystem(
+            state=x, input=u, dynamics=np.array(f), output=x))
+        self.dynamics = svs
+        if model_b:
+            mux = b.AddNamedSystem("inputs", Multiplexer([4, 6]))
+            b.Connect(mux.get_output_port(), svs.get_input_port())
+            b.ExportInput(mux.get_input_port(0), "U")
+            b.ExportInput(mux.get_input_port(1), "wind")
+        else:
+            b.ExportInput(svs.get_input_port(), "U")
+        b.ExportOutput(svs.get_output_port(), "state")
+        b.BuildInto(self)
+
+    def SetState(self, root_context, state) -> None:
+        """Sets the 12 plant states in the diagram's root context."""
+        self.dynamics.GetMyMutableContextFromRoot(
+            root_context).SetContinuousState(np.asarray(state, float))
+
+
+class FastAdrcController(Diagram):
+    """:class:`AdrcController` as a C++ SymbolicVectorSystem (same law).
+
+    .. pydrake_system::
+
+        name: FastAdrcController
+        input_ports:
+        - state
+        - reference
+        output_ports:
+        - U_command
+        - estimated_state
+        - total_disturbance
+        - attitude_setpoint
+
+    Ports, options and defaults as :class:`AdrcController`. ``period`` None:
+    identical to ``AdrcController(period=None)``. ``period`` > 0: the law's
+    output (U, v, set-points) passes a C++ ZeroOrderHold and the continuous
+    ESO integrates the held v (a discrete SymbolicVectorSystem aborts in a
+    continuous diagram, so the ESO stays continuous; with the measurement
+    continuous instead of sampled this differs from ``AdrcController``'s
+    exact-ZOH update by O(period)).
+    """
+
+    def __init__(self, *, plant_config: PlantConfig | None = None,
+                 gains: AdrcGains | None = None,
+                 landing: LandingAdrcGains | None = None,
+                 use_position_loop: bool = True,
+                 period: float | None = 0.001,
+                 acceleration_feedforward: bool = True,
+                 initial_state=None):
+        super().__init__()
+        # The Python system validates the arguments and holds the defaults.
+        ref_sys = AdrcController(
+            plant_config=plant_config, gains=gains, landing=landing,
+            use_position_loop=use_position_loop, period=period,
+            acceleration_feedforward=acceleration_feedforward,
+            initial_state=initial_state)
+        self.period = period
+        self._ref_sys = ref_sys
+        model = ControllerModel.from_plant_config(ref_sys.plant_config)
+        A, By, Bv, layout = eso_matrices(ref_sys.gains, landing)
+        self.layout = layout
+        n = layout.size
+        n_held = 0 if period is None else 4
+        u = MakeVectorVariable(12 + REFERENCE_SIZE + n_held, "u")
+        xm, ref = list(u[:12]), list(u[12:12 + REFERENCE_SIZE])
+        z = MakeVectorVariable(n, "z")
+        eso = list(z)
+        U, v, att = adrc_law(
+            xm, ref, eso, layout, model, ref_sys.gains, landing=landing,
+            use_position_loop=use_position_loop,
+            acceleration_feedforward=acceleration_feedforward)
+        y = [xm[0], xm[2], xm[4], xm[6]]
+        est, dist = estimated_state_and_disturbance(xm, eso, layout)
+        # Discrete: the ESO integrates the *held* virtual control (fed back
+        # from the zero-order hold), as the plant feels the held U.
+        v_eso = list(v) if period is None else list(u[12 + REFERENCE_SIZE:])
+        dyn = A.dot(np.array(eso)) + By.dot(np.array(y)) \
+            + Bv.dot(np.array(v_eso))
+        out = list(U) + list(v) + list(att) + list(est) + list(dist)
+        svs = SymbolicVectorSystem(state=z, input=u, dynamics=dyn,
+                                   output=np.array(out))
+        x0 = ref_sys.initial_eso_state(ref_sys._kwargs["initial_state"])
+        b = DiagramBuilder()
+        self.law = b.AddNamedSystem("adrc_law", svs)
+        mux = b.AddNamedSystem("inputs", Multiplexer(
+            [12, REFERENCE_SIZE] + ([4] if period else [])))
+        b.Connect(mux.get_output_port(), svs.get_input_port())
+        b.ExportInput(mux.get_input_port(0), "state")
+        b.ExportInput(mux.get_input_port(1), "reference")
+        if period is None:
+            demux = b.AddNamedSystem("outputs", Demultiplexer([4, 4, 2, 12, 6]))
+            b.Connect(svs.get_output_port(), demux.get_input_port())
+            held = demux
+        else:
+            split = b.AddNamedSystem("split", Demultiplexer([10, 18]))
+            b.Connect(svs.get_output_port(), split.get_input_port())
+            zoh = b.AddNamedSystem("zero_order_hold", ZeroOrderHold(
+                period, 10))
+            b.Connect(split.get_output_port(0), zoh.get_input_port())
+            hold_demux = b.AddNamedSystem("held", Demultiplexer([4, 4, 2]))
+            b.Connect(zoh.get_output_port(), hold_demux.get_input_port())
+            b.Connect(hold_demux.get_output_port(1), mux.get_input_port(2))
+            est_demux = b.AddNamedSystem("estimates", Demultiplexer([12, 6]))
+            b.Connect(split.get_output_port(1), est_demux.get_input_port())
+            self.zoh = zoh
+            self._zoh_x0 = np.array([model.m * model.g] + [0.0] * 9)
+        if period is None:
+            b.ExportOutput(demux.get_output_port(0), "U_command")
+            b.ExportOutput(demux.get_output_port(3), "estimated_state")
+            b.ExportOutput(demux.get_output_port(4), "total_disturbance")
+            b.ExportOutput(demux.get_output_port(2), "attitude_setpoint")
+        else:
+            b.ExportOutput(hold_demux.get_output_port(0), "U_command")
+            b.ExportOutput(est_demux.get_output_port(0), "estimated_state")
+            b.ExportOutput(est_demux.get_output_port(1), "total_disturbance")
+            b.ExportOutput(hold_demux.get_output_port(2), "attitude_setpoint")
+        b.BuildInto(self)
+        self._x0 = np.asarray(x0, dtype=float)
+
+    def SetInitialEstimate(self, root_context, state,
+                           total_disturbance=None) -> None:
+        """ESO estimates ``state`` (12) and ``total_disturbance`` (4); the
+        hold (discrete) starts at the hover thrust."""
+        ctx = self.law.GetMyMutableContextFromRoot(root_context)
+        ctx.SetContinuousState(self._ref_sys.initial_eso_state(
+            np.asarray(state, float), total_disturbance))
+        if self.period is not None:
+            self.zoh.GetMyMutableContextFromRoot(root_context) \
+                .SetDiscreteState(0, self._zoh_x0)
+
+
+def MakeAdrcClosedLoop(*, plant_config: PlantConfig | None = None,
+                       gains: AdrcGains | None = None,
+                       landing: LandingAdrcGains | None = None,
+                       reference=None,
+                       wind: WindParams | None = WindParams(),
+                       noise: NoiseParams | None = NoiseParams(),
+                       period: float | None = 0.001,
+                       use_position_loop: bool = True,
+                       fast: bool = True) -> Diagram:
+    """Plant + ADRC + wind + noise, named like the thesis's Fig 6.7x model.
+
+    ``fast=True``: all C++ (:class:`SymbolicQuadrotorPlant`,
+    :class:`FastAdrcController`); ``fast=False``: the Python
+    ``QuadrotorPlant`` and ``AdrcController`` with the same wiring.
+    ``reference``: a constant 18-vector (default Section 6.2: z = x = y =
+    5 m, roll/pitch/yaw 5 degrees). ``wind``/``noise`` None: left out.
+    Exported outputs: ``state``, ``measured_state``, ``U_command``,
+    ``estimated_state``, ``total_disturbance``. Subsystems: ``plant``,
+    ``adrc``, ``reference``, ``wind``, ``sensor_noise``.
+    """
+    from drake_quad.control.reference import make_reference
+    plant_config = PlantConfig() if plant_config is None else plant_config
+    if reference is None:
+        d5 = np.radians(5.0)
+        reference = make_reference(z=5.0, x=5.0, y=5.0, phi=d5, theta=d5,
+                                   psi=d5)
+    reference = np.asarray(reference, dtype=float)
+    if reference.shape != (REFERENCE_SIZE,):
+        raise ValueError(f"reference must have {REFERENCE_SIZE} entries, got "
+                         f"shape {reference.shape}")
+    b = DiagramBuilder()
+    if fast:
+        plant = b.AddNamedSystem("plant",
+                                 SymbolicQuadrotorPlant(config=plant_config))
+        ctl = b.AddNamedSystem("adrc", FastAdrcController(
+            plant_config=plant_config, gains=gains, landing=landing,
+            period=period, use_position_loop=use_position_loop))
+    else:
+        plant = b.AddNamedSystem("plant", QuadrotorPlant(plant_config))
+        ctl = b.AddNamedSystem("adrc", AdrcController(
+            plant_config=plant_config, gains=gains, landing=landing,
+            period=period, use_position_loop=use_position_loop))
+    ref = b.AddNamedSystem("reference", ConstantVectorSource(reference))
+    b.Connect(ref.get_output_port(), ctl.GetInputPort("reference"))
+    b.Connect(ctl.GetOutputPort("U_command"), plant.GetInputPort("U"))
+    if plant_config.model == "B":
+        if wind is not None:
+            w = b.AddNamedSystem("wind", SinusoidalWind(params=wind))
+        else:
+            w = b.AddNamedSystem("wind", ConstantVectorSource(np.zeros(6)))
+        b.Connect(w.get_output_port(), plant.GetInputPort("wind"))
+    if noise is not None:
+        sn = b.AddNamedSystem("sensor_noise", SensorNoise(params=noise))
+        b.Connect(plant.GetOutputPort("state"), sn.GetInputPort("state"))
+        measured = sn.GetOutputPort("measured_state")
+    else:
+        measured = plant.GetOutputPort("state")
+    b.Connect(measured, ctl.GetInputPort("state"))
+    b.ExportOutput(plant.GetOutputPort("state"), "state")
+    b.ExportOutput(measured, "measured_state")
+    for name in ("U_command", "estimated_state", "total_disturbance"):
+        b.ExportOutput(ctl.GetOutputPort(name), name)
+    diagram = b.Build()
+    diagram.set_name("adrc_closed_loop")
+    return diagram
+
+
+def MakeFastAdrcClosedLoop(**kwargs) -> Diagram:
+    """:func:`MakeAdrcClosedLoop` with ``fast=True`` (all C++)."""
+    kwargs["fast"] = True
+    return MakeAdrcClosedLoop(**kwargs)
+
+
+def set_closed_loop_state(diagram: Diagram, context, state,
+                          seed: int | None = 0) -> None:
+    """Seeds the noise, then puts the plant at ``state`` with the ESO
+    estimating it (zero disturbance estimates), for either version."""
+    from pydrake.common import RandomGenerator
+    if seed is not None:
+        diagram.SetRandomContext(context, RandomGenerator(seed))
+    plant = diagram.GetSubsystemByName("plant")
+    ctl = diagram.GetSubsystemByName("adrc")
+    state = np.asarray(state, dtype=float)
+    if isinstance(plant, SymbolicQuadrotorPlant):
+        plant.SetState(context, state)
+    else:
+        plant.GetMyMutableContextFromRoot(context).SetContinuousState(state)
+    ctl.SetInitialEstimate(context, state)
+
+
+def simulate_fixed_step(diagram: Diagram, context, duration: float, *,
+                        step: float = 0.001, scheme: str = "runge_kutta3"):
+    """Advances ``context`` by ``duration`` with a fixed-step integrator."""
+    sim = Simulator(diagram, context)
+    ApplySimulatorConfig(SimulatorConfig(
+        integration_scheme=scheme, max_step_size=step,
+        use_error_control=False), sim)
+    sim.Initialize()
+    sim.AdvanceTo(context.get_time() + duration)
+    return sim
