@@ -16,8 +16,20 @@ def diagrams_dir() -> pathlib.Path:
 
 
 def is_closed_loop_scenario(path: pathlib.Path) -> bool:
-    """True for the closed-loop scenarios (not trajopt_*, mission*, vision_*)."""
-    return not path.stem.startswith(_NON_CLOSED_LOOP)
+    """True for the closed-loop scenarios: not trajopt_*, mission*, vision_*,
+    and every top-level key a field of :class:`Scenario` (other helpers keep
+    their own YAML formats in diagrams/ too)."""
+    import dataclasses
+
+    from drake_quad.scenario.scenario import Scenario
+    if path.stem.startswith(_NON_CLOSED_LOOP):
+        return False
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        return False
+    fields = {f.name for f in dataclasses.fields(Scenario)}
+    return isinstance(data, dict) and bool(data) and set(data) <= fields
 
 
 def list_scenarios(directory: pathlib.Path | None = None

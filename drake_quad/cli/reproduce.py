@@ -1,0 +1,66 @@
+"""``drake-quad reproduce --out DIR``: regenerates every thesis figure that
+exists so far and writes report.md / report.html (figure, claim, check).
+
+Entries come from drake_quad.analysis.reproduce_chapter6 (the controller
+figures of Chapter 6) and from every ``drake_quad/<subpkg>/reproduce.py``
+that defines ``reproduce(out_dir, quick) -> list[dict]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pathlib
+import pkgutil
+import sys
+
+import drake_quad
+
+# Always first: the Chapter 6 controller figures.
+CORE = ("drake_quad.analysis.reproduce_chapter6",)
+
+
+def reproduce_modules() -> list[str]:
+    """Every module that contributes entries, Chapter 6 first."""
+    names = list(CORE)
+    for info in pkgutil.iter_modules(drake_quad.__path__):
+        if not info.ispkg:
+            continue
+        mod = f"drake_quad.{info.name}.reproduce"
+        if importlib.util.find_spec(mod) is not None:
+            names.append(mod)
+    return names
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=pathlib.Path,
+                        default=pathlib.Path("out/reproduce"))
+    parser.add_argument("--quick", action="store_true",
+                        help="short runs (smoke test)")
+    parser.add_argument("--only", default=None,
+                        help="comma-separated module names to run, e.g. "
+                             "drake_quad.analysis.reproduce_chapter6")
+
+
+def run(args) -> int:
+    from drake_quad.analysis.report import write_report
+    modules = reproduce_modules()
+    if args.only:
+        wanted = [m.strip() for m in args.only.split(",") if m.strip()]
+        unknown = [m for m in wanted if m not in modules]
+        if unknown:
+            raise ValueError(f"--only: unknown module(s) {unknown}; "
+                             f"available: {modules}")
+        modules = wanted
+    args.out.mkdir(parents=True, exist_ok=True)
+    entries = []
+    for name in modules:
+        fn = getattr(importlib.import_module(name), "reproduce", None)
+        if fn is None:
+            continue
+        rows = fn(args.out, args.quick)
+        print(f"{name}: {len(rows)} figures", file=sys.stderr)
+        entries += rows
+    md, html = write_report(entries, args.out)
+    print(f"wrote {md} and {html} ({len(entries)} figures)")
+    return 0
