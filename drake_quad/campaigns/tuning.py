@@ -172,6 +172,10 @@ class SolverOptions:
     finite_difference_step: float = 2e-3
     # [-] weight of the effort term in the objective.
     effort_weight: float = 0.0
+    # "ise": after reaching the envelope, minimise the tracking error inside
+    # it (a unique answer); "feasibility": stop as soon as every bound is met
+    # (what SDO does when the requirements are bounds only).
+    objective: str = "ise"
 
     def __post_init__(self):
         o = "solver"
@@ -180,6 +184,7 @@ class SolverOptions:
         check_number(o, "finite_difference_step", self.finite_difference_step,
                      1e-6, 0.1)
         check_number(o, "effort_weight", self.effort_weight, 0.0, 1e3)
+        check_choice(o, "objective", self.objective, ("ise", "feasibility"))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -484,6 +489,9 @@ class _Evaluator:
         return np.array(cols).T
 
 
+_INNER_MARGIN = 1e-3
+
+
 def tune(problem: TuningProblem, *, pool, progress=None,
          table_gains: dict | None = None) -> TuningResult:
     """Runs SLSQP from the initial gains. ``pool`` is an open
@@ -503,6 +511,17 @@ def tune(problem: TuningProblem, *, pool, progress=None,
                         "simulations": ev.simulations})
         if progress:
             progress(len(history) - 1, J, float(np.min(m)), history[-1]["gains"])
+
+    def record_and_stop(x):
+        # SLSQP with finite-difference gradients can keep re-trying line
+        # searches at a converged point: stop when an iteration no longer
+        # moves the gains (relative change < tolerance) at a feasible point.
+        previous = history[-1]["gains"]
+        record(x)
+        current = history[-1]["gains"]
+        moved = max(abs(current[n] / previous[n] - 1.0) for n in current)
+        if moved < problem.solver.tolerance and history[-1]["worst_margin"] >= 0:
+            raise StopIteration
 
     record(x0)
     messages = []
@@ -529,17 +548,25 @@ def tune(problem: TuningProblem, *, pool, progress=None,
             options={"maxiter": maxiter, "ftol": 1e-6})
         x = np.clip(res1.x[:n], 0.0, 1.0)
         messages.append(f"phase 1 (feasibility): {res1.message}")
-    nit1 = len(history) - 1
-    if float(np.min(ev.get(x)[1])) >= 0:
+    if problem.solver.objective == "feasibility":
+        xr = x
+        if float(np.min(ev.get(x)[1])) < 0:
+            messages.append("no feasible gains found")
+    elif float(np.min(ev.get(x)[1])) >= 0:
         res = minimize(
             lambda x: ev.get(x)[0], x, method="SLSQP",
             jac=lambda x: ev.gradient(x, 0).ravel(),
             bounds=[(0.0, 1.0)] * len(x0),
-            constraints=[{"type": "ineq", "fun": lambda x: ev.get(x)[1],
+            # A small inner margin keeps SLSQP's slightly infeasible end
+            # points (its constraints are linearised) inside the envelope.
+            constraints=[{"type": "ineq",
+                          "fun": lambda x: ev.get(x)[1] - _INNER_MARGIN,
                           "jac": lambda x: ev.gradient(x, 1)}],
-            callback=record,
+            callback=record_and_stop,
             options={"maxiter": maxiter, "ftol": problem.solver.tolerance})
-        messages.append(f"phase 2 (objective): {res.message}")
+        msg = ("converged (gains stopped moving)" if "StopIteration" in
+               str(res.message) else str(res.message))
+        messages.append(f"phase 2 (objective): {msg}")
         # SLSQP may end on a slightly infeasible point: keep the best
         # feasible point it visited.
         feasible = [k for k, (J_, m_, r_) in ev.cache.items()
