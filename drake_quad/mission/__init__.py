@@ -1,0 +1,21 @@
+"""The mission of thesis Chapter 5: a hybrid supervisor (Figs 5.1-5.3) that
+deploys sensor capsules (5.2.1) and retrieves them (5.2.2) with the camera in
+the loop (5.4.5), the capsule as a physical object, and the mission diagram.
+
+- :mod:`drake_quad.mission.modes`: the finite-state automaton's modes and the
+  controller-mode codes of the ``controller_mode`` port.
+- :mod:`drake_quad.mission.supervisor`: :class:`Supervisor` (LeafSystem),
+  :class:`SupervisorParams`, :class:`MissionPlan`.
+- :mod:`drake_quad.mission.capsule`: :class:`SensorCapsules` (LeafSystem).
+- :mod:`drake_quad.mission.planning`: visiting order of survey points.
+- :mod:`drake_quad.mission.diagram`: ``MakeMissionDiagram(scenario)``.
+- :mod:`drake_quad.mission.scenario`: the YAML schema (``MissionScenario``).
+- :mod:`drake_quad.mission.run`: run a mission and write its report.
+"""
+
+from drake_quad.mission.modes import ControllerMode, Mode  # noqa: F401
+from drake_quad.mission.supervisor import (  # noqa: F401
+    MissionPlan, Supervisor, SupervisorParams, landing_gamma, quintic)
+from drake_quad.mission.capsule import (  # noqa: F401
+    CapsuleStatus, SensorCapsules, capsule_fall_derivatives, in_zone_of_reach)
+from drake_quad.mission.planning import plan_order  # noqa: F401

@@ -1,0 +1,385 @@
+"""The sensor capsules as physical objects (thesis 5.2, Eq 5.1, Section 6.1).
+
+Each capsule is in one of four states:
+
+- ``IN_HAND``: carried; it moves with the vehicle and the plant flies with the
+  capsule's mass (``payload_attached`` = 1, m-bar = 2.0 kg);
+- ``FALLING``: released at a rising edge of ``release``; a point mass under
+  gravity and quadratic drag, starting from the hand's position with the
+  vehicle's velocity; ``payload_attached`` drops to 0 at that instant (when
+  no other capsule is carried);
+- ``ON_GROUND``: it hit z = 0; the impact time, point and speed are recorded;
+- ``COUPLED``: grasped on the ground (the fingers closed while it lay inside
+  the zone of reach of Eq 5.1 and the arm was extended); it is still held by
+  the soil, which pulls the vehicle down with the 0.98 N of Eq 6.1
+  (``external_force`` = [0, 0, -0.98]) until the vehicle has risen
+  ``breakout_height`` above its grasp altitude; then it is ``IN_HAND`` again.
+
+Several capsules may be carried at once (a spread mission: the vehicle
+carries a magazine; the plant's payload port knows only "capsule on board or
+not", so the magazine's mass is that of one capsule, a documented limit).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+
+from drake_quad.plants.parameters import CapsuleParams, _check
+
+
+class CapsuleStatus(enum.IntEnum):
+    IN_HAND = 0
+    FALLING = 1
+    ON_GROUND = 2
+    COUPLED = 3
+
+
+def in_zone_of_reach(offset_xy, zeta: float) -> bool:
+    """Eq 5.1: x^T Lambda^-1 x <= 1 with Lambda = diag(zeta^2, zeta^2) (the
+    thesis writes Lambda = diag(zeta1, zeta2) and calls the set a circle of
+    radius zeta, which needs the squares), i.e. |x| <= zeta."""
+    x = np.asarray(offset_xy, float)
+    Lam_inv = np.diag([1.0 / zeta**2, 1.0 / zeta**2])
+    return bool(x @ Lam_inv @ x <= 1.0 + 1e-12)
+
+
+def capsule_fall_derivatives(v, *, mass, gravity, drag_k):
+    """p' = v, v' = g - (k/m) |v| v (quadratic drag, k = rho Cd A / 2)."""
+    vx, vy, vz = v
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    c = drag_k * speed / mass
+    return [vx, vy, vz, -c * vx, -c * vy, -gravity - c * vz]
+
+
+@dataclass(frozen=True, kw_only=True)
+class CapsuleWorld:
+    """Physics around the capsules (project choices unless cited)."""
+    # [kg/m^3] air density (ISA sea level).
+    air_density: float = 1.225
+    # [m/s^2] gravity (Table 6.1).
+    gravity: float = 9.81
+    # [N] downward pull of the soil on the grasped capsule (Eq 6.1: 0.98 N).
+    coupling_force: float = 0.98
+    # [m] rise of the vehicle above its grasp altitude that pulls the capsule
+    # out of the soil (breaks the coupling).
+    breakout_height: float = 0.02
+    # [m] zone-of-reach radius zeta (Eq 5.1, 0.12 m).
+    reach_radius: float = 0.12
+    # [m] arm stroke above which the open hand surrounds a capsule on the
+    # ground (the supervisor extends 0.10 m, Section 6.4.4).
+    grasp_min_stroke: float = 0.08
+    # [m] the body must be this low (landed: skid height 0.15 m + margin).
+    grasp_max_altitude: float = 0.25
+    # [Hz] rate of the attachment logic (release/grasp edges, impacts).
+    rate_hz: float = 200.0
+
+    def __post_init__(self):
+        for name in ("air_density", "gravity", "coupling_force",
+                     "breakout_height", "reach_radius", "grasp_min_stroke",
+                     "grasp_max_altitude", "rate_hz"):
+            _check("CapsuleWorld", name, getattr(self, name), lo=0.0,
+                   hi=1e4)
+        _check("CapsuleWorld", "rate_hz", self.rate_hz, lo=1.0, hi=1e4)
+
+
+# Discrete record per capsule.
+_STATUS, _T_IMP, _X_IMP, _Y_IMP, _V_IMP, _T_GRASP, _D_GRASP, _Z_GRASP = \
+    range(8)
+_NREC = 8
+# Globals after the records.
+_PREV_RELEASE, _PREV_GRIPPER, _GRASPED = range(3)
+
+
+class SensorCapsules(LeafSystem):
+    """The sensor capsules: carried, falling, on the ground, or grasped.
+
+    .. pydrake_system::
+
+        name: SensorCapsules
+        input_ports:
+        - state
+        - release
+        - gripper_command
+        - arm_state (optional)
+        output_ports:
+        - payload_attached
+        - external_force
+        - holding
+        - status
+        - capsule_0_position
+        - ...
+        - capsule_{n-1}_position
+
+    - ``state`` (12): the *true* vehicle state (the capsule is a real object).
+    - ``release`` (1): a rising edge through 0.5 releases the lowest-index
+      carried capsule.
+    - ``gripper_command`` (1): 1 = closed. A rising edge (closing) grasps the
+      nearest capsule on the ground inside the zone of reach (Eq 5.1), if the
+      arm is extended and the vehicle is landed. Opening drops a grasped one.
+    - ``arm_state`` (2): stroke [m], rate. Disconnected: counts as extended.
+    - ``payload_attached`` (1): 1 if a capsule is carried or grasped (plant
+      input of the same name).
+    - ``external_force`` (3, N, world): [0, 0, -coupling_force] while a
+      grasped capsule is still held by the soil, else 0 (plant input).
+    - ``holding`` (1): the hand's proximity sensor: 1 if the capsule taken at
+      the last closing is in the hand (grasped or lifted).
+    - ``status`` (n): :class:`CapsuleStatus` codes.
+    - ``capsule_i_position`` (3, m): base centre p_WS of capsule i (for
+      ``vision.scene.CapsuleGeometry``, an upright capsule).
+
+    The continuous state holds [p (3), v (3)] per capsule; only falling
+    capsules move. The attachment logic is a periodic unrestricted update at
+    ``world.rate_hz``; an impact found between two updates is interpolated
+    back to z = 0.
+    """
+
+    def __init__(self, *, n: int = 1, initial_positions=None,
+                 params: CapsuleParams = CapsuleParams(),
+                 world: CapsuleWorld = CapsuleWorld()):
+        """``initial_positions``: None (all carried) or a list of n entries,
+        each None (carried) or (x, y) of a capsule lying on the ground."""
+        super().__init__()
+        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 64:
+            raise ValueError(f"SensorCapsules.n = {n!r}; allowed: an integer "
+                             "in [1, 64]")
+        if initial_positions is not None and len(initial_positions) != n:
+            raise ValueError(
+                f"SensorCapsules.initial_positions has "
+                f"{len(initial_positions)} entries; need n = {n}")
+        self.n = n
+        self.params = params
+        self.world = world
+        # Quadratic drag constant of the capsule falling axially: rho Cd A/2.
+        area = math.pi * params.body_radius ** 2
+        self._drag_k = 0.5 * world.air_density * params.drag_coefficient * area
+        self._state_port = self.DeclareVectorInputPort("state", 12)
+        self._release_port = self.DeclareVectorInputPort("release", 1)
+        self._gripper_port = self.DeclareVectorInputPort("gripper_command", 1)
+        self._arm_port = self.DeclareVectorInputPort("arm_state", 2)
+
+        xc = np.zeros(6 * n)
+        rec = np.full(_NREC * n + 3, np.nan)
+        for i in range(n):
+            pos = None if initial_positions is None else initial_positions[i]
+            rec[_NREC * i + _STATUS] = (CapsuleStatus.IN_HAND if pos is None
+                                        else CapsuleStatus.ON_GROUND)
+            if pos is not None:
+                xc[6 * i:6 * i + 3] = (float(pos[0]), float(pos[1]), 0.0)
+        g0 = _NREC * n
+        rec[g0 + _PREV_RELEASE] = 0.0
+        rec[g0 + _PREV_GRIPPER] = 1.0
+        rec[g0 + _GRASPED] = -1.0
+        self._g0 = g0
+        self._xc_index = self.DeclareContinuousState(BasicVector(xc), 0, 0,
+                                                     6 * n)
+        self._xd_index = self.DeclareDiscreteState(rec)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(
+            1.0 / world.rate_hz, 0.0, self._update)
+
+        xd = {self.xd_ticket()}
+        self.DeclareVectorOutputPort("payload_attached", 1,
+                                     self._calc_payload,
+                                     prerequisites_of_calc=xd)
+        self.DeclareVectorOutputPort("external_force", 3, self._calc_force,
+                                     prerequisites_of_calc=xd)
+        self.DeclareVectorOutputPort("holding", 1, self._calc_holding,
+                                     prerequisites_of_calc=xd)
+        self.DeclareVectorOutputPort("status", n, self._calc_status,
+                                     prerequisites_of_calc=xd)
+        self._position_ports = []
+        for i in range(n):
+            self._position_ports.append(self.DeclareVectorOutputPort(
+                f"capsule_{i}_position", 3,
+                lambda context, output, i=i: self._calc_position(
+                    context, output, i),
+                prerequisites_of_calc={self.xc_ticket(), self.xd_ticket(),
+                                       self.input_port_ticket(
+                                           self._state_port.get_index())}))
+
+    # ------------------------------------------------------------ helpers
+    def _rec(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._xd_index).value()
+
+    def _statuses(self, rec):
+        return [int(rec[_NREC * i + _STATUS]) for i in range(self.n)]
+
+    def hand_position(self, state) -> np.ndarray:
+        """[m] Where a carried capsule's base is: attach_depth below the body
+        origin along the body z axis."""
+        phi, th, psi = state[0], state[2], state[4]
+        # Third column of R_WB = Rz(psi) Ry(theta) Rx(phi).
+        bz = np.array([
+            math.cos(phi) * math.sin(th) * math.cos(psi)
+            + math.sin(phi) * math.sin(psi),
+            math.cos(phi) * math.sin(th) * math.sin(psi)
+            - math.sin(phi) * math.cos(psi),
+            math.cos(phi) * math.cos(th)])
+        return (np.array([state[8], state[10], state[6]])
+                - self.params.attach_depth * bz)
+
+    # ------------------------------------------------------------ dynamics
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        xc = context.get_continuous_state_vector().value()
+        rec = self._rec(context)
+        d = np.zeros(6 * self.n)
+        for i in range(self.n):
+            if int(rec[_NREC * i + _STATUS]) == CapsuleStatus.FALLING:
+                d[6 * i:6 * i + 6] = capsule_fall_derivatives(
+                    xc[6 * i + 3:6 * i + 6], mass=self.params.mass,
+                    gravity=self.world.gravity, drag_k=self._drag_k)
+        derivatives.get_mutable_vector().SetFromVector(d)
+
+    def _update(self, context, state):
+        w = self.world
+        rec = self._rec(context).copy()
+        xc = context.get_continuous_state_vector().CopyToVector()
+        x = self._state_port.Eval(context)
+        release = self._release_port.Eval(context)[0] > 0.5
+        gripper = self._gripper_port.Eval(context)[0] > 0.5
+        arm_q = (self._arm_port.Eval(context)[0]
+                 if self._arm_port.HasValue(context) else math.inf)
+        t = context.get_time()
+        g0 = self._g0
+        prev_release = rec[g0 + _PREV_RELEASE] > 0.5
+        prev_gripper = rec[g0 + _PREV_GRIPPER] > 0.5
+        grasped = int(rec[g0 + _GRASPED])
+        status = self._statuses(rec)
+        hand = self.hand_position(x)
+        v_W = np.array([x[9], x[11], x[7]])
+
+        # Impacts of falling capsules (interpolated back to z = 0).
+        for i in range(self.n):
+            if status[i] != CapsuleStatus.FALLING:
+                continue
+            p, v = xc[6 * i:6 * i + 3], xc[6 * i + 3:6 * i + 6]
+            if p[2] > 0.0:
+                continue
+            tau = p[2] / v[2] if v[2] < 0.0 else 0.0   # time since impact
+            p_imp = p - v * tau
+            v_imp = v + np.array([0.0, 0.0, w.gravity]) * tau
+            r = _NREC * i
+            rec[r + _STATUS] = CapsuleStatus.ON_GROUND
+            rec[r + _T_IMP] = t - tau
+            rec[r + _X_IMP], rec[r + _Y_IMP] = p_imp[0], p_imp[1]
+            rec[r + _V_IMP] = float(np.linalg.norm(v_imp))
+            xc[6 * i:6 * i + 6] = (p_imp[0], p_imp[1], 0.0, 0.0, 0.0, 0.0)
+            status[i] = CapsuleStatus.ON_GROUND
+
+        # Release: rising edge -> lowest-index carried capsule falls.
+        if release and not prev_release:
+            for i in range(self.n):
+                if status[i] == CapsuleStatus.IN_HAND and i != grasped:
+                    rec[_NREC * i + _STATUS] = CapsuleStatus.FALLING
+                    xc[6 * i:6 * i + 3] = hand
+                    xc[6 * i + 3:6 * i + 6] = v_W
+                    status[i] = CapsuleStatus.FALLING
+                    break
+
+        # Gripper closing: grasp the nearest capsule inside the ZOR.
+        if gripper and not prev_gripper:
+            landed = x[6] < w.grasp_max_altitude
+            extended = arm_q >= w.grasp_min_stroke
+            best, best_d = -1, math.inf
+            for i in range(self.n):
+                if status[i] != CapsuleStatus.ON_GROUND:
+                    continue
+                off = xc[6 * i:6 * i + 2] - np.array([x[8], x[10]])
+                dist = float(np.hypot(*off))
+                if in_zone_of_reach(off, w.reach_radius) and dist < best_d:
+                    best, best_d = i, dist
+            if landed and extended and best >= 0:
+                r = _NREC * best
+                rec[r + _STATUS] = CapsuleStatus.COUPLED
+                rec[r + _T_GRASP], rec[r + _D_GRASP] = t, best_d
+                rec[r + _Z_GRASP] = x[6]
+                status[best] = CapsuleStatus.COUPLED
+                grasped = best
+        # Gripper opening: a grasped capsule is let go.
+        if not gripper and prev_gripper and grasped >= 0:
+            r = _NREC * grasped
+            if status[grasped] == CapsuleStatus.COUPLED:
+                rec[r + _STATUS] = CapsuleStatus.ON_GROUND
+            elif status[grasped] == CapsuleStatus.IN_HAND:
+                rec[r + _STATUS] = CapsuleStatus.FALLING
+                xc[6 * grasped:6 * grasped + 3] = hand
+                xc[6 * grasped + 3:6 * grasped + 6] = v_W
+            grasped = -1
+        # Breakout: the vehicle has pulled the capsule out of the soil.
+        if grasped >= 0 and int(rec[_NREC * grasped + _STATUS]) == \
+                CapsuleStatus.COUPLED:
+            if x[6] > rec[_NREC * grasped + _Z_GRASP] + w.breakout_height:
+                rec[_NREC * grasped + _STATUS] = CapsuleStatus.IN_HAND
+
+        rec[g0 + _PREV_RELEASE] = 1.0 if release else 0.0
+        rec[g0 + _PREV_GRIPPER] = 1.0 if gripper else 0.0
+        rec[g0 + _GRASPED] = float(grasped)
+        state.get_mutable_discrete_state(self._xd_index).SetFromVector(rec)
+        state.get_mutable_continuous_state().SetFromVector(xc)
+        return EventStatus.Succeeded()
+
+    # ------------------------------------------------------------ outputs
+    def _calc_payload(self, context, output):
+        st = self._statuses(self._rec(context))
+        on = any(s in (CapsuleStatus.IN_HAND, CapsuleStatus.COUPLED)
+                 for s in st)
+        output.SetAtIndex(0, 1.0 if on else 0.0)
+
+    def _calc_force(self, context, output):
+        st = self._statuses(self._rec(context))
+        f = -self.world.coupling_force if CapsuleStatus.COUPLED in st else 0.0
+        output.SetFromVector([0.0, 0.0, f])
+
+    def _calc_holding(self, context, output):
+        rec = self._rec(context)
+        g = int(rec[self._g0 + _GRASPED])
+        ok = g >= 0 and int(rec[_NREC * g + _STATUS]) in (
+            CapsuleStatus.COUPLED, CapsuleStatus.IN_HAND)
+        output.SetAtIndex(0, 1.0 if ok else 0.0)
+
+    def _calc_status(self, context, output):
+        output.SetFromVector(np.asarray(self._statuses(self._rec(context)),
+                                        float))
+
+    def _calc_position(self, context, output, i):
+        rec = self._rec(context)
+        if int(rec[_NREC * i + _STATUS]) == CapsuleStatus.IN_HAND:
+            output.SetFromVector(self.hand_position(
+                self._state_port.Eval(context)))
+        else:
+            output.SetFromVector(
+                context.get_continuous_state_vector().value()[6 * i:6 * i + 3])
+
+    # ------------------------------------------------------------ records
+    def records(self, context) -> list[dict]:
+        """Per capsule: status, impact (time, point, speed), grasp (time,
+        horizontal offset from the hand axis)."""
+        rec = self._rec(context)
+        out = []
+        for i in range(self.n):
+            r = rec[_NREC * i:_NREC * (i + 1)]
+
+            def num(v):
+                return None if not np.isfinite(v) else float(v)
+            out.append(dict(
+                index=i, status=CapsuleStatus(int(r[_STATUS])).name,
+                impact_time=num(r[_T_IMP]),
+                impact_point=(None if not np.isfinite(r[_X_IMP])
+                              else [float(r[_X_IMP]), float(r[_Y_IMP]), 0.0]),
+                impact_speed=num(r[_V_IMP]),
+                impact_energy=(None if not np.isfinite(r[_V_IMP]) else
+                               0.5 * self.params.mass * float(r[_V_IMP])**2),
+                grasp_time=num(r[_T_GRASP]),
+                grasp_offset=num(r[_D_GRASP])))
+        return out
+
+    def position_port(self, i: int):
+        return self._position_ports[i]
+
+
+__all__ = ["CapsuleStatus", "CapsuleWorld", "SensorCapsules",
+           "capsule_fall_derivatives", "in_zone_of_reach"]

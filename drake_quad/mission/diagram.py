@@ -1,0 +1,314 @@
+"""MakeMissionDiagram: the whole hybrid system of Fig 5.1 as one Drake Diagram.
+
+    supervisor.reference -> flight_controller (backstepping + position loop)
+                         -> landing_controller (ADRC, ESO b0 = G)
+    controller_selector (supervisor.controller_mode) -> mixer -> plant (B)
+    wind -> plant.wind;  plant.state -> sensor_noise -> controllers, supervisor
+    capsules (true state, release, gripper) -> plant.payload_attached,
+                                               plant.external_force
+    supervisor.arm_command -> arm_controller (PD, Eq 4.100) -> arm
+    scene_graph <- quadrotor_geometry, capsule_i_geometry, ground
+    eye_in_hand_camera -> capsule_vision (enabled = supervisor.camera_enabled)
+                       -> supervisor (capsule_position_W, valid, age)
+    logger_*: VectorLogSinks
+
+Every subsystem is named; :data:`LOGGERS` lists the loggers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.geometry import SceneGraph
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import LogVectorOutput
+
+from drake_quad.control import (
+    AdrcController, AdrcGains, ArmPdController, BacksteppingController,
+    LandingAdrcGains)
+from drake_quad.mission.capsule import CapsuleWorld, SensorCapsules
+from drake_quad.mission.modes import ControllerMode
+from drake_quad.mission.planning import plan_order
+from drake_quad.mission.scenario import (
+    MissionScenario, supervisor_params, validate)
+from drake_quad.mission.supervisor import MissionPlan, Supervisor
+from drake_quad.plants import (
+    NoiseParams, PlantConfig, PrismaticArm, QuadrotorPlant, RotorMixer,
+    SensorNoise, SinusoidalWind, WindParams)
+from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig
+from drake_quad.vision.capsule_vision import CapsuleVision
+from drake_quad.vision.scene import AddGround, CapsuleGeometry, VehicleGeometry
+
+LOGGERS = {
+    "logger_state": "plant.state: true state (12)",
+    "logger_measured_state": "state fed to controllers and supervisor (12)",
+    "logger_reference": "supervisor.reference (18)",
+    "logger_U": "mixer.U: achieved U1..U4 (4)",
+    "logger_mode": "supervisor.mode (1)",
+    "logger_controller_mode": "supervisor.controller_mode (1)",
+    "logger_camera_enabled": "supervisor.camera_enabled (1)",
+    "logger_capsule_status": "capsules.status (n)",
+    "logger_payload": "capsules.payload_attached (1)",
+    "logger_arm_state": "arm.arm_state (2)",
+    "logger_vision": "capsule_vision: position_W (3), valid, age",
+}
+
+
+class ControllerSelector(LeafSystem):
+    """Switches the applied U between the controllers (Fig 5.1's control
+    system acting on the decision block's choice).
+
+    .. pydrake_system::
+
+        name: ControllerSelector
+        input_ports:
+        - U_flight
+        - U_landing
+        - controller_mode
+        output_ports:
+        - U_command
+
+    ``controller_mode`` is a :class:`ControllerMode` code: FLIGHT passes
+    ``U_flight``, LANDING_ADRC passes ``U_landing``, MOTORS_OFF gives zero.
+    Direct feedthrough (the controllers are sampled, so no loop closes).
+    """
+
+    def __init__(self):
+        super().__init__()
+        self._flight = self.DeclareVectorInputPort("U_flight", 4)
+        self._landing = self.DeclareVectorInputPort("U_landing", 4)
+        self._mode = self.DeclareVectorInputPort("controller_mode", 1)
+        self.DeclareVectorOutputPort("U_command", 4, self._calc)
+
+    def _calc(self, context, output):
+        mode = int(self._mode.Eval(context)[0] + 0.5)
+        if mode == ControllerMode.FLIGHT:
+            output.SetFromVector(self._flight.Eval(context))
+        elif mode == ControllerMode.LANDING_ADRC:
+            output.SetFromVector(self._landing.Eval(context))
+        else:
+            output.SetFromVector(np.zeros(4))
+
+
+def mission_plan(scenario: MissionScenario) -> tuple[MissionPlan, dict]:
+    """The supervisor's plan (points in visiting order, stored points off by
+    epsilon) and a description of it for the report."""
+    pts = [tuple(p) for p in scenario.survey_points]
+    base = tuple(scenario.base)
+    order, length = plan_order(base, pts, method=scenario.order)
+    ex, ey = scenario.position_error
+    ordered = [pts[i] for i in order]
+    stored = [(x - ex, y - ey) for (x, y) in ordered]  # eps = (x,y)-(x*,y*)
+    plan = MissionPlan(
+        base_xy=base,
+        deploy_points=tuple(ordered) if scenario.deploy else (),
+        retrieve_points=tuple(stored) if scenario.retrieve else (),
+        cruise_altitude=scenario.cruise_altitude,
+        release_height=scenario.release_height)
+    return plan, dict(order=order, tour_length=length,
+                      survey_points=[list(p) for p in ordered],
+                      stored_points=[list(p) for p in stored])
+
+
+def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
+                       meshcat=None) -> Diagram:
+    """The mission diagram of ``scenario`` (validated; never mutated).
+
+    ``meshcat``: a Meshcat instance to add a MeshcatVisualizer to (its
+    publish period is ``scenario.meshcat_period``), or None.
+    """
+    scenario = MissionScenario() if scenario is None else scenario
+    validate(scenario)
+    plan, _ = mission_plan(scenario)
+    sp = supervisor_params(scenario)
+    config = PlantConfig(model="B", payload_attached=scenario.deploy)
+    period = 1.0 / scenario.controller_rate
+    n = len(scenario.survey_points)
+    # Thrust evidence of touchdown: the ground carries more than 20 % of
+    # the lighter vehicle's weight.
+    derived = dict(touchdown_thrust=0.8 * config.hover_thrust(False),
+                   skid_height=config.quad.skid_height,
+                   reach_radius=config.arm.reach_radius)
+    sp = _replace(sp, **{k: v for k, v in derived.items()
+                         if k not in scenario.supervisor})
+
+    b = DiagramBuilder()
+    plant = b.AddNamedSystem("plant", QuadrotorPlant(config))
+    mixer = b.AddNamedSystem("mixer", RotorMixer(params=config.quad))
+    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
+    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
+
+    if scenario.noise is not None:
+        noise = b.AddNamedSystem("sensor_noise", SensorNoise(
+            params=NoiseParams(
+                sigma=tuple(scenario.noise.sigma),
+                sampling_interval=scenario.noise.sampling_interval)))
+        b.Connect(plant.GetOutputPort("state"), noise.GetInputPort("state"))
+        measured = noise.GetOutputPort("measured_state")
+    else:
+        measured = plant.GetOutputPort("state")
+
+    flight = b.AddNamedSystem("flight_controller", BacksteppingController(
+        plant_config=config, period=period, payload_attached=scenario.deploy))
+    landing = b.AddNamedSystem("landing_controller", AdrcController(
+        plant_config=config, gains=AdrcGains(), landing=LandingAdrcGains(),
+        period=period))
+    selector = b.AddNamedSystem("controller_selector", ControllerSelector())
+    supervisor = b.AddNamedSystem("supervisor", Supervisor(plan=plan,
+                                                            params=sp))
+    for c in (flight, landing):
+        b.Connect(measured, c.GetInputPort("state"))
+        b.Connect(supervisor.GetOutputPort("reference"),
+                  c.GetInputPort("reference"))
+    b.Connect(mixer.GetOutputPort("Omega_r"),
+              flight.GetInputPort("Omega_r"))
+    b.Connect(flight.GetOutputPort("U_command"),
+              selector.GetInputPort("U_flight"))
+    b.Connect(landing.GetOutputPort("U_command"),
+              selector.GetInputPort("U_landing"))
+    b.Connect(supervisor.GetOutputPort("controller_mode"),
+              selector.GetInputPort("controller_mode"))
+    b.Connect(selector.GetOutputPort("U_command"),
+              mixer.GetInputPort("U_command"))
+    b.Connect(measured, supervisor.GetInputPort("state"))
+    b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
+
+    if scenario.wind is not None:
+        wind = b.AddNamedSystem("wind", SinusoidalWind(params=WindParams(
+            alpha=tuple(scenario.wind.alpha), beta=tuple(scenario.wind.beta),
+            frequency=scenario.wind.frequency)))
+        b.Connect(wind.GetOutputPort("wind"), plant.GetInputPort("wind"))
+        # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC
+        # estimates it.
+        b.Connect(wind.GetOutputPort("wind"), flight.GetInputPort("wind"))
+
+    # Capsules.
+    initial = None
+    if not scenario.deploy:
+        gc = [tuple(p) for p in scenario.faults.ground_capsules]
+        n = max(1, len(gc))
+        initial = gc if gc else None
+    capsules = b.AddNamedSystem("capsules", SensorCapsules(
+        n=n, initial_positions=initial, params=config.capsule,
+        world=CapsuleWorld(gravity=config.quad.gravity,
+                           reach_radius=config.arm.reach_radius,
+                           rate_hz=scenario.capsule_rate)))
+    b.Connect(plant.GetOutputPort("state"), capsules.GetInputPort("state"))
+    b.Connect(supervisor.GetOutputPort("release"),
+              capsules.GetInputPort("release"))
+    b.Connect(supervisor.GetOutputPort("gripper_command"),
+              capsules.GetInputPort("gripper_command"))
+    b.Connect(capsules.GetOutputPort("payload_attached"),
+              plant.GetInputPort("payload_attached"))
+    b.Connect(capsules.GetOutputPort("external_force"),
+              plant.GetInputPort("external_force"))
+    b.Connect(capsules.GetOutputPort("holding"),
+              supervisor.GetInputPort("holding"))
+
+    # Arm.
+    arm = b.AddNamedSystem("arm", PrismaticArm(config.arm,
+                                               config.quad.gravity))
+    arm_ctrl = b.AddNamedSystem("arm_controller", ArmPdController(
+        arm=config.arm, gravity=config.quad.gravity, target=0.0,
+        period=period))
+    b.Connect(supervisor.GetOutputPort("arm_command"),
+              arm_ctrl.GetInputPort("arm_reference"))
+    b.Connect(arm.GetOutputPort("arm_state"),
+              arm_ctrl.GetInputPort("arm_state"))
+    b.Connect(arm_ctrl.GetOutputPort("U_tau"), arm.GetInputPort("U_tau"))
+    b.Connect(arm.GetOutputPort("arm_state"),
+              supervisor.GetInputPort("arm_state"))
+    b.Connect(arm.GetOutputPort("arm_state"),
+              capsules.GetInputPort("arm_state"))
+
+    # Vision: scene, eye-in-hand camera, CapsuleVision.
+    scene_graph = b.AddNamedSystem("scene_graph", SceneGraph())
+    vehicle_geom = VehicleGeometry.AddToBuilder(
+        b, scene_graph, plant.GetOutputPort("state"))
+    for i in range(n):
+        CapsuleGeometry.AddToBuilder(
+            b, scene_graph, pose_port=capsules.GetOutputPort(
+                f"capsule_{i}_position"), name=f"capsule_{i}")
+    AddGround(scene_graph, size=200.0)
+    cam_cfg = CameraConfig(rate_hz=scenario.camera_rate)
+    camera = AddEyeInHandCamera(b, scene_graph, vehicle_geom.body_frame_id,
+                                cam_cfg)
+    vision = CapsuleVision.AddToBuilder(
+        b, sensor=camera, state_port=measured,
+        enabled_port=supervisor.GetOutputPort("camera_enabled"),
+        camera=cam_cfg)
+    b.Connect(vision.GetOutputPort("capsule_position_W"),
+              supervisor.GetInputPort("capsule_position_W"))
+    b.Connect(vision.GetOutputPort("valid"),
+              supervisor.GetInputPort("capsule_valid"))
+    b.Connect(vision.GetOutputPort("age"),
+              supervisor.GetInputPort("capsule_age"))
+
+    if meshcat is not None and scenario.meshcat_period > 0:
+        from pydrake.geometry import (MeshcatVisualizer,
+                                      MeshcatVisualizerParams)
+        MeshcatVisualizer.AddToBuilder(
+            b, scene_graph, meshcat,
+            MeshcatVisualizerParams(publish_period=scenario.meshcat_period))
+
+    # Loggers.
+    lp = scenario.log_period
+
+    def log(port, name):
+        sink = LogVectorOutput(port, b, lp)
+        sink.set_name(name)
+
+    log(plant.GetOutputPort("state"), "logger_state")
+    log(measured, "logger_measured_state")
+    log(supervisor.GetOutputPort("reference"), "logger_reference")
+    log(mixer.GetOutputPort("U"), "logger_U")
+    log(supervisor.GetOutputPort("mode"), "logger_mode")
+    log(supervisor.GetOutputPort("controller_mode"), "logger_controller_mode")
+    log(supervisor.GetOutputPort("camera_enabled"), "logger_camera_enabled")
+    log(capsules.GetOutputPort("status"), "logger_capsule_status")
+    log(capsules.GetOutputPort("payload_attached"), "logger_payload")
+    log(arm.GetOutputPort("arm_state"), "logger_arm_state")
+    from pydrake.systems.primitives import Multiplexer
+    mux = b.AddNamedSystem("vision_mux", Multiplexer([3, 1, 1]))
+    b.Connect(vision.GetOutputPort("capsule_position_W"), mux.get_input_port(0))
+    b.Connect(vision.GetOutputPort("valid"), mux.get_input_port(1))
+    b.Connect(vision.GetOutputPort("age"), mux.get_input_port(2))
+    log(mux.get_output_port(0), "logger_vision")
+
+    b.ExportOutput(camera.color_image_output_port(), "camera.color_image")
+    b.ExportOutput(plant.GetOutputPort("state"), "plant.state")
+    diagram = b.Build()
+    diagram.set_name("mission")
+    return diagram
+
+
+def _replace(params, **kw):
+    import dataclasses
+    return dataclasses.replace(params, **kw)
+
+
+__all__ = ["ControllerSelector", "LOGGERS", "MakeMissionDiagram",
+           "mission_plan"]
+
+
+def SetMissionInitialState(diagram: Diagram, context,
+                           scenario: MissionScenario) -> None:
+    """Seeds the noise (``scenario.seed``) and puts the vehicle at rest on
+    its skids at the base, with the landing ADRC's ESO estimating that state
+    and the hover disturbance f_z = -g (z'' = f + b0 U): the ESO then starts
+    consistent with the plant when the supervisor first switches it in."""
+    from pydrake.common import RandomGenerator
+    diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
+    plant = diagram.GetSubsystemByName("plant")
+    x0 = np.zeros(12)
+    x0[6] = plant.config().quad.skid_height
+    x0[8], x0[10] = scenario.base
+    plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0)
+    landing = diagram.GetSubsystemByName("landing_controller")
+    g = plant.config().quad.gravity
+    landing.SetInitialEstimate(context, x0, [0.0, 0.0, 0.0, -g])
+    supervisor = diagram.GetSubsystemByName("supervisor")
+    supervisor.set_initial_position(
+        supervisor.GetMyMutableContextFromRoot(context),
+        (x0[8], x0[10], x0[6]))
