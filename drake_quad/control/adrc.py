@@ -429,8 +429,10 @@ def AdrcController_(T):
                 xdot = (self._A @ eso + self._By @ np.array(self._y(x))
                         + self._Bv @ np.array(v))
             else:
-                xdot = (self._A.dot(eso) + self._By.dot(np.array(self._y(x)))
-                        + self._Bv.dot(np.array(v)))
+                with np.errstate(invalid="ignore"):  # object arrays
+                    xdot = (self._A.dot(eso)
+                            + self._By.dot(np.array(self._y(x)))
+                            + self._Bv.dot(np.array(v)))
             derivatives.get_mutable_vector().SetFromVector(xdot)
 
         def _calc_U(self, context, output):
@@ -464,7 +466,8 @@ def AdrcController_(T):
             x, (U, v, att) = self._law(
                 context, eso.tolist() if T is float else eso)
             yv = np.array(self._y(x) + list(v))
-            eso_next = self._Ad.dot(eso) + self._Bd.dot(yv)
+            with np.errstate(invalid="ignore"):  # object arrays (non-float T)
+                eso_next = self._Ad.dot(eso) + self._Bd.dot(yv)
             discrete_state.get_mutable_vector(0).SetFromVector(
                 np.concatenate([eso_next, np.array(list(U) + list(att))]))
 

@@ -151,8 +151,9 @@ class FastAdrcController(Diagram):
         # Discrete: the ESO integrates the *held* virtual control (fed back
         # from the zero-order hold), as the plant feels the held U.
         v_eso = list(v) if period is None else list(u[12 + REFERENCE_SIZE:])
-        dyn = A.dot(np.array(eso)) + By.dot(np.array(y)) \
-            + Bv.dot(np.array(v_eso))
+        with np.errstate(invalid="ignore"):  # numpy on Expression arrays
+            dyn = A.dot(np.array(eso)) + By.dot(np.array(y)) \
+                + Bv.dot(np.array(v_eso))
         out = list(U) + list(v) + list(att) + list(est) + list(dist)
         svs = SymbolicVectorSystem(state=z, input=u, dynamics=dyn,
                                    output=np.array(out))
@@ -282,10 +283,16 @@ def MakeFastAdrcClosedLoop(**kwargs) -> Diagram:
 def set_closed_loop_state(diagram: Diagram, context, state,
                           seed: int | None = 0) -> None:
     """Seeds the noise, then puts the plant at ``state`` with the ESO
-    estimating it (zero disturbance estimates), for either version."""
+    estimating it (zero disturbance estimates), for either version.
+
+    ``diagram``: a closed loop of :func:`MakeAdrcClosedLoop` (possibly
+    inside a bigger diagram); ``context``: the *root* context.
+    """
     from pydrake.common import RandomGenerator
     if seed is not None:
-        diagram.SetRandomContext(context, RandomGenerator(seed))
+        diagram.SetRandomContext(
+            diagram.GetMyMutableContextFromRoot(context),
+            RandomGenerator(seed))
     plant = diagram.GetSubsystemByName("plant")
     ctl = diagram.GetSubsystemByName("adrc")
     state = np.asarray(state, dtype=float)

@@ -1,0 +1,174 @@
+"""ADRC (Section 4.3): the ESO against closed forms, the total-disturbance
+estimate against the plant's own equations, the yaw estimate of 6.4.1, and
+the C++ closed loop against the Python one."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.signal
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    ConstantVectorSource, LinearSystem, LogVectorOutput, Multiplexer, Sine)
+
+from drake_quad.control import (
+    AdrcController, AdrcGains, LandingAdrcGains, MakeEsoLinearSystem,
+    make_reference, true_total_disturbance)
+from drake_quad.control.adrc import eso_matrices
+from drake_quad.control.fast import (
+    MakeAdrcClosedLoop, set_closed_loop_state, simulate_fixed_step)
+from drake_quad.plants import PlantConfig, WindParams, hover_state
+
+
+@pytest.mark.parametrize("landing", [None, LandingAdrcGains()])
+def test_eso_converges_to_an_injected_constant_disturbance(landing):
+    # Four double integrators c'' = d_c + v_c with known v_c = sin t and an
+    # unknown constant d_c; the ESO (C++ LinearSystem) must estimate d_c,
+    # and its error must follow the closed form of its error dynamics.
+    d = np.array([0.7, -1.2, 0.3, -9.81])
+    A, By, Bv, layout = eso_matrices(AdrcGains(), landing)
+    b = DiagramBuilder()
+    # Plant states (c, c') per channel; input v (4) + disturbance (4).
+    Ap = np.kron(np.eye(4), [[0.0, 1.0], [0.0, 0.0]])
+    Bp = np.kron(np.eye(4), [[0.0], [1.0]])
+    plant = b.AddSystem(LinearSystem(Ap, np.hstack([Bp, Bp]),
+                                     np.kron(np.eye(4), [[1.0, 0.0]]),
+                                     np.zeros((4, 8))))
+    v = b.AddSystem(Sine(np.ones(4), np.ones(4), np.zeros(4)))
+    dist = b.AddSystem(ConstantVectorSource(d))
+    mux_p = b.AddSystem(Multiplexer([4, 4]))
+    b.Connect(v.get_output_port(0), mux_p.get_input_port(0))
+    b.Connect(dist.get_output_port(), mux_p.get_input_port(1))
+    b.Connect(mux_p.get_output_port(), plant.get_input_port())
+    eso = b.AddSystem(MakeEsoLinearSystem(landing=landing))
+    mux_e = b.AddSystem(Multiplexer([4, 4]))
+    b.Connect(plant.get_output_port(), mux_e.get_input_port(0))
+    b.Connect(v.get_output_port(0), mux_e.get_input_port(1))
+    b.Connect(mux_e.get_output_port(), eso.get_input_port())
+    log = LogVectorOutput(eso.get_output_port(), b, publish_period=0.01)
+    diagram = b.Build()
+    ctx = diagram.CreateDefaultContext()
+    x_plant0 = np.array([0.1, 0.0, -0.2, 0.3, 0.0, 0.0, 5.0, 0.0])
+    plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(x_plant0)
+    T = 10.0
+    simulate_fixed_step(diagram, ctx, T)
+    est = log.FindLog(ctx).data()[:, -1]
+    for k, ch in enumerate(("phi", "theta", "psi", "z")):
+        assert est[layout.disturbance(ch)] == pytest.approx(d[k], abs=1e-3)
+    # Closed form: error e = (true extended state) - estimate obeys
+    # e' = A e (+ the fictitious integrator's), from e(0) = (c0, c0', d).
+    for k, ch in enumerate(("phi", "theta", "psi", "z")):
+        s = layout.start[ch]
+        n = 4 if layout.value(ch) != s else 3
+        e0 = ([0.0] if n == 4 else []) + [x_plant0[2 * k],
+                                          x_plant0[2 * k + 1], d[k]]
+        e_T = scipy.linalg.expm(A[s:s + n, s:s + n] * T) @ np.array(e0)
+        assert d[k] - est[layout.disturbance(ch)] == pytest.approx(
+            e_T[-1], abs=1e-6)
+
+
+def _run_plant_b(*, wind, T, reference, landing=None, dt=0.002):
+    cfg = PlantConfig(model="B", ground_contact=False)
+    loop = MakeAdrcClosedLoop(plant_config=cfg, fast=False, period=None,
+                              wind=wind, noise=None, reference=reference,
+                              landing=landing)
+    b = DiagramBuilder()
+    b.AddSystem(loop)
+    logs = [LogVectorOutput(loop.GetOutputPort(name), b, publish_period=dt)
+            for name in ("state", "U_command", "total_disturbance")]
+    d = b.Build()
+    ctx = d.CreateDefaultContext()
+    set_closed_loop_state(loop, ctx, hover_state(5.0))
+    simulate_fixed_step(d, ctx, T)
+    X, U, F = (log.FindLog(ctx).data().T for log in logs)
+    # Uniform grid (lsim needs exactly equal steps).
+    return cfg, dt * np.arange(X.shape[0]), X, U, F
+
+
+def test_total_disturbance_estimate_tracks_the_true_one():
+    wind = WindParams()
+    ref = make_reference(z=5.0, x=1.0, y=1.0, psi=np.radians(5.0))
+    cfg, t, X, U, F_hat = _run_plant_b(wind=wind, T=4.0, reference=ref)
+    F_true = np.array([true_total_disturbance(
+        X[k], U[k], cfg, wind=wind.value(t[k])) for k in range(t.size)])
+    # Linear ESO: F^ = p3/(s^3 + p1 s^2 + p2 s + p3) F exactly, from rest.
+    p1, p2, p3 = AdrcGains().eso_gains()
+    H = scipy.signal.lti([p3], [1.0, p1, p2, p3])
+    for k, ch in enumerate(("phi", "theta", "psi", "z")):
+        _, F_filt, _ = scipy.signal.lsim(H, F_true[:, k], t)
+        scale = max(1.0, np.max(np.abs(F_true[:, k])))
+        assert np.max(np.abs(F_filt - F_hat[:, k])) < 2e-3 * scale, ch
+    # ... so the estimate converges to the true disturbance (the altitude's
+    # is gravity plus drag, Fig 6.25): within 2 % at the end.
+    assert F_hat[-1, 3] == pytest.approx(F_true[-1, 3], rel=0.02)
+    assert F_true[-1, 3] == pytest.approx(-9.81, abs=0.5)
+
+
+def test_yaw_disturbance_estimate_is_about_zero_when_a5_is_zero():
+    # Section 6.4.1: Plant B's J-bar has Ixx = Iyy, so a5 = 0; without wind
+    # the yaw total disturbance is only drag on psi' (and the CoM term),
+    # tiny next to the altitude's (gravity).
+    cfg = PlantConfig(model="B")
+    assert cfg.quad.Ixx_bar == cfg.quad.Iyy_bar
+    ref = make_reference(z=5.0, psi=np.radians(5.0))
+    _, t, X, U, F_hat = _run_plant_b(wind=None, T=3.0, reference=ref)
+    assert np.max(np.abs(X[:, 5])) > 0.05        # yaw really moved
+    assert np.max(np.abs(F_hat[:, 2])) < 0.05    # rad/s^2
+    assert abs(F_hat[-1, 2]) < 5e-3
+    assert abs(X[-1, 4] - np.radians(5.0)) < np.radians(0.5)
+
+
+def test_landing_altitude_uses_ground_effect_in_b0():
+    from drake_quad.control.adrc import input_gains
+    from drake_quad.control.model import ControllerModel
+    from drake_quad.plants import ground_effect
+    cfg = PlantConfig(model="B")
+    m = ControllerModel.from_plant_config(cfg)
+    x = hover_state(0.25)
+    q = cfg.quad
+    G = ground_effect(0.25, q.ground_effect_rho, q.rotor_radius,
+                      q.ground_effect_max)
+    assert G > 1.2
+    assert input_gains(x, m, landing=True)[3] == pytest.approx(G / m.m)
+    assert input_gains(x, m, landing=False)[3] == pytest.approx(1.0 / m.m)
+
+
+def test_fast_cxx_closed_loop_matches_the_python_one():
+    cfg = PlantConfig(model="B")
+    out = {}
+    for fast in (False, True):
+        d = MakeAdrcClosedLoop(plant_config=cfg, fast=fast, period=None,
+                               landing=LandingAdrcGains())
+        ctx = d.CreateDefaultContext()
+        set_closed_loop_state(d, ctx, hover_state(5.0), seed=7)
+        simulate_fixed_step(d, ctx, 1.0)
+        out[fast] = (d.GetOutputPort("state").Eval(ctx).copy(),
+                     d.GetOutputPort("total_disturbance").Eval(ctx).copy())
+    assert np.max(np.abs(out[True][0] - out[False][0])) < 1e-9
+    assert np.max(np.abs(out[True][1] - out[False][1])) < 1e-7
+
+
+def test_fast_discrete_controller_stays_close_to_the_python_discrete_one():
+    cfg = PlantConfig(model="B")
+    out = {}
+    for fast in (False, True):
+        d = MakeAdrcClosedLoop(plant_config=cfg, fast=fast, period=0.001,
+                               noise=None)
+        ctx = d.CreateDefaultContext()
+        set_closed_loop_state(d, ctx, hover_state(5.0))
+        simulate_fixed_step(d, ctx, 1.0)
+        out[fast] = d.GetOutputPort("state").Eval(ctx).copy()
+    # Exact ZOH ESO vs continuous ESO on held v: O(period) apart (rates of
+    # up to 2.6 rad/s or m/s here; 2e-2 is under 1 %).
+    assert np.max(np.abs(out[True] - out[False])) < 2e-2
+
+
+def test_ports_follow_the_contract():
+    for period in (None, 0.002):
+        c = AdrcController(plant_config=PlantConfig(model="A"), period=period)
+        assert c.GetInputPort("state").size() == 12
+        assert c.GetInputPort("reference").size() == 18
+        assert c.GetOutputPort("U_command").size() == 4
+        assert c.GetOutputPort("estimated_state").size() == 12
+        assert c.GetOutputPort("total_disturbance").size() == 6
+    with pytest.raises(ValueError, match="landing"):
+        AdrcController(landing=AdrcGains())
