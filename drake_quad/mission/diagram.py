@@ -234,8 +234,12 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     cam_cfg = CameraConfig(rate_hz=scenario.camera_rate)
     camera = AddEyeInHandCamera(b, scene_graph, vehicle_geom.body_frame_id,
                                 cam_cfg)
+    # The camera pose comes from the landing ADRC's ESO estimate (the
+    # noise-modified altitude ESO of Eq 4.76 filters sigma_z = 0.14 m, which
+    # would otherwise scale the projected position near the ground).
     vision = CapsuleVision.AddToBuilder(
-        b, sensor=camera, state_port=measured,
+        b, sensor=camera,
+        state_port=landing.GetOutputPort("estimated_state"),
         enabled_port=supervisor.GetOutputPort("camera_enabled"),
         camera=cam_cfg)
     b.Connect(vision.GetOutputPort("capsule_position_W"),

@@ -38,6 +38,8 @@ from drake_quad.mission.modes import (
     CAMERA_MODES, CONTROLLER_OF_MODE, ControllerMode, Mode, TERMINAL_MODES)
 from drake_quad.plants.parameters import _check
 
+_LOCKED_MODES = (Mode.DESCEND, Mode.TOUCHDOWN, Mode.EXTEND_ARM, Mode.GRASP)
+
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
 # x, y) x (value, rate, acceleration), channel-major.
 _PSI, _Z, _X, _Y = 6, 9, 12, 15
@@ -478,6 +480,12 @@ class Supervisor(LeafSystem):
             s.xf = tuple(f + a * (v - f) for f, v in zip(s.xf, x))
         # Vision: remember the latest fresh fix.
         fresh = inputs["cap_valid"] and inputs["cap_age"] <= p.fresh_age
+        # Below refine_min_altitude on the final approach the cap fills the
+        # near field, where a few cm of altitude error scale the projected
+        # position: those fixes neither move the set-point nor the ZOR check.
+        if fresh and Mode(s.mode) in _LOCKED_MODES and \
+                s.xf[6] < p.refine_min_altitude:
+            fresh = False
         if fresh:
             cx, cy = inputs["cap_p"][0], inputs["cap_p"][1]
             s.cap = (cx, cy, t - inputs["cap_age"])

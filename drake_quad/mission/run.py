@@ -1,0 +1,311 @@
+"""Run a mission and write its report (mission.json, plots, diagram SVG,
+camera frames, Meshcat replay).
+
+:func:`simulate_mission` runs the diagram to DONE/ABORTED (or the scenario's
+duration) and returns a :class:`MissionRun`; :func:`mission_report` turns it
+into the dict written as mission.json (deterministic: the same scenario and
+seed give the same report; wall-clock figures go to timing.json instead);
+:func:`write_mission_outputs` writes everything.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import pathlib
+import subprocess
+import sys
+import time
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import EventStatus
+
+from drake_quad.analysis.metrics import json_safe
+from drake_quad.mission.capsule import CapsuleStatus
+from drake_quad.mission.diagram import (
+    MakeMissionDiagram, SetMissionInitialState, mission_plan)
+from drake_quad.mission.modes import Mode, TERMINAL_MODES
+from drake_quad.mission.scenario import MissionScenario, validate
+
+# Frames are grabbed on entering these modes (and in mid-descent).
+FRAME_MODES = (Mode.HOVER_CAMERA, Mode.ALIGN, Mode.ATTITUDE_LOCK,
+               Mode.SEARCH_CLIMB)
+
+
+@dataclasses.dataclass
+class MissionRun:
+    scenario: MissionScenario
+    diagram: object
+    context: object
+    logs: dict                 # logger name -> (t, data[rows, n])
+    final_time: float
+    wall_time: float
+    frames: list               # (t, label, rgb uint8 (H, W, 3))
+    meshcat_html: str | None
+
+
+def simulate_mission(scenario: MissionScenario | None = None, *,
+                     progress: bool = False, meshcat=None,
+                     capture_frames: bool | None = None) -> MissionRun:
+    """Builds and runs the mission of ``scenario`` (validated first)."""
+    scenario = MissionScenario() if scenario is None else scenario
+    validate(scenario)
+    capture = scenario.save_frames if capture_frames is None \
+        else capture_frames
+    diagram = MakeMissionDiagram(scenario, meshcat=meshcat)
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    SetMissionInitialState(diagram, context, scenario)
+    supervisor = diagram.GetSubsystemByName("supervisor")
+    sup_ctx = supervisor.GetMyContextFromRoot(context)
+    image_port = diagram.GetOutputPort("camera.color_image")
+    frames = []
+    seen = {"mode": None, "mid_descent": False}
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=round(scenario.duration), unit="sim s",
+                   file=sys.stderr, desc="mission", leave=True)
+    last_bar = [0.0]
+
+    def grab(label, t):
+        img = image_port.Eval(context).data[:, :, :3].copy()
+        frames.append((t, label, img))
+
+    def monitor(root_context):
+        t = root_context.get_time()
+        mode = Mode(supervisor.supervisor_state(sup_ctx).mode)
+        if bar is not None and t - last_bar[0] >= 1.0:
+            bar.update(int(t - last_bar[0]))
+            bar.set_postfix_str(mode.name)
+            last_bar[0] = float(int(t))
+        if capture and mode != seen["mode"]:
+            if mode in FRAME_MODES:
+                grab(mode.name.lower(), t)
+            seen["mid_descent"] = False
+        if capture and mode == Mode.DESCEND and not seen["mid_descent"]:
+            x = diagram.GetOutputPort("plant.state").Eval(root_context)
+            if x[6] < 1.0:
+                grab("descent_1m", t)
+                seen["mid_descent"] = True
+        seen["mode"] = mode
+        if mode in TERMINAL_MODES:
+            return EventStatus.ReachedTermination(diagram, mode.name)
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    html = None
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer
+        vis = [s for s in diagram.GetSystems()
+               if isinstance(s, MeshcatVisualizer)]
+        for v in vis:
+            v.StartRecording(set_transforms_while_recording=False)
+    start = time.perf_counter()
+    simulator.Initialize()
+    simulator.AdvanceTo(scenario.duration)
+    wall = time.perf_counter() - start
+    if bar is not None:
+        bar.update(max(0, round(context.get_time()) - int(last_bar[0])))
+        bar.close()
+    if meshcat is not None:
+        for v in vis:
+            v.StopRecording()
+            v.PublishRecording()
+        html = meshcat.StaticHtml()
+    logs = {}
+    for s in diagram.GetSystems():
+        name = s.get_name()
+        if name.startswith("logger_"):
+            log = s.FindLog(context)
+            logs[name] = (log.sample_times().copy(), log.data().T.copy())
+    return MissionRun(scenario=scenario, diagram=diagram, context=context,
+                      logs=logs, final_time=context.get_time(),
+                      wall_time=wall, frames=frames, meshcat_html=html)
+
+
+def _interp_state(logs, t):
+    ts, xs = logs["logger_state"]
+    return np.array([np.interp(t, ts, xs[:, j]) for j in range(xs.shape[1])])
+
+
+def mission_report(run: MissionRun) -> dict:
+    """The content of mission.json (no wall-clock numbers)."""
+    sc, diagram, context = run.scenario, run.diagram, run.context
+    supervisor = diagram.GetSubsystemByName("supervisor")
+    sup_ctx = supervisor.GetMyContextFromRoot(context)
+    capsules = diagram.GetSubsystemByName("capsules")
+    vision = diagram.GetSubsystemByName("capsule_vision")
+    state = supervisor.supervisor_state(sup_ctx)
+    final_mode = Mode(state.mode)
+    log = supervisor.transition_log(sup_ctx)
+    events = supervisor.events(sup_ctx)
+    records = capsules.records(capsules.GetMyContextFromRoot(context))
+    plan, plan_info = mission_plan(sc)
+    zeta = supervisor.params.reach_radius
+
+    # Timeline: mode intervals.
+    timeline = []
+    for k, e in enumerate(log):
+        end = log[k + 1]["t"] if k + 1 < len(log) else run.final_time
+        timeline.append(dict(mode=e["to"], start=e["t"], end=end,
+                             reason=e["reason"]))
+
+    per_capsule = []
+    n_points = len(plan_info["survey_points"])
+    for k in range(n_points):
+        target = plan_info["survey_points"][k]
+        stored = plan_info["stored_points"][k]
+        rec = records[k] if k < len(records) else None
+        impact = rec["impact_point"] if rec else None
+        if not sc.deploy and sc.faults.ground_capsules and \
+                k < len(sc.faults.ground_capsules):
+            impact = list(sc.faults.ground_capsules[k]) + [0.0]
+        entry = dict(index=k, survey_point=target, stored_point=stored)
+        if sc.deploy and rec is not None:
+            entry.update(
+                impact_point=impact, impact_time=rec["impact_time"],
+                impact_speed=rec["impact_speed"],
+                impact_energy=rec["impact_energy"],
+                impact_error=(None if impact is None else
+                              math.dist(impact[:2], target)),
+                penetration_energy_ok=(
+                    rec["impact_energy"] is not None
+                    and rec["impact_energy"] >= sc.required_impact_energy))
+        retrieval_events = [e for e in events
+                            if e.get("index") == k
+                            and e["kind"] in ("touchdown", "zor_check",
+                                              "grasp", "aligned")]
+        touch = [e for e in retrieval_events if e["kind"] == "touchdown"]
+        if touch and impact is not None:
+            x = _interp_state(run.logs, touch[-1]["t"])
+            entry["landing_error"] = math.dist((x[8], x[10]), impact[:2])
+            entry["landing_error_all_attempts"] = [
+                math.dist(tuple(_interp_state(run.logs, e["t"])[[8, 10]]),
+                          impact[:2]) for e in touch]
+        zor = [e for e in retrieval_events if e["kind"] == "zor_check"]
+        if zor:
+            entry["zor_checks"] = [dict(t=e["t"], distance=e["distance"],
+                                        in_zone=bool(e["in_zone"]),
+                                        fresh=bool(e["fresh"]),
+                                        radius=e["radius"]) for e in zor]
+        if rec is not None:
+            entry["status"] = rec["status"]
+            entry["grasp_offset_true"] = rec["grasp_offset"]
+            entry["grasp_in_zone_true"] = (rec["grasp_offset"] is not None
+                                           and rec["grasp_offset"] <= zeta)
+        if sc.retrieve:
+            entry["retrieved"] = bool(rec is not None and
+                                      rec["status"] == "IN_HAND" and
+                                      rec["grasp_time"] is not None)
+        per_capsule.append(entry)
+
+    ts, U = run.logs["logger_U"]
+    thrust_integral = float(np.trapezoid(U[:, 0], ts))
+    # Mechanical power proxy: sum over rotors of k_m W^3 (drag torque x
+    # speed) is not logged; report the thrust integral and the integral of
+    # U1^1.5 (momentum-theory induced power ~ T^1.5 / sqrt(2 rho A)).
+    rho, r = 1.225, diagram.GetSubsystemByName("plant").config().quad.rotor_radius
+    A = math.pi * r * r
+    induced = np.maximum(U[:, 0] / 4.0, 0.0) ** 1.5 / math.sqrt(2 * rho * A)
+    energy = float(4.0 * np.trapezoid(induced, ts))
+    tc, cam = run.logs["logger_camera_enabled"]
+    camera_on = float(np.sum(cam[:-1, 0] * np.diff(tc))) if len(tc) > 1 else 0.0
+
+    reasons = []
+    if final_mode == Mode.ABORTED:
+        reasons.append(f"aborted: {state.abort_reason}")
+    elif final_mode != Mode.DONE:
+        reasons.append(f"not finished within duration {sc.duration} s "
+                       f"(mode {final_mode.name})")
+    if sc.deploy:
+        for e in per_capsule:
+            if e.get("impact_point") is None:
+                reasons.append(f"capsule {e['index']} not deployed")
+            elif not e.get("penetration_energy_ok"):
+                reasons.append(f"capsule {e['index']} impact energy below "
+                               f"{sc.required_impact_energy} J")
+    if sc.retrieve:
+        for e in per_capsule:
+            if not e.get("retrieved"):
+                reasons.append(f"capsule {e['index']} not retrieved")
+    success = not reasons
+    return json_safe(dict(
+        description=sc.description, seed=sc.seed,
+        success=success, reason=None if success else "; ".join(reasons),
+        final_mode=final_mode.name, mission_time=run.final_time,
+        plan=dict(base=list(sc.base), order=plan_info["order"],
+                  tour_length=plan_info["tour_length"],
+                  position_error=list(sc.position_error),
+                  cruise_altitude=sc.cruise_altitude,
+                  release_height=sc.release_height,
+                  required_impact_energy=sc.required_impact_energy),
+        capsules=per_capsule, zone_of_reach_radius=zeta,
+        thrust_integral=thrust_integral, induced_energy=energy,
+        camera_on_time=camera_on,
+        camera_frames_rendered=vision.frames_processed(
+            vision.GetMyContextFromRoot(context)),
+        retries=[e for e in events if e["kind"] == "retry"],
+        timeline=timeline, transitions=log, events=_plain(events)))
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {k: _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+def write_mission_outputs(run: MissionRun, out_dir: pathlib.Path) -> dict:
+    """Writes mission.json, timing.json, plots, diagram.svg, frames and the
+    replay; returns {name: path}."""
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    report = mission_report(run)
+    paths = {}
+    p = out_dir / "mission.json"
+    p.write_text(json.dumps(_plain(report), indent=1, sort_keys=True))
+    paths["mission.json"] = p
+    p = out_dir / "timing.json"
+    p.write_text(json.dumps(dict(
+        wall_time=run.wall_time, simulated_time=run.final_time,
+        real_time_factor=run.final_time / max(run.wall_time, 1e-9)),
+        indent=1))
+    paths["timing.json"] = p
+    from drake_quad.mission import plots
+    paths.update(plots.plot_mission(run, report, out_dir))
+    dot = run.diagram.GetGraphvizString(max_depth=1)
+    (out_dir / "diagram.dot").write_text(dot)
+    try:
+        subprocess.run(["dot", "-Tsvg", "-o", str(out_dir / "diagram.svg")],
+                       input=dot.encode(), check=True, capture_output=True)
+        paths["diagram.svg"] = out_dir / "diagram.svg"
+    except (OSError, subprocess.CalledProcessError) as e:
+        print(f"warning: graphviz dot failed ({e}); wrote diagram.dot",
+              file=sys.stderr)
+    if run.frames:
+        import matplotlib.pyplot as plt
+        fdir = out_dir / "frames"
+        fdir.mkdir(exist_ok=True)
+        for k, (t, label, img) in enumerate(run.frames):
+            f = fdir / f"{k:02d}_{label}_t{t:06.2f}.png"
+            plt.imsave(f, img)
+            paths[f"frames/{f.name}"] = f
+    if run.meshcat_html is not None:
+        p = out_dir / "replay.html"
+        p.write_text(run.meshcat_html)
+        paths["replay.html"] = p
+    return paths
+
+
+__all__ = ["MissionRun", "mission_report", "simulate_mission",
+           "write_mission_outputs"]
