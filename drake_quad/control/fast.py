@@ -305,7 +305,12 @@ def set_closed_loop_state(diagram: Diagram, context, state,
 
 def simulate_fixed_step(diagram: Diagram, context, duration: float, *,
                         step: float = 0.001, scheme: str = "runge_kutta3"):
-    """Advances ``context`` by ``duration`` with a fixed-step integrator."""
+    """Advances ``context`` by ``duration`` with a fixed-step integrator.
+
+    Call it once per run and keep the returned Simulator for further
+    ``AdvanceTo`` calls: re-creating Simulators on one context in a loop gave
+    inconsistent signals in a test here (use a VectorLogSink instead).
+    """
     sim = Simulator(diagram, context)
     ApplySimulatorConfig(SimulatorConfig(
         integration_scheme=scheme, max_step_size=step,
