@@ -4,8 +4,11 @@ ADRC writes each channel as x'' = f + b0 u (Eq 4.63) and its ESO estimates f
 (Eq 4.66) without knowing the model. To check the estimate we compute f from
 the model itself: f = x''_true(x, U, Omega_r, wind, payload, f_ext) - b0 u,
 with x''_true from :func:`drake_quad.plants.quadrotor.quadrotor_dynamics`
-(the very function the plant integrates) and (b0, u) the controller's own
-channel convention. It is evaluated only when a logger samples it.
+(the very function the plant integrates) at the *achieved* U (after rotor
+saturation), and b0 u with the *commanded* U: the ESO sees the command, so a
+saturated rotor's shortfall is part of the disturbance it must estimate.
+(b0, u) follow the controller's own channel convention. It is evaluated only
+when a logger samples it.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ class TotalDisturbanceMonitor(LeafSystem):
         input_ports:
         - state
         - U
+        - U_command (optional)
         - Omega_r (optional)
         - wind (optional)
         - payload_attached (optional)
@@ -45,6 +49,8 @@ class TotalDisturbanceMonitor(LeafSystem):
         - ground_effect
 
     - ``state``: the plant's true state; ``U``: the achieved U (mixer ``U``).
+    - ``U_command``: the controller's command (b0 u uses it). Disconnected:
+      ``U``.
     - ``Omega_r``, ``wind``, ``payload_attached``, ``external_force``: the
       same signals the plant receives; disconnected means what it means for
       the plant (Omega_r from U, no wind, ``config.payload_attached``, no
@@ -64,6 +70,7 @@ class TotalDisturbanceMonitor(LeafSystem):
         self._default_payload = 1.0 if config.payload_attached else 0.0
         self._state = self.DeclareVectorInputPort("state", 12)
         self._U = self.DeclareVectorInputPort("U", 4)
+        self._U_cmd = self.DeclareVectorInputPort("U_command", 4)
         self._Omega_r = self.DeclareVectorInputPort("Omega_r", 1)
         self._wind = self.DeclareVectorInputPort("wind", 6)
         self._payload = self.DeclareVectorInputPort("payload_attached", 1)
@@ -103,6 +110,8 @@ class TotalDisturbanceMonitor(LeafSystem):
 
     def _calc_disturbance(self, context, output):
         x, U, acc = self._accel(context)
+        if self._U_cmd.HasValue(context):
+            U = self._U_cmd.Eval(context).tolist()
         b0, u = self._b0_and_u(x, U, self._G(x[6]))
         output.SetFromVector([a - b * v for a, b, v in zip(acc, b0, u)])
 

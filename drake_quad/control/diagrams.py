@@ -45,7 +45,8 @@ LOGGERS = {
     "logger_U": "mixer.U: achieved U1..U4 (4)",
     "logger_rotor_speeds": "mixer.rotor_speeds [rad/s] (4)",
     "logger_saturated": "mixer.saturated (1)",
-    "logger_true_disturbance": "true total disturbance f = x'' - b0 u (6)",
+    "logger_true_disturbance": "true total disturbance f = x''(U) - b0 "
+                               "U_command (6)",
     "logger_ground_effect": "G(z) of Eq 3.25 (1)",
     "logger_estimated_state": "controller.estimated_state (12; ADRC)",
     "logger_total_disturbance": "controller.total_disturbance (6; ADRC ESO)",
@@ -230,6 +231,8 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
         config=config, b0_and_u=adrc_b0_convention(scenario, config)))
     b.Connect(plant.GetOutputPort("state"), monitor.GetInputPort("state"))
     b.Connect(mixer.GetOutputPort("U"), monitor.GetInputPort("U"))
+    b.Connect(controller.GetOutputPort("U_command"),
+              monitor.GetInputPort("U_command"))
     b.Connect(mixer.GetOutputPort("Omega_r"),
               monitor.GetInputPort("Omega_r"))
 
