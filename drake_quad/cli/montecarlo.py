@@ -1,0 +1,114 @@
+"""``drake-quad montecarlo SCENARIO --n N --out DIR``: a seeded Monte Carlo
+robustness campaign.
+
+The scenario is validated before anything is created; samples run in
+worker processes (``--workers``; Dask with ``--scheduler ADDRESS`` or
+``--scheduler local``); DIR receives ``samples.csv`` (one row per sample,
+with its seed), ``summary.json`` / ``summary.md`` (success rate with its
+Clopper-Pearson 95 % interval, landing error P50/P95/max against the zone of
+reach, touchdown speed, failure reasons), ``histograms.png`` and
+``landing_scatter.png``, written to a temporary folder and renamed at the end.
+``--replay SEED`` (or ``--replay-index I``) re-runs one sample exactly, in
+this process, and writes ``replay.json``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import pathlib
+import sys
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("scenario", help="diagrams/mc_<name>.yaml")
+    parser.add_argument("--n", type=int, default=None,
+                        help="number of samples (default: the scenario's n)")
+    parser.add_argument("--out", default="out/montecarlo",
+                        help="output folder (replaced atomically)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="worker processes (default: the scenario's)")
+    parser.add_argument("--scheduler", default=None,
+                        help="Dask scheduler address, or 'local' for a "
+                             "LocalCluster (default: process pool)")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--replay", type=int, default=None, metavar="SEED",
+                       help="re-run the sample with this seed")
+    group.add_argument("--replay-index", type=int, default=None,
+                       metavar="I", help="re-run sample I of the campaign")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="no progress bar")
+
+
+def _jsonable(v):
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if hasattr(v, "item"):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def run(args) -> int:
+    from drake_quad.campaigns import montecarlo as mc
+    from drake_quad.campaigns.output import atomic_output_dir
+    from drake_quad.campaigns.runner import run_tasks, validate_backend
+
+    config = mc.load_montecarlo(args.scenario)
+    if args.n is not None:
+        if isinstance(args.n, bool) or args.n < 1 or args.n > 100000:
+            raise ValueError(f"--n = {args.n!r}; allowed range: [1, 100000]")
+        config = dataclasses.replace(config, n=args.n)
+    workers = config.workers if args.workers is None else args.workers
+    validate_backend(workers, args.scheduler)
+    out = pathlib.Path(args.out)
+
+    if args.replay is not None or args.replay_index is not None:
+        if args.replay_index is not None:
+            if args.replay_index < 0:
+                raise ValueError(f"--replay-index = {args.replay_index!r}; "
+                                 "allowed range: >= 0")
+            seed = mc.sample_seed(config.seed, args.replay_index)
+        else:
+            if not 0 <= args.replay < 2**32:
+                raise ValueError(f"--replay = {args.replay!r}; allowed "
+                                 "range: [0, 2^32)")
+            seed = args.replay
+        row = mc.run_landing_sample(config, mc.draw_sample(config, seed))
+        row["index"] = args.replay_index
+        with atomic_output_dir(out) as tmp:
+            (tmp / "replay.json").write_text(
+                json.dumps(_jsonable(row), indent=2))
+        print(f"[montecarlo] replay seed {seed}: {row['outcome']} "
+              f"{row['failure_reason']} landing error "
+              f"{row['landing_error']:.4f} m -> {out / 'replay.json'}")
+        return 0
+
+    payloads = mc.campaign_payloads(config)
+    rows = run_tasks(mc.sample_task, payloads, workers=workers,
+                     scheduler=args.scheduler,
+                     progress=not args.no_progress, desc="montecarlo")
+    for p, r in zip(payloads, rows):
+        r.setdefault("seed", p["seed"])
+        if r.get("failure") and not r.get("outcome"):
+            r["outcome"], r["failure_reason"] = "error", r["failure"]
+    summary = mc.summarize(config, rows)
+    summary["backend"] = {"workers": workers, "scheduler": args.scheduler}
+    with atomic_output_dir(out) as tmp:
+        mc.write_rows_csv(rows, tmp / "samples.csv")
+        (tmp / "summary.json").write_text(
+            json.dumps(_jsonable(summary), indent=2))
+        (tmp / "summary.md").write_text(mc.summary_markdown(summary))
+        (tmp / "config.json").write_text(json.dumps(
+            mc.config_to_dict(config), indent=2))
+        mc.plot_campaign(config, rows, tmp)
+    s = summary["success"]
+    print(f"[montecarlo] {s['successes']}/{s['trials']} success "
+          f"({100 * s['rate']:.1f} %, 95 % CI {100 * s['ci_low']:.1f}-"
+          f"{100 * s['ci_high']:.1f} %), outcomes {summary['outcomes']} "
+          f"-> {out}")
+    return 0
