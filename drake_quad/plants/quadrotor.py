@@ -173,13 +173,18 @@ def rotor_relative_speed_from_U(U, kf, km, w_max):
     U1, U2, U3, U4 = U
     a, b, c = U1 / (4.0 * kf), 1.0 / (2.0 * kf), U4 / (4.0 * km)
     sq = (a + b * U3 + c, a - b * U2 - c, a - b * U3 + c, a + b * U2 - c)
+    w2max = w_max * w_max
+    if isinstance(U1, float) and isinstance(U4, float):
+        # Plain-float path (the simulation's hot loop).
+        w = [0.0 if s <= 0.0 else (w_max if s >= w2max else math.sqrt(s))
+             for s in sq]
+        return -w[0] + w[1] - w[2] + w[3]
     w = []
     for s in sq:
         s = sm.relu(s)
-        s = w_max * w_max - sm.relu(w_max * w_max - s)  # min(s, w_max^2)
-        # sqrt with a derivative-safe zero: sqrt(s + tiny) - sqrt(tiny).
-        w.append(math.sqrt(s) if isinstance(s, float)
-                 else sm.sqrt(s + 1e-12))
+        s = w2max - sm.relu(w2max - s)  # min(s, w_max^2)
+        # sqrt with a derivative-safe zero: sqrt(s + tiny).
+        w.append(sm.sqrt(s + 1e-12))
     return -w[0] + w[1] - w[2] + w[3]
 
 
