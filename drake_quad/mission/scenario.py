@@ -241,4 +241,21 @@ def load_mission(filename: str | pathlib.Path | None = None, *,
 
 
 __all__ = ["FaultSection", "MissionScenario", "NoiseSection", "WindSection",
+           "short_scenario",
            "load_mission", "supervisor_params", "validate"]
+
+
+def short_scenario(**changes) -> MissionScenario:
+    """A shortened mission for tests, the notebook and quick benchmarks: a
+    survey point 2.5 m from the base, 3 m cruise altitude, shorter dwells.
+    ``changes`` replace fields (e.g. deploy=False)."""
+    base = MissionScenario(
+        description="shortened deploy-and-retrieve mission",
+        duration=150.0, survey_points=[[2.0, 1.5]], cruise_altitude=3.0,
+        release_height=2.0, required_impact_energy=2.0,
+        position_error=[0.4, -0.3], landing_beta=1.5, meshcat_period=0.0,
+        save_frames=False,
+        supervisor=dict(arrive_dwell=0.5, hover_dwell=1.0, ground_dwell=0.5,
+                        release_dwell=0.5, camera_timeout=1.5,
+                        search_look_dwell=0.5))
+    return dc.replace(base, **changes)

@@ -83,6 +83,9 @@ class SupervisorParams:
     climb_speed: float = 1.5
     # [s] shortest transfer.
     min_segment_time: float = 2.0
+    # [m/s^2] peak horizontal acceleration of a transfer (5.77 d / T^2):
+    # keeps the tilt the position loop asks for small (~6 deg at 1 m/s^2).
+    max_acceleration: float = 1.0
     # [m] horizontal / vertical arrival tolerances; [m/s] speed tolerance.
     position_tolerance: float = 0.15
     altitude_tolerance: float = 0.15
@@ -120,7 +123,7 @@ class SupervisorParams:
     lock_dwell: float = 1.0
     # [m] above this altitude fresh detections still refine the set-point
     # during the descent.
-    refine_min_altitude: float = 1.0
+    refine_min_altitude: float = 0.5
     # [m] climb per search step; ceiling of the search (camera far clip 10 m).
     search_climb: float = 2.0
     search_max_altitude: float = 8.0
@@ -159,7 +162,7 @@ class SupervisorParams:
     # [s] the ZOR check accepts a capsule estimate this old at most, and only
     # one taken during the current approach (the camera, below the hand, is
     # blind once landed: the last fix comes from the final descent).
-    grasp_max_age: float = 10.0
+    grasp_max_age: float = 15.0
     # [s] fingers closing.
     grasp_dwell: float = 0.5
     # [m] lift-off target above the skid height; altitude above the skid height
@@ -194,6 +197,7 @@ class SupervisorParams:
             _check(owner, f.name, v, lo=0.0, hi=1e4)
         for name in ("rate_hz", "monitor_time_constant", "cruise_speed",
                      "climb_speed", "min_segment_time", "landing_beta",
+                     "max_acceleration",
                      "reach_radius", "skid_height", "fresh_age"):
             _check(owner, name, getattr(self, name), lo=0.0, lo_open=True,
                    hi=1e4)
@@ -525,7 +529,9 @@ class Supervisor(LeafSystem):
         dz = abs(target[2] - start[2])
         # Quintic peak speed = 1.875 d / T.
         T = max(p.min_segment_time, 1.875 * dh / p.cruise_speed,
-                1.875 * dz / p.climb_speed)
+                1.875 * dz / p.climb_speed,
+                math.sqrt(5.7735 * dh / p.max_acceleration),
+                math.sqrt(5.7735 * dz / p.max_acceleration))
         s.p0, s.p1, s.t0, s.T = tuple(start), tuple(target), t, T
 
     def _start_landing(self, s, t) -> None:
