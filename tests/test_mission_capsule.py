@@ -1,0 +1,157 @@
+"""The capsule as a physical object: fall (closed forms), release/grasp
+rules with Eq 5.1, ground coupling of Eq 6.1 until breakout; visiting order."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_quad.mission.capsule import (
+    CapsuleStatus, CapsuleWorld, SensorCapsules, in_zone_of_reach)
+from drake_quad.mission.planning import plan_order, tour_length
+from drake_quad.plants.parameters import CapsuleParams
+
+G = 9.81
+
+
+def vehicle(x=0.0, y=0.0, z=3.0, vx=0.0):
+    s = np.zeros(12)
+    s[6], s[8], s[9], s[10] = z, x, vx, y
+    return s
+
+
+def make(n=1, initial=None, params=CapsuleParams(), *, x, release=0.0,
+         gripper=1.0, arm=None):
+    caps = SensorCapsules(n=n, initial_positions=initial, params=params,
+                          world=CapsuleWorld(rate_hz=1000.0))
+    ctx = caps.CreateDefaultContext()
+    caps.GetInputPort("state").FixValue(ctx, x)
+    caps.GetInputPort("release").FixValue(ctx, [release])
+    caps.GetInputPort("gripper_command").FixValue(ctx, [gripper])
+    if arm is not None:
+        caps.GetInputPort("arm_state").FixValue(ctx, arm)
+    return caps, ctx
+
+
+def test_drop_without_drag_matches_free_fall():
+    params = CapsuleParams(drag_coefficient=0.0)
+    h = 3.0
+    caps, ctx = make(params=params, x=vehicle(1.0, 2.0, h + params.attach_depth,
+                                              vx=0.5), release=1.0)
+    assert caps.GetOutputPort("payload_attached").Eval(ctx)[0] == 1.0
+    sim = Simulator(caps, ctx)
+    sim.AdvanceTo(1.5)
+    rec = caps.records(sim.get_context())[0]
+    t_fall = math.sqrt(2 * h / G)
+    assert rec["status"] == "ON_GROUND"
+    assert rec["impact_time"] == pytest.approx(t_fall, abs=2e-3)
+    assert rec["impact_speed"] == pytest.approx(
+        math.hypot(0.5, G * t_fall), rel=2e-3)
+    # Released with the vehicle's velocity: drifts 0.5 m/s * t_fall.
+    assert rec["impact_point"][0] == pytest.approx(1.0 + 0.5 * t_fall,
+                                                   abs=2e-3)
+    assert rec["impact_point"][1] == pytest.approx(2.0, abs=1e-9)
+    assert caps.GetOutputPort("payload_attached").Eval(sim.get_context())[0] \
+        == 0.0
+    p = caps.GetOutputPort("capsule_0_position").Eval(sim.get_context())
+    assert p[2] == 0.0
+
+
+def test_long_drop_reaches_terminal_velocity():
+    params = CapsuleParams()
+    caps, ctx = make(params=params, x=vehicle(z=3000.0), release=1.0)
+    sim = Simulator(caps, ctx)
+    sim.AdvanceTo(30.0)  # 5 time constants v_t/g; still airborne
+    v = sim.get_context().get_continuous_state_vector().CopyToVector()[5]
+    k = 0.5 * 1.225 * params.drag_coefficient * math.pi * \
+        params.body_radius ** 2
+    assert -v == pytest.approx(math.sqrt(params.mass * G / k), rel=1e-3)
+
+
+def test_grasp_inside_zone_couples_then_breaks_out():
+    caps, ctx = make(initial=[(0.05, 0.0)], x=vehicle(0, 0, 0.15),
+                     gripper=0.0, arm=[0.10, 0.0])
+    sim = Simulator(caps, ctx)
+    sim.AdvanceTo(0.01)
+    caps.GetInputPort("gripper_command").FixValue(sim.get_mutable_context(),
+                                                  [1.0])
+    sim.AdvanceTo(0.02)
+    c = sim.get_context()
+    assert caps.GetOutputPort("status").Eval(c)[0] == CapsuleStatus.COUPLED
+    # Eq 6.1: 0.98 N down while the capsule is still in the soil.
+    assert caps.GetOutputPort("external_force").Eval(c) == pytest.approx(
+        [0, 0, -0.98])
+    assert caps.GetOutputPort("payload_attached").Eval(c)[0] == 1.0
+    assert caps.GetOutputPort("holding").Eval(c)[0] == 1.0
+    # Lifting by less than the breakout height keeps the coupling.
+    caps.GetInputPort("state").FixValue(sim.get_mutable_context(),
+                                        vehicle(0, 0, 0.16))
+    sim.AdvanceTo(0.03)
+    assert caps.GetOutputPort("status").Eval(sim.get_context())[0] == \
+        CapsuleStatus.COUPLED
+    caps.GetInputPort("state").FixValue(sim.get_mutable_context(),
+                                        vehicle(0, 0, 0.18))
+    sim.AdvanceTo(0.04)
+    c = sim.get_context()
+    assert caps.GetOutputPort("status").Eval(c)[0] == CapsuleStatus.IN_HAND
+    assert caps.GetOutputPort("external_force").Eval(c) == pytest.approx(
+        [0, 0, 0])
+    assert caps.records(c)[0]["grasp_offset"] == pytest.approx(0.05)
+
+
+@pytest.mark.parametrize("offset,arm_q,z,ok", [
+    (0.119, 0.10, 0.15, True),
+    (0.121, 0.10, 0.15, False),   # outside the zone of reach (Eq 5.1)
+    (0.05, 0.02, 0.15, False),    # arm not extended
+    (0.05, 0.10, 1.00, False),    # not landed
+])
+def test_grasp_rules(offset, arm_q, z, ok):
+    caps, ctx = make(initial=[(offset, 0.0)], x=vehicle(0, 0, z),
+                     gripper=0.0, arm=[arm_q, 0.0])
+    sim = Simulator(caps, ctx)
+    sim.AdvanceTo(0.01)
+    caps.GetInputPort("gripper_command").FixValue(sim.get_mutable_context(),
+                                                  [1.0])
+    sim.AdvanceTo(0.02)
+    assert caps.GetOutputPort("holding").Eval(sim.get_context())[0] == \
+        (1.0 if ok else 0.0)
+
+
+def test_zone_of_reach_is_a_circle_of_radius_zeta():
+    zeta = 0.12
+    for ang in np.linspace(0, 2 * np.pi, 13):
+        d = np.array([math.cos(ang), math.sin(ang)])
+        assert in_zone_of_reach(0.999 * zeta * d, zeta)
+        assert not in_zone_of_reach(1.001 * zeta * d, zeta)
+
+
+def test_release_takes_one_capsule_per_edge():
+    caps, ctx = make(n=3, x=vehicle(z=2.0))
+    sim = Simulator(caps, ctx)
+    for k in range(3):
+        caps.GetInputPort("release").FixValue(sim.get_mutable_context(), [1.0])
+        sim.AdvanceTo(0.1 + k)
+        caps.GetInputPort("release").FixValue(sim.get_mutable_context(), [0.0])
+        sim.AdvanceTo(0.5 + k)
+        st = caps.GetOutputPort("status").Eval(sim.get_context())
+        assert sum(s != CapsuleStatus.IN_HAND for s in st) == k + 1
+    assert caps.GetOutputPort("payload_attached").Eval(sim.get_context())[0] \
+        == 0.0
+
+
+def test_exact_order_is_optimal_and_line_tour_is_twice_the_far_end():
+    rng = np.random.default_rng(3)
+    pts = [tuple(p) for p in rng.uniform(-10, 10, size=(6, 2))]
+    order, length = plan_order((0, 0), pts, method="exact")
+    best = min(tour_length((0, 0), pts, o)
+               for o in itertools.permutations(range(6)))
+    assert length == pytest.approx(best)
+    line = [(12, 0), (4, 0), (16, 0), (8, 0)]
+    order, length = plan_order((0, 0), line)
+    assert length == pytest.approx(32.0)
+    nn, nn_len = plan_order((0, 0), line, method="nearest")
+    assert nn_len == pytest.approx(32.0)
+    with pytest.raises(ValueError, match="method"):
+        plan_order((0, 0), line, method="greedy")
