@@ -125,11 +125,24 @@ def from_mapping(cls, data, path: str, *, special: dict | None = None):
     try:
         return cls(**kwargs)
     except ValueError as e:
-        msg = str(e)
-        raise ValueError(msg if msg.startswith(path) else f"{path}: {msg}") \
-            from None
+        raise ValueError(_with_path(str(e), path, fields)) from None
     except TypeError as e:
         raise ValueError(f"{path}: {e}") from None
+
+
+def _with_path(msg: str, path: str, fields) -> str:
+    """Rewrites ``Owner.field ...`` (a dataclass's own message) as
+    ``path.field ...``; other messages get ``path: `` in front."""
+    if msg.startswith(path + ".") or msg.startswith(path + ":"):
+        return msg
+    token = msg.split(" ", 1)[0].rstrip(":")
+    if "." in token:
+        # The segment that names one of our fields: from there on, keep it.
+        parts = token.split(".")
+        for i, part in enumerate(parts):
+            if part.split("[", 1)[0] in fields:
+                return f"{path}.{'.'.join(parts[i:])}" + msg[len(token):]
+    return f"{path}: {msg}"
 
 
 def load_yaml(filename) -> dict:
