@@ -105,7 +105,10 @@ def mission_plan(scenario: MissionScenario) -> tuple[MissionPlan, dict]:
         deploy_points=tuple(ordered) if scenario.deploy else (),
         retrieve_points=tuple(stored) if scenario.retrieve else (),
         cruise_altitude=scenario.cruise_altitude,
-        release_height=scenario.release_height)
+        # h is the capsule's height at release (its potential energy); the
+        # body flies attach_depth above it.
+        release_height=scenario.release_height
+        + PlantConfig().capsule.attach_depth)
     return plan, dict(order=order, tour_length=length,
                       survey_points=[list(p) for p in ordered],
                       stored_points=[list(p) for p in stored])

@@ -1,0 +1,119 @@
+"""Shortened full missions through the real diagram (plant B, controllers,
+camera rendering, OpenCV detection): success, the failure paths ending in the
+specified safe mode, determinism, strict input, and the CLI outputs."""
+
+import json
+
+import pytest
+
+from drake_quad.mission.modes import Mode
+from drake_quad.mission.run import (
+    mission_report, simulate_mission, write_mission_outputs)
+from drake_quad.mission.scenario import (
+    FaultSection, MissionScenario, load_mission, short_scenario)
+
+
+def _modes(report):
+    return [e["to"] for e in report["transitions"]]
+
+
+@pytest.fixture(scope="module")
+def full_run():
+    return simulate_mission(short_scenario(save_frames=True))
+
+
+def test_shortened_full_mission_succeeds(full_run, tmp_path):
+    rep = mission_report(full_run)
+    assert rep["success"], rep["reason"]
+    assert rep["final_mode"] == "DONE"
+    modes = _modes(rep)
+    for m in ("ALTITUDE_ADJUST", "RELEASE", "LAND", "ON_GROUND",
+              "HOVER_CAMERA", "ALIGN", "ATTITUDE_LOCK", "DESCEND",
+              "TOUCHDOWN", "EXTEND_ARM", "GRASP", "LIFT_OFF", "DONE"):
+        assert m in modes, m
+    c = rep["capsules"][0]
+    # Released at h = 2 m: impact energy close to m g h (drag is small).
+    assert c["impact_energy"] == pytest.approx(0.2 * 9.81 * 2.0, rel=0.05)
+    assert c["impact_error"] < 0.15
+    assert c["landing_error"] < 0.12          # inside the zone of reach
+    assert c["retrieved"] and c["grasp_in_zone_true"]
+    assert rep["camera_frames_rendered"] > 0
+    assert rep["thrust_integral"] > 0
+    paths = write_mission_outputs(full_run, tmp_path)
+    for name in ("mission.json", "path_3d.png", "altitude_modes.png",
+                 "xy_track.png", "inputs.png", "diagram.svg"):
+        assert paths[name].stat().st_size > 0, name
+    assert any(k.startswith("frames/") for k in paths)
+    json.loads((tmp_path / "mission.json").read_text())
+    svg = (tmp_path / "diagram.svg").read_text()
+    for name in ("supervisor", "capsules", "controller_selector",
+                 "landing_controller", "flight_controller", "capsule_vision"):
+        assert name in svg
+
+
+def _retrieval_only(ground, **sup):
+    base = short_scenario()
+    return short_scenario(deploy=False,
+                          faults=FaultSection(ground_capsules=ground,
+                                              descent_offset=sup.pop(
+                                                  "descent_offset", [0, 0])),
+                          supervisor=dict(base.supervisor, **sup))
+
+
+def test_capsule_missing_aborts_to_base():
+    rep = mission_report(simulate_mission(_retrieval_only(
+        [], max_retries=0, search_points=2)))
+    assert rep["final_mode"] == Mode.ABORTED.name
+    assert not rep["success"] and "not found" in rep["reason"]
+    modes = _modes(rep)
+    assert modes.index("SEARCH_CLIMB") < modes.index("SEARCH_PATTERN") < \
+        modes.index("RETURN_TO_BASE") < modes.index("ABORTED")
+    assert "DESCEND" not in modes
+
+
+def test_capsule_out_of_view_is_found_by_climbing():
+    # Stored point (1.6, 1.8); capsule 2.4 m away: outside the 3 m view
+    # (half-width 3 tan 30 = 1.73 m), inside the 5 m one (2.89 m).
+    rep = mission_report(simulate_mission(_retrieval_only([[4.0, 1.8]])))
+    modes = _modes(rep)
+    assert modes.index("HOVER_CAMERA") < modes.index("SEARCH_CLIMB") < \
+        modes.index("ALIGN")
+    assert rep["success"], rep["reason"]
+
+
+def test_grasp_outside_zone_of_reach_is_refused_and_aborts():
+    rep = mission_report(simulate_mission(_retrieval_only(
+        [[2.0, 1.5]], max_retries=0, descent_offset=[0.3, 0.0])))
+    assert rep["final_mode"] == Mode.ABORTED.name
+    assert "zone of reach" in rep["reason"]
+    c = rep["capsules"][0]
+    assert c["zor_checks"][-1]["in_zone"] is False
+    assert c["zor_checks"][-1]["distance"] > 0.12
+    assert "GRASP" not in _modes(rep)
+
+
+def test_same_seed_same_mission_json(tmp_path):
+    sc = _retrieval_only([], max_retries=0, search_points=1)
+    a = write_mission_outputs(simulate_mission(sc), tmp_path / "a")
+    b = write_mission_outputs(simulate_mission(sc), tmp_path / "b")
+    assert a["mission.json"].read_text() == b["mission.json"].read_text()
+
+
+def test_bad_input_names_the_field_before_any_output(tmp_path):
+    from drake_quad.cli import main
+    out = tmp_path / "out"
+    assert main(["mission", "--scenario_text", "{release_height: 20}",
+                 "--out", str(out)]) == 2
+    assert not out.exists()
+    with pytest.raises(ValueError, match="mission.survey_points\\[0\\]"):
+        load_mission(overrides="{survey_points: [[1.0]]}")
+    with pytest.raises(ValueError, match="mission.supervisor.dwell"):
+        load_mission(overrides="{supervisor: {dwell: 1.0}}")
+    with pytest.raises(ValueError, match="unknown field"):
+        load_mission("diagrams/mission.yaml", overrides="{sed: 1}")
+    # The shipped scenarios load.
+    shipped, default = load_mission("diagrams/mission.yaml"), MissionScenario()
+    for f in ("survey_points", "release_height", "position_error", "seed",
+              "cruise_altitude", "controller_rate", "camera_rate"):
+        assert getattr(shipped, f) == getattr(default, f), f
+    assert len(load_mission("diagrams/mission_spread.yaml").survey_points) == 4
