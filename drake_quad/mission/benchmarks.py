@@ -1,0 +1,47 @@
+"""``drake-quad bench`` rows: the full default mission's real-time factor
+with the camera on whenever the thesis turns it on, and where the time goes."""
+
+from __future__ import annotations
+
+import time
+
+
+def bench_rows(quick: bool) -> list[dict]:
+    from drake_quad.mission.run import mission_report, simulate_mission
+    from drake_quad.mission.scenario import MissionScenario, short_scenario
+    scenario = short_scenario() if quick else MissionScenario(
+        meshcat_period=0.0, save_frames=False)
+    run = simulate_mission(scenario)
+    rep = mission_report(run)
+    rtf = run.final_time / run.wall_time
+    cam_on = rep["camera_on_time"]
+    # Where the time goes: rendering + detection is measured by re-running
+    # the camera path alone on the same number of frames.
+    vision = run.diagram.GetSubsystemByName("capsule_vision")
+    ctx = run.diagram.CreateDefaultContext()
+    image = run.diagram.GetOutputPort("camera.color_image")
+    from drake_quad.vision.detection import detect_capsule
+    n = 20
+    t0 = time.perf_counter()
+    for k in range(n):
+        ctx.SetTime(0.01 * (k + 1))  # new time: the image is re-rendered
+        detect_capsule(image.Eval(ctx).data)
+    per_frame = (time.perf_counter() - t0) / n
+    frames = rep["camera_frames_rendered"]
+    cam_wall = frames * per_frame
+    name = "mission (shortened)" if quick else "mission (default, Fig 5.22)"
+    return [
+        dict(name=f"{name} real-time factor", value=rtf, unit="x",
+             target=">= 10", note=(
+                 f"{run.final_time:.1f} s simulated in {run.wall_time:.1f} s;"
+                 f" camera on {cam_on:.1f} s ({frames} frames); success "
+                 f"{rep['success']}")),
+        dict(name=f"{name} camera render+detect share", value=100.0 * cam_wall
+             / run.wall_time, unit="%", target=None, note=(
+                 f"{1e3 * per_frame:.1f} ms per frame x {frames} frames")),
+        dict(name=f"{name} flight without camera real-time factor",
+             value=(run.final_time - cam_on) / max(run.wall_time - cam_wall,
+                                                   1e-9),
+             unit="x", target=None,
+             note="plant, mixer, controllers, supervisor, capsules, loggers"),
+    ]
