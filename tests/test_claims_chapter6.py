@@ -52,10 +52,11 @@ def test_each_controller_tracks_plant_b_from_hover(controller):
         assert np.max(np.abs(err)) < tol, (controller, c, np.max(np.abs(err)))
 
 
-@pytest.mark.xfail(strict=True, reason="known: Plant B with the Section 6.2 "
-                   "steps from the skids saturates the rotors and loses "
-                   "roll (reported to the controller owner)")
 def test_backstepping_tracks_plant_b_thesis_scenario():
+    # From the skids with the Section 6.2 steps the rotors saturate at
+    # take-off; the mixer keeps roll/pitch (attitude priority) and gives up
+    # collective thrust, so the vehicle climbs a little slower but keeps its
+    # attitude.
     _, log = _run("backstepping_plant_b", "{duration: 8.0}")
     e = _final_errors(log)
     assert all(abs(v) < 0.2 for v in e.values()), e
@@ -119,7 +120,8 @@ def test_yaw_disturbance_estimate_is_zero_when_a5_is_zero():
     # ~0: the leftover of the start-up transient, decaying at the ESO's
     # slow pole (about 1 rad/s), small against the 9.81 m/s^2 of altitude.
     assert np.max(f_zero[clear]) < 2e-3
-    assert np.max(f_zero[zero.t >= 3.5]) < 0.5 * np.max(f_zero[clear])
+    assert np.max(f_zero[zero.t >= 3.5]) <= max(0.5 * np.max(f_zero[clear]),
+                                                1e-9)
     # With Table 6.1's inertia (a5 = 0.286) the true yaw disturbance
     # a5 phi' theta' is not zero.
     true = np.abs(table.channel("true_disturbance", "psi"))

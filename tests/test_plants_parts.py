@@ -134,10 +134,10 @@ def test_mixer_round_trip_and_saturation():
     w, U, sat = rotor_speeds_from_U([1.6 * 9.81, 0, 0, 0], q)
     np.testing.assert_allclose(w, q.hover_rotor_speed(1.6))
     # Negative squared speed (huge roll command) saturates at zero.
-    w, U, sat = rotor_speeds_from_U([5.0, 10.0, 0, 0], q)
+    w, U, sat = rotor_speeds_from_U([5.0, 10.0, 0, 0], q, "clip")
     assert sat and w[1] == 0.0 and U[1] < 10.0
     # Beyond the maximum thrust: every rotor at w_max.
-    w, U, sat = rotor_speeds_from_U([1000.0, 0, 0, 0], q)
+    w, U, sat = rotor_speeds_from_U([1000.0, 0, 0, 0], q, "clip")
     assert sat
     np.testing.assert_allclose(w, q.max_rotor_speed)
     assert U[0] == pytest.approx(q.max_thrust())
@@ -236,3 +236,33 @@ def test_sensor_noise_is_seeded_gaussian():
     np.testing.assert_array_equal(a[0], 1.0)
     with pytest.raises(ValueError, match=r"NoiseParams.sigma\[3\]"):
         NoiseParams(sigma=(0, 0, 0, -1) + (0,) * 8)
+
+
+def test_mixer_attitude_priority_keeps_roll_pitch():
+    q = QuadrotorParams()
+    # Thrust beyond the maximum with a roll moment: "clip" loses the roll
+    # moment entirely, attitude priority keeps it and gives up thrust.
+    U = [1.5 * q.max_thrust(), 3.0, -2.0, 0.05]
+    _, U_clip, sat = rotor_speeds_from_U(U, q, "clip")
+    assert sat and U_clip[1] == pytest.approx(0.0) and U_clip[2] == 0.0
+    w, U_pri, sat = rotor_speeds_from_U(U, q)
+    assert sat
+    assert U_pri[1] == pytest.approx(3.0) and U_pri[2] == pytest.approx(-2.0)
+    assert U_pri[0] < q.max_thrust()
+    assert all(0.0 <= s <= q.max_rotor_speed + 1e-9 for s in w)
+    # Too little thrust for the roll moment: the collective rises to keep it.
+    _, U_pri, sat = rotor_speeds_from_U([1.0, 2.0, 0.0, 0.0], q)
+    assert sat and U_pri[1] == pytest.approx(2.0) and U_pri[0] > 1.0
+    # Roll/pitch moments that no collective can hold: scaled, yaw dropped.
+    big = q.k_f * q.max_rotor_speed ** 2 * 3
+    w, U_pri, sat = rotor_speeds_from_U([20.0, big, 0.0, 0.1], q)
+    assert sat and 0 < U_pri[1] < big and U_pri[3] == pytest.approx(0.0)
+    assert all(0.0 <= s <= q.max_rotor_speed + 1e-9 for s in w)
+    # Yaw given up only as far as needed.
+    kf, W = q.k_f, q.max_rotor_speed ** 2
+    U4 = 4 * q.k_m * W * 0.6
+    _, U_pri, sat = rotor_speeds_from_U([2 * kf * W, kf * W * 0.6, 0, U4], q)
+    assert sat and 0 < U_pri[3] < U4
+    assert U_pri[1] == pytest.approx(kf * W * 0.6)
+    with pytest.raises(ValueError, match="desaturation"):
+        rotor_speeds_from_U(U, q, "nope")

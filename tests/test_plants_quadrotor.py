@@ -239,37 +239,97 @@ def test_ground_effect_against_formula():
 
 
 def test_com_coupling_is_solved_exactly():
-    """The accelerations returned satisfy the implicit Eq 4.4 (z-up)."""
+    """The accelerations returned satisfy the implicit small-angle rows of
+    Eq 4.4 (z-up) at zero attitude, where R_WB = Rz(psi) only."""
     cfg = CFG_B
     p = cfg.parameter_vector()
     rng = np.random.default_rng(1)
     for _ in range(20):
         x = rng.normal(size=12)
+        x[[0, 2]] = 0.0
         x[6] = 3.0
         U = [20 + rng.normal(), rng.normal(), rng.normal(), 0.1 * rng.normal()]
         wind = rng.normal(size=6)
         s = float(rng.integers(0, 2))
-        xd = quadrotor_dynamics(x.tolist(), U, p.tolist(), model_b=True,
-                                ground_contact=False, Omega_r=10.0,
-                                wind=wind.tolist(), payload=s)
-        # Same dynamics with z_G = 0 gives the uncoupled "A" terms.
+        kw = dict(model_b=True, ground_contact=False, Omega_r=10.0,
+                  wind=wind.tolist(), payload=s)
+        xd = quadrotor_dynamics(x.tolist(), U, p.tolist(), **kw)
+        # The same dynamics with z_G = 0 give the CoM's accelerations.
         p0 = p.copy()
         p0[P["zG0"]] = p0[P["zG1"]] = 0.0
-        base = quadrotor_dynamics(x.tolist(), U, p0.tolist(), model_b=True,
-                                  ground_contact=False, Omega_r=10.0,
-                                  wind=wind.tolist(), payload=s)
-        m = p[P["m0"]] + s * (p[P["m1"]] - p[P["m0"]])
+        base = quadrotor_dynamics(x.tolist(), U, p0.tolist(), **kw)
         zG = p[P["zG0"]] + s * (p[P["zG1"]] - p[P["zG0"]])
-        Ixx = p[P["Ixx0"]] + s * (p[P["Ixx1"]] - p[P["Ixx0"]])
-        Iyy = p[P["Iyy0"]] + s * (p[P["Iyy1"]] - p[P["Iyy0"]])
-        dphi, dth, dpsi, dx, dy = x[1], x[3], x[5], x[9], x[11]
-        r_x = xd[9] - (base[9] + zG * (xd[3] + dphi * dpsi))
-        r_y = xd[11] - (base[11] - zG * (xd[1] - dth * dpsi))
-        r_phi = xd[1] - (base[1] - m * zG / Ixx * (xd[11] + dx * dpsi))
-        r_th = xd[3] - (base[3] + m * zG / Iyy * (xd[9] - dy * dpsi))
-        np.testing.assert_allclose([r_x, r_y, r_phi, r_th], 0.0, atol=1e-12)
+        dphi, dth, dpsi = x[1], x[3], x[5]
+        c, sn = math.cos(x[4]), math.sin(x[4])
+        # Body-frame offset terms, rotated by yaw only.
+        v0 = -zG * (xd[3] + dphi * dpsi)
+        v1 = zG * (xd[1] - dth * dpsi)
+        r_x = xd[9] - (base[9] - (c * v0 - sn * v1))
+        r_y = xd[11] - (base[11] - (sn * v0 + c * v1))
+        r_z = xd[7] - (base[7] - zG * (dphi ** 2 + dth ** 2))
+        np.testing.assert_allclose([r_x, r_y, r_z], 0.0, atol=1e-12)
+        # Rotations about the CoM do not depend on z_G.
+        np.testing.assert_allclose(xd[:6], base[:6], atol=1e-12)
         # The coupling is not negligible: it changes the answer.
         assert abs(xd[9] - base[9]) > 1e-6
+
+
+def test_offset_com_adds_no_spurious_pendulum_mode():
+    """Thrust passes through the CoM's axis: a tilted vehicle at rest has no
+    angular acceleration, whatever z_G, and Plant B linearised at hover has
+    no unstable eigenvalue (Eq 4.4's rotational rows as printed would give
+    +sqrt(m g z_G / (I - m z_G^2)) = 6.2 rad/s)."""
+    plant = QuadrotorPlant(CFG_B)
+    G = ground_effect(5.0, 8.6, 0.1905, 2.0)
+    x = hover_state(5.0)
+    x[0], x[2] = 0.2, -0.15
+    xd = _xdot(plant, _context(plant, x, [2.0 * 9.81 / G, 0, 0, 0]))
+    assert xd[1] == pytest.approx(0.0, abs=1e-12)
+    assert xd[3] == pytest.approx(0.0, abs=1e-12)
+    context = _context(plant, hover_state(5.0), [2.0 * 9.81 / G, 0, 0, 0])
+    plant.get_input_port(1).FixValue(context, [0.0])
+    lin = FirstOrderTaylorApproximation(
+        plant, context, input_port_index=plant.get_input_port(0).get_index(),
+        output_port_index=plant.get_output_port(0).get_index())
+    assert np.linalg.eigvals(lin.A()).real.max() < 1e-9
+
+
+def test_origin_acceleration_is_second_derivative_of_offset():
+    """Independent check of a_o = a_c - d^2/dt^2 (R r_c): for a rotation
+    about one axis (where Euler rates are body rates exactly), finite
+    differences of R(eta(t)) r_c along eta(t) = eta0 + w t + a t^2 / 2 match
+    the plant's a_o - a_c."""
+    cfg = CFG_B
+    p = cfg.parameter_vector()
+    zG = p[P["zG1"]]
+    r_c = np.array([0.0, 0.0, -zG])
+    p0 = p.copy()
+    p0[P["zG0"]] = p0[P["zG1"]] = 0.0
+    for axis, (i_ang, i_rate) in {"roll": (0, 1), "pitch": (2, 3)}.items():
+        x = hover_state(3.0)
+        x[i_ang], x[i_rate] = 0.3, 1.5
+        if axis == "pitch":
+            x[4] = 0.7  # yaw is fine: R = Rz(psi) Ry(theta) is exact
+        # Only the moving axis is actuated (the other stays at rest).
+        U = [18.0, 0.7, 0.0, 0.0] if axis == "roll" else [18.0, 0.0, -0.4, 0.0]
+        kw = dict(model_b=True, ground_contact=False, Omega_r=0.0,
+                  payload=1.0)
+        xd = quadrotor_dynamics(x.tolist(), U, p.tolist(), **kw)
+        base = quadrotor_dynamics(x.tolist(), U, p0.tolist(), **kw)
+        alpha = xd[i_rate]
+
+        def offset(t):
+            ang = x[i_ang] + x[i_rate] * t + 0.5 * alpha * t * t
+            rpy = [ang, 0.0, 0.0] if axis == "roll" else [0.0, ang, x[4]]
+            return RollPitchYaw(*rpy).ToRotationMatrix().matrix() @ r_c
+
+        h = 1e-4
+        dd = (offset(h) - 2 * offset(0.0) + offset(-h)) / h ** 2
+        a_o_minus_a_c = np.array([xd[9] - base[9], xd[11] - base[11],
+                                  xd[7] - base[7]])
+        # p_o = p_c - R r_c  =>  a_o - a_c = -d^2/dt^2 (R r_c)
+        np.testing.assert_allclose(a_o_minus_a_c, -dd, atol=1e-6,
+                                   err_msg=axis)
 
 
 def test_payload_port_changes_mass():
@@ -355,8 +415,8 @@ def test_bad_config_is_rejected():
 
 def _independent_xdot_B(x, U, cfg, Omega_r, wind, f_ext, attached):
     """Plant B assembled independently: rotation from Drake's RollPitchYaw,
-    Euler's equations (Eq 3.10) with drag, and the z-up CoM coupling written
-    as a 6x6 mass matrix solved with numpy."""
+    Euler's equations (Eq 3.10) with drag about the CoM, Newton's law for
+    the CoM and the rigid-body offset of the body origin, with numpy."""
     from drake_quad.plants import manipulator_mass_properties
     q = cfg.quad
     mp = manipulator_mass_properties(q, cfg.arm, cfg.capsule,
@@ -376,17 +436,14 @@ def _independent_xdot_B(x, U, cfg, Omega_r, wind, f_ext, attached):
     Mb = np.array([U[1] * q.arm_length, U[2] * q.arm_length, U[3]])
     tau = Mb - np.cross(w, J @ w) - np.cross(w, [0, 0, q.rotor_inertia * Omega_r]) \
         - J @ (q.drag_rotation * w) + J @ np.array(wind[:3])
-    # Velocity-product terms of Eq 4.4 (z-up) as generalised forces.
-    F = F + m * zG * np.array([dphi * dpsi, dth * dpsi, -(dphi**2 - dth**2)])
-    tau = tau + m * zG * np.array([-v[0] * dpsi, -v[1] * dpsi,
-                                   v[1] * dth + v[0] * dphi])
-    # Generalised coordinates q = [x, y, z, phi, theta, psi].
-    M = np.zeros((6, 6))
-    M[:3, :3] = m * np.eye(3)
-    M[3:, 3:] = J
-    M[0, 4] = M[4, 0] = -m * zG   # x - theta
-    M[1, 3] = M[3, 1] = m * zG    # y - phi
-    acc = np.linalg.solve(M, np.concatenate([F, tau]))
+    # Newton about the CoM, Euler about the CoM (thrust has no moment).
+    a_c = F / m
+    alpha = np.linalg.solve(J, tau)
+    # Origin = CoM - R r_c, r_c = [0, 0, -z_G]: a_o = a_c - R(alpha x r_c +
+    # w x (w x r_c)) (w ~ Euler rates, as the thesis assumes).
+    r_c = np.array([0.0, 0.0, -zG])
+    a_o = a_c - R @ (np.cross(alpha, r_c) + np.cross(w, np.cross(w, r_c)))
+    acc = np.concatenate([[a_o[0], a_o[1], a_o[2]], alpha])
     return np.array([dphi, acc[3], dth, acc[4], dpsi, acc[5],
                      x[7], acc[2], x[9], acc[0], x[11], acc[1]])
 

@@ -71,8 +71,11 @@ def backstepping_law(x, ref, model: ControllerModel, gains: BacksteppingGains,
     v_z = _design_acceleration(x, ref, 6, 9, gains.p7, gains.p8)
     if model.model_b:
         G = ground_effect(z, model.rho, model.r, model.G_max)
-        # z'' = G U1/m cphi cth - g - kt z' + w_z - zG (phi'^2 - th'^2)
-        U1 = m * (v_z + g + kt * dz - w[3] + zG * (dphi * dphi - dth * dth)) \
+        # Eq 4.62, z-up: the origin's z'' = G U1/m cphi cth - g - kt z' + w_z
+        # - [R_WB v]_z, v the CoM-offset term of plants.quadrotor_dynamics;
+        # first without its angular-acceleration part (second order).
+        v2 = zG * (dphi * dphi + dth * dth)
+        U1 = m * (v_z + g + kt * dz - w[3] + cth * cphi * v2) \
             / (G * cphi * cth)
     else:
         U1 = m * (v_z + g) / (cphi * cth)  # Eq 4.38, z-up
@@ -88,30 +91,26 @@ def backstepping_law(x, ref, model: ControllerModel, gains: BacksteppingGains,
     v_th = _design_acceleration(x, ref, 2, 3, gains.p3, gains.p4)
     v_psi = _design_acceleration(x, ref, 4, 6, gains.p5, gains.p6)
 
-    # Rotational drift terms of Eq 3.12 (+ Plant B's drag, wind, Eq 4.4).
+    # Rotational drift terms of Eq 3.12 (+ Plant B's drag and wind). About
+    # the CoM the thrust has no moment, so Plant B's rotational rows carry
+    # no CoM coupling (plants.quadrotor_dynamics, README item Eq 4.4).
     r_phi = -(Jr / Ixx) * dth * Omega_r + ((Iyy - Izz) / Ixx) * dth * dpsi
     r_th = (Jr / Iyy) * dphi * Omega_r + ((Izz - Ixx) / Iyy) * dphi * dpsi
     r_psi = ((Ixx - Iyy) / Izz) * dphi * dth
-    if not model.model_b:
-        U2 = (Ixx / l) * (v_phi - r_phi)     # Eq 4.24
-        U3 = (Iyy / l) * (v_th - r_th)       # Eq 4.39
-        U4 = Izz * (v_psi - r_psi)           # Eq 4.40
-        return [U1, U2, U3, U4], (phi_r, th_r)
-    cx, cy = m * zG / Iyy, m * zG / Ixx
-    r_phi = r_phi - kr * dphi + w[0] - cy * dx * dpsi
-    r_th = r_th - kr * dth + w[1] - cx * dy * dpsi
-    r_psi = r_psi - kr * dpsi + w[2] + (m * zG / Izz) * (dy * dth + dx * dphi)
-    # Translational accelerations without the coupled theta''/phi'' terms.
-    a_x = a_T * (cphi * sth * cpsi + sphi * spsi) - kt * dx + w[4] \
-        + zG * dphi * dpsi
-    a_y = a_T * (cphi * sth * spsi - sphi * cpsi) - kt * dy + w[5] \
-        + zG * dth * dpsi
-    # Eq 4.4 coupling solved exactly (plants.quadrotor_dynamics):
-    #   phi'' = (a_phi - cy a_y)/det_y, theta'' = (a_th + cx a_x)/det_x.
-    det_x, det_y = 1.0 - zG * cx, 1.0 - zG * cy
-    U2 = (Ixx / l) * (v_phi * det_y + cy * a_y - r_phi)   # Eq 4.59, z-up
-    U3 = (Iyy / l) * (v_th * det_x - cx * a_x - r_th)     # Eq 4.60, z-up
-    U4 = Izz * (v_psi - r_psi)                            # Eq 4.61, z-up
+    if model.model_b:
+        r_phi = r_phi - kr * dphi + w[0]
+        r_th = r_th - kr * dth + w[1]
+        r_psi = r_psi - kr * dpsi + w[2]
+        # Second pass on U1 with the angular accelerations the attitude laws
+        # below realise exactly (v_phi, v_th): the altitude inversion is exact.
+        v0 = -zG * (v_th + dphi * dpsi)
+        v1 = zG * (v_phi - dth * dpsi)
+        U1 = m * (v_z + g + kt * dz - w[3]
+                  + (-sth * v0 + cth * sphi * v1 + cth * cphi * v2)) \
+            / (G * cphi * cth)
+    U2 = (Ixx / l) * (v_phi - r_phi)     # Eq 4.24 / 4.59
+    U3 = (Iyy / l) * (v_th - r_th)       # Eq 4.39 / 4.60
+    U4 = Izz * (v_psi - r_psi)           # Eq 4.40 / 4.61
     return [U1, U2, U3, U4], (phi_r, th_r)
 
 

@@ -21,7 +21,7 @@ Plant B adds to Plant A (Eq 4.2): drag on every velocity (Eq 3.18, 3.20,
 k = 0.3729 per unit mass/inertia, i.e. [1/s]), ground effect G on the thrust
 (Eq 3.24/3.25, capped), wind on every velocity channel (Eq 3.26, as an
 acceleration), the mass properties of the quadrotor-manipulator with or
-without the capsule, and the CoM-offset coupling of Eq 4.4 (see
+without the capsule, and the CoM-offset coupling of Eq 4.4 (re-derived, see
 :func:`quadrotor_dynamics`). Both plants rest on the ground on their skids.
 """
 
@@ -31,7 +31,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import (
+    BasicVector_, LeafSystem_, NumericParameterIndex, ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.plants import scalar_math as sm
@@ -109,12 +111,13 @@ class PlantConfig:
         for with_capsule in (False, True):
             mp = manipulator_mass_properties(
                 self.quad, self.arm, self.capsule, with_capsule=with_capsule)
-            # The CoM coupling of Eq 4.4 is a mass matrix [[m, m z_G],
-            # [m z_G, I]]: it must stay positive definite.
+            # The inertia about the origin, I = I_c + m z_G^2 in the
+            # origin frame, must leave a positive I_c: J-bar is about the
+            # CoM, so this only asks for a plausible z_G.
             if min(mp.Ixx, mp.Iyy) <= mp.mass * mp.z_G ** 2:
                 raise ValueError(
-                    f"ArmParams.z_G = {self.arm.z_G!r} makes the CoM coupling "
-                    f"singular (m z_G^2 = {mp.mass * mp.z_G ** 2:.4g} >= "
+                    f"ArmParams.z_G = {self.arm.z_G!r} is implausible for "
+                    f"J-bar (m z_G^2 = {mp.mass * mp.z_G ** 2:.4g} >= "
                     f"I = {min(mp.Ixx, mp.Iyy):.4g}); allowed range: "
                     f"z_G < sqrt(I/m)")
 
@@ -200,22 +203,21 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
       f_ext: external force on the vehicle, world frame [N] (Plant B; the
         ground coupling of Eq 6.1 enters here).
 
-    Plant B's CoM coupling (Eq 4.4, re-derived z-up, CoM z_G below the body
-    origin): the accelerations appear on both sides,
-
-        x''   = A_x + z_G (theta'' + phi' psi')
-        y''   = A_y - z_G (phi''   - theta' psi')
-        phi''   = A_phi   - (m z_G / Ixx) (y'' + x' psi')
-        theta'' = A_theta + (m z_G / Iyy) (x'' - y' psi')
-
-    whose acceleration terms form the symmetric mass matrices
-    [[m, -m z_G], [-m z_G, Iyy]] (x, theta) and [[m, m z_G], [m z_G, Ixx]]
-    (y, phi) of a body whose CoM hangs z_G below its origin. (The thesis's
-    Eq 4.4 has the y-phi pair with opposite off-diagonal signs, i.e. a
-    non-symmetric, non-physical coupling.) Each 2x2 system is solved exactly
-    at every evaluation. The yaw and altitude terms of Eq 4.4 carry no
-    accelerations and are kept as printed (psi'' += (m z_G/Izz)(y' theta' +
-    x' phi'), Eq 3.32f; z'' -= z_G (phi'^2 - theta'^2)).
+    Plant B's CoM coupling (Eq 4.4 / 3.32, re-derived z-up): the state is
+    the body origin's, the CoM hangs z_G below it. The thrust acts along
+    body z through the origin, i.e. on the line through the CoM, so about
+    the CoM it has no moment: the rotational rows are Eq 3.12 about the CoM
+    (with J-bar) and carry no translational coupling. The origin's
+    acceleration is the CoM's minus the CoM offset's rotation
+    (a_o = a_c - R (alpha x r_c + w x (w x r_c))), which for small angles is
+    exactly the translational part of Eq 4.4. Its rotational part
+    (U_phi = -m z_G (y'' + x' psi') etc.) takes moments about the origin
+    but omits the gravity and vertical-acceleration moment of the offset
+    CoM (m z_G (g + z'') sin phi); kept as printed, it gives the hovering
+    vehicle a spurious unstable mode sqrt(m g z_G / (I - m z_G^2)) =
+    6.2 rad/s. The accelerations stay coupled (x'' needs theta''), and the
+    coupling is solved exactly at every evaluation (it is triangular once
+    the moments are taken about the CoM).
     """
     phi, dphi, th, dth, psi, dpsi, z, dz, px, dx, py, dy = x
     U1, U2, U3, U4 = U
@@ -266,13 +268,6 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
             a_x = a_x + f_ext[0] / m
             a_y = a_y + f_ext[1] / m
             a_z = a_z + f_ext[2] / m
-        # Eq 4.4 (z-up): terms without accelerations.
-        a_x = a_x + zG * dphi * dpsi
-        a_y = a_y + zG * dth * dpsi
-        a_phi = a_phi - (m * zG / Ixx) * dx * dpsi
-        a_th = a_th - (m * zG / Iyy) * dy * dpsi
-        a_psi = a_psi + (m * zG / Izz) * (dy * dth + dx * dphi)
-        a_z = a_z - zG * (dphi * dphi - dth * dth)
     else:
         a_z = thrust_over_m * cphi * cth - g
 
@@ -290,19 +285,29 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
         a_psi = a_psi - load * 2.0 * w_t * dpsi
 
     if model_b:
-        # Eq 4.4: the coupled accelerations, solved exactly (2x2 each).
-        #   x'' - zG th'' = a_x ;  -(m zG/Iyy) x'' + th'' = a_th
-        cx = m * zG / Iyy
-        det = 1.0 - zG * cx
-        ddx = (a_x + zG * a_th) / det
-        ddth = (a_th + cx * a_x) / det
-        #   y'' + zG phi'' = a_y ;  (m zG/Ixx) y'' + phi'' = a_phi
-        cy = m * zG / Ixx
-        det = 1.0 - zG * cy
-        ddy = (a_y - zG * a_phi) / det
-        ddphi = (a_phi - cy * a_y) / det
+        # Eq 4.4 / 3.32, re-derived: the state tracks the body origin o, the
+        # CoM c hangs z_G below it (r_c = [0, 0, -z_G] in the body frame).
+        # The a_* above are the CoM's accelerations and the rotations about
+        # the CoM. The origin's acceleration follows exactly:
+        #   a_o = a_c - R_WB (alpha x r_c + w x (w x r_c)),
+        # with w ~ (phi', theta', psi') and alpha ~ their rates (the
+        # thesis's small-angle rates, Section 3.2). Small angles give Eq 4.4's
+        # translational rows: x'' += z_G (theta'' + phi' psi'),
+        # y'' -= z_G (phi'' - theta' psi'), z'' -= z_G (phi'^2 + theta'^2).
+        v0 = -zG * (a_th + dphi * dpsi)
+        v1 = zG * (a_phi - dth * dpsi)
+        v2 = zG * (dphi * dphi + dth * dth)
+        # R_WB = Rz(psi) Ry(theta) Rx(phi).
+        ddx = a_x - (cpsi * cth * v0
+                     + (cpsi * sth * sphi - spsi * cphi) * v1
+                     + (cpsi * sth * cphi + spsi * sphi) * v2)
+        ddy = a_y - (spsi * cth * v0
+                     + (spsi * sth * sphi + cpsi * cphi) * v1
+                     + (spsi * sth * cphi - cpsi * sphi) * v2)
+        a_z = a_z - (-sth * v0 + cth * sphi * v1 + cth * cphi * v2)
     else:
-        ddx, ddy, ddth, ddphi = a_x, a_y, a_th, a_phi
+        ddx, ddy = a_x, a_y
+    ddth, ddphi = a_th, a_phi
     return [dphi, ddphi, dth, ddth, dpsi, a_psi, dz, a_z, dx, ddx, dy, ddy]
 
 
@@ -360,6 +365,17 @@ def QuadrotorPlant_(T):
                     "external_force", 3)
             self._p_index = self.DeclareNumericParameter(
                 BasicVector_[T](config.parameter_vector()))
+            if T is float:
+                # The parameters as a Python list, recomputed only when the
+                # context's parameters change (saves a copy per evaluation).
+                self._p_list = self.DeclareCacheEntry(
+                    description="parameter list",
+                    value_producer=ValueProducer(
+                        allocate=AbstractValue.Make([]).Clone,
+                        calc=lambda c, v: v.set_value(
+                            c.get_numeric_parameter(0).value().tolist())),
+                    prerequisites_of_calc={self.numeric_parameter_ticket(
+                        NumericParameterIndex(0))})
             x0 = np.zeros(12)
             x0[6] = config.quad.skid_height
             self._x_index = self.DeclareContinuousState(
@@ -375,13 +391,11 @@ def QuadrotorPlant_(T):
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             if T is float:
-                x = context.get_continuous_state_vector().value().tolist()
-                U = self._U.Eval(context).tolist()
-                p = context.get_numeric_parameter(0).value().tolist()
-            else:
-                x = context.get_continuous_state_vector().CopyToVector()
-                U = self._U.Eval(context)
-                p = context.get_numeric_parameter(0).CopyToVector()
+                self._calc_float(context, derivatives)
+                return
+            x = context.get_continuous_state_vector().CopyToVector()
+            U = self._U.Eval(context)
+            p = context.get_numeric_parameter(0).CopyToVector()
             Omega_r = None
             if self._Omega_r.HasValue(context):
                 Omega_r = self._Omega_r.Eval(context)[0]
@@ -399,6 +413,34 @@ def QuadrotorPlant_(T):
                 x, U, p, model_b=self._model_b,
                 ground_contact=self._config.ground_contact,
                 Omega_r=Omega_r, **kwargs)
+            derivatives.SetFromVector(xdot)
+
+        def _calc_float(self, context, derivatives):
+            # The simulation's hot path: plain Python floats throughout
+            # (numpy scalars would make every operation several times
+            # slower), the same quadrotor_dynamics as every scalar type.
+            x = context.get_continuous_state_vector().value().tolist()
+            U = self._U.Eval(context).tolist()
+            p = self._p_list.Eval(context)
+            Omega_r = (self._Omega_r.Eval(context)[0].item()
+                       if self._Omega_r.HasValue(context) else None)
+            if self._model_b:
+                wind = (self._wind.Eval(context).tolist()
+                        if self._wind.HasValue(context) else None)
+                payload = (self._payload.Eval(context)[0].item()
+                           if self._payload.HasValue(context)
+                           else self._default_payload)
+                f_ext = (self._f_ext.Eval(context).tolist()
+                         if self._f_ext.HasValue(context) else None)
+                xdot = quadrotor_dynamics(
+                    x, U, p, model_b=True,
+                    ground_contact=self._config.ground_contact,
+                    Omega_r=Omega_r, wind=wind, payload=payload, f_ext=f_ext)
+            else:
+                xdot = quadrotor_dynamics(
+                    x, U, p, model_b=False,
+                    ground_contact=self._config.ground_contact,
+                    Omega_r=Omega_r)
             derivatives.SetFromVector(xdot)
 
     return Impl
