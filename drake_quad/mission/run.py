@@ -26,7 +26,8 @@ from drake_quad.analysis.metrics import json_safe
 from drake_quad.mission.capsule import CapsuleStatus
 from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState, mission_plan)
-from drake_quad.mission.modes import Mode, TERMINAL_MODES
+from drake_quad.mission.modes import (
+    CONTROLLER_OF_MODE, ControllerMode, Mode, TERMINAL_MODES)
 from drake_quad.mission.scenario import MissionScenario, validate
 
 # Frames are grabbed on entering these modes (and in mid-descent).
@@ -48,8 +49,12 @@ class MissionRun:
 
 def simulate_mission(scenario: MissionScenario | None = None, *,
                      progress: bool = False, meshcat=None,
-                     capture_frames: bool | None = None) -> MissionRun:
-    """Builds and runs the mission of ``scenario`` (validated first)."""
+                     capture_frames: bool | None = None,
+                     bumpless: bool = True) -> MissionRun:
+    """Builds and runs the mission of ``scenario`` (validated first).
+
+    ``bumpless``: re-seed the landing ADRC's ESO when the supervisor
+    switches it in (see the monitor); False shows the raw switch."""
     scenario = MissionScenario() if scenario is None else scenario
     validate(scenario)
     capture = scenario.save_frames if capture_frames is None \
@@ -76,9 +81,23 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         img = image_port.Eval(context).data[:, :, :3].copy()
         frames.append((t, label, img))
 
+    landing = diagram.GetSubsystemByName("landing_controller")
+    measured = diagram.GetSubsystemByName("supervisor").GetInputPort("state")
+    g = diagram.GetSubsystemByName("plant").config().quad.gravity
+
     def monitor(root_context):
         t = root_context.get_time()
         mode = Mode(supervisor.supervisor_state(sup_ctx).mode)
+        if bumpless and mode != seen["mode"] and \
+                CONTROLLER_OF_MODE[mode] == ControllerMode.LANDING_ADRC and \
+                (seen["mode"] is None or CONTROLLER_OF_MODE[seen["mode"]]
+                 != ControllerMode.LANDING_ADRC):
+            # Bumpless transfer: the landing ADRC's ESO is not fed the
+            # applied U while another controller flies, so its disturbance
+            # estimate wanders; re-seed it from the measured state and the
+            # hover disturbance f_z = -g (z'' = f + b0 U with z'' ~ 0).
+            x = measured.Eval(sup_ctx)
+            landing.SetInitialEstimate(root_context, x, [0.0, 0.0, 0.0, -g])
         if bar is not None and t - last_bar[0] >= 1.0:
             bar.update(int(t - last_bar[0]))
             bar.set_postfix_str(mode.name)
