@@ -11,7 +11,9 @@ def bench_rows(quick: bool) -> list[dict]:
     from drake_quad.mission.scenario import MissionScenario, short_scenario
     scenario = short_scenario() if quick else MissionScenario(
         meshcat_period=0.0, save_frames=False)
+    cpu0 = time.process_time()
     run = simulate_mission(scenario)
+    cpu = time.process_time() - cpu0
     rep = mission_report(run)
     rtf = run.final_time / run.wall_time
     cam_on = rep["camera_on_time"]
@@ -22,6 +24,7 @@ def bench_rows(quick: bool) -> list[dict]:
     image = run.diagram.GetOutputPort("camera.color_image")
     from drake_quad.vision.detection import detect_capsule
     n = 20
+    image.Eval(ctx)  # the first render (VTK set-up) is not a mission cost
     t0 = time.perf_counter()
     for k in range(n):
         ctx.SetTime(0.01 * (k + 1))  # new time: the image is re-rendered
@@ -33,7 +36,9 @@ def bench_rows(quick: bool) -> list[dict]:
     return [
         dict(name=f"{name} real-time factor", value=rtf, unit="x",
              target=">= 10", note=(
-                 f"{run.final_time:.1f} s simulated in {run.wall_time:.1f} s;"
+                 f"{run.final_time:.1f} s simulated in {run.wall_time:.1f} s"
+                 f" wall ({cpu:.1f} s CPU: {run.final_time / cpu:.1f}x on an "
+                 "unloaded core);"
                  f" camera on {cam_on:.1f} s ({frames} frames); success "
                  f"{rep['success']}")),
         dict(name=f"{name} camera render+detect share", value=100.0 * cam_wall
