@@ -91,3 +91,27 @@ def test_mass_and_inertia_factors_reach_the_plant_parameters():
         assert p[P["Iyy" + s]] == pytest.approx(1.05 * p0[P["Iyy" + s]])
         assert p[P["Izz" + s]] == pytest.approx(0.95 * p0[P["Izz" + s]])
     assert p[P["g"]] == p0[P["g"]]
+
+
+def test_mission_fault_payload_heavier_ends_done_through_the_campaign_runner():
+    # The real mission (drake_quad.mission): the capsule weighs 2.5x what
+    # the controllers were told (m-bar 2.3 kg instead of 2.0 kg).
+    config = mc.montecarlo_from_dict({"kind": "faults",
+                                      "faults": ["payload_heavier"]})
+    rows = mc.campaign_payloads(config)
+    assert [r["fault"] for r in rows] == ["payload_heavier"]
+    row = mc.sample_task(rows[0])
+    assert row["expected_final_mode"] == "DONE"
+    assert row["final_mode"] == "DONE" and row["fault_ok"]
+    assert row["outcome"] == "success"
+    assert row["landing_error"] <= 0.12
+
+
+def test_mission_kind_rejects_what_the_mission_diagram_cannot_vary():
+    with pytest.raises(ValueError, match="wind.dryden.enabled"):
+        mc.montecarlo_from_dict({"kind": "mission",
+                                 "wind": {"dryden": {"enabled": True}}})
+    with pytest.raises(ValueError, match="rotor_limit"):
+        mc.montecarlo_from_dict({"kind": "mission", "rotor_limit": [0.9, 1]})
+    with pytest.raises(ValueError, match=r"faults\[0\]"):
+        mc.montecarlo_from_dict({"kind": "faults", "faults": ["gremlins"]})

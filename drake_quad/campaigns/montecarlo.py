@@ -19,12 +19,23 @@ Kinds of closed loop (``kind``):
   (capsule - epsilon, |epsilon| <= 1.5 m), moves by a minimum-jerk transfer
   to the camera's capsule estimate (capsule + vision error), then descends
   along Eq 4.85. Camera and supervisor are not simulated in this kind.
-- ``mission``: not available yet (waits for ``drake_quad.mission.run``).
+- ``mission``: the whole deploy-and-retrieve mission of H5's
+  ``drake_quad.mission`` (supervisor, camera in the loop, capsule physics):
+  ``MakeMissionDiagram`` of the base mission (``mission: short|default``)
+  with the sample's survey point, stored-position error, seed (noise), wind
+  sinusoid and sigma_z; mass and inertia perturbed in the plant's numeric
+  parameters. The mission diagram has no turbulence input and no rotor-limit
+  parameter, so Dryden and rotor limits are rejected for this kind.
+- ``faults``: the deterministic fault scenarios of :data:`FAULTS` on the
+  mission, each with the safe mode it must end in.
 
-Outcome of a sample: ``success`` (touched down within the zone of reach,
-zeta = 0.12 m, Eq 5.1, without a crash), ``miss`` (touched down outside it),
-``crash`` (numerical/divergence guard fault, or touchdown faster than
-``crash_speed``), ``timeout`` (no touchdown within the duration).
+Outcome of a landing sample: ``success`` (touched down within the zone of
+reach, zeta = 0.12 m, Eq 5.1, without a crash), ``miss`` (touched down
+outside it), ``crash`` (numerical/divergence guard fault, or touchdown
+faster than ``crash_speed``), ``timeout`` (no touchdown within the
+duration). A mission sample: ``success`` (mission report success: deployed,
+retrieved, back at base), ``safe_abort`` (the supervisor aborted and landed
+at base), ``crash``, ``incomplete`` (neither DONE nor ABORTED in time).
 """
 
 from __future__ import annotations
@@ -44,6 +55,7 @@ from drake_quad.campaigns.config import (
 from drake_quad.campaigns.statistics import distribution_summary, rate_summary
 
 ZONE_OF_REACH = 0.12  # [m] zeta, Eq 5.1
+KINDS = ("landing", "mission", "faults")
 
 
 def _range_pair(owner, name, v, lo, hi):
@@ -145,12 +157,19 @@ class MonteCarloConfig:
     zone_radius: float = ZONE_OF_REACH
     # [m/s] touchdown faster than this counts as a crash.
     crash_speed: float = 1.5
-    # [s] fixed integration step.
+    # [s] fixed integration step (landing kind; the mission kind uses the
+    # mission scenario's simulator settings).
     time_step: float = 0.005
+    # Mission kind: the base mission, "short" (drake_quad.mission.scenario.
+    # short_scenario) or "default" (MissionScenario()); the survey point is
+    # drawn from capsule_x/capsule_y.
+    mission: str = "short"
+    # Faults kind: the fault scenarios to run (names of FAULTS; empty: all).
+    faults: tuple = ()
 
     def __post_init__(self):
         o = "montecarlo"
-        check_choice(o, "kind", self.kind, ("landing",))
+        check_choice(o, "kind", self.kind, KINDS)
         if not isinstance(self.description, str):
             raise ValueError(f"{o}.description must be a string")
         check_int(o, "n", self.n, 1, 100000)
@@ -181,6 +200,23 @@ class MonteCarloConfig:
                      lo_open=True)
         check_number(o, "crash_speed", self.crash_speed, 0.1, 20.0)
         check_number(o, "time_step", self.time_step, 1e-4, 0.01)
+        check_choice(o, "mission", self.mission, ("short", "default"))
+        for i, f in enumerate(self.faults):
+            check_choice(o, f"faults[{i}]", f, sorted(FAULTS))
+        if self.kind in ("mission", "faults"):
+            # MakeMissionDiagram(scenario) builds its own wind (Eq 3.26) and
+            # rotor mixer: it has no turbulence input and no rotor-limit
+            # parameter, so these cannot be varied in a mission sample.
+            if self.wind.dryden.enabled:
+                raise ValueError(
+                    f"{o}.wind.dryden.enabled: Dryden turbulence is not "
+                    f"available for kind {self.kind!r} (the mission diagram "
+                    "has no turbulence input); allowed: false")
+            if tuple(self.rotor_limit) != (1.0, 1.0):
+                raise ValueError(
+                    f"{o}.rotor_limit: not variable for kind {self.kind!r} "
+                    "(the mission diagram's mixer has no rotor-limit "
+                    "parameter); allowed: [1.0, 1.0]")
         if self.landing_start >= self.duration:
             raise ValueError(f"{o}.landing_start = {self.landing_start!r} "
                              f"must be < duration = {self.duration!r}")
@@ -451,12 +487,250 @@ def run_landing_sample(config: MonteCarloConfig, sample: dict) -> dict:
     return row
 
 
+def run_sample(config: MonteCarloConfig, sample: dict) -> dict:
+    if config.kind == "landing":
+        return run_landing_sample(config, sample)
+    if config.kind == "mission":
+        return run_mission_sample(config, sample)
+    return run_fault(config, sample["fault"])
+
+
 def sample_task(payload: dict) -> dict:
-    """Worker entry point: ``{"config": dict, "seed": int, "index": int}``."""
+    """Worker entry point: ``{"config": dict, "seed": int, "index": int}``
+    (faults kind: also ``"fault"``)."""
     config = montecarlo_from_dict(payload["config"])
-    sample = draw_sample(config, payload["seed"])
-    row = run_landing_sample(config, sample)
+    if config.kind == "faults":
+        row = run_fault(config, payload["fault"])
+    else:
+        row = run_sample(config, draw_sample(config, payload["seed"]))
     row["index"] = payload["index"]
+    return row
+
+
+# --------------------------------------------------------------------------
+# Mission kind (drake_quad.mission)
+
+
+def mission_scenario_for(config: MonteCarloConfig, sample: dict | None,
+                         **changes):
+    """The MissionScenario of one sample (never mutates a shared one)."""
+    from drake_quad.mission.scenario import (
+        MissionScenario, NoiseSection, WindSection, short_scenario)
+    base = short_scenario() if config.mission == "short" else MissionScenario()
+    kw = dict(meshcat_period=0.0, save_frames=False)
+    w = config.wind
+    kw["wind"] = (WindSection(alpha=list(w.alpha), beta=list(w.beta),
+                              frequency=w.frequency) if w.sinusoid else None)
+    kw["noise"] = NoiseSection(
+        sigma=[0.0] * 6 + [config.noise_sigma_z] + [0.0] * 5) \
+        if config.noise_sigma_z > 0 else None
+    if sample is not None:
+        kw.update(
+            seed=int(sample["drake_seed"]),
+            survey_points=[[sample["capsule_x"], sample["capsule_y"]]],
+            position_error=[sample["eps_x"], sample["eps_y"]])
+    kw.update(changes)
+    return dataclasses.replace(base, **kw)
+
+
+def simulate_mission_guarded(scenario, *, parameters=None):
+    """simulate_mission's loop (H5's drake_quad.mission.run) with the plant's
+    numeric parameters replaced by ``parameters`` (None: nominal) and the
+    numerical guard in the monitor. Returns (MissionRun, guard)."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+    from pydrake.systems.framework import EventStatus
+
+    from drake_quad.campaigns.runner import SimulationGuard
+    from drake_quad.mission.diagram import (
+        MakeMissionDiagram, SetMissionInitialState)
+    from drake_quad.mission.modes import TERMINAL_MODES, Mode
+    from drake_quad.mission.run import MissionRun
+    from drake_quad.mission.scenario import validate
+    validate(scenario)
+    wall = time.perf_counter()
+    diagram = MakeMissionDiagram(scenario)
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    SetMissionInitialState(diagram, context, scenario)
+    plant = diagram.GetSubsystemByName("plant")
+    if parameters is not None:
+        plant.GetMyMutableContextFromRoot(context) \
+            .get_mutable_numeric_parameter(0).SetFromVector(parameters)
+    supervisor = diagram.GetSubsystemByName("supervisor")
+    sup_ctx = supervisor.GetMyContextFromRoot(context)
+    guard = SimulationGuard(state_of=lambda c: plant.GetMyContextFromRoot(c)
+                            .get_continuous_state_vector().CopyToVector())
+
+    def monitor(root):
+        x = plant.GetMyContextFromRoot(root).get_continuous_state_vector() \
+            .CopyToVector()
+        cause = guard.check(x.tolist())
+        if cause is not None:
+            guard.cause, guard.fault_time = cause, root.get_time()
+            return EventStatus.ReachedTermination(diagram, cause)
+        mode = Mode(supervisor.supervisor_state(sup_ctx).mode)
+        if mode in TERMINAL_MODES:
+            return EventStatus.ReachedTermination(diagram, mode.name)
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.duration)
+    except RuntimeError as e:
+        guard.cause = f"simulator_error: {str(e).splitlines()[0][:160]}"
+        guard.fault_time = context.get_time()
+    logs = {}
+    for sys_ in diagram.GetSystems():
+        name = sys_.get_name()
+        if name.startswith("logger_"):
+            log = sys_.FindLog(context)
+            logs[name] = (log.sample_times().copy(), log.data().T.copy())
+    run = MissionRun(scenario=scenario, diagram=diagram, context=context,
+                     logs=logs, final_time=context.get_time(),
+                     wall_time=time.perf_counter() - wall, frames=[],
+                     meshcat_html=None)
+    return run, guard
+
+
+def _touchdown_speeds(run) -> list[float]:
+    """|z'| at the first skid contact of every descent onto a capsule."""
+    from drake_quad.mission.modes import Mode
+    ts, xs = run.logs["logger_state"]
+    tm, modes = run.logs["logger_mode"]
+    skid = run.diagram.GetSubsystemByName("plant").config().quad.skid_height
+    descending = np.interp(ts, tm, modes[:, 0]) == int(Mode.DESCEND)
+    speeds, k = [], 0
+    while k < len(ts):
+        if descending[k]:
+            j = k
+            while j < len(ts) and (descending[j] or j == k):
+                j += 1
+            seg = np.arange(k, min(j + 60, len(ts)))  # up to 1.2 s after
+            hit = seg[xs[seg, 6] <= skid + 0.005]
+            if hit.size:
+                speeds.append(float(abs(xs[hit[0], 7])))
+            k = j
+        else:
+            k += 1
+    return speeds
+
+
+def mission_row(config: MonteCarloConfig, run, guard, sample: dict) -> dict:
+    from drake_quad.mission.run import mission_report
+    rep = mission_report(run)
+    cap = rep["capsules"][0] if rep["capsules"] else {}
+    speeds = _touchdown_speeds(run)
+    row = dict(sample)
+    row.update(
+        final_mode=rep["final_mode"], mission_reason=rep["reason"] or "",
+        landing_error=cap.get("landing_error", math.nan),
+        release_error=cap.get("impact_error", math.nan),
+        touchdown_speed=max(speeds) if speeds else math.nan,
+        touchdown_time=math.nan, sim_time=run.final_time,
+        landing_dx=math.nan, landing_dy=math.nan,
+        retries=len(rep.get("retries", [])))
+    for k in ("landing_error", "release_error"):
+        if row[k] is None:
+            row[k] = math.nan
+    if guard.cause is not None:
+        row.update(outcome="crash", failure_reason=guard.cause,
+                   fault_time=guard.fault_time)
+    elif rep["success"]:
+        row.update(outcome="success", failure_reason="")
+    elif rep["final_mode"] == "ABORTED":
+        # Safe mode: the supervisor gave up and landed at base.
+        row.update(outcome="safe_abort", failure_reason=rep["reason"])
+    else:
+        row.update(outcome="incomplete", failure_reason=rep["reason"])
+    if speeds and max(speeds) > config.crash_speed and guard.cause is None:
+        row.update(outcome="crash", failure_reason="hard_touchdown")
+    return row
+
+
+def run_mission_sample(config: MonteCarloConfig, sample: dict) -> dict:
+    from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant
+    wall = time.perf_counter()
+    scenario = mission_scenario_for(config, sample)
+    nominal = QuadrotorPlant(PlantConfig(model="B"))
+    run, guard = simulate_mission_guarded(
+        scenario, parameters=perturbed_parameters(nominal, sample))
+    row = mission_row(config, run, guard, sample)
+    row["wall_time"] = time.perf_counter() - wall
+    return row
+
+
+# --------------------------------------------------------------------------
+# Fault scenarios (deterministic; each names the safe mode it must end in)
+
+
+@dataclass(frozen=True)
+class Fault:
+    description: str
+    expected_final_mode: str          # DONE or ABORTED (safe modes)
+    scenario_changes: dict            # MissionScenario fields
+    capsule_mass_factor: float = 1.0  # true capsule mass / declared
+
+
+FAULTS = {
+    "capsule_absent": Fault(
+        "retrieval with no capsule on the ground: search, then abort to base",
+        "ABORTED", {"deploy": False, "faults": "ground_capsules=[]"}),
+    "landed_beside_capsule": Fault(
+        "descent set-point 0.3 m beside the capsule (outside the 0.12 m zone"
+        " of reach): the grasp is refused, retries, then abort to base",
+        "ABORTED", {"faults": "descent_offset=[0.3, 0.0]"}),
+    "payload_heavier": Fault(
+        "capsule 2.5x heavier than declared (0.5 kg instead of 0.2 kg): the "
+        "controllers keep the declared model; mission completes",
+        "DONE", {}, capsule_mass_factor=2.5),
+}
+# Not available with the current mission diagram (no input/parameter for
+# them in MakeMissionDiagram): camera blind for a while, gust during the
+# descent, one rotor limited. See the campaigns README rows.
+
+
+def _fault_scenario(config, fault: Fault):
+    from drake_quad.mission.scenario import FaultSection
+    changes = {}
+    for k, v in fault.scenario_changes.items():
+        if k == "faults":
+            name, value = v.split("=", 1)
+            changes["faults"] = dataclasses.replace(
+                FaultSection(), **{name: json.loads(value)})
+        else:
+            changes[k] = v
+    base = mission_scenario_for(config, None)
+    if changes.get("deploy") is False:
+        # Retrieval only: the capsule list comes from faults.ground_capsules.
+        pass
+    return dataclasses.replace(base, **changes)
+
+
+def run_fault(config: MonteCarloConfig, name: str) -> dict:
+    from drake_quad.plants.quadrotor import P, PlantConfig, QuadrotorPlant
+    if name not in FAULTS:
+        raise ValueError(f"fault = {name!r}; allowed: {sorted(FAULTS)}")
+    fault = FAULTS[name]
+    wall = time.perf_counter()
+    scenario = _fault_scenario(config, fault)
+    config_b = PlantConfig(model="B")
+    p = config_b.parameter_vector().copy()
+    if fault.capsule_mass_factor != 1.0:
+        extra = (fault.capsule_mass_factor - 1.0) * config_b.capsule.mass
+        p[P["m1"]] += extra
+    run, guard = simulate_mission_guarded(scenario, parameters=p)
+    sample = {"seed": int(scenario.seed), "fault": name,
+              "capsule_x": scenario.survey_points[0][0],
+              "capsule_y": scenario.survey_points[0][1],
+              "eps_x": scenario.position_error[0],
+              "eps_y": scenario.position_error[1]}
+    row = mission_row(config, run, guard, sample)
+    row["expected_final_mode"] = fault.expected_final_mode
+    row["fault_ok"] = (row["final_mode"] == fault.expected_final_mode
+                       and guard.cause is None)
+    row["wall_time"] = time.perf_counter() - wall
     return row
 
 
@@ -472,8 +746,12 @@ def config_to_dict(config: MonteCarloConfig) -> dict:
 
 
 def campaign_payloads(config: MonteCarloConfig, n: int | None = None):
-    n = config.n if n is None else n
     cfg = config_to_dict(config)
+    if config.kind == "faults":
+        names = list(config.faults) or sorted(FAULTS)
+        return [{"config": cfg, "index": i, "seed": 0, "fault": f}
+                for i, f in enumerate(names)]
+    n = config.n if n is None else n
     return [{"config": cfg, "index": i, "seed": sample_seed(config.seed, i)}
             for i in range(n)]
 
@@ -488,7 +766,8 @@ CSV_COLUMNS = (
     "vision_dx", "vision_dy", "mass_factor", "inertia_factor_x",
     "inertia_factor_y", "inertia_factor_z", "rotor_limit_factor",
     "dryden_heading", "drake_seed", "dryden_state_seed", "sim_time",
-    "wall_time")
+    "wall_time", "final_mode", "mission_reason", "retries", "fault",
+    "expected_final_mode", "fault_ok")
 
 
 def summarize(config: MonteCarloConfig, rows: list[dict]) -> dict:
@@ -502,7 +781,18 @@ def summarize(config: MonteCarloConfig, rows: list[dict]) -> dict:
     success = sum(o == "success" for o in outcomes)
     crashes = sum(o == "crash" for o in outcomes)
     landed_err = [r.get("landing_error", math.nan) for r in rows]
+    inside = sum(1 for e in landed_err
+                 if e is not None and math.isfinite(e)
+                 and e <= config.zone_radius)
+    extra = {}
+    if config.kind == "faults":
+        extra["faults"] = [
+            {"fault": r.get("fault"), "expected": r.get("expected_final_mode"),
+             "final_mode": r.get("final_mode"), "ok": bool(r.get("fault_ok")),
+             "reason": r.get("failure_reason") or ""} for r in rows]
     return {
+        **extra,
+        "inside_zone": rate_summary(inside, n),
         "description": config.description,
         "kind": config.kind,
         "samples": n,
@@ -596,6 +886,10 @@ def summary_markdown(summary: dict) -> str:
         f"- success: {s['successes']}/{s['trials']} = {100 * s['rate']:.1f} %"
         f" (Clopper-Pearson 95 %: {100 * s['ci_low']:.1f}-"
         f"{100 * s['ci_high']:.1f} %)",
+        f"- touched down inside the zone of reach: "
+        f"{summary['inside_zone']['successes']}/{s['trials']} "
+        f"(95 %: {100 * summary['inside_zone']['ci_low']:.1f}-"
+        f"{100 * summary['inside_zone']['ci_high']:.1f} %)",
         f"- crashes: {summary['crashes']['successes']}",
         f"- outcomes: {summary['outcomes']}",
         f"- failure reasons: {summary['failure_reasons'] or 'none'}",
@@ -606,4 +900,8 @@ def summary_markdown(summary: dict) -> str:
         f"- release error: {'n/a (no deployment in this kind)' if summary['release_error']['count'] == 0 else summary['release_error']}",
         f"- failed seeds (replay with --replay SEED): "
         f"{summary['failed_seeds'][:20]}", ""]
+    for f in summary.get("faults", []):
+        lines.append(f"- fault {f['fault']}: expected {f['expected']}, got "
+                     f"{f['final_mode']} -> {'OK' if f['ok'] else 'FAIL'}"
+                     f" ({f['reason']})")
     return "\n".join(lines)

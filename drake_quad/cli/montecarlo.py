@@ -78,7 +78,14 @@ def run(args) -> int:
                 raise ValueError(f"--replay = {args.replay!r}; allowed "
                                  "range: [0, 2^32)")
             seed = args.replay
-        row = mc.run_landing_sample(config, mc.draw_sample(config, seed))
+        if config.kind == "faults":
+            names = list(config.faults) or sorted(mc.FAULTS)
+            if args.replay_index is None or args.replay_index >= len(names):
+                raise ValueError(f"kind 'faults': use --replay-index in "
+                                 f"[0, {len(names) - 1}] ({names})")
+            row = mc.run_fault(config, names[args.replay_index])
+        else:
+            row = mc.run_sample(config, mc.draw_sample(config, seed))
         row["index"] = args.replay_index
         with atomic_output_dir(out) as tmp:
             (tmp / "replay.json").write_text(
@@ -107,8 +114,13 @@ def run(args) -> int:
             mc.config_to_dict(config), indent=2))
         mc.plot_campaign(config, rows, tmp)
     s = summary["success"]
+    for f in summary.get("faults", []):
+        print(f"[montecarlo] fault {f['fault']}: expected {f['expected']}, "
+              f"got {f['final_mode']} -> {'OK' if f['ok'] else 'FAIL'}")
     print(f"[montecarlo] {s['successes']}/{s['trials']} success "
           f"({100 * s['rate']:.1f} %, 95 % CI {100 * s['ci_low']:.1f}-"
           f"{100 * s['ci_high']:.1f} %), outcomes {summary['outcomes']} "
           f"-> {out}")
+    if config.kind == "faults":
+        return 0 if all(f["ok"] for f in summary["faults"]) else 1
     return 0

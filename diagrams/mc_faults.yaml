@@ -1,0 +1,12 @@
+# Deterministic fault scenarios on the short mission; each must end in its
+# safe mode (see drake_quad.campaigns.montecarlo.FAULTS). Run all with:
+#   drake-quad montecarlo diagrams/mc_faults.yaml --out out/mc_faults
+description: fault scenarios (each deterministic, each ends in a safe mode)
+kind: faults
+mission: short
+faults: [capsule_absent, landed_beside_capsule, payload_heavier]
+workers: 2
+noise_sigma_z: 0.14
+wind:
+  sinusoid: true
+  dryden: {enabled: false}
