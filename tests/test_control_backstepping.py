@@ -153,3 +153,23 @@ def test_position_loop_reaches_x_y_with_bounded_tilt(period):
 def test_bad_period_is_rejected():
     with pytest.raises(ValueError, match="period"):
         BacksteppingController(period=-1.0)
+
+
+def test_payload_port_tells_backstepping_the_mass():
+    """Told the capsule is gone (payload_attached = 0), the Plant B law
+    hovers 1.8 kg; disconnected, it keeps the 2.0 kg it was built with."""
+    from drake_quad.control.backstepping import BacksteppingController
+    from drake_quad.control.reference import make_reference
+    from drake_quad.plants import PlantConfig, ground_effect, hover_state
+    cfg = PlantConfig(model="B", payload_attached=True)
+    ctrl = BacksteppingController(plant_config=cfg, period=None,
+                                  use_position_loop=False)
+    context = ctrl.CreateDefaultContext()
+    ctrl.GetInputPort("state").FixValue(context, hover_state(5.0))
+    ctrl.GetInputPort("reference").FixValue(context, make_reference(z=5.0))
+    G = ground_effect(5.0, 8.6, 0.1905, 2.0)
+    U_built = ctrl.GetOutputPort("U_command").Eval(context)[0]
+    assert U_built == pytest.approx(2.0 * 9.81 / G, rel=1e-9)
+    ctrl.GetInputPort("payload_attached").FixValue(context, [0.0])
+    assert ctrl.GetOutputPort("U_command").Eval(context)[0] == \
+        pytest.approx(1.8 * 9.81 / G, rel=1e-9)

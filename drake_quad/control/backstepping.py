@@ -146,6 +146,7 @@ def BacksteppingController_(T):
             - reference
             - wind (optional, Plant B)
             - Omega_r (optional)
+            - payload_attached (optional, Plant B)
             output_ports:
             - U_command
             - attitude_setpoint
@@ -158,6 +159,11 @@ def BacksteppingController_(T):
           (Section 4.2.5). Disconnected: taken as zero (unknown wind).
         - ``Omega_r`` (1) [rad/s]: relative rotor speed for the gyroscopic
           terms. Disconnected: zero (Omega_r = 0 at hover).
+        - ``payload_attached`` (1, Plant B): 1 when the controller is told the
+          capsule is on (m-bar 2.0 kg), 0 when not (1.8 kg), e.g. by the
+          mission supervisor. Disconnected: the payload fixed at
+          construction, which is why backstepping keeps an altitude offset
+          after an unannounced drop (Section 6.3.3).
         - ``U_command`` (4): U1..U4 (feed a RotorMixer or the plant).
         - ``attitude_setpoint`` (2) [rad]: (phi_r, theta_r) in use.
 
@@ -203,6 +209,10 @@ def BacksteppingController_(T):
             self._wind = (self.DeclareVectorInputPort("wind", 6)
                           if self.model.model_b else None)
             self._Omega_r = self.DeclareVectorInputPort("Omega_r", 1)
+            # Plant B: what the controller is told about the payload.
+            self._payload = (self.DeclareVectorInputPort("payload_attached", 1)
+                             if self.model.model_b else None)
+            self._models = {}
             if period is None:
                 self.DeclareVectorOutputPort("U_command", 4, self._calc_U)
                 self.DeclareVectorOutputPort("attitude_setpoint", 2,
@@ -239,8 +249,25 @@ def BacksteppingController_(T):
                 wind = self._wind.Eval(context)
             Omega_r = (self._Omega_r.Eval(context)[0]
                        if self._Omega_r.HasValue(context) else 0.0)
+            model = self.model
+            if self._payload is not None and self._payload.HasValue(context):
+                s = self._payload.Eval(context)[0]
+                n = None
+                if T is float:
+                    n = round(s)
+                elif hasattr(s, "value"):       # AutoDiffXd
+                    n = round(s.value())
+                elif not s.GetVariables().size():  # constant Expression
+                    n = round(s.Evaluate())
+                # A symbolic (free) flag keeps the construction-time model.
+                model = self._models.get(n, self.model if n is None
+                                         else None)
+                if model is None:
+                    model = self._models[n] = \
+                        ControllerModel.from_plant_config(
+                            self.plant_config, payload_attached=n >= 1)
             return backstepping_law(
-                x, ref, self.model, self.gains,
+                x, ref, model, self.gains,
                 use_position_loop=self.use_position_loop, wind=wind,
                 Omega_r=Omega_r)
 
