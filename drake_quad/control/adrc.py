@@ -30,7 +30,8 @@ import math
 
 import numpy as np
 import scipy.linalg
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
 from pydrake.systems.primitives import LinearSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -319,6 +320,7 @@ def AdrcController_(T):
             self.period = period
             A, By, Bv, self.layout = eso_matrices(gains, landing)
             self._A, self._By, self._Bv = A, By, Bv
+            self._ABB = np.hstack([A, By, Bv])
             n = self.layout.size
             eso0 = self.initial_eso_state(initial_state)
             self._state = self.DeclareVectorInputPort("state", 12)
@@ -327,7 +329,20 @@ def AdrcController_(T):
             if period is None:
                 self._eso_index = self.DeclareContinuousState(
                     BasicVector_[T](eso0), 0, 0, n)
-                self.DeclareVectorOutputPort("U_command", 4, self._calc_U)
+                # The law (U, v, set-points), evaluated once per (state,
+                # reference, ESO) and shared by U_command, attitude_setpoint
+                # and the ESO derivatives.
+                self._law_cache = self.DeclareCacheEntry(
+                    description="adrc law",
+                    value_producer=ValueProducer(
+                        allocate=AbstractValue.Make(()).Clone,
+                        calc=self._calc_law_cache),
+                    prerequisites_of_calc={
+                        self._state.ticket(), self._ref.ticket(),
+                        self.xc_ticket()})
+                self.DeclareVectorOutputPort(
+                    "U_command", 4, self._calc_U,
+                    prerequisites_of_calc={self._law_cache.ticket()})
                 eso_ticket = self.all_state_ticket()
                 self.DeclareVectorOutputPort(
                     "estimated_state", 12, self._calc_est,
@@ -336,8 +351,9 @@ def AdrcController_(T):
                 self.DeclareVectorOutputPort(
                     "total_disturbance", 6, self._calc_dist,
                     prerequisites_of_calc={eso_ticket})
-                self.DeclareVectorOutputPort("attitude_setpoint", 2,
-                                             self._calc_att)
+                self.DeclareVectorOutputPort(
+                    "attitude_setpoint", 2, self._calc_att,
+                    prerequisites_of_calc={self._law_cache.ticket()})
             else:
                 self._Ad, self._Bd = discretize_eso(A, By, Bv, period)
                 # Discrete state: ESO (n), held U (4), held set-points (2).
@@ -419,31 +435,35 @@ def AdrcController_(T):
             return [x[0], x[2], x[4], x[6]]
 
         # -- continuous ------------------------------------------------
+        def _calc_law_cache(self, context, value):
+            eso = self._vec(context)
+            x, law = self._law(context,
+                               eso.tolist() if T is float else eso)
+            value.set_value((x, law))
+
         def DoCalcTimeDerivatives(self, context, derivatives):
             if self.period is not None:
                 return  # discrete: no continuous state
-            eso = self._vec(context)
-            eso_l = eso.tolist() if T is float else eso
-            x, (U, v, _) = self._law(context, eso_l)
+            x, (U, v, _) = self._law_cache.Eval(context)
             if T is float:
-                xdot = (self._A @ eso + self._By @ np.array(self._y(x))
-                        + self._Bv @ np.array(v))
-            else:
-                with np.errstate(invalid="ignore"):  # object arrays
+                # One product with [A | B_y | B_v] (the same matrices).
+                eso = context.get_continuous_state_vector().value()
+                xdot = self._ABB @ np.concatenate(
+                    (eso, (x[0], x[2], x[4], x[6]), v))
+                derivatives.SetFromVector(xdot)
+                return
+            eso = self._vec(context)
+            with np.errstate(invalid="ignore"):  # object arrays
                     xdot = (self._A.dot(eso)
                             + self._By.dot(np.array(self._y(x)))
                             + self._Bv.dot(np.array(v)))
             derivatives.get_mutable_vector().SetFromVector(xdot)
 
         def _calc_U(self, context, output):
-            eso = self._vec(context)
-            output.SetFromVector(self._law(
-                context, eso.tolist() if T is float else eso)[1][0])
+            output.SetFromVector(self._law_cache.Eval(context)[1][0])
 
         def _calc_att(self, context, output):
-            eso = self._vec(context)
-            output.SetFromVector(list(self._law(
-                context, eso.tolist() if T is float else eso)[1][2]))
+            output.SetFromVector(list(self._law_cache.Eval(context)[1][2]))
 
         def _calc_est(self, context, output):
             x = self._state.Eval(context)

@@ -2,10 +2,26 @@
 
 The 20 s Plant B + ADRC + wind + noise closed loop (Table 6.3 gains, the
 altitude on the noise-modified ESO of Table 6.4, wind alpha = 0.1, beta =
-0.25, n = 2, sigma_z = 0.14 m, ADRC discrete at 1 kHz) in its Python and
-its C++ (SymbolicVectorSystem) version, beside Drake's C++
-``pydrake.examples.QuadrotorPlant`` + ``StabilizingLQRController``, all with
-the same integrator: fixed-step RK3 at 1 ms.
+0.25, n = 2 on every channel, sigma_z = 0.14 m sampled at 100 Hz, the
+Section 6.2 reference: x = y = z = 5 m, angles 5 degrees, from hover at
+5 m), in three configurations, each beside Drake's C++
+``pydrake.examples.QuadrotorPlant`` + ``StabilizingLQRController`` run with
+the *same* integrator settings in the same call:
+
+- ``faithful``: Python plant + Python ADRC discrete at 1 kHz (the thesis
+  law; the default of ``AdrcController``), fixed-step RK3 at 1 ms.
+- ``thesis law, error-controlled``: Python plant + Python ADRC continuous
+  (same law, state-dependent b0), RK3 with error control.
+- ``linear ADRC, error-controlled``: Python plant + ``LinearAdrcController``
+  (constant b0, all C++), RK3 or Bogacki-Shampine 3 with error control.
+
+The C++ LQR loop is timed twice: bare (as Drake ships it) and with the same
+SensorNoise (sigma_z = 0.14 m at 100 Hz) on its measurement, which gives it
+the same event structure (a discontinuity every 10 ms) as our loop.
+
+RTF = simulated time / CPU time of this process, best of ``repeats``
+(process CPU time, not wall time, because the machine is usually shared;
+on an idle machine the two agree since Drake runs this single-threaded).
 """
 
 from __future__ import annotations
@@ -13,74 +29,145 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig, Simulator, SimulatorConfig)
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_quad.control.fast import (
-    MakeAdrcClosedLoop, set_closed_loop_state, simulate_fixed_step)
+from drake_quad.control.fast import MakeAdrcClosedLoop, set_closed_loop_state
 from drake_quad.control.gains import LandingAdrcGains
 from drake_quad.plants import PlantConfig, hover_state
+from drake_quad.plants.disturbances import NoiseParams, SensorNoise
 
-STEP = 0.001
-SCHEME = "runge_kutta3"
+FIXED_RK3 = SimulatorConfig(integration_scheme="runge_kutta3",
+                            max_step_size=0.001, use_error_control=False)
+# Error control: accuracy 1e-3, steps at most one noise period (10 ms).
+EC_RK3 = SimulatorConfig(integration_scheme="runge_kutta3",
+                         max_step_size=0.01, accuracy=1e-3,
+                         use_error_control=True)
+EC_BS3 = SimulatorConfig(integration_scheme="bogacki_shampine3",
+                         max_step_size=0.01, accuracy=1e-3,
+                         use_error_control=True)
 
 
-def _rtf(diagram, context, duration) -> float:
-    t0 = time.perf_counter()
-    simulate_fixed_step(diagram, context, duration, step=STEP, scheme=SCHEME)
-    return duration / (time.perf_counter() - t0)
+def describe(config: SimulatorConfig) -> str:
+    """The integrator settings in words (for the rows' notes)."""
+    name = {"runge_kutta3": "RK3",
+            "bogacki_shampine3": "Bogacki-Shampine 3"}.get(
+        config.integration_scheme, config.integration_scheme)
+    if not config.use_error_control:
+        return f"fixed-step {name} at {config.max_step_size * 1e3:g} ms"
+    return (f"{name}, error control, accuracy {config.accuracy:g}, "
+            f"max step {config.max_step_size * 1e3:g} ms")
 
 
-def lqr_rtf(duration: float) -> float:
-    """Drake's C++ quadrotor + LQR, same integrator."""
+def _run(diagram, context, duration, config) -> dict:
+    sim = Simulator(diagram, context)
+    ApplySimulatorConfig(config, sim)
+    sim.Initialize()
+    c0, w0 = time.process_time(), time.perf_counter()
+    sim.AdvanceTo(context.get_time() + duration)
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    it = sim.get_integrator()
+    return {"cpu": cpu, "wall": wall,
+            "evals": it.get_num_derivative_evaluations(),
+            "steps": it.get_num_steps_taken()}
+
+
+def lqr_loop(*, noise: bool):
+    """Drake's C++ quadrotor + LQR (hover at 1 m, from an offset), with or
+    without SensorNoise (sigma_z = 0.14 m, 100 Hz) on its measurement."""
     from pydrake.examples import QuadrotorPlant, StabilizingLQRController
     b = DiagramBuilder()
     quad = b.AddSystem(QuadrotorPlant())
     lqr = b.AddSystem(StabilizingLQRController(quad, [0.0, 0.0, 1.0]))
-    b.Connect(quad.get_output_port(0), lqr.get_input_port())
+    measured = quad.get_output_port(0)
+    if noise:
+        sn = b.AddSystem(SensorNoise(params=NoiseParams()))
+        b.Connect(measured, sn.get_input_port())
+        measured = sn.get_output_port()
+    b.Connect(measured, lqr.get_input_port())
     b.Connect(lqr.get_output_port(), quad.get_input_port(0))
     d = b.Build()
     ctx = d.CreateDefaultContext()
     ctx.SetContinuousState(np.r_[0.5, -0.5, 1.5, np.zeros(9)])
-    return _rtf(d, ctx, duration)
+    if noise:
+        from pydrake.common import RandomGenerator
+        d.SetRandomContext(ctx, RandomGenerator(1))
+    return d, ctx
 
 
-def adrc_rtf(duration: float, *, fast: bool, period=0.001) -> float:
-    d = MakeAdrcClosedLoop(plant_config=PlantConfig(model="B"), fast=fast,
+def adrc_loop(*, controller: str, period):
+    """The benchmarked Plant B + ADRC + wind + noise loop."""
+    d = MakeAdrcClosedLoop(plant_config=PlantConfig(model="B"),
+                           plant="python", controller=controller,
                            landing=LandingAdrcGains(), period=period)
     ctx = d.CreateDefaultContext()
     set_closed_loop_state(d, ctx, hover_state(5.0), seed=1)
-    return _rtf(d, ctx, duration)
+    return d, ctx
+
+
+CONFIGURATIONS = (
+    # (label, controller, period, integrator)
+    ("faithful: Python ADRC discrete 1 kHz", "python", 0.001, FIXED_RK3),
+    ("thesis law, Python ADRC continuous", "python", None, EC_RK3),
+    ("linear ADRC (C++), RK3", "linear", None, EC_RK3),
+    ("linear ADRC (C++), BS3", "linear", None, EC_BS3),
+)
+
+
+def measure(duration: float, repeats: int = 1,
+            configurations=CONFIGURATIONS) -> list[dict]:
+    """Per configuration: best-of-``repeats`` runs of our loop and of both
+    LQR loops, interleaved so each pair sees the same machine load."""
+    out = []
+    for label, controller, period, config in configurations:
+        best = {}
+        for _ in range(repeats):
+            for key, make in (
+                    ("ours", lambda: adrc_loop(controller=controller,
+                                               period=period)),
+                    ("lqr", lambda: lqr_loop(noise=False)),
+                    ("lqr_noise", lambda: lqr_loop(noise=True))):
+                r = _run(*make(), duration, config)
+                if key not in best or r["cpu"] < best[key]["cpu"]:
+                    best[key] = r
+        out.append({"label": label, "integrator": describe(config),
+                    "duration": duration, **best})
+    return out
 
 
 def bench_rows(quick: bool) -> list[dict]:
     T = 2.0 if quick else 20.0
-    note = (f"{T:g} s simulated, fixed-step RK3 at 1 ms; Plant B + ADRC "
-            "(Table 6.3, altitude ESO Eq 4.76/Table 6.4) + wind + noise")
-    lqr = lqr_rtf(T)
-    py = adrc_rtf(T, fast=False)
-    cxx = adrc_rtf(T, fast=True)
-    cxx_cont = adrc_rtf(T, fast=True, period=None)
-    best = max(py, cxx, cxx_cont)
-    return [
-        {"name": "C++ QuadrotorPlant + StabilizingLQRController RTF",
-         "value": lqr, "unit": "x real time", "target": None,
-         "note": f"{T:g} s, fixed-step RK3 at 1 ms (reference loop)"},
-        {"name": "ADRC closed loop RTF, Python plant + Python ADRC (1 kHz)",
-         "value": py, "unit": "x real time", "target": ">= 100", "note": note},
-        {"name": "ADRC closed loop RTF, SymbolicVectorSystem plant + ADRC "
-                 "(1 kHz ZOH)",
-         "value": cxx, "unit": "x real time", "target": ">= 100",
-         "note": note},
-        {"name": "ADRC closed loop RTF, SymbolicVectorSystem, continuous ADRC",
-         "value": cxx_cont, "unit": "x real time", "target": ">= 100",
-         "note": note},
-        {"name": "ADRC closed loop RTF / C++ LQR RTF (best version)",
-         "value": best / lqr, "unit": "ratio", "target": ">= 0.35",
-         "note": "not reached: see docs/control_derivation.md, 'Speed'"},
-    ]
+    rows = []
+    for m in measure(T, repeats=1 if quick else 2):
+        ours, lqr, lqrn = m["ours"], m["lqr"], m["lqr_noise"]
+        rtf = T / ours["cpu"]
+        rtf_lqr, rtf_lqrn = T / lqr["cpu"], T / lqrn["cpu"]
+        setting = (f"{T:g} s, {m['integrator']}; Plant B + ADRC (Table 6.3, "
+                   "altitude ESO Eq 4.76/Table 6.4) + wind (0.1, 0.25, 2) + "
+                   "noise (sigma_z 0.14 m, 100 Hz)")
+        rows += [
+            {"name": f"ADRC loop RTF [{m['label']}]", "value": rtf,
+             "unit": "x real time (CPU)", "target": ">= 100",
+             "note": (f"{setting}; {ours['evals']} derivative evaluations, "
+                      f"{ours['cpu'] / ours['evals'] * 1e6:.1f} us each; "
+                      f"wall-clock RTF {T / ours['wall']:.3g}")},
+            {"name": f"C++ QuadrotorPlant + LQR RTF [{m['integrator']}]",
+             "value": rtf_lqr, "unit": "x real time (CPU)", "target": None,
+             "note": (f"same run, same integrator; {lqr['evals']} "
+                      "evaluations; with the same 100 Hz SensorNoise on its "
+                      f"measurement: RTF {rtf_lqrn:.4g} ({lqrn['evals']} "
+                      "evaluations)")},
+            {"name": f"ADRC / C++ LQR RTF ratio [{m['label']}]",
+             "value": rtf / rtf_lqr, "unit": "ratio", "target": ">= 0.35",
+             "note": (f"vs the bare LQR loop; vs the LQR loop with the same "
+                      f"noise: {rtf / rtf_lqrn:.3g}")},
+        ]
+    return rows
 
 
 if __name__ == "__main__":
     import sys
     for row in bench_rows(quick="--quick" in sys.argv):
-        print(f"{row['name']}: {row['value']:.3g} {row['unit']}")
+        print(f"{row['name']}: {row['value']:.4g} {row['unit']} "
+              f"(target {row['target']}) -- {row['note']}")

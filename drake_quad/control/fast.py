@@ -24,8 +24,8 @@ from pydrake.systems.analysis import (
     ApplySimulatorConfig, Simulator, SimulatorConfig)
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
-    ConstantVectorSource, Demultiplexer, Multiplexer, SymbolicVectorSystem,
-    ZeroOrderHold)
+    ConstantVectorSource, Demultiplexer, LinearSystem, MatrixGain,
+    Multiplexer, Saturation, SymbolicVectorSystem, ZeroOrderHold)
 
 from drake_quad.control.adrc import (
     AdrcController, adrc_law, discretize_eso, eso_matrices,
@@ -207,6 +207,192 @@ class FastAdrcController(Diagram):
                 .SetDiscreteState(0, self._zoh_x0)
 
 
+def linear_adrc_matrices(*, plant_config: PlantConfig | None = None,
+                         gains: AdrcGains | None = None,
+                         landing: LandingAdrcGains | None = None,
+                         use_position_loop: bool = True,
+                         acceleration_feedforward: bool = True,
+                         nominal_yaw: float = 0.0):
+    """Matrices of the linear ADRC (constant nominal b0 per channel).
+
+    Returns ``(K_pos, A, B, C, D, layout)``:
+
+    - ``K_pos`` (2 x 30): [state; reference] -> the unbounded roll/pitch
+      set-points of Eq 4.44-4.45 linearised at hover (a_T = g, the thrust
+      acceleration U1/m at hover) and at yaw ``nominal_yaw`` (the rotation
+      of Eq 4.44 frozen there).
+    - ``A, B, C, D``: the ESO bank (Eq 4.66, or 4.76 on the altitude with
+      ``landing``) with the law (Eq 4.67 + PD 4.83) substituted for v, on
+      the input [state (12); reference (18); bounded set-points (2)] and
+      the output [U_command (4); estimated_state (12);
+      total_disturbance (6)].
+
+    b0 is the nominal, constant one: l/Ixx, l/Iyy, 1/Izz, 1/m (the
+    altitude's cos(phi)cos(theta) G(z) taken at level hover out of ground
+    effect). The ESO absorbs the mismatch as part of the total disturbance
+    F, which is the ADRC idea (Section 4.3); :class:`AdrcController` keeps
+    the state-dependent b0 of the thesis.
+    """
+    plant_config = PlantConfig() if plant_config is None else plant_config
+    gains = AdrcGains() if gains is None else gains
+    if not isinstance(gains, AdrcGains):
+        raise ValueError(f"gains must be AdrcGains, got "
+                         f"{type(gains).__name__}")
+    if landing is not None and not isinstance(landing, LandingAdrcGains):
+        raise ValueError(f"landing must be LandingAdrcGains or None, got "
+                         f"{type(landing).__name__}")
+    if not (isinstance(nominal_yaw, (int, float))
+            and abs(nominal_yaw) <= np.pi):
+        raise ValueError(f"nominal_yaw = {nominal_yaw!r}; allowed: a number "
+                         "of radians in [-pi, pi]")
+    model = ControllerModel.from_plant_config(plant_config)
+    A_eso, By, Bv, layout = eso_matrices(gains, landing)
+    n = layout.size
+    ff = 1.0 if acceleration_feedforward else 0.0
+    n_in = 12 + REFERENCE_SIZE + 2
+    ref0 = 12  # reference columns start here
+    att0 = 12 + REFERENCE_SIZE  # bounded set-point columns
+    # Eq 4.45 then Eq 4.44 inverted (z-up) with a_T = g, psi = nominal.
+    K_pos = np.zeros((2, 12 + REFERENCE_SIZE))
+    s, c = np.sin(nominal_yaw), np.cos(nominal_yaw)
+    a_rows = np.zeros((2, 12 + REFERENCE_SIZE))  # (ax, ay)
+    for row, (ch, kp, kd) in enumerate((("x", gains.k1_x, gains.k2_x),
+                                        ("y", gains.k1_y, gains.k2_y))):
+        i, j = STATE_INDEX[ch], ref0 + 3 * (4 + row)
+        a_rows[row, j + 2] = 1.0
+        a_rows[row, j] += kp
+        a_rows[row, i] -= kp
+        a_rows[row, j + 1] += kd
+        a_rows[row, i + 1] -= kd
+    K_pos[0] = (s * a_rows[0] - c * a_rows[1]) / model.g
+    K_pos[1] = (c * a_rows[0] + s * a_rows[1]) / model.g
+    # v = Vz eso + Vu u  (Eq 4.67 + PD 4.83 per channel).
+    Vz = np.zeros((4, n))
+    Vu = np.zeros((4, n_in))
+    ref_col = {"phi": 0, "theta": 3, "psi": 6, "z": 9}
+    for k, ch in enumerate(ACTUATED):
+        if ch == "z" and landing is not None:
+            k1, k2 = landing.k1, landing.k2
+        else:
+            k1, k2 = gains.pd_gains(ch)
+        Vz[k, layout.value(ch)] = -k1
+        Vz[k, layout.rate(ch)] = -k2
+        Vz[k, layout.disturbance(ch)] = -1.0
+        if use_position_loop and ch in ("phi", "theta"):
+            Vu[k, att0 + (0 if ch == "phi" else 1)] = k1
+        else:
+            j = ref0 + ref_col[ch]
+            Vu[k, j] = k1
+            Vu[k, j + 1] = k2
+            Vu[k, j + 2] = ff
+    Cy = np.zeros((4, n_in))
+    for k, ch in enumerate(ACTUATED):
+        Cy[k, STATE_INDEX[ch]] = 1.0
+    A = A_eso + Bv @ Vz
+    B = By @ Cy + Bv @ Vu
+    # U = v / b0 with U ordered (U1, U2, U3, U4) = (z, phi, theta, psi).
+    b0 = [model.l / model.Ixx, model.l / model.Iyy, 1.0 / model.Izz,
+          1.0 / model.m]
+    order = (3, 0, 1, 2)
+    CU = np.array([Vz[k] / b0[k] for k in order])
+    DU = np.array([Vu[k] / b0[k] for k in order])
+    C_est = np.zeros((12, n))
+    D_est = np.zeros((12, n_in))
+    for i in range(12):
+        D_est[i, i] = 1.0
+    C_dist = np.zeros((6, n))
+    for k, ch in enumerate(ACTUATED):
+        i = STATE_INDEX[ch]
+        D_est[i, i] = D_est[i + 1, i + 1] = 0.0
+        C_est[i, layout.value(ch)] = 1.0
+        C_est[i + 1, layout.rate(ch)] = 1.0
+        C_dist[k, layout.disturbance(ch)] = 1.0
+    C = np.vstack([CU, C_est, C_dist])
+    D = np.vstack([DU, D_est, np.zeros((6, n_in))])
+    return K_pos, A, B, C, D, layout
+
+
+class LinearAdrcController(Diagram):
+    """Linear ADRC (constant nominal b0) entirely in Drake's C++: one
+    ``LinearSystem`` for ESO + law, a ``MatrixGain`` and a ``Saturation``
+    for the position loop. No Python at run time.
+
+    .. pydrake_system::
+
+        name: LinearAdrcController
+        input_ports:
+        - state
+        - reference
+        output_ports:
+        - U_command
+        - estimated_state
+        - total_disturbance
+        - attitude_setpoint
+
+    Ports as :class:`AdrcController` (continuous, ``period=None``). The
+    differences from it, all in the law and none in the ESO: b0 is the
+    constant hover value of each channel (see
+    :func:`linear_adrc_matrices`), and the position loop of Eq 4.44 uses
+    a_T = g and the rotation at ``nominal_yaw`` instead of the measured U1/m
+    and psi; the set-points are still bounded to ``gains.max_tilt``.
+    ``tests/test_control_fast.py`` bounds the trajectory difference from
+    the faithful controller.
+    """
+
+    def __init__(self, *, plant_config: PlantConfig | None = None,
+                 gains: AdrcGains | None = None,
+                 landing: LandingAdrcGains | None = None,
+                 use_position_loop: bool = True,
+                 acceleration_feedforward: bool = True,
+                 nominal_yaw: float = 0.0,
+                 initial_state=None):
+        super().__init__()
+        # The Python controller validates the arguments and knows the ESO
+        # layout and its initial state.
+        ref_sys = AdrcController(
+            plant_config=plant_config, gains=gains, landing=landing,
+            use_position_loop=use_position_loop, period=None,
+            acceleration_feedforward=acceleration_feedforward,
+            initial_state=initial_state)
+        self._ref_sys = ref_sys
+        K_pos, A, B, C, D, layout = linear_adrc_matrices(
+            plant_config=ref_sys.plant_config, gains=ref_sys.gains,
+            landing=landing, use_position_loop=use_position_loop,
+            acceleration_feedforward=acceleration_feedforward,
+            nominal_yaw=nominal_yaw)
+        self.layout = layout
+        tilt = ref_sys.gains.max_tilt
+        b = DiagramBuilder()
+        inputs = b.AddNamedSystem("inputs", Multiplexer([12, REFERENCE_SIZE]))
+        pos = b.AddNamedSystem("position_loop", MatrixGain(K_pos))
+        sat = b.AddNamedSystem("tilt_bound", Saturation(
+            np.full(2, -tilt), np.full(2, tilt)))
+        law_in = b.AddNamedSystem("law_inputs", Multiplexer(
+            [12 + REFERENCE_SIZE, 2]))
+        self.law = b.AddNamedSystem("eso_and_law", LinearSystem(A, B, C, D))
+        outs = b.AddNamedSystem("outputs", Demultiplexer([4, 12, 6]))
+        b.Connect(inputs.get_output_port(), pos.get_input_port())
+        b.Connect(pos.get_output_port(), sat.get_input_port())
+        b.Connect(inputs.get_output_port(), law_in.get_input_port(0))
+        b.Connect(sat.get_output_port(), law_in.get_input_port(1))
+        b.Connect(law_in.get_output_port(), self.law.get_input_port())
+        b.Connect(self.law.get_output_port(), outs.get_input_port())
+        b.ExportInput(inputs.get_input_port(0), "state")
+        b.ExportInput(inputs.get_input_port(1), "reference")
+        b.ExportOutput(outs.get_output_port(0), "U_command")
+        b.ExportOutput(outs.get_output_port(1), "estimated_state")
+        b.ExportOutput(outs.get_output_port(2), "total_disturbance")
+        b.ExportOutput(sat.get_output_port(), "attitude_setpoint")
+        b.BuildInto(self)
+
+    def SetInitialEstimate(self, root_context, state,
+                           total_disturbance=None) -> None:
+        """ESO estimates ``state`` (12) and ``total_disturbance`` (4)."""
+        self.law.GetMyMutableContextFromRoot(root_context) \
+            .SetContinuousState(self._ref_sys.initial_eso_state(
+                np.asarray(state, float), total_disturbance))
+
+
 def MakeAdrcClosedLoop(*, plant_config: PlantConfig | None = None,
                        gains: AdrcGains | None = None,
                        landing: LandingAdrcGains | None = None,
@@ -215,12 +401,19 @@ def MakeAdrcClosedLoop(*, plant_config: PlantConfig | None = None,
                        noise: NoiseParams | None = NoiseParams(),
                        period: float | None = 0.001,
                        use_position_loop: bool = True,
-                       fast: bool = True) -> Diagram:
+                       fast: bool = True,
+                       plant: str | None = None,
+                       controller: str | None = None,
+                       nominal_yaw: float | None = None) -> Diagram:
     """Plant + ADRC + wind + noise, named like the thesis's Fig 6.7x model.
 
     ``fast=True``: all C++ (:class:`SymbolicQuadrotorPlant`,
     :class:`FastAdrcController`); ``fast=False``: the Python
     ``QuadrotorPlant`` and ``AdrcController`` with the same wiring.
+    ``plant`` ("python" or "symbolic") and ``controller`` ("python",
+    "symbolic" or "linear") override ``fast`` per part. "linear" is
+    :class:`LinearAdrcController` (continuous, ``period`` ignored) with
+    ``nominal_yaw`` (default: the reference's yaw).
     ``reference``: a constant 18-vector (default Section 6.2: z = x = y =
     5 m, roll/pitch/yaw 5 degrees). ``wind``/``noise`` None: left out.
     Exported outputs: ``state``, ``measured_state``, ``U_command``,
@@ -237,15 +430,29 @@ def MakeAdrcClosedLoop(*, plant_config: PlantConfig | None = None,
     if reference.shape != (REFERENCE_SIZE,):
         raise ValueError(f"reference must have {REFERENCE_SIZE} entries, got "
                          f"shape {reference.shape}")
+    plant_kind = plant or ("symbolic" if fast else "python")
+    ctl_kind = controller or ("symbolic" if fast else "python")
+    if plant_kind not in ("python", "symbolic"):
+        raise ValueError(f"plant = {plant!r}; allowed: 'python', 'symbolic'")
+    if ctl_kind not in ("python", "symbolic", "linear"):
+        raise ValueError(f"controller = {controller!r}; allowed: 'python', "
+                         "'symbolic', 'linear'")
     b = DiagramBuilder()
-    if fast:
+    if plant_kind == "symbolic":
         plant = b.AddNamedSystem("plant",
                                  SymbolicQuadrotorPlant(config=plant_config))
+    else:
+        plant = b.AddNamedSystem("plant", QuadrotorPlant(plant_config))
+    if ctl_kind == "symbolic":
         ctl = b.AddNamedSystem("adrc", FastAdrcController(
             plant_config=plant_config, gains=gains, landing=landing,
             period=period, use_position_loop=use_position_loop))
+    elif ctl_kind == "linear":
+        yaw = float(reference[6]) if nominal_yaw is None else nominal_yaw
+        ctl = b.AddNamedSystem("adrc", LinearAdrcController(
+            plant_config=plant_config, gains=gains, landing=landing,
+            use_position_loop=use_position_loop, nominal_yaw=yaw))
     else:
-        plant = b.AddNamedSystem("plant", QuadrotorPlant(plant_config))
         ctl = b.AddNamedSystem("adrc", AdrcController(
             plant_config=plant_config, gains=gains, landing=landing,
             period=period, use_position_loop=use_position_loop))
