@@ -51,6 +51,40 @@ def test_shortened_full_mission_succeeds(full_run, tmp_path):
         assert name in svg
 
 
+def test_controller_told_of_the_mass_change_no_offset_after_release(
+        full_run):
+    # The capsules' payload signal feeds the plant and the backstepping
+    # model alike, so the 0.2 kg drop at release (and the pick-up) leaves no
+    # steady altitude offset. Told nothing (the thesis's fixed model, 6.3.3)
+    # the same run held z about 0.07 m above the reference after release.
+    import numpy as np
+    cm = full_run.diagram.connection_map()
+    wired = {(a.get_name(), a.get_input_port(i).get_name()):
+             (b.get_name(), b.get_output_port(o).get_name())
+             for (a, i), (b, o) in cm.items()}
+    assert wired[("flight_controller", "payload_attached")] == \
+        ("capsules", "payload_attached")
+    assert wired[("plant", "payload_attached")] == \
+        ("capsules", "payload_attached")
+    rep = mission_report(full_run)
+    ts, X = full_run.logs["logger_state"]
+    tr, R = full_run.logs["logger_reference"]
+    tp, P = full_run.logs["logger_payload"]
+    checked = set()
+    for seg in rep["timeline"]:
+        if seg["mode"] not in ("CLIMB", "RETURN_TO_BASE", "FLY_TO_STORED",
+                               "HOVER_RELEASE"):
+            continue
+        # The second half of the segment (the transfer's transient over).
+        a, b = seg["start"], seg["end"]
+        sel = (ts >= 0.5 * (a + b)) & (ts <= b)
+        ez = X[sel, 6] - np.interp(ts[sel], tr, R[:, 9])
+        payload = round(float(np.interp(b, tp, P[:, 0])))
+        assert abs(ez.mean()) < 0.03, (seg, payload, ez.mean())
+        checked.add(payload)
+    assert checked == {0, 1}   # flown with and without the capsule
+
+
 def _retrieval_only(ground, **sup):
     base = short_scenario()
     return short_scenario(deploy=False,

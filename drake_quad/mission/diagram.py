@@ -5,7 +5,8 @@
     controller_selector (supervisor.controller_mode) -> mixer -> plant (B)
     wind -> plant.wind;  plant.state -> sensor_noise -> controllers, supervisor
     capsules (true state, release, gripper) -> plant.payload_attached,
-                                               plant.external_force
+                                               plant.external_force,
+                                               flight_controller.payload_attached
     supervisor.arm_command -> arm_controller (PD, Eq 4.100) -> arm
     scene_graph <- quadrotor_geometry, capsule_i_geometry, ground
     eye_in_hand_camera -> capsule_vision (enabled = supervisor.camera_enabled)
@@ -204,6 +205,12 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
               capsules.GetInputPort("gripper_command"))
     b.Connect(capsules.GetOutputPort("payload_attached"),
               plant.GetInputPort("payload_attached"))
+    # The supervisor knows when it released or grasped a capsule, so the
+    # backstepping model is told the mass changed (m-bar 2.0 <-> 1.8 kg):
+    # no altitude offset after the release (the thesis's fixed model keeps
+    # one, Section 6.3.3). ADRC needs no such input (its ESO estimates it).
+    b.Connect(capsules.GetOutputPort("payload_attached"),
+              flight.GetInputPort("payload_attached"))
     b.Connect(capsules.GetOutputPort("external_force"),
               plant.GetInputPort("external_force"))
     b.Connect(capsules.GetOutputPort("holding"),
