@@ -64,8 +64,9 @@ SAME_LAW = np.array([5e-3, 4e-2, 5e-3, 4e-2, 2e-3, 1e-2,
 
 
 def test_error_controlled_thesis_law_matches_faithful(faithful):
-    err = _max_error(_trajectory("python", None, EC_RK3), faithful)
-    assert np.all(err < SAME_LAW), err
+    for config in (EC_RK3, EC_BS3):
+        err = _max_error(_trajectory("python", None, config), faithful)
+        assert np.all(err < SAME_LAW), err
 
 
 def test_bounds_would_catch_wrong_physics(faithful):

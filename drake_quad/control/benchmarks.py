@@ -11,7 +11,8 @@ the *same* integrator settings in the same call:
 - ``faithful``: Python plant + Python ADRC discrete at 1 kHz (the thesis
   law; the default of ``AdrcController``), fixed-step RK3 at 1 ms.
 - ``thesis law, error-controlled``: Python plant + Python ADRC continuous
-  (same law, state-dependent b0), RK3 with error control.
+  (same law, state-dependent b0), RK3 or Bogacki-Shampine 3 with error
+  control.
 - ``linear ADRC, error-controlled``: Python plant + ``LinearAdrcController``
   (constant b0, all C++), RK3 or Bogacki-Shampine 3 with error control.
 
@@ -109,7 +110,8 @@ def adrc_loop(*, controller: str, period):
 CONFIGURATIONS = (
     # (label, controller, period, integrator)
     ("faithful: Python ADRC discrete 1 kHz", "python", 0.001, FIXED_RK3),
-    ("thesis law, Python ADRC continuous", "python", None, EC_RK3),
+    ("thesis law, Python ADRC continuous, RK3", "python", None, EC_RK3),
+    ("thesis law, Python ADRC continuous, BS3", "python", None, EC_BS3),
     ("linear ADRC (C++), RK3", "linear", None, EC_RK3),
     ("linear ADRC (C++), BS3", "linear", None, EC_BS3),
 )
