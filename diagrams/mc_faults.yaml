@@ -4,7 +4,7 @@
 description: fault scenarios (each deterministic, each ends in a safe mode)
 kind: faults
 mission: short
-faults: [capsule_absent, landed_beside_capsule, payload_heavier]
+faults: []   # empty: all of FAULTS
 workers: 2
 noise_sigma_z: 0.14
 wind:

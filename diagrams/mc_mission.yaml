@@ -1,9 +1,9 @@
 # Whole deploy-and-retrieve missions (drake_quad.mission, short base mission:
 # survey point near (2, 1.5), 3 m cruise) with the thesis wind (Eq 3.26,
 # Section 6.4.2) and sigma_z = 0.14 m noise; survey point drawn in a 1 m
-# square, stored-position error up to 1.5 m, mass and inertia +-10 %.
-# (Dryden and rotor limits are not available on the mission diagram.)
-description: short missions, thesis wind, sigma_z 0.14 m, mass/inertia +-10 %
+# square, stored-position error up to 1.5 m, nominal mass and inertia.
+# Target (issue 7): >= 99 % inside the zone of reach, 0 crashes.
+description: short missions, thesis wind, sigma_z 0.14 m
 kind: mission
 mission: short
 n: 100
@@ -13,8 +13,8 @@ capsule_x: [1.5, 2.5]
 capsule_y: [1.0, 2.0]
 position_error_max: 1.5
 noise_sigma_z: 0.14
-mass_variation: 0.1
-inertia_variation: 0.1
+mass_variation: 0.0
+inertia_variation: 0.0
 wind:
   sinusoid: true
   dryden: {enabled: false}

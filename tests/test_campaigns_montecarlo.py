@@ -107,11 +107,8 @@ def test_mission_fault_payload_heavier_ends_done_through_the_campaign_runner():
     assert row["landing_error"] <= 0.12
 
 
-def test_mission_kind_rejects_what_the_mission_diagram_cannot_vary():
-    with pytest.raises(ValueError, match="wind.dryden.enabled"):
-        mc.montecarlo_from_dict({"kind": "mission",
-                                 "wind": {"dryden": {"enabled": True}}})
-    with pytest.raises(ValueError, match="rotor_limit"):
-        mc.montecarlo_from_dict({"kind": "mission", "rotor_limit": [0.9, 1]})
+def test_fault_names_are_validated():
     with pytest.raises(ValueError, match=r"faults\[0\]"):
         mc.montecarlo_from_dict({"kind": "faults", "faults": ["gremlins"]})
+    for name, fault in mc.FAULTS.items():
+        assert fault.expected_final_mode in ("DONE", "ABORTED"), name

@@ -24,8 +24,9 @@ Kinds of closed loop (``kind``):
   ``MakeMissionDiagram`` of the base mission (``mission: short|default``)
   with the sample's survey point, stored-position error, seed (noise), wind
   sinusoid and sigma_z; mass and inertia perturbed in the plant's numeric
-  parameters. The mission diagram has no turbulence input and no rotor-limit
-  parameter, so Dryden and rotor limits are rejected for this kind.
+  parameters; Dryden turbulence and the rotor limit enter through
+  :mod:`~drake_quad.campaigns.mission_variants` (MakeMissionDiagram has no
+  parameter for them yet).
 - ``faults``: the deterministic fault scenarios of :data:`FAULTS` on the
   mission, each with the safe mode it must end in.
 
@@ -203,20 +204,6 @@ class MonteCarloConfig:
         check_choice(o, "mission", self.mission, ("short", "default"))
         for i, f in enumerate(self.faults):
             check_choice(o, f"faults[{i}]", f, sorted(FAULTS))
-        if self.kind in ("mission", "faults"):
-            # MakeMissionDiagram(scenario) builds its own wind (Eq 3.26) and
-            # rotor mixer: it has no turbulence input and no rotor-limit
-            # parameter, so these cannot be varied in a mission sample.
-            if self.wind.dryden.enabled:
-                raise ValueError(
-                    f"{o}.wind.dryden.enabled: Dryden turbulence is not "
-                    f"available for kind {self.kind!r} (the mission diagram "
-                    "has no turbulence input); allowed: false")
-            if tuple(self.rotor_limit) != (1.0, 1.0):
-                raise ValueError(
-                    f"{o}.rotor_limit: not variable for kind {self.kind!r} "
-                    "(the mission diagram's mixer has no rotor-limit "
-                    "parameter); allowed: [1.0, 1.0]")
         if self.landing_start >= self.duration:
             raise ValueError(f"{o}.landing_start = {self.landing_start!r} "
                              f"must be < duration = {self.duration!r}")
@@ -461,7 +448,11 @@ def run_landing_sample(config: MonteCarloConfig, sample: dict) -> dict:
     except RuntimeError as e:
         guard.cause = f"simulator_error: {str(e).splitlines()[0][:160]}"
         guard.fault_time = ctx.get_time()
+    log = h["log"].FindLog(ctx)
+    z_log = log.data()[6]
     row = dict(sample)
+    row.update(final_altitude=float(z_log[-1]) if z_log.size else math.nan,
+               min_altitude=float(z_log.min()) if z_log.size else math.nan)
     row.update(outcome=None, failure_reason="", landing_error=math.nan,
                landing_dx=math.nan, landing_dy=math.nan,
                touchdown_speed=math.nan, touchdown_time=math.nan,
@@ -519,8 +510,14 @@ def mission_scenario_for(config: MonteCarloConfig, sample: dict | None,
     base = short_scenario() if config.mission == "short" else MissionScenario()
     kw = dict(meshcat_period=0.0, save_frames=False)
     w = config.wind
-    kw["wind"] = (WindSection(alpha=list(w.alpha), beta=list(w.beta),
-                              frequency=w.frequency) if w.sinusoid else None)
+    if w.sinusoid:
+        kw["wind"] = WindSection(alpha=list(w.alpha), beta=list(w.beta),
+                                 frequency=w.frequency)
+    elif w.dryden.enabled:
+        # The Dryden part rides on the mission's wind system: keep it, zeroed.
+        kw["wind"] = WindSection(alpha=[0.0] * 6, beta=[0.0] * 6)
+    else:
+        kw["wind"] = None
     kw["noise"] = NoiseSection(
         sigma=[0.0] * 6 + [config.noise_sigma_z] + [0.0] * 5) \
         if config.noise_sigma_z > 0 else None
@@ -533,10 +530,14 @@ def mission_scenario_for(config: MonteCarloConfig, sample: dict | None,
     return dataclasses.replace(base, **kw)
 
 
-def simulate_mission_guarded(scenario, *, parameters=None):
+def simulate_mission_guarded(scenario, *, parameters=None, variant=None,
+                             dryden_state_seed: int = 0):
     """simulate_mission's loop (H5's drake_quad.mission.run) with the plant's
-    numeric parameters replaced by ``parameters`` (None: nominal) and the
+    numeric parameters replaced by ``parameters`` (None: nominal), the
+    disturbances/faults of ``variant`` (keyword arguments of
+    :func:`~drake_quad.campaigns.mission_variants.mission_variant`) and the
     numerical guard in the monitor. Returns (MissionRun, guard)."""
+    from drake_quad.campaigns.mission_variants import mission_variant
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
     from pydrake.systems.framework import EventStatus
 
@@ -548,11 +549,18 @@ def simulate_mission_guarded(scenario, *, parameters=None):
     from drake_quad.mission.scenario import validate
     validate(scenario)
     wall = time.perf_counter()
-    diagram = MakeMissionDiagram(scenario)
+    with mission_variant(**(variant or {})):
+        diagram = MakeMissionDiagram(scenario)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
     SetMissionInitialState(diagram, context, scenario)
+    wind = diagram.GetSubsystemByName("wind") \
+        if diagram.HasSubsystemNamed("wind") else None
+    if getattr(wind, "dryden", None) is not None:
+        wind.dryden.SetStationaryState(
+            wind.dryden.GetMyMutableContextFromRoot(context),
+            np.random.default_rng(dryden_state_seed))
     plant = diagram.GetSubsystemByName("plant")
     if parameters is not None:
         plant.GetMyMutableContextFromRoot(context) \
@@ -652,10 +660,22 @@ def mission_row(config: MonteCarloConfig, run, guard, sample: dict) -> dict:
 def run_mission_sample(config: MonteCarloConfig, sample: dict) -> dict:
     from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant
     wall = time.perf_counter()
+    from drake_quad.campaigns.turbulence import DrydenParams
     scenario = mission_scenario_for(config, sample)
     nominal = QuadrotorPlant(PlantConfig(model="B"))
+    variant = {}
+    d = config.wind.dryden
+    if d.enabled:
+        variant["dryden"] = DrydenParams(
+            wind_speed_20ft=d.wind_speed_20ft, altitude=d.altitude,
+            min_advection_speed=d.min_advection_speed,
+            heading=sample["dryden_heading"])
+    if sample["rotor_limit_factor"] != 1.0:
+        w = nominal.config().quad.max_rotor_speed * sample["rotor_limit_factor"]
+        variant["rotor_limits"] = (w,) * 4
     run, guard = simulate_mission_guarded(
-        scenario, parameters=perturbed_parameters(nominal, sample))
+        scenario, parameters=perturbed_parameters(nominal, sample),
+        variant=variant, dryden_state_seed=sample["dryden_state_seed"])
     row = mission_row(config, run, guard, sample)
     row["wall_time"] = time.perf_counter() - wall
     return row
@@ -671,6 +691,12 @@ class Fault:
     expected_final_mode: str          # DONE or ABORTED (safe modes)
     scenario_changes: dict            # MissionScenario fields
     capsule_mass_factor: float = 1.0  # true capsule mass / declared
+    # Timed faults, relative to the first entry of a mode in the nominal
+    # (fault-free) run of the same scenario: (mode name, offset [s], length
+    # [s]; length None: to the end).
+    camera_blackout: tuple | None = None
+    gust: tuple | None = None         # (mode, offset, length, peak speed)
+    rotor_limits: tuple | None = None  # fraction of max speed per rotor
 
 
 FAULTS = {
@@ -685,10 +711,42 @@ FAULTS = {
         "capsule 2.5x heavier than declared (0.5 kg instead of 0.2 kg): the "
         "controllers keep the declared model; mission completes",
         "DONE", {}, capsule_mass_factor=2.5),
+    "camera_blind_temporarily": Fault(
+        "camera blind for 4 s from the moment it is switched on over the "
+        "stored point: the supervisor searches, finds the cap, completes",
+        "DONE", {}, camera_blackout=("HOVER_CAMERA", 0.0, 4.0)),
+    "camera_blind_permanently": Fault(
+        "camera blind from the moment it is switched on: search rounds, then "
+        "abort to base",
+        "ABORTED", {}, camera_blackout=("HOVER_CAMERA", 0.0, None)),
+    "gust_during_descent": Fault(
+        "MIL-F-8785C 1-cosine lateral gust (peak 3 m/s, 2 s) 1 s into the "
+        "descent onto the capsule: lands in the zone of reach or retries; "
+        "completes",
+        "DONE", {}, gust=("DESCEND", 1.0, 2.0, 3.0)),
+    "one_rotor_limited": Fault(
+        "rotor 1 limited to 75 % of its maximum speed (525 rad/s, above the "
+        "404 rad/s hover speed with the capsule): degraded but completes",
+        "DONE", {}, rotor_limits=(0.75, 1.0, 1.0, 1.0)),
 }
-# Not available with the current mission diagram (no input/parameter for
-# them in MakeMissionDiagram): camera blind for a while, gust during the
-# descent, one rotor limited. See the campaigns README rows.
+
+
+_NOMINAL_CACHE: dict = {}
+
+
+def nominal_mode_entries(config: MonteCarloConfig, scenario) -> dict:
+    """First entry time [s] of each mode in the fault-free run of
+    ``scenario`` (cached per process)."""
+    from drake_quad.mission.modes import Mode
+    key = repr(scenario)
+    if key not in _NOMINAL_CACHE:
+        run, _ = simulate_mission_guarded(scenario)
+        tm, modes = run.logs["logger_mode"]
+        entries = {}
+        for t, m in zip(tm, modes[:, 0]):
+            entries.setdefault(Mode(int(round(m))).name, float(t))
+        _NOMINAL_CACHE[key] = entries
+    return _NOMINAL_CACHE[key]
 
 
 def _fault_scenario(config, fault: Fault):
@@ -701,11 +759,7 @@ def _fault_scenario(config, fault: Fault):
                 FaultSection(), **{name: json.loads(value)})
         else:
             changes[k] = v
-    base = mission_scenario_for(config, None)
-    if changes.get("deploy") is False:
-        # Retrieval only: the capsule list comes from faults.ground_capsules.
-        pass
-    return dataclasses.replace(base, **changes)
+    return dataclasses.replace(mission_scenario_for(config, None), **changes)
 
 
 def run_fault(config: MonteCarloConfig, name: str) -> dict:
@@ -720,7 +774,24 @@ def run_fault(config: MonteCarloConfig, name: str) -> dict:
     if fault.capsule_mass_factor != 1.0:
         extra = (fault.capsule_mass_factor - 1.0) * config_b.capsule.mass
         p[P["m1"]] += extra
-    run, guard = simulate_mission_guarded(scenario, parameters=p)
+    variant = {}
+    if fault.camera_blackout or fault.gust:
+        entries = nominal_mode_entries(config, scenario)
+    if fault.camera_blackout:
+        mode, offset, length = fault.camera_blackout
+        t0 = entries[mode] + offset
+        variant["camera_blackout"] = (t0, scenario.duration + 1.0
+                                      if length is None else t0 + length)
+    if fault.gust:
+        from drake_quad.campaigns.mission_variants import DiscreteGust
+        mode, offset, length, peak = fault.gust
+        variant["gust"] = DiscreteGust(start=entries[mode] + offset,
+                                       length=length, peak_speed=peak)
+    if fault.rotor_limits:
+        w = config_b.quad.max_rotor_speed
+        variant["rotor_limits"] = tuple(w * f for f in fault.rotor_limits)
+    run, guard = simulate_mission_guarded(scenario, parameters=p,
+                                          variant=variant)
     sample = {"seed": int(scenario.seed), "fault": name,
               "capsule_x": scenario.survey_points[0][0],
               "capsule_y": scenario.survey_points[0][1],

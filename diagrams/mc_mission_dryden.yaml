@@ -1,0 +1,26 @@
+# Whole deploy-and-retrieve missions (short base mission) in light Dryden
+# turbulence (MIL-F-8785C low altitude, W20 = 15 kt) on top of the thesis
+# wind, sigma_z = 0.14 m, mass and inertia +-10 %, rotor speed limit
+# 90-100 %, stored-position error up to 1.5 m. Dryden and the rotor limit
+# enter the mission diagram through campaigns.mission_variants.
+# Target (issue 7): >= 97 % inside the zone of reach, every miss ends safely
+# (abort or return, never a crash).
+description: short missions, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
+kind: mission
+mission: short
+n: 100
+seed: 2029
+workers: 2
+capsule_x: [1.5, 2.5]
+capsule_y: [1.0, 2.0]
+position_error_max: 1.5
+noise_sigma_z: 0.14
+mass_variation: 0.1
+inertia_variation: 0.1
+rotor_limit: [0.9, 1.0]
+wind:
+  sinusoid: true
+  dryden:
+    enabled: true
+    wind_speed_20ft: 7.716666
+    altitude: 3.0   # [m] the short mission's cruise altitude
