@@ -1,0 +1,12 @@
+"""Trajectory optimisation (thesis Section 4.4, results Section 6.5).
+
+Hermite-Simpson direct collocation with Drake's DirectCollocation on Plant A
+and on its altitude/roll/pitch/yaw channels, IPOPT or SNOPT, keep-out
+obstacles, re-planning, and tracking diagrams (open and closed loop).
+"""
+
+from drake_quad.planning.collocation import (  # noqa: F401
+    DEFAULT_SOLVER, TrajectoryOptimizationError, TrajectoryResult, replan,
+    solve_trajectory)
+from drake_quad.planning.problem import (  # noqa: F401
+    BoxObstacle, CylinderObstacle, TrajectoryProblem, Waypoint)

@@ -1,0 +1,415 @@
+"""Hermite-Simpson direct collocation (thesis Section 4.4.5, Eq 4.92-4.96)
+with Drake's :class:`pydrake.planning.DirectCollocation`.
+
+Drake's DirectCollocation *is* the Hermite-Simpson method of Eq 4.93: cubic
+state between knots, first-order-hold input, the collocation constraint at
+each segment midpoint. Its running cost is the trapezoidal rule on the
+knots (the thesis's Eq 4.92 uses Simpson's rule; with a first-order-hold
+input both converge to the same integral, the project keeps Drake's so that
+every path solves the same NLP). The segments have equal length (the
+thesis's 50 equal segments); with a free final time that length is a
+decision variable bounded by ``duration_bounds / num_segments``.
+
+Entry point: :func:`solve_trajectory`. A failed solve raises
+:class:`TrajectoryOptimizationError`; a result is only returned for a
+solution the solver reports as optimal.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.math import ge, le
+from pydrake.planning import DirectCollocation
+from pydrake.solvers import (CommonSolverOption, IpoptSolver, SnoptSolver,
+                             SolverOptions)
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_quad.planning.dynamics import (CHANNELS, ChannelPlant,
+                                          MakeSymbolicPlantA)
+from drake_quad.planning.guess import (flat_output_guess,
+                                       straight_line_guess)
+from drake_quad.planning.problem import (GUESSES, SOLVERS, TrajectoryProblem)
+from drake_quad.plants.mixer import mixer_matrix
+from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant
+
+DEFAULT_SOLVER = "ipopt"
+
+
+class TrajectoryOptimizationError(RuntimeError):
+    """The solver did not report an optimal solution."""
+
+    def __init__(self, message, *, solver, status, infeasible):
+        super().__init__(message)
+        self.solver = solver
+        self.status = status
+        self.infeasible = list(infeasible)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrajectoryResult:
+    """An optimal trajectory and how it was found."""
+    problem: TrajectoryProblem
+    # Cubic Hermite state trajectory and first-order-hold input trajectory.
+    state_trajectory: PiecewisePolynomial
+    input_trajectory: PiecewisePolynomial
+    knot_times: np.ndarray      # [s] (N,)
+    knot_states: np.ndarray     # (n, N)
+    knot_inputs: np.ndarray     # (m, N)
+    solver: str
+    status: str
+    iterations: int | None      # solver iterations (IPOPT) or None
+    cost: float                 # integral of (u'u + 1) dt, trapezoidal
+    final_time: float           # [s]
+    solve_time: float           # [s] wall time of Solve()
+    build_time: float           # [s] wall time to build the program + guess
+
+    def to_dict(self) -> dict:
+        return {
+            "model": self.problem.model,
+            "knot_times": self.knot_times.tolist(),
+            "states": self.knot_states.T.tolist(),
+            "inputs": self.knot_inputs.T.tolist(),
+            "cost": self.cost, "solver": self.solver, "status": self.status,
+            "iterations": self.iterations, "final_time": self.final_time,
+            "solve_time": self.solve_time, "build_time": self.build_time,
+        }
+
+
+def _default_config() -> PlantConfig:
+    return PlantConfig(model="A", ground_contact=False)
+
+
+def rotor_limit_matrix(config: PlantConfig):
+    """(M^-1, W_max^2): rotor squared speeds W^2 = M^-1 U (Eq 3.7 inverted)."""
+    q = config.quad
+    return (np.linalg.inv(mixer_matrix(q.k_f, q.k_m)),
+            q.max_rotor_speed ** 2)
+
+
+def channel_input_bounds(channel: str, config: PlantConfig,
+                         fraction: float = 1.0) -> tuple[float, float]:
+    """Interval of the channel input u for which 0 <= W_i^2 <= f W_max^2 with
+    the other inputs at hover (U1 = m g, others 0), by Eq 3.7."""
+    Minv, w2 = rotor_limit_matrix(config)
+    w2 = w2 * fraction
+    _, j, _, _ = CHANNELS[channel]
+    base = Minv @ np.array([config.hover_thrust(), 0.0, 0.0, 0.0])
+    if channel == "altitude":
+        base = np.zeros(4)
+    col = Minv[:, j]
+    lo, hi = -math.inf, math.inf
+    for b, c in zip(base, col):
+        if c == 0.0:
+            continue
+        for bound in (0.0 - b) / c, (w2 - b) / c:
+            pass
+        a1, a2 = sorted(((0.0 - b) / c, (w2 - b) / c))
+        lo, hi = max(lo, a1), min(hi, a2)
+    return lo, hi
+
+
+def _make_system(problem: TrajectoryProblem, config: PlantConfig,
+                 dynamics: str):
+    if problem.model != "plant_a":
+        return ChannelPlant(problem.model, config)
+    if dynamics == "symbolic":
+        return MakeSymbolicPlantA(config)
+    if dynamics == "plant":
+        return QuadrotorPlant(config)
+    raise ValueError(f"dynamics = {dynamics!r}; allowed values: "
+                     f"'symbolic', 'plant'")
+
+
+def _guess(problem, config, initial_guess):
+    x0, xf = np.array(problem.start), np.array(problem.goal)
+    lo, hi = problem.duration_bounds
+    if problem.duration is not None:
+        lo = hi = problem.duration
+    if not isinstance(initial_guess, str):
+        return initial_guess  # (x_traj, u_traj)
+    if initial_guess not in GUESSES:
+        raise ValueError(f"initial_guess = {initial_guess!r}; allowed values:"
+                         f" {list(GUESSES)} or (x_traj, u_traj)")
+    if problem.model == "plant_a":
+        u_hover = [config.hover_thrust(), 0.0, 0.0, 0.0]
+        if initial_guess == "flat" and not problem.waypoints:
+            xt, ut, _ = flat_output_guess(
+                x0, xf, config=config, num_knots=problem.num_knots,
+                duration_bounds=(lo, hi),
+                duration=problem.duration)
+            return xt, ut
+        if initial_guess == "flat":
+            return _flat_with_waypoints(problem, config, lo, hi)
+        T = problem.duration or min(max(4.0, lo), hi)
+        return straight_line_guess(x0, xf, T, u_guess=u_hover)
+    u = [config.hover_thrust() if problem.model == "altitude" else 0.0]
+    T = problem.duration or min(max(2.0, lo), hi)
+    return straight_line_guess(x0, xf, T, u_guess=u)
+
+
+def _flat_with_waypoints(problem, config, lo, hi):
+    """Flat legs start -> waypoint(s) -> goal, concatenated."""
+    points = [np.array(problem.start)]
+    knots = [0]
+    for w in sorted(problem.waypoints, key=lambda w: w.knot):
+        s = np.array(problem.goal, float).copy() * 0.0
+        s[4] = problem.start[4]
+        s[8], s[10], s[6] = w.position
+        points.append(s)
+        knots.append(w.knot)
+    points.append(np.array(problem.goal))
+    knots.append(problem.num_segments)
+    legs = []
+    for a, b, ka, kb in zip(points[:-1], points[1:], knots[:-1], knots[1:]):
+        frac = (kb - ka) / problem.num_segments
+        xt, ut, T = flat_output_guess(
+            a, b, config=config, num_knots=kb - ka + 1,
+            duration_bounds=(lo * frac, hi * frac))
+        legs.append((xt, ut, T))
+    # Equal segments: scale every leg to the same time step.
+    h = sum(T for _, _, T in legs) / problem.num_segments
+    ts, Xs, Us = [], [], []
+    t0 = 0.0
+    for (xt, ut, T), ka, kb in zip(legs, knots[:-1], knots[1:]):
+        n = kb - ka
+        for i in range(n + (1 if kb == problem.num_segments else 0)):
+            tau = T * i / n
+            ts.append(t0 + h * i)
+            Xs.append(xt.value(tau).ravel())
+            Us.append(ut.value(tau).ravel())
+        t0 += h * n
+    return (PiecewisePolynomial.FirstOrderHold(ts, np.array(Xs).T),
+            PiecewisePolynomial.FirstOrderHold(ts, np.array(Us).T))
+
+
+def _half_space(center, p_guess, radius, direction_hint):
+    """Unit normal of the cylinder's supporting half-space facing p_guess."""
+    d = np.asarray(p_guess[:2], float) - np.asarray(center, float)
+    nrm = np.linalg.norm(d)
+    if nrm < 1e-6 * max(radius, 1.0) or nrm < radius:
+        # Guess inside: push out sideways of the direction of travel.
+        t = np.asarray(direction_hint, float)
+        if np.linalg.norm(t) < 1e-9:
+            t = np.array([1.0, 0.0])
+        t = t / np.linalg.norm(t)
+        side = np.array([-t[1], t[0]])
+        if nrm > 1e-9 and np.dot(d, side) < 0.0:
+            side = -side
+        return side
+    return d / nrm
+
+
+def _add_constraints(dc, prog, problem, config, x_guess_knots):
+    n, N = problem.num_states, problem.num_knots
+    x, u = dc.state(), dc.input()
+    named = []
+
+    def name(bindings, label):
+        for k, b in enumerate(bindings):
+            b.evaluator().set_description(f"{label} (knot {k})")
+        named.extend(bindings)
+
+    prog.AddBoundingBoxConstraint(
+        problem.start, problem.start, dc.initial_state()
+    ).evaluator().set_description("initial state")
+    prog.AddBoundingBoxConstraint(
+        problem.goal, problem.goal, dc.final_state()
+    ).evaluator().set_description("final state")
+    Minv, w2 = rotor_limit_matrix(config)
+    w2 *= problem.rotor_limit_fraction
+    if problem.model == "plant_a":
+        # Rotor limits through the mixer (Eq 3.7): 0 <= M^-1 U <= W_max^2.
+        name(dc.AddConstraintToAllKnotPoints(ge(Minv @ u, 0.0)),
+             "rotor speed >= 0")
+        name(dc.AddConstraintToAllKnotPoints(le(Minv @ u, w2)),
+             "rotor speed <= max")
+        name(dc.AddConstraintToAllKnotPoints(x[6] >= problem.min_altitude),
+             "altitude >= min_altitude")
+        for i in (0, 2):
+            name(dc.AddConstraintToAllKnotPoints(
+                x[i] <= problem.max_tilt), f"{'roll' if i == 0 else 'pitch'}"
+                 " <= max_tilt")
+            name(dc.AddConstraintToAllKnotPoints(
+                x[i] >= -problem.max_tilt), f"{'roll' if i == 0 else 'pitch'}"
+                 " >= -max_tilt")
+        for w in problem.waypoints:
+            xs = dc.state(w.knot)
+            b = prog.AddBoundingBoxConstraint(
+                w.position, w.position, [xs[8], xs[10], xs[6]])
+            b.evaluator().set_description(f"waypoint (knot {w.knot})")
+            if w.at_rest:
+                b = prog.AddBoundingBoxConstraint(
+                    np.zeros(6), np.zeros(6),
+                    [xs[1], xs[3], xs[5], xs[7], xs[9], xs[11]])
+                b.evaluator().set_description(
+                    f"waypoint at rest (knot {w.knot})")
+        travel = (np.array([problem.goal[8], problem.goal[10]])
+                  - np.array([problem.start[8], problem.start[10]]))
+        for j, cyl in enumerate(problem.cylinders):
+            for k in range(N):
+                pg = x_guess_knots[[8, 10], k]
+                nvec = _half_space(cyl.center, pg, cyl.radius, travel)
+                xs = dc.state(k)
+                # n . (p - c) >= r: the knot stays on the guess's side.
+                b = prog.AddLinearConstraint(
+                    nvec[0] * xs[8] + nvec[1] * xs[10]
+                    >= cyl.radius + nvec @ np.asarray(cyl.center))
+                b.evaluator().set_description(
+                    f"cylinder {j} keep-out (knot {k})")
+        for j, box in enumerate(problem.boxes):
+            lo, hi = np.array(box.lower), np.array(box.upper)
+            for k in range(N):
+                pg = x_guess_knots[[8, 10, 6], k]
+                # Outside the face whose half-space the guess is deepest in.
+                margins = np.concatenate([lo - pg, pg - hi])
+                face = int(np.argmax(margins))
+                xs = dc.state(k)
+                p = [xs[8], xs[10], xs[6]]
+                axis = face % 3
+                if face < 3:
+                    b = prog.AddLinearConstraint(p[axis] <= lo[axis])
+                else:
+                    b = prog.AddLinearConstraint(p[axis] >= hi[axis])
+                b.evaluator().set_description(f"box {j} keep-out (knot {k})")
+    else:
+        lo, hi = channel_input_bounds(problem.model, config,
+                                      problem.rotor_limit_fraction)
+        name(dc.AddConstraintToAllKnotPoints(u[0] >= lo), "input >= min")
+        name(dc.AddConstraintToAllKnotPoints(u[0] <= hi), "input <= max")
+        if problem.model == "altitude":
+            name(dc.AddConstraintToAllKnotPoints(
+                x[0] >= problem.min_altitude), "altitude >= min_altitude")
+        elif problem.model in ("roll", "pitch"):
+            name(dc.AddConstraintToAllKnotPoints(x[0] <= problem.max_tilt),
+                 "angle <= max_tilt")
+            name(dc.AddConstraintToAllKnotPoints(x[0] >= -problem.max_tilt),
+                 "angle >= -max_tilt")
+    return named
+
+
+def solve_trajectory(problem: TrajectoryProblem, *,
+                     config: PlantConfig | None = None,
+                     solver: str = DEFAULT_SOLVER,
+                     initial_guess="flat",
+                     dynamics: str = "symbolic",
+                     solver_options: dict | None = None) -> TrajectoryResult:
+    """Solve ``problem`` by Hermite-Simpson direct collocation.
+
+    Args:
+      config: the plant (default Plant A without ground contact).
+      solver: "ipopt" (default) or "snopt".
+      initial_guess: "flat" (closed-form flat-output manoeuvre, default),
+        "straight_line", or a (state, input) PiecewisePolynomial pair, e.g.
+        a previous solution (:func:`replan`) or a closed-loop simulation.
+      dynamics: "symbolic" (Plant A as a C++ SymbolicVectorSystem built from
+        quadrotor_dynamics) or "plant" (the QuadrotorPlant TemplateSystem).
+    Raises:
+      ValueError: bad arguments, before any work.
+      TrajectoryOptimizationError: the solver did not succeed.
+    """
+    if not isinstance(problem, TrajectoryProblem):
+        raise ValueError("solve_trajectory: problem must be a "
+                         "TrajectoryProblem")
+    if solver not in SOLVERS:
+        raise ValueError(f"solver = {solver!r}; allowed values: "
+                         f"{list(SOLVERS)}")
+    config = _default_config() if config is None else config
+    if config.model != "A" or config.ground_contact:
+        raise ValueError("config must be Plant A without ground contact "
+                         "(PlantConfig(model='A', ground_contact=False))")
+    if solver == "snopt" and not SnoptSolver().available():
+        raise ValueError("solver = 'snopt' but this pydrake has no SNOPT; "
+                         "allowed values here: 'ipopt'")
+    t_build = time.perf_counter()
+    system = _make_system(problem, config, dynamics)
+    N = problem.num_knots
+    lo, hi = problem.duration_bounds
+    if problem.duration is not None:
+        lo = hi = problem.duration
+    h_lo, h_hi = lo / problem.num_segments, hi / problem.num_segments
+    dc = DirectCollocation(system, system.CreateDefaultContext(), N,
+                           h_lo, h_hi)
+    prog = dc.prog()
+    dc.AddEqualTimeIntervalsConstraints()
+    x_traj, u_traj = _guess(problem, config, initial_guess)
+    t_guess = np.linspace(x_traj.start_time(), x_traj.end_time(), N)
+    x_guess = np.column_stack([x_traj.value(t).ravel() for t in t_guess])
+    _add_constraints(dc, prog, problem, config, x_guess)
+    u = dc.input()
+    dc.AddRunningCost(u.dot(u) + 1.0)  # Eq 4.96
+    dc.SetInitialTrajectory(u_traj, x_traj)
+    if problem.duration is None:
+        T_guess = x_traj.end_time() - x_traj.start_time()
+        h0 = min(max(T_guess / problem.num_segments, h_lo), h_hi)
+        prog.SetInitialGuess(dc.time_step(0), [h0])
+    options = SolverOptions()
+    iterations = [0]
+    if solver == "ipopt":
+        s = IpoptSolver()
+        options.SetOption(s.solver_id(), "tol", 1e-8)
+        options.SetOption(s.solver_id(), "max_iter", 3000)
+        options.SetOption(s.solver_id(), "print_level", 0)
+    else:
+        s = SnoptSolver()
+        options.SetOption(s.solver_id(), "Major iterations limit", 3000)
+    for k, v in (solver_options or {}).items():
+        options.SetOption(s.solver_id(), k, v)
+    build_time = time.perf_counter() - t_build
+    t0 = time.perf_counter()
+    result = s.Solve(prog, None, options)
+    solve_time = time.perf_counter() - t0
+    status = result.get_solution_result().name
+    if solver == "ipopt":
+        status = f"{status} ({result.get_solver_details().ConvertStatusToString()})"
+        iters = None
+    else:
+        status = f"{status} (SNOPT info {result.get_solver_details().info})"
+        iters = None
+    if not result.is_success():
+        names = result.GetInfeasibleConstraintNames(prog, tol=1e-5)
+        raise TrajectoryOptimizationError(
+            f"trajectory optimisation failed: {solver} returned {status}; "
+            f"violated constraints: {names[:20] if names else 'none reported'}"
+            f"{' ...' if len(names) > 20 else ''}",
+            solver=solver, status=status, infeasible=names)
+    xs = dc.ReconstructStateTrajectory(result)
+    us = dc.ReconstructInputTrajectory(result)
+    times = dc.GetSampleTimes(result)
+    return TrajectoryResult(
+        problem=problem, state_trajectory=xs, input_trajectory=us,
+        knot_times=np.asarray(times),
+        knot_states=dc.GetStateSamples(result),
+        knot_inputs=dc.GetInputSamples(result),
+        solver=solver, status=status, iterations=iters,
+        cost=float(result.get_optimal_cost()), final_time=float(times[-1]),
+        solve_time=solve_time, build_time=build_time)
+
+
+def replan(previous: TrajectoryResult, *, t_now: float, current_state,
+           config: PlantConfig | None = None, solver: str = DEFAULT_SOLVER,
+           **kwargs) -> TrajectoryResult:
+    """Re-plan from ``current_state`` at time ``t_now`` of ``previous``,
+    warm-started from ``previous`` shifted by ``t_now`` (remaining time)."""
+    from drake_quad.planning.guess import shifted_guess
+    xt, ut = shifted_guess(previous.state_trajectory,
+                           previous.input_trajectory, t_now)
+    import dataclasses
+    p = previous.problem
+    remaining = previous.final_time - t_now
+    changes = {}
+    if p.duration is not None:
+        changes["duration"] = remaining
+    else:
+        lo, hi = p.duration_bounds
+        changes["duration_bounds"] = (min(lo, 0.5 * remaining),
+                                      max(hi - t_now, 1.5 * remaining))
+    # Waypoints already passed are dropped; later ones keep their knot
+    # relative to the remaining horizon.
+    changes["waypoints"] = ()
+    problem = p.with_start(current_state, **changes)
+    return solve_trajectory(problem, config=config, solver=solver,
+                            initial_guess=(xt, ut), **kwargs)

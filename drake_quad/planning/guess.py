@@ -1,0 +1,166 @@
+"""Initial guesses for the collocation problems.
+
+- :func:`straight_line_guess` : states linear in time from start to goal,
+  inputs at hover (the textbook cold start).
+- :func:`flat_output_guess` : a closed-form rest-to-rest manoeuvre from the
+  quadrotor's differential flatness (position and yaw as smooth septic
+  polynomials; attitude from the thrust direction; U1 = m |a + g e_z|;
+  U2..U4 from the angular accelerations), with the duration picked by a
+  cheap 1-D search of the trapezoidal cost. It is nearly dynamically
+  feasible, so the NLP starts close to its optimum.
+- :func:`shifted_guess` : a previous solution re-timed from a current time
+  (re-planning warm start).
+- :func:`simulation_guess` : samples of a closed-loop simulation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_quad.plants.mixer import mixer_matrix
+from drake_quad.plants.quadrotor import PlantConfig
+
+
+def straight_line_guess(x_start, x_goal, duration: float, *, u_guess):
+    """(state PiecewisePolynomial, input PiecewisePolynomial) on [0, T]."""
+    x_start, x_goal = np.asarray(x_start, float), np.asarray(x_goal, float)
+    u = np.asarray(u_guess, float).reshape(-1, 1)
+    x_traj = PiecewisePolynomial.FirstOrderHold(
+        [0.0, duration], np.column_stack([x_start, x_goal]))
+    u_traj = PiecewisePolynomial.ZeroOrderHold(
+        [0.0, duration], np.hstack([u, u]))
+    return x_traj, u_traj
+
+
+def _smoothstep7(tau):
+    """Septic rest-to-rest profile s(tau) and its first four derivatives
+    (zero velocity, acceleration and jerk at both ends)."""
+    t = np.clip(tau, 0.0, 1.0)
+    s = 35 * t**4 - 84 * t**5 + 70 * t**6 - 20 * t**7
+    s1 = 140 * t**3 - 420 * t**4 + 420 * t**5 - 140 * t**6
+    s2 = 420 * t**2 - 1680 * t**3 + 2100 * t**4 - 840 * t**5
+    s3 = 840 * t - 5040 * t**2 + 8400 * t**3 - 4200 * t**4
+    s4 = 840 - 10080 * t + 25200 * t**2 - 16800 * t**3
+    return s, s1, s2, s3, s4
+
+
+def _flat_samples(x_start, x_goal, duration, times, config: PlantConfig):
+    """States (12, n) and inputs (4, n) of the flat rest-to-rest manoeuvre."""
+    q = config.quad
+    m, g = q.mass, q.gravity
+    T = duration
+    tau = times / T
+    s, s1, s2, s3, s4 = _smoothstep7(tau)
+    p0 = np.array([x_start[8], x_start[10], x_start[6]])  # x, y, z
+    p1 = np.array([x_goal[8], x_goal[10], x_goal[6]])
+    d = (p1 - p0)[:, None]
+    pos = p0[:, None] + d * s
+    vel, acc = d * s1 / T, d * s2 / T**2
+    jerk, snap = d * s3 / T**3, d * s4 / T**4
+    psi0, psi1 = x_start[4], x_goal[4]
+    psi = psi0 + (psi1 - psi0) * s
+    dpsi = (psi1 - psi0) * s1 / T
+    ddpsi = (psi1 - psi0) * s2 / T**2
+    # Thrust vector per unit mass, world frame (z-up convention).
+    tw = acc + np.array([[0.0], [0.0], [g]])
+    U1 = m * np.linalg.norm(tw, axis=0)
+    b3 = tw / np.linalg.norm(tw, axis=0)
+    # In the yaw-aligned frame b' = Rz(-psi) b3 = [cphi sth, -sphi, cphi cth].
+    c, sn = np.cos(psi), np.sin(psi)
+    bx = c * b3[0] + sn * b3[1]
+    by = -sn * b3[0] + c * b3[1]
+    phi = -np.arcsin(np.clip(by, -1.0, 1.0))
+    theta = np.arctan2(bx, b3[2])
+    # Angle rates/accelerations: differentiate the angle samples (dense,
+    # smooth samples; central differences are ample for a guess).
+    dphi = np.gradient(phi, times, edge_order=2)
+    dth = np.gradient(theta, times, edge_order=2)
+    ddphi = np.gradient(dphi, times, edge_order=2)
+    ddth = np.gradient(dth, times, edge_order=2)
+    del jerk, snap
+    # Rotational rows of Eq 3.12 inverted, gyroscopic term neglected.
+    l = q.arm_length
+    U2 = (q.Ixx / l) * (ddphi - ((q.Iyy - q.Izz) / q.Ixx) * dth * dpsi)
+    U3 = (q.Iyy / l) * (ddth - ((q.Izz - q.Ixx) / q.Iyy) * dphi * dpsi)
+    U4 = q.Izz * (ddpsi - ((q.Ixx - q.Iyy) / q.Izz) * dphi * dth)
+    X = np.vstack([phi, dphi, theta, dth, psi, dpsi, pos[2], vel[2],
+                   pos[0], vel[0], pos[1], vel[1]])
+    U = np.vstack([U1, U2, U3, U4])
+    return X, U
+
+
+def trapezoid_cost(times, U):
+    """Trapezoidal integral of (u'u + 1), the cost DirectCollocation uses."""
+    g = np.sum(U * U, axis=0) + 1.0
+    return float(np.sum(0.5 * np.diff(times) * (g[:-1] + g[1:])))
+
+
+def flat_output_guess(x_start, x_goal, *, config: PlantConfig,
+                      num_knots: int, duration_bounds: tuple[float, float],
+                      duration: float | None = None):
+    """Closed-form flat rest-to-rest guess.
+
+    Returns (state PiecewisePolynomial, input PiecewisePolynomial, T). With
+    ``duration`` None, T minimises the trapezoidal cost among durations in
+    ``duration_bounds`` whose rotor speeds stay within the mixer limits
+    (golden-section search; each trial costs one vectorised evaluation).
+    """
+    lo, hi = duration_bounds
+    Minv = np.linalg.inv(mixer_matrix(config.quad.k_f, config.quad.k_m))
+    w2 = config.quad.max_rotor_speed ** 2
+    dense = 4 * (num_knots - 1) + 1
+
+    def cost(T):
+        t = np.linspace(0.0, T, dense)
+        X, U = _flat_samples(x_start, x_goal, T, t, config)
+        W = Minv @ U
+        violation = np.sum(np.maximum(-W, 0.0) + np.maximum(W - w2, 0.0))
+        return trapezoid_cost(t, U) + 1e3 * violation / w2, X, U, t
+
+    if duration is None:
+        a, b = lo, hi
+        r = (np.sqrt(5.0) - 1.0) / 2.0
+        c1, c2 = b - r * (b - a), a + r * (b - a)
+        f1, f2 = cost(c1)[0], cost(c2)[0]
+        for _ in range(30):
+            if f1 < f2:
+                b, c2, f2 = c2, c1, f1
+                c1 = b - r * (b - a)
+                f1 = cost(c1)[0]
+            else:
+                a, c1, f1 = c1, c2, f2
+                c2 = a + r * (b - a)
+                f2 = cost(c2)[0]
+            if b - a < 1e-3 * (hi - lo):
+                break
+        duration = 0.5 * (a + b)
+    _, X, U, t = cost(duration)
+    idx = slice(0, dense, 4)
+    tk = t[idx]
+    x_traj = PiecewisePolynomial.FirstOrderHold(tk, X[:, idx])
+    u_traj = PiecewisePolynomial.FirstOrderHold(tk, U[:, idx])
+    return x_traj, u_traj, float(duration)
+
+
+def shifted_guess(x_traj, u_traj, t_now: float):
+    """A previous solution re-timed to start at ``t_now`` (re-planning)."""
+    t_end = x_traj.end_time()
+    if not (x_traj.start_time() <= t_now < t_end):
+        raise ValueError(
+            f"shifted_guess: t_now = {t_now!r}; allowed range: "
+            f"[{x_traj.start_time()}, {t_end})")
+    n = max(len(x_traj.get_segment_times()), 2)
+    ts = np.linspace(t_now, t_end, n)
+    X = np.column_stack([x_traj.value(t).ravel() for t in ts])
+    U = np.column_stack([u_traj.value(t).ravel() for t in ts])
+    ts0 = ts - t_now
+    return (PiecewisePolynomial.FirstOrderHold(ts0, X),
+            PiecewisePolynomial.FirstOrderHold(ts0, U))
+
+
+def simulation_guess(times, states, inputs):
+    """Samples of a closed-loop simulation as a guess (times from 0)."""
+    times = np.asarray(times, float) - float(times[0])
+    return (PiecewisePolynomial.FirstOrderHold(times, np.asarray(states)),
+            PiecewisePolynomial.FirstOrderHold(times, np.asarray(inputs)))

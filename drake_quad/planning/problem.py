@@ -1,0 +1,155 @@
+"""The trajectory optimisation problem as data (thesis Section 4.4, Eq 4.89-4.90).
+
+Every field has a unit and is validated on construction; a bad value raises a
+ValueError naming the field and its allowed range before any work starts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from drake_quad.planning.dynamics import CHANNELS
+
+MODELS = ("plant_a",) + tuple(CHANNELS)
+SOLVERS = ("ipopt", "snopt")
+GUESSES = ("flat", "straight_line")
+
+
+def _finite_vector(owner, name, value, n):
+    if len(value) != n or not all(math.isfinite(float(v)) for v in value):
+        raise ValueError(
+            f"{owner}.{name} = {value!r}; allowed: {n} finite numbers")
+
+
+@dataclass(frozen=True, kw_only=True)
+class CylinderObstacle:
+    """A vertical keep-out cylinder of infinite height."""
+    # [m] world x, y of the axis.
+    center: tuple[float, float] = (0.0, 0.0)
+    # [m] radius (the vehicle's own size belongs in here as a margin).
+    radius: float = 1.0
+
+    def __post_init__(self):
+        _finite_vector("CylinderObstacle", "center", self.center, 2)
+        if not 0.0 < self.radius < 1e3:
+            raise ValueError(f"CylinderObstacle.radius = {self.radius!r}; "
+                             f"allowed range: (0, 1000) m")
+
+
+@dataclass(frozen=True, kw_only=True)
+class BoxObstacle:
+    """An axis-aligned keep-out box."""
+    # [m] world (x, y, z) of the low corner.
+    lower: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # [m] world (x, y, z) of the high corner.
+    upper: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+    def __post_init__(self):
+        _finite_vector("BoxObstacle", "lower", self.lower, 3)
+        _finite_vector("BoxObstacle", "upper", self.upper, 3)
+        if any(lo >= hi for lo, hi in zip(self.lower, self.upper)):
+            raise ValueError(f"BoxObstacle.upper = {self.upper!r} must exceed "
+                             f"lower = {self.lower!r} on every axis")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Waypoint:
+    """A position the vehicle must pass at a given knot."""
+    # [-] knot index, 0 < knot < num_segments.
+    knot: int = 25
+    # [m] world (x, y, z).
+    position: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    # [-] also require zero velocity (a hover stop) at the waypoint.
+    at_rest: bool = False
+
+    def __post_init__(self):
+        _finite_vector("Waypoint", "position", self.position, 3)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrajectoryProblem:
+    """Minimise the integral of (u'u + 1) dt (Eq 4.96) subject to Eq 4.90."""
+    # "plant_a" (12 states, U 4) or a channel: altitude, roll, pitch, yaw
+    # (2 states [q, q'], one input).
+    model: str = "plant_a"
+    # Initial state (thesis order; 12 for plant_a, 2 for a channel).
+    start: tuple[float, ...] = ()
+    # Final state (same length as start).
+    goal: tuple[float, ...] = ()
+    # [-] Hermite-Simpson segments (thesis: 50, i.e. 51 knots).
+    num_segments: int = 50
+    # [s] fixed final time, or None for a free final time.
+    duration: float | None = None
+    # [s] bounds on a free final time.
+    duration_bounds: tuple[float, float] = (0.5, 20.0)
+    # [m] altitude lower bound (the skid height of Table/Fig 3.2).
+    min_altitude: float = 0.15
+    # [rad] |roll|, |pitch| upper bound.
+    max_tilt: float = math.radians(45.0)
+    # [-] fraction of the maximum rotor speed squared available (mixer
+    # limits 0 <= W_i^2 <= fraction * W_max^2).
+    rotor_limit_fraction: float = 1.0
+    waypoints: tuple[Waypoint, ...] = ()
+    cylinders: tuple[CylinderObstacle, ...] = ()
+    boxes: tuple[BoxObstacle, ...] = ()
+
+    def __post_init__(self):
+        if self.model not in MODELS:
+            raise ValueError(f"TrajectoryProblem.model = {self.model!r}; "
+                             f"allowed values: {list(MODELS)}")
+        n = self.num_states
+        _finite_vector("TrajectoryProblem", "start", self.start, n)
+        _finite_vector("TrajectoryProblem", "goal", self.goal, n)
+        if not (isinstance(self.num_segments, int)
+                and 2 <= self.num_segments <= 500):
+            raise ValueError(f"TrajectoryProblem.num_segments = "
+                             f"{self.num_segments!r}; allowed range: 2..500")
+        lo, hi = self.duration_bounds
+        if not 0.0 < lo < hi <= 1e3:
+            raise ValueError(f"TrajectoryProblem.duration_bounds = "
+                             f"{self.duration_bounds!r}; allowed: "
+                             f"0 < lo < hi <= 1000 s")
+        if self.duration is not None and not 0.0 < self.duration <= 1e3:
+            raise ValueError(f"TrajectoryProblem.duration = {self.duration!r}"
+                             f"; allowed range: (0, 1000] s or null")
+        if not 0.0 < self.max_tilt < math.pi / 2:
+            raise ValueError(f"TrajectoryProblem.max_tilt = {self.max_tilt!r}"
+                             f"; allowed range: (0, pi/2) rad")
+        if not 0.0 < self.rotor_limit_fraction <= 1.0:
+            raise ValueError(f"TrajectoryProblem.rotor_limit_fraction = "
+                             f"{self.rotor_limit_fraction!r}; allowed range: "
+                             f"(0, 1]")
+        if not -10.0 <= self.min_altitude <= 1e3:
+            raise ValueError(f"TrajectoryProblem.min_altitude = "
+                             f"{self.min_altitude!r}; allowed range: "
+                             f"[-10, 1000] m")
+        if (self.waypoints or self.cylinders or self.boxes) \
+                and self.model != "plant_a":
+            raise ValueError("TrajectoryProblem.waypoints/cylinders/boxes "
+                             "need model = 'plant_a'")
+        for w in self.waypoints:
+            if not 0 < w.knot < self.num_segments:
+                raise ValueError(f"Waypoint.knot = {w.knot!r}; allowed "
+                                 f"range: 1..{self.num_segments - 1}")
+
+    @property
+    def num_states(self) -> int:
+        return 12 if self.model == "plant_a" else 2
+
+    @property
+    def num_inputs(self) -> int:
+        return 4 if self.model == "plant_a" else 1
+
+    @property
+    def num_knots(self) -> int:
+        return self.num_segments + 1
+
+    def with_start(self, start, **changes) -> "TrajectoryProblem":
+        """A copy from another initial state (re-planning)."""
+        import dataclasses
+        return dataclasses.replace(
+            self, start=tuple(float(v) for v in np.asarray(start).ravel()),
+            **changes)
