@@ -14,7 +14,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_quad.control.adrc import AdrcController
-from drake_quad.control.benchmarks import EC_BS3, EC_RK3, FIXED_RK3
+from drake_quad.control.benchmarks import (
+    EC_BS3, EC_RK3, FIXED_RK3, FIXED_RK3_10MS)
 from drake_quad.control.fast import (
     LinearAdrcController, MakeAdrcClosedLoop, linear_adrc_matrices,
     set_closed_loop_state)
@@ -64,7 +65,7 @@ SAME_LAW = np.array([5e-3, 4e-2, 5e-3, 4e-2, 2e-3, 1e-2,
 
 
 def test_error_controlled_thesis_law_matches_faithful(faithful):
-    for config in (EC_RK3, EC_BS3):
+    for config in (EC_RK3, EC_BS3, FIXED_RK3_10MS):
         err = _max_error(_trajectory("python", None, config), faithful)
         assert np.all(err < SAME_LAW), err
 
@@ -81,7 +82,7 @@ def test_linear_adrc_stays_near_faithful(faithful):
     # Constant b0 and a_T = g in the position loop change the law during
     # the 5 m step (tilt saturated at 20 degrees), not the physics: the
     # trajectories stay within a few percent of each state's excursion.
-    for config in (EC_RK3, EC_BS3):
+    for config in (EC_RK3, EC_BS3, FIXED_RK3_10MS):
         err = _max_error(_trajectory("linear", None, config), faithful)
         bound = np.array([0.03, 0.3, 0.1, 0.7, 2e-3, 1e-2,
                           0.2, 0.5, 0.1, 0.2, 0.05, 0.1])

@@ -15,6 +15,8 @@ the *same* integrator settings in the same call:
   control.
 - ``linear ADRC, error-controlled``: Python plant + ``LinearAdrcController``
   (constant b0, all C++), RK3 or Bogacki-Shampine 3 with error control.
+- both continuous controllers also on fixed-step RK3 at 10 ms, one step per
+  noise sample (as accurate here as error control: tests/test_control_fast).
 
 The C++ LQR loop is timed twice: bare (as Drake ships it) and with the same
 SensorNoise (sigma_z = 0.14 m at 100 Hz) on its measurement, which gives it
@@ -45,6 +47,9 @@ FIXED_RK3 = SimulatorConfig(integration_scheme="runge_kutta3",
 EC_RK3 = SimulatorConfig(integration_scheme="runge_kutta3",
                          max_step_size=0.01, accuracy=1e-3,
                          use_error_control=True)
+# Fixed step equal to the noise period: one step per noise sample.
+FIXED_RK3_10MS = SimulatorConfig(integration_scheme="runge_kutta3",
+                                 max_step_size=0.01, use_error_control=False)
 EC_BS3 = SimulatorConfig(integration_scheme="bogacki_shampine3",
                          max_step_size=0.01, accuracy=1e-3,
                          use_error_control=True)
@@ -112,8 +117,11 @@ CONFIGURATIONS = (
     ("faithful: Python ADRC discrete 1 kHz", "python", 0.001, FIXED_RK3),
     ("thesis law, Python ADRC continuous, RK3", "python", None, EC_RK3),
     ("thesis law, Python ADRC continuous, BS3", "python", None, EC_BS3),
+    ("thesis law, Python ADRC continuous, RK3 10 ms", "python", None,
+     FIXED_RK3_10MS),
     ("linear ADRC (C++), RK3", "linear", None, EC_RK3),
     ("linear ADRC (C++), BS3", "linear", None, EC_BS3),
+    ("linear ADRC (C++), RK3 10 ms", "linear", None, FIXED_RK3_10MS),
 )
 
 
