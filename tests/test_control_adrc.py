@@ -172,3 +172,53 @@ def test_ports_follow_the_contract():
         assert c.GetOutputPort("total_disturbance").size() == 6
     with pytest.raises(ValueError, match="landing"):
         AdrcController(landing=AdrcGains())
+
+
+def _hover_with_backstepping_and_passive_adrc(connect_applied: bool):
+    """Backstepping flies Plant B; an ADRC rides along, its command unused,
+    with or without the applied U fed to its ESO."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+    from drake_quad.control import AdrcController, BacksteppingController
+    from drake_quad.control.reference import make_reference
+    from drake_quad.plants import PlantConfig, QuadrotorPlant, hover_state
+    cfg = PlantConfig(model="B")
+    b = DiagramBuilder()
+    plant = b.AddNamedSystem("plant", QuadrotorPlant(cfg))
+    bs = b.AddNamedSystem("bs", BacksteppingController(
+        plant_config=cfg, use_position_loop=False, period=0.001))
+    adrc = b.AddNamedSystem("adrc", AdrcController(
+        plant_config=cfg, use_position_loop=False, period=0.001,
+        initial_state=hover_state(5.0)))
+    ref = b.AddNamedSystem("ref", ConstantVectorSource(make_reference(z=5.2)))
+    b.Connect(plant.get_output_port(0), bs.GetInputPort("state"))
+    b.Connect(plant.get_output_port(0), adrc.GetInputPort("state"))
+    b.Connect(ref.get_output_port(), bs.GetInputPort("reference"))
+    b.Connect(ref.get_output_port(), adrc.GetInputPort("reference"))
+    b.Connect(bs.GetOutputPort("U_command"), plant.get_input_port(0))
+    if connect_applied:
+        b.Connect(bs.GetOutputPort("U_command"),
+                  adrc.GetInputPort("U_applied"))
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    ctx = sim.get_mutable_context()
+    plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(hover_state(5.0))
+    sim.AdvanceTo(4.0)
+    U_bs = bs.GetOutputPort("U_command").Eval(bs.GetMyContextFromRoot(ctx))
+    U_adrc = adrc.GetOutputPort("U_command").Eval(
+        adrc.GetMyContextFromRoot(ctx))
+    F = adrc.GetOutputPort("total_disturbance").Eval(
+        adrc.GetMyContextFromRoot(ctx))
+    return U_bs, U_adrc, F
+
+
+def test_U_applied_keeps_a_passive_adrc_ready_to_take_over():
+    # Fed the applied U, the passive ESO estimates the altitude disturbance
+    # (about -g at hover) and the ADRC would command what flies the plant.
+    U_bs, U_adrc, F = _hover_with_backstepping_and_passive_adrc(True)
+    assert F[3] == pytest.approx(-9.81, rel=0.05)
+    assert U_adrc[0] == pytest.approx(U_bs[0], rel=0.05)
+    # Not fed, its ESO integrates its own (unapplied) commands and drifts.
+    U_bs, U_adrc, F = _hover_with_backstepping_and_passive_adrc(False)
+    assert abs(U_adrc[0] - U_bs[0]) > 0.2 * U_bs[0]

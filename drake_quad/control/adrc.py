@@ -246,6 +246,7 @@ def AdrcController_(T):
             input_ports:
             - state
             - reference
+            - U_applied (optional)
             output_ports:
             - U_command
             - estimated_state
@@ -258,6 +259,12 @@ def AdrcController_(T):
           landing).
         - ``reference`` (18): the contract's layout; with the position loop
           on, the phi/theta entries are replaced by Eq 4.44's set-points.
+        - ``U_applied`` (4): the U the plant really receives (e.g. the
+          mixer's achieved ``U``, or the output of a controller selector).
+          The ESO is driven by b0 times it, so the estimates stay right
+          while another controller flies or the rotors saturate (bumpless
+          switching). Disconnected: the ESO uses this controller's own
+          command. No direct feedthrough to ``U_command``.
         - ``U_command`` (4): U1..U4.
         - ``estimated_state`` (12): ESO estimates of phi, phi', theta,
           theta', psi, psi', z, z'; x, x', y, y' passed through.
@@ -326,6 +333,7 @@ def AdrcController_(T):
             self._state = self.DeclareVectorInputPort("state", 12)
             self._ref = self.DeclareVectorInputPort("reference",
                                                     REFERENCE_SIZE)
+            self._U_applied = self.DeclareVectorInputPort("U_applied", 4)
             if period is None:
                 self._eso_index = self.DeclareContinuousState(
                     BasicVector_[T](eso0), 0, 0, n)
@@ -434,6 +442,17 @@ def AdrcController_(T):
         def _y(self, x):
             return [x[0], x[2], x[4], x[6]]
 
+        def _v_driving_eso(self, context, x, v):
+            """The ESO's input b0 U: of the U really applied when the
+            ``U_applied`` port is connected (another controller flying, a
+            saturated mixer), else of this controller's own command."""
+            if not self._U_applied.HasValue(context):
+                return v
+            Ua = self._U_applied.Eval(context)
+            b0 = input_gains(x, self.model, landing=self.landing is not None)
+            return [b0[0] * Ua[1], b0[1] * Ua[2], b0[2] * Ua[3],
+                    b0[3] * Ua[0]]
+
         # -- continuous ------------------------------------------------
         def _calc_law_cache(self, context, value):
             eso = self._vec(context)
@@ -445,6 +464,7 @@ def AdrcController_(T):
             if self.period is not None:
                 return  # discrete: no continuous state
             x, (U, v, _) = self._law_cache.Eval(context)
+            v = self._v_driving_eso(context, x, v)
             if T is float:
                 # One product with [A | B_y | B_v] (the same matrices).
                 eso = context.get_continuous_state_vector().value()
@@ -485,6 +505,7 @@ def AdrcController_(T):
             eso = vec[:n]
             x, (U, v, att) = self._law(
                 context, eso.tolist() if T is float else eso)
+            v = self._v_driving_eso(context, x, v)
             yv = np.array(self._y(x) + list(v))
             with np.errstate(invalid="ignore"):  # object arrays (non-float T)
                 eso_next = self._Ad.dot(eso) + self._Bd.dot(yv)
