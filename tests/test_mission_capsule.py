@@ -155,3 +155,94 @@ def test_exact_order_is_optimal_and_line_tour_is_twice_the_far_end():
     assert nn_len == pytest.approx(32.0)
     with pytest.raises(ValueError, match="method"):
         plan_order((0, 0), line, method="greedy")
+
+
+def _edge(caps, sim, port, t):
+    caps.GetInputPort(port).FixValue(sim.get_mutable_context(), [1.0])
+    sim.AdvanceTo(t)
+    caps.GetInputPort(port).FixValue(sim.get_mutable_context(), [0.0])
+    sim.AdvanceTo(t + 0.01)
+
+
+def test_sortie_cycle_reload_release_grasp_unload():
+    # One capsule in the hand, one in the rack: the spread mission's sorties.
+    caps = SensorCapsules(n=2, in_hand=1, rack_xy=(-1.0, -1.0),
+                          world=CapsuleWorld(rate_hz=1000.0))
+    ctx = caps.CreateDefaultContext()
+    for port, v in (("state", vehicle(0, 0, 2.0)), ("release", [0.0]),
+                    ("gripper_command", [1.0]), ("arm_state", [0.1, 0.0]),
+                    ("reload", [0.0]), ("unload", [0.0])):
+        caps.GetInputPort(port).FixValue(ctx, v)
+    sim = Simulator(caps, ctx)
+    status = lambda: list(caps.GetOutputPort("status").Eval(sim.get_context()))
+    payload = lambda: caps.GetOutputPort("payload_attached").Eval(
+        sim.get_context())[0]
+    assert status() == [CapsuleStatus.IN_HAND, CapsuleStatus.AT_BASE]
+    assert payload() == 1.0
+    assert caps.position_port(1).Eval(sim.get_context()) == pytest.approx(
+        [-0.85, -1.0, -0.5])              # rack slot 1 (a pit)
+    _edge(caps, sim, "reload", 0.01)      # airborne: no reload
+    assert status()[1] == CapsuleStatus.AT_BASE
+    _edge(caps, sim, "release", 0.02)
+    sim.AdvanceTo(1.0)                    # fell 2 m - attach depth
+    assert status()[0] == CapsuleStatus.ON_GROUND and payload() == 0.0
+    # Landed at base: the next capsule goes into the hand.
+    caps.GetInputPort("state").FixValue(sim.get_mutable_context(),
+                                        vehicle(-1.0, -1.0, 0.15))
+    _edge(caps, sim, "reload", 1.1)
+    assert status() == [CapsuleStatus.ON_GROUND, CapsuleStatus.IN_HAND]
+    assert payload() == 1.0
+    _edge(caps, sim, "reload", 1.2)       # hand full: nothing more
+    assert payload() == 1.0
+    caps.GetInputPort("state").FixValue(sim.get_mutable_context(),
+                                        vehicle(3, 3, 2.0))
+    _edge(caps, sim, "release", 1.3)
+    sim.AdvanceTo(2.5)
+    # Land beside capsule 0, grasp it, lift it out, fly home and unload.
+    x0 = caps.records(sim.get_context())[0]["impact_point"]
+    caps.GetInputPort("state").FixValue(sim.get_mutable_context(),
+                                        vehicle(x0[0] + 0.03, x0[1], 0.15))
+    caps.GetInputPort("gripper_command").FixValue(sim.get_mutable_context(),
+                                                  [0.0])
+    sim.AdvanceTo(2.6)
+    caps.GetInputPort("gripper_command").FixValue(sim.get_mutable_context(),
+                                                  [1.0])   # closing edge
+    sim.AdvanceTo(2.7)
+    assert status()[0] == CapsuleStatus.COUPLED
+    caps.GetInputPort("state").FixValue(sim.get_mutable_context(),
+                                        vehicle(x0[0], x0[1], 1.0))
+    sim.AdvanceTo(2.8)
+    assert status()[0] == CapsuleStatus.IN_HAND and payload() == 1.0
+    _edge(caps, sim, "unload", 2.9)       # airborne: no unload
+    assert status()[0] == CapsuleStatus.IN_HAND
+    caps.GetInputPort("state").FixValue(sim.get_mutable_context(),
+                                        vehicle(0, 0, 0.15))
+    _edge(caps, sim, "unload", 3.0)
+    rec = caps.records(sim.get_context())[0]
+    assert status()[0] == CapsuleStatus.AT_BASE and payload() == 0.0
+    # The edge came right after landing (t = 2.91), not at the airborne one.
+    assert rec["delivered_time"] == pytest.approx(2.91, abs=2e-3)
+    assert rec["impact_point"] == x0      # the impact record is kept
+    assert caps.position_port(0).Eval(sim.get_context()) == pytest.approx(
+        [-1.0, -1.0, -0.5])
+    # A delivered capsule is not loaded again.
+    _edge(caps, sim, "reload", 3.1)
+    assert status()[0] == CapsuleStatus.AT_BASE and payload() == 0.0
+
+
+def test_payload_is_the_number_carried():
+    # The plant blends mass linearly in the payload input (m0 + s (m1 - m0)),
+    # so a magazine of three gives s = 3 and m = 1.8 + 3 * 0.2 kg.
+    caps, ctx = make(n=3, x=vehicle(z=2.0))
+    assert caps.GetOutputPort("payload_attached").Eval(ctx)[0] == 3.0
+    from drake_quad.plants import PlantConfig
+    from drake_quad.plants.quadrotor import quadrotor_dynamics
+    cfg = PlantConfig(model="B")
+    p = cfg.parameter_vector()
+    x = [0.0] * 12
+    x[6] = 8.0                 # ground effect G - 1 < 3e-4 up here
+    U1 = 24.0
+    zdd = quadrotor_dynamics(x, [U1, 0, 0, 0], p, model_b=True,
+                             ground_contact=False, payload=3.0)[7]
+    assert zdd == pytest.approx(U1 / (cfg.mass(False) + 3 * 0.2) - G,
+                                abs=0.01)

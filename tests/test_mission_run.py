@@ -2,8 +2,10 @@
 camera rendering, OpenCV detection): success, the failure paths ending in the
 specified safe mode, determinism, strict input, and the CLI outputs."""
 
+import dataclasses as dc
 import json
 
+import numpy as np
 import pytest
 
 from drake_quad.mission.modes import Mode
@@ -57,7 +59,6 @@ def test_controller_told_of_the_mass_change_no_offset_after_release(
     # model alike, so the 0.2 kg drop at release (and the pick-up) leaves no
     # steady altitude offset. Told nothing (the thesis's fixed model, 6.3.3)
     # the same run held z about 0.07 m above the reference after release.
-    import numpy as np
     cm = full_run.diagram.connection_map()
     wired = {(a.get_name(), a.get_input_port(i).get_name()):
              (b.get_name(), b.get_output_port(o).get_name())
@@ -83,6 +84,41 @@ def test_controller_told_of_the_mass_change_no_offset_after_release(
         assert abs(ez.mean()) < 0.03, (seg, payload, ez.mean())
         checked.add(payload)
     assert checked == {0, 1}   # flown with and without the capsule
+
+
+def test_shortened_two_point_spread_deploys_and_retrieves_both():
+    # Two survey points on either side of the base: four sorties (load,
+    # deploy, return; fly out, grasp, return, unload), exact mass each way.
+    sc = short_scenario(survey_points=[[2.0, 1.5], [-1.5, 2.0]],
+                        duration=300.0)
+    run = simulate_mission(sc)
+    rep = mission_report(run)
+    assert rep["success"], rep["reason"]
+    sm = rep["summary"]
+    assert sm["points"] == 2 and sm["sorties"] == 4
+    assert sm["deployed"] == 2 and sm["retrieved"] == 2
+    assert sm["all_grasps_in_zone_of_reach"]
+    assert sm["landing_error"]["max"] < 0.12
+    reasons = [e["reason"] for e in rep["transitions"]]
+    assert any("loading capsule 1" in r for r in reasons)
+    assert any("unloading capsule 0" in r for r in reasons)
+    # The planned order: the sortie distance is base -> point -> base for
+    # every deployment and retrieval.
+    import math
+    assert rep["plan"]["sortie_distance"] == pytest.approx(sum(
+        2 * math.dist((0, 0), c[k]) for c in
+        ([c["survey_point"] for c in rep["capsules"]],
+         [c["stored_point"] for c in rep["capsules"]]) for k in range(2)))
+    for k, c in enumerate(rep["capsules"]):
+        assert c["index"] == k and c["grasp"] == "success"
+        assert c["impact_error"] < 0.15 and c["in_zone_of_reach"]
+        assert c["grasp_in_zone_true"]
+    # The first retrieved capsule went to the rack; the last is on board.
+    assert rep["capsules"][0]["status"] == "AT_BASE"
+    assert rep["capsules"][0]["delivered_time"] is not None
+    # Payload signal (plant and controller): one capsule at most on board.
+    tp, P = run.logs["logger_payload"]
+    assert set(np.unique(P[:, 0])) == {0.0, 1.0}
 
 
 def _retrieval_only(ground, **sup):
@@ -127,7 +163,10 @@ def test_grasp_outside_zone_of_reach_is_refused_and_aborts():
 
 
 def test_same_seed_same_mission_json(tmp_path):
-    sc = _retrieval_only([], max_retries=0, search_points=1)
+    # The first 25 s (take-off, hover with the camera on, search climb):
+    # noise, rendering and detection all in play.
+    sc = dc.replace(_retrieval_only([], max_retries=0, search_points=1),
+                    duration=25.0)
     a = write_mission_outputs(simulate_mission(sc), tmp_path / "a")
     b = write_mission_outputs(simulate_mission(sc), tmp_path / "b")
     assert a["mission.json"].read_text() == b["mission.json"].read_text()

@@ -110,12 +110,56 @@ def test_release_sequence_and_outputs():
     assert sup.supervisor_state(ctx).p1[2] == PLAN.cruise_altitude
 
 
-def test_climb_goes_to_next_point_in_a_spread():
-    plan = dataclasses.replace(PLAN, deploy_points=((4, 3), (8, 3)))
+SPREAD = dataclasses.replace(PLAN, deploy_points=((4, 3), (8, 3)),
+                             retrieve_points=((3.5, 3.5), (7.5, 3.5)))
+
+
+def test_spread_flies_one_sortie_per_capsule():
+    # After the release at point 0 the vehicle climbs and goes home (the hand
+    # holds one capsule), not on to point 1.
     s0 = S(Mode.CLIMB, p0=(4, 3, 5))
-    sup, ctx = run(s0, x=state(4, 3, 5), T=P.arrive_dwell + 0.1, plan=plan)
-    assert sup.get_mode(ctx) == Mode.FLY_TO_SURVEY
-    assert sup.supervisor_state(ctx).p1[:2] == (8, 3)
+    sup, ctx = run(s0, x=state(4, 3, 5), T=P.arrive_dwell + 0.1, plan=SPREAD)
+    assert sup.get_mode(ctx) == Mode.RETURN_TO_BASE
+    s = sup.supervisor_state(ctx)
+    assert s.index == 1 and s.p1[:2] == (0.0, 0.0)
+    assert "sortie 1 of 2" in last(sup, ctx)["reason"]
+
+
+@pytest.mark.parametrize("phase,index,after_land,reload,unload,next_xy", [
+    # deploy sortie 1 done: load capsule 1, then fly to survey point 1.
+    ("deploy", 1, Mode.ON_GROUND, 1.0, 0.0, (8, 3)),
+    # deploy phase done: no reload; the retrieval starts at stored point 0.
+    ("deploy", 2, Mode.ON_GROUND, 0.0, 0.0, (3.5, 3.5)),
+    # retrieve sortie 1 done: unload capsule 0, then fly to stored point 1.
+    ("retrieve", 1, Mode.ON_GROUND, 0.0, 1.0, (7.5, 3.5)),
+    # last retrieval: done (unload stays high).
+    ("retrieve", 2, Mode.DONE, 0.0, 1.0, None),
+])
+def test_spread_base_turnaround(phase, index, after_land, reload, unload,
+                                next_xy):
+    L = _landing_state()
+    s0 = S(Mode.LAND, landing=L, phase=phase, index=index)
+    sup, ctx = run(s0, x=state(0, 0, 0.15), U1=1.0,
+                   T=P.touchdown_dwell + 0.1, plan=SPREAD)
+    assert sup.get_mode(ctx) == after_land
+    assert sup.GetOutputPort("reload").Eval(ctx)[0] == reload
+    assert sup.GetOutputPort("unload").Eval(ctx)[0] == unload
+    assert sup.GetOutputPort("gripper_command").Eval(ctx)[0] == 1.0
+    if next_xy is None:
+        return
+    s1 = dataclasses.replace(sup.supervisor_state(ctx), t_enter=0.0,
+                             since=None, xf=None)
+    # Rest for the ground dwell, take off, reach the cruise altitude.
+    sup, ctx = run(s1, x=state(0, 0, 0.15), T=P.ground_dwell + 0.05,
+                   plan=SPREAD)
+    assert sup.get_mode(ctx) == Mode.TAKEOFF
+    assert sup.GetOutputPort("reload").Eval(ctx)[0] == 0.0
+    s2 = dataclasses.replace(sup.supervisor_state(ctx), t0=0.0, T=0.0,
+                             t_enter=0.0, since=None, xf=None)
+    sup, ctx = run(s2, x=state(0, 0, 5.0), T=P.arrive_dwell + 0.1,
+                   plan=SPREAD)
+    assert sup.get_mode(ctx) in (Mode.FLY_TO_SURVEY, Mode.FLY_TO_STORED)
+    assert sup.supervisor_state(ctx).p1[:2] == pytest.approx(next_xy)
 
 
 def _landing_state(alpha=5.0):
@@ -162,13 +206,15 @@ def test_land_after_retrieval_is_done_and_aborting_is_aborted():
     L = _landing_state()
     for aborting, expected in ((False, Mode.DONE), (True, Mode.ABORTED)):
         s0 = S(Mode.LAND, landing=L, phase="retrieve", aborting=aborting,
-               abort_reason="x")
+               abort_reason="x", index=1)
         sup, ctx = run(s0, x=state(0, 0, 0.15), U1=1.0, T=1.0)
         assert sup.get_mode(ctx) == expected
 
 
 def test_on_ground_starts_retrieval():
-    sup, ctx = run(S(Mode.ON_GROUND), x=state(), T=P.ground_dwell + 0.05)
+    # index 1 = the (single) deployment is done.
+    sup, ctx = run(S(Mode.ON_GROUND, index=1), x=state(),
+                   T=P.ground_dwell + 0.05)
     assert sup.get_mode(ctx) == Mode.TAKEOFF
     assert sup.supervisor_state(ctx).phase == "retrieve"
 

@@ -1,6 +1,6 @@
 """The sensor capsules as physical objects (thesis 5.2, Eq 5.1, Section 6.1).
 
-Each capsule is in one of four states:
+Each capsule is in one of five states:
 
 - ``IN_HAND``: carried; it moves with the vehicle and the plant flies with the
   capsule's mass (``payload_attached`` = 1, m-bar = 2.0 kg);
@@ -13,11 +13,19 @@ Each capsule is in one of four states:
   the zone of reach of Eq 5.1 and the arm was extended); it is still held by
   the soil, which pulls the vehicle down with the 0.98 N of Eq 6.1
   (``external_force`` = [0, 0, -0.98]) until the vehicle has risen
-  ``breakout_height`` above its grasp altitude; then it is ``IN_HAND`` again.
+  ``breakout_height`` above its grasp altitude; then it is ``IN_HAND`` again;
+- ``AT_BASE``: in the base's rack, off the vehicle: not yet loaded (a
+  ``reload`` edge at base puts the next one in the hand) or delivered (an
+  ``unload`` edge at base takes the retrieved one out of the hand).
 
-Several capsules may be carried at once (a spread mission: the vehicle
-carries a magazine; the plant's payload port knows only "capsule on board or
-not", so the magazine's mass is that of one capsule, a documented limit).
+A spread mission flies one sortie per capsule (the hand holds one capsule:
+load, deploy, return; later fly out, grasp, return, unload), so
+``payload_attached`` is 0 or 1 and the plant's mass is exact. If several are
+carried at once (``in_hand`` > 1, not used by the mission) the output is the
+count s, and the plant blends linearly: m = m0 + s (m1 - m0) is the exact
+magazine mass, while z_G and the inertia are extrapolated linearly in s
+(an approximation: the real CoM shift of a stack is not linear in its
+height), and the backstepping model only knows 0 or 1 capsule.
 """
 
 from __future__ import annotations
@@ -37,6 +45,7 @@ class CapsuleStatus(enum.IntEnum):
     FALLING = 1
     ON_GROUND = 2
     COUPLED = 3
+    AT_BASE = 4
 
 
 def in_zone_of_reach(offset_xy, zeta: float) -> bool:
@@ -88,11 +97,12 @@ class CapsuleWorld:
 
 
 # Discrete record per capsule.
-_STATUS, _T_IMP, _X_IMP, _Y_IMP, _V_IMP, _T_GRASP, _D_GRASP, _Z_GRASP = \
-    range(8)
-_NREC = 8
+(_STATUS, _T_IMP, _X_IMP, _Y_IMP, _V_IMP, _T_GRASP, _D_GRASP, _Z_GRASP,
+ _T_DELIVER) = range(9)
+_NREC = 9
 # Globals after the records.
-_PREV_RELEASE, _PREV_GRIPPER, _GRASPED = range(3)
+_PREV_RELEASE, _PREV_GRIPPER, _GRASPED, _PREV_RELOAD, _PREV_UNLOAD = range(5)
+_NGLOBAL = 5
 
 
 class SensorCapsules(LeafSystem):
@@ -106,6 +116,8 @@ class SensorCapsules(LeafSystem):
         - release
         - gripper_command
         - arm_state (optional)
+        - reload (optional)
+        - unload (optional)
         output_ports:
         - payload_attached
         - external_force
@@ -122,8 +134,14 @@ class SensorCapsules(LeafSystem):
       nearest capsule on the ground inside the zone of reach (Eq 5.1), if the
       arm is extended and the vehicle is landed. Opening drops a grasped one.
     - ``arm_state`` (2): stroke [m], rate. Disconnected: counts as extended.
-    - ``payload_attached`` (1): 1 if a capsule is carried or grasped (plant
-      input of the same name).
+    - ``reload`` (1): a rising edge while the vehicle is landed with an
+      empty hand puts the lowest-index never-deployed ``AT_BASE`` capsule in
+      the hand. Disconnected: never.
+    - ``unload`` (1): a rising edge while landed moves the capsule taken at
+      the last grasp from the hand to the rack (``AT_BASE``, delivered).
+      Disconnected: never.
+    - ``payload_attached`` (1): the number of capsules carried or grasped
+      (0 or 1 in a mission; plant input of the same name).
     - ``external_force`` (3, N, world): [0, 0, -coupling_force] while a
       grasped capsule is still held by the soil, else 0 (plant input).
     - ``holding`` (1): the hand's proximity sensor: 1 if the capsule taken at
@@ -139,10 +157,14 @@ class SensorCapsules(LeafSystem):
     """
 
     def __init__(self, *, n: int = 1, initial_positions=None,
+                 in_hand: int | None = None, rack_xy=(0.0, 0.0),
                  params: CapsuleParams = CapsuleParams(),
                  world: CapsuleWorld = CapsuleWorld()):
-        """``initial_positions``: None (all carried) or a list of n entries,
-        each None (carried) or (x, y) of a capsule lying on the ground."""
+        """``initial_positions``: None (none on the ground) or a list of n
+        entries, each None (not on the ground) or (x, y) of a capsule lying
+        on the ground. Of the others the first ``in_hand`` (None: all) start
+        carried, the rest in the rack at ``rack_xy`` [m] (0.15 m apart in
+        x, 0.5 m below the ground)."""
         super().__init__()
         if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 64:
             raise ValueError(f"SensorCapsules.n = {n!r}; allowed: an integer "
@@ -151,7 +173,17 @@ class SensorCapsules(LeafSystem):
             raise ValueError(
                 f"SensorCapsules.initial_positions has "
                 f"{len(initial_positions)} entries; need n = {n}")
+        if in_hand is not None and (isinstance(in_hand, bool) or
+                                    not isinstance(in_hand, int) or
+                                    not 0 <= in_hand <= n):
+            raise ValueError(f"SensorCapsules.in_hand = {in_hand!r}; allowed:"
+                             f" None or an integer in [0, n = {n}]")
+        if len(rack_xy) != 2 or not all(math.isfinite(float(v))
+                                        for v in rack_xy):
+            raise ValueError(f"SensorCapsules.rack_xy = {rack_xy!r}; must be "
+                             "(x, y) [m]")
         self.n = n
+        self._rack_xy = (float(rack_xy[0]), float(rack_xy[1]))
         self.params = params
         self.world = world
         # Quadratic drag constant of the capsule falling axially: rho Cd A/2.
@@ -161,19 +193,29 @@ class SensorCapsules(LeafSystem):
         self._release_port = self.DeclareVectorInputPort("release", 1)
         self._gripper_port = self.DeclareVectorInputPort("gripper_command", 1)
         self._arm_port = self.DeclareVectorInputPort("arm_state", 2)
+        self._reload_port = self.DeclareVectorInputPort("reload", 1)
+        self._unload_port = self.DeclareVectorInputPort("unload", 1)
 
         xc = np.zeros(6 * n)
-        rec = np.full(_NREC * n + 3, np.nan)
+        rec = np.full(_NREC * n + _NGLOBAL, np.nan)
+        carried = 0
         for i in range(n):
             pos = None if initial_positions is None else initial_positions[i]
-            rec[_NREC * i + _STATUS] = (CapsuleStatus.IN_HAND if pos is None
-                                        else CapsuleStatus.ON_GROUND)
             if pos is not None:
+                rec[_NREC * i + _STATUS] = CapsuleStatus.ON_GROUND
                 xc[6 * i:6 * i + 3] = (float(pos[0]), float(pos[1]), 0.0)
+            elif in_hand is None or carried < in_hand:
+                rec[_NREC * i + _STATUS] = CapsuleStatus.IN_HAND
+                carried += 1
+            else:
+                rec[_NREC * i + _STATUS] = CapsuleStatus.AT_BASE
+                xc[6 * i:6 * i + 3] = self.rack_position(i)
         g0 = _NREC * n
         rec[g0 + _PREV_RELEASE] = 0.0
         rec[g0 + _PREV_GRIPPER] = 1.0
         rec[g0 + _GRASPED] = -1.0
+        rec[g0 + _PREV_RELOAD] = 0.0
+        rec[g0 + _PREV_UNLOAD] = 0.0
         self._g0 = g0
         self._xc_index = self.DeclareContinuousState(BasicVector(xc), 0, 0,
                                                      6 * n)
@@ -207,6 +249,11 @@ class SensorCapsules(LeafSystem):
 
     def _statuses(self, rec):
         return [int(rec[_NREC * i + _STATUS]) for i in range(self.n)]
+
+    def rack_position(self, i: int) -> tuple:
+        """[m] Where capsule i is kept at base: a stowage pit below the
+        ground at ``rack_xy`` (out of the camera's view, and not graspable)."""
+        return (self._rack_xy[0] + 0.15 * i, self._rack_xy[1], -0.5)
 
     def hand_position(self, state) -> np.ndarray:
         """[m] Where a carried capsule's base is: attach_depth below the body
@@ -243,6 +290,10 @@ class SensorCapsules(LeafSystem):
         gripper = self._gripper_port.Eval(context)[0] > 0.5
         arm_q = (self._arm_port.Eval(context)[0]
                  if self._arm_port.HasValue(context) else math.inf)
+        reload = (self._reload_port.HasValue(context)
+                  and self._reload_port.Eval(context)[0] > 0.5)
+        unload = (self._unload_port.HasValue(context)
+                  and self._unload_port.Eval(context)[0] > 0.5)
         t = context.get_time()
         g0 = self._g0
         prev_release = rec[g0 + _PREV_RELEASE] > 0.5
@@ -309,6 +360,29 @@ class SensorCapsules(LeafSystem):
                 xc[6 * grasped:6 * grasped + 3] = hand
                 xc[6 * grasped + 3:6 * grasped + 6] = v_W
             grasped = -1
+        landed = x[6] < w.grasp_max_altitude
+        # Unload at base: the retrieved capsule goes from the hand to the
+        # rack (delivered).
+        if unload and not rec[g0 + _PREV_UNLOAD] > 0.5 and landed and \
+                grasped >= 0 and status[grasped] == CapsuleStatus.IN_HAND:
+            r = _NREC * grasped
+            rec[r + _STATUS] = CapsuleStatus.AT_BASE
+            rec[r + _T_DELIVER] = t
+            xc[6 * grasped:6 * grasped + 6] = (*self.rack_position(grasped),
+                                               0.0, 0.0, 0.0)
+            status[grasped] = CapsuleStatus.AT_BASE
+            grasped = -1
+        # Reload at base: the next never-deployed capsule into the hand.
+        if reload and not rec[g0 + _PREV_RELOAD] > 0.5 and landed and \
+                CapsuleStatus.IN_HAND not in status and \
+                CapsuleStatus.COUPLED not in status:
+            for i in range(self.n):
+                r = _NREC * i
+                if status[i] == CapsuleStatus.AT_BASE and \
+                        not np.isfinite(rec[r + _T_IMP]):
+                    rec[r + _STATUS] = CapsuleStatus.IN_HAND
+                    status[i] = CapsuleStatus.IN_HAND
+                    break
         # Breakout: the vehicle has pulled the capsule out of the soil.
         if grasped >= 0 and int(rec[_NREC * grasped + _STATUS]) == \
                 CapsuleStatus.COUPLED:
@@ -318,6 +392,8 @@ class SensorCapsules(LeafSystem):
         rec[g0 + _PREV_RELEASE] = 1.0 if release else 0.0
         rec[g0 + _PREV_GRIPPER] = 1.0 if gripper else 0.0
         rec[g0 + _GRASPED] = float(grasped)
+        rec[g0 + _PREV_RELOAD] = 1.0 if reload else 0.0
+        rec[g0 + _PREV_UNLOAD] = 1.0 if unload else 0.0
         state.get_mutable_discrete_state(self._xd_index).SetFromVector(rec)
         state.get_mutable_continuous_state().SetFromVector(xc)
         return EventStatus.Succeeded()
@@ -325,9 +401,8 @@ class SensorCapsules(LeafSystem):
     # ------------------------------------------------------------ outputs
     def _calc_payload(self, context, output):
         st = self._statuses(self._rec(context))
-        on = any(s in (CapsuleStatus.IN_HAND, CapsuleStatus.COUPLED)
-                 for s in st)
-        output.SetAtIndex(0, 1.0 if on else 0.0)
+        output.SetAtIndex(0, float(sum(
+            s in (CapsuleStatus.IN_HAND, CapsuleStatus.COUPLED) for s in st)))
 
     def _calc_force(self, context, output):
         st = self._statuses(self._rec(context))
@@ -357,7 +432,7 @@ class SensorCapsules(LeafSystem):
     # ------------------------------------------------------------ records
     def records(self, context) -> list[dict]:
         """Per capsule: status, impact (time, point, speed), grasp (time,
-        horizontal offset from the hand axis)."""
+        horizontal offset from the hand axis), delivery to the rack (time)."""
         rec = self._rec(context)
         out = []
         for i in range(self.n):
@@ -374,7 +449,8 @@ class SensorCapsules(LeafSystem):
                 impact_energy=(None if not np.isfinite(r[_V_IMP]) else
                                0.5 * self.params.mass * float(r[_V_IMP])**2),
                 grasp_time=num(r[_T_GRASP]),
-                grasp_offset=num(r[_D_GRASP])))
+                grasp_offset=num(r[_D_GRASP]),
+                delivered_time=num(r[_T_DELIVER])))
         return out
 
     def position_port(self, i: int):

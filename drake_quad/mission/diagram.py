@@ -4,7 +4,8 @@
                          -> landing_controller (ADRC, ESO b0 = G)
     controller_selector (supervisor.controller_mode) -> mixer -> plant (B)
     wind -> plant.wind;  plant.state -> sensor_noise -> controllers, supervisor
-    capsules (true state, release, gripper) -> plant.payload_attached,
+    capsules (true state, release, gripper, reload, unload)
+                                            -> plant.payload_attached,
                                                plant.external_force,
                                                flight_controller.payload_attached
     supervisor.arm_command -> arm_controller (PD, Eq 4.100) -> arm
@@ -110,7 +111,16 @@ def mission_plan(scenario: MissionScenario) -> tuple[MissionPlan, dict]:
         # body flies attach_depth above it.
         release_height=scenario.release_height
         + PlantConfig().capsule.attach_depth)
+    # One capsule per sortie (the hand holds one): base -> point -> base
+    # for every deployment and every retrieval. The planned order (a
+    # travelling-salesman tour) fixes the sequence of the sorties, so the
+    # spread grows and shrinks along the line; their length is
+    # order-independent.
+    sortie = sum(2.0 * math.dist(base, p) for p in
+                 (ordered if scenario.deploy else [])
+                 + (stored if scenario.retrieve else []))
     return plan, dict(order=order, tour_length=length,
+                      sortie_distance=sortie,
                       survey_points=[list(p) for p in ordered],
                       stored_points=[list(p) for p in stored])
 
@@ -193,8 +203,12 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
         gc = [tuple(p) for p in scenario.faults.ground_capsules]
         n = max(1, len(gc))
         initial = gc if gc else None
+    # One capsule per sortie: the first in the hand, the rest in the rack
+    # beside the base (1 m back, 1 m to the side, clear of the landing).
     capsules = b.AddNamedSystem("capsules", SensorCapsules(
-        n=n, initial_positions=initial, params=config.capsule,
+        n=n, initial_positions=initial, in_hand=1 if scenario.deploy else 0,
+        rack_xy=(scenario.base[0] - 1.0, scenario.base[1] - 1.0),
+        params=config.capsule,
         world=CapsuleWorld(gravity=config.quad.gravity,
                            reach_radius=config.arm.reach_radius,
                            rate_hz=scenario.capsule_rate)))
@@ -203,6 +217,10 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
               capsules.GetInputPort("release"))
     b.Connect(supervisor.GetOutputPort("gripper_command"),
               capsules.GetInputPort("gripper_command"))
+    b.Connect(supervisor.GetOutputPort("reload"),
+              capsules.GetInputPort("reload"))
+    b.Connect(supervisor.GetOutputPort("unload"),
+              capsules.GetInputPort("unload"))
     b.Connect(capsules.GetOutputPort("payload_attached"),
               plant.GetInputPort("payload_attached"))
     # The supervisor knows when it released or grasped a capsule, so the

@@ -18,7 +18,7 @@ class Mode(enum.IntEnum):
     CLIMB = 6              # climb back to the cruise altitude
     RETURN_TO_BASE = 7     # fly back to the base
     LAND = 8               # land at base along Eq 4.85 (ADRC, b0 = G)
-    ON_GROUND = 9          # between the phases at base, motors off
+    ON_GROUND = 9          # at base between sorties/phases (load, unload), motors off
     FLY_TO_STORED = 10     # 5.2.2: fly to the stored point (x*, y*)
     HOVER_CAMERA = 11      # 5.2.2: hover, camera on, look for the cap
     ALIGN = 12             # 5.4.5: vision set-points drive (x*, y*) -> (x, y)

@@ -212,15 +212,25 @@ def mission_report(run: MissionRun) -> dict:
                                         in_zone=bool(e["in_zone"]),
                                         fresh=bool(e["fresh"]),
                                         radius=e["radius"]) for e in zor]
+            entry["in_zone_of_reach"] = bool(zor[-1]["in_zone"])
+        grasps = [e for e in retrieval_events if e["kind"] == "grasp"]
+        if sc.retrieve:
+            # The supervisor's view (hand proximity sensor after closing).
+            entry["grasp"] = (None if not grasps else
+                              "success" if grasps[-1]["success"]
+                              else "hand empty")
+            entry["grasp_attempts"] = len(grasps)
         if rec is not None:
             entry["status"] = rec["status"]
             entry["grasp_offset_true"] = rec["grasp_offset"]
             entry["grasp_in_zone_true"] = (rec["grasp_offset"] is not None
                                            and rec["grasp_offset"] <= zeta)
+            entry["delivered_time"] = rec["delivered_time"]
         if sc.retrieve:
-            entry["retrieved"] = bool(rec is not None and
-                                      rec["status"] == "IN_HAND" and
-                                      rec["grasp_time"] is not None)
+            # Grasped and still on board, or delivered to the rack at base.
+            entry["retrieved"] = bool(
+                rec is not None and rec["grasp_time"] is not None and
+                rec["status"] in ("IN_HAND", "AT_BASE"))
         per_capsule.append(entry)
 
     ts, U = run.logs["logger_U"]
@@ -253,17 +263,36 @@ def mission_report(run: MissionRun) -> dict:
             if not e.get("retrieved"):
                 reasons.append(f"capsule {e['index']} not retrieved")
     success = not reasons
+
+    def stats(key):
+        v = [e[key] for e in per_capsule if e.get(key) is not None]
+        return (dict(mean=float(np.mean(v)), max=float(np.max(v)), n=len(v))
+                if v else None)
+    sorties = [e for e in log if e["to"] == "TAKEOFF"]
+    summary = dict(
+        points=n_points, sorties=len(sorties),
+        deployed=sum(e.get("impact_point") is not None for e in per_capsule)
+        if sc.deploy else None,
+        retrieved=sum(bool(e.get("retrieved")) for e in per_capsule)
+        if sc.retrieve else None,
+        impact_error=stats("impact_error"),
+        impact_energy=stats("impact_energy"),
+        landing_error=stats("landing_error"),
+        all_grasps_in_zone_of_reach=(all(
+            e.get("in_zone_of_reach", False) for e in per_capsule)
+            if sc.retrieve else None))
     return json_safe(dict(
         description=sc.description, seed=sc.seed,
         success=success, reason=None if success else "; ".join(reasons),
         final_mode=final_mode.name, mission_time=run.final_time,
         plan=dict(base=list(sc.base), order=plan_info["order"],
                   tour_length=plan_info["tour_length"],
+                  sortie_distance=plan_info["sortie_distance"],
                   position_error=list(sc.position_error),
                   cruise_altitude=sc.cruise_altitude,
                   release_height=sc.release_height,
                   required_impact_energy=sc.required_impact_energy),
-        capsules=per_capsule, zone_of_reach_radius=zeta,
+        capsules=per_capsule, summary=summary, zone_of_reach_radius=zeta,
         thrust_integral=thrust_integral, induced_energy=energy,
         camera_on_time=camera_on,
         camera_frames_rendered=vision.frames_processed(

@@ -18,6 +18,14 @@ and emits set-points and reference profiles for the control system:
   a search pattern around the stored point, retries a bounded number of times
   and then aborts to base (5.4.5 mentions the climb and a loiter mode).
 
+Several survey points (a spread, beyond the thesis: 1.4 lists "multiple
+sensor deployments at single mission") are flown as one sortie per capsule,
+because the hand holds one capsule: deployment sorties (load at base, fly to
+the point, release, return, land) for every point in the planned order, then
+retrieval sorties (fly to the stored point, find, land on, grasp, return,
+land, unload) in the same order. Between sorties the vehicle rests at base
+(ON_GROUND) while the ``reload`` / ``unload`` outputs are high.
+
 Every transition is logged with its time and reason in the abstract state
 (:meth:`Supervisor.transition_log`).
 """
@@ -297,6 +305,8 @@ class Supervisor(LeafSystem):
         - arm_command
         - gripper_command
         - release
+        - reload
+        - unload
         - mode
 
     Inputs:
@@ -326,6 +336,10 @@ class Supervisor(LeafSystem):
       PD (Eq 4.100).
     - ``gripper_command`` (1): 1 = fingers closed, 0 = open.
     - ``release`` (1): 1 while releasing a capsule (5.2.1).
+    - ``reload`` (1): 1 while resting at base before a deployment sortie
+      (the next capsule goes into the hand).
+    - ``unload`` (1): 1 while resting at base after a retrieval sortie (the
+      retrieved capsule goes to the rack; also in DONE and ABORTED).
     - ``mode`` (1): the :class:`Mode` value.
     """
 
@@ -367,6 +381,8 @@ class Supervisor(LeafSystem):
 
                          ("gripper_command", self._calc_gripper),
                          ("release", self._calc_release),
+                         ("reload", self._calc_reload),
+                         ("unload", self._calc_unload),
                          ("mode", self._calc_mode)):
             self.DeclareVectorOutputPort(name, 1, fn,
                                          prerequisites_of_calc=sdep)
@@ -435,6 +451,20 @@ class Supervisor(LeafSystem):
     def _calc_release(self, context, output):
         mode = Mode(self.supervisor_state(context).mode)
         output.SetAtIndex(0, 1.0 if mode == Mode.RELEASE else 0.0)
+
+    def _calc_reload(self, context, output):
+        s = self.supervisor_state(context)
+        output.SetAtIndex(0, 1.0 if self._reloading(s) else 0.0)
+
+    def _reloading(self, s) -> bool:
+        return (Mode(s.mode) == Mode.ON_GROUND and s.phase == "deploy"
+                and s.index < len(self.plan.deploy_points))
+
+    def _calc_unload(self, context, output):
+        s = self.supervisor_state(context)
+        on = Mode(s.mode) in (Mode.ON_GROUND, Mode.DONE, Mode.ABORTED) and \
+            s.phase == "retrieve"
+        output.SetAtIndex(0, 1.0 if on else 0.0)
 
     def _calc_mode(self, context, output):
         output.SetAtIndex(0, float(self.supervisor_state(context).mode))
@@ -692,13 +722,11 @@ class Supervisor(LeafSystem):
                 return
             s.index += 1
             s.retries = 0
-            if s.index < len(self._points(s)):
-                if s.phase == "deploy":
-                    self._fly_to_survey(s, t, "next survey point")
-                else:
-                    self._fly_to_stored(s, t, "next stored point")
-            else:
-                self._return_to_base(s, t, f"{s.phase} phase complete")
+            # One capsule per sortie: back to base after every point.
+            done = s.index >= len(self._points(s))
+            self._return_to_base(s, t, f"{s.phase} phase complete" if done
+                                 else f"{s.phase} sortie {s.index} of "
+                                 f"{len(self._points(s))} complete")
         elif self._segment_timed_out(s, t):
             self._abort(s, t, "climb timeout")
 
@@ -722,21 +750,33 @@ class Supervisor(LeafSystem):
             reason = "touchdown" if touched else "landing timeout"
             x, y, z = self._pos(s)
             s.p0 = s.p1 = (x, y, self.params.landing_final_height)
+            more = s.index < len(self._points(s))
             if s.aborting:
                 self._go(s, t, Mode.ABORTED,
                          f"{reason} at base; aborted: {s.abort_reason}")
+            elif s.phase == "deploy" and more:
+                self._go(s, t, Mode.ON_GROUND,
+                         f"{reason} at base; loading capsule {s.index}")
             elif s.phase == "deploy" and self.plan.retrieve_points:
                 self._go(s, t, Mode.ON_GROUND,
                          f"{reason} at base; deployment complete")
+            elif s.phase == "retrieve" and more:
+                self._go(s, t, Mode.ON_GROUND,
+                         f"{reason} at base; unloading capsule "
+                         f"{s.index - 1}")
             else:
                 self._go(s, t, Mode.DONE, f"{reason} at base; mission "
                          "complete")
 
     def _mode_on_ground(self, s, t, inputs, fresh):
         if t - s.t_enter >= self.params.ground_dwell:
-            s.phase, s.index, s.retries = "retrieve", 0, 0
             s.landing = None
-            self._takeoff(s, t, "retrieval phase")
+            if s.index < len(self._points(s)):
+                self._takeoff(s, t, f"{s.phase} sortie {s.index + 1} of "
+                              f"{len(self._points(s))}")
+            else:
+                s.phase, s.index, s.retries = "retrieve", 0, 0
+                self._takeoff(s, t, "retrieval phase")
 
     def _fly_to_stored(self, s, t, reason):
         px, py = self.plan.retrieve_points[s.index]
