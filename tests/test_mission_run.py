@@ -43,9 +43,17 @@ def test_shortened_full_mission_succeeds(full_run, tmp_path):
     assert rep["thrust_integral"] > 0
     paths = write_mission_outputs(full_run, tmp_path)
     for name in ("mission.json", "path_3d.png", "altitude_modes.png",
-                 "xy_track.png", "inputs.png", "diagram.svg"):
+                 "xy_track.png", "inputs.png", "diagram.svg", "frames.png"):
         assert paths[name].stat().st_size > 0, name
-    assert any(k.startswith("frames/") for k in paths)
+    labels = {k.split("_t")[0][len("frames/") + 3:] for k in paths
+              if k.startswith("frames/")}
+    assert {"falling_capsule", "hover_camera", "align",
+            "descent_1m"} <= labels, labels
+    # A second write into the same directory leaves no stale frames.
+    n_frames = len(list((tmp_path / "frames").glob("*.png")))
+    write_mission_outputs(full_run, tmp_path)
+    assert len(list((tmp_path / "frames").glob("*.png"))) == n_frames
+    assert rep["summary"]["retrieved"] == 1 and rep["summary"]["sorties"] == 2
     json.loads((tmp_path / "mission.json").read_text())
     svg = (tmp_path / "diagram.svg").read_text()
     for name in ("supervisor", "capsules", "controller_selector",

@@ -30,7 +30,8 @@ from drake_quad.mission.modes import (
     CONTROLLER_OF_MODE, ControllerMode, Mode, TERMINAL_MODES)
 from drake_quad.mission.scenario import MissionScenario, validate
 
-# Frames are grabbed on entering these modes (and in mid-descent).
+# Frames are grabbed on entering these modes, in mid-descent (1 m) and
+# 0.3 s after each release (the capsule falling below the hand).
 FRAME_MODES = (Mode.HOVER_CAMERA, Mode.ALIGN, Mode.ATTITUDE_LOCK,
                Mode.SEARCH_CLIMB)
 
@@ -68,7 +69,7 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
     sup_ctx = supervisor.GetMyContextFromRoot(context)
     image_port = diagram.GetOutputPort("camera.color_image")
     frames = []
-    seen = {"mode": None, "mid_descent": False}
+    seen = {"mode": None, "mid_descent": False, "release_shot": False}
 
     bar = None
     if progress:
@@ -106,6 +107,12 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
             if mode in FRAME_MODES:
                 grab(mode.name.lower(), t)
             seen["mid_descent"] = False
+        if capture and mode == Mode.RELEASE and not seen["release_shot"] \
+                and t - supervisor.supervisor_state(sup_ctx).t_enter >= 0.3:
+            grab("falling_capsule", t)
+            seen["release_shot"] = True
+        if mode != Mode.RELEASE:
+            seen["release_shot"] = False
         if capture and mode == Mode.DESCEND and not seen["mid_descent"]:
             x = diagram.GetOutputPort("plant.state").Eval(root_context)
             if x[6] < 1.0:
@@ -130,6 +137,11 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
     wall = time.perf_counter() - start
     if bar is not None:
         bar.update(max(0, round(context.get_time()) - int(last_bar[0])))
+        # Ended at DONE/ABORTED before the duration: show it as complete.
+        bar.total = max(bar.n, 1)
+        bar.set_postfix_str(Mode(supervisor.supervisor_state(sup_ctx)
+                                 .mode).name)
+        bar.refresh()
         bar.close()
     if meshcat is not None:
         for v in vis:
@@ -340,14 +352,23 @@ def write_mission_outputs(run: MissionRun, out_dir: pathlib.Path) -> dict:
     except (OSError, subprocess.CalledProcessError) as e:
         print(f"warning: graphviz dot failed ({e}); wrote diagram.dot",
               file=sys.stderr)
+    fdir = out_dir / "frames"
+    if fdir.is_dir():            # no stale frames from an earlier run
+        for f in fdir.glob("*.png"):
+            f.unlink()
     if run.frames:
         import matplotlib.pyplot as plt
-        fdir = out_dir / "frames"
         fdir.mkdir(exist_ok=True)
+        annotated = []
         for k, (t, label, img) in enumerate(run.frames):
             f = fdir / f"{k:02d}_{label}_t{t:06.2f}.png"
-            plt.imsave(f, img)
+            plt.imsave(f, img)                    # the raw frame
             paths[f"frames/{f.name}"] = f
+            z = float(_interp_state(run.logs, t)[6])
+            annotated.append((t, label, plots.annotate_frame(img, label, t,
+                                                             z)))
+        paths["frames.png"] = plots.contact_sheet(annotated,
+                                                  out_dir / "frames.png")
     if run.meshcat_html is not None:
         p = out_dir / "replay.html"
         p.write_text(run.meshcat_html)
