@@ -1,0 +1,66 @@
+"""The trajopt scenario files (strict), the CLI, reproduce() and the
+notebook, run for real with shortened problems."""
+
+import json
+import pathlib
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from drake_quad.cli import main
+from drake_quad.planning.reproduce import reproduce
+from drake_quad.planning.scenario import load_scenario, to_problem
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("name", ["altitude", "roll", "pitch", "yaw", "full"])
+def test_scenarios_load(name):
+    s = load_scenario(ROOT / f"diagrams/trajopt_{name}.yaml")
+    assert to_problem(s).num_segments == 50
+
+
+def test_misspelt_key_and_bad_value_are_named():
+    f = ROOT / "diagrams/trajopt_full.yaml"
+    with pytest.raises(ValueError, match="trajopt.solvr"):
+        load_scenario(f, "{solvr: ipopt}")
+    with pytest.raises(ValueError, match="rotor_limit_fraction"):
+        load_scenario(f, "{rotor_limit_fraction: 1.5}")
+    with pytest.raises(ValueError, match=r"tracking\[0\]"):
+        load_scenario(f, "{tracking: [feedback]}")
+
+
+def test_cli_writes_solution_and_plots(tmp_path):
+    rc = main(["trajopt", str(ROOT / "diagrams/trajopt_altitude.yaml"),
+               "--scenario_text", "{num_segments: 20}",
+               "--out", str(tmp_path)])
+    assert rc == 0
+    sol = json.loads((tmp_path / "solution.json").read_text())
+    assert len(sol["knot_times"]) == 21 and len(sol["states"]) == 21
+    assert sol["status"].startswith("kSolutionFound")
+    assert sol["states"][-1][0] == pytest.approx(5.0, abs=1e-6)
+    modes = {t["mode"]: t for t in sol["tracking"]}
+    assert modes["lqr"]["rms_error"] < 1e-3
+    assert (tmp_path / "altitude_dynamics.png").stat().st_size > 1000
+    assert (tmp_path / "altitude_input.png").stat().st_size > 1000
+    assert main(["trajopt", str(ROOT / "diagrams/trajopt_altitude.yaml"),
+                 "--scenario_text", "{num_segmnts: 20}",
+                 "--out", str(tmp_path)]) == 2
+
+
+def test_reproduce_quick(tmp_path):
+    entries = reproduce(tmp_path, quick=True)
+    figs = {e["figure"] for e in entries}
+    assert figs == {f"Fig 6.{n}" for n in range(60, 68)}
+    for e in entries:
+        assert (tmp_path / e["file"]).is_file()
+
+
+def test_notebook_executes():
+    nb = nbformat.read(ROOT / "notebooks/trajopt.ipynb", as_version=4)
+    for cell in nb.cells:
+        assert not cell.get("outputs"), "commit the notebook with outputs cleared"
+    nb.cells[1].source = nb.cells[1].source.replace("NUM_SEGMENTS = 50",
+                                                    "NUM_SEGMENTS = 12")
+    NotebookClient(nb, timeout=300, kernel_name="python3").execute()

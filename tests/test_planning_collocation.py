@@ -1,0 +1,193 @@
+"""Trajectory optimisation by residuals and known optima (no stored
+trajectories): a bang-bang minimum-time double integrator, the quadrotor
+solutions' boundary conditions, bounds and dynamics defects measured by
+integrating the reconstructed input through the plant with Drake's
+Simulator, the clear failure error, and the keep-out constraint."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.planning import DirectCollocation
+from pydrake.solvers import IpoptSolver
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LinearSystem, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_quad.planning import (CylinderObstacle, TrajectoryOptimizationError,
+                                 TrajectoryProblem, replan, solve_trajectory)
+from drake_quad.planning.collocation import (channel_input_bounds,
+                                             rotor_limit_matrix)
+from drake_quad.planning.dynamics import ChannelPlant
+from drake_quad.planning.tracking import simulate_tracking
+from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant, hover_state
+
+CONFIG = PlantConfig(model="A", ground_contact=False)
+
+
+def test_minimum_time_double_integrator_is_bang_bang():
+    # x'' = u, |u| <= 1, rest at 0 -> rest at d: T* = 2 sqrt(d), u = +1 then
+    # -1 with the switch at T*/2 (Pontryagin).
+    d = 1.0
+    sys = LinearSystem(A=[[0, 1], [0, 0]], B=[[0], [1]], C=np.eye(2),
+                       D=np.zeros((2, 1)))
+    N = 41
+    dc = DirectCollocation(sys, sys.CreateDefaultContext(), N, 0.01, 0.5)
+    dc.AddEqualTimeIntervalsConstraints()
+    prog = dc.prog()
+    u = dc.input()
+    dc.AddConstraintToAllKnotPoints(u[0] <= 1.0)
+    dc.AddConstraintToAllKnotPoints(u[0] >= -1.0)
+    prog.AddBoundingBoxConstraint([0, 0], [0, 0], dc.initial_state())
+    prog.AddBoundingBoxConstraint([d, 0], [d, 0], dc.final_state())
+    dc.AddFinalCost(dc.time()[0])
+    dc.SetInitialTrajectory(
+        PiecewisePolynomial(), PiecewisePolynomial.FirstOrderHold(
+            [0, 1], np.array([[0, d], [0, 0]])))
+    r = IpoptSolver().Solve(prog)
+    assert r.is_success()
+    t = dc.GetSampleTimes(r)
+    U = dc.GetInputSamples(r)[0]
+    T = t[-1]
+    assert T == pytest.approx(2 * math.sqrt(d), rel=2e-3)
+    first, second = t < 0.45 * T, t > 0.55 * T
+    np.testing.assert_allclose(U[first], 1.0, atol=1e-3)
+    np.testing.assert_allclose(U[second], -1.0, atol=1e-3)
+
+
+class _OpenLoop:
+    """plant <- TrajectorySource(u), integrated by Drake's Simulator."""
+
+    def __init__(self, plant, u_traj):
+        builder = DiagramBuilder()
+        self.plant = builder.AddSystem(plant)
+        src = builder.AddSystem(TrajectorySource(u_traj))
+        builder.Connect(src.get_output_port(), self.plant.get_input_port(0))
+        self.sim = Simulator(builder.Build())
+        self.sim.get_mutable_integrator().set_target_accuracy(1e-9)
+
+    def __call__(self, x0, t0, t1):
+        """x(t1) from x(t0) = x0."""
+        ctx = self.sim.get_mutable_context()
+        ctx.SetTime(t0)
+        pc = self.plant.GetMyMutableContextFromRoot(ctx)
+        pc.SetContinuousState(x0)
+        self.sim.Initialize()
+        self.sim.AdvanceTo(t1)
+        return pc.get_continuous_state_vector().CopyToVector()
+
+
+@pytest.fixture(scope="module")
+def hop():
+    # A short Plant A manoeuvre, 20 segments (the thesis's 50 run in the CLI
+    # and the benchmark).
+    p = TrajectoryProblem(start=tuple(hover_state(1.0)),
+                          goal=tuple(hover_state(2.0, 1.0, 2.0, yaw=0.3)),
+                          num_segments=20, duration_bounds=(0.5, 10.0),
+                          max_tilt=math.radians(30))
+    return solve_trajectory(p)
+
+
+def test_plant_a_solution_meets_boundary_conditions_and_bounds(hop):
+    assert hop.status.startswith("kSolutionFound")
+    np.testing.assert_allclose(hop.knot_states[:, 0], hop.problem.start,
+                               atol=1e-7)
+    np.testing.assert_allclose(hop.knot_states[:, -1], hop.problem.goal,
+                               atol=1e-7)
+    Minv, w2 = rotor_limit_matrix(CONFIG)
+    W2 = Minv @ hop.knot_inputs
+    assert W2.min() >= -1e-4 * w2 and W2.max() <= w2 * (1 + 1e-6)
+    assert hop.knot_states[6].min() >= 0.15 - 1e-7
+    assert np.abs(hop.knot_states[[0, 2]]).max() <= math.radians(30) + 1e-7
+    # cost = trapezoid of (u'u + 1) on the knots
+    g = np.sum(hop.knot_inputs ** 2, axis=0) + 1
+    assert hop.cost == pytest.approx(
+        np.sum(0.5 * np.diff(hop.knot_times) * (g[:-1] + g[1:])), rel=1e-9)
+
+
+def test_plant_a_defect_when_input_integrated_through_the_plant(hop):
+    # Integrate the reconstructed u(t) through QuadrotorPlant (Python
+    # TemplateSystem, Eq 3.8 Omega_r) from each knot to the next: the
+    # Hermite-Simpson local error of the translational states must be small
+    # against the motion (1 m, 2 m/s; 2 % of it). The angular-rate rows are not held to
+    # this: the optimal U2/U3 are nearly impulsive at the ends, which 20
+    # segments resolve only to first order (0.5 rad/s at 20, 0.24 at 40).
+    integrate = _OpenLoop(QuadrotorPlant(CONFIG), hop.input_trajectory)
+    t, X = hop.knot_times, hop.knot_states
+    worst = 0.0
+    for k in range(len(t) - 1):
+        x1 = integrate(X[:, k], t[k], t[k + 1])
+        worst = max(worst, np.max(np.abs(x1 - X[:, k + 1])[6:]))
+    assert worst < 2e-2  # measured 0.012 (velocity rows), f"largest one-segment defect {worst:.3g}"
+    # and over the whole horizon the TV-LQR tracks it to within a few mm.
+    m = simulate_tracking(hop, mode="lqr")
+    assert m["max_error"] < 0.01
+
+
+def test_channel_solution_matches_integrated_plant_and_bounds():
+    p = TrajectoryProblem(model="altitude", start=(0.15, 0.0),
+                          goal=(5.0, 0.0), num_segments=50,
+                          duration_bounds=(0.5, 10.0))
+    r = solve_trajectory(p)
+    lo, hi = channel_input_bounds("altitude", CONFIG)
+    assert hi == pytest.approx(4 * CONFIG.quad.k_f
+                               * CONFIG.quad.max_rotor_speed ** 2)
+    assert r.knot_inputs.min() >= lo - 1e-6
+    assert r.knot_inputs.max() <= hi + 1e-6
+    # Whole-horizon open-loop integration (double integrator: stable enough)
+    x_end = _OpenLoop(ChannelPlant("altitude", CONFIG), r.input_trajectory)(
+        np.array(p.start), 0.0, r.final_time)
+    np.testing.assert_allclose(x_end, p.goal, atol=1e-4)
+
+
+def test_snopt_and_ipopt_both_solve_the_yaw_channel():
+    p = TrajectoryProblem(model="yaw", start=(0.0, 0.0),
+                          goal=(math.radians(5), 0.0), num_segments=20,
+                          duration_bounds=(0.05, 5.0))
+    a = solve_trajectory(p, solver="ipopt")
+    b = solve_trajectory(p, solver="snopt")
+    assert a.cost == pytest.approx(b.cost, rel=1e-4)
+
+
+def test_infeasible_problem_raises_clear_error():
+    # 5 m up in 0.3 s is beyond the rotors (max thrust 58.8 N).
+    p = TrajectoryProblem(model="altitude", start=(0.15, 0.0),
+                          goal=(5.0, 0.0), num_segments=10, duration=0.3)
+    with pytest.raises(TrajectoryOptimizationError) as e:
+        solve_trajectory(p)
+    msg = str(e.value)
+    assert "ipopt" in msg and "kInfeasibleConstraints" in msg
+    assert e.value.infeasible  # names of violated constraints
+
+
+def test_cylinder_keep_out_and_replanning():
+    cyl = CylinderObstacle(center=(1.5, 0.0), radius=0.5)
+    p = TrajectoryProblem(start=tuple(hover_state(1.0)),
+                          goal=tuple(hover_state(1.0, 3.0, 0.0)),
+                          num_segments=20, duration_bounds=(0.5, 10.0),
+                          cylinders=(cyl,))
+    r = solve_trajectory(p)
+    d = np.hypot(r.knot_states[8] - 1.5, r.knot_states[10])
+    assert d.min() >= 0.5 - 1e-6
+    # The straight line would pass through the axis: the path went round.
+    assert np.abs(r.knot_states[10]).max() > 0.4
+    # Re-plan from a perturbed mid-course state, warm-started.
+    t_now = 0.5 * r.final_time
+    x_now = r.state_trajectory.value(t_now).ravel() + 0.02
+    r2 = replan(r, t_now=t_now, current_state=x_now)
+    np.testing.assert_allclose(r2.knot_states[:, 0], x_now, atol=1e-7)
+    np.testing.assert_allclose(r2.knot_states[:, -1], p.goal, atol=1e-7)
+    d2 = np.hypot(r2.knot_states[8] - 1.5, r2.knot_states[10])
+    assert d2.min() >= 0.5 - 1e-6
+
+
+def test_bad_problem_is_rejected_naming_the_field():
+    with pytest.raises(ValueError, match="num_segments"):
+        TrajectoryProblem(model="altitude", start=(0, 0), goal=(1, 0),
+                          num_segments=1)
+    with pytest.raises(ValueError, match="model"):
+        TrajectoryProblem(model="rol", start=(0, 0), goal=(1, 0))
+    with pytest.raises(ValueError, match="solver"):
+        solve_trajectory(TrajectoryProblem(model="yaw", start=(0, 0),
+                                           goal=(0.1, 0)), solver="fmincon")
