@@ -94,6 +94,28 @@ def test_controller_told_of_the_mass_change_no_offset_after_release(
     assert checked == {0, 1}   # flown with and without the capsule
 
 
+def test_descents_settle_without_bouncing(full_run):
+    # With sigma_z = 0.14 m, b0 = G(z measured) made the vehicle bounce
+    # between the skid height and ~0.3 m for 5-7 s before touchdown was
+    # declared; the supervisor's flare (thrust ceiling below 0.25 m) lets
+    # it settle. Every descent: first skid contact -> touchdown < 2.5 s, and
+    # no bounce back above 0.25 m in between.
+    rep = mission_report(full_run)
+    ts, X = full_run.logs["logger_state"]
+    skid = 0.15
+    descents = [e for e in rep["timeline"] if e["mode"] in ("LAND",
+                                                           "DESCEND")]
+    assert len(descents) == 3
+    for d in descents:
+        sel = (ts >= d["start"]) & (ts <= d["end"])
+        contact = ts[sel & (X[:, 6] <= skid + 0.005)]
+        assert contact.size, d
+        after = sel & (ts >= contact[0])
+        assert d["end"] - contact[0] < 2.5, d
+        assert X[after, 6].max() < 0.25, (d, X[after, 6].max())
+    assert [e for e in rep["events"] if e["kind"] == "flare"]
+
+
 def test_shortened_two_point_spread_deploys_and_retrieves_both():
     # Two survey points on either side of the base: four sorties (load,
     # deploy, return; fly out, grasp, return, unload), exact mass each way.

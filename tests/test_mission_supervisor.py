@@ -360,3 +360,48 @@ def test_bad_params_raise_naming_the_field():
         SupervisorParams(max_retries=1.5)
     with pytest.raises(ValueError, match="deploy_points"):
         MissionPlan(deploy_points=((1.0,),))
+
+
+def test_flare_ramps_the_thrust_ceiling_down_then_releases_it():
+    L = _landing_state()
+    # Above the flare altitude: no ceiling.
+    sup, ctx = run(S(Mode.DESCEND, landing=L, phase="retrieve"),
+                   x=state(0, 0, 0.6), U1=15.0, T=0.5)
+    assert sup.GetOutputPort("thrust_limit").Eval(ctx)[0] == math.inf
+    # Below it: from the applied U1 (15 N) down to flare_floor over
+    # flare_time, linear in between.
+    s0 = S(Mode.DESCEND, landing=L, phase="retrieve",
+           xf=tuple(state(0, 0, 0.2)))
+    sup = Supervisor(plan=PLAN, params=P)
+    ctx = sup.CreateDefaultContext()
+    sup.GetInputPort("state").FixValue(ctx, state(0, 0, 0.2, vz=-0.3))
+    sup.GetInputPort("U").FixValue(ctx, [15.0, 0, 0, 0])
+    ctx.SetAbstractState(0, s0)
+    sim = Simulator(sup, ctx)
+    sim.AdvanceTo(0.001)
+    t0 = sup.supervisor_state(sim.get_context()).flare[0]
+    for frac in (0.25, 0.5, 1.0, 2.0):
+        sim.AdvanceTo(t0 + frac * P.flare_time)
+        lim = sup.GetOutputPort("thrust_limit").Eval(sim.get_context())[0]
+        expected = 15.0 + min(frac, 1.0) * (P.flare_floor - 15.0)
+        assert lim == pytest.approx(expected, abs=1e-9), frac
+    assert sup.events(sim.get_context())[0]["kind"] == "flare"
+    # The lift-off releases the ceiling.
+    s = dataclasses.replace(sup.supervisor_state(sim.get_context()),
+                            mode=int(Mode.LIFT_OFF))
+    assert sup.thrust_limit(s, t0 + 5.0) == math.inf
+
+
+def test_selector_caps_only_the_landing_adrc_thrust():
+    from drake_quad.mission.diagram import ControllerSelector
+    sel = ControllerSelector()
+    ctx = sel.CreateDefaultContext()
+    sel.GetInputPort("U_flight").FixValue(ctx, [20.0, 1, 2, 3])
+    sel.GetInputPort("U_landing").FixValue(ctx, [18.0, 4, 5, 6])
+    sel.GetInputPort("thrust_limit").FixValue(ctx, [7.0])
+    out = sel.GetOutputPort("U_command")
+    for mode, expected in ((ControllerMode.FLIGHT, [20, 1, 2, 3]),
+                           (ControllerMode.LANDING_ADRC, [7, 4, 5, 6]),
+                           (ControllerMode.MOTORS_OFF, [0, 0, 0, 0])):
+        sel.GetInputPort("controller_mode").FixValue(ctx, [float(mode)])
+        assert list(out.Eval(ctx)) == expected, mode

@@ -68,11 +68,14 @@ class ControllerSelector(LeafSystem):
         - U_flight
         - U_landing
         - controller_mode
+        - thrust_limit (optional)
         output_ports:
         - U_command
 
     ``controller_mode`` is a :class:`ControllerMode` code: FLIGHT passes
     ``U_flight``, LANDING_ADRC passes ``U_landing``, MOTORS_OFF gives zero.
+    ``thrust_limit`` [N] caps U1 (the supervisor's flare); disconnected: no
+    cap.
     Direct feedthrough (the controllers are sampled, so no loop closes).
     """
 
@@ -81,6 +84,7 @@ class ControllerSelector(LeafSystem):
         self._flight = self.DeclareVectorInputPort("U_flight", 4)
         self._landing = self.DeclareVectorInputPort("U_landing", 4)
         self._mode = self.DeclareVectorInputPort("controller_mode", 1)
+        self._limit = self.DeclareVectorInputPort("thrust_limit", 1)
         self.DeclareVectorOutputPort("U_command", 4, self._calc)
 
     def _calc(self, context, output):
@@ -88,7 +92,10 @@ class ControllerSelector(LeafSystem):
         if mode == ControllerMode.FLIGHT:
             output.SetFromVector(self._flight.Eval(context))
         elif mode == ControllerMode.LANDING_ADRC:
-            output.SetFromVector(self._landing.Eval(context))
+            U = self._landing.Eval(context).copy()
+            if self._limit.HasValue(context):
+                U[0] = min(U[0], self._limit.Eval(context)[0])
+            output.SetFromVector(U)
         else:
             output.SetFromVector(np.zeros(4))
 
@@ -183,6 +190,8 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
               selector.GetInputPort("U_landing"))
     b.Connect(supervisor.GetOutputPort("controller_mode"),
               selector.GetInputPort("controller_mode"))
+    b.Connect(supervisor.GetOutputPort("thrust_limit"),
+              selector.GetInputPort("thrust_limit"))
     b.Connect(selector.GetOutputPort("U_command"),
               mixer.GetInputPort("U_command"))
     b.Connect(measured, supervisor.GetInputPort("state"))

@@ -91,8 +91,11 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         mode = Mode(supervisor.supervisor_state(sup_ctx).mode)
         if bumpless and mode != seen["mode"] and \
                 CONTROLLER_OF_MODE[mode] == ControllerMode.LANDING_ADRC and \
-                (seen["mode"] is None or CONTROLLER_OF_MODE[seen["mode"]]
+                (seen["mode"] is None or mode == Mode.LIFT_OFF or
+                 CONTROLLER_OF_MODE[seen["mode"]]
                  != ControllerMode.LANDING_ADRC):
+            # (Also at the lift-off: on the ground the flare's thrust
+            # ceiling clipped the ADRC's U1, which its ESO did not see.)
             # Bumpless transfer: the landing ADRC's ESO is not fed the
             # applied U while another controller flies, so its disturbance
             # estimate wanders; re-seed it from the measured state and the

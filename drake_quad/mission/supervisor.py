@@ -47,6 +47,9 @@ from drake_quad.mission.modes import (
 from drake_quad.plants.parameters import _check
 
 _LOCKED_MODES = (Mode.DESCEND, Mode.TOUCHDOWN, Mode.EXTEND_ARM, Mode.GRASP)
+# Modes in which a started flare keeps the thrust ceiling.
+_FLARE_MODES = (Mode.LAND, Mode.DESCEND, Mode.TOUCHDOWN, Mode.EXTEND_ARM,
+                Mode.GRASP, Mode.RETRACT)
 
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
 # x, y) x (value, rate, acceleration), channel-major.
@@ -157,6 +160,16 @@ class SupervisorParams:
     touchdown_speed: float = 0.15
     touchdown_thrust: float = 14.0
     touchdown_dwell: float = 0.5
+    # Flare (the end of a descent): below flare_altitude [m] (filtered) the
+    # thrust ceiling falls from the applied U1 to flare_floor [N] over
+    # flare_time [s] and stays there on the ground until the lift-off. With
+    # sigma_z = 0.14 m the landing ADRC's b0 = G(z measured) jumps between
+    # 1.3 and the cap 2 below 0.3 m, which kept the vehicle bouncing between
+    # 0.15 and 0.3 m for seconds; the ceiling stops the upward pushes.
+    # flare_time 0 disables the flare.
+    flare_altitude: float = 0.25
+    flare_time: float = 1.0
+    flare_floor: float = 5.0
     # [s] settle on the ground before extending the arm.
     settle_time: float = 0.5
     # [m] arm stroke for the grasp (Section 6.4.4 extends 0.10 m), tolerance;
@@ -274,6 +287,8 @@ class _State:
     xf: tuple | None = None
     # Latest capsule estimate from vision: (x, y, t_detection) or None.
     cap: tuple | None = None
+    # Flare: (start time, U1 at the start) or None.
+    flare: tuple | None = None
     log: tuple = ()                     # ((t, from, to, reason), ...)
     events: tuple = ()                  # ((t, kind, dict), ...)
 
@@ -305,6 +320,7 @@ class Supervisor(LeafSystem):
         - arm_command
         - gripper_command
         - release
+        - thrust_limit
         - reload
         - unload
         - mode
@@ -336,6 +352,9 @@ class Supervisor(LeafSystem):
       PD (Eq 4.100).
     - ``gripper_command`` (1): 1 = fingers closed, 0 = open.
     - ``release`` (1): 1 while releasing a capsule (5.2.1).
+    - ``thrust_limit`` (1, N): ceiling on the applied U1 during the flare
+      at the end of a descent (see ``SupervisorParams.flare_*``), inf
+      otherwise.
     - ``reload`` (1): 1 while resting at base before a deployment sortie
       (the next capsule goes into the hand).
     - ``unload`` (1): 1 while resting at base after a retrieval sortie (the
@@ -381,11 +400,13 @@ class Supervisor(LeafSystem):
 
                          ("gripper_command", self._calc_gripper),
                          ("release", self._calc_release),
+                         ("thrust_limit", self._calc_thrust_limit),
                          ("reload", self._calc_reload),
                          ("unload", self._calc_unload),
                          ("mode", self._calc_mode)):
-            self.DeclareVectorOutputPort(name, 1, fn,
-                                         prerequisites_of_calc=sdep)
+            self.DeclareVectorOutputPort(
+                name, 1, fn, prerequisites_of_calc=(
+                    deps if name == "thrust_limit" else sdep))
 
     # ------------------------------------------------------------ accessors
     def supervisor_state(self, context) -> _State:
@@ -451,6 +472,19 @@ class Supervisor(LeafSystem):
     def _calc_release(self, context, output):
         mode = Mode(self.supervisor_state(context).mode)
         output.SetAtIndex(0, 1.0 if mode == Mode.RELEASE else 0.0)
+
+    def thrust_limit(self, s, t) -> float:
+        """[N] Ceiling on the applied U1 (inf outside a flare)."""
+        if s.flare is None or Mode(s.mode) not in _FLARE_MODES:
+            return math.inf
+        p = self.params
+        t0, u0 = s.flare
+        a = min(1.0, max(0.0, (t - t0) / p.flare_time))
+        return max(p.flare_floor, u0 + a * (p.flare_floor - u0))
+
+    def _calc_thrust_limit(self, context, output):
+        s = self.supervisor_state(context)
+        output.SetAtIndex(0, self.thrust_limit(s, context.get_time()))
 
     def _calc_reload(self, context, output):
         s = self.supervisor_state(context)
@@ -523,7 +557,15 @@ class Supervisor(LeafSystem):
         if fresh:
             cx, cy = inputs["cap_p"][0], inputs["cap_p"][1]
             s.cap = (cx, cy, t - inputs["cap_age"])
-        handler = getattr(self, f"_mode_{Mode(s.mode).name.lower()}")
+        mode = Mode(s.mode)
+        if mode in (Mode.LAND, Mode.DESCEND) and s.flare is None and \
+                p.flare_time > 0.0 and s.xf[6] < p.flare_altitude:
+            u1 = inputs["U1"] if inputs["U1"] is not None else p.flare_floor
+            s.flare = (t, max(float(u1), p.flare_floor))
+            self._event(s, t, "flare", index=s.index, z=s.xf[6], U1=u1)
+        elif mode not in _FLARE_MODES:
+            s.flare = None
+        handler = getattr(self, f"_mode_{mode.name.lower()}")
         handler(s, t, inputs, fresh)
 
     # ---- helpers
