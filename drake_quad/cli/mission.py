@@ -62,5 +62,13 @@ def run(args: argparse.Namespace) -> int:
         if "retrieved" in c:
             bits.append("retrieved" if c["retrieved"] else "NOT retrieved")
         print(" ".join(bits))
+    sm = report.get("summary") or {}
+    if sm.get("points", 1) > 1:
+        le = sm.get("landing_error") or {}
+        print(f"spread: {sm['points']} points, {sm['sorties']} sorties, "
+              f"deployed {sm.get('deployed')}, retrieved "
+              f"{sm.get('retrieved')}, landing error max "
+              f"{le.get('max', float('nan')):.3f} m, all grasps in the zone "
+              f"of reach: {sm.get('all_grasps_in_zone_of_reach')}")
     print(f"wrote {len(paths)} files to {args.out}")
     return 0

@@ -95,7 +95,7 @@ def plot_mission(run, report, out_dir: pathlib.Path) -> dict:
     n_zoom = len(caps)
     cols = min(2, n_zoom)
     rows = int(np.ceil(n_zoom / cols))
-    fig = plt.figure(figsize=(6.5 + 3.2 * cols, max(6.0, 3.2 * rows)))
+    fig = plt.figure(figsize=(6.5 + 3.2 * cols, max(6.0, 3.7 * rows)))
     gs = fig.add_gridspec(rows, 2 + cols, width_ratios=[1, 1] + [0.75] * cols)
     ax = fig.add_subplot(gs[:, :2])
     ax.plot(X[:, 8], X[:, 10], lw=1.0, label="vehicle track")
