@@ -194,6 +194,10 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
               selector.GetInputPort("thrust_limit"))
     b.Connect(selector.GetOutputPort("U_command"),
               mixer.GetInputPort("U_command"))
+    # The landing ADRC's ESO sees the U the rotors really produce, whoever
+    # commands it (flight controller, flare ceiling, saturation): its
+    # estimates are right when it takes over (bumpless transfer).
+    b.Connect(mixer.GetOutputPort("U"), landing.GetInputPort("U_applied"))
     b.Connect(measured, supervisor.GetInputPort("state"))
     b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
 

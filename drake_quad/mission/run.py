@@ -50,12 +50,11 @@ class MissionRun:
 
 def simulate_mission(scenario: MissionScenario | None = None, *,
                      progress: bool = False, meshcat=None,
-                     capture_frames: bool | None = None,
-                     bumpless: bool = True) -> MissionRun:
+                     capture_frames: bool | None = None) -> MissionRun:
     """Builds and runs the mission of ``scenario`` (validated first).
 
-    ``bumpless``: re-seed the landing ADRC's ESO when the supervisor
-    switches it in (see the monitor); False shows the raw switch."""
+    The controller switch is bumpless by construction: the landing ADRC's
+    ESO is driven by the mixer's applied U (its ``U_applied`` input)."""
     scenario = MissionScenario() if scenario is None else scenario
     validate(scenario)
     capture = scenario.save_frames if capture_frames is None \
@@ -82,26 +81,9 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         img = image_port.Eval(context).data[:, :, :3].copy()
         frames.append((t, label, img))
 
-    landing = diagram.GetSubsystemByName("landing_controller")
-    measured = diagram.GetSubsystemByName("supervisor").GetInputPort("state")
-    g = diagram.GetSubsystemByName("plant").config().quad.gravity
-
     def monitor(root_context):
         t = root_context.get_time()
         mode = Mode(supervisor.supervisor_state(sup_ctx).mode)
-        if bumpless and mode != seen["mode"] and \
-                CONTROLLER_OF_MODE[mode] == ControllerMode.LANDING_ADRC and \
-                (seen["mode"] is None or mode == Mode.LIFT_OFF or
-                 CONTROLLER_OF_MODE[seen["mode"]]
-                 != ControllerMode.LANDING_ADRC):
-            # (Also at the lift-off: on the ground the flare's thrust
-            # ceiling clipped the ADRC's U1, which its ESO did not see.)
-            # Bumpless transfer: the landing ADRC's ESO is not fed the
-            # applied U while another controller flies, so its disturbance
-            # estimate wanders; re-seed it from the measured state and the
-            # hover disturbance f_z = -g (z'' = f + b0 U with z'' ~ 0).
-            x = measured.Eval(sup_ctx)
-            landing.SetInitialEstimate(root_context, x, [0.0, 0.0, 0.0, -g])
         if bar is not None and t - last_bar[0] >= 1.0:
             bar.update(int(t - last_bar[0]))
             bar.set_postfix_str(mode.name)
