@@ -37,6 +37,7 @@ from drake_quad.plants.mixer import mixer_matrix
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant
 
 DEFAULT_SOLVER = "ipopt"
+TRANSCRIPTIONS = ("auto", "drake", "vectorised")
 
 
 class TrajectoryOptimizationError(RuntimeError):
@@ -296,7 +297,8 @@ def solve_trajectory(problem: TrajectoryProblem, *,
                      solver: str = DEFAULT_SOLVER,
                      initial_guess="flat",
                      dynamics: str = "symbolic",
-                     solver_options: dict | None = None) -> TrajectoryResult:
+                     solver_options: dict | None = None,
+                     transcription: str = "auto") -> TrajectoryResult:
     """Solve ``problem`` by Hermite-Simpson direct collocation.
 
     Args:
@@ -306,7 +308,13 @@ def solve_trajectory(problem: TrajectoryProblem, *,
         "straight_line", or a (state, input) PiecewisePolynomial pair, e.g.
         a previous solution (:func:`replan`) or a closed-loop simulation.
       dynamics: "symbolic" (Plant A as a C++ SymbolicVectorSystem built from
-        quadrotor_dynamics) or "plant" (the QuadrotorPlant TemplateSystem).
+        quadrotor_dynamics) or "plant" (the QuadrotorPlant TemplateSystem);
+        used by the "drake" transcription.
+      transcription: "drake" (pydrake.planning.DirectCollocation),
+        "vectorised" (Plant A only: the same Hermite-Simpson NLP with the
+        defects evaluated for all segments at once with an exact analytic
+        Jacobian, :mod:`drake_quad.planning.vectorised`) or "auto"
+        (default: "vectorised" for Plant A, "drake" for the channels).
     Raises:
       ValueError: bad arguments, before any work.
       TrajectoryOptimizationError: the solver did not succeed.
@@ -324,7 +332,19 @@ def solve_trajectory(problem: TrajectoryProblem, *,
     if solver == "snopt" and not SnoptSolver().available():
         raise ValueError("solver = 'snopt' but this pydrake has no SNOPT; "
                          "allowed values here: 'ipopt'")
+    if transcription not in TRANSCRIPTIONS:
+        raise ValueError(f"transcription = {transcription!r}; allowed "
+                         f"values: {list(TRANSCRIPTIONS)}")
+    if transcription == "vectorised" and problem.model != "plant_a":
+        raise ValueError("transcription = 'vectorised' needs model = "
+                         "'plant_a'; use 'drake' for the channels")
+    if transcription == "auto":
+        transcription = ("vectorised" if problem.model == "plant_a"
+                         and dynamics == "symbolic" else "drake")
     t_build = time.perf_counter()
+    if transcription == "vectorised":
+        return _solve_vectorised(problem, config, solver, initial_guess,
+                                 solver_options, t_build)
     system = _make_system(problem, config, dynamics)
     N = problem.num_knots
     lo, hi = problem.duration_bounds
@@ -413,3 +433,87 @@ def replan(previous: TrajectoryResult, *, t_now: float, current_state,
     problem = p.with_start(current_state, **changes)
     return solve_trajectory(problem, config=config, solver=solver,
                             initial_guess=(xt, ut), **kwargs)
+
+
+def _solve_vectorised(problem, config, solver, initial_guess, solver_options,
+                      t_build):
+    """Plant A by the vectorised Hermite-Simpson transcription (same NLP as
+    DirectCollocation: equal segments, trapezoidal running cost)."""
+    from pydrake.solvers import MathematicalProgram
+
+    from drake_quad.planning import vectorised as vec
+    N, S = problem.num_knots, problem.num_segments
+    lo, hi = problem.duration_bounds
+    if problem.duration is not None:
+        lo = hi = problem.duration
+    fj = vec.dynamics_and_jacobian(config)
+    prog = MathematicalProgram()
+    kp = vec.KnotProgram(prog, N)
+    z = kp.decision_vector()
+    prog.AddBoundingBoxConstraint(lo / S, hi / S, kp.h).evaluator() \
+        .set_description("segment length bounds")
+    cache = vec.DefectCache(N, fj)
+    prog.AddVisualizationCallback(cache.update, z)
+    for a in range(0, S, vec.CHUNK):
+        b = min(a + vec.CHUNK, S)
+        c = vec.CachedChunkDefect(a, b, fj, cache)
+        vars_ = np.concatenate([kp.h, kp.X[:, a:b + 1].T.ravel(),
+                                kp.U[:, a:b + 1].T.ravel()])
+        binding = prog.AddConstraint(c, np.zeros(c.num_rows),
+                                     np.zeros(c.num_rows), vars_,
+                                     f"Hermite-Simpson defect (segments "
+                                     f"{a}..{b - 1})")
+        binding.evaluator().SetGradientSparsityPattern(c.sparsity())
+    cost = vec.TrapezoidCost(N)
+    prog.AddCost(cost, np.concatenate([kp.h, kp.U.T.ravel()]))  # Eq 4.96
+    x_traj, u_traj = _guess(problem, config, initial_guess)
+    T0 = x_traj.end_time() - x_traj.start_time()
+    h0 = min(max(T0 / S, lo / S), hi / S)
+    tg = np.linspace(x_traj.start_time(), x_traj.end_time(), N)
+    Xg = np.column_stack([x_traj.value(t).ravel() for t in tg])
+    Ug = np.column_stack([u_traj.value(t).ravel() for t in tg])
+    _add_constraints(kp, prog, problem, config, Xg)
+    prog.SetInitialGuess(kp.h, [h0])
+    prog.SetInitialGuess(kp.X, Xg)
+    prog.SetInitialGuess(kp.U, Ug)
+    options = SolverOptions()
+    if solver == "ipopt":
+        s = IpoptSolver()
+        options.SetOption(s.solver_id(), "tol", 1e-8)
+        options.SetOption(s.solver_id(), "max_iter", 3000)
+        options.SetOption(s.solver_id(), "print_level", 0)
+    else:
+        s = SnoptSolver()
+        options.SetOption(s.solver_id(), "Major iterations limit", 3000)
+    for k, v in (solver_options or {}).items():
+        options.SetOption(s.solver_id(), k, v)
+    build_time = time.perf_counter() - t_build
+    t0 = time.perf_counter()
+    result = s.Solve(prog, None, options)
+    solve_time = time.perf_counter() - t0
+    status = result.get_solution_result().name
+    if solver == "ipopt":
+        status = (f"{status} "
+                  f"({result.get_solver_details().ConvertStatusToString()})")
+    else:
+        status = f"{status} (SNOPT info {result.get_solver_details().info})"
+    if not result.is_success():
+        names = result.GetInfeasibleConstraintNames(prog, tol=1e-5)
+        raise TrajectoryOptimizationError(
+            f"trajectory optimisation failed: {solver} returned {status}; "
+            f"violated constraints: {names[:20] if names else 'none reported'}"
+            f"{' ...' if len(names) > 20 else ''}",
+            solver=solver, status=status, infeasible=names)
+    h = float(result.GetSolution(kp.h)[0])
+    X = result.GetSolution(kp.X)
+    U = result.GetSolution(kp.U)
+    times = h * np.arange(N)
+    F, _ = fj(X, U)
+    return TrajectoryResult(
+        problem=problem,
+        state_trajectory=PiecewisePolynomial.CubicHermite(times, X, F),
+        input_trajectory=PiecewisePolynomial.FirstOrderHold(times, U),
+        knot_times=times, knot_states=X, knot_inputs=U,
+        solver=solver, status=status, iterations=None,
+        cost=float(result.get_optimal_cost()), final_time=float(times[-1]),
+        solve_time=solve_time, build_time=build_time)
