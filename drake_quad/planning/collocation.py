@@ -224,10 +224,13 @@ def _add_constraints(dc, prog, problem, config, x_guess_knots):
     w2 *= problem.rotor_limit_fraction
     if problem.model == "plant_a":
         # Rotor limits through the mixer (Eq 3.7): 0 <= M^-1 U <= W_max^2.
-        name(dc.AddConstraintToAllKnotPoints(ge(Minv @ u, 0.0)),
-             "rotor speed >= 0")
-        name(dc.AddConstraintToAllKnotPoints(le(Minv @ u, w2)),
-             "rotor speed <= max")
+        # One two-sided row per rotor and knot (half the rows of separate
+        # >= and <= constraints in the solver's KKT system).
+        for k in range(N):
+            b = prog.AddLinearConstraint(Minv, np.zeros(4), np.full(4, w2),
+                                         dc.input(k))
+            b.evaluator().set_description(
+                f"rotor speed in [0, max] (knot {k})")
         name(dc.AddConstraintToAllKnotPoints(x[6] >= problem.min_altitude),
              "altitude >= min_altitude")
         for i in (0, 2):
@@ -366,18 +369,7 @@ def solve_trajectory(problem: TrajectoryProblem, *,
         T_guess = x_traj.end_time() - x_traj.start_time()
         h0 = min(max(T_guess / problem.num_segments, h_lo), h_hi)
         prog.SetInitialGuess(dc.time_step(0), [h0])
-    options = SolverOptions()
-    iterations = [0]
-    if solver == "ipopt":
-        s = IpoptSolver()
-        options.SetOption(s.solver_id(), "tol", 1e-8)
-        options.SetOption(s.solver_id(), "max_iter", 3000)
-        options.SetOption(s.solver_id(), "print_level", 0)
-    else:
-        s = SnoptSolver()
-        options.SetOption(s.solver_id(), "Major iterations limit", 3000)
-    for k, v in (solver_options or {}).items():
-        options.SetOption(s.solver_id(), k, v)
+    s, options = _solver_and_options(solver, solver_options)
     build_time = time.perf_counter() - t_build
     t0 = time.perf_counter()
     result = s.Solve(prog, None, options)
@@ -435,8 +427,30 @@ def replan(previous: TrajectoryResult, *, t_now: float, current_state,
                             initial_guess=(xt, ut), **kwargs)
 
 
+# IPOPT's linear solver in Drake is SPRAL; its default matching-based
+# ordering and scaling redo the symbolic analysis at every factorisation
+# (measured on the 51-knot problem: 0.93 s of a 5 s solve) and METIS
+# ordering without scaling halves the solve time at the same optimum.
+IPOPT_OPTIONS = {"tol": 1e-8, "max_iter": 3000, "print_level": 0,
+                 "spral_order": "metis", "spral_scaling": "none",
+                 "spral_pivot_method": "threshold", "spral_use_gpu": "no"}
+
+
+def _solver_and_options(solver, solver_options):
+    options = SolverOptions()
+    if solver == "ipopt":
+        s = IpoptSolver()
+        defaults = IPOPT_OPTIONS
+    else:
+        s = SnoptSolver()
+        defaults = {"Major iterations limit": 3000}
+    for k, v in {**defaults, **(solver_options or {})}.items():
+        options.SetOption(s.solver_id(), k, v)
+    return s, options
+
+
 def _solve_vectorised(problem, config, solver, initial_guess, solver_options,
-                      t_build):
+                      t_build, chunk=None):
     """Plant A by the vectorised Hermite-Simpson transcription (same NLP as
     DirectCollocation: equal segments, trapezoidal running cost)."""
     from pydrake.solvers import MathematicalProgram
@@ -453,9 +467,14 @@ def _solve_vectorised(problem, config, solver, initial_guess, solver_options,
     prog.AddBoundingBoxConstraint(lo / S, hi / S, kp.h).evaluator() \
         .set_description("segment length bounds")
     cache = vec.DefectCache(N, fj)
-    prog.AddVisualizationCallback(cache.update, z)
-    for a in range(0, S, vec.CHUNK):
-        b = min(a + vec.CHUNK, S)
+    if solver == "snopt":
+        # SNOPT reports each iterate to the callbacks before evaluating it
+        # (IPOPT evaluates the constraints first, so there it would only
+        # cost time).
+        prog.AddVisualizationCallback(cache.update, z)
+    chunk = vec.CHUNK if chunk is None else chunk
+    for a in range(0, S, chunk):
+        b = min(a + chunk, S)
         c = vec.CachedChunkDefect(a, b, fj, cache)
         vars_ = np.concatenate([kp.h, kp.X[:, a:b + 1].T.ravel(),
                                 kp.U[:, a:b + 1].T.ravel()])
@@ -476,17 +495,7 @@ def _solve_vectorised(problem, config, solver, initial_guess, solver_options,
     prog.SetInitialGuess(kp.h, [h0])
     prog.SetInitialGuess(kp.X, Xg)
     prog.SetInitialGuess(kp.U, Ug)
-    options = SolverOptions()
-    if solver == "ipopt":
-        s = IpoptSolver()
-        options.SetOption(s.solver_id(), "tol", 1e-8)
-        options.SetOption(s.solver_id(), "max_iter", 3000)
-        options.SetOption(s.solver_id(), "print_level", 0)
-    else:
-        s = SnoptSolver()
-        options.SetOption(s.solver_id(), "Major iterations limit", 3000)
-    for k, v in (solver_options or {}).items():
-        options.SetOption(s.solver_id(), k, v)
+    s, options = _solver_and_options(solver, solver_options)
     build_time = time.perf_counter() - t_build
     t0 = time.perf_counter()
     result = s.Solve(prog, None, options)

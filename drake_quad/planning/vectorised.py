@@ -68,13 +68,18 @@ class _Printer:
         _, args = e.Unapply()
         a = [self.emit(x) for x in args]
         if kind == ExpressionKind.Add:
-            src = " + ".join(a)
+            terms = [t for t in a if t != "0.0"] or ["0.0"]
+            src = " + ".join(terms).replace("+ -1.0 * ", "- ")
         elif kind == ExpressionKind.Mul:
             src = " * ".join(a)
+            if a[0] == "-1.0" and len(a) > 1:
+                src = "-(" + " * ".join(a[1:]) + ")"
         elif kind == ExpressionKind.Div:
             src = f"{a[0]} / {a[1]}"
         elif kind == ExpressionKind.Pow:
-            src = f"{a[0]} ** {a[1]}"
+            src = (f"{a[0]} * {a[0]}" if a[1] == "2.0" else
+                   f"np.sqrt({a[0]})" if a[1] == "0.5" else
+                   f"{a[0]} ** {a[1]}")
         elif kind in _UNARY:
             src = f"{_UNARY[kind]}({a[0]})"
         else:
