@@ -1,7 +1,9 @@
 """Speed of the 12-state, 51-knot, free-time problem (issue 4, section 4).
 
-The project's default path (:func:`solve_trajectory`: Drake
-DirectCollocation, default solver, flat-output guess) against the same
+The project's default path (:func:`solve_trajectory`: the vectorised
+Hermite-Simpson transcription of :mod:`drake_quad.planning.vectorised`,
+default solver, flat-output guess), Drake's DirectCollocation and the
+vectorised path from the straight-line guess, against the same
 Hermite-Simpson transcription written by hand in CasADi + IPOPT (exact
 Hessian, MUMPS) from the straight-line guess. Both use Drake's
 DirectCollocation conventions (compressed Hermite-Simpson, first-order-hold
@@ -131,35 +133,69 @@ def casadi_hermite_simpson(problem: TrajectoryProblem,
             "build_time": build}
 
 
-def bench_rows(quick: bool) -> list[dict]:
-    """Project default vs CasADi, same problem, one run each."""
-    p = benchmark_problem()
-    rows = []
+def _timed(**kwargs):
+    """(wall time of build + solve, result or the error's text)."""
     t0 = time.perf_counter()
-    r = solve_trajectory(p, solver=DEFAULT_SOLVER, initial_guess="flat")
-    project = time.perf_counter() - t0
     try:
-        c = casadi_hermite_simpson(p)
+        r = solve_trajectory(benchmark_problem(), **kwargs)
+    except Exception as e:  # noqa: BLE001 (reported, not hidden)
+        return time.perf_counter() - t0, f"failed: {str(e)[:120]}"
+    return time.perf_counter() - t0, r
+
+
+def _note(r, casadi_cost=None) -> str:
+    if isinstance(r, str):
+        return r
+    note = (f"cost {r.cost:.6f}, T {r.final_time:.4f} s, build "
+            f"{r.build_time:.3f} s, solve {r.solve_time:.3f} s")
+    if r.timing:
+        cb = r.timing["callbacks"]
+        note += (f" (Python callbacks {cb:.3f} s over "
+                 f"{r.timing['evaluations']} evaluations, cache "
+                 f"{r.timing['cache_hits']}/{r.timing['cache_misses']} "
+                 f"hit/miss; solver + linear algebra + pydrake AutoDiff "
+                 f"conversion {r.solve_time - cb:.3f} s)")
+    if casadi_cost is not None:
+        note += (f", cost rel. diff vs CasADi "
+                 f"{abs(r.cost - casadi_cost) / abs(casadi_cost):.1e}")
+    return note
+
+
+def bench_rows(quick: bool) -> list[dict]:
+    """Project default vs CasADi, same problem, one run each (the project
+    default first, in a fresh process it includes generating the
+    vectorised dynamics code)."""
+    rows = []
+    project, r = _timed(solver=DEFAULT_SOLVER)
+    others = []
+    if not quick:
+        for label, kw in (
+                ("vectorised ipopt, straight-line guess",
+                 dict(solver="ipopt", initial_guess="straight_line",
+                      transcription="vectorised")),
+                ("Drake DirectCollocation ipopt, straight-line guess",
+                 dict(solver="ipopt", initial_guess="straight_line",
+                      transcription="drake")),
+                ("Drake DirectCollocation ipopt, flat guess",
+                 dict(solver="ipopt", initial_guess="flat",
+                      transcription="drake")),
+                ("vectorised snopt, straight-line guess",
+                 dict(solver="snopt", initial_guess="straight_line",
+                      transcription="vectorised"))):
+            others.append((label, *_timed(**kw)))
+    try:
+        c = casadi_hermite_simpson(benchmark_problem())
     except ImportError:
         c = None
+    cc = None if c is None else c["cost"]
     rows.append({"name": "trajopt 12-state 51-knot free-time: project "
-                 f"default ({DEFAULT_SOLVER}, flat guess), build+solve",
-                 "value": project, "unit": "s", "target": None,
-                 "note": f"cost {r.cost:.6f}, T {r.final_time:.4f} s, "
-                 f"solve {r.solve_time:.3f} s"})
-    if not quick:
-        for solver, guess in (("snopt", "flat"), ("ipopt", "straight_line"),
-                              ("snopt", "straight_line")):
-            try:
-                t0 = time.perf_counter()
-                rr = solve_trajectory(p, solver=solver, initial_guess=guess)
-                note = f"cost {rr.cost:.6f}, T {rr.final_time:.4f} s"
-            except Exception as e:  # noqa: BLE001 (reported, not hidden)
-                note = f"failed: {str(e)[:120]}"
-            rows.append({"name": f"trajopt same problem: Drake DirectColloca"
-                         f"tion {solver}, {guess} guess",
-                         "value": time.perf_counter() - t0, "unit": "s",
-                         "target": None, "note": note})
+                 f"default (vectorised HS, {DEFAULT_SOLVER}, flat guess), "
+                 "build+solve", "value": project, "unit": "s",
+                 "target": None, "note": _note(r, cc)})
+    for label, t, rr in others:
+        rows.append({"name": f"trajopt same problem: {label}, build+solve",
+                     "value": t, "unit": "s", "target": None,
+                     "note": _note(rr, cc)})
     if c is None:
         rows.append({"name": "trajopt CasADi reference", "value": float("nan"),
                      "unit": "s", "target": None,
@@ -170,12 +206,20 @@ def bench_rows(quick: bool) -> list[dict]:
                  "IPOPT (exact Hessian), straight-line guess, build+solve",
                  "value": total, "unit": "s", "target": None,
                  "note": f"{c['status']}, {c['iterations']} it, cost "
-                 f"{c['cost']:.6f}, T {c['final_time']:.4f} s, solve "
-                 f"{c['solve_time']:.3f} s"})
-    rows.append({"name": "trajopt time ratio project/CasADi",
+                 f"{c['cost']:.6f}, T {c['final_time']:.4f} s, build "
+                 f"{c['build_time']:.3f} s, solve {c['solve_time']:.3f} s"})
+    rows.append({"name": "trajopt time ratio project default/CasADi",
                  "value": project / total, "unit": "-", "target": "<= 1.0",
-                 "note": "build+solve both sides"})
-    rows.append({"name": "trajopt cost relative difference project vs CasADi",
-                 "value": abs(r.cost - c["cost"]) / abs(c["cost"]),
-                 "unit": "-", "target": "<= 1e-3", "note": ""})
+                 "note": f"build+solve both sides: {project:.3f} s vs "
+                 f"{total:.3f} s"})
+    for label, t, rr in others:
+        if label.startswith("Drake") and not isinstance(rr, str):
+            rows.append({"name": f"trajopt time ratio {label}/CasADi",
+                         "value": t / total, "unit": "-", "target": None,
+                         "note": "for comparison"})
+    if not isinstance(r, str):
+        rows.append({"name": "trajopt cost relative difference project "
+                     "default vs CasADi",
+                     "value": abs(r.cost - c["cost"]) / abs(c["cost"]),
+                     "unit": "-", "target": "<= 1e-3", "note": ""})
     return rows

@@ -67,6 +67,11 @@ class TrajectoryResult:
     final_time: float           # [s]
     solve_time: float           # [s] wall time of Solve()
     build_time: float           # [s] wall time to build the program + guess
+    # Where the solve time went (vectorised transcription): "evaluations"
+    # (cost/constraint calls), "callbacks" [s] (Python time inside them;
+    # the rest of solve_time is the solver, its linear algebra and pydrake's
+    # AutoDiff conversions), "cache_hits", "cache_misses".
+    timing: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return {
@@ -525,4 +530,7 @@ def _solve_vectorised(problem, config, solver, initial_guess, solver_options,
         knot_times=times, knot_states=X, knot_inputs=U,
         solver=solver, status=status, iterations=None,
         cost=float(result.get_optimal_cost()), final_time=float(times[-1]),
-        solve_time=solve_time, build_time=build_time)
+        solve_time=solve_time, build_time=build_time,
+        timing={"evaluations": cost.calls,
+                "callbacks": cache.callback_time + cost.callback_time,
+                "cache_hits": cache.hits, "cache_misses": cache.misses})

@@ -22,6 +22,8 @@ numpy. Chunks of a few segments balance the two (see ``CHUNK``).
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from pydrake.autodiffutils import (ExtractGradient, ExtractValue,
                                    InitializeAutoDiff)
@@ -217,6 +219,8 @@ class TrapezoidCost:
     def __init__(self, num_knots: int):
         self.w = np.ones(num_knots)
         self.w[[0, -1]] = 0.5
+        self.calls = 0
+        self.callback_time = 0.0    # [s]
 
     def value_and_gradient(self, z):
         h, U = z[0], z[1:].reshape(-1, NU).T
@@ -225,10 +229,16 @@ class TrapezoidCost:
         return h * (self.w @ g), grad
 
     def __call__(self, z):
-        if z.dtype == object:
-            v, g = self.value_and_gradient(ExtractValue(z).ravel())
-            return InitializeAutoDiff([v], g[None, :] @ ExtractGradient(z))[0, 0]
-        return self.value_and_gradient(z)[0]
+        t0 = time.perf_counter()
+        self.calls += 1
+        try:
+            if z.dtype == object:
+                v, g = self.value_and_gradient(ExtractValue(z).ravel())
+                return InitializeAutoDiff(
+                    [v], g[None, :] @ ExtractGradient(z))[0, 0]
+            return self.value_and_gradient(z)[0]
+        finally:
+            self.callback_time += time.perf_counter() - t0
 
 
 class DefectCache:
@@ -248,8 +258,14 @@ class DefectCache:
         self.N, self.fj = num_knots, fj
         self.key = None
         self.hits = self.misses = 0
+        self.callback_time = 0.0    # [s] wall time inside the callbacks
 
     def update(self, z):
+        t0 = time.perf_counter()
+        self._update(z)
+        self.callback_time += time.perf_counter() - t0
+
+    def _update(self, z):
         # A copy: the solver's buffer is reused after the callback returns.
         z = np.array(z, dtype=float)
         h = z[0]
@@ -296,6 +312,13 @@ class CachedChunkDefect(ChunkDefect):
         return D.ravel(), J
 
     def __call__(self, z):
+        t0 = time.perf_counter()
+        try:
+            return self._call(z)
+        finally:
+            self.cache.callback_time += time.perf_counter() - t0
+
+    def _call(self, z):
         if z.dtype == object:
             G = ExtractGradient(z)
             v, J = self.value_and_jacobian(ExtractValue(z).ravel())
