@@ -179,9 +179,9 @@ def bench_rows(quick: bool) -> list[dict]:
                 ("Drake DirectCollocation ipopt, flat guess",
                  dict(solver="ipopt", initial_guess="flat",
                       transcription="drake")),
-                ("vectorised snopt, straight-line guess",
+                ("Drake DirectCollocation snopt, straight-line guess",
                  dict(solver="snopt", initial_guess="straight_line",
-                      transcription="vectorised"))):
+                      transcription="drake"))):
             others.append((label, *_timed(**kw)))
     try:
         c = casadi_hermite_simpson(benchmark_problem())

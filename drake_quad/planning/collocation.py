@@ -322,7 +322,7 @@ def solve_trajectory(problem: TrajectoryProblem, *,
         "vectorised" (Plant A only: the same Hermite-Simpson NLP with the
         defects evaluated for all segments at once with an exact analytic
         Jacobian, :mod:`drake_quad.planning.vectorised`) or "auto"
-        (default: "vectorised" for Plant A, "drake" for the channels).
+        (default: "vectorised" for Plant A with IPOPT, else "drake").
     Raises:
       ValueError: bad arguments, before any work.
       TrajectoryOptimizationError: the solver did not succeed.
@@ -347,8 +347,13 @@ def solve_trajectory(problem: TrajectoryProblem, *,
         raise ValueError("transcription = 'vectorised' needs model = "
                          "'plant_a'; use 'drake' for the channels")
     if transcription == "auto":
+        # SNOPT on the vectorised program needs many more major iterations
+        # than on DirectCollocation's (measured: 3583 evaluations against
+        # DirectCollocation's 0.3 s on a 10-segment hop), so "auto" keeps
+        # it on DirectCollocation.
         transcription = ("vectorised" if problem.model == "plant_a"
-                         and dynamics == "symbolic" else "drake")
+                         and dynamics == "symbolic" and solver == "ipopt"
+                         else "drake")
     t_build = time.perf_counter()
     if transcription == "vectorised":
         return _solve_vectorised(problem, config, solver, initial_guess,

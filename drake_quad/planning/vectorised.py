@@ -296,6 +296,7 @@ class CachedChunkDefect(ChunkDefect):
     def __init__(self, a, b, fj, cache: DefectCache):
         super().__init__(a, b, fj)
         self.cache = cache
+        self._last = None           # (values, defects, Jacobian)
 
     def value_and_jacobian(self, z):
         z = np.asarray(z, float)
@@ -318,15 +319,25 @@ class CachedChunkDefect(ChunkDefect):
         finally:
             self.cache.callback_time += time.perf_counter() - t0
 
+    def _memo(self, zv):
+        # IPOPT (through Drake) asks twice per iterate, values (double) then
+        # the Jacobian (AutoDiff): the second call reuses the first's work.
+        if self._last is not None and np.array_equal(zv, self._last[0]):
+            self.cache.hits += 1
+            return self._last[1], self._last[2]
+        v, J = self.value_and_jacobian(zv)
+        self._last = (np.array(zv, float), v, J)
+        return v, J
+
     def _call(self, z):
         if z.dtype == object:
+            v, J = self._memo(ExtractValue(z).ravel())
             G = ExtractGradient(z)
-            v, J = self.value_and_jacobian(ExtractValue(z).ravel())
             if G.shape[0] != G.shape[1] or not np.array_equal(
                     G, np.eye(G.shape[0])):
                 J = J @ G
             return InitializeAutoDiff(v, J).ravel()
-        return self.value_and_jacobian(z)[0]
+        return self._memo(np.asarray(z, float))[0]
 
 
 class KnotProgram:
