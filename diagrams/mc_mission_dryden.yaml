@@ -11,6 +11,9 @@ mission: short
 n: 100
 seed: 2029
 workers: 2
+# RK3 with error control: the mission's fixed 10 ms RK2 step is unstable in
+# hard skid contact (rough touchdowns in turbulence), see MonteCarloConfig.
+mission_integrator: rk3_error_controlled
 capsule_x: [1.5, 2.5]
 capsule_y: [1.0, 2.0]
 position_error_max: 1.5

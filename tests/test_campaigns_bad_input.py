@@ -50,7 +50,7 @@ def _set(d, path, value):
     return d
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, database=None)
 @given(path=st.sampled_from(MC_NUMERIC), value=JUNK)
 def test_montecarlo_numeric_fields_reject_junk_by_name(path, value):
     assume(not (value is None and path[-1] in OPTIONAL))
@@ -59,7 +59,7 @@ def test_montecarlo_numeric_fields_reject_junk_by_name(path, value):
     assert path[-1] in str(e.value)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, database=None)
 @given(path=st.sampled_from(TUNE_NUMERIC), value=JUNK)
 def test_tuning_numeric_fields_reject_junk_by_name(path, value):
     assume(not (value is None and path[-1] in OPTIONAL))
@@ -68,7 +68,7 @@ def test_tuning_numeric_fields_reject_junk_by_name(path, value):
     assert path[-1] in str(e.value) or path[-2] in str(e.value)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=80, deadline=None, database=None)
 @given(path=st.sampled_from(MC_NUMERIC + [("kind",), ("wind", "sinusoid"),
                                           ("rotor_limit",), ("capsule_x",)]),
        value=ANY)
@@ -79,7 +79,7 @@ def test_montecarlo_any_value_is_accepted_or_a_value_error(path, value):
         pass  # anything else (TypeError, KeyError, ...) fails the test
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=80, deadline=None, database=None)
 @given(path=st.sampled_from(TUNE_NUMERIC + [("problem",), ("gains",),
                                             ("step",), ("effort", "upper")]),
        value=ANY)
@@ -90,7 +90,7 @@ def test_tuning_any_value_is_accepted_or_a_value_error(path, value):
         pass
 
 
-@settings(max_examples=25, deadline=None,
+@settings(max_examples=25, deadline=None, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(command=st.sampled_from(["montecarlo", "tune"]),
        path_value=st.one_of(

@@ -167,6 +167,15 @@ class MonteCarloConfig:
     mission: str = "short"
     # Faults kind: the fault scenarios to run (names of FAULTS; empty: all).
     faults: tuple = ()
+    # Mission/faults kinds: "scenario" keeps the mission scenario's
+    # integrator (fixed-step RK2 at 10 ms); "rk3_error_controlled" uses RK3
+    # with error control (accuracy 1e-3, steps <= 10 ms). The fixed 10 ms
+    # step is unstable in hard skid contact (the contact's tilt/lateral
+    # damping scales with the normal load, h * 2 w_tilt * load > 2 at
+    # load > 3.3): rough touchdowns in turbulence then blow up, which the
+    # guard reports as diverged_velocity; the error-controlled run of the
+    # same sample does not.
+    mission_integrator: str = "scenario"
 
     def __post_init__(self):
         o = "montecarlo"
@@ -202,6 +211,8 @@ class MonteCarloConfig:
         check_number(o, "crash_speed", self.crash_speed, 0.1, 20.0)
         check_number(o, "time_step", self.time_step, 1e-4, 0.01)
         check_choice(o, "mission", self.mission, ("short", "default"))
+        check_choice(o, "mission_integrator", self.mission_integrator,
+                     ("scenario", "rk3_error_controlled"))
         for i, f in enumerate(self.faults):
             check_choice(o, f"faults[{i}]", f, sorted(FAULTS))
         if self.landing_start >= self.duration:
@@ -509,6 +520,11 @@ def mission_scenario_for(config: MonteCarloConfig, sample: dict | None,
         MissionScenario, NoiseSection, WindSection, short_scenario)
     base = short_scenario() if config.mission == "short" else MissionScenario()
     kw = dict(meshcat_period=0.0, save_frames=False)
+    if config.mission_integrator == "rk3_error_controlled":
+        from pydrake.systems.analysis import SimulatorConfig
+        kw["simulator"] = SimulatorConfig(
+            integration_scheme="runge_kutta3", max_step_size=0.01,
+            use_error_control=True, accuracy=1e-3)
     w = config.wind
     if w.sinusoid:
         kw["wind"] = WindSection(alpha=list(w.alpha), beta=list(w.beta),
@@ -968,7 +984,12 @@ def summary_markdown(summary: dict) -> str:
         f"max {le['max']:.4f} (zone of reach {summary['zone_radius']} m)",
         f"- touchdown speed [m/s]: P50 {ts['p50']:.3f}, P95 {ts['p95']:.3f},"
         f" max {ts['max']:.3f}",
-        f"- release error: {'n/a (no deployment in this kind)' if summary['release_error']['count'] == 0 else summary['release_error']}",
+        ("- release error [m]: n/a (no deployment in this kind)"
+         if summary["release_error"]["count"] == 0 else
+         f"- release error [m] (capsule impact point vs survey point): "
+         f"P50 {summary['release_error']['p50']:.4f}, P95 "
+         f"{summary['release_error']['p95']:.4f}, max "
+         f"{summary['release_error']['max']:.4f}"),
         f"- failed seeds (replay with --replay SEED): "
         f"{summary['failed_seeds'][:20]}", ""]
     for f in summary.get("faults", []):
