@@ -46,6 +46,7 @@ import dataclasses
 import json
 import math
 import pathlib
+import re
 import time
 from dataclasses import dataclass, field
 
@@ -658,6 +659,17 @@ def mission_row(config: MonteCarloConfig, run, guard, sample: dict) -> dict:
     for k in ("landing_error", "release_error"):
         if row[k] is None:
             row[k] = math.nan
+    touches = [e for e in rep.get("events", []) if e.get("kind") == "touchdown"]
+    impact = cap.get("impact_point")
+    if impact is None and not run.scenario.deploy and \
+            run.scenario.faults.ground_capsules:
+        impact = run.scenario.faults.ground_capsules[0]
+    if touches and impact is not None:
+        ts, xs = run.logs["logger_state"]
+        t = touches[-1]["t"]
+        row["landing_dx"] = float(np.interp(t, ts, xs[:, 8]) - impact[0])
+        row["landing_dy"] = float(np.interp(t, ts, xs[:, 10]) - impact[1])
+        row["touchdown_time"] = float(t)
     if guard.cause is not None:
         row.update(outcome="crash", failure_reason=guard.cause,
                    fault_time=guard.fault_time)
@@ -864,6 +876,8 @@ def summarize(config: MonteCarloConfig, rows: list[dict]) -> dict:
     for r in rows:
         reason = r.get("failure_reason") or r.get("failure")
         if reason:
+            # Group by kind: sample-specific numbers become '#'.
+            reason = re.sub(r"-?\d+\.\d+", "#", str(reason))
             reasons[reason] = reasons.get(reason, 0) + 1
     success = sum(o == "success" for o in outcomes)
     crashes = sum(o == "crash" for o in outcomes)
