@@ -1,7 +1,8 @@
 """Trajectory optimisation (thesis Section 4.4, results Section 6.5).
 
-Hermite-Simpson direct collocation with Drake's DirectCollocation on Plant A
-and on its altitude/roll/pitch/yaw channels, IPOPT or SNOPT, keep-out
+Hermite-Simpson direct collocation (Drake's DirectCollocation, or for Plant A
+the same NLP with vectorised defects and an exact Jacobian) on Plant A and
+on its altitude/roll/pitch/yaw channels, IPOPT or SNOPT, keep-out
 obstacles, re-planning, and tracking diagrams (open and closed loop).
 """
 

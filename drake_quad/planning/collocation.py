@@ -10,6 +10,13 @@ every path solves the same NLP). The segments have equal length (the
 thesis's 50 equal segments); with a free final time that length is a
 decision variable bounded by ``duration_bounds / num_segments``.
 
+Two transcriptions of that same NLP: ``transcription="drake"`` is
+DirectCollocation; ``"vectorised"`` (:mod:`drake_quad.planning.vectorised`,
+the default for Plant A with IPOPT) writes the defects on a
+MathematicalProgram with generated numpy dynamics and an exact analytic
+Jacobian, evaluated a few segments per call instead of through AutoDiff of
+the system at every segment.
+
 Entry point: :func:`solve_trajectory`. A failed solve raises
 :class:`TrajectoryOptimizationError`; a result is only returned for a
 solution the solver reports as optimal.
@@ -229,13 +236,10 @@ def _add_constraints(dc, prog, problem, config, x_guess_knots):
     w2 *= problem.rotor_limit_fraction
     if problem.model == "plant_a":
         # Rotor limits through the mixer (Eq 3.7): 0 <= M^-1 U <= W_max^2.
-        # One two-sided row per rotor and knot (half the rows of separate
-        # >= and <= constraints in the solver's KKT system).
-        for k in range(N):
-            b = prog.AddLinearConstraint(Minv, np.zeros(4), np.full(4, w2),
-                                         dc.input(k))
-            b.evaluator().set_description(
-                f"rotor speed in [0, max] (knot {k})")
+        name(dc.AddConstraintToAllKnotPoints(ge(Minv @ u, 0.0)),
+             "rotor speed >= 0")
+        name(dc.AddConstraintToAllKnotPoints(le(Minv @ u, w2)),
+             "rotor speed <= max")
         name(dc.AddConstraintToAllKnotPoints(x[6] >= problem.min_altitude),
              "altitude >= min_altitude")
         for i in (0, 2):
@@ -347,10 +351,10 @@ def solve_trajectory(problem: TrajectoryProblem, *,
         raise ValueError("transcription = 'vectorised' needs model = "
                          "'plant_a'; use 'drake' for the channels")
     if transcription == "auto":
-        # SNOPT on the vectorised program needs many more major iterations
-        # than on DirectCollocation's (measured: 3583 evaluations against
-        # DirectCollocation's 0.3 s on a 10-segment hop), so "auto" keeps
-        # it on DirectCollocation.
+        # SNOPT on the vectorised program is fragile: 265 evaluations and
+        # 4.3 s on the 51-knot benchmark (DirectCollocation 6.3 s) but 3197
+        # evaluations and 4.9 s on a 10-segment hop (DirectCollocation
+        # 0.2 s), so "auto" keeps SNOPT on DirectCollocation.
         transcription = ("vectorised" if problem.model == "plant_a"
                          and dynamics == "symbolic" and solver == "ipopt"
                          else "drake")
