@@ -52,6 +52,10 @@ def _safe_call(fn: Callable, payload: dict) -> dict:
 
 
 def _mp_context():
+    # One core per worker: BLAS thread pools are sized when numpy loads,
+    # which happens in the fork server (preload), so set it before it starts.
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
