@@ -52,6 +52,24 @@ def test_bad_scenario_exits_2_and_writes_nothing(tmp_path, capsys):
     assert rc == 2 and not out.exists()
 
 
+def test_diverged_run_exits_3_with_the_named_cause(tmp_path, capsys):
+    # A 60 m/s^2 gale on the x row (inside WindParams' range) blows the
+    # vehicle away: the guard stops the run with a named cause, the outputs
+    # up to then are written and the exit code says "run failed", not
+    # "bad input".
+    out = tmp_path / "gale"
+    rc = main(["simulate", str(diagrams_dir() / "adrc_plant_b_wind.yaml"),
+               "--out", str(out), "--scenario_text",
+               "{duration: 10.0, wind: {alpha: [0, 0, 0, 0, 60, 0], "
+               "beta: [0, 0, 0, 0, 0, 0], frequency: 2.0}}"])
+    assert rc == 3
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["run"]["fault"] in ("diverged_position", "diverged_velocity",
+                                 "diverged_attitude")
+    assert 0 < m["run"]["fault_time"] < 10.0
+    assert m["run"]["fault"] in capsys.readouterr().err
+
+
 def test_list_names_every_scenario():
     r = subprocess.run(
         [sys.executable, "-c",

@@ -12,7 +12,7 @@ from drake_quad.mission.modes import Mode
 from drake_quad.mission.run import (
     mission_report, simulate_mission, write_mission_outputs)
 from drake_quad.mission.scenario import (
-    FaultSection, MissionScenario, load_mission, short_scenario)
+    FaultSection, MissionScenario, WindSection, load_mission, short_scenario)
 
 
 def _modes(report):
@@ -220,3 +220,18 @@ def test_bad_input_names_the_field_before_any_output(tmp_path):
               "cruise_altitude", "controller_rate", "camera_rate"):
         assert getattr(shipped, f) == getattr(default, f), f
     assert len(load_mission("diagrams/mission_spread.yaml").survey_points) == 4
+
+
+def test_fly_away_stops_with_a_named_numerical_fault():
+    # A 10 m/s^2 gale on the x row: more than the 20 deg tilt limit can
+    # hold (g tan 20 deg = 3.6 m/s^2), so the vehicle is blown away; the
+    # guard stops the run and mission.json names the cause.
+    sc = short_scenario(wind=WindSection(alpha=[0, 0, 0, 0, 10.0, 0],
+                                         beta=[0.0] * 6))
+    run = simulate_mission(sc, capture_frames=False)
+    rep = mission_report(run)
+    assert run.fault in ("diverged_position", "diverged_velocity",
+                         "diverged_attitude")
+    assert not rep["success"] and "numerical fault" in rep["reason"]
+    assert rep["numerical_fault"]["cause"] == run.fault
+    assert run.final_time < sc.duration

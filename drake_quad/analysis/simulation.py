@@ -9,6 +9,7 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram
 
+from drake_quad.analysis.guard import SimulationGuard, advance_guarded
 from drake_quad.analysis.logging import SimulationLog, log_from_diagram
 from drake_quad.scenario import scenario as sc
 
@@ -19,6 +20,11 @@ class RunResult:
     log: SimulationLog
     # [s] wall-clock time of AdvanceTo.
     wall_time: float
+    # None, or the named numerical fault that stopped the run early
+    # (drake_quad.analysis.guard: non_finite_state, diverged_*, ...).
+    fault: str | None = None
+    # [s] when the fault stopped the run.
+    fault_time: float | None = None
 
 
 def run_scenario(scenario: sc.Scenario, *, controller_factory=None
@@ -44,10 +50,18 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None
     if init is not None:  # ESOs start at the initial state
         init(context, x0)
     simulator.Initialize()
+    plant_context = plant.GetMyContextFromRoot(context)
+    guard = SimulationGuard(
+        state_of=lambda c: plant_context.get_continuous_state_vector()
+        .CopyToVector())
     start = time.perf_counter()
-    simulator.AdvanceTo(scenario.duration)
+    fault = advance_guarded(simulator, guard, scenario.duration)
     wall = time.perf_counter() - start
     log = log_from_diagram(diagram, context)
+    simulated = context.get_time()
     log.meta.update(duration=scenario.duration, wall_time=wall,
-                    realtime_factor=scenario.duration / max(wall, 1e-9))
-    return RunResult(diagram=diagram, log=log, wall_time=wall)
+                    simulated=simulated, fault=fault,
+                    fault_time=guard.fault_time,
+                    realtime_factor=simulated / max(wall, 1e-9))
+    return RunResult(diagram=diagram, log=log, wall_time=wall, fault=fault,
+                     fault_time=guard.fault_time)

@@ -69,7 +69,9 @@ def simulate_to(scenario, out_dir: pathlib.Path, *, name: str,
     metrics["run"] = {"scenario": name, "section": scenario.section,
                       "duration": scenario.duration,
                       "wall_time": result.wall_time,
-                      "realtime_factor": log.meta["realtime_factor"]}
+                      "realtime_factor": log.meta["realtime_factor"],
+                      "fault": result.fault,
+                      "fault_time": result.fault_time}
     out_dir.mkdir(parents=True, exist_ok=True)
     log.save_npz(out_dir / "log.npz")
     log.save_csv(out_dir / "log.csv")
@@ -103,4 +105,10 @@ def run(args) -> int:
         print(f"  {c:5s} rise {m['rise_time']}  settle {m['settling_time']}"
               f"  overshoot% {m['overshoot_percent']}  "
               f"sse {m['steady_state_error']:.4g}", file=sys.stdout)
+    if metrics["run"]["fault"] is not None:
+        # The run went wrong, not the input: exit code 3 (bad input is 2).
+        print(f"drake-quad simulate: run stopped: {metrics['run']['fault']} "
+              f"at t = {metrics['run']['fault_time']:.3f} s (outputs up to "
+              f"then are in {out})", file=sys.stderr)
+        return 3
     return 0

@@ -22,6 +22,7 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
+from drake_quad.analysis.guard import SimulationGuard
 from drake_quad.analysis.metrics import json_safe
 from drake_quad.mission.capsule import CapsuleStatus
 from drake_quad.mission.diagram import (
@@ -46,6 +47,10 @@ class MissionRun:
     wall_time: float
     frames: list               # (t, label, rgb uint8 (H, W, 3))
     meshcat_html: str | None
+    # The named numerical fault that stopped the run (analysis.guard), or
+    # None; and when [s].
+    fault: str | None = None
+    fault_time: float | None = None
 
 
 def simulate_mission(scenario: MissionScenario | None = None, *,
@@ -81,8 +86,18 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         img = image_port.Eval(context).data[:, :, :3].copy()
         frames.append((t, label, img))
 
+    plant_ctx = diagram.GetSubsystemByName("plant").GetMyContextFromRoot(
+        context)
+    guard = SimulationGuard(
+        state_of=lambda c: plant_ctx.get_continuous_state_vector()
+        .CopyToVector())
+
     def monitor(root_context):
         t = root_context.get_time()
+        cause = guard.check(guard._state_of(root_context).tolist())
+        if cause is not None:  # NaN/Inf or a fly-away: stop, named
+            guard.cause, guard.fault_time = cause, t
+            return EventStatus.ReachedTermination(diagram, cause)
         mode = Mode(supervisor.supervisor_state(sup_ctx).mode)
         if bar is not None and t - last_bar[0] >= 1.0:
             bar.update(int(t - last_bar[0]))
@@ -118,7 +133,12 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
             v.StartRecording(set_transforms_while_recording=False)
     start = time.perf_counter()
     simulator.Initialize()
-    simulator.AdvanceTo(scenario.duration)
+    try:
+        simulator.AdvanceTo(scenario.duration)
+    except RuntimeError as e:  # the integrator gave up: recorded, named
+        guard.cause = guard.cause or \
+            f"simulator_error: {str(e).splitlines()[0][:200]}"
+        guard.fault_time = context.get_time()
     wall = time.perf_counter() - start
     if bar is not None:
         bar.update(max(0, round(context.get_time()) - int(last_bar[0])))
@@ -141,7 +161,8 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
             logs[name] = (log.sample_times().copy(), log.data().T.copy())
     return MissionRun(scenario=scenario, diagram=diagram, context=context,
                       logs=logs, final_time=context.get_time(),
-                      wall_time=wall, frames=frames, meshcat_html=html)
+                      wall_time=wall, frames=frames, meshcat_html=html,
+                      fault=guard.cause, fault_time=guard.fault_time)
 
 
 def _interp_state(logs, t):
@@ -243,6 +264,9 @@ def mission_report(run: MissionRun) -> dict:
     camera_on = float(np.sum(cam[:-1, 0] * np.diff(tc))) if len(tc) > 1 else 0.0
 
     reasons = []
+    if run.fault is not None:
+        reasons.append(f"numerical fault: {run.fault} at t = "
+                       f"{run.fault_time:.2f} s")
     if final_mode == Mode.ABORTED:
         reasons.append(f"aborted: {state.abort_reason}")
     elif final_mode != Mode.DONE:
@@ -282,6 +306,8 @@ def mission_report(run: MissionRun) -> dict:
         description=sc.description, seed=sc.seed,
         success=success, reason=None if success else "; ".join(reasons),
         final_mode=final_mode.name, mission_time=run.final_time,
+        numerical_fault=(None if run.fault is None else
+                         dict(cause=run.fault, t=run.fault_time)),
         plan=dict(base=list(sc.base), order=plan_info["order"],
                   tour_length=plan_info["tour_length"],
                   sortie_distance=plan_info["sortie_distance"],
