@@ -9,6 +9,9 @@ mission: short
 n: 100
 seed: 2028
 workers: 2
+# RK3 with error control (the mission's fixed 10 ms RK2 step blows up in hard
+# skid contact: 51/300 diverged_velocity/below_ground with it, see report).
+mission_integrator: rk3_error_controlled
 capsule_x: [1.5, 2.5]
 capsule_y: [1.0, 2.0]
 position_error_max: 1.5
