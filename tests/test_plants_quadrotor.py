@@ -473,3 +473,30 @@ def test_plant_b_grid_against_independent_model():
                                         attached),
                     rtol=1e-9, atol=1e-9,
                     err_msg=f"z={z} attached={attached}")
+
+
+def test_hard_touchdown_is_stable_with_10ms_explicit_steps():
+    """A 4 m drop with the rotors off under fixed-step RK2 at 10 ms (the
+    mission's integrator): the capped skid friction/levelling keeps the
+    contact integrable; the vehicle ends at rest on its skids, level."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, SimulatorConfig
+    cfg = PlantConfig(model="B")
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(QuadrotorPlant(cfg))
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
+    builder.Connect(zero.get_output_port(), plant.get_input_port(0))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(SimulatorConfig(
+        integration_scheme="runge_kutta2", max_step_size=0.01,
+        use_error_control=False), simulator)
+    context = simulator.get_mutable_context()
+    x0 = hover_state(4.0)
+    x0[[0, 2, 9, 11]] = 0.15, -0.1, 1.5, -1.0  # tilted, sliding
+    context.SetContinuousState(x0)
+    simulator.AdvanceTo(4.0)
+    x = context.get_continuous_state_vector().CopyToVector()
+    assert np.all(np.isfinite(x))
+    assert x[6] == pytest.approx(0.15 - 9.81 / 60.0 ** 2, abs=2e-3)
+    assert np.abs(x[[0, 2]]).max() < 1e-3
+    assert np.abs(x[[1, 3, 7, 9, 11]]).max() < 1e-2

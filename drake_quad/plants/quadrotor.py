@@ -62,6 +62,11 @@ _P_NAMES = (
 P = {name: i for i, name in enumerate(_P_NAMES)}
 
 
+# [-] normal load (in weights) beyond which the skids' friction and levelling
+# terms stop growing (see quadrotor_dynamics).
+LOAD_CAP = 2.0
+
+
 @dataclass(frozen=True, kw_only=True)
 class GroundParams:
     """The ground under the skids: a stiff, critically damped unilateral
@@ -278,6 +283,11 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
             pen, sm.relu(m * w_g * w_g * pen - 2.0 * m * w_g * dz), 0.0 * pen)
         load = normal / (m * g)  # 1 when resting with the full weight
         a_z = a_z + normal / m
+        # Friction and the skids' levelling moment follow the load, capped
+        # at twice the weight: a hard touchdown's impulse would otherwise
+        # make these terms stiff enough (rate ~ load x 60 /s) to destabilise
+        # a 10 ms explicit step.
+        load = load - sm.relu(load - LOAD_CAP)
         a_x = a_x - load * c_lat * dx
         a_y = a_y - load * c_lat * dy
         a_phi = a_phi - load * (w_t * w_t * phi + 2.0 * w_t * dphi)
