@@ -80,17 +80,15 @@ def test_composite_wind_sums_its_parts():
                                rtol=1e-9)
 
 
-def test_mission_variant_substitutes_and_restores_the_factories():
+def test_mission_variant_hooks_build_the_variant():
     import drake_quad.mission.diagram as md
     from drake_quad.campaigns import montecarlo as mc
-    before = (md.SinusoidalWind, md.RotorMixer, md.CapsuleVision)
     scenario = mc.mission_scenario_for(
         mc.montecarlo_from_dict({"kind": "mission"}), None)
-    with mission_variant(dryden=DrydenParams(), gust=DiscreteGust(start=5),
-                         rotor_limits=(500, 700, 700, 700),
-                         camera_blackout=(10.0, 12.0)):
-        d = md.MakeMissionDiagram(scenario)
-    assert (md.SinusoidalWind, md.RotorMixer, md.CapsuleVision) == before
+    assert mission_variant() == {}
+    d = md.MakeMissionDiagram(scenario, **mission_variant(
+        dryden=DrydenParams(), gust=DiscreteGust(start=5),
+        rotor_limits=(500, 700, 700, 700), camera_blackout=(10.0, 12.0)))
     assert isinstance(d.GetSubsystemByName("wind"), CompositeWind)
     assert d.GetSubsystemByName("wind").dryden is not None
     assert d.GetSubsystemByName("mixer").limits == (500, 700, 700, 700)

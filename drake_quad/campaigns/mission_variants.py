@@ -2,12 +2,11 @@
 
 ``MakeMissionDiagram(scenario)`` (drake_quad.mission.diagram) builds its wind
 (Eq 3.26 only), its rotor mixer (one speed limit for all rotors) and its
-CapsuleVision (enabled by the supervisor) itself. The campaigns need Dryden
-turbulence, a discrete gust, per-rotor limits and a blind camera in that
-same diagram. Until MakeMissionDiagram accepts them as arguments (asked of
-the mission's owner), :func:`mission_variant` substitutes the three factories
-MakeMissionDiagram looks up in its own module for the duration of a
-``with`` block, in the worker process that builds the diagram:
+CapsuleVision (enabled by the supervisor) through three factory hooks. The
+campaigns need Dryden turbulence, a discrete gust, per-rotor limits and a
+blind camera in that same diagram: :func:`mission_variant` returns the
+hooks' keyword arguments for MakeMissionDiagram, in the worker process that
+builds the diagram:
 
 - ``SinusoidalWind(params=...)`` -> the same sinusoid plus Dryden turbulence
   and/or a 1-cosine gust, summed, on the same ``wind`` output;
@@ -15,10 +14,9 @@ MakeMissionDiagram looks up in its own module for the duration of a
 - ``CapsuleVision.AddToBuilder(...)`` -> the same, with its ``enabled``
   input gated off during a time window (:class:`CameraBlackout`).
 
-The substitution is undone on exit; a test checks that the built diagram
-holds the substituted systems, so a change of MakeMissionDiagram that
-bypasses the factories fails loudly rather than silently running without the
-fault. Caveat: MakeMissionDiagram wires the wind output to the backstepping
+A test checks that the built diagram holds the substituted systems, so a
+change of MakeMissionDiagram that bypasses the hooks fails loudly rather
+than silently running without the fault. Caveat: MakeMissionDiagram wires the wind output to the backstepping
 flight controller too (Section 4.2.5: known wind), so the flight controller
 knows the Dryden and gust accelerations as it knows the sinusoid; the landing
 ADRC does not.
@@ -26,7 +24,6 @@ ADRC does not.
 
 from __future__ import annotations
 
-import contextlib
 import math
 from dataclasses import dataclass
 
@@ -199,37 +196,28 @@ class CameraBlackout(LeafSystem):
                                    self._in.ticket()})
 
 
-@contextlib.contextmanager
 def mission_variant(*, dryden=None, gust: DiscreteGust | None = None,
-                    rotor_limits=None, camera_blackout=None):
-    """Within the block, MakeMissionDiagram builds the variant (see the
-    module doc). ``rotor_limits``: 4 speeds [rad/s] or None;
-    ``camera_blackout``: (start, end) [s] or None."""
-    import drake_quad.mission.diagram as md
-    saved = {k: getattr(md, k) for k in ("SinusoidalWind", "RotorMixer",
-                                         "CapsuleVision")}
-
-    class _Vision:
-        @staticmethod
-        def AddToBuilder(builder, *, enabled_port=None, **kw):
-            if camera_blackout is not None and enabled_port is not None:
+                    rotor_limits=None, camera_blackout=None) -> dict:
+    """Keyword arguments of MakeMissionDiagram that build the variant (see
+    the module doc). ``rotor_limits``: 4 speeds [rad/s] or None;
+    ``camera_blackout``: (start, end) [s] or None. Empty for the nominal
+    mission."""
+    from drake_quad.vision.capsule_vision import CapsuleVision
+    hooks = {}
+    if dryden is not None or gust is not None:
+        hooks["wind_factory"] = lambda *, params=None: CompositeWind(
+            params=params, dryden=dryden, gust=gust)
+    if rotor_limits is not None:
+        hooks["mixer_factory"] = lambda *, params=None, **kw: \
+            PerRotorLimitMixer(params=params, limits=rotor_limits)
+    if camera_blackout is not None:
+        def vision_factory(builder, *, enabled_port=None, **kw):
+            if enabled_port is not None:
                 gate = builder.AddNamedSystem("camera_blackout", CameraBlackout(
                     start=camera_blackout[0], end=camera_blackout[1]))
                 builder.Connect(enabled_port, gate.GetInputPort("enabled_in"))
                 enabled_port = gate.GetOutputPort("enabled")
-            return saved["CapsuleVision"].AddToBuilder(
+            return CapsuleVision.AddToBuilder(
                 builder, enabled_port=enabled_port, **kw)
-
-    try:
-        if dryden is not None or gust is not None:
-            md.SinusoidalWind = lambda *, params=None: CompositeWind(
-                params=params, dryden=dryden, gust=gust)
-        if rotor_limits is not None:
-            md.RotorMixer = lambda *, params=None, **kw: PerRotorLimitMixer(
-                params=params, limits=rotor_limits)
-        if camera_blackout is not None:
-            md.CapsuleVision = _Vision
-        yield
-    finally:
-        for k, v in saved.items():
-            setattr(md, k, v)
+        hooks["vision_factory"] = vision_factory
+    return hooks

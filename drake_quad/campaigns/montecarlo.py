@@ -25,8 +25,8 @@ Kinds of closed loop (``kind``):
   with the sample's survey point, stored-position error, seed (noise), wind
   sinusoid and sigma_z; mass and inertia perturbed in the plant's numeric
   parameters; Dryden turbulence and the rotor limit enter through
-  :mod:`~drake_quad.campaigns.mission_variants` (MakeMissionDiagram has no
-  parameter for them yet).
+  :mod:`~drake_quad.campaigns.mission_variants` (MakeMissionDiagram's
+  factory hooks).
 - ``faults``: the deterministic fault scenarios of :data:`FAULTS` on the
   mission, each with the safe mode it must end in.
 
@@ -566,8 +566,8 @@ def simulate_mission_guarded(scenario, *, parameters=None, variant=None,
     from drake_quad.mission.scenario import validate
     validate(scenario)
     wall = time.perf_counter()
-    with mission_variant(**(variant or {})):
-        diagram = MakeMissionDiagram(scenario)
+    diagram = MakeMissionDiagram(scenario,
+                                 **mission_variant(**(variant or {})))
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()

@@ -133,12 +133,24 @@ def mission_plan(scenario: MissionScenario) -> tuple[MissionPlan, dict]:
 
 
 def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
-                       meshcat=None) -> Diagram:
+                       meshcat=None, wind_factory=None, mixer_factory=None,
+                       vision_factory=None) -> Diagram:
     """The mission diagram of ``scenario`` (validated; never mutated).
 
     ``meshcat``: a Meshcat instance to add a MeshcatVisualizer to (its
     publish period is ``scenario.meshcat_period``), or None.
+
+    Campaign hooks (drake_quad.campaigns.mission_variants), each None for
+    the default: ``wind_factory(params=WindParams)`` builds the ``wind``
+    system (default SinusoidalWind), ``mixer_factory(params=QuadrotorParams)``
+    the ``mixer`` (default RotorMixer), ``vision_factory(builder, **kw)``
+    adds the capsule vision (default CapsuleVision.AddToBuilder); each must
+    keep the default's ports.
     """
+    wind_factory = SinusoidalWind if wind_factory is None else wind_factory
+    mixer_factory = RotorMixer if mixer_factory is None else mixer_factory
+    vision_factory = (CapsuleVision.AddToBuilder if vision_factory is None
+                      else vision_factory)
     scenario = MissionScenario() if scenario is None else scenario
     validate(scenario)
     plan, _ = mission_plan(scenario)
@@ -156,7 +168,7 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
 
     b = DiagramBuilder()
     plant = b.AddNamedSystem("plant", QuadrotorPlant(config))
-    mixer = b.AddNamedSystem("mixer", RotorMixer(params=config.quad))
+    mixer = b.AddNamedSystem("mixer", mixer_factory(params=config.quad))
     b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
 
@@ -202,7 +214,7 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
 
     if scenario.wind is not None:
-        wind = b.AddNamedSystem("wind", SinusoidalWind(params=WindParams(
+        wind = b.AddNamedSystem("wind", wind_factory(params=WindParams(
             alpha=tuple(scenario.wind.alpha), beta=tuple(scenario.wind.beta),
             frequency=scenario.wind.frequency)))
         b.Connect(wind.GetOutputPort("wind"), plant.GetInputPort("wind"))
@@ -278,7 +290,7 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     # The camera pose comes from the landing ADRC's ESO estimate (the
     # noise-modified altitude ESO of Eq 4.76 filters sigma_z = 0.14 m, which
     # would otherwise scale the projected position near the ground).
-    vision = CapsuleVision.AddToBuilder(
+    vision = vision_factory(
         b, sensor=camera,
         state_port=landing.GetOutputPort("estimated_state"),
         enabled_port=supervisor.GetOutputPort("camera_enabled"),
