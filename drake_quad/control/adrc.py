@@ -26,7 +26,6 @@ through the position loop of Eq 4.44-4.45.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import scipy.linalg
@@ -35,7 +34,8 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
 from pydrake.systems.primitives import LinearSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_quad.control.gains import AdrcGains, LandingAdrcGains
+from drake_quad.control.gains import (
+    AdrcGains, LandingAdrcGains, check_period)
 from drake_quad.control.model import ControllerModel
 from drake_quad.control.position_loop import position_loop
 from drake_quad.control.reference import ACTUATED, REFERENCE_SIZE, STATE_INDEX
@@ -300,12 +300,7 @@ def AdrcController_(T):
                                                       LandingAdrcGains):
                 raise ValueError(f"landing must be LandingAdrcGains or None, "
                                  f"got {type(landing).__name__}")
-            if period is not None and not (
-                    isinstance(period, (int, float)) and math.isfinite(period)
-                    and 1e-5 <= period <= 0.1):
-                raise ValueError(
-                    f"period = {period!r}; allowed: None (continuous) or a "
-                    "number of seconds in [1e-5, 0.1]")
+            check_period(period)
             if initial_state is None:
                 initial_state = np.zeros(12)
                 initial_state[6] = plant_config.quad.skid_height

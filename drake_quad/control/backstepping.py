@@ -16,13 +16,12 @@ set-points.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_quad.control.gains import BacksteppingGains
+from drake_quad.control.gains import BacksteppingGains, check_period
 from drake_quad.control.model import ControllerModel
 from drake_quad.control.position_loop import position_loop
 from drake_quad.control.reference import REFERENCE_SIZE
@@ -187,12 +186,7 @@ def BacksteppingController_(T):
                 raise ValueError(
                     f"gains must be BacksteppingGains, got "
                     f"{type(gains).__name__}")
-            if period is not None and not (
-                    isinstance(period, (int, float)) and math.isfinite(period)
-                    and 1e-5 <= period <= 0.1):
-                raise ValueError(
-                    f"period = {period!r}; allowed: None (continuous) or a "
-                    "number of seconds in [1e-5, 0.1]")
+            check_period(period)
             self._kwargs = dict(
                 plant_config=plant_config, gains=gains,
                 use_position_loop=use_position_loop, period=period,

@@ -46,6 +46,16 @@ def _check_tilt(obj) -> None:
                   lo_open=True, hi=math.radians(60.0))
 
 
+def check_period(period) -> None:
+    """A controller's sampling period: None (continuous) or [1e-5, 0.1] s."""
+    if period is not None and not (
+            isinstance(period, (int, float)) and math.isfinite(period)
+            and 1e-5 <= period <= 0.1):
+        raise ValueError(
+            f"period = {period!r}; allowed: None (continuous) or a "
+            "number of seconds in [1e-5, 0.1]")
+
+
 def check_hurwitz(owner: str, names: tuple[str, ...], coeffs) -> None:
     """Routh-Hurwitz test of s^n + c1 s^(n-1) + ... + cn (n = 3 or 4).
 

@@ -18,7 +18,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_quad.scenario.loading import load_typed
 
 
-def _fixed_step_rk3():
+def _fixed_step_rk2_10ms():
     # Fixed-step RK2 at 10 ms, aligned with the 100 Hz controllers: the
     # periodic events (controllers 100 Hz, supervisor and capsules 50 Hz,
     # camera 10 Hz) bound the step anyway, fixed steps make logging nearly
@@ -72,7 +72,7 @@ class MissionScenario:
     seed: int = 0
     # [s] longest simulated time (the run stops at DONE or ABORTED).
     duration: float = 260.0
-    simulator: SimulatorConfig = dc.field(default_factory=_fixed_step_rk3)
+    simulator: SimulatorConfig = dc.field(default_factory=_fixed_step_rk2_10ms)
     # [s] logger period.
     log_period: float = 0.02
     # [m] base (x, y): take-off and landing point.
