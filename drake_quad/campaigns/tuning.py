@@ -578,11 +578,8 @@ def tune(problem: TuningProblem, *, pool, progress=None,
         messages.append("phase 2 skipped: no feasible gains found")
         xr = x
 
-    class _R:
-        pass
-    res = _R()
-    res.x, res.message, res.nit = xr, "; ".join(messages), len(history) - 1
-    x_best = np.clip(res.x, 0.0, 1.0)
+    message, n_iterations = "; ".join(messages), len(history) - 1
+    x_best = np.clip(xr, 0.0, 1.0)
     J, m, r_final = ev.get(x_best)
     _, _, r_init = ev.get(x0)
     table_resp = None
@@ -604,7 +601,7 @@ def tune(problem: TuningProblem, *, pool, progress=None,
         gains={n: ev.gains_of(x_best)[n] for n in problem.names},
         initial_gains={n: problem.gains[n].initial for n in problem.names},
         success=bool(np.min(m) >= -1e-6 and not r_final.get("failure")),
-        solver_message=str(res.message), iterations=int(res.nit),
+        solver_message=message, iterations=int(n_iterations),
         simulations=ev.simulations,
         wall_time=time.perf_counter() - t_start, history=history,
         initial_response=r_init, final_response=r_final,

@@ -1011,7 +1011,7 @@ class Supervisor(LeafSystem):
             self._abort(s, t, "lift-off timeout (ground coupling not broken)")
 
     def _mode_done(self, s, t, inputs, fresh):
-        pass
+        """DONE is terminal: nothing changes any more."""
 
     _mode_aborted = _mode_done
 

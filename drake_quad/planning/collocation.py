@@ -118,8 +118,6 @@ def channel_input_bounds(channel: str, config: PlantConfig,
     for b, c in zip(base, col):
         if c == 0.0:
             continue
-        for bound in (0.0 - b) / c, (w2 - b) / c:
-            pass
         a1, a2 = sorted(((0.0 - b) / c, (w2 - b) / c))
         lo, hi = max(lo, a1), min(hi, a2)
     return lo, hi
