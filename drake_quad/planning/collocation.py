@@ -302,6 +302,30 @@ def _add_constraints(dc, prog, problem, config, x_guess_knots):
     return named
 
 
+def _solve_or_raise(prog, solver: str, solver_options):
+    """Solves ``prog``; returns (result, status text, solve time [s]) or
+    raises TrajectoryOptimizationError naming the solver's status and the
+    violated constraints (never a trajectory from a failed solve)."""
+    s, options = _solver_and_options(solver, solver_options)
+    t0 = time.perf_counter()
+    result = s.Solve(prog, None, options)
+    solve_time = time.perf_counter() - t0
+    status = result.get_solution_result().name
+    details = result.get_solver_details()
+    if solver == "ipopt":
+        status = f"{status} ({details.ConvertStatusToString()})"
+    else:
+        status = f"{status} (SNOPT info {details.info})"
+    if not result.is_success():
+        names = result.GetInfeasibleConstraintNames(prog, tol=1e-5)
+        raise TrajectoryOptimizationError(
+            f"trajectory optimisation failed: {solver} returned {status}; "
+            f"violated constraints: {names[:20] if names else 'none reported'}"
+            f"{' ...' if len(names) > 20 else ''}",
+            solver=solver, status=status, infeasible=names)
+    return result, status, solve_time
+
+
 def solve_trajectory(problem: TrajectoryProblem, *,
                      config: PlantConfig | None = None,
                      solver: str = DEFAULT_SOLVER,
@@ -381,25 +405,8 @@ def solve_trajectory(problem: TrajectoryProblem, *,
         T_guess = x_traj.end_time() - x_traj.start_time()
         h0 = min(max(T_guess / problem.num_segments, h_lo), h_hi)
         prog.SetInitialGuess(dc.time_step(0), [h0])
-    s, options = _solver_and_options(solver, solver_options)
     build_time = time.perf_counter() - t_build
-    t0 = time.perf_counter()
-    result = s.Solve(prog, None, options)
-    solve_time = time.perf_counter() - t0
-    status = result.get_solution_result().name
-    if solver == "ipopt":
-        status = f"{status} ({result.get_solver_details().ConvertStatusToString()})"
-        iters = None
-    else:
-        status = f"{status} (SNOPT info {result.get_solver_details().info})"
-        iters = None
-    if not result.is_success():
-        names = result.GetInfeasibleConstraintNames(prog, tol=1e-5)
-        raise TrajectoryOptimizationError(
-            f"trajectory optimisation failed: {solver} returned {status}; "
-            f"violated constraints: {names[:20] if names else 'none reported'}"
-            f"{' ...' if len(names) > 20 else ''}",
-            solver=solver, status=status, infeasible=names)
+    result, status, solve_time = _solve_or_raise(prog, solver, solver_options)
     xs = dc.ReconstructStateTrajectory(result)
     us = dc.ReconstructInputTrajectory(result)
     times = dc.GetSampleTimes(result)
@@ -408,7 +415,7 @@ def solve_trajectory(problem: TrajectoryProblem, *,
         knot_times=np.asarray(times),
         knot_states=dc.GetStateSamples(result),
         knot_inputs=dc.GetInputSamples(result),
-        solver=solver, status=status, iterations=iters,
+        solver=solver, status=status, iterations=None,
         cost=float(result.get_optimal_cost()), final_time=float(times[-1]),
         solve_time=solve_time, build_time=build_time)
 
@@ -507,24 +514,8 @@ def _solve_vectorised(problem, config, solver, initial_guess, solver_options,
     prog.SetInitialGuess(kp.h, [h0])
     prog.SetInitialGuess(kp.X, Xg)
     prog.SetInitialGuess(kp.U, Ug)
-    s, options = _solver_and_options(solver, solver_options)
     build_time = time.perf_counter() - t_build
-    t0 = time.perf_counter()
-    result = s.Solve(prog, None, options)
-    solve_time = time.perf_counter() - t0
-    status = result.get_solution_result().name
-    if solver == "ipopt":
-        status = (f"{status} "
-                  f"({result.get_solver_details().ConvertStatusToString()})")
-    else:
-        status = f"{status} (SNOPT info {result.get_solver_details().info})"
-    if not result.is_success():
-        names = result.GetInfeasibleConstraintNames(prog, tol=1e-5)
-        raise TrajectoryOptimizationError(
-            f"trajectory optimisation failed: {solver} returned {status}; "
-            f"violated constraints: {names[:20] if names else 'none reported'}"
-            f"{' ...' if len(names) > 20 else ''}",
-            solver=solver, status=status, infeasible=names)
+    result, status, solve_time = _solve_or_raise(prog, solver, solver_options)
     h = float(result.GetSolution(kp.h)[0])
     X = result.GetSolution(kp.X)
     U = result.GetSolution(kp.U)
