@@ -43,7 +43,7 @@ from drake_quad.planning.problem import (GUESSES, SOLVERS, TrajectoryProblem)
 from drake_quad.plants.mixer import mixer_matrix
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant
 
-DEFAULT_SOLVER = "ipopt"
+DEFAULT_SOLVER = "auto"
 TRANSCRIPTIONS = ("auto", "drake", "vectorised")
 
 
@@ -337,7 +337,14 @@ def solve_trajectory(problem: TrajectoryProblem, *,
 
     Args:
       config: the plant (default Plant A without ground contact).
-      solver: "ipopt" (default) or "snopt".
+      solver: "auto" (default: "newton" for Plant A without cylinders,
+        falling back to IPOPT on the same NLP if it does not converge, and
+        saying so in ``status``; "ipopt" otherwise), "newton" (the
+        project's exact-Hessian interior-point method on the vectorised
+        transcription, :mod:`drake_quad.planning.newton`; Plant A only;
+        raises if it does not converge), "ipopt" or "snopt".
+      solver_options: options of the solver that runs (IPOPT/SNOPT option
+        names; for "newton" the fields of InteriorPointOptions).
       initial_guess: "flat" (closed-form flat-output manoeuvre, default),
         "straight_line", or a (state, input) PiecewisePolynomial pair, e.g.
         a previous solution (:func:`replan`) or a closed-loop simulation.
@@ -363,15 +370,26 @@ def solve_trajectory(problem: TrajectoryProblem, *,
     if config.model != "A" or config.ground_contact:
         raise ValueError("config must be Plant A without ground contact "
                          "(PlantConfig(model='A', ground_contact=False))")
-    if solver == "snopt" and not SnoptSolver().available():
-        raise ValueError("solver = 'snopt' but this pydrake has no SNOPT; "
-                         "allowed values here: 'ipopt'")
     if transcription not in TRANSCRIPTIONS:
         raise ValueError(f"transcription = {transcription!r}; allowed "
                          f"values: {list(TRANSCRIPTIONS)}")
+    use_newton = (solver in ("auto", "newton") and problem.model == "plant_a"
+                  and dynamics == "symbolic" and not problem.cylinders
+                  and transcription in ("auto", "vectorised"))
+    if solver == "newton" and not use_newton:
+        raise ValueError("solver = 'newton' needs model = 'plant_a', "
+                         "dynamics = 'symbolic', no cylinders and "
+                         "transcription 'auto' or 'vectorised'; allowed "
+                         "otherwise: 'auto', 'ipopt', 'snopt'")
+    if solver == "snopt" and not SnoptSolver().available():
+        raise ValueError("solver = 'snopt' but this pydrake has no SNOPT; "
+                         "allowed values here: 'auto', 'ipopt', 'newton'")
     if transcription == "vectorised" and problem.model != "plant_a":
         raise ValueError("transcription = 'vectorised' needs model = "
                          "'plant_a'; use 'drake' for the channels")
+    explicit_newton = solver == "newton"
+    if solver in ("auto", "newton"):
+        solver = "ipopt"            # what runs unless the newton path does
     if transcription == "auto":
         # SNOPT on the vectorised program is fragile: 265 evaluations and
         # 4.3 s on the 51-knot benchmark (DirectCollocation 6.3 s) but 3197
@@ -381,6 +399,27 @@ def solve_trajectory(problem: TrajectoryProblem, *,
                          and dynamics == "symbolic" and solver == "ipopt"
                          else "drake")
     t_build = time.perf_counter()
+    if use_newton:
+        try:
+            return _solve_newton(problem, config, initial_guess,
+                                 solver_options if explicit_newton else None,
+                                 t_build)
+        except TrajectoryOptimizationError as e:
+            if explicit_newton:
+                raise
+            # "auto": the same NLP by IPOPT from the same guess; the result
+            # (or IPOPT's error) says so.
+            note = f"; the newton solver failed first ({e.status})"
+            try:
+                r = _solve_vectorised(problem, config, "ipopt",
+                                      initial_guess, solver_options,
+                                      time.perf_counter())
+            except TrajectoryOptimizationError as e2:
+                raise TrajectoryOptimizationError(
+                    str(e2) + note, solver="ipopt", status=e2.status + note,
+                    infeasible=e2.infeasible) from e2
+            import dataclasses
+            return dataclasses.replace(r, status=r.status + note)
     if transcription == "vectorised":
         return _solve_vectorised(problem, config, solver, initial_guess,
                                  solver_options, t_build)
@@ -532,3 +571,99 @@ def _solve_vectorised(problem, config, solver, initial_guess, solver_options,
         timing={"evaluations": cost.calls,
                 "callbacks": cache.callback_time + cost.callback_time,
                 "cache_hits": cache.hits, "cache_misses": cache.misses})
+
+
+def _newton_bounds(problem, x_guess_knots):
+    """(12, N) state bounds of the Newton path: the same constraints as
+    _add_constraints (boxes, waypoints, start/goal, altitude, tilt) as
+    bounds, intersected; None if they contradict each other."""
+    n, N = 12, problem.num_knots
+    lo = np.full((n, N), -np.inf)
+    hi = np.full((n, N), np.inf)
+
+    def fix(i, k, v):
+        lo[i, k] = max(lo[i, k], v)
+        hi[i, k] = min(hi[i, k], v)
+
+    lo[6] = problem.min_altitude
+    for i in (0, 2):
+        lo[i], hi[i] = -problem.max_tilt, problem.max_tilt
+    for i in range(n):
+        fix(i, 0, problem.start[i])
+        fix(i, N - 1, problem.goal[i])
+    for w in problem.waypoints:
+        for i, v in zip((8, 10, 6), w.position):
+            fix(i, w.knot, v)
+        if w.at_rest:
+            for i in (1, 3, 5, 7, 9, 11):
+                fix(i, w.knot, 0.0)
+    for box in problem.boxes:
+        blo, bhi = np.array(box.lower), np.array(box.upper)
+        for k in range(N):
+            pg = x_guess_knots[[8, 10, 6], k]
+            face = int(np.argmax(np.concatenate([blo - pg, pg - bhi])))
+            axis = face % 3
+            i = (8, 10, 6)[axis]
+            if face < 3:
+                hi[i, k] = min(hi[i, k], blo[axis])
+            else:
+                lo[i, k] = max(lo[i, k], bhi[axis])
+    if np.any(lo > hi):
+        return None
+    return lo, hi
+
+
+def _solve_newton(problem, config, initial_guess, solver_options, t_build):
+    """Plant A by the exact-Hessian interior-point method on the vectorised
+    Hermite-Simpson NLP (:mod:`drake_quad.planning.newton`)."""
+    from drake_quad.planning import interior_point as ip
+    from drake_quad.planning.newton import HermiteSimpsonNLP
+    N, S = problem.num_knots, problem.num_segments
+    lo, hi = problem.duration_bounds
+    if problem.duration is not None:
+        lo = hi = problem.duration
+    x_traj, u_traj = _guess(problem, config, initial_guess)
+    T0 = x_traj.end_time() - x_traj.start_time()
+    h0 = min(max(T0 / S, lo / S), hi / S)
+    tg = np.linspace(x_traj.start_time(), x_traj.end_time(), N)
+    Xg = np.column_stack([x_traj.value(t).ravel() for t in tg])
+    Ug = np.column_stack([u_traj.value(t).ravel() for t in tg])
+    bounds = _newton_bounds(problem, Xg)
+    if bounds is None:
+        raise TrajectoryOptimizationError(
+            "trajectory optimisation failed: newton: contradictory bounds "
+            "(start/goal/waypoints against altitude, tilt or boxes)",
+            solver="newton", status="contradictory bounds", infeasible=[])
+    nlp = HermiteSimpsonNLP(config, N, (lo / S, hi / S), *bounds,
+                            problem.rotor_limit_fraction)
+    z0 = nlp.pack(h0, Xg, nlp.omega(Ug))
+    options = ip.InteriorPointOptions(**(solver_options or {}))
+    build_time = time.perf_counter() - t_build
+    t0 = time.perf_counter()
+    r = ip.solve(nlp, z0, options)
+    solve_time = time.perf_counter() - t0
+    h, X, Om = nlp.unpack(r.x)
+    U = nlp.inputs(Om)
+    # Never a trajectory from a failed solve: the termination test, and
+    # the unscaled defects and bounds checked again here.
+    ok = r.success and r.constraint_violation <= 1e-6 and np.all(
+        r.x >= nlp.x_lower) and np.all(r.x <= nlp.x_upper)
+    status = (f"newton: {r.status}, {r.iterations} iterations, KKT error "
+              f"{r.kkt_error:.1e}, max defect {r.constraint_violation:.1e}")
+    if not ok:
+        raise TrajectoryOptimizationError(
+            f"trajectory optimisation failed: {status}", solver="newton",
+            status=status, infeasible=[])
+    times = h * np.arange(N)
+    F, _ = nlp.fj(X, U)
+    g = np.sum(U * U, axis=0) + 1.0
+    cost = float(np.sum(0.5 * h * (g[:-1] + g[1:])))
+    timing = dict(r.timing)
+    return TrajectoryResult(
+        problem=problem,
+        state_trajectory=PiecewisePolynomial.CubicHermite(times, X, F),
+        input_trajectory=PiecewisePolynomial.FirstOrderHold(times, U),
+        knot_times=times, knot_states=X, knot_inputs=U,
+        solver="newton", status=f"kSolutionFound ({status})",
+        iterations=r.iterations, cost=cost, final_time=float(times[-1]),
+        solve_time=solve_time, build_time=build_time, timing=timing)

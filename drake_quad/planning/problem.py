@@ -14,7 +14,9 @@ import numpy as np
 from drake_quad.planning.dynamics import CHANNELS
 
 MODELS = ("plant_a",) + tuple(CHANNELS)
-SOLVERS = ("ipopt", "snopt")
+# "auto": the exact-Hessian interior-point solver ("newton") for Plant A
+# (falling back to IPOPT if it does not converge), IPOPT otherwise.
+SOLVERS = ("auto", "ipopt", "snopt", "newton")
 GUESSES = ("flat", "straight_line")
 
 

@@ -118,7 +118,59 @@ def _generate(config: PlantConfig, gyroscopic: bool):
     return scope["fj"]
 
 
+def _generate_hessian(config: PlantConfig, gyroscopic: bool):
+    """numpy function (X (12, M), U (4, M), W (12, M)) -> H (M, 16, 16),
+    H[m] = sum_i W[i, m] d^2 f_i / d(x, u)^2 at (X[:, m], U[:, m]): the
+    second derivatives of f contracted with multiplier weights."""
+    xv = MakeVectorContinuousVariable(NX, "x")
+    uv = MakeVectorContinuousVariable(NU, "u")
+    v = np.concatenate([xv, uv])
+    f = np.array(plant_a_dynamics(xv, uv, config, gyroscopic=gyroscopic))
+    J = Jacobian(f, v)
+    names = {var.get_id(): f"X[{i}]" for i, var in enumerate(xv)}
+    names.update({var.get_id(): f"U[{i}]" for i, var in enumerate(uv)})
+    pr = _Printer(names)
+    terms = {}                     # (a, b), a <= b -> [(i, source)]
+    for i in range(NX):
+        # Only the entries of df_i that depend on a variable at all.
+        for a in range(NX + NU):
+            e = J[i, a]
+            if not isinstance(e, Expression) or e.get_kind() \
+                    == ExpressionKind.Constant:
+                continue
+            dep = {var.get_id() for var in e.GetVariables()}
+            for b in range(a, NX + NU):
+                if v[b].get_id() not in dep:
+                    continue
+                d2 = e.Differentiate(v[b])
+                if d2.get_kind() == ExpressionKind.Constant \
+                        and float(d2.Evaluate()) == 0.0:
+                    continue
+                terms.setdefault((a, b), []).append((i, pr.emit(d2)))
+    out = ["    H = np.zeros((X.shape[1], 16, 16))"]
+    for (a, b), ts in sorted(terms.items()):
+        src = " + ".join(f"W[{i}] * {t}" for i, t in ts)
+        out.append(f"    H[:, {a}, {b}] = {src}")
+        if a != b:
+            out.append(f"    H[:, {b}, {a}] = H[:, {a}, {b}]")
+    src = "def hf(X, U, W):\n" + "\n".join(pr.lines + out) \
+        + "\n    return H\n"
+    scope = {"np": np}
+    exec(compile(src, "<plant_a_hessian>", "exec"), scope)  # noqa: S102
+    return scope["hf"]
+
+
 _CACHE: dict = {}
+_HCACHE: dict = {}
+
+
+def dynamics_hessian(config: PlantConfig, *, gyroscopic: bool = True):
+    """Vectorised multiplier-weighted second derivatives of Plant A's f
+    (see :func:`_generate_hessian`; generated once per parameter vector)."""
+    key = (tuple(float(v) for v in config.parameter_vector()), gyroscopic)
+    if key not in _HCACHE:
+        _HCACHE[key] = _generate_hessian(config, gyroscopic)
+    return _HCACHE[key]
 
 
 def dynamics_and_jacobian(config: PlantConfig, *, gyroscopic: bool = True):
