@@ -222,3 +222,77 @@ def test_U_applied_keeps_a_passive_adrc_ready_to_take_over():
     # Not fed, its ESO integrates its own (unapplied) commands and drifts.
     U_bs, U_adrc, F = _hover_with_backstepping_and_passive_adrc(False)
     assert abs(U_adrc[0] - U_bs[0]) > 0.2 * U_bs[0]
+
+
+def _hover_in_constant_wind(position_eso, wind_xy, T):
+    """Plant B hovering at 5 m under a constant horizontal wind acceleration;
+    (final state, final total_disturbance output)."""
+    from pydrake.systems.analysis import Simulator
+
+    from drake_quad.plants import QuadrotorPlant, RotorMixer
+    cfg = PlantConfig(model="B", payload_attached=False)
+    b = DiagramBuilder()
+    plant = b.AddSystem(QuadrotorPlant(cfg))
+    mixer = b.AddSystem(RotorMixer(params=cfg.quad))
+    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
+    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
+    ctrl = b.AddSystem(AdrcController(
+        plant_config=cfg, gains=AdrcGains(), landing=LandingAdrcGains(),
+        position_eso=position_eso, period=0.01))
+    b.Connect(plant.GetOutputPort("state"), ctrl.GetInputPort("state"))
+    b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
+    ref = b.AddSystem(ConstantVectorSource(make_reference(z=5.0)))
+    b.Connect(ref.get_output_port(), ctrl.GetInputPort("reference"))
+    wind = b.AddSystem(ConstantVectorSource(
+        np.array([0.0, 0.0, 0.0, 0.0, *wind_xy])))
+    b.Connect(wind.get_output_port(), plant.GetInputPort("wind"))
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    ctx = sim.get_mutable_context()
+    x0 = hover_state(5.0)
+    plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(x0)
+    ctrl.SetInitialEstimate(ctx, x0, [0.0, 0.0, 0.0, -9.81])
+    sim.AdvanceTo(T)
+    x = plant.GetMyContextFromRoot(ctx).get_continuous_state_vector() \
+        .CopyToVector()
+    d = ctrl.GetOutputPort("total_disturbance").Eval(
+        ctrl.GetMyContextFromRoot(ctx))
+    return x, d
+
+
+def test_position_esos_remove_the_pd_offset_of_a_constant_wind():
+    from drake_quad.control import PositionEsoGains
+    w = (0.5, -0.3)  # [m/s^2]
+    g = AdrcGains()
+    # Thesis PD position loop: offset w / k1 (Eq 4.45 at rest, no drag once
+    # the vehicle has stopped).
+    x, d = _hover_in_constant_wind(None, w, 20.0)
+    assert x[8] == pytest.approx(w[0] / g.k1_x, rel=0.03)
+    assert x[10] == pytest.approx(w[1] / g.k1_y, rel=0.03)
+    assert d[4] == 0.0 and d[5] == 0.0
+    # With the ESOs: the estimate converges to the wind, the offset vanishes.
+    x, d = _hover_in_constant_wind(PositionEsoGains(bandwidth=8.0), w, 12.0)
+    assert abs(x[8]) < 0.01 * w[0] / g.k1_x
+    assert abs(x[10]) < 0.01 * abs(w[1]) / g.k1_y
+    assert d[4] == pytest.approx(w[0], rel=0.01)
+    assert d[5] == pytest.approx(w[1], rel=0.01)
+
+
+def test_position_eso_gains_and_variants_validate():
+    from drake_quad.control import PositionEsoGains
+    from drake_quad.control.gains import landing_controller_gains
+    p1, p2, p3 = PositionEsoGains(bandwidth=2.0).eso_gains()
+    # Triple pole at -w.
+    assert np.allclose(np.roots([1.0, p1, p2, p3]), -2.0, atol=1e-4)
+    with pytest.raises(ValueError, match="bandwidth"):
+        PositionEsoGains(bandwidth=-1.0)
+    with pytest.raises(ValueError, match="landing_controller.*allowed"):
+        landing_controller_gains("fast")
+    gains, pos = landing_controller_gains("gust_rejecting")
+    # Critically damped roll/pitch at 10 rad/s.
+    for ch in ("phi", "theta"):
+        k1, k2 = gains.pd_gains(ch)
+        assert np.allclose(np.roots([1.0, k2, k1]), -10.0)
+    assert landing_controller_gains("thesis") == (AdrcGains(), None)
+    with pytest.raises(ValueError, match="position_eso"):
+        AdrcController(position_eso=AdrcGains())

@@ -7,7 +7,8 @@ Every flight controller has input ``state`` (12, thesis order), input
 """
 
 from drake_quad.control.gains import (  # noqa: F401
-    AdrcGains, ArmPdGains, BacksteppingGains, LandingAdrcGains)
+    AdrcGains, ArmPdGains, BacksteppingGains, LandingAdrcGains,
+    PositionEsoGains)
 from drake_quad.control.reference import (  # noqa: F401
     CHANNELS, REFERENCE_SIZE, make_reference, reference_index)
 from drake_quad.control.model import ControllerModel  # noqa: F401

@@ -20,8 +20,17 @@ The law (Eq 4.67 with the PD of Eq 4.83) is
     v_c = c_r'' + k1 (c_r - c^) + k2 (c_r' - c^') - F^,   U_c = v_c / b0_c
 
 with b0 = l/Ixx (roll), l/Iyy (pitch), 1/Izz (yaw), cos(phi)cos(theta)/m
-(altitude; times G(z_measured) when landing, Section 4.3.3). x and y go
+(altitude; times G(z^) when landing, Section 4.3.3, with z^ the ESO's
+altitude estimate: G of the raw measurement would turn sigma_z = 0.14 m of
+noise into thrust noise of up to a factor 2 near the ground). x and y go
 through the position loop of Eq 4.44-4.45.
+
+Optionally (``position_eso``, beyond the thesis) x and y get ESOs of their
+own: x'' = F_x + a_x with a_x = (U1/m)(cos phi sin theta cos psi + sin phi
+sin psi) the nominal thrust acceleration at the measured attitude (Eq 4.2),
+likewise y; the position loop (its PD on the measurement as Eq 4.45)
+subtracts F^_x, so wind, gusts and drag are rejected instead of leaving a
+PD offset F/k1.
 """
 
 from __future__ import annotations
@@ -35,10 +44,11 @@ from pydrake.systems.primitives import LinearSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.control.gains import (
-    AdrcGains, LandingAdrcGains, check_period)
+    AdrcGains, LandingAdrcGains, PositionEsoGains, check_period)
 from drake_quad.control.model import ControllerModel
 from drake_quad.control.position_loop import position_loop
-from drake_quad.control.reference import ACTUATED, REFERENCE_SIZE, STATE_INDEX
+from drake_quad.control.reference import (
+    ACTUATED, REFERENCE_SIZE, STATE_INDEX)
 from drake_quad.plants import scalar_math as sm
 from drake_quad.plants.quadrotor import (
     PlantConfig, ground_effect, quadrotor_dynamics)
@@ -50,15 +60,19 @@ _REF = {"phi": 0, "theta": 3, "psi": 6, "z": 9}
 class EsoLayout:
     """Where each channel's estimates live in the ESO state vector.
 
-    Channels in order (phi, theta, psi, z); 3 states each (Eq 4.66), the
-    altitude 4 states (eps0 first) when it uses the noise-modified ESO.
+    Channels in order (phi, theta, psi, z), then (x, y) with position ESOs;
+    3 states each (Eq 4.66), the altitude 4 states (eps0 first) when it uses
+    the noise-modified ESO.
     """
 
-    def __init__(self, *, noise_modified_altitude: bool):
+    def __init__(self, *, noise_modified_altitude: bool,
+                 position: bool = False):
         self.noise_modified_altitude = noise_modified_altitude
+        self.position = bool(position)
+        self.channels = ACTUATED + (("x", "y") if position else ())
         self.start = {}
         n = 0
-        for ch in ACTUATED:
+        for ch in self.channels:
             self.start[ch] = n
             n += 4 if (ch == "z" and noise_modified_altitude) else 3
         self.size = n
@@ -75,19 +89,22 @@ class EsoLayout:
         return self.value(ch) + 2
 
 
-def eso_matrices(gains: AdrcGains, landing: LandingAdrcGains | None = None):
+def eso_matrices(gains: AdrcGains, landing: LandingAdrcGains | None = None,
+                 position: PositionEsoGains | None = None):
     """(A, B_y, B_v, layout) of the ESO bank x^' = A x^ + B_y y + B_v v.
 
-    y = measured (phi, theta, psi, z); v = virtual controls b0 U of the
-    same channels. Eq 4.66 per channel; Eq 4.76 for the altitude if
-    ``landing`` is given.
+    y = measured (phi, theta, psi, z[, x, y]); v = virtual controls b0 U of
+    the same channels (for x, y: the nominal thrust accelerations). Eq 4.66
+    per channel; Eq 4.76 for the altitude if ``landing`` is given; x and y
+    only with ``position``.
     """
-    layout = EsoLayout(noise_modified_altitude=landing is not None)
-    n = layout.size
+    layout = EsoLayout(noise_modified_altitude=landing is not None,
+                       position=position is not None)
+    n, m = layout.size, len(layout.channels)
     A = np.zeros((n, n))
-    By = np.zeros((n, 4))
-    Bv = np.zeros((n, 4))
-    for k, ch in enumerate(ACTUATED):
+    By = np.zeros((n, m))
+    Bv = np.zeros((n, m))
+    for k, ch in enumerate(layout.channels):
         s = layout.start[ch]
         if ch == "z" and landing is not None:
             p1, p2, p3, p4 = landing.eso_gains()
@@ -99,7 +116,8 @@ def eso_matrices(gains: AdrcGains, landing: LandingAdrcGains | None = None):
             By[s, k] = 1.0
             Bv[s + 2, k] = 1.0
         else:
-            p1, p2, p3 = gains.eso_gains()
+            p1, p2, p3 = (position.eso_gains() if ch in ("x", "y")
+                          else gains.eso_gains())
             # Eq 4.66 on (c^, c^', F^).
             A[s:s + 3, s:s + 3] = [[-p1, 1.0, 0.0],
                                    [-p2, 0.0, 1.0],
@@ -121,31 +139,48 @@ def discretize_eso(A, By, Bv, period: float):
 
 def MakeEsoLinearSystem(*, gains: AdrcGains | None = None,
                         landing: LandingAdrcGains | None = None,
+                        position: PositionEsoGains | None = None,
                         period: float | None = None) -> LinearSystem:
     """The ESO bank as a Drake LinearSystem (C++; no Python at run time).
 
-    Input (8): measured (phi, theta, psi, z), then virtual controls
-    v = b0 U of the same channels. Output: the full ESO state (see
-    :class:`EsoLayout`). ``period``: None continuous, else exact ZOH.
+    Input (8, or 12 with ``position``): measured (phi, theta, psi, z[, x,
+    y]), then the virtual controls v of the same channels. Output: the full
+    ESO state (see :class:`EsoLayout`). ``period``: None continuous, else
+    exact ZOH.
     """
     gains = AdrcGains() if gains is None else gains
-    A, By, Bv, layout = eso_matrices(gains, landing)
+    A, By, Bv, layout = eso_matrices(gains, landing, position)
     B = np.hstack([By, Bv])
     C = np.eye(layout.size)
-    D = np.zeros((layout.size, 8))
+    D = np.zeros((layout.size, B.shape[1]))
     if period is None:
         return LinearSystem(A, B, C, D)
     Ad, Bd = discretize_eso(A, By, Bv, period)
     return LinearSystem(Ad, Bd, C, D, period)
 
 
-def input_gains(x, model: ControllerModel, *, landing: bool):
-    """b0 of (phi, theta, psi, z) at the (measured) state x (Section 4.3)."""
+def input_gains(x, model: ControllerModel, *, landing: bool, altitude=None):
+    """b0 of (phi, theta, psi, z) at the (measured) state x (Section 4.3).
+
+    ``altitude``: the height G(z) is evaluated at when landing (the ESO's
+    estimate); None: the measured x[6]."""
     b_z = sm.cos(x[0]) * sm.cos(x[2]) / model.m
     if landing:
-        # Section 4.3.3: b0 = G, from the measured altitude.
-        b_z = b_z * ground_effect(x[6], model.rho, model.r, model.G_max)
+        # Section 4.3.3: b0 = G cos(phi)cos(theta)/m.
+        z = x[6] if altitude is None else altitude
+        b_z = b_z * ground_effect(z, model.rho, model.r, model.G_max)
     return [model.l / model.Ixx, model.l / model.Iyy, 1.0 / model.Izz, b_z]
+
+
+def horizontal_thrust_acceleration(x, U1, model: ControllerModel):
+    """(a_x, a_y): Eq 4.2's thrust terms of x'' and y'' (z-up) at the
+    measured attitude, the input of the position ESOs."""
+    sphi, cphi = sm.sin(x[0]), sm.cos(x[0])
+    sth, cth = sm.sin(x[2]), sm.cos(x[2])
+    spsi, cpsi = sm.sin(x[4]), sm.cos(x[4])
+    a = U1 / model.m
+    return (a * (cphi * sth * cpsi + sphi * spsi),
+            a * (cphi * sth * spsi - sphi * cpsi))
 
 
 def adrc_law(x, ref, eso, layout: EsoLayout, model: ControllerModel,
@@ -154,7 +189,8 @@ def adrc_law(x, ref, eso, layout: EsoLayout, model: ControllerModel,
     """(U, v, attitude set-points) from the measured state x, the
     reference and the ESO state. Any scalar type."""
     ref = list(ref)
-    b0 = input_gains(x, model, landing=landing is not None)
+    b0 = input_gains(x, model, landing=landing is not None,
+                     altitude=eso[layout.value("z")])
     ff = 1.0 if acceleration_feedforward else 0.0
 
     def v_of(ch, k1, k2, r, dr, ddr):
@@ -172,6 +208,11 @@ def adrc_law(x, ref, eso, layout: EsoLayout, model: ControllerModel,
         # a_T = U1/m: the thrust acceleration the law produces (no G: x and
         # y feel the bare thrust, Eq 4.2).
         a_T = U1 / model.m
+        if layout.position:
+            # Position ESOs: the PD of Eq 4.45 stays on the measurement
+            # and the estimated disturbance accelerations are subtracted.
+            for ch, r in (("x", 14), ("y", 17)):
+                ref[r] = ref[r] - eso[layout.disturbance(ch)]
         phi_r, th_r = position_loop(
             x, ref, a_T, kpx=gains.k1_x, kdx=gains.k2_x, kpy=gains.k1_y,
             kdy=gains.k2_y, max_tilt=gains.max_tilt)
@@ -186,16 +227,18 @@ def adrc_law(x, ref, eso, layout: EsoLayout, model: ControllerModel,
         v.append(v_of(ch, k1, k2, ref[j], ref[j + 1], ref[j + 2]))
     v.append(v_z)
     U = [U1, v[0] / b0[0], v[1] / b0[1], v[2] / b0[2]]
+    if layout.position:
+        v.extend(horizontal_thrust_acceleration(x, U1, model))
     return U, v, (phi_r, th_r)
 
 
 def estimated_state_and_disturbance(x, eso, layout: EsoLayout):
     """(estimated_state (12), total_disturbance (6)): ESO estimates for
-    phi, theta, psi, z; x and y (no ESO) pass the measurement through, and
-    their total_disturbance entries are zero."""
+    phi, theta, psi, z (and x, y with position ESOs); without them x and y
+    pass the measurement through and their disturbance entries are zero."""
     est = list(x)
     dist = [0.0 * x[0]] * 6
-    for k, ch in enumerate(ACTUATED):
+    for k, ch in enumerate(layout.channels):
         i = STATE_INDEX[ch]
         est[i] = eso[layout.value(ch)]
         est[i + 1] = eso[layout.rate(ch)]
@@ -209,7 +252,8 @@ def true_total_disturbance(x, U, plant_config: PlantConfig, *,
                            payload=None, f_ext=None) -> np.ndarray:
     """The total disturbance F_c = c'' - b0_c U_c the ESO should estimate,
     channels (phi, theta, psi, z, x, y), from the plant's own equations
-    (quadrotor_dynamics) at the true state; x and y entries are zero.
+    (quadrotor_dynamics) at the true state; for x and y the disturbance
+    of the position ESOs, x'' - a_x (see horizontal_thrust_acceleration).
 
     ``model``: the ADRC's nominal model (default: from ``plant_config``);
     ``landing``: b0 of the altitude includes G(z).
@@ -230,7 +274,9 @@ def true_total_disturbance(x, U, plant_config: PlantConfig, *,
     b0 = input_gains(x, model, landing=landing)
     acc = [xdot[1], xdot[3], xdot[5], xdot[7]]
     u = [U[1], U[2], U[3], U[0]]
-    return np.array([a - b * w for a, b, w in zip(acc, b0, u)] + [0.0, 0.0])
+    ax, ay = horizontal_thrust_acceleration(x, U[0], model)
+    return np.array([a - b * w for a, b, w in zip(acc, b0, u)]
+                    + [xdot[9] - ax, xdot[11] - ay])
 
 
 @TemplateSystem.define("AdrcController_")
@@ -268,13 +314,16 @@ def AdrcController_(T):
         - ``U_command`` (4): U1..U4.
         - ``estimated_state`` (12): ESO estimates of phi, phi', theta,
           theta', psi, psi', z, z'; x, x', y, y' passed through.
-        - ``total_disturbance`` (6): F^ of (phi, theta, psi, z); the x and
-          y entries are 0 (no ESO there).
+        - ``total_disturbance`` (6): F^ of (phi, theta, psi, z, x, y); the
+          x and y entries are 0 without ``position_eso``.
         - ``attitude_setpoint`` (2) [rad]: (phi_r, theta_r) in use.
 
         ``landing``: LandingAdrcGains switches the altitude to the
         noise-modified ESO (Eq 4.76) with Table 6.4's gains and b0 = G(z)
-        cos(phi)cos(theta)/m (Section 4.3.3). ``period`` None: continuous
+        cos(phi)cos(theta)/m (Section 4.3.3, z the ESO's estimate).
+        ``position_eso``: PositionEsoGains adds ESOs on x and y (module
+        doc); the ``estimated_state`` then carries their x, x', y, y'.
+        ``period`` None: continuous
         ESO, direct-feedthrough law. ``period`` > 0: the law is sampled and
         held and the ESO advanced by its exact ZOH discretisation (no
         direct feedthrough). The ESO starts at ``initial_state`` (default:
@@ -285,6 +334,7 @@ def AdrcController_(T):
         def _construct(self, *, plant_config: PlantConfig | None = None,
                        gains: AdrcGains | None = None,
                        landing: LandingAdrcGains | None = None,
+                       position_eso: PositionEsoGains | None = None,
                        use_position_loop: bool = True,
                        period: float | None = 0.001,
                        acceleration_feedforward: bool = True,
@@ -300,6 +350,13 @@ def AdrcController_(T):
                                                       LandingAdrcGains):
                 raise ValueError(f"landing must be LandingAdrcGains or None, "
                                  f"got {type(landing).__name__}")
+            if position_eso is not None and not isinstance(
+                    position_eso, PositionEsoGains):
+                raise ValueError(
+                    f"position_eso must be PositionEsoGains or None, got "
+                    f"{type(position_eso).__name__}")
+            if position_eso is not None and not use_position_loop:
+                raise ValueError("position_eso needs use_position_loop=True")
             check_period(period)
             if initial_state is None:
                 initial_state = np.zeros(12)
@@ -311,6 +368,7 @@ def AdrcController_(T):
                     "initial_state must be 12 finite numbers (thesis order)")
             self._kwargs = dict(
                 plant_config=plant_config, gains=gains, landing=landing,
+                position_eso=position_eso,
                 use_position_loop=use_position_loop, period=period,
                 acceleration_feedforward=acceleration_feedforward,
                 initial_state=initial_state)
@@ -320,7 +378,9 @@ def AdrcController_(T):
             self.use_position_loop = bool(use_position_loop)
             self.acceleration_feedforward = bool(acceleration_feedforward)
             self.period = period
-            A, By, Bv, self.layout = eso_matrices(gains, landing)
+            self.position_eso = position_eso
+            A, By, Bv, self.layout = eso_matrices(gains, landing,
+                                                  position_eso)
             self._A, self._By, self._Bv = A, By, Bv
             self._ABB = np.hstack([A, By, Bv])
             n = self.layout.size
@@ -389,11 +449,12 @@ def AdrcController_(T):
             """ESO state vector estimating ``state`` (12) and
             ``total_disturbance`` (4 or 6, default zero)."""
             eso = np.zeros(self.layout.size)
-            for k, ch in enumerate(ACTUATED):
+            for k, ch in enumerate(self.layout.channels):
                 i = STATE_INDEX[ch]
                 eso[self.layout.value(ch)] = state[i]
                 eso[self.layout.rate(ch)] = state[i + 1]
-                if total_disturbance is not None:
+                if total_disturbance is not None and k < len(
+                        total_disturbance):
                     eso[self.layout.disturbance(ch)] = total_disturbance[k]
             return eso
 
@@ -435,18 +496,25 @@ def AdrcController_(T):
                 acceleration_feedforward=self.acceleration_feedforward)
 
         def _y(self, x):
+            if self.layout.position:
+                return [x[0], x[2], x[4], x[6], x[8], x[10]]
             return [x[0], x[2], x[4], x[6]]
 
-        def _v_driving_eso(self, context, x, v):
+        def _v_driving_eso(self, context, x, v, eso):
             """The ESO's input b0 U: of the U really applied when the
             ``U_applied`` port is connected (another controller flying, a
             saturated mixer), else of this controller's own command."""
             if not self._U_applied.HasValue(context):
                 return v
             Ua = self._U_applied.Eval(context)
-            b0 = input_gains(x, self.model, landing=self.landing is not None)
-            return [b0[0] * Ua[1], b0[1] * Ua[2], b0[2] * Ua[3],
-                    b0[3] * Ua[0]]
+            b0 = input_gains(x, self.model, landing=self.landing is not None,
+                             altitude=eso[self.layout.value("z")])
+            out = [b0[0] * Ua[1], b0[1] * Ua[2], b0[2] * Ua[3],
+                   b0[3] * Ua[0]]
+            if self.layout.position:
+                out.extend(horizontal_thrust_acceleration(x, Ua[0],
+                                                          self.model))
+            return out
 
         # -- continuous ------------------------------------------------
         def _calc_law_cache(self, context, value):
@@ -459,15 +527,13 @@ def AdrcController_(T):
             if self.period is not None:
                 return  # discrete: no continuous state
             x, (U, v, _) = self._law_cache.Eval(context)
-            v = self._v_driving_eso(context, x, v)
+            eso = self._vec(context)
+            v = self._v_driving_eso(context, x, v, eso)
             if T is float:
                 # One product with [A | B_y | B_v] (the same matrices).
-                eso = context.get_continuous_state_vector().value()
-                xdot = self._ABB @ np.concatenate(
-                    (eso, (x[0], x[2], x[4], x[6]), v))
+                xdot = self._ABB @ np.concatenate((eso, self._y(x), v))
                 derivatives.SetFromVector(xdot)
                 return
-            eso = self._vec(context)
             with np.errstate(invalid="ignore"):  # object arrays
                     xdot = (self._A.dot(eso)
                             + self._By.dot(np.array(self._y(x)))
@@ -500,7 +566,7 @@ def AdrcController_(T):
             eso = vec[:n]
             x, (U, v, att) = self._law(
                 context, eso.tolist() if T is float else eso)
-            v = self._v_driving_eso(context, x, v)
+            v = self._v_driving_eso(context, x, v, eso)
             yv = np.array(self._y(x) + list(v))
             with np.errstate(invalid="ignore"):  # object arrays (non-float T)
                 eso_next = self._Ad.dot(eso) + self._Bd.dot(yv)

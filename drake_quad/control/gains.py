@@ -209,6 +209,55 @@ class LandingAdrcGains:
 
 
 @dataclass(frozen=True, kw_only=True)
+class PositionEsoGains:
+    """Extended state observers on x and y (beyond the thesis, which runs the
+    position loop of Eq 4.44-4.45 as a plain PD, Section 4.3).
+
+    Each horizontal channel is c'' = F_c + a_c with a_c the thrust
+    acceleration of the nominal model at the measured attitude (Eq 4.2's
+    x/y rows without drag or wind); the ESO of Eq 4.66 estimates
+    (c, c', F_c) and the position loop subtracts F^_c, which gives the PD of
+    Eq 4.45 integral action against wind, gusts and drag. Gains by the
+    bandwidth parameterisation p = (3 w, 3 w^2, w^3) (a triple pole at
+    -w), kept below the attitude loops' bandwidth.
+    """
+    # [rad/s] observer bandwidth w (triple pole at -w).
+    bandwidth: float = 2.5
+
+    def __post_init__(self):
+        _check_number("PositionEsoGains", "bandwidth", self.bandwidth,
+                      hi=50.0)
+
+    def eso_gains(self) -> tuple[float, float, float]:
+        w = self.bandwidth
+        return (3.0 * w, 3.0 * w * w, w ** 3)
+
+
+# Landing-controller variants by name (mission and campaign scenarios'
+# ``landing_controller``): (AdrcGains, PositionEsoGains or None).
+# - "thesis": Table 6.3 as printed, x/y by the PD of Eq 4.45. Its roll PD
+#   (k1 = 100, k2 = 80.5) puts a closed-loop pole at -1.27 rad/s, so the
+#   vehicle answers a lateral gust in y only after ~1 s, and the PD position
+#   loop leaves an offset F/k1 (0.13 m for a 0.5 m/s^2 gust).
+# - "gust_rejecting": roll and pitch PD critically damped at 10 rad/s
+#   (s^2 + 20 s + 100, like Table 6.3's k1 = 100), position ESOs at 8 rad/s.
+#   Light Dryden landings: 39.7 % -> 100 % inside the zone of reach
+#   (see README, campaigns).
+LANDING_CONTROLLERS = ("thesis", "gust_rejecting")
+
+
+def landing_controller_gains(name: str):
+    """(AdrcGains, PositionEsoGains | None) of a named landing controller."""
+    if name == "thesis":
+        return AdrcGains(), None
+    if name == "gust_rejecting":
+        return (AdrcGains(k1_phi=100.0, k2_phi=20.0, k1_theta=100.0,
+                          k2_theta=20.0), PositionEsoGains(bandwidth=8.0))
+    raise ValueError(f"landing_controller = {name!r}; allowed: "
+                     f"{', '.join(LANDING_CONTROLLERS)}")
+
+
+@dataclass(frozen=True, kw_only=True)
 class ArmPdGains:
     """Prismatic-arm PD gains, Table 6.5 (Eq 4.100)."""
     # [N/m] Table 6.5 row 3: proportional gain k_p.
