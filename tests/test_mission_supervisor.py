@@ -110,6 +110,38 @@ def test_release_sequence_and_outputs():
     assert sup.supervisor_state(ctx).p1[2] == PLAN.cruise_altitude
 
 
+def _moving(x, y, z, vx, vy):
+    s = state(x, y, z)
+    s[9], s[11] = vx, vy
+    return s
+
+
+def test_release_gate_waits_for_a_predicted_impact_on_the_point():
+    # Drag-free fall from z = 3 m takes sqrt(2 z / g) = 0.782 s: drifting at
+    # 0.2 m/s over the point the capsule would land 0.156 m off -> no release.
+    t_fall = math.sqrt(2 * 3.0 / 9.81)
+    s0 = S(Mode.HOVER_RELEASE, p0=(4, 3, 3))
+    sup, ctx = run(s0, x=_moving(4, 3, 3, 0.2, 0.0), T=P.hover_dwell + 1.0)
+    assert sup.get_mode(ctx) == Mode.HOVER_RELEASE
+    # 0.1 m short of the point but moving towards it: lands on it.
+    x0 = 4.0 - 0.1
+    sup, ctx = run(s0, x=_moving(x0, 3, 3, 0.1 / t_fall, 0.0),
+                   T=P.hover_dwell + 0.1)
+    assert sup.get_mode(ctx) == Mode.RELEASE
+    ev = sup.events(ctx)[-1]
+    assert ev["kind"] == "release" and ev["predicted_impact_error"] < 1e-3
+
+
+def test_release_gate_times_out_into_an_abort_with_the_capsule():
+    params = dataclasses.replace(P, release_timeout=1.0)
+    s0 = S(Mode.HOVER_RELEASE, p0=(4, 3, 3))
+    sup, ctx = run(s0, x=state(4.2, 3, 3), T=P.hover_dwell + 1.2,
+                   params=params)
+    assert sup.get_mode(ctx) == Mode.RETURN_TO_BASE
+    assert "no release window" in last(sup, ctx)["reason"]
+    assert not any(e["kind"] == "release" for e in sup.events(ctx))
+
+
 SPREAD = dataclasses.replace(PLAN, deploy_points=((4, 3), (8, 3)),
                              retrieve_points=((3.5, 3.5), (7.5, 3.5)))
 

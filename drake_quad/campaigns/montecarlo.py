@@ -157,6 +157,10 @@ class MonteCarloConfig:
     landing_final_height: float = 0.10
     # [m] zone of reach zeta (Eq 5.1).
     zone_radius: float = ZONE_OF_REACH
+    # Landing ADRC (control.gains.LANDING_CONTROLLERS): "gust_rejecting"
+    # or "thesis" (Table 6.3 as printed, PD position loop). Mission kinds
+    # pass it to the mission scenario.
+    landing_controller: str = "gust_rejecting"
     # [m/s] touchdown faster than this counts as a crash.
     crash_speed: float = 1.5
     # [s] fixed integration step (landing kind; the mission kind uses the
@@ -212,6 +216,9 @@ class MonteCarloConfig:
         check_number(o, "crash_speed", self.crash_speed, 0.1, 20.0)
         check_number(o, "time_step", self.time_step, 1e-4, 0.01)
         check_choice(o, "mission", self.mission, ("short", "default"))
+        from drake_quad.control.gains import LANDING_CONTROLLERS
+        check_choice(o, "landing_controller", self.landing_controller,
+                     LANDING_CONTROLLERS)
         check_choice(o, "mission_integrator", self.mission_integrator,
                      ("scenario", "rk3_error_controlled"))
         for i, f in enumerate(self.faults):
@@ -305,7 +312,8 @@ def build_landing_sample(config: MonteCarloConfig, sample: dict):
 
     from drake_quad.campaigns.turbulence import DrydenParams, DrydenTurbulence
     from drake_quad.control.adrc import AdrcController
-    from drake_quad.control.gains import AdrcGains, LandingAdrcGains
+    from drake_quad.control.gains import (
+        LandingAdrcGains, landing_controller_gains)
     from drake_quad.control.landing_profile import (
         LandingProfileParams, MakeLandingTrajectory)
     from drake_quad.mission.supervisor import landing_gamma
@@ -327,9 +335,10 @@ def build_landing_sample(config: MonteCarloConfig, sample: dict):
     noise = b.AddNamedSystem("sensor_noise", SensorNoise(
         params=NoiseParams(sigma=sigma, sampling_interval=0.01)))
     b.Connect(plant.GetOutputPort("state"), noise.GetInputPort("state"))
+    gains, position_eso = landing_controller_gains(config.landing_controller)
     ctrl = b.AddNamedSystem("landing_controller", AdrcController(
-        plant_config=nominal, gains=AdrcGains(), landing=LandingAdrcGains(),
-        period=0.01))
+        plant_config=nominal, gains=gains, landing=LandingAdrcGains(),
+        position_eso=position_eso, period=0.01))
     b.Connect(noise.GetOutputPort("measured_state"),
               ctrl.GetInputPort("state"))
     b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
@@ -403,8 +412,10 @@ def perturbed_parameters(plant, sample: dict) -> np.ndarray:
     return p
 
 
-def run_landing_sample(config: MonteCarloConfig, sample: dict) -> dict:
-    """Simulates one sample; returns its result row."""
+def run_landing_sample(config: MonteCarloConfig, sample: dict, *,
+                       keep_log: bool = False) -> dict:
+    """Simulates one sample; returns its result row (with ``keep_log`` also
+    the logged true state: ``log_times`` (n,), ``log_states`` (12, n))."""
     from pydrake.common import RandomGenerator
     from pydrake.systems.analysis import (
         ApplySimulatorConfig, Simulator, SimulatorConfig)
@@ -487,6 +498,9 @@ def run_landing_sample(config: MonteCarloConfig, sample: dict) -> dict:
         else:
             row.update(outcome="success")
     row["wall_time"] = time.perf_counter() - wall
+    if keep_log:
+        row.update(log_times=log.sample_times().copy(),
+                   log_states=log.data().copy())
     return row
 
 
@@ -520,7 +534,8 @@ def mission_scenario_for(config: MonteCarloConfig, sample: dict | None,
     from drake_quad.mission.scenario import (
         MissionScenario, NoiseSection, WindSection, short_scenario)
     base = short_scenario() if config.mission == "short" else MissionScenario()
-    kw = dict(meshcat_period=0.0, save_frames=False)
+    kw = dict(meshcat_period=0.0, save_frames=False,
+              landing_controller=config.landing_controller)
     if config.mission_integrator == "rk3_error_controlled":
         from pydrake.systems.analysis import SimulatorConfig
         kw["simulator"] = SimulatorConfig(

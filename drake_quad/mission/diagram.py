@@ -27,8 +27,9 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_quad.control import (
-    AdrcController, AdrcGains, ArmPdController, BacksteppingController,
+    AdrcController, ArmPdController, BacksteppingController,
     LandingAdrcGains)
+from drake_quad.control.gains import landing_controller_gains
 from drake_quad.mission.capsule import CapsuleWorld, SensorCapsules
 from drake_quad.mission.modes import ControllerMode
 from drake_quad.mission.planning import plan_order
@@ -184,9 +185,11 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
 
     flight = b.AddNamedSystem("flight_controller", BacksteppingController(
         plant_config=config, period=period, payload_attached=scenario.deploy))
+    gains, position_eso = landing_controller_gains(
+        scenario.landing_controller)
     landing = b.AddNamedSystem("landing_controller", AdrcController(
-        plant_config=config, gains=AdrcGains(), landing=LandingAdrcGains(),
-        period=period))
+        plant_config=config, gains=gains, landing=LandingAdrcGains(),
+        position_eso=position_eso, period=period))
     selector = b.AddNamedSystem("controller_selector", ControllerSelector())
     supervisor = b.AddNamedSystem("supervisor", Supervisor(plan=plan,
                                                             params=sp))

@@ -112,6 +112,10 @@ class MissionScenario:
     landing_beta: float = 1.0
     landing_c: float = 5.0
     landing_final_height: float = 0.10
+    # Landing ADRC (control.gains.LANDING_CONTROLLERS): "gust_rejecting"
+    # (roll/pitch PD at 10 rad/s + x/y ESOs) or "thesis" (Table 6.3, PD
+    # position loop).
+    landing_controller: str = "gust_rejecting"
     # Overrides of SupervisorParams fields (guards, dwell times, timeouts).
     supervisor: dict[str, float] = dc.field(default_factory=dict)
     # Wind of Eq 3.26; null: none.
@@ -179,6 +183,11 @@ def validate(s: MissionScenario) -> None:
     _range("mission.landing_c", s.landing_c, 0.0, 50.0)
     _range("mission.landing_final_height", s.landing_final_height, 0.0, 0.25,
            lo_open=True)
+    from drake_quad.control.gains import LANDING_CONTROLLERS
+    if s.landing_controller not in LANDING_CONTROLLERS:
+        raise ValueError(f"mission.landing_controller = "
+                         f"{s.landing_controller!r}; allowed: "
+                         f"{', '.join(LANDING_CONTROLLERS)}")
     if s.wind is not None:
         for name in ("alpha", "beta"):
             v = getattr(s.wind, name)

@@ -44,7 +44,9 @@ from drake_quad.control.landing_profile import (
     LandingProfileParams, landing_profile)
 from drake_quad.mission.modes import (
     CAMERA_MODES, CONTROLLER_OF_MODE, ControllerMode, Mode, TERMINAL_MODES)
-from drake_quad.plants.parameters import _check
+from drake_quad.plants.parameters import QuadrotorParams, _check
+
+GRAVITY = QuadrotorParams().gravity  # [m/s^2]
 
 _LOCKED_MODES = (Mode.DESCEND, Mode.TOUCHDOWN, Mode.EXTEND_ARM, Mode.GRASP)
 # Modes in which a started flare keeps the thrust ceiling.
@@ -113,6 +115,16 @@ class SupervisorParams:
     hover_dwell: float = 2.0
     # [s] fingers open (5.2.1).
     release_dwell: float = 1.0
+    # [m] release gate (beyond 5.2.1, which opens the fingers after the
+    # hover dwell wherever the vehicle is): after the dwell the fingers
+    # open only when the predicted impact point p + v sqrt(2 z/g) (drag-free
+    # fall from the vehicle's filtered position p and velocity v) is within
+    # this distance of the survey point, so a gust cannot throw the
+    # capsule off the point.
+    release_tolerance: float = 0.03
+    # [s] no release window this long after the dwell: abort (the capsule
+    # stays on board).
+    release_timeout: float = 20.0
     # [s] hover with the camera on before searching (5.2.2, 5.4.5).
     camera_timeout: float = 3.0
     # [s] a detection younger than this is fresh (alignment set-points).
@@ -219,7 +231,8 @@ class SupervisorParams:
         for name in ("rate_hz", "monitor_time_constant", "cruise_speed",
                      "climb_speed", "min_segment_time", "landing_beta",
                      "max_acceleration",
-                     "reach_radius", "skid_height", "fresh_age"):
+                     "reach_radius", "skid_height", "fresh_age",
+                     "release_tolerance"):
             _check(owner, name, getattr(self, name), lo=0.0, lo_open=True,
                    hi=1e4)
         if self.landing_final_height >= self.skid_height + 0.1:
@@ -745,11 +758,30 @@ class Supervisor(LeafSystem):
         elif self._segment_timed_out(s, t):
             self._abort(s, t, "altitude-adjust timeout")
 
+    def predicted_impact(self, s):
+        """(x, y) where a capsule released now would land (drag-free fall
+        from the filtered position with the filtered velocity)."""
+        x, y, z = self._pos(s)
+        vx, vy, _ = self._vel(s)
+        t_fall = math.sqrt(2.0 * max(z, 0.0) / GRAVITY)
+        return x + vx * t_fall, y + vy * t_fall
+
     def _mode_hover_release(self, s, t, inputs, fresh):
-        if t - s.t_enter >= self.params.hover_dwell:
+        p = self.params
+        if t - s.t_enter < p.hover_dwell:
+            return
+        px, py = self.plan.deploy_points[s.index]
+        ix, iy = self.predicted_impact(s)
+        miss = math.hypot(ix - px, iy - py)
+        if miss <= p.release_tolerance:
             x, y, z = self._pos(s)
-            self._event(s, t, "release", index=s.index, x=x, y=y, z=z)
-            self._go(s, t, Mode.RELEASE, "hover dwell elapsed")
+            self._event(s, t, "release", index=s.index, x=x, y=y, z=z,
+                        predicted_impact_error=miss)
+            self._go(s, t, Mode.RELEASE, f"hover dwell elapsed; predicted "
+                     f"impact {miss:.3f} m from the survey point")
+        elif t - s.t_enter >= p.hover_dwell + p.release_timeout:
+            self._abort(s, t, f"no release window in {p.release_timeout} s "
+                        f"(predicted impact {miss:.3f} m off)")
 
     def _mode_release(self, s, t, inputs, fresh):
         if t - s.t_enter >= self.params.release_dwell:
