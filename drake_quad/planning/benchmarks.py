@@ -1,9 +1,11 @@
 """Speed of the 12-state, 51-knot, free-time problem (issue 4, section 4).
 
-The project's default path (:func:`solve_trajectory`: the vectorised
-Hermite-Simpson transcription of :mod:`drake_quad.planning.vectorised`,
-default solver, flat-output guess), Drake's DirectCollocation and the
-vectorised path from the straight-line guess, against the same
+The project's default path (:func:`solve_trajectory`: solver "auto", i.e.
+the exact-Hessian interior-point method of
+:mod:`drake_quad.planning.interior_point` on the vectorised
+Hermite-Simpson NLP of :mod:`drake_quad.planning.newton`, flat-output
+guess), the same solver from the straight-line guess, and the IPOPT/SNOPT
+paths (vectorised and Drake's DirectCollocation), against the same
 Hermite-Simpson transcription written by hand in CasADi + IPOPT (exact
 Hessian, MUMPS) from the straight-line guess. Both use Drake's
 DirectCollocation conventions (compressed Hermite-Simpson, first-order-hold
@@ -134,7 +136,13 @@ def casadi_hermite_simpson(problem: TrajectoryProblem,
 
 
 def _timed(**kwargs):
-    """(wall time of build + solve, result or the error's text)."""
+    """(wall time of build + solve, result or the error's text). The
+    generated dynamics/Hessian code is dropped first, so every project
+    figure includes generating it (as CasADi's includes building its
+    expression graph); module imports are excluded on both sides."""
+    from drake_quad.planning import vectorised
+    vectorised._CACHE.clear()
+    vectorised._HCACHE.clear()
     t0 = time.perf_counter()
     try:
         r = solve_trajectory(benchmark_problem(), **kwargs)
@@ -146,15 +154,25 @@ def _timed(**kwargs):
 def _note(r, casadi_cost=None) -> str:
     if isinstance(r, str):
         return r
-    note = (f"cost {r.cost:.6f}, T {r.final_time:.4f} s, build "
+    note = (f"{r.solver}, cost {r.cost:.6f}, T {r.final_time:.4f} s, build "
             f"{r.build_time:.3f} s, solve {r.solve_time:.3f} s")
-    if r.timing:
-        cb = r.timing["callbacks"]
+    t = r.timing
+    if r.solver == "newton":
+        note += (f" ({r.iterations} it, {t['evaluations']} evaluations "
+                 f"{t['evaluate']:.3f} s, exact Hessian {t['hessian']:.3f} "
+                 f"s, {t['factorisations']} KKT factorisations "
+                 f"{t['factorise']:.3f} s, backsolves {t['backsolve']:.3f} "
+                 f"s, interior-point bookkeeping "
+                 f"{r.solve_time - t['evaluate'] - t['hessian'] - t['factorise'] - t['backsolve']:.3f} s)")
+    elif t:
+        cb = t["callbacks"]
         note += (f" (Python callbacks {cb:.3f} s over "
-                 f"{r.timing['evaluations']} evaluations, cache "
-                 f"{r.timing['cache_hits']}/{r.timing['cache_misses']} "
+                 f"{t['evaluations']} evaluations, cache "
+                 f"{t['cache_hits']}/{t['cache_misses']} "
                  f"hit/miss; solver + linear algebra + pydrake AutoDiff "
                  f"conversion {r.solve_time - cb:.3f} s)")
+    if "failed first" in r.status:
+        note += f"; {r.status}"
     if casadi_cost is not None:
         note += (f", cost rel. diff vs CasADi "
                  f"{abs(r.cost - casadi_cost) / abs(casadi_cost):.1e}")
@@ -162,22 +180,25 @@ def _note(r, casadi_cost=None) -> str:
 
 
 def bench_rows(quick: bool) -> list[dict]:
-    """Project default vs CasADi, same problem, one run each (the project
-    default first, in a fresh process it includes generating the
-    vectorised dynamics code)."""
+    """Project default (``solve_trajectory(benchmark_problem())``: solver
+    "auto" = the exact-Hessian interior-point "newton" path, flat-output
+    guess) and the project's default solver from CasADi's straight-line
+    guess, against CasADi; the IPOPT/SNOPT paths for comparison (not in
+    quick mode). One run each."""
     rows = []
-    project, r = _timed(solver=DEFAULT_SOLVER)
+    project, r = _timed()
+    straight, rs = _timed(initial_guess="straight_line")
     others = []
     if not quick:
         for label, kw in (
                 ("vectorised ipopt, straight-line guess",
                  dict(solver="ipopt", initial_guess="straight_line",
                       transcription="vectorised")),
+                ("vectorised ipopt, flat guess",
+                 dict(solver="ipopt", initial_guess="flat",
+                      transcription="vectorised")),
                 ("Drake DirectCollocation ipopt, straight-line guess",
                  dict(solver="ipopt", initial_guess="straight_line",
-                      transcription="drake")),
-                ("Drake DirectCollocation ipopt, flat guess",
-                 dict(solver="ipopt", initial_guess="flat",
                       transcription="drake")),
                 ("Drake DirectCollocation snopt, straight-line guess",
                  dict(solver="snopt", initial_guess="straight_line",
@@ -189,9 +210,13 @@ def bench_rows(quick: bool) -> list[dict]:
         c = None
     cc = None if c is None else c["cost"]
     rows.append({"name": "trajopt 12-state 51-knot free-time: project "
-                 f"default (vectorised HS, {DEFAULT_SOLVER}, flat guess), "
+                 f"default (solver {DEFAULT_SOLVER}, flat guess), "
                  "build+solve", "value": project, "unit": "s",
                  "target": None, "note": _note(r, cc)})
+    rows.append({"name": "trajopt same problem: project default solver "
+                 f"({DEFAULT_SOLVER}), straight-line guess, build+solve",
+                 "value": straight, "unit": "s", "target": None,
+                 "note": _note(rs, cc)})
     for label, t, rr in others:
         rows.append({"name": f"trajopt same problem: {label}, build+solve",
                      "value": t, "unit": "s", "target": None,
@@ -211,15 +236,22 @@ def bench_rows(quick: bool) -> list[dict]:
     rows.append({"name": "trajopt time ratio project default/CasADi",
                  "value": project / total, "unit": "-", "target": "<= 1.0",
                  "note": f"build+solve both sides: {project:.3f} s vs "
+                 f"{total:.3f} s (project: flat guess)"})
+    rows.append({"name": "trajopt time ratio project default solver, "
+                 "straight-line guess/CasADi (same guess)",
+                 "value": straight / total, "unit": "-", "target": "<= 1.0",
+                 "note": f"build+solve both sides: {straight:.3f} s vs "
                  f"{total:.3f} s"})
     for label, t, rr in others:
-        if label.startswith("Drake") and not isinstance(rr, str):
+        if not isinstance(rr, str):
             rows.append({"name": f"trajopt time ratio {label}/CasADi",
                          "value": t / total, "unit": "-", "target": None,
                          "note": "for comparison"})
-    if not isinstance(r, str):
-        rows.append({"name": "trajopt cost relative difference project "
-                     "default vs CasADi",
-                     "value": abs(r.cost - c["cost"]) / abs(c["cost"]),
-                     "unit": "-", "target": "<= 1e-3", "note": ""})
+    for label, rr in (("project default", r),
+                      ("project default solver, straight-line guess", rs)):
+        if not isinstance(rr, str):
+            rows.append({"name": f"trajopt cost relative difference "
+                         f"{label} vs CasADi",
+                         "value": abs(rr.cost - c["cost"]) / abs(c["cost"]),
+                         "unit": "-", "target": "<= 1e-3", "note": ""})
     return rows

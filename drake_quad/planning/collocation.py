@@ -35,10 +35,12 @@ from pydrake.solvers import (CommonSolverOption, IpoptSolver, SnoptSolver,
                              SolverOptions)
 from pydrake.trajectories import PiecewisePolynomial
 
+from drake_quad.planning import interior_point as ip
 from drake_quad.planning.dynamics import (CHANNELS, ChannelPlant,
                                           MakeSymbolicPlantA)
 from drake_quad.planning.guess import (flat_output_guess,
                                        straight_line_guess)
+from drake_quad.planning.newton import HermiteSimpsonNLP
 from drake_quad.planning.problem import (GUESSES, SOLVERS, TrajectoryProblem)
 from drake_quad.plants.mixer import mixer_matrix
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant
@@ -616,8 +618,6 @@ def _newton_bounds(problem, x_guess_knots):
 def _solve_newton(problem, config, initial_guess, solver_options, t_build):
     """Plant A by the exact-Hessian interior-point method on the vectorised
     Hermite-Simpson NLP (:mod:`drake_quad.planning.newton`)."""
-    from drake_quad.planning import interior_point as ip
-    from drake_quad.planning.newton import HermiteSimpsonNLP
     N, S = problem.num_knots, problem.num_segments
     lo, hi = problem.duration_bounds
     if problem.duration is not None:
@@ -640,7 +640,12 @@ def _solve_newton(problem, config, initial_guess, solver_options, t_build):
     options = ip.InteriorPointOptions(**(solver_options or {}))
     build_time = time.perf_counter() - t_build
     t0 = time.perf_counter()
-    r = ip.solve(nlp, z0, options)
+    try:
+        r = ip.solve(nlp, z0, options)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as e:
+        raise TrajectoryOptimizationError(
+            f"trajectory optimisation failed: newton: {e}", solver="newton",
+            status=f"newton: {type(e).__name__}", infeasible=[]) from e
     solve_time = time.perf_counter() - t0
     h, X, Om = nlp.unpack(r.x)
     U = nlp.inputs(Om)

@@ -14,7 +14,10 @@ boundary max(0.99, 1 - mu), the filter line search with the switching
 condition and Armijo rule, up to four second-order corrections, and the
 inertia correction of the KKT matrix (primal regularisation delta_w until
 the matrix has n positive and m negative eigenvalues; delta_c when it is
-singular). The termination test is IPOPT's scaled one (tol 1e-8).
+singular). The termination test is IPOPT's scaled one (tol 1e-8). One
+deliberate difference: while the last regularisation is above 1e-12 the
+first trial is delta_w = last / 3 instead of 0 (IPOPT tries 0 first), which
+saves a factorisation per iteration.
 
 What it does not have: the feasibility restoration phase, the watchdog,
 general inequalities (write them as slack variables with bounds). When the
@@ -27,7 +30,9 @@ with SuperLU (scipy) in symmetric mode, diagonal pivots and a symmetric
 ordering given by the caller (a band ordering for optimal control): then
 L U = P K P' has U = D L' and the inertia is the signs of diag(U)
 (Sylvester). If SuperLU had to pivot off the diagonal, the factorisation is
-rejected like a wrong inertia and delta_w grows.
+rejected like a wrong inertia and delta_w grows. Without an ordering
+(small NLPs) the inertia comes from the dense eigenvalues and the solves
+from SuperLU with threshold pivoting.
 
 The NLP is an object with::
 
@@ -37,7 +42,8 @@ The NLP is an object with::
                                                duplicates are summed)
     evaluate(x) -> (f, grad f (n,), c (m,), jacobian values)
     hessian(x, lam, obj_factor) -> values     (of obj_factor f + lam' c)
-    kkt_order() -> permutation of range(n + m) or None
+    kkt_order(fmap) -> permutation of the KKT unknowns (optional; fmap:
+                       variable -> free-variable index or -1 if fixed)
 """
 
 from __future__ import annotations
@@ -98,6 +104,7 @@ class _KKT:
             inv = np.empty(N, int)
             inv[order] = np.arange(N)
             rows, cols = inv[rows], inv[cols]
+        self.order = order
         self.inv = None if order is None else inv
         key = cols.astype(np.int64) * N + rows
         uniq, slot = np.unique(key, return_inverse=True)
@@ -117,17 +124,32 @@ class _KKT:
 
 
 class _Factor:
-    """SuperLU in symmetric mode (diagonal pivots, the caller's symmetric
-    ordering) with iterative refinement against the assembled matrix."""
+    """With the caller's ordering: SuperLU in symmetric mode (diagonal
+    pivots, no fill-reducing reordering); without one (small NLPs): the
+    dense symmetric eigenvalues for the inertia and SuperLU with threshold
+    pivoting for the solves. Both with iterative refinement against the assembled
+    matrix."""
 
     def __init__(self, K, kkt):
         self.kkt, self.K = kkt, K
-        self.lu = splu(K, permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                       options={"SymmetricMode": True})
+        self.lu = self.dense = None
+        if kkt.order is None:
+            A = K.toarray()
+            ev = np.linalg.eigvalsh(A)
+            tiny = 1e-13 * max(np.max(np.abs(ev), initial=0.0), 1.0)
+            self._inertia = (int(np.sum(ev > tiny)), int(np.sum(ev < -tiny)),
+                             int(np.sum(np.abs(ev) <= tiny)))
+            if self._inertia[2] == 0:
+                self.dense = splu(K)    # threshold pivoting
+        else:
+            self.lu = splu(K, permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
 
     def inertia(self):
-        """(positive, negative, zero) pivots, or None if SuperLU pivoted
-        off the diagonal (then the pivots are not the inertia)."""
+        """(positive, negative, zero) eigenvalues, or None if SuperLU
+        pivoted off the diagonal (then its pivots are not the inertia)."""
+        if self.lu is None:
+            return self._inertia
         lu = self.lu
         if not np.array_equal(lu.perm_r, lu.perm_c):
             return None
@@ -136,17 +158,19 @@ class _Factor:
             return None
         return int(np.sum(d > 0)), int(np.sum(d < 0)), int(np.sum(d == 0))
 
+    def _solve(self, b):
+        return (self.lu if self.lu is not None else self.dense).solve(b)
+
     def solve(self, rhs, refinements=3):
         order, inv = self.kkt.order, self.kkt.inv
         b = rhs if order is None else rhs[order]
-        x = self.lu.solve(b)
-        scale = np.max(np.abs(b), initial=0.0)
+        x = self._solve(b)
+        scale = max(np.max(np.abs(b), initial=0.0), 1.0)
         for _ in range(refinements):
             r = b - self.K @ x
-            if np.max(np.abs(r), initial=0.0) <= 1e-14 * max(scale, 1.0) \
-                    * 1e2:
+            if np.max(np.abs(r), initial=0.0) <= 1e-12 * scale:
                 break
-            x = x + self.lu.solve(r)
+            x = x + self._solve(r)
         return x if order is None else x[inv]
 
 
@@ -188,7 +212,6 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
     order = nlp.kkt_order(fmap) if hasattr(nlp, "kkt_order") else None
     kkt = _KKT(nf, m, jr[jkeep], fmap[jc[jkeep]], fmap[hr[hkeep]],
                fmap[hc[hkeep]], order)
-    kkt.order = order
 
     def evaluate(xv):
         t = time.perf_counter()
@@ -226,8 +249,9 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
         K = kkt.matrix(hv, Js, sigma + dw, np.full(m, -dc))
         try:
             fac = _Factor(K, kkt)
-        except RuntimeError:        # exactly singular
-            fac = None
+        except (RuntimeError, ArithmeticError, ValueError, Warning,
+                np.linalg.LinAlgError):
+            fac = None              # singular (or not finite)
         timing["factorise"] += time.perf_counter() - t
         timing["factorisations"] = timing.get("factorisations", 0) + 1
         if o.verbose:
@@ -300,9 +324,8 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
         hv = nlp.hessian(x, sc * lam, sf)[hkeep]
         timing["hessian"] += time.perf_counter() - t
         sigma = np.where(hl, zl / sl, 0.0) + np.where(hu, zu / su, 0.0)
-        # Inertia correction (IPOPT Algorithm IC; the first trial is the
-        # last regularisation / 3 instead of 0 while that is above 1e-12,
-        # which saves a factorisation per iteration).
+        # Inertia correction (IPOPT Algorithm IC, first trial as in the
+        # module docstring).
         dc = 0.0
         dw = 0.0 if dw_last < 3e-12 else dw_last / 3.0
         while True:
@@ -355,7 +378,8 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
             su_t = np.where(hu, u - xft, 1.0)
             th_t = np.sum(np.abs(cs_t))
             ph_t = barrier(fs_t, sl_t, su_t, mu)
-            if not np.isfinite(ph_t) or th_t >= theta_max:
+            if not (np.isfinite(ph_t) and np.isfinite(th_t)) \
+                    or th_t >= theta_max:
                 return None
             if any(th_t >= a_ and ph_t >= b_ for a_, b_ in filt):
                 return None
