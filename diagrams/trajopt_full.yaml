@@ -14,6 +14,6 @@ waypoints:
   - {knot: 25, position: [5.0, 5.0, 5.0], at_rest: true}
 cylinders:
   - {center: [3.5, 1.0], radius: 0.6}
-solver: ipopt
+solver: auto        # newton (exact-Hessian interior point), IPOPT if it fails
 initial_guess: flat
 tracking: [open_loop, lqr, backstepping]

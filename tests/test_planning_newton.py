@@ -32,7 +32,7 @@ def _random_point(nlp, seed=0):
     rng = np.random.default_rng(seed)
     z = rng.normal(size=nlp.n) * 0.3
     z[0] = 0.1
-    z[1 + NX * nlp.N:] = 0.35 + 0.1 * rng.normal(size=NU * nlp.N)
+    z[1 + NX * nlp.N:nlp.n_core] = 0.35 + 0.1 * rng.normal(size=NU * nlp.N)
     return z
 
 
@@ -59,7 +59,10 @@ def test_defects_are_the_vectorised_transcriptions_with_u_from_omega():
 
 
 def test_jacobian_and_lagrangian_hessian_match_finite_differences():
-    nlp = _nlp(4)
+    # With one keep-out half-space row (a slack variable) at knot 2.
+    nlp = HermiteSimpsonNLP(CONFIG, 4, (0.01, 1.0), np.full((NX, 4), -np.inf),
+                            np.full((NX, 4), np.inf),
+                            linear_rows=[(2, {8: 0.6, 10: -0.8}, 0.3)])
     z = _random_point(nlp, seed=3)
     lam = np.random.default_rng(4).normal(size=nlp.m)
     sigma = 0.7
@@ -77,6 +80,10 @@ def test_jacobian_and_lagrangian_hessian_match_finite_differences():
         # Gradient of the Lagrangian sigma f + lam'c, differenced.
         Hn[:, i] = (sigma * (gp - gm) + (Jp - Jm).T @ lam) / (2 * eps)
     np.testing.assert_allclose(J, Jn, atol=1e-6 * np.abs(J).max())
+    # The half-space row is 0.6 x_2 - 0.8 y_2 - s.
+    _, X, _ = nlp.unpack(z)
+    assert _dense(nlp, z)[2][-1] == pytest.approx(
+        0.6 * X[8, 2] - 0.8 * X[10, 2] - z[-1], abs=1e-14)
     H = np.zeros((nlp.n, nlp.n))
     r, c = nlp.hessian_structure()
     assert np.all(r >= c)               # the lower triangle only
@@ -90,7 +97,9 @@ def test_kkt_order_is_a_permutation_of_the_free_unknowns():
     lo = np.full((NX, N), -np.inf)
     hi = np.full((NX, N), np.inf)
     lo[:, 0] = hi[:, 0] = 0.0           # fixed start
-    nlp = _nlp(N, lo, hi)
+    nlp = HermiteSimpsonNLP(CONFIG, N, (0.01, 1.0), lo, hi,
+                            linear_rows=[(0, {8: 1.0}, 0.0),
+                                         (3, {10: 1.0}, 1.0)])
     fixed = nlp.x_lower == nlp.x_upper
     fmap = -np.ones(nlp.n, int)
     fmap[~fixed] = np.arange(np.sum(~fixed))

@@ -339,7 +339,7 @@ def solve_trajectory(problem: TrajectoryProblem, *,
 
     Args:
       config: the plant (default Plant A without ground contact).
-      solver: "auto" (default: "newton" for Plant A without cylinders,
+      solver: "auto" (default: "newton" for Plant A,
         falling back to IPOPT on the same NLP if it does not converge, and
         saying so in ``status``; "ipopt" otherwise), "newton" (the
         project's exact-Hessian interior-point method on the vectorised
@@ -376,13 +376,13 @@ def solve_trajectory(problem: TrajectoryProblem, *,
         raise ValueError(f"transcription = {transcription!r}; allowed "
                          f"values: {list(TRANSCRIPTIONS)}")
     use_newton = (solver in ("auto", "newton") and problem.model == "plant_a"
-                  and dynamics == "symbolic" and not problem.cylinders
+                  and dynamics == "symbolic"
                   and transcription in ("auto", "vectorised"))
     if solver == "newton" and not use_newton:
         raise ValueError("solver = 'newton' needs model = 'plant_a', "
-                         "dynamics = 'symbolic', no cylinders and "
-                         "transcription 'auto' or 'vectorised'; allowed "
-                         "otherwise: 'auto', 'ipopt', 'snopt'")
+                         "dynamics = 'symbolic' and transcription 'auto' or "
+                         "'vectorised'; allowed otherwise: 'auto', "
+                         "'ipopt', 'snopt'")
     if solver == "snopt" and not SnoptSolver().available():
         raise ValueError("solver = 'snopt' but this pydrake has no SNOPT; "
                          "allowed values here: 'auto', 'ipopt', 'newton'")
@@ -634,8 +634,19 @@ def _solve_newton(problem, config, initial_guess, solver_options, t_build):
             "trajectory optimisation failed: newton: contradictory bounds "
             "(start/goal/waypoints against altitude, tilt or boxes)",
             solver="newton", status="contradictory bounds", infeasible=[])
+    # Keep-out cylinders: the same guess-side half-spaces as
+    # _add_constraints, n . (p_k - c) >= r.
+    travel = (np.array([problem.goal[8], problem.goal[10]])
+              - np.array([problem.start[8], problem.start[10]]))
+    rows = []
+    for cyl in problem.cylinders:
+        for k in range(N):
+            nvec = _half_space(cyl.center, Xg[[8, 10], k], cyl.radius,
+                               travel)
+            rows.append((k, {8: nvec[0], 10: nvec[1]},
+                         cyl.radius + float(nvec @ np.asarray(cyl.center))))
     nlp = HermiteSimpsonNLP(config, N, (lo / S, hi / S), *bounds,
-                            problem.rotor_limit_fraction)
+                            problem.rotor_limit_fraction, rows)
     z0 = nlp.pack(h0, Xg, nlp.omega(Ug))
     options = ip.InteriorPointOptions(**(solver_options or {}))
     build_time = time.perf_counter() - t_build

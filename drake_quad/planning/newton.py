@@ -47,23 +47,32 @@ class HermiteSimpsonNLP:
 
     Args: config (Plant A), num_knots N, h bounds, state bounds
     (x_lower, x_upper: (12, N) arrays, equal entries fix a state),
-    rotor_limit_fraction f.
+    rotor_limit_fraction f, linear_rows: state half-spaces
+    [(knot k, {state index: coefficient}, lower bound b)], each
+    a' x_k >= b written as a' x_k - s = 0 with a slack s >= b appended to
+    z (the keep-out cylinders).
     """
 
     def __init__(self, config, num_knots, h_bounds, x_lower, x_upper,
-                 rotor_limit_fraction=1.0):
+                 rotor_limit_fraction=1.0, linear_rows=()):
         self.N = N = num_knots
         self.S = S = N - 1
         q = config.quad
         self.Mw = mixer_matrix(q.k_f, q.k_m) * q.max_rotor_speed ** 2
         self.fj = vec.dynamics_and_jacobian(config)
         self.hf = vec.dynamics_hessian(config)
-        self.n = 1 + NV * N
-        self.m = NX * S
+        self.rows = list(linear_rows)
+        L = len(self.rows)
+        self.n_core = 1 + NV * N
+        self.n = self.n_core + L
+        self.m_def = NX * S
+        self.m = self.m_def + L
         lo = np.concatenate([[h_bounds[0]], np.asarray(x_lower).T.ravel(),
-                             np.zeros(NU * N)])
+                             np.zeros(NU * N),
+                             [b for _, _, b in self.rows]])
         hi = np.concatenate([[h_bounds[1]], np.asarray(x_upper).T.ravel(),
-                             np.full(NU * N, rotor_limit_fraction)])
+                             np.full(NU * N, rotor_limit_fraction),
+                             np.full(L, np.inf)])
         self.x_lower, self.x_upper = lo, hi
         self.w = np.ones(N)
         self.w[[0, -1]] = 0.5
@@ -78,10 +87,22 @@ class HermiteSimpsonNLP:
                                        vidx[s + 1]], axis=1)  # (S, 33)
         self.knot_idx = np.concatenate([np.zeros((N, 1), int), vidx],
                                        axis=1)              # (N, 17)
-        self._jr = np.broadcast_to((NX * s[:, None] + np.arange(NX))
-                                   [:, :, None], (S, NX, 33)).ravel()
-        self._jc = np.broadcast_to(self.seg_idx[:, None, :],
-                                   (S, NX, 33)).ravel()
+        jr = np.broadcast_to((NX * s[:, None] + np.arange(NX))
+                             [:, :, None], (S, NX, 33)).ravel()
+        jc = np.broadcast_to(self.seg_idx[:, None, :], (S, NX, 33)).ravel()
+        lr, lc, lv = [], [], []
+        for j, (kk, coef, _) in enumerate(self.rows):
+            for i, a in coef.items():
+                lr.append(self.m_def + j)
+                lc.append(1 + NX * kk + i)
+                lv.append(float(a))
+            lr.append(self.m_def + j)
+            lc.append(self.n_core + j)
+            lv.append(-1.0)
+        self._jr = np.concatenate([jr, np.array(lr, int)])
+        self._jc = np.concatenate([jc, np.array(lc, int)])
+        self._lin_jac = np.array(lv)
+        self._lin_rows = (np.array(lr, int) - self.m_def, np.array(lc, int))
         # Lower triangle of the segment and knot blocks.
         r, c = np.tril_indices(33)
         gr, gc = self.seg_idx[:, r], self.seg_idx[:, c]
@@ -106,12 +127,16 @@ class HermiteSimpsonNLP:
         N = self.N
         h = z[0]
         X = z[1:1 + NX * N].reshape(N, NX).T
-        Om = z[1 + NX * N:].reshape(N, NU).T
+        Om = z[1 + NX * N:self.n_core].reshape(N, NU).T
         return h, X, Om
 
     def pack(self, h, X, Om):
-        return np.concatenate([[h], np.asarray(X).T.ravel(),
-                               np.asarray(Om).T.ravel()])
+        """z from knots; the slacks at their rows' values a' x_k."""
+        X = np.asarray(X)
+        slacks = [sum(a * X[i, kk] for i, a in coef.items())
+                  for kk, coef, _ in self.rows]
+        return np.concatenate([[h], X.T.ravel(), np.asarray(Om).T.ravel(),
+                               slacks])
 
     def inputs(self, Om):
         return self.Mw @ Om
@@ -146,13 +171,26 @@ class HermiteSimpsonNLP:
         def add(idx):
             seq.extend(fmap[idx][fmap[idx] >= 0])
 
+        by_knot = {}
+        for r, (kk, _, _) in enumerate(self.rows):
+            by_knot.setdefault(kk, []).append(r)
+
+        def add_rows(j):
+            # A half-space row after its knot's positions: its slack
+            # (barrier pivot), then its multiplier.
+            for r in by_knot.get(j, ()):
+                add(np.array([self.n_core + r]))
+                seq.append(nf + self.m_def + r)
+
         add(nonlin[0])
         for j in range(1, self.N):
             add(nonlin[j])
             seq.extend(nf + NX * (j - 1) + np.arange(NX))
             if j == 1:
                 add(lin[0])
+                add_rows(0)
             add(lin[j])
+            add_rows(j)
         add(np.array([0]))
         return np.asarray(seq, int)
 
@@ -199,15 +237,21 @@ class HermiteSimpsonNLP:
         f = h * (self.w @ g)
         grad = np.zeros(self.n)
         grad[0] = self.w @ g
-        grad[1 + NX * self.N:] = (self.Mw.T @ (2.0 * h * self.w * U)).T \
+        grad[1 + NX * self.N:self.n_core] = (self.Mw.T @ (2.0 * h * self.w * U)).T \
             .ravel()
         jac = t["Jd"] @ self.T33                       # omega coordinates
-        return f, grad, t["D"].ravel(), jac.ravel()
+        c = t["D"].ravel()
+        if self.rows:
+            lin = np.zeros(len(self.rows))
+            np.add.at(lin, self._lin_rows[0],
+                      self._lin_jac * z[self._lin_rows[1]])
+            c = np.concatenate([c, lin])
+        return f, grad, c, np.concatenate([jac.ravel(), self._lin_jac])
 
     def hessian(self, z, lam, obj_factor):
         t = self._terms(z)
         h, X, U = t["h"], t["X"], t["U"]
-        L = lam.reshape(self.S, NX)                    # (S, 12)
+        L = lam[:self.m_def].reshape(self.S, NX)       # (S, 12)
         Jk, Jc, G = t["Jk"], t["Jc"], t["G"]
         mu = (L[:, None, :] @ Jc[:, :, :NX])[:, 0]      # (S, 12)
         # Midpoint term -G' H_f(c; lam) G.

@@ -65,8 +65,9 @@ class TrajoptScenario:
     max_tilt: float = math.radians(45.0)
     # [-] usable fraction of W_max^2 in the mixer limits.
     rotor_limit_fraction: float = 1.0
-    # "ipopt" or "snopt".
-    solver: str = "ipopt"
+    # "auto" (Plant A: the exact-Hessian interior-point "newton" solver,
+    # IPOPT if it fails; channels: IPOPT), "newton", "ipopt" or "snopt".
+    solver: str = "auto"
     # "flat" (closed-form flat-output manoeuvre) or "straight_line".
     initial_guess: str = "flat"
     # Tracking simulations to run: open_loop, lqr, backstepping.
