@@ -81,8 +81,9 @@ def test_controller_told_of_the_mass_change_no_offset_after_release(
     tp, P = full_run.logs["logger_payload"]
     checked = set()
     for seg in rep["timeline"]:
-        if seg["mode"] not in ("CLIMB", "RETURN_TO_BASE", "FLY_TO_STORED",
-                               "HOVER_RELEASE"):
+        # (HOVER_RELEASE is held by the landing ADRC, which is told
+        # nothing and estimates the mass change instead.)
+        if seg["mode"] not in ("CLIMB", "RETURN_TO_BASE", "FLY_TO_STORED"):
             continue
         # The second half of the segment (the transfer's transient over).
         a, b = seg["start"], seg["end"]

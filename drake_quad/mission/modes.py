@@ -47,8 +47,14 @@ class ControllerMode(enum.IntEnum):
 
 # Controller used in each mode.
 CONTROLLER_OF_MODE = {m: ControllerMode.FLIGHT for m in Mode}
-for _m in (Mode.LAND, Mode.DESCEND, Mode.TOUCHDOWN, Mode.EXTEND_ARM,
-           Mode.GRASP, Mode.LIFT_OFF, Mode.RETRACT):
+# The landing ADRC also holds the precision hovers (release, camera hover,
+# alignment, attitude lock): it estimates the wind and gusts instead of
+# being told them, and its x/y ESOs (gust_rejecting) remove the PD offset
+# of the flight controller's position loop, which would otherwise throw
+# the capsule or the alignment off by F/k_p under turbulence.
+for _m in (Mode.HOVER_RELEASE, Mode.RELEASE, Mode.HOVER_CAMERA, Mode.ALIGN,
+           Mode.ATTITUDE_LOCK, Mode.LAND, Mode.DESCEND, Mode.TOUCHDOWN,
+           Mode.EXTEND_ARM, Mode.GRASP, Mode.LIFT_OFF, Mode.RETRACT):
     CONTROLLER_OF_MODE[_m] = ControllerMode.LANDING_ADRC
 for _m in (Mode.IDLE, Mode.ON_GROUND, Mode.DONE, Mode.ABORTED):
     CONTROLLER_OF_MODE[_m] = ControllerMode.MOTORS_OFF

@@ -121,7 +121,7 @@ class SupervisorParams:
     # fall from the vehicle's filtered position p and velocity v) is within
     # this distance of the survey point, so a gust cannot throw the
     # capsule off the point.
-    release_tolerance: float = 0.03
+    release_tolerance: float = 0.02
     # [s] no release window this long after the dwell: abort (the capsule
     # stays on board).
     release_timeout: float = 20.0
