@@ -2,7 +2,8 @@
 
 Hermite-Simpson direct collocation (Drake's DirectCollocation, or for Plant A
 the same NLP with vectorised defects and an exact Jacobian) on Plant A and
-on its altitude/roll/pitch/yaw channels, IPOPT or SNOPT, keep-out
+on its altitude/roll/pitch/yaw channels; the project's exact-Hessian
+interior-point solver (default for Plant A), IPOPT or SNOPT; keep-out
 obstacles, re-planning, and tracking diagrams (open and closed loop).
 """
 

@@ -17,6 +17,12 @@ MathematicalProgram with generated numpy dynamics and an exact analytic
 Jacobian, evaluated a few segments per call instead of through AutoDiff of
 the system at every segment.
 
+Solvers: ``"auto"`` (default) solves Plant A with ``"newton"``, the
+project's exact-Hessian interior-point method on the vectorised NLP
+(:mod:`drake_quad.planning.newton`; Drake's IPOPT only has a limited-memory
+Hessian), and re-solves with IPOPT if it does not converge; the channels
+use IPOPT. ``"ipopt"`` and ``"snopt"`` select Drake's solvers directly.
+
 Entry point: :func:`solve_trajectory`. A failed solve raises
 :class:`TrajectoryOptimizationError`; a result is only returned for a
 solution the solver reports as optimal.

@@ -334,7 +334,8 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
             if inert == (nf, m, 0):
                 break
             if (inert is None or inert[2] > 0) and dc == 0.0:
-                dc = 1e-8 * mu ** 0.25
+                dc = 1e-8 * mu ** 0.25  # singular: retry with delta_c
+                continue
             if dw == 0.0:
                 dw = 1e-4 if dw_last == 0.0 else max(1e-20, dw_last / 3.0)
             else:
@@ -358,16 +359,16 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
         theta = np.sum(np.abs(cs))
         phi = barrier(fs, sl, su, mu)
         gd = float(grad_phi @ dx)
+        # IPOPT's gamma_theta, gamma_phi, s_theta, s_phi, eta_phi, delta
+        # and alpha_min (with gamma_alpha = 0.05).
         g_th, g_ph, s_th, s_ph, eta = 1e-5, 1e-8, 1.1, 2.3, 1e-8
-        delta_switch = 1.0
+        switching_base = 1.0 * theta ** s_th
+        a_min = g_th
         if gd < 0:
-            a_min = 0.05 * min(g_th, g_ph * theta / -gd,
-                               theta ** s_th / (-gd) ** s_ph)
-            if theta > theta_min:
-                a_min = 0.05 * min(g_th, g_ph * theta / -gd)
-        else:
-            a_min = 0.05 * g_th
-        switching_base = delta_switch * theta ** s_th
+            a_min = min(a_min, g_ph * theta / -gd)
+            if theta <= theta_min:
+                a_min = min(a_min, switching_base / (-gd) ** s_ph)
+        a_min *= 0.05
 
         def accept(out, xt, alpha):
             """(f-type?) if the trial is acceptable to the filter, else
