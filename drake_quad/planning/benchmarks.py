@@ -158,12 +158,13 @@ def _note(r, casadi_cost=None) -> str:
             f"{r.build_time:.3f} s, solve {r.solve_time:.3f} s")
     t = r.timing
     if r.solver == "newton":
+        rest = r.solve_time - sum(t[k] for k in ("evaluate", "hessian",
+                                                  "factorise", "backsolve"))
         note += (f" ({r.iterations} it, {t['evaluations']} evaluations "
                  f"{t['evaluate']:.3f} s, exact Hessian {t['hessian']:.3f} "
                  f"s, {t['factorisations']} KKT factorisations "
                  f"{t['factorise']:.3f} s, backsolves {t['backsolve']:.3f} "
-                 f"s, interior-point bookkeeping "
-                 f"{r.solve_time - t['evaluate'] - t['hessian'] - t['factorise'] - t['backsolve']:.3f} s)")
+                 f"s, interior-point bookkeeping {rest:.3f} s)")
     elif t:
         cb = t["callbacks"]
         note += (f" (Python callbacks {cb:.3f} s over "

@@ -127,8 +127,8 @@ class _Factor:
     """With the caller's ordering: SuperLU in symmetric mode (diagonal
     pivots, no fill-reducing reordering); without one (small NLPs): the
     dense symmetric eigenvalues for the inertia and SuperLU with threshold
-    pivoting for the solves. Both with iterative refinement against the assembled
-    matrix."""
+    pivoting for the solves. Both with iterative refinement against the
+    assembled matrix."""
 
     def __init__(self, K, kkt):
         self.kkt, self.K = kkt, K

@@ -1,5 +1,6 @@
 """Plant A's Hermite-Simpson NLP with an exact Lagrangian Hessian, solved by
-the project's interior-point method (:mod:`drake_quad.planning.interior_point`):
+the project's interior-point method
+(:mod:`drake_quad.planning.interior_point`):
 ``solve_trajectory(..., solver="newton")``.
 
 The same NLP as the "vectorised" transcription and Drake's
@@ -12,8 +13,9 @@ program has only bounds and the defects. Knot-major variables
 z = [h, x_0..x_{N-1}, omega_0..omega_{N-1}].
 
 The Hessian of the Lagrangian (cost + lam' d) comes from the generated
-second derivatives of f (:func:`drake_quad.planning.vectorised.dynamics_hessian`,
-Drake symbolic differentiation of :func:`plant_a_dynamics`) with the chain
+second derivatives of f
+(:func:`drake_quad.planning.vectorised.dynamics_hessian`, Drake symbolic
+differentiation of :func:`plant_a_dynamics`) with the chain
 rule through the midpoint written out, per segment k with multiplier lam
 (v = (x, u), G = d(x_c, u_c)/d(h, v_k, v_k1), mu = (df/dx at c)' lam):
 
@@ -237,8 +239,8 @@ class HermiteSimpsonNLP:
         f = h * (self.w @ g)
         grad = np.zeros(self.n)
         grad[0] = self.w @ g
-        grad[1 + NX * self.N:self.n_core] = (self.Mw.T @ (2.0 * h * self.w * U)).T \
-            .ravel()
+        grad_u = 2.0 * h * self.w * U
+        grad[1 + NX * self.N:self.n_core] = (self.Mw.T @ grad_u).T.ravel()
         jac = t["Jd"] @ self.T33                       # omega coordinates
         c = t["D"].ravel()
         if self.rows:
