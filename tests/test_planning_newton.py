@@ -233,6 +233,31 @@ def test_interior_point_minimum_time_double_integrator_is_bang_bang():
     assert r.constraint_violation <= 1e-8
 
 
+def test_restoration_phase_reaches_the_optimum_found_without_it():
+    # From the straight-line guess the filter line search stalls at the
+    # 30 deg tilt bounds after a few iterations and the restoration phase
+    # runs; from the flat guess it does not. Same optimum, and the result
+    # satisfies the defects as the vectorised transcription evaluates them.
+    p = TrajectoryProblem(start=tuple(hover_state(1.17)),
+                          goal=tuple(hover_state(3.07, 3.85, 3.56,
+                                                 yaw=-0.59)),
+                          num_segments=25, duration=4.02,
+                          max_tilt=math.radians(30))
+    a = solve_trajectory(p, solver="newton", initial_guess="straight_line")
+    b = solve_trajectory(p, solver="newton", initial_guess="flat")
+    assert a.timing.get("restorations", 0) >= 1
+    assert "restorations" not in b.timing
+    assert a.cost == pytest.approx(b.cost, rel=1e-8)
+    N = p.num_knots
+    z = np.concatenate([[a.knot_times[1]], a.knot_states.T.ravel(),
+                        a.knot_inputs.T.ravel()])
+    d = ChunkDefect(0, N - 1, HermiteSimpsonNLP(
+        CONFIG, N, (0.1, 0.2), np.full((NX, N), -np.inf),
+        np.full((NX, N), np.inf)).fj).value_and_jacobian(z)[0]
+    assert np.max(np.abs(d)) < 1e-7
+    assert np.abs(a.knot_states[[0, 2]]).max() <= p.max_tilt + 1e-12
+
+
 IMPOSSIBLE = TrajectoryProblem(start=tuple(hover_state(1.0)),
                                goal=tuple(hover_state(10.0, 0.0, 1.0)),
                                num_segments=10, duration=0.3)

@@ -19,11 +19,16 @@ deliberate difference: while the last regularisation is above 1e-12 the
 first trial is delta_w = last / 3 instead of 0 (IPOPT tries 0 first), which
 saves a factorisation per iteration.
 
-What it does not have: the feasibility restoration phase, the watchdog,
-general inequalities (write them as slack variables with bounds). When the
-line search cannot make progress it stops with status "line search failed"
-and the caller decides (the planner falls back to IPOPT); nothing is
-returned as a solution unless the termination test passed.
+When the filter line search fails, a simplified restoration phase runs
+(Newton steps towards c(x) = 0 close to the point where it started, with
+an Armijo rule on |c|_1; IPOPT's has elastic slacks and the constraint
+curvature), then the equality multipliers are re-estimated. What it does
+not have: IPOPT's elastic restoration problem, the watchdog, general
+inequalities (write them as slack variables with bounds). When the
+restoration cannot make progress either it stops with status "line search
+failed, restoration failed" and the caller decides (the planner falls back
+to IPOPT); nothing is returned as a solution unless the termination test
+passed.
 
 The KKT matrix [[W + Sigma + delta_w I, J'], [J, -delta_c I]] is factorised
 with SuperLU (scipy) in symmetric mode, diagonal pivots and a symmetric
@@ -162,13 +167,15 @@ class _Factor:
         return (self.lu if self.lu is not None else self.dense).solve(b)
 
     def solve(self, rhs, refinements=3):
+        """K^-1 rhs; sets ``residual``, the relative residual left."""
         order, inv = self.kkt.order, self.kkt.inv
         b = rhs if order is None else rhs[order]
         x = self._solve(b)
         scale = max(np.max(np.abs(b), initial=0.0), 1.0)
-        for _ in range(refinements):
+        for _ in range(refinements + 1):
             r = b - self.K @ x
-            if np.max(np.abs(r), initial=0.0) <= 1e-12 * scale:
+            self.residual = np.max(np.abs(r), initial=0.0) / scale
+            if not np.isfinite(self.residual) or self.residual <= 1e-12:
                 break
             x = x + self._solve(r)
         return x if order is None else x[inv]
@@ -255,8 +262,8 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
         timing["factorise"] += time.perf_counter() - t
         timing["factorisations"] = timing.get("factorisations", 0) + 1
         if o.verbose:
-            print("   factor dw", dw, "dc", dc, None if fac is None
-                  else fac.inertia())
+            print(f"   factor dw {np.max(dw):.1e} dc {dc:.1e}",
+                  None if fac is None else fac.inertia())
         return fac
 
     def backsolve(fac, rhs):
@@ -265,15 +272,20 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
         timing["backsolve"] += time.perf_counter() - t
         return s
 
-    # Least-squares equality multipliers (IPOPT constr_mult_init_max 1e3).
-    lam = np.zeros(m)
-    if m:
+    def least_squares_multipliers(gs, zl, zu):
+        """IPOPT's equality multiplier estimate (constr_mult_init_max
+        1e3: zero if larger)."""
+        if not m:
+            return np.zeros(0)
         fac = factor(np.zeros(len(kkt.off)), np.ones(nf), 0.0, 0.0)
         if fac is not None:
             sol = backsolve(fac, np.concatenate([-(gs - zl + zu),
                                                  np.zeros(m)]))
             if np.max(np.abs(sol[nf:])) <= 1e3:
-                lam = sol[nf:]
+                return sol[nf:]
+        return np.zeros(m)
+
+    lam = least_squares_multipliers(gs, zl, zu)
     mu = o.mu_init
     tau = max(0.99, 1.0 - mu)
     theta0 = np.sum(np.abs(cs))
@@ -305,6 +317,57 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
             return 1.0
         return min(1.0, float(np.min(-tau * s[neg] / ds[neg])))
 
+    def restore(x, xf, sl, su, mu, theta_r, filt):
+        """Feasibility restoration, simplified from IPOPT's: Newton steps
+        on min zeta/2 |D (x - x_R)|^2 + barrier s.t. c(x) = 0 (zeta =
+        sqrt(mu), D = 1 / max(1, |x_R|); the constraint curvature is left
+        out so the KKT matrix needs no inertia correction), with an Armijo
+        rule on |c|_1, until |c|_1 <= 0.9 theta_R and the point is
+        acceptable to the filter. Returns (x, evaluation) or None."""
+        zeta = np.sqrt(mu)
+        xr = xf.copy()
+        D2 = 1.0 / np.maximum(1.0, np.abs(xr)) ** 2
+        out = evaluate(x)
+        cs_c = scaled(*out)[2]
+        th = np.sum(np.abs(cs_c))
+        for _ in range(50):
+            sigma = np.where(hl, mu / sl ** 2, 0.0) \
+                + np.where(hu, mu / su ** 2, 0.0)
+            grad = zeta * D2 * (xf - xr) - np.where(hl, mu / sl, 0.0) \
+                + np.where(hu, mu / su, 0.0)
+            dc = 0.0
+            for _ in range(3):
+                fac = factor(np.zeros(int(np.sum(hkeep))), sigma,
+                             zeta * D2, dc)
+                if fac is not None and fac.inertia() == (nf, m, 0):
+                    d = backsolve(fac, -np.concatenate([grad, cs_c]))[:nf]
+                    if fac.residual <= 1e-8:
+                        break
+                fac = None
+                dc = 1e-8 if dc == 0.0 else dc * 100.0
+            if fac is None:
+                return None
+            a = min(max_step(sl, d, hl), max_step(su, -d, hu))
+            while a > 1e-8:
+                xt = x.copy()
+                xt[F] = xf + a * d
+                o_t = evaluate(xt)
+                fs_t, _, cs_t, _ = scaled(*o_t)
+                th_t = np.sum(np.abs(cs_t))
+                if np.isfinite(th_t) and th_t <= (1.0 - 1e-4 * a) * th:
+                    break
+                a *= 0.5
+            else:
+                return None
+            x, xf, out, cs_c, th = xt, xt[F], o_t, cs_t, th_t
+            sl = np.where(hl, xf - l, 1.0)
+            su = np.where(hu, u - xf, 1.0)
+            ph = barrier(fs_t, sl, su, mu)
+            if th <= 0.9 * theta_r and np.isfinite(ph) and not any(
+                    th >= a_ and ph >= b_ for a_, b_ in filt):
+                return x, out
+        return None
+
     err0 = np.inf
     for it in range(o.max_iter + 1):
         err0 = errors(gs, cs, J, lam, zl, zu, sl, su, 0.0)
@@ -326,13 +389,22 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
         sigma = np.where(hl, zl / sl, 0.0) + np.where(hu, zu / su, 0.0)
         # Inertia correction (IPOPT Algorithm IC, first trial as in the
         # module docstring).
+        grad_phi = gs - np.where(hl, mu / sl, 0.0) + np.where(hu, mu / su,
+                                                                0.0)
+        r_dual = grad_phi + J.T @ lam
+        rhs = -np.concatenate([r_dual, cs])
         dc = 0.0
         dw = 0.0 if dw_last < 3e-12 else dw_last / 3.0
         while True:
             fac = factor(hv, sigma, dw, dc)
             inert = None if fac is None else fac.inertia()
             if inert == (nf, m, 0):
-                break
+                sol = backsolve(fac, rhs)
+                if fac.residual <= 1e-8:
+                    break
+                # Pivots too small for an accurate solve even after
+                # refinement: regularise as if the matrix were singular.
+                inert = None
             if (inert is None or inert[2] > 0) and dc == 0.0:
                 dc = 1e-8 * mu ** 0.25  # singular: retry with delta_c
                 continue
@@ -346,10 +418,6 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
             status = "inertia correction failed"
             break
         dw_last = dw
-        grad_phi = gs - np.where(hl, mu / sl, 0.0) + np.where(hu, mu / su,
-                                                                0.0)
-        r_dual = grad_phi + J.T @ lam
-        sol = backsolve(fac, -np.concatenate([r_dual, cs]))
         dx, dlam = sol[:nf], sol[nf:]
         dzl = np.where(hl, mu / sl - zl - (zl / sl) * dx, 0.0)
         dzu = np.where(hu, mu / su - zu + (zu / su) * dx, 0.0)
@@ -427,9 +495,16 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
                 if accepted is not None:
                     break
             alpha *= 0.5
+        restored = False
         if accepted is None:
-            status = "line search failed"
-            break
+            filt.append(((1 - g_th) * theta, phi - g_ph * theta))
+            out = restore(x, xf, sl, su, mu, theta, filt)
+            if out is None:
+                status = "line search failed, restoration failed"
+                break
+            accepted = (out[0], out[1], 0.0, True)
+            restored = True
+            timing["restorations"] = timing.get("restorations", 0) + 1
         xt, out, alpha_p, ftype = accepted
         if not ftype:
             filt.append(((1 - g_th) * theta, phi - g_ph * theta))
@@ -438,11 +513,16 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
         f, g, c, jv = out
         fs, gs, cs, Js = scaled(*out)
         J = jmat(Js)
-        lam = lam + alpha_p * dlam
-        zl = zl + a_z * dzl
-        zu = zu + a_z * dzu
         sl = np.where(hl, xf - l, 1.0)
         su = np.where(hu, u - xf, 1.0)
+        if restored:
+            # IPOPT after restoration: bound multipliers kept, equality
+            # multipliers re-estimated.
+            lam = least_squares_multipliers(gs, zl, zu)
+        else:
+            lam = lam + alpha_p * dlam
+            zl = zl + a_z * dzl
+            zu = zu + a_z * dzu
         # Keep z within kappa_Sigma = 1e10 of the primal-dual relation.
         zl = np.where(hl, np.clip(zl, mu / (1e10 * sl), 1e10 * mu / sl), 0.0)
         zu = np.where(hu, np.clip(zu, mu / (1e10 * su), 1e10 * mu / su), 0.0)
