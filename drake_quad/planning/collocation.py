@@ -82,10 +82,13 @@ class TrajectoryResult:
     final_time: float           # [s]
     solve_time: float           # [s] wall time of Solve()
     build_time: float           # [s] wall time to build the program + guess
-    # Where the solve time went (vectorised transcription): "evaluations"
-    # (cost/constraint calls), "callbacks" [s] (Python time inside them;
-    # the rest of solve_time is the solver, its linear algebra and pydrake's
-    # AutoDiff conversions), "cache_hits", "cache_misses".
+    # Where the solve time went. Vectorised transcription with IPOPT/SNOPT:
+    # "evaluations" (cost/constraint calls), "callbacks" [s] (Python time
+    # inside them; the rest of solve_time is the solver, its linear algebra
+    # and pydrake's AutoDiff conversions), "cache_hits", "cache_misses".
+    # Newton: "evaluations", "evaluate", "hessian", "factorise",
+    # "backsolve", "total" [s], "factorisations", "soc" (accepted
+    # second-order corrections), "restorations" (restoration phases).
     timing: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
