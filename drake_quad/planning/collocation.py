@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.math import ge, le
 from pydrake.planning import DirectCollocation
-from pydrake.solvers import (CommonSolverOption, IpoptSolver, SnoptSolver,
+from pydrake.solvers import (IpoptSolver, SnoptSolver,
                              SolverOptions)
 from pydrake.trajectories import PiecewisePolynomial
 

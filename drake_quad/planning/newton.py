@@ -38,7 +38,6 @@ import numpy as np
 
 from drake_quad.plants.mixer import mixer_matrix
 from drake_quad.planning import vectorised as vec
-from drake_quad.planning.interior_point import InteriorPointOptions, solve
 
 NX, NU = vec.NX, vec.NU
 NV = NX + NU
@@ -285,8 +284,3 @@ class HermiteSimpsonNLP:
         r2, c2 = self._knot_tril
         return np.concatenate([Hs[:, r, c].ravel(), Hk[:, r2, c2].ravel()])
 
-
-def solve_newton(nlp: HermiteSimpsonNLP, z0, *, options=None):
-    """Interior-point solve of ``nlp`` from ``z0``."""
-    return solve(nlp, z0, InteriorPointOptions() if options is None
-                 else options)
