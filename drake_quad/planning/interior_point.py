@@ -498,7 +498,8 @@ def solve(nlp, x0, options: InteriorPointOptions | None = None
         restored = False
         if accepted is None:
             filt.append(((1 - g_th) * theta, phi - g_ph * theta))
-            out = restore(x, xf, sl, su, mu, theta, filt)
+            out = None if timing.get("restorations", 0) >= 10 else \
+                restore(x, xf, sl, su, mu, theta, filt)
             if out is None:
                 status = "line search failed, restoration failed"
                 break
