@@ -1,4 +1,4 @@
-"""``drake-quad trajopt diagrams/<name>.yaml [--solver ipopt|snopt] --out DIR``
+"""``drake-quad trajopt diagrams/<name>.yaml [--solver auto|newton|ipopt|snopt] --out DIR``
 
 Solves the scenario's Hermite-Simpson problem, writes ``solution.json``
 (knot times, states, inputs, cost, solver, status, solve time, tracking
@@ -13,7 +13,8 @@ import pathlib
 
 def add_arguments(parser):
     parser.add_argument("scenario", help="diagrams/trajopt_*.yaml")
-    parser.add_argument("--solver", choices=["ipopt", "snopt"], default=None,
+    from drake_quad.planning.problem import SOLVERS
+    parser.add_argument("--solver", choices=list(SOLVERS), default=None,
                         help="override the scenario's solver")
     parser.add_argument("--scenario_text", default=None,
                         help="YAML overrides, e.g. '{num_segments: 20}'")
