@@ -288,11 +288,16 @@ def test_position_eso_gains_and_variants_validate():
         PositionEsoGains(bandwidth=-1.0)
     with pytest.raises(ValueError, match="landing_controller.*allowed"):
         landing_controller_gains("fast")
-    gains, pos = landing_controller_gains("gust_rejecting")
+    lc = landing_controller_gains("gust_rejecting")
     # Critically damped roll/pitch at 10 rad/s.
     for ch in ("phi", "theta"):
-        k1, k2 = gains.pd_gains(ch)
+        k1, k2 = lc.gains.pd_gains(ch)
         assert np.allclose(np.roots([1.0, k2, k1]), -10.0)
-    assert landing_controller_gains("thesis") == (AdrcGains(), None)
+    assert lc.altitude_imu is None
+    thesis = landing_controller_gains("thesis")
+    assert (thesis.gains, thesis.position_eso) == (AdrcGains(), None)
+    imu = landing_controller_gains("imu_aided")
+    assert imu.gains == lc.gains and imu.position_eso == lc.position_eso
+    assert imu.altitude_imu is not None
     with pytest.raises(ValueError, match="position_eso"):
         AdrcController(position_eso=AdrcGains())

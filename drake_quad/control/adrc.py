@@ -25,6 +25,14 @@ altitude estimate: G of the raw measurement would turn sigma_z = 0.14 m of
 noise into thrust noise of up to a factor 2 near the ground). x and y go
 through the position loop of Eq 4.44-4.45.
 
+Optionally (``altitude_imu``, beyond the thesis) the altitude is observed
+with the IMU's accelerometer (drake_quad.plants.imu): a third-order
+complementary filter on (z^, z^', accelerometer bias) from the 0.14 m-noise
+altitude and the measured acceleration a_m, and the total disturbance
+measured as a low-passed a_m - b^ - b0 U (gains.ImuAltitudeGains). b0 then
+leaves G out: the accelerometer measures the ground effect's extra thrust,
+and G of a 0.14 m-noise altitude would put that noise back into the thrust.
+
 Optionally (``position_eso``, beyond the thesis) x and y get ESOs of their
 own: x'' = F_x + a_x with a_x = (U1/m)(cos phi sin theta cos psi + sin phi
 sin psi) the nominal thrust acceleration at the measured attitude (Eq 4.2),
@@ -44,7 +52,8 @@ from pydrake.systems.primitives import LinearSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.control.gains import (
-    AdrcGains, LandingAdrcGains, PositionEsoGains, check_period)
+    AdrcGains, ImuAltitudeGains, LandingAdrcGains, PositionEsoGains,
+    check_period)
 from drake_quad.control.model import ControllerModel
 from drake_quad.control.position_loop import position_loop
 from drake_quad.control.reference import (
@@ -62,19 +71,24 @@ class EsoLayout:
 
     Channels in order (phi, theta, psi, z), then (x, y) with position ESOs;
     3 states each (Eq 4.66), the altitude 4 states (eps0 first) when it uses
-    the noise-modified ESO.
+    the noise-modified ESO, or (z^, z^', b^, F^) with ``imu_altitude``.
     """
 
     def __init__(self, *, noise_modified_altitude: bool,
-                 position: bool = False):
+                 position: bool = False, imu_altitude: bool = False):
+        if imu_altitude and noise_modified_altitude:
+            raise ValueError("the altitude uses either the noise-modified "
+                             "ESO or the IMU-aided observer, not both")
         self.noise_modified_altitude = noise_modified_altitude
+        self.imu_altitude = bool(imu_altitude)
         self.position = bool(position)
         self.channels = ACTUATED + (("x", "y") if position else ())
         self.start = {}
         n = 0
         for ch in self.channels:
             self.start[ch] = n
-            n += 4 if (ch == "z" and noise_modified_altitude) else 3
+            n += 4 if (ch == "z" and (noise_modified_altitude
+                                      or imu_altitude)) else 3
         self.size = n
 
     def value(self, ch):
@@ -86,27 +100,60 @@ class EsoLayout:
         return self.value(ch) + 1
 
     def disturbance(self, ch):
+        if ch == "z" and self.imu_altitude:
+            return self.start[ch] + 3
         return self.value(ch) + 2
+
+    def bias(self):
+        """Index of the accelerometer-bias estimate (``imu_altitude``)."""
+        if not self.imu_altitude:
+            raise ValueError("no bias state without imu_altitude")
+        return self.start["z"] + 2
+
+    def measurement_size(self):
+        """Entries of the ESO's measurement input y: the channel values,
+        then (a_m, a_m - b0 U_last) of z with ``imu_altitude``."""
+        return len(self.channels) + (2 if self.imu_altitude else 0)
 
 
 def eso_matrices(gains: AdrcGains, landing: LandingAdrcGains | None = None,
-                 position: PositionEsoGains | None = None):
+                 position: PositionEsoGains | None = None,
+                 imu: ImuAltitudeGains | None = None):
     """(A, B_y, B_v, layout) of the ESO bank x^' = A x^ + B_y y + B_v v.
 
-    y = measured (phi, theta, psi, z[, x, y]); v = virtual controls b0 U of
-    the same channels (for x, y: the nominal thrust accelerations). Eq 4.66
-    per channel; Eq 4.76 for the altitude if ``landing`` is given; x and y
-    only with ``position``.
+    y = measured (phi, theta, psi, z[, x, y]) and, with ``imu``, the
+    measured vertical acceleration a_m and d_m = a_m - b0 U_last; v =
+    virtual controls b0 U of the channels (for x, y: the nominal thrust
+    accelerations). Eq 4.66 per channel; Eq 4.76 for the altitude if
+    ``landing`` is given (the IMU-aided observer of ImuAltitudeGains if
+    ``imu`` is too); x and y only with ``position``.
     """
-    layout = EsoLayout(noise_modified_altitude=landing is not None,
-                       position=position is not None)
+    if imu is not None and landing is None:
+        raise ValueError("imu (ImuAltitudeGains) needs landing gains: the "
+                         "IMU-aided observer replaces the landing ESO")
+    layout = EsoLayout(
+        noise_modified_altitude=landing is not None and imu is None,
+        position=position is not None, imu_altitude=imu is not None)
     n, m = layout.size, len(layout.channels)
     A = np.zeros((n, n))
-    By = np.zeros((n, m))
+    By = np.zeros((n, layout.measurement_size()))
     Bv = np.zeros((n, m))
     for k, ch in enumerate(layout.channels):
         s = layout.start[ch]
-        if ch == "z" and landing is not None:
+        if ch == "z" and imu is not None:
+            l1, l2, l3 = imu.filter_gains()
+            wF = imu.disturbance_bandwidth
+            ka, kd = m, m + 1
+            # (z^, w^, b^, F^): e = z_m - z^;  z^' = w^ + l1 e;
+            # w^' = a_m - b^ + l2 e;  b^' = -l3 e;  F^' = wF (d_m - b^ - F^).
+            A[s:s + 4, s:s + 4] = [[-l1, 1.0, 0.0, 0.0],
+                                   [-l2, 0.0, -1.0, 0.0],
+                                   [l3, 0.0, 0.0, 0.0],
+                                   [0.0, 0.0, -wF, -wF]]
+            By[s:s + 3, k] = [l1, l2, -l3]
+            By[s + 1, ka] = 1.0
+            By[s + 3, kd] = wF
+        elif ch == "z" and landing is not None:
             p1, p2, p3, p4 = landing.eso_gains()
             # Eq 4.76 on (eps0, c^, c^', F^), eps0 = x0 - x0^, x0 = int y.
             A[s:s + 4, s:s + 4] = [[-p1, -1.0, 0.0, 0.0],
@@ -140,6 +187,7 @@ def discretize_eso(A, By, Bv, period: float):
 def MakeEsoLinearSystem(*, gains: AdrcGains | None = None,
                         landing: LandingAdrcGains | None = None,
                         position: PositionEsoGains | None = None,
+                        imu: ImuAltitudeGains | None = None,
                         period: float | None = None) -> LinearSystem:
     """The ESO bank as a Drake LinearSystem (C++; no Python at run time).
 
@@ -149,7 +197,7 @@ def MakeEsoLinearSystem(*, gains: AdrcGains | None = None,
     exact ZOH.
     """
     gains = AdrcGains() if gains is None else gains
-    A, By, Bv, layout = eso_matrices(gains, landing, position)
+    A, By, Bv, layout = eso_matrices(gains, landing, position, imu)
     B = np.hstack([By, Bv])
     C = np.eye(layout.size)
     D = np.zeros((layout.size, B.shape[1]))
@@ -189,7 +237,8 @@ def adrc_law(x, ref, eso, layout: EsoLayout, model: ControllerModel,
     """(U, v, attitude set-points) from the measured state x, the
     reference and the ESO state. Any scalar type."""
     ref = list(ref)
-    b0 = input_gains(x, model, landing=landing is not None,
+    b0 = input_gains(x, model,
+                     landing=landing is not None and not layout.imu_altitude,
                      altitude=eso[layout.value("z")])
     ff = 1.0 if acceleration_feedforward else 0.0
 
@@ -293,6 +342,7 @@ def AdrcController_(T):
             - state
             - reference
             - U_applied (optional)
+            - acceleration (with altitude_imu)
             output_ports:
             - U_command
             - estimated_state
@@ -311,6 +361,9 @@ def AdrcController_(T):
           while another controller flies or the rotors saturate (bumpless
           switching). Disconnected: the ESO uses this controller's own
           command. No direct feedthrough to ``U_command``.
+        - ``acceleration`` (3) [m/s^2], only with ``altitude_imu``: the
+          IMU's world-frame acceleration (plants.imu.Accelerometer); the
+          z entry drives the IMU-aided altitude observer.
         - ``U_command`` (4): U1..U4.
         - ``estimated_state`` (12): ESO estimates of phi, phi', theta,
           theta', psi, psi', z, z'; x, x', y, y' passed through.
@@ -323,6 +376,10 @@ def AdrcController_(T):
         cos(phi)cos(theta)/m (Section 4.3.3, z the ESO's estimate).
         ``position_eso``: PositionEsoGains adds ESOs on x and y (module
         doc); the ``estimated_state`` then carries their x, x', y, y'.
+        ``altitude_imu``: ImuAltitudeGains (needs ``landing``, whose k1, k2
+        stay) observes the altitude from the 0.14 m-noise measurement and
+        the ``acceleration`` input instead of Eq 4.76, b0 = cos(phi)
+        cos(theta)/m without G (module doc).
         ``period`` None: continuous
         ESO, direct-feedthrough law. ``period`` > 0: the law is sampled and
         held and the ESO advanced by its exact ZOH discretisation (no
@@ -335,6 +392,7 @@ def AdrcController_(T):
                        gains: AdrcGains | None = None,
                        landing: LandingAdrcGains | None = None,
                        position_eso: PositionEsoGains | None = None,
+                       altitude_imu: ImuAltitudeGains | None = None,
                        use_position_loop: bool = True,
                        period: float | None = 0.001,
                        acceleration_feedforward: bool = True,
@@ -355,6 +413,14 @@ def AdrcController_(T):
                 raise ValueError(
                     f"position_eso must be PositionEsoGains or None, got "
                     f"{type(position_eso).__name__}")
+            if altitude_imu is not None and not isinstance(
+                    altitude_imu, ImuAltitudeGains):
+                raise ValueError(
+                    f"altitude_imu must be ImuAltitudeGains or None, got "
+                    f"{type(altitude_imu).__name__}")
+            if altitude_imu is not None and landing is None:
+                raise ValueError("altitude_imu needs landing "
+                                 "(LandingAdrcGains: its k1, k2 stay)")
             if position_eso is not None and not use_position_loop:
                 raise ValueError("position_eso needs use_position_loop=True")
             check_period(period)
@@ -368,7 +434,7 @@ def AdrcController_(T):
                     "initial_state must be 12 finite numbers (thesis order)")
             self._kwargs = dict(
                 plant_config=plant_config, gains=gains, landing=landing,
-                position_eso=position_eso,
+                position_eso=position_eso, altitude_imu=altitude_imu,
                 use_position_loop=use_position_loop, period=period,
                 acceleration_feedforward=acceleration_feedforward,
                 initial_state=initial_state)
@@ -379,8 +445,9 @@ def AdrcController_(T):
             self.acceleration_feedforward = bool(acceleration_feedforward)
             self.period = period
             self.position_eso = position_eso
+            self.altitude_imu = altitude_imu
             A, By, Bv, self.layout = eso_matrices(gains, landing,
-                                                  position_eso)
+                                                  position_eso, altitude_imu)
             self._A, self._By, self._Bv = A, By, Bv
             self._ABB = np.hstack([A, By, Bv])
             n = self.layout.size
@@ -389,6 +456,8 @@ def AdrcController_(T):
             self._ref = self.DeclareVectorInputPort("reference",
                                                     REFERENCE_SIZE)
             self._U_applied = self.DeclareVectorInputPort("U_applied", 4)
+            self._accel = (self.DeclareVectorInputPort("acceleration", 3)
+                           if altitude_imu is not None else None)
             if period is None:
                 self._eso_index = self.DeclareContinuousState(
                     BasicVector_[T](eso0), 0, 0, n)
@@ -403,6 +472,10 @@ def AdrcController_(T):
                     prerequisites_of_calc={
                         self._state.ticket(), self._ref.ticket(),
                         self.xc_ticket()})
+                if altitude_imu is not None:
+                    raise ValueError("altitude_imu needs a sampled "
+                                     "controller (period > 0): the IMU "
+                                     "reports per tick")
                 self.DeclareVectorOutputPort(
                     "U_command", 4, self._calc_U,
                     prerequisites_of_calc={self._law_cache.ticket()})
@@ -495,10 +568,16 @@ def AdrcController_(T):
                 use_position_loop=self.use_position_loop,
                 acceleration_feedforward=self.acceleration_feedforward)
 
-        def _y(self, x):
-            if self.layout.position:
-                return [x[0], x[2], x[4], x[6], x[8], x[10]]
-            return [x[0], x[2], x[4], x[6]]
+        def _y(self, x, context=None, v_last=None):
+            """The ESO's measurement vector (EsoLayout.measurement_size);
+            with the IMU also (a_m, a_m - v_last), v_last = b0 U1 of the
+            interval the accelerometer has just averaged over."""
+            y = ([x[0], x[2], x[4], x[6], x[8], x[10]]
+                 if self.layout.position else [x[0], x[2], x[4], x[6]])
+            if self.layout.imu_altitude:
+                a_m = self._accel.Eval(context)[2]
+                y.extend([a_m, a_m - v_last])
+            return y
 
         def _v_driving_eso(self, context, x, v, eso):
             """The ESO's input b0 U: of the U really applied when the
@@ -507,8 +586,9 @@ def AdrcController_(T):
             if not self._U_applied.HasValue(context):
                 return v
             Ua = self._U_applied.Eval(context)
-            b0 = input_gains(x, self.model, landing=self.landing is not None,
-                             altitude=eso[self.layout.value("z")])
+            b0 = input_gains(x, self.model, landing=(
+                self.landing is not None and not self.layout.imu_altitude),
+                altitude=eso[self.layout.value("z")])
             out = [b0[0] * Ua[1], b0[1] * Ua[2], b0[2] * Ua[3],
                    b0[3] * Ua[0]]
             if self.layout.position:
@@ -566,8 +646,15 @@ def AdrcController_(T):
             eso = vec[:n]
             x, (U, v, att) = self._law(
                 context, eso.tolist() if T is float else eso)
+            v_last = None
+            if self.layout.imu_altitude:
+                # b0 U1 of the held command (the interval the IMU averaged).
+                U_last = vec[n]
+                if self._U_applied.HasValue(context):
+                    U_last = self._U_applied.Eval(context)[0]
+                v_last = input_gains(x, self.model, landing=False)[3] * U_last
             v = self._v_driving_eso(context, x, v, eso)
-            yv = np.array(self._y(x) + list(v))
+            yv = np.array(self._y(x, context, v_last) + list(v))
             with np.errstate(invalid="ignore"):  # object arrays (non-float T)
                 eso_next = self._Ad.dot(eso) + self._Bd.dot(yv)
             discrete_state.get_mutable_vector(0).SetFromVector(

@@ -233,6 +233,43 @@ class PositionEsoGains:
         return (3.0 * w, 3.0 * w * w, w ** 3)
 
 
+@dataclass(frozen=True, kw_only=True)
+class ImuAltitudeGains:
+    """Accelerometer-aided altitude observer (beyond the thesis): replaces
+    the landing ESO of Eq 4.76 on z when the IMU's acceleration is fed in
+    (drake_quad.plants.imu).
+
+    States (z^, w^, b^, F^): a third-order complementary filter
+
+        z^' = w^ + l1 e,  w^' = a_m - b^ + l2 e,  b^' = -l3 e,  e = z_m - z^
+
+    (error polynomial s^3 + l1 s^2 + l2 s + l3, triple pole at
+    -``bandwidth``: l = (3 w, 3 w^2, w^3); b^ the accelerometer bias), and
+    the total disturbance measured rather than inferred:
+
+        F^' = w_F (a_m - b^ - b0 U_last - F^)
+
+    a first-order low-pass at ``disturbance_bandwidth`` of the measured
+    acceleration minus the thrust acceleration commanded over the same
+    interval. The PD of Eq 4.83 keeps Table 6.4's k1, k2.
+    """
+    # [rad/s] complementary-filter bandwidth (triple pole): how fast the
+    # altitude estimate follows the 0.14 m-noise measurement.
+    bandwidth: float = 1.5
+    # [rad/s] low-pass on the measured total disturbance.
+    disturbance_bandwidth: float = 20.0
+
+    def __post_init__(self):
+        _check_number("ImuAltitudeGains", "bandwidth", self.bandwidth,
+                      hi=50.0)
+        _check_number("ImuAltitudeGains", "disturbance_bandwidth",
+                      self.disturbance_bandwidth, hi=200.0)
+
+    def filter_gains(self) -> tuple[float, float, float]:
+        w = self.bandwidth
+        return (3.0 * w, 3.0 * w * w, w ** 3)
+
+
 # Landing-controller variants by name (mission and campaign scenarios'
 # ``landing_controller``): (AdrcGains, PositionEsoGains or None).
 # - "thesis": Table 6.3 as printed, x/y by the PD of Eq 4.45. Its roll PD
@@ -243,16 +280,31 @@ class PositionEsoGains:
 #   (s^2 + 20 s + 100, like Table 6.3's k1 = 100), position ESOs at 8 rad/s.
 #   Light Dryden landings: 39.7 % -> 100 % inside the zone of reach
 #   (see README, campaigns).
-LANDING_CONTROLLERS = ("thesis", "gust_rejecting")
+# - "imu_aided": "gust_rejecting" with the altitude observed by
+#   ImuAltitudeGains from the accelerometer and the 0.14 m-noise altitude
+#   (b0 without G: the accelerometer measures the ground effect's thrust).
+#   Light Dryden landings: touchdown speed P95 0.44 -> 0.1 m/s (README).
+LANDING_CONTROLLERS = ("thesis", "gust_rejecting", "imu_aided")
 
 
-def landing_controller_gains(name: str):
-    """(AdrcGains, PositionEsoGains | None) of a named landing controller."""
+@dataclass(frozen=True)
+class LandingController:
+    """A named landing controller's parts (see LANDING_CONTROLLERS)."""
+    gains: AdrcGains
+    position_eso: PositionEsoGains | None
+    altitude_imu: ImuAltitudeGains | None
+
+
+def landing_controller_gains(name: str) -> LandingController:
+    """The parts of a named landing controller."""
     if name == "thesis":
-        return AdrcGains(), None
+        return LandingController(AdrcGains(), None, None)
+    rejecting = (AdrcGains(k1_phi=100.0, k2_phi=20.0, k1_theta=100.0,
+                           k2_theta=20.0), PositionEsoGains(bandwidth=8.0))
     if name == "gust_rejecting":
-        return (AdrcGains(k1_phi=100.0, k2_phi=20.0, k1_theta=100.0,
-                          k2_theta=20.0), PositionEsoGains(bandwidth=8.0))
+        return LandingController(*rejecting, None)
+    if name == "imu_aided":
+        return LandingController(*rejecting, ImuAltitudeGains())
     raise ValueError(f"landing_controller = {name!r}; allowed: "
                      f"{', '.join(LANDING_CONTROLLERS)}")
 
