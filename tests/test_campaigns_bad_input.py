@@ -138,6 +138,10 @@ def test_messages_name_the_field():
     with pytest.raises(ValueError, match=r"montecarlo\.wind\.dryden\.wind_speed_20ft"):
         montecarlo_from_dict(_set(MC_VALID, ("wind", "dryden",
                                              "wind_speed_20ft"), -3.0))
+    with pytest.raises(ValueError, match=r"montecarlo\.imu_sigma"):
+        montecarlo_from_dict(_set(MC_VALID, ("imu_sigma",), -0.1))
+    with pytest.raises(ValueError, match=r"montecarlo\.landing_controller"):
+        montecarlo_from_dict(_set(MC_VALID, ("landing_controller",), "imu"))
     with pytest.raises(ValueError, match=r"montecarlo\.wind\.dryden\.gust: unknown field"):
         montecarlo_from_dict(_set(MC_VALID, ("wind", "dryden", "gust"), 1))
     with pytest.raises(ValueError, match=r"gains\.p7\.initial"):

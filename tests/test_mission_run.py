@@ -215,6 +215,10 @@ def test_bad_input_names_the_field_before_any_output(tmp_path):
         load_mission(overrides="{supervisor: {dwell: 1.0}}")
     with pytest.raises(ValueError, match="unknown field"):
         load_mission("diagrams/mission.yaml", overrides="{sed: 1}")
+    with pytest.raises(ValueError, match="mission.imu.sigma has 2"):
+        load_mission(overrides="{imu: {sigma: [0.1, 0.1]}}")
+    with pytest.raises(ValueError, match=r"mission.imu.bias\[2\]"):
+        load_mission(overrides="{imu: {bias: [0.0, 0.0, 9.0]}}")
     # The shipped scenarios load.
     shipped, default = load_mission("diagrams/mission.yaml"), MissionScenario()
     for f in ("survey_points", "release_height", "position_error", "seed",

@@ -160,7 +160,12 @@ class MonteCarloConfig:
     # Landing ADRC (control.gains.LANDING_CONTROLLERS): "gust_rejecting"
     # or "thesis" (Table 6.3 as printed, PD position loop). Mission kinds
     # pass it to the mission scenario.
-    landing_controller: str = "gust_rejecting"
+    landing_controller: str = "imu_aided"
+    # Accelerometer of the imu_aided controller: [m/s^2] noise sigma per
+    # sample and axis; [m/s^2] each sample draws a constant bias per axis
+    # uniformly in [-imu_bias_max, imu_bias_max].
+    imu_sigma: float = 0.1
+    imu_bias_max: float = 0.1
     # [m/s] touchdown faster than this counts as a crash.
     crash_speed: float = 1.5
     # [s] fixed integration step (landing kind; the mission kind uses the
@@ -214,6 +219,10 @@ class MonteCarloConfig:
         check_number(o, "zone_radius", self.zone_radius, 0.0, 1.0,
                      lo_open=True)
         check_number(o, "crash_speed", self.crash_speed, 0.1, 20.0)
+        check_number(o, "imu_sigma", self.imu_sigma, 0.0, 10.0,
+                     lo_open=False)
+        check_number(o, "imu_bias_max", self.imu_bias_max, 0.0, 5.0,
+                     lo_open=False)
         check_number(o, "time_step", self.time_step, 1e-4, 0.01)
         check_choice(o, "mission", self.mission, ("short", "default"))
         from drake_quad.control.gains import LANDING_CONTROLLERS
@@ -282,7 +291,17 @@ def draw_sample(config: MonteCarloConfig, seed: int) -> dict:
         # filters' stationary initial state.
         "drake_seed": int(rng.integers(0, 2**31 - 1)),
         "dryden_state_seed": int(rng.integers(0, 2**31 - 1)),
+        # Accelerometer bias per axis (drawn last: the draws above keep
+        # their values for a given seed).
+        "imu_bias_x": float(rng.uniform(-1.0, 1.0) * config.imu_bias_max),
+        "imu_bias_y": float(rng.uniform(-1.0, 1.0) * config.imu_bias_max),
+        "imu_bias_z": float(rng.uniform(-1.0, 1.0) * config.imu_bias_max),
     }
+
+
+def imu_bias(sample: dict) -> tuple:
+    """(bx, by, bz) [m/s^2] of a sample (zero for rows without them)."""
+    return tuple(float(sample.get(f"imu_bias_{a}", 0.0)) for a in "xyz")
 
 
 def _minimum_jerk_xy(p0, p1, T, t_end):
@@ -319,6 +338,7 @@ def build_landing_sample(config: MonteCarloConfig, sample: dict):
     from drake_quad.mission.supervisor import landing_gamma
     from drake_quad.plants.disturbances import (
         NoiseParams, SensorNoise, SinusoidalWind, WindParams)
+    from drake_quad.plants.imu import Accelerometer, ImuParams
     from drake_quad.plants.mixer import RotorMixer
     from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant
 
@@ -335,12 +355,20 @@ def build_landing_sample(config: MonteCarloConfig, sample: dict):
     noise = b.AddNamedSystem("sensor_noise", SensorNoise(
         params=NoiseParams(sigma=sigma, sampling_interval=0.01)))
     b.Connect(plant.GetOutputPort("state"), noise.GetInputPort("state"))
-    gains, position_eso = landing_controller_gains(config.landing_controller)
+    lc = landing_controller_gains(config.landing_controller)
     ctrl = b.AddNamedSystem("landing_controller", AdrcController(
-        plant_config=nominal, gains=gains, landing=LandingAdrcGains(),
-        position_eso=position_eso, period=0.01))
+        plant_config=nominal, gains=lc.gains, landing=LandingAdrcGains(),
+        position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
+        period=0.01))
     b.Connect(noise.GetOutputPort("measured_state"),
               ctrl.GetInputPort("state"))
+    if lc.altitude_imu is not None:
+        imu = b.AddNamedSystem("accelerometer", Accelerometer(
+            params=ImuParams(sigma=(config.imu_sigma,) * 3,
+                             bias=imu_bias(sample), period=0.01)))
+        b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
+        b.Connect(imu.GetOutputPort("acceleration"),
+                  ctrl.GetInputPort("acceleration"))
     b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
 
     # Wind: Eq 3.26 + Dryden, summed.
@@ -532,7 +560,8 @@ def mission_scenario_for(config: MonteCarloConfig, sample: dict | None,
                          **changes):
     """The MissionScenario of one sample (never mutates a shared one)."""
     from drake_quad.mission.scenario import (
-        MissionScenario, NoiseSection, WindSection, short_scenario)
+        ImuSection, MissionScenario, NoiseSection, WindSection,
+        short_scenario)
     base = short_scenario() if config.mission == "short" else MissionScenario()
     kw = dict(meshcat_period=0.0, save_frames=False,
               landing_controller=config.landing_controller)
@@ -550,6 +579,9 @@ def mission_scenario_for(config: MonteCarloConfig, sample: dict | None,
         kw["wind"] = WindSection(alpha=[0.0] * 6, beta=[0.0] * 6)
     else:
         kw["wind"] = None
+    if sample is not None:
+        kw["imu"] = ImuSection(sigma=[config.imu_sigma] * 3,
+                               bias=list(imu_bias(sample)))
     kw["noise"] = NoiseSection(
         sigma=[0.0] * 6 + [config.noise_sigma_z] + [0.0] * 5) \
         if config.noise_sigma_z > 0 else None
@@ -879,7 +911,8 @@ CSV_COLUMNS = (
     "release_error", "capsule_x", "capsule_y", "eps_x", "eps_y",
     "vision_dx", "vision_dy", "mass_factor", "inertia_factor_x",
     "inertia_factor_y", "inertia_factor_z", "rotor_limit_factor",
-    "dryden_heading", "drake_seed", "dryden_state_seed", "sim_time",
+    "dryden_heading", "drake_seed", "dryden_state_seed", "imu_bias_x",
+    "imu_bias_y", "imu_bias_z", "sim_time",
     "wall_time", "final_mode", "mission_reason", "retries", "fault",
     "expected_final_mode", "fault_ok")
 

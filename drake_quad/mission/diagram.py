@@ -30,6 +30,7 @@ from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController,
     LandingAdrcGains)
 from drake_quad.control.gains import landing_controller_gains
+from drake_quad.plants.imu import Accelerometer, ImuParams
 from drake_quad.mission.capsule import CapsuleWorld, SensorCapsules
 from drake_quad.mission.modes import ControllerMode
 from drake_quad.mission.planning import plan_order
@@ -185,11 +186,18 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
 
     flight = b.AddNamedSystem("flight_controller", BacksteppingController(
         plant_config=config, period=period, payload_attached=scenario.deploy))
-    gains, position_eso = landing_controller_gains(
-        scenario.landing_controller)
+    lc = landing_controller_gains(scenario.landing_controller)
     landing = b.AddNamedSystem("landing_controller", AdrcController(
-        plant_config=config, gains=gains, landing=LandingAdrcGains(),
-        position_eso=position_eso, period=period))
+        plant_config=config, gains=lc.gains, landing=LandingAdrcGains(),
+        position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
+        period=period))
+    if lc.altitude_imu is not None:
+        imu = b.AddNamedSystem("accelerometer", Accelerometer(
+            params=ImuParams(sigma=tuple(scenario.imu.sigma),
+                             bias=tuple(scenario.imu.bias), period=period)))
+        b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
+        b.Connect(imu.GetOutputPort("acceleration"),
+                  landing.GetInputPort("acceleration"))
     selector = b.AddNamedSystem("controller_selector", ControllerSelector())
     supervisor = b.AddNamedSystem("supervisor", Supervisor(plan=plan,
                                                             params=sp))

@@ -51,6 +51,16 @@ class NoiseSection:
 
 
 @dc.dataclass(kw_only=True)
+class ImuSection:
+    """The IMU accelerometer (drake_quad.plants.imu), read by the
+    ``imu_aided`` landing controller; world frame x, y, z."""
+    # [m/s^2] white-noise sigma per sample, per axis.
+    sigma: list[float] = dc.field(default_factory=lambda: [0.1, 0.1, 0.1])
+    # [m/s^2] constant bias per axis.
+    bias: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dc.dataclass(kw_only=True)
 class FaultSection:
     """Fault injection for the failure paths (all off by default)."""
     # [m] (dx, dy) added to the descent set-point over the capsule: the
@@ -115,7 +125,7 @@ class MissionScenario:
     # Landing ADRC (control.gains.LANDING_CONTROLLERS): "gust_rejecting"
     # (roll/pitch PD at 10 rad/s + x/y ESOs) or "thesis" (Table 6.3, PD
     # position loop).
-    landing_controller: str = "gust_rejecting"
+    landing_controller: str = "imu_aided"
     # Overrides of SupervisorParams fields (guards, dwell times, timeouts).
     supervisor: dict[str, float] = dc.field(default_factory=dict)
     # Wind of Eq 3.26; null: none.
@@ -123,6 +133,8 @@ class MissionScenario:
     # Sensor noise; null: none.
     noise: typing.Optional[NoiseSection] = dc.field(
         default_factory=NoiseSection)
+    # Accelerometer (used by the imu_aided landing controller).
+    imu: ImuSection = dc.field(default_factory=ImuSection)
     faults: FaultSection = dc.field(default_factory=FaultSection)
     # [s] Meshcat recording period (0: no replay).
     meshcat_period: float = 0.05
@@ -205,6 +217,13 @@ def validate(s: MissionScenario) -> None:
             _range(f"mission.noise.sigma[{i}]", a, 0.0, 10.0)
         _range("mission.noise.sampling_interval", s.noise.sampling_interval,
                1e-4, 1.0)
+    for name, lo in (("sigma", 0.0), ("bias", -5.0)):
+        v = getattr(s.imu, name)
+        if len(v) != 3:
+            raise ValueError(f"mission.imu.{name} has {len(v)} entries; "
+                             "need 3 (x, y, z)")
+        for i, a in enumerate(v):
+            _range(f"mission.imu.{name}[{i}]", a, lo, 5.0 if lo < 0 else 10.0)
     _xy("mission.faults.descent_offset", s.faults.descent_offset)
     for i, p in enumerate(s.faults.ground_capsules):
         _xy(f"mission.faults.ground_capsules[{i}]", p)
@@ -249,7 +268,7 @@ def load_mission(filename: str | pathlib.Path | None = None, *,
     return s
 
 
-__all__ = ["FaultSection", "MissionScenario", "NoiseSection", "WindSection",
+__all__ = ["FaultSection", "ImuSection", "MissionScenario", "NoiseSection", "WindSection",
            "short_scenario",
            "load_mission", "supervisor_params", "validate"]
 
