@@ -500,3 +500,51 @@ def test_hard_touchdown_is_stable_with_10ms_explicit_steps():
     assert x[6] == pytest.approx(0.15 - 9.81 / 60.0 ** 2, abs=2e-3)
     assert np.abs(x[[0, 2]]).max() < 1e-3
     assert np.abs(x[[1, 3, 7, 9, 11]]).max() < 1e-2
+
+
+def _rest_under_side_force(a_side, T=4.0):
+    """Plant B resting on its skids, rotors off, a constant side
+    acceleration a_side along x through the wind input; final state."""
+    cfg = PlantConfig(model="B")
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(QuadrotorPlant(cfg))
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
+    builder.Connect(zero.get_output_port(), plant.get_input_port(0))
+    side = builder.AddSystem(ConstantVectorSource(
+        np.array([0.0, 0.0, 0.0, 0.0, a_side, 0.0])))
+    builder.Connect(side.get_output_port(), plant.GetInputPort("wind"))
+    simulator = Simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    x0 = np.zeros(12)
+    x0[6] = 0.15 - 9.81 / 60.0 ** 2
+    context.SetContinuousState(x0)
+    simulator.AdvanceTo(T)
+    return context.get_continuous_state_vector().CopyToVector(), cfg.ground
+
+
+@pytest.mark.parametrize("a_side", [0.5, 3.0, 7.0])
+def test_skid_friction_against_the_regularised_coulomb_closed_form(a_side):
+    """Resting (load 1), a steady side force settles at the speed v that
+    solves a = c v + mu g v / sqrt(v^2 + v_s^2): creep far below v_s under
+    mu g = 4.9 m/s^2, sliding beyond it."""
+    import scipy.optimize
+    x, ground = _rest_under_side_force(a_side)
+    c, mu, vs = (ground.lateral_damping, ground.friction_coefficient,
+                 ground.stiction_speed)
+    g = 9.81
+    v = scipy.optimize.brentq(
+        lambda v: c * v + mu * g * v / math.sqrt(v * v + vs * vs) - a_side,
+        0.0, 10.0)
+    assert x[9] == pytest.approx(v, rel=0.02)
+    if a_side < mu * g:
+        # Held: the viscous term alone (a / c) would slide 3-8x faster.
+        assert x[9] < 0.35 * a_side / c
+    assert x[6] == pytest.approx(0.15 - g / 60.0 ** 2, abs=1e-3)
+
+
+def test_ground_friction_parameters_validate():
+    from drake_quad.plants.quadrotor import GroundParams
+    with pytest.raises(ValueError, match="GroundParams.friction_coefficient"):
+        GroundParams(friction_coefficient=-0.1)
+    with pytest.raises(ValueError, match="GroundParams.stiction_speed"):
+        GroundParams(stiction_speed=0.0)

@@ -57,7 +57,7 @@ _P_NAMES = (
     "m0", "zG0", "Ixx0", "Iyy0", "Izz0",
     "m1", "zG1", "Ixx1", "Iyy1", "Izz1",
     # Ground contact.
-    "w_ground", "w_tilt", "c_lateral",
+    "w_ground", "w_tilt", "c_lateral", "mu_ground", "v_stiction",
 )
 P = {name: i for i, name in enumerate(_P_NAMES)}
 
@@ -79,6 +79,17 @@ class GroundParams:
     tilt_frequency: float = 30.0
     # [1/s] lateral friction rate per unit of normal load (N / (m g)).
     lateral_damping: float = 20.0
+    # [-] Coulomb friction coefficient of the skids on the ground (dry soil
+    # or grass ~0.4-0.6). The viscous term alone lets any steady side force
+    # (wind on a landed vehicle) slide it at F / (m c load): 4 cm/s in light
+    # Dryden turbulence, 0.1 m in the 2.5 s before a grasp.
+    friction_coefficient: float = 0.5
+    # [m/s] regularisation of the Coulomb term: -mu g load v / sqrt(|v|^2 +
+    # v_s^2) (Drake's stiction tolerance idea). Below mu N the vehicle
+    # creeps at about v_s F / (mu N); the term's rate at rest, mu g load /
+    # v_s (98 /s at the load cap), keeps the mission's 10 ms RK2 step
+    # stable together with the viscous term (h x 138 /s = 1.4 < 2).
+    stiction_speed: float = 0.1
 
     def __post_init__(self):
         _check("GroundParams", "vertical_frequency", self.vertical_frequency,
@@ -87,6 +98,10 @@ class GroundParams:
                lo=0.0, hi=1000.0)
         _check("GroundParams", "lateral_damping", self.lateral_damping,
                lo=0.0, hi=1000.0)
+        _check("GroundParams", "friction_coefficient",
+               self.friction_coefficient, lo=0.0, hi=2.0)
+        _check("GroundParams", "stiction_speed", self.stiction_speed,
+               lo=1e-4, hi=10.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -143,7 +158,9 @@ class PlantConfig:
             m1=m1.mass, zG1=m1.z_G, Ixx1=m1.Ixx, Iyy1=m1.Iyy, Izz1=m1.Izz,
             w_ground=self.ground.vertical_frequency,
             w_tilt=self.ground.tilt_frequency,
-            c_lateral=self.ground.lateral_damping)
+            c_lateral=self.ground.lateral_damping,
+            mu_ground=self.ground.friction_coefficient,
+            v_stiction=self.ground.stiction_speed)
         return np.array([values[n] for n in _P_NAMES], dtype=float)
 
     def mass(self, payload_attached: bool | None = None) -> float:
@@ -229,7 +246,7 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
     (g, l, Jr, kt, kr, rho, r, G_max, skid, kf, km, w_max,
      mA, IxxA, IyyA, IzzA,
      m0, zG0, Ixx0, Iyy0, Izz0, m1, zG1, Ixx1, Iyy1, Izz1,
-     w_g, w_t, c_lat) = p
+     w_g, w_t, c_lat, mu_g, v_s) = p
     if Omega_r is None:
         Omega_r = rotor_relative_speed_from_U(U, kf, km, w_max)
     if model_b:
@@ -288,8 +305,11 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
         # make these terms stiff enough (rate ~ load x 60 /s) to destabilise
         # a 10 ms explicit step.
         load = load - sm.relu(load - LOAD_CAP)
-        a_x = a_x - load * c_lat * dx
-        a_y = a_y - load * c_lat * dy
+        # Viscous skid friction plus regularised Coulomb friction, both
+        # along the horizontal velocity (isotropic skids).
+        coulomb = mu_g * g * load / sm.sqrt(dx * dx + dy * dy + v_s * v_s)
+        a_x = a_x - load * c_lat * dx - coulomb * dx
+        a_y = a_y - load * c_lat * dy - coulomb * dy
         a_phi = a_phi - load * (w_t * w_t * phi + 2.0 * w_t * dphi)
         a_th = a_th - load * (w_t * w_t * th + 2.0 * w_t * dth)
         a_psi = a_psi - load * 2.0 * w_t * dpsi
