@@ -19,4 +19,4 @@ controller_rate: 100.0
 camera_rate: 10.0
 landing_beta: 1.0
 landing_c: 5.0
-landing_final_height: 0.10
+landing_final_height: 0.05

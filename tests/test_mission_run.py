@@ -98,9 +98,10 @@ def test_controller_told_of_the_mass_change_no_offset_after_release(
 def test_descents_settle_without_bouncing(full_run):
     # With sigma_z = 0.14 m, b0 = G(z measured) made the vehicle bounce
     # between the skid height and ~0.3 m for 5-7 s before touchdown was
-    # declared; the supervisor's flare (thrust ceiling below 0.25 m) lets
-    # it settle. Every descent: first skid contact -> touchdown < 2.5 s, and
-    # no bounce back above 0.25 m in between.
+    # declared; a flare (thrust ceiling below 0.25 m) let it settle. The
+    # default imu_aided landing ADRC needs no flare. Every descent: first
+    # skid contact -> touchdown < 2.5 s, no bounce back above 0.25 m in
+    # between, and the skids touch slower than 0.3 m/s.
     rep = mission_report(full_run)
     ts, X = full_run.logs["logger_state"]
     skid = 0.15
@@ -114,7 +115,10 @@ def test_descents_settle_without_bouncing(full_run):
         after = sel & (ts >= contact[0])
         assert d["end"] - contact[0] < 2.5, d
         assert X[after, 6].max() < 0.25, (d, X[after, 6].max())
-    assert [e for e in rep["events"] if e["kind"] == "flare"]
+        first = np.flatnonzero(sel & (X[:, 6] <= skid + 0.005))[0]
+        assert abs(X[first, 7]) < 0.3, (d, X[first, 7])
+    assert full_run.scenario.landing_controller == "imu_aided"
+    assert not [e for e in rep["events"] if e["kind"] == "flare"]
 
 
 def test_shortened_two_point_spread_deploys_and_retrieves_both():

@@ -160,9 +160,13 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     config = PlantConfig(model="B", payload_attached=scenario.deploy)
     period = 1.0 / scenario.controller_rate
     n = len(scenario.survey_points)
-    # Thrust evidence of touchdown: the ground carries more than 20 % of
-    # the lighter vehicle's weight.
-    derived = dict(touchdown_thrust=0.8 * config.hover_thrust(False),
+    # Thrust evidence of touchdown: U1 below 70 % of what hovers the lighter
+    # vehicle in full ground effect (m g / G_max; the skids' 0.15-0.2 m is
+    # all at the cap G_max = 2), so the ground carries weight. 0.8 m g
+    # was fooled by ground effect alone once no flare ceiling pushes U1
+    # down (imu_aided): hovering at 0.17 m needs only 0.5 m g.
+    derived = dict(touchdown_thrust=0.7 * config.hover_thrust(False)
+                   / config.quad.ground_effect_max,
                    skid_height=config.quad.skid_height,
                    reach_radius=config.arm.reach_radius)
     sp = _replace(sp, **{k: v for k, v in derived.items()

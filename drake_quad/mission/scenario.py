@@ -121,7 +121,11 @@ class MissionScenario:
     # Eq 4.85 for the descents: beta [1/s], c [-], final height [m].
     landing_beta: float = 1.0
     landing_c: float = 5.0
-    landing_final_height: float = 0.10
+    # 0.10 m below the skids (0.15 m): the PD pulls the last 5 cm down
+    # at k1 x 0.1 m instead of hanging in ground effect, where the
+    # plant gives x and y only the bare thrust (half the weight at G = 2);
+    # 0.10 m left one light-Dryden landing in 300 drifting 0.44 m there.
+    landing_final_height: float = 0.05
     # Landing ADRC (control.gains.LANDING_CONTROLLERS): "gust_rejecting"
     # (roll/pitch PD at 10 rad/s + x/y ESOs) or "thesis" (Table 6.3, PD
     # position loop).
@@ -251,6 +255,13 @@ def supervisor_params(s: MissionScenario):
               landing_beta=s.landing_beta, landing_c=s.landing_c,
               landing_final_height=s.landing_final_height,
               descent_offset=tuple(s.faults.descent_offset))
+    if s.landing_controller == "imu_aided":
+        # The flare (a thrust ceiling below 0.25 m) was there to stop the
+        # position-only landing ADRC bouncing in ground effect; the
+        # accelerometer-aided one lands softly without it, and the ceiling
+        # would only cut its lateral authority and drop it (touchdown P50
+        # 0.33 m/s with the flare, 0.02-0.08 without, light Dryden).
+        kw["flare_time"] = 0.0
     for k, v in s.supervisor.items():
         kw[k] = int(v) if k in ("search_points", "max_retries") else v
     return SupervisorParams(**kw)

@@ -162,7 +162,11 @@ class SupervisorParams:
     # the ground and the thrust drops: the touchdown evidence).
     landing_beta: float = 1.0
     landing_c: float = 5.0
-    landing_final_height: float = 0.10
+    # 0.10 m below the skids (0.15 m): the PD pulls the last 5 cm down
+    # at k1 x 0.1 m instead of hanging in ground effect, where the
+    # plant gives x and y only the bare thrust (half the weight at G = 2);
+    # 0.10 m left one light-Dryden landing in 300 drifting 0.44 m there.
+    landing_final_height: float = 0.05
     # [s] a descent that has not touched down this long after the profile's
     # knee (c / beta) aborts.
     descend_timeout_margin: float = 12.0
@@ -178,7 +182,8 @@ class SupervisorParams:
     # sigma_z = 0.14 m the landing ADRC's b0 = G(z measured) jumps between
     # 1.3 and the cap 2 below 0.3 m, which kept the vehicle bouncing between
     # 0.15 and 0.3 m for seconds; the ceiling stops the upward pushes.
-    # flare_time 0 disables the flare.
+    # flare_time 0 disables the flare (the mission scenario does so for the
+    # imu_aided landing controller, mission.scenario.supervisor_params).
     flare_altitude: float = 0.25
     flare_time: float = 1.0
     flare_floor: float = 5.0
