@@ -99,7 +99,8 @@ def test_descents_settle_without_bouncing(full_run):
     # With sigma_z = 0.14 m, b0 = G(z measured) made the vehicle bounce
     # between the skid height and ~0.3 m for 5-7 s before touchdown was
     # declared; a flare (thrust ceiling below 0.25 m) let it settle. The
-    # default imu_aided landing ADRC needs no flare. Every descent: first
+    # default imu_aided landing ADRC needs none: its ceiling only spools the
+    # rotors down once the skids are (about) on the ground. Every descent: first
     # skid contact -> touchdown < 2.5 s, no bounce back above 0.25 m in
     # between, and the skids touch slower than 0.3 m/s.
     rep = mission_report(full_run)
@@ -118,7 +119,49 @@ def test_descents_settle_without_bouncing(full_run):
         first = np.flatnonzero(sel & (X[:, 6] <= skid + 0.005))[0]
         assert abs(X[first, 7]) < 0.3, (d, X[first, 7])
     assert full_run.scenario.landing_controller == "imu_aided"
-    assert not [e for e in rep["events"] if e["kind"] == "flare"]
+    flares = [e for e in rep["events"] if e["kind"] == "flare"]
+    assert len(flares) == 3
+    for e in flares:
+        # Spool-down at 0.18 m of the IMU-aided estimate (3 cm above the
+        # skids), about a centimetre off.
+        assert np.interp(e["t"], ts, X[:, 6]) < skid + 0.04, e
+
+
+def test_landed_vehicle_rests_motors_off_and_stays_put(full_run):
+    # Settled, arm out, grasp: motors off (mission.modes), the full weight
+    # on the skids, so the Coulomb friction holds the vehicle against the
+    # thesis wind (0.1 + 0.25 sin 2t m/s^2 per axis, well below mu g).
+    rep = mission_report(full_run)
+    ts, X = full_run.logs["logger_state"]
+    tu, U = full_run.logs["logger_U"]
+    ground = [e for e in rep["timeline"]
+              if e["mode"] in ("TOUCHDOWN", "EXTEND_ARM", "GRASP")]
+    assert {e["mode"] for e in ground} == {"TOUCHDOWN", "EXTEND_ARM",
+                                           "GRASP"}
+    for e in ground:
+        # The mixer's U a tick after entering the mode, to the mode's end.
+        sel = (tu > e["start"] + 0.02) & (tu < e["end"])
+        assert np.abs(U[sel]).max() < 1e-9, e
+    t0 = min(e["start"] for e in ground) + 0.3
+    t1 = max(e["end"] for e in ground)
+    sel = (ts >= t0) & (ts <= t1)
+    moved = np.hypot(X[sel, 8] - X[sel, 8][0], X[sel, 10] - X[sel, 10][0])
+    assert moved.max() < 0.01
+
+
+def test_supervisor_reads_the_imu_aided_altitude(full_run):
+    # The supervisor's state input carries the landing ADRC's z^, z^'
+    # (about 1 cm, 0.05 m/s) instead of the 0.14 m-noise measurement.
+    d, root = full_run.diagram, full_run.context
+
+    def out(name, port):
+        sys = d.GetSubsystemByName(name)
+        return sys.GetOutputPort(port).Eval(sys.GetMyContextFromRoot(root))
+    y = out("navigation_state", "y0")
+    est = out("landing_controller", "estimated_state")
+    measured = out("sensor_noise", "measured_state")
+    assert y[6] == est[6] and y[7] == est[7]
+    assert np.array_equal(np.delete(y, [6, 7]), np.delete(measured, [6, 7]))
 
 
 def test_shortened_two_point_spread_deploys_and_retrieves_both():

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from pydrake.geometry import SceneGraph
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Multiplexer
 
 from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController,
@@ -225,7 +225,25 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     # commands it (flight controller, flare ceiling, saturation): its
     # estimates are right when it takes over (bumpless transfer).
     b.Connect(mixer.GetOutputPort("U"), landing.GetInputPort("U_applied"))
-    b.Connect(measured, supervisor.GetInputPort("state"))
+    if lc.altitude_imu is not None:
+        # The supervisor's altitude and climb rate come from the landing
+        # ADRC's accelerometer-aided observer (always valid: it reads the
+        # IMU and the applied U whoever flies), not from the 0.14 m-noise
+        # measurement: the spool-down and touchdown evidence need the
+        # height of the skids to about a centimetre.
+        nav = b.AddNamedSystem("navigation_state_mux", Multiplexer([12, 12]))
+        b.Connect(measured, nav.get_input_port(0))
+        b.Connect(landing.GetOutputPort("estimated_state"),
+                  nav.get_input_port(1))
+        pick = np.zeros((12, 24))
+        for i in range(12):
+            pick[i, i + 12 if i in (6, 7) else i] = 1.0
+        nav_state = b.AddNamedSystem("navigation_state", MatrixGain(pick))
+        b.Connect(nav.get_output_port(0), nav_state.get_input_port())
+        b.Connect(nav_state.get_output_port(),
+                  supervisor.GetInputPort("state"))
+    else:
+        b.Connect(measured, supervisor.GetInputPort("state"))
     b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
 
     if scenario.wind is not None:
@@ -341,7 +359,6 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     log(capsules.GetOutputPort("status"), "logger_capsule_status")
     log(capsules.GetOutputPort("payload_attached"), "logger_payload")
     log(arm.GetOutputPort("arm_state"), "logger_arm_state")
-    from pydrake.systems.primitives import Multiplexer
     mux = b.AddNamedSystem("vision_mux", Multiplexer([3, 1, 1]))
     b.Connect(vision.GetOutputPort("capsule_position_W"), mux.get_input_port(0))
     b.Connect(vision.GetOutputPort("valid"), mux.get_input_port(1))

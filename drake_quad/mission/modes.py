@@ -53,10 +53,18 @@ CONTROLLER_OF_MODE = {m: ControllerMode.FLIGHT for m in Mode}
 # of the flight controller's position loop, which would otherwise throw
 # the capsule or the alignment off by F/k_p under turbulence.
 for _m in (Mode.HOVER_RELEASE, Mode.RELEASE, Mode.HOVER_CAMERA, Mode.ALIGN,
-           Mode.ATTITUDE_LOCK, Mode.LAND, Mode.DESCEND, Mode.TOUCHDOWN,
-           Mode.EXTEND_ARM, Mode.GRASP, Mode.LIFT_OFF, Mode.RETRACT):
+           Mode.ATTITUDE_LOCK, Mode.LAND, Mode.DESCEND, Mode.LIFT_OFF):
     CONTROLLER_OF_MODE[_m] = ControllerMode.LANDING_ADRC
-for _m in (Mode.IDLE, Mode.ON_GROUND, Mode.DONE, Mode.ABORTED):
+# On the skids over the capsule (settle, arm out, grasp, arm back) the
+# motors are off: the vehicle rests with its full weight on the skids (the
+# most friction), and no position or attitude loop can wind up against
+# the ground. With the loops running there, their ESOs estimated the skids'
+# friction and levelling moment as disturbances, the roll/pitch torques
+# grew, and the rotors pushed a landed vehicle 0.1 m sideways before the
+# grasp (light Dryden). The landing ADRC's ESO keeps being fed the applied
+# U (zero), so it takes over at the lift-off without a bump.
+for _m in (Mode.IDLE, Mode.ON_GROUND, Mode.TOUCHDOWN, Mode.EXTEND_ARM,
+           Mode.GRASP, Mode.RETRACT, Mode.DONE, Mode.ABORTED):
     CONTROLLER_OF_MODE[_m] = ControllerMode.MOTORS_OFF
 
 # Modes with the camera on (5.2.2: "enters hover mode and the camera is

@@ -256,12 +256,15 @@ def supervisor_params(s: MissionScenario):
               landing_final_height=s.landing_final_height,
               descent_offset=tuple(s.faults.descent_offset))
     if s.landing_controller == "imu_aided":
-        # The flare (a thrust ceiling below 0.25 m) was there to stop the
+        # The flare (a thrust ceiling from 0.25 m) was there to stop the
         # position-only landing ADRC bouncing in ground effect; the
-        # accelerometer-aided one lands softly without it, and the ceiling
-        # would only cut its lateral authority and drop it (touchdown P50
-        # 0.33 m/s with the flare, 0.02-0.08 without, light Dryden).
-        kw["flare_time"] = 0.0
+        # accelerometer-aided one lands softly without it, and a ceiling
+        # from 0.25 m would only cut its lateral authority and drop it
+        # (touchdown P50 0.33 m/s with it, light Dryden). It keeps the
+        # ceiling as a spool-down once the skids are on the ground (see
+        # SupervisorParams.flare_max_speed).
+        kw["flare_altitude"] = 0.18
+        kw["flare_max_speed"] = 0.15
     for k, v in s.supervisor.items():
         kw[k] = int(v) if k in ("search_points", "max_retries") else v
     return SupervisorParams(**kw)

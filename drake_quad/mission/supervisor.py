@@ -187,6 +187,15 @@ class SupervisorParams:
     flare_altitude: float = 0.25
     flare_time: float = 1.0
     flare_floor: float = 5.0
+    # [m/s] the flare starts only below this filtered vertical speed (1e4:
+    # on altitude alone). With imu_aided the flare is a spool-down on
+    # contact instead (mission.scenario.supervisor_params): below 0.18 m
+    # (3 cm above the skids' height) and 0.15 m/s. On the ground the
+    # position and attitude ESOs estimate the skids' friction and levelling
+    # moment as disturbances and wind the roll/pitch torques up; the rotors
+    # then keep U1 near 0.4 m g, above the touchdown evidence, and the
+    # descent times out over the capsule (5 of 60 light-Dryden missions).
+    flare_max_speed: float = 1e4
     # [s] settle on the ground before extending the arm.
     settle_time: float = 0.5
     # [m] arm stroke for the grasp (Section 6.4.4 extends 0.10 m), tolerance;
@@ -577,7 +586,8 @@ class Supervisor(LeafSystem):
             s.cap = (cx, cy, t - inputs["cap_age"])
         mode = Mode(s.mode)
         if mode in (Mode.LAND, Mode.DESCEND) and s.flare is None and \
-                p.flare_time > 0.0 and s.xf[6] < p.flare_altitude:
+                p.flare_time > 0.0 and s.xf[6] < p.flare_altitude and \
+                abs(s.xf[7]) < p.flare_max_speed:
             u1 = inputs["U1"] if inputs["U1"] is not None else p.flare_floor
             s.flare = (t, max(float(u1), p.flare_floor))
             self._event(s, t, "flare", index=s.index, z=s.xf[6], U1=u1)
