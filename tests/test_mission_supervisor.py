@@ -433,7 +433,27 @@ def test_selector_caps_only_the_landing_adrc_thrust():
     sel.GetInputPort("thrust_limit").FixValue(ctx, [7.0])
     out = sel.GetOutputPort("U_command")
     for mode, expected in ((ControllerMode.FLIGHT, [20, 1, 2, 3]),
-                           (ControllerMode.LANDING_ADRC, [7, 4, 5, 6]),
                            (ControllerMode.MOTORS_OFF, [0, 0, 0, 0])):
         sel.GetInputPort("controller_mode").FixValue(ctx, [float(mode)])
         assert list(out.Eval(ctx)) == expected, mode
+    # Capped: U1 = 7 and the moments scaled (same direction) until every
+    # rotor's thrust is >= 0, so the attitude-priority mixer makes exactly
+    # that U instead of raising the collective back above the cap.
+    from drake_quad.plants.mixer import rotor_speeds_from_U
+    from drake_quad.plants.parameters import QuadrotorParams
+    sel.GetInputPort("controller_mode").FixValue(
+        ctx, [float(ControllerMode.LANDING_ADRC)])
+    U = out.Eval(ctx)
+    assert U[0] == 7.0
+    assert np.allclose(U[1:] / np.linalg.norm(U[1:]),
+                       np.array([4, 5, 6]) / np.linalg.norm([4, 5, 6]))
+    _, achieved, saturated = rotor_speeds_from_U(U, QuadrotorParams())
+    assert np.allclose(achieved, U, atol=1e-9)
+    # Small moments pass unscaled; below the cap the moments still have to
+    # fit the (smaller) collective.
+    sel.GetInputPort("U_landing").FixValue(ctx, [18.0, 0.5, -0.4, 0.0])
+    assert list(out.Eval(ctx)) == [7.0, 0.5, -0.4, 0.0]
+    sel.GetInputPort("U_landing").FixValue(ctx, [4.0, 4.0, -2.0, 0.0])
+    assert np.allclose(out.Eval(ctx), [4.0, 2.0, -1.0, 0.0])
+    sel.GetInputPort("thrust_limit").FixValue(ctx, [math.inf])
+    assert list(out.Eval(ctx)) == [4.0, 4.0, -2.0, 0.0]

@@ -76,13 +76,24 @@ class ControllerSelector(LeafSystem):
 
     ``controller_mode`` is a :class:`ControllerMode` code: FLIGHT passes
     ``U_flight``, LANDING_ADRC passes ``U_landing``, MOTORS_OFF gives zero.
-    ``thrust_limit`` [N] caps U1 (the supervisor's flare); disconnected: no
+    ``thrust_limit`` [N] caps U1 (the supervisor's flare or spool-down),
+    and while a cap is set (finite) U2..U4 are scaled down until every
+    rotor's thrust of Eq 3.8 at the applied U1 is >= 0 (the rotors spool down
+    together). With U1 capped alone, the roll/pitch loops, whose ESOs take
+    the skids' levelling moment for a disturbance, wound the torques up on
+    the ground, the attitude-priority mixer raised the collective back
+    above the touchdown evidence to make them, and the vehicle sat tilted
+    9-13 deg on one skid until the descent timed out. Disconnected: no
     cap.
     Direct feedthrough (the controllers are sampled, so no loop closes).
     """
 
-    def __init__(self):
+    def __init__(self, *, params=None):
         super().__init__()
+        from drake_quad.plants.parameters import QuadrotorParams
+        params = QuadrotorParams() if params is None else params
+        # Yaw moment per unit of rotor thrust difference (U4 = km/kf x ...).
+        self._kf_over_km = params.k_f / params.k_m
         self._flight = self.DeclareVectorInputPort("U_flight", 4)
         self._landing = self.DeclareVectorInputPort("U_landing", 4)
         self._mode = self.DeclareVectorInputPort("controller_mode", 1)
@@ -96,7 +107,14 @@ class ControllerSelector(LeafSystem):
         elif mode == ControllerMode.LANDING_ADRC:
             U = self._landing.Eval(context).copy()
             if self._limit.HasValue(context):
-                U[0] = min(U[0], self._limit.Eval(context)[0])
+                limit = self._limit.Eval(context)[0]
+                if math.isfinite(limit):
+                    U[0] = max(min(U[0], limit), 0.0)
+                    # Eq 3.8: F_i = U1/4 +- U2/2 or U3/2 +- (kf/km) U4/4.
+                    need = (max(abs(U[1]), abs(U[2])) / 2.0
+                            + self._kf_over_km * abs(U[3]) / 4.0)
+                    if need > U[0] / 4.0:
+                        U[1:] *= (U[0] / 4.0) / need
             output.SetFromVector(U)
         else:
             output.SetFromVector(np.zeros(4))
@@ -202,7 +220,8 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   landing.GetInputPort("acceleration"))
-    selector = b.AddNamedSystem("controller_selector", ControllerSelector())
+    selector = b.AddNamedSystem("controller_selector", ControllerSelector(
+        params=config.quad))
     supervisor = b.AddNamedSystem("supervisor", Supervisor(plan=plan,
                                                             params=sp))
     for c in (flight, landing):
