@@ -18,6 +18,11 @@ capsule_x: [1.5, 2.5]
 capsule_y: [1.0, 2.0]
 position_error_max: 1.5
 noise_sigma_z: 0.14
+# IMU accelerometer of the imu_aided landing controller (the default):
+# white noise per 10 ms sample and a per-sample constant bias drawn in
+# [-imu_bias_max, imu_bias_max] per axis [m/s^2].
+imu_sigma: 0.1
+imu_bias_max: 0.1
 mass_variation: 0.1
 inertia_variation: 0.1
 rotor_limit: [0.9, 1.0]

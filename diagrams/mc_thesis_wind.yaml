@@ -14,6 +14,11 @@ capsule_y: [-2.0, 2.0]
 position_error_max: 1.5
 vision_sigma: 0.02
 noise_sigma_z: 0.14
+# IMU accelerometer of the imu_aided landing controller (the default):
+# white noise per 10 ms sample and a per-sample constant bias drawn in
+# [-imu_bias_max, imu_bias_max] per axis [m/s^2].
+imu_sigma: 0.1
+imu_bias_max: 0.1
 mass_variation: 0.0
 inertia_variation: 0.0
 rotor_limit: [1.0, 1.0]
