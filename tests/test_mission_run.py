@@ -123,7 +123,7 @@ def test_descents_settle_without_bouncing(full_run):
     assert len(flares) == 3
     for e in flares:
         # Spool-down at 0.18 m of the IMU-aided estimate (3 cm above the
-        # skids), about a centimetre off.
+        # skids), a few centimetres off (z^ error std about 2.5 cm).
         assert np.interp(e["t"], ts, X[:, 6]) < skid + 0.04, e
 
 
@@ -151,7 +151,7 @@ def test_landed_vehicle_rests_motors_off_and_stays_put(full_run):
 
 def test_supervisor_reads_the_imu_aided_altitude(full_run):
     # The supervisor's state input carries the landing ADRC's z^, z^'
-    # (about 1 cm, 0.05 m/s) instead of the 0.14 m-noise measurement.
+    # (error std about 2.5 cm) instead of the 0.14 m-noise measurement.
     d, root = full_run.diagram, full_run.context
 
     def out(name, port):

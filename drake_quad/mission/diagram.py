@@ -249,7 +249,8 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
         # ADRC's accelerometer-aided observer (always valid: it reads the
         # IMU and the applied U whoever flies), not from the 0.14 m-noise
         # measurement: the spool-down and touchdown evidence need the
-        # height of the skids to about a centimetre.
+        # height of the skids to a few cm (z^ error std about 2.5 cm
+        # against 0.14 m).
         nav = b.AddNamedSystem("navigation_state_mux", Multiplexer([12, 12]))
         b.Connect(measured, nav.get_input_port(0))
         b.Connect(landing.GetOutputPort("estimated_state"),
