@@ -265,6 +265,11 @@ def supervisor_params(s: MissionScenario):
         # SupervisorParams.flare_max_speed).
         kw["flare_altitude"] = 0.18
         kw["flare_max_speed"] = 0.15
+        # Over 2 s, not 1: the trigger reads the IMU-aided z^ (error std
+        # about 2.5 cm), and a start 6 cm up with a 1 s ramp hit the ground
+        # at 0.32-0.33 m/s (the three fastest of 200 missions; 0.11-0.24
+        # m/s with 2 s).
+        kw["flare_time"] = 2.0
     for k, v in s.supervisor.items():
         kw[k] = int(v) if k in ("search_points", "max_retries") else v
     return SupervisorParams(**kw)
