@@ -229,20 +229,11 @@ def _hover_in_constant_wind(position_eso, wind_xy, T):
     (final state, final total_disturbance output)."""
     from pydrake.systems.analysis import Simulator
 
-    from drake_quad.plants import QuadrotorPlant, RotorMixer
+    from closed_loop import hover_loop
     cfg = PlantConfig(model="B", payload_attached=False)
-    b = DiagramBuilder()
-    plant = b.AddSystem(QuadrotorPlant(cfg))
-    mixer = b.AddSystem(RotorMixer(params=cfg.quad))
-    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
-    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
-    ctrl = b.AddSystem(AdrcController(
+    b, plant, _, ctrl = hover_loop(AdrcController(
         plant_config=cfg, gains=AdrcGains(), landing=LandingAdrcGains(),
-        position_eso=position_eso, period=0.01))
-    b.Connect(plant.GetOutputPort("state"), ctrl.GetInputPort("state"))
-    b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
-    ref = b.AddSystem(ConstantVectorSource(make_reference(z=5.0)))
-    b.Connect(ref.get_output_port(), ctrl.GetInputPort("reference"))
+        position_eso=position_eso, period=0.01), z=5.0, cfg=cfg)
     wind = b.AddSystem(ConstantVectorSource(
         np.array([0.0, 0.0, 0.0, 0.0, *wind_xy])))
     b.Connect(wind.get_output_port(), plant.GetInputPort("wind"))

@@ -12,11 +12,10 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
-    ConstantVectorSource, LogVectorOutput, TrajectorySource, ZeroOrderHold)
+    LogVectorOutput, TrajectorySource, ZeroOrderHold)
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_quad.control import (
-    AdrcController, AdrcGains, LandingAdrcGains, make_reference)
+from drake_quad.control import AdrcController, AdrcGains, LandingAdrcGains
 from drake_quad.control.adrc import eso_matrices
 from drake_quad.control.gains import ImuAltitudeGains
 from drake_quad.plants import PlantConfig, hover_state
@@ -116,27 +115,18 @@ def _hover_with_imu(mass_factor, bias_z, T):
     """Plant B (mass scaled) hovering at 1 m under the imu_aided altitude
     observer with a biased accelerometer; no noise. Returns (true state,
     observer states (z^, w^, b^, F^), reference height)."""
+    from closed_loop import hover_loop
     from drake_quad.campaigns.montecarlo import perturbed_parameters
-    from drake_quad.plants import QuadrotorPlant, RotorMixer
-    cfg = PlantConfig(model="B", payload_attached=False)
-    b = DiagramBuilder()
-    plant = b.AddSystem(QuadrotorPlant(cfg))
-    mixer = b.AddSystem(RotorMixer(params=cfg.quad))
-    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
-    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
-    ctrl = b.AddSystem(AdrcController(
-        plant_config=cfg, gains=AdrcGains(), landing=LandingAdrcGains(),
-        altitude_imu=ImuAltitudeGains(), period=DT))
+    b, plant, mixer, ctrl = hover_loop(AdrcController(
+        plant_config=PlantConfig(model="B", payload_attached=False),
+        gains=AdrcGains(), landing=LandingAdrcGains(),
+        altitude_imu=ImuAltitudeGains(), period=DT), z=1.0)
     imu = b.AddSystem(Accelerometer(params=ImuParams(
         sigma=(0.0,) * 3, bias=(0.0, 0.0, bias_z), period=DT)))
     b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
     b.Connect(imu.GetOutputPort("acceleration"),
               ctrl.GetInputPort("acceleration"))
-    b.Connect(plant.GetOutputPort("state"), ctrl.GetInputPort("state"))
-    b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
     b.Connect(mixer.GetOutputPort("U"), ctrl.GetInputPort("U_applied"))
-    ref = b.AddSystem(ConstantVectorSource(make_reference(z=1.0)))
-    b.Connect(ref.get_output_port(), ctrl.GetInputPort("reference"))
     d = b.Build()
     sim = Simulator(d)
     ctx = sim.get_mutable_context()

@@ -355,17 +355,25 @@ def test_wind_and_external_force_enter_as_accelerations():
     assert xd[7] == pytest.approx(0.7 - 0.98 / 2.0)
 
 
+def _rotors_off_simulator(cfg, wind=None):
+    """A Simulator of the plant alone with U = 0 (and a constant ``wind``
+    input, 6 entries, if given)."""
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(QuadrotorPlant(cfg))
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
+    builder.Connect(zero.get_output_port(), plant.get_input_port(0))
+    if wind is not None:
+        w = builder.AddSystem(ConstantVectorSource(np.asarray(wind, float)))
+        builder.Connect(w.get_output_port(), plant.GetInputPort("wind"))
+    return Simulator(builder.Build())
+
+
 def test_vehicle_cannot_pass_through_ground():
     """Dropped from 2 m with the rotors off: lands on its skids, bounces at
     most a little, never goes below z = 0, and comes to rest at the skid
     height (within the contact's static sag)."""
     cfg = PlantConfig(model="B")
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(QuadrotorPlant(cfg))
-    zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
-    builder.Connect(zero.get_output_port(), plant.get_input_port(0))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
+    simulator = _rotors_off_simulator(cfg)
     context = simulator.get_mutable_context()
     x0 = hover_state(2.0)
     x0[9] = 1.0  # sliding sideways on arrival
@@ -481,12 +489,7 @@ def test_hard_touchdown_is_stable_with_10ms_explicit_steps():
     contact integrable; the vehicle ends at rest on its skids, level."""
     from pydrake.systems.analysis import ApplySimulatorConfig, SimulatorConfig
     cfg = PlantConfig(model="B")
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(QuadrotorPlant(cfg))
-    zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
-    builder.Connect(zero.get_output_port(), plant.get_input_port(0))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
+    simulator = _rotors_off_simulator(cfg)
     ApplySimulatorConfig(SimulatorConfig(
         integration_scheme="runge_kutta2", max_step_size=0.01,
         use_error_control=False), simulator)
@@ -506,14 +509,8 @@ def _rest_under_side_force(a_side, T=4.0):
     """Plant B resting on its skids, rotors off, a constant side
     acceleration a_side along x through the wind input; final state."""
     cfg = PlantConfig(model="B")
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(QuadrotorPlant(cfg))
-    zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
-    builder.Connect(zero.get_output_port(), plant.get_input_port(0))
-    side = builder.AddSystem(ConstantVectorSource(
-        np.array([0.0, 0.0, 0.0, 0.0, a_side, 0.0])))
-    builder.Connect(side.get_output_port(), plant.GetInputPort("wind"))
-    simulator = Simulator(builder.Build())
+    simulator = _rotors_off_simulator(
+        cfg, wind=[0.0, 0.0, 0.0, 0.0, a_side, 0.0])
     context = simulator.get_mutable_context()
     x0 = np.zeros(12)
     x0[6] = 0.15 - 9.81 / 60.0 ** 2

@@ -1,0 +1,26 @@
+"""Closed loops shared by the controller tests (a helper module, no tests)."""
+
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_quad.control import make_reference
+from drake_quad.plants import PlantConfig, QuadrotorPlant, RotorMixer
+
+
+def hover_loop(controller, *, z: float, cfg: PlantConfig | None = None):
+    """Plant B (no capsule) -> mixer -> ``controller`` -> plant, holding a
+    constant hover reference at ``z``. Returns (builder, plant, mixer,
+    controller) so a test adds its own inputs before ``Build``."""
+    cfg = PlantConfig(model="B", payload_attached=False) if cfg is None \
+        else cfg
+    b = DiagramBuilder()
+    plant = b.AddSystem(QuadrotorPlant(cfg))
+    mixer = b.AddSystem(RotorMixer(params=cfg.quad))
+    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
+    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
+    ctrl = b.AddSystem(controller)
+    b.Connect(plant.GetOutputPort("state"), ctrl.GetInputPort("state"))
+    b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
+    ref = b.AddSystem(ConstantVectorSource(make_reference(z=z)))
+    b.Connect(ref.get_output_port(), ctrl.GetInputPort("reference"))
+    return b, plant, mixer, ctrl
