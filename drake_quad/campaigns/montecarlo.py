@@ -154,10 +154,7 @@ class MonteCarloConfig:
     # Eq 4.85: beta [1/s], c [-], final height [m].
     landing_beta: float = 1.0
     landing_c: float = 5.0
-    # 0.10 m below the skids (0.15 m): the PD pulls the last 5 cm down
-    # at k1 x 0.1 m instead of hanging in ground effect, where the
-    # plant gives x and y only the bare thrust (half the weight at G = 2);
-    # 0.10 m left one light-Dryden landing in 300 drifting 0.44 m there.
+    # (0.05 m: why, at SupervisorParams.landing_final_height)
     landing_final_height: float = 0.05
     # [m] zone of reach zeta (Eq 5.1).
     zone_radius: float = ZONE_OF_REACH

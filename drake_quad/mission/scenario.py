@@ -121,10 +121,7 @@ class MissionScenario:
     # Eq 4.85 for the descents: beta [1/s], c [-], final height [m].
     landing_beta: float = 1.0
     landing_c: float = 5.0
-    # 0.10 m below the skids (0.15 m): the PD pulls the last 5 cm down
-    # at k1 x 0.1 m instead of hanging in ground effect, where the
-    # plant gives x and y only the bare thrust (half the weight at G = 2);
-    # 0.10 m left one light-Dryden landing in 300 drifting 0.44 m there.
+    # (0.05 m: why, at SupervisorParams.landing_final_height)
     landing_final_height: float = 0.05
     # Landing ADRC (control.gains.LANDING_CONTROLLERS): "gust_rejecting"
     # (roll/pitch PD at 10 rad/s + x/y ESOs) or "thesis" (Table 6.3, PD
@@ -255,7 +252,9 @@ def supervisor_params(s: MissionScenario):
               landing_beta=s.landing_beta, landing_c=s.landing_c,
               landing_final_height=s.landing_final_height,
               descent_offset=tuple(s.faults.descent_offset))
-    if s.landing_controller == "imu_aided":
+    from drake_quad.control.gains import landing_controller_gains
+    if landing_controller_gains(s.landing_controller).altitude_imu \
+            is not None:
         # The flare (a thrust ceiling from 0.25 m) was there to stop the
         # position-only landing ADRC bouncing in ground effect; the
         # accelerometer-aided one lands softly without it, and a ceiling

@@ -162,10 +162,11 @@ class SupervisorParams:
     # the ground and the thrust drops: the touchdown evidence).
     landing_beta: float = 1.0
     landing_c: float = 5.0
-    # 0.10 m below the skids (0.15 m): the PD pulls the last 5 cm down
-    # at k1 x 0.1 m instead of hanging in ground effect, where the
+    # 0.05 m, 0.10 m below the skids' 0.15 m: the PD pulls the last 5 cm
+    # down at k1 x 0.1 m instead of hanging in ground effect, where the
     # plant gives x and y only the bare thrust (half the weight at G = 2);
-    # 0.10 m left one light-Dryden landing in 300 drifting 0.44 m there.
+    # a final height of 0.10 m left one light-Dryden landing in 300
+    # drifting 0.44 m there.
     landing_final_height: float = 0.05
     # [s] a descent that has not touched down this long after the profile's
     # knee (c / beta) aborts.

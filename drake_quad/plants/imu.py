@@ -37,7 +37,7 @@ from pydrake.systems.primitives import RandomSource
 from drake_quad.plants.parameters import _check
 
 # Velocity entries x', y', z' of the thesis-order state.
-_VELOCITY = (9, 11, 7)
+_VELOCITY = [9, 11, 7]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -99,8 +99,7 @@ class DeltaVelocity(LeafSystem):
                                    self.discrete_state_ticket(self._latched)})
 
     def _velocity(self, context):
-        x = self._state.Eval(context)
-        return np.array([x[i] for i in _VELOCITY])
+        return self._state.Eval(context)[_VELOCITY]
 
     def _latch(self, context, discrete_state):
         discrete_state.get_mutable_vector(0).SetFromVector(
