@@ -146,6 +146,19 @@ def _make_system(problem: TrajectoryProblem, config: PlantConfig,
                      f"'symbolic', 'plant'")
 
 
+def _knot_guess(problem, config, initial_guess, lo, hi):
+    """(h0, X (n, N), U (m, N)): the initial guess sampled at the knots,
+    with the segment length clipped to [lo, hi] / segments."""
+    N, S = problem.num_knots, problem.num_segments
+    x_traj, u_traj = _guess(problem, config, initial_guess)
+    T0 = x_traj.end_time() - x_traj.start_time()
+    h0 = min(max(T0 / S, lo / S), hi / S)
+    tg = np.linspace(x_traj.start_time(), x_traj.end_time(), N)
+    Xg = np.column_stack([x_traj.value(t).ravel() for t in tg])
+    Ug = np.column_stack([u_traj.value(t).ravel() for t in tg])
+    return h0, Xg, Ug
+
+
 def _guess(problem, config, initial_guess):
     x0, xf = np.array(problem.start), np.array(problem.goal)
     lo, hi = problem.duration_bounds
@@ -554,12 +567,7 @@ def _solve_vectorised(problem, config, solver, initial_guess, solver_options,
         binding.evaluator().SetGradientSparsityPattern(c.sparsity())
     cost = vec.TrapezoidCost(N)
     prog.AddCost(cost, np.concatenate([kp.h, kp.U.T.ravel()]))  # Eq 4.96
-    x_traj, u_traj = _guess(problem, config, initial_guess)
-    T0 = x_traj.end_time() - x_traj.start_time()
-    h0 = min(max(T0 / S, lo / S), hi / S)
-    tg = np.linspace(x_traj.start_time(), x_traj.end_time(), N)
-    Xg = np.column_stack([x_traj.value(t).ravel() for t in tg])
-    Ug = np.column_stack([u_traj.value(t).ravel() for t in tg])
+    h0, Xg, Ug = _knot_guess(problem, config, initial_guess, lo, hi)
     _add_constraints(kp, prog, problem, config, Xg)
     prog.SetInitialGuess(kp.h, [h0])
     prog.SetInitialGuess(kp.X, Xg)
@@ -631,12 +639,7 @@ def _solve_newton(problem, config, initial_guess, solver_options, t_build):
     lo, hi = problem.duration_bounds
     if problem.duration is not None:
         lo = hi = problem.duration
-    x_traj, u_traj = _guess(problem, config, initial_guess)
-    T0 = x_traj.end_time() - x_traj.start_time()
-    h0 = min(max(T0 / S, lo / S), hi / S)
-    tg = np.linspace(x_traj.start_time(), x_traj.end_time(), N)
-    Xg = np.column_stack([x_traj.value(t).ravel() for t in tg])
-    Ug = np.column_stack([u_traj.value(t).ravel() for t in tg])
+    h0, Xg, Ug = _knot_guess(problem, config, initial_guess, lo, hi)
     bounds = _newton_bounds(problem, Xg)
     if bounds is None:
         raise TrajectoryOptimizationError(
