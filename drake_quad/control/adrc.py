@@ -104,12 +104,6 @@ class EsoLayout:
             return self.start[ch] + 3
         return self.value(ch) + 2
 
-    def bias(self):
-        """Index of the accelerometer-bias estimate (``imu_altitude``)."""
-        if not self.imu_altitude:
-            raise ValueError("no bias state without imu_altitude")
-        return self.start["z"] + 2
-
     def measurement_size(self):
         """Entries of the ESO's measurement input y: the channel values,
         then (a_m, a_m - b0 U_last) of z with ``imu_altitude``."""
