@@ -7,5 +7,5 @@ goal: [5.0, 0.0]
 num_segments: 50
 duration_bounds: [0.5, 10.0]
 min_altitude: 0.15
-solver: ipopt
+solver: casadi_ipopt
 tracking: [open_loop, lqr]

@@ -14,6 +14,8 @@ waypoints:
   - {knot: 25, position: [5.0, 5.0, 5.0], at_rest: true}
 cylinders:
   - {center: [3.5, 1.0], radius: 0.6}
-solver: auto        # newton (exact-Hessian interior point), IPOPT if it fails
+solver: casadi_ipopt   # IPOPT, exact Hessian, through CasADi
+position_tolerance: 1.0e-3   # [m] per segment
+attitude_tolerance: 1.0e-3   # [rad] per segment
 initial_guess: flat
 tracking: [open_loop, lqr, backstepping]

@@ -6,5 +6,5 @@ start: [0.0, 0.0]
 goal: [0.0872665, 0.0]
 num_segments: 50
 duration_bounds: [0.05, 5.0]
-solver: ipopt
+solver: casadi_ipopt
 tracking: [open_loop, lqr]

@@ -38,8 +38,16 @@ def test_cli_writes_solution_and_plots(tmp_path):
     assert rc == 0
     sol = json.loads((tmp_path / "solution.json").read_text())
     assert len(sol["knot_times"]) == 21 and len(sol["states"]) == 21
-    assert sol["status"].startswith("kSolutionFound")
+    assert sol["solver"] == "casadi_ipopt"
+    assert sol["status"] == "Solve_Succeeded"
     assert sol["states"][-1][0] == pytest.approx(5.0, abs=1e-6)
+    # Every output carries its per-segment error estimate and tolerance.
+    acc = sol["accuracy"]
+    assert len(acc["position_error_m"]) == sol["num_segments"] == 20
+    assert acc["tolerance_met"] and acc["position_tolerance_m"] == 1e-3
+    assert acc["max_position_error_m"] == max(acc["position_error_m"])
+    assert sol["refinements"] == 0 and len(sol["refinement_history"]) == 1
+    assert (tmp_path / "altitude_accuracy.png").stat().st_size > 1000
     modes = {t["mode"]: t for t in sol["tracking"]}
     assert modes["lqr"]["rms_error"] < 1e-3
     assert (tmp_path / "altitude_dynamics.png").stat().st_size > 1000

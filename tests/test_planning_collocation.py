@@ -90,7 +90,9 @@ def hop():
 
 
 def test_plant_a_solution_meets_boundary_conditions_and_bounds(hop):
-    assert hop.status.startswith("kSolutionFound")
+    # The result names the solver that produced it, with IPOPT's own status.
+    assert hop.solver == "casadi_ipopt" and hop.status == "Solve_Succeeded"
+    assert "CasADi" in hop.solver_description
     np.testing.assert_allclose(hop.knot_states[:, 0], hop.problem.start,
                                atol=1e-7)
     np.testing.assert_allclose(hop.knot_states[:, -1], hop.problem.goal,
@@ -108,18 +110,17 @@ def test_plant_a_solution_meets_boundary_conditions_and_bounds(hop):
 
 def test_plant_a_defect_when_input_integrated_through_the_plant(hop):
     # Integrate the reconstructed u(t) through QuadrotorPlant (Python
-    # TemplateSystem, Eq 3.8 Omega_r) from each knot to the next: the
-    # Hermite-Simpson local error of the translational states must be small
-    # against the motion (1 m, 2 m/s; 2 % of it). The angular-rate rows are not held to
-    # this: the optimal U2/U3 are nearly impulsive at the ends, which 20
-    # segments resolve only to first order (0.5 rad/s at 20, 0.24 at 40).
+    # TemplateSystem, Eq 3.8 Omega_r) from each knot to the next: after
+    # mesh refinement every segment meets the default 1 mm / 1 mrad.
+    assert hop.refinements >= 1 and hop.accuracy.met
     integrate = _OpenLoop(QuadrotorPlant(CONFIG), hop.input_trajectory)
     t, X = hop.knot_times, hop.knot_states
-    worst = 0.0
+    pos = att = 0.0
     for k in range(len(t) - 1):
-        x1 = integrate(X[:, k], t[k], t[k + 1])
-        worst = max(worst, np.max(np.abs(x1 - X[:, k + 1])[6:]))
-    assert worst < 2e-2  # measured 0.012 (velocity rows), f"largest one-segment defect {worst:.3g}"
+        e = integrate(X[:, k], t[k], t[k + 1]) - X[:, k + 1]
+        pos = max(pos, np.linalg.norm(e[[8, 10, 6]]))
+        att = max(att, np.max(np.abs(e[[0, 2, 4]])))
+    assert pos <= 1e-3 and att <= 1e-3, (pos, att)
     # and over the whole horizon the TV-LQR tracks it to within a few mm.
     m = simulate_tracking(hop, mode="lqr")
     assert m["max_error"] < 0.01
@@ -141,13 +142,33 @@ def test_channel_solution_matches_integrated_plant_and_bounds():
     np.testing.assert_allclose(x_end, p.goal, atol=1e-4)
 
 
-def test_snopt_and_ipopt_both_solve_the_yaw_channel():
+def test_all_three_solvers_reach_the_same_yaw_optimum():
     p = TrajectoryProblem(model="yaw", start=(0.0, 0.0),
                           goal=(math.radians(5), 0.0), num_segments=20,
                           duration_bounds=(0.05, 5.0))
-    a = solve_trajectory(p, solver="ipopt")
-    b = solve_trajectory(p, solver="snopt")
-    assert a.cost == pytest.approx(b.cost, rel=1e-4)
+    a = solve_trajectory(p, solver="casadi_ipopt")
+    b = solve_trajectory(p, solver="drake_ipopt")
+    c = solve_trajectory(p, solver="drake_snopt")
+    assert b.status.startswith("kSolutionFound") and "SNOPT" in c.status
+    assert a.cost == pytest.approx(b.cost, rel=1e-6)
+    assert a.cost == pytest.approx(c.cost, rel=1e-4)
+
+
+def test_casadi_and_drake_direct_collocation_solve_the_same_nlp(hop):
+    # The CasADi transcription is Drake's DirectCollocation NLP: on the
+    # same (refined, non-uniform) mesh from the same guess both reach the
+    # same optimum (this problem has several nearby local optima, hence
+    # the common guess).
+    guess = (hop.state_trajectory, hop.input_trajectory)
+    c = solve_trajectory(hop.problem, refine=False, initial_guess=guess)
+    d = solve_trajectory(hop.problem, solver="drake_ipopt", refine=False,
+                         initial_guess=guess)
+    assert d.solver == "drake_ipopt" and "DirectCollocation" in \
+        d.solver_description
+    assert d.num_segments == c.num_segments == hop.num_segments
+    assert d.cost == pytest.approx(c.cost, rel=1e-7)
+    np.testing.assert_allclose(d.knot_times, c.knot_times, atol=1e-6)
+    np.testing.assert_allclose(d.knot_states, c.knot_states, atol=1e-4)
 
 
 def test_infeasible_problem_raises_clear_error():
@@ -157,8 +178,12 @@ def test_infeasible_problem_raises_clear_error():
     with pytest.raises(TrajectoryOptimizationError) as e:
         solve_trajectory(p)
     msg = str(e.value)
-    assert "ipopt" in msg and "kInfeasibleConstraints" in msg
-    assert e.value.infeasible  # names of violated constraints
+    assert "IPOPT (CasADi)" in msg and "Infeasible_Problem_Detected" in msg
+    assert e.value.solver == "casadi_ipopt"
+    assert "Hermite-Simpson defect (segment 0)" in e.value.infeasible
+    with pytest.raises(TrajectoryOptimizationError) as e:
+        solve_trajectory(p, solver="drake_ipopt")
+    assert "kInfeasibleConstraints" in str(e.value) and e.value.infeasible
 
 
 def test_cylinder_keep_out_and_replanning():

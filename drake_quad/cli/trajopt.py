@@ -1,8 +1,12 @@
-"""``drake-quad trajopt diagrams/<name>.yaml [--solver auto|newton|ipopt|snopt] --out DIR``
+"""``drake-quad trajopt diagrams/<name>.yaml [--solver casadi_ipopt|drake_ipopt|drake_snopt] [--transcription first_order_hold|thesis] --out DIR``
 
-Solves the scenario's Hermite-Simpson problem, writes ``solution.json``
-(knot times, states, inputs, cost, solver, status, solve time, tracking
-metrics), the Section 6.5 plots, and runs the tracking simulations.
+Solves the scenario's Hermite-Simpson problem with mesh refinement to the
+scenario's tolerance, writes ``solution.json`` (knot times, states,
+inputs, cost, the solver in plain words and its own status, solve time,
+segments, refinements, the per-segment error of integrating the input
+through the plant, tracking metrics), the Section 6.5 plots and
+``<model>_accuracy.png``, and runs the tracking simulations. Exit status 1
+if the refined solution still misses the tolerance.
 """
 
 from __future__ import annotations
@@ -12,10 +16,13 @@ import pathlib
 
 
 def add_arguments(parser):
+    from drake_quad.planning.problem import SOLVERS, TRANSCRIPTIONS
     parser.add_argument("scenario", help="diagrams/trajopt_*.yaml")
-    from drake_quad.planning.problem import SOLVERS
     parser.add_argument("--solver", choices=list(SOLVERS), default=None,
                         help="override the scenario's solver")
+    parser.add_argument("--transcription", choices=list(TRANSCRIPTIONS),
+                        default=None,
+                        help="override the scenario's transcription")
     parser.add_argument("--scenario_text", default=None,
                         help="YAML overrides, e.g. '{num_segments: 20}'")
     parser.add_argument("--out", default="out/trajopt",
@@ -24,16 +31,19 @@ def add_arguments(parser):
 
 def run(args) -> int:
     from drake_quad.planning.collocation import solve_trajectory
-    from drake_quad.planning.plots import plot_channel, plot_full
+    from drake_quad.planning.plots import (plot_accuracy, plot_channel,
+                                           plot_full)
     from drake_quad.planning.scenario import load_scenario, to_problem
     from drake_quad.planning.tracking import simulate_tracking
 
     scenario = load_scenario(args.scenario, args.scenario_text)
     problem = to_problem(scenario)
     solver = args.solver or scenario.solver
+    transcription = args.transcription or scenario.transcription
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     result = solve_trajectory(problem, solver=solver,
+                              transcription=transcription,
                               initial_guess=scenario.initial_guess)
     runs = [simulate_tracking(result, mode=m) for m in scenario.tracking]
     data = result.to_dict()
@@ -43,14 +53,21 @@ def run(args) -> int:
         for r in runs]
     (out / "solution.json").write_text(json.dumps(data, indent=1))
     plots = (plot_full if problem.model == "plant_a" else plot_channel)(
-        result, out, runs)
-    print(f"{problem.model}: {result.status}, cost {result.cost:.6g}, "
-          f"T {result.final_time:.4f} s, solve {result.solve_time:.3f} s "
-          f"({solver})")
+        result, out, runs) + [plot_accuracy(result, out)]
+    acc = data["accuracy"]
+    print(f"{problem.model}: {result.solver_description}: {result.status}, "
+          f"cost {result.cost:.6g}, T {result.final_time:.4f} s, solve "
+          f"{result.solve_time:.3f} s ({transcription})")
+    print(f"  {result.num_segments} segments after {result.refinements} "
+          f"refinements; largest segment error {acc['max_position_error_m']:.3g}"
+          f" m, {acc['max_attitude_error_rad']:.3g} rad (tolerance "
+          f"{acc['position_tolerance_m']:.3g} m, "
+          f"{acc['attitude_tolerance_rad']:.3g} rad: "
+          f"{'met' if acc['tolerance_met'] else 'NOT MET'})")
     for r in data["tracking"]:
         print(f"  tracking {r['mode']}: rms {r['rms_error']:.3g} "
               f"{r['error_unit']}, max {r['max_error']:.3g}, "
               f"effort {r['control_effort']:.4g}")
     print(f"wrote {out / 'solution.json'} and "
           f"{', '.join(p.name for p in plots)}")
-    return 0
+    return 0 if acc["tolerance_met"] else 1

@@ -104,7 +104,7 @@ def flat_output_guess(x_start, x_goal, *, config: PlantConfig,
     Returns (state PiecewisePolynomial, input PiecewisePolynomial, T). With
     ``duration`` None, T minimises the trapezoidal cost among durations in
     ``duration_bounds`` whose rotor speeds stay within the mixer limits
-    (golden-section search; each trial costs one vectorised evaluation).
+    (golden-section search over vectorised samples).
     """
     lo, hi = duration_bounds
     Minv = np.linalg.inv(mixer_matrix(config.quad.k_f, config.quad.k_m))
@@ -164,3 +164,58 @@ def simulation_guess(times, states, inputs):
     times = np.asarray(times, float) - float(times[0])
     return (PiecewisePolynomial.FirstOrderHold(times, np.asarray(states)),
             PiecewisePolynomial.FirstOrderHold(times, np.asarray(inputs)))
+
+
+def problem_guess(problem, config: PlantConfig, initial_guess):
+    """(state PiecewisePolynomial, input PiecewisePolynomial) of a
+    :class:`TrajectoryProblem`: "flat" (Plant A: the flat manoeuvre, leg by
+    leg through the waypoints; channels: straight line), "straight_line",
+    or an explicit (x_traj, u_traj) pair passed through."""
+    if not isinstance(initial_guess, str):
+        return initial_guess
+    x0, xf = np.array(problem.start), np.array(problem.goal)
+    lo, hi = problem.duration_bounds
+    if problem.duration is not None:
+        lo = hi = problem.duration
+    if problem.model == "plant_a":
+        u_hover = [config.hover_thrust(), 0.0, 0.0, 0.0]
+        if initial_guess == "flat" and not problem.waypoints:
+            xt, ut, _ = flat_output_guess(
+                x0, xf, config=config, num_knots=problem.num_knots,
+                duration_bounds=(lo, hi), duration=problem.duration)
+            return xt, ut
+        if initial_guess == "flat":
+            return _flat_with_waypoints(problem, config, lo, hi)
+        T = problem.duration or min(max(4.0, lo), hi)
+        return straight_line_guess(x0, xf, T, u_guess=u_hover)
+    u = [config.hover_thrust() if problem.model == "altitude" else 0.0]
+    T = problem.duration or min(max(2.0, lo), hi)
+    return straight_line_guess(x0, xf, T, u_guess=u)
+
+
+def _flat_with_waypoints(problem, config, lo, hi):
+    """Flat legs start -> waypoint(s) -> goal, concatenated, each leg's
+    duration in proportion to its share of the knots."""
+    points, knots = [np.array(problem.start)], [0]
+    for w in sorted(problem.waypoints, key=lambda w: w.knot):
+        s = np.zeros(12)
+        s[4] = problem.start[4]
+        s[8], s[10], s[6] = w.position
+        points.append(s)
+        knots.append(w.knot)
+    points.append(np.array(problem.goal))
+    knots.append(problem.num_segments)
+    ts, Xs, Us, t0 = [], [], [], 0.0
+    for a, b, ka, kb in zip(points[:-1], points[1:], knots[:-1], knots[1:]):
+        frac = (kb - ka) / problem.num_segments
+        xt, ut, T = flat_output_guess(
+            a, b, config=config, num_knots=kb - ka + 1,
+            duration_bounds=(lo * frac, hi * frac))
+        last = kb == problem.num_segments
+        for tau in np.linspace(0.0, T, kb - ka + 1)[:None if last else -1]:
+            ts.append(t0 + tau)
+            Xs.append(xt.value(tau).ravel())
+            Us.append(ut.value(tau).ravel())
+        t0 += T
+    return (PiecewisePolynomial.FirstOrderHold(ts, np.array(Xs).T),
+            PiecewisePolynomial.FirstOrderHold(ts, np.array(Us).T))

@@ -94,3 +94,37 @@ def plot_full(result, out_dir: pathlib.Path, tracking=()) -> list[pathlib.Path]:
     fig.savefig(p2, dpi=90)
     plt.close(fig)
     return [p1, p2]
+
+
+def plot_accuracy(result, out_dir: pathlib.Path) -> pathlib.Path:
+    """Writes <model>_accuracy.png: each segment's position and attitude
+    error (input integrated through the plant from the segment's start
+    knot) against the tolerances, and the segment lengths."""
+    acc = result.accuracy
+    t = result.knot_times
+    mid = 0.5 * (t[:-1] + t[1:])
+    fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
+    floor = 1e-12
+    if np.any(acc.position_error > 0):
+        ax[0].semilogy(mid, np.maximum(acc.position_error, floor), ".-",
+                       ms=3, label="position [m]")
+        ax[0].axhline(acc.position_tolerance, color="C0", ls="--", lw=0.8,
+                      label="position tolerance")
+    if np.any(acc.attitude_error > 0):
+        ax[0].semilogy(mid, np.maximum(acc.attitude_error, floor), ".-",
+                       ms=3, color="C1", label="attitude [rad]")
+        ax[0].axhline(acc.attitude_tolerance, color="C1", ls=":", lw=0.8,
+                      label="attitude tolerance")
+    ax[0].set_ylabel("segment error")
+    ax[0].legend(fontsize=7)
+    ax[1].semilogy(mid, np.diff(t), ".", ms=3)
+    ax[1].set_ylabel("segment length [s]")
+    ax[1].set_xlabel("t [s]")
+    fig.suptitle(f"{result.problem.model}: {result.num_segments} segments "
+                 f"after {result.refinements} refinements, tolerance "
+                 f"{'met' if acc.met else 'NOT met'} ({result.solver}, "
+                 f"{result.transcription})", fontsize=9)
+    path = out_dir / f"{result.problem.model}_accuracy.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

@@ -14,9 +14,13 @@ import numpy as np
 from drake_quad.planning.dynamics import CHANNELS
 
 MODELS = ("plant_a",) + tuple(CHANNELS)
-# "auto": the exact-Hessian interior-point solver ("newton") for Plant A
-# (falling back to IPOPT if it does not converge), IPOPT otherwise.
-SOLVERS = ("auto", "ipopt", "snopt", "newton")
+# "casadi_ipopt" (default): IPOPT with the exact Hessian through CasADi;
+# "drake_ipopt" / "drake_snopt": Drake's solvers on DirectCollocation.
+SOLVERS = ("casadi_ipopt", "drake_ipopt", "drake_snopt")
+# "first_order_hold": Drake's DirectCollocation NLP (input linear between
+# knots, trapezoidal cost); "thesis": Eq 4.94 midpoint controls as decision
+# variables and Eq 4.92 Simpson quadrature of the cost (casadi_ipopt only).
+TRANSCRIPTIONS = ("first_order_hold", "thesis")
 GUESSES = ("flat", "straight_line")
 
 
@@ -94,6 +98,13 @@ class TrajectoryProblem:
     # [-] fraction of the maximum rotor speed squared available (mixer
     # limits 0 <= W_i^2 <= fraction * W_max^2).
     rotor_limit_fraction: float = 1.0
+    # [m] per-segment position error allowed by mesh refinement (the
+    # input integrated through the plant from a knot against the next).
+    position_tolerance: float = 1e-3
+    # [rad] the same for roll, pitch and yaw.
+    attitude_tolerance: float = 1e-3
+    # [-] mesh refinements (segment splits + warm-started re-solves).
+    max_refinements: int = 8
     waypoints: tuple[Waypoint, ...] = ()
     cylinders: tuple[CylinderObstacle, ...] = ()
     boxes: tuple[BoxObstacle, ...] = ()
@@ -128,6 +139,17 @@ class TrajectoryProblem:
             raise ValueError(f"TrajectoryProblem.min_altitude = "
                              f"{self.min_altitude!r}; allowed range: "
                              f"[-10, 1000] m")
+        for name in ("position_tolerance", "attitude_tolerance"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and 1e-9 <= v <= 1.0):
+                raise ValueError(f"TrajectoryProblem.{name} = {v!r}; "
+                                 f"allowed range: [1e-9, 1] "
+                                 f"{'m' if name[0] == 'p' else 'rad'}")
+        if not (isinstance(self.max_refinements, int)
+                and 0 <= self.max_refinements <= 20):
+            raise ValueError(f"TrajectoryProblem.max_refinements = "
+                             f"{self.max_refinements!r}; allowed range: "
+                             f"0..20")
         if (self.waypoints or self.cylinders or self.boxes) \
                 and self.model != "plant_a":
             raise ValueError("TrajectoryProblem.waypoints/cylinders/boxes "

@@ -25,19 +25,25 @@ def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
         s = load_scenario(_DIAGRAMS / f"trajopt_{ch}.yaml",
                           "{num_segments: 20}" if quick else None)
         r = solve_trajectory(to_problem(s), solver=s.solver,
+                             transcription=s.transcription,
                              initial_guess=s.initial_guess)
         dyn, inp = plot_channel(r, out)
         lo, hi = channel_input_bounds(ch, config)
         err = float(np.max(np.abs(r.knot_states[:, -1]
                                   - np.array(r.problem.goal))))
         f_dyn, f_in = FIGURES[ch]
+        worst = max(r.accuracy.position_error.max(),
+                    r.accuracy.attitude_error.max())
         entries.append({
             "figure": f_dyn, "file": f"trajopt/{dyn.name}",
             "claim": f"{ch}: Hermite-Simpson direct collocation with "
                      f"{r.problem.num_segments} segments reaches the "
                      "reference at rest with optimal effort and time",
-            "check": f"{r.status}; T = {r.final_time:.4f} s; final-state "
-                     f"error {err:.2e}; cost {r.cost:.5g}"})
+            "check": f"{r.solver} {r.status}; T = {r.final_time:.4f} s; "
+                     f"final-state error {err:.2e}; cost {r.cost:.5g}; "
+                     f"{r.num_segments} segments, largest segment error "
+                     f"{worst:.1e} (tolerance "
+                     f"{'met' if r.accuracy.met else 'NOT met'})"})
         umax = float(np.max(r.knot_inputs))
         umin = float(np.min(r.knot_inputs))
         entries.append({

@@ -13,8 +13,8 @@ import typing
 from dataclasses import dataclass, field
 
 from drake_quad.planning.problem import (BoxObstacle, CylinderObstacle,
-                                         GUESSES, SOLVERS, TrajectoryProblem,
-                                         Waypoint)
+                                         GUESSES, SOLVERS, TRANSCRIPTIONS,
+                                         TrajectoryProblem, Waypoint)
 from drake_quad.planning.tracking import MODES
 from drake_quad.scenario.loading import load_typed
 
@@ -65,9 +65,20 @@ class TrajoptScenario:
     max_tilt: float = math.radians(45.0)
     # [-] usable fraction of W_max^2 in the mixer limits.
     rotor_limit_fraction: float = 1.0
-    # "auto" (Plant A: the exact-Hessian interior-point "newton" solver,
-    # IPOPT if it fails; channels: IPOPT), "newton", "ipopt" or "snopt".
-    solver: str = "auto"
+    # [m] per-segment position error tolerance of mesh refinement (each
+    # segment's input integrated through the plant from its start knot).
+    position_tolerance: float = 1e-3
+    # [rad] the same for roll, pitch and yaw.
+    attitude_tolerance: float = 1e-3
+    # [-] at most this many refinements (segment splits + re-solves).
+    max_refinements: int = 8
+    # "casadi_ipopt" (IPOPT, exact Hessian, through CasADi), "drake_ipopt"
+    # or "drake_snopt" (Drake's solvers on DirectCollocation).
+    solver: str = "casadi_ipopt"
+    # "first_order_hold" (Drake's NLP: linear input between knots,
+    # trapezoidal cost) or "thesis" (Eq 4.94 midpoint controls, Eq 4.92
+    # Simpson cost; casadi_ipopt only).
+    transcription: str = "first_order_hold"
     # "flat" (closed-form flat-output manoeuvre) or "straight_line".
     initial_guess: str = "flat"
     # Tracking simulations to run: open_loop, lqr, backstepping.
@@ -91,6 +102,13 @@ def to_problem(s: TrajoptScenario) -> TrajectoryProblem:
     if s.solver not in SOLVERS:
         raise ValueError(f"trajopt.solver = {s.solver!r}; allowed values: "
                          f"{list(SOLVERS)}")
+    if s.transcription not in TRANSCRIPTIONS:
+        raise ValueError(f"trajopt.transcription = {s.transcription!r}; "
+                         f"allowed values: {list(TRANSCRIPTIONS)}")
+    if s.transcription == "thesis" and s.solver != "casadi_ipopt":
+        raise ValueError(f"trajopt.transcription = 'thesis' needs "
+                         f"trajopt.solver = 'casadi_ipopt' (is "
+                         f"{s.solver!r})")
     if s.initial_guess not in GUESSES:
         raise ValueError(f"trajopt.initial_guess = {s.initial_guess!r}; "
                          f"allowed values: {list(GUESSES)}")
@@ -108,6 +126,9 @@ def to_problem(s: TrajoptScenario) -> TrajectoryProblem:
             duration_bounds=tuple(s.duration_bounds),
             min_altitude=s.min_altitude, max_tilt=s.max_tilt,
             rotor_limit_fraction=s.rotor_limit_fraction,
+            position_tolerance=s.position_tolerance,
+            attitude_tolerance=s.attitude_tolerance,
+            max_refinements=s.max_refinements,
             waypoints=tuple(Waypoint(knot=w.knot, position=tuple(w.position),
                                      at_rest=w.at_rest)
                             for w in s.waypoints),
@@ -117,4 +138,5 @@ def to_problem(s: TrajoptScenario) -> TrajectoryProblem:
             boxes=tuple(BoxObstacle(lower=tuple(b.lower),
                                     upper=tuple(b.upper)) for b in s.boxes))
     except ValueError as e:
-        raise ValueError(f"trajopt: {e}") from None
+        raise ValueError(f"trajopt: {e}".replace(
+            "TrajectoryProblem.", "trajopt.")) from None
