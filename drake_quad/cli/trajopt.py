@@ -1,4 +1,5 @@
 """``drake-quad trajopt diagrams/<name>.yaml [--solver casadi_ipopt|drake_ipopt|drake_snopt] [--transcription first_order_hold|thesis] --out DIR``
+``drake-quad trajopt diagrams/trajopt_transit.yaml --transit --out DIR``
 
 Solves the scenario's Hermite-Simpson problem with mesh refinement to the
 scenario's tolerance, writes ``solution.json`` (knot times, states,
@@ -7,6 +8,12 @@ segments, refinements, the per-segment error of integrating the input
 through the plant, tracking metrics), the Section 6.5 plots and
 ``<model>_accuracy.png``, and runs the tracking simulations. Exit status 1
 if the refined solution still misses the tolerance.
+
+With ``--transit`` (:mod:`drake_quad.planning.transit`): both transit legs
+planned around the scenario's obstacles and flown by TV-LQR on Plant B
+under wind and noise, against the set-point legs; writes ``transit.json``,
+``transit.md`` (the comparison table), ``transit_paths.png`` and
+``transit_obstacles.png`` (the obstacles rendered by RenderEngineVtk).
 """
 
 from __future__ import annotations
@@ -27,9 +34,46 @@ def add_arguments(parser):
                         help="YAML overrides, e.g. '{num_segments: 20}'")
     parser.add_argument("--out", default="out/trajopt",
                         help="output directory")
+    parser.add_argument("--transit", action="store_true",
+                        help="the scenario is a transit scenario "
+                             "(diagrams/trajopt_transit.yaml): plan both "
+                             "legs around its obstacles, fly them and the "
+                             "set-point legs under wind and noise")
+
+
+def run_transit(args) -> int:
+    from drake_quad.planning.obstacle_scene import RenderObstacleView
+    from drake_quad.planning.plots import plot_transit
+    from drake_quad.planning.transit import fly_transit, markdown_table
+    from drake_quad.planning.transit_scenario import (load_transit,
+                                                      to_settings)
+    if args.solver or args.transcription:
+        raise ValueError("--transit uses the default solver and "
+                         "transcription; drop --solver/--transcription")
+    settings = to_settings(load_transit(args.scenario, args.scenario_text))
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    flown = fly_transit(settings)
+    data = {"scenario": str(args.scenario), "legs": flown["legs"],
+            "plans": [p.to_dict() for p in flown["plans"]]}
+    (out / "transit.json").write_text(json.dumps(data, indent=1))
+    table = markdown_table(flown["legs"])
+    (out / "transit.md").write_text(table + "\n")
+    plot_transit(flown, settings, out)
+    RenderObstacleView(settings.obstacles,
+                       [settings.base, settings.survey_point],
+                       out / "transit_obstacles.png")
+    print(table)
+    met = all(p.accuracy.met for p in flown["plans"])
+    print(f"wrote {out / 'transit.json'}, transit.md, transit_paths.png, "
+          f"transit_obstacles.png; plans {'meet' if met else 'MISS'} the "
+          f"tolerance")
+    return 0 if met else 1
 
 
 def run(args) -> int:
+    if args.transit:
+        return run_transit(args)
     from drake_quad.planning.collocation import solve_trajectory
     from drake_quad.planning.plots import (plot_accuracy, plot_channel,
                                            plot_full)

@@ -45,13 +45,27 @@ def _smoothstep7(tau):
     return s, s1, s2, s3, s4
 
 
-def _flat_samples(x_start, x_goal, duration, times, config: PlantConfig):
-    """States (12, n) and inputs (4, n) of the flat rest-to-rest manoeuvre."""
+def _quintic5(tau):
+    """Quintic (minimum-jerk) rest-to-rest profile, as the mission's
+    set-point transfers, and its first four derivatives."""
+    t = np.clip(tau, 0.0, 1.0)
+    s = 10 * t**3 - 15 * t**4 + 6 * t**5
+    s1 = 30 * t**2 - 60 * t**3 + 30 * t**4
+    s2 = 60 * t - 180 * t**2 + 120 * t**3
+    s3 = 60 - 360 * t + 360 * t**2
+    s4 = -360 + 720 * t
+    return s, s1, s2, s3, s4
+
+
+def _flat_samples(x_start, x_goal, duration, times, config: PlantConfig,
+                  profile=_smoothstep7):
+    """States (12, n) and inputs (4, n) of the flat rest-to-rest manoeuvre
+    along ``profile`` (septic by default)."""
     q = config.quad
     m, g = q.mass, q.gravity
     T = duration
     tau = times / T
-    s, s1, s2, s3, s4 = _smoothstep7(tau)
+    s, s1, s2, s3, s4 = profile(tau)
     p0 = np.array([x_start[8], x_start[10], x_start[6]])  # x, y, z
     p1 = np.array([x_goal[8], x_goal[10], x_goal[6]])
     d = (p1 - p0)[:, None]
@@ -141,6 +155,18 @@ def flat_output_guess(x_start, x_goal, *, config: PlantConfig,
     x_traj = PiecewisePolynomial.FirstOrderHold(tk, X[:, idx])
     u_traj = PiecewisePolynomial.FirstOrderHold(tk, U[:, idx])
     return x_traj, u_traj, float(duration)
+
+
+def quintic_flat_trajectory(x_start, x_goal, duration: float,
+                            config: PlantConfig, samples: int = 201):
+    """(state, input) PiecewisePolynomials of the straight-line quintic
+    transfer x_start -> x_goal over ``duration`` with the differentially
+    flat attitude and inputs (the set-point legs' reference)."""
+    t = np.linspace(0.0, duration, samples)
+    X, U = _flat_samples(x_start, x_goal, duration, t, config,
+                         profile=_quintic5)
+    return (PiecewisePolynomial.FirstOrderHold(t, X),
+            PiecewisePolynomial.FirstOrderHold(t, U))
 
 
 def shifted_guess(x_traj, u_traj, t_now: float):

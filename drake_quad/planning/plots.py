@@ -128,3 +128,34 @@ def plot_accuracy(result, out_dir: pathlib.Path) -> pathlib.Path:
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
+
+
+def plot_transit(out: dict, settings, out_dir: pathlib.Path) -> pathlib.Path:
+    """Writes transit_paths.png: plan view of the flown legs (optimised
+    and set-point), the plans, the obstacles and their keep-out circles."""
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    th = np.linspace(0.0, 2 * np.pi, 100)
+    for o in settings.obstacles:
+        ax.fill(o.center[0] + o.radius * np.cos(th),
+                o.center[1] + o.radius * np.sin(th), color="m", alpha=0.6)
+        r = o.radius + settings.keep_out_margin
+        ax.plot(o.center[0] + r * np.cos(th), o.center[1] + r * np.sin(th),
+                "m:", lw=0.8)
+    for i, (plan, runs) in enumerate(zip(out["plans"], out["runs"])):
+        ax.plot(plan.knot_states[8], plan.knot_states[10], "k.", ms=2,
+                label="plan knots" if i == 0 else None)
+        for kind, style in (("optimised", "C0-"), ("set-point", "C1--")):
+            X = runs[kind]["states"]
+            ax.plot(X[8], X[10], style, lw=1,
+                    label=f"flown, {kind}" if i == 0 else None)
+    ax.plot(*settings.base, "ks")
+    ax.plot(*settings.survey_point, "k^")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(fontsize=8)
+    ax.set_title("transit legs (dotted: keep-out)", fontsize=9)
+    path = out_dir / "transit_paths.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
