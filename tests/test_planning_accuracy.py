@@ -12,7 +12,6 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
-from pydrake.trajectories import PiecewisePolynomial
 
 from drake_quad.planning import TrajectoryProblem, solve_trajectory
 from drake_quad.planning.accuracy import refine_mesh, segment_accuracy

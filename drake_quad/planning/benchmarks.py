@@ -18,8 +18,10 @@ from __future__ import annotations
 import pathlib
 import time
 
+import casadi as ca
 import numpy as np
 
+from drake_quad.planning import casadi_transcription
 from drake_quad.planning.casadi_transcription import casadi_dynamics
 from drake_quad.planning.collocation import solve_trajectory
 from drake_quad.planning.constraints import rotor_limit_matrix
@@ -46,7 +48,6 @@ def casadi_reference(problem: TrajectoryProblem,
     default path is measured against. Bounds as the project's (start/goal,
     rotor limits through Eq 3.7, altitude, tilt, T in duration_bounds; no
     waypoints/obstacles: the benchmark problem has none)."""
-    import casadi as ca
     config = PlantConfig(model="A", ground_contact=False) \
         if config is None else config
     t0 = time.perf_counter()
@@ -97,7 +98,6 @@ def casadi_reference(problem: TrajectoryProblem,
 def _timed(problem, **kwargs):
     """(wall time of solve_trajectory, result or the error's text); the
     CasADi dynamics Functions are rebuilt inside the timing."""
-    from drake_quad.planning import casadi_transcription
     casadi_transcription._CACHE.clear()
     t0 = time.perf_counter()
     try:
@@ -153,7 +153,6 @@ def bench_rows(quick: bool) -> list[dict]:
     bench = benchmark_problem()
     t_once, r_once = _timed(bench, initial_guess="straight_line",
                             refine=False)
-    from drake_quad.planning import casadi_transcription
     casadi_transcription._CACHE.clear()     # both sides build f
     c = casadi_reference(bench)
     total = c["build_time"] + c["solve_time"]

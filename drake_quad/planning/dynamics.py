@@ -15,16 +15,14 @@ implementation (:func:`drake_quad.plants.quadrotor.quadrotor_dynamics`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from pydrake.symbolic import MakeVectorContinuousVariable
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import SymbolicVectorSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.plants.mixer import mixer_matrix
-from drake_quad.plants.quadrotor import P, PlantConfig, quadrotor_dynamics
+from drake_quad.plants.quadrotor import PlantConfig, quadrotor_dynamics
 
 # Channel name -> (index of the angle/position state in the 12-vector,
 # index of the input in U, label, unit).

@@ -13,16 +13,20 @@ from __future__ import annotations
 
 import pathlib
 
-import numpy as np
-from pydrake.geometry import (Box, ClippingRange, ColorRenderCamera,
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from pydrake.geometry import (  # noqa: E402Box, ClippingRange, ColorRenderCamera,
                               Cylinder, DepthRange, DepthRenderCamera,
                               GeometryInstance, IllustrationProperties,
                               MakeRenderEngineVtk, PerceptionProperties,
                               RenderCameraCore, RenderEngineVtkParams,
                               RenderLabel, Rgba, SceneGraph)
-from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.sensors import CameraInfo, RgbdSensor
+from pydrake.math import RigidTransform, RotationMatrix  # noqa: E402
+from pydrake.systems.framework import DiagramBuilder  # noqa: E402
+from pydrake.systems.sensors import CameraInfo, RgbdSensor  # noqa: E402
 
 OBSTACLE_RGB = (0.8, 0.1, 0.6)     # magenta: unlike soil, capsule, cap
 GROUND_RGB = (0.76, 0.60, 0.42)    # as vision/scene.py's soil
@@ -63,9 +67,6 @@ def RenderObstacleView(obstacles, points, out_path: pathlib.Path, *,
     centre of ``points`` (e.g. base and survey point), looking straight
     down; writes the colour image to ``out_path`` and returns the RGB
     array and the label image."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     pts = np.asarray(points, float)
     c = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
     b = DiagramBuilder()

@@ -21,8 +21,7 @@ from pydrake.systems.controllers import (
     FiniteHorizonLinearQuadraticRegulatorOptions,
     MakeFiniteHorizonLinearQuadraticRegulator)
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (Adder, LogVectorOutput,
-                                        TrajectorySource)
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_quad.planning.dynamics import ChannelPlant, MakeSymbolicPlantA

@@ -24,6 +24,7 @@ approach to an obstacle surface, re-plans.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 
@@ -35,7 +36,6 @@ from pydrake.systems.controllers import (
     MakeFiniteHorizonLinearQuadraticRegulator)
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
-from pydrake.trajectories import PiecewisePolynomial
 
 from drake_quad.planning.collocation import replan, solve_trajectory
 from drake_quad.planning.dynamics import MakeSymbolicPlantA
@@ -145,7 +145,6 @@ def _tracking_simulator(x_traj, u_traj, s: TransitSettings, model_config,
 
 
 def _shifted(traj, dt):
-    import copy
     out = copy.copy(traj)
     out.shiftRight(dt)
     return out
