@@ -18,7 +18,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from pydrake.geometry import (  # noqa: E402Box, ClippingRange, ColorRenderCamera,
+from pydrake.geometry import (  # noqa: E402
+                              Box, ClippingRange, ColorRenderCamera,
                               Cylinder, DepthRange, DepthRenderCamera,
                               GeometryInstance, IllustrationProperties,
                               MakeRenderEngineVtk, PerceptionProperties,
