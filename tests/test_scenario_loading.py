@@ -73,7 +73,7 @@ def test_wrong_types_and_ranges_name_the_field():
                                     "{p1: 1, p2: 1, p3: 5}}}")
     with pytest.raises(ValueError, match=r"scenario\.wind needs"):
         load_scenario(scenario_text="{plant: {model: A}, wind: {}}")
-    with pytest.raises(ValueError, match=r"scenario\.noise\.sigma key"):
+    with pytest.raises(ValueError, match=r"scenario\.noise\.sigma\.height: unknown name"):
         load_scenario(scenario_text="{noise: {sigma: {height: 1}}}")
     with pytest.raises(ValueError, match=r"scenario\.payload\.drop_time"):
         load_scenario(scenario_text="{plant: {model: A}, "

@@ -583,8 +583,7 @@ def mission_scenario_for(config: MonteCarloConfig, sample: dict | None,
     if sample is not None:
         kw["imu"] = ImuSection(sigma=[config.imu_sigma] * 3,
                                bias=list(imu_bias(sample)))
-    kw["noise"] = NoiseSection(
-        sigma=[0.0] * 6 + [config.noise_sigma_z] + [0.0] * 5) \
+    kw["noise"] = NoiseSection(sigma={"z": config.noise_sigma_z}) \
         if config.noise_sigma_z > 0 else None
     if sample is not None:
         kw.update(

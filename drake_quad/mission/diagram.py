@@ -30,7 +30,7 @@ from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController,
     LandingAdrcGains)
 from drake_quad.control.gains import landing_controller_gains
-from drake_quad.plants.imu import Accelerometer, ImuParams
+from drake_quad.plants.imu import Accelerometer
 from drake_quad.mission.capsule import CapsuleWorld, SensorCapsules
 from drake_quad.mission.modes import ControllerMode
 from drake_quad.mission.planning import plan_order
@@ -38,8 +38,8 @@ from drake_quad.mission.scenario import (
     MissionScenario, supervisor_params, validate)
 from drake_quad.mission.supervisor import MissionPlan, Supervisor
 from drake_quad.plants import (
-    NoiseParams, PlantConfig, PrismaticArm, QuadrotorPlant, RotorMixer,
-    SensorNoise, SinusoidalWind, WindParams)
+    PlantConfig, PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise,
+    SinusoidalWind)
 from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.scene import AddGround, CapsuleGeometry, VehicleGeometry
@@ -198,9 +198,7 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
 
     if scenario.noise is not None:
         noise = b.AddNamedSystem("sensor_noise", SensorNoise(
-            params=NoiseParams(
-                sigma=tuple(scenario.noise.sigma),
-                sampling_interval=scenario.noise.sampling_interval)))
+            params=scenario.noise.params("mission.noise")))
         b.Connect(plant.GetOutputPort("state"), noise.GetInputPort("state"))
         measured = noise.GetOutputPort("measured_state")
     else:
@@ -215,8 +213,7 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
         period=period))
     if lc.altitude_imu is not None:
         imu = b.AddNamedSystem("accelerometer", Accelerometer(
-            params=ImuParams(sigma=tuple(scenario.imu.sigma),
-                             bias=tuple(scenario.imu.bias), period=period)))
+            params=scenario.imu.params(period, "mission.imu")))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   landing.GetInputPort("acceleration"))
@@ -267,9 +264,8 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
 
     if scenario.wind is not None:
-        wind = b.AddNamedSystem("wind", wind_factory(params=WindParams(
-            alpha=tuple(scenario.wind.alpha), beta=tuple(scenario.wind.beta),
-            frequency=scenario.wind.frequency)))
+        wind = b.AddNamedSystem("wind", wind_factory(
+            params=scenario.wind.params("mission.wind")))
         b.Connect(wind.GetOutputPort("wind"), plant.GetInputPort("wind"))
         # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC
         # estimates it.

@@ -15,7 +15,10 @@ import typing
 
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_quad.scenario.checks import (check_choice, check_int,
+                                        check_range, check_xy)
 from drake_quad.scenario.loading import load_typed
+from drake_quad.scenario.sections import ImuSection, NoiseSection, WindSection
 
 
 def _fixed_step_rk2_10ms():
@@ -27,37 +30,6 @@ def _fixed_step_rk2_10ms():
     return SimulatorConfig(integration_scheme="runge_kutta2",
                            max_step_size=1e-2, use_error_control=False,
                            accuracy=1e-4)
-
-
-@dc.dataclass(kw_only=True)
-class WindSection:
-    """Eq 3.26 on the six velocity rows (Section 6.4.2 values)."""
-    # [m/s^2 or rad/s^2] constant part alpha, one per (phi, theta, psi, z, x, y).
-    alpha: list[float] = dc.field(default_factory=lambda: [0.1] * 6)
-    # [m/s^2 or rad/s^2] sinusoid amplitude beta.
-    beta: list[float] = dc.field(default_factory=lambda: [0.25] * 6)
-    # [rad/s] frequency n.
-    frequency: float = 2.0
-
-
-@dc.dataclass(kw_only=True)
-class NoiseSection:
-    """Gaussian measurement noise per state (Table 6.1: sigma_z = 0.14 m)."""
-    # [state units] sigma per state x1..x12.
-    sigma: list[float] = dc.field(
-        default_factory=lambda: [0.0] * 6 + [0.14] + [0.0] * 5)
-    # [s] sample-and-hold period of the noise.
-    sampling_interval: float = 0.01
-
-
-@dc.dataclass(kw_only=True)
-class ImuSection:
-    """The IMU accelerometer (drake_quad.plants.imu), read by the
-    ``imu_aided`` landing controller; world frame x, y, z."""
-    # [m/s^2] white-noise sigma per sample, per axis.
-    sigma: list[float] = dc.field(default_factory=lambda: [0.1, 0.1, 0.1])
-    # [m/s^2] constant bias per axis.
-    bias: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
 @dc.dataclass(kw_only=True)
@@ -143,28 +115,13 @@ class MissionScenario:
     save_frames: bool = True
 
 
-def _range(path, value, lo, hi, *, lo_open=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-            not math.isfinite(value) or value > hi or \
-            (value <= lo if lo_open else value < lo):
-        left = "(" if lo_open else "["
-        raise ValueError(f"{path} = {value!r}; allowed range {left}{lo}, {hi}]")
-
-
-def _xy(path, v):
-    if not isinstance(v, (list, tuple)) or len(v) != 2:
-        raise ValueError(f"{path} = {v!r}; must be [x, y] in metres")
-    for i, c in enumerate(v):
-        _range(f"{path}[{i}]", c, -1000.0, 1000.0)
-
-
 def validate(s: MissionScenario) -> None:
     """Raises ValueError naming the first bad field (path from ``mission``)."""
     from drake_quad.mission.supervisor import SupervisorParams
-    _range("mission.seed", s.seed, 0, 2**31 - 1)
-    _range("mission.duration", s.duration, 0.0, 1e5, lo_open=True)
-    _range("mission.log_period", s.log_period, 1e-3, 1.0)
-    _xy("mission.base", s.base)
+    check_int("mission.seed", s.seed, 0, 2**31 - 1)
+    check_range("mission.duration", s.duration, 0.0, 1e5, lo_open=True)
+    check_range("mission.log_period", s.log_period, 1e-3, 1.0)
+    check_xy("mission.base", s.base)
     if not s.survey_points:
         raise ValueError("mission.survey_points is empty; need at least one "
                          "[x, y]")
@@ -172,69 +129,47 @@ def validate(s: MissionScenario) -> None:
         raise ValueError(f"mission.survey_points has {len(s.survey_points)} "
                          "points; allowed: at most 16")
     for i, p in enumerate(s.survey_points):
-        _xy(f"mission.survey_points[{i}]", p)
-    if s.order not in ("auto", "exact", "nearest", "given"):
-        raise ValueError(f"mission.order = {s.order!r}; allowed: auto, exact,"
-                         " nearest, given")
+        check_xy(f"mission.survey_points[{i}]", p)
+    check_choice("mission.order", s.order,
+                 ("auto", "exact", "nearest", "given"))
     if s.order == "exact" and len(s.survey_points) > 10:
         raise ValueError("mission.order = 'exact' allows at most 10 points")
     if not (s.deploy or s.retrieve):
         raise ValueError("mission.deploy and mission.retrieve are both false;"
                          " allowed: at least one true")
-    _range("mission.cruise_altitude", s.cruise_altitude, 1.0, 9.0)
-    _range("mission.release_height", s.release_height, 0.5, 9.0)
-    _range("mission.required_impact_energy", s.required_impact_energy, 0.0,
+    check_range("mission.cruise_altitude", s.cruise_altitude, 1.0, 9.0)
+    check_range("mission.release_height", s.release_height, 0.5, 9.0)
+    check_range("mission.required_impact_energy", s.required_impact_energy, 0.0,
            1e4)
-    _xy("mission.position_error", s.position_error)
-    _range("mission.cruise_speed", s.cruise_speed, 0.1, 10.0)
-    _range("mission.climb_speed", s.climb_speed, 0.1, 5.0)
-    _range("mission.controller_rate", s.controller_rate, 20.0, 5000.0)
-    _range("mission.camera_rate", s.camera_rate, 0.5, 60.0)
-    _range("mission.capsule_rate", s.capsule_rate, 10.0, 2000.0)
-    _range("mission.landing_beta", s.landing_beta, 0.05, 20.0,
+    check_xy("mission.position_error", s.position_error)
+    check_range("mission.cruise_speed", s.cruise_speed, 0.1, 10.0)
+    check_range("mission.climb_speed", s.climb_speed, 0.1, 5.0)
+    check_range("mission.controller_rate", s.controller_rate, 20.0, 5000.0)
+    check_range("mission.camera_rate", s.camera_rate, 0.5, 60.0)
+    check_range("mission.capsule_rate", s.capsule_rate, 10.0, 2000.0)
+    check_range("mission.landing_beta", s.landing_beta, 0.05, 20.0,
            lo_open=True)
-    _range("mission.landing_c", s.landing_c, 0.0, 50.0)
-    _range("mission.landing_final_height", s.landing_final_height, 0.0, 0.25,
+    check_range("mission.landing_c", s.landing_c, 0.0, 50.0)
+    check_range("mission.landing_final_height", s.landing_final_height, 0.0, 0.25,
            lo_open=True)
     from drake_quad.control.gains import LANDING_CONTROLLERS
-    if s.landing_controller not in LANDING_CONTROLLERS:
-        raise ValueError(f"mission.landing_controller = "
-                         f"{s.landing_controller!r}; allowed: "
-                         f"{', '.join(LANDING_CONTROLLERS)}")
+    check_choice("mission.landing_controller", s.landing_controller,
+                 LANDING_CONTROLLERS)
     if s.wind is not None:
-        for name in ("alpha", "beta"):
-            v = getattr(s.wind, name)
-            if len(v) != 6:
-                raise ValueError(f"mission.wind.{name} has {len(v)} entries; "
-                                 "need 6 (phi, theta, psi, z, x, y)")
-            for i, a in enumerate(v):
-                _range(f"mission.wind.{name}[{i}]", a, -10.0, 10.0)
-        _range("mission.wind.frequency", s.wind.frequency, 0.0, 100.0)
+        s.wind.check("mission.wind")
     if s.noise is not None:
-        if len(s.noise.sigma) != 12:
-            raise ValueError(f"mission.noise.sigma has {len(s.noise.sigma)} "
-                             "entries; need 12 (one per state)")
-        for i, a in enumerate(s.noise.sigma):
-            _range(f"mission.noise.sigma[{i}]", a, 0.0, 10.0)
-        _range("mission.noise.sampling_interval", s.noise.sampling_interval,
-               1e-4, 1.0)
-    for name, lo in (("sigma", 0.0), ("bias", -5.0)):
-        v = getattr(s.imu, name)
-        if len(v) != 3:
-            raise ValueError(f"mission.imu.{name} has {len(v)} entries; "
-                             "need 3 (x, y, z)")
-        for i, a in enumerate(v):
-            _range(f"mission.imu.{name}[{i}]", a, lo, 5.0 if lo < 0 else 10.0)
-    _xy("mission.faults.descent_offset", s.faults.descent_offset)
+        s.noise.check("mission.noise")
+    s.imu.check("mission.imu")
+    check_xy("mission.faults.descent_offset", s.faults.descent_offset)
     for i, p in enumerate(s.faults.ground_capsules):
-        _xy(f"mission.faults.ground_capsules[{i}]", p)
+        check_xy(f"mission.faults.ground_capsules[{i}]", p)
     if s.faults.ground_capsules and s.deploy:
         raise ValueError("mission.faults.ground_capsules needs deploy: false "
                          "(capsules either start carried or on the ground)")
     if not s.deploy and len(s.faults.ground_capsules) > len(s.survey_points):
         raise ValueError("mission.faults.ground_capsules has more entries "
                          "than mission.survey_points")
-    _range("mission.meshcat_period", s.meshcat_period, 0.0, 10.0)
+    check_range("mission.meshcat_period", s.meshcat_period, 0.0, 10.0)
     fields = {f.name for f in dc.fields(SupervisorParams)}
     for k, v in s.supervisor.items():
         if k not in fields:

@@ -19,7 +19,9 @@ import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.plants.quadrotor import STATE_NAMES
+from drake_quad.scenario.checks import check_choice, check_int, check_range
 from drake_quad.scenario.loading import load_typed
+from drake_quad.scenario.sections import NoiseSection, WindSection
 
 CHANNELS = ("phi", "theta", "psi", "z", "x", "y")
 CONTROLLER_TYPES = ("backstepping", "adrc")
@@ -110,26 +112,6 @@ class ControllerSection:
 
 
 @dc.dataclass(kw_only=True)
-class WindSection:
-    """Eq 3.26 on the velocity rows (phi, theta, psi, z, x, y); Plant B."""
-    # [m/s^2 | rad/s^2] constant part alpha_i (6.4.2: 0.1).
-    alpha: list[float] = dc.field(default_factory=lambda: [0.1] * 6)
-    # [m/s^2 | rad/s^2] sinusoid amplitude beta_i (6.4.2: 0.25).
-    beta: list[float] = dc.field(default_factory=lambda: [0.25] * 6)
-    # [rad/s] frequency n (6.4.2: 2).
-    frequency: float = 2.0
-
-
-@dc.dataclass(kw_only=True)
-class NoiseSection:
-    """Gaussian measurement noise (Section 3.5.4), seeded by random_seed."""
-    # [state units] standard deviation by state name (Table 6.1: z 0.14 m).
-    sigma: dict[str, float] = dc.field(default_factory=lambda: {"z": 0.14})
-    # [s] each sample is held for this long (the sensor period).
-    sampling_interval: float = 0.01
-
-
-@dc.dataclass(kw_only=True)
 class PayloadEvents:
     """Capsule handling (Section 6.3.3); Plant B."""
     # [s] the capsule is released (payload 1 -> 0) at this time (6.3.3: 5 s);
@@ -212,24 +194,6 @@ class Scenario:
 
 # ---------------------------------------------------------------- validation
 
-def _range(path: str, value, lo: float, hi: float, *, lo_open=False,
-           hi_open=False) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) \
-            or not math.isfinite(value):
-        raise ValueError(f"{path} must be a finite number; got {value!r}")
-    if (value <= lo if lo_open else value < lo) or \
-            (value >= hi if hi_open else value > hi):
-        left, right = "(" if lo_open else "[", ")" if hi_open else "]"
-        raise ValueError(f"{path} = {value!r} is outside the allowed range "
-                         f"{left}{lo}, {hi}{right}")
-
-
-def _choice(path: str, value, allowed) -> None:
-    if value not in allowed:
-        raise ValueError(f"{path} = {value!r}; allowed values: "
-                         f"{', '.join(repr(a) for a in allowed)}")
-
-
 def _build(path: str, factory, overrides: dict):
     """Constructs a params dataclass with overrides; errors name the path."""
     names = {f.name for f in dc.fields(factory)}
@@ -248,7 +212,7 @@ def plant_config(scenario: Scenario):
     from drake_quad.plants import (ArmParams, CapsuleParams, GroundParams,
                                    PlantConfig, QuadrotorParams)
     s = scenario.plant
-    _choice("scenario.plant.model", s.model, ("A", "B"))
+    check_choice("scenario.plant.model", s.model, ("A", "B"))
     quad = _build("scenario.plant.quad", QuadrotorParams, s.quad)
     arm = _build("scenario.plant.arm", ArmParams, s.arm)
     capsule = _build("scenario.plant.capsule", CapsuleParams, s.capsule)
@@ -263,32 +227,14 @@ def plant_config(scenario: Scenario):
 
 def wind_params(scenario: Scenario):
     """WindParams (Eq 3.26) or None."""
-    from drake_quad.plants import WindParams
-    if scenario.wind is None:
-        return None
     w = scenario.wind
-    try:
-        return WindParams(alpha=tuple(w.alpha), beta=tuple(w.beta),
-                          frequency=w.frequency)
-    except ValueError as e:
-        raise ValueError(f"scenario.wind: {e}") from None
+    return None if w is None else w.params("scenario.wind")
 
 
 def noise_params(scenario: Scenario):
     """NoiseParams (Section 3.5.4) or None."""
-    from drake_quad.plants import NoiseParams
-    if scenario.noise is None:
-        return None
-    sigma = np.zeros(12)
-    for name, value in scenario.noise.sigma.items():
-        _choice("scenario.noise.sigma key", name, STATE_NAMES)
-        _range(f"scenario.noise.sigma.{name}", value, 0.0, 100.0)
-        sigma[STATE_NAMES.index(name)] = value
-    try:
-        return NoiseParams(sigma=tuple(sigma.tolist()),
-                           sampling_interval=scenario.noise.sampling_interval)
-    except ValueError as e:
-        raise ValueError(f"scenario.noise: {e}") from None
+    n = scenario.noise
+    return None if n is None else n.params("scenario.noise")
 
 
 def initial_state(scenario: Scenario, skid_height: float) -> np.ndarray:
@@ -296,8 +242,8 @@ def initial_state(scenario: Scenario, skid_height: float) -> np.ndarray:
     x0 = np.zeros(12)
     x0[6] = skid_height
     for name, value in scenario.initial_state.items():
-        _choice("scenario.initial_state key", name, STATE_NAMES)
-        _range(f"scenario.initial_state.{name}", value, -1e3, 1e3)
+        check_choice("scenario.initial_state key", name, STATE_NAMES)
+        check_range(f"scenario.initial_state.{name}", value, -1e3, 1e3)
         x0[STATE_NAMES.index(name)] = value
     return x0
 
@@ -319,27 +265,25 @@ def validate(scenario: Scenario) -> None:
     s = scenario
     if not isinstance(s, Scenario):
         raise ValueError(f"expected a Scenario, got {type(s).__name__}")
-    _range("scenario.duration", s.duration, 0.0, 3600.0, lo_open=True)
-    _range("scenario.log_period", s.log_period, 1e-4, s.duration)
-    if not isinstance(s.random_seed, int) or s.random_seed < 0:
-        raise ValueError(f"scenario.random_seed = {s.random_seed!r} must be "
-                         "an integer >= 0")
+    check_range("scenario.duration", s.duration, 0.0, 3600.0, lo_open=True)
+    check_range("scenario.log_period", s.log_period, 1e-4, s.duration)
+    check_int("scenario.random_seed", s.random_seed, 0, 2**31 - 1)
     sim = s.simulator
-    _choice("scenario.simulator.integration_scheme", sim.integration_scheme,
+    check_choice("scenario.simulator.integration_scheme", sim.integration_scheme,
             ("runge_kutta2", "runge_kutta3", "runge_kutta5", "explicit_euler",
              "semi_explicit_euler", "implicit_euler", "radau1", "radau3",
              "bogacki_shampine3", "velocity_implicit_euler"))
-    _range("scenario.simulator.max_step_size", sim.max_step_size, 0.0,
+    check_range("scenario.simulator.max_step_size", sim.max_step_size, 0.0,
            min(1.0, s.log_period) if not sim.use_error_control else 1.0,
            lo_open=True)
-    _range("scenario.simulator.accuracy", sim.accuracy, 0.0, 1.0,
+    check_range("scenario.simulator.accuracy", sim.accuracy, 0.0, 1.0,
            lo_open=True)
     cfg = plant_config(s)
     initial_state(s, cfg.quad.skid_height)
     # Controller.
     c = s.controller
-    _choice("scenario.controller.type", c.type, CONTROLLER_TYPES)
-    _range("scenario.controller.rate", c.rate, 0.0, 100000.0)
+    check_choice("scenario.controller.type", c.type, CONTROLLER_TYPES)
+    check_range("scenario.controller.rate", c.rate, 0.0, 100000.0)
     if c.rate > 0 and 1.0 / c.rate < sim.max_step_size * 0.999 \
             and not sim.use_error_control:
         raise ValueError(
@@ -353,18 +297,18 @@ def validate(scenario: Scenario) -> None:
     # References: Section 4.2.4 assumes |angle| <= 20 deg.
     r = s.reference
     for name in ("phi_deg", "theta_deg", "psi_deg"):
-        _range(f"scenario.reference.{name}", getattr(r, name), -20.0, 20.0)
-    _range("scenario.reference.z", r.z, 0.0, 100.0)
+        check_range(f"scenario.reference.{name}", getattr(r, name), -20.0, 20.0)
+    check_range("scenario.reference.z", r.z, 0.0, 100.0)
     for name in ("x", "y"):
-        _range(f"scenario.reference.{name}", getattr(r, name), -1e3, 1e3)
+        check_range(f"scenario.reference.{name}", getattr(r, name), -1e3, 1e3)
     if r.landing is not None:
         L = r.landing
-        _range("scenario.reference.landing.alpha", L.alpha, 0.0, 100.0,
+        check_range("scenario.reference.landing.alpha", L.alpha, 0.0, 100.0,
                lo_open=True)
-        _range("scenario.reference.landing.beta", L.beta, 0.0, 100.0,
+        check_range("scenario.reference.landing.beta", L.beta, 0.0, 100.0,
                lo_open=True)
-        _range("scenario.reference.landing.c", L.c, -100.0, 100.0)
-        _range("scenario.reference.landing.gamma", L.gamma, 0.0, 100.0,
+        check_range("scenario.reference.landing.c", L.c, -100.0, 100.0)
+        check_range("scenario.reference.landing.gamma", L.gamma, 0.0, 100.0,
                lo_open=True)
     # Disturbances: Plant B only.
     wind_params(s)
@@ -374,12 +318,12 @@ def validate(scenario: Scenario) -> None:
                          "(Plant A has no wind input, Eq 4.1)")
     p = s.payload
     if p.drop_time is not None:
-        _range("scenario.payload.drop_time", p.drop_time, 0.0, s.duration)
+        check_range("scenario.payload.drop_time", p.drop_time, 0.0, s.duration)
         if s.plant.model != "B" or not s.plant.payload_attached:
             raise ValueError("scenario.payload.drop_time needs Plant B with "
                              "plant.payload_attached = true")
     if p.attach_time is not None:
-        _range("scenario.payload.attach_time", p.attach_time, 0.0,
+        check_range("scenario.payload.attach_time", p.attach_time, 0.0,
                s.duration)
         if s.plant.model != "B" or s.plant.payload_attached:
             raise ValueError("scenario.payload.attach_time needs Plant B "
@@ -387,24 +331,24 @@ def validate(scenario: Scenario) -> None:
     if p.drop_time is not None and p.attach_time is not None:
         raise ValueError("scenario.payload: give drop_time or attach_time, "
                          "not both")
-    _range("scenario.payload.coupling_force", p.coupling_force, 0.0, 100.0)
-    _range("scenario.payload.coupling_duration", p.coupling_duration, 0.0,
+    check_range("scenario.payload.coupling_force", p.coupling_force, 0.0, 100.0)
+    check_range("scenario.payload.coupling_duration", p.coupling_duration, 0.0,
            3600.0)
     if p.coupling_force > 0 and s.plant.model != "B":
         raise ValueError("scenario.payload.coupling_force needs Plant B "
                          "(the external_force input)")
     if s.arm is not None:
-        _range("scenario.arm.reference", s.arm.reference,
+        check_range("scenario.arm.reference", s.arm.reference,
                cfg.arm.stroke_min, cfg.arm.stroke_max)
     for i, fig in enumerate(s.figures):
-        _choice(f"scenario.figures[{i}].kind", fig.kind, FIGURE_KINDS)
+        check_choice(f"scenario.figures[{i}].kind", fig.kind, FIGURE_KINDS)
         if not fig.number:
             raise ValueError(f"scenario.figures[{i}].number is empty")
         if fig.kind in ("state", "velocity", "disturbance",
                         "estimation_error"):
-            _choice(f"scenario.figures[{i}].channel", fig.channel, CHANNELS)
+            check_choice(f"scenario.figures[{i}].channel", fig.channel, CHANNELS)
         if fig.kind == "input":
-            _choice(f"scenario.figures[{i}].channel", fig.channel,
+            check_choice(f"scenario.figures[{i}].channel", fig.channel,
                     ("U1", "U2", "U3", "U4"))
         if fig.kind.startswith("arm_") and s.arm is None:
             raise ValueError(f"scenario.figures[{i}] (kind {fig.kind!r}) "
