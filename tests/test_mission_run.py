@@ -205,7 +205,7 @@ def _retrieval_only(ground, **sup):
                           faults=FaultSection(ground_capsules=ground,
                                               descent_offset=sup.pop(
                                                   "descent_offset", [0, 0])),
-                          supervisor=dict(base.supervisor, **sup))
+                          supervisor=dc.replace(base.supervisor, **sup))
 
 
 def test_capsule_missing_aborts_to_base():

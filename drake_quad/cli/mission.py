@@ -5,7 +5,8 @@ Loads the mission scenario strictly (the embedded default when no
 runs it with a progress bar and writes mission.json, timing.json, plots,
 diagram.svg, camera frames and a self-contained Meshcat replay (replay.html)
 into ``--out``. Bad input raises ValueError naming the field before any
-output is written.
+output is written. ``--print-config`` prints the resolved configuration
+(drake_quad.mission.resolve) as a mission YAML and flies nothing.
 """
 
 from __future__ import annotations
@@ -30,12 +31,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="skip the Meshcat HTML replay")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar")
+    parser.add_argument("--print-config", action="store_true",
+                        help="print the resolved configuration as a "
+                             "mission YAML (that --scenario accepts) and "
+                             "exit without flying")
 
 
 def run(args: argparse.Namespace) -> int:
+    from drake_quad.mission.resolve import (print_config_yaml,
+                                            resolve_mission)
     from drake_quad.mission.scenario import load_mission
     scenario = load_mission(args.scenario, overrides=args.scenario_text,
-                            seed=args.seed)  # validates before any output
+                            seed=args.seed)
+    resolve_mission(scenario)  # every check, before any output
+    if args.print_config:
+        print(print_config_yaml(scenario), end="")
+        return 0
     from drake_quad.mission.run import simulate_mission, write_mission_outputs
     meshcat = None
     if not args.no_meshcat and scenario.meshcat_period > 0:

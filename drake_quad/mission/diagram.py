@@ -27,20 +27,18 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Multiplexer
 
 from drake_quad.control import (
-    AdrcController, ArmPdController, BacksteppingController,
-    LandingAdrcGains)
-from drake_quad.control.gains import landing_controller_gains
-from drake_quad.plants.imu import Accelerometer
-from drake_quad.mission.capsule import CapsuleWorld, SensorCapsules
+    AdrcController, ArmPdController, BacksteppingController)
+from drake_quad.mission.capsule import SensorCapsules
 from drake_quad.mission.modes import ControllerMode
-from drake_quad.mission.planning import plan_order
-from drake_quad.mission.scenario import (
-    MissionScenario, supervisor_params, validate)
-from drake_quad.mission.supervisor import MissionPlan, Supervisor
+from drake_quad.mission.resolve import (
+    ResolvedMission, mission_plan, resolve_mission)
+from drake_quad.mission.scenario import MissionScenario
+from drake_quad.mission.supervisor import Supervisor
 from drake_quad.plants import (
-    PlantConfig, PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise,
-    SinusoidalWind)
-from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig
+    PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise, SinusoidalWind)
+from drake_quad.plants.imu import Accelerometer
+from drake_quad.plants.state import QuadrotorState
+from drake_quad.vision.camera import AddEyeInHandCamera
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.scene import AddGround, CapsuleGeometry, VehicleGeometry
 
@@ -120,45 +118,16 @@ class ControllerSelector(LeafSystem):
             output.SetFromVector(np.zeros(4))
 
 
-def mission_plan(scenario: MissionScenario) -> tuple[MissionPlan, dict]:
-    """The supervisor's plan (points in visiting order, stored points off by
-    epsilon) and a description of it for the report."""
-    pts = [tuple(p) for p in scenario.survey_points]
-    base = tuple(scenario.base)
-    order, length = plan_order(base, pts, method=scenario.order)
-    ex, ey = scenario.position_error
-    ordered = [pts[i] for i in order]
-    stored = [(x - ex, y - ey) for (x, y) in ordered]  # eps = (x,y)-(x*,y*)
-    plan = MissionPlan(
-        base_xy=base,
-        deploy_points=tuple(ordered) if scenario.deploy else (),
-        retrieve_points=tuple(stored) if scenario.retrieve else (),
-        cruise_altitude=scenario.cruise_altitude,
-        # h is the capsule's height at release (its potential energy); the
-        # body flies attach_depth above it.
-        release_height=scenario.release_height
-        + PlantConfig().capsule.attach_depth)
-    # One capsule per sortie (the hand holds one): base -> point -> base
-    # for every deployment and every retrieval. The planned order (a
-    # travelling-salesman tour) fixes the sequence of the sorties, so the
-    # spread grows and shrinks along the line; their length is
-    # order-independent.
-    sortie = sum(2.0 * math.dist(base, p) for p in
-                 (ordered if scenario.deploy else [])
-                 + (stored if scenario.retrieve else []))
-    return plan, dict(order=order, tour_length=length,
-                      sortie_distance=sortie,
-                      survey_points=[list(p) for p in ordered],
-                      stored_points=[list(p) for p in stored])
-
-
-def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
-                       meshcat=None, wind_factory=None, mixer_factory=None,
+def MakeMissionDiagram(config: ResolvedMission | MissionScenario | None = None,
+                       *, meshcat=None, wind_factory=None, mixer_factory=None,
                        vision_factory=None) -> Diagram:
-    """The mission diagram of ``scenario`` (validated; never mutated).
+    """The mission diagram of a resolved configuration (a
+    :class:`MissionScenario` is resolved first by
+    :func:`drake_quad.mission.resolve.resolve_mission`; it is never
+    mutated). Every parameter comes from the resolved configuration.
 
     ``meshcat``: a Meshcat instance to add a MeshcatVisualizer to (its
-    publish period is ``scenario.meshcat_period``), or None.
+    publish period is ``run.meshcat_period``), or None.
 
     Campaign hooks (drake_quad.campaigns.mission_variants), each None for
     the default: ``wind_factory(params=WindParams)`` builds the ``wind``
@@ -171,24 +140,11 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     mixer_factory = RotorMixer if mixer_factory is None else mixer_factory
     vision_factory = (CapsuleVision.AddToBuilder if vision_factory is None
                       else vision_factory)
-    scenario = MissionScenario() if scenario is None else scenario
-    validate(scenario)
-    plan, _ = mission_plan(scenario)
-    sp = supervisor_params(scenario)
-    config = PlantConfig(model="B", payload_attached=scenario.deploy)
-    period = 1.0 / scenario.controller_rate
-    n = len(scenario.survey_points)
-    # Thrust evidence of touchdown: U1 below 70 % of what hovers the lighter
-    # vehicle in full ground effect (m g / G_max; the skids' 0.15-0.2 m is
-    # all at the cap G_max = 2), so the ground carries weight. 0.8 m g
-    # was fooled by ground effect alone once no flare ceiling pushes U1
-    # down (imu_aided): hovering at 0.17 m needs only 0.5 m g.
-    derived = dict(touchdown_thrust=0.7 * config.hover_thrust(False)
-                   / config.quad.ground_effect_max,
-                   skid_height=config.quad.skid_height,
-                   reach_radius=config.arm.reach_radius)
-    sp = _replace(sp, **{k: v for k, v in derived.items()
-                         if k not in scenario.supervisor})
+    r = as_resolved(config)
+    config = r.plant
+    ctrl = r.controllers
+    period = ctrl.period
+    lc = ctrl.landing
 
     b = DiagramBuilder()
     plant = b.AddNamedSystem("plant", QuadrotorPlant(config))
@@ -196,31 +152,29 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
 
-    if scenario.noise is not None:
-        noise = b.AddNamedSystem("sensor_noise", SensorNoise(
-            params=scenario.noise.params("mission.noise")))
+    if r.noise is not None:
+        noise = b.AddNamedSystem("sensor_noise", SensorNoise(params=r.noise))
         b.Connect(plant.GetOutputPort("state"), noise.GetInputPort("state"))
         measured = noise.GetOutputPort("measured_state")
     else:
         measured = plant.GetOutputPort("state")
 
     flight = b.AddNamedSystem("flight_controller", BacksteppingController(
-        plant_config=config, period=period, payload_attached=scenario.deploy))
-    lc = landing_controller_gains(scenario.landing_controller)
+        plant_config=config, gains=ctrl.flight, period=period,
+        payload_attached=r.deploy))
     landing = b.AddNamedSystem("landing_controller", AdrcController(
-        plant_config=config, gains=lc.gains, landing=LandingAdrcGains(),
+        plant_config=config, gains=lc.gains, landing=ctrl.landing_adrc,
         position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
         period=period))
-    if lc.altitude_imu is not None:
-        imu = b.AddNamedSystem("accelerometer", Accelerometer(
-            params=scenario.imu.params(period, "mission.imu")))
+    if r.imu is not None:
+        imu = b.AddNamedSystem("accelerometer", Accelerometer(params=r.imu))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   landing.GetInputPort("acceleration"))
     selector = b.AddNamedSystem("controller_selector", ControllerSelector(
         params=config.quad))
-    supervisor = b.AddNamedSystem("supervisor", Supervisor(plan=plan,
-                                                            params=sp))
+    supervisor = b.AddNamedSystem("supervisor", Supervisor(
+        plan=r.plan, params=r.supervisor))
     for c in (flight, landing):
         b.Connect(measured, c.GetInputPort("state"))
         b.Connect(supervisor.GetOutputPort("reference"),
@@ -263,29 +217,21 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
         b.Connect(measured, supervisor.GetInputPort("state"))
     b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
 
-    if scenario.wind is not None:
-        wind = b.AddNamedSystem("wind", wind_factory(
-            params=scenario.wind.params("mission.wind")))
+    if r.wind is not None:
+        wind = b.AddNamedSystem("wind", wind_factory(params=r.wind))
         b.Connect(wind.GetOutputPort("wind"), plant.GetInputPort("wind"))
         # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC
         # estimates it.
         b.Connect(wind.GetOutputPort("wind"), flight.GetInputPort("wind"))
 
-    # Capsules.
-    initial = None
-    if not scenario.deploy:
-        gc = [tuple(p) for p in scenario.faults.ground_capsules]
-        n = max(1, len(gc))
-        initial = gc if gc else None
-    # One capsule per sortie: the first in the hand, the rest in the rack
-    # beside the base (1 m back, 1 m to the side, clear of the landing).
+    # Capsules: one per sortie (resolve.CapsuleLayout).
+    lay = r.capsules
+    n = lay.n
     capsules = b.AddNamedSystem("capsules", SensorCapsules(
-        n=n, initial_positions=initial, in_hand=1 if scenario.deploy else 0,
-        rack_xy=(scenario.base[0] - 1.0, scenario.base[1] - 1.0),
-        params=config.capsule,
-        world=CapsuleWorld(gravity=config.quad.gravity,
-                           reach_radius=config.arm.reach_radius,
-                           rate_hz=scenario.capsule_rate)))
+        n=n, initial_positions=(None if lay.initial_positions is None
+                                else list(lay.initial_positions)),
+        in_hand=lay.in_hand, rack_xy=lay.rack_xy, params=config.capsule,
+        world=r.capsule_world))
     b.Connect(plant.GetOutputPort("state"), capsules.GetInputPort("state"))
     b.Connect(supervisor.GetOutputPort("release"),
               capsules.GetInputPort("release"))
@@ -312,8 +258,8 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     arm = b.AddNamedSystem("arm", PrismaticArm(config.arm,
                                                config.quad.gravity))
     arm_ctrl = b.AddNamedSystem("arm_controller", ArmPdController(
-        arm=config.arm, gravity=config.quad.gravity, target=0.0,
-        period=period))
+        arm=config.arm, gains=ctrl.arm, gravity=config.quad.gravity,
+        target=0.0, period=period))
     b.Connect(supervisor.GetOutputPort("arm_command"),
               arm_ctrl.GetInputPort("arm_reference"))
     b.Connect(arm.GetOutputPort("arm_state"),
@@ -327,13 +273,13 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     # Vision: scene, eye-in-hand camera, CapsuleVision.
     scene_graph = b.AddNamedSystem("scene_graph", SceneGraph())
     vehicle_geom = VehicleGeometry.AddToBuilder(
-        b, scene_graph, plant.GetOutputPort("state"))
+        b, scene_graph, plant.GetOutputPort("state"), shape=r.vehicle_shape)
     for i in range(n):
         CapsuleGeometry.AddToBuilder(
             b, scene_graph, pose_port=capsules.GetOutputPort(
                 f"capsule_{i}_position"), name=f"capsule_{i}")
     AddGround(scene_graph, size=200.0)
-    cam_cfg = CameraConfig(rate_hz=scenario.camera_rate)
+    cam_cfg = r.camera
     camera = AddEyeInHandCamera(b, scene_graph, vehicle_geom.body_frame_id,
                                 cam_cfg)
     # The camera pose comes from the landing ADRC's ESO estimate (the
@@ -351,15 +297,15 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     b.Connect(vision.GetOutputPort("age"),
               supervisor.GetInputPort("capsule_age"))
 
-    if meshcat is not None and scenario.meshcat_period > 0:
+    if meshcat is not None and r.run.meshcat_period > 0:
         from pydrake.geometry import (MeshcatVisualizer,
                                       MeshcatVisualizerParams)
         MeshcatVisualizer.AddToBuilder(
             b, scene_graph, meshcat,
-            MeshcatVisualizerParams(publish_period=scenario.meshcat_period))
+            MeshcatVisualizerParams(publish_period=r.run.meshcat_period))
 
     # Loggers.
-    lp = scenario.log_period
+    lp = r.run.log_period
 
     def log(port, name):
         sink = LogVectorOutput(port, b, lp)
@@ -388,32 +334,35 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     return diagram
 
 
-def _replace(params, **kw):
-    import dataclasses
-    return dataclasses.replace(params, **kw)
-
-
 __all__ = ["ControllerSelector", "LOGGERS", "MakeMissionDiagram",
-           "mission_plan"]
+           "SetMissionInitialState", "as_resolved", "mission_plan"]
+
+
+def as_resolved(config: ResolvedMission | MissionScenario | None
+                ) -> ResolvedMission:
+    """``config`` itself when resolved, else ``resolve_mission(config)``."""
+    if isinstance(config, ResolvedMission):
+        return config
+    return resolve_mission(config)
 
 
 def SetMissionInitialState(diagram: Diagram, context,
-                           scenario: MissionScenario) -> None:
-    """Seeds the noise (``scenario.seed``) and puts the vehicle at rest on
+                           config: ResolvedMission | MissionScenario) -> None:
+    """Seeds the noise (``run.seed``) and puts the vehicle at rest on
     its skids at the base, with the landing ADRC's ESO estimating that state
     and the hover disturbance f_z = -g (z'' = f + b0 U): the ESO then starts
     consistent with the plant when the supervisor first switches it in."""
     from pydrake.common import RandomGenerator
-    diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
+    r = as_resolved(config)
+    diagram.SetRandomContext(context, RandomGenerator(r.run.seed))
     plant = diagram.GetSubsystemByName("plant")
-    x0 = np.zeros(12)
-    x0[6] = plant.config().quad.skid_height
-    x0[8], x0[10] = scenario.base
-    plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0)
+    x0 = QuadrotorState(np.zeros(12))
+    x0.z = r.plant.quad.skid_height
+    x0.x, x0.y = r.plan.base_xy
+    plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0[:])
     landing = diagram.GetSubsystemByName("landing_controller")
-    g = plant.config().quad.gravity
-    landing.SetInitialEstimate(context, x0, [0.0, 0.0, 0.0, -g])
+    g = r.plant.quad.gravity
+    landing.SetInitialEstimate(context, x0[:], [0.0, 0.0, 0.0, -g])
     supervisor = diagram.GetSubsystemByName("supervisor")
     supervisor.set_initial_position(
-        supervisor.GetMyMutableContextFromRoot(context),
-        (x0[8], x0[10], x0[6]))
+        supervisor.GetMyMutableContextFromRoot(context), (x0.x, x0.y, x0.z))

@@ -26,10 +26,13 @@ from drake_quad.analysis.guard import SimulationGuard
 from drake_quad.analysis.metrics import json_safe
 from drake_quad.mission.capsule import CapsuleStatus
 from drake_quad.mission.diagram import (
-    MakeMissionDiagram, SetMissionInitialState, mission_plan)
+    MakeMissionDiagram, SetMissionInitialState)
 from drake_quad.mission.modes import (
     CONTROLLER_OF_MODE, ControllerMode, Mode, TERMINAL_MODES)
-from drake_quad.mission.scenario import MissionScenario, validate
+from drake_quad.mission.resolve import (
+    ResolvedMission, resolve_mission, resolved_as_dict, simulator_config)
+from drake_quad.mission.scenario import MissionScenario
+from drake_quad.plants.state import QuadrotorState
 
 # Frames are grabbed on entering these modes, in mid-descent (1 m) and
 # 0.3 s after each release (the capsule falling below the hand).
@@ -40,6 +43,8 @@ FRAME_MODES = (Mode.HOVER_CAMERA, Mode.ALIGN, Mode.ATTITUDE_LOCK,
 @dataclasses.dataclass
 class MissionRun:
     scenario: MissionScenario
+    # Every parameter the mission flew (drake_quad.mission.resolve).
+    resolved: ResolvedMission
     diagram: object
     context: object
     logs: dict                 # logger name -> (t, data[rows, n])
@@ -56,19 +61,20 @@ class MissionRun:
 def simulate_mission(scenario: MissionScenario | None = None, *,
                      progress: bool = False, meshcat=None,
                      capture_frames: bool | None = None) -> MissionRun:
-    """Builds and runs the mission of ``scenario`` (validated first).
+    """Builds and runs the mission of ``scenario``, resolved once
+    (:func:`drake_quad.mission.resolve.resolve_mission`, which validates).
 
     The controller switch is bumpless by construction: the landing ADRC's
     ESO is driven by the mixer's applied U (its ``U_applied`` input)."""
     scenario = MissionScenario() if scenario is None else scenario
-    validate(scenario)
-    capture = scenario.save_frames if capture_frames is None \
+    resolved = resolve_mission(scenario)
+    capture = resolved.run.save_frames if capture_frames is None \
         else capture_frames
-    diagram = MakeMissionDiagram(scenario, meshcat=meshcat)
+    diagram = MakeMissionDiagram(resolved, meshcat=meshcat)
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
+    ApplySimulatorConfig(simulator_config(resolved.run.simulator), simulator)
     context = simulator.get_mutable_context()
-    SetMissionInitialState(diagram, context, scenario)
+    SetMissionInitialState(diagram, context, resolved)
     supervisor = diagram.GetSubsystemByName("supervisor")
     sup_ctx = supervisor.GetMyContextFromRoot(context)
     image_port = diagram.GetOutputPort("camera.color_image")
@@ -78,7 +84,7 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=round(scenario.duration), unit="sim s",
+        bar = tqdm(total=round(resolved.run.duration), unit="sim s",
                    file=sys.stderr, desc="mission", leave=True)
     last_bar = [0.0]
 
@@ -114,8 +120,9 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         if mode != Mode.RELEASE:
             seen["release_shot"] = False
         if capture and mode == Mode.DESCEND and not seen["mid_descent"]:
-            x = diagram.GetOutputPort("plant.state").Eval(root_context)
-            if x[6] < 1.0:
+            x = QuadrotorState(
+                diagram.GetOutputPort("plant.state").Eval(root_context))
+            if x.z < 1.0:
                 grab("descent_1m", t)
                 seen["mid_descent"] = True
         seen["mode"] = mode
@@ -134,7 +141,7 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
     start = time.perf_counter()
     simulator.Initialize()
     try:
-        simulator.AdvanceTo(scenario.duration)
+        simulator.AdvanceTo(resolved.run.duration)
     except RuntimeError as e:  # the integrator gave up: recorded, named
         guard.cause = guard.cause or \
             f"simulator_error: {str(e).splitlines()[0][:200]}"
@@ -159,15 +166,21 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         if name.startswith("logger_"):
             log = s.FindLog(context)
             logs[name] = (log.sample_times().copy(), log.data().T.copy())
-    return MissionRun(scenario=scenario, diagram=diagram, context=context,
+    return MissionRun(scenario=scenario, resolved=resolved, diagram=diagram,
+                      context=context,
                       logs=logs, final_time=context.get_time(),
                       wall_time=wall, frames=frames, meshcat_html=html,
                       fault=guard.cause, fault_time=guard.fault_time)
 
 
-def _interp_state(logs, t):
+def _interp_state(logs, t) -> QuadrotorState:
     ts, xs = logs["logger_state"]
-    return np.array([np.interp(t, ts, xs[:, j]) for j in range(xs.shape[1])])
+    return QuadrotorState(np.array([np.interp(t, ts, xs[:, j])
+                                    for j in range(xs.shape[1])]))
+
+
+def _xy(x: QuadrotorState) -> tuple:
+    return (x.x, x.y)
 
 
 def mission_report(run: MissionRun) -> dict:
@@ -182,8 +195,8 @@ def mission_report(run: MissionRun) -> dict:
     log = supervisor.transition_log(sup_ctx)
     events = supervisor.events(sup_ctx)
     records = capsules.records(capsules.GetMyContextFromRoot(context))
-    plan, plan_info = mission_plan(sc)
-    zeta = supervisor.params.reach_radius
+    info = run.resolved.plan_info
+    zeta = run.resolved.supervisor.reach_radius
 
     # Timeline: mode intervals.
     timeline = []
@@ -193,10 +206,10 @@ def mission_report(run: MissionRun) -> dict:
                              reason=e["reason"]))
 
     per_capsule = []
-    n_points = len(plan_info["survey_points"])
+    n_points = len(info.survey_points)
     for k in range(n_points):
-        target = plan_info["survey_points"][k]
-        stored = plan_info["stored_points"][k]
+        target = list(info.survey_points[k])
+        stored = list(info.stored_points[k])
         rec = records[k] if k < len(records) else None
         impact = rec["impact_point"] if rec else None
         if not sc.deploy and sc.faults.ground_capsules and \
@@ -220,10 +233,10 @@ def mission_report(run: MissionRun) -> dict:
         touch = [e for e in retrieval_events if e["kind"] == "touchdown"]
         if touch and impact is not None:
             x = _interp_state(run.logs, touch[-1]["t"])
-            entry["landing_error"] = math.dist((x[8], x[10]), impact[:2])
+            entry["landing_error"] = math.dist((x.x, x.y), impact[:2])
             entry["landing_error_all_attempts"] = [
-                math.dist(tuple(_interp_state(run.logs, e["t"])[[8, 10]]),
-                          impact[:2]) for e in touch]
+                math.dist(_xy(_interp_state(run.logs, e["t"])), impact[:2])
+                for e in touch]
         zor = [e for e in retrieval_events if e["kind"] == "zor_check"]
         if zor:
             entry["zor_checks"] = [dict(t=e["t"], distance=e["distance"],
@@ -256,7 +269,8 @@ def mission_report(run: MissionRun) -> dict:
     # Mechanical power proxy: sum over rotors of k_m W^3 (drag torque x
     # speed) is not logged; report the thrust integral and the integral of
     # U1^1.5 (momentum-theory induced power ~ T^1.5 / sqrt(2 rho A)).
-    rho, r = 1.225, diagram.GetSubsystemByName("plant").config().quad.rotor_radius
+    rho = run.resolved.capsule_world.air_density
+    r = run.resolved.plant.quad.rotor_radius
     A = math.pi * r * r
     induced = np.maximum(U[:, 0] / 4.0, 0.0) ** 1.5 / math.sqrt(2 * rho * A)
     energy = float(4.0 * np.trapezoid(induced, ts))
@@ -308,9 +322,9 @@ def mission_report(run: MissionRun) -> dict:
         final_mode=final_mode.name, mission_time=run.final_time,
         numerical_fault=(None if run.fault is None else
                          dict(cause=run.fault, t=run.fault_time)),
-        plan=dict(base=list(sc.base), order=plan_info["order"],
-                  tour_length=plan_info["tour_length"],
-                  sortie_distance=plan_info["sortie_distance"],
+        plan=dict(base=list(sc.base), order=list(info.order),
+                  tour_length=info.tour_length,
+                  sortie_distance=info.sortie_distance,
                   position_error=list(sc.position_error),
                   cruise_altitude=sc.cruise_altitude,
                   release_height=sc.release_height,
@@ -321,7 +335,8 @@ def mission_report(run: MissionRun) -> dict:
         camera_frames_rendered=vision.frames_processed(
             vision.GetMyContextFromRoot(context)),
         retries=[e for e in events if e["kind"] == "retry"],
-        timeline=timeline, transitions=log, events=_plain(events)))
+        timeline=timeline, transitions=log, events=_plain(events),
+        resolved=resolved_as_dict(run.resolved)))
 
 
 def _plain(obj):
@@ -375,7 +390,7 @@ def write_mission_outputs(run: MissionRun, out_dir: pathlib.Path) -> dict:
             f = fdir / f"{k:02d}_{label}_t{t:06.2f}.png"
             plt.imsave(f, img)                    # the raw frame
             paths[f"frames/{f.name}"] = f
-            z = float(_interp_state(run.logs, t)[6])
+            z = float(_interp_state(run.logs, t).z)
             annotated.append((t, label, plots.annotate_frame(img, label, t,
                                                              z)))
         paths["frames.png"] = plots.contact_sheet(annotated,

@@ -9,12 +9,13 @@ then retrieve it with the camera in the loop and bring it back.
 """
 
 import dataclasses as dc
-import math
 import pathlib
 import typing
 
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_quad.control.gains import LANDING_CONTROLLERS
+from drake_quad.mission.supervisor import SupervisorParams
 from drake_quad.scenario.checks import (check_choice, check_int,
                                         check_range, check_xy)
 from drake_quad.scenario.loading import load_typed
@@ -30,6 +31,39 @@ def _fixed_step_rk2_10ms():
     return SimulatorConfig(integration_scheme="runge_kutta2",
                            max_step_size=1e-2, use_error_control=False,
                            accuracy=1e-4)
+
+
+def _optional_field(f: dc.Field, hint):
+    if typing.get_origin(hint) is tuple or hint is tuple:
+        hint = list[float]
+    return (f.name, typing.Optional[hint], dc.field(default=None))
+
+
+# Set in the scenario's ``faults`` section, not here.
+_NOT_IN_SUPERVISOR_SECTION = ("descent_offset",)
+
+#: The scenario's ``supervisor`` section: every field of
+#: :class:`drake_quad.mission.supervisor.SupervisorParams` (guards, dwell
+#: times, timeouts; units and meaning there), each optional. A field left
+#: null takes the value :func:`drake_quad.mission.resolve.resolve_mission`
+#: gives it (SupervisorParams' default, or the value the mission derives
+#: from the plant, the scenario and the landing controller); a field set
+#: here wins over both. Generated from SupervisorParams, so the two never
+#: drift apart.
+SupervisorSection = dc.make_dataclass(
+    "SupervisorSection",
+    [_optional_field(f, typing.get_type_hints(SupervisorParams)[f.name])
+     for f in dc.fields(SupervisorParams)
+     if f.name not in _NOT_IN_SUPERVISOR_SECTION],
+    kw_only=True, namespace={"__module__": __name__})
+SupervisorSection.__doc__ = (
+    "Optional overrides of SupervisorParams fields (null: resolved).")
+
+
+def supervisor_overrides(section) -> dict:
+    """The fields the scenario's supervisor section sets (not null)."""
+    return {f.name: getattr(section, f.name) for f in dc.fields(section)
+            if getattr(section, f.name) is not None}
 
 
 @dc.dataclass(kw_only=True)
@@ -99,8 +133,10 @@ class MissionScenario:
     # (roll/pitch PD at 10 rad/s + x/y ESOs) or "thesis" (Table 6.3, PD
     # position loop).
     landing_controller: str = "imu_aided"
-    # Overrides of SupervisorParams fields (guards, dwell times, timeouts).
-    supervisor: dict[str, float] = dc.field(default_factory=dict)
+    # Guards, dwell times, timeouts (SupervisorParams fields); null fields
+    # are resolved (drake_quad.mission.resolve).
+    supervisor: SupervisorSection = dc.field(
+        default_factory=SupervisorSection)
     # Wind of Eq 3.26; null: none.
     wind: typing.Optional[WindSection] = dc.field(default_factory=WindSection)
     # Sensor noise; null: none.
@@ -117,7 +153,6 @@ class MissionScenario:
 
 def validate(s: MissionScenario) -> None:
     """Raises ValueError naming the first bad field (path from ``mission``)."""
-    from drake_quad.mission.supervisor import SupervisorParams
     check_int("mission.seed", s.seed, 0, 2**31 - 1)
     check_range("mission.duration", s.duration, 0.0, 1e5, lo_open=True)
     check_range("mission.log_period", s.log_period, 1e-3, 1.0)
@@ -152,7 +187,6 @@ def validate(s: MissionScenario) -> None:
     check_range("mission.landing_c", s.landing_c, 0.0, 50.0)
     check_range("mission.landing_final_height", s.landing_final_height, 0.0, 0.25,
            lo_open=True)
-    from drake_quad.control.gains import LANDING_CONTROLLERS
     check_choice("mission.landing_controller", s.landing_controller,
                  LANDING_CONTROLLERS)
     if s.wind is not None:
@@ -170,43 +204,15 @@ def validate(s: MissionScenario) -> None:
         raise ValueError("mission.faults.ground_capsules has more entries "
                          "than mission.survey_points")
     check_range("mission.meshcat_period", s.meshcat_period, 0.0, 10.0)
-    fields = {f.name for f in dc.fields(SupervisorParams)}
-    for k, v in s.supervisor.items():
-        if k not in fields:
-            raise ValueError(f"mission.supervisor.{k}: unknown field; known "
-                             f"fields: {', '.join(sorted(fields))}")
-    try:
-        supervisor_params(s)
-    except ValueError as e:
-        raise ValueError(f"mission.supervisor: {e}") from None
-
-
-def supervisor_params(s: MissionScenario):
-    from drake_quad.mission.supervisor import SupervisorParams
-    kw = dict(cruise_speed=s.cruise_speed, climb_speed=s.climb_speed,
-              landing_beta=s.landing_beta, landing_c=s.landing_c,
-              landing_final_height=s.landing_final_height,
-              descent_offset=tuple(s.faults.descent_offset))
-    from drake_quad.control.gains import landing_controller_gains
-    if landing_controller_gains(s.landing_controller).altitude_imu \
-            is not None:
-        # The flare (a thrust ceiling from 0.25 m) was there to stop the
-        # position-only landing ADRC bouncing in ground effect; the
-        # accelerometer-aided one lands softly without it, and a ceiling
-        # from 0.25 m would only cut its lateral authority and drop it
-        # (touchdown P50 0.33 m/s with it, light Dryden). It keeps the
-        # ceiling as a spool-down once the skids are on the ground (see
-        # SupervisorParams.flare_max_speed).
-        kw["flare_altitude"] = 0.18
-        kw["flare_max_speed"] = 0.15
-        # Over 2 s, not 1: the trigger reads the IMU-aided z^ (error std
-        # about 2.5 cm), and a start 6 cm up with a 1 s ramp hit the ground
-        # at 0.32-0.33 m/s (the three fastest of 200 missions; 0.11-0.24
-        # m/s with 2 s).
-        kw["flare_time"] = 2.0
-    for k, v in s.supervisor.items():
-        kw[k] = int(v) if k in ("search_points", "max_retries") else v
-    return SupervisorParams(**kw)
+    for name, value in supervisor_overrides(s.supervisor).items():
+        path = f"mission.supervisor.{name}"
+        if name in ("search_points", "max_retries"):
+            check_int(path, value, 0, 32)
+        elif isinstance(value, list):
+            for i, v in enumerate(value):
+                check_range(f"{path}[{i}]", v, -1e4, 1e4)
+        else:
+            check_range(path, value, 0.0, 1e4)
 
 
 def load_mission(filename: str | pathlib.Path | None = None, *,
@@ -221,9 +227,9 @@ def load_mission(filename: str | pathlib.Path | None = None, *,
     return s
 
 
-__all__ = ["FaultSection", "ImuSection", "MissionScenario", "NoiseSection", "WindSection",
-           "short_scenario",
-           "load_mission", "supervisor_params", "validate"]
+__all__ = ["FaultSection", "ImuSection", "MissionScenario", "NoiseSection",
+           "SupervisorSection", "WindSection", "load_mission",
+           "short_scenario", "supervisor_overrides", "validate"]
 
 
 def short_scenario(**changes) -> MissionScenario:
@@ -236,7 +242,7 @@ def short_scenario(**changes) -> MissionScenario:
         release_height=2.0, required_impact_energy=2.0,
         position_error=[0.4, -0.3], landing_beta=1.5, meshcat_period=0.0,
         save_frames=False,
-        supervisor=dict(arrive_dwell=0.5, hover_dwell=1.0, ground_dwell=0.5,
-                        release_dwell=0.5, camera_timeout=1.5,
-                        search_look_dwell=0.5))
+        supervisor=SupervisorSection(
+            arrive_dwell=0.5, hover_dwell=1.0, ground_dwell=0.5,
+            release_dwell=0.5, camera_timeout=1.5, search_look_dwell=0.5))
     return dc.replace(base, **changes)

@@ -41,8 +41,7 @@ from drake_quad.plants.parameters import (
     ArmParams, CapsuleParams, QuadrotorParams, _check,
     manipulator_mass_properties)
 
-STATE_NAMES = ("phi", "phidot", "theta", "thetadot", "psi", "psidot",
-               "z", "zdot", "x", "xdot", "y", "ydot")
+from drake_quad.plants.state import STATE_NAMES  # noqa: E402
 INPUT_NAMES = ("U1", "U2", "U3", "U4")
 # Wind enters the six velocity rows of Eq 4.2, in state order.
 WIND_NAMES = ("w_phi", "w_theta", "w_psi", "w_z", "w_x", "w_y")
