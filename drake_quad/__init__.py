@@ -9,7 +9,8 @@ Sub-packages, one per concept:
 - :mod:`drake_quad.vision`   -- scene, rendered camera, calibration, capsule detection
 - :mod:`drake_quad.mission`  -- hybrid supervisor, capsule object, mission diagram
 - :mod:`drake_quad.analysis` -- metrics, plots, benchmarks, reports
-- :mod:`drake_quad.scenario` -- strict YAML scenario loading
+- :mod:`drake_quad.scenario` -- strict YAML loading, range checks, shared sections
+- :mod:`drake_quad.experiments` -- the closed-loop experiments of Chapter 6 (scenario, MakeClosedLoopDiagram)
 - :mod:`drake_quad.cli`      -- the ``drake-quad`` command line
 """
 

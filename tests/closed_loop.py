@@ -1,5 +1,7 @@
 """Closed loops shared by the controller tests (a helper module, no tests)."""
 
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig, Simulator, SimulatorConfig)
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
@@ -24,3 +26,20 @@ def hover_loop(controller, *, z: float, cfg: PlantConfig | None = None):
     ref = b.AddSystem(ConstantVectorSource(make_reference(z=z)))
     b.Connect(ref.get_output_port(), ctrl.GetInputPort("reference"))
     return b, plant, mixer, ctrl
+
+
+def simulate_fixed_step(diagram, context, duration: float, *,
+                        step: float = 0.001, scheme: str = "runge_kutta3"):
+    """Advances ``context`` by ``duration`` with a fixed-step integrator.
+
+    Call it once per run and keep the returned Simulator for further
+    ``AdvanceTo`` calls: re-creating Simulators on one context in a loop gave
+    inconsistent signals in a test here (use a VectorLogSink instead).
+    """
+    sim = Simulator(diagram, context)
+    ApplySimulatorConfig(SimulatorConfig(
+        integration_scheme=scheme, max_step_size=step,
+        use_error_control=False), sim)
+    sim.Initialize()
+    sim.AdvanceTo(context.get_time() + duration)
+    return sim

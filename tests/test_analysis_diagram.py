@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from drake_quad.analysis.disturbance import TotalDisturbanceMonitor
+from drake_quad.experiments.disturbance import TotalDisturbanceMonitor
 from drake_quad.analysis.logging import SimulationLog
-from drake_quad.control.diagrams import MakeClosedLoopDiagram
+from drake_quad.experiments.diagrams import MakeClosedLoopDiagram
 from drake_quad.plants import PlantConfig
-from drake_quad.scenario import diagrams_dir, load_scenario
+from drake_quad.experiments import diagrams_dir, load_scenario
 
 BASE = {"plant", "mixer", "reference", "controller", "true_disturbance",
         "logger_state", "logger_U", "logger_rotor_speeds", "logger_saturated",
@@ -81,13 +81,7 @@ def test_wiring_and_event_sources():
 def test_monitor_matches_the_closed_form_of_plant_a():
     cfg = PlantConfig(model="A", ground_contact=False)
     q = cfg.quad
-
-    def b0_and_u(x, U, G):
-        b = [q.arm_length / q.Ixx, q.arm_length / q.Iyy, 1 / q.Izz,
-             math.cos(x[0]) * math.cos(x[2]) / q.mass, 0, 0]
-        return b, [U[1], U[2], U[3], U[0], 0, 0]
-
-    m = TotalDisturbanceMonitor(config=cfg, b0_and_u=b0_and_u)
+    m = TotalDisturbanceMonitor(config=cfg)
     ctx = m.CreateDefaultContext()
     x = np.zeros(12)
     x[[0, 1, 2, 3, 5, 6]] = [0.1, 0.3, -0.05, -0.2, 0.4, 5.0]
@@ -102,8 +96,14 @@ def test_monitor_matches_the_closed_form_of_plant_a():
     assert f[1] == pytest.approx((q.Izz - q.Ixx) / q.Iyy * dphi * dpsi)
     assert f[2] == pytest.approx((q.Ixx - q.Iyy) / q.Izz * dphi * dth)  # a5
     assert f[3] == pytest.approx(-q.gravity)
+    # x, y: what the thrust's horizontal part leaves (the position ESOs'
+    # disturbance): nothing on Plant A without wind; x'' itself is the
+    # thrust's x acceleration (Eq 3.16, psi = 0).
     ax = U[0] / q.mass * math.cos(0.1) * math.sin(-0.05)
-    assert f[4] == pytest.approx(ax)
+    acc = m.GetOutputPort("acceleration").Eval(ctx)
+    assert acc[4] == pytest.approx(ax)
+    assert f[4] == pytest.approx(0.0, abs=1e-12)
+    assert f[5] == pytest.approx(0.0, abs=1e-12)
     # With the command connected, a saturation shortfall is disturbance.
     m.GetInputPort("U_command").FixValue(ctx, [17.0, 0.2, -0.1, 0.02])
     f2 = m.GetOutputPort("total_disturbance").Eval(ctx)
@@ -121,3 +121,24 @@ def test_log_round_trip(tmp_path):
     log.save_csv(tmp_path / "l.csv")
     rows = (tmp_path / "l.csv").read_text().splitlines()
     assert len(rows) == 6 and rows[0].split(",")[-1] == "U.U4"
+
+
+def test_monitor_x_y_disturbance_is_the_wind_on_plant_b():
+    # At rest in hover attitude (no drag, no coupling), the x/y disturbance
+    # is the Eq 3.26 wind's x/y rows; it is the one definition,
+    # control.adrc.true_total_disturbance.
+    from drake_quad.control.adrc import true_total_disturbance
+    cfg = PlantConfig(model="B", ground_contact=False)
+    m = TotalDisturbanceMonitor(config=cfg)
+    ctx = m.CreateDefaultContext()
+    x = np.zeros(12)
+    x[6] = 3.0
+    U = [19.62, 0.0, 0.0, 0.0]
+    wind = [0.0, 0.0, 0.0, 0.05, 0.3, -0.2]
+    m.GetInputPort("state").FixValue(ctx, x)
+    m.GetInputPort("U").FixValue(ctx, U)
+    m.GetInputPort("wind").FixValue(ctx, wind)
+    f = m.GetOutputPort("total_disturbance").Eval(ctx)
+    assert f[4] == pytest.approx(0.3) and f[5] == pytest.approx(-0.2)
+    np.testing.assert_allclose(f, true_total_disturbance(
+        x, U, cfg, wind=wind, Omega_r=None), atol=1e-12)

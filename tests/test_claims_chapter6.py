@@ -8,7 +8,7 @@ import pytest
 
 from drake_quad.analysis.simulation import run_scenario
 from drake_quad.control.gains import AdrcGains, BacksteppingGains
-from drake_quad.scenario import diagrams_dir, load_scenario, plant_config
+from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
 
 
 def _run(name, text=None):

@@ -9,7 +9,7 @@ import numpy as np
 
 from drake_quad.analysis.logging import SimulationLog
 from drake_quad.cli import main
-from drake_quad.scenario import diagrams_dir
+from drake_quad.experiments import diagrams_dir
 
 
 def test_simulate_writes_every_artefact(tmp_path):
@@ -102,7 +102,7 @@ def test_reproduce_report_pairs_figures_with_claims(tmp_path):
     from drake_quad.analysis.metrics import closed_loop_metrics
     from drake_quad.analysis.plots import plot_figures
     from drake_quad.analysis.simulation import run_scenario
-    from drake_quad.scenario import load_scenario
+    from drake_quad.experiments import load_scenario
     s = load_scenario(diagrams_dir() / "arm_pd.yaml",
                       scenario_text="{duration: 3.0}")
     log = run_scenario(s).log

@@ -14,8 +14,9 @@ from drake_quad.control import (
     AdrcController, AdrcGains, LandingAdrcGains, MakeEsoLinearSystem,
     make_reference, true_total_disturbance)
 from drake_quad.control.adrc import eso_matrices
-from drake_quad.control.fast import (
-    MakeAdrcClosedLoop, set_closed_loop_state, simulate_fixed_step)
+from drake_quad.control.benchmarks import (
+    MakeAdrcClosedLoop, set_closed_loop_state)
+from closed_loop import simulate_fixed_step
 from drake_quad.plants import PlantConfig, WindParams, hover_state
 
 

@@ -13,7 +13,7 @@ from pydrake.systems.primitives import (
 from drake_quad.control import (
     BacksteppingController, BacksteppingGains, make_reference)
 from drake_quad.control.backstepping import lyapunov
-from drake_quad.control.fast import simulate_fixed_step
+from closed_loop import simulate_fixed_step
 from drake_quad.plants import (
     PlantConfig, QuadrotorParams, QuadrotorPlant, SinusoidalWind, hover_state,
     quadrotor_dynamics)

@@ -15,10 +15,10 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from drake_quad.control.adrc import AdrcController
 from drake_quad.control.benchmarks import (
-    EC_BS3, EC_RK3, FIXED_RK3, FIXED_RK3_10MS)
-from drake_quad.control.fast import (
-    LinearAdrcController, MakeAdrcClosedLoop, linear_adrc_matrices,
+    EC_BS3, EC_RK3, FIXED_RK3, FIXED_RK3_10MS, MakeAdrcClosedLoop,
     set_closed_loop_state)
+from drake_quad.control.fast import (
+    LinearAdrcController, linear_adrc_matrices)
 from drake_quad.control.gains import LandingAdrcGains
 from drake_quad.control.reference import make_reference
 from drake_quad.plants import PlantConfig, hover_state

@@ -9,7 +9,7 @@ from drake_quad.control import (
     PROFILES, ArmPdController, LandingProfile, LandingProfileParams,
     MakeLandingTrajectory, landing_profile)
 from drake_quad.control.arm_pd import arm_closed_loop_poles
-from drake_quad.control.fast import simulate_fixed_step
+from closed_loop import simulate_fixed_step
 from drake_quad.control.gains import ArmPdGains
 from drake_quad.plants import ArmParams, PrismaticArm
 

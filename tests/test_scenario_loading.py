@@ -7,8 +7,9 @@ import math
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_quad.scenario import (
-    Scenario, diagrams_dir, list_scenarios, load_scenario, load_typed,
+from drake_quad.scenario import load_typed
+from drake_quad.experiments import (
+    Scenario, diagrams_dir, list_scenarios, load_scenario,
     noise_params, plant_config, reference_values, wind_params)
 
 EXPECTED = {"backstepping_plant_a", "backstepping_plant_b", "capsule_drop",

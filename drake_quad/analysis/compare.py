@@ -15,7 +15,7 @@ import numpy as np
 
 from drake_quad.analysis.logging import SimulationLog
 from drake_quad.analysis.metrics import closed_loop_metrics, rms
-from drake_quad.scenario import load_scenario
+from drake_quad.experiments import load_scenario
 
 _WIND = ("wind: {alpha: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1], "
          "beta: [0.25, 0.25, 0.25, 0.25, 0.25, 0.25], frequency: 2.0}")

@@ -1,7 +1,7 @@
 """The thesis's Chapter 6 figures, drawn from a :class:`SimulationLog`.
 
 One PNG per figure, named after it (``fig6_24_altitude_adrc.png``), drawn
-by the figure's ``kind`` (see ``drake_quad.scenario.scenario.FIGURE_KINDS``).
+by the figure's ``kind`` (see ``drake_quad.experiments.scenario.FIGURE_KINDS``).
 Angles are plotted in degrees.
 """
 
@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_quad.analysis.logging import CHANNELS, SimulationLog  # noqa: E402
-from drake_quad.scenario.scenario import FigureSpec, figure_file  # noqa: E402
+from drake_quad.experiments.scenario import FigureSpec, figure_file  # noqa: E402
 
 _STATE_INDEX = {"phi": 0, "theta": 2, "psi": 4, "z": 6, "x": 8, "y": 10}
 _ANGLE = ("phi", "theta", "psi")

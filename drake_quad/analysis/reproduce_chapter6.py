@@ -16,8 +16,9 @@ import numpy as np
 
 from drake_quad.analysis.logging import SimulationLog
 from drake_quad.analysis.metrics import closed_loop_metrics, rms
-from drake_quad.scenario import (
+from drake_quad.experiments import (
     diagrams_dir, figure_file, list_scenarios, load_scenario, plant_config)
+from drake_quad.experiments.scenario import controller_gains
 
 # [s] durations of the quick mode.
 QUICK_DURATION = {"capsule_drop": 3.0, "capsule_pickup": 3.0,
@@ -66,7 +67,6 @@ def scenario_checks(name: str, scenario, log: SimulationLog,
     checks["*"] = track
     if name == "capsule_drop":
         cfg = plant_config(scenario)
-        from drake_quad.control.diagrams import controller_gains
         g = controller_gains(scenario)
         # Closed form: the controller's model keeps m = 2.0 kg while the
         # plant weighs 1.8 kg: excess acceleration g (m_model/m - 1) against

@@ -11,7 +11,8 @@ from pydrake.systems.framework import Diagram
 
 from drake_quad.analysis.guard import SimulationGuard, advance_guarded
 from drake_quad.analysis.logging import SimulationLog, log_from_diagram
-from drake_quad.scenario import scenario as sc
+from drake_quad.experiments import scenario as sc
+from drake_quad.experiments.diagrams import MakeClosedLoopDiagram
 
 
 @dataclass
@@ -34,7 +35,6 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None
     The random context is seeded with ``scenario.random_seed`` first (it
     re-draws random state), then the plant's initial state is set.
     """
-    from drake_quad.control.diagrams import MakeClosedLoopDiagram
     diagram = MakeClosedLoopDiagram(scenario,
                                     controller_factory=controller_factory)
     config = sc.plant_config(scenario)

@@ -19,7 +19,7 @@ import shutil
 import subprocess
 import sys
 
-from drake_quad.scenario import list_scenarios, load_scenario, scenario_path
+from drake_quad.experiments import list_scenarios, load_scenario, scenario_path
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -59,7 +59,7 @@ def simulate_to(scenario, out_dir: pathlib.Path, *, name: str,
     from drake_quad.analysis.metrics import closed_loop_metrics
     from drake_quad.analysis.plots import plot_figures
     from drake_quad.analysis.simulation import run_scenario
-    from drake_quad.scenario import Scenario
+    from drake_quad.experiments import Scenario
 
     result = run_scenario(scenario)
     log = result.log

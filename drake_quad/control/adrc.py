@@ -291,15 +291,26 @@ def estimated_state_and_disturbance(x, eso, layout: EsoLayout):
 
 def true_total_disturbance(x, U, plant_config: PlantConfig, *,
                            model: ControllerModel | None = None,
-                           landing: bool = False, Omega_r=None, wind=None,
-                           payload=None, f_ext=None) -> np.ndarray:
-    """The total disturbance F_c = c'' - b0_c U_c the ESO should estimate,
-    channels (phi, theta, psi, z, x, y), from the plant's own equations
-    (quadrotor_dynamics) at the true state; for x and y the disturbance
-    of the position ESOs, x'' - a_x (see horizontal_thrust_acceleration).
+                           landing: bool = False, U_command=None,
+                           Omega_r=None, wind=None, payload=None,
+                           f_ext=None) -> np.ndarray:
+    """Eq 4.63's total disturbance F_c = c'' - b0_c u_c that the ESOs
+    estimate, channels (phi, theta, psi, z, x, y), from the plant's own
+    equations (quadrotor_dynamics) at the true state x. The one definition
+    in the package (the closed-loop ``true_disturbance`` monitor logs it).
 
-    ``model``: the ADRC's nominal model (default: from ``plant_config``);
-    ``landing``: b0 of the altitude includes G(z).
+    - phi, theta, psi, z: c'' - b0_c u_c with b0 of :func:`input_gains`
+      (``landing``: the altitude's b0 includes G(z)) and u = (U2, U3, U4,
+      U1);
+    - x, y: the position ESOs' disturbance x'' - a_x, y'' - a_y, with a the
+      thrust's horizontal acceleration at the measured attitude
+      (:func:`horizontal_thrust_acceleration`): what wind and drag add. A
+      controller without position ESOs estimates none (its entries are 0).
+
+    c'' comes from the U the rotors produce (``U``); b0 u and a from
+    ``U_command`` (default ``U``): a saturated rotor's shortfall is part of
+    the disturbance, as an ESO driven by the command sees it.
+    ``model``: the ADRC's nominal model (default: from ``plant_config``).
     """
     model = (ControllerModel.from_plant_config(plant_config)
              if model is None else model)
@@ -314,10 +325,11 @@ def true_total_disturbance(x, U, plant_config: PlantConfig, *,
         x, U, plant_config.parameter_vector().tolist(),
         model_b=plant_config.model == "B",
         ground_contact=plant_config.ground_contact, Omega_r=Omega_r, **kwargs)
+    Uc = U if U_command is None else [float(v) for v in U_command]
     b0 = input_gains(x, model, landing=landing)
     acc = [xdot[1], xdot[3], xdot[5], xdot[7]]
-    u = [U[1], U[2], U[3], U[0]]
-    ax, ay = horizontal_thrust_acceleration(x, U[0], model)
+    u = [Uc[1], Uc[2], Uc[3], Uc[0]]
+    ax, ay = horizontal_thrust_acceleration(x, Uc[0], model)
     return np.array([a - b * w for a, b, w in zip(acc, b0, u)]
                     + [xdot[9] - ax, xdot[11] - ay])
 

@@ -32,14 +32,21 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from pydrake.symbolic import MakeVectorVariable
 from pydrake.systems.analysis import (
     ApplySimulatorConfig, Simulator, SimulatorConfig)
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import (
+    ConstantVectorSource, Multiplexer, SymbolicVectorSystem)
 
-from drake_quad.control.fast import MakeAdrcClosedLoop, set_closed_loop_state
-from drake_quad.control.gains import LandingAdrcGains
+from drake_quad.control.adrc import AdrcController
+from drake_quad.control.fast import FastAdrcController, LinearAdrcController
+from drake_quad.control.gains import AdrcGains, LandingAdrcGains
+from drake_quad.control.reference import REFERENCE_SIZE, make_reference
 from drake_quad.plants import PlantConfig, hover_state
-from drake_quad.plants.disturbances import NoiseParams, SensorNoise
+from drake_quad.plants.disturbances import (
+    NoiseParams, SensorNoise, SinusoidalWind, WindParams)
+from drake_quad.plants.quadrotor import QuadrotorPlant, quadrotor_dynamics
 
 FIXED_RK3 = SimulatorConfig(integration_scheme="runge_kutta3",
                             max_step_size=0.001, use_error_control=False)
@@ -181,3 +188,175 @@ if __name__ == "__main__":
     for row in bench_rows(quick="--quick" in sys.argv):
         print(f"{row['name']}: {row['value']:.4g} {row['unit']} "
               f"(target {row['target']}) -- {row['note']}")
+
+
+# ------------------------------------------------ the benchmarked closed loop
+
+class SymbolicQuadrotorPlant(Diagram):
+    """Plant A or B (Eq 4.1/4.2) as a C++ SymbolicVectorSystem built from
+    ``quadrotor_dynamics``.
+
+    .. pydrake_system::
+
+        name: SymbolicQuadrotorPlant
+        input_ports:
+        - U
+        - wind (Plant B)
+        output_ports:
+        - state
+
+    Same meaning as :class:`drake_quad.plants.QuadrotorPlant` with
+    ``Omega_r`` computed from U (Eq 3.8), the payload fixed at
+    ``config.payload_attached`` and no external force. ``wind`` must be
+    connected (Plant B); use a zero source for no wind.
+    """
+
+    def __init__(self, *, config: PlantConfig | None = None):
+        super().__init__()
+        config = PlantConfig() if config is None else config
+        self.config = config
+        model_b = config.model == "B"
+        n_u = 10 if model_b else 4
+        x = MakeVectorVariable(12, "x")
+        u = MakeVectorVariable(n_u, "u")
+        kwargs = {}
+        if model_b:
+            kwargs = dict(wind=list(u[4:]),
+                          payload=1.0 if config.payload_attached else 0.0)
+        f = quadrotor_dynamics(
+            list(x), list(u[:4]), config.parameter_vector().tolist(),
+            model_b=model_b, ground_contact=config.ground_contact, **kwargs)
+        b = DiagramBuilder()
+        svs = b.AddNamedSystem("dynamics", SymbolicVectorSystem(
+            state=x, input=u, dynamics=np.array(f), output=x))
+        self.dynamics = svs
+        if model_b:
+            mux = b.AddNamedSystem("inputs", Multiplexer([4, 6]))
+            b.Connect(mux.get_output_port(), svs.get_input_port())
+            b.ExportInput(mux.get_input_port(0), "U")
+            b.ExportInput(mux.get_input_port(1), "wind")
+        else:
+            b.ExportInput(svs.get_input_port(), "U")
+        b.ExportOutput(svs.get_output_port(), "state")
+        b.BuildInto(self)
+
+    def SetState(self, root_context, state) -> None:
+        """Sets the 12 plant states in the diagram's root context."""
+        self.dynamics.GetMyMutableContextFromRoot(
+            root_context).SetContinuousState(np.asarray(state, float))
+
+
+def MakeAdrcClosedLoop(*, plant_config: PlantConfig | None = None,
+                       gains: AdrcGains | None = None,
+                       landing: LandingAdrcGains | None = None,
+                       reference=None,
+                       wind: WindParams | None = WindParams(),
+                       noise: NoiseParams | None = NoiseParams(),
+                       period: float | None = 0.001,
+                       use_position_loop: bool = True,
+                       fast: bool = True,
+                       plant: str | None = None,
+                       controller: str | None = None,
+                       nominal_yaw: float | None = None) -> Diagram:
+    """Plant + ADRC + wind + noise, named like the thesis's Fig 6.7x model.
+
+    ``fast=True``: all C++ (:class:`SymbolicQuadrotorPlant`,
+    :class:`FastAdrcController`); ``fast=False``: the Python
+    ``QuadrotorPlant`` and ``AdrcController`` with the same wiring.
+    ``plant`` ("python" or "symbolic") and ``controller`` ("python",
+    "symbolic" or "linear") override ``fast`` per part. "linear" is
+    :class:`LinearAdrcController` (continuous, ``period`` ignored) with
+    ``nominal_yaw`` (default: the reference's yaw).
+    ``reference``: a constant 18-vector (default Section 6.2: z = x = y =
+    5 m, roll/pitch/yaw 5 degrees). ``wind``/``noise`` None: left out.
+    Exported outputs: ``state``, ``measured_state``, ``U_command``,
+    ``estimated_state``, ``total_disturbance``. Subsystems: ``plant``,
+    ``adrc``, ``reference``, ``wind``, ``sensor_noise``.
+    """
+    plant_config = PlantConfig() if plant_config is None else plant_config
+    if reference is None:
+        d5 = np.radians(5.0)
+        reference = make_reference(z=5.0, x=5.0, y=5.0, phi=d5, theta=d5,
+                                   psi=d5)
+    reference = np.asarray(reference, dtype=float)
+    if reference.shape != (REFERENCE_SIZE,):
+        raise ValueError(f"reference must have {REFERENCE_SIZE} entries, got "
+                         f"shape {reference.shape}")
+    plant_kind = plant or ("symbolic" if fast else "python")
+    ctl_kind = controller or ("symbolic" if fast else "python")
+    if plant_kind not in ("python", "symbolic"):
+        raise ValueError(f"plant = {plant!r}; allowed: 'python', 'symbolic'")
+    if ctl_kind not in ("python", "symbolic", "linear"):
+        raise ValueError(f"controller = {controller!r}; allowed: 'python', "
+                         "'symbolic', 'linear'")
+    b = DiagramBuilder()
+    if plant_kind == "symbolic":
+        plant = b.AddNamedSystem("plant",
+                                 SymbolicQuadrotorPlant(config=plant_config))
+    else:
+        plant = b.AddNamedSystem("plant", QuadrotorPlant(plant_config))
+    if ctl_kind == "symbolic":
+        ctl = b.AddNamedSystem("adrc", FastAdrcController(
+            plant_config=plant_config, gains=gains, landing=landing,
+            period=period, use_position_loop=use_position_loop))
+    elif ctl_kind == "linear":
+        yaw = float(reference[6]) if nominal_yaw is None else nominal_yaw
+        ctl = b.AddNamedSystem("adrc", LinearAdrcController(
+            plant_config=plant_config, gains=gains, landing=landing,
+            use_position_loop=use_position_loop, nominal_yaw=yaw))
+    else:
+        ctl = b.AddNamedSystem("adrc", AdrcController(
+            plant_config=plant_config, gains=gains, landing=landing,
+            period=period, use_position_loop=use_position_loop))
+    ref = b.AddNamedSystem("reference", ConstantVectorSource(reference))
+    b.Connect(ref.get_output_port(), ctl.GetInputPort("reference"))
+    b.Connect(ctl.GetOutputPort("U_command"), plant.GetInputPort("U"))
+    if plant_config.model == "B":
+        if wind is not None:
+            w = b.AddNamedSystem("wind", SinusoidalWind(params=wind))
+        else:
+            w = b.AddNamedSystem("wind", ConstantVectorSource(np.zeros(6)))
+        b.Connect(w.get_output_port(), plant.GetInputPort("wind"))
+    if noise is not None:
+        sn = b.AddNamedSystem("sensor_noise", SensorNoise(params=noise))
+        b.Connect(plant.GetOutputPort("state"), sn.GetInputPort("state"))
+        measured = sn.GetOutputPort("measured_state")
+    else:
+        measured = plant.GetOutputPort("state")
+    b.Connect(measured, ctl.GetInputPort("state"))
+    b.ExportOutput(plant.GetOutputPort("state"), "state")
+    b.ExportOutput(measured, "measured_state")
+    for name in ("U_command", "estimated_state", "total_disturbance"):
+        b.ExportOutput(ctl.GetOutputPort(name), name)
+    diagram = b.Build()
+    diagram.set_name("adrc_closed_loop")
+    return diagram
+
+
+def MakeFastAdrcClosedLoop(**kwargs) -> Diagram:
+    """:func:`MakeAdrcClosedLoop` with ``fast=True`` (all C++)."""
+    kwargs["fast"] = True
+    return MakeAdrcClosedLoop(**kwargs)
+
+
+def set_closed_loop_state(diagram: Diagram, context, state,
+                          seed: int | None = 0) -> None:
+    """Seeds the noise, then puts the plant at ``state`` with the ESO
+    estimating it (zero disturbance estimates), for either version.
+
+    ``diagram``: a closed loop of :func:`MakeAdrcClosedLoop` (possibly
+    inside a bigger diagram); ``context``: the *root* context.
+    """
+    from pydrake.common import RandomGenerator
+    if seed is not None:
+        diagram.SetRandomContext(
+            diagram.GetMyMutableContextFromRoot(context),
+            RandomGenerator(seed))
+    plant = diagram.GetSubsystemByName("plant")
+    ctl = diagram.GetSubsystemByName("adrc")
+    state = np.asarray(state, dtype=float)
+    if isinstance(plant, SymbolicQuadrotorPlant):
+        plant.SetState(context, state)
+    else:
+        plant.GetMyMutableContextFromRoot(context).SetContinuousState(state)
+    ctl.SetInitialEstimate(context, state)

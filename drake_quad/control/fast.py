@@ -1,96 +1,36 @@
-"""The ADRC closed loop evaluated in Drake's C++ (no Python at run time).
+"""The ADRC as Drake C++ systems (no Python at run time).
 
-The plant and the controller are the *same* Python functions as the
-TemplateSystems (:func:`drake_quad.plants.quadrotor.quadrotor_dynamics`,
-:func:`drake_quad.control.adrc.adrc_law`, the ESO matrices of
-:func:`drake_quad.control.adrc.eso_matrices`), evaluated once on symbolic
-Variables; Drake's ``SymbolicVectorSystem`` then evaluates the expressions in
-C++. Wind (SinusoidalWind: Sine + constant + Adder) and noise (SensorNoise:
-RandomSource + Gain + Adder) are C++ already.
+- :class:`FastAdrcController`: the thesis law (:func:`adrc_law`, the ESO of
+  :func:`eso_matrices`) evaluated once on symbolic Variables; Drake's
+  ``SymbolicVectorSystem`` then evaluates the expressions in C++.
+- :class:`LinearAdrcController`: the whole ADRC (ESO + law, position loop
+  linearised at hover, 20 deg saturation) with a constant b0 as one C++
+  ``LinearSystem``.
 
-``SymbolicVectorSystem`` has one input port, so each is wrapped in a small
-Diagram with a Multiplexer in front, exposing the same ports as the Python
-systems (``QuadrotorPlant``: ``U``, ``wind`` -> ``state``; ``AdrcController``:
-``state``, ``reference`` -> ``U_command``, ``estimated_state``,
-``total_disturbance``, ``attitude_setpoint``). Both SymbolicVectorSystems have
-state (a stateless one in a continuous diagram aborts, DRAKE_NOTES).
+Both expose the ports of :class:`AdrcController` (``state``, ``reference``
+-> ``U_command``, ``estimated_state``, ``total_disturbance``,
+``attitude_setpoint``). ``SymbolicVectorSystem`` has one input port, so it
+is wrapped in a small Diagram with a Multiplexer in front; it has state (a
+stateless one in a continuous diagram aborts, DRAKE_NOTES). The closed
+loops that time them are the benchmark's (``control/benchmarks.py``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.symbolic import MakeVectorVariable
-from pydrake.systems.analysis import (
-    ApplySimulatorConfig, Simulator, SimulatorConfig)
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
-    ConstantVectorSource, Demultiplexer, LinearSystem, MatrixGain,
-    Multiplexer, Saturation, SymbolicVectorSystem, ZeroOrderHold)
+    Demultiplexer, LinearSystem, MatrixGain, Multiplexer, Saturation,
+    SymbolicVectorSystem, ZeroOrderHold)
 
 from drake_quad.control.adrc import (
-    AdrcController, adrc_law, discretize_eso, eso_matrices,
+    AdrcController, adrc_law, eso_matrices,
     estimated_state_and_disturbance)
 from drake_quad.control.gains import AdrcGains, LandingAdrcGains
 from drake_quad.control.model import ControllerModel
 from drake_quad.control.reference import ACTUATED, REFERENCE_SIZE, STATE_INDEX
-from drake_quad.plants.disturbances import (
-    NoiseParams, SensorNoise, SinusoidalWind, WindParams)
-from drake_quad.plants.quadrotor import (
-    PlantConfig, QuadrotorPlant, quadrotor_dynamics)
-
-
-class SymbolicQuadrotorPlant(Diagram):
-    """Plant A or B (Eq 4.1/4.2) as a C++ SymbolicVectorSystem built from
-    ``quadrotor_dynamics``.
-
-    .. pydrake_system::
-
-        name: SymbolicQuadrotorPlant
-        input_ports:
-        - U
-        - wind (Plant B)
-        output_ports:
-        - state
-
-    Same meaning as :class:`drake_quad.plants.QuadrotorPlant` with
-    ``Omega_r`` computed from U (Eq 3.8), the payload fixed at
-    ``config.payload_attached`` and no external force. ``wind`` must be
-    connected (Plant B); use a zero source for no wind.
-    """
-
-    def __init__(self, *, config: PlantConfig | None = None):
-        super().__init__()
-        config = PlantConfig() if config is None else config
-        self.config = config
-        model_b = config.model == "B"
-        n_u = 10 if model_b else 4
-        x = MakeVectorVariable(12, "x")
-        u = MakeVectorVariable(n_u, "u")
-        kwargs = {}
-        if model_b:
-            kwargs = dict(wind=list(u[4:]),
-                          payload=1.0 if config.payload_attached else 0.0)
-        f = quadrotor_dynamics(
-            list(x), list(u[:4]), config.parameter_vector().tolist(),
-            model_b=model_b, ground_contact=config.ground_contact, **kwargs)
-        b = DiagramBuilder()
-        svs = b.AddNamedSystem("dynamics", SymbolicVectorSystem(
-            state=x, input=u, dynamics=np.array(f), output=x))
-        self.dynamics = svs
-        if model_b:
-            mux = b.AddNamedSystem("inputs", Multiplexer([4, 6]))
-            b.Connect(mux.get_output_port(), svs.get_input_port())
-            b.ExportInput(mux.get_input_port(0), "U")
-            b.ExportInput(mux.get_input_port(1), "wind")
-        else:
-            b.ExportInput(svs.get_input_port(), "U")
-        b.ExportOutput(svs.get_output_port(), "state")
-        b.BuildInto(self)
-
-    def SetState(self, root_context, state) -> None:
-        """Sets the 12 plant states in the diagram's root context."""
-        self.dynamics.GetMyMutableContextFromRoot(
-            root_context).SetContinuousState(np.asarray(state, float))
+from drake_quad.plants.quadrotor import PlantConfig
 
 
 class FastAdrcController(Diagram):
@@ -168,7 +108,6 @@ class FastAdrcController(Diagram):
         if period is None:
             demux = b.AddNamedSystem("outputs", Demultiplexer([4, 4, 2, 12, 6]))
             b.Connect(svs.get_output_port(), demux.get_input_port())
-            held = demux
         else:
             split = b.AddNamedSystem("split", Demultiplexer([10, 18]))
             b.Connect(svs.get_output_port(), split.get_input_port())
@@ -391,137 +330,3 @@ class LinearAdrcController(Diagram):
         self.law.GetMyMutableContextFromRoot(root_context) \
             .SetContinuousState(self._ref_sys.initial_eso_state(
                 np.asarray(state, float), total_disturbance))
-
-
-def MakeAdrcClosedLoop(*, plant_config: PlantConfig | None = None,
-                       gains: AdrcGains | None = None,
-                       landing: LandingAdrcGains | None = None,
-                       reference=None,
-                       wind: WindParams | None = WindParams(),
-                       noise: NoiseParams | None = NoiseParams(),
-                       period: float | None = 0.001,
-                       use_position_loop: bool = True,
-                       fast: bool = True,
-                       plant: str | None = None,
-                       controller: str | None = None,
-                       nominal_yaw: float | None = None) -> Diagram:
-    """Plant + ADRC + wind + noise, named like the thesis's Fig 6.7x model.
-
-    ``fast=True``: all C++ (:class:`SymbolicQuadrotorPlant`,
-    :class:`FastAdrcController`); ``fast=False``: the Python
-    ``QuadrotorPlant`` and ``AdrcController`` with the same wiring.
-    ``plant`` ("python" or "symbolic") and ``controller`` ("python",
-    "symbolic" or "linear") override ``fast`` per part. "linear" is
-    :class:`LinearAdrcController` (continuous, ``period`` ignored) with
-    ``nominal_yaw`` (default: the reference's yaw).
-    ``reference``: a constant 18-vector (default Section 6.2: z = x = y =
-    5 m, roll/pitch/yaw 5 degrees). ``wind``/``noise`` None: left out.
-    Exported outputs: ``state``, ``measured_state``, ``U_command``,
-    ``estimated_state``, ``total_disturbance``. Subsystems: ``plant``,
-    ``adrc``, ``reference``, ``wind``, ``sensor_noise``.
-    """
-    from drake_quad.control.reference import make_reference
-    plant_config = PlantConfig() if plant_config is None else plant_config
-    if reference is None:
-        d5 = np.radians(5.0)
-        reference = make_reference(z=5.0, x=5.0, y=5.0, phi=d5, theta=d5,
-                                   psi=d5)
-    reference = np.asarray(reference, dtype=float)
-    if reference.shape != (REFERENCE_SIZE,):
-        raise ValueError(f"reference must have {REFERENCE_SIZE} entries, got "
-                         f"shape {reference.shape}")
-    plant_kind = plant or ("symbolic" if fast else "python")
-    ctl_kind = controller or ("symbolic" if fast else "python")
-    if plant_kind not in ("python", "symbolic"):
-        raise ValueError(f"plant = {plant!r}; allowed: 'python', 'symbolic'")
-    if ctl_kind not in ("python", "symbolic", "linear"):
-        raise ValueError(f"controller = {controller!r}; allowed: 'python', "
-                         "'symbolic', 'linear'")
-    b = DiagramBuilder()
-    if plant_kind == "symbolic":
-        plant = b.AddNamedSystem("plant",
-                                 SymbolicQuadrotorPlant(config=plant_config))
-    else:
-        plant = b.AddNamedSystem("plant", QuadrotorPlant(plant_config))
-    if ctl_kind == "symbolic":
-        ctl = b.AddNamedSystem("adrc", FastAdrcController(
-            plant_config=plant_config, gains=gains, landing=landing,
-            period=period, use_position_loop=use_position_loop))
-    elif ctl_kind == "linear":
-        yaw = float(reference[6]) if nominal_yaw is None else nominal_yaw
-        ctl = b.AddNamedSystem("adrc", LinearAdrcController(
-            plant_config=plant_config, gains=gains, landing=landing,
-            use_position_loop=use_position_loop, nominal_yaw=yaw))
-    else:
-        ctl = b.AddNamedSystem("adrc", AdrcController(
-            plant_config=plant_config, gains=gains, landing=landing,
-            period=period, use_position_loop=use_position_loop))
-    ref = b.AddNamedSystem("reference", ConstantVectorSource(reference))
-    b.Connect(ref.get_output_port(), ctl.GetInputPort("reference"))
-    b.Connect(ctl.GetOutputPort("U_command"), plant.GetInputPort("U"))
-    if plant_config.model == "B":
-        if wind is not None:
-            w = b.AddNamedSystem("wind", SinusoidalWind(params=wind))
-        else:
-            w = b.AddNamedSystem("wind", ConstantVectorSource(np.zeros(6)))
-        b.Connect(w.get_output_port(), plant.GetInputPort("wind"))
-    if noise is not None:
-        sn = b.AddNamedSystem("sensor_noise", SensorNoise(params=noise))
-        b.Connect(plant.GetOutputPort("state"), sn.GetInputPort("state"))
-        measured = sn.GetOutputPort("measured_state")
-    else:
-        measured = plant.GetOutputPort("state")
-    b.Connect(measured, ctl.GetInputPort("state"))
-    b.ExportOutput(plant.GetOutputPort("state"), "state")
-    b.ExportOutput(measured, "measured_state")
-    for name in ("U_command", "estimated_state", "total_disturbance"):
-        b.ExportOutput(ctl.GetOutputPort(name), name)
-    diagram = b.Build()
-    diagram.set_name("adrc_closed_loop")
-    return diagram
-
-
-def MakeFastAdrcClosedLoop(**kwargs) -> Diagram:
-    """:func:`MakeAdrcClosedLoop` with ``fast=True`` (all C++)."""
-    kwargs["fast"] = True
-    return MakeAdrcClosedLoop(**kwargs)
-
-
-def set_closed_loop_state(diagram: Diagram, context, state,
-                          seed: int | None = 0) -> None:
-    """Seeds the noise, then puts the plant at ``state`` with the ESO
-    estimating it (zero disturbance estimates), for either version.
-
-    ``diagram``: a closed loop of :func:`MakeAdrcClosedLoop` (possibly
-    inside a bigger diagram); ``context``: the *root* context.
-    """
-    from pydrake.common import RandomGenerator
-    if seed is not None:
-        diagram.SetRandomContext(
-            diagram.GetMyMutableContextFromRoot(context),
-            RandomGenerator(seed))
-    plant = diagram.GetSubsystemByName("plant")
-    ctl = diagram.GetSubsystemByName("adrc")
-    state = np.asarray(state, dtype=float)
-    if isinstance(plant, SymbolicQuadrotorPlant):
-        plant.SetState(context, state)
-    else:
-        plant.GetMyMutableContextFromRoot(context).SetContinuousState(state)
-    ctl.SetInitialEstimate(context, state)
-
-
-def simulate_fixed_step(diagram: Diagram, context, duration: float, *,
-                        step: float = 0.001, scheme: str = "runge_kutta3"):
-    """Advances ``context`` by ``duration`` with a fixed-step integrator.
-
-    Call it once per run and keep the returned Simulator for further
-    ``AdvanceTo`` calls: re-creating Simulators on one context in a loop gave
-    inconsistent signals in a test here (use a VectorLogSink instead).
-    """
-    sim = Simulator(diagram, context)
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme=scheme, max_step_size=step,
-        use_error_control=False), sim)
-    sim.Initialize()
-    sim.AdvanceTo(context.get_time() + duration)
-    return sim

@@ -1,23 +1,19 @@
-"""Scenarios: strict YAML -> typed dataclasses (the hardware_sim.py pattern).
+"""Scenarios: strict YAML -> typed dataclasses (the hardware_sim.py pattern),
+shared by every kind of scenario (closed loop, mission, trajopt, tune,
+Monte Carlo). A floor just above ``plants``.
 
-Public API (reusable by other sub-packages):
+- :mod:`drake_quad.scenario.loading`: :func:`load_typed` (``defaults <- file
+  <- overrides`` into any dataclass schema with pydrake's typed YAML;
+  unknown keys and wrong types raise ValueError naming the field path).
+- :mod:`drake_quad.scenario.checks`: range checks whose errors name the
+  full field path (``check_range``, ``check_int``, ``check_choice``, ...).
+- :mod:`drake_quad.scenario.sections`: the sections every schema shares
+  (wind, noise, IMU, Dryden), each with ``check(path)`` and ``params()``.
 
-- :func:`load_typed` (``drake_quad.scenario.loading``): ``defaults <- file <-
-  overrides`` into any dataclass schema; unknown keys and wrong types raise
-  ValueError naming the field path.
-- :class:`Scenario` and :func:`load_scenario` (``drake_quad.scenario.scenario``):
-  the closed-loop experiment format of ``diagrams/*.yaml``, validated
-  (ranges, plant/controller consistency) before any work starts.
-- :func:`diagrams_dir`, :func:`list_scenarios`, :func:`scenario_path`: the
-  scenario catalogue of ``diagrams/``.
+Each schema lives with its floor: the closed-loop ``Scenario`` in
+:mod:`drake_quad.experiments`, the ``MissionScenario`` in
+:mod:`drake_quad.mission.scenario`, the trajopt one in
+:mod:`drake_quad.planning.scenario`.
 """
 
 from drake_quad.scenario.loading import check_keys, load_typed  # noqa: F401
-from drake_quad.scenario.scenario import (  # noqa: F401
-    CHANNELS, ArmSection, ControllerSection, FigureSpec,
-    LandingProfileSection, NoiseSection, PayloadEvents, PlantSection,
-    ReferenceSection, Scenario, WindSection, figure_file, initial_state,
-    load_scenario, noise_params, plant_config, reference_values, validate,
-    wind_params)
-from drake_quad.scenario.catalog import (  # noqa: F401
-    diagrams_dir, list_scenarios, scenario_path)

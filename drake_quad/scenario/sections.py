@@ -5,7 +5,8 @@ Each section is a plain dataclass that *is* its YAML format (loaded by
 raising ValueError that names the field's full path and a ``params()``
 that builds the plant-side parameters. The closed-loop ``Scenario``, the
 ``MissionScenario`` and the Monte Carlo schema all use these classes, so
-the wind is written one way and the noise one way.
+the wind is written one way and the noise one way. The allowed ranges are
+the plant parameters' own (``WindParams``, ``NoiseParams``, ``ImuParams``).
 
 YAML::
 
@@ -47,9 +48,9 @@ class WindSection:
 
     def check(self, path: str = "wind") -> None:
         for name in ("alpha", "beta"):
-            check_vector(f"{path}.{name}", getattr(self, name), 6, -10.0,
-                         10.0, names=WIND_ROWS)
-        check_range(f"{path}.frequency", self.frequency, 0.0, 100.0)
+            check_vector(f"{path}.{name}", getattr(self, name), 6, -100.0,
+                         100.0, names=WIND_ROWS)
+        check_range(f"{path}.frequency", self.frequency, 0.0, 1000.0)
 
     def params(self, path: str = "wind") -> WindParams:
         self.check(path)
@@ -70,9 +71,9 @@ class NoiseSection:
     def check(self, path: str = "noise") -> None:
         check_names(f"{path}.sigma", self.sigma, STATE_NAMES)
         for name, value in self.sigma.items():
-            check_range(f"{path}.sigma.{name}", value, 0.0, 10.0)
+            check_range(f"{path}.sigma.{name}", value, 0.0, 100.0)
         check_range(f"{path}.sampling_interval", self.sampling_interval,
-                    1e-4, 1.0)
+                    1e-5, 10.0)
 
     def sigma_vector(self) -> tuple:
         """[state units] sigma per state x1..x12 (thesis order)."""

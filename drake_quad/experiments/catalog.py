@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 
 import yaml
+
+from drake_quad.experiments.scenario import Scenario
 
 _NON_CLOSED_LOOP = ("trajopt_", "mission", "vision_")
 
@@ -19,9 +22,6 @@ def is_closed_loop_scenario(path: pathlib.Path) -> bool:
     """True for the closed-loop scenarios: not trajopt_*, mission*, vision_*,
     and every top-level key a field of :class:`Scenario` (other helpers keep
     their own YAML formats in diagrams/ too)."""
-    import dataclasses
-
-    from drake_quad.scenario.scenario import Scenario
     if path.stem.startswith(_NON_CLOSED_LOOP):
         return False
     try:

@@ -9,7 +9,7 @@ reads like the figure:
     payload_schedule -> plant.payload_attached   (capsule drop / pick-up)
     ground_coupling -> plant.external_force      (Eq 6.1, pick-up)
     arm_reference -> arm_controller -> arm       (Eq 4.100; Fig 6.74)
-    true_disturbance: f = x'' - b0 u from the plant model (for the logs)
+    true_disturbance: Eq 4.63's f from the plant model (for the logs)
     logger_*: VectorLogSinks of every signal the thesis plots
 
 Every output a user may want is exported as ``<subsystem>.<port>`` (e.g.
@@ -19,7 +19,6 @@ in :data:`LOGGERS`.
 
 from __future__ import annotations
 
-import math
 from typing import Callable
 
 import numpy as np
@@ -29,11 +28,17 @@ from pydrake.systems.primitives import (
     TrajectorySource)
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_quad.analysis.disturbance import TotalDisturbanceMonitor
+from drake_quad.control.adrc import AdrcController
+from drake_quad.control.arm_pd import ArmPdController
+from drake_quad.control.backstepping import BacksteppingController
+from drake_quad.control.landing_profile import (
+    LandingProfileParams, MakeLandingTrajectory)
+from drake_quad.control.reference import make_reference
+from drake_quad.experiments import scenario as sc
+from drake_quad.experiments.disturbance import TotalDisturbanceMonitor
 from drake_quad.plants import (
     PlantConfig, PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise,
     SinusoidalWind)
-from drake_quad.scenario import scenario as sc
 
 # logger name -> what it records (all sampled every scenario.log_period).
 LOGGERS = {
@@ -62,58 +67,6 @@ LOGGERS = {
 ControllerFactory = Callable[[sc.Scenario, PlantConfig], System]
 
 
-def check_controller_section(scenario: sc.Scenario,
-                             config: PlantConfig) -> None:
-    """Validates scenario.controller gains / scenario.arm.gains against the
-    gains dataclasses (Tables 6.2-6.5); errors name the field."""
-    controller_gains(scenario)
-    landing_gains(scenario)
-    if scenario.arm is not None:
-        arm_gains(scenario)
-
-
-def controller_gains(scenario: sc.Scenario):
-    """BacksteppingGains (Table 6.2) or AdrcGains (Table 6.3), overridden
-    by scenario.controller.gains."""
-    from drake_quad.control import gains as g
-    c = scenario.controller
-    cls = g.BacksteppingGains if c.type == "backstepping" else g.AdrcGains
-    return sc._build("scenario.controller.gains", cls, c.gains)
-
-
-def landing_gains(scenario: sc.Scenario):
-    """LandingAdrcGains (Table 6.4) in ADRC landing mode, else None."""
-    from drake_quad.control import gains as g
-    c = scenario.controller
-    if not c.landing_eso:
-        return None
-    return sc._build("scenario.controller.landing_gains",
-                     g.LandingAdrcGains, c.landing_gains)
-
-
-def arm_gains(scenario: sc.Scenario):
-    """ArmPdGains (Table 6.5), overridden by scenario.arm.gains."""
-    from drake_quad.control import gains as g
-    return sc._build("scenario.arm.gains", g.ArmPdGains, scenario.arm.gains)
-
-
-def adrc_b0_convention(scenario: sc.Scenario, config: PlantConfig):
-    """(b0, u) per channel as ADRC writes x'' = f + b0 u (Section 4.3,
-    drake_quad.control.adrc.input_gains): roll U2 l/Ixx, pitch U3 l/Iyy,
-    yaw U4 1/Izz, altitude U1 cos(phi)cos(theta)/m (times G in landing
-    mode, Section 4.3.3); x and y have no input of their own (b0 = 0: f is
-    their acceleration)."""
-    from drake_quad.control.adrc import input_gains
-    from drake_quad.control.model import ControllerModel
-    model = ControllerModel.from_plant_config(config)
-    landing = scenario.controller.landing_eso
-
-    def b0_and_u(x, U, G):
-        b0 = input_gains(x, model, landing=landing)
-        return list(b0) + [0.0, 0.0], [U[1], U[2], U[3], U[0], 0.0, 0.0]
-    return b0_and_u
-
-
 def controller_period(scenario: sc.Scenario) -> float | None:
     """[s] the controller's sample period; None: continuous."""
     rate = scenario.controller.rate
@@ -124,16 +77,14 @@ def default_controller(scenario: sc.Scenario, config: PlantConfig) -> System:
     """The controller the scenario names: backstepping (Section 4.2) or
     ADRC (Section 4.3), from drake_quad.control."""
     c = scenario.controller
-    gains = controller_gains(scenario)
+    gains = sc.controller_gains(scenario)
     if c.type == "backstepping":
-        from drake_quad.control.backstepping import BacksteppingController
         return BacksteppingController(
             plant_config=config, gains=gains,
             use_position_loop=c.position_loop,
             period=controller_period(scenario))
-    from drake_quad.control.adrc import AdrcController
     return AdrcController(
-        plant_config=config, gains=gains, landing=landing_gains(scenario),
+        plant_config=config, gains=gains, landing=sc.landing_gains(scenario),
         use_position_loop=c.position_loop, period=controller_period(scenario),
         initial_state=sc.initial_state(scenario, config.quad.skid_height))
 
@@ -159,13 +110,10 @@ def _step_source(times_values, size: int):
 def _reference_system(scenario: sc.Scenario):
     """Set-point steps (Section 6.2); with a landing profile the altitude
     block is Eq 4.85 with its derivatives (a C++ TrajectorySource)."""
-    from drake_quad.control.reference import make_reference
     v = sc.reference_values(scenario)
     channels = dict(zip(sc.CHANNELS, v))
     if scenario.reference.landing is None:
         return ConstantVectorSource(make_reference(**channels))
-    from drake_quad.control.landing_profile import (
-        LandingProfileParams, MakeLandingTrajectory)
     L = scenario.reference.landing
     traj = MakeLandingTrajectory(
         LandingProfileParams(alpha=L.alpha, beta=L.beta, c=L.c,
@@ -194,7 +142,7 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
     """The closed loop of ``scenario``, every subsystem named.
 
     Args:
-      scenario: a validated :class:`drake_quad.scenario.Scenario` (it is
+      scenario: a validated :class:`drake_quad.experiments.Scenario` (it is
         validated again here; it is not mutated).
       controller_factory: builds the flight controller; default: the one the
         scenario names (backstepping or ADRC from drake_quad.control).
@@ -228,7 +176,7 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
     b.Connect(measured, controller.GetInputPort("state"))
 
     monitor = b.AddNamedSystem("true_disturbance", TotalDisturbanceMonitor(
-        config=config, b0_and_u=adrc_b0_convention(scenario, config)))
+        config=config, landing=scenario.controller.landing_eso))
     b.Connect(plant.GetOutputPort("state"), monitor.GetInputPort("state"))
     b.Connect(mixer.GetOutputPort("U"), monitor.GetInputPort("U"))
     b.Connect(controller.GetOutputPort("U_command"),
@@ -276,13 +224,12 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
 
     arm = arm_ctrl = None
     if scenario.arm is not None:
-        from drake_quad.control.arm_pd import ArmPdController
         arm = b.AddNamedSystem("arm", PrismaticArm(
             config.arm, config.quad.gravity))
         arm_ref = b.AddNamedSystem("arm_reference", ConstantVectorSource(
             np.array([scenario.arm.reference, 0.0])))
         arm_ctrl = b.AddNamedSystem("arm_controller", ArmPdController(
-            arm=config.arm, gains=arm_gains(scenario),
+            arm=config.arm, gains=sc.arm_gains(scenario),
             gravity=config.quad.gravity, target=scenario.arm.reference,
             period=controller_period(scenario)))
         b.Connect(arm_ref.get_output_port(),

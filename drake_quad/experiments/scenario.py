@@ -18,8 +18,12 @@ import typing
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_quad.plants.quadrotor import STATE_NAMES
-from drake_quad.scenario.checks import check_choice, check_int, check_range
+from drake_quad.control import gains as g
+from drake_quad.plants import (ArmParams, CapsuleParams, GroundParams,
+                               PlantConfig, QuadrotorParams)
+from drake_quad.plants.state import STATE_NAMES, QuadrotorState
+from drake_quad.scenario.checks import (check_choice, check_int,
+                                        check_names, check_range)
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import NoiseSection, WindSection
 
@@ -209,8 +213,6 @@ def _build(path: str, factory, overrides: dict):
 
 def plant_config(scenario: Scenario):
     """The PlantConfig the scenario describes (validated)."""
-    from drake_quad.plants import (ArmParams, CapsuleParams, GroundParams,
-                                   PlantConfig, QuadrotorParams)
     s = scenario.plant
     check_choice("scenario.plant.model", s.model, ("A", "B"))
     quad = _build("scenario.plant.quad", QuadrotorParams, s.quad)
@@ -239,13 +241,14 @@ def noise_params(scenario: Scenario):
 
 def initial_state(scenario: Scenario, skid_height: float) -> np.ndarray:
     """[thesis order] x(0); z defaults to the skid height."""
-    x0 = np.zeros(12)
-    x0[6] = skid_height
+    x0 = QuadrotorState(np.zeros(12))
+    x0.z = skid_height
+    check_names("scenario.initial_state", scenario.initial_state,
+                STATE_NAMES)
     for name, value in scenario.initial_state.items():
-        check_choice("scenario.initial_state key", name, STATE_NAMES)
         check_range(f"scenario.initial_state.{name}", value, -1e3, 1e3)
-        x0[STATE_NAMES.index(name)] = value
-    return x0
+        setattr(x0, name, value)
+    return x0[:]
 
 
 def reference_values(scenario: Scenario) -> np.ndarray:
@@ -353,9 +356,33 @@ def validate(scenario: Scenario) -> None:
         if fig.kind.startswith("arm_") and s.arm is None:
             raise ValueError(f"scenario.figures[{i}] (kind {fig.kind!r}) "
                              "needs scenario.arm")
-    # Controller gains last: they need the controller package.
-    from drake_quad.control import diagrams as _diagrams
-    _diagrams.check_controller_section(s, cfg)
+    # Controller gains (Tables 6.2-6.5), by name.
+    controller_gains(s)
+    landing_gains(s)
+    if s.arm is not None:
+        arm_gains(s)
+
+
+def controller_gains(scenario: Scenario):
+    """BacksteppingGains (Table 6.2) or AdrcGains (Table 6.3), overridden
+    by scenario.controller.gains."""
+    c = scenario.controller
+    cls = g.BacksteppingGains if c.type == "backstepping" else g.AdrcGains
+    return _build("scenario.controller.gains", cls, c.gains)
+
+
+def landing_gains(scenario: Scenario):
+    """LandingAdrcGains (Table 6.4) in ADRC landing mode, else None."""
+    c = scenario.controller
+    if not c.landing_eso:
+        return None
+    return _build("scenario.controller.landing_gains", g.LandingAdrcGains,
+                  c.landing_gains)
+
+
+def arm_gains(scenario: Scenario):
+    """ArmPdGains (Table 6.5), overridden by scenario.arm.gains."""
+    return _build("scenario.arm.gains", g.ArmPdGains, scenario.arm.gains)
 
 
 def load_scenario(filename: str | pathlib.Path | None = None, *,
