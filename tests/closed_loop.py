@@ -33,8 +33,7 @@ def simulate_fixed_step(diagram, context, duration: float, *,
     """Advances ``context`` by ``duration`` with a fixed-step integrator.
 
     Call it once per run and keep the returned Simulator for further
-    ``AdvanceTo`` calls: re-creating Simulators on one context in a loop gave
-    inconsistent signals in a test here (use a VectorLogSink instead).
+    ``AdvanceTo`` calls (docs/decisions.md, "One Simulator per run").
     """
     sim = Simulator(diagram, context)
     ApplySimulatorConfig(SimulatorConfig(

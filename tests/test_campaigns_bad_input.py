@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from drake_quad.campaigns.montecarlo import montecarlo_from_dict
-from drake_quad.campaigns.tuning import tuning_problem_from_dict
+from drake_quad.campaigns.tune_scenario import tuning_problem_from_dict
 from drake_quad.cli import main
 
 MC_VALID = yaml.safe_load(open("diagrams/mc_dryden_light.yaml"))

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from drake_quad.campaigns.runner import CampaignPool
+from drake_quad.campaigns.tune_scenario import tuning_problem_from_dict
 from drake_quad.campaigns.tuning import (
-    StepRequirement, bound_values, step_metrics, tune,
-    tuning_problem_from_dict)
+    StepRequirement, bound_values, step_metrics, tune)
 from drake_quad.cli import main
 
 DI = {"problem": "double_integrator_pd", "duration": 10.0, "final": 1.0,

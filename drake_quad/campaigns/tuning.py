@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from drake_quad.campaigns.config import (
-    check_number, check_choice, check_keys, check_mapping, check_int)
+    check_number, check_choice, check_int)
 
 # --------------------------------------------------------------------------
 # Requirements
@@ -608,34 +608,3 @@ def tune(problem: TuningProblem, *, pool, progress=None,
         table_response=table_resp,
         metrics={"initial": metrics(r_init), "final": metrics(r_final),
                  "table": metrics(table_resp)})
-
-
-# --------------------------------------------------------------------------
-# Loading
-
-
-def _parse_gains(value, path):
-    from drake_quad.campaigns.config import check_mapping, from_mapping
-    check_mapping(path, value)
-    return {name: from_mapping(GainVariable, v, f"{path}.{name}")
-            for name, v in value.items()}
-
-
-def _parse_fixed(value, path):
-    from drake_quad.campaigns.config import check_mapping
-    check_mapping(path, value)
-    for name, v in value.items():
-        check_number(path, name, v, 0.0, 1e7, lo_open=True)
-    return dict(value)
-
-
-def tuning_problem_from_dict(data: dict, path: str = "tune") -> TuningProblem:
-    from drake_quad.campaigns.config import from_mapping
-    return from_mapping(TuningProblem, data, path,
-                        special={"gains": _parse_gains, "fixed": _parse_fixed})
-
-
-def load_tuning_problem(filename) -> TuningProblem:
-    """Strictly loads ``diagrams/tune_<name>.yaml``."""
-    from drake_quad.campaigns.config import load_yaml
-    return tuning_problem_from_dict(load_yaml(filename), "tune")

@@ -33,7 +33,8 @@ def run(args) -> int:
     from drake_quad.campaigns.output import atomic_output_dir
     from drake_quad.campaigns.plots import plot_convergence, plot_responses
     from drake_quad.campaigns.runner import CampaignPool, validate_backend
-    from drake_quad.campaigns.tuning import load_tuning_problem, tune
+    from drake_quad.campaigns.tune_scenario import load_tuning_problem
+    from drake_quad.campaigns.tuning import tune
 
     problem = load_tuning_problem(args.scenario)
     if args.max_iterations is not None:

@@ -31,6 +31,7 @@ from drake_quad.control.gains import AdrcGains, LandingAdrcGains
 from drake_quad.control.model import ControllerModel
 from drake_quad.control.reference import ACTUATED, REFERENCE_SIZE, STATE_INDEX
 from drake_quad.plants.quadrotor import PlantConfig
+from drake_quad.plants.state import QuadrotorState
 
 
 class FastAdrcController(Diagram):
@@ -86,7 +87,8 @@ class FastAdrcController(Diagram):
             xm, ref, eso, layout, model, ref_sys.gains, landing=landing,
             use_position_loop=use_position_loop,
             acceleration_feedforward=acceleration_feedforward)
-        y = [xm[0], xm[2], xm[4], xm[6]]
+        s = QuadrotorState(np.array(xm, dtype=object))
+        y = [s.phi, s.theta, s.psi, s.z]   # the ESOs' measured outputs
         est, dist = estimated_state_and_disturbance(xm, eso, layout)
         # Discrete: the ESO integrates the *held* virtual control (fed back
         # from the zero-order hold), as the plant feels the held U.

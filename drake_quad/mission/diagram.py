@@ -37,7 +37,7 @@ from drake_quad.mission.supervisor import Supervisor
 from drake_quad.plants import (
     PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise, SinusoidalWind)
 from drake_quad.plants.imu import Accelerometer
-from drake_quad.plants.state import QuadrotorState
+from drake_quad.plants.state import STATE_NAMES, QuadrotorState
 from drake_quad.vision.camera import AddEyeInHandCamera
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.scene import AddGround, CapsuleGeometry, VehicleGeometry
@@ -77,12 +77,8 @@ class ControllerSelector(LeafSystem):
     ``thrust_limit`` [N] caps U1 (the supervisor's flare or spool-down),
     and while a cap is set (finite) U2..U4 are scaled down until every
     rotor's thrust of Eq 3.8 at the applied U1 is >= 0 (the rotors spool down
-    together). With U1 capped alone, the roll/pitch loops, whose ESOs take
-    the skids' levelling moment for a disturbance, wound the torques up on
-    the ground, the attitude-priority mixer raised the collective back
-    above the touchdown evidence to make them, and the vehicle sat tilted
-    9-13 deg on one skid until the descent timed out. Disconnected: no
-    cap.
+    together; why: docs/decisions.md, "The spool-down scales the torques
+    too"). Disconnected: no cap.
     Direct feedthrough (the controllers are sampled, so no loop closes).
     """
 
@@ -207,8 +203,8 @@ def MakeMissionDiagram(config: ResolvedMission | MissionScenario | None = None,
         b.Connect(landing.GetOutputPort("estimated_state"),
                   nav.get_input_port(1))
         pick = np.zeros((12, 24))
-        for i in range(12):
-            pick[i, i + 12 if i in (6, 7) else i] = 1.0
+        for i, name in enumerate(STATE_NAMES):
+            pick[i, i + 12 if name in ("z", "zdot") else i] = 1.0
         nav_state = b.AddNamedSystem("navigation_state", MatrixGain(pick))
         b.Connect(nav.get_output_port(0), nav_state.get_input_port())
         b.Connect(nav_state.get_output_port(),

@@ -27,15 +27,20 @@ from __future__ import annotations
 
 import dataclasses
 import pathlib
+import types
 import typing
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 
+def _is_optional(tp) -> bool:
+    return typing.get_origin(tp) in (typing.Union, types.UnionType) and \
+        type(None) in typing.get_args(tp)
+
+
 def _unwrap_optional(tp):
-    if typing.get_origin(tp) in (typing.Union, getattr(__import__("types"),
-                                                       "UnionType", None)):
+    if _is_optional(tp):
         args = [a for a in typing.get_args(tp) if a is not type(None)]
         if len(args) == 1:
             return args[0]
@@ -54,10 +59,15 @@ def _schema_fields(tp) -> dict | None:
 
 
 def check_keys(schema, data, path: str) -> None:
-    """Raises ValueError naming ``path.key`` for any key not in ``schema``."""
-    schema = _unwrap_optional(schema)
+    """Raises ValueError naming ``path.key`` for any key not in ``schema``,
+    and for a value of the wrong kind (null only where the field is
+    Optional)."""
     if data is None:
-        return
+        if _is_optional(schema):
+            return
+        raise ValueError(f"{path} must not be null (only optional fields "
+                         "may be)")
+    schema = _unwrap_optional(schema)
     fields = _schema_fields(schema)
     origin = typing.get_origin(schema)
     if fields is not None:
@@ -107,8 +117,10 @@ def _parse(text: str, where: str):
 
 def load_typed(schema, *, filename: str | pathlib.Path | None = None,
                overrides: str | None = None, defaults=None,
-               child_name: str | None = None, root: str = "scenario"):
-    """``defaults <- filename <- overrides`` into a new ``schema`` object.
+               child_name: str | None = None, root: str = "scenario",
+               data: dict | None = None):
+    """``defaults <- filename <- data <- overrides`` into a new ``schema``
+    object.
 
     Args:
       schema: the dataclass type.
@@ -117,6 +129,7 @@ def load_typed(schema, *, filename: str | pathlib.Path | None = None,
       overrides: YAML text merged last (e.g. ``"{duration: 2}"``).
       defaults: the starting object (``schema()`` when None); not mutated.
       root: the name used at the start of error paths.
+      data: an already parsed YAML mapping (e.g. from a campaign row).
 
     Raises ValueError naming the field for unknown keys, wrong types or
     unreadable files. Range checks are the caller's (after loading).
@@ -127,23 +140,26 @@ def load_typed(schema, *, filename: str | pathlib.Path | None = None,
         path = pathlib.Path(filename)
         if not path.is_file():
             raise ValueError(f"scenario file {str(path)!r} does not exist")
-        data = _parse(path.read_text(), str(path))
+        text = _parse(path.read_text(), str(path))
         if child_name is not None:
-            if not isinstance(data, dict) or child_name not in data:
+            if not isinstance(text, dict) or child_name not in text:
                 raise ValueError(
                     f"{path}: no scenario named {child_name!r}")
-            data = data[child_name]
-        layers.append((data, str(path)))
+            text = text[child_name]
+        layers.append((text, str(path)))
+    if data is not None:
+        layers.append((data, root))
     if overrides:
         layers.append((_parse(overrides, "--scenario_text"),
                        "--scenario_text"))
-    for data, where in layers:
+    for layer, where in layers:
         try:
-            check_keys(schema, data, root)
+            check_keys(schema, layer, root)
         except ValueError as e:
-            raise ValueError(f"{where}: {e}") from None
+            raise ValueError(e if where == root else f"{where}: {e}") \
+                from None
         try:
-            result = yaml_load_typed(schema=schema, data=yaml.safe_dump(data),
+            result = yaml_load_typed(schema=schema, data=yaml.safe_dump(layer),
                                      defaults=result)
         except (RuntimeError, TypeError, ValueError,
                 NotImplementedError) as e:
