@@ -54,7 +54,12 @@ def test_shortened_full_mission_succeeds(full_run, tmp_path):
     write_mission_outputs(full_run, tmp_path)
     assert len(list((tmp_path / "frames").glob("*.png"))) == n_frames
     assert rep["summary"]["retrieved"] == 1 and rep["summary"]["sorties"] == 2
-    json.loads((tmp_path / "mission.json").read_text())
+    written = json.loads((tmp_path / "mission.json").read_text())
+    # Every parameter that flew: the supervisor the diagram holds.
+    sup = full_run.diagram.GetSubsystemByName("supervisor").params
+    assert written["resolved"]["supervisor"]["touchdown_thrust"] == \
+        sup.touchdown_thrust == pytest.approx(0.7 * 1.8 * 9.81 / 2.0)
+    assert written["resolved"]["supervisor"]["arrive_dwell"] == 0.5
     svg = (tmp_path / "diagram.svg").read_text()
     for name in ("supervisor", "capsules", "controller_selector",
                  "landing_controller", "flight_controller", "capsule_vision"):

@@ -609,16 +609,16 @@ def simulate_mission_guarded(scenario, *, parameters=None, variant=None,
     from drake_quad.mission.diagram import (
         MakeMissionDiagram, SetMissionInitialState)
     from drake_quad.mission.modes import TERMINAL_MODES, Mode
+    from drake_quad.mission.resolve import resolve_mission
     from drake_quad.mission.run import MissionRun
-    from drake_quad.mission.scenario import validate
-    validate(scenario)
+    resolved = resolve_mission(scenario)
     wall = time.perf_counter()
-    diagram = MakeMissionDiagram(scenario,
+    diagram = MakeMissionDiagram(resolved,
                                  **mission_variant(**(variant or {})))
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
-    SetMissionInitialState(diagram, context, scenario)
+    SetMissionInitialState(diagram, context, resolved)
     wind = diagram.GetSubsystemByName("wind") \
         if diagram.HasSubsystemNamed("wind") else None
     if getattr(wind, "dryden", None) is not None:
@@ -659,7 +659,8 @@ def simulate_mission_guarded(scenario, *, parameters=None, variant=None,
         if name.startswith("logger_"):
             log = sys_.FindLog(context)
             logs[name] = (log.sample_times().copy(), log.data().T.copy())
-    run = MissionRun(scenario=scenario, diagram=diagram, context=context,
+    run = MissionRun(scenario=scenario, resolved=resolved, diagram=diagram,
+                     context=context,
                      logs=logs, final_time=context.get_time(),
                      wall_time=time.perf_counter() - wall, frames=[],
                      meshcat_html=None)

@@ -37,6 +37,7 @@ from drake_quad.mission.supervisor import Supervisor
 from drake_quad.plants import (
     PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise, SinusoidalWind)
 from drake_quad.plants.imu import Accelerometer
+from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.state import STATE_NAMES, QuadrotorState
 from drake_quad.vision.camera import AddEyeInHandCamera
 from drake_quad.vision.capsule_vision import CapsuleVision
@@ -84,7 +85,6 @@ class ControllerSelector(LeafSystem):
 
     def __init__(self, *, params=None):
         super().__init__()
-        from drake_quad.plants.parameters import QuadrotorParams
         params = QuadrotorParams() if params is None else params
         # Yaw moment per unit of rotor thrust difference (U4 = km/kf x ...).
         self._kf_over_km = params.k_f / params.k_m
@@ -114,7 +114,7 @@ class ControllerSelector(LeafSystem):
             output.SetFromVector(np.zeros(4))
 
 
-def MakeMissionDiagram(config: ResolvedMission | MissionScenario | None = None,
+def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
                        *, meshcat=None, wind_factory=None, mixer_factory=None,
                        vision_factory=None) -> Diagram:
     """The mission diagram of a resolved configuration (a
@@ -136,7 +136,7 @@ def MakeMissionDiagram(config: ResolvedMission | MissionScenario | None = None,
     mixer_factory = RotorMixer if mixer_factory is None else mixer_factory
     vision_factory = (CapsuleVision.AddToBuilder if vision_factory is None
                       else vision_factory)
-    r = as_resolved(config)
+    r = as_resolved(mission)
     config = r.plant
     ctrl = r.controllers
     period = ctrl.period
@@ -334,22 +334,23 @@ __all__ = ["ControllerSelector", "LOGGERS", "MakeMissionDiagram",
            "SetMissionInitialState", "as_resolved", "mission_plan"]
 
 
-def as_resolved(config: ResolvedMission | MissionScenario | None
+def as_resolved(mission: ResolvedMission | MissionScenario | None
                 ) -> ResolvedMission:
-    """``config`` itself when resolved, else ``resolve_mission(config)``."""
-    if isinstance(config, ResolvedMission):
-        return config
-    return resolve_mission(config)
+    """``mission`` itself when resolved, else ``resolve_mission(mission)``."""
+    if isinstance(mission, ResolvedMission):
+        return mission
+    return resolve_mission(mission)
 
 
 def SetMissionInitialState(diagram: Diagram, context,
-                           config: ResolvedMission | MissionScenario) -> None:
+                           mission: ResolvedMission | MissionScenario
+                           ) -> None:
     """Seeds the noise (``run.seed``) and puts the vehicle at rest on
     its skids at the base, with the landing ADRC's ESO estimating that state
     and the hover disturbance f_z = -g (z'' = f + b0 U): the ESO then starts
     consistent with the plant when the supervisor first switches it in."""
     from pydrake.common import RandomGenerator
-    r = as_resolved(config)
+    r = as_resolved(mission)
     diagram.SetRandomContext(context, RandomGenerator(r.run.seed))
     plant = diagram.GetSubsystemByName("plant")
     x0 = QuadrotorState(np.zeros(12))
