@@ -26,6 +26,7 @@ the capsules.
 
 from __future__ import annotations
 
+import copy
 import dataclasses as dc
 import math
 
@@ -39,7 +40,8 @@ from drake_quad.control.gains import (ArmPdGains, BacksteppingGains,
                                       landing_controller_gains)
 from drake_quad.mission.capsule import CapsuleWorld
 from drake_quad.mission.planning import plan_order
-from drake_quad.mission.scenario import (MissionScenario, SupervisorSection,
+from drake_quad.mission.scenario import (FaultSection, MissionScenario,
+                                         SupervisorSection,
                                          supervisor_overrides, validate)
 from drake_quad.mission.supervisor import MissionPlan, SupervisorParams
 from drake_quad.plants import NoiseParams, PlantConfig, WindParams
@@ -139,6 +141,9 @@ class ResolvedMission:
     noise: NoiseParams | None
     # The accelerometer; None when the landing controller reads none.
     imu: ImuParams | None
+    # The scenario's fault injection, as written (a copy; the descent
+    # offset is also in ``supervisor``, the ground capsules in ``capsules``).
+    faults: FaultSection
     run: RunSettings
 
 
@@ -260,6 +265,7 @@ def resolve_mission(scenario: MissionScenario | None = None,
         noise=None if s.noise is None else s.noise.params("mission.noise"),
         imu=(None if landing.altitude_imu is None
              else s.imu.params(period, "mission.imu")),
+        faults=copy.deepcopy(s.faults),
         run=RunSettings(seed=s.seed, duration=s.duration,
                         log_period=s.log_period,
                         meshcat_period=s.meshcat_period,

@@ -24,11 +24,9 @@ from pydrake.systems.framework import EventStatus
 
 from drake_quad.analysis.guard import SimulationGuard
 from drake_quad.analysis.metrics import json_safe
-from drake_quad.mission.capsule import CapsuleStatus
 from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState)
-from drake_quad.mission.modes import (
-    CONTROLLER_OF_MODE, ControllerMode, Mode, TERMINAL_MODES)
+from drake_quad.mission.modes import Mode, TERMINAL_MODES
 from drake_quad.mission.resolve import (
     ResolvedMission, resolve_mission, resolved_as_dict, simulator_config)
 from drake_quad.mission.scenario import MissionScenario
