@@ -7,8 +7,9 @@ import math
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_quad.scenario import (
-    Scenario, diagrams_dir, list_scenarios, load_scenario, load_typed,
+from drake_quad.scenario import load_typed
+from drake_quad.experiments import (
+    Scenario, diagrams_dir, list_scenarios, load_scenario,
     noise_params, plant_config, reference_values, wind_params)
 
 EXPECTED = {"backstepping_plant_a", "backstepping_plant_b", "capsule_drop",
@@ -73,7 +74,7 @@ def test_wrong_types_and_ranges_name_the_field():
                                     "{p1: 1, p2: 1, p3: 5}}}")
     with pytest.raises(ValueError, match=r"scenario\.wind needs"):
         load_scenario(scenario_text="{plant: {model: A}, wind: {}}")
-    with pytest.raises(ValueError, match=r"scenario\.noise\.sigma key"):
+    with pytest.raises(ValueError, match=r"scenario\.noise\.sigma\.height: unknown name"):
         load_scenario(scenario_text="{noise: {sigma: {height: 1}}}")
     with pytest.raises(ValueError, match=r"scenario\.payload\.drop_time"):
         load_scenario(scenario_text="{plant: {model: A}, "

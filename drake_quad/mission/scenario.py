@@ -9,13 +9,17 @@ then retrieve it with the camera in the loop and bring it back.
 """
 
 import dataclasses as dc
-import math
 import pathlib
 import typing
 
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_quad.control.gains import LANDING_CONTROLLERS
+from drake_quad.mission.supervisor import SupervisorParams
+from drake_quad.scenario.checks import (check_choice, check_int,
+                                        check_range, check_xy)
 from drake_quad.scenario.loading import load_typed
+from drake_quad.scenario.sections import ImuSection, NoiseSection, WindSection
 
 
 def _fixed_step_rk2_10ms():
@@ -29,35 +33,37 @@ def _fixed_step_rk2_10ms():
                            accuracy=1e-4)
 
 
-@dc.dataclass(kw_only=True)
-class WindSection:
-    """Eq 3.26 on the six velocity rows (Section 6.4.2 values)."""
-    # [m/s^2 or rad/s^2] constant part alpha, one per (phi, theta, psi, z, x, y).
-    alpha: list[float] = dc.field(default_factory=lambda: [0.1] * 6)
-    # [m/s^2 or rad/s^2] sinusoid amplitude beta.
-    beta: list[float] = dc.field(default_factory=lambda: [0.25] * 6)
-    # [rad/s] frequency n.
-    frequency: float = 2.0
+def _optional_field(f: dc.Field, hint):
+    if typing.get_origin(hint) is tuple or hint is tuple:
+        hint = list[float]
+    return (f.name, typing.Optional[hint], dc.field(default=None))
 
 
-@dc.dataclass(kw_only=True)
-class NoiseSection:
-    """Gaussian measurement noise per state (Table 6.1: sigma_z = 0.14 m)."""
-    # [state units] sigma per state x1..x12.
-    sigma: list[float] = dc.field(
-        default_factory=lambda: [0.0] * 6 + [0.14] + [0.0] * 5)
-    # [s] sample-and-hold period of the noise.
-    sampling_interval: float = 0.01
+# Set in the scenario's ``faults`` section, not here.
+_NOT_IN_SUPERVISOR_SECTION = ("descent_offset",)
+
+#: The scenario's ``supervisor`` section: every field of
+#: :class:`drake_quad.mission.supervisor.SupervisorParams` (guards, dwell
+#: times, timeouts; units and meaning there), each optional. A field left
+#: null takes the value :func:`drake_quad.mission.resolve.resolve_mission`
+#: gives it (SupervisorParams' default, or the value the mission derives
+#: from the plant, the scenario and the landing controller); a field set
+#: here wins over both. Generated from SupervisorParams, so the two never
+#: drift apart.
+SupervisorSection = dc.make_dataclass(
+    "SupervisorSection",
+    [_optional_field(f, typing.get_type_hints(SupervisorParams)[f.name])
+     for f in dc.fields(SupervisorParams)
+     if f.name not in _NOT_IN_SUPERVISOR_SECTION],
+    kw_only=True, namespace={"__module__": __name__})
+SupervisorSection.__doc__ = (
+    "Optional overrides of SupervisorParams fields (null: resolved).")
 
 
-@dc.dataclass(kw_only=True)
-class ImuSection:
-    """The IMU accelerometer (drake_quad.plants.imu), read by the
-    ``imu_aided`` landing controller; world frame x, y, z."""
-    # [m/s^2] white-noise sigma per sample, per axis.
-    sigma: list[float] = dc.field(default_factory=lambda: [0.1, 0.1, 0.1])
-    # [m/s^2] constant bias per axis.
-    bias: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+def supervisor_overrides(section) -> dict:
+    """The fields the scenario's supervisor section sets (not null)."""
+    return {f.name: getattr(section, f.name) for f in dc.fields(section)
+            if getattr(section, f.name) is not None}
 
 
 @dc.dataclass(kw_only=True)
@@ -127,8 +133,10 @@ class MissionScenario:
     # (roll/pitch PD at 10 rad/s + x/y ESOs) or "thesis" (Table 6.3, PD
     # position loop).
     landing_controller: str = "imu_aided"
-    # Overrides of SupervisorParams fields (guards, dwell times, timeouts).
-    supervisor: dict[str, float] = dc.field(default_factory=dict)
+    # Guards, dwell times, timeouts (SupervisorParams fields); null fields
+    # are resolved (drake_quad.mission.resolve).
+    supervisor: SupervisorSection = dc.field(
+        default_factory=SupervisorSection)
     # Wind of Eq 3.26; null: none.
     wind: typing.Optional[WindSection] = dc.field(default_factory=WindSection)
     # Sensor noise; null: none.
@@ -143,28 +151,12 @@ class MissionScenario:
     save_frames: bool = True
 
 
-def _range(path, value, lo, hi, *, lo_open=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-            not math.isfinite(value) or value > hi or \
-            (value <= lo if lo_open else value < lo):
-        left = "(" if lo_open else "["
-        raise ValueError(f"{path} = {value!r}; allowed range {left}{lo}, {hi}]")
-
-
-def _xy(path, v):
-    if not isinstance(v, (list, tuple)) or len(v) != 2:
-        raise ValueError(f"{path} = {v!r}; must be [x, y] in metres")
-    for i, c in enumerate(v):
-        _range(f"{path}[{i}]", c, -1000.0, 1000.0)
-
-
 def validate(s: MissionScenario) -> None:
     """Raises ValueError naming the first bad field (path from ``mission``)."""
-    from drake_quad.mission.supervisor import SupervisorParams
-    _range("mission.seed", s.seed, 0, 2**31 - 1)
-    _range("mission.duration", s.duration, 0.0, 1e5, lo_open=True)
-    _range("mission.log_period", s.log_period, 1e-3, 1.0)
-    _xy("mission.base", s.base)
+    check_int("mission.seed", s.seed, 0, 2**31 - 1)
+    check_range("mission.duration", s.duration, 0.0, 1e5, lo_open=True)
+    check_range("mission.log_period", s.log_period, 1e-3, 1.0)
+    check_xy("mission.base", s.base)
     if not s.survey_points:
         raise ValueError("mission.survey_points is empty; need at least one "
                          "[x, y]")
@@ -172,106 +164,55 @@ def validate(s: MissionScenario) -> None:
         raise ValueError(f"mission.survey_points has {len(s.survey_points)} "
                          "points; allowed: at most 16")
     for i, p in enumerate(s.survey_points):
-        _xy(f"mission.survey_points[{i}]", p)
-    if s.order not in ("auto", "exact", "nearest", "given"):
-        raise ValueError(f"mission.order = {s.order!r}; allowed: auto, exact,"
-                         " nearest, given")
+        check_xy(f"mission.survey_points[{i}]", p)
+    check_choice("mission.order", s.order,
+                 ("auto", "exact", "nearest", "given"))
     if s.order == "exact" and len(s.survey_points) > 10:
         raise ValueError("mission.order = 'exact' allows at most 10 points")
     if not (s.deploy or s.retrieve):
         raise ValueError("mission.deploy and mission.retrieve are both false;"
                          " allowed: at least one true")
-    _range("mission.cruise_altitude", s.cruise_altitude, 1.0, 9.0)
-    _range("mission.release_height", s.release_height, 0.5, 9.0)
-    _range("mission.required_impact_energy", s.required_impact_energy, 0.0,
+    check_range("mission.cruise_altitude", s.cruise_altitude, 1.0, 9.0)
+    check_range("mission.release_height", s.release_height, 0.5, 9.0)
+    check_range("mission.required_impact_energy", s.required_impact_energy, 0.0,
            1e4)
-    _xy("mission.position_error", s.position_error)
-    _range("mission.cruise_speed", s.cruise_speed, 0.1, 10.0)
-    _range("mission.climb_speed", s.climb_speed, 0.1, 5.0)
-    _range("mission.controller_rate", s.controller_rate, 20.0, 5000.0)
-    _range("mission.camera_rate", s.camera_rate, 0.5, 60.0)
-    _range("mission.capsule_rate", s.capsule_rate, 10.0, 2000.0)
-    _range("mission.landing_beta", s.landing_beta, 0.05, 20.0,
+    check_xy("mission.position_error", s.position_error)
+    check_range("mission.cruise_speed", s.cruise_speed, 0.1, 10.0)
+    check_range("mission.climb_speed", s.climb_speed, 0.1, 5.0)
+    check_range("mission.controller_rate", s.controller_rate, 20.0, 5000.0)
+    check_range("mission.camera_rate", s.camera_rate, 0.5, 60.0)
+    check_range("mission.capsule_rate", s.capsule_rate, 10.0, 2000.0)
+    check_range("mission.landing_beta", s.landing_beta, 0.05, 20.0,
            lo_open=True)
-    _range("mission.landing_c", s.landing_c, 0.0, 50.0)
-    _range("mission.landing_final_height", s.landing_final_height, 0.0, 0.25,
+    check_range("mission.landing_c", s.landing_c, 0.0, 50.0)
+    check_range("mission.landing_final_height", s.landing_final_height, 0.0, 0.25,
            lo_open=True)
-    from drake_quad.control.gains import LANDING_CONTROLLERS
-    if s.landing_controller not in LANDING_CONTROLLERS:
-        raise ValueError(f"mission.landing_controller = "
-                         f"{s.landing_controller!r}; allowed: "
-                         f"{', '.join(LANDING_CONTROLLERS)}")
+    check_choice("mission.landing_controller", s.landing_controller,
+                 LANDING_CONTROLLERS)
     if s.wind is not None:
-        for name in ("alpha", "beta"):
-            v = getattr(s.wind, name)
-            if len(v) != 6:
-                raise ValueError(f"mission.wind.{name} has {len(v)} entries; "
-                                 "need 6 (phi, theta, psi, z, x, y)")
-            for i, a in enumerate(v):
-                _range(f"mission.wind.{name}[{i}]", a, -10.0, 10.0)
-        _range("mission.wind.frequency", s.wind.frequency, 0.0, 100.0)
+        s.wind.check("mission.wind")
     if s.noise is not None:
-        if len(s.noise.sigma) != 12:
-            raise ValueError(f"mission.noise.sigma has {len(s.noise.sigma)} "
-                             "entries; need 12 (one per state)")
-        for i, a in enumerate(s.noise.sigma):
-            _range(f"mission.noise.sigma[{i}]", a, 0.0, 10.0)
-        _range("mission.noise.sampling_interval", s.noise.sampling_interval,
-               1e-4, 1.0)
-    for name, lo in (("sigma", 0.0), ("bias", -5.0)):
-        v = getattr(s.imu, name)
-        if len(v) != 3:
-            raise ValueError(f"mission.imu.{name} has {len(v)} entries; "
-                             "need 3 (x, y, z)")
-        for i, a in enumerate(v):
-            _range(f"mission.imu.{name}[{i}]", a, lo, 5.0 if lo < 0 else 10.0)
-    _xy("mission.faults.descent_offset", s.faults.descent_offset)
+        s.noise.check("mission.noise")
+    s.imu.check("mission.imu")
+    check_xy("mission.faults.descent_offset", s.faults.descent_offset)
     for i, p in enumerate(s.faults.ground_capsules):
-        _xy(f"mission.faults.ground_capsules[{i}]", p)
+        check_xy(f"mission.faults.ground_capsules[{i}]", p)
     if s.faults.ground_capsules and s.deploy:
         raise ValueError("mission.faults.ground_capsules needs deploy: false "
                          "(capsules either start carried or on the ground)")
     if not s.deploy and len(s.faults.ground_capsules) > len(s.survey_points):
         raise ValueError("mission.faults.ground_capsules has more entries "
                          "than mission.survey_points")
-    _range("mission.meshcat_period", s.meshcat_period, 0.0, 10.0)
-    fields = {f.name for f in dc.fields(SupervisorParams)}
-    for k, v in s.supervisor.items():
-        if k not in fields:
-            raise ValueError(f"mission.supervisor.{k}: unknown field; known "
-                             f"fields: {', '.join(sorted(fields))}")
-    try:
-        supervisor_params(s)
-    except ValueError as e:
-        raise ValueError(f"mission.supervisor: {e}") from None
-
-
-def supervisor_params(s: MissionScenario):
-    from drake_quad.mission.supervisor import SupervisorParams
-    kw = dict(cruise_speed=s.cruise_speed, climb_speed=s.climb_speed,
-              landing_beta=s.landing_beta, landing_c=s.landing_c,
-              landing_final_height=s.landing_final_height,
-              descent_offset=tuple(s.faults.descent_offset))
-    from drake_quad.control.gains import landing_controller_gains
-    if landing_controller_gains(s.landing_controller).altitude_imu \
-            is not None:
-        # The flare (a thrust ceiling from 0.25 m) was there to stop the
-        # position-only landing ADRC bouncing in ground effect; the
-        # accelerometer-aided one lands softly without it, and a ceiling
-        # from 0.25 m would only cut its lateral authority and drop it
-        # (touchdown P50 0.33 m/s with it, light Dryden). It keeps the
-        # ceiling as a spool-down once the skids are on the ground (see
-        # SupervisorParams.flare_max_speed).
-        kw["flare_altitude"] = 0.18
-        kw["flare_max_speed"] = 0.15
-        # Over 2 s, not 1: the trigger reads the IMU-aided z^ (error std
-        # about 2.5 cm), and a start 6 cm up with a 1 s ramp hit the ground
-        # at 0.32-0.33 m/s (the three fastest of 200 missions; 0.11-0.24
-        # m/s with 2 s).
-        kw["flare_time"] = 2.0
-    for k, v in s.supervisor.items():
-        kw[k] = int(v) if k in ("search_points", "max_retries") else v
-    return SupervisorParams(**kw)
+    check_range("mission.meshcat_period", s.meshcat_period, 0.0, 10.0)
+    for name, value in supervisor_overrides(s.supervisor).items():
+        path = f"mission.supervisor.{name}"
+        if name in ("search_points", "max_retries"):
+            check_int(path, value, 0, 32)
+        elif isinstance(value, list):
+            for i, v in enumerate(value):
+                check_range(f"{path}[{i}]", v, -1e4, 1e4)
+        else:
+            check_range(path, value, 0.0, 1e4)
 
 
 def load_mission(filename: str | pathlib.Path | None = None, *,
@@ -286,9 +227,9 @@ def load_mission(filename: str | pathlib.Path | None = None, *,
     return s
 
 
-__all__ = ["FaultSection", "ImuSection", "MissionScenario", "NoiseSection", "WindSection",
-           "short_scenario",
-           "load_mission", "supervisor_params", "validate"]
+__all__ = ["FaultSection", "ImuSection", "MissionScenario", "NoiseSection",
+           "SupervisorSection", "WindSection", "load_mission",
+           "short_scenario", "supervisor_overrides", "validate"]
 
 
 def short_scenario(**changes) -> MissionScenario:
@@ -301,7 +242,7 @@ def short_scenario(**changes) -> MissionScenario:
         release_height=2.0, required_impact_energy=2.0,
         position_error=[0.4, -0.3], landing_beta=1.5, meshcat_period=0.0,
         save_frames=False,
-        supervisor=dict(arrive_dwell=0.5, hover_dwell=1.0, ground_dwell=0.5,
-                        release_dwell=0.5, camera_timeout=1.5,
-                        search_look_dwell=0.5))
+        supervisor=SupervisorSection(
+            arrive_dwell=0.5, hover_dwell=1.0, ground_dwell=0.5,
+            release_dwell=0.5, camera_timeout=1.5, search_look_dwell=0.5))
     return dc.replace(base, **changes)
