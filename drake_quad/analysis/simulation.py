@@ -27,12 +27,14 @@ class RunResult:
     fault_time: float | None = None
 
 
-def run_scenario(scenario: sc.Scenario, *, controller_factory=None
-                 ) -> RunResult:
+def run_scenario(scenario: sc.Scenario, *, controller_factory=None,
+                 initial_disturbance=None) -> RunResult:
     """Simulates ``scenario`` for ``scenario.duration``.
 
     The random context is seeded with ``scenario.random_seed`` first (it
     re-draws random state), then the plant's initial state is set.
+    ``initial_disturbance``: the ESO's starting total-disturbance estimate
+    (roll, pitch, yaw, altitude); None starts it at zero (told nothing).
     """
     from drake_quad.control.diagrams import MakeClosedLoopDiagram
     diagram = MakeClosedLoopDiagram(scenario,
@@ -48,7 +50,7 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None
     controller = diagram.GetSubsystemByName("controller")
     init = getattr(controller, "SetInitialEstimate", None)
     if init is not None:  # ESOs start at the initial state
-        init(context, x0)
+        init(context, x0, initial_disturbance)
     simulator.Initialize()
     plant_context = plant.GetMyContextFromRoot(context)
     guard = SimulationGuard(
