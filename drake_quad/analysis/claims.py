@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from drake_quad.analysis.landing_study import (
-    landing_numbers, profile_peak_rate, run_variant)
+from drake_quad.analysis import mission_views as mv
+from drake_quad.analysis.landing_study import profile_peak_rate, run_variant
 
 AGREE, DISAGREE, PARTLY = "agree", "disagree", "partly"
 
@@ -339,7 +339,83 @@ def attitude_claims(quick: bool) -> list[Claim]:
     return out
 
 
+# -- Section 5.1 / Chapter 7: controller switches after the dwell ------------
+
+def switch_claim(quick: bool) -> Claim:
+    """Section 5.1's dwell-time claim, from the short mission's log."""
+    from drake_quad.plants.quadrotor import PlantConfig
+    run = mv.mission_run(quick)
+    sw = mv.controller_switches(run)
+    if not sw:
+        return Claim("5.1 (dwell time), Chapter 7", "switching between the "
+                     "controllers is slow enough for transients to die out",
+                     "no controller switch in this run",
+                     "agree if there is a switch to measure",
+                     PARTLY)
+    # The heaviest the vehicle flies (Plant B with the capsule): the scale.
+    cfg = PlantConfig(model="B")
+    mg = cfg.mass(True) * cfg.quad.gravity
+    step = max(s["step_U1"] for s in sw) / mg
+    dwell = min(s["dwell"] for s in sw)
+    growth = max(s["error_growth"] for s in sw)
+    settled = max(s["error_end"] for s in sw)
+    ok = step < 0.1 and dwell >= 1.0 and settled < 0.05
+    return Claim(
+        "5.1 (dwell time), Chapter 7",
+        "the controllers switch once per mode and slowly enough for the "
+        "transients to die out after each switch",
+        f"{len(sw)} switches (flight <-> landing ADRC) in the short mission "
+        f"({run.final_time:.0f} s): max U1 step (0.2 s means) {_f(step)} m g,"
+        f" min dwell {_f(dwell)} s, max growth of |p_xy - p_ref| after a switch "
+        f"{_f(growth)} m, max |p_xy - p_ref| over each dwell's last 0.5 s "
+        f"{_f(settled)} m",
+        "agree if every U1 step < 0.1 m g, every dwell >= 1 s and |p - "
+        "p_ref| < 0.05 m by the end of each dwell; partly if only the first "
+        "two",
+        _v(ok, step < 0.1 and dwell >= 1.0))
+
+
+# -- Section 6.5 / Chapter 7: the optimised trajectory under a disturbance ----
+
+def trajectory_claim(quick: bool) -> Claim:
+    """Chapter 7: trajectory optimisation "is not properly posed for
+    handling disturbances": the altitude trajectory of Section 6.5 played
+    open loop into a plant 5 % heavier than planned (an unmodelled constant
+    disturbance), against the time-varying LQR around it."""
+    from drake_quad.planning.collocation import solve_trajectory
+    from drake_quad.planning.scenario import load_scenario, to_problem
+    from drake_quad.planning.tracking import simulate_tracking
+    from drake_quad.plants.parameters import QuadrotorParams
+    from drake_quad.plants.quadrotor import PlantConfig
+    from drake_quad.scenario import diagrams_dir
+    s = load_scenario(diagrams_dir() / "trajopt_altitude.yaml",
+                      "{num_segments: 20}" if quick else None)
+    r = solve_trajectory(to_problem(s), solver=s.solver,
+                         initial_guess=s.initial_guess)
+    q = QuadrotorParams()
+    res = {}
+    for mf in (1.0, 1.05):
+        cfg = PlantConfig(model="A", ground_contact=False,
+                          quad=dataclasses.replace(q, mass=q.mass * mf))
+        for mode in ("open_loop", "lqr"):
+            res[mf, mode] = simulate_tracking(r, mode=mode,
+                                              config=cfg)["final_error"]
+    ol, lqr = res[1.05, "open_loop"], res[1.05, "lqr"]
+    return Claim(
+        "6.5 / Chapter 7",
+        "the optimised trajectory is time- and control-optimal but not posed "
+        "for disturbances",
+        f"altitude trajectory (T = {_f(r.final_time)} s to 5 m) open loop: "
+        f"final error {_f(res[1.0, 'open_loop'])} m on the planned plant, "
+        f"{_f(ol)} m with 5 % more mass; time-varying LQR around it: "
+        f"{_f(lqr)} m",
+        "agree if the open-loop error under the disturbance is > 0.1 m "
+        "(2 % of the climb) while the nominal one is < 1e-3 m",
+        _v(ol > 0.1 and res[1.0, "open_loop"] < 1e-3))
+
+
 def all_claims(quick: bool) -> list[Claim]:
     """Every claim row of this module, in report order."""
     return ([claim_wind_tracking()] + landing_claims(quick)
-            + pickup_claims(quick) + attitude_claims(quick))
+            + pickup_claims(quick) + attitude_claims(quick)
+            + [switch_claim(quick), trajectory_claim(quick)])

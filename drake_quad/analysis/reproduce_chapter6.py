@@ -14,6 +14,9 @@ import pathlib
 
 import numpy as np
 
+from drake_quad.analysis.claims import (
+    AGREE, DISAGREE, NO_BOUNCE, PARTLY, SOFT_TOUCHDOWN)
+from drake_quad.analysis.landing_study import landing_numbers
 from drake_quad.analysis.logging import SimulationLog
 from drake_quad.analysis.metrics import closed_loop_metrics, rms
 from drake_quad.scenario import (
@@ -103,7 +106,12 @@ def scenario_checks(name: str, scenario, log: SimulationLog,
         zt = log.channel("state", "z")
         sig = scenario.noise.sigma.get("z", 0.0)
         ztrack = zt - log.reference_value("z")
+        n = landing_numbers(log, plant_config(scenario).quad.skid_height)
         checks["*"] = (
+            f"touchdown at {_num(n.touchdown_time)} s at "
+            f"{_num(n.touchdown_speed)} m/s (peak descent "
+            f"{_num(n.peak_descent_speed)} m/s), bounce "
+            f"{_num(n.bounce_height)} m above the skids; "
             f"std(z_hat - z) = {_num(float(np.std(zhat - zt)))} m vs sigma = "
             f"{sig} m; rms(z - z_L) = {_num(rms(ztrack))} m; final z = "
             f"{_num(float(zt[-1]))} m (profile end 0.150 m); max G = "
@@ -117,6 +125,84 @@ def scenario_checks(name: str, scenario, log: SimulationLog,
                        f"{_num(a.get('settling_time'))} s (closed form "
                        f"poles: see control.arm_pd)")
     return checks
+
+
+# Tracking thresholds of the verdicts (the claims tests use the same):
+# z and psi within 0.01 m / 0.05 deg, x and y within 2 % of the 5 m step.
+_TRACK_TOL = {"z": 0.01, "x": 0.1, "y": 0.1, "psi": math.radians(0.05)}
+
+
+def _final_error(log, c) -> float:
+    return float(log.reference_value(c)[-1] - log.channel("state", c)[-1])
+
+
+def scenario_verdicts(name: str, scenario, log: SimulationLog,
+                      metrics: dict) -> dict[str, tuple[str, str]]:
+    """(verdict, threshold) by figure kind ('*' for every figure), the
+    verdict being 'agree', 'disagree' or 'partly'."""
+
+    def v(ok, partly=False):
+        return AGREE if ok else (PARTLY if partly else DISAGREE)
+    if not np.all(np.isfinite(log["state"])):
+        return {"*": (DISAGREE, "agree if the run stays finite")}
+    t = log.t
+    late = t >= t[-1] - 1.0
+    e = {c: abs(_final_error(log, c)) for c in _TRACK_TOL}
+    tracks = all(e[c] < _TRACK_TOL[c] for c in _TRACK_TOL)
+    track_rule = ("agree if the final |error| is below z 0.01 m, x/y 0.1 m "
+                  "(2 %), psi 0.05 deg")
+    out = {"*": (v(tracks, all(x < 0.2 for x in e.values())),
+                 track_rule + "; partly if all below 0.2")}
+    z_err = log.channel("state", "z") - log.reference_value("z")
+    if name == "backstepping_plant_b":
+        out["*"] = (v(all(x < 0.2 for x in e.values())),
+                    "agree if every final |error| < 0.2 (m, rad)")
+    if name == "capsule_drop":
+        from drake_quad.control.diagrams import controller_gains
+        cfg, g = plant_config(scenario), controller_gains(scenario)
+        excess = cfg.quad.gravity * (cfg.mass(True) / cfg.mass(False) - 1.0)
+        predicted = excess / (g.p7 * g.p8 + 1.0)
+        off = float(np.mean(z_err[late]))
+        rel = abs(off / predicted - 1.0)
+        out["*"] = (v(rel <= 0.15 and off > 0.05, off > 0.05),
+                    "agree if the offset is > 0.05 m and within 15 % of the "
+                    "closed form; partly if only > 0.05 m")
+    if name == "capsule_pickup":
+        z1 = float(log.channel("state", "z")[int(np.searchsorted(t, 1.0))])
+        out["*"] = (v(z1 > 1.0 and abs(z_err[-1]) < 0.2, z1 > 1.0),
+                    "agree if z(1 s) > 1 m and the final |z error| < 0.2 m")
+    if log.has("total_disturbance"):
+        d = metrics["disturbance"]
+        ratio = max(d[c]["rms_error"] / max(d[c]["rms_true"], 1e-12)
+                    for c in d)
+        out["disturbance"] = (
+            v(ratio <= 0.2, ratio <= 0.5),
+            "agree if rms(estimate - true) <= 0.2 rms(true) on every "
+            "channel (over the last 1 s); partly if <= 0.5")
+        if name == "adrc_plant_a":
+            Fz = log.channel("total_disturbance", "z")
+            ok = abs(float(np.mean(Fz[late])) + 9.81) < 0.1
+            out["disturbance"] = (
+                v(ok and ratio <= 0.2, ok),
+                "agree if the late altitude estimate is within 0.1 m/s^2 of "
+                "-g and every channel's rms error <= 0.2 rms(true); partly "
+                "if only the first (the yaw estimate is not zero with Table "
+                "6.1's Ixx != Iyy)")
+    if name == "adrc_landing":
+        n = landing_numbers(log, plant_config(scenario).quad.skid_height)
+        soft = (n.touchdown_speed <= SOFT_TOUCHDOWN
+                and n.bounce_height <= NO_BOUNCE)
+        out["*"] = (v(soft), f"agree if touchdown <= {SOFT_TOUCHDOWN} m/s "
+                    f"and bounce <= {NO_BOUNCE} m (see the landing claims "
+                    f"for why it fails and the landing that agrees)")
+        out.pop("disturbance", None)
+    if name == "arm_pd" and log.has("arm_state"):
+        q = float(log["arm_state"][-1, 0])
+        ref = scenario.arm.reference
+        out["*"] = (v(abs(q - ref) <= 0.02 * ref),
+                    "agree if the final extension is within 2 % of the "
+                    "reference")
+    return out
 
 
 def _a5(scenario) -> float:
@@ -147,13 +233,16 @@ def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
             for fig in scenario.figures:
                 entries.append({"figure": f"Fig {fig.number}", "file": "",
                                 "claim": CLAIMS.get(name, ""),
-                                "check": f"run failed: {e}"})
+                                "check": f"run failed: {e}",
+                                "verdict": "disagree",
+                                "threshold": "agree if the run completes"})
             continue
         log = result.log
         if scenario.arm is not None:
             log.meta["arm_reference"] = scenario.arm.reference
         metrics = closed_loop_metrics(log)
         checks = scenario_checks(name, scenario, log, metrics)
+        verdicts = scenario_verdicts(name, scenario, log, metrics)
         ok = np.all(np.isfinite(log["state"]))
         if ok:
             plot_figures(scenario.figures, log, sub)
@@ -164,6 +253,8 @@ def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
                              .relative_to(out_dir)) if ok else ""),
                 "claim": CLAIMS.get(name, ""),
                 "check": checks.get(fig.kind, checks["*"]),
+                "verdict": verdicts.get(fig.kind, verdicts["*"])[0],
+                "threshold": verdicts.get(fig.kind, verdicts["*"])[1],
                 "scenario": name,
             })
     return entries
