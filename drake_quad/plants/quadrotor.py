@@ -104,6 +104,44 @@ class GroundParams:
                lo=1e-4, hi=10.0)
 
 
+@dataclass(frozen=True)
+class GroundEffectLaw:
+    """One ground-effect law of Section 3.5.3 and its validity range from
+    Table 3.1 (outside it the law is an extrapolation)."""
+    # Thesis equation and source.
+    equation: str
+    source: str
+    # [-] rho of G = 1/(1 - rho (r/(4 z_r))^2); None: QuadrotorParams'
+    # ground_effect_rho (Table 6.1's 8.6).
+    rho: float | None
+    # [m] validity range of z_r (Table 3.1 row 1), or None.
+    z_range: tuple[float, float] | None = None
+    # [-] validity range of z_r / r (Table 3.1 rows 2-3), or None.
+    z_over_r_range: tuple[float, float] | None = None
+
+    def valid(self, z_r: float, r: float) -> bool:
+        """True if z_r [m] is inside the law's Table 3.1 range."""
+        if self.z_range is not None:
+            lo, hi = self.z_range
+            return lo < z_r < hi
+        lo, hi = self.z_over_r_range
+        return lo < z_r / r < hi
+
+
+# Section 3.5.3's laws. Table 3.1 row 3 (Dragon X8, [81], 0.5 < z_r/r < 3)
+# gives a range but the thesis prints no law for it, so none is offered.
+GROUND_EFFECT_LAWS = {
+    # Eq 3.23-3.25 (the default): the quadrotor law of [78].
+    "quadrotor": GroundEffectLaw(
+        equation="Eq 3.23-3.25", source="[78], Table 3.1 row 1",
+        rho=None, z_range=(0.43, 4.0)),
+    # Eq 3.22: Cheeseman and Bennett's single-rotor law, rho = 1.
+    "cheeseman_bennett": GroundEffectLaw(
+        equation="Eq 3.22", source="[79], Table 3.1 row 2", rho=1.0,
+        z_over_r_range=(0.5, 2.0)),
+}
+
+
 @dataclass(frozen=True, kw_only=True)
 class PlantConfig:
     """Which plant, with which parameters."""
@@ -118,11 +156,20 @@ class PlantConfig:
     ground_contact: bool = True
     # Plant B: payload state when the `payload_attached` port is disconnected.
     payload_attached: bool = True
+    # Plant B: the ground-effect law G(z_r) on the thrust (a key of
+    # GROUND_EFFECT_LAWS): "quadrotor" (Eq 3.25) or "cheeseman_bennett"
+    # (Eq 3.22). Both are capped at QuadrotorParams.ground_effect_max.
+    ground_effect_law: str = "quadrotor"
 
     def __post_init__(self):
         if self.model not in ("A", "B"):
             raise ValueError(
                 f"PlantConfig.model = {self.model!r}; allowed values: 'A', 'B'")
+        if self.ground_effect_law not in GROUND_EFFECT_LAWS:
+            raise ValueError(
+                f"PlantConfig.ground_effect_law = "
+                f"{self.ground_effect_law!r}; allowed values: "
+                f"{sorted(GROUND_EFFECT_LAWS)}")
         for name in ("ground_contact", "payload_attached"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(
@@ -150,7 +197,7 @@ class PlantConfig:
         values = dict(
             g=q.gravity, l=q.arm_length, Jr=q.rotor_inertia,
             kt=q.drag_translation, kr=q.drag_rotation,
-            rho=q.ground_effect_rho, r=q.rotor_radius,
+            rho=self.ground_effect_rho(), r=q.rotor_radius,
             G_max=q.ground_effect_max, skid=q.skid_height,
             kf=q.k_f, km=q.k_m, w_max=q.max_rotor_speed,
             mA=q.mass, IxxA=q.Ixx, IyyA=q.Iyy, IzzA=q.Izz,
@@ -162,6 +209,16 @@ class PlantConfig:
             mu_ground=self.ground.friction_coefficient,
             v_stiction=self.ground.stiction_speed)
         return np.array([values[n] for n in _P_NAMES], dtype=float)
+
+    def ground_effect_rho(self) -> float:
+        """[-] rho of the selected ground-effect law (Eq 3.22: 1)."""
+        law = GROUND_EFFECT_LAWS[self.ground_effect_law]
+        return self.quad.ground_effect_rho if law.rho is None else law.rho
+
+    def ground_effect_valid(self, z_r: float) -> bool:
+        """True if z_r [m] is in the selected law's Table 3.1 range."""
+        return GROUND_EFFECT_LAWS[self.ground_effect_law].valid(
+            z_r, self.quad.rotor_radius)
 
     def mass(self, payload_attached: bool | None = None) -> float:
         """[kg] Mass the plant flies with."""
@@ -179,7 +236,8 @@ class PlantConfig:
 
 
 def ground_effect(z_r, rho, r, G_max):
-    """Eq 3.25: G = 1 / (1 - rho (r / (4 z_r))^2), z_r the rotor-plane height.
+    """Eq 3.25: G = 1 / (1 - rho (r / (4 z_r))^2), z_r the rotor-plane height
+    (rho = 1: Eq 3.22, Cheeseman and Bennett; see GROUND_EFFECT_LAWS).
 
     Eq 3.25 is singular at z_r = (r/4) sqrt(rho) (0.1397 m for the thesis's
     r, rho) and negative below it; G is capped at ``G_max``, which it reaches
