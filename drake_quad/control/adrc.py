@@ -44,6 +44,8 @@ PD offset F/k1.
 from __future__ import annotations
 
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.linalg
 from pydrake.common.value import AbstractValue
@@ -53,7 +55,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.control.gains import (
     AdrcGains, ImuAltitudeGains, LandingAdrcGains, PositionEsoGains,
-    check_period)
+    check_hurwitz, check_period)
 from drake_quad.control.model import ControllerModel
 from drake_quad.control.position_loop import position_loop
 from drake_quad.control.reference import (
@@ -75,11 +77,13 @@ class EsoLayout:
     """
 
     def __init__(self, *, noise_modified_altitude: bool,
-                 position: bool = False, imu_altitude: bool = False):
+                 position: bool = False, imu_altitude: bool = False,
+                 noise_modified_roll: bool = False):
         if imu_altitude and noise_modified_altitude:
             raise ValueError("the altitude uses either the noise-modified "
                              "ESO or the IMU-aided observer, not both")
         self.noise_modified_altitude = noise_modified_altitude
+        self.noise_modified_roll = bool(noise_modified_roll)
         self.imu_altitude = bool(imu_altitude)
         self.position = bool(position)
         self.channels = ACTUATED + (("x", "y") if position else ())
@@ -87,14 +91,19 @@ class EsoLayout:
         n = 0
         for ch in self.channels:
             self.start[ch] = n
-            n += 4 if (ch == "z" and (noise_modified_altitude
-                                      or imu_altitude)) else 3
+            n += 4 if (self.noise_modified(ch) or (
+                ch == "z" and imu_altitude)) else 3
         self.size = n
+
+    def noise_modified(self, ch) -> bool:
+        """True if ``ch`` runs the noise-modified ESO (Eq 4.76 / 4.81)."""
+        return (ch == "z" and self.noise_modified_altitude) or (
+            ch == "phi" and self.noise_modified_roll)
 
     def value(self, ch):
         """Index of c^ (the estimate of the channel value)."""
         s = self.start[ch]
-        return s + 1 if (ch == "z" and self.noise_modified_altitude) else s
+        return s + 1 if self.noise_modified(ch) else s
 
     def rate(self, ch):
         return self.value(ch) + 1
@@ -110,9 +119,47 @@ class EsoLayout:
         return len(self.channels) + (2 if self.imu_altitude else 0)
 
 
+@dataclass(frozen=True, kw_only=True)
+class NoiseModifiedEsoGains:
+    """Gains p1..p4 of the noise-modified ESO of Eq 4.80/4.81 on the roll
+    channel (Section 4.3.2). The thesis prints no roll set; the defaults
+    are Table 6.4's (its only noise-modified set). The error dynamics have
+    the characteristic polynomial s^4 + p1 s^3 + p2 s^2 + p3 s + p4."""
+    # [1/s] Table 6.4 row 1 (default).
+    p1: float = 32.3993
+    # [1/s^2] Table 6.4 row 2.
+    p2: float = 239.0597
+    # [1/s^3] Table 6.4 row 3.
+    p3: float = 817.1598
+    # [1/s^4] Table 6.4 row 4.
+    p4: float = 2346.6
+
+    def __post_init__(self):
+        check_hurwitz("NoiseModifiedEsoGains", ("p1", "p2", "p3", "p4"),
+                      (self.p1, self.p2, self.p3, self.p4))
+
+    def eso_gains(self) -> tuple[float, float, float, float]:
+        return (self.p1, self.p2, self.p3, self.p4)
+
+
+def _noise_modified_block(A, By, Bv, s: int, k: int, p) -> None:
+    """Eq 4.76 / 4.80-4.81 on (eps0, c^, c^', F^), eps0 = x0 - x0^ with
+    x0 = int y: eps0' = y - c^ - p1 eps0, c^' = c^' + p2 eps0,
+    c^'' = F^ + p3 eps0 + v, F^' = p4 eps0 (Eq 4.81's last row is a typo:
+    x3^ must not feed itself)."""
+    p1, p2, p3, p4 = p
+    A[s:s + 4, s:s + 4] = [[-p1, -1.0, 0.0, 0.0],
+                           [p2, 0.0, 1.0, 0.0],
+                           [p3, 0.0, 0.0, 1.0],
+                           [p4, 0.0, 0.0, 0.0]]
+    By[s, k] = 1.0
+    Bv[s + 2, k] = 1.0
+
+
 def eso_matrices(gains: AdrcGains, landing: LandingAdrcGains | None = None,
                  position: PositionEsoGains | None = None,
-                 imu: ImuAltitudeGains | None = None):
+                 imu: ImuAltitudeGains | None = None,
+                 roll: NoiseModifiedEsoGains | None = None):
     """(A, B_y, B_v, layout) of the ESO bank x^' = A x^ + B_y y + B_v v.
 
     y = measured (phi, theta, psi, z[, x, y]) and, with ``imu``, the
@@ -120,14 +167,16 @@ def eso_matrices(gains: AdrcGains, landing: LandingAdrcGains | None = None,
     virtual controls b0 U of the channels (for x, y: the nominal thrust
     accelerations). Eq 4.66 per channel; Eq 4.76 for the altitude if
     ``landing`` is given (the IMU-aided observer of ImuAltitudeGains if
-    ``imu`` is too); x and y only with ``position``.
+    ``imu`` is too); x and y only with ``position``; the roll channel
+    runs Eq 4.80/4.81 if ``roll`` is given.
     """
     if imu is not None and landing is None:
         raise ValueError("imu (ImuAltitudeGains) needs landing gains: the "
                          "IMU-aided observer replaces the landing ESO")
     layout = EsoLayout(
         noise_modified_altitude=landing is not None and imu is None,
-        position=position is not None, imu_altitude=imu is not None)
+        position=position is not None, imu_altitude=imu is not None,
+        noise_modified_roll=roll is not None)
     n, m = layout.size, len(layout.channels)
     A = np.zeros((n, n))
     By = np.zeros((n, layout.measurement_size()))
@@ -148,14 +197,11 @@ def eso_matrices(gains: AdrcGains, landing: LandingAdrcGains | None = None,
             By[s + 1, ka] = 1.0
             By[s + 3, kd] = wF
         elif ch == "z" and landing is not None:
-            p1, p2, p3, p4 = landing.eso_gains()
             # Eq 4.76 on (eps0, c^, c^', F^), eps0 = x0 - x0^, x0 = int y.
-            A[s:s + 4, s:s + 4] = [[-p1, -1.0, 0.0, 0.0],
-                                   [p2, 0.0, 1.0, 0.0],
-                                   [p3, 0.0, 0.0, 1.0],
-                                   [p4, 0.0, 0.0, 0.0]]
-            By[s, k] = 1.0
-            Bv[s + 2, k] = 1.0
+            _noise_modified_block(A, By, Bv, s, k, landing.eso_gains())
+        elif ch == "phi" and roll is not None:
+            # Eq 4.80/4.81: the same structure on the roll channel.
+            _noise_modified_block(A, By, Bv, s, k, roll.eso_gains())
         else:
             p1, p2, p3 = (position.eso_gains() if ch in ("x", "y")
                           else gains.eso_gains())
@@ -374,6 +420,8 @@ def AdrcController_(T):
         stay) observes the altitude from the 0.14 m-noise measurement and
         the ``acceleration`` input instead of Eq 4.76, b0 = cos(phi)
         cos(theta)/m without G (module doc).
+        ``roll_eso``: NoiseModifiedEsoGains runs the roll channel on the
+        noise-modified ESO of Eq 4.80/4.81 (Section 4.3.2).
         ``period`` None: continuous
         ESO, direct-feedthrough law. ``period`` > 0: the law is sampled and
         held and the ESO advanced by its exact ZOH discretisation (no
@@ -387,6 +435,7 @@ def AdrcController_(T):
                        landing: LandingAdrcGains | None = None,
                        position_eso: PositionEsoGains | None = None,
                        altitude_imu: ImuAltitudeGains | None = None,
+                       roll_eso: NoiseModifiedEsoGains | None = None,
                        use_position_loop: bool = True,
                        period: float | None = 0.001,
                        acceleration_feedforward: bool = True,
@@ -412,6 +461,11 @@ def AdrcController_(T):
                 raise ValueError(
                     f"altitude_imu must be ImuAltitudeGains or None, got "
                     f"{type(altitude_imu).__name__}")
+            if roll_eso is not None and not isinstance(
+                    roll_eso, NoiseModifiedEsoGains):
+                raise ValueError(
+                    f"roll_eso must be NoiseModifiedEsoGains or None, got "
+                    f"{type(roll_eso).__name__}")
             if altitude_imu is not None and landing is None:
                 raise ValueError("altitude_imu needs landing "
                                  "(LandingAdrcGains: its k1, k2 stay)")
@@ -429,6 +483,7 @@ def AdrcController_(T):
             self._kwargs = dict(
                 plant_config=plant_config, gains=gains, landing=landing,
                 position_eso=position_eso, altitude_imu=altitude_imu,
+                roll_eso=roll_eso,
                 use_position_loop=use_position_loop, period=period,
                 acceleration_feedforward=acceleration_feedforward,
                 initial_state=initial_state)
@@ -441,7 +496,8 @@ def AdrcController_(T):
             self.position_eso = position_eso
             self.altitude_imu = altitude_imu
             A, By, Bv, self.layout = eso_matrices(gains, landing,
-                                                  position_eso, altitude_imu)
+                                                  position_eso, altitude_imu,
+                                                  roll_eso)
             self._A, self._By, self._Bv = A, By, Bv
             self._ABB = np.hstack([A, By, Bv])
             n = self.layout.size
