@@ -128,7 +128,10 @@ def test_yaw_disturbance_estimate_is_zero_when_a5_is_zero():
     assert np.max(true[clear]) > 1e-4
 
 
-def test_landing_tracks_profile_without_amplifying_noise():
+def test_landing_does_not_amplify_noise():
+    # Section 6.4.3's noise claim only: the landing itself (touchdown speed,
+    # bounce) is judged in test_claims_fidelity.py, where the scenario as
+    # written disagrees (the ESO starts at F^ = 0: free fall).
     s, log = _run("adrc_landing")
     z = log.channel("state", "z")
     zh = log.channel("estimated_state", "z")
@@ -138,10 +141,8 @@ def test_landing_tracks_profile_without_amplifying_noise():
     for a, b in ((0.0, 1.0), (3.0, 6.0)):                 # hover; on skids
         k = (log.t >= a) & (log.t < b)
         assert np.std(zh[k] - z[k]) < 0.6 * sigma, (a, b)
-    k = log.t >= 2.5
-    track = z[k] - log.reference_value("z")[k]
-    assert np.sqrt(np.mean(track ** 2)) < 0.05
-    # Lands on its skids at the profile's end height 0.150 m (Eq 4.85, L1).
+    # It ends on its skids at the profile's end height 0.150 m (Eq 4.85, L1)
+    # after its bounce.
     assert z[-1] == pytest.approx(0.150, abs=0.01)
 
 

@@ -18,6 +18,16 @@ import numpy as np
 
 from drake_quad.analysis import mission_views as mv
 from drake_quad.analysis.landing_study import profile_peak_rate, run_variant
+from drake_quad.analysis.simulation import run_scenario
+from drake_quad.control import (
+    PROFILES, AdrcGains, BacksteppingGains, LandingAdrcGains)
+from drake_quad.planning.collocation import solve_trajectory
+from drake_quad.planning.scenario import (
+    load_scenario as load_trajopt_scenario, to_problem)
+from drake_quad.planning.tracking import simulate_tracking
+from drake_quad.plants.parameters import QuadrotorParams
+from drake_quad.plants.quadrotor import PlantConfig, ground_effect
+from drake_quad.scenario import diagrams_dir, load_scenario, plant_config
 
 AGREE, DISAGREE, PARTLY = "agree", "disagree", "partly"
 
@@ -82,7 +92,6 @@ def bandwidth_for_lag(lag: float, omega: float) -> float:
 
 
 def claim_wind_tracking() -> Claim:
-    from drake_quad.control import AdrcGains
     g = AdrcGains()
     lag = eso_disturbance_lag(g.eso_gains(), WIND_FREQUENCY)
     w_true = bandwidth_for_lag(WIND_LAG, WIND_FREQUENCY)
@@ -128,14 +137,17 @@ def free_fall_time(log, mass: float, gravity: float,
 
 
 def landing_claims(quick: bool) -> list[Claim]:
-    from drake_quad.control import PROFILES
-    from drake_quad.scenario import plant_config
     L1 = PROFILES["L1"]
     dur = 3.0 if quick else None
     s, log, n = run_variant("as_written", duration=dur)
     cfg = plant_config(s)
     m, g = cfg.mass(True), cfg.quad.gravity
     ff = free_fall_time(log, m, g)
+    lg = LandingAdrcGains()
+    pd = sorted(np.roots([1.0, lg.k2, lg.k1]).real)
+    q = cfg.quad
+    G1 = ground_effect(1.0, cfg.ground_effect_rho(), q.rotor_radius,
+                       q.ground_effect_max)
     out = [_landing_claim(
         "6.4.3 (Figs 6.52-6.53), diagrams/adrc_landing.yaml as written",
         "the noise-modified ADRC lands on the Eq 4.85 profile (L1) and "
@@ -145,7 +157,9 @@ def landing_claims(quick: bool) -> list[Claim]:
         f"itself descends at up to alpha beta/(4(1+gamma)) = "
         f"{_f(profile_peak_rate(L1.alpha, L1.beta, L1.gamma))} m/s around "
         f"t = c/beta = {_f(L1.c / L1.beta)} s, faster than Table 6.4's PD "
-        f"(poles -1.16, -1.69 rad/s) recovers")]
+        f"(poles {_f(pd[0])}, {_f(pd[1])} rad/s) recovers; b0 = G is not "
+        f"the cause (G(1 m) = {_f(G1, '.4g')}: the descent is fast before "
+        f"ground effect acts)")]
     _, _, nn = run_variant("no_noise", duration=dur)
     out.append(_landing_claim(
         "6.4.3 variant: sigma_z = 0", "(the noise is not what crashes it)",
@@ -163,7 +177,6 @@ def landing_claims(quick: bool) -> list[Claim]:
 
 def claim_aggressive_u1(log, mass, gravity, cfg) -> Claim:
     """Fig 6.56: U1 acts aggressively against ground effect 0-2.5 s."""
-    from drake_quad.plants.quadrotor import ground_effect
     q = cfg.quad
     t, U1 = log.t, log["U"][:, 0]
     z = log.channel("state", "z")
@@ -195,8 +208,6 @@ def hover_estimate_std(log, t0=0.0, t1=None) -> float:
 def claim_noise_std(quick: bool) -> Claim:
     """Section 4.3.2 / Fig 6.54: the noise-modified ESO against the plain
     Eq 4.66 ESO under the same sigma_z (hover before the descent)."""
-    from drake_quad.analysis.simulation import run_scenario
-    from drake_quad.scenario import diagrams_dir, load_scenario
     text = ("{duration: %g, reference: {landing: {c: 50.0}}%s}")
     dur = 2.0 if quick else 5.0
     out = {}
@@ -225,7 +236,6 @@ def claim_uncompensated(quick: bool) -> Claim:
     dur = 7.0 if quick else None
     s, log, n = run_variant("warm_start_slow_no_G", duration=dur)
     _, _, nc = run_variant("warm_start_slow", duration=dur)
-    from drake_quad.scenario import plant_config
     skid = plant_config(s).quad.skid_height
     z_end = float(log.channel("state", "z")[-1])
     bounced = n.bounce_height > NO_BOUNCE
@@ -249,9 +259,6 @@ def claim_uncompensated(quick: bool) -> Claim:
 # -- Section 6.3.3 / 6.4.2: pick-up -------------------------------------------
 
 def pickup_claims(quick: bool) -> list[Claim]:
-    from drake_quad.analysis.simulation import run_scenario
-    from drake_quad.control import BacksteppingGains
-    from drake_quad.scenario import diagrams_dir, load_scenario, plant_config
     dur = 5.0 if quick else 10.0
     res = {}
     for c in ("backstepping", "adrc"):
@@ -310,8 +317,6 @@ def settling_time(t, err, band: float) -> float:
 
 
 def attitude_claims(quick: bool) -> list[Claim]:
-    from drake_quad.analysis.simulation import run_scenario
-    from drake_quad.scenario import diagrams_dir, load_scenario
     out = []
     band = math.radians(0.1)            # 2 % of the 5 deg step
     limit = 4.0
@@ -343,7 +348,6 @@ def attitude_claims(quick: bool) -> list[Claim]:
 
 def switch_claim(quick: bool) -> Claim:
     """Section 5.1's dwell-time claim, from the short mission's log."""
-    from drake_quad.plants.quadrotor import PlantConfig
     run = mv.mission_run(quick)
     sw = mv.controller_switches(run)
     if not sw:
@@ -382,14 +386,8 @@ def trajectory_claim(quick: bool) -> Claim:
     handling disturbances": the altitude trajectory of Section 6.5 played
     open loop into a plant 5 % heavier than planned (an unmodelled constant
     disturbance), against the time-varying LQR around it."""
-    from drake_quad.planning.collocation import solve_trajectory
-    from drake_quad.planning.scenario import load_scenario, to_problem
-    from drake_quad.planning.tracking import simulate_tracking
-    from drake_quad.plants.parameters import QuadrotorParams
-    from drake_quad.plants.quadrotor import PlantConfig
-    from drake_quad.scenario import diagrams_dir
-    s = load_scenario(diagrams_dir() / "trajopt_altitude.yaml",
-                      "{num_segments: 20}" if quick else None)
+    s = load_trajopt_scenario(diagrams_dir() / "trajopt_altitude.yaml",
+                              "{num_segments: 20}" if quick else None)
     r = solve_trajectory(to_problem(s), solver=s.solver,
                          initial_guess=s.initial_guess)
     q = QuadrotorParams()

@@ -12,8 +12,12 @@ touchdown numbers of :func:`landing_numbers`. The causes, measured:
 - profile L1 itself descends at up to alpha beta / (4 (1 + gamma)) =
   6.06 m/s around t = c/beta = 1 s, and Table 6.4's PD (k1 = 1.96,
   k2 = 2.85: poles -1.16, -1.69 rad/s) is slower than that descent;
-- b0 = G (Section 4.3.3) and the noise are not what makes it crash (the
-  variants without either crash the same way).
+- the noise is not what makes it crash (sigma_z = 0 crashes the same way),
+  nor is b0 = G (Section 4.3.3): G(z) <= 1.02 above 1 m, where the vehicle
+  already descends at ~6 m/s.
+
+Started at the hover it starts in (F^ = -g), the same scenario lands softly
+(the landing the thesis describes).
 """
 
 from __future__ import annotations
