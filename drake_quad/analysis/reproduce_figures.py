@@ -189,7 +189,10 @@ def automaton_figures(out_dir: pathlib.Path) -> list[dict]:
     sub = out_dir / "chapter5"
     sub.mkdir(parents=True, exist_ok=True)
     path = sub / "fig5_3_automaton.svg"
-    draw(path)
+    # draw_automaton(path) may return the file it wrote (e.g. another
+    # suffix); otherwise it wrote ``path``.
+    written = draw(path)
+    path = pathlib.Path(written) if written else path
     return [dict(figure=f"Fig {n}", file=f"chapter5/{path.name}",
                  claim="phases, modes and transitions of the automaton",
                  check="drawn by mission.automaton from the supervisor's "
