@@ -27,9 +27,10 @@ MISSION_QUICK_DURATION = 18.0
 # The modes of the two phases (Section 5.2.1 deployment, 5.2.2 retrieval).
 DEPLOY_MODES = (Mode.TAKEOFF, Mode.FLY_TO_SURVEY, Mode.ALTITUDE_ADJUST,
                 Mode.HOVER_RELEASE, Mode.RELEASE, Mode.CLIMB)
+# (RETRACT is entered only on an abort or a retry, not on the nominal path.)
 RETRIEVE_MODES = (Mode.FLY_TO_STORED, Mode.HOVER_CAMERA, Mode.ALIGN,
                   Mode.ATTITUDE_LOCK, Mode.DESCEND, Mode.TOUCHDOWN,
-                  Mode.EXTEND_ARM, Mode.GRASP, Mode.LIFT_OFF, Mode.RETRACT)
+                  Mode.EXTEND_ARM, Mode.GRASP, Mode.LIFT_OFF)
 
 
 @functools.lru_cache(maxsize=2)

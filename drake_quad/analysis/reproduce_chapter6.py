@@ -130,6 +130,8 @@ def scenario_checks(name: str, scenario, log: SimulationLog,
 # Tracking thresholds of the verdicts (the claims tests use the same):
 # z and psi within 0.01 m / 0.05 deg, x and y within 2 % of the 5 m step.
 _TRACK_TOL = {"z": 0.01, "x": 0.1, "y": 0.1, "psi": math.radians(0.05)}
+# [rad/s^2 | m/s^2] disturbance-estimate error counted as zero.
+_DIST_FLOOR = 1e-3
 
 
 def _final_error(log, c) -> float:
@@ -173,12 +175,15 @@ def scenario_verdicts(name: str, scenario, log: SimulationLog,
                     "agree if z(1 s) > 1 m and the final |z error| < 0.2 m")
     if log.has("total_disturbance"):
         d = metrics["disturbance"]
-        ratio = max(d[c]["rms_error"] / max(d[c]["rms_true"], 1e-12)
+        # A channel with (almost) nothing to estimate counts by an absolute
+        # floor: 1e-3 (rad/s^2 or m/s^2).
+        ratio = max(0.0 if d[c]["rms_error"] < _DIST_FLOOR else
+                    d[c]["rms_error"] / max(d[c]["rms_true"], 1e-12)
                     for c in d)
         out["disturbance"] = (
             v(ratio <= 0.2, ratio <= 0.5),
-            "agree if rms(estimate - true) <= 0.2 rms(true) on every "
-            "channel (over the last 1 s); partly if <= 0.5")
+            "agree if rms(estimate - true) <= 0.2 rms(true) (or < 1e-3) on "
+            "every channel over the last 1 s; partly if <= 0.5")
         if name == "adrc_plant_a":
             Fz = log.channel("total_disturbance", "z")
             ok = abs(float(np.mean(Fz[late])) + 9.81) < 0.1
@@ -195,7 +200,6 @@ def scenario_verdicts(name: str, scenario, log: SimulationLog,
         out["*"] = (v(soft), f"agree if touchdown <= {SOFT_TOUCHDOWN} m/s "
                     f"and bounce <= {NO_BOUNCE} m (see the landing claims "
                     f"for why it fails and the landing that agrees)")
-        out.pop("disturbance", None)
     if name == "arm_pd" and log.has("arm_state"):
         q = float(log["arm_state"][-1, 0])
         ref = scenario.arm.reference
