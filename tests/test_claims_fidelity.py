@@ -1,5 +1,5 @@
 """The claims of Sections 6.2-6.4 that the reproduce report gives a verdict
-(drake_quad.analysis.claims), asserted against the same thresholds on full
+(drake_quad.reproduce.claims), asserted against the same thresholds on full
 runs of the real closed loop, and the ESO's closed form against its state
 space."""
 
@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from drake_quad.analysis import claims as cl
-from drake_quad.analysis.landing_study import (
+from drake_quad.reproduce import claims as cl
+from drake_quad.reproduce.landing_study import (
     landing_numbers, profile_peak_rate, run_variant)
 from drake_quad.control import AdrcGains, PROFILES
 from drake_quad.control.adrc import eso_matrices
-from drake_quad.scenario import plant_config
+from drake_quad.experiments import plant_config
 
 
 def _state_space_lag(omega):

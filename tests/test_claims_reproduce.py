@@ -6,7 +6,7 @@ verdict and its threshold, and the campaign section is there."""
 import importlib.util
 import re
 
-from drake_quad.analysis.figure_catalog import FIGURES, ILLUSTRATIONS
+from drake_quad.reproduce.figure_catalog import FIGURES, ILLUSTRATIONS
 from drake_quad.cli import main
 
 VERDICTS = {"agree", "disagree", "partly"}

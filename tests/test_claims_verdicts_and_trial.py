@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_quad.analysis import trial
-from drake_quad.analysis.verdicts import judge
+from drake_quad.reproduce import trial
+from drake_quad.reproduce.verdicts import judge
 
 
 @pytest.mark.parametrize("figure, check, verdict", [

@@ -97,8 +97,8 @@ def test_compare_quick_writes_table_and_figures(tmp_path):
 
 
 def test_reproduce_report_pairs_figures_with_claims(tmp_path):
-    from drake_quad.analysis.report import write_report
-    from drake_quad.analysis.reproduce_chapter6 import scenario_checks
+    from drake_quad.reproduce.report import write_report
+    from drake_quad.reproduce.chapter6 import scenario_checks
     from drake_quad.analysis.metrics import closed_loop_metrics
     from drake_quad.analysis.plots import plot_figures
     from drake_quad.analysis.simulation import run_scenario

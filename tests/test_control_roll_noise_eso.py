@@ -12,7 +12,7 @@ from drake_quad.analysis.simulation import run_scenario
 from drake_quad.control import AdrcGains
 from drake_quad.control.adrc import (
     AdrcController, NoiseModifiedEsoGains, eso_matrices)
-from drake_quad.scenario import diagrams_dir, load_scenario
+from drake_quad.experiments import diagrams_dir, load_scenario
 
 
 def _phi_block(roll):
@@ -57,7 +57,7 @@ def test_measurement_to_estimate_transfer_function_closed_form():
 
 def _roll_run(roll):
     def factory(scenario, config):
-        from drake_quad.scenario import initial_state
+        from drake_quad.experiments import initial_state
         return AdrcController(
             plant_config=config, gains=AdrcGains(), roll_eso=roll,
             use_position_loop=False, period=0.001,

@@ -22,7 +22,8 @@ FLOORS = {
     "analysis": 4,        # runs and measures experiments; the run guard
     "mission": 5,
     "campaigns": 6,
-    "cli": 7,
+    "reproduce": 7,       # the thesis report: composes every floor below
+    "cli": 8,
 }
 
 

@@ -1,11 +1,11 @@
 """``drake-quad reproduce --out DIR``: regenerates every thesis figure that
 exists so far and writes report.md / report.html: the claims of Sections
-6.2-6.4 with their verdicts (drake_quad.analysis.claims), all 107 figures of
+6.2-6.4 with their verdicts (drake_quad.reproduce.claims), all 107 figures of
 Chapters 4-6 beside their captions, and the thesis-controller campaign
 table (from ``--campaigns DIR`` if those campaigns have been run).
 
-Entries come from drake_quad.analysis.reproduce_chapter6 (the controller
-figures of Chapter 6), drake_quad.analysis.reproduce_figures (Chapters 4/5,
+Entries come from drake_quad.reproduce.chapter6 (the controller
+figures of Chapter 6), drake_quad.reproduce.figures (Chapters 4/5,
 the diagrams and the rendered views) and from every
 ``drake_quad/<subpkg>/reproduce.py`` that defines
 ``reproduce(out_dir, quick) -> list[dict]``.
@@ -22,8 +22,8 @@ import sys
 import drake_quad
 
 # Always first: the Chapter 6 controller figures.
-CORE = ("drake_quad.analysis.reproduce_chapter6",
-        "drake_quad.analysis.reproduce_figures")
+CORE = ("drake_quad.reproduce.chapter6",
+        "drake_quad.reproduce.figures")
 
 
 def reproduce_modules() -> list[str]:
@@ -45,17 +45,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="short runs (smoke test)")
     parser.add_argument("--only", default=None,
                         help="comma-separated module names to run, e.g. "
-                             "drake_quad.analysis.reproduce_chapter6")
+                             "drake_quad.reproduce.chapter6")
     parser.add_argument("--campaigns", type=pathlib.Path,
                         default=pathlib.Path("out/campaigns"),
                         help="folder of the thesis-controller campaign "
-                             "outputs (see drake_quad.analysis.trial)")
+                             "outputs (see drake_quad.reproduce.trial)")
     parser.add_argument("--no-claims", action="store_true",
                         help="skip the claim checks (figures only)")
 
 
 def run(args) -> int:
-    from drake_quad.analysis.report import write_report
+    from drake_quad.reproduce.report import write_report
     modules = reproduce_modules()
     if args.only:
         wanted = [m.strip() for m in args.only.split(",") if m.strip()]
@@ -73,8 +73,8 @@ def run(args) -> int:
         rows = fn(args.out, args.quick)
         print(f"{name}: {len(rows)} figures", file=sys.stderr)
         entries += rows
-    from drake_quad.analysis.claims import all_claims
-    from drake_quad.analysis.trial import trial_section
+    from drake_quad.reproduce.claims import all_claims
+    from drake_quad.reproduce.trial import trial_section
     claims = [] if args.no_claims else all_claims(args.quick)
     print(f"claims: {len(claims)}", file=sys.stderr)
     md, html = write_report(entries, args.out, claims=claims,

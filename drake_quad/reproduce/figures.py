@@ -21,8 +21,8 @@ import subprocess
 
 import numpy as np
 
-from drake_quad.analysis import mission_views as mv
-from drake_quad.analysis import scene_views as sv
+from drake_quad.reproduce import mission_views as mv
+from drake_quad.reproduce import scene_views as sv
 from drake_quad.mission.modes import Mode
 
 # [m] the hand's reach radius zeta (Section 5.3).
@@ -147,8 +147,8 @@ def _diagram_svg(name: str, path: pathlib.Path, quick: bool) -> str:
         from drake_quad.mission.scenario import short_scenario
         diagram = MakeMissionDiagram(short_scenario())
     else:
-        from drake_quad.control.diagrams import MakeClosedLoopDiagram
-        from drake_quad.scenario import diagrams_dir, load_scenario
+        from drake_quad.experiments.diagrams import MakeClosedLoopDiagram
+        from drake_quad.experiments import diagrams_dir, load_scenario
         diagram = MakeClosedLoopDiagram(load_scenario(
             diagrams_dir() / f"{name}.yaml"))
     dot = diagram.GetGraphvizString(max_depth=1)

@@ -1,9 +1,9 @@
 """The reproduce report, as Markdown (report.md, images linked) and HTML
 (report.html, images embedded so the file stands alone):
 
-1. the claims of Sections 6.2-6.4 (drake_quad.analysis.claims), each with
+1. the claims of Sections 6.2-6.4 (drake_quad.reproduce.claims), each with
    the number measured, the threshold and the verdict;
-2. all 107 figures of Chapters 4-6 (drake_quad.analysis.figure_catalog)
+2. all 107 figures of Chapters 4-6 (drake_quad.reproduce.figure_catalog)
    beside the thesis caption: regenerated (image, claim, check, verdict,
    threshold), an illustration with nothing to regenerate (and why), or not
    yet regenerated;
@@ -16,9 +16,9 @@ import base64
 import html
 import pathlib
 
-from drake_quad.analysis.figure_catalog import (
+from drake_quad.reproduce.figure_catalog import (
     FIGURES, ILLUSTRATIONS, figure_status)
-from drake_quad.analysis.verdicts import figure_number, judge
+from drake_quad.reproduce.verdicts import figure_number, judge
 
 
 def _cell(s) -> str:
@@ -69,7 +69,7 @@ def write_report(entries: list[dict], out_dir: pathlib.Path, *,
                  claims=(), extra_sections=(),
                  title: str = "Thesis figures reproduced") -> tuple:
     """Writes report.md and report.html into ``out_dir``; ``claims``:
-    analysis.claims.Claim rows; ``extra_sections``: (heading, markdown)."""
+    reproduce.claims.Claim rows; ``extra_sections``: (heading, markdown)."""
     out_dir = pathlib.Path(out_dir)
     rows = figure_rows(entries)
     counts = {}

@@ -106,7 +106,7 @@ VARIANTS = (
 def run_variant(name: str, *, duration: float | None = None):
     """(scenario, log, LandingNumbers) of one VARIANTS entry."""
     from drake_quad.analysis.simulation import run_scenario
-    from drake_quad.scenario import diagrams_dir, load_scenario, plant_config
+    from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
     by_name = {v[0]: v for v in VARIANTS}
     if name not in by_name:
         raise ValueError(f"landing variant {name!r}: choose one of "

@@ -14,9 +14,9 @@ import pathlib
 
 import numpy as np
 
-from drake_quad.analysis.claims import (
+from drake_quad.reproduce.claims import (
     AGREE, DISAGREE, NO_BOUNCE, PARTLY, SOFT_TOUCHDOWN)
-from drake_quad.analysis.landing_study import landing_numbers
+from drake_quad.reproduce.landing_study import landing_numbers
 from drake_quad.analysis.logging import SimulationLog
 from drake_quad.analysis.metrics import closed_loop_metrics, rms
 from drake_quad.experiments import (
@@ -160,7 +160,7 @@ def scenario_verdicts(name: str, scenario, log: SimulationLog,
         out["*"] = (v(all(x < 0.2 for x in e.values())),
                     "agree if every final |error| < 0.2 (m, rad)")
     if name == "capsule_drop":
-        from drake_quad.control.diagrams import controller_gains
+        from drake_quad.experiments.scenario import controller_gains
         cfg, g = plant_config(scenario), controller_gains(scenario)
         excess = cfg.quad.gravity * (cfg.mass(True) / cfg.mass(False) - 1.0)
         predicted = excess / (g.p7 * g.p8 + 1.0)

@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from drake_quad.analysis import mission_views as mv
-from drake_quad.analysis.landing_study import profile_peak_rate, run_variant
+from drake_quad.reproduce import mission_views as mv
+from drake_quad.reproduce.landing_study import profile_peak_rate, run_variant
 from drake_quad.analysis.simulation import run_scenario
 from drake_quad.control import (
     PROFILES, AdrcGains, BacksteppingGains, LandingAdrcGains)
@@ -27,7 +27,7 @@ from drake_quad.planning.scenario import (
 from drake_quad.planning.tracking import simulate_tracking
 from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.quadrotor import PlantConfig, ground_effect
-from drake_quad.scenario import diagrams_dir, load_scenario, plant_config
+from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
 
 AGREE, DISAGREE, PARTLY = "agree", "disagree", "partly"
 
