@@ -1,9 +1,9 @@
 """The rotor mixer: Eq 3.7 (rotor speeds -> U) and Eq 3.8 (U -> rotor speeds).
 
 Eq 3.8 takes square roots of expressions that go negative for large U2..U4 or
-small U1; the mixer keeps each squared speed in [0, w_max^2] (by default
-giving up collective thrust, then yaw, before roll/pitch), reports the
-saturation, and gives back the U that the saturated rotors really produce
+small U1; the mixer keeps each squared speed in [0, w_max_i^2] (one limit per
+rotor; by default giving up collective thrust, then yaw, before roll/pitch),
+reports the saturation, and gives back the U that the saturated rotors really produce
 (Eq 3.7), together with Omega_r = -W1 + W2 - W3 + W4 for the plant's
 gyroscopic term (Eq 3.2).
 """
@@ -38,12 +38,39 @@ def U_from_rotor_speeds(speeds, params: QuadrotorParams) -> np.ndarray:
 DESATURATION_MODES = ("attitude_priority", "clip")
 
 
+def rotor_limits_squared(params: QuadrotorParams, limits=None) -> list:
+    """[w_max_i^2] per rotor: ``limits`` [rad/s] (4 speeds) or, when None,
+    ``params.max_rotor_speed`` for every rotor."""
+    if limits is None:
+        return [params.max_rotor_speed ** 2] * 4
+    w = [float(v) for v in limits]
+    if len(w) != 4 or not all(math.isfinite(v) and v > 0.0 for v in w):
+        raise ValueError(f"rotor limits = {limits!r}; need 4 speeds in "
+                         "(0, inf) rad/s")
+    return [v * v for v in w]
+
+
+def _largest_fraction(base, part, hi) -> float:
+    """Largest k in [0, 1] with base_i + k part_i - base_j - k part_j <= hi_i
+    for every pair (i, j): the differential part fits between 0 and each
+    rotor's own limit (for some collective). ``base`` must fit on its own."""
+    k = 1.0
+    for i in range(4):
+        for j in range(4):
+            slope = part[i] - part[j]
+            if slope > 0.0:
+                k = min(k, (hi[i] - base[i] + base[j]) / slope)
+    return max(k, 0.0)
+
+
 def rotor_speeds_from_U(U, params: QuadrotorParams,
-                        desaturation: str = "attitude_priority"):
-    """Eq 3.8 with saturation.
+                        desaturation: str = "attitude_priority",
+                        limits=None):
+    """Eq 3.8 with saturation, one speed limit per rotor.
 
     Returns (speeds [rad/s], U_achieved, saturated: bool). The squared speeds
-    of Eq 3.8 must lie in [0, max_rotor_speed^2]. When they do not:
+    of Eq 3.8 must lie in [0, w_max_i^2], w_max_i = ``limits[i]`` (default
+    ``params.max_rotor_speed`` for all four). When they do not:
 
     - ``"clip"`` clips each squared speed on its own (the literal reading of
       Eq 3.8 with a saturation); a thrust request beyond the maximum then
@@ -52,42 +79,37 @@ def rotor_speeds_from_U(U, params: QuadrotorParams,
       keeps the roll and pitch moments U2, U3: it first moves the collective
       (U1) into the feasible band, then gives up yaw (U4), and only then
       scales the roll/pitch moments down, so the vehicle never loses its
-      attitude to a thrust request.
+      attitude to a thrust request. With squared speeds a + d_i (collective
+      a, differential part d), a feasible collective exists iff
+      d_i - d_j <= w_max_i^2 for every pair (i, j); the yaw and roll/pitch
+      fractions are the largest that keep this (closed form, pairwise).
     """
     if desaturation not in DESATURATION_MODES:
         raise ValueError(
             f"desaturation = {desaturation!r}; allowed values: "
             f"{DESATURATION_MODES}")
     U1, U2, U3, U4 = (float(u) for u in U)
-    kf, km, wmax2 = params.k_f, params.k_m, params.max_rotor_speed ** 2
+    kf, km = params.k_f, params.k_m
+    hi = rotor_limits_squared(params, limits)
     a, b, c = U1 / (4.0 * kf), 1.0 / (2.0 * kf), U4 / (4.0 * km)
     # Eq 3.8, squared speeds = collective a + differential part.
     rp = [b * U3, -b * U2, -b * U3, b * U2]     # roll/pitch part
     yw = [c, -c, c, -c]                          # yaw part
     sq = [a + rp[i] + yw[i] for i in range(4)]
-    saturated = any(s < 0.0 or s > wmax2 for s in sq)
+    saturated = any(sq[i] < 0.0 or sq[i] > hi[i] for i in range(4))
     if saturated and desaturation == "clip":
-        sq = [min(max(s, 0.0), wmax2) for s in sq]
+        sq = [min(max(sq[i], 0.0), hi[i]) for i in range(4)]
     elif saturated:
-        k_yaw, k_rp = 1.0, 1.0
-        spread_rp = max(rp) - min(rp)
-        if spread_rp > wmax2:           # roll/pitch alone do not fit
-            k_yaw, k_rp = 0.0, wmax2 / spread_rp
-        else:
-            d = [rp[i] + yw[i] for i in range(4)]
-            if max(d) - min(d) > wmax2:  # give up as much yaw as needed
-                # largest k in [0, 1] with spread(rp + k yw) <= wmax2
-                lo, hi = 0.0, 1.0
-                for _ in range(40):
-                    mid = 0.5 * (lo + hi)
-                    dm = [rp[i] + mid * yw[i] for i in range(4)]
-                    lo, hi = (mid, hi) if max(dm) - min(dm) <= wmax2 \
-                        else (lo, mid)
-                k_yaw = lo
+        zero = [0.0] * 4
+        # Roll/pitch alone: the largest fraction that fits (1 if they do).
+        k_rp = _largest_fraction(zero, rp, hi)
+        # Then as much yaw as fits beside them (none if they were scaled).
+        k_yaw = _largest_fraction(rp, yw, hi) if k_rp >= 1.0 else 0.0
         d = [k_rp * rp[i] + k_yaw * yw[i] for i in range(4)]
         # Collective as close to the request as the band allows.
-        a = min(max(a, -min(d)), wmax2 - max(d))
-        sq = [min(max(a + di, 0.0), wmax2) for di in d]
+        a = min(max(a, max(-di for di in d)),
+                min(hi[i] - d[i] for i in range(4)))
+        sq = [min(max(a + d[i], 0.0), hi[i]) for i in range(4)]
     speeds = [math.sqrt(s) for s in sq]
     U_achieved = [kf * (sq[0] + sq[1] + sq[2] + sq[3]),
                   kf * (sq[3] - sq[1]),
@@ -112,9 +134,12 @@ class RotorMixer(LeafSystem):
 
     - ``U_command``: U1..U4 asked for by a controller.
     - ``U``: U1..U4 the saturated rotors produce (feed the plant's ``U``).
-    - ``rotor_speeds`` [rad/s]: W1..W4, each in [0, max_rotor_speed].
+    - ``rotor_speeds`` [rad/s]: W1..W4, W_i in [0, limits[i]].
     - ``Omega_r`` [rad/s]: -W1 + W2 - W3 + W4 (feed the plant's ``Omega_r``).
-    - ``saturated``: 1 when any rotor hit 0 or the maximum speed, else 0.
+    - ``saturated``: 1 when any rotor hit 0 or its maximum speed, else 0.
+
+    ``limits`` [rad/s]: one maximum speed per rotor (a degraded motor or
+    battery); None: ``params.max_rotor_speed`` for all four.
 
     ``desaturation`` chooses what is given up when the rotors saturate (see
     :func:`rotor_speeds_from_U`): by default roll/pitch are kept, then yaw,
@@ -126,9 +151,12 @@ class RotorMixer(LeafSystem):
     """
 
     def __init__(self, *, params: QuadrotorParams | None = None,
-                 desaturation: str = "attitude_priority"):
+                 desaturation: str = "attitude_priority", limits=None):
         super().__init__()
         self._params = QuadrotorParams() if params is None else params
+        rotor_limits_squared(self._params, limits)  # validated here
+        self.limits = (tuple(float(v) for v in limits) if limits is not None
+                       else (self._params.max_rotor_speed,) * 4)
         if desaturation not in DESATURATION_MODES:
             raise ValueError(
                 f"RotorMixer.desaturation = {desaturation!r}; allowed values: "
@@ -159,7 +187,7 @@ class RotorMixer(LeafSystem):
     def _calc_mix(self, context, value):
         speeds, U, sat = rotor_speeds_from_U(
             self._U_cmd.Eval(context).tolist(), self._params,
-            self._desaturation)
+            self._desaturation, self.limits)
         Omega_r = -speeds[0] + speeds[1] - speeds[2] + speeds[3]
         value.set_value((np.array(speeds), np.array(U), Omega_r,
                          1.0 if sat else 0.0))
