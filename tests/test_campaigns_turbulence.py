@@ -12,7 +12,7 @@ from pydrake.systems.analysis import (
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
-from drake_quad.campaigns.turbulence import (
+from drake_quad.plants.turbulence import (
     FT, KNOT, DrydenParams, DrydenTurbulence, dryden_low_altitude,
     dryden_psd, dryden_state_space, mean_wind_log_profile)
 

@@ -38,7 +38,8 @@ class SimulationGuard:
     ``state_of(root_context) -> 12-vector`` reads the plant state (thesis
     order). After ``simulator.AdvanceTo``, ``cause`` is None (no fault) or
     one of ``non_finite_state``, ``diverged_position``, ``diverged_velocity``,
-    ``diverged_attitude``, ``below_ground``, with ``fault_time`` [s].
+    ``diverged_attitude``, ``below_ground``, with ``fault_time`` [s]. Run it
+    with :func:`run_guarded`.
     """
 
     def __init__(self, *, state_of: Callable, limits: GuardLimits | None = None):
@@ -46,6 +47,7 @@ class SimulationGuard:
         self.limits = GuardLimits() if limits is None else limits
         self.cause: str | None = None
         self.fault_time: float | None = None
+        self.stop_reason: str | None = None
 
     def check(self, x) -> str | None:
         lim = self.limits
@@ -61,33 +63,68 @@ class SimulationGuard:
             return "diverged_attitude"
         return None
 
-    def Attach(self, simulator) -> None:
+    def Attach(self, simulator, on_step: Callable | None = None) -> None:
+        """Installs the monitor. ``on_step(root_context) -> str | None``
+        (optional) runs after the numerical check at every step; a string
+        stops the run there as a normal end (e.g. ``"DONE"``)."""
         from pydrake.systems.framework import EventStatus
         diagram = simulator.get_system()
+        self.stop_reason = None
 
         def monitor(root_context):
             x = self._state_of(root_context)
             cause = self.check(x.tolist() if hasattr(x, "tolist") else x)
-            if cause is None:
-                return EventStatus.Succeeded()
-            self.cause, self.fault_time = cause, root_context.get_time()
-            return EventStatus.ReachedTermination(diagram, cause)
+            if cause is not None:
+                self.cause, self.fault_time = cause, root_context.get_time()
+                return EventStatus.ReachedTermination(diagram, cause)
+            if on_step is not None:
+                reason = on_step(root_context)
+                if reason is not None:
+                    self.stop_reason = reason
+                    return EventStatus.ReachedTermination(diagram, reason)
+            return EventStatus.Succeeded()
 
         simulator.set_monitor(monitor)
 
 
-def advance_guarded(simulator, guard: SimulationGuard, t_final: float) -> str | None:
-    """``AdvanceTo(t_final)`` under ``guard``; returns the named cause of an
-    early stop (guard fault, or ``simulator_error: ...`` when the integrator
-    throws) or None when the run reached ``t_final`` cleanly."""
-    guard.Attach(simulator)
+@dataclass(frozen=True)
+class GuardResult:
+    """How a guarded run ended."""
+    # Named numerical fault (``SimulationGuard`` causes or
+    # ``simulator_error: ...``), None for a clean run.
+    cause: str | None
+    # [s] time of the fault (None without one).
+    fault_time: float | None
+    # The ``on_step`` reason that ended the run early (None: it ran to
+    # t_final or stopped on a fault).
+    stop_reason: str | None
+    # [s] simulated time reached.
+    final_time: float
+
+
+def run_guarded(simulator, t_final: float, guard: SimulationGuard, *,
+                on_step: Callable | None = None) -> GuardResult:
+    """The one guarded simulation loop (simulate, mission, campaigns):
+    ``AdvanceTo(t_final)`` with ``guard``'s
+    monitor (and ``on_step``, see :meth:`SimulationGuard.Attach`). An
+    integrator that throws is recorded as ``simulator_error: <first line>``
+    rather than raised; a non-finite final state is a fault too."""
+    guard.Attach(simulator, on_step)
+    context = simulator.get_context()
     try:
-        simulator.AdvanceTo(t_final)
+        simulator.AdvanceTo(t_final)  # initializes a fresh simulator
     except RuntimeError as e:
         msg = str(e).splitlines()[0][:200]
         guard.cause = guard.cause or f"simulator_error: {msg}"
-        guard.fault_time = simulator.get_context().get_time()
-    x = np.asarray(guard._state_of(simulator.get_context()))
+        guard.fault_time = context.get_time()
+    x = np.asarray(guard._state_of(context))
     if guard.cause is None and not np.all(np.isfinite(x)):
-        guard.cause = "non_finite_state"
-    return guard.cause
+        guard.cause, guard.fault_time = "non_finite_state", context.get_time()
+    return GuardResult(cause=guard.cause, fault_time=guard.fault_time,
+                       stop_reason=guard.stop_reason,
+                       final_time=context.get_time())
+
+
+def advance_guarded(simulator, guard: SimulationGuard, t_final: float) -> str | None:
+    """:func:`run_guarded` returning only the named cause (None: clean)."""
+    return run_guarded(simulator, t_final, guard).cause

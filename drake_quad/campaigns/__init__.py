@@ -1,6 +1,6 @@
 """Campaigns: many simulations at once.
 
-- :mod:`~drake_quad.campaigns.turbulence`: Dryden turbulence (MIL-F-8785C low altitude).
+- Dryden turbulence lives in :mod:`drake_quad.plants.turbulence` (a plant disturbance).
 - :mod:`~drake_quad.campaigns.statistics`: Clopper-Pearson intervals, percentiles.
 - :mod:`~drake_quad.campaigns.runner`: parallel runner (processes by default, Dask on request),
   divergence/NaN guard.

@@ -31,6 +31,7 @@ from drake_quad.control import (
     LandingAdrcGains)
 from drake_quad.control.gains import landing_controller_gains
 from drake_quad.plants.imu import Accelerometer, ImuParams
+from drake_quad.mission import faults
 from drake_quad.mission.capsule import CapsuleWorld, SensorCapsules
 from drake_quad.mission.modes import ControllerMode
 from drake_quad.mission.planning import plan_order
@@ -39,7 +40,7 @@ from drake_quad.mission.scenario import (
 from drake_quad.mission.supervisor import MissionPlan, Supervisor
 from drake_quad.plants import (
     NoiseParams, PlantConfig, PrismaticArm, QuadrotorPlant, RotorMixer,
-    SensorNoise, SinusoidalWind, WindParams)
+    SensorNoise)
 from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.scene import AddGround, CapsuleGeometry, VehicleGeometry
@@ -153,24 +154,15 @@ def mission_plan(scenario: MissionScenario) -> tuple[MissionPlan, dict]:
 
 
 def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
-                       meshcat=None, wind_factory=None, mixer_factory=None,
-                       vision_factory=None) -> Diagram:
+                       meshcat=None) -> Diagram:
     """The mission diagram of ``scenario`` (validated; never mutated).
 
     ``meshcat``: a Meshcat instance to add a MeshcatVisualizer to (its
     publish period is ``scenario.meshcat_period``), or None.
 
-    Campaign hooks (drake_quad.campaigns.mission_variants), each None for
-    the default: ``wind_factory(params=WindParams)`` builds the ``wind``
-    system (default SinusoidalWind), ``mixer_factory(params=QuadrotorParams)``
-    the ``mixer`` (default RotorMixer), ``vision_factory(builder, **kw)``
-    adds the capsule vision (default CapsuleVision.AddToBuilder); each must
-    keep the default's ports.
+    ``scenario.faults`` (drake_quad.mission.faults) sets the rotor limits,
+    adds turbulence and gusts to the wind and gates the camera.
     """
-    wind_factory = SinusoidalWind if wind_factory is None else wind_factory
-    mixer_factory = RotorMixer if mixer_factory is None else mixer_factory
-    vision_factory = (CapsuleVision.AddToBuilder if vision_factory is None
-                      else vision_factory)
     scenario = MissionScenario() if scenario is None else scenario
     validate(scenario)
     plan, _ = mission_plan(scenario)
@@ -192,7 +184,9 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
 
     b = DiagramBuilder()
     plant = b.AddNamedSystem("plant", QuadrotorPlant(config))
-    mixer = b.AddNamedSystem("mixer", mixer_factory(params=config.quad))
+    mixer = b.AddNamedSystem("mixer", RotorMixer(
+        params=config.quad, limits=faults.rotor_limits(scenario.faults,
+                                                       config.quad)))
     b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
 
@@ -266,14 +260,13 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
         b.Connect(measured, supervisor.GetInputPort("state"))
     b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
 
-    if scenario.wind is not None:
-        wind = b.AddNamedSystem("wind", wind_factory(params=WindParams(
-            alpha=tuple(scenario.wind.alpha), beta=tuple(scenario.wind.beta),
-            frequency=scenario.wind.frequency)))
-        b.Connect(wind.GetOutputPort("wind"), plant.GetInputPort("wind"))
+    wind = faults.AddWind(b, scenario, mode_port=supervisor.GetOutputPort(
+        "mode"), period=period, drag=config.quad.drag_translation)
+    if wind is not None:
+        b.Connect(wind, plant.GetInputPort("wind"))
         # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC
         # estimates it.
-        b.Connect(wind.GetOutputPort("wind"), flight.GetInputPort("wind"))
+        b.Connect(wind, flight.GetInputPort("wind"))
 
     # Capsules.
     initial = None
@@ -343,10 +336,13 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     # The camera pose comes from the landing ADRC's ESO estimate (the
     # noise-modified altitude ESO of Eq 4.76 filters sigma_z = 0.14 m, which
     # would otherwise scale the projected position near the ground).
-    vision = vision_factory(
+    vision = CapsuleVision.AddToBuilder(
         b, sensor=camera,
         state_port=landing.GetOutputPort("estimated_state"),
-        enabled_port=supervisor.GetOutputPort("camera_enabled"),
+        enabled_port=faults.GateCamera(
+            b, scenario.faults, period=period,
+            enabled_port=supervisor.GetOutputPort("camera_enabled"),
+            mode_port=supervisor.GetOutputPort("mode")),
         camera=cam_cfg)
     b.Connect(vision.GetOutputPort("capsule_position_W"),
               supervisor.GetInputPort("capsule_position_W"))
@@ -417,6 +413,7 @@ def SetMissionInitialState(diagram: Diagram, context,
     landing = diagram.GetSubsystemByName("landing_controller")
     g = plant.config().quad.gravity
     landing.SetInitialEstimate(context, x0, [0.0, 0.0, 0.0, -g])
+    faults.SetFaultInitialState(diagram, context, scenario)
     supervisor = diagram.GetSubsystemByName("supervisor")
     supervisor.set_initial_position(
         supervisor.GetMyMutableContextFromRoot(context),

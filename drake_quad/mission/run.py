@@ -20,9 +20,8 @@ import time
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import EventStatus
 
-from drake_quad.analysis.guard import SimulationGuard
+from drake_quad.analysis.guard import SimulationGuard, run_guarded
 from drake_quad.analysis.metrics import json_safe
 from drake_quad.mission.capsule import CapsuleStatus
 from drake_quad.mission.diagram import (
@@ -92,12 +91,8 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         state_of=lambda c: plant_ctx.get_continuous_state_vector()
         .CopyToVector())
 
-    def monitor(root_context):
+    def on_step(root_context):  # after the guard's numerical check
         t = root_context.get_time()
-        cause = guard.check(guard._state_of(root_context).tolist())
-        if cause is not None:  # NaN/Inf or a fly-away: stop, named
-            guard.cause, guard.fault_time = cause, t
-            return EventStatus.ReachedTermination(diagram, cause)
         mode = Mode(supervisor.supervisor_state(sup_ctx).mode)
         if bar is not None and t - last_bar[0] >= 1.0:
             bar.update(int(t - last_bar[0]))
@@ -119,11 +114,8 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
                 grab("descent_1m", t)
                 seen["mid_descent"] = True
         seen["mode"] = mode
-        if mode in TERMINAL_MODES:
-            return EventStatus.ReachedTermination(diagram, mode.name)
-        return EventStatus.Succeeded()
+        return mode.name if mode in TERMINAL_MODES else None
 
-    simulator.set_monitor(monitor)
     html = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer
@@ -132,13 +124,7 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         for v in vis:
             v.StartRecording(set_transforms_while_recording=False)
     start = time.perf_counter()
-    simulator.Initialize()
-    try:
-        simulator.AdvanceTo(scenario.duration)
-    except RuntimeError as e:  # the integrator gave up: recorded, named
-        guard.cause = guard.cause or \
-            f"simulator_error: {str(e).splitlines()[0][:200]}"
-        guard.fault_time = context.get_time()
+    run_guarded(simulator, scenario.duration, guard, on_step=on_step)
     wall = time.perf_counter() - start
     if bar is not None:
         bar.update(max(0, round(context.get_time()) - int(last_bar[0])))

@@ -61,8 +61,98 @@ class ImuSection:
 
 
 @dc.dataclass(kw_only=True)
+class ModeTrigger:
+    """When a timed fault starts: ``delay`` seconds after the supervisor
+    enters ``start_mode`` for the ``occurrence``-th time (read from its
+    ``mode`` port while flying, so no nominal pre-run is needed)."""
+    # A supervisor mode name (drake_quad.mission.modes.Mode), e.g. DESCEND.
+    start_mode: str = "TAKEOFF"
+    # [-] which entry of start_mode (1 = the first).
+    occurrence: int = 1
+    # [s] from the entry to the start of the fault.
+    delay: float = 0.0
+
+    def check(self, path: str) -> None:
+        from drake_quad.mission.modes import Mode
+        if self.start_mode not in Mode.__members__:
+            raise ValueError(f"{path}.start_mode = {self.start_mode!r}; "
+                             f"allowed: {', '.join(Mode.__members__)}")
+        if isinstance(self.occurrence, bool) or \
+                not isinstance(self.occurrence, int) or \
+                not 1 <= self.occurrence <= 100:
+            raise ValueError(f"{path}.occurrence = {self.occurrence!r}; "
+                             "allowed range: integer in [1, 100]")
+        _range(f"{path}.delay", self.delay, 0.0, 1e4)
+
+
+@dc.dataclass(kw_only=True)
+class CameraBlackoutSection(ModeTrigger):
+    """The camera sees nothing (its ``enabled`` signal is held off)."""
+    # [s] how long; null: to the end of the run.
+    length: typing.Optional[float] = None
+
+    def check(self, path: str) -> None:
+        super().check(path)
+        if self.length is not None:
+            _range(f"{path}.length", self.length, 0.0, 1e4, lo_open=True)
+
+
+@dc.dataclass(kw_only=True)
+class GustSection(ModeTrigger):
+    """MIL-F-8785C discrete gust, 1-cosine: v = (V_m / 2)(1 - cos(2 pi
+    tau / T)) for 0 <= tau <= T, applied as drag k v (Eq 3.18) along
+    ``direction``."""
+    # [s] gust length T.
+    length: float = 2.0
+    # [m/s] peak gust speed V_m.
+    peak_speed: float = 3.0
+    # [-] direction in the world frame (x, y, z); normalised.
+    direction: list[float] = dc.field(default_factory=lambda: [0.0, 1.0, 0.0])
+
+    def check(self, path: str) -> None:
+        super().check(path)
+        _range(f"{path}.length", self.length, 1e-3, 1e3)
+        _range(f"{path}.peak_speed", self.peak_speed, 0.0, 30.0)
+        if not isinstance(self.direction, list) or len(self.direction) != 3:
+            raise ValueError(f"{path}.direction = {self.direction!r}; need "
+                             "[x, y, z]")
+        for i, c in enumerate(self.direction):
+            _range(f"{path}.direction[{i}]", c, -1.0, 1.0)
+        if math.hypot(*self.direction) < 1e-6:
+            raise ValueError(f"{path}.direction = {self.direction!r} must "
+                             "not be zero")
+
+
+@dc.dataclass(kw_only=True)
+class TurbulenceSection:
+    """Dryden turbulence (MIL-F-8785C low altitude, plants.turbulence) on
+    top of the wind; its white noise is seeded by the mission's seed."""
+    # [m/s] wind speed at 20 ft (light: 15 kt = 7.72 m/s).
+    wind_speed_20ft: float = 7.716666
+    # [m] reference altitude of the scale lengths.
+    altitude: float = 5.0
+    # [m/s] minimum advection speed; null: the mean wind at altitude.
+    min_advection_speed: typing.Optional[float] = None
+    # [rad] heading of the mean wind (direction of the u gust) in x-y.
+    heading: float = 0.0
+    # Seed of the filters' stationary initial state.
+    state_seed: int = 0
+
+    def check(self, path: str) -> None:
+        _range(f"{path}.wind_speed_20ft", self.wind_speed_20ft, 0.0, 30.0)
+        _range(f"{path}.altitude", self.altitude, 0.0, 300.0, lo_open=True)
+        if self.min_advection_speed is not None:
+            _range(f"{path}.min_advection_speed", self.min_advection_speed,
+                   0.0, 100.0, lo_open=True)
+        _range(f"{path}.heading", self.heading, -10.0, 10.0)
+        _range(f"{path}.state_seed", self.state_seed, 0, 2**31 - 1)
+
+
+@dc.dataclass(kw_only=True)
 class FaultSection:
-    """Fault injection for the failure paths (all off by default)."""
+    """Faults and perturbations of the true vehicle and its world (all off
+    by default); wired by drake_quad.mission.faults. The controllers keep
+    the nominal model."""
     # [m] (dx, dy) added to the descent set-point over the capsule: the
     # vehicle lands beside it (tests the zone-of-reach guard of Eq 5.1).
     descent_offset: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])
@@ -70,6 +160,42 @@ class FaultSection:
     # missions, deploy: false); an empty list with deploy: false means the
     # capsule is missing.
     ground_capsules: list[list[float]] = dc.field(default_factory=list)
+    # [-] true capsule mass / declared (Table 6.1: 0.2 kg).
+    capsule_mass_factor: float = 1.0
+    # [-] true vehicle mass and inertia (Ixx, Iyy, Izz) / nominal.
+    mass_factor: float = 1.0
+    inertia_factors: list[float] = dc.field(
+        default_factory=lambda: [1.0, 1.0, 1.0])
+    # [-] maximum speed of each rotor / nominal (700 rad/s): the one
+    # RotorMixer desaturates with these limits (attitude priority).
+    rotor_limit_factors: list[float] = dc.field(
+        default_factory=lambda: [1.0, 1.0, 1.0, 1.0])
+    # Camera blind from a supervisor mode on; null: never.
+    camera_blackout: typing.Optional[CameraBlackoutSection] = None
+    # One discrete gust from a supervisor mode on; null: none.
+    gust: typing.Optional[GustSection] = None
+    # Dryden turbulence added to the wind; null: none.
+    turbulence: typing.Optional[TurbulenceSection] = None
+
+    def check(self, path: str = "mission.faults") -> None:
+        """Raises ValueError naming the first bad field under ``path``."""
+        _xy(f"{path}.descent_offset", self.descent_offset)
+        for i, p in enumerate(self.ground_capsules):
+            _xy(f"{path}.ground_capsules[{i}]", p)
+        _range(f"{path}.capsule_mass_factor", self.capsule_mass_factor, 0.0,
+               10.0)
+        _range(f"{path}.mass_factor", self.mass_factor, 0.5, 1.5)
+        for name, n, lo, hi in (("inertia_factors", 3, 0.5, 1.5),
+                                ("rotor_limit_factors", 4, 0.5, 1.5)):
+            v = getattr(self, name)
+            if not isinstance(v, list) or len(v) != n:
+                raise ValueError(f"{path}.{name} = {v!r}; need {n} entries")
+            for i, a in enumerate(v):
+                _range(f"{path}.{name}[{i}]", a, lo, hi)
+        for name in ("camera_blackout", "gust", "turbulence"):
+            section = getattr(self, name)
+            if section is not None:
+                section.check(f"{path}.{name}")
 
 
 @dc.dataclass(kw_only=True)
@@ -225,9 +351,7 @@ def validate(s: MissionScenario) -> None:
                              "need 3 (x, y, z)")
         for i, a in enumerate(v):
             _range(f"mission.imu.{name}[{i}]", a, lo, 5.0 if lo < 0 else 10.0)
-    _xy("mission.faults.descent_offset", s.faults.descent_offset)
-    for i, p in enumerate(s.faults.ground_capsules):
-        _xy(f"mission.faults.ground_capsules[{i}]", p)
+    s.faults.check("mission.faults")
     if s.faults.ground_capsules and s.deploy:
         raise ValueError("mission.faults.ground_capsules needs deploy: false "
                          "(capsules either start carried or on the ground)")
@@ -286,7 +410,8 @@ def load_mission(filename: str | pathlib.Path | None = None, *,
     return s
 
 
-__all__ = ["FaultSection", "ImuSection", "MissionScenario", "NoiseSection", "WindSection",
+__all__ = ["CameraBlackoutSection", "FaultSection", "GustSection",
+           "ModeTrigger", "TurbulenceSection", "ImuSection", "MissionScenario", "NoiseSection", "WindSection",
            "short_scenario",
            "load_mission", "supervisor_params", "validate"]
 
