@@ -38,8 +38,8 @@ from drake_quad.control.landing_profile import (
 from drake_quad.mission import faults
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.supervisor import landing_gamma, quintic
-from drake_quad.plants.disturbances import NoiseParams, SensorNoise
-from drake_quad.plants.imu import Accelerometer, ImuParams
+from drake_quad.plants.disturbances import SensorNoise
+from drake_quad.plants.imu import Accelerometer
 from drake_quad.plants.mixer import RotorMixer
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant, hover_state
 
@@ -102,8 +102,7 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     measured = plant.GetOutputPort("state")
     if s.noise is not None:
         noise = b.AddNamedSystem("sensor_noise", SensorNoise(
-            params=NoiseParams(sigma=tuple(s.noise.sigma),
-                               sampling_interval=s.noise.sampling_interval)))
+            params=s.noise.params("landing.noise")))
         b.Connect(plant.GetOutputPort("state"), noise.GetInputPort("state"))
         measured = noise.GetOutputPort("measured_state")
     lc = landing_controller_gains(s.landing_controller)
@@ -114,8 +113,7 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     b.Connect(measured, ctrl.GetInputPort("state"))
     if lc.altitude_imu is not None:
         imu = b.AddNamedSystem("accelerometer", Accelerometer(
-            params=ImuParams(sigma=tuple(s.imu.sigma), bias=tuple(s.imu.bias),
-                             period=period)))
+            params=s.imu.params(period, "landing.imu")))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   ctrl.GetInputPort("acceleration"))

@@ -31,7 +31,7 @@ from drake_quad.mission.modes import Mode
 from drake_quad.mission.scenario import (
     CameraBlackoutSection, FaultSection, GustSection, MissionScenario,
     ModeTrigger, TurbulenceSection)
-from drake_quad.plants import QuadrotorParams, SinusoidalWind, WindParams
+from drake_quad.plants import QuadrotorParams, SinusoidalWind
 from drake_quad.plants.quadrotor import P
 from drake_quad.plants.turbulence import DrydenParams, DrydenTurbulence
 
@@ -162,9 +162,7 @@ def AddWind(builder, scenario: MissionScenario, *, mode_port, period: float,
     f = scenario.faults
     ports = []
     if scenario.wind is not None:
-        params = WindParams(alpha=tuple(scenario.wind.alpha),
-                            beta=tuple(scenario.wind.beta),
-                            frequency=scenario.wind.frequency)
+        params = scenario.wind.params("mission.wind")
         if f.turbulence is None and f.gust is None:
             wind = builder.AddNamedSystem("wind",
                                           SinusoidalWind(params=params))
