@@ -7,7 +7,9 @@ worker processes (``--workers``; Dask with ``--scheduler ADDRESS`` or
 with its seed), ``summary.json`` / ``summary.md`` (success rate with its
 Clopper-Pearson 95 % interval, landing error P50/P95/max against the zone of
 reach, touchdown speed, failure reasons), ``histograms.png`` and
-``landing_scatter.png``, written to a temporary folder and renamed at the end.
+``landing_scatter.png``, and for mission kinds ``failed/*.yaml``: the mission
+scenario of every non-success row (``drake-quad mission --scenario FILE``
+replays it); written to a temporary folder and renamed at the end.
 ``--replay SEED`` (or ``--replay-index I``) re-runs one sample exactly, in
 this process, and writes ``replay.json``.
 """
@@ -79,7 +81,7 @@ def run(args) -> int:
                                  "range: [0, 2^32)")
             seed = args.replay
         if config.kind == "faults":
-            names = list(config.faults) or sorted(mc.FAULTS)
+            names = mc.fault_names(config)
             if args.replay_index is None or args.replay_index >= len(names):
                 raise ValueError(f"kind 'faults': use --replay-index in "
                                  f"[0, {len(names) - 1}] ({names})")
@@ -106,6 +108,8 @@ def run(args) -> int:
     summary = mc.summarize(config, rows)
     summary["backend"] = {"workers": workers, "scheduler": args.scheduler}
     with atomic_output_dir(out) as tmp:
+        summary["failed_scenarios"] = mc.write_failed_scenarios(
+            config, rows, tmp)
         mc.write_rows_csv(rows, tmp / "samples.csv")
         (tmp / "summary.json").write_text(
             json.dumps(_jsonable(summary), indent=2))

@@ -30,6 +30,7 @@ from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController,
     LandingAdrcGains)
 from drake_quad.control.gains import landing_controller_gains
+from drake_quad.plants.imu import Accelerometer
 from drake_quad.mission import faults
 from drake_quad.mission.capsule import CapsuleWorld, SensorCapsules
 from drake_quad.mission.modes import ControllerMode

@@ -1,0 +1,196 @@
+"""The three kinds of Monte Carlo sample, each flying an existing closed loop:
+
+- ``landing``: the one retrieval-landing loop
+  (:mod:`~drake_quad.campaigns.landing_loop`) of the sample's sections;
+- ``mission``: ``simulate_mission`` (the loop of ``drake-quad mission``) of
+  the sample's complete MissionScenario;
+- ``faults``: ``simulate_mission`` of the base mission with one fault of
+  :data:`~drake_quad.campaigns.fault_catalog.FAULTS` merged in.
+
+Outcome of a landing sample: ``success`` (touched down within the zone of
+reach, zeta = 0.12 m, Eq 5.1, without a crash), ``miss`` (touched down
+outside it), ``crash`` (numerical/divergence guard fault, or touchdown
+faster than ``crash_speed``), ``timeout`` (no touchdown within the
+duration). A mission sample: ``success`` (mission report success),
+``safe_abort`` (the supervisor aborted and landed at base), ``crash``,
+``incomplete`` (neither DONE nor ABORTED in time).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from drake_quad.campaigns.fault_catalog import FAULTS
+from drake_quad.campaigns.landing_loop import fly_landing
+from drake_quad.campaigns.mc_schema import MonteCarloConfig, montecarlo_from_dict
+from drake_quad.campaigns.sampling import (
+    draw_sample, fault_scenario, landing_loop_for, mission_scenario_for)
+from drake_quad.mission.modes import Mode
+from drake_quad.mission.run import mission_report, simulate_mission
+
+
+def _blank_row(sample: dict) -> dict:
+    row = dict(sample)
+    row.update(outcome=None, failure_reason="", landing_error=math.nan,
+               landing_dx=math.nan, landing_dy=math.nan,
+               touchdown_speed=math.nan, touchdown_time=math.nan,
+               release_error=math.nan)
+    return row
+
+
+def run_landing_sample(config: MonteCarloConfig, sample: dict, *,
+                       keep_log: bool = False) -> dict:
+    """Simulates one landing sample; returns its result row (with
+    ``keep_log`` also the logged true state: ``log_times`` (n,),
+    ``log_states`` (12, n))."""
+    wall = time.perf_counter()
+    flown = fly_landing(landing_loop_for(config, sample))
+    touch, result, log = flown["touch"], flown["result"], flown["log"]
+    z_log = log.data()[6]
+    row = _blank_row(sample)
+    row.update(final_altitude=float(z_log[-1]) if z_log.size else math.nan,
+               min_altitude=float(z_log.min()) if z_log.size else math.nan,
+               sim_time=result.final_time)
+    if result.cause is not None:
+        row.update(outcome="crash", failure_reason=result.cause,
+                   fault_time=result.fault_time)
+    elif touch is None:
+        row.update(outcome="timeout", failure_reason="no_touchdown")
+    else:
+        dx = touch["x"] - sample["capsule_x"]
+        dy = touch["y"] - sample["capsule_y"]
+        err = math.hypot(dx, dy)
+        row.update(landing_error=err, landing_dx=dx, landing_dy=dy,
+                   touchdown_speed=touch["speed"], touchdown_time=touch["t"])
+        if touch["speed"] > config.crash_speed:
+            row.update(outcome="crash", failure_reason="hard_touchdown")
+        elif err > config.zone_radius:
+            row.update(outcome="miss", failure_reason="outside_zone_of_reach")
+        else:
+            row.update(outcome="success")
+    row["wall_time"] = time.perf_counter() - wall
+    if keep_log:
+        row.update(log_times=log.sample_times().copy(),
+                   log_states=log.data().copy())
+    return row
+
+
+def touchdown_speeds(run) -> list[float]:
+    """|z'| at the first skid contact of every descent onto a capsule."""
+    ts, xs = run.logs["logger_state"]
+    tm, modes = run.logs["logger_mode"]
+    skid = run.diagram.GetSubsystemByName("plant").config().quad.skid_height
+    descending = np.interp(ts, tm, modes[:, 0]) == int(Mode.DESCEND)
+    speeds, k = [], 0
+    while k < len(ts):
+        if descending[k]:
+            j = k
+            while j < len(ts) and (descending[j] or j == k):
+                j += 1
+            seg = np.arange(k, min(j + 60, len(ts)))  # up to 1.2 s after
+            hit = seg[xs[seg, 6] <= skid + 0.005]
+            if hit.size:
+                speeds.append(float(abs(xs[hit[0], 7])))
+            k = j
+        else:
+            k += 1
+    return speeds
+
+
+def mission_row(config: MonteCarloConfig, run, sample: dict) -> dict:
+    """The result row of one simulated mission (``run``: a MissionRun)."""
+    rep = mission_report(run)
+    cap = rep["capsules"][0] if rep["capsules"] else {}
+    speeds = touchdown_speeds(run)
+    row = _blank_row(sample)
+    row.update(
+        final_mode=rep["final_mode"], mission_reason=rep["reason"] or "",
+        landing_error=cap.get("landing_error", math.nan),
+        release_error=cap.get("impact_error", math.nan),
+        touchdown_speed=max(speeds) if speeds else math.nan,
+        sim_time=run.final_time, retries=len(rep.get("retries", [])))
+    for k in ("landing_error", "release_error"):
+        if row[k] is None:
+            row[k] = math.nan
+    touches = [e for e in rep.get("events", []) if e.get("kind") == "touchdown"]
+    impact = cap.get("impact_point")
+    if impact is None and not run.scenario.deploy and \
+            run.scenario.faults.ground_capsules:
+        impact = run.scenario.faults.ground_capsules[0]
+    if touches and impact is not None:
+        ts, xs = run.logs["logger_state"]
+        t = touches[-1]["t"]
+        row["landing_dx"] = float(np.interp(t, ts, xs[:, 8]) - impact[0])
+        row["landing_dy"] = float(np.interp(t, ts, xs[:, 10]) - impact[1])
+        row["touchdown_time"] = float(t)
+    if run.fault is not None:
+        row.update(outcome="crash", failure_reason=run.fault,
+                   fault_time=run.fault_time)
+    elif rep["success"]:
+        row.update(outcome="success", failure_reason="")
+    elif rep["final_mode"] == "ABORTED":
+        # Safe mode: the supervisor gave up and landed at base.
+        row.update(outcome="safe_abort", failure_reason=rep["reason"])
+    else:
+        row.update(outcome="incomplete", failure_reason=rep["reason"])
+    if speeds and max(speeds) > config.crash_speed and run.fault is None:
+        row.update(outcome="crash", failure_reason="hard_touchdown")
+    return row
+
+
+def run_mission_sample(config: MonteCarloConfig, sample: dict) -> dict:
+    """One whole mission of the sample's MissionScenario."""
+    wall = time.perf_counter()
+    run = simulate_mission(mission_scenario_for(config, sample))
+    row = mission_row(config, run, sample)
+    row["wall_time"] = time.perf_counter() - wall
+    return row
+
+
+def run_fault(config: MonteCarloConfig, name: str) -> dict:
+    """One fault scenario; ``fault_ok``: it ended in its safe mode."""
+    if name not in FAULTS:
+        raise ValueError(f"fault = {name!r}; allowed: {sorted(FAULTS)}")
+    fault = FAULTS[name]
+    wall = time.perf_counter()
+    scenario = fault_scenario(config, name)
+    run = simulate_mission(scenario)
+    sample = {"seed": int(scenario.seed), "fault": name,
+              "capsule_x": scenario.survey_points[0][0],
+              "capsule_y": scenario.survey_points[0][1],
+              "eps_x": scenario.position_error[0],
+              "eps_y": scenario.position_error[1]}
+    row = mission_row(config, run, sample)
+    row["expected_final_mode"] = fault.expected_final_mode
+    row["fault_ok"] = (row["final_mode"] == fault.expected_final_mode
+                       and run.fault is None)
+    row["wall_time"] = time.perf_counter() - wall
+    return row
+
+
+def run_sample(config: MonteCarloConfig, sample: dict) -> dict:
+    if config.kind == "landing":
+        return run_landing_sample(config, sample)
+    if config.kind == "mission":
+        return run_mission_sample(config, sample)
+    return run_fault(config, sample["fault"])
+
+
+def sample_task(payload: dict) -> dict:
+    """Worker entry point: ``{"config": dict, "seed": int, "index": int}``
+    (faults kind: also ``"fault"``)."""
+    config = montecarlo_from_dict(payload["config"])
+    if config.kind == "faults":
+        row = run_fault(config, payload["fault"])
+    else:
+        row = run_sample(config, draw_sample(config, payload["seed"]))
+    row["index"] = payload["index"]
+    return row
+
+
+__all__ = ["mission_row", "run_fault", "run_landing_sample",
+           "run_mission_sample", "run_sample", "sample_task",
+           "touchdown_speeds"]
