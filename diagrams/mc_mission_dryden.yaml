@@ -1,8 +1,10 @@
 # Whole deploy-and-retrieve missions (short base mission) in light Dryden
 # turbulence (MIL-F-8785C low altitude, W20 = 15 kt) on top of the thesis
 # wind, sigma_z = 0.14 m, mass and inertia +-10 %, rotor speed limit
-# 90-100 %, stored-position error up to 1.5 m. Dryden and the rotor limit
-# enter the mission diagram through campaigns.mission_variants.
+# 90-100 %, stored-position error up to 1.5 m. Every draw becomes data of the
+# mission scenario (mission.faults: turbulence, rotor_limit_factors, ...).
+# The rotor limit is the one RotorMixer's (attitude priority), as in
+# drake-quad mission.
 # Target (issue 7): >= 97 % inside the zone of reach, every miss ends safely
 # (abort or return, never a crash).
 description: short missions, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
