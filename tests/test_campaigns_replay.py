@@ -12,6 +12,8 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_quad.campaigns import montecarlo as mc
 from drake_quad.cli import main
+from drake_quad.mission.resolve import (
+    print_config_yaml, resolve_mission, resolved_as_dict)
 from drake_quad.mission.scenario import load_mission
 
 
@@ -58,7 +60,10 @@ def test_a_mission_sample_scenario_round_trips_through_yaml(tmp_path):
     assert f.turbulence.state_seed == sample["dryden_state_seed"]
     assert scenario.seed == sample["drake_seed"]
     assert scenario.position_error == [sample["eps_x"], sample["eps_y"]]
-    text = yaml_dump_typed(scenario)
+    # The row's YAML (the resolved scenario) loads back to the same mission.
     path = tmp_path / "row.yaml"
-    path.write_text(text)
-    assert yaml_dump_typed(load_mission(path)) == text
+    path.write_text(print_config_yaml(scenario))
+    again = load_mission(path)
+    assert resolved_as_dict(resolve_mission(again)) == \
+        resolved_as_dict(resolve_mission(scenario))
+    assert yaml_dump_typed(again.faults) == yaml_dump_typed(scenario.faults)

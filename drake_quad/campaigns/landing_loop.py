@@ -118,8 +118,10 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
         b.Connect(imu.GetOutputPort("acceleration"),
                   ctrl.GetInputPort("acceleration"))
     b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
-    wind = faults.AddWind(b, s, mode_port=None, period=period,
-                          drag=config.quad.drag_translation)
+    wind = faults.AddWind(
+        b, None if s.wind is None else s.wind.params("landing.wind"),
+        s.faults, mode_port=None, period=period,
+        drag=config.quad.drag_translation)
     if wind is not None:
         b.Connect(wind, plant.GetInputPort("wind"))
 
@@ -167,7 +169,7 @@ def fly_landing(loop: LandingLoop) -> dict:
     plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(x0)
     g = plant.config().quad.gravity
     ctrl.SetInitialEstimate(ctx, x0, [0.0, 0.0, 0.0, -g])
-    faults.SetFaultInitialState(diagram, ctx, loop.sections)
+    faults.SetFaultInitialState(diagram, ctx, loop.sections.faults)
     ApplySimulatorConfig(SimulatorConfig(
         integration_scheme="runge_kutta2", max_step_size=loop.time_step,
         use_error_control=False), sim)

@@ -12,8 +12,6 @@ wind_speed_20ft = ...``). The wind reuses the shared sections
 import dataclasses as dc
 import pathlib
 
-import yaml
-
 from drake_quad.campaigns.config import load_yaml
 from drake_quad.campaigns.fault_catalog import FAULTS
 from drake_quad.control.gains import LANDING_CONTROLLERS
@@ -180,8 +178,7 @@ def montecarlo_from_dict(data) -> MonteCarloConfig:
     """The same from a mapping (the workers' payload, tests)."""
     if not isinstance(data, dict):
         raise ValueError(f"{ROOT} must be a mapping; got {data!r}")
-    config = load_typed(MonteCarloConfig, overrides=yaml.safe_dump(data),
-                        root=ROOT)
+    config = load_typed(MonteCarloConfig, data=data, root=ROOT)
     validate_montecarlo(config)
     return config
 

@@ -2,8 +2,9 @@
 seed), the summary (Clopper-Pearson 95 % intervals, landing error and
 touchdown speed percentiles, failure reasons), its Markdown, the histograms
 and scatter plot, and the YAML mission scenario of every failed mission row
-(``failed/<index>_seed<seed>.yaml``: ``drake-quad mission --scenario`` replays
-it)."""
+(``failed/<index>_seed<seed>.yaml``, the resolved scenario of
+``drake-quad mission --print-config``: ``drake-quad mission --scenario``
+replays it)."""
 
 from __future__ import annotations
 
@@ -13,12 +14,12 @@ import pathlib
 import re
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed
 
 from drake_quad.campaigns.mc_schema import MonteCarloConfig
 from drake_quad.campaigns.sampling import (
     draw_sample, fault_scenario, mission_scenario_for)
 from drake_quad.campaigns.statistics import distribution_summary, rate_summary
+from drake_quad.mission.resolve import print_config_yaml
 
 CSV_COLUMNS = (
     "index", "seed", "outcome", "failure_reason", "landing_error",
@@ -209,7 +210,7 @@ def write_failed_scenarios(config: MonteCarloConfig, rows: list[dict],
             f"# {config.description}: row {r['index']}, outcome "
             f"{r.get('outcome')} ({r.get('failure_reason') or ''}).\n"
             f"# Replay: drake-quad mission --scenario {name}\n"
-            + yaml_dump_typed(scenario))
+            + print_config_yaml(scenario))
         r["scenario_yaml"] = name
         files.append(name)
     return files

@@ -17,7 +17,6 @@ import dataclasses
 import math
 
 import numpy as np
-import yaml
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.campaigns.fault_catalog import FAULTS
@@ -140,8 +139,8 @@ def fault_scenario(config: MonteCarloConfig, name: str) -> MissionScenario:
     """The base mission with fault ``name``'s overlay (typed merge)."""
     if name not in FAULTS:
         raise ValueError(f"fault = {name!r}; allowed: {sorted(FAULTS)}")
-    s = load_typed(MissionScenario, overrides=yaml.safe_dump(
-        FAULTS[name].changes), defaults=base_mission(config), root="mission")
+    s = load_typed(MissionScenario, data=FAULTS[name].changes,
+                   defaults=base_mission(config), root="mission")
     s = dataclasses.replace(s, description=f"fault {name}: "
                             f"{FAULTS[name].description}")
     validate(s)

@@ -29,9 +29,9 @@ from pydrake.systems.primitives import Adder
 
 from drake_quad.mission.modes import Mode
 from drake_quad.mission.scenario import (
-    CameraBlackoutSection, FaultSection, GustSection, MissionScenario,
-    ModeTrigger, TurbulenceSection)
-from drake_quad.plants import QuadrotorParams, SinusoidalWind
+    CameraBlackoutSection, FaultSection, GustSection, ModeTrigger,
+    TurbulenceSection)
+from drake_quad.plants import QuadrotorParams, SinusoidalWind, WindParams
 from drake_quad.plants.quadrotor import P
 from drake_quad.plants.turbulence import DrydenParams, DrydenTurbulence
 
@@ -153,16 +153,16 @@ def dryden_params(section: TurbulenceSection) -> DrydenParams:
                         heading=section.heading)
 
 
-def AddWind(builder, scenario: MissionScenario, *, mode_port, period: float,
-            drag: float):
-    """Adds the mission's wind and returns its output port (6), or None for
-    no wind. Only the Eq 3.26 sinusoid: one ``SinusoidalWind`` named
-    ``wind``; with turbulence or a gust, ``wind_sinusoid``,
-    ``wind_dryden``, ``wind_gust`` summed by the Adder ``wind``."""
-    f = scenario.faults
+def AddWind(builder, wind: WindParams | None, f: FaultSection, *, mode_port,
+            period: float, drag: float):
+    """Adds the wind (Eq 3.26 ``wind`` params, None: no sinusoid) with the
+    turbulence and gust of ``f``; returns its output port (6), or None for
+    no wind. Only the sinusoid: one ``SinusoidalWind`` named ``wind``; with
+    turbulence or a gust, ``wind_sinusoid``, ``wind_dryden``, ``wind_gust``
+    summed by the Adder ``wind``."""
     ports = []
-    if scenario.wind is not None:
-        params = scenario.wind.params("mission.wind")
+    if wind is not None:
+        params = wind
         if f.turbulence is None and f.gust is None:
             wind = builder.AddNamedSystem("wind",
                                           SinusoidalWind(params=params))
@@ -214,15 +214,15 @@ def true_parameters(nominal: np.ndarray, faults: FaultSection,
     return p
 
 
-def SetFaultInitialState(diagram, context, scenario: MissionScenario) -> None:
+def SetFaultInitialState(diagram, context, f: FaultSection) -> None:
     """True plant parameters and the Dryden filters' stationary state (from
-    ``faults.turbulence.state_seed``) in ``context``."""
+    ``f.turbulence.state_seed``) in ``context``."""
     plant = diagram.GetSubsystemByName("plant")
     cfg = plant.config()
     plant.GetMyMutableContextFromRoot(context).get_mutable_numeric_parameter(
-        0).SetFromVector(true_parameters(cfg.parameter_vector(),
-                                         scenario.faults, cfg.capsule.mass))
-    t = scenario.faults.turbulence
+        0).SetFromVector(true_parameters(cfg.parameter_vector(), f,
+                                         cfg.capsule.mass))
+    t = f.turbulence
     if t is not None and diagram.HasSubsystemNamed("wind_dryden"):
         dryden = diagram.GetSubsystemByName("wind_dryden")
         dryden.SetStationaryState(dryden.GetMyMutableContextFromRoot(context),
