@@ -9,6 +9,7 @@ then retrieve it with the camera in the loop and bring it back.
 """
 
 import dataclasses as dc
+import math
 import pathlib
 import typing
 
