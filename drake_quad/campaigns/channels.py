@@ -12,7 +12,6 @@ so the response is a smooth function of the gains.
 
 from __future__ import annotations
 
-import numpy as np
 
 from drake_quad.campaigns.runner import SimulationGuard, advance_guarded
 

@@ -20,7 +20,6 @@ import dataclasses
 import json
 import math
 import pathlib
-import sys
 
 
 def add_arguments(parser) -> None:
