@@ -39,10 +39,18 @@ _NOT_YET = math.inf
 
 
 class _ModeTriggered(LeafSystem):
-    """Base: remembers when the supervisor entered ``trigger.start_mode``
-    for the ``trigger.occurrence``-th time (sampled every ``period``) and
+    """Base of the mode-keyed faults.
+
+    .. pydrake_system::
+
+        name: _ModeTriggered
+        input_ports:
+        - mode
+
+    Remembers when the supervisor entered ``trigger.start_mode`` for the
+    ``trigger.occurrence``-th time (``mode`` sampled every ``period``) and
     gives the time since the fault started, ``elapsed(context)`` (negative
-    before)."""
+    before); subclasses declare the outputs."""
 
     def __init__(self, trigger: ModeTrigger, period: float):
         super().__init__()
