@@ -105,3 +105,19 @@ def test_guard_and_backend_validation():
         with pytest.raises(ValueError):
             validate_backend(workers, scheduler)
     validate_backend(2, "tcp://127.0.0.1:8786")
+
+
+def test_run_guarded_stops_on_a_step_reason_and_reports_how_it_ended():
+    from drake_quad.analysis.guard import run_guarded
+    # Hover thrust on 2 kg: no fault; the step callback ends the run at 1 s.
+    sim, guard = _open_loop([2.0 * 9.81, 0, 0, 0])
+    result = run_guarded(sim, 5.0, guard, on_step=lambda c: (
+        "one_second" if c.get_time() >= 1.0 else None))
+    assert result.cause is None and result.fault_time is None
+    assert result.stop_reason == "one_second"
+    assert 1.0 <= result.final_time < 1.0 + 0.011
+    # A fault wins over the callback and is named with its time.
+    sim, guard = _open_loop([100.0, 0, 0, 0])
+    result = run_guarded(sim, 20.0, guard, on_step=lambda c: None)
+    assert result.cause == "diverged_velocity" and result.stop_reason is None
+    assert result.fault_time == result.final_time < 1.0
