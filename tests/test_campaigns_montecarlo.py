@@ -112,3 +112,11 @@ def test_fault_names_are_validated():
         mc.montecarlo_from_dict({"kind": "faults", "faults": ["gremlins"]})
     for name, fault in mc.FAULTS.items():
         assert fault.expected_final_mode in ("DONE", "ABORTED"), name
+
+
+def test_a_campaign_extends_by_first_index_with_the_same_seeds():
+    config = mc.montecarlo_from_dict({"seed": 11, "n": 5})
+    whole = mc.campaign_payloads(config)
+    tail = mc.campaign_payloads(config, n=2, start=3)
+    assert [(p["index"], p["seed"]) for p in tail] == \
+        [(p["index"], p["seed"]) for p in whole[3:]]

@@ -175,15 +175,17 @@ def fault_names(config: MonteCarloConfig) -> list:
     return list(config.faults) or sorted(FAULTS)
 
 
-def campaign_payloads(config: MonteCarloConfig, n: int | None = None):
-    """One JSON-ready payload per sample (or per fault)."""
+def campaign_payloads(config: MonteCarloConfig, n: int | None = None,
+                      start: int = 0):
+    """One JSON-ready payload per sample (or per fault): samples ``start``
+    .. ``start + n - 1`` (n: the config's)."""
     cfg = config_to_dict(config)
     if config.kind == "faults":
         return [{"config": cfg, "index": i, "seed": 0, "fault": f}
                 for i, f in enumerate(fault_names(config))]
     n = config.n if n is None else n
     return [{"config": cfg, "index": i, "seed": sample_seed(config.seed, i)}
-            for i in range(n)]
+            for i in range(start, start + n)]
 
 
 __all__ = ["base_mission", "campaign_payloads", "draw_sample",

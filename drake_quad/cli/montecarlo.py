@@ -24,6 +24,9 @@ import pathlib
 
 def add_arguments(parser) -> None:
     parser.add_argument("scenario", help="diagrams/mc_<name>.yaml")
+    parser.add_argument("--first-index", type=int, default=0, metavar="I",
+                        help="run samples I .. I+n-1 (extends a campaign "
+                             "already run for 0 .. I-1; default 0)")
     parser.add_argument("--n", type=int, default=None,
                         help="number of samples (default: the scenario's n)")
     parser.add_argument("--out", default="out/montecarlo",
@@ -96,7 +99,11 @@ def run(args) -> int:
               f"{row['landing_error']:.4f} m -> {out / 'replay.json'}")
         return 0
 
-    payloads = mc.campaign_payloads(config)
+    if isinstance(args.first_index, bool) or not \
+            0 <= args.first_index <= 10**6:
+        raise ValueError(f"--first-index = {args.first_index!r}; allowed "
+                         "range: [0, 1000000]")
+    payloads = mc.campaign_payloads(config, start=args.first_index)
     rows = run_tasks(mc.sample_task, payloads, workers=workers,
                      scheduler=args.scheduler,
                      progress=not args.no_progress, desc="montecarlo")
