@@ -15,13 +15,14 @@ import pathlib
 from drake_quad.campaigns.config import load_yaml
 from drake_quad.campaigns.fault_catalog import FAULTS
 from drake_quad.control.gains import LANDING_CONTROLLERS
-from drake_quad.plants.parameters import CapsuleParams, QuadrotorParams
+from drake_quad.plants.parameters import (
+    ArmParams, CapsuleParams, QuadrotorParams)
 from drake_quad.scenario.checks import (
     check_bool, check_choice, check_int, check_interval, check_range)
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import DrydenSection, WindSection
 
-ZONE_OF_REACH = 0.12  # [m] zeta, Eq 5.1
+ZONE_OF_REACH = ArmParams().reach_radius  # [m] zeta, Eq 5.1 (0.12 m)
 KINDS = ("landing", "mission", "faults")
 ROOT = "montecarlo"
 

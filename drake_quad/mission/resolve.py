@@ -26,6 +26,7 @@ the capsules.
 
 from __future__ import annotations
 
+import copy
 import dataclasses as dc
 import math
 
@@ -140,8 +141,8 @@ class ResolvedMission:
     noise: NoiseParams | None
     # The accelerometer; None when the landing controller reads none.
     imu: ImuParams | None
-    # Faults and true-vehicle perturbations (mission.faults; wired by
-    # drake_quad.mission.faults).
+    # The scenario's fault injection, as written (a copy; the descent
+    # offset is also in ``supervisor``, the ground capsules in ``capsules``).
     faults: FaultSection
     run: RunSettings
 
@@ -264,7 +265,7 @@ def resolve_mission(scenario: MissionScenario | None = None,
         noise=None if s.noise is None else s.noise.params("mission.noise"),
         imu=(None if landing.altitude_imu is None
              else s.imu.params(period, "mission.imu")),
-        faults=dc.replace(s.faults),
+        faults=copy.deepcopy(s.faults),
         run=RunSettings(seed=s.seed, duration=s.duration,
                         log_period=s.log_period,
                         meshcat_period=s.meshcat_period,
