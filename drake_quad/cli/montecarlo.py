@@ -7,7 +7,9 @@ worker processes (``--workers``; Dask with ``--scheduler ADDRESS`` or
 with its seed), ``summary.json`` / ``summary.md`` (success rate with its
 Clopper-Pearson 95 % interval, landing error P50/P95/max against the zone of
 reach, touchdown speed, failure reasons), ``histograms.png`` and
-``landing_scatter.png``, written to a temporary folder and renamed at the end.
+``landing_scatter.png``, and for mission kinds ``failed/*.yaml``: the mission
+scenario of every non-success row (``drake-quad mission --scenario FILE``
+replays it); written to a temporary folder and renamed at the end.
 ``--replay SEED`` (or ``--replay-index I``) re-runs one sample exactly, in
 this process, and writes ``replay.json``.
 """
@@ -18,11 +20,13 @@ import dataclasses
 import json
 import math
 import pathlib
-import sys
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("scenario", help="diagrams/mc_<name>.yaml")
+    parser.add_argument("--first-index", type=int, default=0, metavar="I",
+                        help="run samples I .. I+n-1 (extends a campaign "
+                             "already run for 0 .. I-1; default 0)")
     parser.add_argument("--n", type=int, default=None,
                         help="number of samples (default: the scenario's n)")
     parser.add_argument("--out", default="out/montecarlo",
@@ -79,7 +83,7 @@ def run(args) -> int:
                                  "range: [0, 2^32)")
             seed = args.replay
         if config.kind == "faults":
-            names = list(config.faults) or sorted(mc.FAULTS)
+            names = mc.fault_names(config)
             if args.replay_index is None or args.replay_index >= len(names):
                 raise ValueError(f"kind 'faults': use --replay-index in "
                                  f"[0, {len(names) - 1}] ({names})")
@@ -95,7 +99,11 @@ def run(args) -> int:
               f"{row['landing_error']:.4f} m -> {out / 'replay.json'}")
         return 0
 
-    payloads = mc.campaign_payloads(config)
+    if isinstance(args.first_index, bool) or not \
+            0 <= args.first_index <= 10**6:
+        raise ValueError(f"--first-index = {args.first_index!r}; allowed "
+                         "range: [0, 1000000]")
+    payloads = mc.campaign_payloads(config, start=args.first_index)
     rows = run_tasks(mc.sample_task, payloads, workers=workers,
                      scheduler=args.scheduler,
                      progress=not args.no_progress, desc="montecarlo")
@@ -106,6 +114,8 @@ def run(args) -> int:
     summary = mc.summarize(config, rows)
     summary["backend"] = {"workers": workers, "scheduler": args.scheduler}
     with atomic_output_dir(out) as tmp:
+        summary["failed_scenarios"] = mc.write_failed_scenarios(
+            config, rows, tmp)
         mc.write_rows_csv(rows, tmp / "samples.csv")
         (tmp / "summary.json").write_text(
             json.dumps(_jsonable(summary), indent=2))

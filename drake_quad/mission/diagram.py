@@ -28,6 +28,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Multiplexer
 
 from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController)
+from drake_quad.mission import faults
 from drake_quad.mission.capsule import SensorCapsules
 from drake_quad.mission.modes import ControllerMode
 from drake_quad.mission.resolve import (
@@ -35,7 +36,7 @@ from drake_quad.mission.resolve import (
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.supervisor import Supervisor
 from drake_quad.plants import (
-    PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise, SinusoidalWind)
+    PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise)
 from drake_quad.plants.imu import Accelerometer
 from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.state import STATE_NAMES, QuadrotorState
@@ -115,8 +116,7 @@ class ControllerSelector(LeafSystem):
 
 
 def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
-                       *, meshcat=None, wind_factory=None, mixer_factory=None,
-                       vision_factory=None) -> Diagram:
+                       *, meshcat=None) -> Diagram:
     """The mission diagram of a resolved configuration (a
     :class:`MissionScenario` is resolved first by
     :func:`drake_quad.mission.resolve.resolve_mission`; it is never
@@ -125,17 +125,10 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     ``meshcat``: a Meshcat instance to add a MeshcatVisualizer to (its
     publish period is ``run.meshcat_period``), or None.
 
-    Campaign hooks (drake_quad.campaigns.mission_variants), each None for
-    the default: ``wind_factory(params=WindParams)`` builds the ``wind``
-    system (default SinusoidalWind), ``mixer_factory(params=QuadrotorParams)``
-    the ``mixer`` (default RotorMixer), ``vision_factory(builder, **kw)``
-    adds the capsule vision (default CapsuleVision.AddToBuilder); each must
-    keep the default's ports.
+    ``faults`` (drake_quad.mission.faults, data of ``mission.faults``) set
+    the rotor limits, add turbulence and gusts to the wind and gate the
+    camera.
     """
-    wind_factory = SinusoidalWind if wind_factory is None else wind_factory
-    mixer_factory = RotorMixer if mixer_factory is None else mixer_factory
-    vision_factory = (CapsuleVision.AddToBuilder if vision_factory is None
-                      else vision_factory)
     r = as_resolved(mission)
     config = r.plant
     ctrl = r.controllers
@@ -144,7 +137,9 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
 
     b = DiagramBuilder()
     plant = b.AddNamedSystem("plant", QuadrotorPlant(config))
-    mixer = b.AddNamedSystem("mixer", mixer_factory(params=config.quad))
+    mixer = b.AddNamedSystem("mixer", RotorMixer(
+        params=config.quad, limits=faults.rotor_limits(r.faults,
+                                                       config.quad)))
     b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
 
@@ -213,12 +208,14 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         b.Connect(measured, supervisor.GetInputPort("state"))
     b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
 
-    if r.wind is not None:
-        wind = b.AddNamedSystem("wind", wind_factory(params=r.wind))
-        b.Connect(wind.GetOutputPort("wind"), plant.GetInputPort("wind"))
+    wind = faults.AddWind(b, r.wind, r.faults,
+                          mode_port=supervisor.GetOutputPort("mode"),
+                          period=period, drag=config.quad.drag_translation)
+    if wind is not None:
+        b.Connect(wind, plant.GetInputPort("wind"))
         # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC
         # estimates it.
-        b.Connect(wind.GetOutputPort("wind"), flight.GetInputPort("wind"))
+        b.Connect(wind, flight.GetInputPort("wind"))
 
     # Capsules: one per sortie (resolve.CapsuleLayout).
     lay = r.capsules
@@ -281,10 +278,13 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     # The camera pose comes from the landing ADRC's ESO estimate (the
     # noise-modified altitude ESO of Eq 4.76 filters sigma_z = 0.14 m, which
     # would otherwise scale the projected position near the ground).
-    vision = vision_factory(
+    vision = CapsuleVision.AddToBuilder(
         b, sensor=camera,
         state_port=landing.GetOutputPort("estimated_state"),
-        enabled_port=supervisor.GetOutputPort("camera_enabled"),
+        enabled_port=faults.GateCamera(
+            b, r.faults, period=period,
+            enabled_port=supervisor.GetOutputPort("camera_enabled"),
+            mode_port=supervisor.GetOutputPort("mode")),
         camera=cam_cfg)
     b.Connect(vision.GetOutputPort("capsule_position_W"),
               supervisor.GetInputPort("capsule_position_W"))
@@ -360,6 +360,7 @@ def SetMissionInitialState(diagram: Diagram, context,
     landing = diagram.GetSubsystemByName("landing_controller")
     g = r.plant.quad.gravity
     landing.SetInitialEstimate(context, x0[:], [0.0, 0.0, 0.0, -g])
+    faults.SetFaultInitialState(diagram, context, r.faults)
     supervisor = diagram.GetSubsystemByName("supervisor")
     supervisor.set_initial_position(
         supervisor.GetMyMutableContextFromRoot(context), (x0.x, x0.y, x0.z))
