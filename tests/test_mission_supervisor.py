@@ -1,5 +1,6 @@
 """Every supervisor transition with fixed inputs (FixValue + a short
-simulation of the Supervisor alone), its guard's dwell, and its log."""
+simulation of the Supervisor diagram alone), its guard's dwell, and its log.
+The parameters are the ones the default mission flies."""
 
 import dataclasses
 import math
@@ -10,13 +11,15 @@ from pydrake.systems.analysis import Simulator
 
 from drake_quad.control.landing_profile import LandingProfileParams, landing_profile
 from drake_quad.mission.modes import ControllerMode, Mode
+from drake_quad.mission.logic_state import MissionState
+from drake_quad.mission.scenario import MissionScenario, supervisor_params
 from drake_quad.mission.supervisor import (
-    MissionPlan, Supervisor, SupervisorParams, _State, landing_gamma, quintic)
+    MissionPlan, Supervisor, SupervisorParams, landing_gamma, quintic)
 
 PLAN = MissionPlan(base_xy=(0.0, 0.0), deploy_points=((4.0, 3.0),),
                    retrieve_points=((3.5, 3.5),), cruise_altitude=5.0,
                    release_height=3.0)
-P = SupervisorParams()
+P = supervisor_params(MissionScenario())
 
 
 def state(x=0.0, y=0.0, z=0.15, vz=0.0):
@@ -25,7 +28,7 @@ def state(x=0.0, y=0.0, z=0.15, vz=0.0):
     return s
 
 
-def run(s0: _State, *, x, T, U1=None, cap=None, arm=None, holding=None,
+def run(s0: MissionState, *, x, T, U1=None, cap=None, arm=None, holding=None,
         plan=PLAN, params=P):
     sup = Supervisor(plan=plan, params=params)
     ctx = sup.CreateDefaultContext()
@@ -41,7 +44,7 @@ def run(s0: _State, *, x, T, U1=None, cap=None, arm=None, holding=None,
         sup.GetInputPort("arm_state").FixValue(ctx, arm)
     if holding is not None:
         sup.GetInputPort("holding").FixValue(ctx, [holding])
-    ctx.SetAbstractState(0, s0)
+    sup.set_supervisor_state(ctx, s0)
     sim = Simulator(sup, ctx)
     sim.AdvanceTo(T)
     return sup, sim.get_context()
@@ -50,7 +53,7 @@ def run(s0: _State, *, x, T, U1=None, cap=None, arm=None, holding=None,
 def S(mode, **kw):
     kw.setdefault("p0", (0.0, 0.0, 0.15))
     kw.setdefault("p1", kw["p0"])
-    return _State(mode=int(mode), **kw)
+    return MissionState(mode=mode, **kw)
 
 
 def last(sup, ctx):
@@ -180,14 +183,14 @@ def test_spread_base_turnaround(phase, index, after_land, reload, unload,
     if next_xy is None:
         return
     s1 = dataclasses.replace(sup.supervisor_state(ctx), t_enter=0.0,
-                             since=None, xf=None)
+                             timers=())
     # Rest for the ground dwell, take off, reach the cruise altitude.
     sup, ctx = run(s1, x=state(0, 0, 0.15), T=P.ground_dwell + 0.05,
                    plan=SPREAD)
     assert sup.get_mode(ctx) == Mode.TAKEOFF
     assert sup.GetOutputPort("reload").Eval(ctx)[0] == 0.0
     s2 = dataclasses.replace(sup.supervisor_state(ctx), t0=0.0, T=0.0,
-                             t_enter=0.0, since=None, xf=None)
+                             t_enter=0.0, timers=())
     sup, ctx = run(s2, x=state(0, 0, 5.0), T=P.arrive_dwell + 0.1,
                    plan=SPREAD)
     assert sup.get_mode(ctx) in (Mode.FLY_TO_SURVEY, Mode.FLY_TO_STORED)
@@ -204,7 +207,7 @@ def test_land_reference_is_eq_4_85_and_uses_landing_adrc():
     sup = Supervisor(plan=PLAN, params=P)
     ctx = sup.CreateDefaultContext()
     L = _landing_state()
-    ctx.SetAbstractState(0, S(Mode.LAND, landing=L))
+    sup.set_supervisor_state(ctx, S(Mode.LAND, landing=L))
     assert sup.GetOutputPort("controller_mode").Eval(ctx)[0] == \
         ControllerMode.LANDING_ADRC
     for t in (0.0, 3.0, 5.0, 40.0):
@@ -400,15 +403,16 @@ def test_flare_ramps_the_thrust_ceiling_down_then_releases_it():
     sup, ctx = run(S(Mode.DESCEND, landing=L, phase="retrieve"),
                    x=state(0, 0, 0.6), U1=15.0, T=0.5)
     assert sup.GetOutputPort("thrust_limit").Eval(ctx)[0] == math.inf
-    # Below it: from the applied U1 (15 N) down to flare_floor over
-    # flare_time, linear in between.
-    s0 = S(Mode.DESCEND, landing=L, phase="retrieve",
-           xf=tuple(state(0, 0, 0.2)))
+    # Below it (and slower than flare_max_speed): from the applied U1
+    # (15 N) down to flare_floor over flare_time, linear in between.
+    z = P.flare_altitude - 0.03
+    vz = -0.5 * min(P.flare_max_speed, 1.0)
     sup = Supervisor(plan=PLAN, params=P)
     ctx = sup.CreateDefaultContext()
-    sup.GetInputPort("state").FixValue(ctx, state(0, 0, 0.2, vz=-0.3))
+    sup.GetInputPort("state").FixValue(ctx, state(0, 0, z, vz=vz))
     sup.GetInputPort("U").FixValue(ctx, [15.0, 0, 0, 0])
-    ctx.SetAbstractState(0, s0)
+    sup.set_supervisor_state(ctx, S(Mode.DESCEND, landing=L,
+                                    phase="retrieve"))
     sim = Simulator(sup, ctx)
     sim.AdvanceTo(0.001)
     t0 = sup.supervisor_state(sim.get_context()).flare[0]
@@ -420,7 +424,7 @@ def test_flare_ramps_the_thrust_ceiling_down_then_releases_it():
     assert sup.events(sim.get_context())[0]["kind"] == "flare"
     # The lift-off releases the ceiling.
     s = dataclasses.replace(sup.supervisor_state(sim.get_context()),
-                            mode=int(Mode.LIFT_OFF))
+                            mode=Mode.LIFT_OFF)
     assert sup.thrust_limit(s, t0 + 5.0) == math.inf
 
 

@@ -609,7 +609,8 @@ def simulate_mission_guarded(scenario, *, parameters=None, variant=None,
     from drake_quad.campaigns.runner import SimulationGuard
     from drake_quad.mission.diagram import (
         MakeMissionDiagram, SetMissionInitialState)
-    from drake_quad.mission.modes import TERMINAL_MODES, Mode
+    from drake_quad.mission.mode_spec import TERMINAL_MODES
+    from drake_quad.mission.modes import Mode
     from drake_quad.mission.run import MissionRun
     from drake_quad.mission.scenario import validate
     validate(scenario)
@@ -669,11 +670,11 @@ def simulate_mission_guarded(scenario, *, parameters=None, variant=None,
 
 def _touchdown_speeds(run) -> list[float]:
     """|z'| at the first skid contact of every descent onto a capsule."""
-    from drake_quad.mission.modes import Mode
+    from drake_quad.mission.mode_spec import DESCENT_MODES
     ts, xs = run.logs["logger_state"]
     tm, modes = run.logs["logger_mode"]
     skid = run.diagram.GetSubsystemByName("plant").config().quad.skid_height
-    descending = np.interp(ts, tm, modes[:, 0]) == int(Mode.DESCEND)
+    descending = np.isin(np.interp(ts, tm, modes[:, 0]), list(DESCENT_MODES))
     speeds, k = [], 0
     while k < len(ts):
         if descending[k]:

@@ -1,5 +1,6 @@
 """Modes of the finite-state automaton (thesis Figs 5.2, 5.3) and the codes of
-the supervisor's ``controller_mode`` output."""
+the supervisor's ``controller_mode`` output. What each mode does (controller,
+camera, arm, guards) is the table :data:`drake_quad.mission.mode_spec.MODE_SPEC`."""
 
 from __future__ import annotations
 
@@ -35,42 +36,8 @@ class Mode(enum.IntEnum):
     ABORTED = 23           # safe mode: landed at base after an abort, motors off
 
 
-TERMINAL_MODES = (Mode.DONE, Mode.ABORTED)
-
-
 class ControllerMode(enum.IntEnum):
     """What the ``controller_mode`` port selects (see ControllerSelector)."""
     FLIGHT = 0        # flight controller (backstepping + position loop)
     LANDING_ADRC = 1  # landing ADRC, ESO with b0 = G (Section 4.3.3)
     MOTORS_OFF = 2    # U = 0 (resting on the skids)
-
-
-# Controller used in each mode.
-CONTROLLER_OF_MODE = {m: ControllerMode.FLIGHT for m in Mode}
-# The landing ADRC also holds the precision hovers (release, camera hover,
-# alignment, attitude lock): it estimates the wind and gusts instead of
-# being told them, and its x/y ESOs (gust_rejecting) remove the PD offset
-# of the flight controller's position loop, which would otherwise throw
-# the capsule or the alignment off by F/k_p under turbulence.
-for _m in (Mode.HOVER_RELEASE, Mode.RELEASE, Mode.HOVER_CAMERA, Mode.ALIGN,
-           Mode.ATTITUDE_LOCK, Mode.LAND, Mode.DESCEND, Mode.LIFT_OFF):
-    CONTROLLER_OF_MODE[_m] = ControllerMode.LANDING_ADRC
-# On the skids over the capsule (settle, arm out, grasp, arm back) the
-# motors are off: the vehicle rests with its full weight on the skids (the
-# most friction), and no position or attitude loop can wind up against
-# the ground. With the loops running there, their ESOs estimated the skids'
-# friction and levelling moment as disturbances, the roll/pitch torques
-# grew, and the rotors pushed a landed vehicle 0.1 m sideways before the
-# grasp (light Dryden). The landing ADRC's ESO keeps being fed the applied
-# U (zero), so it takes over at the lift-off without a bump.
-for _m in (Mode.IDLE, Mode.ON_GROUND, Mode.TOUCHDOWN, Mode.EXTEND_ARM,
-           Mode.GRASP, Mode.RETRACT, Mode.DONE, Mode.ABORTED):
-    CONTROLLER_OF_MODE[_m] = ControllerMode.MOTORS_OFF
-
-# Modes with the camera on (5.2.2: "enters hover mode and the camera is
-# switched on"; it stays on through alignment, search and the descent; once
-# landed the camera, below the hand, is closer to the ground than the cap's
-# top and sees nothing, so it is off).
-CAMERA_MODES = frozenset({
-    Mode.HOVER_CAMERA, Mode.ALIGN, Mode.ATTITUDE_LOCK, Mode.DESCEND,
-    Mode.SEARCH_CLIMB, Mode.SEARCH_PATTERN})

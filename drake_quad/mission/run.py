@@ -27,14 +27,12 @@ from drake_quad.analysis.metrics import json_safe
 from drake_quad.mission.capsule import CapsuleStatus
 from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState, mission_plan)
-from drake_quad.mission.modes import (
-    CONTROLLER_OF_MODE, ControllerMode, Mode, TERMINAL_MODES)
+from drake_quad.mission.mode_spec import FRAME_MODES, TERMINAL_MODES
+from drake_quad.mission.modes import Mode
 from drake_quad.mission.scenario import MissionScenario, validate
 
-# Frames are grabbed on entering these modes, in mid-descent (1 m) and
-# 0.3 s after each release (the capsule falling below the hand).
-FRAME_MODES = (Mode.HOVER_CAMERA, Mode.ALIGN, Mode.ATTITUDE_LOCK,
-               Mode.SEARCH_CLIMB)
+# Frames are grabbed on entering the FRAME_MODES (MODE_SPEC), in
+# mid-descent (1 m) and 0.3 s after each release (the capsule falling).
 
 
 @dataclasses.dataclass

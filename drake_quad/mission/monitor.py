@@ -1,0 +1,61 @@
+"""The state monitor of thesis Fig 5.1: a first-order low-pass filter of the
+measured state, so the guards do not chatter on the sigma_z = 0.14 m
+altitude noise."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+
+class StateMonitor(LeafSystem):
+    """Discrete low-pass filter x_f+ = x_f + a (x - x_f), a = 1 - exp(-h/tau),
+    sampled at ``rate_hz`` (h = 1/rate_hz, tau = ``time_constant``); the first
+    sample initialises it.
+
+    .. pydrake_system::
+
+        name: StateMonitor
+        input_ports:
+        - state
+        output_ports:
+        - filtered_state
+
+    ``filtered_state`` (12) is the filter *including* the current sample
+    (direct feedthrough of ``state``): read at a sample time it is exactly
+    the value the periodic update then stores, so the mission logic, updated
+    at the same instant, sees this sample and not the previous one.
+    """
+
+    def __init__(self, *, rate_hz: float, time_constant: float):
+        super().__init__()
+        if not (rate_hz > 0.0 and time_constant > 0.0):
+            raise ValueError(f"StateMonitor: rate_hz = {rate_hz!r} and "
+                             f"time_constant = {time_constant!r} must be > 0")
+        self._a = 1.0 - math.exp(-1.0 / (rate_hz * time_constant))
+        self._x = self.DeclareVectorInputPort("state", 12)
+        # 12 filtered values + 1 flag (0 until the first sample).
+        self._xf = self.DeclareDiscreteState(13)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, 0.0,
+                                                self._update)
+        self.DeclareVectorOutputPort("filtered_state", 12, self._calc)
+
+    def _filtered(self, context) -> np.ndarray:
+        x = self._x.Eval(context)
+        held = context.get_discrete_state(self._xf).get_value()
+        if held[12] < 0.5:
+            return np.array(x, float)
+        xf = held[:12]
+        return xf + self._a * (x - xf)
+
+    def _calc(self, context, output: BasicVector):
+        output.SetFromVector(self._filtered(context))
+
+    def _update(self, context, discrete_state):
+        discrete_state.get_mutable_vector(self._xf).SetFromVector(
+            np.append(self._filtered(context), 1.0))
+
+
+__all__ = ["StateMonitor"]

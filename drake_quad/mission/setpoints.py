@@ -1,0 +1,132 @@
+"""The set-point generator: what the mission logic's state asks of the
+control system, each output read from :data:`MODE_SPEC` and the state."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from drake_quad.control.landing_profile import landing_profile
+from drake_quad.mission.logic_state import MissionState, thrust_ceiling
+from drake_quad.mission.mode_spec import MODE_SPEC
+from drake_quad.mission.modes import Mode
+from drake_quad.mission.params import MissionPlan, SupervisorParams, quintic
+
+# Reference layout (the controller contract): channels (phi, theta, psi, z,
+# x, y) x (value, rate, acceleration), channel-major.
+_PSI, _Z, _X, _Y = 6, 9, 12, 15
+
+
+def reference(s: MissionState, t: float, yaw: float) -> np.ndarray:
+    """The 18-entry reference at ``t``: the quintic segment in x, y (and z),
+    or Eq 4.85 in z during a descent."""
+    ref = np.zeros(18)
+    ref[_PSI] = yaw
+    val, rate, acc = quintic(s.p0, s.p1, t - s.t0, s.T)
+    ref[_X:_X + 3] = val[0], rate[0], acc[0]
+    ref[_Y:_Y + 3] = val[1], rate[1], acc[1]
+    if s.landing is not None:
+        z, zd, zdd = landing_profile(t, s.landing)  # Eq 4.85
+        ref[_Z:_Z + 3] = float(z), float(zd), float(zdd)
+    else:
+        ref[_Z:_Z + 3] = val[2], rate[2], acc[2]
+    return ref
+
+
+def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
+    """[N] Ceiling on U1: the flare's in a flare mode, 0 with the motors
+    off, inf otherwise."""
+    spec = MODE_SPEC[s.mode]
+    if spec.on_ground:
+        return 0.0
+    return thrust_ceiling(s, p, t) if spec.flare else float("inf")
+
+
+class SetpointGenerator(LeafSystem):
+    """Set-points for the control system, capsules and arm from the mission
+    logic's state (Fig 5.1: the decision block's commands).
+
+    .. pydrake_system::
+
+        name: SetpointGenerator
+        input_ports:
+        - mission_state
+        output_ports:
+        - reference
+        - controller_mode
+        - camera_enabled
+        - arm_command
+        - gripper_command
+        - release
+        - thrust_limit
+        - reload
+        - unload
+
+    - ``reference`` (18): (phi, theta, psi, z, x, y) x (value, rate,
+      acceleration), channel-major; phi/theta are zero (the position loop
+      sets them).
+    - ``controller_mode`` (1): the mode's :class:`ControllerMode` code.
+    - ``camera_enabled`` (1): 1 while the camera must render (5.2.2).
+    - ``arm_command`` (2: m, m/s): stroke set-point (q_r, q_r') for the arm
+      PD (Eq 4.100).
+    - ``gripper_command`` (1): 1 = fingers closed, 0 = open.
+    - ``release`` (1): 1 while releasing a capsule (5.2.1).
+    - ``thrust_limit`` (1, N): the flare's ceiling on U1 at the end of a
+      descent, 0 in the motors-off modes, inf otherwise.
+    - ``reload`` (1): 1 while resting at base before a deployment sortie.
+    - ``unload`` (1): 1 while resting at base after a retrieval sortie.
+
+    ``reference`` and ``thrust_limit`` depend on time; every output depends
+    on ``mission_state`` (which itself is no feedthrough of anything).
+    """
+
+    def __init__(self, *, plan: MissionPlan, params: SupervisorParams):
+        super().__init__()
+        self.plan, self.params = plan, params
+        self._s = self.DeclareAbstractInputPort(
+            "mission_state", AbstractValue.Make(MissionState()))
+        st = {self._s.ticket()}
+        timed = {self._s.ticket(), self.time_ticket()}
+        self.DeclareVectorOutputPort(
+            "reference", 18, lambda c, o: o.SetFromVector(reference(
+                self._state(c), c.get_time(), plan.yaw)),
+            prerequisites_of_calc=timed)
+        self.DeclareVectorOutputPort(
+            "arm_command", 2, lambda c, o: o.SetFromVector(
+                [params.arm_extend_stroke if self._spec(c).arm_extended
+                 else 0.0, 0.0]), prerequisites_of_calc=st)
+        scalars = (
+            ("controller_mode", lambda c: float(self._spec(c).controller)),
+            ("camera_enabled", lambda c: float(self._spec(c).camera)),
+            ("gripper_command",
+             lambda c: 0.0 if self._spec(c).gripper_open else 1.0),
+            ("release", lambda c: float(self._spec(c).release)),
+            ("reload", lambda c: float(self.reloading(self._state(c)))),
+            ("unload", lambda c: float(self.unloading(self._state(c)))))
+        for name, fn in scalars:
+            self.DeclareVectorOutputPort(
+                name, 1, lambda c, o, fn=fn: o.SetAtIndex(0, fn(c)),
+                prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort(
+            "thrust_limit", 1, lambda c, o: o.SetAtIndex(0, thrust_limit(
+                self._state(c), params, c.get_time())),
+            prerequisites_of_calc=timed)
+
+    def _state(self, context) -> MissionState:
+        return self._s.Eval(context)
+
+    def _spec(self, context):
+        return MODE_SPEC[self._state(context).mode]
+
+    def reloading(self, s: MissionState) -> bool:
+        """At base before a deployment sortie (the next capsule goes in)."""
+        return (s.mode == Mode.ON_GROUND and s.phase == "deploy"
+                and s.index < len(self.plan.deploy_points))
+
+    def unloading(self, s: MissionState) -> bool:
+        """At base after a retrieval sortie (the capsule goes to the rack)."""
+        return MODE_SPEC[s.mode].at_base and s.phase == "retrieve"
+
+
+__all__ = ["SetpointGenerator", "reference", "thrust_limit"]
