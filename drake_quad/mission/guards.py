@@ -26,6 +26,7 @@ def elapsed(field: str):
     def cond(s: S, inp: I, c: C, t: float) -> bool:
         return t - s.t_enter >= getattr(c.params, field)
     cond.__doc__ = f"t in mode >= {field}"
+    cond.parameter = field
     return cond
 
 
@@ -34,6 +35,7 @@ def exceeded(field: str):
     def cond(s: S, inp: I, c: C, t: float) -> bool:
         return t - s.t_enter > getattr(c.params, field)
     cond.__doc__ = f"t in mode > {field}"
+    cond.parameter = field
     return cond
 
 

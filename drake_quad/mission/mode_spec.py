@@ -34,6 +34,7 @@ class Exit:
     reset: Callable
     when: Callable | None = None
     label: str = ""                     # the branch, for the drawing
+    aborts: bool = False                # this exit starts an abort
 
 
 @dataclass(frozen=True)
@@ -73,8 +74,9 @@ class ModeSpec:
         return not self.guards
 
 
-def _exit(target, reset, when=None, label=""):
-    return Exit(target=target, reset=reset, when=when, label=label)
+def _exit(target, reset, when=None, label="", aborts=False):
+    return Exit(target=target, reset=reset, when=when, label=label,
+                aborts=aborts)
 
 
 def _arrival_timeout(mode: Mode, what: str) -> Guard:
@@ -83,7 +85,7 @@ def _arrival_timeout(mode: Mode, what: str) -> Guard:
         _exit(mode, g.hold_and_retry, g.arrival_retries_left,
               "hold, retry"),
         _exit(Mode.RETURN_TO_BASE, g.abort_in_flight(f"{what} timeout"),
-              label="abort")))
+              label="abort", aborts=True)))
 
 
 def _retry_or_abort(name, condition, reason, then_target, then, *,
@@ -92,7 +94,7 @@ def _retry_or_abort(name, condition, reason, then_target, then, *,
     return Guard(name, condition, kind=kind, exits=(
         _exit(then_target, g.retry(reason, then), g.retries_left, "retry"),
         _exit(abort_to, g.retries_used_up(reason, on_ground=on_ground),
-              label="retries used up: abort")))
+              label="retries used up: abort", aborts=True)))
 
 
 def _landed_exits(word):
@@ -137,7 +139,7 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
         Guard("no release window", g.no_release_window, kind="timeout",
               exits=(_exit(Mode.RETURN_TO_BASE,
                            g.abort_in_flight(g.no_release_reason),
-                           label="abort"),)))),
+                           label="abort", aborts=True),)))),
     Mode.RELEASE: ModeSpec(ADRC, gripper_open=True, release=True, guards=(
         Guard("released", g.elapsed("release_dwell"), exits=(
             _exit(Mode.CLIMB, g.climb("capsule released")),)),)),
@@ -193,7 +195,7 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
             _exit(Mode.TOUCHDOWN, g.touched_down),)),
         Guard("landing timeout", g.landing_timed_out, kind="timeout",
               exits=(_exit(Mode.RETURN_TO_BASE, g.abort_in_flight(
-                  "no touchdown over the capsule"), label="abort"),)))),
+                  "no touchdown over the capsule"), label="abort", aborts=True),)))),
     Mode.TOUCHDOWN: ModeSpec(OFF, on_ground=True, final_approach=True,
                              guards=(
         Guard("settled", g.elapsed("settle_time"), exits=(
@@ -207,10 +209,10 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
                   _exit(Mode.RETRACT, g.refuse_grasp_and_retry,
                         g.retries_left, "refused: retry"),
                   _exit(Mode.RETRACT, g.refuse_grasp_and_abort,
-                        label="refused: abort"))),
+                        label="refused: abort", aborts=True))),
         Guard("arm timeout", g.exceeded("arm_timeout"), kind="timeout",
               exits=(_exit(Mode.RETRACT, g.abort_on_ground(
-                  "arm did not reach its stroke"), label="abort"),)))),
+                  "arm did not reach its stroke"), label="abort", aborts=True),)))),
     Mode.GRASP: ModeSpec(OFF, on_ground=True, final_approach=True,
                          arm_extended=True, guards=(
         Guard("closed", g.elapsed("grasp_dwell"), record=g.record_grasp,
@@ -223,17 +225,17 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
                       "hand empty: retry"),
                   _exit(Mode.RETRACT, g.retries_used_up(
                       "grasp failed (hand empty)", on_ground=True),
-                      label="hand empty: abort"))),)),
+                      label="hand empty: abort", aborts=True))),)),
     Mode.LIFT_OFF: ModeSpec(ADRC, arm_extended=True, guards=(
         Guard("capsule lost", g.capsule_lost, exits=(
-            _exit(Mode.RETURN_TO_BASE, g.lost_in_lift, label="abort"),)),
+            _exit(Mode.RETURN_TO_BASE, g.lost_in_lift, label="abort", aborts=True),)),
         Guard("lifted", g.lifted, dwell="liftoff_dwell", exits=(
             _exit(Mode.CLIMB, g.lifted_reset),)),
         Guard("lift-off timeout", g.exceeded("liftoff_timeout"),
               kind="timeout", exits=(_exit(
                   Mode.RETURN_TO_BASE, g.abort_in_flight(
                       "lift-off timeout (ground coupling not broken)"),
-                  label="abort"),)))),
+                  label="abort", aborts=True),)))),
     Mode.SEARCH_CLIMB: ModeSpec(ADRC, camera=True, frame=True, guards=(
         Guard("found", _FOUND, dwell="detection_dwell", exits=(
             _exit(Mode.ALIGN, g.start_align(
@@ -255,8 +257,8 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
                     "search round done; climbing again",
                     over_stored_point=True)), g.retries_left, "retry"),
             _exit(Mode.RETURN_TO_BASE, g.retries_used_up(
-                "capsule not found"), label="retries used up: abort"))),)),
-    Mode.RETRACT: ModeSpec(OFF, on_ground=True, guards=(
+                "capsule not found"), label="retries used up: abort", aborts=True))),)),
+    Mode.RETRACT: ModeSpec(OFF, on_ground=True, gripper_open=True, guards=(
         Guard("arm back", g.arm_retracted, dwell="arm_dwell", exits=(
             _exit(Mode.TAKEOFF, g.takeoff_after_retract),)),
         Guard("arm timeout", g.exceeded("arm_timeout"), kind="timeout",
@@ -285,17 +287,19 @@ def exits_of(mode: Mode):
     return [(gd, ex) for gd in MODE_SPEC[mode].guards for ex in gd.exits]
 
 
-def check_table(params: SupervisorParams = SupervisorParams()) -> None:
+def check_table(table: dict | None = None,
+                params: SupervisorParams = SupervisorParams()) -> None:
     """Raises ValueError naming the entry if the table is inconsistent:
     a mode without a spec, a dwell that is no parameter, a guard whose last
     exit is conditional (a fired guard must always switch somewhere), two
     guards of a mode with one name (they would share a timer), a mode on
     the ground with its motors on."""
+    table = MODE_SPEC if table is None else table
     names = {f.name for f in dataclasses.fields(params)}
     for m in Mode:
-        if m not in MODE_SPEC:
+        if m not in table:
             raise ValueError(f"MODE_SPEC[{m.name}]: missing")
-    for m, spec in MODE_SPEC.items():
+    for m, spec in table.items():
         if spec.on_ground and spec.controller != ControllerMode.MOTORS_OFF:
             raise ValueError(f"MODE_SPEC[{m.name}]: on_ground needs "
                              "controller MOTORS_OFF")
@@ -311,6 +315,10 @@ def check_table(params: SupervisorParams = SupervisorParams()) -> None:
             if not gd.exits or gd.exits[-1].when is not None:
                 raise ValueError(f"{where}: the last exit must be "
                                  "unconditional")
+            for ex in gd.exits:
+                if ex.target not in table:
+                    raise ValueError(f"{where}: target {ex.target!r} has "
+                                     "no spec")
             if gd.kind not in ("guard", "timeout"):
                 raise ValueError(f"{where}.kind = {gd.kind!r}; allowed: "
                                  "'guard', 'timeout'")

@@ -24,6 +24,7 @@ from pydrake.systems.framework import EventStatus
 
 from drake_quad.analysis.guard import SimulationGuard
 from drake_quad.analysis.metrics import json_safe
+from drake_quad.mission.automaton import draw_automaton
 from drake_quad.mission.capsule import CapsuleStatus
 from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState, mission_plan)
@@ -358,6 +359,7 @@ def write_mission_outputs(run: MissionRun, out_dir: pathlib.Path) -> dict:
         subprocess.run(["dot", "-Tsvg", "-o", str(out_dir / "diagram.svg")],
                        input=dot.encode(), check=True, capture_output=True)
         paths["diagram.svg"] = out_dir / "diagram.svg"
+        paths["automaton.svg"] = draw_automaton(out_dir / "automaton.svg")
     except (OSError, subprocess.CalledProcessError) as e:
         print(f"warning: graphviz dot failed ({e}); wrote diagram.dot",
               file=sys.stderr)
