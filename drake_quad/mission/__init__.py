@@ -4,7 +4,13 @@ the loop (5.4.5), the capsule as a physical object, and the mission diagram.
 
 - :mod:`drake_quad.mission.modes`: the finite-state automaton's modes and the
   controller-mode codes of the ``controller_mode`` port.
-- :mod:`drake_quad.mission.supervisor`: :class:`Supervisor` (LeafSystem),
+- :mod:`drake_quad.mission.mode_spec`: ``MODE_SPEC``, the automaton as one
+  table (per mode: controller, camera, arm, gripper, ceiling, guards);
+  :mod:`drake_quad.mission.guards` its conditions and reset maps;
+  :mod:`drake_quad.mission.automaton` draws it (Figs 5.2/5.3).
+- :mod:`drake_quad.mission.supervisor`: :class:`Supervisor` (a Diagram of
+  :mod:`~drake_quad.mission.monitor`, :mod:`~drake_quad.mission.logic` and
+  :mod:`~drake_quad.mission.setpoints`); :mod:`drake_quad.mission.params`:
   :class:`SupervisorParams`, :class:`MissionPlan`.
 - :mod:`drake_quad.mission.capsule`: :class:`SensorCapsules` (LeafSystem).
 - :mod:`drake_quad.mission.planning`: visiting order of survey points.
