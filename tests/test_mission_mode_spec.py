@@ -8,6 +8,7 @@ import math
 import pytest
 
 from drake_quad.mission import guards as g
+from drake_quad.mission import resets as r
 from drake_quad.mission.automaton import automaton_dot, draw_automaton
 from drake_quad.mission.logic import transition
 from drake_quad.mission.logic_state import (
@@ -121,12 +122,12 @@ def test_check_table_names_the_broken_entry():
     broken = dict(MODE_SPEC)
     broken[Mode.RELEASE] = ModeSpec(ControllerMode.LANDING_ADRC, guards=(
         Guard("x", g.elapsed("release_dwell"), dwell="no_such_field",
-              exits=(Exit(Mode.CLIMB, g.climb("")),)),))
+              exits=(Exit(Mode.CLIMB, r.climb("")),)),))
     with pytest.raises(ValueError, match=r"RELEASE\].guards\['x'\].dwell"):
         check_table(broken, P)
     broken[Mode.RELEASE] = ModeSpec(ControllerMode.LANDING_ADRC, guards=(
         Guard("x", g.elapsed("release_dwell"), exits=(
-            Exit(Mode.CLIMB, g.climb(""), when=g.aborting),)),))
+            Exit(Mode.CLIMB, r.climb(""), when=g.aborting),)),))
     with pytest.raises(ValueError, match="last exit must be unconditional"):
         check_table(broken, P)
     del broken[Mode.RELEASE]
@@ -246,7 +247,7 @@ def test_zor_check_is_eq_5_1_on_a_fix_of_this_approach():
                          (0.5 * P.reach_radius, -1.0, False)):  # old fix
         s = MissionState(mode=Mode.EXTEND_ARM, approach_start=0.0,
                          cap=(1.0 + d, 2.0, t_fix))
-        s = g.check_zor(s, inputs(xf=x12(1.0, 2.0)), C, 6.0)
+        s = r.check_zor(s, inputs(xf=x12(1.0, 2.0)), C, 6.0)
         assert g.zor_ok(s, C) is ok, (d, t_fix)
         assert s.events[-1][2]["distance"] == pytest.approx(d)
 

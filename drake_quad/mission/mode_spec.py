@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from drake_quad.mission import guards as g
+from drake_quad.mission import resets as r
 from drake_quad.mission.modes import ControllerMode, Mode
 from drake_quad.mission.params import SupervisorParams
 
@@ -82,9 +83,9 @@ def _exit(target, reset, when=None, label="", aborts=False):
 def _arrival_timeout(mode: Mode, what: str) -> Guard:
     """Segment timeout of a transfer: hold and retry (bounded), then abort."""
     return Guard("timeout", g.segment_timed_out, kind="timeout", exits=(
-        _exit(mode, g.hold_and_retry, g.arrival_retries_left,
+        _exit(mode, r.hold_and_retry, g.arrival_retries_left,
               "hold, retry"),
-        _exit(Mode.RETURN_TO_BASE, g.abort_in_flight(f"{what} timeout"),
+        _exit(Mode.RETURN_TO_BASE, r.abort_in_flight(f"{what} timeout"),
               label="abort", aborts=True)))
 
 
@@ -92,16 +93,16 @@ def _retry_or_abort(name, condition, reason, then_target, then, *,
                     on_ground=False, kind="timeout"):
     abort_to = Mode.RETRACT if on_ground else Mode.RETURN_TO_BASE
     return Guard(name, condition, kind=kind, exits=(
-        _exit(then_target, g.retry(reason, then), g.retries_left, "retry"),
-        _exit(abort_to, g.retries_used_up(reason, on_ground=on_ground),
+        _exit(then_target, r.retry(reason, then), g.retries_left, "retry"),
+        _exit(abort_to, r.retries_used_up(reason, on_ground=on_ground),
               label="retries used up: abort", aborts=True)))
 
 
 def _landed_exits(word):
-    return (_exit(Mode.ABORTED, g.landed(word), g.aborting, "aborting"),
-            _exit(Mode.ON_GROUND, g.landed(word), g.more_sorties,
+    return (_exit(Mode.ABORTED, r.landed(word), g.aborting, "aborting"),
+            _exit(Mode.ON_GROUND, r.landed(word), g.more_sorties,
                   "more sorties"),
-            _exit(Mode.DONE, g.landed(word), label="mission complete"))
+            _exit(Mode.DONE, r.landed(word), label="mission complete"))
 
 
 _FOUND = g.fresh_fix
@@ -111,51 +112,51 @@ _ARRIVED_Z = g.arrived(xy=False)
 MODE_SPEC: dict[Mode, ModeSpec] = {
     Mode.IDLE: ModeSpec(OFF, on_ground=True, guards=(
         Guard("start", g.elapsed("start_delay"), exits=(
-            _exit(Mode.TAKEOFF, g.takeoff("start")),)),)),
+            _exit(Mode.TAKEOFF, r.takeoff("start")),)),)),
     Mode.TAKEOFF: ModeSpec(FL, guards=(
         Guard("arrived", _ARRIVED_Z, dwell="arrive_dwell", exits=(
             _exit(Mode.RETURN_TO_BASE,
-                  g.return_to_base("climbed; aborting to base"), g.aborting,
+                  r.return_to_base("climbed; aborting to base"), g.aborting,
                   "aborting"),
-            _exit(Mode.FLY_TO_SURVEY, g.fly_to_survey(
+            _exit(Mode.FLY_TO_SURVEY, r.fly_to_survey(
                 "cruise altitude reached"), g.deploying, "deploy"),
-            _exit(Mode.FLY_TO_STORED, g.fly_to_stored(
+            _exit(Mode.FLY_TO_STORED, r.fly_to_stored(
                 "cruise altitude reached"), label="retrieve"))),
         _arrival_timeout(Mode.TAKEOFF, "take-off"))),
     Mode.FLY_TO_SURVEY: ModeSpec(FL, guards=(
         Guard("arrived", _ARRIVED, dwell="arrive_dwell", exits=(
-            _exit(Mode.ALTITUDE_ADJUST, g.to_release_height),)),
+            _exit(Mode.ALTITUDE_ADJUST, r.to_release_height),)),
         _arrival_timeout(Mode.FLY_TO_SURVEY, "fly-to-survey"))),
     Mode.ALTITUDE_ADJUST: ModeSpec(FL, guards=(
         Guard("arrived", g.arrived(
             xy_tolerance="release_height_xy_tolerance",
             speed_tolerance="release_height_speed_tolerance"),
             dwell="arrive_dwell", exits=(
-                _exit(Mode.HOVER_RELEASE, g.at_release_height),)),
+                _exit(Mode.HOVER_RELEASE, r.at_release_height),)),
         _arrival_timeout(Mode.ALTITUDE_ADJUST, "altitude-adjust"))),
     Mode.HOVER_RELEASE: ModeSpec(ADRC, guards=(
         Guard("release window", g.release_window, exits=(
-            _exit(Mode.RELEASE, g.release),)),
+            _exit(Mode.RELEASE, r.release),)),
         Guard("no release window", g.no_release_window, kind="timeout",
               exits=(_exit(Mode.RETURN_TO_BASE,
-                           g.abort_in_flight(g.no_release_reason),
+                           r.abort_in_flight(r.no_release_reason),
                            label="abort", aborts=True),)))),
     Mode.RELEASE: ModeSpec(ADRC, gripper_open=True, release=True, guards=(
         Guard("released", g.elapsed("release_dwell"), exits=(
-            _exit(Mode.CLIMB, g.climb("capsule released")),)),)),
+            _exit(Mode.CLIMB, r.climb("capsule released")),)),)),
     Mode.CLIMB: ModeSpec(FL, guards=(
         Guard("arrived", _ARRIVED_Z, dwell="arrive_dwell", exits=(
             _exit(Mode.RETURN_TO_BASE,
-                  g.return_to_base("climbed; aborting to base"), g.aborting,
+                  r.return_to_base("climbed; aborting to base"), g.aborting,
                   "aborting"),
-            _exit(Mode.RETURN_TO_BASE, g.sortie_done, label="sortie done"))),
+            _exit(Mode.RETURN_TO_BASE, r.sortie_done, label="sortie done"))),
         _arrival_timeout(Mode.CLIMB, "climb"))),
     Mode.RETURN_TO_BASE: ModeSpec(FL, guards=(
         Guard("arrived", _ARRIVED, dwell="arrive_dwell", exits=(
-            _exit(Mode.LAND, g.land("at base; landing along Eq 4.85")),)),
+            _exit(Mode.LAND, r.land("at base; landing along Eq 4.85")),)),
         # Nothing safer to do than land where it is.
         Guard("timeout", g.segment_timed_out, kind="timeout", exits=(
-            _exit(Mode.LAND, g.land("return timeout; landing in place"),
+            _exit(Mode.LAND, r.land("return timeout; landing in place"),
                   label="land in place"),)))),
     Mode.LAND: ModeSpec(ADRC, flare=True, guards=(
         Guard("touchdown", g.touchdown, dwell="touchdown_dwell",
@@ -164,37 +165,37 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
               exits=_landed_exits("landing timeout")))),
     Mode.ON_GROUND: ModeSpec(OFF, on_ground=True, at_base=True, guards=(
         Guard("rested", g.elapsed("ground_dwell"), exits=(
-            _exit(Mode.TAKEOFF, g.next_sortie),)),)),
+            _exit(Mode.TAKEOFF, r.next_sortie),)),)),
     Mode.FLY_TO_STORED: ModeSpec(FL, guards=(
         Guard("arrived", _ARRIVED, dwell="arrive_dwell", exits=(
-            _exit(Mode.HOVER_CAMERA, g.at_stored_point),)),
+            _exit(Mode.HOVER_CAMERA, r.at_stored_point),)),
         _arrival_timeout(Mode.FLY_TO_STORED, "fly-to-stored"))),
     Mode.HOVER_CAMERA: ModeSpec(ADRC, camera=True, frame=True, guards=(
         Guard("found", _FOUND, dwell="detection_dwell", exits=(
-            _exit(Mode.ALIGN, g.start_align("capsule detected")),)),
+            _exit(Mode.ALIGN, r.start_align("capsule detected")),)),
         Guard("not in view", g.elapsed("camera_timeout"), kind="timeout",
-              exits=(_exit(Mode.SEARCH_CLIMB, g.search_climb(
+              exits=(_exit(Mode.SEARCH_CLIMB, r.search_climb(
                   "capsule not in view; climbing to widen the view")),)))),
     Mode.ALIGN: ModeSpec(ADRC, camera=True, frame=True,
-                        during=g.refine_alignment, guards=(
+                        during=r.refine_alignment, guards=(
         _retry_or_abort("lost", g.target_lost, "target lost while aligning",
                         Mode.SEARCH_CLIMB,
-                        g.search_climb("target lost while aligning")),
+                        r.search_climb("target lost while aligning")),
         _retry_or_abort("align timeout", g.exceeded("align_timeout"),
                         "alignment timeout", Mode.SEARCH_CLIMB,
-                        g.search_climb("alignment timeout")),
+                        r.search_climb("alignment timeout")),
         Guard("aligned", g.aligned, dwell="align_dwell", exits=(
-            _exit(Mode.ATTITUDE_LOCK, g.lock),)))),
+            _exit(Mode.ATTITUDE_LOCK, r.lock),)))),
     Mode.ATTITUDE_LOCK: ModeSpec(ADRC, camera=True, frame=True, guards=(
         Guard("locked", g.elapsed("lock_dwell"), exits=(
-            _exit(Mode.DESCEND, g.descend),)),)),
+            _exit(Mode.DESCEND, r.descend),)),)),
     Mode.DESCEND: ModeSpec(ADRC, camera=True, flare=True,
-                           final_approach=True, during=g.refine_descent,
+                           final_approach=True, during=r.refine_descent,
                            guards=(
         Guard("touchdown", g.touchdown, dwell="touchdown_dwell", exits=(
-            _exit(Mode.TOUCHDOWN, g.touched_down),)),
+            _exit(Mode.TOUCHDOWN, r.touched_down),)),
         Guard("landing timeout", g.landing_timed_out, kind="timeout",
-              exits=(_exit(Mode.RETURN_TO_BASE, g.abort_in_flight(
+              exits=(_exit(Mode.RETURN_TO_BASE, r.abort_in_flight(
                   "no touchdown over the capsule"), label="abort", aborts=True),)))),
     Mode.TOUCHDOWN: ModeSpec(OFF, on_ground=True, final_approach=True,
                              guards=(
@@ -204,65 +205,65 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
     Mode.EXTEND_ARM: ModeSpec(OFF, on_ground=True, final_approach=True,
                               arm_extended=True, gripper_open=True, guards=(
         Guard("arm out", g.arm_extended, dwell="arm_dwell",
-              record=g.check_zor, exits=(
-                  _exit(Mode.GRASP, g.grasp, g.zor_ok, "in the ZOR"),
-                  _exit(Mode.RETRACT, g.refuse_grasp_and_retry,
+              record=r.check_zor, exits=(
+                  _exit(Mode.GRASP, r.grasp, g.zor_ok, "in the ZOR"),
+                  _exit(Mode.RETRACT, r.refuse_grasp_and_retry,
                         g.retries_left, "refused: retry"),
-                  _exit(Mode.RETRACT, g.refuse_grasp_and_abort,
+                  _exit(Mode.RETRACT, r.refuse_grasp_and_abort,
                         label="refused: abort", aborts=True))),
         Guard("arm timeout", g.exceeded("arm_timeout"), kind="timeout",
-              exits=(_exit(Mode.RETRACT, g.abort_on_ground(
+              exits=(_exit(Mode.RETRACT, r.abort_on_ground(
                   "arm did not reach its stroke"), label="abort", aborts=True),)))),
     Mode.GRASP: ModeSpec(OFF, on_ground=True, final_approach=True,
                          arm_extended=True, guards=(
-        Guard("closed", g.elapsed("grasp_dwell"), record=g.record_grasp,
+        Guard("closed", g.elapsed("grasp_dwell"), record=r.record_grasp,
               exits=(
-                  _exit(Mode.LIFT_OFF, g.lift_off, g.holding_or_unknown,
+                  _exit(Mode.LIFT_OFF, r.lift_off, g.holding_or_unknown,
                         "holding"),
-                  _exit(Mode.RETRACT, g.retry(
+                  _exit(Mode.RETRACT, r.retry(
                       "grasp failed (hand empty)", lambda s, i, c, t: (
                           s, "grasp failed; retrying")), g.retries_left,
                       "hand empty: retry"),
-                  _exit(Mode.RETRACT, g.retries_used_up(
+                  _exit(Mode.RETRACT, r.retries_used_up(
                       "grasp failed (hand empty)", on_ground=True),
                       label="hand empty: abort", aborts=True))),)),
     Mode.LIFT_OFF: ModeSpec(ADRC, arm_extended=True, guards=(
         Guard("capsule lost", g.capsule_lost, exits=(
-            _exit(Mode.RETURN_TO_BASE, g.lost_in_lift, label="abort", aborts=True),)),
+            _exit(Mode.RETURN_TO_BASE, r.lost_in_lift, label="abort", aborts=True),)),
         Guard("lifted", g.lifted, dwell="liftoff_dwell", exits=(
-            _exit(Mode.CLIMB, g.lifted_reset),)),
+            _exit(Mode.CLIMB, r.lifted_reset),)),
         Guard("lift-off timeout", g.exceeded("liftoff_timeout"),
               kind="timeout", exits=(_exit(
-                  Mode.RETURN_TO_BASE, g.abort_in_flight(
+                  Mode.RETURN_TO_BASE, r.abort_in_flight(
                       "lift-off timeout (ground coupling not broken)"),
                   label="abort", aborts=True),)))),
     Mode.SEARCH_CLIMB: ModeSpec(ADRC, camera=True, frame=True, guards=(
         Guard("found", _FOUND, dwell="detection_dwell", exits=(
-            _exit(Mode.ALIGN, g.start_align(
+            _exit(Mode.ALIGN, r.start_align(
                 "capsule detected while climbing")),)),
         Guard("looked", g.look_done, kind="timeout", exits=(
-            _exit(Mode.SEARCH_PATTERN, g.search_waypoint(
+            _exit(Mode.SEARCH_PATTERN, r.search_waypoint(
                 "not found after the climb; searching around the stored "
                 "point", first=True)),)))),
     Mode.SEARCH_PATTERN: ModeSpec(ADRC, camera=True, guards=(
         Guard("found", _FOUND, dwell="detection_dwell", exits=(
-            _exit(Mode.ALIGN, g.start_align(
+            _exit(Mode.ALIGN, r.start_align(
                 "capsule detected in the search pattern")),)),
         Guard("looked", g.look_done, kind="timeout", exits=(
-            _exit(Mode.SEARCH_PATTERN, g.search_waypoint(
-                "next search waypoint", first=False), g.more_waypoints,
+            _exit(Mode.SEARCH_PATTERN, r.search_waypoint(
+                "next search waypoint", first=False), r.more_waypoints,
                 "next waypoint"),
-            _exit(Mode.SEARCH_CLIMB, g.retry(
-                "capsule not found", g.search_climb(
+            _exit(Mode.SEARCH_CLIMB, r.retry(
+                "capsule not found", r.search_climb(
                     "search round done; climbing again",
                     over_stored_point=True)), g.retries_left, "retry"),
-            _exit(Mode.RETURN_TO_BASE, g.retries_used_up(
+            _exit(Mode.RETURN_TO_BASE, r.retries_used_up(
                 "capsule not found"), label="retries used up: abort", aborts=True))),)),
     Mode.RETRACT: ModeSpec(OFF, on_ground=True, gripper_open=True, guards=(
         Guard("arm back", g.arm_retracted, dwell="arm_dwell", exits=(
-            _exit(Mode.TAKEOFF, g.takeoff_after_retract),)),
+            _exit(Mode.TAKEOFF, r.takeoff_after_retract),)),
         Guard("arm timeout", g.exceeded("arm_timeout"), kind="timeout",
-              exits=(_exit(Mode.TAKEOFF, g.takeoff_after_retract),)))),
+              exits=(_exit(Mode.TAKEOFF, r.takeoff_after_retract),)))),
     Mode.DONE: ModeSpec(OFF, on_ground=True, at_base=True),
     Mode.ABORTED: ModeSpec(OFF, on_ground=True, at_base=True),
 }
