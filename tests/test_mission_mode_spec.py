@@ -190,8 +190,7 @@ def test_arrival_guard_tolerances():
     # z only: the horizontal offset does not matter.
     assert g.arrived(xy=False)(s, inputs(xf=x12(9, 9, 5)), C, 0.0)
     # The release-height arrival has its own, wider horizontal tolerance.
-    wide = g.arrived(xy_tolerance="release_height_xy_tolerance",
-                     speed_tolerance="release_height_speed_tolerance")
+    wide = g.arrived(xy_tolerance="release_height_xy_tolerance")
     off = 0.9 * P.release_height_xy_tolerance
     assert P.release_height_xy_tolerance > P.position_tolerance
     assert wide(s, inputs(xf=x12(4 + off, 3, 5)), C, 0.0)

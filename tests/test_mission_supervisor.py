@@ -94,7 +94,7 @@ def test_arrival_guards_need_the_dwell(mode, xyz, phase, expected):
 
 def test_no_arrival_when_off_target():
     s0 = S(Mode.FLY_TO_SURVEY, p0=(4, 3, 5), p1=(4, 3, 5))
-    sup, ctx = run(s0, x=state(4.0 + 2 * P.position_tolerance, 3, 5), T=3.0)
+    sup, ctx = run(s0, x=state(4.0 + 2 * P.survey_xy_tolerance, 3, 5), T=3.0)
     assert sup.get_mode(ctx) == Mode.FLY_TO_SURVEY
 
 
@@ -395,6 +395,10 @@ def test_bad_params_raise_naming_the_field():
         SupervisorParams(max_retries=1.5)
     with pytest.raises(ValueError, match="deploy_points"):
         MissionPlan(deploy_points=((1.0,),))
+    with pytest.raises(ValueError, match="release_height_xy_tolerance"):
+        SupervisorParams(release_height_xy_tolerance=0.0)
+    with pytest.raises(ValueError, match="arrival_retries"):
+        SupervisorParams(arrival_retries=-1)
 
 
 def test_flare_ramps_the_thrust_ceiling_down_then_releases_it():

@@ -124,13 +124,13 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
                 "cruise altitude reached"), label="retrieve"))),
         _arrival_timeout(Mode.TAKEOFF, "take-off"))),
     Mode.FLY_TO_SURVEY: ModeSpec(FL, guards=(
-        Guard("arrived", _ARRIVED, dwell="arrive_dwell", exits=(
+        Guard("arrived", g.arrived(xy_tolerance="survey_xy_tolerance"),
+              dwell="arrive_dwell", exits=(
             _exit(Mode.ALTITUDE_ADJUST, r.to_release_height),)),
         _arrival_timeout(Mode.FLY_TO_SURVEY, "fly-to-survey"))),
     Mode.ALTITUDE_ADJUST: ModeSpec(FL, guards=(
         Guard("arrived", g.arrived(
-            xy_tolerance="release_height_xy_tolerance",
-            speed_tolerance="release_height_speed_tolerance"),
+            xy_tolerance="release_height_xy_tolerance"),
             dwell="arrive_dwell", exits=(
                 _exit(Mode.HOVER_RELEASE, r.at_release_height),)),
         _arrival_timeout(Mode.ALTITUDE_ADJUST, "altitude-adjust"))),
@@ -167,7 +167,8 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
         Guard("rested", g.elapsed("ground_dwell"), exits=(
             _exit(Mode.TAKEOFF, r.next_sortie),)),)),
     Mode.FLY_TO_STORED: ModeSpec(FL, guards=(
-        Guard("arrived", _ARRIVED, dwell="arrive_dwell", exits=(
+        Guard("arrived", g.arrived(xy_tolerance="stored_xy_tolerance"),
+              dwell="arrive_dwell", exits=(
             _exit(Mode.HOVER_CAMERA, r.at_stored_point),)),
         _arrival_timeout(Mode.FLY_TO_STORED, "fly-to-stored"))),
     Mode.HOVER_CAMERA: ModeSpec(ADRC, camera=True, frame=True, guards=(

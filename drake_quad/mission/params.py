@@ -49,8 +49,9 @@ _POSITIVE_FIELDS = (
     "rate_hz", "monitor_time_constant", "cruise_speed", "climb_speed",
     "min_segment_time", "landing_beta", "max_acceleration", "reach_radius",
     "skid_height", "fresh_age", "release_tolerance", "position_tolerance",
-    "altitude_tolerance", "speed_tolerance", "release_height_xy_tolerance",
-    "release_height_speed_tolerance", "arrival_retry_time")
+    "altitude_tolerance", "speed_tolerance", "survey_xy_tolerance",
+    "release_height_xy_tolerance", "stored_xy_tolerance",
+    "arrival_retry_time")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -79,16 +80,22 @@ class SupervisorParams:
     # [s] a transfer that has not arrived this long after its planned end
     # aborts the mission (after ``arrival_retries`` holds, see below).
     segment_timeout_margin: float = 15.0
-    # Arrival at the release height (ALTITUDE_ADJUST -> HOVER_RELEASE):
-    # [m] horizontal and [m/s] horizontal-speed tolerances of its own, wider
-    # than a transfer's, because the hover that follows is held by the
-    # gust-rejecting landing ADRC and the release gate checks the predicted
-    # impact to 0.02 m (docs/decisions.md: "Arrival at the release height").
+    # [m] horizontal tolerance of the arrival guards that hand over to a
+    # precision mode of their own: at the survey point (FLY_TO_SURVEY ->
+    # ALTITUDE_ADJUST), at the release height (ALTITUDE_ADJUST ->
+    # HOVER_RELEASE: the landing ADRC holds the hover and the release gate
+    # checks the predicted impact to release_tolerance) and over the stored
+    # point (FLY_TO_STORED -> HOVER_CAMERA: the camera looks meters wide).
+    # Wider than position_tolerance (the base arrival's) because the flight
+    # controller's position loop holds a gust offset of up to 0.34 m in
+    # light Dryden (docs/decisions.md: "Arrival guards in gusts").
+    survey_xy_tolerance: float = 0.5
     release_height_xy_tolerance: float = 0.5
-    release_height_speed_tolerance: float = 0.5
-    # [-] recovery of an arrival guard that timed out: hold the target for
-    # ``arrival_retry_time`` [s] more and try again, this many times, before
-    # the abort to base (docs/decisions.md: "Arrival recovery").
+    stored_xy_tolerance: float = 0.5
+    # [-] recovery of a transfer's arrival guard that timed out: hold the
+    # target for ``arrival_retry_time`` [s] more and try again, this many
+    # times, before the abort to base (docs/decisions.md: "Arrival guards in
+    # gusts").
     arrival_retries: int = 2
     arrival_retry_time: float = 10.0
     # [s] IDLE -> TAKEOFF delay; rest on the ground between the two phases.
