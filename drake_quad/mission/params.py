@@ -214,6 +214,10 @@ class SupervisorParams:
                 continue
             if f.name in _INTEGER_FIELDS:
                 lo = _INTEGER_FIELDS[f.name]
+                if isinstance(v, float) and v.is_integer():
+                    # YAML overrides arrive as floats (mission.supervisor).
+                    v = int(v)
+                    object.__setattr__(self, f.name, v)
                 if isinstance(v, bool) or not isinstance(v, int) or not (
                         lo <= v <= 32):
                     raise ValueError(
