@@ -298,3 +298,13 @@ def test_transition_is_pure():
     b = transition(s0, inp, P, P.start_delay, plan=PLAN)
     assert a == b and s0 == MissionState(mode=Mode.IDLE)
     assert a[1].target == Mode.TAKEOFF and a[1].reason == "start"
+
+
+def test_reproduce_draws_figs_5_2_and_5_3(tmp_path):
+    from drake_quad.cli.reproduce import reproduce_modules
+    from drake_quad.mission.reproduce import reproduce
+    assert "drake_quad.mission.reproduce" in reproduce_modules()
+    (row,) = reproduce(tmp_path, True)
+    assert row["figure"] == "Fig 5.2/5.3"
+    svg = (tmp_path / row["file"]).read_text()
+    assert all(m.name in svg for m in Mode)
