@@ -10,7 +10,6 @@ from pydrake.systems.framework import LeafSystem
 from drake_quad.control.landing_profile import landing_profile
 from drake_quad.mission.logic_state import MissionState, thrust_ceiling
 from drake_quad.mission.mode_spec import MODE_SPEC
-from drake_quad.mission.modes import Mode
 from drake_quad.mission.params import MissionPlan, SupervisorParams, quintic
 
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
@@ -121,7 +120,8 @@ class SetpointGenerator(LeafSystem):
 
     def reloading(self, s: MissionState) -> bool:
         """At base before a deployment sortie (the next capsule goes in)."""
-        return (s.mode == Mode.ON_GROUND and s.phase == "deploy"
+        spec = MODE_SPEC[s.mode]
+        return (spec.at_base and not spec.terminal and s.phase == "deploy"
                 and s.index < len(self.plan.deploy_points))
 
     def unloading(self, s: MissionState) -> bool:
