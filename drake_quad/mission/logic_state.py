@@ -96,7 +96,7 @@ class Transition:
 
     def as_dict(self) -> dict:
         return {"t": self.t, "from": self.source.name, "to": self.target.name,
-                "reason": self.reason}
+                "guard": self.guard, "reason": self.reason}
 
 
 @dataclass(frozen=True)

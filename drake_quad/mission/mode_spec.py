@@ -67,7 +67,8 @@ class ModeSpec:
     # Resting at base between or after sorties (reload / unload served).
     at_base: bool = False
     frame: bool = False                 # a camera frame is saved on entry
-    # The entry-action per update (set-point refinement from vision).
+    # In-mode update, every step before the guards (the set-point
+    # refinement from fresh vision fixes).
     during: Callable | None = None
 
     @property

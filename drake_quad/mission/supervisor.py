@@ -133,7 +133,8 @@ class Supervisor(Diagram):
         return self.supervisor_state(context).mode
 
     def transition_log(self, context) -> list[dict]:
-        """Every transition: {"t", "from", "to", "reason"} (mode names)."""
+        """Every transition: {"t", "from", "to", "guard", "reason"} (mode
+        and guard names)."""
         return [tr.as_dict() for tr in self.supervisor_state(context).log]
 
     def events(self, context) -> list[dict]:
