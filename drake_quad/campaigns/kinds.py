@@ -28,7 +28,7 @@ from drake_quad.campaigns.landing_loop import fly_landing
 from drake_quad.campaigns.mc_schema import MonteCarloConfig, montecarlo_from_dict
 from drake_quad.campaigns.sampling import (
     draw_sample, fault_scenario, landing_loop_for, mission_scenario_for)
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.mode_spec import DESCENT_MODES
 from drake_quad.mission.run import mission_report, simulate_mission
 
 
@@ -83,7 +83,7 @@ def touchdown_speeds(run) -> list[float]:
     ts, xs = run.logs["logger_state"]
     tm, modes = run.logs["logger_mode"]
     skid = run.diagram.GetSubsystemByName("plant").config().quad.skid_height
-    descending = np.interp(ts, tm, modes[:, 0]) == int(Mode.DESCEND)
+    descending = np.isin(np.interp(ts, tm, modes[:, 0]), list(DESCENT_MODES))
     speeds, k = [], 0
     while k < len(ts):
         if descending[k]:

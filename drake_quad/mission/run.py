@@ -23,18 +23,18 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from drake_quad.analysis.guard import SimulationGuard, run_guarded
 from drake_quad.analysis.metrics import json_safe
+from drake_quad.mission.automaton import draw_automaton
 from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState)
-from drake_quad.mission.modes import Mode, TERMINAL_MODES
+from drake_quad.mission.mode_spec import FRAME_MODES, TERMINAL_MODES
+from drake_quad.mission.modes import Mode
 from drake_quad.mission.resolve import (
     ResolvedMission, resolve_mission, resolved_as_dict, simulator_config)
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.plants.state import QuadrotorState
 
-# Frames are grabbed on entering these modes, in mid-descent (1 m) and
-# 0.3 s after each release (the capsule falling below the hand).
-FRAME_MODES = (Mode.HOVER_CAMERA, Mode.ALIGN, Mode.ATTITUDE_LOCK,
-               Mode.SEARCH_CLIMB)
+# Frames are grabbed on entering the FRAME_MODES (MODE_SPEC), in
+# mid-descent (1 m) and 0.3 s after each release (the capsule falling).
 
 
 @dataclasses.dataclass
@@ -359,6 +359,7 @@ def write_mission_outputs(run: MissionRun, out_dir: pathlib.Path) -> dict:
         subprocess.run(["dot", "-Tsvg", "-o", str(out_dir / "diagram.svg")],
                        input=dot.encode(), check=True, capture_output=True)
         paths["diagram.svg"] = out_dir / "diagram.svg"
+        paths["automaton.svg"] = draw_automaton(out_dir / "automaton.svg")
     except (OSError, subprocess.CalledProcessError) as e:
         print(f"warning: graphviz dot failed ({e}); wrote diagram.dot",
               file=sys.stderr)
