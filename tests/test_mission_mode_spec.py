@@ -17,10 +17,11 @@ from drake_quad.mission.mode_spec import (
     CAMERA_MODES, FLARE_MODES, MODE_SPEC, ON_GROUND_MODES, TERMINAL_MODES,
     Exit, Guard, ModeSpec, check_table)
 from drake_quad.mission.modes import ControllerMode, Mode
-from drake_quad.mission.scenario import MissionScenario, supervisor_params
+from drake_quad.mission.resolve import resolve_mission
+from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.supervisor import MissionPlan
 
-P = supervisor_params(MissionScenario())
+P = resolve_mission(MissionScenario()).supervisor
 PLAN = MissionPlan(base_xy=(0.0, 0.0), deploy_points=((4.0, 3.0),),
                    retrieve_points=((3.5, 3.5),), cruise_altitude=5.0,
                    release_height=3.0)

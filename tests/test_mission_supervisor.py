@@ -12,14 +12,15 @@ from pydrake.systems.analysis import Simulator
 from drake_quad.control.landing_profile import LandingProfileParams, landing_profile
 from drake_quad.mission.modes import ControllerMode, Mode
 from drake_quad.mission.logic_state import MissionState
-from drake_quad.mission.scenario import MissionScenario, supervisor_params
+from drake_quad.mission.resolve import resolve_mission
+from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.supervisor import (
     MissionPlan, Supervisor, SupervisorParams, landing_gamma, quintic)
 
 PLAN = MissionPlan(base_xy=(0.0, 0.0), deploy_points=((4.0, 3.0),),
                    retrieve_points=((3.5, 3.5),), cruise_altitude=5.0,
                    release_height=3.0)
-P = supervisor_params(MissionScenario())
+P = resolve_mission(MissionScenario()).supervisor
 
 
 def state(x=0.0, y=0.0, z=0.15, vz=0.0):

@@ -13,11 +13,12 @@ from drake_quad.mission.logic_state import MissionState
 from drake_quad.mission.mode_spec import MODE_SPEC
 from drake_quad.mission.modes import Mode
 from drake_quad.mission.monitor import StateMonitor
-from drake_quad.mission.scenario import MissionScenario, supervisor_params
+from drake_quad.mission.resolve import resolve_mission
+from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.setpoints import SetpointGenerator
 from drake_quad.mission.supervisor import MissionPlan, Supervisor
 
-P = supervisor_params(MissionScenario())
+P = resolve_mission(MissionScenario()).supervisor
 PLAN = MissionPlan()
 
 
