@@ -10,13 +10,17 @@ STAMP := $(VENV)/.installed
 DEB_PACKAGES := graphviz libegl1 libegl-mesa0 libgl1-mesa-dri
 OUT ?= out
 
-.PHONY: mission test bench deb venv clean
+.PHONY: mission test lint bench deb venv clean
 
 mission: venv
 	$(VENV)/bin/drake-quad mission --out $(OUT)/mission
 
-test: venv
+test: venv lint
 	MPLBACKEND=Agg $(PY) -m pytest -q
+
+# The pinned linter (ruff, pyproject.toml [tool.ruff]).
+lint: venv
+	$(VENV)/bin/ruff check drake_quad tests
 
 bench: venv
 	$(VENV)/bin/drake-quad bench --out $(OUT)/bench

@@ -36,14 +36,16 @@ def test_second_order_underdamped_overshoot_and_settling():
     expected_os = 100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta ** 2))
     assert m["overshoot_percent"] == pytest.approx(expected_os, rel=1e-6)
     # Settling: the last root of |y - 1| = 0.02, found on the closed form.
-    f = lambda t: abs(_second_order(zeta, wn, np.array([t]))[0] - 1) - 0.02
+    def f(t):
+        return abs(_second_order(zeta, wn, np.array([t]))[0] - 1) - 0.02
     grid = np.linspace(0.01, 20, 200001)
     vals = np.array([f(t) for t in grid[::100]])
     last = np.nonzero(vals > 0)[0][-1]
     t_s = brentq(f, grid[::100][last], grid[::100][last + 1])
     assert m["settling_time"] == pytest.approx(t_s, abs=1e-4)
     # Rise time 10-90 % from the closed form roots.
-    g = lambda t, lv: _second_order(zeta, wn, np.array([t]))[0] - lv
+    def g(t, lv):
+        return _second_order(zeta, wn, np.array([t]))[0] - lv
     t10, t90 = brentq(g, 0, 1.0, args=(0.1,)), brentq(g, 0, 1.5, args=(0.9,))
     assert m["rise_time"] == pytest.approx(t90 - t10, abs=1e-6)
 

@@ -1,7 +1,6 @@
 """The notebooks run top to bottom (short horizons: DRAKE_QUAD_QUICK=1) and
 are committed without outputs."""
 
-import os
 import pathlib
 
 import nbformat

@@ -9,7 +9,7 @@ error-controlled RK3, (b) the linear C++ ADRC (constant b0). No timing here
 import numpy as np
 import pytest
 from pydrake.systems.analysis import (
-    ApplySimulatorConfig, Simulator, SimulatorConfig)
+    ApplySimulatorConfig, Simulator)
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 

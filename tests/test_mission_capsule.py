@@ -174,9 +174,11 @@ def test_sortie_cycle_reload_release_grasp_unload():
                     ("reload", [0.0]), ("unload", [0.0])):
         caps.GetInputPort(port).FixValue(ctx, v)
     sim = Simulator(caps, ctx)
-    status = lambda: list(caps.GetOutputPort("status").Eval(sim.get_context()))
-    payload = lambda: caps.GetOutputPort("payload_attached").Eval(
-        sim.get_context())[0]
+    def status():
+        return list(caps.GetOutputPort("status").Eval(sim.get_context()))
+    def payload():
+        return caps.GetOutputPort("payload_attached").Eval(
+            sim.get_context())[0]
     assert status() == [CapsuleStatus.IN_HAND, CapsuleStatus.AT_BASE]
     assert payload() == 1.0
     assert caps.position_port(1).Eval(sim.get_context()) == pytest.approx(

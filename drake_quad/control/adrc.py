@@ -264,7 +264,7 @@ def horizontal_thrust_acceleration(x, U1, model: ControllerModel):
     """(a_x, a_y): Eq 4.2's thrust terms of x'' and y'' (z-up) at the
     measured attitude, the input of the position ESOs."""
     sphi, cphi = sm.sin(x[0]), sm.cos(x[0])
-    sth, cth = sm.sin(x[2]), sm.cos(x[2])
+    sth = sm.sin(x[2])
     spsi, cpsi = sm.sin(x[4]), sm.cos(x[4])
     a = U1 / model.m
     return (a * (cphi * sth * cpsi + sphi * spsi),

@@ -64,7 +64,6 @@ def backstepping_law(x, ref, model: ControllerModel, gains: BacksteppingGains,
     w = [0.0] * 6 if wind is None else list(wind)
     cphi, sphi = sm.cos(phi), sm.sin(phi)
     cth, sth = sm.cos(th), sm.sin(th)
-    cpsi, spsi = sm.cos(psi), sm.sin(psi)
 
     # Altitude first: U1 does not depend on U2..U4 (Eq 4.38 / 4.62, z-up).
     v_z = _design_acceleration(x, ref, 6, 9, gains.p7, gains.p8)

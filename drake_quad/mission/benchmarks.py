@@ -19,7 +19,6 @@ def bench_rows(quick: bool) -> list[dict]:
     cam_on = rep["camera_on_time"]
     # Where the time goes: rendering + detection is measured by re-running
     # the camera path alone on the same number of frames.
-    vision = run.diagram.GetSubsystemByName("capsule_vision")
     ctx = run.diagram.CreateDefaultContext()
     image = run.diagram.GetOutputPort("camera.color_image")
     from drake_quad.vision.detection import detect_capsule

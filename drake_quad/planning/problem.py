@@ -7,7 +7,7 @@ ValueError naming the field and its allowed range before any work starts.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

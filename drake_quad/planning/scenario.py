@@ -7,7 +7,6 @@ Units: SI, angles in radians (the thesis's 5 degree references are written
 as 0.0872665 rad in the files).
 """
 
-import dataclasses
 import math
 import typing
 from dataclasses import dataclass, field

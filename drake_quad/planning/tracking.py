@@ -74,7 +74,7 @@ def MakeTrackingDiagram(result, *, mode: str = "lqr",
     if mode == "open_loop":
         u_port = u_src.get_output_port()
     elif mode == "lqr":
-        n, m = result.problem.num_states, result.problem.num_inputs
+        n, _m = result.problem.num_states, result.problem.num_inputs
         opts = FiniteHorizonLinearQuadraticRegulatorOptions()
         opts.x0 = result.state_trajectory
         opts.u0 = result.input_trajectory

@@ -5,7 +5,7 @@ Adder, RandomSource, Gain), so they cost no Python time in a simulation.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder

@@ -211,7 +211,7 @@ def mission_figures(out_dir: pathlib.Path, quick: bool) -> list[dict]:
              "fig5_4_deployment_phase.png"),
             ("5.5", mv.RETRIEVE_MODES, "Sensor Retrieval Phase",
              "fig5_5_retrieval_phase.png")):
-        ok = mv.plot_phase(run, modes, sub / f, title)
+        mv.plot_phase(run, modes, sub / f, title)
         seen = [m.name.lower() for m in modes if mv.reached(run, m)]
         entries.append(dict(
             figure=f"Fig {fig}", file=f"chapter5/{f}",
