@@ -26,83 +26,24 @@ count s, and the plant blends linearly: m = m0 + s (m1 - m0) is the exact
 magazine mass, while z_G and the inertia are extrapolated linearly in s
 (an approximation: the real CoM shift of a stack is not linear in its
 height), and the backstepping model only knows 0 or 1 capsule.
+
+The fall, the impacts and the attachment rules are plain functions in
+:mod:`drake_quad.mission.capsule_physics` (re-exported here).
 """
 
 from __future__ import annotations
 
-import enum
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from drake_quad.plants.parameters import CapsuleParams, _check
-
-
-class CapsuleStatus(enum.IntEnum):
-    IN_HAND = 0
-    FALLING = 1
-    ON_GROUND = 2
-    COUPLED = 3
-    AT_BASE = 4
-
-
-def in_zone_of_reach(offset_xy, zeta: float) -> bool:
-    """Eq 5.1: x^T Lambda^-1 x <= 1 with Lambda = diag(zeta^2, zeta^2) (the
-    thesis writes Lambda = diag(zeta1, zeta2) and calls the set a circle of
-    radius zeta, which needs the squares), i.e. |x| <= zeta."""
-    x = np.asarray(offset_xy, float)
-    Lam_inv = np.diag([1.0 / zeta**2, 1.0 / zeta**2])
-    return bool(x @ Lam_inv @ x <= 1.0 + 1e-12)
-
-
-def capsule_fall_derivatives(v, *, mass, gravity, drag_k):
-    """p' = v, v' = g - (k/m) |v| v (quadratic drag, k = rho Cd A / 2)."""
-    vx, vy, vz = v
-    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-    c = drag_k * speed / mass
-    return [vx, vy, vz, -c * vx, -c * vy, -gravity - c * vz]
-
-
-@dataclass(frozen=True, kw_only=True)
-class CapsuleWorld:
-    """Physics around the capsules (project choices unless cited)."""
-    # [kg/m^3] air density (ISA sea level).
-    air_density: float = 1.225
-    # [m/s^2] gravity (Table 6.1).
-    gravity: float = 9.81
-    # [N] downward pull of the soil on the grasped capsule (Eq 6.1: 0.98 N).
-    coupling_force: float = 0.98
-    # [m] rise of the vehicle above its grasp altitude that pulls the capsule
-    # out of the soil (breaks the coupling).
-    breakout_height: float = 0.02
-    # [m] zone-of-reach radius zeta (Eq 5.1, 0.12 m).
-    reach_radius: float = 0.12
-    # [m] arm stroke above which the open hand surrounds a capsule on the
-    # ground (the supervisor extends 0.10 m, Section 6.4.4).
-    grasp_min_stroke: float = 0.08
-    # [m] the body must be this low (landed: skid height 0.15 m + margin).
-    grasp_max_altitude: float = 0.25
-    # [Hz] rate of the attachment logic (release/grasp edges, impacts).
-    rate_hz: float = 200.0
-
-    def __post_init__(self):
-        for name in ("air_density", "gravity", "coupling_force",
-                     "breakout_height", "reach_radius", "grasp_min_stroke",
-                     "grasp_max_altitude", "rate_hz"):
-            _check("CapsuleWorld", name, getattr(self, name), lo=0.0,
-                   hi=1e4)
-        _check("CapsuleWorld", "rate_hz", self.rate_hz, lo=1.0, hi=1e4)
-
-
-# Discrete record per capsule.
-(_STATUS, _T_IMP, _X_IMP, _Y_IMP, _V_IMP, _T_GRASP, _D_GRASP, _Z_GRASP,
- _T_DELIVER) = range(9)
-_NREC = 9
-# Globals after the records.
-_PREV_RELEASE, _PREV_GRIPPER, _GRASPED, _PREV_RELOAD, _PREV_UNLOAD = range(5)
-_NGLOBAL = 5
+from drake_quad.mission.capsule_physics import (
+    _GRASPED, _NGLOBAL, _NREC, _PREV_GRIPPER, _PREV_RELEASE, _PREV_RELOAD,
+    _PREV_UNLOAD, _STATUS, CapsuleStatus, CapsuleWorld, attachment_step,
+    capsule_fall_derivatives, capsule_records, hand_position,
+    in_zone_of_reach, statuses)
+from drake_quad.plants.parameters import CapsuleParams
 
 
 class SensorCapsules(LeafSystem):
@@ -248,7 +189,7 @@ class SensorCapsules(LeafSystem):
         return context.get_discrete_state(self._xd_index).value()
 
     def _statuses(self, rec):
-        return [int(rec[_NREC * i + _STATUS]) for i in range(self.n)]
+        return statuses(rec, self.n)
 
     def rack_position(self, i: int) -> tuple:
         """[m] Where capsule i is kept at base: a stowage pit below the
@@ -258,16 +199,7 @@ class SensorCapsules(LeafSystem):
     def hand_position(self, state) -> np.ndarray:
         """[m] Where a carried capsule's base is: attach_depth below the body
         origin along the body z axis."""
-        phi, th, psi = state[0], state[2], state[4]
-        # Third column of R_WB = Rz(psi) Ry(theta) Rx(phi).
-        bz = np.array([
-            math.cos(phi) * math.sin(th) * math.cos(psi)
-            + math.sin(phi) * math.sin(psi),
-            math.cos(phi) * math.sin(th) * math.sin(psi)
-            - math.sin(phi) * math.cos(psi),
-            math.cos(phi) * math.cos(th)])
-        return (np.array([state[8], state[10], state[6]])
-                - self.params.attach_depth * bz)
+        return hand_position(state, self.params.attach_depth)
 
     # ------------------------------------------------------------ dynamics
     def DoCalcTimeDerivatives(self, context, derivatives):
@@ -282,118 +214,20 @@ class SensorCapsules(LeafSystem):
         derivatives.get_mutable_vector().SetFromVector(d)
 
     def _update(self, context, state):
-        w = self.world
         rec = self._rec(context).copy()
         xc = context.get_continuous_state_vector().CopyToVector()
         x = self._state_port.Eval(context)
-        release = self._release_port.Eval(context)[0] > 0.5
-        gripper = self._gripper_port.Eval(context)[0] > 0.5
-        arm_q = (self._arm_port.Eval(context)[0]
-                 if self._arm_port.HasValue(context) else math.inf)
-        reload = (self._reload_port.HasValue(context)
-                  and self._reload_port.Eval(context)[0] > 0.5)
-        unload = (self._unload_port.HasValue(context)
-                  and self._unload_port.Eval(context)[0] > 0.5)
-        t = context.get_time()
-        g0 = self._g0
-        prev_release = rec[g0 + _PREV_RELEASE] > 0.5
-        prev_gripper = rec[g0 + _PREV_GRIPPER] > 0.5
-        grasped = int(rec[g0 + _GRASPED])
-        status = self._statuses(rec)
-        hand = self.hand_position(x)
-        v_W = np.array([x[9], x[11], x[7]])
-
-        # Impacts of falling capsules (interpolated back to z = 0).
-        for i in range(self.n):
-            if status[i] != CapsuleStatus.FALLING:
-                continue
-            p, v = xc[6 * i:6 * i + 3], xc[6 * i + 3:6 * i + 6]
-            if p[2] > 0.0:
-                continue
-            tau = p[2] / v[2] if v[2] < 0.0 else 0.0   # time since impact
-            p_imp = p - v * tau
-            v_imp = v + np.array([0.0, 0.0, w.gravity]) * tau
-            r = _NREC * i
-            rec[r + _STATUS] = CapsuleStatus.ON_GROUND
-            rec[r + _T_IMP] = t - tau
-            rec[r + _X_IMP], rec[r + _Y_IMP] = p_imp[0], p_imp[1]
-            rec[r + _V_IMP] = float(np.linalg.norm(v_imp))
-            xc[6 * i:6 * i + 6] = (p_imp[0], p_imp[1], 0.0, 0.0, 0.0, 0.0)
-            status[i] = CapsuleStatus.ON_GROUND
-
-        # Release: rising edge -> lowest-index carried capsule falls.
-        if release and not prev_release:
-            for i in range(self.n):
-                if status[i] == CapsuleStatus.IN_HAND and i != grasped:
-                    rec[_NREC * i + _STATUS] = CapsuleStatus.FALLING
-                    xc[6 * i:6 * i + 3] = hand
-                    xc[6 * i + 3:6 * i + 6] = v_W
-                    status[i] = CapsuleStatus.FALLING
-                    break
-
-        # Gripper closing: grasp the nearest capsule inside the ZOR.
-        if gripper and not prev_gripper:
-            landed = x[6] < w.grasp_max_altitude
-            extended = arm_q >= w.grasp_min_stroke
-            best, best_d = -1, math.inf
-            for i in range(self.n):
-                if status[i] != CapsuleStatus.ON_GROUND:
-                    continue
-                off = xc[6 * i:6 * i + 2] - np.array([x[8], x[10]])
-                dist = float(np.hypot(*off))
-                if in_zone_of_reach(off, w.reach_radius) and dist < best_d:
-                    best, best_d = i, dist
-            if landed and extended and best >= 0:
-                r = _NREC * best
-                rec[r + _STATUS] = CapsuleStatus.COUPLED
-                rec[r + _T_GRASP], rec[r + _D_GRASP] = t, best_d
-                rec[r + _Z_GRASP] = x[6]
-                status[best] = CapsuleStatus.COUPLED
-                grasped = best
-        # Gripper opening: a grasped capsule is let go.
-        if not gripper and prev_gripper and grasped >= 0:
-            r = _NREC * grasped
-            if status[grasped] == CapsuleStatus.COUPLED:
-                rec[r + _STATUS] = CapsuleStatus.ON_GROUND
-            elif status[grasped] == CapsuleStatus.IN_HAND:
-                rec[r + _STATUS] = CapsuleStatus.FALLING
-                xc[6 * grasped:6 * grasped + 3] = hand
-                xc[6 * grasped + 3:6 * grasped + 6] = v_W
-            grasped = -1
-        landed = x[6] < w.grasp_max_altitude
-        # Unload at base: the retrieved capsule goes from the hand to the
-        # rack (delivered).
-        if unload and not rec[g0 + _PREV_UNLOAD] > 0.5 and landed and \
-                grasped >= 0 and status[grasped] == CapsuleStatus.IN_HAND:
-            r = _NREC * grasped
-            rec[r + _STATUS] = CapsuleStatus.AT_BASE
-            rec[r + _T_DELIVER] = t
-            xc[6 * grasped:6 * grasped + 6] = (*self.rack_position(grasped),
-                                               0.0, 0.0, 0.0)
-            status[grasped] = CapsuleStatus.AT_BASE
-            grasped = -1
-        # Reload at base: the next never-deployed capsule into the hand.
-        if reload and not rec[g0 + _PREV_RELOAD] > 0.5 and landed and \
-                CapsuleStatus.IN_HAND not in status and \
-                CapsuleStatus.COUPLED not in status:
-            for i in range(self.n):
-                r = _NREC * i
-                if status[i] == CapsuleStatus.AT_BASE and \
-                        not np.isfinite(rec[r + _T_IMP]):
-                    rec[r + _STATUS] = CapsuleStatus.IN_HAND
-                    status[i] = CapsuleStatus.IN_HAND
-                    break
-        # Breakout: the vehicle has pulled the capsule out of the soil.
-        if grasped >= 0 and int(rec[_NREC * grasped + _STATUS]) == \
-                CapsuleStatus.COUPLED:
-            if x[6] > rec[_NREC * grasped + _Z_GRASP] + w.breakout_height:
-                rec[_NREC * grasped + _STATUS] = CapsuleStatus.IN_HAND
-
-        rec[g0 + _PREV_RELEASE] = 1.0 if release else 0.0
-        rec[g0 + _PREV_GRIPPER] = 1.0 if gripper else 0.0
-        rec[g0 + _GRASPED] = float(grasped)
-        rec[g0 + _PREV_RELOAD] = 1.0 if reload else 0.0
-        rec[g0 + _PREV_UNLOAD] = 1.0 if unload else 0.0
+        attachment_step(
+            rec, xc, n=self.n, world=self.world, x=x, t=context.get_time(),
+            release=self._release_port.Eval(context)[0] > 0.5,
+            gripper=self._gripper_port.Eval(context)[0] > 0.5,
+            arm_q=(self._arm_port.Eval(context)[0]
+                   if self._arm_port.HasValue(context) else math.inf),
+            reload=(self._reload_port.HasValue(context)
+                    and self._reload_port.Eval(context)[0] > 0.5),
+            unload=(self._unload_port.HasValue(context)
+                    and self._unload_port.Eval(context)[0] > 0.5),
+            hand=self.hand_position(x), rack_position=self.rack_position)
         state.get_mutable_discrete_state(self._xd_index).SetFromVector(rec)
         state.get_mutable_continuous_state().SetFromVector(xc)
         return EventStatus.Succeeded()
@@ -433,25 +267,7 @@ class SensorCapsules(LeafSystem):
     def records(self, context) -> list[dict]:
         """Per capsule: status, impact (time, point, speed), grasp (time,
         horizontal offset from the hand axis), delivery to the rack (time)."""
-        rec = self._rec(context)
-        out = []
-        for i in range(self.n):
-            r = rec[_NREC * i:_NREC * (i + 1)]
-
-            def num(v):
-                return None if not np.isfinite(v) else float(v)
-            out.append(dict(
-                index=i, status=CapsuleStatus(int(r[_STATUS])).name,
-                impact_time=num(r[_T_IMP]),
-                impact_point=(None if not np.isfinite(r[_X_IMP])
-                              else [float(r[_X_IMP]), float(r[_Y_IMP]), 0.0]),
-                impact_speed=num(r[_V_IMP]),
-                impact_energy=(None if not np.isfinite(r[_V_IMP]) else
-                               0.5 * self.params.mass * float(r[_V_IMP])**2),
-                grasp_time=num(r[_T_GRASP]),
-                grasp_offset=num(r[_D_GRASP]),
-                delivered_time=num(r[_T_DELIVER])))
-        return out
+        return capsule_records(self._rec(context), self.n, self.params.mass)
 
     def position_port(self, i: int):
         return self._position_ports[i]
@@ -459,3 +275,5 @@ class SensorCapsules(LeafSystem):
 
 __all__ = ["CapsuleStatus", "CapsuleWorld", "SensorCapsules",
            "capsule_fall_derivatives", "in_zone_of_reach"]
+__all__ += ["attachment_step", "capsule_records", "hand_position",
+            "statuses"]
