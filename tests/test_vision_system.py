@@ -41,7 +41,7 @@ def test_ports_and_no_direct_feedthrough(bed):
     assert [v.get_input_port(i).get_name() for i in range(v.num_input_ports())] == [
         "color_image", "state", "enabled"]
     assert [v.get_output_port(i).get_name() for i in range(v.num_output_ports())] == [
-        "capsule_position_W", "valid", "age"]
+        "capsule_position_W", "valid", "age", "confidence"]
     for i in range(v.num_input_ports()):
         for o in range(v.num_output_ports()):
             assert not v.HasDirectFeedthrough(i, o)
@@ -72,13 +72,16 @@ def test_disabled_means_no_frames_and_held_outputs(bed):
     p, valid, age, frames = _outputs(bed)
     assert frames == 0 and valid == 0.0 and math.isinf(age)  # nothing was rendered
     v.GetInputPort("enabled").FixValue(vc, [1.0])
-    sim.AdvanceTo(0.65)  # update at 0.6
+    sim.AdvanceTo(0.65)  # update at 0.6: one frame is not yet a confirmed detection
     p, valid, age, frames = _outputs(bed)
-    assert frames == 1 and valid == 1.0 and age == pytest.approx(0.05, abs=1e-9)
+    assert frames == 1 and valid == 0.0 and math.isinf(age)
+    sim.AdvanceTo(0.75)  # update at 0.7: two consistent frames (confirm_frames = 2)
+    p, valid, age, frames = _outputs(bed)
+    assert frames == 2 and valid == 1.0 and age == pytest.approx(0.05, abs=1e-9)
     v.GetInputPort("enabled").FixValue(vc, [0.0])
-    sim.AdvanceTo(1.05)
+    sim.AdvanceTo(1.15)
     p2, valid2, age2, frames2 = _outputs(bed)
-    assert frames2 == 1 and valid2 == 1.0 and np.array_equal(p2, p)
+    assert frames2 == 2 and valid2 == 1.0 and np.array_equal(p2, p)
     assert age2 == pytest.approx(0.45, abs=1e-9)
 
 
@@ -93,6 +96,8 @@ def test_lost_capsule_clears_valid_keeps_position_and_ages(bed):
     p2, valid2, age2, frames2 = _outputs(bed)
     assert valid2 == 0.0 and np.array_equal(p2, p) and frames2 == 6
     assert age2 == pytest.approx(0.45, abs=1e-9)
+    c = bed.vision.GetMyContextFromRoot(bed.context)
+    assert bed.vision.GetOutputPort("confidence").Eval(c)[0] == 0.0
 
 
 def test_constructor_validation():
@@ -113,7 +118,7 @@ def test_vehicle_geometry_pose_and_dimensions(bed):
     assert X.IsNearlyEqualTo(X_WB_from_state(s), 1e-12)
     inspector = bed.scene_graph.model_inspector()
     z_min, x_max, rotor_r = 0.0, 0.0, []
-    for gid in inspector.GetGeometries(vg.body_frame_id, Role.kPerception):
+    for gid in inspector.GetGeometries(vg.body_frame_id, Role.kIllustration):
         shape, X_BG = inspector.GetShape(gid), inspector.GetPoseInFrame(gid)
         if isinstance(shape, Box):
             z_min = min(z_min, X_BG.translation()[2] - shape.height() / 2)
@@ -124,9 +129,11 @@ def test_vehicle_geometry_pose_and_dimensions(bed):
     assert z_min == pytest.approx(-0.15)  # skid bottoms 0.15 m below the body origin
     assert x_max == pytest.approx(0.45)  # cross arms reach the rotor axes, l = 0.45 m
     assert rotor_r == [pytest.approx(0.1905)] * 4
-    # every geometry also has an illustration role (Meshcat)
+    # every geometry but the four (see-through, spinning) rotor discs is also perceived
+    perceived = inspector.GetGeometries(vg.body_frame_id, Role.kPerception)
     assert len(inspector.GetGeometries(vg.body_frame_id, Role.kIllustration)) == len(
-        inspector.GetGeometries(vg.body_frame_id, Role.kPerception))
+        perceived) + 4
+    assert not any("_rotor" in inspector.GetName(g) for g in perceived)
 
 
 def test_depth_image_gives_camera_height(bed):

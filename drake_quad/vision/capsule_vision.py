@@ -14,7 +14,9 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
 from drake_quad.vision.camera import CameraConfig, camera_intrinsics
-from drake_quad.vision.detection import DetectionParams, detect_capsule
+from drake_quad.vision.detection import (DetectionParams, detect_capsule,
+                                         expected_cap_diameter_px)
+from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import pixel_to_ground
 from drake_quad.vision.scene import CapsuleShape, X_WB_from_state
 
@@ -23,8 +25,11 @@ _P = slice(0, 3)  # capsule position in W [m]
 _VALID = 3  # 1 if the last processed frame had a detection
 _T_LAST = 4  # time of the last valid detection [s] (NaN: never)
 _FRAMES = 5  # number of frames processed (images evaluated)
-_HITS = 6  # number of frames with a detection
-_N = 7
+_HITS = 6  # number of frames with a (confirmed) detection
+_CAND = slice(7, 9)  # last raw detection (x, y) [m]
+_RUN = 9  # consecutive raw detections consistent with each other
+_CONF = 10  # confidence of the last processed frame (0: no cap)
+_N = 11
 
 
 class CapsuleVision(LeafSystem):
@@ -41,6 +46,7 @@ class CapsuleVision(LeafSystem):
         - capsule_position_W
         - valid
         - age
+        - confidence
 
     ``color_image`` is the RgbdSensor's ImageRgba8U; ``state`` the vehicle's 12-state
     (thesis 3.4), giving the camera pose X_WC = X_WB(state) X_BC at capture (the image and
@@ -55,23 +61,48 @@ class CapsuleVision(LeafSystem):
     centroid projected onto the plane z = ground_height + cap top height (an upright
     capsule on the ground). ``valid``: 1 if the last processed frame contained the cap,
     else 0 (the position then keeps the last valid value). ``age``: seconds since the last
-    valid detection, +inf if there has been none.
+    valid detection, +inf if there has been none. ``confidence``: the detector's confidence
+    in the last processed frame (0 when it said "no cap" or the frame was not confirmed).
+
+    Field gates (beyond the thesis): the detector gets the cap's expected diameter in
+    pixels at the current height (``size_gate``); a detection counts only once
+    ``confirm_frames`` consecutive frames agree within ``0.05 m + 0.03 h`` on the ground
+    (temporal consistency: one stray blue blob never becomes a set-point). ``effects``
+    (ImageEffects) degrades each rendered frame first (exposure, noise, lens distortion,
+    motion blur from ``state``'s velocities; the noise is seeded by ``seed`` and the frame
+    count); the detector then undistorts with the same coefficients. ``burial_depth`` [m]
+    lowers the plane the cap is projected on (the expected depth of the impact model).
     """
 
     def __init__(self, *, camera: CameraConfig = CameraConfig(), K=None, dist=None,
                  detection: DetectionParams = DetectionParams(),
-                 capsule: CapsuleShape = CapsuleShape(), ground_height: float = 0.0):
+                 capsule: CapsuleShape = CapsuleShape(), ground_height: float = 0.0,
+                 effects: ImageEffects | None = None, seed: int = 0,
+                 size_gate: bool = True, confirm_frames: int = 2,
+                 burial_depth: float = 0.0):
         super().__init__()
         if not math.isfinite(ground_height):
             raise ValueError(f"ground_height must be finite, got {ground_height!r}")
+        if not (isinstance(confirm_frames, int) and 1 <= confirm_frames <= 10):
+            raise ValueError(f"confirm_frames must be an int in [1, 10], got {confirm_frames!r}")
+        if not (0.0 <= burial_depth < capsule.cap_top_height):
+            raise ValueError(f"burial_depth must be in [0, {capsule.cap_top_height}) m, got "
+                             f"{burial_depth!r}")
         self._camera = camera
         self._K = camera_intrinsics(camera) if K is None else np.asarray(K, dtype=float)
         if self._K.shape != (3, 3):
             raise ValueError(f"K must be 3x3, got shape {self._K.shape}")
         self._dist = None if dist is None else np.asarray(dist, dtype=float)
+        self._effects = effects
+        if effects is not None and effects.dist is not None:
+            self._dist = effects.dist_array
+        self._seed = int(seed)
+        self._size_gate = bool(size_gate)
+        self._confirm = int(confirm_frames)
+        self._cap_diameter = capsule.cap_diameter
         self._detection_params = detection
         self._ground_height = float(ground_height)
-        self._plane_height = float(ground_height) + capsule.cap_top_height
+        self._plane_height = float(ground_height) + capsule.cap_top_height - burial_depth
         self._X_BC = camera.X_BC
 
         self._image_port = self.DeclareAbstractInputPort(
@@ -82,6 +113,7 @@ class CapsuleVision(LeafSystem):
         init = np.zeros(_N)
         init[_P] = np.nan
         init[_T_LAST] = np.nan
+        init[_CAND] = np.nan
         self._xd = self.DeclareDiscreteState(init)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / camera.rate_hz, 0.0, self._update)
 
@@ -91,6 +123,10 @@ class CapsuleVision(LeafSystem):
         self.DeclareVectorOutputPort("valid", 1, self._calc_valid, prerequisites_of_calc=xd)
         self.DeclareVectorOutputPort("age", 1, self._calc_age,
                                      prerequisites_of_calc={self.xd_ticket(), self.time_ticket()})
+        self.DeclareVectorOutputPort(
+            "confidence", 1,
+            lambda c, o: o.SetAtIndex(0, c.get_discrete_state(self._xd).value()[_CONF]),
+            prerequisites_of_calc=xd)
 
     # -- events ----------------------------------------------------------------------------
     def _enabled(self, context) -> bool:
@@ -104,9 +140,22 @@ class CapsuleVision(LeafSystem):
             discrete_state.get_mutable_vector(self._xd).SetFromVector(x)
             return EventStatus.DidNothing()
         image = self._image_port.Eval(context)  # renders here, and only here
-        X_WC = X_WB_from_state(self._state_port.Eval(context)) @ self._X_BC
+        state = self._state_port.Eval(context)
+        X_WC = X_WB_from_state(state) @ self._X_BC
         x[_FRAMES] += 1
-        det = detect_capsule(image.data, self._K, self._dist, self._detection_params)
+        rgb = image.data  # aliases Drake's cache: read only (the effects return a new array)
+        if self._effects is not None:
+            rng = np.random.default_rng([self._seed, int(x[_FRAMES])])
+            blur = image_motion_px(state, self._X_BC, self._K, self._effects.exposure_time,
+                                   ground_height=self._ground_height)
+            rgb = apply_image_effects(rgb, self._effects, rng, K=self._K, blur_px=blur)
+        expected = None
+        depth = (X_WC.translation()[2] - self._plane_height) / max(
+            -X_WC.rotation().matrix()[2, 2], 1e-3)
+        if self._size_gate and depth > 0.0:
+            expected = expected_cap_diameter_px(self._K, depth, self._cap_diameter)
+        det = detect_capsule(rgb, self._K, self._dist, self._detection_params,
+                             expected_diameter_px=expected)
         p_W = None
         if det is not None:
             try:
@@ -114,7 +163,17 @@ class CapsuleVision(LeafSystem):
                                       plane_height=self._plane_height)
             except ValueError:
                 p_W = None  # ray misses the plane (camera above the horizon): no fix
+        confirmed = False
         if p_W is None:
+            x[_RUN] = 0.0
+        else:
+            gate = 0.05 + 0.03 * max(depth, 0.0)
+            near = (x[_RUN] > 0 and np.hypot(*(p_W[:2] - x[_CAND])) <= gate)
+            x[_RUN] = x[_RUN] + 1.0 if near else 1.0
+            x[_CAND] = p_W[:2]
+            confirmed = x[_RUN] >= self._confirm
+        x[_CONF] = det.confidence if confirmed else 0.0
+        if not confirmed:
             x[_VALID] = 0.0
         else:
             x[_P] = [p_W[0], p_W[1], self._ground_height]

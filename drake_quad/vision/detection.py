@@ -19,6 +19,13 @@ Design choices (documented in the README's thesis-to-code table):
   returns the undistorted image for the figures.
 * No cap -> None. A blob must pass the hue window, minimum saturation/value, minimum area
   and minimum roundness; otherwise nothing is returned (never a guess).
+* Gates for a cluttered field (beyond the thesis). Given the cap's expected diameter in
+  pixels (``expected_cap_diameter_px``: f d_s / Z for the 0.04 m cap at the current height),
+  a blob whose equivalent diameter sqrt(4 A / pi) is outside [size_ratio_min,
+  size_ratio_max] times it is not the cap (tarps, lids, balls, boxes, puddles); a blob
+  touching the image border may be a cut-off larger object and is refused; the confidence
+  is roundness x mean saturation x a size score exp(-ln(ratio)^2 / (2 0.35^2)), and a best
+  blob below ``min_confidence`` gives None.
 """
 
 from __future__ import annotations
@@ -41,6 +48,10 @@ class DetectionParams:
     min_area_px: int = 4  # px, smallest accepted blob (the cap at 5 m is ~ 10 px)
     max_area_fraction: float = 0.25  # of the image: larger blue regions are not the cap
     min_roundness: float = 0.45  # minor/major axis ratio from second moments (disc = 1)
+    size_ratio_min: float = 0.5  # equivalent diameter / expected cap diameter, lower gate
+    size_ratio_max: float = 1.7  # upper gate (blur and a low cap grow it; decoys are >= 2x)
+    reject_border: bool = True  # a blob touching the image border is not trusted
+    min_confidence: float = 0.2  # below it: "no cap"
 
     def __post_init__(self):
         if not (0 <= self.hue_min < self.hue_max <= 179):
@@ -74,6 +85,33 @@ class DetectionParams:
             raise ValueError(
                 f"DetectionParams.min_roundness must be in [0, 1], got {self.min_roundness!r}"
             )
+        if not (0.05 <= self.size_ratio_min < 1.0 < self.size_ratio_max <= 20.0):
+            raise ValueError(
+                "DetectionParams.size_ratio_min/size_ratio_max must satisfy 0.05 <= min < 1 "
+                f"< max <= 20, got {self.size_ratio_min!r}, {self.size_ratio_max!r}")
+        if not (0.0 <= self.min_confidence < 1.0):
+            raise ValueError(
+                f"DetectionParams.min_confidence must be in [0, 1), got {self.min_confidence!r}")
+
+
+SIZE_SCORE_SIGMA = 0.35  # width of the size score in ln(ratio) (ratio 1.42 -> 0.61)
+
+
+def size_score(area_px: float, expected_diameter_px: float | None) -> float:
+    """exp(-ln(r)^2 / (2 0.35^2)) with r = sqrt(4 A / pi) / expected; 1 if nothing expected."""
+    if expected_diameter_px is None:
+        return 1.0
+    r = np.sqrt(4.0 * area_px / np.pi) / expected_diameter_px
+    return float(np.exp(-np.log(r) ** 2 / (2.0 * SIZE_SCORE_SIGMA**2)))
+
+
+def expected_cap_diameter_px(K, height_above_cap: float, cap_diameter: float = 0.04) -> float:
+    """f d_s / Z: the cap's diameter in pixels seen from ``height_above_cap`` [m] along the
+    optical axis (pinhole, Eq 5.2), f the mean of K's focal lengths."""
+    if not (height_above_cap > 0.0):
+        raise ValueError(f"height_above_cap must be > 0 m, got {height_above_cap!r}")
+    K = np.asarray(K, float)
+    return float(0.5 * (K[0, 0] + K[1, 1]) * cap_diameter / height_above_cap)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,7 +122,7 @@ class Detection:
     centroid_px: tuple[float, float]  # (u, v) px, sub-pixel (x_a, y_a of 5.4.4.1)
     area_px: float  # px, pixels of the cap's blob in the raw (unblurred) segmentation
     roundness: float  # minor/major axis ratio of the blurred blob, 1 for a disc seen head-on
-    confidence: float  # in [0, 1]: roundness x mean saturation of the blob (heuristic)
+    confidence: float  # in [0, 1]: roundness x mean saturation x size score (heuristic)
     vector_from_centre_px: tuple[float, float]  # (u - c_x, v - c_y), 5.4.4.1 last step
     blur_sigma_px: float  # px, the blur actually applied
     stages: dict | None = None  # intermediate images when debug=True (RGB uint8 / masks)
@@ -117,12 +155,14 @@ def _as_rgb(image) -> np.ndarray:
 
 
 def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = DetectionParams(),
-                   *, debug: bool = False) -> Detection | None:
+                   *, expected_diameter_px: float | None = None,
+                   debug: bool = False) -> Detection | None:
     """Finds the blue cap in an RGB(A) uint8 image; None if there is none.
 
     ``K`` (3x3) gives the image centre (c_x, c_y) for the vector and is needed with ``dist``
     (OpenCV distortion coefficients) to undistort the centroid. Without K the centre is
-    ((W-1)/2, (H-1)/2).
+    ((W-1)/2, (H-1)/2). ``expected_diameter_px`` (``expected_cap_diameter_px``) turns the
+    size gate on.
     """
     import cv2
 
@@ -137,6 +177,8 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         cx, cy = (W - 1) / 2.0, (H - 1) / 2.0
     if dist is not None and K is None:
         raise ValueError("dist given without K: undistortion needs the intrinsic matrix")
+    if expected_diameter_px is not None and not (expected_diameter_px > 0.0):
+        raise ValueError(f"expected_diameter_px must be > 0 px, got {expected_diameter_px!r}")
     p = params
     stages = {} if debug else None
 
@@ -171,12 +213,19 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
             continue
         x0, y0, w, h = (stats[i, cv2.CC_STAT_LEFT], stats[i, cv2.CC_STAT_TOP],
                         stats[i, cv2.CC_STAT_WIDTH], stats[i, cv2.CC_STAT_HEIGHT])
+        if p.reject_border and (x0 == 0 or y0 == 0 or x0 + w == W or y0 + h == H):
+            continue
+        if expected_diameter_px is not None:
+            ratio = np.sqrt(4.0 * area / np.pi) / expected_diameter_px
+            if not (p.size_ratio_min <= ratio <= p.size_ratio_max):
+                continue
         comp = (labels_b[y0 - by:y0 - by + h, x0 - bx:x0 - bx + w] == i).astype(np.uint8)
         m = cv2.moments(comp, binaryImage=True)
         r = _roundness(m["mu20"], m["mu02"], m["mu11"]) if area >= 3 else 0.0
         if r < p.min_roundness:
             continue
-        score = area * r
+        score = (area * r if expected_diameter_px is None
+                 else r * size_score(area, expected_diameter_px))
         if score > best_score:
             best, best_score = (i, area, x0, y0, w, h), score
     if best is None:
@@ -228,6 +277,12 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
             _debug_fill(stages, rgb, mask, None)
         return None
     mean_sat = float(sat[keep].mean()) / 255.0
+    confidence = float(np.clip(roundness * mean_sat * size_score(area, expected_diameter_px),
+                               0.0, 1.0))
+    if confidence < p.min_confidence:
+        if debug:
+            _debug_fill(stages, rgb, mask, None)
+        return None
 
     # 4. Remove distortion at the feature (equivalent to undistorting the image first).
     if dist is not None:
@@ -250,7 +305,7 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         centroid_px=(float(u), float(v)),
         area_px=float(area),
         roundness=roundness,
-        confidence=float(np.clip(roundness * mean_sat, 0.0, 1.0)),
+        confidence=confidence,
         vector_from_centre_px=(float(u - cx), float(v - cy)),
         blur_sigma_px=float(sigma),
         stages=stages,
@@ -286,4 +341,5 @@ def draw_detection(image_rgb, detection: Detection | None, K=None) -> np.ndarray
     return rgb
 
 
-__all__ = ["Detection", "DetectionParams", "detect_capsule", "draw_detection"]
+__all__ = ["Detection", "DetectionParams", "detect_capsule", "draw_detection",
+           "expected_cap_diameter_px", "size_score"]

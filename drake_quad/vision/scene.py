@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from pydrake.common.eigen_geometry import Quaternion
+from pydrake.common.eigen_geometry import AngleAxis, Quaternion
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import (
     Box,
@@ -48,20 +48,23 @@ def _label() -> RenderLabel:
     return RenderLabel(_next_label[0])
 
 
-def _assign_roles(scene_graph, source_id, geometry_id, rgb, label=None) -> None:
+def _assign_roles(scene_graph, source_id, geometry_id, rgb, label=None, *,
+                  perception_role: bool = True) -> None:
     rgba = Rgba(rgb[0], rgb[1], rgb[2], 1.0)
-    perception = PerceptionProperties()
-    perception.AddProperty("phong", "diffuse", rgba)
-    perception.AddProperty("label", "id", label if label is not None else _label())
-    scene_graph.AssignRole(source_id, geometry_id, perception)
+    if perception_role:
+        perception = PerceptionProperties()
+        perception.AddProperty("phong", "diffuse", rgba)
+        perception.AddProperty("label", "id", label if label is not None else _label())
+        scene_graph.AssignRole(source_id, geometry_id, perception)
     illustration = IllustrationProperties()
     illustration.AddProperty("phong", "diffuse", rgba)
     scene_graph.AssignRole(source_id, geometry_id, illustration)
 
 
-def _add_geometry(scene_graph, source_id, frame_id, X_FG, shape, name, rgb):
+def _add_geometry(scene_graph, source_id, frame_id, X_FG, shape, name, rgb, *,
+                  perception_role: bool = True):
     gid = scene_graph.RegisterGeometry(source_id, frame_id, GeometryInstance(X_FG, shape, name))
-    _assign_roles(scene_graph, source_id, gid, rgb)
+    _assign_roles(scene_graph, source_id, gid, rgb, perception_role=perception_role)
     return gid
 
 
@@ -157,12 +160,15 @@ class VehicleGeometry(LeafSystem):
                       VEHICLE_RGB)
         _add_geometry(sg, sid, fid, I, Box(0.03, 2 * sh.arm_length, 0.02), f"{name}_arm_y",
                       VEHICLE_RGB)
-        # Four rotor discs at the arm tips (rotors 1..4 at +x, +y, -x, -y).
+        # Four rotor discs at the arm tips (rotors 1..4 at +x, +y, -x, -y), for Meshcat only:
+        # spinning propellers are nearly see-through, so they cast no solid shadow in the
+        # rendered field (and the camera below the body never sees them).
         for i, (cx, cy) in enumerate(
             [(sh.arm_length, 0), (0, sh.arm_length), (-sh.arm_length, 0), (0, -sh.arm_length)]
         ):
             _add_geometry(sg, sid, fid, RigidTransform([cx, cy, 0.03]),
-                          Cylinder(sh.rotor_radius, 0.005), f"{name}_rotor{i + 1}", ROTOR_RGB)
+                          Cylinder(sh.rotor_radius, 0.005), f"{name}_rotor{i + 1}", ROTOR_RGB,
+                          perception_role=False)
         # Two skids: a rail along x and two struts each; rail bottom at z_B = -skid_height.
         rail_h = 0.02
         for side, sy in (("left", sh.skid_half_spacing), ("right", -sh.skid_half_spacing)):
@@ -238,13 +244,23 @@ class CapsuleGeometry(LeafSystem):
     ``capsule_pose`` is either a 3-vector p_WS (the base centre; the capsule stays
     upright) or, with ``pose_size=7``, [qw, qx, qy, qz, x, y, z] (Drake's free-body
     order). Disconnected: the capsule stands at the constructor's ``position``.
+    ``burial`` (field.Burial, 3-vector poses only): a capsule at rest on the ground
+    (p_WS z <= 0) is drawn ``depth`` lower and tilted by ``tilt`` about the horizontal axis
+    at ``azimuth`` (its base centre is the pivot), as the impact left it.
     """
 
     def __init__(self, *, scene_graph, position=(0.0, 0.0, 0.0), pose_size: int = 3,
-                 shape: CapsuleShape = CapsuleShape(), name="capsule"):
+                 shape: CapsuleShape = CapsuleShape(), name="capsule", burial=None):
         super().__init__()
         if pose_size not in (3, 7):
             raise ValueError(f"pose_size must be 3 or 7, got {pose_size!r}")
+        if burial is not None and pose_size != 3:
+            raise ValueError("burial applies to 3-vector poses only (pose_size=3)")
+        self._burial = None
+        if burial is not None:
+            axis = np.array([np.cos(burial.azimuth), np.sin(burial.azimuth), 0.0])
+            self._burial = RigidTransform(RotationMatrix(AngleAxis(burial.tilt, axis)),
+                                          [0.0, 0.0, -burial.depth])
         p = np.asarray(position, dtype=float).reshape(-1)
         if p.shape[0] != 3 or not np.all(np.isfinite(p)):
             raise ValueError(f"position must be 3 finite numbers, got {position!r}")
@@ -271,21 +287,25 @@ class CapsuleGeometry(LeafSystem):
             v = self._pose_port.Eval(context)
             if self._pose_size == 3:
                 X_WS = RigidTransform(v)
+                if self._burial is not None and v[2] <= 1e-9:
+                    X_WS = RigidTransform(v) @ self._burial
             else:
                 q = Quaternion(v[:4] / np.linalg.norm(v[:4]))
                 X_WS = RigidTransform(RotationMatrix(q), v[4:])
         else:
             X_WS = self._default_X_WS
+            if self._burial is not None and X_WS.translation()[2] <= 1e-9:
+                X_WS = X_WS @ self._burial
         output.get_mutable_value().set_value(self.frame_id, X_WS)
 
     @staticmethod
     def AddToBuilder(builder, scene_graph, *, pose_port=None, position=(0.0, 0.0, 0.0),
                      pose_size: int = 3, shape: CapsuleShape = CapsuleShape(),
-                     name="capsule") -> "CapsuleGeometry":
+                     name="capsule", burial=None) -> "CapsuleGeometry":
         system = builder.AddNamedSystem(
             f"{name}_geometry",
             CapsuleGeometry(scene_graph=scene_graph, position=position, pose_size=pose_size,
-                            shape=shape, name=name),
+                            shape=shape, name=name, burial=burial),
         )
         if pose_port is not None:
             builder.Connect(pose_port, system.get_input_port(0))

@@ -1,0 +1,368 @@
+"""Builds the realistic survey field of ``FieldConfig`` in SceneGraph (drake_quad.vision.field).
+
+* ``ground_texture``: tileable soil / grass / gravel RGB textures (numpy + OpenCV, seeded);
+  written as PNG ``diffuse_map`` files into a cache directory with the tiles of each kind in
+  one OBJ mesh (every tile maps the texture once: UVs in [0, 1]).
+* ``AddField``: the textured ground (and plain soil beyond it), stones, grass tufts and blue
+  decoys around each site, and returns a ``FieldLayout`` (what was placed where);
+* ``field_vtk_params``: the sun and sky lights with shadows for RenderEngineVtk.
+
+OpenCV is imported inside the functions that use it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import pathlib
+import tempfile
+
+import numpy as np
+from pydrake.geometry import (
+    Box,
+    Cylinder,
+    Ellipsoid,
+    GeometryInstance,
+    LightParameter,
+    Mesh,
+    PerceptionProperties,
+    Rgba,
+    Sphere,
+)
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from drake_quad.vision.camera import SKY_RGB, vtk_params
+from drake_quad.vision.field import FieldConfig, Sun, draw_sun, validate_field
+from drake_quad.vision.scene import SOIL_RGB, _add_anchored, _label
+
+TEXTURE_KINDS = ("soil", "grass", "gravel")
+# Decoy colours: blues of litter and tarps (hue 215-250 deg), a dark muddy-water blue.
+DECOY_BLUES = ((0.05, 0.15, 0.85), (0.10, 0.25, 0.95), (0.15, 0.10, 0.80), (0.0, 0.05, 0.6))
+PUDDLE_RGB = (0.12, 0.20, 0.42)
+
+
+def default_cache_dir() -> pathlib.Path:
+    return pathlib.Path(tempfile.gettempdir()) / "drake_quad_field"
+
+
+def _noise(rng, size, cells, octaves=4):
+    """Tileable value noise in [0, 1]: octaves of random grids, wrap-padded and upsampled."""
+    import cv2
+
+    out = np.zeros((size, size), np.float32)
+    amp, total = 1.0, 0.0
+    for o in range(octaves):
+        n = max(2, cells * 2**o)
+        g = rng.random((n, n)).astype(np.float32)
+        g = np.pad(g, 2, mode="wrap")
+        s = size / n
+        big = cv2.resize(g, (int(round((n + 4) * s)),) * 2, interpolation=cv2.INTER_CUBIC)
+        off = int(round(2 * s))
+        out += amp * big[off:off + size, off:off + size]
+        total += amp
+        amp *= 0.5
+    out /= total
+    return (out - out.min()) / max(float(np.ptp(out)), 1e-6)
+
+
+def _wrapped(draw, size, x, y, r):
+    """Calls draw(x, y) at the position and at its wrapped copies near the edges."""
+    for dx in ((0, -size) if x > size - r else (0, size) if x < r else (0,)):
+        for dy in ((0, -size) if y > size - r else (0, size) if y < r else (0,)):
+            draw(x + dx, y + dy)
+
+
+def ground_texture(kind: str, size: int = 1024, seed: int = 0) -> np.ndarray:
+    """A tileable (size, size, 3) RGB uint8 texture of ``kind`` (soil, grass or gravel)."""
+    import cv2
+
+    if kind not in TEXTURE_KINDS:
+        raise ValueError(f"texture kind must be one of {TEXTURE_KINDS}, got {kind!r}")
+    rng = np.random.default_rng([seed, TEXTURE_KINDS.index(kind)])
+    n = _noise(rng, size, 4)[..., None]
+    fine = _noise(rng, size, 48, octaves=2)[..., None]
+    soil = np.array(SOIL_RGB, np.float32) * (0.72 + 0.35 * n) * (0.9 + 0.2 * fine)
+    img = soil.copy()
+    if kind == "soil":
+        for _ in range(size * 3):  # pebbles and dark specks
+            x, y = rng.uniform(0, size, 2)
+            r = float(rng.uniform(0.7, 2.5)) * size / 1024
+            c = tuple(float(v) for v in np.array(SOIL_RGB) * rng.uniform(0.45, 1.25))
+            _wrapped(lambda a, b: cv2.circle(img, (int(a), int(b)), max(1, int(r)), c, -1),
+                     size, x, y, 4)
+    elif kind == "grass":
+        img *= 0.8
+        for _ in range(size * 12):  # blades: short strokes in greens and straw
+            x, y = rng.uniform(0, size, 2)
+            ln = rng.uniform(6, 22) * size / 1024
+            a = rng.uniform(0, math.pi)
+            dx, dy = ln * math.cos(a), ln * math.sin(a)
+            g = rng.uniform(0.3, 0.75)
+            c = (float(g * rng.uniform(0.45, 0.9)), float(g), float(g * rng.uniform(0.15, 0.4)))
+            _wrapped(lambda p, q: cv2.line(img, (int(p), int(q)), (int(p + dx), int(q + dy)), c,
+                                           1, cv2.LINE_AA), size, x, y, ln + 2)
+    else:  # gravel: packed grey-beige stones with a lit and a shaded side
+        img = img * 0.6 + 0.25
+        for _ in range(size * 3):
+            x, y = rng.uniform(0, size, 2)
+            r = float(rng.uniform(3, 10)) * size / 1024
+            base = rng.uniform(0.35, 0.8) * np.array([1.0, rng.uniform(0.9, 1.0),
+                                                      rng.uniform(0.78, 0.95)])
+            ax = (max(1, int(r)), max(1, int(r * rng.uniform(0.6, 1.0))))
+            ang = float(rng.uniform(0, 180))
+
+            def stone(p, q, base=base, ax=ax, ang=ang):
+                cv2.ellipse(img, (int(p), int(q)), ax, ang, 0, 360,
+                            tuple(float(v) for v in base * 0.7), -1, cv2.LINE_AA)
+                cv2.ellipse(img, (int(p - ax[0] * 0.2), int(q - ax[1] * 0.2)),
+                            (max(1, int(ax[0] * 0.75)), max(1, int(ax[1] * 0.75))), ang, 0, 360,
+                            tuple(float(v) for v in base), -1, cv2.LINE_AA)
+            _wrapped(stone, size, x, y, r + 2)
+    return (np.clip(img, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+
+
+def _write_atomic(path: pathlib.Path, write) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
+    write(tmp)
+    os.replace(tmp, path)
+
+
+def texture_file(kind: str, size: int, seed: int, cache_dir=None) -> pathlib.Path:
+    """PNG of ``ground_texture(kind, size, seed)`` in the cache (written once)."""
+    import cv2
+
+    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    path = d / f"{kind}_{size}_{seed}.png"
+    if not path.exists():
+        bgr = cv2.cvtColor(ground_texture(kind, size, seed), cv2.COLOR_RGB2BGR)
+        _write_atomic(path, lambda p: cv2.imwrite(str(p), bgr))
+    return path
+
+
+def _tiles_obj(tiles, tile: float) -> str:
+    lines = ["vt 0 0", "vt 1 0", "vt 1 1", "vt 0 1", "vn 0 0 1"]
+    for k, (x0, y0) in enumerate(tiles):
+        lines += [f"v {x0} {y0} 0", f"v {x0 + tile} {y0} 0", f"v {x0 + tile} {y0 + tile} 0",
+                  f"v {x0} {y0 + tile} 0"]
+        a = 4 * k + 1
+        lines += [f"f {a}/1/1 {a + 1}/2/1 {a + 2}/3/1", f"f {a}/1/1 {a + 2}/3/1 {a + 3}/4/1"]
+    return "\n".join(lines) + "\n"
+
+
+@dataclasses.dataclass
+class FieldLayout:
+    """What ``AddField`` placed. ``footprints``: (x, y, radius) of every stone, tuft and decoy
+    (for placing a capsule clear of them); ``decoys``: (kind, x, y, size) per decoy."""
+
+    sun: Sun | None
+    sites: list
+    textured_box: tuple  # (x_min, y_min, x_max, y_max) of the textured ground [m]
+    footprints: list = dataclasses.field(default_factory=list)
+    decoys: list = dataclasses.field(default_factory=list)
+    texture_files: dict = dataclasses.field(default_factory=dict)
+
+    def clear_of_clutter(self, xy, radius: float) -> bool:
+        """True if a disc of ``radius`` at ``xy`` overlaps no stone, tuft or decoy."""
+        if not self.footprints:
+            return True
+        f = np.asarray(self.footprints, float)
+        d = np.hypot(f[:, 0] - xy[0], f[:, 1] - xy[1])
+        return bool(np.all(d > f[:, 2] + radius))
+
+
+def _add_textured(scene_graph, sid, shape, name, png, rgb_illustration):
+    gid = scene_graph.RegisterAnchoredGeometry(sid, GeometryInstance(RigidTransform(), shape,
+                                                                     name))
+    perception = PerceptionProperties()
+    perception.AddProperty("phong", "diffuse_map", str(png))
+    perception.AddProperty("label", "id", _label())
+    scene_graph.AssignRole(sid, gid, perception)
+    from pydrake.geometry import IllustrationProperties
+    illustration = IllustrationProperties()
+    illustration.AddProperty("phong", "diffuse", Rgba(*rgb_illustration, 1.0))
+    scene_graph.AssignRole(sid, gid, illustration)
+    return gid
+
+
+_TEXTURE_MEAN_RGB = {"soil": SOIL_RGB, "grass": (0.45, 0.50, 0.25), "gravel": (0.62, 0.58, 0.50)}
+
+
+def _add_ground(scene_graph, sid, f: FieldConfig, box, cache_dir, layout):
+    x0, y0, x1, y1 = box
+    t = f.tile_size
+    nx, ny = int(math.ceil((x1 - x0) / t)), int(math.ceil((y1 - y0) / t))
+    if nx * ny > 20000:
+        raise ValueError(f"field: the textured ground needs {nx * ny} tiles (> 20000); raise "
+                         "field.tile_size or lower field.textured_margin")
+    rng = np.random.default_rng([f.seed, 1])
+    # patchy kinds: a smooth random field over the tiles, cut at the mix quantiles
+    patch = _noise(rng, max(nx, ny) * 4, 2, octaves=2)[::4, ::4][:nx, :ny].ravel()
+    mix = np.asarray(f.texture_mix, float)
+    edges = np.quantile(patch, np.cumsum(mix / mix.sum())[:-1]) if patch.size > 1 else []
+    kinds = np.searchsorted(edges, patch)
+    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    for k, kind in enumerate(TEXTURE_KINDS):
+        tiles = [(x0 + (i // ny) * t, y0 + (i % ny) * t) for i in np.flatnonzero(kinds == k)]
+        if not tiles:
+            continue
+        png = texture_file(kind, f.texture_px, f.seed, d)
+        obj = d / f"ground_{kind}_{f.seed}_{x0:g}_{y0:g}_{nx}x{ny}_{t:g}.obj"
+        if not obj.exists():
+            text = _tiles_obj(tiles, t)
+            _write_atomic(obj, lambda p: p.write_text(text))
+        _add_textured(scene_graph, sid, Mesh(str(obj)), f"ground_{kind}", png,
+                      _TEXTURE_MEAN_RGB[kind])
+        layout.texture_files[kind] = png
+    # plain soil beyond the textured square for Meshcat only: the camera never looks past
+    # the margin near a site, and the shadow maps (fitted to the perceived scene's bounds)
+    # stay sharp when the rendered scene is just the textured square
+    from pydrake.geometry import IllustrationProperties
+    side = max(x1 - x0, y1 - y0) + 200.0
+    gid = scene_graph.RegisterAnchoredGeometry(sid, GeometryInstance(
+        RigidTransform([(x0 + x1) / 2, (y0 + y1) / 2, -0.052]), Box(side, side, 0.1),
+        "ground_plain"))
+    illustration = IllustrationProperties()
+    illustration.AddProperty("phong", "diffuse", Rgba(*SOIL_RGB, 1.0))
+    scene_graph.AssignRole(sid, gid, illustration)
+
+
+def _scatter(rng, centre, r_min, r_max):
+    r = math.sqrt(rng.uniform(r_min**2, r_max**2))
+    a = rng.uniform(-math.pi, math.pi)
+    return centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)
+
+
+def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag):
+    area = math.pi * (f.clutter_radius**2 - keep_out**2)
+    for i in range(int(rng.poisson(f.stone_density * area))):
+        x, y = _scatter(rng, site, keep_out, f.clutter_radius)
+        a, b, c = rng.uniform(0.02, 0.12), rng.uniform(0.02, 0.10), rng.uniform(0.015, 0.06)
+        grey = rng.uniform(0.35, 0.75)
+        rgb = (grey, grey * rng.uniform(0.92, 1.0), grey * rng.uniform(0.8, 0.95))
+        X = RigidTransform(RollPitchYaw(0, 0, rng.uniform(0, math.pi)), [x, y, 0.0])
+        _add_anchored(scene_graph, sid, X, Ellipsoid(a, b, c), f"{tag}_stone_{i}", rgb)
+        layout.footprints.append((x, y, max(a, b)))
+    for i in range(int(rng.poisson(f.tuft_density * area))):
+        x, y = _scatter(rng, site, keep_out, f.clutter_radius)
+        for j in range(int(rng.integers(3, 7))):
+            h = rng.uniform(0.05, 0.2)
+            g = rng.uniform(0.3, 0.7)
+            rgb = (g * rng.uniform(0.5, 1.0), g, g * rng.uniform(0.1, 0.35))
+            rpy = RollPitchYaw(rng.normal(0, 0.35), rng.normal(0, 0.35), 0.0)
+            p = np.array([x, y, 0.0]) + np.r_[rng.normal(0, 0.015, 2), 0.0]
+            X = RigidTransform(rpy, p) @ RigidTransform([0, 0, h / 2])
+            _add_anchored(scene_graph, sid, X, Box(0.006, 0.02, h), f"{tag}_tuft_{i}_{j}", rgb)
+        layout.footprints.append((x, y, 0.08))
+
+
+DECOY_KINDS = ("tarp", "bottle", "box", "ball", "lid", "puddle")
+
+
+def _add_decoys(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag):
+    for i in range(f.decoys_per_site):
+        kind = DECOY_KINDS[int(rng.integers(len(DECOY_KINDS)))]
+        rgb = DECOY_BLUES[int(rng.integers(len(DECOY_BLUES)))]
+        yaw = RollPitchYaw(0, 0, rng.uniform(0, math.pi))
+        if kind == "tarp":  # a flat sheet 0.4-1.5 m
+            w, ln = rng.uniform(0.4, 1.5), rng.uniform(0.4, 1.5)
+            size, shape, z = max(w, ln), Box(w, ln, 0.004), 0.002
+        elif kind == "bottle":  # lying on its side: elongated
+            r, ln = rng.uniform(0.03, 0.045), rng.uniform(0.15, 0.3)
+            size, z = ln, r
+            shape = Cylinder(r, ln)
+            yaw = RollPitchYaw(math.pi / 2, 0, rng.uniform(0, math.pi))
+        elif kind == "box":  # a crate or carton 0.1-0.3 m
+            s = rng.uniform(0.1, 0.3)
+            size, shape, z = s, Box(s, s * rng.uniform(0.6, 1.0), s * 0.6), 0.3 * s
+        elif kind == "ball":  # >= 2x the cap's diameter
+            r = rng.uniform(0.04, 0.1)
+            size, shape, z = 2 * r, Sphere(r), r
+        elif kind == "lid":  # a round bucket lid, 2.5-8x the cap
+            r = rng.uniform(0.05, 0.16)
+            size, shape, z = 2 * r, Cylinder(r, 0.01), 0.005
+        else:  # muddy water: a flat dark-blue ellipse 0.3-1 m
+            a, b = rng.uniform(0.15, 0.5), rng.uniform(0.1, 0.4)
+            size, shape, z, rgb = 2 * max(a, b), Ellipsoid(a, b, 0.002), 0.0, PUDDLE_RGB
+        x, y = _scatter(rng, site, keep_out + size / 2, f.clutter_radius)
+        X = RigidTransform(yaw.ToRotationMatrix(), [x, y, z])
+        _add_anchored(scene_graph, sid, X, shape, f"{tag}_decoy_{i}_{kind}", rgb)
+        layout.footprints.append((x, y, size / 2 + 0.02))
+        layout.decoys.append((kind, x, y, size))
+
+
+# The sky is one light at 55 deg elevation opposite the sun: every shadow-casting light costs
+# a shadow-map pass (~0.1 s per frame in software GL), so the hemisphere is not sampled.
+SKY_ELEVATION_DEG = 55.0
+
+
+def field_lights(f: FieldConfig, sun: Sun | None) -> list:
+    """The sun and the sky light opposite it (world frame), both casting shadows."""
+    if sun is None:
+        return None
+    lights = [LightParameter(type="directional", frame="world", intensity=f.sun_intensity,
+                             direction=list(sun.direction_W), color=Rgba(1.0, 0.97, 0.92, 1))]
+    if f.sky_intensity > 0:
+        e, a = math.radians(SKY_ELEVATION_DEG), math.radians(sun.azimuth_deg + 180.0)
+        d = -np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
+        lights.append(LightParameter(type="directional", frame="world",
+                                     intensity=f.sky_intensity, direction=list(d),
+                                     color=Rgba(0.9, 0.95, 1.0, 1)))
+    return lights
+
+
+def field_vtk_params(f: FieldConfig, sun: Sun | None):
+    """RenderEngineVtkParams of the field: its lights and shadows (the headlight if flat)."""
+    if not f.realistic:
+        return vtk_params()
+    params = vtk_params(lights=field_lights(f, sun), clear_rgb=SKY_RGB)
+    params.cast_shadows = bool(f.shadows)
+    params.shadow_map_size = int(f.shadow_map_size)
+    return params
+
+
+def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=None,
+             ground_size: float = 200.0, renderer_name: str = "vtk") -> FieldLayout:
+    """Adds the field of ``f`` around ``sites`` (list of (x, y) [m]) and its renderer.
+
+    ``cap_sites`` (default: all sites) get the clear ``keep_out_radius``; other sites keep
+    only a 1 m clear radius (the landing pad of the base). Flat (``realistic: false``): the
+    plain ground of ``AddGround`` and the headlight renderer. Call it before adding cameras:
+    it adds the RenderEngineVtk ``renderer_name`` with the field's lights.
+    """
+    from drake_quad.vision.camera import AddVtkRenderer
+    from drake_quad.vision.scene import AddGround
+
+    validate_field(f)
+    sites = [tuple(float(c) for c in s) for s in sites]
+    if not sites:
+        raise ValueError("AddField: need at least one site (x, y)")
+    if not f.realistic:
+        AddVtkRenderer(scene_graph, renderer_name, params=field_vtk_params(f, None))
+        AddGround(scene_graph, size=ground_size)
+        xs = [s[0] for s in sites]
+        ys = [s[1] for s in sites]
+        return FieldLayout(sun=None, sites=sites, textured_box=(min(xs), min(ys), max(xs),
+                                                                max(ys)))
+    rng = np.random.default_rng([f.seed, 0])
+    sun = draw_sun(f, rng)
+    AddVtkRenderer(scene_graph, renderer_name, params=field_vtk_params(f, sun))
+    xs, ys = [s[0] for s in sites], [s[1] for s in sites]
+    m, t = f.textured_margin, f.tile_size
+    box = (math.floor((min(xs) - m) / t) * t, math.floor((min(ys) - m) / t) * t,
+           math.ceil((max(xs) + m) / t) * t, math.ceil((max(ys) + m) / t) * t)
+    layout = FieldLayout(sun=sun, sites=sites, textured_box=box)
+    sid = scene_graph.RegisterSource("field")
+    _add_ground(scene_graph, sid, f, box, cache_dir, layout)
+    caps = sites if cap_sites is None else [tuple(map(float, s)) for s in cap_sites]
+    for k, site in enumerate(sites):
+        keep_out = f.keep_out_radius if site in caps else max(1.0, f.keep_out_radius)
+        _add_clutter(scene_graph, sid, f, site, keep_out, rng, layout, f"site{k}")
+        _add_decoys(scene_graph, sid, f, site, keep_out, rng, layout, f"site{k}")
+    return layout
+
+
+__all__ = ["AddField", "DECOY_KINDS", "FieldLayout", "TEXTURE_KINDS", "default_cache_dir",
+           "field_lights", "field_vtk_params", "ground_texture", "texture_file"]

@@ -1,0 +1,108 @@
+"""The realistic field rendered (RgbdSensor + RenderEngineVtk): shadows, gates, temporal
+consistency and image effects inside CapsuleVision. Few renders each."""
+
+
+import numpy as np
+import pytest
+from pydrake.geometry import Box, SceneGraph
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig, camera_intrinsics
+from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
+from drake_quad.vision.field import FieldConfig
+from drake_quad.vision.optics import ImageEffects
+from drake_quad.vision.projection import world_to_pixel
+from drake_quad.vision.scene import (VehicleGeometry, X_WB_from_state, _add_anchored,
+                                     state_from_pose)
+from drake_quad.vision.terrain import AddField
+from drake_quad.vision.testbed import MakeVisionTestbed
+
+K = camera_intrinsics(CameraConfig())
+
+
+def test_a_pole_casts_its_shadow_away_from_the_sun(tmp_path):
+    # sun from +x at 45 deg: a 0.5 m pole at (0.5, 1) shades the ground from x = 0.5 to 0.0
+    # (the sky light opposite shades 0.35 m towards +x); all inside one 2 m texture tile
+    f = FieldConfig(seed=4, stone_density=0.0, tuft_density=0.0, decoys_per_site=0,
+                    sun_elevation=[45.0, 45.0], sun_azimuth=[0.0, 0.0], exposure_gain=[1, 1])
+    b = DiagramBuilder()
+    sg = b.AddNamedSystem("scene_graph", SceneGraph())
+    layout = AddField(sg, f, sites=[(0.0, 0.0)], cache_dir=tmp_path)
+    assert layout.sun.elevation_deg == pytest.approx(45.0)
+    sid = sg.RegisterSource("pole")
+    _add_anchored(sg, sid, RigidTransform([0.5, 1.0, 0.25]), Box(0.06, 0.06, 0.5), "pole",
+                  (0.5, 0.5, 0.5))
+    vehicle = VehicleGeometry.AddToBuilder(b, sg, None)
+    cam = CameraConfig()
+    sensor = AddEyeInHandCamera(b, sg, vehicle.body_frame_id, cam)
+    diagram = b.Build()
+    ctx = diagram.CreateDefaultContext()
+    s = state_from_pose(x=0.5, y=1.8, z=3.0)  # vehicle (and its shadows) off the pole's
+    vehicle.get_input_port(0).FixValue(vehicle.GetMyMutableContextFromRoot(ctx), s)
+    rgb = np.array(sensor.color_image_output_port().Eval(
+        sensor.GetMyContextFromRoot(ctx)).data[:, :, :3], copy=True)
+    X_WC = X_WB_from_state(s) @ cam.X_BC
+
+    def mean_lum(y):  # a 0.26 x 0.03 m strip on the sun's side of the pole's base
+        uv = world_to_pixel(np.array([[0.12, y - 0.015, 0.0], [0.38, y + 0.015, 0.0]]), X_WC,
+                            K)
+        (ua, va), (ub, vb) = np.floor(uv.min(0)).astype(int), np.ceil(uv.max(0)).astype(int)
+        return float(rgb[va:vb, ua:ub].mean())
+    shade, lit = mean_lum(1.0), mean_lum(1.25)
+    assert shade < 0.6 * lit
+
+
+def test_size_gate_and_border_refuse_decoys_but_keep_the_cap():
+    import cv2
+    bg = np.full((512, 512, 3), (150, 120, 85), np.uint8)
+    d = expected_cap_diameter_px(K, 1.77)  # cap seen from 2 m: 10 px
+    big = bg.copy()
+    cv2.circle(big, (300, 200), int(round(d)), (10, 30, 230), -1)  # a lid twice the cap
+    assert detect_capsule(big, K) is not None  # no gate: the thesis pipeline takes it
+    assert detect_capsule(big, K, expected_diameter_px=d) is None
+    cap = big.copy()
+    cv2.circle(cap, (120, 380), int(round(d / 2)), (0, 0, 255), -1)
+    det = detect_capsule(cap, K, expected_diameter_px=d)
+    assert det is not None and np.hypot(det.centroid_px[0] - 120, det.centroid_px[1] - 380) < 0.5
+    assert 0.5 < det.confidence <= 1.0
+    edge = bg.copy()
+    cv2.circle(edge, (2, 250), int(round(d / 2)), (0, 0, 255), -1)  # cut by the border
+    assert detect_capsule(edge, K, expected_diameter_px=d) is None
+    with pytest.raises(ValueError, match="expected_diameter_px"):
+        detect_capsule(cap, K, expected_diameter_px=0.0)
+
+
+def test_a_jumping_blob_is_never_confirmed_a_still_cap_is():
+    bed = MakeVisionTestbed(capsule_xy=(0.2, 0.1), with_vision=True)
+    sim = Simulator(bed.diagram, bed.context)
+    bed.set_state(state_from_pose(z=2.0))
+    v = bed.vision
+    for k, t in enumerate((0.05, 0.15, 0.25, 0.35)):  # frames at t = 0, 0.1, 0.2, 0.3
+        bed.set_capsule((0.2, 0.1) if k % 2 == 0 else (-0.3, -0.2))  # 0.58 m apart
+        sim.AdvanceTo(t)
+        assert v.GetOutputPort("valid").Eval(v.GetMyContextFromRoot(bed.context))[0] == 0.0
+    sim.AdvanceTo(0.45)  # frame 0.4 at (-0.3, -0.2) again: two consistent frames
+    c = v.GetMyContextFromRoot(bed.context)
+    assert v.GetOutputPort("valid").Eval(c)[0] == 1.0
+    assert np.hypot(*(v.GetOutputPort("capsule_position_W").Eval(c)[:2] - (-0.3, -0.2))) < 0.01
+    assert v.GetOutputPort("confidence").Eval(c)[0] > 0.5
+
+
+def test_capsule_vision_with_image_effects_still_finds_the_cap():
+    fx = ImageEffects.from_field(FieldConfig(lens_distortion=[-0.15, 0.03, 0.0, 0.0, 0.0]))
+    bed = MakeVisionTestbed(capsule_xy=(0.8, -0.6), with_vision=True,
+                            vision_kwargs=dict(effects=fx, seed=3))
+    sim = Simulator(bed.diagram, bed.context)
+    s = state_from_pose(z=2.0)
+    s[9] = 0.8  # 0.8 m/s: ~1.5 px of motion blur in 8 ms
+    bed.set_state(s)
+    sim.AdvanceTo(0.15)
+    c = bed.vision.GetMyContextFromRoot(bed.context)
+    assert bed.vision.GetOutputPort("valid").Eval(c)[0] == 1.0
+    p = bed.vision.GetOutputPort("capsule_position_W").Eval(c)
+    # uncorrected, k1 = -0.15 would move the fix by Z |k1| r^3 (r = 1.0 m / 1.77 m
+    # normalised radius): 4.8 cm; the detector undistorts with the same coefficients
+    assert 1.77 * 0.15 * (1.0 / 1.77) ** 3 > 0.04
+    assert np.hypot(p[0] - 0.8, p[1] + 0.6) < 0.01
