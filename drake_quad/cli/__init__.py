@@ -22,6 +22,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "mission": ("drake_quad.cli.mission", "run the deploy-and-retrieve mission"),
     "tune": ("drake_quad.cli.tune", "tune controller gains by SQP"),
     "montecarlo": ("drake_quad.cli.montecarlo", "Monte Carlo robustness campaign"),
+    "vision-campaign": ("drake_quad.cli.vision_campaign",
+                        "cap detection over random realistic field scenes"),
 }
 
 

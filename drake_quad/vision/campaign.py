@@ -208,23 +208,4 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
     return records
 
 
-def example_frame(cfg: VisionCampaignConfig, altitude: float, scene: int = 0, cache_dir=None):
-    """(raw RGB, degraded RGB) of one campaign-like frame with the cap under the camera."""
-    from drake_quad.vision.camera import camera_intrinsics
-    from drake_quad.vision.optics import ImageEffects, apply_image_effects
-    from drake_quad.vision.scene import state_from_pose
-
-    f, layout, diagram, vehicle, capsule, sensor, cam = _build_scene(cfg, scene, cache_dir)
-    context = diagram.CreateDefaultContext()
-    vehicle.get_input_port(0).FixValue(vehicle.GetMyMutableContextFromRoot(context),
-                                       state_from_pose(x=0.3, y=0.2, z=altitude))
-    capsule.get_input_port(0).FixValue(capsule.GetMyMutableContextFromRoot(context),
-                                       [1.0, 0, 0, 0, 0.3 + 0.1 * altitude, 0.2, -0.01])
-    raw = np.array(sensor.color_image_output_port().Eval(
-        sensor.GetMyContextFromRoot(context)).data[:, :, :3], copy=True)
-    fx = apply_image_effects(raw, ImageEffects.from_field(f),
-                             np.random.default_rng([cfg.seed, 99]), K=camera_intrinsics(cam))
-    return raw, fx
-
-
-__all__ = ["VisionCampaignConfig", "example_frame", "run_scene"]
+__all__ = ["VisionCampaignConfig", "run_scene"]

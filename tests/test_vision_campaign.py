@@ -1,0 +1,63 @@
+"""``drake-quad vision-campaign`` in quick mode: real renders of random realistic fields."""
+
+import json
+
+import pytest
+
+from drake_quad.cli import main
+from drake_quad.vision.campaign import VisionCampaignConfig
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("vision_campaign")
+    assert main(["vision-campaign", "--quick", "--out", str(out)]) == 0
+    return out, json.loads((out / "vision_campaign.json").read_text())
+
+
+def test_quick_campaign_writes_its_outputs(quick):
+    out, data = quick
+    for name in ("table.md", "detection.png", "altitudes.png", "examples.png"):
+        assert (out / name).stat().st_size > 0
+    assert [r["altitude"] for r in data["per_altitude"]] == [2.0, 5.0]
+    assert len(data["records"]) == 8 and {r["scene"] for r in data["records"]} == {0, 1}
+    table = (out / "table.md").read_text()
+    assert "| 2 |" in table and "pooled" in table
+
+
+def test_quick_campaign_detects_without_false_positives(quick):
+    _, data = quick
+    for r in data["records"]:
+        assert not r["false_positive"]
+        if r["present"]:
+            assert r["correct"]
+            # the expected cap size is f d / Z for the camera height above the cap (Eq 5.2)
+            assert r["expected_diameter_px"] == pytest.approx(
+                443.405 * 0.04 / (r["altitude"] - 0.11 - 0.12), rel=0.02)
+    two = data["per_altitude"][0]
+    assert two["detection"]["rate"] == 1.0
+    # rates and intervals from the records, independently of the CLI's summary
+    present = [r for r in data["records"] if r["altitude"] == 2.0 and r["present"]]
+    assert two["detection"]["trials"] == len(present) > 0
+    assert two["ground_error"]["p95"] < 0.01  # target: P95 <= 1 cm at 2 m
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--altitudes", "0.1,2"], "vision_campaign.altitudes"),
+    (["--altitudes", "two"], "vision_campaign.altitudes"),
+    (["--frames", "0"], "vision_campaign.frames_per_altitude"),
+    (["--scenes", "500", "--frames", "10"], "vision_campaign.scenes"),
+    (["--workers", "0"], "vision_campaign.workers"),
+])
+def test_bad_arguments_exit_2_naming_the_field(argv, message, capsys, tmp_path):
+    assert main(["vision-campaign", "--out", str(tmp_path), *argv]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "vision_campaign.json").exists()
+
+
+def test_config_rejects_a_flat_field():
+    from drake_quad.vision.field import FieldConfig
+    with pytest.raises(ValueError, match=r"vision_campaign\.field\.realistic"):
+        VisionCampaignConfig(field=FieldConfig(realistic=False))
+    with pytest.raises(ValueError, match=r"vision_campaign\.field\.read_noise"):
+        VisionCampaignConfig(field=FieldConfig(read_noise=-1.0))
