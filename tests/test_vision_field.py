@@ -131,3 +131,16 @@ def test_motion_blur_is_the_image_motion_during_the_exposure():
     assert np.count_nonzero(out[:, :, 0]) == np.count_nonzero(row)  # horizontal only
     assert 9 <= np.count_nonzero(row) <= 12
     assert (np.arange(64) * row).sum() / row.sum() == pytest.approx(32.0, abs=0.3)
+
+
+def test_replay_camera_looks_at_the_vehicle_from_the_given_distance_and_elevation():
+    from drake_quad.vision.replay_view import replay_camera_pose
+    cam, target = replay_camera_pose([15.0, 20.0, 0.15], distance=5.0, elevation_deg=30.0)
+    d = cam - target
+    assert np.array_equal(target, [15.0, 20.0, 0.15])
+    assert np.linalg.norm(d) == pytest.approx(5.0)
+    assert math.degrees(math.asin(d[2] / 5.0)) == pytest.approx(30.0)
+    with pytest.raises(ValueError, match="distance"):
+        replay_camera_pose([0, 0, 0], distance=0.0)
+    with pytest.raises(ValueError, match="p_W_vehicle"):
+        replay_camera_pose([0, 0])

@@ -42,7 +42,8 @@ from drake_quad.plants import (
     SensorNoise, SinusoidalWind, WindParams)
 from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
-from drake_quad.vision.scene import AddGround, CapsuleGeometry, VehicleGeometry
+from drake_quad.vision.mission_field import AddMissionField
+from drake_quad.vision.scene import CapsuleGeometry, VehicleGeometry
 
 LOGGERS = {
     "logger_state": "plant.state: true state (12)",
@@ -332,11 +333,19 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
     scene_graph = b.AddNamedSystem("scene_graph", SceneGraph())
     vehicle_geom = VehicleGeometry.AddToBuilder(
         b, scene_graph, plant.GetOutputPort("state"))
+    # Survey field (vision.mission_field): ground, clutter, sun, burial, optics.
+    fld = AddMissionField(
+        scene_graph, scenario.field, seed=scenario.seed, base=scenario.base,
+        cap_sites=[*scenario.survey_points, *scenario.faults.ground_capsules],
+        n_capsules=n, release_height=scenario.release_height,
+        capsule_mass=config.capsule.mass, gravity=config.quad.gravity,
+        body_radius=config.capsule.body_radius,
+        body_length=config.capsule.body_length)
     for i in range(n):
         CapsuleGeometry.AddToBuilder(
             b, scene_graph, pose_port=capsules.GetOutputPort(
-                f"capsule_{i}_position"), name=f"capsule_{i}")
-    AddGround(scene_graph, size=200.0)
+                f"capsule_{i}_position"), name=f"capsule_{i}",
+            burial=fld.burial(i))
     cam_cfg = CameraConfig(rate_hz=scenario.camera_rate)
     camera = AddEyeInHandCamera(b, scene_graph, vehicle_geom.body_frame_id,
                                 cam_cfg)
@@ -347,7 +356,7 @@ def MakeMissionDiagram(scenario: MissionScenario | None = None, *,
         b, sensor=camera,
         state_port=landing.GetOutputPort("estimated_state"),
         enabled_port=supervisor.GetOutputPort("camera_enabled"),
-        camera=cam_cfg)
+        camera=cam_cfg, **fld.vision_kwargs)
     b.Connect(vision.GetOutputPort("capsule_position_W"),
               supervisor.GetInputPort("capsule_position_W"))
     b.Connect(vision.GetOutputPort("valid"),

@@ -152,6 +152,8 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         for v in vis:
             v.StopRecording()
             v.PublishRecording()
+        from drake_quad.vision.replay_view import FrameReplayOnVehicle
+        FrameReplayOnVehicle(meshcat, [*scenario.base, 0.15])  # opens on it
         html = meshcat.StaticHtml()
     logs = {}
     for s in diagram.GetSystems():

@@ -16,6 +16,7 @@ import typing
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.scenario.loading import load_typed
+from drake_quad.vision.field import FieldConfig, validate_field
 
 
 def _fixed_step_rk2_10ms():
@@ -141,6 +142,9 @@ class MissionScenario:
     meshcat_period: float = 0.05
     # Camera frames saved at key moments (PNG).
     save_frames: bool = True
+    # The survey field the camera sees (drake_quad.vision.field; realistic by
+    # default, ``field: {realistic: false}`` for the flat scene of 5.4).
+    field: FieldConfig = dc.field(default_factory=FieldConfig)
 
 
 def _range(path, value, lo, hi, *, lo_open=False):
@@ -235,6 +239,7 @@ def validate(s: MissionScenario) -> None:
         raise ValueError("mission.faults.ground_capsules has more entries "
                          "than mission.survey_points")
     _range("mission.meshcat_period", s.meshcat_period, 0.0, 10.0)
+    validate_field(s.field, "mission.field")
     fields = {f.name for f in dc.fields(SupervisorParams)}
     for k, v in s.supervisor.items():
         if k not in fields:

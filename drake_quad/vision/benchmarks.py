@@ -43,6 +43,7 @@ def bench_rows(quick: bool) -> list[dict]:
             detect_s.append(time.perf_counter() - t0)
             found += d is not None
     w, h = bed.camera_config.width, bed.camera_config.height
+    field_row = _field_detection_row(quick, K)
     return [
         {"name": "vision: render colour frame", "value": 1e3 * float(np.median(render_s)),
          "unit": "ms/frame", "target": None,
@@ -53,4 +54,34 @@ def bench_rows(quick: bool) -> list[dict]:
          "note": f"{w}x{h} RGBA, median of {len(detect_s)} (p95 "
                  f"{1e3 * float(np.percentile(detect_s, 95)):.2f} ms); cap found in "
                  f"{found}/{len(detect_s)}"},
+        field_row,
     ]
+
+
+def _field_detection_row(quick: bool, K) -> dict:
+    """detect_capsule with the size gate on degraded frames of a realistic field."""
+    from drake_quad.vision.campaign import VisionCampaignConfig, run_scene
+    from drake_quad.vision.detection import detect_capsule
+    from drake_quad.vision.field import FieldConfig
+
+    cfg = VisionCampaignConfig(altitudes=(1.0, 2.0, 5.0), frames_per_altitude=3 if quick else 8,
+                               scenes=1, absent_fraction=0.0)
+    dist = np.asarray(FieldConfig().lens_distortion, float)
+    frames = []
+    recs = run_scene(cfg, 0, on_frame=lambda rec, rgb: frames.append(
+        (rgb, rec["expected_diameter_px"])))
+    for rgb, d in frames[:3]:  # warm-up
+        detect_capsule(rgb, K, dist, expected_diameter_px=d)
+    times, found = [], 0
+    for _ in range(5):
+        for rgb, d in frames:
+            t0 = time.perf_counter()
+            found += detect_capsule(rgb, K, dist, expected_diameter_px=d) is not None
+            times.append(time.perf_counter() - t0)
+    return {"name": "vision: detect_capsule, realistic field", "value":
+            1e3 * float(np.median(times)), "unit": "ms/frame", "target": "<= 3 ms",
+            "note": f"512x512 degraded field frames at 1, 2, 5 m (texture, decoys, shadows, "
+                    f"noise, blur, distortion), size gate on, median of {len(times)} (p95 "
+                    f"{1e3 * float(np.percentile(times, 95)):.2f} ms); cap found in "
+                    f"{found}/{len(times)}; {sum(r['correct'] for r in recs)}/{len(recs)} "
+                    "frames correct"}

@@ -184,8 +184,10 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
 
     # 1. Segmentation of the raw frame for the blob search (thresholding + components).
     img = np.asarray(image_rgb)
-    bgr = cv2.cvtColor(img, cv2.COLOR_RGBA2BGR if img.shape[2] == 4 else cv2.COLOR_RGB2BGR)
-    hsv = cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
+    # one conversion for a contiguous RGB frame (RGB -> HSV, OpenCV's H in [0, 180))
+    rgb3 = (cv2.cvtColor(img, cv2.COLOR_RGBA2RGB) if img.shape[2] == 4
+            else np.ascontiguousarray(img))
+    hsv = cv2.cvtColor(rgb3, cv2.COLOR_RGB2HSV)
     mask = _hsv_mask(hsv, p)
     # components only inside the bounding box of all candidate pixels (usually tiny)
     bx, by, bw, bh = cv2.boundingRect(mask)
@@ -204,21 +206,25 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
     stats[:, cv2.CC_STAT_LEFT] += bx
     stats[:, cv2.CC_STAT_TOP] += by
 
-    # 2. Blob analysis: area and roundness (second moments of each component).
+    # 2. Blob analysis: area, size, border (vectorised over the components: a noisy field
+    #    frame has hundreds of 1-3 px specks), then roundness (second moments) per survivor.
     max_area = p.max_area_fraction * H * W
+    area_all = stats[:, cv2.CC_STAT_AREA]
+    left, top = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    right = left + stats[:, cv2.CC_STAT_WIDTH]
+    bottom = top + stats[:, cv2.CC_STAT_HEIGHT]
+    ok = (area_all >= p.min_area_px) & (area_all <= max_area)
+    ok[0] = False  # the background label
+    if p.reject_border:
+        ok &= (left > 0) & (top > 0) & (right < W) & (bottom < H)
+    if expected_diameter_px is not None:
+        ratio = np.sqrt(4.0 * area_all / np.pi) / expected_diameter_px
+        ok &= (ratio >= p.size_ratio_min) & (ratio <= p.size_ratio_max)
     best, best_score = None, -1.0
-    for i in range(1, n):
-        area = stats[i, cv2.CC_STAT_AREA]
-        if area < p.min_area_px or area > max_area:
-            continue
-        x0, y0, w, h = (stats[i, cv2.CC_STAT_LEFT], stats[i, cv2.CC_STAT_TOP],
-                        stats[i, cv2.CC_STAT_WIDTH], stats[i, cv2.CC_STAT_HEIGHT])
-        if p.reject_border and (x0 == 0 or y0 == 0 or x0 + w == W or y0 + h == H):
-            continue
-        if expected_diameter_px is not None:
-            ratio = np.sqrt(4.0 * area / np.pi) / expected_diameter_px
-            if not (p.size_ratio_min <= ratio <= p.size_ratio_max):
-                continue
+    for i in np.flatnonzero(ok):
+        area = int(area_all[i])
+        x0, y0, w, h = (int(left[i]), int(top[i]), int(stats[i, cv2.CC_STAT_WIDTH]),
+                        int(stats[i, cv2.CC_STAT_HEIGHT]))
         comp = (labels_b[y0 - by:y0 - by + h, x0 - bx:x0 - bx + w] == i).astype(np.uint8)
         m = cv2.moments(comp, binaryImage=True)
         r = _roundness(m["mu20"], m["mu02"], m["mu11"]) if area >= 3 else 0.0
@@ -240,13 +246,13 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
     pad = int(np.ceil(3 * sigma)) + 3
     xa, ya = max(x0 - pad, 0), max(y0 - pad, 0)
     xb, yb = min(x0 + w + pad, W), min(y0 + h + pad, H)
-    crop = bgr[ya:yb, xa:xb]
+    crop = rgb3[ya:yb, xa:xb]
     if sigma > 0.1:
         crop_blur = cv2.GaussianBlur(crop, (0, 0), sigmaX=sigma, sigmaY=sigma,
                                      borderType=cv2.BORDER_REPLICATE)
     else:
         crop_blur = crop
-    hsv_c = cv2.cvtColor(crop_blur, cv2.COLOR_BGR2HSV)
+    hsv_c = cv2.cvtColor(np.ascontiguousarray(crop_blur), cv2.COLOR_RGB2HSV)
     mask_c = _hsv_mask(hsv_c, p)
     nc, lab_c, _, _ = cv2.connectedComponentsWithStats(mask_c, connectivity=8)
     # keep the component under the raw blob's centroid (or the largest overlap with it)
@@ -291,12 +297,12 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         u, v = float(pts[0, 0, 0]), float(pts[0, 0, 1])
 
     if debug:
-        blurred_full = cv2.GaussianBlur(bgr, (0, 0), sigmaX=max(sigma, 0.1))
-        hsv_full = cv2.cvtColor(blurred_full, cv2.COLOR_BGR2HSV)
+        blurred_full = cv2.GaussianBlur(rgb3, (0, 0), sigmaX=max(sigma, 0.1))
+        hsv_full = cv2.cvtColor(blurred_full, cv2.COLOR_RGB2HSV)
         mask_full = _hsv_mask(hsv_full, p)
-        stages["blurred"] = blurred_full[:, :, ::-1].copy()
+        stages["blurred"] = blurred_full.copy()  # RGB
         stages["hsv"] = hsv_full
-        seg = blurred_full[:, :, ::-1].copy()
+        seg = blurred_full.copy()
         seg[mask_full == 0] = 0
         stages["segmented"] = seg
         stages["binary"] = mask_full

@@ -324,8 +324,12 @@ def field_vtk_params(f: FieldConfig, sun: Sun | None):
 
 
 def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=None,
-             ground_size: float = 200.0, renderer_name: str = "vtk") -> FieldLayout:
+             ground_size: float = 200.0, renderer_name: str = "vtk",
+             layout_seed: int = 0) -> FieldLayout:
     """Adds the field of ``f`` around ``sites`` (list of (x, y) [m]) and its renderer.
+
+    The textures and the tile pattern follow ``f.seed`` (cached files); the sun, stones,
+    tufts and decoys follow (``f.seed``, ``layout_seed``) (e.g. a mission's own seed).
 
     ``cap_sites`` (default: all sites) get the clear ``keep_out_radius``; other sites keep
     only a 1 m clear radius (the landing pad of the base). Flat (``realistic: false``): the
@@ -346,7 +350,7 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
         ys = [s[1] for s in sites]
         return FieldLayout(sun=None, sites=sites, textured_box=(min(xs), min(ys), max(xs),
                                                                 max(ys)))
-    rng = np.random.default_rng([f.seed, 0])
+    rng = np.random.default_rng([f.seed, 0, int(layout_seed)])
     sun = draw_sun(f, rng)
     AddVtkRenderer(scene_graph, renderer_name, params=field_vtk_params(f, sun))
     xs, ys = [s[0] for s in sites], [s[1] for s in sites]
