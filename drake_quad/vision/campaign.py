@@ -24,10 +24,21 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.geometry import SceneGraph
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import DiagramBuilder
 
+from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig, camera_intrinsics
+from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig, burial_depth, draw_burial, validate_field
+from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
+from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
+from drake_quad.vision.scene import CapsuleGeometry, CapsuleShape, VehicleGeometry, X_WB_from_state
+from drake_quad.vision.terrain import AddField
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,13 +94,6 @@ class VisionCampaignConfig:
 
 
 def _build_scene(cfg: VisionCampaignConfig, scene: int, cache_dir):
-    from pydrake.geometry import SceneGraph
-    from pydrake.systems.framework import DiagramBuilder
-
-    from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig
-    from drake_quad.vision.scene import CapsuleGeometry, VehicleGeometry
-    from drake_quad.vision.terrain import AddField
-
     f = dataclasses.replace(cfg.field, seed=cfg.field.seed + 7919 * (cfg.seed + 1) + scene)
     b = DiagramBuilder()
     sg = b.AddNamedSystem("scene_graph", SceneGraph())
@@ -107,17 +111,6 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
     """Renders and detects this scene's share of frames at every altitude; one dict each.
 
     ``on_frame(record, rgb)``, if given, sees every degraded frame (e.g. to save misses)."""
-    import time
-
-    from pydrake.common.eigen_geometry import AngleAxis
-    from pydrake.math import RigidTransform, RotationMatrix
-
-    from drake_quad.vision.camera import camera_intrinsics
-    from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
-    from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
-    from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
-    from drake_quad.vision.scene import CapsuleShape, X_WB_from_state
-
     f, layout, diagram, vehicle, capsule, sensor, cam = _build_scene(cfg, scene, cache_dir)
     context = diagram.CreateDefaultContext()
     v_ctx = vehicle.GetMyMutableContextFromRoot(context)

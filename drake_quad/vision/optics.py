@@ -22,6 +22,8 @@ import math
 import numpy as np
 
 from drake_quad.vision.field import FieldConfig
+from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
+from drake_quad.vision.scene import X_WB_from_state
 
 _MAP_CACHE: dict = {}
 
@@ -113,9 +115,6 @@ def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generat
 def image_motion_px(state, X_BC, K, exposure_time: float, *, ground_height: float = 0.0):
     """Image displacement (du, dv) [px] of the ground under the image centre during the
     exposure, from the 12-state's velocities and Euler rates (thesis 3.4 order)."""
-    from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
-    from drake_quad.vision.scene import X_WB_from_state
-
     if exposure_time <= 0.0:
         return (0.0, 0.0)
     s = np.asarray(state, float).reshape(-1)

@@ -24,6 +24,7 @@ from pydrake.geometry import (
     Cylinder,
     Ellipsoid,
     GeometryInstance,
+    IllustrationProperties,
     LightParameter,
     Mesh,
     PerceptionProperties,
@@ -32,9 +33,9 @@ from pydrake.geometry import (
 )
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from drake_quad.vision.camera import SKY_RGB, vtk_params
+from drake_quad.vision.camera import SKY_RGB, AddVtkRenderer, vtk_params
 from drake_quad.vision.field import FieldConfig, Sun, draw_sun, validate_field
-from drake_quad.vision.scene import SOIL_RGB, _add_anchored, _label
+from drake_quad.vision.scene import SOIL_RGB, AddGround, _add_anchored, _label
 
 TEXTURE_KINDS = ("soil", "grass", "gravel")
 # Decoy colours: blues of litter and tarps (hue 215-250 deg), a dark muddy-water blue.
@@ -179,7 +180,6 @@ def _add_textured(scene_graph, sid, shape, name, png, rgb_illustration):
     perception.AddProperty("phong", "diffuse_map", str(png))
     perception.AddProperty("label", "id", _label())
     scene_graph.AssignRole(sid, gid, perception)
-    from pydrake.geometry import IllustrationProperties
     illustration = IllustrationProperties()
     illustration.AddProperty("phong", "diffuse", Rgba(*rgb_illustration, 1.0))
     scene_graph.AssignRole(sid, gid, illustration)
@@ -219,7 +219,6 @@ def _add_ground(scene_graph, sid, f: FieldConfig, box, cache_dir, layout):
     # plain soil beyond the textured square for Meshcat only: the camera never looks past
     # the margin near a site, and the shadow maps (fitted to the perceived scene's bounds)
     # stay sharp when the rendered scene is just the textured square
-    from pydrake.geometry import IllustrationProperties
     side = max(x1 - x0, y1 - y0) + 200.0
     gid = scene_graph.RegisterAnchoredGeometry(sid, GeometryInstance(
         RigidTransform([(x0 + x1) / 2, (y0 + y1) / 2, -0.052]), Box(side, side, 0.1),
@@ -336,9 +335,6 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
     plain ground of ``AddGround`` and the headlight renderer. Call it before adding cameras:
     it adds the RenderEngineVtk ``renderer_name`` with the field's lights.
     """
-    from drake_quad.vision.camera import AddVtkRenderer
-    from drake_quad.vision.scene import AddGround
-
     validate_field(f)
     sites = [tuple(float(c) for c in s) for s in sites]
     if not sites:
