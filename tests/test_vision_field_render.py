@@ -106,3 +106,14 @@ def test_capsule_vision_with_image_effects_still_finds_the_cap():
     # normalised radius): 4.8 cm; the detector undistorts with the same coefficients
     assert 1.77 * 0.15 * (1.0 / 1.77) ** 3 > 0.04
     assert np.hypot(p[0] - 0.8, p[1] + 0.6) < 0.01
+
+
+def test_detect_at_altitude_gates_by_the_height():
+    import cv2
+
+    from drake_quad.vision.capsule_vision import detect_at_altitude
+    img = np.full((512, 512, 3), (150, 120, 85), np.uint8)
+    d = expected_cap_diameter_px(K, 2.0 - 0.11 - 0.12)  # body at 2 m, camera 0.11 m lower
+    cv2.circle(img, (300, 200), int(round(d / 2)), (0, 0, 255), -1)
+    assert detect_at_altitude(img, 2.0) is not None
+    assert detect_at_altitude(img, 6.0) is None  # 3.4x too large for a cap seen from 6 m

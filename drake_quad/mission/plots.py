@@ -174,8 +174,9 @@ def annotate_frame(img, label: str, t: float, altitude: float):
     """The camera frame with the detection drawn (centre cross, blob circle,
     vector; vision.detection) and a caption (moment, time, altitude)."""
     import cv2
-    from drake_quad.vision.detection import detect_capsule, draw_detection
-    det = detect_capsule(img)
+    from drake_quad.vision.capsule_vision import detect_at_altitude
+    from drake_quad.vision.detection import draw_detection
+    det = detect_at_altitude(img, altitude)  # with CapsuleVision's size gate
     out = draw_detection(img, det)
     text = f"{label}  t = {t:.1f} s  z = {altitude:.2f} m"
     cv2.rectangle(out, (0, 0), (out.shape[1], 22), (0, 0, 0), -1)

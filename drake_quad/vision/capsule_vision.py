@@ -214,4 +214,15 @@ class CapsuleVision(LeafSystem):
         return system
 
 
-__all__ = ["CapsuleVision"]
+def detect_at_altitude(image_rgb, altitude: float, *, camera: CameraConfig = CameraConfig(),
+                       capsule: CapsuleShape = CapsuleShape(), dist=None,
+                       detection: DetectionParams = DetectionParams()):
+    """``detect_capsule`` with the size gate CapsuleVision uses, for a level camera on a
+    vehicle at body ``altitude`` [m] (e.g. to annotate saved mission frames)."""
+    K = camera_intrinsics(camera)
+    depth = altitude + camera.p_BC[2] - capsule.cap_top_height
+    expected = expected_cap_diameter_px(K, depth, capsule.cap_diameter) if depth > 0.0 else None
+    return detect_capsule(image_rgb, K, dist, detection, expected_diameter_px=expected)
+
+
+__all__ = ["CapsuleVision", "detect_at_altitude"]
