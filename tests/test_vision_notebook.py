@@ -21,7 +21,8 @@ def test_vision_notebook_executes(tmp_path, monkeypatch):
     for name in ("fig_5_15_camera_view.png", "fig_5_16_pixel_values.png",
                  "fig_5_17_rgb_channels.png", "fig_5_18_segmentation_tilted.png",
                  "fig_5_19_segmentation_level.png", "fig_5_20_vector.png",
-                 "calibration/intrinsics.json", "calibration/views.png"):
+                 "calibration/intrinsics.json", "calibration/views.png",
+                 "field_frame.png"):
         assert (out / name).stat().st_size > 1000, name
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code"
                    for o in c.get("outputs", []))

@@ -309,6 +309,6 @@ def short_scenario(**changes) -> MissionScenario:
         supervisor=dict(arrive_dwell=0.5, hover_dwell=1.0, ground_dwell=0.5,
                         release_dwell=0.5, camera_timeout=1.5,
                         search_look_dwell=0.5),
-        # flat scene: a realistic frame costs ~10x a flat one (shadow maps)
+        # flat scene: a realistic frame renders ~15x slower (shadow maps)
         field=FieldConfig(realistic=False))
     return dc.replace(base, **changes)

@@ -44,6 +44,7 @@ def bench_rows(quick: bool) -> list[dict]:
             found += d is not None
     w, h = bed.camera_config.width, bed.camera_config.height
     field_row = _field_detection_row(quick, K)
+    field_render = _field_render_row(n)
     return [
         {"name": "vision: render colour frame", "value": 1e3 * float(np.median(render_s)),
          "unit": "ms/frame", "target": None,
@@ -54,6 +55,7 @@ def bench_rows(quick: bool) -> list[dict]:
          "note": f"{w}x{h} RGBA, median of {len(detect_s)} (p95 "
                  f"{1e3 * float(np.percentile(detect_s, 95)):.2f} ms); cap found in "
                  f"{found}/{len(detect_s)}"},
+        field_render,
         field_row,
     ]
 
@@ -85,3 +87,27 @@ def _field_detection_row(quick: bool, K) -> dict:
                     f"{1e3 * float(np.percentile(times, 95)):.2f} ms); cap found in "
                     f"{found}/{len(times)}; {sum(r['correct'] for r in recs)}/{len(recs)} "
                     "frames correct"}
+
+
+def _field_render_row(n: int) -> dict:
+    """Colour render of a realistic field frame (textures, clutter, two shadow maps)."""
+    from drake_quad.vision.campaign import VisionCampaignConfig, _build_scene
+    from drake_quad.vision.scene import state_from_pose
+
+    _, _, diagram, vehicle, capsule, sensor, _ = _build_scene(VisionCampaignConfig(), 0, None)
+    ctx = diagram.CreateDefaultContext()
+    v_ctx = vehicle.GetMyMutableContextFromRoot(ctx)
+    s_ctx = sensor.GetMyContextFromRoot(ctx)
+    capsule.get_input_port(0).FixValue(capsule.GetMyMutableContextFromRoot(ctx),
+                                       [1.0, 0, 0, 0, 0.2, -0.1, 0.0])
+    times = []
+    for i in range(-3, n):  # 3 warm-up frames
+        vehicle.get_input_port(0).FixValue(v_ctx, state_from_pose(x=0.01 * i, z=2.0 + 0.01 * i))
+        t0 = time.perf_counter()
+        np.array(sensor.color_image_output_port().Eval(s_ctx).data, copy=True)
+        if i >= 0:
+            times.append(time.perf_counter() - t0)
+    return {"name": "vision: render colour frame, realistic field",
+            "value": 1e3 * float(np.median(times)), "unit": "ms/frame", "target": None,
+            "note": f"512x512, textured ground, stones, tufts, decoys, sun + sky light with "
+                    f"shadow maps (1024 px), median of {n}; compare the flat row above"}
