@@ -42,7 +42,8 @@ from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.state import STATE_NAMES, QuadrotorState
 from drake_quad.vision.camera import AddEyeInHandCamera
 from drake_quad.vision.capsule_vision import CapsuleVision
-from drake_quad.vision.scene import AddGround, CapsuleGeometry, VehicleGeometry
+from drake_quad.vision.mission_field import AddMissionField
+from drake_quad.vision.scene import CapsuleGeometry, VehicleGeometry
 
 LOGGERS = {
     "logger_state": "plant.state: true state (12)",
@@ -267,11 +268,20 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     scene_graph = b.AddNamedSystem("scene_graph", SceneGraph())
     vehicle_geom = VehicleGeometry.AddToBuilder(
         b, scene_graph, plant.GetOutputPort("state"), shape=r.vehicle_shape)
+    # Survey field (vision.mission_field): ground, clutter, sun, burial, optics.
+    fld = AddMissionField(
+        scene_graph, r.field, seed=r.run.seed, base=r.plan.base_xy,
+        cap_sites=[*r.plan_info.survey_points,
+                   *(r.capsules.initial_positions or ())],
+        n_capsules=n, release_height=r.plan.release_height,
+        capsule_mass=config.capsule.mass, gravity=config.quad.gravity,
+        body_radius=config.capsule.body_radius,
+        body_length=config.capsule.body_length)
     for i in range(n):
         CapsuleGeometry.AddToBuilder(
             b, scene_graph, pose_port=capsules.GetOutputPort(
-                f"capsule_{i}_position"), name=f"capsule_{i}")
-    AddGround(scene_graph, size=200.0)
+                f"capsule_{i}_position"), name=f"capsule_{i}",
+            burial=fld.burial(i))
     cam_cfg = r.camera
     camera = AddEyeInHandCamera(b, scene_graph, vehicle_geom.body_frame_id,
                                 cam_cfg)
@@ -285,7 +295,7 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
             b, r.faults, period=period,
             enabled_port=supervisor.GetOutputPort("camera_enabled"),
             mode_port=supervisor.GetOutputPort("mode")),
-        camera=cam_cfg)
+        camera=cam_cfg, **fld.vision_kwargs)
     b.Connect(vision.GetOutputPort("capsule_position_W"),
               supervisor.GetInputPort("capsule_position_W"))
     b.Connect(vision.GetOutputPort("valid"),

@@ -47,6 +47,7 @@ from drake_quad.mission.supervisor import MissionPlan, SupervisorParams
 from drake_quad.plants import NoiseParams, PlantConfig, WindParams
 from drake_quad.plants.imu import ImuParams
 from drake_quad.vision.camera import CameraConfig
+from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.scene import VehicleShape
 
 #: SimulatorConfig as a frozen dataclass (comparable, printable).
@@ -144,6 +145,8 @@ class ResolvedMission:
     # The scenario's fault injection, as written (a copy; the descent
     # offset is also in ``supervisor``, the ground capsules in ``capsules``).
     faults: FaultSection
+    # The survey field the camera sees (vision.field), as written.
+    field: FieldConfig
     run: RunSettings
 
 
@@ -266,6 +269,7 @@ def resolve_mission(scenario: MissionScenario | None = None,
         imu=(None if landing.altitude_imu is None
              else s.imu.params(period, "mission.imu")),
         faults=copy.deepcopy(s.faults),
+        field=copy.deepcopy(s.field),
         run=RunSettings(seed=s.seed, duration=s.duration,
                         log_period=s.log_period,
                         meshcat_period=s.meshcat_period,

@@ -32,6 +32,7 @@ from drake_quad.mission.resolve import (
     ResolvedMission, resolve_mission, resolved_as_dict, simulator_config)
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.plants.state import QuadrotorState
+from drake_quad.vision.replay_view import FrameReplayOnVehicle
 
 # Frames are grabbed on entering the FRAME_MODES (MODE_SPEC), in
 # mid-descent (1 m) and 0.3 s after each release (the capsule falling).
@@ -143,6 +144,9 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         for v in vis:
             v.StopRecording()
             v.PublishRecording()
+        # The replay opens framed on the vehicle at the base.
+        FrameReplayOnVehicle(meshcat, [*resolved.plan.base_xy,
+                                       resolved.plant.quad.skid_height])
         html = meshcat.StaticHtml()
     logs = {}
     for s in diagram.GetSystems():

@@ -21,6 +21,7 @@ from drake_quad.scenario.checks import (check_choice, check_int,
                                         check_range, check_vector, check_xy)
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import ImuSection, NoiseSection, WindSection
+from drake_quad.vision.field import FieldConfig, validate_field
 
 
 def _fixed_step_rk2_10ms():
@@ -264,6 +265,9 @@ class MissionScenario:
     meshcat_period: float = 0.05
     # Camera frames saved at key moments (PNG).
     save_frames: bool = True
+    # The survey field the camera sees (drake_quad.vision.field; realistic by
+    # default, ``field: {realistic: false}`` for the flat scene of 5.4).
+    field: FieldConfig = dc.field(default_factory=FieldConfig)
 
 
 def validate(s: MissionScenario) -> None:
@@ -326,6 +330,7 @@ def validate(s: MissionScenario) -> None:
                 check_range(f"{path}[{i}]", v, -1e4, 1e4)
         else:
             check_range(path, value, 0.0, 1e4)
+    validate_field(s.field, "mission.field")
 
 
 def load_mission(filename: str | pathlib.Path | None = None, *,
@@ -359,5 +364,7 @@ def short_scenario(**changes) -> MissionScenario:
         save_frames=False,
         supervisor=SupervisorSection(
             arrive_dwell=0.5, hover_dwell=1.0, ground_dwell=0.5,
-            release_dwell=0.5, camera_timeout=1.5, search_look_dwell=0.5))
+            release_dwell=0.5, camera_timeout=1.5, search_look_dwell=0.5),
+        # flat scene: a realistic frame renders ~15x slower (shadow maps)
+        field=FieldConfig(realistic=False))
     return dc.replace(base, **changes)
