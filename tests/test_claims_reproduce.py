@@ -3,7 +3,6 @@ figures of Chapters 4-6 is listed beside its thesis caption, every figure
 marked regenerated has its file, every claim and figure row carries a
 verdict and its threshold, and the campaign section is there."""
 
-import importlib.util
 import re
 
 from drake_quad.reproduce.figure_catalog import FIGURES, ILLUSTRATIONS
@@ -38,17 +37,12 @@ def test_reproduce_quick_lists_every_figure_with_a_verdict(tmp_path):
     figures = _table(md, f"Figures of Chapters 4-6 ({len(FIGURES)})")
     by_number = {r[0].replace("Fig ", ""): r for r in figures}
     assert len(FIGURES) == 107
-    automaton = importlib.util.find_spec(
-        "drake_quad.mission.automaton") is not None
     for number, caption in FIGURES:
         row = by_number[number]
         assert row[1] == caption.replace("|", "\\|")
         status = row[2]
         if number in ILLUSTRATIONS:
             assert status == "illustration" and row[5], row
-            continue
-        if number in ("5.2", "5.3") and not automaton:
-            assert status == "not yet regenerated", row
             continue
         assert status == "regenerated", row
         f = re.search(r"\]\(([^)]+)\)", row[3]).group(1)

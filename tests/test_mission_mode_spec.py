@@ -302,10 +302,8 @@ def test_transition_is_pure():
 
 
 def test_reproduce_draws_figs_5_2_and_5_3(tmp_path):
-    from drake_quad.cli.reproduce import reproduce_modules
-    from drake_quad.mission.reproduce import reproduce
-    assert "drake_quad.mission.reproduce" in reproduce_modules()
-    (row,) = reproduce(tmp_path, True)
-    assert row["figure"] == "Fig 5.2/5.3"
-    svg = (tmp_path / row["file"]).read_text()
+    from drake_quad.reproduce.figures import automaton_figures
+    rows = automaton_figures(tmp_path)
+    assert [r["figure"] for r in rows] == ["Fig 5.2", "Fig 5.3"]
+    svg = (tmp_path / rows[0]["file"]).read_text()
     assert all(m.name in svg for m in Mode)

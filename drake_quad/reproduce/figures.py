@@ -4,8 +4,7 @@ VREP scenes of Section 6.7, for ``drake-quad reproduce``:
 - Fig 4.3 landing profiles L1-L5 (Eq 4.85, control.landing_profile);
 - Fig 4.1, 5.1, 6.68-6.75: the Drake diagrams as SVG (GetGraphvizString +
   dot) standing for the thesis's block/Simulink diagrams;
-- Figs 5.2/5.3: drawn by drake_quad.mission.automaton.draw_automaton when
-  that module exists;
+- Figs 5.2/5.3: drawn from MODE_SPEC by mission.automaton.draw_automaton;
 - Figs 5.4/5.5: the phases from a mission log (analysis.mission_views);
 - Figs 5.6/5.7: the hand's reach radius and the zone of reach of Eq 5.1;
 - Figs 5.8-5.10, 5.21, 5.22, 6.76-6.79: rendered views
@@ -14,7 +13,6 @@ VREP scenes of Section 6.7, for ``drake-quad reproduce``:
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import pathlib
 import subprocess
@@ -23,6 +21,8 @@ import numpy as np
 
 from drake_quad.reproduce import mission_views as mv
 from drake_quad.reproduce import scene_views as sv
+from drake_quad.mission.automaton import draw_automaton
+from drake_quad.mission.mode_spec import MODE_SPEC
 from drake_quad.mission.modes import Mode
 
 # [m] the hand's reach radius zeta (Section 5.3).
@@ -179,24 +179,18 @@ def diagram_figures(out_dir: pathlib.Path, quick: bool) -> list[dict]:
 
 
 def automaton_figures(out_dir: pathlib.Path) -> list[dict]:
-    """Figs 5.2/5.3 from mission.automaton.draw_automaton, if it exists."""
-    if importlib.util.find_spec("drake_quad.mission.automaton") is None:
-        return []
-    mod = importlib.import_module("drake_quad.mission.automaton")
-    draw = getattr(mod, "draw_automaton", None)
-    if draw is None:
-        return []
+    """Figs 5.2/5.3: the automaton drawn from the table the supervisor runs
+    on (mission.mode_spec.MODE_SPEC, mission.automaton.draw_automaton)."""
     sub = out_dir / "chapter5"
     sub.mkdir(parents=True, exist_ok=True)
-    path = sub / "fig5_3_automaton.svg"
-    # draw_automaton(path) may return the file it wrote (e.g. another
-    # suffix); otherwise it wrote ``path``.
-    written = draw(path)
-    path = pathlib.Path(written) if written else path
+    path = draw_automaton(sub / "fig5_3_automaton.svg")
+    n_exits = sum(len(g.exits) for s in MODE_SPEC.values() for g in s.guards)
     return [dict(figure=f"Fig {n}", file=f"chapter5/{path.name}",
-                 claim="phases, modes and transitions of the automaton",
-                 check="drawn by mission.automaton from the supervisor's "
-                       "transition table", verdict="agree",
+                 claim="deployment (Fig 5.2) and retrieval (Fig 5.3) as one "
+                       "finite-state automaton with dwell-timed guards (5.2)",
+                 check=f"drawn from MODE_SPEC: {len(MODE_SPEC)} modes, "
+                       f"{n_exits} guard exits, every guard with its own "
+                       "dwell timer", verdict="agree",
                  threshold="agree if drawn from the supervisor's own table")
             for n in ("5.2", "5.3")]
 
