@@ -36,12 +36,11 @@ from drake_quad.control.gains import LandingAdrcGains, landing_controller_gains
 from drake_quad.control.landing_profile import (
     LandingProfileParams, MakeLandingTrajectory)
 from drake_quad.mission import faults
+from drake_quad.mission.diagram import AddVehicle
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.supervisor import landing_gamma, quintic
-from drake_quad.plants.disturbances import SensorNoise
 from drake_quad.plants.imu import Accelerometer
-from drake_quad.plants.mixer import RotorMixer
-from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant, hover_state
+from drake_quad.plants.quadrotor import PlantConfig, hover_state
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -93,18 +92,9 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     config = PlantConfig(model="B", payload_attached=False)
     period = 1.0 / s.controller_rate
     b = DiagramBuilder()
-    plant = b.AddNamedSystem("plant", QuadrotorPlant(config))
-    mixer = b.AddNamedSystem("mixer", RotorMixer(
-        params=config.quad, limits=faults.rotor_limits(s.faults,
-                                                       config.quad)))
-    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
-    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
-    measured = plant.GetOutputPort("state")
-    if s.noise is not None:
-        noise = b.AddNamedSystem("sensor_noise", SensorNoise(
-            params=s.noise.params("landing.noise")))
-        b.Connect(plant.GetOutputPort("state"), noise.GetInputPort("state"))
-        measured = noise.GetOutputPort("measured_state")
+    plant, mixer, measured = AddVehicle(
+        b, config, fault_section=s.faults,
+        noise=None if s.noise is None else s.noise.params("landing.noise"))
     lc = landing_controller_gains(s.landing_controller)
     ctrl = b.AddNamedSystem("landing_controller", AdrcController(
         plant_config=config, gains=lc.gains, landing=LandingAdrcGains(),

@@ -116,6 +116,27 @@ class ControllerSelector(LeafSystem):
             output.SetFromVector(np.zeros(4))
 
 
+def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
+               noise) -> tuple:
+    """The vehicle every closed loop of the mission flies: Plant B
+    (``plant``), the one attitude-priority ``RotorMixer`` with the fault
+    section's per-rotor limits (``mixer``), and ``sensor_noise`` when
+    ``noise`` (NoiseParams) is not None. Returns (plant, mixer, the state
+    port the controllers read)."""
+    plant = builder.AddNamedSystem("plant", QuadrotorPlant(config))
+    mixer = builder.AddNamedSystem("mixer", RotorMixer(
+        params=config.quad, limits=faults.rotor_limits(fault_section,
+                                                       config.quad)))
+    builder.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
+    builder.Connect(mixer.GetOutputPort("Omega_r"),
+                    plant.GetInputPort("Omega_r"))
+    if noise is None:
+        return plant, mixer, plant.GetOutputPort("state")
+    sensor = builder.AddNamedSystem("sensor_noise", SensorNoise(params=noise))
+    builder.Connect(plant.GetOutputPort("state"), sensor.GetInputPort("state"))
+    return plant, mixer, sensor.GetOutputPort("measured_state")
+
+
 def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
                        *, meshcat=None) -> Diagram:
     """The mission diagram of a resolved configuration (a
@@ -137,19 +158,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     lc = ctrl.landing
 
     b = DiagramBuilder()
-    plant = b.AddNamedSystem("plant", QuadrotorPlant(config))
-    mixer = b.AddNamedSystem("mixer", RotorMixer(
-        params=config.quad, limits=faults.rotor_limits(r.faults,
-                                                       config.quad)))
-    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
-    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
-
-    if r.noise is not None:
-        noise = b.AddNamedSystem("sensor_noise", SensorNoise(params=r.noise))
-        b.Connect(plant.GetOutputPort("state"), noise.GetInputPort("state"))
-        measured = noise.GetOutputPort("measured_state")
-    else:
-        measured = plant.GetOutputPort("state")
+    plant, mixer, measured = AddVehicle(b, config, fault_section=r.faults,
+                                        noise=r.noise)
 
     flight = b.AddNamedSystem("flight_controller", BacksteppingController(
         plant_config=config, gains=ctrl.flight, period=period,
@@ -340,7 +350,7 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     return diagram
 
 
-__all__ = ["ControllerSelector", "LOGGERS", "MakeMissionDiagram",
+__all__ = ["AddVehicle", "ControllerSelector", "LOGGERS", "MakeMissionDiagram",
            "SetMissionInitialState", "as_resolved", "mission_plan"]
 
 
