@@ -19,6 +19,7 @@ Every subsystem is named; :data:`LOGGERS` lists the loggers.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -35,6 +36,9 @@ from drake_quad.mission.resolve import (
     ResolvedMission, mission_plan, resolve_mission)
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.supervisor import Supervisor
+from drake_quad.mission.transit_controller import (TransitController,
+                                                   plan_transit_legs)
+from drake_quad.planning.obstacle_scene import AddObstacles
 from drake_quad.plants import (
     PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise)
 from drake_quad.plants.imu import Accelerometer
@@ -57,6 +61,8 @@ LOGGERS = {
     "logger_payload": "capsules.payload_attached (1)",
     "logger_arm_state": "arm.arm_state (2)",
     "logger_vision": "capsule_vision: position_W (3), valid, age",
+    "logger_transit_reference": "transit_controller.reference_state (12; "
+                                "only with transit enabled)",
 }
 
 
@@ -72,11 +78,14 @@ class ControllerSelector(LeafSystem):
         - U_landing
         - controller_mode
         - thrust_limit (optional)
+        - U_transit (optional)
         output_ports:
         - U_command
 
     ``controller_mode`` is a :class:`ControllerMode` code: FLIGHT passes
-    ``U_flight``, LANDING_ADRC passes ``U_landing``, MOTORS_OFF gives zero.
+    ``U_flight``, LANDING_ADRC passes ``U_landing``, TRANSIT_LQR passes
+    ``U_transit`` (the transit controller; ``U_flight`` while it is
+    disconnected), MOTORS_OFF gives zero.
     ``thrust_limit`` [N] caps U1 (the supervisor's flare or spool-down),
     and while a cap is set (finite) U2..U4 are scaled down until every
     rotor's thrust of Eq 3.8 at the applied U1 is >= 0 (the rotors spool down
@@ -94,11 +103,15 @@ class ControllerSelector(LeafSystem):
         self._landing = self.DeclareVectorInputPort("U_landing", 4)
         self._mode = self.DeclareVectorInputPort("controller_mode", 1)
         self._limit = self.DeclareVectorInputPort("thrust_limit", 1)
+        self._transit = self.DeclareVectorInputPort("U_transit", 4)
         self.DeclareVectorOutputPort("U_command", 4, self._calc)
 
     def _calc(self, context, output):
         mode = int(self._mode.Eval(context)[0] + 0.5)
-        if mode == ControllerMode.FLIGHT:
+        if mode == ControllerMode.TRANSIT_LQR and \
+                self._transit.HasValue(context):
+            output.SetFromVector(self._transit.Eval(context))
+        elif mode in (ControllerMode.FLIGHT, ControllerMode.TRANSIT_LQR):
             output.SetFromVector(self._flight.Eval(context))
         elif mode == ControllerMode.LANDING_ADRC:
             U = self._landing.Eval(context).copy()
@@ -175,8 +188,26 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
                   landing.GetInputPort("acceleration"))
     selector = b.AddNamedSystem("controller_selector", ControllerSelector(
         params=config.quad))
+    plan, transit = r.plan, None
+    if r.transit.enabled:
+        # Section 7.3: the legs planned before the flight; the supervisor
+        # times each transfer that flies one by its planned duration.
+        legs = plan_transit_legs(r.transit)
+        plan = dataclasses.replace(
+            plan, transit_match_radius=r.transit.match_radius,
+            transit_legs=tuple((pl.leg.start, pl.leg.goal,
+                                pl.result.final_time) for pl in legs))
+        transit = b.AddNamedSystem("transit_controller", TransitController(
+            transit=r.transit, legs=legs, period=period))
     supervisor = b.AddNamedSystem("supervisor", Supervisor(
-        plan=r.plan, params=r.supervisor))
+        plan=plan, params=r.supervisor))
+    if transit is not None:
+        b.Connect(measured, transit.GetInputPort("state"))
+        for name in ("segment", "controller_mode"):
+            b.Connect(supervisor.GetOutputPort(name),
+                      transit.GetInputPort(name))
+        b.Connect(transit.GetOutputPort("U_command"),
+                  selector.GetInputPort("U_transit"))
     for c in (flight, landing):
         b.Connect(measured, c.GetInputPort("state"))
         b.Connect(supervisor.GetOutputPort("reference"),
@@ -257,6 +288,9 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
               plant.GetInputPort("external_force"))
     b.Connect(capsules.GetOutputPort("holding"),
               supervisor.GetInputPort("holding"))
+    if transit is not None:
+        b.Connect(capsules.GetOutputPort("payload_attached"),
+                  transit.GetInputPort("payload_attached"))
 
     # Arm.
     arm = b.AddNamedSystem("arm", PrismaticArm(config.arm,
@@ -287,6 +321,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         capsule_mass=config.capsule.mass, gravity=config.quad.gravity,
         body_radius=config.capsule.body_radius,
         body_length=config.capsule.body_length)
+    # The transit section's keep-out cylinders (camera and Meshcat).
+    AddObstacles(scene_graph, r.transit.obstacles)
     for i in range(n):
         CapsuleGeometry.AddToBuilder(
             b, scene_graph, pose_port=capsules.GetOutputPort(
@@ -342,6 +378,9 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     b.Connect(vision.GetOutputPort("valid"), mux.get_input_port(1))
     b.Connect(vision.GetOutputPort("age"), mux.get_input_port(2))
     log(mux.get_output_port(0), "logger_vision")
+    if transit is not None:
+        log(transit.GetOutputPort("reference_state"),
+            "logger_transit_reference")
 
     b.ExportOutput(camera.color_image_output_port(), "camera.color_image")
     b.ExportOutput(plant.GetOutputPort("state"), "plant.state")

@@ -70,6 +70,9 @@ class ModeSpec:
     # In-mode update, every step before the guards (the set-point
     # refinement from fresh vision fixes).
     during: Callable | None = None
+    # A transit leg: with the mission's ``transit`` enabled the supervisor
+    # selects TRANSIT_LQR (TV-LQR along the optimised leg) instead.
+    transit: bool = False
 
     @property
     def terminal(self) -> bool:
@@ -124,7 +127,7 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
             _exit(Mode.FLY_TO_STORED, r.fly_to_stored(
                 "cruise altitude reached"), label="retrieve"))),
         _arrival_timeout(Mode.TAKEOFF, "take-off"))),
-    Mode.FLY_TO_SURVEY: ModeSpec(FL, guards=(
+    Mode.FLY_TO_SURVEY: ModeSpec(FL, transit=True, guards=(
         Guard("arrived", g.arrived(xy_tolerance="survey_xy_tolerance"),
               dwell="arrive_dwell", exits=(
             _exit(Mode.ALTITUDE_ADJUST, r.to_release_height),)),
@@ -152,7 +155,7 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
                   "aborting"),
             _exit(Mode.RETURN_TO_BASE, r.sortie_done, label="sortie done"))),
         _arrival_timeout(Mode.CLIMB, "climb"))),
-    Mode.RETURN_TO_BASE: ModeSpec(FL, guards=(
+    Mode.RETURN_TO_BASE: ModeSpec(FL, transit=True, guards=(
         Guard("arrived", _ARRIVED, dwell="arrive_dwell", exits=(
             _exit(Mode.LAND, r.land("at base; landing along Eq 4.85")),)),
         # Nothing safer to do than land where it is.
@@ -167,7 +170,7 @@ MODE_SPEC: dict[Mode, ModeSpec] = {
     Mode.ON_GROUND: ModeSpec(OFF, on_ground=True, at_base=True, guards=(
         Guard("rested", g.elapsed("ground_dwell"), exits=(
             _exit(Mode.TAKEOFF, r.next_sortie),)),)),
-    Mode.FLY_TO_STORED: ModeSpec(FL, guards=(
+    Mode.FLY_TO_STORED: ModeSpec(FL, transit=True, guards=(
         Guard("arrived", g.arrived(xy_tolerance="stored_xy_tolerance"),
               dwell="arrive_dwell", exits=(
             _exit(Mode.HOVER_CAMERA, r.at_stored_point),)),
@@ -283,6 +286,16 @@ ON_GROUND_MODES = _modes(lambda s: s.on_ground)
 FLARE_MODES = _modes(lambda s: s.flare)
 FRAME_MODES = _modes(lambda s: s.frame)
 DESCENT_MODES = _modes(lambda s: s.final_approach and not s.on_ground)
+TRANSIT_MODES = _modes(lambda s: s.transit)
+
+
+def controller_of(spec: ModeSpec, transit_leg: bool) -> ControllerMode:
+    """The controller the supervisor selects in a mode: TRANSIT_LQR in a
+    transit mode while an optimised leg is being flown (``transit_leg``:
+    the mission flies optimised legs and the transfer has not ended), else
+    the table's (the flight controller then holds the leg's end)."""
+    return ControllerMode.TRANSIT_LQR if transit_leg and spec.transit \
+        else spec.controller
 
 
 def exits_of(mode: Mode):
@@ -331,4 +344,5 @@ check_table()
 
 __all__ = ["CAMERA_MODES", "CONTROLLER_OF_MODE", "DESCENT_MODES", "Exit",
            "FLARE_MODES", "FRAME_MODES", "Guard", "MODE_SPEC", "ModeSpec",
-           "ON_GROUND_MODES", "TERMINAL_MODES", "check_table", "exits_of"]
+           "ON_GROUND_MODES", "TERMINAL_MODES", "TRANSIT_MODES", "check_table",
+           "controller_of", "exits_of"]

@@ -41,3 +41,6 @@ class ControllerMode(enum.IntEnum):
     FLIGHT = 0        # flight controller (backstepping + position loop)
     LANDING_ADRC = 1  # landing ADRC, ESO with b0 = G (Section 4.3.3)
     MOTORS_OFF = 2    # U = 0 (resting on the skids)
+    # TV-LQR along an optimised transit leg (mission ``transit`` enabled,
+    # in the MODE_SPEC modes marked ``transit``; mission.transit_controller)
+    TRANSIT_LQR = 3

@@ -54,11 +54,19 @@ def takeoff_after_retract(s: S, inp: In, c: C, t: float):
     return replace(s, cap=None), "arm retracted; retrying the approach"
 
 
+def transit_timed(s: S, c: C) -> S:
+    """A transfer that flies a planned transit leg takes its planned
+    duration (MissionPlan.transit_duration); others keep the quintic's."""
+    T = c.plan.transit_duration(s.p0, s.p1)
+    return s if T is None else replace(s, T=T)
+
+
 def return_to_base(reason: str):
     def reset(s: S, inp: In, c: C, t: float):
         bx, by = c.plan.base_xy
         z = max(c.plan.cruise_altitude, inp.position[2])
-        return segment(s, inp, c.params, t, (bx, by, z)), reason
+        return transit_timed(segment(s, inp, c.params, t, (bx, by, z)),
+                             c), reason
     return reset
 
 
@@ -117,7 +125,8 @@ def hold_and_retry(s: S, inp: In, c: C, t: float):
 def fly_to_survey(reason: str):
     def reset(s: S, inp: In, c: C, t: float):
         px, py = c.plan.deploy_points[s.index]
-        s = segment(s, inp, c.params, t, (px, py, c.plan.cruise_altitude))
+        s = transit_timed(segment(s, inp, c.params, t,
+                                  (px, py, c.plan.cruise_altitude)), c)
         return s, (f"{reason}; survey point {s.index} at "
                    f"({px:.2f}, {py:.2f})")
     return reset
@@ -127,7 +136,8 @@ def fly_to_stored(reason: str):
     def reset(s: S, inp: In, c: C, t: float):
         px, py = c.plan.retrieve_points[s.index]
         s = replace(s, search_index=0, cap=None)
-        s = segment(s, inp, c.params, t, (px, py, c.plan.cruise_altitude))
+        s = transit_timed(segment(s, inp, c.params, t,
+                                  (px, py, c.plan.cruise_altitude)), c)
         return s, (f"{reason}; stored point {s.index} at "
                    f"({px:.2f}, {py:.2f})")
     return reset

@@ -44,6 +44,8 @@ from drake_quad.mission.scenario import (FaultSection, MissionScenario,
                                          SupervisorSection,
                                          supervisor_overrides, validate)
 from drake_quad.mission.supervisor import MissionPlan, SupervisorParams
+from drake_quad.mission.transit_section import (ResolvedTransit,
+                                                resolve_transit)
 from drake_quad.plants import NoiseParams, PlantConfig, WindParams
 from drake_quad.plants.imu import ImuParams
 from drake_quad.vision.camera import CameraConfig
@@ -148,6 +150,9 @@ class ResolvedMission:
     # The survey field the camera sees (vision.field), as written.
     field: FieldConfig
     run: RunSettings
+    # Optimised transit legs and the keep-out cylinders (Section 7.3; off
+    # by default).
+    transit: ResolvedTransit = dc.field(default_factory=ResolvedTransit)
 
 
 def mission_plant(scenario: MissionScenario) -> PlantConfig:
@@ -274,7 +279,8 @@ def resolve_mission(scenario: MissionScenario | None = None,
                         log_period=s.log_period,
                         meshcat_period=s.meshcat_period,
                         save_frames=s.save_frames,
-                        simulator=_simulator_settings(s.simulator)))
+                        simulator=_simulator_settings(s.simulator)),
+        transit=resolve_transit(s.transit, plan=plan))
 
 
 def resolved_scenario(scenario: MissionScenario) -> MissionScenario:

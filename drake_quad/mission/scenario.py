@@ -17,6 +17,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.control.gains import LANDING_CONTROLLERS
 from drake_quad.mission.supervisor import SupervisorParams
+from drake_quad.mission.transit_section import TransitSection, check_transit
 from drake_quad.scenario.checks import (check_choice, check_int,
                                         check_range, check_vector, check_xy)
 from drake_quad.scenario.loading import load_typed
@@ -268,6 +269,9 @@ class MissionScenario:
     # The survey field the camera sees (drake_quad.vision.field; realistic by
     # default, ``field: {realistic: false}`` for the flat scene of 5.4).
     field: FieldConfig = dc.field(default_factory=FieldConfig)
+    # Optimised transit legs around keep-out cylinders (Section 7.3;
+    # drake_quad.mission.transit_section); off by default.
+    transit: TransitSection = dc.field(default_factory=TransitSection)
 
 
 def validate(s: MissionScenario) -> None:
@@ -331,6 +335,12 @@ def validate(s: MissionScenario) -> None:
         else:
             check_range(path, value, 0.0, 1e4)
     validate_field(s.field, "mission.field")
+    ex, ey = s.position_error
+    check_transit(s.transit, "mission.transit", base=s.base, sites=[
+        *((f"mission.survey_points[{i}]", tuple(p))
+          for i, p in enumerate(s.survey_points)),
+        *((f"the stored point of mission.survey_points[{i}]",
+           (p[0] - ex, p[1] - ey)) for i, p in enumerate(s.survey_points))])
 
 
 def load_mission(filename: str | pathlib.Path | None = None, *,
@@ -347,7 +357,8 @@ def load_mission(filename: str | pathlib.Path | None = None, *,
 
 __all__ = ["CameraBlackoutSection", "FaultSection", "GustSection",
            "ImuSection", "MissionScenario", "ModeTrigger", "NoiseSection",
-           "SupervisorSection", "TurbulenceSection", "WindSection",
+           "SupervisorSection", "TransitSection", "TurbulenceSection",
+           "WindSection",
            "load_mission", "short_scenario", "supervisor_overrides",
            "validate"]
 

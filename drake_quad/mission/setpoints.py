@@ -9,7 +9,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_quad.control.landing_profile import landing_profile
 from drake_quad.mission.logic_state import MissionState, thrust_ceiling
-from drake_quad.mission.mode_spec import MODE_SPEC
+from drake_quad.mission.mode_spec import MODE_SPEC, controller_of
 from drake_quad.mission.params import MissionPlan, SupervisorParams, quintic
 
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
@@ -61,11 +61,13 @@ class SetpointGenerator(LeafSystem):
         - thrust_limit
         - reload
         - unload
+        - segment
 
     - ``reference`` (18): (phi, theta, psi, z, x, y) x (value, rate,
       acceleration), channel-major; phi/theta are zero (the position loop
       sets them).
-    - ``controller_mode`` (1): the mode's :class:`ControllerMode` code.
+    - ``controller_mode`` (1): the mode's :class:`ControllerMode` code
+      (:meth:`controller_mode`).
     - ``camera_enabled`` (1): 1 while the camera must render (5.2.2).
     - ``arm_command`` (2: m, m/s): stroke set-point (q_r, q_r') for the arm
       PD (Eq 4.100).
@@ -75,6 +77,8 @@ class SetpointGenerator(LeafSystem):
       descent, 0 in the motors-off modes, inf otherwise.
     - ``reload`` (1): 1 while resting at base before a deployment sortie.
     - ``unload`` (1): 1 while resting at base after a retrieval sortie.
+    - ``segment`` (8): the current transfer p0 (x, y, z), p1 (x, y, z) [m],
+      its start t0 and duration T [s] (what a transit controller tracks).
 
     ``reference`` and ``thrust_limit`` depend on time; every output depends
     on ``mission_state`` (which itself is no feedthrough of anything).
@@ -96,7 +100,6 @@ class SetpointGenerator(LeafSystem):
                 [params.arm_extend_stroke if self._spec(c).arm_extended
                  else 0.0, 0.0]), prerequisites_of_calc=st)
         scalars = (
-            ("controller_mode", lambda c: float(self._spec(c).controller)),
             ("camera_enabled", lambda c: float(self._spec(c).camera)),
             ("gripper_command",
              lambda c: 0.0 if self._spec(c).gripper_open else 1.0),
@@ -107,16 +110,34 @@ class SetpointGenerator(LeafSystem):
             self.DeclareVectorOutputPort(
                 name, 1, lambda c, o, fn=fn: o.SetAtIndex(0, fn(c)),
                 prerequisites_of_calc=st)
+        # Time-dependent: TRANSIT_LQR only until the transfer's end.
+        self.DeclareVectorOutputPort(
+            "controller_mode", 1, lambda c, o: o.SetAtIndex(0, float(
+                self.controller_mode(self._state(c), c.get_time()))),
+            prerequisites_of_calc=timed)
         self.DeclareVectorOutputPort(
             "thrust_limit", 1, lambda c, o: o.SetAtIndex(0, thrust_limit(
                 self._state(c), params, c.get_time())),
             prerequisites_of_calc=timed)
+        self.DeclareVectorOutputPort(
+            "segment", 8, lambda c, o: o.SetFromVector(self._segment(c)),
+            prerequisites_of_calc=st)
+
+    def _segment(self, context) -> np.ndarray:
+        s = self._state(context)
+        return np.array([*s.p0, *s.p1, s.t0, s.T], float)
 
     def _state(self, context) -> MissionState:
         return self._s.Eval(context)
 
     def _spec(self, context):
         return MODE_SPEC[self._state(context).mode]
+
+    def controller_mode(self, s: MissionState, t: float):
+        """MODE_SPEC's controller; in a transit mode of a mission with
+        optimised legs TRANSIT_LQR until the transfer's end t0 + T."""
+        return controller_of(MODE_SPEC[s.mode], bool(self.plan.transit_legs)
+                             and t < s.t0 + s.T)
 
     def reloading(self, s: MissionState) -> bool:
         """At base before a deployment sortie (the next capsule goes in)."""

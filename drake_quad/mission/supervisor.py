@@ -50,7 +50,7 @@ _LOGIC_INPUTS = ("U", "capsule_position_W", "capsule_valid", "capsule_age",
                  "arm_state", "holding")
 _SETPOINT_OUTPUTS = ("reference", "controller_mode", "camera_enabled",
                      "arm_command", "gripper_command", "release",
-                     "thrust_limit", "reload", "unload")
+                     "thrust_limit", "reload", "unload", "segment")
 
 
 class Supervisor(Diagram):
@@ -77,6 +77,7 @@ class Supervisor(Diagram):
         - thrust_limit
         - reload
         - unload
+        - segment
         - mode
 
     ``state`` (12, thesis order): the measured or estimated vehicle state,
