@@ -31,6 +31,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="skip the Meshcat HTML replay")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar")
+    parser.add_argument("--transit-comparison", action="store_true",
+                        help="fly the scenario twice, transit enabled and "
+                             "not (optimised vs set-point legs), and write "
+                             "transit_comparison.json/.md")
     parser.add_argument("--print-config", action="store_true",
                         help="print the resolved configuration as a "
                              "mission YAML (that --scenario accepts) and "
@@ -46,6 +50,14 @@ def run(args: argparse.Namespace) -> int:
     resolve_mission(scenario)  # every check, before any output
     if args.print_config:
         print(print_config_yaml(scenario), end="")
+        return 0
+    if args.transit_comparison:
+        from drake_quad.mission.transit_comparison import (
+            compare_transit, comparison_markdown, write_comparison)
+        cmp = compare_transit(scenario, progress=not args.no_progress)
+        paths = write_comparison(cmp, args.out)
+        print(comparison_markdown(cmp), end="")
+        print(f"wrote {len(paths)} files to {args.out}")
         return 0
     from drake_quad.mission.run import simulate_mission, write_mission_outputs
     meshcat = None

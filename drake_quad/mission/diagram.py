@@ -206,6 +206,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         for name in ("segment", "controller_mode"):
             b.Connect(supervisor.GetOutputPort(name),
                       transit.GetInputPort(name))
+        b.Connect(flight.GetOutputPort("U_command"),
+                  transit.GetInputPort("U_flight"))
         b.Connect(transit.GetOutputPort("U_command"),
                   selector.GetInputPort("U_transit"))
     for c in (flight, landing):

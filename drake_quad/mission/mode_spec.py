@@ -289,12 +289,11 @@ DESCENT_MODES = _modes(lambda s: s.final_approach and not s.on_ground)
 TRANSIT_MODES = _modes(lambda s: s.transit)
 
 
-def controller_of(spec: ModeSpec, transit_leg: bool) -> ControllerMode:
+def controller_of(spec: ModeSpec, transit: bool) -> ControllerMode:
     """The controller the supervisor selects in a mode: TRANSIT_LQR in a
-    transit mode while an optimised leg is being flown (``transit_leg``:
-    the mission flies optimised legs and the transfer has not ended), else
-    the table's (the flight controller then holds the leg's end)."""
-    return ControllerMode.TRANSIT_LQR if transit_leg and spec.transit \
+    transit mode when the mission flies optimised legs (``transit``), else
+    the table's."""
+    return ControllerMode.TRANSIT_LQR if transit and spec.transit \
         else spec.controller
 
 

@@ -31,6 +31,7 @@ from drake_quad.mission.modes import Mode
 from drake_quad.mission.resolve import (
     ResolvedMission, resolve_mission, resolved_as_dict, simulator_config)
 from drake_quad.mission.scenario import MissionScenario
+from drake_quad.mission.transit_report import transit_report
 from drake_quad.plants.state import QuadrotorState
 from drake_quad.vision.replay_view import FrameReplayOnVehicle
 
@@ -324,6 +325,7 @@ def mission_report(run: MissionRun) -> dict:
             vision.GetMyContextFromRoot(context)),
         retries=[e for e in events if e["kind"] == "retry"],
         timeline=timeline, transitions=log, events=_plain(events),
+        transit=transit_report(run),
         resolved=resolved_as_dict(run.resolved)))
 
 

@@ -110,11 +110,10 @@ class SetpointGenerator(LeafSystem):
             self.DeclareVectorOutputPort(
                 name, 1, lambda c, o, fn=fn: o.SetAtIndex(0, fn(c)),
                 prerequisites_of_calc=st)
-        # Time-dependent: TRANSIT_LQR only until the transfer's end.
         self.DeclareVectorOutputPort(
             "controller_mode", 1, lambda c, o: o.SetAtIndex(0, float(
-                self.controller_mode(self._state(c), c.get_time()))),
-            prerequisites_of_calc=timed)
+                self.controller_mode(self._state(c)))),
+            prerequisites_of_calc=st)
         self.DeclareVectorOutputPort(
             "thrust_limit", 1, lambda c, o: o.SetAtIndex(0, thrust_limit(
                 self._state(c), params, c.get_time())),
@@ -133,11 +132,10 @@ class SetpointGenerator(LeafSystem):
     def _spec(self, context):
         return MODE_SPEC[self._state(context).mode]
 
-    def controller_mode(self, s: MissionState, t: float):
-        """MODE_SPEC's controller; in a transit mode of a mission with
-        optimised legs TRANSIT_LQR until the transfer's end t0 + T."""
-        return controller_of(MODE_SPEC[s.mode], bool(self.plan.transit_legs)
-                             and t < s.t0 + s.T)
+    def controller_mode(self, s: MissionState):
+        """MODE_SPEC's controller; TRANSIT_LQR in a transit mode of a
+        mission with optimised legs."""
+        return controller_of(MODE_SPEC[s.mode], bool(self.plan.transit_legs))
 
     def reloading(self, s: MissionState) -> bool:
         """At base before a deployment sortie (the next capsule goes in)."""

@@ -15,19 +15,24 @@ supervisor selects it (controller_mode TRANSIT_LQR, MODE_SPEC's transit
 modes) and it reads the supervisor's ``segment``. A segment that starts
 within ``match_radius`` of a planned leg's start and ends at its goal flies
 that leg from the segment's start time; any other transfer is planned on
-entry from the current (measured) state; a hold (p0 = p1, the arrival
-retry) is an LQR hover at p1. Every ``check_interval`` the horizontal
-position error against the plan is checked; above ``replan_error`` (and
-with more than ``min_replan_horizon`` of the leg left, at most
-``max_replans`` times per leg) the leg is re-planned from the current
-measured state, warm-started from the remaining plan
-(:func:`drake_quad.planning.collocation.replan`), inside the simulation.
-Every start, re-plan and failed solve is recorded (:meth:`events`).
+entry from the current (measured) state. After the leg's end, during a
+hold (p0 = p1, the arrival retry) and when a solve fails it passes the
+flight controller's command through (which holds the goal, or flies the
+quintic set-point leg). Every ``check_interval`` the horizontal position
+error against the plan (x, y: the measured altitude carries the 0.14 m
+noise) is checked; above ``replan_error`` (with more than
+``min_replan_horizon`` of the leg left, at most ``max_replans`` times per
+leg) the leg is re-planned from the current measured state, warm-started
+from the remaining plan (:func:`drake_quad.planning.collocation.replan`,
+free time), inside the simulation; a keep-out the disturbance pushed the
+vehicle into is shrunk to let the start out. Every start, re-plan and
+failed solve is recorded (:meth:`events`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 
@@ -38,7 +43,6 @@ from pydrake.systems.controllers import (
     FiniteHorizonLinearQuadraticRegulatorOptions, LinearQuadraticRegulator)
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import Linearize
-from pydrake.trajectories import PiecewisePolynomial
 
 from drake_quad.mission.modes import ControllerMode
 from drake_quad.planning.collocation import replan, solve_trajectory
@@ -55,7 +59,6 @@ class PlannedLeg:
     result: object                   # planning.result.TrajectoryResult
     K: object                        # PiecewisePolynomial (4 x 12)
     k0: object                       # PiecewisePolynomial (4 x 1)
-    K_end: object                    # (4 x 12) LQR at the final hover
     plan_time: float                 # [s] wall time of solve + LQR
 
 
@@ -70,14 +73,13 @@ def hover_lqr(x, u, config):
 
 
 def tvlqr(x_traj, u_traj, config):
-    """(K, k0, K_end) of the finite-horizon LQR of Plant A along (x, u);
-    its final cost is the cost-to-go S of the infinite-horizon LQR at the
-    final (hover) state, whose gain K_end holds after the leg, so the gain
-    is continuous at the end (Qf = Q would leave only rate feedback there:
-    K(tf) = R^-1 B' Q)."""
+    """(K, k0) of the finite-horizon LQR of Plant A along (x, u); its final
+    cost is the cost-to-go S of the infinite-horizon LQR at the final
+    hover (Qf = Q would leave only rate feedback at the end: K(tf) =
+    R^-1 B' Q, B acting on the rates only)."""
     T = x_traj.end_time()
     xf = x_traj.value(T).ravel()
-    K_end, S_end = hover_lqr(hover_state(xf[6], xf[8], xf[10], xf[4]),
+    _, S_end = hover_lqr(hover_state(xf[6], xf[8], xf[10], xf[4]),
                              [config.hover_thrust(False), 0.0, 0.0, 0.0],
                              config)
     model = MakeSymbolicPlantA(config)
@@ -86,52 +88,59 @@ def tvlqr(x_traj, u_traj, config):
     res = FiniteHorizonLinearQuadraticRegulator(
         model, model.CreateDefaultContext(), x_traj.start_time(), T, Q, R,
         opts)
-    return res.K, res.k0, K_end
+    return res.K, res.k0
+
+
+@functools.lru_cache(maxsize=64)
+def _plan_leg(transit, leg) -> PlannedLeg:
+    t0 = time.perf_counter()
+    cfg = planning_config(leg.with_capsule)
+    result = solve_trajectory(leg_problem(transit, leg.start, leg.goal),
+                              config=cfg)
+    K, k0 = tvlqr(result.state_trajectory, result.input_trajectory, cfg)
+    return PlannedLeg(leg=leg, result=result, K=K, k0=k0,
+                      plan_time=time.perf_counter() - t0)
 
 
 def plan_transit_legs(transit) -> tuple:
     """Every leg of ``transit`` (a ResolvedTransit), planned and with its
-    TV-LQR (PlannedLeg each, in the section's order)."""
-    out = []
-    for leg in transit.legs:
-        t0 = time.perf_counter()
-        cfg = planning_config(leg.with_capsule)
-        result = solve_trajectory(leg_problem(transit, leg.start, leg.goal),
-                                  config=cfg)
-        K, k0, K_end = tvlqr(result.state_trajectory,
-                             result.input_trajectory, cfg)
-        out.append(PlannedLeg(leg=leg, result=result, K=K, k0=k0,
-                              K_end=K_end,
-                              plan_time=time.perf_counter() - t0))
-    return tuple(out)
+    TV-LQR (PlannedLeg each, in the section's order). A leg's plan is a
+    function of the section and the leg alone, so it is kept (in this
+    process) for the next mission with the same section: missions that
+    differ in seed, wind or faults share their plans."""
+    key = dataclasses.replace(transit, legs=())
+    return tuple(_plan_leg(key, leg) for leg in transit.legs)
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class _Track:
-    """The leg being flown: plan on its own time axis 0..T from t_start."""
+    """The leg being flown: plan on its own time axis 0..T from t_start
+    (``result`` None: no plan, the flight controller flies the segment)."""
     key: tuple                       # the supervisor's (t0, p1)
     leg: str
-    source: str                      # "planned" | "online" | "hold"
-    x: object
-    u: object
-    K: object
-    k0: object
-    K_end: object                    # (4 x 12) after the leg
-    t_start: float
-    T: float
-    result: object                   # TrajectoryResult, None for a hold
-    config: object
+    source: str                      # "planned" | "online" | "flight"
+    result: object = None            # TrajectoryResult
+    K: object = None                 # PiecewisePolynomial (4 x 12)
+    k0: object = None                # PiecewisePolynomial (4 x 1)
+    t_start: float = 0.0
+    config: object = None
     replans: int = 0
-    next_check: float = 0.0
+    next_check: float = math.inf
+
+    @property
+    def T(self) -> float:
+        return 0.0 if self.result is None else self.result.final_time
+
+    def active(self, t) -> bool:
+        return self.result is not None and t - self.t_start < self.T
 
     def reference(self, t):
         tau = min(max(t - self.t_start, 0.0), self.T)
-        return tau, self.x.value(tau).ravel(), self.u.value(tau).ravel()
+        return (tau, self.result.state_trajectory.value(tau).ravel(),
+                self.result.input_trajectory.value(tau).ravel())
 
     def control(self, t, x):
         tau, xr, ur = self.reference(t)
-        if t - self.t_start >= self.T:      # hover at the goal
-            return ur - self.K_end @ (x - xr), xr
         return (ur - self.K.value(tau) @ (x - xr)
                 - self.k0.value(tau).ravel()), xr
 
@@ -142,12 +151,25 @@ class _Track:
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class _State:
     track: _Track | None = None
+    active: bool = False             # U below is applied (else U_flight)
     U: tuple = (0.0, 0.0, 0.0, 0.0)
-    reference: tuple = (0.0,) * 12
+    reference: tuple = (math.nan,) * 12
     events: tuple = ()               # ({"t", "kind", ...}, ...)
 
     def __deepcopy__(self, memo):
         return self
+
+
+def _cylinders_from(problem, x, keep=0.05):
+    """The problem's keep-out cylinders, each shrunk (not below zero
+    margin) so that the start ``x`` lies outside it by ``keep`` [m]: a
+    disturbance may have pushed the vehicle into a margin."""
+    out = []
+    for c in problem.cylinders:
+        d = math.hypot(x[8] - c.center[0], x[10] - c.center[1])
+        out.append(dataclasses.replace(c, radius=min(c.radius, max(
+            d - keep, 1e-3))) if d < c.radius + keep else c)
+    return dataclasses.replace(problem, cylinders=tuple(out))
 
 
 class TransitController(LeafSystem):
@@ -161,6 +183,7 @@ class TransitController(LeafSystem):
         - state
         - segment
         - controller_mode
+        - U_flight
         - payload_attached (optional)
         output_ports:
         - U_command
@@ -171,35 +194,44 @@ class TransitController(LeafSystem):
       T [s].
     - ``controller_mode`` (1): it flies while this is TRANSIT_LQR (and
       forgets its leg otherwise, so a re-entry starts afresh).
+    - ``U_flight`` (4): the flight controller's command, passed through
+      after the leg's end, during a hold (p0 = p1) and when a plan fails
+      (then the quintic set-point leg flies).
     - ``payload_attached`` (1): capsule on board (the mass of a plan made
       in flight); disconnected: none.
-    - ``U_command`` (4): u*(t) - K(t)(x - x*(t)) - k0(t), sampled at
-      ``period`` and held.
-    - ``reference_state`` (12): x*(t) of the leg flown (held).
+    - ``U_command`` (4): u*(t) - K(t)(x - x*(t)) - k0(t) on a leg, sampled
+      at ``period`` and held; else ``U_flight``.
+    - ``reference_state`` (12): x*(t) of the leg flown (held; NaN off a
+      leg).
     """
 
     def __init__(self, *, transit, legs: tuple, period: float):
         super().__init__()
         self.transit, self.legs, self.period = transit, tuple(legs), period
-        self._hover_gain = {}
         self._x = self.DeclareVectorInputPort("state", 12)
         self._seg = self.DeclareVectorInputPort("segment", 8)
         self._mode = self.DeclareVectorInputPort("controller_mode", 1)
+        self._flight = self.DeclareVectorInputPort("U_flight", 4)
         self._payload = self.DeclareVectorInputPort("payload_attached", 1)
         self._s = self.DeclareAbstractState(AbstractValue.Make(_State()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0,
                                                     self._update)
+        st = self.abstract_state_ticket(self._s)
         self.DeclareVectorOutputPort(
-            "U_command", 4, lambda c, o: o.SetFromVector(
-                np.array(self._get(c).U)),
-            prerequisites_of_calc={self.abstract_state_ticket(self._s)})
+            "U_command", 4, self._calc_U,
+            prerequisites_of_calc={st, self._flight.ticket()})
         self.DeclareVectorOutputPort(
             "reference_state", 12, lambda c, o: o.SetFromVector(
                 np.array(self._get(c).reference)),
-            prerequisites_of_calc={self.abstract_state_ticket(self._s)})
+            prerequisites_of_calc={st})
 
     def _get(self, context) -> _State:
         return context.get_abstract_state(self._s).get_value()
+
+    def _calc_U(self, context, output):
+        s = self._get(context)
+        output.SetFromVector(np.array(s.U) if s.active
+                             else self._flight.Eval(context))
 
     def events(self, context) -> list[dict]:
         """Leg starts, re-plans and failed solves, in time order."""
@@ -209,11 +241,11 @@ class TransitController(LeafSystem):
     def _update(self, context, state):
         s = self._get(context)
         t = context.get_time()
+        out = state.get_mutable_abstract_state(self._s)
         mode = int(self._mode.Eval(context)[0] + 0.5)
         if mode != ControllerMode.TRANSIT_LQR:
-            if s.track is not None:
-                state.get_mutable_abstract_state(self._s).set_value(
-                    dataclasses.replace(s, track=None))
+            if s.track is not None or s.active:
+                out.set_value(_State(events=s.events))
             return
         x = np.asarray(self._x.Eval(context), float)
         seg = np.asarray(self._seg.Eval(context), float)
@@ -224,14 +256,17 @@ class TransitController(LeafSystem):
                        if self._payload.HasValue(context) else False)
             track, ev = self._start(key, seg, x, payload, t)
             events += (ev,)
-        elif t >= track.next_check - 1e-9:
+        elif track.active(t) and t >= track.next_check - 1e-9:
             track, ev = self._check(track, x, t)
             if ev is not None:
                 events += (ev,)
-        U, xr = track.control(t, x)
-        state.get_mutable_abstract_state(self._s).set_value(_State(
-            track=track, U=tuple(float(v) for v in U),
-            reference=tuple(float(v) for v in xr), events=events))
+        if track.active(t):
+            U, xr = track.control(t, x)
+            out.set_value(_State(
+                track=track, active=True, U=tuple(float(v) for v in U),
+                reference=tuple(float(v) for v in xr), events=events))
+        else:
+            out.set_value(_State(track=track, events=events))
 
     def _match(self, seg):
         p0, p1 = seg[0:2], seg[3:5]
@@ -241,58 +276,37 @@ class TransitController(LeafSystem):
                 return pl
         return None
 
-    def _hold(self, key, xyz, t, config, name):
-        xr = hover_state(xyz[2], xyz[0], xyz[1])
-        ur = np.array([config.hover_thrust(False), 0.0, 0.0, 0.0])
-        K = self._hover_gain.get(config.quad.mass)
-        if K is None:
-            K, _ = hover_lqr(xr, ur, config)
-            self._hover_gain[config.quad.mass] = K
-        const = PiecewisePolynomial
-        return _Track(key=key, leg=name, source="hold",
-                      x=const(xr.reshape(-1, 1)), u=const(ur.reshape(-1, 1)),
-                      K=const(K), k0=const(np.zeros((4, 1))), K_end=K,
-                      t_start=t, T=0.0, result=None, config=config,
-                      next_check=math.inf)
-
     def _start(self, key, seg, x, payload, t):
         """The track of a new segment and its event."""
         p0, p1, t0 = seg[0:3], seg[3:6], float(seg[6])
         pl = self._match(seg)
         check = t + self.transit.check_interval
         if pl is not None:
-            r = pl.result
             track = _Track(key=key, leg=pl.leg.name, source="planned",
-                           x=r.state_trajectory, u=r.input_trajectory,
-                           K=pl.K, k0=pl.k0, K_end=pl.K_end, t_start=t0,
-                           T=r.final_time,
-                           result=r, config=planning_config(
-                               pl.leg.with_capsule), next_check=check)
+                           result=pl.result, K=pl.K, k0=pl.k0, t_start=t0,
+                           config=planning_config(pl.leg.with_capsule),
+                           next_check=check)
             return track, {"t": t, "kind": "leg_start", "leg": pl.leg.name,
-                           "source": "planned", "duration": r.final_time}
-        config = planning_config(payload)
+                           "source": "planned",
+                           "duration": pl.result.final_time}
         name = (f"({p0[0]:.2f}, {p0[1]:.2f}) -> ({p1[0]:.2f}, "
                 f"{p1[1]:.2f})")
-        if math.dist(p0, p1) < 1e-6:
-            return (self._hold(key, p1, t, config, name),
+        if math.dist(p0, p1) < 1e-6:          # a hold: the flight controller
+            return (_Track(key=key, leg=name, source="flight"),
                     {"t": t, "kind": "leg_start", "leg": name,
-                     "source": "hold", "duration": 0.0})
-        problem = leg_problem(self.transit, p0[:2], p1[:2])
-        # It ends when the supervisor's transfer does (t0 + T).
-        problem = problem.with_start(x, goal=tuple(hover_state(
-            p1[2], p1[0], p1[1])), duration=max(float(seg[7]) - (t - t0),
-                                                0.5))
+                     "source": "flight", "duration": float(seg[7])})
+        config = planning_config(payload)
+        problem = leg_problem(self.transit, p0[:2], p1[:2]).with_start(
+            x, goal=tuple(hover_state(p1[2], p1[0], p1[1])))
         try:
-            r = solve_trajectory(problem, config=config)
+            r = solve_trajectory(_cylinders_from(problem, x), config=config)
         except TrajectoryOptimizationError as e:
-            return (self._hold(key, x[[8, 10, 6]], t, config, name),
+            return (_Track(key=key, leg=name, source="flight"),
                     {"t": t, "kind": "plan_failed", "leg": name,
                      "reason": str(e)[:200]})
-        K, k0, K_end = tvlqr(r.state_trajectory, r.input_trajectory, config)
-        track = _Track(key=key, leg=name, source="online",
-                       x=r.state_trajectory, u=r.input_trajectory, K=K,
-                       k0=k0, K_end=K_end, t_start=t, T=r.final_time, result=r,
-                       config=config, next_check=check)
+        K, k0 = tvlqr(r.state_trajectory, r.input_trajectory, config)
+        track = _Track(key=key, leg=name, source="online", result=r, K=K,
+                       k0=k0, t_start=t, config=config, next_check=check)
         return track, {"t": t, "kind": "leg_start", "leg": name,
                        "source": "online", "duration": r.final_time}
 
@@ -304,24 +318,19 @@ class TransitController(LeafSystem):
         err = math.hypot(x[8] - xr[8], x[10] - xr[10])
         track = dataclasses.replace(track, next_check=t + tr.check_interval)
         if not (err > tr.replan_error and track.replans < tr.max_replans
-                and track.result is not None
                 and track.T - tau > tr.min_replan_horizon):
             return track, None
-        # The re-planned leg ends when the supervisor's transfer does.
-        prev = dataclasses.replace(track.result, problem=dataclasses.replace(
-            track.result.problem, duration=track.T))
+        prev = dataclasses.replace(track.result, problem=_cylinders_from(
+            track.result.problem, x))
         try:
             r = replan(prev, t_now=tau, current_state=x, config=track.config)
         except TrajectoryOptimizationError as e:
             return (dataclasses.replace(track, replans=track.replans + 1),
                     {"t": t, "kind": "replan_failed", "leg": track.leg,
                      "error": err, "reason": str(e)[:200]})
-        K, k0, K_end = tvlqr(r.state_trajectory, r.input_trajectory,
-                             track.config)
-        new = dataclasses.replace(
-            track, x=r.state_trajectory, u=r.input_trajectory, K=K, k0=k0,
-            K_end=K_end,
-            t_start=t, T=r.final_time, result=r, replans=track.replans + 1)
+        K, k0 = tvlqr(r.state_trajectory, r.input_trajectory, track.config)
+        new = dataclasses.replace(track, result=r, K=K, k0=k0, t_start=t,
+                                  replans=track.replans + 1)
         return new, {"t": t, "kind": "replan", "leg": track.leg,
                      "error": err, "remaining_before": track.T - tau,
                      "duration": r.final_time}

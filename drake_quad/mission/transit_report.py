@@ -1,0 +1,121 @@
+"""The transit legs of a flown mission, measured from its logs (thesis
+Section 7.3): mission.json's ``transit``. The comparison of optimised
+against set-point legs is :mod:`drake_quad.mission.transit_comparison`.
+
+A leg is one stay in a MODE_SPEC transit mode (FLY_TO_SURVEY,
+RETURN_TO_BASE, FLY_TO_STORED). Per leg:
+
+- ``flight_time_s``: the time in the mode (entry to the arrival guard,
+  which needs ``arrive_dwell`` at the goal: the same in both variants);
+- ``thrust_integral_Ns``: the integral of the applied U1 (mixer output,
+  the sum of the four rotor thrusts sum F_i) over the mode, in N s;
+- ``peak_tilt_deg``: the largest tilt of the body z axis from the
+  vertical, acos(cos phi cos theta), of the true state;
+- ``min_clearance_m``: the closest approach of the vehicle's centre to an
+  obstacle's surface, horizontal distance to the axis minus the physical
+  radius, counted where the centre is below the obstacle's top (negative:
+  through it; none: no obstacle);
+- with transit enabled, the tracking error against the plan flown
+  (horizontal, true state) and the re-plans in the leg.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from drake_quad.analysis.metrics import json_safe
+from drake_quad.mission.mode_spec import TRANSIT_MODES
+
+_NAMES = {m.name for m in TRANSIT_MODES}
+
+
+def _interval(ts, t0, t1):
+    return (ts >= t0 - 1e-9) & (ts <= t1 + 1e-9)
+
+
+def min_clearance(X, obstacles) -> float | None:
+    """[m] Closest approach of the centre (rows of the 12-state) to an
+    obstacle surface below its top; None without obstacles."""
+    if not obstacles:
+        return None
+    best = math.inf
+    for o in obstacles:
+        below = X[:, 6] <= o.height
+        if below.any():
+            d = np.hypot(X[below, 8] - o.center[0],
+                         X[below, 10] - o.center[1]) - o.radius
+            best = min(best, float(d.min()))
+    return best
+
+
+def transit_report(run) -> dict:
+    """The ``transit`` part of mission.json: the section's legs as planned
+    (when enabled), the controller's events and every flown transit leg."""
+    r = run.resolved.transit
+    ts, X = run.logs["logger_state"]
+    tu, U = run.logs["logger_U"]
+    ref = run.logs.get("logger_transit_reference")
+    ctrl, events, planned = None, [], []
+    try:
+        ctrl = run.diagram.GetSubsystemByName("transit_controller")
+    except RuntimeError:
+        pass
+    if ctrl is not None:
+        events = ctrl.events(ctrl.GetMyContextFromRoot(run.context))
+        for pl in ctrl.legs:
+            res = pl.result
+            planned.append(dict(
+                leg=pl.leg.name, start=list(pl.leg.start),
+                goal=list(pl.leg.goal), with_capsule=pl.leg.with_capsule,
+                duration_s=res.final_time, segments=res.problem.num_segments,
+                refinements=res.refinements, accuracy_met=res.accuracy.met,
+                peak_planned_tilt_deg=float(np.degrees(np.max(np.abs(
+                    res.knot_states[[0, 2]])))),
+                min_planned_clearance_m=min_clearance(
+                    res.knot_states.T, r.obstacles)))
+    legs = []
+    sup = run.diagram.GetSubsystemByName("supervisor")
+    log = sup.transition_log(sup.GetMyContextFromRoot(run.context))
+    for k, e in enumerate(log):
+        if e["to"] not in _NAMES:
+            continue
+        t0 = e["t"]
+        t1 = log[k + 1]["t"] if k + 1 < len(log) else run.final_time
+        if legs and legs[-1]["mode"] == e["to"] and \
+                abs(legs[-1]["end"] - t0) < 1e-9:
+            legs[-1]["end"] = t1     # an arrival retry stays in the leg
+        else:
+            legs.append(dict(mode=e["to"], start=t0, end=t1))
+    for leg in legs:
+        t0, t1 = leg["start"], leg["end"]
+        i, j = _interval(ts, t0, t1), _interval(tu, t0, t1)
+        Xi = X[i]
+        leg["flight_time_s"] = t1 - t0
+        leg["thrust_integral_Ns"] = float(np.trapezoid(U[j, 0], tu[j]))
+        leg["peak_tilt_deg"] = float(np.degrees(np.max(np.arccos(np.clip(
+            np.cos(Xi[:, 0]) * np.cos(Xi[:, 2]), -1.0, 1.0)))))
+        leg["min_clearance_m"] = min_clearance(Xi, r.obstacles)
+        if ref is not None:
+            R = ref[1][_interval(ref[0], t0, t1)]
+            on = ~np.isnan(R[:, 8])
+            if on.any():
+                err = np.hypot(Xi[on, 8] - R[on, 8], Xi[on, 10] - R[on, 10])
+                leg["max_tracking_error_m"] = float(err.max())
+                leg["rms_tracking_error_m"] = float(np.sqrt(np.mean(
+                    err ** 2)))
+        leg["replans"] = sum(1 for ev in events if ev["kind"] == "replan"
+                             and t0 <= ev["t"] <= t1)
+    return json_safe(dict(
+        enabled=r.enabled, obstacles=[dataclasses.asdict(o)
+                                      for o in r.obstacles],
+        replan_error=r.replan_error, planned=planned, events=events,
+        legs=legs,
+        replans=sum(1 for ev in events if ev["kind"] == "replan"),
+        failed_solves=sum(1 for ev in events
+                          if ev["kind"] in ("replan_failed", "plan_failed"))))
+
+
+__all__ = ["min_clearance", "transit_report"]
