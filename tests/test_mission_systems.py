@@ -80,7 +80,7 @@ def test_supervisor_diagram_names_and_wiring():
             for i in range(sup.num_output_ports())} == {
         "reference", "controller_mode", "camera_enabled", "arm_command",
         "gripper_command", "release", "thrust_limit", "reload", "unload",
-        "mode"}
+        "segment", "mode"}
     # No output is direct feedthrough of an input (the monitor's filter is,
     # but only into the logic's periodic update).
     for i in range(sup.num_input_ports()):

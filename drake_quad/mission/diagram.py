@@ -196,7 +196,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         plan = dataclasses.replace(
             plan, transit_match_radius=r.transit.match_radius,
             transit_legs=tuple((pl.leg.start, pl.leg.goal,
-                                pl.result.final_time) for pl in legs))
+                                pl.result.final_time, pl.leg.phase)
+                               for pl in legs))
         transit = b.AddNamedSystem("transit_controller", TransitController(
             transit=r.transit, legs=legs, period=period))
     supervisor = b.AddNamedSystem("supervisor", Supervisor(

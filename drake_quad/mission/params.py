@@ -253,20 +253,23 @@ class MissionPlan:
     # [rad] yaw held through the mission.
     yaw: float = 0.0
     # Optimised transit legs (mission ``transit`` enabled): ((start x, y),
-    # (goal x, y), duration [s]) each; empty: the quintic set-point legs.
+    # (goal x, y), duration [s], phase) each; empty: the quintic set-point
+    # legs.
     transit_legs: tuple = ()
     # [m] a transfer flies a planned leg when it starts this close to the
     # leg's start and ends at its goal.
     transit_match_radius: float = 1.5
 
-    def transit_duration(self, start, goal) -> float | None:
-        """[s] The planned leg's duration for a transfer from ``start`` to
-        ``goal`` (x, y), or None when no planned leg matches."""
-        for s0, g0, T in self.transit_legs:
-            if math.dist(g0, goal[:2]) < 1e-6 and \
-                    math.dist(s0, start[:2]) <= self.transit_match_radius:
-                return T
-        return None
+    def transit_duration(self, start, goal, phase) -> float | None:
+        """[s] The duration of the planned leg of ``phase`` that ends at
+        ``goal`` and starts nearest ``start`` (x, y), within
+        ``transit_match_radius``; None when no planned leg matches."""
+        best, T_best = self.transit_match_radius, None
+        for s0, g0, T, ph in self.transit_legs:
+            d = math.dist(s0, start[:2])
+            if ph == phase and math.dist(g0, goal[:2]) < 1e-6 and d <= best:
+                best, T_best = d, T
+        return T_best
 
     def __post_init__(self):
         for name in ("deploy_points", "retrieve_points"):

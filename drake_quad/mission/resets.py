@@ -57,7 +57,7 @@ def takeoff_after_retract(s: S, inp: In, c: C, t: float):
 def transit_timed(s: S, c: C) -> S:
     """A transfer that flies a planned transit leg takes its planned
     duration (MissionPlan.transit_duration); others keep the quintic's."""
-    T = c.plan.transit_duration(s.p0, s.p1)
+    T = c.plan.transit_duration(s.p0, s.p1, s.phase)
     return s if T is None else replace(s, T=T)
 
 

@@ -20,7 +20,8 @@ from drake_quad.mission.transit_report import transit_report
 def _row(kind, leg):
     return {"reference": kind, **{k: leg.get(k) for k in (
         "mode", "flight_time_s", "thrust_integral_Ns", "peak_tilt_deg",
-        "min_clearance_m", "max_tracking_error_m", "replans")}}
+        "min_clearance_m", "max_tracking_error_m", "replans",
+        "failed_solves")}}
 
 
 def compare_transit(scenario, *, progress: bool = False) -> dict:
@@ -68,7 +69,7 @@ def _f(v, fmt):
 def comparison_markdown(cmp: dict) -> str:
     lines = ["| leg | mode | reference | flight time [s] | thrust integral "
              "[N s] | peak tilt [deg] | min obstacle clearance [m] | max "
-             "tracking error [m] | re-plans |",
+             "tracking error [m] | re-plans (failed solves) |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in cmp["rows"]:
         lines.append(
@@ -77,14 +78,16 @@ def comparison_markdown(cmp: dict) -> str:
             f"{_f(r['thrust_integral_Ns'], '.1f')} | "
             f"{_f(r['peak_tilt_deg'], '.1f')} | "
             f"{_f(r['min_clearance_m'], '.2f')} | "
-            f"{_f(r['max_tracking_error_m'], '.3f')} | {r['replans']} |")
+            f"{_f(r['max_tracking_error_m'], '.3f')} | {r['replans']} "
+            f"({r['failed_solves']}) |")
     for kind, t in cmp["totals"].items():
         lines.append(
             f"| all | - | {kind} (final mode {t['final_mode']}, mission "
             f"{t['mission_time']:.1f} s) | {t['flight_time_s']:.2f} | "
             f"{t['thrust_integral_Ns']:.1f} | "
             f"{_f(t['peak_tilt_deg'], '.1f')} | "
-            f"{_f(t['min_clearance_m'], '.2f')} | - | {t['replans']} |")
+            f"{_f(t['min_clearance_m'], '.2f')} | - | {t['replans']} "
+            f"({t['failed_solves']}) |")
     return "\n".join(lines) + "\n"
 
 

@@ -15,7 +15,8 @@ supervisor selects it (controller_mode TRANSIT_LQR, MODE_SPEC's transit
 modes) and it reads the supervisor's ``segment``. A segment that starts
 within ``match_radius`` of a planned leg's start and ends at its goal flies
 that leg from the segment's start time; any other transfer is planned on
-entry from the current (measured) state. After the leg's end, during a
+entry from the current (measured) state; a planned leg entered more than
+``replan_error`` from its start is re-planned at once. After the leg's end, during a
 hold (p0 = p1, the arrival retry) and when a solve fails it passes the
 flight controller's command through (which holds the goal, or flies the
 quintic set-point leg). Every ``check_interval`` the horizontal position
@@ -160,16 +161,21 @@ class _State:
         return self
 
 
-def _cylinders_from(problem, x, keep=0.05):
-    """The problem's keep-out cylinders, each shrunk (not below zero
-    margin) so that the start ``x`` lies outside it by ``keep`` [m]: a
-    disturbance may have pushed the vehicle into a margin."""
+def _admit_start(problem, x, keep=0.05, tilt_room=0.02):
+    """The problem with bounds that admit the start ``x`` (a disturbance
+    or the tracking may have put the vehicle there): each keep-out
+    cylinder shrunk so that x lies ``keep`` [m] outside it, and the tilt
+    bound raised to |phi|, |theta| of x plus ``tilt_room`` [rad] when x
+    exceeds it (it stays a constraint; the optimum returns under it when
+    it can)."""
     out = []
     for c in problem.cylinders:
         d = math.hypot(x[8] - c.center[0], x[10] - c.center[1])
         out.append(dataclasses.replace(c, radius=min(c.radius, max(
             d - keep, 1e-3))) if d < c.radius + keep else c)
-    return dataclasses.replace(problem, cylinders=tuple(out))
+    tilt = max(problem.max_tilt, min(max(abs(x[0]), abs(x[2])) + tilt_room,
+                                     1.45))
+    return dataclasses.replace(problem, cylinders=tuple(out), max_tilt=tilt)
 
 
 class TransitController(LeafSystem):
@@ -253,9 +259,16 @@ class TransitController(LeafSystem):
         track, events = s.track, s.events
         if track is None or track.key != key:
             payload = (bool(self._payload.Eval(context)[0] > 0.5)
-                       if self._payload.HasValue(context) else False)
+                       if self._payload.HasValue(context) else None)
             track, ev = self._start(key, seg, x, payload, t)
             events += (ev,)
+            if track.active(t):
+                # Starting off the plan already (a planned leg matched
+                # within match_radius): re-plan now, from the hover, not
+                # after the TV-LQR has reacted to the offset.
+                track, ev = self._check(track, x, t)
+                if ev is not None:
+                    events += (ev,)
         elif track.active(t) and t >= track.next_check - 1e-9:
             track, ev = self._check(track, x, t)
             if ev is not None:
@@ -268,18 +281,23 @@ class TransitController(LeafSystem):
         else:
             out.set_value(_State(track=track, events=events))
 
-    def _match(self, seg):
+    def _match(self, seg, payload):
+        """The planned leg with the capsule on board as now (``payload``,
+        None: unknown) that ends at the segment's goal and starts nearest
+        its start, within ``match_radius``; or None."""
         p0, p1 = seg[0:2], seg[3:5]
+        best, found = self.transit.match_radius, None
         for pl in self.legs:
-            if math.dist(pl.leg.goal, p1) < 1e-6 and \
-                    math.dist(pl.leg.start, p0) <= self.transit.match_radius:
-                return pl
-        return None
+            d = math.dist(pl.leg.start, p0)
+            if math.dist(pl.leg.goal, p1) < 1e-6 and d <= best and (
+                    payload is None or pl.leg.with_capsule == payload):
+                best, found = d, pl
+        return found
 
     def _start(self, key, seg, x, payload, t):
         """The track of a new segment and its event."""
         p0, p1, t0 = seg[0:3], seg[3:6], float(seg[6])
-        pl = self._match(seg)
+        pl = self._match(seg, payload)
         check = t + self.transit.check_interval
         if pl is not None:
             track = _Track(key=key, leg=pl.leg.name, source="planned",
@@ -295,11 +313,11 @@ class TransitController(LeafSystem):
             return (_Track(key=key, leg=name, source="flight"),
                     {"t": t, "kind": "leg_start", "leg": name,
                      "source": "flight", "duration": float(seg[7])})
-        config = planning_config(payload)
+        config = planning_config(bool(payload))
         problem = leg_problem(self.transit, p0[:2], p1[:2]).with_start(
             x, goal=tuple(hover_state(p1[2], p1[0], p1[1])))
         try:
-            r = solve_trajectory(_cylinders_from(problem, x), config=config)
+            r = solve_trajectory(_admit_start(problem, x), config=config)
         except TrajectoryOptimizationError as e:
             return (_Track(key=key, leg=name, source="flight"),
                     {"t": t, "kind": "plan_failed", "leg": name,
@@ -320,7 +338,7 @@ class TransitController(LeafSystem):
         if not (err > tr.replan_error and track.replans < tr.max_replans
                 and track.T - tau > tr.min_replan_horizon):
             return track, None
-        prev = dataclasses.replace(track.result, problem=_cylinders_from(
+        prev = dataclasses.replace(track.result, problem=_admit_start(
             track.result.problem, x))
         try:
             r = replan(prev, t_now=tau, current_state=x, config=track.config)
@@ -333,7 +351,8 @@ class TransitController(LeafSystem):
                                   replans=track.replans + 1)
         return new, {"t": t, "kind": "replan", "leg": track.leg,
                      "error": err, "remaining_before": track.T - tau,
-                     "duration": r.final_time}
+                     "duration": r.final_time,
+                     "max_tilt": r.problem.max_tilt}
 
 
 __all__ = ["PlannedLeg", "TransitController", "plan_transit_legs", "tvlqr"]

@@ -16,7 +16,8 @@ RETURN_TO_BASE, FLY_TO_STORED). Per leg:
   radius, counted where the centre is below the obstacle's top (negative:
   through it; none: no obstacle);
 - with transit enabled, the tracking error against the plan flown
-  (horizontal, true state) and the re-plans in the leg.
+  (horizontal, true state), the re-plans and failed solves in the leg
+  and which plan flew it.
 """
 
 from __future__ import annotations
@@ -108,6 +109,12 @@ def transit_report(run) -> dict:
                     err ** 2)))
         leg["replans"] = sum(1 for ev in events if ev["kind"] == "replan"
                              and t0 <= ev["t"] <= t1)
+        leg["failed_solves"] = sum(
+            1 for ev in events if t0 <= ev["t"] <= t1
+            and ev["kind"] in ("replan_failed", "plan_failed"))
+        leg["legs_flown"] = [ev["leg"] + f" ({ev['source']})" for ev in events
+                             if ev["kind"] == "leg_start"
+                             and t0 <= ev["t"] <= t1]
     return json_safe(dict(
         enabled=r.enabled, obstacles=[dataclasses.asdict(o)
                                       for o in r.obstacles],

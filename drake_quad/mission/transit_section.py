@@ -116,6 +116,7 @@ class TransitLeg:
     start: tuple                     # [m] (x, y)
     goal: tuple                      # [m] (x, y)
     with_capsule: bool               # capsule on board (mass, inertia)
+    phase: str                       # "deploy" | "retrieve"
 
 
 @dc.dataclass(frozen=True, kw_only=True)
@@ -150,16 +151,18 @@ def resolve_transit(t: TransitSection, *, plan) -> ResolvedTransit:
         base = tuple(plan.base_xy)
         for k, p in enumerate(plan.deploy_points):
             legs += [TransitLeg(name=f"base -> survey point {k}", start=base,
-                                goal=tuple(p), with_capsule=True),
+                                goal=tuple(p), with_capsule=True,
+                                phase="deploy"),
                      TransitLeg(name=f"survey point {k} -> base",
                                 start=tuple(p), goal=base,
-                                with_capsule=False)]
+                                with_capsule=False, phase="deploy")]
         for k, p in enumerate(plan.retrieve_points):
             legs += [TransitLeg(name=f"base -> stored point {k}", start=base,
-                                goal=tuple(p), with_capsule=False),
+                                goal=tuple(p), with_capsule=False,
+                                phase="retrieve"),
                      TransitLeg(name=f"stored point {k} -> base",
                                 start=tuple(p), goal=base,
-                                with_capsule=True)]
+                                with_capsule=True, phase="retrieve")]
     return ResolvedTransit(
         enabled=t.enabled,
         obstacles=tuple(Obstacle(center=(float(o.x), float(o.y)),
