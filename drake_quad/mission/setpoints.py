@@ -100,6 +100,8 @@ class SetpointGenerator(LeafSystem):
                 [params.arm_extend_stroke if self._spec(c).arm_extended
                  else 0.0, 0.0]), prerequisites_of_calc=st)
         scalars = (
+            ("controller_mode",
+             lambda c: float(self.controller_mode(self._state(c)))),
             ("camera_enabled", lambda c: float(self._spec(c).camera)),
             ("gripper_command",
              lambda c: 0.0 if self._spec(c).gripper_open else 1.0),
@@ -110,10 +112,6 @@ class SetpointGenerator(LeafSystem):
             self.DeclareVectorOutputPort(
                 name, 1, lambda c, o, fn=fn: o.SetAtIndex(0, fn(c)),
                 prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort(
-            "controller_mode", 1, lambda c, o: o.SetAtIndex(0, float(
-                self.controller_mode(self._state(c)))),
-            prerequisites_of_calc=st)
         self.DeclareVectorOutputPort(
             "thrust_limit", 1, lambda c, o: o.SetAtIndex(0, thrust_limit(
                 self._state(c), params, c.get_time())),
