@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from pydrake.geometry import Role
 
+from drake_quad.cli import main
 from drake_quad.mission.diagram import MakeMissionDiagram
 from drake_quad.mission.modes import ControllerMode, Mode
 from drake_quad.mission.resolve import resolve_mission, resolved_as_dict
@@ -184,3 +185,14 @@ def test_a_gust_forces_a_replan_from_the_current_state():
     assert leg["min_clearance_m"] > 0.0
     assert any(e["from"] == "FLY_TO_SURVEY" and e["to"] == "ALTITUDE_ADJUST"
                for e in mission_report(run)["transitions"])
+
+
+def test_the_cli_takes_the_scenario_as_its_argument(capsys):
+    assert main(["mission", "diagrams/mission_transit.yaml",
+                 "--print-config"]) == 0
+    text = capsys.readouterr().out
+    loaded = load_mission(overrides=text)
+    assert loaded.transit.enabled and len(loaded.transit.obstacles) == 2
+    assert main(["mission", "diagrams/mission_transit.yaml", "--scenario",
+                 "diagrams/mission.yaml", "--print-config"]) == 2
+    assert "give the mission YAML once" in capsys.readouterr().err

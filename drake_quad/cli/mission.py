@@ -16,6 +16,9 @@ import pathlib
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario_file", nargs="?", type=pathlib.Path,
+                        default=None, metavar="SCENARIO",
+                        help="mission YAML (the same as --scenario)")
     parser.add_argument("--scenario", type=pathlib.Path, default=None,
                         help="mission YAML (default: the embedded default "
                              "mission; see diagrams/mission.yaml)")
@@ -45,6 +48,11 @@ def run(args: argparse.Namespace) -> int:
     from drake_quad.mission.resolve import (print_config_yaml,
                                             resolve_mission)
     from drake_quad.mission.scenario import load_mission
+    if args.scenario_file is not None:
+        if args.scenario is not None:
+            raise ValueError("give the mission YAML once: as SCENARIO or "
+                             "as --scenario")
+        args.scenario = args.scenario_file
     scenario = load_mission(args.scenario, overrides=args.scenario_text,
                             seed=args.seed)
     resolve_mission(scenario)  # every check, before any output
