@@ -22,15 +22,18 @@ from drake_quad.mission.scenario import (FaultSection, GustSection,
 from drake_quad.mission.transit_controller import plan_transit_legs
 from drake_quad.mission.transit_section import (ObstacleSection,
                                                 TransitSection)
+from drake_quad.planning.obstacle_scene import OBSTACLE_RGB
 
 # A 6.4 m leg (base -> (5, 4) at 3 m) with a cylinder on its straight line.
 POINT = [5.0, 4.0]
 OBSTACLE = ObstacleSection(x=2.5, y=2.0, radius=0.4, height=4.0)
 
 
-def _scenario(*, enabled=True, faults=None, duration=14.0, **transit):
+def _scenario(*, enabled=True, faults=None, duration=14.0, deploy=True,
+              retrieve=False, **transit):
     return short_scenario(
-        duration=duration, retrieve=False, survey_points=[POINT],
+        duration=duration, deploy=deploy, retrieve=retrieve,
+        survey_points=[POINT],
         transit=TransitSection(enabled=enabled, obstacles=[OBSTACLE],
                                keep_out_margin=0.6, **transit),
         faults=faults or FaultSection())
@@ -89,7 +92,10 @@ def test_transit_is_off_by_default_and_resolved_into_mission_json():
 
 
 def test_obstacles_are_in_the_mission_scene_for_camera_and_meshcat():
-    d = MakeMissionDiagram(_scenario(enabled=False))
+    # Retrieval only: a capsule in the hand would fill the camera's view.
+    d = MakeMissionDiagram(_scenario(
+        enabled=False, deploy=False, retrieve=True,
+        faults=FaultSection(ground_capsules=[POINT])))
     sg = d.GetSubsystemByName("scene_graph")
     inspector = sg.model_inspector()
     ids = [g for g in inspector.GetAllGeometryIds()
@@ -104,6 +110,16 @@ def test_obstacles_are_in_the_mission_scene_for_camera_and_meshcat():
     np.testing.assert_allclose(
         inspector.GetPoseInFrame(g).translation(), [2.5, 2.0, 2.0])
     assert inspector.NumGeometriesWithRole(Role.kPerception) > 1
+    # The eye-in-hand camera, 2 m above its top, sees it (magenta).
+    ctx = d.CreateDefaultContext()
+    x = np.zeros(12)
+    x[6], x[8], x[10] = 6.0, OBSTACLE.x, OBSTACLE.y
+    d.GetSubsystemByName("plant").GetMyMutableContextFromRoot(
+        ctx).SetContinuousState(x)
+    rgb = d.GetOutputPort("camera.color_image").Eval(ctx).data[:, :, :3]
+    magenta = np.all(np.abs(rgb.astype(float) - 255.0 * np.array(
+        OBSTACLE_RGB)) < 40.0, axis=2)
+    assert magenta.mean() > 0.05
 
 
 def test_planned_legs_clear_every_obstacle_and_meet_the_tolerance():
