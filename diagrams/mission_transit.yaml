@@ -28,7 +28,7 @@ transit:
     - {x: 6.0, y: 8.0, radius: 1.5, height: 8.0}
     - {x: 11.0, y: 14.9, radius: 1.0, height: 6.0}
   keep_out_margin: 1.0        # [m] vehicle half-size + tracking margin
-  num_segments: 40           # (30: IPOPT reports the first leg infeasible in a refinement)
+  num_segments: 30
   duration_bounds: [1.0, 60.0]
   max_tilt: 0.4363323         # [rad] 25 deg tilt acos(cos phi cos theta), a constraint of the plan
   position_tolerance: 1.0e-3  # [m] per segment
