@@ -46,9 +46,7 @@ class TransitSection:
     # [s] bounds on each leg's (free) duration.
     duration_bounds: list[float] = dc.field(
         default_factory=lambda: [1.0, 60.0])
-    # [rad] bound on the plan's tilt of the body z axis from the vertical,
-    # acos(cos phi cos theta) (a constraint: |phi|, |theta| <= acos(
-    # sqrt(cos max_tilt)) at every knot, which implies it).
+    # [rad] bound on |phi| and |theta| in the plan (a constraint).
     max_tilt: float = 0.4363323
     # [m], [rad] per-segment accuracy of the plan (mesh refinement).
     position_tolerance: float = 1e-3
@@ -132,12 +130,7 @@ class ResolvedTransit:
     keep_out_margin: float = 1.0
     num_segments: int = 20
     duration_bounds: tuple = (1.0, 60.0)
-    # [rad] the section's bound on the tilt acos(cos phi cos theta), and
-    # the per-axis bound |phi|, |theta| <= max_tilt the problems take,
-    # acos(sqrt(cos body_tilt)), which implies it (conservative: a leg
-    # along one axis could tilt body_tilt).
-    body_tilt: float = 0.4363323
-    max_tilt: float = math.acos(math.sqrt(math.cos(0.4363323)))
+    max_tilt: float = 0.4363323
     position_tolerance: float = 1e-3
     attitude_tolerance: float = 1e-3
     replan_error: float = 0.5
@@ -179,9 +172,7 @@ def resolve_transit(t: TransitSection, *, plan) -> ResolvedTransit:
         cruise_altitude=plan.cruise_altitude,
         keep_out_margin=t.keep_out_margin, num_segments=t.num_segments,
         duration_bounds=tuple(float(v) for v in t.duration_bounds),
-        body_tilt=t.max_tilt,
-        max_tilt=math.acos(math.sqrt(math.cos(t.max_tilt))),
-        position_tolerance=t.position_tolerance,
+        max_tilt=t.max_tilt, position_tolerance=t.position_tolerance,
         attitude_tolerance=t.attitude_tolerance,
         replan_error=t.replan_error, check_interval=t.check_interval,
         max_replans=t.max_replans, min_replan_horizon=t.min_replan_horizon,
