@@ -30,7 +30,7 @@ transit:
   keep_out_margin: 1.0        # [m] vehicle half-size + tracking margin
   num_segments: 30
   duration_bounds: [1.0, 60.0]
-  max_tilt: 0.4363323         # [rad] 25 deg (a constraint of the plan)
+  max_tilt: 0.4363323         # [rad] 25 deg on |phi| and on |theta| (a constraint of the plan)
   position_tolerance: 1.0e-3  # [m] per segment
   attitude_tolerance: 1.0e-3  # [rad] per segment
   replan_error: 0.5           # [m] horizontal

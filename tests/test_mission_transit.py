@@ -145,8 +145,11 @@ def test_planned_legs_clear_every_obstacle_and_meet_the_tolerance():
         assert acc.met
         assert acc.position_error.max() <= t.position_tolerance
         assert acc.attitude_error.max() <= t.attitude_tolerance
-        # The tilt bound is a constraint of the plan.
+        # The tilt bound is a constraint of the plan, per axis; the tilt of
+        # the body axis then stays below acos(cos^2 max_tilt).
         assert np.abs(X[[0, 2]]).max() <= t.max_tilt + 1e-6
+        tilt = np.arccos(np.cos(X[0]) * np.cos(X[2]))
+        assert tilt.max() <= math.acos(math.cos(t.max_tilt) ** 2) + 1e-6
         # Rest to rest at the cruise altitude between the leg's ends.
         np.testing.assert_allclose(X[[8, 10, 6], 0],
                                    [*pl.leg.start, t.cruise_altitude],

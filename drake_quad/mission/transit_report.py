@@ -73,8 +73,11 @@ def transit_report(run) -> dict:
                 goal=list(pl.leg.goal), with_capsule=pl.leg.with_capsule,
                 duration_s=res.final_time, segments=res.problem.num_segments,
                 refinements=res.refinements, accuracy_met=res.accuracy.met,
-                peak_planned_tilt_deg=float(np.degrees(np.max(np.abs(
-                    res.knot_states[[0, 2]])))),
+                peak_planned_roll_pitch_deg=float(np.degrees(np.max(
+                    np.abs(res.knot_states[[0, 2]])))),
+                peak_planned_tilt_deg=float(np.degrees(np.max(np.arccos(
+                    np.cos(res.knot_states[0])
+                    * np.cos(res.knot_states[2]))))),
                 min_planned_clearance_m=min_clearance(
                     res.knot_states.T, r.obstacles)))
     legs = []

@@ -46,7 +46,9 @@ class TransitSection:
     # [s] bounds on each leg's (free) duration.
     duration_bounds: list[float] = dc.field(
         default_factory=lambda: [1.0, 60.0])
-    # [rad] bound on |phi| and |theta| in the plan (a constraint).
+    # [rad] bound on |phi| and on |theta| at every knot of the plan (a
+    # constraint per axis: the tilt acos(cos phi cos theta) of a diagonal
+    # leg reaches acos(cos^2 max_tilt), 34.9 deg for 25 deg).
     max_tilt: float = 0.4363323
     # [m], [rad] per-segment accuracy of the plan (mesh refinement).
     position_tolerance: float = 1e-3
