@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import (
     ApplySimulatorConfig, Simulator, SimulatorConfig)
 from pydrake.systems.framework import DiagramBuilder
@@ -94,7 +93,8 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     b = DiagramBuilder()
     plant, mixer, measured = AddVehicle(
         b, config, fault_section=s.faults,
-        noise=None if s.noise is None else s.noise.params("landing.noise"))
+        noise=None if s.noise is None else s.noise.params("landing.noise"),
+        seed=s.seed)
     lc = landing_controller_gains(s.landing_controller)
     ctrl = b.AddNamedSystem("landing_controller", AdrcController(
         plant_config=config, gains=lc.gains, landing=LandingAdrcGains(),
@@ -103,7 +103,7 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     b.Connect(measured, ctrl.GetInputPort("state"))
     if lc.altitude_imu is not None:
         imu = b.AddNamedSystem("accelerometer", Accelerometer(
-            params=s.imu.params(period, "landing.imu")))
+            params=s.imu.params(period, "landing.imu"), seed=s.seed))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   ctrl.GetInputPort("acceleration"))
@@ -111,7 +111,7 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     wind = faults.AddWind(
         b, None if s.wind is None else s.wind.params("landing.wind"),
         s.faults, mode_port=None, period=period,
-        drag=config.quad.drag_translation)
+        drag=config.quad.drag_translation, seed=s.seed)
     if wind is not None:
         b.Connect(wind, plant.GetInputPort("wind"))
 
@@ -153,7 +153,6 @@ def fly_landing(loop: LandingLoop) -> dict:
     plant, ctrl = h["plant"], h["controller"]
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
-    diagram.SetRandomContext(ctx, RandomGenerator(loop.sections.seed))
     x0 = hover_state(altitude=loop.altitude, x=loop.stored_xy[0],
                      y=loop.stored_xy[1])
     plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(x0)

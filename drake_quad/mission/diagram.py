@@ -117,12 +117,12 @@ class ControllerSelector(LeafSystem):
 
 
 def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
-               noise) -> tuple:
+               noise, seed: int = 0) -> tuple:
     """The vehicle every closed loop of the mission flies: Plant B
     (``plant``), the one attitude-priority ``RotorMixer`` with the fault
     section's per-rotor limits (``mixer``), and ``sensor_noise`` when
-    ``noise`` (NoiseParams) is not None. Returns (plant, mixer, the state
-    port the controllers read)."""
+    ``noise`` (NoiseParams) is not None (its stream seeded by ``seed``).
+    Returns (plant, mixer, the state port the controllers read)."""
     plant = builder.AddNamedSystem("plant", QuadrotorPlant(config))
     mixer = builder.AddNamedSystem("mixer", RotorMixer(
         params=config.quad, limits=faults.rotor_limits(fault_section,
@@ -132,7 +132,8 @@ def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
                     plant.GetInputPort("Omega_r"))
     if noise is None:
         return plant, mixer, plant.GetOutputPort("state")
-    sensor = builder.AddNamedSystem("sensor_noise", SensorNoise(params=noise))
+    sensor = builder.AddNamedSystem("sensor_noise", SensorNoise(params=noise,
+                                                            seed=seed))
     builder.Connect(plant.GetOutputPort("state"), sensor.GetInputPort("state"))
     return plant, mixer, sensor.GetOutputPort("measured_state")
 
@@ -159,7 +160,7 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
 
     b = DiagramBuilder()
     plant, mixer, measured = AddVehicle(b, config, fault_section=r.faults,
-                                        noise=r.noise)
+                                        noise=r.noise, seed=r.run.seed)
 
     flight = b.AddNamedSystem("flight_controller", BacksteppingController(
         plant_config=config, gains=ctrl.flight, period=period,
@@ -169,7 +170,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
         period=period))
     if r.imu is not None:
-        imu = b.AddNamedSystem("accelerometer", Accelerometer(params=r.imu))
+        imu = b.AddNamedSystem("accelerometer", Accelerometer(params=r.imu,
+                                                          seed=r.run.seed))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   landing.GetInputPort("acceleration"))
@@ -221,7 +223,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
 
     wind = faults.AddWind(b, r.wind, r.faults,
                           mode_port=supervisor.GetOutputPort("mode"),
-                          period=period, drag=config.quad.drag_translation)
+                          period=period, drag=config.quad.drag_translation,
+                          seed=r.run.seed)
     if wind is not None:
         b.Connect(wind, plant.GetInputPort("wind"))
         # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC

@@ -162,12 +162,13 @@ def dryden_params(section: TurbulenceSection) -> DrydenParams:
 
 
 def AddWind(builder, wind: WindParams | None, f: FaultSection, *, mode_port,
-            period: float, drag: float):
+            period: float, drag: float, seed: int = 0):
     """Adds the wind (Eq 3.26 ``wind`` params, None: no sinusoid) with the
     turbulence and gust of ``f``; returns its output port (6), or None for
     no wind. Only the sinusoid: one ``SinusoidalWind`` named ``wind``; with
     turbulence or a gust, ``wind_sinusoid``, ``wind_dryden``, ``wind_gust``
-    summed by the Adder ``wind``."""
+    summed by the Adder ``wind``. ``seed``: the Dryden white noise's
+    stream (drake_quad.plants.noise)."""
     ports = []
     if wind is not None:
         params = wind
@@ -180,7 +181,7 @@ def AddWind(builder, wind: WindParams | None, f: FaultSection, *, mode_port,
         ports.append(sine.GetOutputPort("wind"))
     if f.turbulence is not None:
         dryden = builder.AddNamedSystem("wind_dryden", DrydenTurbulence(
-            params=dryden_params(f.turbulence)))
+            params=dryden_params(f.turbulence), seed=seed))
         ports.append(dryden.GetOutputPort("wind"))
     if f.gust is not None:
         gust = builder.AddNamedSystem("wind_gust", ModeTriggeredGust(

@@ -1,6 +1,7 @@
 """Disturbance sources: the sinusoidal wind of Eq 3.26 and seeded sensor noise
-(Section 3.5.4). Both are diagrams of Drake's C++ systems (Sine, constant,
-Adder, RandomSource, Gain), so they cost no Python time in a simulation.
+(Section 3.5.4). The wind is a diagram of Drake's C++ systems (Sine,
+constant, Adder); the noise adds Drake's Gain and Adder to a seeded numpy
+stream (drake_quad.plants.noise), one row per sampling interval.
 """
 
 from __future__ import annotations
@@ -9,10 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import (
-    Adder, ConstantVectorSource, Gain, RandomSource, Sine)
-from pydrake.common import RandomDistribution
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain, Sine
 
+from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
 from drake_quad.plants.parameters import _check
 from drake_quad.plants.quadrotor import WIND_NAMES
 
@@ -112,18 +112,19 @@ class SensorNoise(Diagram):
         - measured_state
 
     ``measured_state = state + sigma * n``, n ~ N(0, I) held piecewise
-    constant for ``sampling_interval`` (Drake's RandomSource). The draw is
-    reproducible: ``diagram.SetRandomContext(context, RandomGenerator(seed))``
-    before simulating gives the same noise for the same seed.
+    constant for ``sampling_interval``, from the ``"sensor"`` stream of
+    ``seed`` (drake_quad.plants.noise): the same seed gives the same
+    noise, in a single run and in a batch.
     """
 
-    def __init__(self, *, params: NoiseParams | None = None):
+    def __init__(self, *, params: NoiseParams | None = None, seed: int = 0):
         super().__init__()
         params = NoiseParams() if params is None else params
         self.params = params
         b = DiagramBuilder()
-        source = b.AddNamedSystem("gaussian", RandomSource(
-            RandomDistribution.kGaussian, 12, params.sampling_interval))
+        source = b.AddNamedSystem("gaussian", SeededGaussianNoise(
+            size=12, interval=params.sampling_interval, seeds=[seed],
+            stream=STREAMS["sensor"]))
         gain = b.AddNamedSystem("sigma", Gain(np.asarray(params.sigma, float)))
         adder = b.AddNamedSystem("sum", Adder(2, 12))
         b.Connect(source.get_output_port(0), gain.get_input_port())

@@ -1,34 +1,50 @@
 """Scalar functions that work on float, AutoDiffXd and symbolic Expression.
 
 The plant's dynamics are written once, on lists of scalars; these helpers pick
-the fastest implementation per scalar type (``math`` for float, ``pydrake.math`` for AutoDiffXd and
-Expression).
+the fastest implementation per scalar type (``math`` for float, ``numpy``
+for float arrays, ``pydrake.math`` for AutoDiffXd and Expression). A float
+ndarray entry stands for one scalar per sample of a batch (the batched
+plant of drake_quad.plants.batch runs the same equations that way).
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pydrake.math as dm
 from pydrake.symbolic import Expression, if_then_else
 
 
+def _is_batch(v) -> bool:
+    """True for a float ndarray (one entry per sample of a batch)."""
+    return isinstance(v, np.ndarray) and v.dtype.kind == "f"
+
+
 def sin(v):
-    return math.sin(v) if isinstance(v, float) else dm.sin(v)
+    if isinstance(v, float):
+        return math.sin(v)
+    return np.sin(v) if _is_batch(v) else dm.sin(v)
 
 
 def cos(v):
-    return math.cos(v) if isinstance(v, float) else dm.cos(v)
+    if isinstance(v, float):
+        return math.cos(v)
+    return np.cos(v) if _is_batch(v) else dm.cos(v)
 
 
 def sqrt(v):
-    return math.sqrt(v) if isinstance(v, float) else dm.sqrt(v)
+    if isinstance(v, float):
+        return math.sqrt(v)
+    return np.sqrt(v) if _is_batch(v) else dm.sqrt(v)
 
 
 def where_positive(v, a, b):
     """``a`` where ``v > 0`` else ``b`` (a symbolic if-then-else on Expression)."""
     if isinstance(v, float):
         return a if v > 0.0 else b
+    if _is_batch(v):
+        return np.where(v > 0.0, a, b)
     if isinstance(v, Expression):
         return if_then_else(v > 0.0, a, b)
     return a if v.value() > 0.0 else b

@@ -42,8 +42,8 @@ Project choices (documented here and in the README):
   itself is not applied (the thesis sinusoid, Eq 3.26, carries the steady
   part); u is along the mean-wind heading ``chi`` in the x-y plane, v at
   +90 deg, w up.
-- **White noise.** Drake's ``RandomSource`` holds unit Gaussian samples for
-  ``dt``; a held sequence of variance s^2 has autocorrelation area s^2 dt, so
+- **White noise.** The ``"dryden"`` stream of the run's seed
+  (drake_quad.plants.noise) holds unit Gaussian samples for ``dt``; a held sequence of variance s^2 has autocorrelation area s^2 dt, so
   white noise of intensity q = pi (one-sided unit spectrum in omega) is
   ``sqrt(pi / dt)`` times the source. dt must be small against the fastest
   filter time constant (checked: dt <= L/(10 V) per channel).
@@ -56,10 +56,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from pydrake.common import RandomDistribution
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import (
-    Gain, LinearSystem, MatrixGain, RandomSource)
+from pydrake.systems.primitives import Gain, LinearSystem, MatrixGain
+
+from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
 
 FT = 0.3048            # [m] per foot
 KNOT = 0.514444        # [m/s] per knot
@@ -228,14 +228,14 @@ class DrydenTurbulence(Diagram):
       ``drag * v_gust`` (see module doc).
     - ``gust_velocity`` [m/s]: [u, v, w] gusts (u along ``heading``, w up).
 
-    Built only from Drake C++ systems (RandomSource -> Gain -> LinearSystem ->
-    MatrixGain), so it costs no Python time in a simulation. The noise is
-    seeded with ``diagram.SetRandomContext(context, RandomGenerator(seed))``;
-    the filters start at rest unless :meth:`SetStationaryState` draws their
-    state from the stationary distribution.
+    The seeded white noise (the ``"dryden"`` stream of ``seed``, one draw
+    per ``noise_interval``) drives Drake C++ systems (Gain -> LinearSystem
+    -> MatrixGain). The filters start at rest unless
+    :meth:`SetStationaryState` draws their state from the stationary
+    distribution.
     """
 
-    def __init__(self, *, params: DrydenParams | None = None):
+    def __init__(self, *, params: DrydenParams | None = None, seed: int = 0):
         super().__init__()
         params = DrydenParams() if params is None else params
         self.params = params
@@ -243,8 +243,9 @@ class DrydenTurbulence(Diagram):
         A, B, C = dryden_state_space(self.scales)
         self._A, self._B = A, B
         b = DiagramBuilder()
-        noise = b.AddNamedSystem("white_noise", RandomSource(
-            RandomDistribution.kGaussian, 3, params.noise_interval))
+        noise = b.AddNamedSystem("white_noise", SeededGaussianNoise(
+            size=3, interval=params.noise_interval, seeds=[seed],
+            stream=STREAMS["dryden"]))
         scale = b.AddNamedSystem("noise_intensity", Gain(
             math.sqrt(WHITE_NOISE_INTENSITY / params.noise_interval), 3))
         self._filters = b.AddNamedSystem(
