@@ -50,9 +50,24 @@ def run_landing_sample(config: MonteCarloConfig, sample: dict, *,
     flown = fly_landing(landing_loop_for(config, sample))
     touch, result, log = flown["touch"], flown["result"], flown["log"]
     z_log = log.data()[6]
+    row = landing_row(
+        config, sample, touch, result,
+        final_altitude=float(z_log[-1]) if z_log.size else math.nan,
+        min_altitude=float(z_log.min()) if z_log.size else math.nan)
+    row["wall_time"] = time.perf_counter() - wall
+    if keep_log:
+        row.update(log_times=log.sample_times().copy(),
+                   log_states=log.data().copy())
+    return row
+
+
+def landing_row(config: MonteCarloConfig, sample: dict, touch, result, *,
+                final_altitude: float, min_altitude: float) -> dict:
+    """The result row of a flown landing sample (single or batched path):
+    ``touch`` (None or the first skid contact), the guard ``result``, the
+    logged altitude's last and least values."""
     row = _blank_row(sample)
-    row.update(final_altitude=float(z_log[-1]) if z_log.size else math.nan,
-               min_altitude=float(z_log.min()) if z_log.size else math.nan,
+    row.update(final_altitude=final_altitude, min_altitude=min_altitude,
                sim_time=result.final_time)
     if result.cause is not None:
         row.update(outcome="crash", failure_reason=result.cause,
@@ -71,10 +86,6 @@ def run_landing_sample(config: MonteCarloConfig, sample: dict, *,
             row.update(outcome="miss", failure_reason="outside_zone_of_reach")
         else:
             row.update(outcome="success")
-    row["wall_time"] = time.perf_counter() - wall
-    if keep_log:
-        row.update(log_times=log.sample_times().copy(),
-                   log_states=log.data().copy())
     return row
 
 
@@ -191,6 +202,6 @@ def sample_task(payload: dict) -> dict:
     return row
 
 
-__all__ = ["mission_row", "run_fault", "run_landing_sample",
+__all__ = ["landing_row", "mission_row", "run_fault", "run_landing_sample",
            "run_mission_sample", "run_sample", "sample_task",
            "touchdown_speeds"]

@@ -70,8 +70,9 @@ class LandingLoop:
                              "camera_blackout need the mission's supervisor")
 
 
-def _minimum_jerk_xy(p0, p1, T, t_end):
-    """PiecewisePolynomial of (x, y) from p0 to p1 over [0, T], then held."""
+def minimum_jerk_knots(p0, p1, T, t_end):
+    """Knots (times, values (2, K), rates (2, K)) of the (x, y) reference
+    from p0 to p1 over [0, T] (the quintic), then held to ``t_end``."""
     ts = np.linspace(0.0, T, 41)
     vals, rates = [], []
     for t in ts:
@@ -81,8 +82,22 @@ def _minimum_jerk_xy(p0, p1, T, t_end):
     ts = np.append(ts, max(t_end, T + 1.0))
     vals.append(np.asarray(p1, float))
     rates.append(np.zeros(2))
+    return ts, np.array(vals).T, np.array(rates).T
+
+
+def _minimum_jerk_xy(p0, p1, T, t_end):
+    """PiecewisePolynomial (cubic Hermite) of :func:`minimum_jerk_knots`."""
     return PiecewisePolynomial.CubicHermite(
-        ts, np.array(vals).T, np.array(rates).T)
+        *minimum_jerk_knots(p0, p1, T, t_end))
+
+
+def landing_profile_params(loop: LandingLoop) -> LandingProfileParams:
+    """Eq 4.85's parameters of ``loop``'s descent."""
+    s = loop.sections
+    return LandingProfileParams(
+        alpha=loop.altitude, beta=s.landing_beta, c=s.landing_c,
+        gamma=landing_gamma(loop.altitude, s.landing_final_height),
+        start_time=loop.landing_start)
 
 
 def MakeLandingLoopDiagram(loop: LandingLoop):
@@ -122,12 +137,9 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
                          loop.duration), output_derivative_order=2))
     xy_split = b.AddNamedSystem("xy_split", Demultiplexer([1] * 6))
     b.Connect(xy.get_output_port(), xy_split.get_input_port())
-    profile = LandingProfileParams(
-        alpha=loop.altitude, beta=s.landing_beta, c=s.landing_c,
-        gamma=landing_gamma(loop.altitude, s.landing_final_height),
-        start_time=loop.landing_start)
     z = b.AddNamedSystem("z_reference", TrajectorySource(
-        MakeLandingTrajectory(profile, duration=loop.duration),
+        MakeLandingTrajectory(landing_profile_params(loop),
+                              duration=loop.duration),
         output_derivative_order=2))
     att = b.AddNamedSystem("attitude_reference",
                            ConstantVectorSource(np.zeros(9)))
@@ -185,4 +197,5 @@ def fly_landing(loop: LandingLoop) -> dict:
             "log": h["log"].FindLog(ctx), "diagram": diagram}
 
 
-__all__ = ["LandingLoop", "MakeLandingLoopDiagram", "fly_landing"]
+__all__ = ["LandingLoop", "MakeLandingLoopDiagram", "fly_landing",
+           "landing_profile_params", "minimum_jerk_knots"]

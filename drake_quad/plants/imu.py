@@ -81,24 +81,29 @@ class DeltaVelocity(LeafSystem):
     ``state`` (12, thesis order, true); ``acceleration`` (3) [m/s^2]
     (v - v_last) / dt for (x, y, z), v_last the velocity latched at the
     last tick (at initialisation: the initial velocity, so the first
-    reading is zero acceleration).
+    reading is zero acceleration). ``samples`` N > 1: a batch, ``state``
+    (12 N, entry i of sample j at i N + j) and ``acceleration`` (3 N) laid
+    out the same way.
     """
 
-    def __init__(self, *, period: float):
+    def __init__(self, *, period: float, samples: int = 1):
         super().__init__()
         self.period = float(period)
-        self._state = self.DeclareVectorInputPort("state", 12)
-        self._latched = self.DeclareDiscreteState(3)
+        n = int(samples)
+        self._index = np.concatenate([np.arange(r * n, (r + 1) * n)
+                                      for r in _VELOCITY])
+        self._state = self.DeclareVectorInputPort("state", 12 * n)
+        self._latched = self.DeclareDiscreteState(3 * n)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=self.period, offset_sec=0.0, update=self._latch)
         self.DeclareInitializationDiscreteUpdateEvent(update=self._latch)
         self.DeclareVectorOutputPort(
-            "acceleration", 3, self._calc,
+            "acceleration", 3 * n, self._calc,
             prerequisites_of_calc={self._state.ticket(),
                                    self.discrete_state_ticket(self._latched)})
 
     def _velocity(self, context):
-        return self._state.Eval(context)[_VELOCITY]
+        return self._state.Eval(context)[self._index]
 
     def _latch(self, context, discrete_state):
         discrete_state.get_mutable_vector(0).SetFromVector(

@@ -63,6 +63,23 @@ def _largest_fraction(base, part, hi) -> float:
     return max(k, 0.0)
 
 
+def squared_speed_parts(U1, U2, U3, U4, kf: float, km: float):
+    """Eq 3.8 as (collective a, roll/pitch part, yaw part, squared speeds
+    a + parts) of rotors 1..4; floats or arrays (one entry per sample)."""
+    a, b, c = U1 / (4.0 * kf), 1.0 / (2.0 * kf), U4 / (4.0 * km)
+    rp = [b * U3, -b * U2, -b * U3, b * U2]     # roll/pitch part
+    yw = [c, -c, c, -c]                          # yaw part
+    return a, rp, yw, [a + rp[i] + yw[i] for i in range(4)]
+
+
+def achieved_U(sq, kf: float, km: float) -> list:
+    """Eq 3.7 of the squared rotor speeds ``sq`` (floats or arrays)."""
+    return [kf * (sq[0] + sq[1] + sq[2] + sq[3]),
+            kf * (sq[3] - sq[1]),
+            kf * (sq[0] - sq[2]),
+            km * (sq[0] - sq[1] + sq[2] - sq[3])]
+
+
 def rotor_speeds_from_U(U, params: QuadrotorParams,
                         desaturation: str = "attitude_priority",
                         limits=None):
@@ -91,11 +108,7 @@ def rotor_speeds_from_U(U, params: QuadrotorParams,
     U1, U2, U3, U4 = (float(u) for u in U)
     kf, km = params.k_f, params.k_m
     hi = rotor_limits_squared(params, limits)
-    a, b, c = U1 / (4.0 * kf), 1.0 / (2.0 * kf), U4 / (4.0 * km)
-    # Eq 3.8, squared speeds = collective a + differential part.
-    rp = [b * U3, -b * U2, -b * U3, b * U2]     # roll/pitch part
-    yw = [c, -c, c, -c]                          # yaw part
-    sq = [a + rp[i] + yw[i] for i in range(4)]
+    a, rp, yw, sq = squared_speed_parts(U1, U2, U3, U4, kf, km)
     saturated = any(sq[i] < 0.0 or sq[i] > hi[i] for i in range(4))
     if saturated and desaturation == "clip":
         sq = [min(max(sq[i], 0.0), hi[i]) for i in range(4)]
@@ -111,11 +124,7 @@ def rotor_speeds_from_U(U, params: QuadrotorParams,
                 min(hi[i] - d[i] for i in range(4)))
         sq = [min(max(a + d[i], 0.0), hi[i]) for i in range(4)]
     speeds = [math.sqrt(s) for s in sq]
-    U_achieved = [kf * (sq[0] + sq[1] + sq[2] + sq[3]),
-                  kf * (sq[3] - sq[1]),
-                  kf * (sq[0] - sq[2]),
-                  km * (sq[0] - sq[1] + sq[2] - sq[3])]
-    return speeds, U_achieved, saturated
+    return speeds, achieved_U(sq, kf, km), saturated
 
 
 class RotorMixer(LeafSystem):

@@ -261,14 +261,24 @@ class DrydenTurbulence(Diagram):
 
     def stationary_covariance(self) -> np.ndarray:
         """Filter-state covariance P of A P + P A' + q B B' = 0."""
-        return scipy.linalg.solve_continuous_lyapunov(
-            self._A, -WHITE_NOISE_INTENSITY * self._B @ self._B.T)
+        return stationary_covariance(self._A, self._B)
 
     def SetStationaryState(self, context, rng: np.random.Generator) -> None:
         """Draws the filter state from its stationary distribution, in this
         diagram's ``context`` (a subsystem context of an enclosing diagram)."""
-        P = self.stationary_covariance()
-        x0 = np.linalg.cholesky(P + 1e-15 * np.eye(len(P))) @ \
-            rng.standard_normal(len(P))
         self.GetMutableSubsystemContext(self._filters, context) \
-            .SetContinuousState(x0)
+            .SetContinuousState(stationary_state(self._A, self._B, rng))
+
+
+def stationary_covariance(A, B) -> np.ndarray:
+    """Filter-state covariance P of A P + P A' + q B B' = 0 (q = pi)."""
+    return scipy.linalg.solve_continuous_lyapunov(
+        A, -WHITE_NOISE_INTENSITY * B @ B.T)
+
+
+def stationary_state(A, B, rng: np.random.Generator) -> np.ndarray:
+    """A filter state drawn from the stationary distribution (one draw of
+    ``rng`` per state)."""
+    P = stationary_covariance(A, B)
+    return np.linalg.cholesky(P + 1e-15 * np.eye(len(P))) @ \
+        rng.standard_normal(len(P))
