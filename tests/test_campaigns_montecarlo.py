@@ -51,7 +51,9 @@ def test_campaign_cli_writes_rows_summary_plots_and_replays(tmp_path):
     # No temporary folders are left beside the output.
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
 
-    # Replay sample 2 by seed and by index: the same numbers, exactly.
+    # Replay sample 2 by seed and by index: the single loop gives the row
+    # the batched campaign wrote (to tests/test_campaigns_landing_batch's
+    # tolerance, 1e-9).
     seed = int(rows[2]["seed"])
     for flag, value in (("--replay", seed), ("--replay-index", 2)):
         rep_out = tmp_path / f"replay{flag}"
@@ -61,7 +63,9 @@ def test_campaign_cli_writes_rows_summary_plots_and_replays(tmp_path):
         assert rep["seed"] == seed
         assert rep["outcome"] == rows[2]["outcome"]
         if math.isfinite(errs[2]):
-            assert rep["landing_error"] == float(rows[2]["landing_error"])
+            assert rep["landing_error"] == pytest.approx(
+                float(rows[2]["landing_error"]), abs=1e-9, rel=0)
+            assert rep["touchdown_time"] == float(rows[2]["touchdown_time"])
 
 
 def test_samples_respect_their_ranges():

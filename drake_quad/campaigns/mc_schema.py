@@ -110,6 +110,10 @@ class MonteCarloConfig:
     # (diverged_velocity); the error-controlled run of the same sample
     # does not.
     mission_integrator: str = "scenario"
+    # Landing kind: samples flown together as one batched diagram
+    # (campaigns.landing_batch); 1 flies every sample alone (the single
+    # loop, campaigns.landing_loop). Batches are spread over the workers.
+    batch_size: int = 64
 
 
 def validate_montecarlo(c: MonteCarloConfig) -> None:
@@ -121,6 +125,7 @@ def validate_montecarlo(c: MonteCarloConfig) -> None:
     check_int(f"{o}.n", c.n, 1, 100000)
     check_int(f"{o}.seed", c.seed, 0, 2**32 - 1)
     check_int(f"{o}.workers", c.workers, 0, 256)
+    check_int(f"{o}.batch_size", c.batch_size, 1, 1024)
     check_range(f"{o}.duration", c.duration, 1.0, 1000.0)
     check_range(f"{o}.altitude", c.altitude, 1.0, 20.0)
     check_interval(f"{o}.capsule_x", c.capsule_x, -100.0, 100.0)

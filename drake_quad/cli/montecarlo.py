@@ -12,6 +12,12 @@ scenario of every non-success row (``drake-quad mission --scenario FILE``
 replays it); written to a temporary folder and renamed at the end.
 ``--replay SEED`` (or ``--replay-index I``) re-runs one sample exactly, in
 this process, and writes ``replay.json``.
+
+Landing campaigns fly their samples in batches of ``batch_size`` (one
+batched diagram per batch, campaigns.landing_batch), the batches spread
+over the workers; ``batch_size: 1`` or ``--single`` flies each sample
+alone. A replay always flies the single loop, which gives the batch row of
+the same seed (to the tolerance of tests/test_campaigns_landing_batch.py).
 """
 
 from __future__ import annotations
@@ -43,6 +49,9 @@ def add_arguments(parser) -> None:
                        metavar="I", help="re-run sample I of the campaign")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar")
+    parser.add_argument("--single", action="store_true",
+                        help="landing kind: fly every sample alone (the "
+                             "single loop), as batch_size: 1")
 
 
 def _jsonable(v):
@@ -104,9 +113,18 @@ def run(args) -> int:
         raise ValueError(f"--first-index = {args.first_index!r}; allowed "
                          "range: [0, 1000000]")
     payloads = mc.campaign_payloads(config, start=args.first_index)
-    rows = run_tasks(mc.sample_task, payloads, workers=workers,
-                     scheduler=args.scheduler,
-                     progress=not args.no_progress, desc="montecarlo")
+    if config.kind == "landing" and config.batch_size > 1 and \
+            not args.single:
+        from drake_quad.campaigns import landing_batch as lb
+        batches = lb.batch_payloads(config, payloads, workers=workers)
+        rows = lb.batch_rows(batches, run_tasks(
+            lb.batch_task, batches, workers=workers,
+            scheduler=args.scheduler, progress=not args.no_progress,
+            desc="montecarlo batches"))
+    else:
+        rows = run_tasks(mc.sample_task, payloads, workers=workers,
+                         scheduler=args.scheduler,
+                         progress=not args.no_progress, desc="montecarlo")
     for p, r in zip(payloads, rows):
         r.setdefault("seed", p["seed"])
         if r.get("failure") and not r.get("outcome"):

@@ -1,0 +1,188 @@
+"""The batched landing path (campaigns.landing_batch) against the single
+loop: the batched plant and mixer give each sample's single-system
+derivative and mix; a batch gives the rows of run_landing_sample for the
+same seeds; a diverged sample is stopped with its own cause and leaves the
+others' rows unchanged.
+
+Tolerance of batch == single: outcome, failure reason, touchdown time and
+simulated time identical; landing error, touchdown speed and the logged
+altitudes within 1e-9 (the two paths differ only in the summation order
+of numpy's matrix products against Drake's, ~1e-16 relative per step).
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from drake_quad.campaigns import montecarlo as mc
+from drake_quad.campaigns.kinds import run_landing_sample
+from drake_quad.campaigns.landing_batch import (
+    batch_payloads, fly_landing_batch, run_landing_batch)
+from drake_quad.campaigns.landing_loop import fly_landing
+from drake_quad.plants import PlantConfig, QuadrotorPlant, RotorMixer
+from drake_quad.plants.batch import BatchQuadrotorPlant, BatchRotorMixer
+from drake_quad.plants.noise import GaussianStreams
+
+TOL = 1e-9
+SHORT = {"description": "batch test", "kind": "landing", "seed": 5,
+         "duration": 8.0, "transfer_time": 2.0, "landing_start": 2.0,
+         "landing_beta": 2.0, "landing_c": 4.0, "position_error_max": 1.5,
+         "rotor_limit": [0.9, 1.0], "wind": {"dryden": {"enabled": True}}}
+
+
+def _config(**kw):
+    return mc.montecarlo_from_dict(dict(SHORT, **kw))
+
+
+def _samples(config, n):
+    return [mc.draw_sample(config, mc.sample_seed(config.seed, i))
+            for i in range(n)]
+
+
+def test_batch_plant_derivatives_are_the_scalar_plants():
+    rng = np.random.default_rng(3)
+    cfg = PlantConfig(model="B", payload_attached=False)
+    n = 6
+    X = rng.normal(0.0, 0.4, (12, n))
+    X[6] = [0.02, 0.1, 0.13, 0.5, 2.0, 5.0]   # in and out of skid contact
+    U = np.vstack([rng.uniform(10, 30, n), rng.normal(0, 0.5, (3, n))])
+    Om = rng.normal(0.0, 30.0, n)
+    W = rng.normal(0.0, 0.3, (6, n))
+    P = np.repeat(cfg.parameter_vector()[:, None], n, axis=1)
+    P[QuadrotorPlant.P["m0"]] *= rng.uniform(0.9, 1.1, n)
+    P[QuadrotorPlant.P["Ixx0"]] *= rng.uniform(0.9, 1.1, n)
+
+    batch = BatchQuadrotorPlant(cfg, n)
+    bc = batch.CreateDefaultContext()
+    bc.SetContinuousState(X.ravel())
+    batch.SetParameters(bc, P)
+    batch.GetInputPort("U").FixValue(bc, U.ravel())
+    batch.GetInputPort("Omega_r").FixValue(bc, Om)
+    batch.GetInputPort("wind").FixValue(bc, W.ravel())
+    got = batch.EvalTimeDerivatives(bc).CopyToVector().reshape(12, n)
+
+    single = QuadrotorPlant(cfg)
+    for j in range(n):
+        c = single.CreateDefaultContext()
+        c.SetContinuousState(X[:, j])
+        c.get_mutable_numeric_parameter(0).SetFromVector(P[:, j])
+        single.GetInputPort("U").FixValue(c, U[:, j])
+        single.GetInputPort("Omega_r").FixValue(c, [Om[j]])
+        single.GetInputPort("wind").FixValue(c, W[:, j])
+        single.GetInputPort("payload_attached").FixValue(c, [0.0])
+        want = single.EvalTimeDerivatives(c).CopyToVector()
+        np.testing.assert_allclose(got[:, j], want, rtol=1e-13, atol=1e-12)
+    # A frozen sample holds its state; the others are unchanged.
+    batch.frozen[2] = True
+    bc.SetContinuousState(X.ravel())  # invalidates the derivative cache
+    frozen = batch.EvalTimeDerivatives(bc).CopyToVector().reshape(12, n)
+    assert np.all(frozen[:, 2] == 0.0)
+    np.testing.assert_array_equal(np.delete(frozen, 2, 1),
+                                  np.delete(got, 2, 1))
+
+
+def test_batch_mixer_is_the_rotor_mixer_per_sample_also_saturated():
+    cfg = PlantConfig(model="B", payload_attached=False)
+    q = cfg.quad
+    limits = np.array([[q.max_rotor_speed] * 4,
+                       [0.9 * q.max_rotor_speed] * 4,
+                       [q.max_rotor_speed, 0.8 * q.max_rotor_speed,
+                        q.max_rotor_speed, q.max_rotor_speed],
+                       [q.max_rotor_speed] * 4])
+    # Hover; beyond max thrust with a roll moment; a big yaw; zero thrust.
+    U = np.array([[18.0, 0.1, -0.05, 0.01],
+                  [1.5 * q.max_thrust(), 3.0, -2.0, 0.05],
+                  [18.0, 0.0, 0.0, 2.0],
+                  [0.0, 0.5, 0.0, 0.0]]).T
+    batch = BatchRotorMixer(params=q, limits=limits, n=4)
+    bc = batch.CreateDefaultContext()
+    batch.GetInputPort("U_command").FixValue(bc, U.ravel())
+    Ub = batch.GetOutputPort("U").Eval(bc).reshape(4, 4)
+    Ob = batch.GetOutputPort("Omega_r").Eval(bc)
+    saturated = 0
+    for j in range(4):
+        m = RotorMixer(params=q, limits=limits[j])
+        c = m.CreateDefaultContext()
+        m.GetInputPort("U_command").FixValue(c, U[:, j])
+        np.testing.assert_allclose(Ub[:, j], m.GetOutputPort("U").Eval(c),
+                                   rtol=1e-14, atol=1e-12)
+        assert Ob[j] == pytest.approx(m.GetOutputPort("Omega_r").Eval(c)[0],
+                                      abs=1e-9)
+        saturated += m.GetOutputPort("saturated").Eval(c)[0]
+    assert saturated >= 3   # the fallback path was exercised
+
+
+def test_noise_streams_do_not_depend_on_the_batch():
+    a = GaussianStreams([11, 12, 13], stream=1, size=2)
+    b = GaussianStreams([12], stream=1, size=2)
+    rows_a = np.stack([a.rows(k) for k in range(1100)])  # > one chunk
+    rows_b = np.stack([b.rows(k) for k in range(1100)])
+    np.testing.assert_array_equal(rows_a[:, :, 1], rows_b[:, :, 0])
+    # Unit Gaussian: mean and std within 4 standard errors.
+    v = rows_a.ravel()
+    assert abs(v.mean()) < 4 / math.sqrt(v.size)
+    assert abs(v.std() - 1.0) < 4 / math.sqrt(2 * v.size)
+
+
+def _assert_same_row(single, batch):
+    for k in ("seed", "outcome", "failure_reason", "touchdown_time",
+              "sim_time"):
+        assert single[k] == batch[k] or (
+            isinstance(single[k], float) and math.isnan(single[k])
+            and math.isnan(batch[k])), (k, single[k], batch[k])
+    for k in ("landing_error", "landing_dx", "landing_dy",
+              "touchdown_speed", "final_altitude", "min_altitude"):
+        a, b = float(single[k]), float(batch[k])
+        assert (math.isnan(a) and math.isnan(b)) or abs(a - b) <= TOL, \
+            (k, a, b)
+
+
+def test_a_batch_gives_the_single_loops_rows_for_the_same_seeds():
+    config = _config()
+    samples = _samples(config, 5)
+    batch = run_landing_batch(config, samples)
+    assert [r["batch_size"] for r in batch] == [5] * 5
+    for s, b in zip(samples, batch):
+        _assert_same_row(run_landing_sample(config, s), b)
+    # Every sample landed (the comparison covered touchdowns).
+    assert all(math.isfinite(r["touchdown_time"]) for r in batch)
+
+
+def test_a_diverged_sample_stops_alone_with_its_cause():
+    config = _config(n=3)
+    loops = [mc.landing_loop_for(config, s) for s in _samples(config, 3)]
+    # Sample 1 starts beyond the guard's 50 m envelope.
+    far = dataclasses.replace(loops[1], stored_xy=(60.0, 0.0))
+    flown = fly_landing_batch([loops[0], far, loops[2]])
+    alone = fly_landing(far)["result"]
+    assert flown[1]["result"].cause == alone.cause == "diverged_position"
+    assert flown[1]["result"].fault_time == alone.fault_time
+    for j in (0, 2):
+        single = fly_landing(loops[j])
+        assert flown[j]["result"].cause is None
+        assert flown[j]["touch"]["t"] == single["touch"]["t"]
+        assert abs(flown[j]["touch"]["x"] - single["touch"]["x"]) <= TOL
+        assert flown[j]["result"].final_time == single["result"].final_time
+
+
+def test_batches_cover_the_campaign_and_bad_sizes_are_named():
+    config = _config(n=10, batch_size=4)
+    payloads = mc.campaign_payloads(config)
+    batches = batch_payloads(config, payloads, workers=2)
+    sizes = [len(b["samples"]) for b in batches]
+    assert sorted(sizes) == [3, 3, 4] and max(sizes) <= config.batch_size
+    assert [p["index"] for b in batches for p in b["samples"]] == \
+        list(range(10))
+    # Fewer samples than the batch size: still one batch per worker.
+    assert [len(b["samples"]) for b in batch_payloads(
+        _config(n=6), mc.campaign_payloads(_config(n=6)), workers=2)] == \
+        [3, 3]
+    for bad in (0, 2000, 1.5):
+        with pytest.raises(ValueError, match=r"montecarlo\.batch_size"):
+            _config(batch_size=bad)
+    loops = [mc.landing_loop_for(config, s) for s in _samples(config, 2)]
+    loops[1] = dataclasses.replace(loops[1], duration=9.0)
+    with pytest.raises(ValueError, match=r"loops\[1\]\.duration"):
+        fly_landing_batch(loops)
