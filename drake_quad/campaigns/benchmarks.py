@@ -7,6 +7,7 @@ start-up cost is reported in its own row."""
 from __future__ import annotations
 
 import os
+import pathlib
 import time
 
 # A fixed campaign: short retrieval landings in light Dryden turbulence.
@@ -43,7 +44,7 @@ def bench_rows(quick: bool) -> list[dict]:
     note = (f"{n} landing samples (10 s simulated, Dryden + thesis wind), "
             f"process pool (forkserver) started and warmed before timing; "
             f"{cores} CPU cores; other load on the machine lowers it")
-    return [
+    return batch_throughput_rows(quick) + [
         {"name": "campaigns: 2-worker speed-up of a fixed Monte Carlo",
          "value": t1 / t2, "unit": "x", "target": ">= 1.9", "note": note},
         {"name": "campaigns: wall time per landing sample (1 worker)",
@@ -53,6 +54,54 @@ def bench_rows(quick: bool) -> list[dict]:
          "note": "forkserver with pydrake preloaded; first sample per worker "
                  "imports drake_quad"},
     ]
+
+
+# Batch sizes of the landing-campaign throughput rows (issue 13).
+BATCH_SIZES = (1, 16, 64, 256)
+
+
+def _landing_throughput(config, samples, batch: bool) -> tuple:
+    """(sample-seconds simulated, process CPU seconds, wall seconds) of
+    ``samples`` flown as one batch or one by one (single loop)."""
+    from drake_quad.campaigns.kinds import run_landing_sample
+    from drake_quad.campaigns.landing_batch import run_landing_batch
+    wall, cpu = time.perf_counter(), time.process_time()
+    rows = (run_landing_batch(config, samples) if batch
+            else [run_landing_sample(config, s) for s in samples])
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    return sum(r["sim_time"] for r in rows), cpu, wall
+
+
+def batch_throughput_rows(quick: bool) -> list[dict]:
+    """Landing-campaign throughput, sample-seconds simulated per CPU
+    second of this (single-threaded) process, i.e. per core: the single
+    loop and batches of :data:`BATCH_SIZES`, in one run, on the samples of
+    ``diagrams/mc_dryden_light.yaml`` (base seed 6007; a sample flies until
+    0.5 s after touchdown, about 16 s). Wall-clock figures are in the
+    notes (other load on the machine lowers them, not the CPU figures)."""
+    from drake_quad.campaigns import montecarlo as mc
+    config = mc.load_montecarlo(pathlib.Path(__file__).resolve().parents[2]
+                                / "diagrams" / "mc_dryden_light.yaml")
+    samples = [mc.draw_sample(config, mc.sample_seed(6007, i))
+               for i in range(max(BATCH_SIZES))]
+    n_single = 2 if quick else 8
+    sim, cpu, wall = _landing_throughput(config, samples[:n_single], False)
+    single = sim / cpu
+    rows = [{"name": "campaigns: landing throughput, single loop",
+             "value": single, "unit": "x real time per core",
+             "target": None,
+             "note": f"{n_single} samples one by one; {sim:.0f} sample-s "
+                     f"in {cpu:.2f} s CPU ({sim / wall:.0f}x wall)"}]
+    for n in BATCH_SIZES:
+        sim, cpu, wall = _landing_throughput(config, samples[:n], True)
+        rows.append({
+            "name": f"campaigns: landing throughput, batch of {n}",
+            "value": sim / cpu, "unit": "x real time per core",
+            "target": ">= 300" if n >= 64 else None,
+            "note": f"{sim:.0f} sample-s in {cpu:.2f} s CPU "
+                    f"({sim / wall:.0f}x wall); {sim / cpu / single:.1f}x "
+                    f"the single loop in the same run"})
+    return rows
 
 
 if __name__ == "__main__":

@@ -125,6 +125,7 @@ def MakeLandingBatchDiagram(loops: list):
     mixer = b.AddNamedSystem("mixer", BatchRotorMixer(
         params=config.quad, n=n, limits=[faults.rotor_limits(
             lp.sections.faults, config.quad) for lp in loops]))
+    mixer.frozen = plant.frozen  # a stopped sample skips the fallback
     b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
     measured = plant.GetOutputPort("state")

@@ -113,7 +113,7 @@ class MonteCarloConfig:
     # Landing kind: samples flown together as one batched diagram
     # (campaigns.landing_batch); 1 flies every sample alone (the single
     # loop, campaigns.landing_loop). Batches are spread over the workers.
-    batch_size: int = 64
+    batch_size: int = 256
 
 
 def validate_montecarlo(c: MonteCarloConfig) -> None:

@@ -145,13 +145,17 @@ class BatchRotorMixer(LeafSystem):
     ``limits``: (N, 4) rotor speed limits [rad/s], one row per sample.
     Samples whose squared speeds leave [0, w_max_i^2] go through the
     single-sample :func:`rotor_speeds_from_U`; the others through the same
-    Eq 3.8/3.7 helpers on arrays. One cache entry feeds both outputs.
+    Eq 3.8/3.7 helpers on arrays (a sample flagged in ``frozen``, when
+    set to the plant's flags, skips the saturated path: its U drives
+    nothing). One cache entry feeds both outputs.
     """
 
     def __init__(self, *, params, limits, n: int):
         super().__init__()
         self._params = params
         self.n = int(n)
+        # The plant's ``frozen`` flags (shared by the loop), or None.
+        self.frozen = None
         self.limits = np.asarray(limits, float).reshape(self.n, 4)
         self._hi = np.array([rotor_limits_squared(params, row)
                              for row in self.limits]).T  # (4, N)
@@ -180,6 +184,8 @@ class BatchRotorMixer(LeafSystem):
             w = np.sqrt(sq)
         U = np.array(achieved_U(sq, kf, km))
         for j in sat:
+            if self.frozen is not None and self.frozen[j]:
+                continue  # a stopped sample: its U drives nothing
             speeds, U_j, _ = rotor_speeds_from_U(
                 Uc[:, j].tolist(), self._params, "attitude_priority",
                 self.limits[j])

@@ -36,15 +36,16 @@ class GaussianStreams:
         self.size = int(size)
         self._rngs = [np.random.default_rng([int(s), int(stream)])
                       for s in seeds]
-        # (K, size, N)
-        self._table = np.empty((0, self.size, len(self._rngs)))
+        # Chunks of (_CHUNK, size, N) rows.
+        self._chunks = []
 
     def rows(self, k: int) -> np.ndarray:
-        while k >= self._table.shape[0]:
-            chunk = np.stack([g.standard_normal((_CHUNK, self.size))
-                              for g in self._rngs], axis=2)
-            self._table = np.concatenate([self._table, chunk])
-        return self._table[k]
+        c = k // _CHUNK
+        while c >= len(self._chunks):
+            self._chunks.append(np.stack(
+                [g.standard_normal((_CHUNK, self.size)) for g in self._rngs],
+                axis=2))
+        return self._chunks[c][k - c * _CHUNK]
 
 
 class SeededGaussianNoise(LeafSystem):
