@@ -134,6 +134,8 @@ def _assert_same_row(single, batch):
             and math.isnan(batch[k])), (k, single[k], batch[k])
     for k in ("landing_error", "landing_dx", "landing_dy",
               "touchdown_speed", "final_altitude", "min_altitude"):
+        if k not in single:  # the CSV has no logged altitudes
+            continue
         a, b = float(single[k]), float(batch[k])
         assert (math.isnan(a) and math.isnan(b)) or abs(a - b) <= TOL, \
             (k, a, b)
@@ -186,3 +188,30 @@ def test_batches_cover_the_campaign_and_bad_sizes_are_named():
     loops[1] = dataclasses.replace(loops[1], duration=9.0)
     with pytest.raises(ValueError, match=r"loops\[1\]\.duration"):
         fly_landing_batch(loops)
+
+
+def test_the_cli_flies_batches_by_default_and_single_on_request(tmp_path):
+    import csv
+
+    import yaml
+
+    from drake_quad.cli import main
+    scenario = tmp_path / "mc_batch.yaml"
+    scenario.write_text(yaml.safe_dump(dict(SHORT, n=3, batch_size=2)))
+    tables = {}
+    for name, flags in (("batch", []), ("single", ["--single"])):
+        out = tmp_path / name
+        assert main(["montecarlo", str(scenario), "--out", str(out),
+                     "--workers", "0", "--no-progress", *flags]) == 0
+        with open(out / "samples.csv") as f:
+            tables[name] = list(csv.DictReader(f))
+    assert [r["index"] for r in tables["batch"]] == ["0", "1", "2"]
+    text = ("seed", "outcome", "failure_reason")
+    numbers = ("touchdown_time", "sim_time", "landing_error", "landing_dx",
+               "landing_dy", "touchdown_speed")
+
+    def parsed(row):
+        return {k: row[k] if k in text else float(row[k])
+                for k in text + numbers}
+    for b, s in zip(tables["batch"], tables["single"]):
+        _assert_same_row(parsed(s), parsed(b))
