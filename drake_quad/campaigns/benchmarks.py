@@ -7,7 +7,6 @@ start-up cost is reported in its own row."""
 from __future__ import annotations
 
 import os
-import pathlib
 import time
 
 # A fixed campaign: short retrieval landings in light Dryden turbulence.
@@ -80,8 +79,10 @@ def batch_throughput_rows(quick: bool) -> list[dict]:
     0.5 s after touchdown, about 16 s). Wall-clock figures are in the
     notes (other load on the machine lowers them, not the CPU figures)."""
     from drake_quad.campaigns import montecarlo as mc
-    config = mc.load_montecarlo(pathlib.Path(__file__).resolve().parents[2]
-                                / "diagrams" / "mc_dryden_light.yaml")
+    root = os.path.dirname(os.path.dirname(os.path.dirname(
+        os.path.abspath(__file__))))
+    config = mc.load_montecarlo(os.path.join(root, "diagrams",
+                                             "mc_dryden_light.yaml"))
     samples = [mc.draw_sample(config, mc.sample_seed(6007, i))
                for i in range(max(BATCH_SIZES))]
     n_single = 2 if quick else 8
