@@ -341,14 +341,16 @@ def batch_payloads(config: MonteCarloConfig, payloads: list, *,
     """The sample ``payloads`` (campaign_payloads) grouped into batch
     payloads of at most ``config.batch_size`` samples, at least one per
     worker when there are enough samples, sizes as even as possible:
-    ``{"config", "index": batch number, "samples": [payload, ...]}``."""
+    ``{"config", "index": batch number, "samples": [{"index", "seed"},
+    ...]}``."""
     n = len(payloads)
     if n == 0:
         return []
     k = max(-(-n // config.batch_size), min(max(workers, 1), n))
     bounds = np.linspace(0, n, k + 1).round().astype(int)
     return [{"config": payloads[0]["config"], "index": b,
-             "samples": payloads[bounds[b]:bounds[b + 1]]}
+             "samples": [{"index": p["index"], "seed": p["seed"]}
+                         for p in payloads[bounds[b]:bounds[b + 1]]]}
             for b in range(k)]
 
 

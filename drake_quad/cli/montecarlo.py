@@ -113,8 +113,9 @@ def run(args) -> int:
         raise ValueError(f"--first-index = {args.first_index!r}; allowed "
                          "range: [0, 1000000]")
     payloads = mc.campaign_payloads(config, start=args.first_index)
-    if config.kind == "landing" and config.batch_size > 1 and \
-            not args.single:
+    batched = (config.kind == "landing" and config.batch_size > 1
+               and not args.single)
+    if batched:
         from drake_quad.campaigns import landing_batch as lb
         batches = lb.batch_payloads(config, payloads, workers=workers)
         rows = lb.batch_rows(batches, run_tasks(
@@ -130,7 +131,8 @@ def run(args) -> int:
         if r.get("failure") and not r.get("outcome"):
             r["outcome"], r["failure_reason"] = "error", r["failure"]
     summary = mc.summarize(config, rows)
-    summary["backend"] = {"workers": workers, "scheduler": args.scheduler}
+    summary["backend"] = {"workers": workers, "scheduler": args.scheduler,
+                          "batch_size": config.batch_size if batched else 1}
     with atomic_output_dir(out) as tmp:
         summary["failed_scenarios"] = mc.write_failed_scenarios(
             config, rows, tmp)
