@@ -138,14 +138,9 @@ def test_landing_does_not_amplify_noise():
     sigma = s.noise.sigma["z"]
     meas = log.channel("measured_state", "z") - z
     assert np.std(meas) == pytest.approx(sigma, rel=0.1)  # the noise is there
-    # Hover/descent start; on skids. The 1 s window's statistic is one
-    # realisation of a noisy estimate: over seeds 0-11 it spans 0.45-0.79
-    # sigma (0.45-0.79 with Drake's RandomSource before the seeded numpy
-    # streams of plants/noise.py, the same spread), so it is bounded above
-    # that spread; the 3 s on the skids spans 0.15-0.28 sigma.
-    for (a, b), bound in (((0.0, 1.0), 0.85), ((3.0, 6.0), 0.6)):
+    for a, b in ((0.0, 1.0), (3.0, 6.0)):                 # hover; on skids
         k = (log.t >= a) & (log.t < b)
-        assert np.std(zh[k] - z[k]) < bound * sigma, (a, b)
+        assert np.std(zh[k] - z[k]) < 0.6 * sigma, (a, b)
     # It ends on its skids at the profile's end height 0.150 m (Eq 4.85, L1)
     # after its bounce.
     assert z[-1] == pytest.approx(0.150, abs=0.01)

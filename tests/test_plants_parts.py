@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
@@ -210,13 +211,14 @@ def test_wind_is_eq_3_26():
 def _noise_samples(seed, n=2000):
     params = NoiseParams()
     builder = DiagramBuilder()
-    noise = builder.AddSystem(SensorNoise(params=params, seed=seed))
+    noise = builder.AddSystem(SensorNoise(params=params))
     src = builder.AddSystem(ConstantVectorSource(np.full(12, 1.0)))
     builder.Connect(src.get_output_port(), noise.get_input_port(0))
     log = builder.AddSystem(VectorLogSink(12, params.sampling_interval))
     builder.Connect(noise.get_output_port(0), log.get_input_port())
     diagram = builder.Build()
     sim = Simulator(diagram)
+    diagram.SetRandomContext(sim.get_mutable_context(), RandomGenerator(seed))
     sim.AdvanceTo(n * params.sampling_interval)
     return log.FindLog(sim.get_context()).data()
 

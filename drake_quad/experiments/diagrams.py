@@ -168,8 +168,7 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
 
     noise = sc.noise_params(scenario)
     if noise is not None:
-        sensor = b.AddNamedSystem("sensor_noise", SensorNoise(
-            params=noise, seed=scenario.random_seed))
+        sensor = b.AddNamedSystem("sensor_noise", SensorNoise(params=noise))
         b.Connect(plant.GetOutputPort("state"), sensor.GetInputPort("state"))
         measured = sensor.GetOutputPort("measured_state")
     else:

@@ -117,12 +117,13 @@ class ControllerSelector(LeafSystem):
 
 
 def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
-               noise, seed: int = 0) -> tuple:
+               noise, seed: int | None = None) -> tuple:
     """The vehicle every closed loop of the mission flies: Plant B
     (``plant``), the one attitude-priority ``RotorMixer`` with the fault
     section's per-rotor limits (``mixer``), and ``sensor_noise`` when
-    ``noise`` (NoiseParams) is not None (its stream seeded by ``seed``).
-    Returns (plant, mixer, the state port the controllers read)."""
+    ``noise`` (NoiseParams) is not None (``seed``: its seeded numpy stream,
+    plants.noise; None: Drake's RandomSource). Returns (plant, mixer, the
+    state port the controllers read)."""
     plant = builder.AddNamedSystem("plant", QuadrotorPlant(config))
     mixer = builder.AddNamedSystem("mixer", RotorMixer(
         params=config.quad, limits=faults.rotor_limits(fault_section,
@@ -160,7 +161,7 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
 
     b = DiagramBuilder()
     plant, mixer, measured = AddVehicle(b, config, fault_section=r.faults,
-                                        noise=r.noise, seed=r.run.seed)
+                                        noise=r.noise)
 
     flight = b.AddNamedSystem("flight_controller", BacksteppingController(
         plant_config=config, gains=ctrl.flight, period=period,
@@ -170,8 +171,7 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
         period=period))
     if r.imu is not None:
-        imu = b.AddNamedSystem("accelerometer", Accelerometer(params=r.imu,
-                                                          seed=r.run.seed))
+        imu = b.AddNamedSystem("accelerometer", Accelerometer(params=r.imu))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   landing.GetInputPort("acceleration"))
@@ -223,8 +223,7 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
 
     wind = faults.AddWind(b, r.wind, r.faults,
                           mode_port=supervisor.GetOutputPort("mode"),
-                          period=period, drag=config.quad.drag_translation,
-                          seed=r.run.seed)
+                          period=period, drag=config.quad.drag_translation)
     if wind is not None:
         b.Connect(wind, plant.GetInputPort("wind"))
         # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC

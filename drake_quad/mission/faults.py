@@ -162,13 +162,14 @@ def dryden_params(section: TurbulenceSection) -> DrydenParams:
 
 
 def AddWind(builder, wind: WindParams | None, f: FaultSection, *, mode_port,
-            period: float, drag: float, seed: int = 0):
+            period: float, drag: float, seed: int | None = None):
     """Adds the wind (Eq 3.26 ``wind`` params, None: no sinusoid) with the
     turbulence and gust of ``f``; returns its output port (6), or None for
     no wind. Only the sinusoid: one ``SinusoidalWind`` named ``wind``; with
     turbulence or a gust, ``wind_sinusoid``, ``wind_dryden``, ``wind_gust``
     summed by the Adder ``wind``. ``seed``: the Dryden white noise's
-    stream (drake_quad.plants.noise)."""
+    seeded numpy stream (drake_quad.plants.noise); None: Drake's
+    RandomSource."""
     ports = []
     if wind is not None:
         params = wind

@@ -125,7 +125,7 @@ def _tracking_simulator(x_traj, u_traj, s: TransitSettings, model_config,
     plant = b.AddNamedSystem("plant", QuadrotorPlant(PlantConfig(
         model="B", ground_contact=False, payload_attached=with_capsule)))
     wind = b.AddNamedSystem("wind", SinusoidalWind(params=s.wind))
-    noise = b.AddNamedSystem("noise", SensorNoise(params=s.noise, seed=seed))
+    noise = b.AddNamedSystem("noise", SensorNoise(params=s.noise))
     model = MakeSymbolicPlantA(model_config)
     opts = FiniteHorizonLinearQuadraticRegulatorOptions()
     opts.x0, opts.u0, opts.Qf = x_traj, u_traj, Q

@@ -1,7 +1,8 @@
 """Disturbance sources: the sinusoidal wind of Eq 3.26 and seeded sensor noise
 (Section 3.5.4). The wind is a diagram of Drake's C++ systems (Sine,
-constant, Adder); the noise adds Drake's Gain and Adder to a seeded numpy
-stream (drake_quad.plants.noise), one row per sampling interval.
+constant, Adder); the noise adds Drake's Gain and Adder to a Gaussian
+source (a seeded numpy stream or Drake's RandomSource,
+drake_quad.plants.noise), one sample per sampling interval.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain, Sine
 
-from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
+from drake_quad.plants.noise import STREAMS, GaussianSource
 from drake_quad.plants.parameters import _check
 from drake_quad.plants.quadrotor import WIND_NAMES
 
@@ -112,18 +113,21 @@ class SensorNoise(Diagram):
         - measured_state
 
     ``measured_state = state + sigma * n``, n ~ N(0, I) held piecewise
-    constant for ``sampling_interval``, from the ``"sensor"`` stream of
-    ``seed`` (drake_quad.plants.noise): the same seed gives the same
-    noise, in a single run and in a batch.
+    constant for ``sampling_interval``: the ``"sensor"`` stream of ``seed``
+    (drake_quad.plants.noise; the same seed gives the same noise, in a
+    single run and in a batch), or with ``seed`` None Drake's RandomSource,
+    reproducible with ``diagram.SetRandomContext(context,
+    RandomGenerator(seed))``.
     """
 
-    def __init__(self, *, params: NoiseParams | None = None, seed: int = 0):
+    def __init__(self, *, params: NoiseParams | None = None,
+                 seed: int | None = None):
         super().__init__()
         params = NoiseParams() if params is None else params
         self.params = params
         b = DiagramBuilder()
-        source = b.AddNamedSystem("gaussian", SeededGaussianNoise(
-            size=12, interval=params.sampling_interval, seeds=[seed],
+        source = b.AddNamedSystem("gaussian", GaussianSource(
+            size=12, interval=params.sampling_interval, seed=seed,
             stream=STREAMS["sensor"]))
         gain = b.AddNamedSystem("sigma", Gain(np.asarray(params.sigma, float)))
         adder = b.AddNamedSystem("sum", Adder(2, 12))

@@ -16,8 +16,8 @@ specific force with the (measured) attitude and adding gravity back:
     a_k = (v(t_k) - v(t_{k-1})) / dt + b + sigma n_k,   n_k ~ N(0, I)
 
 with a constant bias b and white noise of standard deviation sigma per axis,
-per sample (the ``"imu"`` stream of the sample's seed,
-drake_quad.plants.noise). The output has direct feedthrough from the state: at a
+per sample (the ``"imu"`` stream of the sample's seed, or Drake's
+RandomSource seeded through ``SetRandomContext``; drake_quad.plants.noise). The output has direct feedthrough from the state: at a
 tick it is the last interval's mean acceleration, which a controller sampled
 at the same period reads before anything moves; between ticks it is the
 velocity change since the last tick over dt (not meant to be read there).
@@ -32,7 +32,7 @@ from pydrake.systems.framework import (
     BasicVector, Diagram, DiagramBuilder, EventStatus, LeafSystem)
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
-from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
+from drake_quad.plants.noise import STREAMS, GaussianSource
 from drake_quad.plants.parameters import _check
 
 # Velocity entries x', y', z' of the thesis-order state.
@@ -127,10 +127,13 @@ class Accelerometer(Diagram):
         - acceleration
 
     ``acceleration`` (3) [m/s^2]: world frame, z up (module doc). The noise
-    is the ``"imu"`` stream of ``seed`` (the same seed, the same noise).
+    is the ``"imu"`` stream of ``seed`` (the same seed, the same noise),
+    or with ``seed`` None Drake's RandomSource (``diagram.SetRandomContext(
+    context, RandomGenerator(seed))`` before simulating).
     """
 
-    def __init__(self, *, params: ImuParams | None = None, seed: int = 0):
+    def __init__(self, *, params: ImuParams | None = None,
+                 seed: int | None = None):
         super().__init__()
         params = ImuParams() if params is None else params
         if not isinstance(params, ImuParams):
@@ -140,8 +143,8 @@ class Accelerometer(Diagram):
         b = DiagramBuilder()
         dv = b.AddNamedSystem("delta_velocity",
                               DeltaVelocity(period=params.period))
-        noise = b.AddNamedSystem("gaussian", SeededGaussianNoise(
-            size=3, interval=params.period, seeds=[seed],
+        noise = b.AddNamedSystem("gaussian", GaussianSource(
+            size=3, interval=params.period, seed=seed,
             stream=STREAMS["imu"]))
         sigma = b.AddNamedSystem("sigma", Gain(np.asarray(params.sigma,
                                                           float)))

@@ -1,21 +1,27 @@
 """Seeded Gaussian noise streams (Section 3.5.4), one per sample and source.
 
-Every noise source of the vehicle (sensor noise, the IMU's accelerometer,
-the Dryden filters' white noise) draws its unit Gaussian samples from a
-numpy Generator seeded by the sample's seed and the source's stream number
-(:data:`STREAMS`), one row per hold interval: sample k is held on
+A noise source of the vehicle (sensor noise, the IMU's accelerometer, the
+Dryden filters' white noise) given a ``seed`` draws its unit Gaussian
+samples from a numpy Generator seeded by that seed and the source's stream
+number (:data:`STREAMS`), one row per hold interval: sample k is held on
 [k h, (k+1) h), latched by a periodic discrete update at t = k h (as
 Drake's RandomSource holds its draws). The k-th row of a stream is a
 function of (seed, stream, k) alone, so a batch of N samples
 (drake_quad.plants.batch) reproduces each sample's single-run noise
 exactly: the batched source holds N streams and outputs their k-th rows
-side by side.
+side by side. The landing campaigns' loops use these streams (single and
+batched). Without a seed (:func:`GaussianSource` with ``seed=None``) a
+source is Drake's RandomSource, seeded through the diagram's
+``SetRandomContext`` as before (the missions and the chapter-6
+experiments keep their realisations).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from pydrake.common import RandomDistribution
 from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.primitives import RandomSource
 
 # Stream number of each noise source (the second entry of the seed).
 STREAMS = {"sensor": 1, "imu": 2, "dryden": 3}
@@ -89,4 +95,17 @@ class SeededGaussianNoise(LeafSystem):
         output.SetFromVector(self._streams.rows(k).ravel())
 
 
-__all__ = ["GaussianStreams", "STREAMS", "SeededGaussianNoise"]
+def GaussianSource(*, size: int, interval: float, seed: int | None,
+                   stream: int):
+    """Unit Gaussian noise of ``size`` entries held for ``interval``: the
+    ``stream`` of ``seed`` (:class:`SeededGaussianNoise`), or with ``seed``
+    None Drake's RandomSource (seeded by ``SetRandomContext``). Its output
+    is output port 0 either way."""
+    if seed is None:
+        return RandomSource(RandomDistribution.kGaussian, size, interval)
+    return SeededGaussianNoise(size=size, interval=interval, seeds=[seed],
+                               stream=stream)
+
+
+__all__ = ["GaussianSource", "GaussianStreams", "STREAMS",
+           "SeededGaussianNoise"]

@@ -42,8 +42,9 @@ Project choices (documented here and in the README):
   itself is not applied (the thesis sinusoid, Eq 3.26, carries the steady
   part); u is along the mean-wind heading ``chi`` in the x-y plane, v at
   +90 deg, w up.
-- **White noise.** The ``"dryden"`` stream of the run's seed
-  (drake_quad.plants.noise) holds unit Gaussian samples for ``dt``; a held sequence of variance s^2 has autocorrelation area s^2 dt, so
+- **White noise.** A Gaussian source (the ``"dryden"`` stream of the
+  run's seed, or Drake's RandomSource; drake_quad.plants.noise) holds unit
+  Gaussian samples for ``dt``; a held sequence of variance s^2 has autocorrelation area s^2 dt, so
   white noise of intensity q = pi (one-sided unit spectrum in omega) is
   ``sqrt(pi / dt)`` times the source. dt must be small against the fastest
   filter time constant (checked: dt <= L/(10 V) per channel).
@@ -59,7 +60,7 @@ import scipy.linalg
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Gain, LinearSystem, MatrixGain
 
-from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
+from drake_quad.plants.noise import STREAMS, GaussianSource
 
 FT = 0.3048            # [m] per foot
 KNOT = 0.514444        # [m/s] per knot
@@ -228,14 +229,16 @@ class DrydenTurbulence(Diagram):
       ``drag * v_gust`` (see module doc).
     - ``gust_velocity`` [m/s]: [u, v, w] gusts (u along ``heading``, w up).
 
-    The seeded white noise (the ``"dryden"`` stream of ``seed``, one draw
-    per ``noise_interval``) drives Drake C++ systems (Gain -> LinearSystem
-    -> MatrixGain). The filters start at rest unless
+    The white noise (the ``"dryden"`` stream of ``seed``, or with ``seed``
+    None Drake's RandomSource seeded by ``SetRandomContext``; one draw per
+    ``noise_interval``) drives Drake C++ systems (Gain -> LinearSystem ->
+    MatrixGain). The filters start at rest unless
     :meth:`SetStationaryState` draws their state from the stationary
     distribution.
     """
 
-    def __init__(self, *, params: DrydenParams | None = None, seed: int = 0):
+    def __init__(self, *, params: DrydenParams | None = None,
+                 seed: int | None = None):
         super().__init__()
         params = DrydenParams() if params is None else params
         self.params = params
@@ -243,8 +246,8 @@ class DrydenTurbulence(Diagram):
         A, B, C = dryden_state_space(self.scales)
         self._A, self._B = A, B
         b = DiagramBuilder()
-        noise = b.AddNamedSystem("white_noise", SeededGaussianNoise(
-            size=3, interval=params.noise_interval, seeds=[seed],
+        noise = b.AddNamedSystem("white_noise", GaussianSource(
+            size=3, interval=params.noise_interval, seed=seed,
             stream=STREAMS["dryden"]))
         scale = b.AddNamedSystem("noise_intensity", Gain(
             math.sqrt(WHITE_NOISE_INTENSITY / params.noise_interval), 3))
