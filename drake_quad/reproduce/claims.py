@@ -164,15 +164,45 @@ def landing_claims(quick: bool) -> list[Claim]:
     out.append(_landing_claim(
         "6.4.3 variant: sigma_z = 0", "(the noise is not what crashes it)",
         nn))
-    _, wlog, wn = run_variant("warm_start", duration=dur)
-    out.append(_landing_claim(
-        "6.4.3 the landing the thesis describes",
-        "the same scenario with the ESO started at the hover it starts in "
-        "(F^ = -g): lands on L1 without bouncing", wn))
+    _, wlog, _ = run_variant("warm_start", duration=dur)
+    out.append(claim_warm_start_over_seeds(
+        WARM_START_SEEDS[:2] if quick else WARM_START_SEEDS, duration=dur))
     out.append(claim_aggressive_u1(wlog, m, g, cfg))
     out.append(claim_noise_std(quick))
     out.append(claim_uncompensated(quick))
     return out
+
+
+# The noise draws of the warm-started landing claim: its bounce depends on
+# the sigma_z = 0.14 m draw (one draw agreed while half of them bounce
+# more than NO_BOUNCE), so the claim is decided over these seeds.
+WARM_START_SEEDS = tuple(range(12))
+
+
+def claim_warm_start_over_seeds(seeds, *, duration=None) -> Claim:
+    """Section 6.4.3, the landing the thesis describes (ESO started at
+    F^ = -g), over the sensor-noise draws ``seeds``: agree if every draw
+    touches down softly without a bounce, partly if every draw touches
+    down softly."""
+    numbers = [run_variant("warm_start", duration=duration, seed=k)[2]
+               for k in seeds]
+    speed = np.array([n.touchdown_speed for n in numbers])
+    bounce = np.array([n.bounce_height for n in numbers])
+    landed = np.isfinite(speed)
+    soft = landed & (speed <= SOFT_TOUCHDOWN)
+    no_bounce = soft & (bounce <= NO_BOUNCE)
+    return Claim(
+        "6.4.3 the landing the thesis describes",
+        "the same scenario with the ESO started at the hover it starts in "
+        "(F^ = -g): lands on L1 without bouncing",
+        f"over {len(seeds)} noise draws (seeds {seeds[0]}-{seeds[-1]}): "
+        f"{int(soft.sum())} soft touchdowns (max {_f(np.nanmax(speed))} "
+        f"m/s), {int(no_bounce.sum())} without a bounce; bounce median "
+        f"{_f(np.median(bounce))} m, max {_f(np.max(bounce))} m",
+        f"agree if every draw touches down <= {SOFT_TOUCHDOWN} m/s with a "
+        f"bounce <= {NO_BOUNCE} m; partly if every draw touches down "
+        f"softly",
+        _v(bool(no_bounce.all()), bool(soft.all())))
 
 
 def claim_aggressive_u1(log, mass, gravity, cfg) -> Claim:

@@ -103,8 +103,10 @@ VARIANTS = (
 )
 
 
-def run_variant(name: str, *, duration: float | None = None):
-    """(scenario, log, LandingNumbers) of one VARIANTS entry."""
+def run_variant(name: str, *, duration: float | None = None,
+                seed: int | None = None):
+    """(scenario, log, LandingNumbers) of one VARIANTS entry; ``seed``
+    replaces the scenario's ``random_seed`` (the sensor-noise draw)."""
     from drake_quad.analysis.simulation import run_scenario
     from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
     by_name = {v[0]: v for v in VARIANTS}
@@ -116,6 +118,8 @@ def run_variant(name: str, *, duration: float | None = None):
                       scenario_text=text)
     if duration is not None:
         s = dataclasses.replace(s, duration=duration)
+    if seed is not None:
+        s = dataclasses.replace(s, random_seed=seed)
     cfg = plant_config(s)
     dist = [0.0, 0.0, 0.0, -cfg.quad.gravity] if warm else None
     log = run_scenario(s, initial_disturbance=dist).log
