@@ -231,18 +231,33 @@ def AdrcController_(T):
                     prerequisites_of_calc={self._law_cache.ticket()})
             else:
                 self._Ad, self._Bd = discretize_eso(A, By, Bv, period)
-                # Discrete state: ESO (n), held U (4), held set-points (2).
+                # Discrete state: ESO (n), held U (4), held set-points (2),
+                # and the law's inputs sampled at the last tick (state 12,
+                # reference 18, ESO n) with a flag: 1 when the held U and
+                # set-points are the law of those samples, computed when an
+                # output is evaluated (once per tick, cache entry), so a
+                # controller that does not fly costs only its ESO (its
+                # ESO is driven by U_applied then, the law is not needed).
+                self._lazy = 6 + 12 + REFERENCE_SIZE + n
                 x0 = np.concatenate([eso0, [self.model.m * self.model.g,
-                                            0.0, 0.0, 0.0, 0.0, 0.0]])
+                                            0.0, 0.0, 0.0, 0.0, 0.0],
+                                     np.zeros(12 + REFERENCE_SIZE + n + 1)])
                 self._eso_index = self.DeclareDiscreteState(
                     BasicVector_[T](x0))
                 self.DeclarePeriodicDiscreteUpdateEvent(
                     period_sec=period, offset_sec=0.0, update=self._update)
                 ticket = {self.discrete_state_ticket(self._eso_index)}
+                self._held_law = self.DeclareCacheEntry(
+                    description="adrc law of the sampled inputs",
+                    value_producer=ValueProducer(
+                        allocate=AbstractValue.Make(()).Clone,
+                        calc=self._calc_held_law),
+                    prerequisites_of_calc=ticket)
+                law = {self._held_law.ticket()}
                 self.DeclareVectorOutputPort(
                     "U_command", 4,
-                    lambda c, o: o.SetFromVector(self._vec(c)[n:n + 4]),
-                    prerequisites_of_calc=ticket)
+                    lambda c, o: o.SetFromVector(self._held_law.Eval(c)[0]),
+                    prerequisites_of_calc=law)
                 self.DeclareVectorOutputPort(
                     "estimated_state", 12, self._calc_est,
                     prerequisites_of_calc=ticket | {self._state.ticket()})
@@ -251,8 +266,8 @@ def AdrcController_(T):
                     prerequisites_of_calc=ticket)
                 self.DeclareVectorOutputPort(
                     "attitude_setpoint", 2,
-                    lambda c, o: o.SetFromVector(self._vec(c)[n + 4:n + 6]),
-                    prerequisites_of_calc=ticket)
+                    lambda c, o: o.SetFromVector(self._held_law.Eval(c)[1]),
+                    prerequisites_of_calc=law)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, **other._kwargs, converter=converter)
@@ -368,21 +383,50 @@ def AdrcController_(T):
             n = self.layout.size
             vec = self._vec(context)
             eso = vec[:n]
-            x, (U, v, att) = self._law(
-                context, eso.tolist() if T is float else eso)
+            eso_list = eso.tolist() if T is float else eso
+            applied = self._U_applied.HasValue(context)
+            if applied:
+                # The ESO is driven by the applied U: the law waits until an
+                # output asks for it (_calc_held_law), from these samples.
+                x, ref = self._inputs(context)
+                U_applied = self._U_applied.Eval(context)
+                v = applied_virtual_controls(
+                    x, U_applied, eso, self.layout, self.model,
+                    landing=self.landing is not None)
+                held = list(vec[n:n + 6]) + list(x) + list(ref) \
+                    + list(eso_list) + [1.0]
+            else:
+                x, (U, v, att) = self._law(context, eso_list)
+                held = list(U) + list(att) + list(vec[n + 6:])
+                held[-1] = 0.0
             v_last = None
             if self.layout.imu_altitude:
                 # b0 U1 of the held command (the interval the IMU averaged).
-                U_last = vec[n]
-                if self._U_applied.HasValue(context):
-                    U_last = self._U_applied.Eval(context)[0]
+                U_last = U_applied[0] if applied else vec[n]
                 v_last = input_gains(x, self.model, landing=False)[3] * U_last
-            v = self._v_driving_eso(context, x, v, eso)
             yv = np.array(self._y(x, context, v_last) + list(v))
             with np.errstate(invalid="ignore"):  # object arrays (non-float T)
                 eso_next = self._Ad.dot(eso) + self._Bd.dot(yv)
             discrete_state.get_mutable_vector(0).SetFromVector(
-                np.concatenate([eso_next, np.array(list(U) + list(att))]))
+                np.concatenate([eso_next, np.array(held)]))
+
+        def _calc_held_law(self, context, value):
+            """(U, set-points) held since the last tick."""
+            n = self.layout.size
+            vec = self._vec(context)
+            if not (vec[n + self._lazy] > 0.5):
+                value.set_value((np.array(vec[n:n + 4]),
+                                 np.array(vec[n + 4:n + 6])))
+                return
+            s = vec[n + 6:n + self._lazy]
+            s = s.tolist() if T is float else s
+            x, ref = s[:12], s[12:12 + REFERENCE_SIZE]
+            U, _, att = adrc_law(
+                x, ref, s[12 + REFERENCE_SIZE:], self.layout, self.model,
+                self.gains, landing=self.landing,
+                use_position_loop=self.use_position_loop,
+                acceleration_feedforward=self.acceleration_feedforward)
+            value.set_value((np.array(list(U)), np.array(list(att))))
 
     return Impl
 

@@ -18,7 +18,8 @@ from __future__ import annotations
 
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.control.gains import BacksteppingGains, check_period
@@ -27,6 +28,10 @@ from drake_quad.control.position_loop import position_loop
 from drake_quad.control.reference import REFERENCE_SIZE
 from drake_quad.plants import scalar_math as sm
 from drake_quad.plants.quadrotor import PlantConfig, ground_effect
+
+# Sampled inputs of the discrete controller: state (12), reference (18),
+# wind (6), Omega_r (1), payload flag (1).
+_N_SAMPLED = 12 + REFERENCE_SIZE + 6 + 1 + 1
 
 # (state index, reference index, gain names) of the four actuated channels.
 _CHANNEL_ROWS = {"phi": (0, 0, ("p1", "p2")), "theta": (2, 3, ("p3", "p4")),
@@ -211,26 +216,38 @@ def BacksteppingController_(T):
                 self.DeclareVectorOutputPort("attitude_setpoint", 2,
                                              self._calc_att)
             else:
-                x0 = np.zeros(6)
-                x0[0] = self.model.m * self.model.g
-                self._held = self.DeclareDiscreteState(BasicVector_[T](x0))
+                # Discrete state: the inputs sampled at the last tick
+                # (state, reference, wind, Omega_r, payload) and a flag
+                # (0 before the first tick: hover thrust held). The law of
+                # those samples is computed when an output is evaluated,
+                # once per tick (cache entry): a controller that does not
+                # fly (the selector passes another one) costs no law.
+                self._held = self.DeclareDiscreteState(BasicVector_[T](
+                    np.zeros(_N_SAMPLED + 1)))
                 self.DeclarePeriodicDiscreteUpdateEvent(
                     period_sec=period, offset_sec=0.0, update=self._update)
                 self.DeclareInitializationDiscreteUpdateEvent(
                     update=self._update)
+                held = {self.discrete_state_ticket(self._held)}
+                self._held_law = self.DeclareCacheEntry(
+                    description="backstepping law of the sampled inputs",
+                    value_producer=ValueProducer(
+                        allocate=AbstractValue.Make(()).Clone,
+                        calc=self._calc_held_law),
+                    prerequisites_of_calc=held)
+                law = {self._held_law.ticket()}
                 self.DeclareVectorOutputPort(
                     "U_command", 4, self._out_held_U,
-                    prerequisites_of_calc={
-                        self.discrete_state_ticket(self._held)})
+                    prerequisites_of_calc=law)
                 self.DeclareVectorOutputPort(
                     "attitude_setpoint", 2, self._out_held_att,
-                    prerequisites_of_calc={
-                        self.discrete_state_ticket(self._held)})
+                    prerequisites_of_calc=law)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, **other._kwargs, converter=converter)
 
-        def _law(self, context):
+        def _inputs(self, context):
+            """(x, ref, wind or None, Omega_r, payload flag or None)."""
             if T is float:
                 x = self._state.Eval(context).tolist()
                 ref = self._ref.Eval(context).tolist()
@@ -242,27 +259,38 @@ def BacksteppingController_(T):
                 wind = self._wind.Eval(context)
             Omega_r = (self._Omega_r.Eval(context)[0]
                        if self._Omega_r.HasValue(context) else 0.0)
-            model = self.model
+            payload = None
             if self._payload is not None and self._payload.HasValue(context):
-                s = self._payload.Eval(context)[0]
-                n = None
-                if T is float:
-                    n = round(s)
-                elif hasattr(s, "value"):       # AutoDiffXd
-                    n = round(s.value())
-                elif not s.GetVariables().size():  # constant Expression
-                    n = round(s.Evaluate())
-                # A symbolic (free) flag keeps the construction-time model.
-                model = self._models.get(n, self.model if n is None
-                                         else None)
-                if model is None:
-                    model = self._models[n] = \
-                        ControllerModel.from_plant_config(
-                            self.plant_config, payload_attached=n >= 1)
+                payload = self._payload.Eval(context)[0]
+            return x, ref, wind, Omega_r, payload
+
+        def _model_for(self, s):
+            """The ControllerModel for payload flag ``s`` (None: the
+            construction-time model)."""
+            if s is None:
+                return self.model
+            n = None
+            if T is float:
+                n = round(s)
+            elif hasattr(s, "value"):       # AutoDiffXd
+                n = round(s.value())
+            elif not s.GetVariables().size():  # constant Expression
+                n = round(s.Evaluate())
+            # A symbolic (free) flag keeps the construction-time model.
+            model = self._models.get(n, self.model if n is None else None)
+            if model is None:
+                model = self._models[n] = ControllerModel.from_plant_config(
+                    self.plant_config, payload_attached=n >= 1)
+            return model
+
+        def _law_of(self, x, ref, wind, Omega_r, payload):
             return backstepping_law(
-                x, ref, model, self.gains,
+                x, ref, self._model_for(payload), self.gains,
                 use_position_loop=self.use_position_loop, wind=wind,
                 Omega_r=Omega_r)
+
+        def _law(self, context):
+            return self._law_of(*self._inputs(context))
 
         def _calc_U(self, context, output):
             output.SetFromVector(self._law(context)[0])
@@ -271,19 +299,37 @@ def BacksteppingController_(T):
             output.SetFromVector(list(self._law(context)[1]))
 
         def _update(self, context, discrete_state):
-            U, att = self._law(context)
-            discrete_state.get_mutable_vector(0).SetFromVector(
-                list(U) + list(att))
+            x, ref, wind, Omega_r, payload = self._inputs(context)
+            v = np.zeros(_N_SAMPLED + 1, dtype=float if T is float
+                         else object)
+            v[:12], v[12:30] = x, ref
+            if wind is not None:
+                v[30:36] = wind
+            v[36] = Omega_r
+            v[37] = 0.0 if payload is None else payload
+            v[_N_SAMPLED] = 1.0
+            discrete_state.get_mutable_vector(0).SetFromVector(v)
 
-        def _held_vector(self, context):
+        def _calc_held_law(self, context, value):
             v = context.get_discrete_state(0)
-            return v.value() if T is float else v.CopyToVector()
+            v = v.value().tolist() if T is float else v.CopyToVector()
+            if not (v[_N_SAMPLED] > 0.5):   # no tick yet: hover thrust
+                zero = v[0] * 0.0
+                value.set_value(([self.model.m * self.model.g + zero, zero,
+                                  zero, zero], (zero, zero)))
+                return
+            wind = v[30:36] if self._wind is not None and \
+                self._wind.HasValue(context) else None
+            payload = v[37] if self._payload is not None and \
+                self._payload.HasValue(context) else None
+            value.set_value(self._law_of(v[:12], v[12:30], wind, v[36],
+                                         payload))
 
         def _out_held_U(self, context, output):
-            output.SetFromVector(self._held_vector(context)[:4])
+            output.SetFromVector(list(self._held_law.Eval(context)[0]))
 
         def _out_held_att(self, context, output):
-            output.SetFromVector(self._held_vector(context)[4:6])
+            output.SetFromVector(list(self._held_law.Eval(context)[1]))
 
     return Impl
 

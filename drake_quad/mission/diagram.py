@@ -23,8 +23,11 @@ import math
 
 import numpy as np
 from pydrake.geometry import SceneGraph
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Multiplexer
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import (
+    Diagram, DiagramBuilder, LeafSystem, ValueProducer)
+from pydrake.systems.primitives import (
+    LogVectorOutput, MatrixGain, Multiplexer, ZeroOrderHold)
 
 from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController)
@@ -94,26 +97,44 @@ class ControllerSelector(LeafSystem):
         self._landing = self.DeclareVectorInputPort("U_landing", 4)
         self._mode = self.DeclareVectorInputPort("controller_mode", 1)
         self._limit = self.DeclareVectorInputPort("thrust_limit", 1)
-        self.DeclareVectorOutputPort("U_command", 4, self._calc)
+        # The pick (mode, then that controller's held U) depends on the
+        # controllers' and supervisor's ticks only; the flare's ceiling
+        # (thrust_limit) depends on time too, so only the cap is redone
+        # between ticks, and only while a cap is set.
+        self._pick = self.DeclareCacheEntry(
+            description="selected U",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(()).Clone, calc=self._calc_pick),
+            prerequisites_of_calc={self._flight.ticket(),
+                                   self._landing.ticket(),
+                                   self._mode.ticket()})
+        self.DeclareVectorOutputPort(
+            "U_command", 4, self._calc,
+            prerequisites_of_calc={self._pick.ticket(), self._limit.ticket()})
 
-    def _calc(self, context, output):
+    def _calc_pick(self, context, value):
         mode = int(self._mode.Eval(context)[0] + 0.5)
         if mode == ControllerMode.FLIGHT:
-            output.SetFromVector(self._flight.Eval(context))
+            value.set_value((mode, self._flight.Eval(context).copy()))
         elif mode == ControllerMode.LANDING_ADRC:
-            U = self._landing.Eval(context).copy()
-            if self._limit.HasValue(context):
-                limit = self._limit.Eval(context)[0]
-                if math.isfinite(limit):
-                    U[0] = max(min(U[0], limit), 0.0)
-                    # Eq 3.8: F_i = U1/4 +- U2/2 or U3/2 +- (kf/km) U4/4.
-                    need = (max(abs(U[1]), abs(U[2])) / 2.0
-                            + self._kf_over_km * abs(U[3]) / 4.0)
-                    if need > U[0] / 4.0:
-                        U[1:] *= (U[0] / 4.0) / need
-            output.SetFromVector(U)
+            value.set_value((mode, self._landing.Eval(context).copy()))
         else:
-            output.SetFromVector(np.zeros(4))
+            value.set_value((mode, np.zeros(4)))
+
+    def _calc(self, context, output):
+        mode, U = self._pick.Eval(context)
+        if mode == ControllerMode.LANDING_ADRC and self._limit.HasValue(
+                context):
+            limit = self._limit.Eval(context)[0]
+            if math.isfinite(limit):
+                U = U.copy()
+                U[0] = max(min(U[0], limit), 0.0)
+                # Eq 3.8: F_i = U1/4 +- U2/2 or U3/2 +- (kf/km) U4/4.
+                need = (max(abs(U[1]), abs(U[2])) / 2.0
+                        + self._kf_over_km * abs(U[3]) / 4.0)
+                if need > U[0] / 4.0:
+                    U[1:] *= (U[0] / 4.0) / need
+        output.SetFromVector(U)
 
 
 def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
@@ -189,7 +210,15 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
               selector.GetInputPort("U_landing"))
     b.Connect(supervisor.GetOutputPort("controller_mode"),
               selector.GetInputPort("controller_mode"))
+    # The flare's ceiling is sampled with the controllers (held between
+    # ticks, like every command they issue): the applied U then changes
+    # only at a tick, so the selector and the mixer are computed once per
+    # tick, not at every integrator stage.
+    limit_hold = b.AddNamedSystem("thrust_limit_hold",
+                                  ZeroOrderHold(period, 1))
     b.Connect(supervisor.GetOutputPort("thrust_limit"),
+              limit_hold.get_input_port())
+    b.Connect(limit_hold.get_output_port(),
               selector.GetInputPort("thrust_limit"))
     b.Connect(selector.GetOutputPort("U_command"),
               mixer.GetInputPort("U_command"))
@@ -382,5 +411,10 @@ def SetMissionInitialState(diagram: Diagram, context,
     landing.SetInitialEstimate(context, x0[:], [0.0, 0.0, 0.0, -g])
     faults.SetFaultInitialState(diagram, context, r.faults)
     supervisor = diagram.GetSubsystemByName("supervisor")
-    supervisor.set_initial_position(
-        supervisor.GetMyMutableContextFromRoot(context), (x0.x, x0.y, x0.z))
+    sup_ctx = supervisor.GetMyMutableContextFromRoot(context)
+    supervisor.set_initial_position(sup_ctx, (x0.x, x0.y, x0.z))
+    # The held flare ceiling starts at the supervisor's initial one (the
+    # first tick at t = 0 samples it again).
+    hold = diagram.GetSubsystemByName("thrust_limit_hold")
+    hold.SetVectorState(hold.GetMyMutableContextFromRoot(context),
+                        supervisor.GetOutputPort("thrust_limit").Eval(sup_ctx))

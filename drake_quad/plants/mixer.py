@@ -163,6 +163,7 @@ class RotorMixer(LeafSystem):
                 f"{DESATURATION_MODES}")
         self._desaturation = desaturation
         self._U_cmd = self.DeclareVectorInputPort("U_command", 4)
+        self._last = None  # (U_command, mix) of the last mix computed
         self._cache = self.DeclareCacheEntry(
             description="mix",
             value_producer=ValueProducer(
@@ -185,12 +186,20 @@ class RotorMixer(LeafSystem):
             prerequisites_of_calc={self._cache.ticket()})
 
     def _calc_mix(self, context, value):
+        # The mix is a pure function of U_command: the last one is reused
+        # when the command has not changed (an upstream time dependence,
+        # e.g. the flare's ceiling, recomputes the command between ticks).
+        U_cmd = tuple(self._U_cmd.Eval(context).tolist())
+        last = self._last
+        if last is not None and last[0] == U_cmd:
+            value.set_value(last[1])
+            return
         speeds, U, sat = rotor_speeds_from_U(
-            self._U_cmd.Eval(context).tolist(), self._params,
-            self._desaturation, self.limits)
+            U_cmd, self._params, self._desaturation, self.limits)
         Omega_r = -speeds[0] + speeds[1] - speeds[2] + speeds[3]
-        value.set_value((np.array(speeds), np.array(U), Omega_r,
-                         1.0 if sat else 0.0))
+        mix = (np.array(speeds), np.array(U), Omega_r, 1.0 if sat else 0.0)
+        self._last = (U_cmd, mix)
+        value.set_value(mix)
 
     def _mix(self, context):
         return self._cache.Eval(context)
