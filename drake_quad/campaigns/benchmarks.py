@@ -1,12 +1,16 @@
 """``drake-quad bench`` rows of the campaigns: the 2-worker speed-up of a
 fixed small Monte Carlo campaign (target >= 1.9x, issue 7) and the time per
-sample. Each pool is started and warmed (one sample per worker, so every
+sample, and the wall time of 40 whole short missions under light Dryden
+with the camera in the loop (diagrams/mc_mission_dryden.yaml, 2 workers;
+target: 300 in <= 10 min, issue 13). Each pool is started and warmed (one sample per worker, so every
 worker has imported the package) before the campaign is timed; the
 start-up cost is reported in its own row."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import pathlib
 import time
 
 # A fixed campaign: short retrieval landings in light Dryden turbulence.
@@ -35,6 +39,47 @@ def _time_campaign(n: int, workers: int) -> tuple[float, float]:
     return warm - start, end - warm
 
 
+_MISSION_YAML = (pathlib.Path(__file__).resolve().parents[2] / "diagrams"
+                 / "mc_mission_dryden.yaml")
+
+
+def mission_campaign_rows(quick: bool) -> list[dict]:
+    """Whole-mission campaign: 40 (``quick``: 4) samples of
+    mc_mission_dryden on 2 workers, timed after a warm-up mission per
+    worker; 300 missions extrapolated linearly."""
+    from drake_quad.campaigns import montecarlo as mc
+    from drake_quad.campaigns.runner import CampaignPool
+    n, workers = (4 if quick else 40), 2
+    config = dataclasses.replace(mc.load_montecarlo(_MISSION_YAML),
+                                 n=n + workers, workers=workers)
+    payloads = mc.campaign_payloads(config)
+    with CampaignPool(workers=workers) as pool:
+        pool.map(mc.sample_task, payloads[n:])  # warm-up: one per worker
+        start = time.perf_counter()
+        rows = pool.map(mc.sample_task, payloads[:n])
+        wall = time.perf_counter() - start
+    bad = [r for r in rows if r.get("failure")]
+    if bad:
+        raise RuntimeError(f"mission benchmark failed: {bad[0]['failure']}")
+    sim = sum(r["sim_time"] for r in rows)
+    ok = sum(r["outcome"] == "success" for r in rows)
+    note = (f"{n} short missions of {_MISSION_YAML.name} (seed "
+            f"{config.seed}, {config.mission_integrator}), {workers} "
+            f"workers, pool warmed; {sim / n:.0f} s simulated per mission, "
+            f"{ok}/{n} successes; {os.cpu_count()} CPU cores, load average "
+            f"{os.getloadavg()[0]:.1f} at the end (other load lowers it)")
+    return [
+        {"name": f"campaigns: wall time of {n} whole missions (2 workers)",
+         "value": wall, "unit": "s", "target": None, "note": note},
+        {"name": "campaigns: 300 whole missions, extrapolated (2 workers)",
+         "value": wall * 300 / n / 60.0, "unit": "min", "target": "<= 10",
+         "note": note},
+        {"name": "campaigns: whole-mission real-time factor per worker",
+         "value": sim / (wall * workers), "unit": "x", "target": None,
+         "note": note},
+    ]
+
+
 def bench_rows(quick: bool) -> list[dict]:
     n = 8 if quick else 64
     s1, t1 = _time_campaign(n, 1)
@@ -52,7 +97,7 @@ def bench_rows(quick: bool) -> list[dict]:
          "value": s2, "unit": "s", "target": None,
          "note": "forkserver with pydrake preloaded; first sample per worker "
                  "imports drake_quad"},
-    ]
+    ] + mission_campaign_rows(quick)
 
 
 if __name__ == "__main__":

@@ -393,12 +393,8 @@ def AdrcController_(T):
                 v = applied_virtual_controls(
                     x, U_applied, eso, self.layout, self.model,
                     landing=self.landing is not None)
-                held = list(vec[n:n + 6]) + list(x) + list(ref) \
-                    + list(eso_list) + [1.0]
             else:
                 x, (U, v, att) = self._law(context, eso_list)
-                held = list(U) + list(att) + list(vec[n + 6:])
-                held[-1] = 0.0
             v_last = None
             if self.layout.imu_altitude:
                 # b0 U1 of the held command (the interval the IMU averaged).
@@ -407,8 +403,23 @@ def AdrcController_(T):
             yv = np.array(self._y(x, context, v_last) + list(v))
             with np.errstate(invalid="ignore"):  # object arrays (non-float T)
                 eso_next = self._Ad.dot(eso) + self._Bd.dot(yv)
-            discrete_state.get_mutable_vector(0).SetFromVector(
-                np.concatenate([eso_next, np.array(held)]))
+            out = discrete_state.get_mutable_vector(0)
+            # On entry ``out`` holds the current values: only what changes
+            # is written (float), or the whole vector (other scalar types).
+            w = out.get_mutable_value() if T is float else vec.copy()
+            w[:n] = eso_next
+            if applied:
+                s = n + 6
+                w[s:s + 12] = x
+                w[s + 12:s + 12 + REFERENCE_SIZE] = ref
+                w[s + 12 + REFERENCE_SIZE:s + 12 + REFERENCE_SIZE + n] = eso
+                w[n + self._lazy] = 1.0
+            else:
+                w[n:n + 4] = list(U)
+                w[n + 4:n + 6] = list(att)
+                w[n + self._lazy] = 0.0
+            if T is not float:
+                out.SetFromVector(w)
 
         def _calc_held_law(self, context, value):
             """(U, set-points) held since the last tick."""

@@ -9,7 +9,9 @@ Section 6.2 reference: x = y = z = 5 m, angles 5 degrees, from hover at
 the *same* integrator settings in the same call:
 
 - ``faithful``: Python plant + Python ADRC discrete at 1 kHz (the thesis
-  law; the default of ``AdrcController``), fixed-step RK3 at 1 ms.
+  law; the default of ``AdrcController``), fixed-step RK3 at 1 ms; and the
+  same at the mission's control rate (100 Hz) with the mission campaigns'
+  integrator (RK3, error control, steps <= 10 ms).
 - ``thesis law, error-controlled``: Python plant + Python ADRC continuous
   (same law, state-dependent b0), RK3 or Bogacki-Shampine 3 with error
   control.
@@ -122,6 +124,11 @@ def adrc_loop(*, controller: str, period):
 CONFIGURATIONS = (
     # (label, controller, period, integrator)
     ("faithful: Python ADRC discrete 1 kHz", "python", 0.001, FIXED_RK3),
+    # The mission's control rate (100 Hz) with the mission campaigns'
+    # integrator (diagrams/mc_mission_dryden.yaml: RK3, error control,
+    # steps <= 10 ms).
+    ("faithful: Python ADRC discrete 100 Hz (mission rate)", "python",
+     0.01, EC_RK3),
     ("thesis law, Python ADRC continuous, RK3", "python", None, EC_RK3),
     ("thesis law, Python ADRC continuous, BS3", "python", None, EC_BS3),
     ("thesis law, Python ADRC continuous, RK3 10 ms", "python", None,
@@ -165,7 +172,10 @@ def bench_rows(quick: bool) -> list[dict]:
                    "noise (sigma_z 0.14 m, 100 Hz)")
         rows += [
             {"name": f"ADRC loop RTF [{m['label']}]", "value": rtf,
-             "unit": "x real time (CPU)", "target": ">= 100",
+             "unit": "x real time (CPU)",
+             # Issue 13: >= 60 at the mission's rate (gym-pybullet-drones'
+             # PID loop runs 58.6x here).
+             "target": ">= 60" if "mission rate" in m["label"] else ">= 100",
              "note": (f"{setting}; {ours['evals']} derivative evaluations, "
                       f"{ours['cpu'] / ours['evals'] * 1e6:.1f} us each; "
                       f"wall-clock RTF {T / ours['wall']:.3g}")},
