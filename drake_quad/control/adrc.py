@@ -253,11 +253,10 @@ def AdrcController_(T):
                         allocate=AbstractValue.Make(()).Clone,
                         calc=self._calc_held_law),
                     prerequisites_of_calc=ticket)
-                law = {self._held_law.ticket()}
+                # The held law is a function of the discrete state only.
                 self.DeclareVectorOutputPort(
-                    "U_command", 4,
-                    lambda c, o: o.SetFromVector(self._held_law.Eval(c)[0]),
-                    prerequisites_of_calc=law)
+                    "U_command", 4, lambda c, o: o.SetFromVector(
+                        self._held(c, 0, 4)), prerequisites_of_calc=ticket)
                 self.DeclareVectorOutputPort(
                     "estimated_state", 12, self._calc_est,
                     prerequisites_of_calc=ticket | {self._state.ticket()})
@@ -265,9 +264,8 @@ def AdrcController_(T):
                     "total_disturbance", 6, self._calc_dist,
                     prerequisites_of_calc=ticket)
                 self.DeclareVectorOutputPort(
-                    "attitude_setpoint", 2,
-                    lambda c, o: o.SetFromVector(self._held_law.Eval(c)[1]),
-                    prerequisites_of_calc=law)
+                    "attitude_setpoint", 2, lambda c, o: o.SetFromVector(
+                        self._held(c, 4, 6)), prerequisites_of_calc=ticket)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, **other._kwargs, converter=converter)
@@ -421,15 +419,21 @@ def AdrcController_(T):
             if T is not float:
                 out.SetFromVector(w)
 
-        def _calc_held_law(self, context, value):
-            """(U, set-points) held since the last tick."""
+        def _held(self, context, a, b):
+            """Entries a:b of (U1..U4, phi_r, theta_r) held since the last
+            tick: from the state, or the law of the sampled inputs."""
             n = self.layout.size
             vec = self._vec(context)
             if not (vec[n + self._lazy] > 0.5):
-                value.set_value((np.array(vec[n:n + 4]),
-                                 np.array(vec[n + 4:n + 6])))
-                return
-            s = vec[n + 6:n + self._lazy]
+                return vec[n + a:n + b]
+            U, att = self._held_law.Eval(context)
+            return U[a:b] if b <= 4 else att[a - 4:b - 4]
+
+        def _calc_held_law(self, context, value):
+            """(U, set-points): the law of the inputs sampled at the last
+            tick (lazy state only, see _held)."""
+            n = self.layout.size
+            s = self._vec(context)[n + 6:n + self._lazy]
             s = s.tolist() if T is float else s
             x, ref = s[:12], s[12:12 + REFERENCE_SIZE]
             U, _, att = adrc_law(
