@@ -2,7 +2,9 @@
 
     supervisor.reference -> flight_controller (backstepping + position loop)
                          -> landing_controller (ADRC, ESO b0 = G)
-    controller_selector (supervisor.controller_mode) -> mixer -> plant (B)
+    controller_selector (supervisor.controller_mode, thrust_limit held
+                         by thrust_limit_hold at the control rate)
+                         -> mixer -> plant (B)
     wind -> plant.wind;  plant.state -> sensor_noise -> controllers, supervisor
     capsules (true state, release, gripper, reload, unload)
                                             -> plant.payload_attached,
