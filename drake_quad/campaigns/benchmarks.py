@@ -1,12 +1,16 @@
 """``drake-quad bench`` rows of the campaigns: the 2-worker speed-up of a
 fixed small Monte Carlo campaign (target >= 1.9x, issue 7) and the time per
-sample. Each pool is started and warmed (one sample per worker, so every
+sample, and the wall time of 40 whole short missions under light Dryden
+with the camera in the loop (diagrams/mc_mission_dryden.yaml, 2 workers;
+target: 300 in <= 10 min, issue 13). Each pool is started and warmed (one sample per worker, so every
 worker has imported the package) before the campaign is timed; the
 start-up cost is reported in its own row."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import pathlib
 import time
 
 # A fixed campaign: short retrieval landings in light Dryden turbulence.
@@ -35,6 +39,47 @@ def _time_campaign(n: int, workers: int) -> tuple[float, float]:
     return warm - start, end - warm
 
 
+_MISSION_YAML = (pathlib.Path(__file__).resolve().parents[2] / "diagrams"
+                 / "mc_mission_dryden.yaml")
+
+
+def mission_campaign_rows(quick: bool) -> list[dict]:
+    """Whole-mission campaign: 40 (``quick``: 4) samples of
+    mc_mission_dryden on 2 workers, timed after a warm-up mission per
+    worker; 300 missions extrapolated linearly."""
+    from drake_quad.campaigns import montecarlo as mc
+    from drake_quad.campaigns.runner import CampaignPool
+    n, workers = (4 if quick else 40), 2
+    config = dataclasses.replace(mc.load_montecarlo(_MISSION_YAML),
+                                 n=n + workers, workers=workers)
+    payloads = mc.campaign_payloads(config)
+    with CampaignPool(workers=workers) as pool:
+        pool.map(mc.sample_task, payloads[n:])  # warm-up: one per worker
+        start = time.perf_counter()
+        rows = pool.map(mc.sample_task, payloads[:n])
+        wall = time.perf_counter() - start
+    bad = [r for r in rows if r.get("failure")]
+    if bad:
+        raise RuntimeError(f"mission benchmark failed: {bad[0]['failure']}")
+    sim = sum(r["sim_time"] for r in rows)
+    ok = sum(r["outcome"] == "success" for r in rows)
+    note = (f"{n} short missions of {_MISSION_YAML.name} (seed "
+            f"{config.seed}, {config.mission_integrator}), {workers} "
+            f"workers, pool warmed; {sim / n:.0f} s simulated per mission, "
+            f"{ok}/{n} successes; {os.cpu_count()} CPU cores, load average "
+            f"{os.getloadavg()[0]:.1f} at the end (other load lowers it)")
+    return [
+        {"name": f"campaigns: wall time of {n} whole missions (2 workers)",
+         "value": wall, "unit": "s", "target": None, "note": note},
+        {"name": "campaigns: 300 whole missions, extrapolated (2 workers)",
+         "value": wall * 300 / n / 60.0, "unit": "min", "target": "<= 10",
+         "note": note},
+        {"name": "campaigns: whole-mission real-time factor per worker",
+         "value": sim / (wall * workers), "unit": "x", "target": None,
+         "note": note},
+    ]
+
+
 def bench_rows(quick: bool) -> list[dict]:
     n = 8 if quick else 64
     s1, t1 = _time_campaign(n, 1)
@@ -43,7 +88,7 @@ def bench_rows(quick: bool) -> list[dict]:
     note = (f"{n} landing samples (10 s simulated, Dryden + thesis wind), "
             f"process pool (forkserver) started and warmed before timing; "
             f"{cores} CPU cores; other load on the machine lowers it")
-    return [
+    return batch_throughput_rows(quick) + [
         {"name": "campaigns: 2-worker speed-up of a fixed Monte Carlo",
          "value": t1 / t2, "unit": "x", "target": ">= 1.9", "note": note},
         {"name": "campaigns: wall time per landing sample (1 worker)",
@@ -52,7 +97,57 @@ def bench_rows(quick: bool) -> list[dict]:
          "value": s2, "unit": "s", "target": None,
          "note": "forkserver with pydrake preloaded; first sample per worker "
                  "imports drake_quad"},
-    ]
+    ] + mission_campaign_rows(quick)
+
+
+# Batch sizes of the landing-campaign throughput rows (issue 13).
+BATCH_SIZES = (1, 16, 64, 256)
+
+
+def _landing_throughput(config, samples, batch: bool) -> tuple:
+    """(sample-seconds simulated, process CPU seconds, wall seconds) of
+    ``samples`` flown as one batch or one by one (single loop)."""
+    from drake_quad.campaigns.kinds import run_landing_sample
+    from drake_quad.campaigns.landing_batch import run_landing_batch
+    wall, cpu = time.perf_counter(), time.process_time()
+    rows = (run_landing_batch(config, samples) if batch
+            else [run_landing_sample(config, s) for s in samples])
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    return sum(r["sim_time"] for r in rows), cpu, wall
+
+
+def batch_throughput_rows(quick: bool) -> list[dict]:
+    """Landing-campaign throughput, sample-seconds simulated per CPU
+    second of this (single-threaded) process, i.e. per core: the single
+    loop and batches of :data:`BATCH_SIZES`, in one run, on the samples of
+    ``diagrams/mc_dryden_light.yaml`` (base seed 6007; a sample flies until
+    0.5 s after touchdown, about 16 s). Wall-clock figures are in the
+    notes (other load on the machine lowers them, not the CPU figures)."""
+    from drake_quad.campaigns import montecarlo as mc
+    root = os.path.dirname(os.path.dirname(os.path.dirname(
+        os.path.abspath(__file__))))
+    config = mc.load_montecarlo(os.path.join(root, "diagrams",
+                                             "mc_dryden_light.yaml"))
+    samples = [mc.draw_sample(config, mc.sample_seed(6007, i))
+               for i in range(max(BATCH_SIZES))]
+    n_single = 2 if quick else 8
+    sim, cpu, wall = _landing_throughput(config, samples[:n_single], False)
+    single = sim / cpu
+    rows = [{"name": "campaigns: landing throughput, single loop",
+             "value": single, "unit": "x real time per core",
+             "target": None,
+             "note": f"{n_single} samples one by one; {sim:.0f} sample-s "
+                     f"in {cpu:.2f} s CPU ({sim / wall:.0f}x wall)"}]
+    for n in BATCH_SIZES:
+        sim, cpu, wall = _landing_throughput(config, samples[:n], True)
+        rows.append({
+            "name": f"campaigns: landing throughput, batch of {n}",
+            "value": sim / cpu, "unit": "x real time per core",
+            "target": ">= 300" if n >= 64 else None,
+            "note": f"{sim:.0f} sample-s in {cpu:.2f} s CPU "
+                    f"({sim / wall:.0f}x wall); {sim / cpu / single:.1f}x "
+                    f"the single loop in the same run"})
+    return rows
 
 
 if __name__ == "__main__":

@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import (
     ApplySimulatorConfig, Simulator, SimulatorConfig)
 from pydrake.systems.framework import DiagramBuilder
@@ -71,8 +70,9 @@ class LandingLoop:
                              "camera_blackout need the mission's supervisor")
 
 
-def _minimum_jerk_xy(p0, p1, T, t_end):
-    """PiecewisePolynomial of (x, y) from p0 to p1 over [0, T], then held."""
+def minimum_jerk_knots(p0, p1, T, t_end):
+    """Knots (times, values (2, K), rates (2, K)) of the (x, y) reference
+    from p0 to p1 over [0, T] (the quintic), then held to ``t_end``."""
     ts = np.linspace(0.0, T, 41)
     vals, rates = [], []
     for t in ts:
@@ -82,8 +82,22 @@ def _minimum_jerk_xy(p0, p1, T, t_end):
     ts = np.append(ts, max(t_end, T + 1.0))
     vals.append(np.asarray(p1, float))
     rates.append(np.zeros(2))
+    return ts, np.array(vals).T, np.array(rates).T
+
+
+def _minimum_jerk_xy(p0, p1, T, t_end):
+    """PiecewisePolynomial (cubic Hermite) of :func:`minimum_jerk_knots`."""
     return PiecewisePolynomial.CubicHermite(
-        ts, np.array(vals).T, np.array(rates).T)
+        *minimum_jerk_knots(p0, p1, T, t_end))
+
+
+def landing_profile_params(loop: LandingLoop) -> LandingProfileParams:
+    """Eq 4.85's parameters of ``loop``'s descent."""
+    s = loop.sections
+    return LandingProfileParams(
+        alpha=loop.altitude, beta=s.landing_beta, c=s.landing_c,
+        gamma=landing_gamma(loop.altitude, s.landing_final_height),
+        start_time=loop.landing_start)
 
 
 def MakeLandingLoopDiagram(loop: LandingLoop):
@@ -94,7 +108,8 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     b = DiagramBuilder()
     plant, mixer, measured = AddVehicle(
         b, config, fault_section=s.faults,
-        noise=None if s.noise is None else s.noise.params("landing.noise"))
+        noise=None if s.noise is None else s.noise.params("landing.noise"),
+        seed=s.seed)
     lc = landing_controller_gains(s.landing_controller)
     ctrl = b.AddNamedSystem("landing_controller", AdrcController(
         plant_config=config, gains=lc.gains, landing=LandingAdrcGains(),
@@ -103,7 +118,7 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     b.Connect(measured, ctrl.GetInputPort("state"))
     if lc.altitude_imu is not None:
         imu = b.AddNamedSystem("accelerometer", Accelerometer(
-            params=s.imu.params(period, "landing.imu")))
+            params=s.imu.params(period, "landing.imu"), seed=s.seed))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   ctrl.GetInputPort("acceleration"))
@@ -111,7 +126,7 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
     wind = faults.AddWind(
         b, None if s.wind is None else s.wind.params("landing.wind"),
         s.faults, mode_port=None, period=period,
-        drag=config.quad.drag_translation)
+        drag=config.quad.drag_translation, seed=s.seed)
     if wind is not None:
         b.Connect(wind, plant.GetInputPort("wind"))
 
@@ -122,12 +137,9 @@ def MakeLandingLoopDiagram(loop: LandingLoop):
                          loop.duration), output_derivative_order=2))
     xy_split = b.AddNamedSystem("xy_split", Demultiplexer([1] * 6))
     b.Connect(xy.get_output_port(), xy_split.get_input_port())
-    profile = LandingProfileParams(
-        alpha=loop.altitude, beta=s.landing_beta, c=s.landing_c,
-        gamma=landing_gamma(loop.altitude, s.landing_final_height),
-        start_time=loop.landing_start)
     z = b.AddNamedSystem("z_reference", TrajectorySource(
-        MakeLandingTrajectory(profile, duration=loop.duration),
+        MakeLandingTrajectory(landing_profile_params(loop),
+                              duration=loop.duration),
         output_derivative_order=2))
     att = b.AddNamedSystem("attitude_reference",
                            ConstantVectorSource(np.zeros(9)))
@@ -153,7 +165,6 @@ def fly_landing(loop: LandingLoop) -> dict:
     plant, ctrl = h["plant"], h["controller"]
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
-    diagram.SetRandomContext(ctx, RandomGenerator(loop.sections.seed))
     x0 = hover_state(altitude=loop.altitude, x=loop.stored_xy[0],
                      y=loop.stored_xy[1])
     plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(x0)
@@ -186,4 +197,5 @@ def fly_landing(loop: LandingLoop) -> dict:
             "log": h["log"].FindLog(ctx), "diagram": diagram}
 
 
-__all__ = ["LandingLoop", "MakeLandingLoopDiagram", "fly_landing"]
+__all__ = ["LandingLoop", "MakeLandingLoopDiagram", "fly_landing",
+           "landing_profile_params", "minimum_jerk_knots"]

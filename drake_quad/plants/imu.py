@@ -16,8 +16,8 @@ specific force with the (measured) attitude and adding gravity back:
     a_k = (v(t_k) - v(t_{k-1})) / dt + b + sigma n_k,   n_k ~ N(0, I)
 
 with a constant bias b and white noise of standard deviation sigma per axis,
-per sample (Drake's RandomSource, seeded through the diagram's
-``SetRandomContext``). The output has direct feedthrough from the state: at a
+per sample (the ``"imu"`` stream of the sample's seed, or Drake's
+RandomSource seeded through ``SetRandomContext``; drake_quad.plants.noise). The output has direct feedthrough from the state: at a
 tick it is the last interval's mean acceleration, which a controller sampled
 at the same period reads before anything moves; between ticks it is the
 velocity change since the last tick over dt (not meant to be read there).
@@ -28,12 +28,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common import RandomDistribution
 from pydrake.systems.framework import (
     BasicVector, Diagram, DiagramBuilder, EventStatus, LeafSystem)
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
-from pydrake.systems.primitives import RandomSource
 
+from drake_quad.plants.noise import STREAMS, GaussianSource
 from drake_quad.plants.parameters import _check
 
 # Velocity entries x', y', z' of the thesis-order state.
@@ -82,24 +81,29 @@ class DeltaVelocity(LeafSystem):
     ``state`` (12, thesis order, true); ``acceleration`` (3) [m/s^2]
     (v - v_last) / dt for (x, y, z), v_last the velocity latched at the
     last tick (at initialisation: the initial velocity, so the first
-    reading is zero acceleration).
+    reading is zero acceleration). ``samples`` N > 1: a batch, ``state``
+    (12 N, entry i of sample j at i N + j) and ``acceleration`` (3 N) laid
+    out the same way.
     """
 
-    def __init__(self, *, period: float):
+    def __init__(self, *, period: float, samples: int = 1):
         super().__init__()
         self.period = float(period)
-        self._state = self.DeclareVectorInputPort("state", 12)
-        self._latched = self.DeclareDiscreteState(3)
+        n = int(samples)
+        self._index = np.concatenate([np.arange(r * n, (r + 1) * n)
+                                      for r in _VELOCITY])
+        self._state = self.DeclareVectorInputPort("state", 12 * n)
+        self._latched = self.DeclareDiscreteState(3 * n)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=self.period, offset_sec=0.0, update=self._latch)
         self.DeclareInitializationDiscreteUpdateEvent(update=self._latch)
         self.DeclareVectorOutputPort(
-            "acceleration", 3, self._calc,
+            "acceleration", 3 * n, self._calc,
             prerequisites_of_calc={self._state.ticket(),
                                    self.discrete_state_ticket(self._latched)})
 
     def _velocity(self, context):
-        return self._state.Eval(context)[_VELOCITY]
+        return self._state.Eval(context)[self._index]
 
     def _latch(self, context, discrete_state):
         discrete_state.get_mutable_vector(0).SetFromVector(
@@ -123,11 +127,13 @@ class Accelerometer(Diagram):
         - acceleration
 
     ``acceleration`` (3) [m/s^2]: world frame, z up (module doc). The noise
-    is reproducible: ``diagram.SetRandomContext(context,
-    RandomGenerator(seed))`` before simulating.
+    is the ``"imu"`` stream of ``seed`` (the same seed, the same noise),
+    or with ``seed`` None Drake's RandomSource (``diagram.SetRandomContext(
+    context, RandomGenerator(seed))`` before simulating).
     """
 
-    def __init__(self, *, params: ImuParams | None = None):
+    def __init__(self, *, params: ImuParams | None = None,
+                 seed: int | None = None):
         super().__init__()
         params = ImuParams() if params is None else params
         if not isinstance(params, ImuParams):
@@ -137,8 +143,9 @@ class Accelerometer(Diagram):
         b = DiagramBuilder()
         dv = b.AddNamedSystem("delta_velocity",
                               DeltaVelocity(period=params.period))
-        noise = b.AddNamedSystem("gaussian", RandomSource(
-            RandomDistribution.kGaussian, 3, params.period))
+        noise = b.AddNamedSystem("gaussian", GaussianSource(
+            size=3, interval=params.period, seed=seed,
+            stream=STREAMS["imu"]))
         sigma = b.AddNamedSystem("sigma", Gain(np.asarray(params.sigma,
                                                           float)))
         bias = b.AddNamedSystem("bias", ConstantVectorSource(

@@ -63,6 +63,23 @@ def _largest_fraction(base, part, hi) -> float:
     return max(k, 0.0)
 
 
+def squared_speed_parts(U1, U2, U3, U4, kf: float, km: float):
+    """Eq 3.8 as (collective a, roll/pitch part, yaw part, squared speeds
+    a + parts) of rotors 1..4; floats or arrays (one entry per sample)."""
+    a, b, c = U1 / (4.0 * kf), 1.0 / (2.0 * kf), U4 / (4.0 * km)
+    rp = [b * U3, -b * U2, -b * U3, b * U2]     # roll/pitch part
+    yw = [c, -c, c, -c]                          # yaw part
+    return a, rp, yw, [a + rp[i] + yw[i] for i in range(4)]
+
+
+def achieved_U(sq, kf: float, km: float) -> list:
+    """Eq 3.7 of the squared rotor speeds ``sq`` (floats or arrays)."""
+    return [kf * (sq[0] + sq[1] + sq[2] + sq[3]),
+            kf * (sq[3] - sq[1]),
+            kf * (sq[0] - sq[2]),
+            km * (sq[0] - sq[1] + sq[2] - sq[3])]
+
+
 def rotor_speeds_from_U(U, params: QuadrotorParams,
                         desaturation: str = "attitude_priority",
                         limits=None):
@@ -91,11 +108,7 @@ def rotor_speeds_from_U(U, params: QuadrotorParams,
     U1, U2, U3, U4 = (float(u) for u in U)
     kf, km = params.k_f, params.k_m
     hi = rotor_limits_squared(params, limits)
-    a, b, c = U1 / (4.0 * kf), 1.0 / (2.0 * kf), U4 / (4.0 * km)
-    # Eq 3.8, squared speeds = collective a + differential part.
-    rp = [b * U3, -b * U2, -b * U3, b * U2]     # roll/pitch part
-    yw = [c, -c, c, -c]                          # yaw part
-    sq = [a + rp[i] + yw[i] for i in range(4)]
+    a, rp, yw, sq = squared_speed_parts(U1, U2, U3, U4, kf, km)
     saturated = any(sq[i] < 0.0 or sq[i] > hi[i] for i in range(4))
     if saturated and desaturation == "clip":
         sq = [min(max(sq[i], 0.0), hi[i]) for i in range(4)]
@@ -111,11 +124,7 @@ def rotor_speeds_from_U(U, params: QuadrotorParams,
                 min(hi[i] - d[i] for i in range(4)))
         sq = [min(max(a + d[i], 0.0), hi[i]) for i in range(4)]
     speeds = [math.sqrt(s) for s in sq]
-    U_achieved = [kf * (sq[0] + sq[1] + sq[2] + sq[3]),
-                  kf * (sq[3] - sq[1]),
-                  kf * (sq[0] - sq[2]),
-                  km * (sq[0] - sq[1] + sq[2] - sq[3])]
-    return speeds, U_achieved, saturated
+    return speeds, achieved_U(sq, kf, km), saturated
 
 
 class RotorMixer(LeafSystem):
@@ -163,6 +172,7 @@ class RotorMixer(LeafSystem):
                 f"{DESATURATION_MODES}")
         self._desaturation = desaturation
         self._U_cmd = self.DeclareVectorInputPort("U_command", 4)
+        self._last = None  # (U_command, mix) of the last mix computed
         self._cache = self.DeclareCacheEntry(
             description="mix",
             value_producer=ValueProducer(
@@ -185,12 +195,20 @@ class RotorMixer(LeafSystem):
             prerequisites_of_calc={self._cache.ticket()})
 
     def _calc_mix(self, context, value):
+        # The mix is a pure function of U_command: the last one is reused
+        # when the command has not changed (an upstream time dependence,
+        # e.g. the flare's ceiling, recomputes the command between ticks).
+        U_cmd = tuple(self._U_cmd.Eval(context).tolist())
+        last = self._last
+        if last is not None and last[0] == U_cmd:
+            value.set_value(last[1])
+            return
         speeds, U, sat = rotor_speeds_from_U(
-            self._U_cmd.Eval(context).tolist(), self._params,
-            self._desaturation, self.limits)
+            U_cmd, self._params, self._desaturation, self.limits)
         Omega_r = -speeds[0] + speeds[1] - speeds[2] + speeds[3]
-        value.set_value((np.array(speeds), np.array(U), Omega_r,
-                         1.0 if sat else 0.0))
+        mix = (np.array(speeds), np.array(U), Omega_r, 1.0 if sat else 0.0)
+        self._last = (U_cmd, mix)
+        value.set_value(mix)
 
     def _mix(self, context):
         return self._cache.Eval(context)
