@@ -152,7 +152,7 @@ class ResolvedMission:
     run: RunSettings
     # Optimised transit legs and the keep-out cylinders (Section 7.3; off
     # by default).
-    transit: ResolvedTransit = dc.field(default_factory=ResolvedTransit)
+    transit: ResolvedTransit
 
 
 def mission_plant(scenario: MissionScenario) -> PlantConfig:

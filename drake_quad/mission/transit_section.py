@@ -125,23 +125,24 @@ class TransitLeg:
 class ResolvedTransit:
     """The transit section as it flies (names as planning.transit's
     TransitSettings where they mean the same, so its ``leg_problem``
-    builds the problems)."""
-    enabled: bool = False
-    obstacles: tuple = ()            # planning.transit.Obstacle
-    cruise_altitude: float = 5.0     # [m] (the mission's)
-    keep_out_margin: float = 1.0
-    num_segments: int = 20
-    duration_bounds: tuple = (1.0, 60.0)
-    max_tilt: float = 0.4363323
-    position_tolerance: float = 1e-3
-    attitude_tolerance: float = 1e-3
-    replan_error: float = 0.5
-    check_interval: float = 0.1
-    max_replans: int = 3
-    min_replan_horizon: float = 1.0
-    match_radius: float = 1.5
+    builds the problems). Built by :func:`resolve_transit` only: the
+    defaults live in :class:`TransitSection`."""
+    enabled: bool
+    obstacles: tuple                 # planning.transit.Obstacle
+    cruise_altitude: float           # [m] (the mission's)
+    keep_out_margin: float
+    num_segments: int
+    duration_bounds: tuple
+    max_tilt: float
+    position_tolerance: float
+    attitude_tolerance: float
+    replan_error: float
+    check_interval: float
+    max_replans: int
+    min_replan_horizon: float
+    match_radius: float
     # The legs planned before the flight (empty when not enabled).
-    legs: tuple = ()
+    legs: tuple
 
 
 def resolve_transit(t: TransitSection, *, plan) -> ResolvedTransit:
