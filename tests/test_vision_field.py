@@ -63,9 +63,15 @@ def test_sun_draws_stay_in_range_and_light_travels_down():
         d = sun.direction_W
         assert d[2] == pytest.approx(-math.sin(math.radians(sun.elevation_deg)))
         assert np.linalg.norm(d) == pytest.approx(1.0)
-    lights = field_lights(f, sun)
+    lights = field_lights(f, sun, centre=(3.0, -2.0))
     assert len(lights) == 2 and all(lt.frame == "world" for lt in lights)
-    assert np.dot(lights[0].direction[:2], lights[1].direction[:2]) < 0  # sky opposite
+    # the sun is directional (casts the shadows); the sky a distant point light (no shadow)
+    # opposite the sun's azimuth, at 55 deg elevation above the centre
+    assert lights[0].type == "directional" and lights[1].type == "point"
+    up = np.asarray(lights[1].position) - [3.0, -2.0, 0.0]
+    assert np.dot(lights[0].direction[:2], up[:2]) > 0  # sun travels towards the sky side
+    assert math.degrees(math.atan2(up[2], np.hypot(*up[:2]))) == pytest.approx(55.0)
+    assert np.linalg.norm(up) > 100.0  # directional within 1 deg over a 20 m field
 
 
 @pytest.mark.parametrize("kind", TEXTURE_KINDS)

@@ -24,7 +24,7 @@ K = camera_intrinsics(CameraConfig())
 
 def test_a_pole_casts_its_shadow_away_from_the_sun(tmp_path):
     # sun from +x at 45 deg: a 0.5 m pole at (0.5, 1) shades the ground from x = 0.5 to 0.0
-    # (the sky light opposite shades 0.35 m towards +x); all inside one 2 m texture tile
+    # (the sky light opposite casts no shadow); all inside one 2 m texture tile
     f = FieldConfig(seed=4, stone_density=0.0, tuft_density=0.0, decoys_per_site=0,
                     sun_elevation=[45.0, 45.0], sun_azimuth=[0.0, 0.0], exposure_gain=[1, 1])
     b = DiagramBuilder()

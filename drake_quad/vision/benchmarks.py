@@ -61,36 +61,49 @@ def bench_rows(quick: bool) -> list[dict]:
 
 
 def _field_detection_row(quick: bool, K) -> dict:
-    """detect_capsule with the size gate on degraded frames of a realistic field."""
+    """detect_capsule alone (size gate on) on degraded realistic-field frames: the CPU time
+    of the call (time.process_time, all threads of the process) and its wall time, medians
+    over every frame x repetition; the frames (rendered and degraded beforehand) include
+    ones with no cap in view."""
     from drake_quad.vision.campaign import VisionCampaignConfig, run_scene
     from drake_quad.vision.detection import detect_capsule
     from drake_quad.vision.field import FieldConfig
 
-    cfg = VisionCampaignConfig(altitudes=(1.0, 2.0, 5.0), frames_per_altitude=3 if quick else 8,
-                               scenes=1, absent_fraction=0.0)
+    cfg = VisionCampaignConfig(altitudes=(0.5, 1.0, 2.0, 5.0),
+                               frames_per_altitude=4 if quick else 12, scenes=2,
+                               absent_fraction=0.25)
     dist = np.asarray(FieldConfig().lens_distortion, float)
-    frames = []
-    recs = run_scene(cfg, 0, on_frame=lambda rec, rgb: frames.append(
-        (rgb, rec["expected_diameter_px"])))
+    frames, recs = [], []
+    for scene in range(cfg.scenes):
+        recs += run_scene(cfg, scene, on_frame=lambda rec, rgb: frames.append(
+            (rgb.copy(), rec["expected_diameter_px"])))
     for rgb, d in frames[:3]:  # warm-up
         detect_capsule(rgb, K, dist, expected_diameter_px=d)
-    times, found = [], 0
-    for _ in range(5):
+    wall, cpu, found = [], [], 0
+    for _ in range(3 if quick else 10):
         for rgb, d in frames:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             found += detect_capsule(rgb, K, dist, expected_diameter_px=d) is not None
-            times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+            wall.append(time.perf_counter() - t0)
+    ms = 1e3 * np.asarray(cpu)
     return {"name": "vision: detect_capsule, realistic field", "value":
-            1e3 * float(np.median(times)), "unit": "ms/frame", "target": "<= 3 ms",
-            "note": f"512x512 degraded field frames at 1, 2, 5 m (texture, decoys, shadows, "
-                    f"noise, blur, distortion), size gate on, median of {len(times)} (p95 "
-                    f"{1e3 * float(np.percentile(times, 95)):.2f} ms); cap found in "
-                    f"{found}/{len(times)}; {sum(r['correct'] for r in recs)}/{len(recs)} "
-                    "frames correct"}
+            float(np.median(ms)), "unit": "ms/frame (CPU)", "target": "<= 3 ms",
+            "note": f"process_time of the call alone, median of {len(ms)} = {len(frames)} "
+                    f"512x512 degraded field frames at 0.5-5 m (texture, decoys, shadow, "
+                    f"noise, blur, distortion; {sum(not r['present'] for r in recs)} without "
+                    f"the cap) x {len(ms) // len(frames)}, size gate on; CPU p95 "
+                    f"{float(np.percentile(ms, 95)):.2f} ms, max {float(ms.max()):.2f} ms; "
+                    f"wall median {1e3 * float(np.median(wall)):.2f} ms, p95 "
+                    f"{1e3 * float(np.percentile(wall, 95)):.2f} ms (wall grows with the "
+                    f"machine's load, CPU time does not); a cap reported in "
+                    f"{found}/{len(ms)}; {sum(r['correct'] for r in recs)}/"
+                    f"{sum(r['present'] for r in recs)} caps found, "
+                    f"{sum(r['false_positive'] for r in recs)} false positives"}
 
 
 def _field_render_row(n: int) -> dict:
-    """Colour render of a realistic field frame (textures, clutter, two shadow maps)."""
+    """Colour render of a realistic field frame (textures, clutter, the sun's shadow map)."""
     from drake_quad.vision.campaign import VisionCampaignConfig, _build_scene
     from drake_quad.vision.scene import state_from_pose
 
@@ -109,5 +122,6 @@ def _field_render_row(n: int) -> dict:
             times.append(time.perf_counter() - t0)
     return {"name": "vision: render colour frame, realistic field",
             "value": 1e3 * float(np.median(times)), "unit": "ms/frame", "target": None,
-            "note": f"512x512, textured ground, stones, tufts, decoys, sun + sky light with "
-                    f"shadow maps (1024 px), median of {n}; compare the flat row above"}
+            "note": f"512x512, textured ground, stones, tufts, decoys, the sun's shadow map "
+                    f"(1024 px) and an unshadowed sky light, median of {n}; compare the flat "
+                    "row above"}

@@ -128,6 +128,18 @@ class Detection:
     stages: dict | None = None  # intermediate images when debug=True (RGB uint8 / masks)
 
 
+def _cv2():
+    """OpenCV, single-threaded: the detector's calls on a 512x512 frame or a small ROI take
+    well under a millisecond each, and OpenCV's worker threads only contend with the other
+    processes of a loaded machine (campaign workers), where a call then waits for a
+    descheduled worker. Process-wide (cv2.setNumThreads)."""
+    import cv2
+
+    if cv2.getNumThreads() != 1:
+        cv2.setNumThreads(1)
+    return cv2
+
+
 def _hsv_mask(hsv, p: DetectionParams):
     import cv2
 
@@ -162,9 +174,9 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
     ``K`` (3x3) gives the image centre (c_x, c_y) for the vector and is needed with ``dist``
     (OpenCV distortion coefficients) to undistort the centroid. Without K the centre is
     ((W-1)/2, (H-1)/2). ``expected_diameter_px`` (``expected_cap_diameter_px``) turns the
-    size gate on.
+    size gate on. OpenCV runs single-threaded (``_cv2``).
     """
-    import cv2
+    cv2 = _cv2()
 
     rgb = _as_rgb(image_rgb)
     H, W = rgb.shape[:2]

@@ -7,9 +7,10 @@ image effects). What the realistic scene contains (drake_quad.vision.terrain bui
 drake_quad.vision.optics degrades the images):
 
 * ground: procedurally generated soil, grass and gravel textures (``diffuse_map`` PNGs on
-  tiled ground meshes), stones (half-buried ellipsoids) and grass tufts as geometry;
-* a sun (directional light, random elevation and azimuth) and a dimmer sky light at 55 deg
-  elevation opposite it, both casting shadows (RenderEngineVtk shadow maps);
+  tiled ground meshes), stones (half-buried lumpy low-poly meshes) and grass tufts as
+  geometry;
+* a sun (directional light, random elevation and azimuth) casting shadows (RenderEngineVtk
+  shadow map) and a dimmer, unshadowed sky light at 55 deg elevation opposite it;
 * blue decoys that differ from the cap in shape or size (tarps, bottles, boxes, balls,
   bucket lids, puddles);
 * the capsule at a burial depth and tilt drawn from the impact energy (``burial_pose``);
@@ -60,7 +61,7 @@ class FieldConfig:
     sun_intensity: float = 0.85
     # [-] sky intensity (one light at 55 deg elevation opposite the sun).
     sky_intensity: float = 0.4
-    # Shadows from all lights (RenderEngineVtkParams.cast_shadows).
+    # The sun's shadows (RenderEngineVtkParams.cast_shadows; the sky light casts none).
     shadows: bool = True
     # [px] shadow map size (RenderEngineVtkParams.shadow_map_size).
     shadow_map_size: int = 1024

@@ -228,13 +228,117 @@ def _add_ground(scene_graph, sid, f: FieldConfig, box, cache_dir, layout):
     scene_graph.AssignRole(sid, gid, illustration)
 
 
+STONE_SHAPES = 4  # lumpy low-poly stone meshes, shared by every stone (scaled per stone)
+
+
+def _icosphere(levels: int):
+    """Unit icosphere: (vertices, triangles) after ``levels`` subdivisions."""
+    t = (1.0 + math.sqrt(5.0)) / 2.0
+    v = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
+         (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
+    v = [np.array(p, float) / np.linalg.norm(p) for p in v]
+    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
+         (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
+         (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    for _ in range(levels):
+        mid, out = {}, []
+
+        def m(a, b):
+            k = (min(a, b), max(a, b))
+            if k not in mid:
+                p = v[a] + v[b]
+                v.append(p / np.linalg.norm(p))
+                mid[k] = len(v) - 1
+            return mid[k]
+        for a, b, c in f:
+            ab, bc, ca = m(a, b), m(b, c), m(c, a)
+            out += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        f = out
+    return np.array(v), np.array(f)
+
+
+def stone_mesh_obj(variant: int) -> str:
+    """OBJ text of a lumpy unit stone (an icosphere with 320 faces, radius jittered by smooth
+    seeded noise within +-12 %, vertex normals): a shared low-poly mesh that ``Mesh(scale3)``
+    stretches to each stone's semi-axes (Drake's Ellipsoid tessellates ~20x finer and every
+    triangle is drawn again in each shadow pass)."""
+    v, f = _icosphere(2)
+    rng = np.random.default_rng([7, int(variant)])
+    k = rng.normal(size=(6, 3))
+    bump = sum(np.sin(v @ k[i] * 2.0 + rng.uniform(0, 2 * math.pi)) for i in range(6)) / 6
+    v = v * (1.0 + 0.12 * bump / max(float(np.abs(bump).max()), 1e-9))[:, None]
+    n = np.zeros_like(v)
+    for a, b, c in f:
+        fn = np.cross(v[b] - v[a], v[c] - v[a])
+        n[[a, b, c]] += fn
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    lines = [f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in v]
+    lines += [f"vn {x:.5f} {y:.5f} {z:.5f}" for x, y, z in n]
+    lines += [f"f {a + 1}//{a + 1} {b + 1}//{b + 1} {c + 1}//{c + 1}" for a, b, c in f]
+    return "\n".join(lines) + "\n"
+
+
+def _stone_files(cache_dir) -> list:
+    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for i in range(STONE_SHAPES):
+        path = d / f"stone_{i}.obj"
+        if not path.exists():
+            text = stone_mesh_obj(i)
+            _write_atomic(path, lambda p: p.write_text(text))
+        paths.append(path)
+    return paths
+
+
+# Grass blades are merged into TUFT_COLOURS meshes per site (each blade one 6 x 20 mm x h box;
+# a blade's own green is replaced by its group's mean): a few hundred separate boxes cost one
+# draw call each, in the colour pass and again in the shadow pass.
+TUFT_COLOURS = 3
+_BOX_FACES = (((0, 0, 1), (0, 1, 3, 2)), ((0, 0, -1), (4, 6, 7, 5)),
+              ((1, 0, 0), (1, 5, 7, 3)), ((-1, 0, 0), (0, 2, 6, 4)),
+              ((0, 1, 0), (2, 3, 7, 6)), ((0, -1, 0), (0, 4, 5, 1)))
+
+
+def _blades_obj(blades) -> str:
+    """OBJ text of boxes (6 x 20 mm x h) at the poses X_WG, faces with outward normals."""
+    lines, nv = [], 0
+    for X, h, _ in blades:
+        R, t = X.rotation().matrix(), X.translation()
+        corners = [R @ np.array([sx * 0.003, sy * 0.01, sz * h / 2]) + t
+                   for sz in (1, -1) for sy in (-1, 1) for sx in (-1, 1)]
+        for n_B, quad in _BOX_FACES:
+            n = R @ np.array(n_B, float)
+            lines += [f"v {c[0]:.5f} {c[1]:.5f} {c[2]:.5f}" for c in (corners[q] for q in quad)]
+            lines.append(f"vn {n[0]:.5f} {n[1]:.5f} {n[2]:.5f}")
+            k = nv // 4 + 1
+            a = nv + 1
+            lines += [f"f {a}//{k} {a + 1}//{k} {a + 2}//{k}", f"f {a}//{k} {a + 2}//{k} {a + 3}//{k}"]
+            nv += 4
+    return "\n".join(lines) + "\n"
+
+
+def _cached_obj(cache_dir, stem: str, text: str) -> pathlib.Path:
+    """Writes ``text`` once as ``<stem>_<hash>.obj`` in the cache; returns the path."""
+    import hashlib
+
+    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    path = d / f"{stem}_{hashlib.sha1(text.encode()).hexdigest()[:16]}.obj"
+    if not path.exists():
+        _write_atomic(path, lambda p: p.write_text(text))
+    return path
+
+
 def _scatter(rng, centre, r_min, r_max):
     r = math.sqrt(rng.uniform(r_min**2, r_max**2))
     a = rng.uniform(-math.pi, math.pi)
     return centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)
 
 
-def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag):
+def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag,
+                 cache_dir):
+    stones = _stone_files(cache_dir)
     area = math.pi * (f.clutter_radius**2 - keep_out**2)
     for i in range(int(rng.poisson(f.stone_density * area))):
         x, y = _scatter(rng, site, keep_out, f.clutter_radius)
@@ -242,8 +346,10 @@ def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, 
         grey = rng.uniform(0.35, 0.75)
         rgb = (grey, grey * rng.uniform(0.92, 1.0), grey * rng.uniform(0.8, 0.95))
         X = RigidTransform(RollPitchYaw(0, 0, rng.uniform(0, math.pi)), [x, y, 0.0])
-        _add_anchored(scene_graph, sid, X, Ellipsoid(a, b, c), f"{tag}_stone_{i}", rgb)
+        shape = Mesh(str(stones[i % len(stones)]), scale3=np.array([a, b, c]))
+        _add_anchored(scene_graph, sid, X, shape, f"{tag}_stone_{i}", rgb)
         layout.footprints.append((x, y, max(a, b)))
+    blades = [[] for _ in range(TUFT_COLOURS)]  # (X_WG, height, rgb) per colour group
     for i in range(int(rng.poisson(f.tuft_density * area))):
         x, y = _scatter(rng, site, keep_out, f.clutter_radius)
         for j in range(int(rng.integers(3, 7))):
@@ -253,8 +359,14 @@ def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, 
             rpy = RollPitchYaw(rng.normal(0, 0.35), rng.normal(0, 0.35), 0.0)
             p = np.array([x, y, 0.0]) + np.r_[rng.normal(0, 0.015, 2), 0.0]
             X = RigidTransform(rpy, p) @ RigidTransform([0, 0, h / 2])
-            _add_anchored(scene_graph, sid, X, Box(0.006, 0.02, h), f"{tag}_tuft_{i}_{j}", rgb)
+            blades[(i + j) % TUFT_COLOURS].append((X, h, rgb))
         layout.footprints.append((x, y, 0.08))
+    for k, group in enumerate(blades):
+        if group:
+            rgb = tuple(float(c) for c in np.mean([b[2] for b in group], axis=0))
+            obj = _cached_obj(cache_dir, f"tufts_{tag}", _blades_obj(group))
+            _add_anchored(scene_graph, sid, RigidTransform(), Mesh(str(obj)),
+                          f"{tag}_tufts_{k}", rgb)
 
 
 DECOY_KINDS = ("tarp", "bottle", "box", "ball", "lid", "puddle")
@@ -292,31 +404,37 @@ def _add_decoys(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, t
         layout.decoys.append((kind, x, y, size))
 
 
-# The sky is one light at 55 deg elevation opposite the sun: every shadow-casting light costs
-# a shadow-map pass (~0.1 s per frame in software GL), so the hemisphere is not sampled.
+# The sky is one light at 55 deg elevation opposite the sun. Only the sun casts a shadow: the
+# sky light is a point light (RenderEngineVtk's point lights cast none) SKY_DISTANCE away in
+# that direction, unattenuated, so over the field (tens of metres) it is directional within
+# ~2 deg. Every shadow-casting light costs one more shadow-map pass of the whole scene per
+# frame (software GL), and a real overcast sky gives soft shading, not a second hard shadow.
 SKY_ELEVATION_DEG = 55.0
+SKY_DISTANCE = 1000.0  # [m]
 
 
-def field_lights(f: FieldConfig, sun: Sun | None) -> list:
-    """The sun and the sky light opposite it (world frame), both casting shadows."""
+def field_lights(f: FieldConfig, sun: Sun | None, centre=(0.0, 0.0)) -> list:
+    """The sun (directional, casts the shadows) and the sky light opposite it (a distant
+    point light around ``centre`` (x, y) [m]: no shadow), in the world frame."""
     if sun is None:
         return None
     lights = [LightParameter(type="directional", frame="world", intensity=f.sun_intensity,
                              direction=list(sun.direction_W), color=Rgba(1.0, 0.97, 0.92, 1))]
     if f.sky_intensity > 0:
         e, a = math.radians(SKY_ELEVATION_DEG), math.radians(sun.azimuth_deg + 180.0)
-        d = -np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
-        lights.append(LightParameter(type="directional", frame="world",
-                                     intensity=f.sky_intensity, direction=list(d),
-                                     color=Rgba(0.9, 0.95, 1.0, 1)))
+        u = np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
+        p = np.array([centre[0], centre[1], 0.0]) + SKY_DISTANCE * u
+        lights.append(LightParameter(type="point", frame="world", intensity=f.sky_intensity,
+                                     position=list(p), color=Rgba(0.9, 0.95, 1.0, 1)))
     return lights
 
 
-def field_vtk_params(f: FieldConfig, sun: Sun | None):
-    """RenderEngineVtkParams of the field: its lights and shadows (the headlight if flat)."""
+def field_vtk_params(f: FieldConfig, sun: Sun | None, centre=(0.0, 0.0)):
+    """RenderEngineVtkParams of the field: its lights and the sun's shadow (the headlight
+    if flat)."""
     if not f.realistic:
         return vtk_params()
-    params = vtk_params(lights=field_lights(f, sun), clear_rgb=SKY_RGB)
+    params = vtk_params(lights=field_lights(f, sun, centre), clear_rgb=SKY_RGB)
     params.cast_shadows = bool(f.shadows)
     params.shadow_map_size = int(f.shadow_map_size)
     return params
@@ -348,8 +466,9 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
                                                                 max(ys)))
     rng = np.random.default_rng([f.seed, 0, int(layout_seed)])
     sun = draw_sun(f, rng)
-    AddVtkRenderer(scene_graph, renderer_name, params=field_vtk_params(f, sun))
     xs, ys = [s[0] for s in sites], [s[1] for s in sites]
+    AddVtkRenderer(scene_graph, renderer_name, params=field_vtk_params(
+        f, sun, (float(np.mean(xs)), float(np.mean(ys)))))
     m, t = f.textured_margin, f.tile_size
     box = (math.floor((min(xs) - m) / t) * t, math.floor((min(ys) - m) / t) * t,
            math.ceil((max(xs) + m) / t) * t, math.ceil((max(ys) + m) / t) * t)
@@ -359,7 +478,8 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
     caps = sites if cap_sites is None else [tuple(map(float, s)) for s in cap_sites]
     for k, site in enumerate(sites):
         keep_out = f.keep_out_radius if site in caps else max(1.0, f.keep_out_radius)
-        _add_clutter(scene_graph, sid, f, site, keep_out, rng, layout, f"site{k}")
+        _add_clutter(scene_graph, sid, f, site, keep_out, rng, layout, f"site{k}",
+                     cache_dir)
         _add_decoys(scene_graph, sid, f, site, keep_out, rng, layout, f"site{k}")
     return layout
 
