@@ -6,6 +6,10 @@
 description: short missions, thesis wind, sigma_z 0.14 m
 kind: mission
 mission: short
+# The survey field the camera sees: realistic (textured ground, clutter, blue
+# decoys, the sun and its shadows, image effects, buried caps; the default) or
+# flat (thesis 5.4 plain scene, only on request).
+field: realistic
 n: 100
 seed: 2028
 workers: 2

@@ -10,6 +10,10 @@
 description: short missions, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: mission
 mission: short
+# The survey field the camera sees: realistic (textured ground, clutter, blue
+# decoys, the sun and its shadows, image effects, buried caps; the default) or
+# flat (thesis 5.4 plain scene, only on request).
+field: realistic
 n: 100
 seed: 2029
 workers: 2

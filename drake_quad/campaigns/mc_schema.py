@@ -99,6 +99,10 @@ class MonteCarloConfig:
     # Mission kinds: the base mission, "short" (mission.scenario.
     # short_scenario) or "default" (MissionScenario()).
     mission: str = "short"
+    # Mission kinds: the survey field the camera sees, "realistic" (the
+    # mission's default, drake_quad.vision.field) or "flat" (the plain
+    # scene of thesis 5.4, only on request).
+    field: str = "realistic"
     # Faults kind: the fault scenarios to run (names of FAULTS; empty: all).
     faults: list[str] = dc.field(default_factory=list)
     # Mission/faults kinds: "scenario" keeps the mission scenario's
@@ -147,6 +151,7 @@ def validate_montecarlo(c: MonteCarloConfig) -> None:
     check_range(f"{o}.imu_bias_max", c.imu_bias_max, 0.0, 5.0)
     check_range(f"{o}.time_step", c.time_step, 1e-4, 0.01)
     check_choice(f"{o}.mission", c.mission, ("short", "default"))
+    check_choice(f"{o}.field", c.field, ("realistic", "flat"))
     check_choice(f"{o}.landing_controller", c.landing_controller,
                  LANDING_CONTROLLERS)
     check_choice(f"{o}.mission_integrator", c.mission_integrator,

@@ -27,6 +27,7 @@ from drake_quad.mission.scenario import (
     FaultSection, ImuSection, MissionScenario, NoiseSection,
     TurbulenceSection, WindSection, short_scenario, validate)
 from drake_quad.scenario.loading import load_typed
+from drake_quad.vision.field import FieldConfig
 
 
 def sample_seed(base_seed: int, index: int) -> int:
@@ -112,6 +113,8 @@ def base_mission(config: MonteCarloConfig) -> MissionScenario:
               wind=_wind(config),
               noise=NoiseSection(sigma={"z": config.noise_sigma_z})
               if config.noise_sigma_z > 0 else None)
+    if config.field == "flat":
+        kw["field"] = FieldConfig(realistic=False)
     if config.mission_integrator == "rk3_error_controlled":
         kw["simulator"] = SimulatorConfig(
             integration_scheme="runge_kutta3", max_step_size=0.01,

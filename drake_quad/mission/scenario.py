@@ -364,7 +364,7 @@ def short_scenario(**changes) -> MissionScenario:
         save_frames=False,
         supervisor=SupervisorSection(
             arrive_dwell=0.5, hover_dwell=1.0, ground_dwell=0.5,
-            release_dwell=0.5, camera_timeout=1.5, search_look_dwell=0.5),
-        # flat scene: a realistic frame renders ~15x slower (shadow maps)
-        field=FieldConfig(realistic=False))
+            release_dwell=0.5, camera_timeout=1.5, search_look_dwell=0.5))
+    # the realistic field (FieldConfig's default), as every mission: the flat scene only
+    # on request (``field=FieldConfig(realistic=False)``)
     return dc.replace(base, **changes)
