@@ -150,3 +150,27 @@ def test_replay_camera_looks_at_the_vehicle_from_the_given_distance_and_elevatio
         replay_camera_pose([0, 0, 0], distance=0.0)
     with pytest.raises(ValueError, match="p_W_vehicle"):
         replay_camera_pose([0, 0])
+
+
+def test_no_site_clutters_another_sites_clear_disc(tmp_path):
+    # The base and a survey point 2.8 m apart (a short mission): each one's clutter radius
+    # (5 m) covers the other. Dense decoys and stones; none may lie in the other's clear
+    # disc (decoys with their whole extent): a tarp of the base's clutter once covered a
+    # capsule and hid it for a whole mission (seed 4036834112).
+    from pydrake.geometry import SceneGraph
+
+    from drake_quad.vision.terrain import AddField
+    f = FieldConfig(seed=3, decoys_per_site=40, stone_density=2.0, tuft_density=1.0,
+                    keep_out_radius=0.5, textured_margin=2.0)
+    base, cap = (0.0, 0.0), (2.0, 1.96)
+    for layout_seed in range(3):
+        layout = AddField(SceneGraph(), f, sites=[base, cap], cap_sites=[cap],
+                          cache_dir=tmp_path, layout_seed=layout_seed)
+        assert len(layout.decoys) > 60  # few draws skipped: the discs are small
+        for kind, x, y, size in layout.decoys:
+            assert math.hypot(x - cap[0], y - cap[1]) > 0.5 + size / 2, kind
+            assert math.hypot(x - base[0], y - base[1]) > 1.0 + size / 2, kind
+        # stones and tufts: centres outside both clear discs
+        for x, y, _ in layout.footprints:
+            assert math.hypot(x - cap[0], y - cap[1]) > 0.5
+            assert math.hypot(x - base[0], y - base[1]) > 1.0

@@ -330,18 +330,29 @@ def _cached_obj(cache_dir, stem: str, text: str) -> pathlib.Path:
     return path
 
 
-def _scatter(rng, centre, r_min, r_max):
-    r = math.sqrt(rng.uniform(r_min**2, r_max**2))
-    a = rng.uniform(-math.pi, math.pi)
-    return centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)
+def _scatter(rng, centre, r_min, r_max, clear=(), margin=0.0):
+    """A point uniform over the annulus r_min..r_max around ``centre``, redrawn (up to 100
+    times) while it lies inside any other site's clear disc (x, y, radius) + ``margin``:
+    the clutter of one site must not land on the capsule of a site nearby (a tarp of the
+    base's clutter under a capsule 2.8 m away hid it). None if no draw is clear."""
+    for _ in range(100):
+        r = math.sqrt(rng.uniform(r_min**2, r_max**2))
+        a = rng.uniform(-math.pi, math.pi)
+        x, y = centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)
+        if all(math.hypot(x - cx, y - cy) > cr + margin for cx, cy, cr in clear):
+            return x, y
+    return None
 
 
 def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag,
-                 cache_dir):
+                 cache_dir, clear):
     stones = _stone_files(cache_dir)
     area = math.pi * (f.clutter_radius**2 - keep_out**2)
     for i in range(int(rng.poisson(f.stone_density * area))):
-        x, y = _scatter(rng, site, keep_out, f.clutter_radius)
+        xy = _scatter(rng, site, keep_out, f.clutter_radius, clear)
+        if xy is None:
+            continue
+        x, y = xy
         a, b, c = rng.uniform(0.02, 0.12), rng.uniform(0.02, 0.10), rng.uniform(0.015, 0.06)
         grey = rng.uniform(0.35, 0.75)
         rgb = (grey, grey * rng.uniform(0.92, 1.0), grey * rng.uniform(0.8, 0.95))
@@ -351,7 +362,10 @@ def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, 
         layout.footprints.append((x, y, max(a, b)))
     blades = [[] for _ in range(TUFT_COLOURS)]  # (X_WG, height, rgb) per colour group
     for i in range(int(rng.poisson(f.tuft_density * area))):
-        x, y = _scatter(rng, site, keep_out, f.clutter_radius)
+        xy = _scatter(rng, site, keep_out, f.clutter_radius, clear)
+        if xy is None:
+            continue
+        x, y = xy
         for j in range(int(rng.integers(3, 7))):
             h = rng.uniform(0.05, 0.2)
             g = rng.uniform(0.3, 0.7)
@@ -372,7 +386,7 @@ def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, 
 DECOY_KINDS = ("tarp", "bottle", "box", "ball", "lid", "puddle")
 
 
-def _add_decoys(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag):
+def _add_decoys(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag, clear):
     for i in range(f.decoys_per_site):
         kind = DECOY_KINDS[int(rng.integers(len(DECOY_KINDS)))]
         rgb = DECOY_BLUES[int(rng.integers(len(DECOY_BLUES)))]
@@ -397,7 +411,10 @@ def _add_decoys(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, t
         else:  # muddy water: a flat dark-blue ellipse 0.3-1 m
             a, b = rng.uniform(0.15, 0.5), rng.uniform(0.1, 0.4)
             size, shape, z, rgb = 2 * max(a, b), Ellipsoid(a, b, 0.002), 0.0, PUDDLE_RGB
-        x, y = _scatter(rng, site, keep_out + size / 2, f.clutter_radius)
+        xy = _scatter(rng, site, keep_out + size / 2, f.clutter_radius, clear, size / 2)
+        if xy is None:
+            continue
+        x, y = xy
         X = RigidTransform(yaw.ToRotationMatrix(), [x, y, z])
         _add_anchored(scene_graph, sid, X, shape, f"{tag}_decoy_{i}_{kind}", rgb)
         layout.footprints.append((x, y, size / 2 + 0.02))
@@ -449,7 +466,8 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
     tufts and decoys follow (``f.seed``, ``layout_seed``) (e.g. a mission's own seed).
 
     ``cap_sites`` (default: all sites) get the clear ``keep_out_radius``; other sites keep
-    only a 1 m clear radius (the landing pad of the base). Flat (``realistic: false``): the
+    only a 1 m clear radius (the landing pad of the base). No site's clutter lies in another
+    site's clear disc (decoys: with their whole extent). Flat (``realistic: false``): the
     plain ground of ``AddGround`` and the headlight renderer. Call it before adding cameras:
     it adds the RenderEngineVtk ``renderer_name`` with the field's lights.
     """
@@ -476,11 +494,13 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
     sid = scene_graph.RegisterSource("field")
     _add_ground(scene_graph, sid, f, box, cache_dir, layout)
     caps = sites if cap_sites is None else [tuple(map(float, s)) for s in cap_sites]
+    keep = [f.keep_out_radius if s in caps else max(1.0, f.keep_out_radius) for s in sites]
     for k, site in enumerate(sites):
-        keep_out = f.keep_out_radius if site in caps else max(1.0, f.keep_out_radius)
+        keep_out = keep[k]
+        others = [(*o, r) for j, (o, r) in enumerate(zip(sites, keep)) if j != k]
         _add_clutter(scene_graph, sid, f, site, keep_out, rng, layout, f"site{k}",
-                     cache_dir)
-        _add_decoys(scene_graph, sid, f, site, keep_out, rng, layout, f"site{k}")
+                     cache_dir, others)
+        _add_decoys(scene_graph, sid, f, site, keep_out, rng, layout, f"site{k}", others)
     return layout
 
 
