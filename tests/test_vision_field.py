@@ -137,6 +137,18 @@ def test_motion_blur_is_the_image_motion_during_the_exposure():
     assert np.count_nonzero(out[:, :, 0]) == np.count_nonzero(row)  # horizontal only
     assert 9 <= np.count_nonzero(row) <= 12
     assert (np.arange(64) * row).sum() / row.sum() == pytest.approx(32.0, abs=0.3)
+    # a tumble's 61000 px (camera near the horizon) is clipped to a MAX_BLUR_PX streak;
+    # a non-finite motion is not blurred
+    from drake_quad.vision.optics import MAX_BLUR_PX
+    big = np.zeros((200, 200, 3), np.uint8)
+    big[100, 100] = 255
+    out = apply_image_effects(big, ImageEffects(), np.random.default_rng(0), K=K,
+                              blur_px=(61000.0, 0.0))
+    assert np.count_nonzero(out[:, :, 0]) == np.count_nonzero(out[100, :, 0])
+    assert MAX_BLUR_PX - 2 <= np.count_nonzero(out[100, :, 0]) <= MAX_BLUR_PX + 2
+    out = apply_image_effects(big, ImageEffects(), np.random.default_rng(0), K=K,
+                              blur_px=(math.inf, 0.0))
+    assert np.array_equal(out, big)
 
 
 def test_replay_camera_looks_at_the_vehicle_from_the_given_distance_and_elevation():

@@ -70,6 +70,11 @@ def _distortion_maps(K, dist, width, height):
     return maps
 
 
+# [px] longest motion blur applied. Flight gives < 20 px (5 m/s at 1 m, or 3 rad/s, over the
+# 8 ms exposure); a tumble with the camera near the horizon gave 61000 px (a 56 GiB kernel).
+MAX_BLUR_PX = 64.0
+
+
 def _line_kernel(du: float, dv: float):
     length = math.hypot(du, dv)
     n = int(math.ceil(length)) * 2 + 1
@@ -97,7 +102,12 @@ def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generat
         raise ValueError(f"image_rgb must be (H, W, 3|4) uint8, got {img.shape} {img.dtype}")
     out = np.ascontiguousarray(img[:, :, :3], dtype=np.float32)  # a copy
     du, dv = float(blur_px[0]), float(blur_px[1])
-    if math.hypot(du, dv) >= 0.5:
+    length = math.hypot(du, dv)
+    if not math.isfinite(length):
+        du = dv = length = 0.0  # a degenerate state (camera at the horizon): no blur model
+    if length > MAX_BLUR_PX:  # a tumbling vehicle: the frame is a smear either way
+        du, dv = du * MAX_BLUR_PX / length, dv * MAX_BLUR_PX / length
+    if length >= 0.5:
         out = cv2.filter2D(out, -1, _line_kernel(du, dv), borderType=cv2.BORDER_REPLICATE)
     if effects.dist is not None and any(abs(c) > 0 for c in effects.dist):
         mx, my = _distortion_maps(K, effects.dist, out.shape[1], out.shape[0])
