@@ -63,9 +63,15 @@ def test_sun_draws_stay_in_range_and_light_travels_down():
         d = sun.direction_W
         assert d[2] == pytest.approx(-math.sin(math.radians(sun.elevation_deg)))
         assert np.linalg.norm(d) == pytest.approx(1.0)
-    lights = field_lights(f, sun)
+    lights = field_lights(f, sun, centre=(3.0, -2.0))
     assert len(lights) == 2 and all(lt.frame == "world" for lt in lights)
-    assert np.dot(lights[0].direction[:2], lights[1].direction[:2]) < 0  # sky opposite
+    # the sun is directional (casts the shadows); the sky a distant point light (no shadow)
+    # opposite the sun's azimuth, at 55 deg elevation above the centre
+    assert lights[0].type == "directional" and lights[1].type == "point"
+    up = np.asarray(lights[1].position) - [3.0, -2.0, 0.0]
+    assert np.dot(lights[0].direction[:2], up[:2]) > 0  # sun travels towards the sky side
+    assert math.degrees(math.atan2(up[2], np.hypot(*up[:2]))) == pytest.approx(55.0)
+    assert np.linalg.norm(up) > 100.0  # directional within 1 deg over a 20 m field
 
 
 @pytest.mark.parametrize("kind", TEXTURE_KINDS)
@@ -131,6 +137,18 @@ def test_motion_blur_is_the_image_motion_during_the_exposure():
     assert np.count_nonzero(out[:, :, 0]) == np.count_nonzero(row)  # horizontal only
     assert 9 <= np.count_nonzero(row) <= 12
     assert (np.arange(64) * row).sum() / row.sum() == pytest.approx(32.0, abs=0.3)
+    # a tumble's 61000 px (camera near the horizon) is clipped to a MAX_BLUR_PX streak;
+    # a non-finite motion is not blurred
+    from drake_quad.vision.optics import MAX_BLUR_PX
+    big = np.zeros((200, 200, 3), np.uint8)
+    big[100, 100] = 255
+    out = apply_image_effects(big, ImageEffects(), np.random.default_rng(0), K=K,
+                              blur_px=(61000.0, 0.0))
+    assert np.count_nonzero(out[:, :, 0]) == np.count_nonzero(out[100, :, 0])
+    assert MAX_BLUR_PX - 2 <= np.count_nonzero(out[100, :, 0]) <= MAX_BLUR_PX + 2
+    out = apply_image_effects(big, ImageEffects(), np.random.default_rng(0), K=K,
+                              blur_px=(math.inf, 0.0))
+    assert np.array_equal(out, big)
 
 
 def test_replay_camera_looks_at_the_vehicle_from_the_given_distance_and_elevation():
@@ -144,3 +162,42 @@ def test_replay_camera_looks_at_the_vehicle_from_the_given_distance_and_elevatio
         replay_camera_pose([0, 0, 0], distance=0.0)
     with pytest.raises(ValueError, match="p_W_vehicle"):
         replay_camera_pose([0, 0])
+
+
+def test_no_site_clutters_another_sites_clear_disc(tmp_path):
+    # The base and a survey point 2.8 m apart (a short mission): each one's clutter radius
+    # (5 m) covers the other. Dense decoys and stones; none may lie in the other's clear
+    # disc (decoys with their whole extent): a tarp of the base's clutter once covered a
+    # capsule and hid it for a whole mission (seed 4036834112).
+    from pydrake.geometry import SceneGraph
+
+    from drake_quad.vision.terrain import AddField
+    f = FieldConfig(seed=3, decoys_per_site=40, stone_density=2.0, tuft_density=1.0,
+                    keep_out_radius=0.5, textured_margin=2.0)
+    base, cap = (0.0, 0.0), (2.0, 1.96)
+    for layout_seed in range(3):
+        layout = AddField(SceneGraph(), f, sites=[base, cap], cap_sites=[cap],
+                          cache_dir=tmp_path, layout_seed=layout_seed)
+        assert len(layout.decoys) > 60  # few draws skipped: the discs are small
+        for kind, x, y, size in layout.decoys:
+            assert math.hypot(x - cap[0], y - cap[1]) > 0.5 + size / 2, kind
+            assert math.hypot(x - base[0], y - base[1]) > 1.0 + size / 2, kind
+        # stones and tufts: centres outside both clear discs
+        for x, y, _ in layout.footprints:
+            assert math.hypot(x - cap[0], y - cap[1]) > 0.5
+            assert math.hypot(x - base[0], y - base[1]) > 1.0
+
+
+def test_missions_fly_the_realistic_field_unless_a_campaign_asks_for_flat():
+    from drake_quad.campaigns.mc_schema import load_montecarlo, montecarlo_from_dict
+    from drake_quad.campaigns.sampling import base_mission
+    from drake_quad.mission.scenario import MissionScenario, short_scenario
+
+    assert MissionScenario().field.realistic and short_scenario().field.realistic
+    for name in ("mc_mission.yaml", "mc_mission_dryden.yaml"):
+        assert base_mission(load_montecarlo(f"diagrams/{name}")).field.realistic, name
+    flat = montecarlo_from_dict({"kind": "mission", "mission": "short", "field": "flat"})
+    assert base_mission(flat).field == FieldConfig(realistic=False)
+    with pytest.raises(ValueError, match=r"montecarlo\.field = 'grass'; allowed values: "
+                                         r"'realistic', 'flat'"):
+        montecarlo_from_dict({"kind": "mission", "field": "grass"})
