@@ -2,12 +2,15 @@
 # mc_mission.yaml (same seeds, thesis wind of Eq 3.26, sigma_z = 0.14 m)
 # with the thesis's own landing design, landing_controller: thesis
 # (Table 6.3 on roll/pitch/yaw, Table 6.4's noise-modified altitude ESO,
-# b0 = G, as printed).
+# b0 = G, as printed). The thesis's conditions include its plain scene (the
+# VREP floor of Section 5.4): field: flat. Paired with
+# mc_thesis_conditions_mission.yaml (imu_aided, the same seeds and field).
 description: short missions with the thesis landing controller, thesis wind, sigma_z 0.14 m
 kind: mission
 mission: short
-n: 100
-seed: 2028
+field: flat
+n: 300
+seed: 8123
 workers: 2
 landing_controller: thesis
 # RK3 with error control (the mission's fixed 10 ms RK2 step blows up in hard

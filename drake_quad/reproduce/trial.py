@@ -7,8 +7,8 @@ seeds for both landing controllers:
 
     drake-quad montecarlo diagrams/mc_thesis_controller.yaml --out DIR/thesis_landing
     drake-quad montecarlo diagrams/mc_thesis_wind.yaml --out DIR/imu_landing
-    drake-quad montecarlo diagrams/mc_thesis_controller_mission.yaml --n N --out DIR/thesis_mission
-    drake-quad montecarlo diagrams/mc_mission.yaml --n N --out DIR/imu_mission
+    drake-quad montecarlo diagrams/mc_thesis_controller_mission.yaml --out DIR/thesis_mission
+    drake-quad montecarlo diagrams/mc_thesis_conditions_mission.yaml --out DIR/imu_mission
 
 Rates carry their Clopper-Pearson 95 % interval; the touchdown speed its
 mean with a 95 % interval (bootstrap over the samples, fixed seed) and the
@@ -32,7 +32,8 @@ CAMPAIGNS = (
     ("imu_landing", "retrieval landings (mc_thesis_wind)", "imu_aided"),
     ("thesis_mission", "whole missions (mc_thesis_controller_mission)",
      "thesis"),
-    ("imu_mission", "whole missions (mc_mission)", "imu_aided"),
+    ("imu_mission", "whole missions (mc_thesis_conditions_mission)",
+     "imu_aided"),
 )
 
 
