@@ -19,10 +19,13 @@ from drake_quad.mission.scenario import load_mission
 
 def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
     # Capsule missing: the supervisor searches, then aborts to base (a safe
-    # abort, so not a success: its scenario is written out).
+    # abort, so not a success: its scenario is written out). The flat field
+    # (a campaign option): the search renders every frame of a long climb,
+    # twice, and what is tested is the replay, not the scene.
     campaign = tmp_path / "mc_one_fault.yaml"
     campaign.write_text(yaml.safe_dump({
         "description": "one fault", "kind": "faults", "mission": "short",
+        "field": "flat",
         "faults": ["capsule_absent"], "noise_sigma_z": 0.14,
         "wind": {"sinusoid": True, "dryden": {"enabled": False}}}))
     out = tmp_path / "mc"
