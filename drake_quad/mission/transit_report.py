@@ -59,12 +59,9 @@ def transit_report(run) -> dict:
     ts, X = run.logs["logger_state"]
     tu, U = run.logs["logger_U"]
     ref = run.logs.get("logger_transit_reference")
-    ctrl, events, planned = None, [], []
-    try:
+    events, planned = [], []
+    if run.diagram.HasSubsystemNamed("transit_controller"):
         ctrl = run.diagram.GetSubsystemByName("transit_controller")
-    except RuntimeError:
-        pass
-    if ctrl is not None:
         events = ctrl.events(ctrl.GetMyContextFromRoot(run.context))
         for pl in ctrl.legs:
             res = pl.result

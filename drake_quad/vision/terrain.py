@@ -7,16 +7,15 @@
   decoys around each site, and returns a ``FieldLayout`` (what was placed where);
 * ``field_vtk_params``: the sun and sky lights with shadows for RenderEngineVtk.
 
-OpenCV is imported inside the functions that use it.
+The meshes (ground tiles, stones, grass) and the file cache are in
+``drake_quad.vision.field_meshes``. OpenCV is imported inside the functions that use it.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import pathlib
-import tempfile
 
 import numpy as np
 from pydrake.geometry import (
@@ -35,16 +34,14 @@ from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_quad.vision.camera import SKY_RGB, AddVtkRenderer, vtk_params
 from drake_quad.vision.field import FieldConfig, Sun, draw_sun, validate_field
+from drake_quad.vision.field_meshes import (
+    TUFT_COLOURS, blades_obj, cached_obj, default_cache_dir, stone_files, tiles_obj, write_atomic)
 from drake_quad.vision.scene import SOIL_RGB, AddGround, _add_anchored, _label
 
 TEXTURE_KINDS = ("soil", "grass", "gravel")
 # Decoy colours: blues of litter and tarps (hue 215-250 deg), a dark muddy-water blue.
 DECOY_BLUES = ((0.05, 0.15, 0.85), (0.10, 0.25, 0.95), (0.15, 0.10, 0.80), (0.0, 0.05, 0.6))
 PUDDLE_RGB = (0.12, 0.20, 0.42)
-
-
-def default_cache_dir() -> pathlib.Path:
-    return pathlib.Path(tempfile.gettempdir()) / "drake_quad_field"
 
 
 def _noise(rng, size, cells, octaves=4):
@@ -123,12 +120,6 @@ def ground_texture(kind: str, size: int = 1024, seed: int = 0) -> np.ndarray:
     return (np.clip(img, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
 
-def _write_atomic(path: pathlib.Path, write) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
-    write(tmp)
-    os.replace(tmp, path)
-
-
 def texture_file(kind: str, size: int, seed: int, cache_dir=None) -> pathlib.Path:
     """PNG of ``ground_texture(kind, size, seed)`` in the cache (written once)."""
     import cv2
@@ -138,18 +129,8 @@ def texture_file(kind: str, size: int, seed: int, cache_dir=None) -> pathlib.Pat
     path = d / f"{kind}_{size}_{seed}.png"
     if not path.exists():
         bgr = cv2.cvtColor(ground_texture(kind, size, seed), cv2.COLOR_RGB2BGR)
-        _write_atomic(path, lambda p: cv2.imwrite(str(p), bgr))
+        write_atomic(path, lambda p: cv2.imwrite(str(p), bgr))
     return path
-
-
-def _tiles_obj(tiles, tile: float) -> str:
-    lines = ["vt 0 0", "vt 1 0", "vt 1 1", "vt 0 1", "vn 0 0 1"]
-    for k, (x0, y0) in enumerate(tiles):
-        lines += [f"v {x0} {y0} 0", f"v {x0 + tile} {y0} 0", f"v {x0 + tile} {y0 + tile} 0",
-                  f"v {x0} {y0 + tile} 0"]
-        a = 4 * k + 1
-        lines += [f"f {a}/1/1 {a + 1}/2/1 {a + 2}/3/1", f"f {a}/1/1 {a + 2}/3/1 {a + 3}/4/1"]
-    return "\n".join(lines) + "\n"
 
 
 @dataclasses.dataclass
@@ -211,8 +192,8 @@ def _add_ground(scene_graph, sid, f: FieldConfig, box, cache_dir, layout):
         png = texture_file(kind, f.texture_px, f.seed, d)
         obj = d / f"ground_{kind}_{f.seed}_{x0:g}_{y0:g}_{nx}x{ny}_{t:g}.obj"
         if not obj.exists():
-            text = _tiles_obj(tiles, t)
-            _write_atomic(obj, lambda p: p.write_text(text))
+            text = tiles_obj(tiles, t)
+            write_atomic(obj, lambda p: p.write_text(text))
         _add_textured(scene_graph, sid, Mesh(str(obj)), f"ground_{kind}", png,
                       _TEXTURE_MEAN_RGB[kind])
         layout.texture_files[kind] = png
@@ -226,108 +207,6 @@ def _add_ground(scene_graph, sid, f: FieldConfig, box, cache_dir, layout):
     illustration = IllustrationProperties()
     illustration.AddProperty("phong", "diffuse", Rgba(*SOIL_RGB, 1.0))
     scene_graph.AssignRole(sid, gid, illustration)
-
-
-STONE_SHAPES = 4  # lumpy low-poly stone meshes, shared by every stone (scaled per stone)
-
-
-def _icosphere(levels: int):
-    """Unit icosphere: (vertices, triangles) after ``levels`` subdivisions."""
-    t = (1.0 + math.sqrt(5.0)) / 2.0
-    v = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
-         (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    v = [np.array(p, float) / np.linalg.norm(p) for p in v]
-    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
-         (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
-         (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
-    for _ in range(levels):
-        mid, out = {}, []
-
-        def m(a, b):
-            k = (min(a, b), max(a, b))
-            if k not in mid:
-                p = v[a] + v[b]
-                v.append(p / np.linalg.norm(p))
-                mid[k] = len(v) - 1
-            return mid[k]
-        for a, b, c in f:
-            ab, bc, ca = m(a, b), m(b, c), m(c, a)
-            out += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
-        f = out
-    return np.array(v), np.array(f)
-
-
-def stone_mesh_obj(variant: int) -> str:
-    """OBJ text of a lumpy unit stone (an icosphere with 320 faces, radius jittered by smooth
-    seeded noise within +-12 %, vertex normals): a shared low-poly mesh that ``Mesh(scale3)``
-    stretches to each stone's semi-axes (Drake's Ellipsoid tessellates ~20x finer and every
-    triangle is drawn again in each shadow pass)."""
-    v, f = _icosphere(2)
-    rng = np.random.default_rng([7, int(variant)])
-    k = rng.normal(size=(6, 3))
-    bump = sum(np.sin(v @ k[i] * 2.0 + rng.uniform(0, 2 * math.pi)) for i in range(6)) / 6
-    v = v * (1.0 + 0.12 * bump / max(float(np.abs(bump).max()), 1e-9))[:, None]
-    n = np.zeros_like(v)
-    for a, b, c in f:
-        fn = np.cross(v[b] - v[a], v[c] - v[a])
-        n[[a, b, c]] += fn
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    lines = [f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in v]
-    lines += [f"vn {x:.5f} {y:.5f} {z:.5f}" for x, y, z in n]
-    lines += [f"f {a + 1}//{a + 1} {b + 1}//{b + 1} {c + 1}//{c + 1}" for a, b, c in f]
-    return "\n".join(lines) + "\n"
-
-
-def _stone_files(cache_dir) -> list:
-    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
-    d.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for i in range(STONE_SHAPES):
-        path = d / f"stone_{i}.obj"
-        if not path.exists():
-            text = stone_mesh_obj(i)
-            _write_atomic(path, lambda p: p.write_text(text))
-        paths.append(path)
-    return paths
-
-
-# Grass blades are merged into TUFT_COLOURS meshes per site (each blade one 6 x 20 mm x h box;
-# a blade's own green is replaced by its group's mean): a few hundred separate boxes cost one
-# draw call each, in the colour pass and again in the shadow pass.
-TUFT_COLOURS = 3
-_BOX_FACES = (((0, 0, 1), (0, 1, 3, 2)), ((0, 0, -1), (4, 6, 7, 5)),
-              ((1, 0, 0), (1, 5, 7, 3)), ((-1, 0, 0), (0, 2, 6, 4)),
-              ((0, 1, 0), (2, 3, 7, 6)), ((0, -1, 0), (0, 4, 5, 1)))
-
-
-def _blades_obj(blades) -> str:
-    """OBJ text of boxes (6 x 20 mm x h) at the poses X_WG, faces with outward normals."""
-    lines, nv = [], 0
-    for X, h, _ in blades:
-        R, t = X.rotation().matrix(), X.translation()
-        corners = [R @ np.array([sx * 0.003, sy * 0.01, sz * h / 2]) + t
-                   for sz in (1, -1) for sy in (-1, 1) for sx in (-1, 1)]
-        for n_B, quad in _BOX_FACES:
-            n = R @ np.array(n_B, float)
-            lines += [f"v {c[0]:.5f} {c[1]:.5f} {c[2]:.5f}" for c in (corners[q] for q in quad)]
-            lines.append(f"vn {n[0]:.5f} {n[1]:.5f} {n[2]:.5f}")
-            k = nv // 4 + 1
-            a = nv + 1
-            lines += [f"f {a}//{k} {a + 1}//{k} {a + 2}//{k}", f"f {a}//{k} {a + 2}//{k} {a + 3}//{k}"]
-            nv += 4
-    return "\n".join(lines) + "\n"
-
-
-def _cached_obj(cache_dir, stem: str, text: str) -> pathlib.Path:
-    """Writes ``text`` once as ``<stem>_<hash>.obj`` in the cache; returns the path."""
-    import hashlib
-
-    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
-    d.mkdir(parents=True, exist_ok=True)
-    path = d / f"{stem}_{hashlib.sha1(text.encode()).hexdigest()[:16]}.obj"
-    if not path.exists():
-        _write_atomic(path, lambda p: p.write_text(text))
-    return path
 
 
 def _scatter(rng, centre, r_min, r_max, clear=(), margin=0.0):
@@ -346,7 +225,7 @@ def _scatter(rng, centre, r_min, r_max, clear=(), margin=0.0):
 
 def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag,
                  cache_dir, clear):
-    stones = _stone_files(cache_dir)
+    stones = stone_files(cache_dir)
     area = math.pi * (f.clutter_radius**2 - keep_out**2)
     for i in range(int(rng.poisson(f.stone_density * area))):
         xy = _scatter(rng, site, keep_out, f.clutter_radius, clear)
@@ -378,7 +257,7 @@ def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, 
     for k, group in enumerate(blades):
         if group:
             rgb = tuple(float(c) for c in np.mean([b[2] for b in group], axis=0))
-            obj = _cached_obj(cache_dir, f"tufts_{tag}", _blades_obj(group))
+            obj = cached_obj(cache_dir, f"tufts_{tag}", blades_obj(group))
             _add_anchored(scene_graph, sid, RigidTransform(), Mesh(str(obj)),
                           f"{tag}_tufts_{k}", rgb)
 

@@ -1,0 +1,138 @@
+"""The meshes and files of the realistic field (drake_quad.vision.terrain): the
+textured ground tiles, the shared lumpy stones and the merged grass blades as
+OBJ text, written once into a cache directory (atomic writes, so parallel
+campaign workers never read a half-written file)."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import pathlib
+import tempfile
+
+import numpy as np
+
+
+def default_cache_dir() -> pathlib.Path:
+    return pathlib.Path(tempfile.gettempdir()) / "drake_quad_field"
+
+
+def write_atomic(path: pathlib.Path, write) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
+    write(tmp)
+    os.replace(tmp, path)
+
+
+def tiles_obj(tiles, tile: float) -> str:
+    lines = ["vt 0 0", "vt 1 0", "vt 1 1", "vt 0 1", "vn 0 0 1"]
+    for k, (x0, y0) in enumerate(tiles):
+        lines += [f"v {x0} {y0} 0", f"v {x0 + tile} {y0} 0", f"v {x0 + tile} {y0 + tile} 0",
+                  f"v {x0} {y0 + tile} 0"]
+        a = 4 * k + 1
+        lines += [f"f {a}/1/1 {a + 1}/2/1 {a + 2}/3/1", f"f {a}/1/1 {a + 2}/3/1 {a + 3}/4/1"]
+    return "\n".join(lines) + "\n"
+
+
+STONE_SHAPES = 4  # lumpy low-poly stone meshes, shared by every stone (scaled per stone)
+
+
+def _icosphere(levels: int):
+    """Unit icosphere: (vertices, triangles) after ``levels`` subdivisions."""
+    t = (1.0 + math.sqrt(5.0)) / 2.0
+    v = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
+         (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
+    v = [np.array(p, float) / np.linalg.norm(p) for p in v]
+    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
+         (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
+         (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    for _ in range(levels):
+        mid, out = {}, []
+
+        def m(a, b):
+            k = (min(a, b), max(a, b))
+            if k not in mid:
+                p = v[a] + v[b]
+                v.append(p / np.linalg.norm(p))
+                mid[k] = len(v) - 1
+            return mid[k]
+        for a, b, c in f:
+            ab, bc, ca = m(a, b), m(b, c), m(c, a)
+            out += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        f = out
+    return np.array(v), np.array(f)
+
+
+def stone_mesh_obj(variant: int) -> str:
+    """OBJ text of a lumpy unit stone (an icosphere with 320 faces, radius jittered by smooth
+    seeded noise within +-12 %, vertex normals): a shared low-poly mesh that ``Mesh(scale3)``
+    stretches to each stone's semi-axes (Drake's Ellipsoid tessellates ~20x finer and every
+    triangle is drawn again in each shadow pass)."""
+    v, f = _icosphere(2)
+    rng = np.random.default_rng([7, int(variant)])
+    k = rng.normal(size=(6, 3))
+    bump = sum(np.sin(v @ k[i] * 2.0 + rng.uniform(0, 2 * math.pi)) for i in range(6)) / 6
+    v = v * (1.0 + 0.12 * bump / max(float(np.abs(bump).max()), 1e-9))[:, None]
+    n = np.zeros_like(v)
+    for a, b, c in f:
+        fn = np.cross(v[b] - v[a], v[c] - v[a])
+        n[[a, b, c]] += fn
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    lines = [f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in v]
+    lines += [f"vn {x:.5f} {y:.5f} {z:.5f}" for x, y, z in n]
+    lines += [f"f {a + 1}//{a + 1} {b + 1}//{b + 1} {c + 1}//{c + 1}" for a, b, c in f]
+    return "\n".join(lines) + "\n"
+
+
+def stone_files(cache_dir) -> list:
+    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for i in range(STONE_SHAPES):
+        path = d / f"stone_{i}.obj"
+        if not path.exists():
+            text = stone_mesh_obj(i)
+            write_atomic(path, lambda p: p.write_text(text))
+        paths.append(path)
+    return paths
+
+
+# Grass blades are merged into TUFT_COLOURS meshes per site (each blade one 6 x 20 mm x h box;
+# a blade's own green is replaced by its group's mean): a few hundred separate boxes cost one
+# draw call each, in the colour pass and again in the shadow pass.
+TUFT_COLOURS = 3
+_BOX_FACES = (((0, 0, 1), (0, 1, 3, 2)), ((0, 0, -1), (4, 6, 7, 5)),
+              ((1, 0, 0), (1, 5, 7, 3)), ((-1, 0, 0), (0, 2, 6, 4)),
+              ((0, 1, 0), (2, 3, 7, 6)), ((0, -1, 0), (0, 4, 5, 1)))
+
+
+def blades_obj(blades) -> str:
+    """OBJ text of boxes (6 x 20 mm x h) at the poses X_WG, faces with outward normals."""
+    lines, nv = [], 0
+    for X, h, _ in blades:
+        R, t = X.rotation().matrix(), X.translation()
+        corners = [R @ np.array([sx * 0.003, sy * 0.01, sz * h / 2]) + t
+                   for sz in (1, -1) for sy in (-1, 1) for sx in (-1, 1)]
+        for n_B, quad in _BOX_FACES:
+            n = R @ np.array(n_B, float)
+            lines += [f"v {c[0]:.5f} {c[1]:.5f} {c[2]:.5f}" for c in (corners[q] for q in quad)]
+            lines.append(f"vn {n[0]:.5f} {n[1]:.5f} {n[2]:.5f}")
+            k = nv // 4 + 1
+            a = nv + 1
+            lines += [f"f {a}//{k} {a + 1}//{k} {a + 2}//{k}", f"f {a}//{k} {a + 2}//{k} {a + 3}//{k}"]
+            nv += 4
+    return "\n".join(lines) + "\n"
+
+
+def cached_obj(cache_dir, stem: str, text: str) -> pathlib.Path:
+    """Writes ``text`` once as ``<stem>_<hash>.obj`` in the cache; returns the path."""
+    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    path = d / f"{stem}_{hashlib.sha1(text.encode()).hexdigest()[:16]}.obj"
+    if not path.exists():
+        write_atomic(path, lambda p: p.write_text(text))
+    return path
+
+
+__all__ = ["STONE_SHAPES", "TUFT_COLOURS", "blades_obj", "cached_obj", "default_cache_dir",
+           "stone_files", "stone_mesh_obj", "tiles_obj", "write_atomic"]
