@@ -46,6 +46,8 @@ def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
     assert report["final_mode"] == row["final_mode"]
     assert report["reason"] == row["mission_reason"]
     assert report["mission_time"] == float(row["sim_time"])
+    # The capsule-absent search rendered frames, the same count on replay.
+    assert int(row["camera_frames"]) == report["camera_frames_rendered"] > 0
     err = report["capsules"][0].get("landing_error")
     assert (err is None and not math.isfinite(float(row["landing_error"]))
             ) or err == float(row["landing_error"])

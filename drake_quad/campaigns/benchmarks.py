@@ -13,6 +13,11 @@ import os
 import pathlib
 import time
 
+import numpy as np
+
+from drake_quad.vision.field import FieldConfig
+from drake_quad.vision.frame_cost import camera_frame_cost
+
 # A fixed campaign: short retrieval landings in light Dryden turbulence.
 _CAMPAIGN = {"description": "bench", "kind": "landing", "seed": 7,
              "duration": 10.0, "transfer_time": 2.0, "landing_start": 2.0,
@@ -77,7 +82,41 @@ def mission_campaign_rows(quick: bool) -> list[dict]:
         {"name": "campaigns: whole-mission real-time factor per worker",
          "value": sim / (wall * workers), "unit": "x", "target": None,
          "note": note},
-    ]
+    ] + camera_floor_rows(config, rows, workers)
+
+
+def camera_floor_rows(config, rows: list[dict], workers: int) -> list[dict]:
+    """What the camera alone costs a mission campaign: the CPU time of one
+    frame (render, image effects, detection;
+    :func:`drake_quad.vision.frame_cost.camera_frame_cost`) on the
+    campaign's field and on the other one, times the frames the timed
+    missions rendered (``camera_frames``). Rendering stays per sample in
+    every simulation path (issue 13), so 300 missions' camera time over the
+    machine's cores is a floor no batched simulation goes below."""
+    frames = float(np.mean([r["camera_frames"] for r in rows]))
+    cores = min(workers, os.cpu_count() or 1)
+    per_mission_cpu = float(np.mean([r["cpu_time"] for r in rows]))
+    out = []
+    for kind in (config.field, "flat" if config.field == "realistic"
+                 else "realistic"):
+        cost = camera_frame_cost(FieldConfig(realistic=kind == "realistic"))
+        camera_s = frames * cost.total_ms / 1e3
+        share = (f"; {100 * camera_s / per_mission_cpu:.0f} % of the timed "
+                 f"missions' {per_mission_cpu:.1f} CPU-s each (cpu_time)"
+                 if kind == config.field else
+                 " (frame count of the campaign's field)")
+        out.append({
+            "name": f"campaigns: 300 missions, camera alone, {kind} field "
+                    f"({cores} cores)",
+            "value": 300 * camera_s / cores / 60.0, "unit": "min",
+            "target": "<= 10",
+            "note": f"{frames:.0f} frames per mission x {cost.total_ms:.1f} "
+                    f"ms CPU (render {cost.render_ms:.1f}, effects "
+                    f"{cost.effects_ms:.1f}, detection {cost.detect_ms:.1f}; "
+                    f"median of {cost.frames}) = {camera_s:.1f} CPU-s per "
+                    f"mission{share}; a floor for any path that renders "
+                    "each sample's camera at the thesis's 512x512"})
+    return out
 
 
 def bench_rows(quick: bool) -> list[dict]:

@@ -122,7 +122,8 @@ def mission_row(config: MonteCarloConfig, run, sample: dict) -> dict:
         landing_error=cap.get("landing_error", math.nan),
         release_error=cap.get("impact_error", math.nan),
         touchdown_speed=max(speeds) if speeds else math.nan,
-        sim_time=run.final_time, retries=len(rep.get("retries", [])))
+        sim_time=run.final_time, retries=len(rep.get("retries", [])),
+        camera_frames=rep["camera_frames_rendered"])
     for k in ("landing_error", "release_error"):
         if row[k] is None:
             row[k] = math.nan
@@ -154,9 +155,11 @@ def mission_row(config: MonteCarloConfig, run, sample: dict) -> dict:
 
 def run_mission_sample(config: MonteCarloConfig, sample: dict) -> dict:
     """One whole mission of the sample's MissionScenario."""
-    wall = time.perf_counter()
+    wall, cpu = time.perf_counter(), time.process_time()
     run = simulate_mission(mission_scenario_for(config, sample))
     row = mission_row(config, run, sample)
+    # CPU of the whole process (Mesa's render threads included).
+    row["cpu_time"] = time.process_time() - cpu
     row["wall_time"] = time.perf_counter() - wall
     return row
 
