@@ -51,7 +51,11 @@ class SimulationGuard:
 
     def check(self, x) -> str | None:
         lim = self.limits
-        if not all(math.isfinite(v) for v in x):
+        # One sum is finite when every entry is (the common case, one C
+        # call); an inf or nan entry, or finite ones whose sum overflows,
+        # take the entry-wise test.
+        if not math.isfinite(sum(x)) and \
+                not all(math.isfinite(v) for v in x):
             return "non_finite_state"
         if max(abs(x[8]), abs(x[10]), abs(x[6])) > lim.position:
             return "diverged_position"

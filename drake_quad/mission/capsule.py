@@ -36,7 +36,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import (
+    BasicVector, EventStatus, LeafSystem, ValueProducer)
 
 from drake_quad.mission.capsule_physics import (
     _GRASPED, _NGLOBAL, _NREC, _PREV_GRIPPER, _PREV_RELEASE, _PREV_RELOAD,
@@ -165,6 +167,17 @@ class SensorCapsules(LeafSystem):
             1.0 / world.rate_hz, 0.0, self._update)
 
         xd = {self.xd_ticket()}
+        # The falling capsules (the only ones that move): a function of the
+        # records, so the derivatives at every integration stage only look
+        # them up.
+        self._falling = self.DeclareCacheEntry(
+            description="falling capsules",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(()).Clone,
+                calc=lambda context, value: value.set_value(tuple(
+                    i for i, s in enumerate(self._statuses(self._rec(
+                        context))) if s == CapsuleStatus.FALLING))),
+            prerequisites_of_calc=xd)
         self.DeclareVectorOutputPort("payload_attached", 1,
                                      self._calc_payload,
                                      prerequisites_of_calc=xd)
@@ -203,14 +216,16 @@ class SensorCapsules(LeafSystem):
 
     # ------------------------------------------------------------ dynamics
     def DoCalcTimeDerivatives(self, context, derivatives):
+        falling = self._falling.Eval(context)
+        if not falling:
+            derivatives.get_mutable_vector().SetZero()
+            return
         xc = context.get_continuous_state_vector().value()
-        rec = self._rec(context)
         d = np.zeros(6 * self.n)
-        for i in range(self.n):
-            if int(rec[_NREC * i + _STATUS]) == CapsuleStatus.FALLING:
-                d[6 * i:6 * i + 6] = capsule_fall_derivatives(
-                    xc[6 * i + 3:6 * i + 6], mass=self.params.mass,
-                    gravity=self.world.gravity, drag_k=self._drag_k)
+        for i in falling:
+            d[6 * i:6 * i + 6] = capsule_fall_derivatives(
+                xc[6 * i + 3:6 * i + 6], mass=self.params.mass,
+                gravity=self.world.gravity, drag_k=self._drag_k)
         derivatives.get_mutable_vector().SetFromVector(d)
 
     def _update(self, context, state):

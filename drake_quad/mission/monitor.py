@@ -40,7 +40,12 @@ class StateMonitor(LeafSystem):
         self._xf = self.DeclareDiscreteState(13)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, 0.0,
                                                 self._update)
-        self.DeclareVectorOutputPort("filtered_state", 12, self._calc)
+        # A function of the sample and the held filter only (not of time
+        # or of other state): the logic's read at a sample time is then
+        # still cached when this filter's own update stores it.
+        self._out = self.DeclareVectorOutputPort(
+            "filtered_state", 12, self._calc, prerequisites_of_calc={
+                self._x.ticket(), self.discrete_state_ticket(self._xf)})
 
     def _filtered(self, context) -> np.ndarray:
         x = self._x.Eval(context)
@@ -55,7 +60,7 @@ class StateMonitor(LeafSystem):
 
     def _update(self, context, discrete_state):
         discrete_state.get_mutable_vector(self._xf).SetFromVector(
-            np.append(self._filtered(context), 1.0))
+            np.append(self._out.Eval(context), 1.0))
 
 
 __all__ = ["StateMonitor"]

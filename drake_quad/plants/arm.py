@@ -67,11 +67,15 @@ def PrismaticArm_(T):
                             converter=converter)
 
         def DoCalcTimeDerivatives(self, context, derivatives):
-            x = context.get_continuous_state_vector().CopyToVector()
+            x = context.get_continuous_state_vector()
             u = self._U.Eval(context)[0]
             p = self._params
+            if T is float:  # plain floats (numpy scalars are slower)
+                x, u = x.value().tolist(), u.item()
+            else:
+                x = x.CopyToVector()
             derivatives.get_mutable_vector().SetFromVector(arm_dynamics(
-                x.tolist() if T is float else x, u, mass=p.mass,
+                x, u, mass=p.mass,
                 gravity=self._gravity, stroke_min=p.stroke_min,
                 stroke_max=p.stroke_max))
 

@@ -413,6 +413,21 @@ def QuadrotorPlant_(T):
                             c.get_numeric_parameter(0).value().tolist())),
                     prerequisites_of_calc={self.numeric_parameter_ticket(
                         NumericParameterIndex(0))})
+                # The inputs a sampled loop holds between its ticks (U and
+                # Omega_r from the mixer, payload and external force from
+                # the capsules), read once per change instead of at every
+                # integration stage; the wind (a function of time) is read
+                # per stage. Drake recomputes the entry whenever one of
+                # these ports' values changes.
+                held = [self._U, self._Omega_r]
+                if self._model_b:
+                    held += [self._payload, self._f_ext]
+                self._held_inputs = self.DeclareCacheEntry(
+                    description="held inputs",
+                    value_producer=ValueProducer(
+                        allocate=AbstractValue.Make(()).Clone,
+                        calc=self._calc_held_inputs),
+                    prerequisites_of_calc={p.ticket() for p in held})
             x0 = np.zeros(12)
             x0[6] = config.quad.skid_height
             self._x_index = self.DeclareContinuousState(
@@ -452,23 +467,31 @@ def QuadrotorPlant_(T):
                 Omega_r=Omega_r, **kwargs)
             derivatives.SetFromVector(xdot)
 
+        def _calc_held_inputs(self, context, value):
+            """(U list, Omega_r or None, payload, f_ext list or None)."""
+            U = self._U.Eval(context).tolist()
+            Omega_r = (self._Omega_r.Eval(context)[0].item()
+                       if self._Omega_r.HasValue(context) else None)
+            if not self._model_b:
+                value.set_value((U, Omega_r, None, None))
+                return
+            payload = (self._payload.Eval(context)[0].item()
+                       if self._payload.HasValue(context)
+                       else self._default_payload)
+            f_ext = (self._f_ext.Eval(context).tolist()
+                     if self._f_ext.HasValue(context) else None)
+            value.set_value((U, Omega_r, payload, f_ext))
+
         def _calc_float(self, context, derivatives):
             # The simulation's hot path: plain Python floats throughout
             # (numpy scalars would make every operation several times
             # slower), the same quadrotor_dynamics as every scalar type.
             x = context.get_continuous_state_vector().value().tolist()
-            U = self._U.Eval(context).tolist()
+            U, Omega_r, payload, f_ext = self._held_inputs.Eval(context)
             p = self._p_list.Eval(context)
-            Omega_r = (self._Omega_r.Eval(context)[0].item()
-                       if self._Omega_r.HasValue(context) else None)
             if self._model_b:
                 wind = (self._wind.Eval(context).tolist()
                         if self._wind.HasValue(context) else None)
-                payload = (self._payload.Eval(context)[0].item()
-                           if self._payload.HasValue(context)
-                           else self._default_payload)
-                f_ext = (self._f_ext.Eval(context).tolist()
-                         if self._f_ext.HasValue(context) else None)
                 xdot = quadrotor_dynamics(
                     x, U, p, model_b=True,
                     ground_contact=self._config.ground_contact,
