@@ -32,6 +32,7 @@ from drake_quad.plants.quadrotor import PlantConfig, ground_effect
 # Sampled inputs of the discrete controller: state (12), reference (18),
 # wind (6), Omega_r (1), payload flag (1).
 _N_SAMPLED = 12 + REFERENCE_SIZE + 6 + 1 + 1
+_NO_WIND = (0.0,) * 6
 
 # (state index, reference index, gain names) of the four actuated channels.
 _CHANNEL_ROWS = {"phi": (0, 0, ("p1", "p2")), "theta": (2, 3, ("p3", "p4")),
@@ -300,8 +301,13 @@ def BacksteppingController_(T):
 
         def _update(self, context, discrete_state):
             x, ref, wind, Omega_r, payload = self._inputs(context)
-            v = np.zeros(_N_SAMPLED + 1, dtype=float if T is float
-                         else object)
+            if T is float:  # one list, no numpy slicing (per tick)
+                v = [*x, *ref, *(wind.tolist() if wind is not None
+                                 else _NO_WIND), Omega_r,
+                     0.0 if payload is None else payload, 1.0]
+                discrete_state.get_mutable_vector(0).SetFromVector(v)
+                return
+            v = np.zeros(_N_SAMPLED + 1, dtype=object)
             v[:12], v[12:30] = x, ref
             if wind is not None:
                 v[30:36] = wind

@@ -64,6 +64,16 @@ class EsoLayout:
             n += 4 if (self.noise_modified(ch) or (
                 ch == "z" and imu_altitude)) else 3
         self.size = n
+        # (value, rate, disturbance) index of each channel, and per channel
+        # (state index, value, rate, disturbance) for the per-tick readers.
+        self._index = {}
+        for ch in self.channels:
+            s = self.start[ch]
+            v = s + 1 if self.noise_modified(ch) else s
+            d = s + 3 if (ch == "z" and imu_altitude) else v + 2
+            self._index[ch] = (v, v + 1, d)
+        self.slots = tuple((STATE_INDEX[ch], *self._index[ch])
+                           for ch in self.channels)
 
     def noise_modified(self, ch) -> bool:
         """True if ``ch`` runs the noise-modified ESO (Eq 4.76 / 4.81)."""
@@ -71,17 +81,18 @@ class EsoLayout:
             ch == "phi" and self.noise_modified_roll)
 
     def value(self, ch):
-        """Index of c^ (the estimate of the channel value)."""
-        s = self.start[ch]
-        return s + 1 if self.noise_modified(ch) else s
+        """Index of c^ (the estimate of the channel value): the entry after
+        eps0 in a noise-modified channel, else the channel's first."""
+        return self._index[ch][0]
 
     def rate(self, ch):
-        return self.value(ch) + 1
+        """Index of the rate estimate (after the value)."""
+        return self._index[ch][1]
 
     def disturbance(self, ch):
-        if ch == "z" and self.imu_altitude:
-            return self.start[ch] + 3
-        return self.value(ch) + 2
+        """Index of the total-disturbance estimate: after the rate, or the
+        fourth entry (F^) of the IMU-aided altitude."""
+        return self._index[ch][2]
 
     def measurement_size(self):
         """Entries of the ESO's measurement input y: the channel values,
@@ -223,11 +234,10 @@ def estimated_state_and_disturbance(x, eso, layout: EsoLayout):
     pass the measurement through and their disturbance entries are zero."""
     est = list(x)
     dist = [0.0 * x[0]] * 6
-    for k, ch in enumerate(layout.channels):
-        i = STATE_INDEX[ch]
-        est[i] = eso[layout.value(ch)]
-        est[i + 1] = eso[layout.rate(ch)]
-        dist[k] = eso[layout.disturbance(ch)]
+    for k, (i, v, r, d) in enumerate(layout.slots):
+        est[i] = eso[v]
+        est[i + 1] = eso[r]
+        dist[k] = eso[d]
     return est, dist
 
 

@@ -112,8 +112,30 @@ def initial_state(plan: MissionPlan, params: SupervisorParams) -> MissionState:
                         phase="deploy" if plan.deploy_points else "retrieve")
 
 
-def replace(s: MissionState, **kw) -> MissionState:
-    return dataclasses.replace(s, **kw)
+_FIELDS = {}
+
+
+def replace(s, **kw):
+    """``dataclasses.replace`` for MissionState and LogicInputs (frozen,
+    no validation beyond MissionState's Mode coercion), without its
+    per-call field walk: a copy of the fields with ``kw`` set. An unknown
+    field is a TypeError, as there."""
+    cls = type(s)
+    names = _FIELDS.get(cls)
+    if names is None:
+        if cls not in (MissionState, LogicInputs):
+            return dataclasses.replace(s, **kw)
+        names = _FIELDS[cls] = frozenset(
+            f.name for f in dataclasses.fields(cls))
+    if not names.issuperset(kw):
+        return dataclasses.replace(s, **kw)  # raises the TypeError
+    new = object.__new__(cls)
+    d = new.__dict__
+    d.update(s.__dict__)
+    d.update(kw)
+    if cls is MissionState and not isinstance(d["mode"], Mode):
+        d["mode"] = Mode(d["mode"])
+    return new
 
 
 def event(s: MissionState, t: float, kind: str, **data) -> MissionState:

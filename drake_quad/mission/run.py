@@ -97,9 +97,12 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         state_of=lambda c: plant_ctx.get_continuous_state_vector()
         .CopyToVector())
 
+    logic = supervisor.GetSubsystemByName("mission_logic")
+    logic_ctx = logic.GetMyContextFromRoot(context)
+
     def on_step(root_context):  # after the guard's numerical check
         t = root_context.get_time()
-        mode = Mode(supervisor.supervisor_state(sup_ctx).mode)
+        mode = logic.mission_state(logic_ctx).mode   # a Mode
         if bar is not None and t - last_bar[0] >= 1.0:
             bar.update(int(t - last_bar[0]))
             bar.set_postfix_str(mode.name)

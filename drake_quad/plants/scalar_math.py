@@ -52,6 +52,8 @@ def where_positive(v, a, b):
 
 def relu(v):
     """max(v, 0) for any scalar type."""
+    if isinstance(v, float):  # the same value as below, one call fewer
+        return v if v > 0.0 else 0.0 * v
     return where_positive(v, v, 0.0 * v)
 
 
