@@ -28,18 +28,25 @@ def landing_gamma(alpha: float, final_height: float) -> float:
     return final_height / (alpha - final_height)
 
 
-def quintic(p0, p1, t: float, T: float):
-    """Minimum-jerk transfer p0 -> p1 over [0, T]: (value, rate, acceleration)."""
-    p0 = np.asarray(p0, float)
-    p1 = np.asarray(p1, float)
+def quintic_lists(p0, p1, t: float, T: float) -> tuple:
+    """:func:`quintic` as three lists of floats (the set-point generator's
+    per-tick path: the same operations, without numpy on 3 entries)."""
+    p0 = [float(v) for v in p0]
+    p1 = [float(v) for v in p1]
     if T <= 0.0 or t >= T:
-        return p1.copy(), np.zeros_like(p1), np.zeros_like(p1)
+        return p1, [0.0] * len(p1), [0.0] * len(p1)
     s = max(t, 0.0) / T
     a = 10 * s**3 - 15 * s**4 + 6 * s**5
     ad = (30 * s**2 - 60 * s**3 + 30 * s**4) / T
     add = (60 * s - 180 * s**2 + 120 * s**3) / (T * T)
-    d = p1 - p0
-    return p0 + a * d, ad * d, add * d
+    d = [q - p for p, q in zip(p0, p1)]
+    return ([p + a * e for p, e in zip(p0, d)], [ad * e for e in d],
+            [add * e for e in d])
+
+
+def quintic(p0, p1, t: float, T: float):
+    """Minimum-jerk transfer p0 -> p1 over [0, T]: (value, rate, acceleration)."""
+    return tuple(np.array(v) for v in quintic_lists(p0, p1, t, T))
 
 
 # Fields that are integers, with their smallest allowed value.

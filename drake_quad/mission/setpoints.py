@@ -10,7 +10,8 @@ from pydrake.systems.framework import LeafSystem
 from drake_quad.control.landing_profile import landing_profile
 from drake_quad.mission.logic_state import MissionState, thrust_ceiling
 from drake_quad.mission.mode_spec import MODE_SPEC, controller_of
-from drake_quad.mission.params import MissionPlan, SupervisorParams, quintic
+from drake_quad.mission.params import (MissionPlan, SupervisorParams,
+                                      quintic_lists)
 
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
 # x, y) x (value, rate, acceleration), channel-major.
@@ -20,9 +21,9 @@ _PSI, _Z, _X, _Y = 6, 9, 12, 15
 def reference(s: MissionState, t: float, yaw: float) -> np.ndarray:
     """The 18-entry reference at ``t``: the quintic segment in x, y (and z),
     or Eq 4.85 in z during a descent."""
-    ref = np.zeros(18)
+    ref = [0.0] * 18
     ref[_PSI] = yaw
-    val, rate, acc = quintic(s.p0, s.p1, t - s.t0, s.T)
+    val, rate, acc = quintic_lists(s.p0, s.p1, t - s.t0, s.T)
     ref[_X:_X + 3] = val[0], rate[0], acc[0]
     ref[_Y:_Y + 3] = val[1], rate[1], acc[1]
     if s.landing is not None:
@@ -30,7 +31,7 @@ def reference(s: MissionState, t: float, yaw: float) -> np.ndarray:
         ref[_Z:_Z + 3] = float(z), float(zd), float(zdd)
     else:
         ref[_Z:_Z + 3] = val[2], rate[2], acc[2]
-    return ref
+    return np.array(ref, float)
 
 
 def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
