@@ -85,6 +85,49 @@ def mission_campaign_rows(quick: bool) -> list[dict]:
     ] + camera_floor_rows(config, rows, workers)
 
 
+def flat_mission_rows(quick: bool) -> list[dict]:
+    """One process flies samples of mc_mission_dryden on the flat field
+    (thesis 5.4's plain scene, so the camera's rendering is a small part)
+    with the camera in the loop, after a warm-up mission: simulated
+    seconds per wall second, and per CPU second of this process."""
+    from drake_quad.campaigns import montecarlo as mc
+    from drake_quad.campaigns.sampling import draw_sample, mission_scenario_for
+    from drake_quad.mission.run import simulate_mission
+    config = dataclasses.replace(mc.load_montecarlo(_MISSION_YAML),
+                                 field="flat")
+
+    def scenario(i):
+        return mission_scenario_for(config, draw_sample(
+            config, mc.sample_seed(config.seed, i)))
+    simulate_mission(scenario(0))  # warm-up (imports, first render)
+    samples = (1,) if quick else (1, 2, 3)
+    sim = wall = cpu = 0.0
+    frames = 0
+    for i in samples:
+        w, c = time.perf_counter(), time.process_time()
+        run = simulate_mission(scenario(i))
+        wall += time.perf_counter() - w
+        cpu += time.process_time() - c
+        sim += run.final_time
+        vision = run.diagram.GetSubsystemByName("capsule_vision")
+        frames += vision.frames_processed(vision.GetMyContextFromRoot(
+            run.context))
+    n = len(samples)
+    note = (f"samples {samples} of {_MISSION_YAML.name} (seed "
+            f"{config.seed}, {config.mission_integrator}) with field: flat, "
+            f"camera on; {sim / n:.1f} s simulated and {frames / n:.0f} "
+            f"frames per mission, {wall / n:.2f} s wall ({cpu / n:.2f} s "
+            f"CPU) each; load average {os.getloadavg()[0]:.1f}")
+    return [
+        {"name": "campaigns: whole mission on the flat field, real-time "
+                 "factor (camera on)", "value": sim / wall, "unit": "x",
+         "target": None, "note": note},
+        {"name": "campaigns: whole mission on the flat field, simulated s "
+                 "per CPU s", "value": sim / cpu, "unit": "x",
+         "target": None, "note": note},
+    ]
+
+
 def camera_floor_rows(config, rows: list[dict], workers: int) -> list[dict]:
     """What the camera alone costs a mission campaign: the CPU time of one
     frame (render, image effects, detection;
@@ -136,7 +179,7 @@ def bench_rows(quick: bool) -> list[dict]:
          "value": s2, "unit": "s", "target": None,
          "note": "forkserver with pydrake preloaded; first sample per worker "
                  "imports drake_quad"},
-    ] + mission_campaign_rows(quick)
+    ] + flat_mission_rows(quick) + mission_campaign_rows(quick)
 
 
 # Batch sizes of the landing-campaign throughput rows (issue 13).
