@@ -60,7 +60,7 @@ class StateMonitor(LeafSystem):
 
     def _update(self, context, discrete_state):
         discrete_state.get_mutable_vector(self._xf).SetFromVector(
-            np.append(self._out.Eval(context), 1.0))
+            [*self._out.Eval(context).tolist(), 1.0])
 
 
 __all__ = ["StateMonitor"]
