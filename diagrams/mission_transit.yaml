@@ -25,8 +25,8 @@ field: {realistic: false}
 transit:
   enabled: true
   obstacles:
-    - {x: 6.0, y: 8.0, radius: 1.5, height: 8.0}
-    - {x: 11.0, y: 14.9, radius: 1.0, height: 6.0}
+    - {center: [6.0, 8.0], radius: 1.5, height: 8.0}
+    - {center: [11.0, 14.9], radius: 1.0, height: 6.0}
   keep_out_margin: 1.0        # [m] vehicle half-size + tracking margin
   num_segments: 30
   duration_bounds: [1.0, 60.0]

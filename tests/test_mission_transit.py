@@ -20,13 +20,14 @@ from drake_quad.mission.scenario import (FaultSection, GustSection,
                                          MissionScenario, load_mission,
                                          short_scenario)
 from drake_quad.mission.transit_controller import plan_transit_legs
-from drake_quad.mission.transit_section import (ObstacleSection,
-                                                TransitSection)
+from drake_quad.mission.transit_section import TransitSection
 from drake_quad.planning.obstacle_scene import OBSTACLE_RGB
+from drake_quad.planning.transit_settings import ObstacleSpec
 
 # A 6.4 m leg (base -> (5, 4) at 3 m) with a cylinder on its straight line.
 POINT = [5.0, 4.0]
-OBSTACLE = ObstacleSection(x=2.5, y=2.0, radius=0.4, height=4.0)
+OBSTACLE = ObstacleSpec(center=[2.5, 2.0], radius=0.4, height=4.0)
+OX, OY = OBSTACLE.center
 
 
 def _scenario(*, enabled=True, faults=None, duration=14.0, deploy=True,
@@ -34,31 +35,37 @@ def _scenario(*, enabled=True, faults=None, duration=14.0, deploy=True,
     return short_scenario(
         duration=duration, deploy=deploy, retrieve=retrieve,
         survey_points=[POINT],
+        # 20 initial segments: on this short hop they reach a better
+        # optimum than the default 30 (transit_settings.num_segments).
         transit=TransitSection(enabled=enabled, obstacles=[OBSTACLE],
-                               keep_out_margin=0.6, **transit),
+                               keep_out_margin=0.6, num_segments=20,
+                               **transit),
         faults=faults or FaultSection())
 
 
 @pytest.mark.parametrize("text, match", [
-    ("{transit: {obstacles: [{x: 1, y: 1, radius: -1}]}}",
+    ("{transit: {obstacles: [{center: [1, 1], radius: -1}]}}",
      r"mission\.transit\.obstacles\[0\]\.radius = -1\.0 is outside the "
-     r"allowed range \(0\.0, 100\.0\]"),
-    ("{transit: {obstacles: [{x: 1, y: 1, height: 0}]}}",
+     r"allowed range \(0\.0, 100\.0\] m"),
+    ("{transit: {obstacles: [{center: [1, 1], height: 0}]}}",
      r"mission\.transit\.obstacles\[0\]\.height = 0\.0 is outside"),
     # Over the survey point (15, 20) of the default mission.
-    ("{transit: {obstacles: [{x: 15.5, y: 20, radius: 0.2}]}}",
+    ("{transit: {obstacles: [{center: [15.5, 20], radius: 0.2}]}}",
      r"mission\.transit\.obstacles\[0\] .* covers "
      r"mission\.survey_points\[0\] \(15\.00, 20\.00\), 0\.50 m from its "
      r"axis; allowed: more than 1\.20 m"),
-    ("{transit: {obstacles: [{x: 0.5, y: 0, radius: 0.2}]}}",
-     r"covers base"),
+    ("{transit: {obstacles: [{center: [0.5, 0], radius: 0.2}]}}",
+     r"covers mission\.base \(0\.00, 0\.00\)"),
+    ("{transit: {obstacles: [{center: [1, 1, 1]}]}}",
+     r"mission\.transit\.obstacles\[0\]\.center has 3 entries; need 2"),
     # The stored point (15 - 0.6, 20 + 0.4) is where the retrieval flies.
-    ("{transit: {keep_out_margin: 0.1, obstacles: [{x: 14.4, y: 20.7, "
+    ("{transit: {keep_out_margin: 0.1, obstacles: [{center: [14.4, 20.7], "
      "radius: 0.3}]}}", r"covers the stored point of "
      r"mission\.survey_points\[0\]"),
     ("{transit: {duration_bounds: [5, 2]}}",
      r"mission\.transit\.duration_bounds = \[5\.0, 2\.0\]; allowed"),
-    ("{transit: {max_tilt: 2.0}}", r"mission\.transit\.max_tilt = 2\.0"),
+    ("{transit: {max_tilt: 2.0}}", r"mission\.transit\.max_tilt = 2\.0 is "
+     r"outside the allowed range \(0\.0, 1\.5707963267948966\) rad"),
     ("{transit: {replan_error: 0}}", r"mission\.transit\.replan_error"),
     ("{transit: {num_segments: 2}}",
      r"mission\.transit\.num_segments = 2 is outside the allowed range "
@@ -71,9 +78,14 @@ def test_the_transit_section_is_checked_naming_the_field(text, match):
 
 
 def test_unknown_transit_keys_are_errors():
-    with pytest.raises(Exception, match="radiuss"):
-        load_mission(overrides="{transit: {obstacles: [{x: 1, y: 1, "
+    with pytest.raises(ValueError, match=r"mission\.transit\.obstacles\[0\]"
+                                         r"\.radiuss: unknown field; known "
+                                         r"fields: center, radius, height"):
+        load_mission(overrides="{transit: {obstacles: [{center: [1, 1], "
                                "radiuss: 1}]}}")
+    # The old x, y keys of an obstacle are unknown too.
+    with pytest.raises(ValueError, match=r"obstacles\[0\]\.x: unknown"):
+        load_mission(overrides="{transit: {obstacles: [{x: 1, y: 1}]}}")
 
 
 def test_transit_is_off_by_default_and_resolved_into_mission_json():
@@ -113,7 +125,7 @@ def test_obstacles_are_in_the_mission_scene_for_camera_and_meshcat():
     # The eye-in-hand camera, 2 m above its top, sees it (magenta).
     ctx = d.CreateDefaultContext()
     x = np.zeros(12)
-    x[6], x[8], x[10] = 6.0, OBSTACLE.x, OBSTACLE.y
+    x[6], x[8], x[10] = 6.0, OX, OY
     d.GetSubsystemByName("plant").GetMyMutableContextFromRoot(
         ctx).SetContinuousState(x)
     rgb = d.GetOutputPort("camera.color_image").Eval(ctx).data[:, :, :3]
@@ -132,12 +144,12 @@ def test_planned_legs_clear_every_obstacle_and_meet_the_tolerance():
     for pl in plan_transit_legs(t):
         res = pl.result
         X = res.knot_states
-        d_knots = np.hypot(X[8] - OBSTACLE.x, X[10] - OBSTACLE.y)
+        d_knots = np.hypot(X[8] - OX, X[10] - OY)
         assert d_knots.min() >= keep - 1e-6
         dense = np.linspace(0.0, res.final_time, 2000)
         P = np.array([res.state_trajectory.value(s).ravel()[[8, 10]]
                       for s in dense])
-        d = np.hypot(P[:, 0] - OBSTACLE.x, P[:, 1] - OBSTACLE.y)
+        d = np.hypot(P[:, 0] - OX, P[:, 1] - OY)
         # Between the knots the cubic may cut the inflated circle by a
         # few cm (the constraint holds at the knots), never the obstacle.
         assert d.min() >= keep - 0.05

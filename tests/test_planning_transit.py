@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 
 from drake_quad.planning.obstacle_scene import RenderObstacleView
-from drake_quad.planning.transit import (Obstacle, fly_leg, leg_metrics,
+from drake_quad.planning.transit import (fly_leg, leg_metrics,
                                          planning_config, setpoint_duration,
                                          track)
 from drake_quad.planning.transit_scenario import load_transit, to_settings
+from drake_quad.planning.transit_settings import Obstacle
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 FILE = ROOT / "diagrams/trajopt_transit.yaml"
@@ -112,7 +113,8 @@ def test_bad_transit_scenarios_are_named():
         load_transit(FILE, "{replan_eror: 1.0}")
     with pytest.raises(ValueError, match=r"transit.obstacles\[0\].radius"):
         load_transit(FILE, "{obstacles: [{center: [5, 5], radius: -1}]}")
-    with pytest.raises(ValueError, match="inside the keep-out"):
+    with pytest.raises(ValueError, match=r"covers transit\.base"):
         load_transit(FILE, "{obstacles: [{center: [0.5, 0], radius: 0.5}]}")
-    with pytest.raises(ValueError, match=r"transit.max_tilt.*rad"):
+    with pytest.raises(ValueError, match=r"transit\.max_tilt = 2\.0 is outside "
+                       r"the allowed range \(0\.0, 1\.5707963267948966\) rad"):
         load_transit(FILE, "{max_tilt: 2.0}")

@@ -336,7 +336,8 @@ def validate(s: MissionScenario) -> None:
             check_range(path, value, 0.0, 1e4)
     validate_field(s.field, "mission.field")
     ex, ey = s.position_error
-    check_transit(s.transit, "mission.transit", base=s.base, sites=[
+    check_transit(s.transit, "mission.transit", sites=[
+        ("mission.base", tuple(s.base)),
         *((f"mission.survey_points[{i}]", tuple(p))
           for i, p in enumerate(s.survey_points)),
         *((f"the stored point of mission.survey_points[{i}]",

@@ -41,6 +41,7 @@ from drake_quad.planning.collocation import replan, solve_trajectory
 from drake_quad.planning.dynamics import MakeSymbolicPlantA
 from drake_quad.planning.guess import quintic_flat_trajectory
 from drake_quad.planning.problem import CylinderObstacle, TrajectoryProblem
+from drake_quad.planning.transit_settings import TransitPlan
 from drake_quad.plants.disturbances import (NoiseParams, SensorNoise,
                                             SinusoidalWind, WindParams)
 from drake_quad.plants.parameters import manipulator_mass_properties
@@ -52,30 +53,13 @@ R = np.diag([0.1, 1.0, 1.0, 10.0])
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
-class Obstacle:
-    """A vertical cylinder standing on the ground."""
-    center: tuple                    # [m] (x, y) of the axis
-    radius: float                    # [m] physical radius
-    height: float                    # [m]
-
-
-@dataclasses.dataclass(frozen=True, kw_only=True)
-class TransitSettings:
+class TransitSettings(TransitPlan):
     """Validated settings of :func:`fly_transit` (from a transit
-    scenario, :mod:`drake_quad.planning.transit_scenario`)."""
+    scenario, :mod:`drake_quad.planning.transit_scenario`): the plan
+    settings of :class:`TransitPlan` and these."""
     base: tuple                      # [m] (x, y)
     survey_point: tuple              # [m] (x, y)
     cruise_altitude: float           # [m]
-    obstacles: tuple                 # Obstacle
-    keep_out_margin: float           # [m] added to each radius for the plan
-    num_segments: int                # [-] initial collocation segments
-    duration_bounds: tuple           # [s] per leg
-    max_tilt: float                  # [rad]
-    position_tolerance: float        # [m] per segment
-    attitude_tolerance: float        # [rad] per segment
-    replan_error: float              # [m] position error that re-plans
-    check_interval: float            # [s] between tracking-error checks
-    max_replans: int                 # [-] per leg
     cruise_speed: float              # [m/s] set-point legs
     min_segment_time: float          # [s] set-point legs
     max_acceleration: float          # [m/s^2] set-point legs
@@ -95,9 +79,10 @@ def planning_config(with_capsule: bool) -> PlantConfig:
     return PlantConfig(model="A", ground_contact=False, quad=quad)
 
 
-def leg_problem(s: TransitSettings, p0, p1) -> TrajectoryProblem:
+def leg_problem(s: TransitPlan, p0, p1) -> TrajectoryProblem:
     """Rest to rest from hover over p0 to hover over p1 at the cruise
-    altitude, free time, around the keep-out cylinders."""
+    altitude (``s.cruise_altitude``: TransitSettings or the mission's
+    ResolvedTransit), free time, around the keep-out cylinders."""
     return TrajectoryProblem(
         model="plant_a",
         start=tuple(hover_state(s.cruise_altitude, p0[0], p0[1])),
@@ -154,7 +139,8 @@ def track(plan_x, plan_u, s: TransitSettings, *, with_capsule: bool,
           model_config, t_start: float, x0, result=None, seed: int = 0):
     """Fly one leg from x0 at absolute time t_start along the plan (plan
     time 0..T); re-plan (if ``result``, a TrajectoryResult, is given) when
-    the position error exceeds ``s.replan_error``. Returns a dict of the
+    the position error exceeds ``s.replan_error`` with more than
+    ``s.min_replan_horizon`` of the plan left. Returns a dict of the
     logged times, states, inputs, references and the number of re-plans."""
     T = plan_x.end_time()
     x_ref, u_ref = _shifted(plan_x, t_start), _shifted(plan_u, t_start)
@@ -178,7 +164,8 @@ def track(plan_x, plan_u, s: TransitSettings, *, with_capsule: bool,
             err = np.linalg.norm(x[[8, 10, 6]]
                                  - x_ref.value(t).ravel()[[8, 10, 6]])
             if (result is not None and err > s.replan_error
-                    and replans < s.max_replans and t_end - t > 1.0):
+                    and replans < s.max_replans
+                    and t_end - t > s.min_replan_horizon):
                 replanned = True
                 break
         xl, ul = x_log.FindLog(ctx), u_log.FindLog(ctx)
@@ -270,6 +257,6 @@ def markdown_table(legs) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["Obstacle", "TransitSettings", "fly_leg", "fly_transit",
+__all__ = ["TransitSettings", "fly_leg", "fly_transit",
            "leg_metrics", "leg_problem", "markdown_table", "planning_config",
            "setpoint_duration", "track"]

@@ -23,16 +23,19 @@ def _is_number(value) -> bool:
 
 
 def check_range(path: str, value, lo: float, hi: float, *,
-                lo_open: bool = False, hi_open: bool = False) -> None:
+                lo_open: bool = False, hi_open: bool = False,
+                unit: str = "") -> None:
     """``value`` is a finite number in [lo, hi] (``lo_open``/``hi_open``
-    make an end open)."""
+    make an end open); ``unit`` (e.g. "rad") follows the range in the
+    error."""
     if not _is_number(value) or not math.isfinite(value):
         raise ValueError(f"{path} must be a finite number; got {value!r}")
     if (value <= lo if lo_open else value < lo) or \
             (value >= hi if hi_open else value > hi):
         left, right = "(" if lo_open else "[", ")" if hi_open else "]"
         raise ValueError(f"{path} = {value!r} is outside the allowed range "
-                         f"{left}{lo}, {hi}{right}")
+                         f"{left}{lo}, {hi}{right}"
+                         + (f" {unit}" if unit else ""))
 
 
 def check_int(path: str, value, lo: int, hi: int) -> None:
