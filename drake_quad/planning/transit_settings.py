@@ -62,9 +62,9 @@ class TransitPlanSettings:
     # Keep-out cylinders (in the mission also rendered and reported when
     # transit is not enabled). Scenario input.
     obstacles: list[ObstacleSpec] = dc.field(default_factory=list)
-    # [m] added to each radius in the plan. Project choice: the vehicle's
-    # 0.3 m half-size plus the 0.49 m largest tracking error flown on the
-    # trajopt_transit legs (README, transit table), rounded up.
+    # [m] added to each radius in the plan. Project choice (issue 14): the
+    # vehicle's 0.3 m half-size plus a tracking margin; the trajopt_transit
+    # legs fly at most 0.49 m off their plan (README, transit table).
     keep_out_margin: float = 1.0
     # [-] initial collocation segments per leg (mesh refinement adds
     # segments until the tolerances below are met). The thesis gives 50 for
@@ -81,8 +81,9 @@ class TransitPlanSettings:
     # tests' 6.4 m hops 20 is better (cost 1238 against 2492 at 30), so
     # those tests set 20.
     num_segments: int = 30
-    # [s] bounds [lo, hi] on each leg's free duration. Project choice: the
-    # planned legs last 4-7 s, the set-point legs up to 16 s.
+    # [s] bounds [lo, hi] on each leg's free duration. Project choice
+    # (issue 14); the planned legs measured above last 2.5-6.8 s, the
+    # set-point legs of trajopt_transit 15.6 s.
     duration_bounds: list[float] = dc.field(
         default_factory=lambda: [1.0, 60.0])
     # [rad] bound on |phi| and on |theta| at every knot of the plan (Eq
@@ -98,16 +99,16 @@ class TransitPlanSettings:
     # [m] tracking error from the plan that re-plans from the current state
     # (the mission measures it horizontally, its measured altitude carrying
     # the 0.14 m noise; planning.transit.track on x, y, z of the true
-    # state). Project choice: half the keep_out_margin, so a re-plan comes
-    # before the vehicle reaches an obstacle's surface.
+    # state). Project choice (issue 14), below keep_out_margin: an error
+    # that re-plans nothing leaves the vehicle outside the obstacle.
     replan_error: float = 0.5
-    # [s] between tracking-error checks. Project choice (10 Hz, a tenth of
-    # the controllers' 100 Hz).
+    # [s] between tracking-error checks. Project choice (issue 14): 10 Hz,
+    # a tenth of the mission controllers' 100 Hz.
     check_interval: float = 0.1
-    # [-] re-plans per leg at most. Project choice.
+    # [-] re-plans per leg at most. Project choice (issue 14).
     max_replans: int = 3
     # [s] no re-plan with less than this left on the leg. Project choice
-    # (the last second of a leg is the approach to the hover).
+    # (issue 14; planning.transit.track had it as a literal 1.0).
     min_replan_horizon: float = 1.0
 
     def check(self, path: str, *, sites=()) -> None:
