@@ -1,4 +1,5 @@
-"""Vision benchmarks for ``drake-quad bench``: render and detection time per frame."""
+"""Vision benchmarks for ``drake-quad bench``: render, image-effects and detection time per
+frame."""
 
 from __future__ import annotations
 
@@ -44,7 +45,8 @@ def bench_rows(quick: bool) -> list[dict]:
             found += d is not None
     w, h = bed.camera_config.width, bed.camera_config.height
     field_row = _field_detection_row(quick, K)
-    field_render = _field_render_row(n)
+    field_render, field_frames, field_camera = _field_render_row(n)
+    field_effects = _field_effects_row(quick, field_frames, field_camera)
     return [
         {"name": "vision: render colour frame", "value": 1e3 * float(np.median(render_s)),
          "unit": "ms/frame", "target": None,
@@ -56,6 +58,7 @@ def bench_rows(quick: bool) -> list[dict]:
                  f"{1e3 * float(np.percentile(detect_s, 95)):.2f} ms); cap found in "
                  f"{found}/{len(detect_s)}"},
         field_render,
+        field_effects,
         field_row,
     ]
 
@@ -102,26 +105,79 @@ def _field_detection_row(quick: bool, K) -> dict:
                     f"{sum(r['false_positive'] for r in recs)} false positives"}
 
 
-def _field_render_row(n: int) -> dict:
-    """Colour render of a realistic field frame (textures, clutter, the sun's shadow map)."""
+def _field_render_row(n: int):
+    """Colour render of a realistic field frame (textures, clutter, the sun's shadow map);
+    also returns the n rendered (RGBA frame, 12-state) pairs and the camera's config. The
+    states carry velocities and rates (they do not change the render) for the effects row."""
     from drake_quad.vision.campaign import VisionCampaignConfig, _build_scene
     from drake_quad.vision.scene import state_from_pose
 
-    _, _, diagram, vehicle, capsule, sensor, _ = _build_scene(VisionCampaignConfig(), 0, None)
+    _, _, diagram, vehicle, capsule, sensor, camera = _build_scene(VisionCampaignConfig(), 0,
+                                                                   None)
     ctx = diagram.CreateDefaultContext()
     v_ctx = vehicle.GetMyMutableContextFromRoot(ctx)
     s_ctx = sensor.GetMyContextFromRoot(ctx)
     capsule.get_input_port(0).FixValue(capsule.GetMyMutableContextFromRoot(ctx),
                                        [1.0, 0, 0, 0, 0.2, -0.1, 0.0])
-    times = []
+    times, frames = [], []
     for i in range(-3, n):  # 3 warm-up frames
-        vehicle.get_input_port(0).FixValue(v_ctx, state_from_pose(x=0.01 * i, z=2.0 + 0.01 * i))
+        s = state_from_pose(x=0.01 * i, z=2.0 + 0.01 * i)
+        # a mission's spread of motion blur (median 0.35 px, p90 1.5 px, max 7 px): hover
+        # to 3 m/s, slow roll and pitch rates
+        speed = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.8, 1.2, 3.0)[(7 * i) % 10]  # [m/s]
+        s[9], s[11] = speed * np.cos(0.9 * i), speed * np.sin(0.9 * i)
+        s[1], s[3] = 0.05 * np.sin(i), 0.05 * np.cos(i)  # [rad/s]
+        vehicle.get_input_port(0).FixValue(v_ctx, s)
         t0 = time.perf_counter()
-        np.array(sensor.color_image_output_port().Eval(s_ctx).data, copy=True)
+        rgba = np.array(sensor.color_image_output_port().Eval(s_ctx).data, copy=True)
         if i >= 0:
             times.append(time.perf_counter() - t0)
-    return {"name": "vision: render colour frame, realistic field",
-            "value": 1e3 * float(np.median(times)), "unit": "ms/frame", "target": None,
-            "note": f"512x512, textured ground, stones, tufts, decoys, the sun's shadow map "
-                    f"(1024 px) and an unshadowed sky light, median of {n}; compare the flat "
-                    "row above"}
+            frames.append((rgba, s))
+    row = {"name": "vision: render colour frame, realistic field",
+           "value": 1e3 * float(np.median(times)), "unit": "ms/frame", "target": None,
+           "note": f"512x512, textured ground, stones, tufts, decoys, the sun's shadow map "
+                   f"(1024 px) and an unshadowed sky light, median of {n}; compare the flat "
+                   "row above"}
+    return row, frames, camera
+
+
+def _field_effects_row(quick: bool, frames, camera) -> dict:
+    """apply_image_effects (the realistic field's blur, distortion, exposure and noise) on
+    rendered 512x512 RGBA field frames, each with the motion blur image_motion_px gives its
+    state: CPU time of the call (time.process_time, all threads) and wall time, medians over
+    every frame x repetition, each call with its own rng."""
+    from drake_quad.vision.camera import camera_intrinsics
+    from drake_quad.vision.field import FieldConfig
+    from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
+
+    K = camera_intrinsics(camera)
+    effects = ImageEffects.from_field(FieldConfig())
+    motion_s, blurs = [], []
+    for _, s in frames:
+        t0 = time.perf_counter()
+        blurs.append(image_motion_px(s, camera.X_BC, K, effects.exposure_time))
+        motion_s.append(time.perf_counter() - t0)
+    for (rgba, _), blur in list(zip(frames, blurs))[:3]:  # warm-up (distortion maps)
+        apply_image_effects(rgba, effects, np.random.default_rng(0), K=K, blur_px=blur)
+    wall, cpu = [], []
+    for rep in range(2 if quick else 5):
+        for i, ((rgba, _), blur) in enumerate(zip(frames, blurs)):
+            rng = np.random.default_rng([rep, i])
+            t0, c0 = time.perf_counter(), time.process_time()
+            apply_image_effects(rgba, effects, rng, K=K, blur_px=blur)
+            cpu.append(time.process_time() - c0)
+            wall.append(time.perf_counter() - t0)
+    ms = 1e3 * np.asarray(cpu)
+    b = np.hypot(*np.asarray(blurs).T)
+    return {"name": "vision: apply_image_effects, realistic field", "value":
+            float(np.median(ms)), "unit": "ms/frame (CPU)", "target": "<= 6 ms",
+            "note": f"process_time of the call, median of {len(ms)} = {len(frames)} rendered "
+                    f"512x512 field frames x {len(ms) // len(frames)} (motion blur "
+                    f"{b.min():.1f}-{b.max():.1f} px, median {float(np.median(b)):.1f}; "
+                    f"{int(np.sum(b >= 0.5))} blurred), lens distortion, exposure gain "
+                    f"{effects.exposure_gain[0]}-{effects.exposure_gain[1]}, read "
+                    f"{effects.read_noise} DN + shot {effects.shot_noise} DN^0.5 noise; "
+                    f"CPU p95 {float(np.percentile(ms, 95)):.2f} ms; wall median "
+                    f"{1e3 * float(np.median(wall)):.2f} ms, p95 "
+                    f"{1e3 * float(np.percentile(wall, 95)):.2f} ms; image_motion_px "
+                    f"{1e3 * float(np.median(motion_s)):.3f} ms/frame (wall)"}

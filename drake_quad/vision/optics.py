@@ -76,31 +76,98 @@ MAX_BLUR_PX = 64.0
 
 
 def _line_kernel(du: float, dv: float):
+    """The blur kernel of a motion (du, dv) [px]: ceil(4 |d|) (at least 2) points evenly
+    spaced on the segment from -d/2 to +d/2 about the centre of an n x n grid, n = 2
+    ceil(|d|) + 1, each splatted bilinearly onto its 4 neighbouring cells; sum 1 (float32)."""
     length = math.hypot(du, dv)
     n = int(math.ceil(length)) * 2 + 1
-    k = np.zeros((n, n), np.float32)
     c = n // 2
-    steps = max(2, int(math.ceil(length * 4)))
-    for s in np.linspace(-0.5, 0.5, steps):
-        x, y = c + s * du, c + s * dv
-        x0, y0 = int(math.floor(x)), int(math.floor(y))
-        fx, fy = x - x0, y - y0
-        for xx, yy, w in ((x0, y0, (1 - fx) * (1 - fy)), (x0 + 1, y0, fx * (1 - fy)),
-                          (x0, y0 + 1, (1 - fx) * fy), (x0 + 1, y0 + 1, fx * fy)):
-            if 0 <= xx < n and 0 <= yy < n:
-                k[yy, xx] += w
-    return k / k.sum()
+    s = np.linspace(-0.5, 0.5, max(2, int(math.ceil(length * 4))))
+    x, y = c + s * du, c + s * dv
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = x - x0, y - y0
+    xx = np.concatenate([x0, x0 + 1, x0, x0 + 1]).astype(int)
+    yy = np.concatenate([y0, y0, y0 + 1, y0 + 1]).astype(int)
+    w = np.concatenate([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy])
+    inside = (xx >= 0) & (xx < n) & (yy >= 0) & (yy < n)
+    k = np.zeros((n, n))
+    np.add.at(k, (yy[inside], xx[inside]), w[inside])
+    return (k / k.sum()).astype(np.float32)
+
+
+# OpenCV's filter2D correlates float32 images directly below this kernel area and through a
+# DFT of the whole image above it (20-35 ms for a 512x512 RGB frame, against < 1 ms direct).
+_DFT_KERNEL_AREA = 130
+_TILE = 11  # [px] tiles of a larger kernel: 11 x 11 = 121 < _DFT_KERNEL_AREA
+
+
+def _motion_blur(img, kernel):
+    """``cv2.filter2D(img, -1, kernel, borderType=BORDER_REPLICATE)`` (a correlation about the
+    kernel's centre) for a float32 image; a kernel of _DFT_KERNEL_AREA or more is split into
+    its nonzero tiles, each correlated directly with the replicate-padded image and summed
+    (linearity: the same kernel, the same border, float32 rounding aside)."""
+    import cv2
+
+    n = kernel.shape[0]
+    if n * n < _DFT_KERNEL_AREA:
+        return cv2.filter2D(img, -1, kernel, borderType=cv2.BORDER_REPLICATE)
+    h, w = img.shape[:2]
+    c = n // 2
+    pad = cv2.copyMakeBorder(img, c, c, c, c, cv2.BORDER_REPLICATE)
+    out = None
+    for r0 in range(0, n, _TILE):
+        for c0 in range(0, n, _TILE):
+            tile = kernel[r0:r0 + _TILE, c0:c0 + _TILE]
+            rows, cols = np.flatnonzero(tile.any(axis=1)), np.flatnonzero(tile.any(axis=0))
+            if rows.size == 0:
+                continue
+            tile = tile[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
+            y0, x0 = r0 + rows[0], c0 + cols[0]  # out(y, x) += sum tile(j, i) pad(y+y0+j, x+x0+i)
+            th, tw = tile.shape
+            part = cv2.filter2D(pad[y0:y0 + h + th - 1, x0:x0 + w + tw - 1], -1, tile,
+                                anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)[:h, :w]
+            if out is None:
+                out = np.ascontiguousarray(part)
+            else:
+                out += part
+    return out
+
+
+def _standard_normal(rng: np.random.Generator, n: int) -> np.ndarray:
+    """n float32 standard normal draws (Box-Muller on rng's float32 uniforms, in OpenCV's
+    vectorised log, sqrt and polarToCart): z = sqrt(-2 ln(1 - u1)) (cos, sin)(2 pi u2).
+    1 - u1 lies in (0, 1] in steps of 2^-24, so |z| <= 5.77 (P(|z| > 5.77) = 8e-9)."""
+    import cv2
+
+    h = (n + 1) // 2
+    u = rng.random(2 * h, dtype=np.float32)
+    r, a = u[:h], u[h:]
+    np.subtract(np.float32(1.0), r, out=r)
+    cv2.log(r, r)
+    r *= np.float32(-2.0)
+    cv2.sqrt(r, r)
+    a *= np.float32(2.0 * math.pi)
+    z = np.empty(2 * h, np.float32)
+    cv2.polarToCart(r, a, z[:h], z[h:])
+    return z[:n]
 
 
 def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generator, *, K,
                         blur_px=(0.0, 0.0)) -> np.ndarray:
-    """A new (H, W, 3) RGB uint8 image: motion blur, distortion, exposure, noise (see above)."""
+    """A new (H, W, 3) RGB uint8 image: motion blur, distortion, exposure, noise (see above).
+
+    rng draws the exposure gain (one uniform, if the range is not a point), then the noise
+    (``_standard_normal``): the same rng state gives the same image."""
     import cv2
 
     img = np.asarray(image_rgb)
     if img.ndim != 3 or img.shape[2] not in (3, 4) or img.dtype != np.uint8:
         raise ValueError(f"image_rgb must be (H, W, 3|4) uint8, got {img.shape} {img.dtype}")
-    out = np.ascontiguousarray(img[:, :, :3], dtype=np.float32)  # a copy
+    lo, hi = effects.exposure_gain
+    gain = float(rng.uniform(lo, hi)) if hi > lo else float(lo)
+    rgb = cv2.cvtColor(img, cv2.COLOR_RGBA2RGB) if img.shape[2] == 4 else img
+    # the exposure gain first: blur and distortion are linear, so it commutes with both
+    out = np.multiply(rgb, np.float32(gain), dtype=np.float32)  # a new array
     du, dv = float(blur_px[0]), float(blur_px[1])
     length = math.hypot(du, dv)
     if not math.isfinite(length):
@@ -108,18 +175,18 @@ def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generat
     if length > MAX_BLUR_PX:  # a tumbling vehicle: the frame is a smear either way
         du, dv = du * MAX_BLUR_PX / length, dv * MAX_BLUR_PX / length
     if length >= 0.5:
-        out = cv2.filter2D(out, -1, _line_kernel(du, dv), borderType=cv2.BORDER_REPLICATE)
+        out = _motion_blur(out, _line_kernel(du, dv))
     if effects.dist is not None and any(abs(c) > 0 for c in effects.dist):
         mx, my = _distortion_maps(K, effects.dist, out.shape[1], out.shape[0])
         out = cv2.remap(out, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    lo, hi = effects.exposure_gain
-    gain = float(rng.uniform(lo, hi)) if hi > lo else float(lo)
-    out *= gain
     np.clip(out, 0.0, 255.0, out=out)
-    if effects.read_noise > 0 or effects.shot_noise > 0:
-        sigma = np.sqrt(effects.read_noise**2 + effects.shot_noise**2 * out)
-        out += sigma * rng.standard_normal(out.shape, dtype=np.float32)
-    return np.clip(out + 0.5, 0.0, 255.0).astype(np.uint8)
+    if not (effects.read_noise > 0 or effects.shot_noise > 0):
+        return cv2.convertScaleAbs(out)  # rounded (half to even), uint8
+    sigma = cv2.addWeighted(out, effects.shot_noise**2, out, 0.0, effects.read_noise**2)
+    cv2.sqrt(sigma, sigma)
+    sigma *= _standard_normal(rng, out.size).reshape(out.shape)
+    # signal + noise, rounded (half to even) and saturated to [0, 255] in one pass
+    return cv2.addWeighted(out, 1.0, sigma, 1.0, 0.0, dtype=cv2.CV_8U)
 
 
 def image_motion_px(state, X_BC, K, exposure_time: float, *, ground_height: float = 0.0):
