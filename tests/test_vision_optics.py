@@ -16,7 +16,7 @@ K = camera_intrinsics(CameraConfig())
 
 def test_standard_normal_draws_are_gaussian_independent_and_reproducible():
     n = 1_000_001  # odd: the last Box-Muller pair is cut
-    z = _standard_normal(np.random.default_rng(3), n).astype(float)
+    z = _standard_normal(np.random.default_rng(3), np.empty(n, np.float32)).astype(float)
     assert z.shape == (n,) and np.all(np.isfinite(z))
     se = 1.0 / math.sqrt(n)
     assert abs(z.mean()) < 5 * se
@@ -31,8 +31,9 @@ def test_standard_normal_draws_are_gaussian_independent_and_reproducible():
     assert abs(np.corrcoef(c, s)[0, 1]) < 5 / math.sqrt(h)
     assert abs(np.corrcoef(c**2, s**2)[0, 1]) < 5 / math.sqrt(h)
     assert abs(np.corrcoef(z[:-1], z[1:])[0, 1]) < 5 * se
-    assert np.array_equal(_standard_normal(np.random.default_rng(3), n), z.astype(np.float32))
-    assert not np.array_equal(_standard_normal(np.random.default_rng(4), n), z)
+    again = _standard_normal(np.random.default_rng(3), np.empty(n, np.float32))
+    assert np.array_equal(again, z.astype(np.float32))
+    assert not np.array_equal(_standard_normal(np.random.default_rng(4), again), z)
 
 
 def _grey_levels(levels, rows=512, cols=64):

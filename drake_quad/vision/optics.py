@@ -12,12 +12,23 @@ order light passes through a camera:
 4. noise: Gaussian with sigma^2 = read^2 + shot^2 x signal (DN), then rounded to uint8.
 
 The input image is never modified. OpenCV is imported inside the functions.
+
+How it is computed (the same model; ~5 ms of CPU per 512x512 frame, from 14, bench row
+"vision: apply_image_effects, realistic field"): the alpha channel is dropped in uint8 and
+the gain is applied in the float32 conversion (blur and distortion are linear, so the gain
+commutes with both; the clip at 255 comes after them); a blur kernel of OpenCV's DFT size
+is correlated as direct tiles; the Gaussian draws are Box-Muller on the rng's float32
+uniforms (``_standard_normal``); the noise pass runs band by band of rows (cache-sized),
+and signal + noise is rounded (half to even) and saturated in one OpenCV pass; work arrays
+are reused per thread. The rng gives the gain (first) and then the noise, so a replay
+reproduces the image.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import threading
 
 import numpy as np
 
@@ -26,6 +37,22 @@ from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
 from drake_quad.vision.scene import X_WB_from_state
 
 _MAP_CACHE: dict = {}
+_SCRATCH = threading.local()  # per-thread work arrays, reused from frame to frame
+
+
+def _scratch(name: str, shape, dtype=np.float32) -> np.ndarray:
+    """This thread's work array ``name`` of that shape (contents undefined): a camera's
+    frames all have one size, so no frame pays for fresh pages of memory."""
+    bufs = getattr(_SCRATCH, "bufs", None)
+    if bufs is None:
+        bufs = _SCRATCH.bufs = {}
+    key = (name, tuple(shape), np.dtype(dtype).str)
+    a = bufs.get(key)
+    if a is None:
+        if len(bufs) > 24:
+            bufs.clear()
+        a = bufs[key] = np.empty(shape, dtype)
+    return a
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,20 +128,20 @@ _DFT_KERNEL_AREA = 130
 _TILE = 11  # [px] tiles of a larger kernel: 11 x 11 = 121 < _DFT_KERNEL_AREA
 
 
-def _motion_blur(img, kernel):
+def _motion_blur(img, kernel, dst):
     """``cv2.filter2D(img, -1, kernel, borderType=BORDER_REPLICATE)`` (a correlation about the
-    kernel's centre) for a float32 image; a kernel of _DFT_KERNEL_AREA or more is split into
-    its nonzero tiles, each correlated directly with the replicate-padded image and summed
-    (linearity: the same kernel, the same border, float32 rounding aside)."""
+    kernel's centre) of a float32 image into ``dst``; a kernel of _DFT_KERNEL_AREA or more is
+    split into its nonzero tiles, each correlated directly with the replicate-padded image
+    and summed (linearity: the same kernel, the same border, float32 rounding aside)."""
     import cv2
 
     n = kernel.shape[0]
     if n * n < _DFT_KERNEL_AREA:
-        return cv2.filter2D(img, -1, kernel, borderType=cv2.BORDER_REPLICATE)
+        return cv2.filter2D(img, -1, kernel, dst=dst, borderType=cv2.BORDER_REPLICATE)
     h, w = img.shape[:2]
     c = n // 2
     pad = cv2.copyMakeBorder(img, c, c, c, c, cv2.BORDER_REPLICATE)
-    out = None
+    first = True
     for r0 in range(0, n, _TILE):
         for c0 in range(0, n, _TILE):
             tile = kernel[r0:r0 + _TILE, c0:c0 + _TILE]
@@ -122,34 +149,47 @@ def _motion_blur(img, kernel):
             if rows.size == 0:
                 continue
             tile = tile[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
-            y0, x0 = r0 + rows[0], c0 + cols[0]  # out(y, x) += sum tile(j, i) pad(y+y0+j, x+x0+i)
+            y0, x0 = r0 + rows[0], c0 + cols[0]  # dst(y, x) += sum tile(j, i) pad(y+y0+j, x+x0+i)
             th, tw = tile.shape
             part = cv2.filter2D(pad[y0:y0 + h + th - 1, x0:x0 + w + tw - 1], -1, tile,
                                 anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)[:h, :w]
-            if out is None:
-                out = np.ascontiguousarray(part)
+            if first:
+                dst[...] = part
+                first = False
             else:
-                out += part
-    return out
+                dst += part
+    return dst
 
 
-def _standard_normal(rng: np.random.Generator, n: int) -> np.ndarray:
-    """n float32 standard normal draws (Box-Muller on rng's float32 uniforms, in OpenCV's
-    vectorised log, sqrt and polarToCart): z = sqrt(-2 ln(1 - u1)) (cos, sin)(2 pi u2).
-    1 - u1 lies in (0, 1] in steps of 2^-24, so |z| <= 5.77 (P(|z| > 5.77) = 8e-9)."""
+def _standard_normal(rng: np.random.Generator, out: np.ndarray) -> np.ndarray:
+    """Fills the contiguous float32 array ``out`` with standard normal draws and returns it:
+    Box-Muller on rng's float32 uniforms in OpenCV's vectorised log, sqrt and polarToCart,
+    z = sqrt(-2 ln(1 - u1)) (cos, sin)(2 pi u2) (the cosines fill the first half of ``out``,
+    the sines the second). 1 - u1 lies in (0, 1] in steps of 2^-24, so |z| <= 5.77
+    (P(|z| > 5.77) = 8e-9)."""
     import cv2
 
+    flat = out.reshape(-1)
+    n = flat.size
     h = (n + 1) // 2
-    u = rng.random(2 * h, dtype=np.float32)
+    u = _scratch("uniform", (2 * h,))
+    rng.random(dtype=np.float32, out=u)
     r, a = u[:h], u[h:]
     np.subtract(np.float32(1.0), r, out=r)
     cv2.log(r, r)
     r *= np.float32(-2.0)
     cv2.sqrt(r, r)
     a *= np.float32(2.0 * math.pi)
-    z = np.empty(2 * h, np.float32)
+    z = flat if n == 2 * h else _scratch("normal", (2 * h,))
     cv2.polarToCart(r, a, z[:h], z[h:])
-    return z[:n]
+    if z is not flat:  # an odd count: the last sine is not used
+        flat[...] = z[:n]
+    return out
+
+
+# [px] rows per band of the noise pass: a 512 px band's float32 arrays (0.4 MB each) stay in
+# the core's cache from the clip to the rounding.
+_BAND_ROWS = 64
 
 
 def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generator, *, K,
@@ -157,7 +197,8 @@ def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generat
     """A new (H, W, 3) RGB uint8 image: motion blur, distortion, exposure, noise (see above).
 
     rng draws the exposure gain (one uniform, if the range is not a point), then the noise
-    (``_standard_normal``): the same rng state gives the same image."""
+    (``_standard_normal``, band after band of _BAND_ROWS rows): the same rng state gives the
+    same image."""
     import cv2
 
     img = np.asarray(image_rgb)
@@ -165,9 +206,12 @@ def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generat
         raise ValueError(f"image_rgb must be (H, W, 3|4) uint8, got {img.shape} {img.dtype}")
     lo, hi = effects.exposure_gain
     gain = float(rng.uniform(lo, hi)) if hi > lo else float(lo)
-    rgb = cv2.cvtColor(img, cv2.COLOR_RGBA2RGB) if img.shape[2] == 4 else img
+    shape = img.shape[:2] + (3,)
+    rgb = img
+    if img.shape[2] == 4:
+        rgb = cv2.cvtColor(img, cv2.COLOR_RGBA2RGB, dst=_scratch("rgb", shape, np.uint8))
     # the exposure gain first: blur and distortion are linear, so it commutes with both
-    out = np.multiply(rgb, np.float32(gain), dtype=np.float32)  # a new array
+    out = np.multiply(rgb, np.float32(gain), out=_scratch("a", shape), dtype=np.float32)
     du, dv = float(blur_px[0]), float(blur_px[1])
     length = math.hypot(du, dv)
     if not math.isfinite(length):
@@ -175,18 +219,26 @@ def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generat
     if length > MAX_BLUR_PX:  # a tumbling vehicle: the frame is a smear either way
         du, dv = du * MAX_BLUR_PX / length, dv * MAX_BLUR_PX / length
     if length >= 0.5:
-        out = _motion_blur(out, _line_kernel(du, dv))
+        out = _motion_blur(out, _line_kernel(du, dv), _scratch("b", shape))
     if effects.dist is not None and any(abs(c) > 0 for c in effects.dist):
-        mx, my = _distortion_maps(K, effects.dist, out.shape[1], out.shape[0])
-        out = cv2.remap(out, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    np.clip(out, 0.0, 255.0, out=out)
-    if not (effects.read_noise > 0 or effects.shot_noise > 0):
-        return cv2.convertScaleAbs(out)  # rounded (half to even), uint8
-    sigma = cv2.addWeighted(out, effects.shot_noise**2, out, 0.0, effects.read_noise**2)
-    cv2.sqrt(sigma, sigma)
-    sigma *= _standard_normal(rng, out.size).reshape(out.shape)
-    # signal + noise, rounded (half to even) and saturated to [0, 255] in one pass
-    return cv2.addWeighted(out, 1.0, sigma, 1.0, 0.0, dtype=cv2.CV_8U)
+        mx, my = _distortion_maps(K, effects.dist, shape[1], shape[0])
+        out = cv2.remap(out, mx, my, cv2.INTER_LINEAR, dst=_scratch("c", shape),
+                        borderMode=cv2.BORDER_REPLICATE)
+    noisy = effects.read_noise > 0 or effects.shot_noise > 0
+    result = np.empty(shape, np.uint8)
+    for y0 in range(0, shape[0], _BAND_ROWS):  # band after band: clip, noise, rounding
+        y1 = min(shape[0], y0 + _BAND_ROWS)
+        band = np.clip(out[y0:y1], 0.0, 255.0, out=out[y0:y1])
+        if not noisy:
+            cv2.convertScaleAbs(band, dst=result[y0:y1])  # rounded (half to even)
+            continue
+        sigma = cv2.addWeighted(band, effects.shot_noise**2, band, 0.0, effects.read_noise**2,
+                                dst=_scratch("sigma", band.shape))
+        cv2.sqrt(sigma, sigma)
+        sigma *= _standard_normal(rng, _scratch("normal_band", band.shape))
+        # signal + noise, rounded (half to even) and saturated to [0, 255] in one pass
+        cv2.addWeighted(band, 1.0, sigma, 1.0, 0.0, dst=result[y0:y1], dtype=cv2.CV_8U)
+    return result
 
 
 def image_motion_px(state, X_BC, K, exposure_time: float, *, ground_height: float = 0.0):
