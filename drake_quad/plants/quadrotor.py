@@ -413,12 +413,10 @@ def QuadrotorPlant_(T):
                             c.get_numeric_parameter(0).value().tolist())),
                     prerequisites_of_calc={self.numeric_parameter_ticket(
                         NumericParameterIndex(0))})
-                # The inputs a sampled loop holds between its ticks (U and
-                # Omega_r from the mixer, payload and external force from
-                # the capsules), read once per change instead of at every
-                # integration stage; the wind (a function of time) is read
-                # per stage. Drake recomputes the entry whenever one of
-                # these ports' values changes.
+                # What a sampled loop holds between ticks (U, Omega_r from
+                # the mixer, payload and force from the capsules), read when
+                # one of these ports changes, not at every stage; the wind
+                # (a function of time) is read per stage.
                 held = [self._U, self._Omega_r]
                 if self._model_b:
                     held += [self._payload, self._f_ext]
@@ -472,14 +470,13 @@ def QuadrotorPlant_(T):
             U = self._U.Eval(context).tolist()
             Omega_r = (self._Omega_r.Eval(context)[0].item()
                        if self._Omega_r.HasValue(context) else None)
-            if not self._model_b:
-                value.set_value((U, Omega_r, None, None))
-                return
-            payload = (self._payload.Eval(context)[0].item()
-                       if self._payload.HasValue(context)
-                       else self._default_payload)
-            f_ext = (self._f_ext.Eval(context).tolist()
-                     if self._f_ext.HasValue(context) else None)
+            payload = f_ext = None
+            if self._model_b:
+                payload = (self._payload.Eval(context)[0].item()
+                           if self._payload.HasValue(context)
+                           else self._default_payload)
+                f_ext = (self._f_ext.Eval(context).tolist()
+                         if self._f_ext.HasValue(context) else None)
             value.set_value((U, Omega_r, payload, f_ext))
 
         def _calc_float(self, context, derivatives):
@@ -488,20 +485,12 @@ def QuadrotorPlant_(T):
             # slower), the same quadrotor_dynamics as every scalar type.
             x = context.get_continuous_state_vector().value().tolist()
             U, Omega_r, payload, f_ext = self._held_inputs.Eval(context)
-            p = self._p_list.Eval(context)
-            if self._model_b:
-                wind = (self._wind.Eval(context).tolist()
-                        if self._wind.HasValue(context) else None)
-                xdot = quadrotor_dynamics(
-                    x, U, p, model_b=True,
-                    ground_contact=self._config.ground_contact,
-                    Omega_r=Omega_r, wind=wind, payload=payload, f_ext=f_ext)
-            else:
-                xdot = quadrotor_dynamics(
-                    x, U, p, model_b=False,
-                    ground_contact=self._config.ground_contact,
-                    Omega_r=Omega_r)
-            derivatives.SetFromVector(xdot)
+            wind = (self._wind.Eval(context).tolist() if self._model_b
+                    and self._wind.HasValue(context) else None)
+            derivatives.SetFromVector(quadrotor_dynamics(
+                x, U, self._p_list.Eval(context), model_b=self._model_b,
+                ground_contact=self._config.ground_contact, Omega_r=Omega_r,
+                wind=wind, payload=payload, f_ext=f_ext))
 
     return Impl
 
