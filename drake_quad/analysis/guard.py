@@ -74,6 +74,7 @@ class SimulationGuard:
         from pydrake.systems.framework import EventStatus
         diagram = simulator.get_system()
         self.stop_reason = None
+        ok = EventStatus.Succeeded()  # one object for every clean step
 
         def monitor(root_context):
             x = self._state_of(root_context)
@@ -86,7 +87,7 @@ class SimulationGuard:
                 if reason is not None:
                     self.stop_reason = reason
                     return EventStatus.ReachedTermination(diagram, reason)
-            return EventStatus.Succeeded()
+            return ok
 
         simulator.set_monitor(monitor)
 

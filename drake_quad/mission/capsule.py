@@ -162,6 +162,7 @@ class SensorCapsules(LeafSystem):
         self._g0 = g0
         self._xc_index = self.DeclareContinuousState(BasicVector(xc), 0, 0,
                                                      6 * n)
+        self._no_motion = np.zeros(6 * n)
         self._xd_index = self.DeclareDiscreteState(rec)
         self.DeclarePeriodicUnrestrictedUpdateEvent(
             1.0 / world.rate_hz, 0.0, self._update)
@@ -218,7 +219,7 @@ class SensorCapsules(LeafSystem):
     def DoCalcTimeDerivatives(self, context, derivatives):
         falling = self._falling.Eval(context)
         if not falling:
-            derivatives.get_mutable_vector().SetZero()
+            derivatives.SetFromVector(self._no_motion)
             return
         xc = context.get_continuous_state_vector().value()
         d = np.zeros(6 * self.n)

@@ -74,7 +74,7 @@ def PrismaticArm_(T):
                 x, u = x.value().tolist(), u.item()
             else:
                 x = x.CopyToVector()
-            derivatives.get_mutable_vector().SetFromVector(arm_dynamics(
+            derivatives.SetFromVector(arm_dynamics(
                 x, u, mass=p.mass,
                 gravity=self._gravity, stroke_min=p.stroke_min,
                 stroke_max=p.stroke_max))
