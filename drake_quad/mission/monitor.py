@@ -23,10 +23,15 @@ class StateMonitor(LeafSystem):
         output_ports:
         - filtered_state
 
-    ``filtered_state`` (12) is the filter *including* the current sample
-    (direct feedthrough of ``state``): read at a sample time it is exactly
-    the value the periodic update then stores, so the mission logic, updated
-    at the same instant, sees this sample and not the previous one.
+    ``filtered_state`` (12) is the filter *including* the current input
+    (direct feedthrough of ``state``). Order at a sample time: Drake's
+    Simulator handles that time's unrestricted updates (the mission logic's,
+    and the sensor-noise ``RandomSource``s' new draws) before its discrete
+    ones (this filter's), each from the context as it stands. So the logic
+    reads this output with the measured state of the previous noise draw,
+    while this filter's update, after the draw, stores the new one: the
+    logic lags the stored filter by one noise sample (10 ms), far below its
+    guards' dwell times.
     """
 
     def __init__(self, *, rate_hz: float, time_constant: float):
