@@ -8,6 +8,15 @@ import time
 import numpy as np
 
 
+def _timed(call, cpu: list, wall: list):
+    """``call()``; appends its process CPU time and wall time [s]."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = call()
+    cpu.append(time.process_time() - c0)
+    wall.append(time.perf_counter() - t0)
+    return out
+
+
 def bench_rows(quick: bool) -> list[dict]:
     from drake_quad.vision.camera import camera_intrinsics
     from drake_quad.vision.detection import detect_capsule
@@ -85,10 +94,9 @@ def _field_detection_row(quick: bool, K) -> dict:
     wall, cpu, found = [], [], 0
     for _ in range(3 if quick else 10):
         for rgb, d in frames:
-            t0, c0 = time.perf_counter(), time.process_time()
-            found += detect_capsule(rgb, K, dist, expected_diameter_px=d) is not None
-            cpu.append(time.process_time() - c0)
-            wall.append(time.perf_counter() - t0)
+            det = _timed(lambda: detect_capsule(rgb, K, dist, expected_diameter_px=d),
+                         cpu, wall)
+            found += det is not None
     ms = 1e3 * np.asarray(cpu)
     return {"name": "vision: detect_capsule, realistic field", "value":
             float(np.median(ms)), "unit": "ms/frame (CPU)", "target": "<= 3 ms",
@@ -163,10 +171,8 @@ def _field_effects_row(quick: bool, frames, camera) -> dict:
     for rep in range(2 if quick else 5):
         for i, ((rgba, _), blur) in enumerate(zip(frames, blurs)):
             rng = np.random.default_rng([rep, i])
-            t0, c0 = time.perf_counter(), time.process_time()
-            apply_image_effects(rgba, effects, rng, K=K, blur_px=blur)
-            cpu.append(time.process_time() - c0)
-            wall.append(time.perf_counter() - t0)
+            _timed(lambda: apply_image_effects(rgba, effects, rng, K=K, blur_px=blur),
+                   cpu, wall)
     ms = 1e3 * np.asarray(cpu)
     b = np.hypot(*np.asarray(blurs).T)
     return {"name": "vision: apply_image_effects, realistic field", "value":
