@@ -28,7 +28,6 @@ without the capsule, and the CoM-offset coupling of Eq 4.4 (re-derived, see
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -40,163 +39,18 @@ from drake_quad.plants import scalar_math as sm
 # Re-exported: the ground-effect laws' home is plants/ground_effect_laws.py.
 from drake_quad.plants.ground_effect_laws import (  # noqa: F401
     GROUND_EFFECT_LAWS, GroundEffectLaw, ground_effect)
-from drake_quad.plants.parameters import (
-    ArmParams, CapsuleParams, QuadrotorParams, _check,
-    manipulator_mass_properties)
+# Re-exported: the configuration's home is plants/plant_config.py.
+from drake_quad.plants.plant_config import (  # noqa: F401
+    P, GroundParams, PlantConfig)
 
 from drake_quad.plants.state import STATE_NAMES  # noqa: E402
 INPUT_NAMES = ("U1", "U2", "U3", "U4")
 # Wind enters the six velocity rows of Eq 4.2, in state order.
 WIND_NAMES = ("w_phi", "w_theta", "w_psi", "w_z", "w_x", "w_y")
 
-# Index of each entry of the numeric parameter vector.
-_P_NAMES = (
-    "g", "l", "Jr", "kt", "kr", "rho", "r", "G_max", "skid",
-    "kf", "km", "w_max",
-    # Plant A mass properties.
-    "mA", "IxxA", "IyyA", "IzzA",
-    # Plant B without / with the capsule: m, z_G, Ixx, Iyy, Izz.
-    "m0", "zG0", "Ixx0", "Iyy0", "Izz0",
-    "m1", "zG1", "Ixx1", "Iyy1", "Izz1",
-    # Ground contact.
-    "w_ground", "w_tilt", "c_lateral", "mu_ground", "v_stiction",
-)
-P = {name: i for i, name in enumerate(_P_NAMES)}
-
-
 # [-] normal load (in weights) beyond which the skids' friction and levelling
 # terms stop growing (see quadrotor_dynamics).
 LOAD_CAP = 2.0
-
-
-@dataclass(frozen=True, kw_only=True)
-class GroundParams:
-    """The ground under the skids: a stiff, critically damped unilateral
-    contact (the vehicle rests on its skids, never below z = 0)."""
-    # [rad/s] vertical natural frequency of the skid contact (k = m w^2,
-    # c = 2 m w); 60 rad/s sags g/w^2 = 2.7 mm at rest and a 5 m/s
-    # touchdown sinks the skids at most v/(w e) = 3.1 cm.
-    vertical_frequency: float = 60.0
-    # [rad/s] frequency of the skids' levelling moment on roll/pitch.
-    tilt_frequency: float = 30.0
-    # [1/s] lateral friction rate per unit of normal load (N / (m g)).
-    lateral_damping: float = 20.0
-    # [-] Coulomb friction coefficient of the skids on the ground (dry soil
-    # or grass ~0.4-0.6). The viscous term alone lets any steady side force
-    # (wind on a landed vehicle) slide it at F / (m c load): 4 cm/s in light
-    # Dryden turbulence, 0.1 m in the 2.5 s before a grasp.
-    friction_coefficient: float = 0.5
-    # [m/s] regularisation of the Coulomb term: -mu g load v / sqrt(|v|^2 +
-    # v_s^2) (Drake's stiction tolerance idea). Below mu N the vehicle
-    # creeps at about v_s F / (mu N); the term's rate at rest, mu g load /
-    # v_s (98 /s at the load cap), keeps the mission's 10 ms RK2 step
-    # stable together with the viscous term (h x 138 /s = 1.4 < 2).
-    stiction_speed: float = 0.1
-
-    def __post_init__(self):
-        _check("GroundParams", "vertical_frequency", self.vertical_frequency,
-               lo=1.0, hi=1000.0)
-        _check("GroundParams", "tilt_frequency", self.tilt_frequency,
-               lo=0.0, hi=1000.0)
-        _check("GroundParams", "lateral_damping", self.lateral_damping,
-               lo=0.0, hi=1000.0)
-        _check("GroundParams", "friction_coefficient",
-               self.friction_coefficient, lo=0.0, hi=2.0)
-        _check("GroundParams", "stiction_speed", self.stiction_speed,
-               lo=1e-4, hi=10.0)
-
-
-@dataclass(frozen=True, kw_only=True)
-class PlantConfig:
-    """Which plant, with which parameters."""
-    # "A" (Eq 4.1: quadrotor alone) or "B" (Eq 4.2: quadrotor-manipulator).
-    model: str = "B"
-    quad: QuadrotorParams = field(default_factory=QuadrotorParams)
-    arm: ArmParams = field(default_factory=ArmParams)
-    capsule: CapsuleParams = field(default_factory=CapsuleParams)
-    ground: GroundParams = field(default_factory=GroundParams)
-    # Model the ground (skid contact). Off for trajectory optimisation and
-    # for pure Eq 4.1/4.2 checks.
-    ground_contact: bool = True
-    # Plant B: payload state when the `payload_attached` port is disconnected.
-    payload_attached: bool = True
-    # Plant B: the ground-effect law G(z_r) on the thrust (a key of
-    # GROUND_EFFECT_LAWS): "quadrotor" (Eq 3.25) or "cheeseman_bennett"
-    # (Eq 3.22). Both are capped at QuadrotorParams.ground_effect_max.
-    ground_effect_law: str = "quadrotor"
-
-    def __post_init__(self):
-        if self.model not in ("A", "B"):
-            raise ValueError(
-                f"PlantConfig.model = {self.model!r}; allowed values: 'A', 'B'")
-        if self.ground_effect_law not in GROUND_EFFECT_LAWS:
-            raise ValueError(
-                f"PlantConfig.ground_effect_law = "
-                f"{self.ground_effect_law!r}; allowed values: "
-                f"{sorted(GROUND_EFFECT_LAWS)}")
-        for name in ("ground_contact", "payload_attached"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(
-                    f"PlantConfig.{name} must be true or false, got "
-                    f"{getattr(self, name)!r}")
-        for with_capsule in (False, True):
-            mp = manipulator_mass_properties(
-                self.quad, self.arm, self.capsule, with_capsule=with_capsule)
-            # The inertia about the origin, I = I_c + m z_G^2 in the
-            # origin frame, must leave a positive I_c: J-bar is about the
-            # CoM, so this only asks for a plausible z_G.
-            if min(mp.Ixx, mp.Iyy) <= mp.mass * mp.z_G ** 2:
-                raise ValueError(
-                    f"ArmParams.z_G = {self.arm.z_G!r} is implausible for "
-                    f"J-bar (m z_G^2 = {mp.mass * mp.z_G ** 2:.4g} >= "
-                    f"I = {min(mp.Ixx, mp.Iyy):.4g}); allowed range: "
-                    f"z_G < sqrt(I/m)")
-
-    def parameter_vector(self) -> np.ndarray:
-        q = self.quad
-        m0 = manipulator_mass_properties(q, self.arm, self.capsule,
-                                         with_capsule=False)
-        m1 = manipulator_mass_properties(q, self.arm, self.capsule,
-                                         with_capsule=True)
-        values = dict(
-            g=q.gravity, l=q.arm_length, Jr=q.rotor_inertia,
-            kt=q.drag_translation, kr=q.drag_rotation,
-            rho=self.ground_effect_rho(), r=q.rotor_radius,
-            G_max=q.ground_effect_max, skid=q.skid_height,
-            kf=q.k_f, km=q.k_m, w_max=q.max_rotor_speed,
-            mA=q.mass, IxxA=q.Ixx, IyyA=q.Iyy, IzzA=q.Izz,
-            m0=m0.mass, zG0=m0.z_G, Ixx0=m0.Ixx, Iyy0=m0.Iyy, Izz0=m0.Izz,
-            m1=m1.mass, zG1=m1.z_G, Ixx1=m1.Ixx, Iyy1=m1.Iyy, Izz1=m1.Izz,
-            w_ground=self.ground.vertical_frequency,
-            w_tilt=self.ground.tilt_frequency,
-            c_lateral=self.ground.lateral_damping,
-            mu_ground=self.ground.friction_coefficient,
-            v_stiction=self.ground.stiction_speed)
-        return np.array([values[n] for n in _P_NAMES], dtype=float)
-
-    def ground_effect_rho(self) -> float:
-        """[-] rho of the selected ground-effect law (Eq 3.22: 1)."""
-        law = GROUND_EFFECT_LAWS[self.ground_effect_law]
-        return self.quad.ground_effect_rho if law.rho is None else law.rho
-
-    def ground_effect_valid(self, z_r: float) -> bool:
-        """True if z_r [m] is in the selected law's Table 3.1 range."""
-        return GROUND_EFFECT_LAWS[self.ground_effect_law].valid(
-            z_r, self.quad.rotor_radius)
-
-    def mass(self, payload_attached: bool | None = None) -> float:
-        """[kg] Mass the plant flies with."""
-        if self.model == "A":
-            return self.quad.mass
-        attached = (self.payload_attached if payload_attached is None
-                    else payload_attached)
-        return manipulator_mass_properties(
-            self.quad, self.arm, self.capsule,
-            with_capsule=attached).mass
-
-    def hover_thrust(self, payload_attached: bool | None = None) -> float:
-        """[N] U1 that hovers out of ground effect."""
-        return self.mass(payload_attached) * self.quad.gravity
 
 
 def rotor_relative_speed_from_U(U, kf, km, w_max):
