@@ -13,6 +13,11 @@ def hover_loop(controller, *, z: float, cfg: PlantConfig | None = None):
     """Plant B (no capsule) -> mixer -> ``controller`` -> plant, holding a
     constant hover reference at ``z``. Returns (builder, plant, mixer,
     controller) so a test adds its own inputs before ``Build``."""
+    return reference_loop(controller, reference=make_reference(z=z), cfg=cfg)
+
+
+def reference_loop(controller, *, reference, cfg: PlantConfig | None = None):
+    """:func:`hover_loop` with a constant ``reference`` (make_reference)."""
     cfg = PlantConfig(model="B", payload_attached=False) if cfg is None \
         else cfg
     b = DiagramBuilder()
@@ -23,7 +28,7 @@ def hover_loop(controller, *, z: float, cfg: PlantConfig | None = None):
     ctrl = b.AddSystem(controller)
     b.Connect(plant.GetOutputPort("state"), ctrl.GetInputPort("state"))
     b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
-    ref = b.AddSystem(ConstantVectorSource(make_reference(z=z)))
+    ref = b.AddSystem(ConstantVectorSource(reference))
     b.Connect(ref.get_output_port(), ctrl.GetInputPort("reference"))
     return b, plant, mixer, ctrl
 

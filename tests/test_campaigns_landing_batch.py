@@ -126,36 +126,6 @@ def test_noise_streams_do_not_depend_on_the_batch():
     assert abs(v.std() - 1.0) < 4 / math.sqrt(2 * v.size)
 
 
-def test_seeded_sensor_noise_is_reproducible_gaussian():
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
-
-    from drake_quad.plants import NoiseParams, SensorNoise
-
-    def samples(seed, n=2000):
-        params = NoiseParams()
-        b = DiagramBuilder()
-        noise = b.AddSystem(SensorNoise(params=params, seed=seed))
-        src = b.AddSystem(ConstantVectorSource(np.full(12, 1.0)))
-        b.Connect(src.get_output_port(), noise.get_input_port(0))
-        log = b.AddSystem(VectorLogSink(12, params.sampling_interval))
-        b.Connect(noise.get_output_port(0), log.get_input_port())
-        d = b.Build()
-        sim = Simulator(d)
-        sim.AdvanceTo(n * params.sampling_interval)
-        return log.FindLog(sim.get_context()).data()
-
-    a, b, c = samples(7), samples(7), samples(8)
-    np.testing.assert_array_equal(a, b)
-    assert not np.array_equal(a[6], c[6])
-    z = a[6] - 1.0
-    # sigma_z = 0.14 m within 4 standard errors; other states untouched.
-    assert abs(z.std() - 0.14) < 4 * 0.14 / math.sqrt(2 * z.size)
-    assert abs(z.mean()) < 4 * 0.14 / math.sqrt(z.size)
-    np.testing.assert_array_equal(a[0], 1.0)
-
-
 def _assert_same_row(single, batch):
     for k in ("seed", "outcome", "failure_reason", "touchdown_time",
               "sim_time"):

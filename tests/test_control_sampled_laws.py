@@ -7,8 +7,8 @@ no law evaluations."""
 import numpy as np
 import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.primitives import LogVectorOutput
 
 import drake_quad.control.adrc as adrc_module
 import drake_quad.control.backstepping as bs_module
@@ -25,9 +25,8 @@ from drake_quad.mission.diagram import MakeMissionDiagram, \
     SetMissionInitialState
 from drake_quad.mission.resolve import resolve_mission, simulator_config
 from drake_quad.mission.scenario import short_scenario
-from drake_quad.plants import PlantConfig, QuadrotorPlant, RotorMixer, \
-    hover_state
-from closed_loop import simulate_fixed_step
+from drake_quad.plants import PlantConfig, hover_state
+from closed_loop import reference_loop, simulate_fixed_step
 
 PERIOD = 0.01
 CFG = PlantConfig(model="B", payload_attached=False)
@@ -105,17 +104,8 @@ def _fly(controller, *, kind, T=4.0):
     """Plant B -> mixer (U_applied / Omega_r fed back as in the mission)
     -> ``controller``, a step in x, y, z from hover at 1 m; the true state
     logged every 10 ms."""
-    b = DiagramBuilder()
-    plant = b.AddSystem(QuadrotorPlant(CFG))
-    mixer = b.AddSystem(RotorMixer(params=CFG.quad))
-    b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
-    b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
-    ctrl = b.AddSystem(controller)
-    b.Connect(plant.GetOutputPort("state"), ctrl.GetInputPort("state"))
-    b.Connect(ctrl.GetOutputPort("U_command"), mixer.GetInputPort("U_command"))
-    ref = b.AddSystem(ConstantVectorSource(
-        make_reference(z=1.6, x=0.8, y=-0.5)))
-    b.Connect(ref.get_output_port(), ctrl.GetInputPort("reference"))
+    b, plant, mixer, ctrl = reference_loop(
+        controller, reference=make_reference(z=1.6, x=0.8, y=-0.5), cfg=CFG)
     if kind == "adrc":
         b.Connect(mixer.GetOutputPort("U"), ctrl.GetInputPort("U_applied"))
     else:

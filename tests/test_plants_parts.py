@@ -208,23 +208,30 @@ def test_wind_is_eq_3_26():
         WindParams(alpha=(0.1,) * 5)
 
 
-def _noise_samples(seed, n=2000):
+def _noise_samples(seed, n=2000, *, stream: bool):
+    """``n`` noisy samples of a constant state 1: ``stream`` the seeded
+    numpy stream (``SensorNoise(seed=...)``, the landing campaigns'), else
+    Drake's RandomSource seeded by ``SetRandomContext``."""
     params = NoiseParams()
     builder = DiagramBuilder()
-    noise = builder.AddSystem(SensorNoise(params=params))
+    noise = builder.AddSystem(SensorNoise(params=params,
+                                          seed=seed if stream else None))
     src = builder.AddSystem(ConstantVectorSource(np.full(12, 1.0)))
     builder.Connect(src.get_output_port(), noise.get_input_port(0))
     log = builder.AddSystem(VectorLogSink(12, params.sampling_interval))
     builder.Connect(noise.get_output_port(0), log.get_input_port())
     diagram = builder.Build()
     sim = Simulator(diagram)
-    diagram.SetRandomContext(sim.get_mutable_context(), RandomGenerator(seed))
+    if not stream:
+        diagram.SetRandomContext(sim.get_mutable_context(),
+                                 RandomGenerator(seed))
     sim.AdvanceTo(n * params.sampling_interval)
     return log.FindLog(sim.get_context()).data()
 
 
-def test_sensor_noise_is_seeded_gaussian():
-    a, b, c = _noise_samples(7), _noise_samples(7), _noise_samples(8)
+@pytest.mark.parametrize("stream", [False, True])
+def test_sensor_noise_is_seeded_gaussian(stream):
+    a, b, c = (_noise_samples(s, stream=stream) for s in (7, 7, 8))
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a[6], c[6])
     z = a[6] - 1.0
