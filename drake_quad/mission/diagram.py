@@ -196,9 +196,12 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     period = ctrl.period
     lc = ctrl.landing
 
+    # The noise sources' seeded numpy streams (run.noise_streams "seeded"),
+    # or Drake's RandomSources (None; SetMissionInitialState seeds them).
+    seed = r.run.seed if r.run.noise_streams == "seeded" else None
     b = DiagramBuilder()
     plant, mixer, measured = AddVehicle(b, config, fault_section=r.faults,
-                                        noise=r.noise)
+                                        noise=r.noise, seed=seed)
 
     flight = b.AddNamedSystem("flight_controller", BacksteppingController(
         plant_config=config, gains=ctrl.flight, period=period,
@@ -208,7 +211,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
         period=period))
     if r.imu is not None:
-        imu = b.AddNamedSystem("accelerometer", Accelerometer(params=r.imu))
+        imu = b.AddNamedSystem("accelerometer", Accelerometer(params=r.imu,
+                                                              seed=seed))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   landing.GetInputPort("acceleration"))
@@ -289,7 +293,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
 
     wind = faults.AddWind(b, r.wind, r.faults,
                           mode_port=supervisor.GetOutputPort("mode"),
-                          period=period, drag=config.quad.drag_translation)
+                          period=period, drag=config.quad.drag_translation,
+                          seed=seed)
     if wind is not None:
         b.Connect(wind, plant.GetInputPort("wind"))
         # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC

@@ -195,6 +195,10 @@ class FaultSection:
                 section.check(f"{path}.{name}")
 
 
+# The values of MissionScenario.noise_streams.
+NOISE_STREAMS = ("random_source", "seeded")
+
+
 @dc.dataclass(kw_only=True)
 class MissionScenario:
     """A deploy-and-retrieve mission (thesis 5.2.1, 5.2.2)."""
@@ -203,6 +207,11 @@ class MissionScenario:
                         "and retrieve it with the camera in the loop")
     # Random seed of the sensor noise; same seed -> same mission.json.
     seed: int = 0
+    # Where the noise sources draw (drake_quad.plants.noise): "random_source"
+    # (Drake's RandomSource, seeded by SetRandomContext(seed)) or "seeded"
+    # (one numpy stream per source of this seed: the same draws in a single
+    # run and in a batch of missions; the campaigns fly this).
+    noise_streams: str = "random_source"
     # [s] longest simulated time (the run stops at DONE or ABORTED).
     duration: float = 260.0
     simulator: SimulatorConfig = dc.field(default_factory=_fixed_step_rk2_10ms)
@@ -277,6 +286,7 @@ class MissionScenario:
 def validate(s: MissionScenario) -> None:
     """Raises ValueError naming the first bad field (path from ``mission``)."""
     check_int("mission.seed", s.seed, 0, 2**31 - 1)
+    check_choice("mission.noise_streams", s.noise_streams, NOISE_STREAMS)
     check_range("mission.duration", s.duration, 0.0, 1e5, lo_open=True)
     check_range("mission.log_period", s.log_period, 1e-3, 1.0)
     check_xy("mission.base", s.base)
