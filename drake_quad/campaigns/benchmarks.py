@@ -109,9 +109,7 @@ def flat_mission_rows(quick: bool) -> list[dict]:
         wall += time.perf_counter() - w
         cpu += time.process_time() - c
         sim += run.final_time
-        vision = run.diagram.GetSubsystemByName("capsule_vision")
-        frames += vision.frames_processed(vision.GetMyContextFromRoot(
-            run.context))
+        frames += run.outcome.frames_rendered
     n = len(samples)
     note = (f"samples {samples} of {_MISSION_YAML.name} (seed "
             f"{config.seed}, {config.mission_integrator}) with field: flat, "

@@ -93,7 +93,7 @@ def touchdown_speeds(run) -> list[float]:
     """|z'| at the first skid contact of every descent onto a capsule."""
     ts, xs = run.logs["logger_state"]
     tm, modes = run.logs["logger_mode"]
-    skid = run.diagram.GetSubsystemByName("plant").config().quad.skid_height
+    skid = run.resolved.plant.quad.skid_height
     descending = np.isin(np.interp(ts, tm, modes[:, 0]), list(DESCENT_MODES))
     speeds, k = [], 0
     while k < len(ts):

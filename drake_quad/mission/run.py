@@ -28,6 +28,7 @@ from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState)
 from drake_quad.mission.mode_spec import FRAME_MODES, TERMINAL_MODES
 from drake_quad.mission.modes import Mode
+from drake_quad.mission.outcome import MissionOutcome, outcome_of
 from drake_quad.mission.resolve import (
     ResolvedMission, resolve_mission, resolved_as_dict, simulator_config)
 from drake_quad.mission.scenario import MissionScenario
@@ -44,8 +45,12 @@ class MissionRun:
     scenario: MissionScenario
     # Every parameter the mission flew (drake_quad.mission.resolve).
     resolved: ResolvedMission
+    # The flown diagram and its root context (None for a sample of a batch,
+    # drake_quad.campaigns.mission_batch).
     diagram: object
     context: object
+    # How it ended (what the report reads).
+    outcome: MissionOutcome
     logs: dict                 # logger name -> (t, data[rows, n])
     final_time: float
     wall_time: float
@@ -159,7 +164,7 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
             log = s.FindLog(context)
             logs[name] = (log.sample_times().copy(), log.data().T.copy())
     return MissionRun(scenario=scenario, resolved=resolved, diagram=diagram,
-                      context=context,
+                      context=context, outcome=outcome_of(diagram, context),
                       logs=logs, final_time=context.get_time(),
                       wall_time=wall, frames=frames, meshcat_html=html,
                       fault=guard.cause, fault_time=guard.fault_time)
@@ -177,16 +182,12 @@ def _xy(x: QuadrotorState) -> tuple:
 
 def mission_report(run: MissionRun) -> dict:
     """The content of mission.json (no wall-clock numbers)."""
-    sc, diagram, context = run.scenario, run.diagram, run.context
-    supervisor = diagram.GetSubsystemByName("supervisor")
-    sup_ctx = supervisor.GetMyContextFromRoot(context)
-    capsules = diagram.GetSubsystemByName("capsules")
-    vision = diagram.GetSubsystemByName("capsule_vision")
-    state = supervisor.supervisor_state(sup_ctx)
-    final_mode = Mode(state.mode)
-    log = supervisor.transition_log(sup_ctx)
-    events = supervisor.events(sup_ctx)
-    records = capsules.records(capsules.GetMyContextFromRoot(context))
+    sc, out = run.scenario, run.outcome
+    state = out.state
+    final_mode = out.mode
+    log = out.transition_log()
+    events = out.events()
+    records = out.capsule_records
     info = run.resolved.plan_info
     zeta = run.resolved.supervisor.reach_radius
 
@@ -324,8 +325,7 @@ def mission_report(run: MissionRun) -> dict:
         capsules=per_capsule, summary=summary, zone_of_reach_radius=zeta,
         thrust_integral=thrust_integral, induced_energy=energy,
         camera_on_time=camera_on,
-        camera_frames_rendered=vision.frames_processed(
-            vision.GetMyContextFromRoot(context)),
+        camera_frames_rendered=out.frames_rendered,
         retries=[e for e in events if e["kind"] == "retry"],
         timeline=timeline, transitions=log, events=_plain(events),
         transit=transit_report(run),

@@ -34,8 +34,7 @@ def compare_transit(scenario, *, progress: bool = False) -> dict:
             scenario.transit, enabled=on))
         run = simulate_mission(sc, progress=progress)
         rep = transit_report(run)
-        final = run.diagram.GetSubsystemByName("supervisor")
-        mode = final.get_mode(final.GetMyContextFromRoot(run.context)).name
+        mode = run.outcome.mode.name
         out[kind] = dict(final_mode=mode, mission_time=run.final_time,
                          legs=rep["legs"], planned=rep["planned"],
                          replans=rep["replans"],

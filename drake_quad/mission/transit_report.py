@@ -59,27 +59,23 @@ def transit_report(run) -> dict:
     ts, X = run.logs["logger_state"]
     tu, U = run.logs["logger_U"]
     ref = run.logs.get("logger_transit_reference")
-    events, planned = [], []
-    if run.diagram.HasSubsystemNamed("transit_controller"):
-        ctrl = run.diagram.GetSubsystemByName("transit_controller")
-        events = ctrl.events(ctrl.GetMyContextFromRoot(run.context))
-        for pl in ctrl.legs:
-            res = pl.result
-            planned.append(dict(
-                leg=pl.leg.name, start=list(pl.leg.start),
-                goal=list(pl.leg.goal), with_capsule=pl.leg.with_capsule,
-                duration_s=res.final_time, segments=res.problem.num_segments,
-                refinements=res.refinements, accuracy_met=res.accuracy.met,
-                peak_planned_roll_pitch_deg=float(np.degrees(np.max(
-                    np.abs(res.knot_states[[0, 2]])))),
-                peak_planned_tilt_deg=float(np.degrees(np.max(np.arccos(
-                    np.cos(res.knot_states[0])
-                    * np.cos(res.knot_states[2]))))),
-                min_planned_clearance_m=min_clearance(
-                    res.knot_states.T, r.obstacles)))
+    events, planned = run.outcome.transit_events, []
+    for pl in run.outcome.transit_legs:
+        res = pl.result
+        planned.append(dict(
+            leg=pl.leg.name, start=list(pl.leg.start),
+            goal=list(pl.leg.goal), with_capsule=pl.leg.with_capsule,
+            duration_s=res.final_time, segments=res.problem.num_segments,
+            refinements=res.refinements, accuracy_met=res.accuracy.met,
+            peak_planned_roll_pitch_deg=float(np.degrees(np.max(
+                np.abs(res.knot_states[[0, 2]])))),
+            peak_planned_tilt_deg=float(np.degrees(np.max(np.arccos(
+                np.cos(res.knot_states[0])
+                * np.cos(res.knot_states[2]))))),
+            min_planned_clearance_m=min_clearance(
+                res.knot_states.T, r.obstacles)))
     legs = []
-    sup = run.diagram.GetSubsystemByName("supervisor")
-    log = sup.transition_log(sup.GetMyContextFromRoot(run.context))
+    log = run.outcome.transition_log()
     for k, e in enumerate(log):
         if e["to"] not in _NAMES:
             continue

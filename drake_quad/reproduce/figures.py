@@ -325,9 +325,7 @@ def _blue_fraction(rgb) -> float:
 def _capsule_xy(run):
     """Where the capsule landed (the first survey point if not known)."""
     sc = run.scenario
-    caps = run.diagram.GetSubsystemByName("capsules")
-    recs = caps.records(caps.GetMyContextFromRoot(run.context))
-    for r in recs:
+    for r in run.outcome.capsule_records:
         if r.get("impact_point") is not None:
             return tuple(r["impact_point"][:2])
     return tuple(sc.survey_points[0])
