@@ -107,6 +107,20 @@ class GuardResult:
     final_time: float
 
 
+def flagged_samples(limits: GuardLimits, X) -> np.ndarray:
+    """The samples (columns of the (12, N) states ``X``) that
+    :meth:`SimulationGuard.check` may reject: its envelope, vectorised (the
+    named cause comes from ``check`` itself); the batches' guard."""
+    with np.errstate(invalid="ignore"):
+        A = np.abs(X)
+        ok = (np.isfinite(X).all(axis=0)
+              & (np.maximum(np.maximum(A[8], A[10]), A[6]) <= limits.position)
+              & (X[6] >= limits.min_altitude)
+              & (np.maximum(np.maximum(A[7], A[9]), A[11]) <= limits.velocity)
+              & (np.maximum(A[0], A[2]) <= limits.attitude))
+    return ~ok
+
+
 def run_guarded(simulator, t_final: float, guard: SimulationGuard, *,
                 on_step: Callable | None = None) -> GuardResult:
     """The one guarded simulation loop (simulate, mission, campaigns):

@@ -37,7 +37,8 @@ from pydrake.systems.primitives import (
     TrajectorySource)
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_quad.analysis.guard import GuardResult, SimulationGuard
+from drake_quad.analysis.guard import (
+    GuardResult, SimulationGuard, flagged_samples)
 from drake_quad.campaigns.kinds import landing_row
 from drake_quad.campaigns.landing_loop import (
     LandingLoop, landing_profile_params, minimum_jerk_knots)
@@ -217,21 +218,6 @@ class _BatchMonitor:
         return self.plant_ctx.get_continuous_state_vector().value() \
             .reshape(12, self.n)
 
-    def _flagged(self, X) -> np.ndarray:
-        """Samples the guard's check may reject (its envelope, vectorised;
-        the named cause comes from SimulationGuard.check itself)."""
-        lim = self.guard.limits
-        with np.errstate(invalid="ignore"):
-            A = np.abs(X)
-            ok = (np.isfinite(X).all(axis=0)
-                  & (np.maximum(np.maximum(A[8], A[10]), A[6])
-                     <= lim.position)
-                  & (X[6] >= lim.min_altitude)
-                  & (np.maximum(np.maximum(A[7], A[9]), A[11])
-                     <= lim.velocity)
-                  & (np.maximum(A[0], A[2]) <= lim.attitude))
-        return ~ok
-
     def _finish(self, j, t, reason=None, cause=None):
         self.active[j] = False
         self.plant.frozen[j] = True
@@ -244,7 +230,7 @@ class _BatchMonitor:
         t = root.get_time()
         X = self.states()
         act = self.active
-        for j in np.flatnonzero(self._flagged(X) & act):
+        for j in np.flatnonzero(flagged_samples(self.guard.limits, X) & act):
             cause = self.guard.check(X[:, j].tolist())
             if cause is not None:
                 self._finish(j, t, cause=cause)
