@@ -25,7 +25,6 @@ import dataclasses
 import math
 
 import numpy as np
-from pydrake.geometry import SceneGraph
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     Diagram, DiagramBuilder, LeafSystem, ValueProducer)
@@ -49,10 +48,7 @@ from drake_quad.plants import (
 from drake_quad.plants.imu import Accelerometer
 from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.state import STATE_NAMES, QuadrotorState
-from drake_quad.vision.camera import AddEyeInHandCamera
-from drake_quad.vision.capsule_vision import CapsuleVision
-from drake_quad.vision.mission_field import AddMissionField
-from drake_quad.vision.scene import CapsuleGeometry, VehicleGeometry
+from drake_quad.vision.camera_scene import AddCameraScene, CameraSceneSpec
 
 LOGGERS = {
     "logger_state": "plant.state: true state (12)",
@@ -345,40 +341,22 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     b.Connect(arm.GetOutputPort("arm_state"),
               capsules.GetInputPort("arm_state"))
 
-    # Vision: scene, eye-in-hand camera, CapsuleVision.
-    scene_graph = b.AddNamedSystem("scene_graph", SceneGraph())
-    vehicle_geom = VehicleGeometry.AddToBuilder(
-        b, scene_graph, plant.GetOutputPort("state"), shape=r.vehicle_shape)
-    # Survey field (vision.mission_field): ground, clutter, sun, burial, optics.
-    fld = AddMissionField(
-        scene_graph, r.field, seed=r.run.seed, base=r.plan.base_xy,
-        cap_sites=[*r.plan_info.survey_points,
-                   *(r.capsules.initial_positions or ())],
-        n_capsules=n, release_height=r.plan.release_height,
-        capsule_mass=config.capsule.mass, gravity=config.quad.gravity,
-        body_radius=config.capsule.body_radius,
-        body_length=config.capsule.body_length)
-    # The transit section's keep-out cylinders (camera and Meshcat).
-    AddObstacles(scene_graph, r.transit.obstacles)
-    for i in range(n):
-        CapsuleGeometry.AddToBuilder(
-            b, scene_graph, pose_port=capsules.GetOutputPort(
-                f"capsule_{i}_position"), name=f"capsule_{i}",
-            burial=fld.burial(i))
-    cam_cfg = r.camera
-    camera = AddEyeInHandCamera(b, scene_graph, vehicle_geom.body_frame_id,
-                                cam_cfg)
-    # The camera pose comes from the landing ADRC's ESO estimate (the
-    # noise-modified altitude ESO of Eq 4.76 filters sigma_z = 0.14 m, which
-    # would otherwise scale the projected position near the ground).
-    vision = CapsuleVision.AddToBuilder(
-        b, sensor=camera,
-        state_port=landing.GetOutputPort("estimated_state"),
+    # Vision (vision.camera_scene): scene, survey field (ground, clutter, sun,
+    # burial, optics), the transit section's keep-out cylinders, the capsules,
+    # eye-in-hand camera, CapsuleVision. The camera pose comes from the landing
+    # ADRC's ESO estimate (the noise-modified altitude ESO of Eq 4.76 filters
+    # sigma_z = 0.14 m, which would otherwise scale the projected position near
+    # the ground).
+    scene = AddCameraScene(
+        b, camera_scene_spec(r), state_port=plant.GetOutputPort("state"),
+        estimated_state_port=landing.GetOutputPort("estimated_state"),
+        capsule_pose_ports=[capsules.GetOutputPort(f"capsule_{i}_position")
+                            for i in range(n)],
         enabled_port=faults.GateCamera(
             b, r.faults, period=period,
             enabled_port=supervisor.GetOutputPort("camera_enabled"),
-            mode_port=supervisor.GetOutputPort("mode")),
-        camera=cam_cfg, **fld.vision_kwargs)
+            mode_port=supervisor.GetOutputPort("mode")))
+    scene_graph, camera, vision = scene.scene_graph, scene.sensor, scene.vision
     b.Connect(vision.GetOutputPort("capsule_position_W"),
               supervisor.GetInputPort("capsule_position_W"))
     b.Connect(vision.GetOutputPort("valid"),
@@ -427,7 +405,30 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
 
 
 __all__ = ["AddVehicle", "ControllerSelector", "LOGGERS", "MakeMissionDiagram",
+           "camera_scene_spec",
            "SetMissionInitialState", "as_resolved", "mission_plan"]
+
+
+def camera_scene_spec(mission: ResolvedMission | MissionScenario
+                      ) -> CameraSceneSpec:
+    """The camera scene of a mission (vision.camera_scene) as plain data:
+    its field and seed, the base, the cap sites (survey points, then the
+    ground capsules' initial positions), the capsules, the release height,
+    the vehicle's shape, the camera and the transit section's keep-out
+    cylinders."""
+    r = as_resolved(mission)
+    cap = r.plant.capsule
+    obstacles = r.transit.obstacles
+    return CameraSceneSpec(
+        field=r.field, seed=r.run.seed, base=tuple(r.plan.base_xy),
+        cap_sites=tuple(tuple(p) for p in (*r.plan_info.survey_points,
+                                           *(r.capsules.initial_positions
+                                             or ()))),
+        n_capsules=r.capsules.n, release_height=r.plan.release_height,
+        capsule_mass=cap.mass, gravity=r.plant.quad.gravity,
+        body_radius=cap.body_radius, body_length=cap.body_length,
+        vehicle_shape=r.vehicle_shape, camera=r.camera,
+        static_geometry=lambda sg: AddObstacles(sg, obstacles))
 
 
 def as_resolved(mission: ResolvedMission | MissionScenario | None

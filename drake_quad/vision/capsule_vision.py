@@ -30,6 +30,24 @@ _CAND = slice(7, 9)  # last raw detection (x, y) [m]
 _RUN = 9  # consecutive raw detections consistent with each other
 _CONF = 10  # confidence of the last processed frame (0: no cap)
 _N = 11
+# The layout for the batch (vision.batch_camera), which holds N of these states.
+STATE_SIZE, STATE_POSITION, STATE_VALID, STATE_T_LAST, STATE_FRAMES = _N, _P, _VALID, \
+    _T_LAST, _FRAMES
+
+
+def initial_vision_state() -> np.ndarray:
+    """CapsuleVision's initial discrete state: no position, never detected, no frames."""
+    init = np.zeros(_N)
+    init[_P] = np.nan
+    init[_T_LAST] = np.nan
+    init[_CAND] = np.nan
+    return init
+
+
+def detection_age(t_last, t):
+    """Seconds since the last valid detection at time ``t``; +inf where there has been
+    none (``t_last`` NaN). Scalars or (N,) arrays."""
+    return np.where(np.isnan(t_last), np.inf, t - t_last)
 
 
 class CapsuleVision(LeafSystem):
@@ -110,11 +128,7 @@ class CapsuleVision(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", 12)
         self._enabled_port = self.DeclareVectorInputPort("enabled", 1)
 
-        init = np.zeros(_N)
-        init[_P] = np.nan
-        init[_T_LAST] = np.nan
-        init[_CAND] = np.nan
-        self._xd = self.DeclareDiscreteState(init)
+        self._xd = self.DeclareDiscreteState(initial_vision_state())
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / camera.rate_hz, 0.0, self._update)
 
         xd = {self.xd_ticket()}
@@ -192,7 +206,7 @@ class CapsuleVision(LeafSystem):
 
     def _calc_age(self, context, output):
         t_last = context.get_discrete_state(self._xd).value()[_T_LAST]
-        output.SetAtIndex(0, math.inf if math.isnan(t_last) else context.get_time() - t_last)
+        output.SetAtIndex(0, float(detection_age(t_last, context.get_time())))
 
     # -- diagnostics -----------------------------------------------------------------------
     def frames_processed(self, context) -> int:
@@ -225,4 +239,5 @@ def detect_at_altitude(image_rgb, altitude: float, *, camera: CameraConfig = Cam
     return detect_capsule(image_rgb, K, dist, detection, expected_diameter_px=expected)
 
 
-__all__ = ["CapsuleVision", "detect_at_altitude"]
+__all__ = ["CapsuleVision", "STATE_FRAMES", "STATE_POSITION", "STATE_SIZE", "STATE_T_LAST",
+           "STATE_VALID", "detect_at_altitude", "detection_age", "initial_vision_state"]
