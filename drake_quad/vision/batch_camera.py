@@ -4,7 +4,8 @@ Rendering stays per sample (issue 13): each sample's camera sees only its own fi
 vehicle and capsules. :class:`BatchCameraVision` owns N scenes, each built by the single
 mission's :func:`~drake_quad.vision.camera_scene.AddCameraScene` from that sample's
 :class:`~drake_quad.vision.camera_scene.CameraSceneSpec` (lazily, at the sample's first
-enabled camera tick: a sample whose camera never switches on never builds one). At each
+enabled camera tick: a sample whose camera never switches on never builds one;
+:meth:`BatchCameraVision.release_scene` frees a finished sample's). At each
 camera tick it poses the enabled samples' scenes from its inputs and runs their own
 CapsuleVision update (``EvalUniquePeriodicDiscreteUpdate``), so a sample's outputs are
 exactly those of its single mission's CapsuleVision for the same inputs.
@@ -163,6 +164,15 @@ class BatchCameraVision(LeafSystem):
         if self._scenes[j] is None:
             self._scenes[j] = _SampleScene(self._specs[j])
         return self._scenes[j]
+
+    def release_scene(self, j: int) -> None:
+        """Frees sample j's scene (e.g. once the sample has finished: a realistic field's
+        scene holds about 125 MB after its first render). Its CapsuleVision state stays in
+        the batch's context; an enabled tick later builds the scene again (the same
+        field, seed and layout: the same images)."""
+        if not (0 <= j < self._n):
+            raise ValueError(f"sample index j = {j!r}; allowed: 0 <= j < {self._n}")
+        self._scenes[j] = None
 
     def scene_built(self, j: int) -> bool:
         """True once sample j's scene exists (its camera has been on at a tick)."""
