@@ -154,6 +154,12 @@ def test_construction_is_lazy_and_checked():
     p = np.arange(2 * 2 * 3, dtype=float).reshape(2, 2, 3)
     v = capsule_positions_vector(p)
     assert v[(3 * 1 + 2) * 2 + 1] == p[1, 1, 2]
+    b = DiagramBuilder()
+    scene = AddCameraScene(b, _spec((1.0, 1.0), 0, n_capsules=2))
+    assert {s.get_name() for s in b.GetSystems()} == {
+        "scene_graph", "quadrotor_geometry", "capsule_0_geometry", "capsule_1_geometry",
+        "eye_in_hand_camera", "capsule_vision"}
+    assert scene.vision.get_name() == "capsule_vision" and len(scene.capsules) == 2
     with pytest.raises(ValueError, match="rate_hz"):
         BatchCameraVision([_spec((0, 0), 0), _spec((0, 0), 1, camera=CameraConfig(rate_hz=5.0))])
     with pytest.raises(ValueError, match="n_capsules"):

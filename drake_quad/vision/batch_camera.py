@@ -85,7 +85,9 @@ class BatchCameraVision(LeafSystem):
     The discrete state is N CapsuleVision states (STATE_SIZE N, component-major); the
     periodic update (CapsuleVision's: period 1 / camera.rate_hz, offset 0) renders only
     the enabled samples. ``specs[j]``: sample j's scene; every sample needs the same
-    camera rate and number of capsules.
+    camera rate and number of capsules. The scenes' contexts are scratch (every update
+    sets their time, inputs and CapsuleVision state first), so several contexts of this
+    system give independent results, but not from concurrent threads.
     """
 
     def __init__(self, specs: Sequence[CameraSceneSpec]):

@@ -38,19 +38,19 @@ class CameraSceneSpec:
     section's keep-out cylinders), or None.
     """
 
-    field: FieldConfig
-    seed: int
-    base: tuple
-    cap_sites: tuple
-    n_capsules: int
-    release_height: float
-    capsule_mass: float
-    body_radius: float
-    body_length: float
-    gravity: float = 9.81
-    vehicle_shape: VehicleShape = VehicleShape()
-    camera: CameraConfig = CameraConfig()
-    static_geometry: Callable | None = None
+    field: FieldConfig  # the mission's survey field (vision.field)
+    seed: int  # [-] the mission's seed (run.seed)
+    base: tuple  # [m] (x, y) of the base
+    cap_sites: tuple  # [m] (x, y) of every cap site
+    n_capsules: int  # [-] capsules in the scene (one CapsuleGeometry each)
+    release_height: float  # [m] drop height (burial draws: impact energy m g h)
+    capsule_mass: float  # [kg] (Table 6.1: 0.2 kg)
+    body_radius: float  # [m] capsule body radius (plants CapsuleParams)
+    body_length: float  # [m] capsule body length (plants CapsuleParams)
+    gravity: float = 9.81  # [m/s^2]
+    vehicle_shape: VehicleShape = VehicleShape()  # rendered quadrotor (vision.scene)
+    camera: CameraConfig = CameraConfig()  # intrinsics, rate, mounting (thesis 5.4.2)
+    static_geometry: Callable | None = None  # f(scene_graph), after the field
 
     def __post_init__(self):
         if not (isinstance(self.n_capsules, int) and self.n_capsules >= 1):
