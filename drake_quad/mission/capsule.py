@@ -41,10 +41,11 @@ from pydrake.systems.framework import (
     BasicVector, EventStatus, LeafSystem, ValueProducer)
 
 from drake_quad.mission.capsule_physics import (
-    _GRASPED, _NGLOBAL, _NREC, _PREV_GRIPPER, _PREV_RELEASE, _PREV_RELOAD,
-    _PREV_UNLOAD, _STATUS, CapsuleStatus, CapsuleWorld, attachment_step,
-    capsule_fall_derivatives, capsule_records, hand_position,
-    in_zone_of_reach, statuses)
+    CapsuleStatus, CapsuleWorld, attachment_step,
+    capsule_drag_constant, capsule_fall_derivatives, capsule_position,
+    capsule_records, check_capsule_layout, coupling_force_z, hand_position,
+    in_zone_of_reach, initial_capsule_state, is_holding, payload_count,
+    rack_position, statuses)
 from drake_quad.plants.parameters import CapsuleParams
 
 
@@ -109,29 +110,13 @@ class SensorCapsules(LeafSystem):
         carried, the rest in the rack at ``rack_xy`` [m] (0.15 m apart in
         x, 0.5 m below the ground)."""
         super().__init__()
-        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 64:
-            raise ValueError(f"SensorCapsules.n = {n!r}; allowed: an integer "
-                             "in [1, 64]")
-        if initial_positions is not None and len(initial_positions) != n:
-            raise ValueError(
-                f"SensorCapsules.initial_positions has "
-                f"{len(initial_positions)} entries; need n = {n}")
-        if in_hand is not None and (isinstance(in_hand, bool) or
-                                    not isinstance(in_hand, int) or
-                                    not 0 <= in_hand <= n):
-            raise ValueError(f"SensorCapsules.in_hand = {in_hand!r}; allowed:"
-                             f" None or an integer in [0, n = {n}]")
-        if len(rack_xy) != 2 or not all(math.isfinite(float(v))
-                                        for v in rack_xy):
-            raise ValueError(f"SensorCapsules.rack_xy = {rack_xy!r}; must be "
-                             "(x, y) [m]")
+        check_capsule_layout("SensorCapsules", n, initial_positions, in_hand,
+                             rack_xy)
         self.n = n
         self._rack_xy = (float(rack_xy[0]), float(rack_xy[1]))
         self.params = params
         self.world = world
-        # Quadratic drag constant of the capsule falling axially: rho Cd A/2.
-        area = math.pi * params.body_radius ** 2
-        self._drag_k = 0.5 * world.air_density * params.drag_coefficient * area
+        self._drag_k = capsule_drag_constant(params, world)
         self._state_port = self.DeclareVectorInputPort("state", 12)
         self._release_port = self.DeclareVectorInputPort("release", 1)
         self._gripper_port = self.DeclareVectorInputPort("gripper_command", 1)
@@ -139,27 +124,8 @@ class SensorCapsules(LeafSystem):
         self._reload_port = self.DeclareVectorInputPort("reload", 1)
         self._unload_port = self.DeclareVectorInputPort("unload", 1)
 
-        xc = np.zeros(6 * n)
-        rec = np.full(_NREC * n + _NGLOBAL, np.nan)
-        carried = 0
-        for i in range(n):
-            pos = None if initial_positions is None else initial_positions[i]
-            if pos is not None:
-                rec[_NREC * i + _STATUS] = CapsuleStatus.ON_GROUND
-                xc[6 * i:6 * i + 3] = (float(pos[0]), float(pos[1]), 0.0)
-            elif in_hand is None or carried < in_hand:
-                rec[_NREC * i + _STATUS] = CapsuleStatus.IN_HAND
-                carried += 1
-            else:
-                rec[_NREC * i + _STATUS] = CapsuleStatus.AT_BASE
-                xc[6 * i:6 * i + 3] = self.rack_position(i)
-        g0 = _NREC * n
-        rec[g0 + _PREV_RELEASE] = 0.0
-        rec[g0 + _PREV_GRIPPER] = 1.0
-        rec[g0 + _GRASPED] = -1.0
-        rec[g0 + _PREV_RELOAD] = 0.0
-        rec[g0 + _PREV_UNLOAD] = 0.0
-        self._g0 = g0
+        xc, rec = initial_capsule_state(n, initial_positions, in_hand,
+                                        self._rack_xy)
         self._xc_index = self.DeclareContinuousState(BasicVector(xc), 0, 0,
                                                      6 * n)
         self._no_motion = np.zeros(6 * n)
@@ -208,7 +174,7 @@ class SensorCapsules(LeafSystem):
     def rack_position(self, i: int) -> tuple:
         """[m] Where capsule i is kept at base: a stowage pit below the
         ground at ``rack_xy`` (out of the camera's view, and not graspable)."""
-        return (self._rack_xy[0] + 0.15 * i, self._rack_xy[1], -0.5)
+        return rack_position(self._rack_xy, i)
 
     def hand_position(self, state) -> np.ndarray:
         """[m] Where a carried capsule's base is: attach_depth below the body
@@ -250,34 +216,23 @@ class SensorCapsules(LeafSystem):
 
     # ------------------------------------------------------------ outputs
     def _calc_payload(self, context, output):
-        st = self._statuses(self._rec(context))
-        output.SetAtIndex(0, float(sum(
-            s in (CapsuleStatus.IN_HAND, CapsuleStatus.COUPLED) for s in st)))
+        output.SetAtIndex(0, payload_count(self._rec(context), self.n))
 
     def _calc_force(self, context, output):
-        st = self._statuses(self._rec(context))
-        f = -self.world.coupling_force if CapsuleStatus.COUPLED in st else 0.0
-        output.SetFromVector([0.0, 0.0, f])
+        output.SetFromVector([0.0, 0.0, coupling_force_z(
+            self._rec(context), self.n, self.world.coupling_force)])
 
     def _calc_holding(self, context, output):
-        rec = self._rec(context)
-        g = int(rec[self._g0 + _GRASPED])
-        ok = g >= 0 and int(rec[_NREC * g + _STATUS]) in (
-            CapsuleStatus.COUPLED, CapsuleStatus.IN_HAND)
-        output.SetAtIndex(0, 1.0 if ok else 0.0)
+        output.SetAtIndex(0, is_holding(self._rec(context), self.n))
 
     def _calc_status(self, context, output):
         output.SetFromVector(np.asarray(self._statuses(self._rec(context)),
                                         float))
 
     def _calc_position(self, context, output, i):
-        rec = self._rec(context)
-        if int(rec[_NREC * i + _STATUS]) == CapsuleStatus.IN_HAND:
-            output.SetFromVector(self.hand_position(
-                self._state_port.Eval(context)))
-        else:
-            output.SetFromVector(
-                context.get_continuous_state_vector().value()[6 * i:6 * i + 3])
+        output.SetFromVector(capsule_position(
+            self._rec(context), context.get_continuous_state_vector().value(),
+            i, self._state_port.Eval(context), self.params.attach_depth))
 
     # ------------------------------------------------------------ records
     def records(self, context) -> list[dict]:

@@ -8,7 +8,13 @@ record and state arrays of :class:`drake_quad.mission.capsule.SensorCapsules`
 - :func:`attachment_step`: one periodic update of the attachment logic
   (impacts interpolated back to z = 0, release, grasp, let go, unload,
   reload, breakout of Eq 6.1's coupling);
-- :func:`capsule_records`: the per-capsule results read from the record.
+- :func:`capsule_records`: the per-capsule results read from the record;
+- :func:`check_capsule_layout`, :func:`initial_capsule_state`,
+  :func:`rack_position`, :func:`capsule_drag_constant`: the start layout;
+- :func:`payload_count`, :func:`coupling_force_z`, :func:`is_holding`,
+  :func:`capsule_position`: the outputs read from the record.
+
+SensorCapsules and the batch of N (mission.batch_capsules) both run these.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_quad.plants import scalar_math as sm
 from drake_quad.plants.parameters import _check
 
 
@@ -40,9 +47,10 @@ def in_zone_of_reach(offset_xy, zeta: float) -> bool:
 
 
 def capsule_fall_derivatives(v, *, mass, gravity, drag_k):
-    """p' = v, v' = g - (k/m) |v| v (quadratic drag, k = rho Cd A / 2)."""
+    """p' = v, v' = g - (k/m) |v| v (quadratic drag, k = rho Cd A / 2).
+    Floats, or (N,) arrays (one entry per sample, plants.scalar_math)."""
     vx, vy, vz = v
-    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    speed = sm.sqrt(vx * vx + vy * vy + vz * vz)
     c = drag_k * speed / mass
     return [vx, vy, vz, -c * vx, -c * vy, -gravity - c * vz]
 
@@ -254,6 +262,104 @@ def capsule_records(rec, n: int, mass: float) -> list[dict]:
     return out
 
 
+def capsule_drag_constant(params, world) -> float:
+    """[kg/m] Quadratic drag constant of the capsule falling axially:
+    k = rho Cd A / 2 (``params``: CapsuleParams)."""
+    area = math.pi * params.body_radius ** 2
+    return 0.5 * world.air_density * params.drag_coefficient * area
+
+
+def rack_position(rack_xy, i: int) -> tuple:
+    """[m] Where capsule i is kept at base: a stowage pit below the ground
+    at ``rack_xy`` (0.15 m apart in x; out of the camera's view, and not
+    graspable)."""
+    return (rack_xy[0] + 0.15 * i, rack_xy[1], -0.5)
+
+
+def check_capsule_layout(owner: str, n, initial_positions, in_hand,
+                         rack_xy) -> None:
+    """ValueError naming the field of ``owner`` when the layout is bad."""
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 64:
+        raise ValueError(f"{owner}.n = {n!r}; allowed: an integer "
+                         "in [1, 64]")
+    if initial_positions is not None and len(initial_positions) != n:
+        raise ValueError(
+            f"{owner}.initial_positions has "
+            f"{len(initial_positions)} entries; need n = {n}")
+    if in_hand is not None and (isinstance(in_hand, bool) or
+                                not isinstance(in_hand, int) or
+                                not 0 <= in_hand <= n):
+        raise ValueError(f"{owner}.in_hand = {in_hand!r}; allowed:"
+                         f" None or an integer in [0, n = {n}]")
+    if len(rack_xy) != 2 or not all(math.isfinite(float(v))
+                                    for v in rack_xy):
+        raise ValueError(f"{owner}.rack_xy = {rack_xy!r}; must be "
+                         "(x, y) [m]")
+
+
+def initial_capsule_state(n: int, initial_positions, in_hand,
+                          rack_xy) -> tuple[np.ndarray, np.ndarray]:
+    """(continuous state [p, v] per capsule (6 n), record (n records + the
+    globals)) at the start: capsules on the ground at ``initial_positions``
+    (entries None: not on the ground), of the others the first ``in_hand``
+    (None: all) carried, the rest at base (:func:`rack_position`)."""
+    xc = np.zeros(6 * n)
+    rec = np.full(_NREC * n + _NGLOBAL, np.nan)
+    carried = 0
+    for i in range(n):
+        pos = None if initial_positions is None else initial_positions[i]
+        if pos is not None:
+            rec[_NREC * i + _STATUS] = CapsuleStatus.ON_GROUND
+            xc[6 * i:6 * i + 3] = (float(pos[0]), float(pos[1]), 0.0)
+        elif in_hand is None or carried < in_hand:
+            rec[_NREC * i + _STATUS] = CapsuleStatus.IN_HAND
+            carried += 1
+        else:
+            rec[_NREC * i + _STATUS] = CapsuleStatus.AT_BASE
+            xc[6 * i:6 * i + 3] = rack_position(rack_xy, i)
+    g0 = _NREC * n
+    rec[g0 + _PREV_RELEASE] = 0.0
+    rec[g0 + _PREV_GRIPPER] = 1.0
+    rec[g0 + _GRASPED] = -1.0
+    rec[g0 + _PREV_RELOAD] = 0.0
+    rec[g0 + _PREV_UNLOAD] = 0.0
+    return xc, rec
+
+
+def payload_count(rec, n: int) -> float:
+    """The number of capsules carried or grasped (the plant's
+    ``payload_attached``)."""
+    return float(sum(s in (CapsuleStatus.IN_HAND, CapsuleStatus.COUPLED)
+                     for s in statuses(rec, n)))
+
+
+def coupling_force_z(rec, n: int, coupling_force: float) -> float:
+    """[N] World z of Eq 6.1's pull: -coupling_force while a grasped
+    capsule is still held by the soil, else 0."""
+    return (-coupling_force if CapsuleStatus.COUPLED in statuses(rec, n)
+            else 0.0)
+
+
+def is_holding(rec, n: int) -> float:
+    """The hand's proximity sensor: 1 if the capsule taken at the last
+    closing is in the hand (grasped or lifted), else 0."""
+    g = int(rec[_NREC * n + _GRASPED])
+    ok = g >= 0 and int(rec[_NREC * g + _STATUS]) in (
+        CapsuleStatus.COUPLED, CapsuleStatus.IN_HAND)
+    return 1.0 if ok else 0.0
+
+
+def capsule_position(rec, xc, i: int, x, attach_depth: float) -> np.ndarray:
+    """[m] Base centre p_WS of capsule i: at the hand (:func:`hand_position`
+    of the vehicle state ``x``) while carried, else its own position."""
+    if int(rec[_NREC * i + _STATUS]) == CapsuleStatus.IN_HAND:
+        return hand_position(x, attach_depth)
+    return np.asarray(xc[6 * i:6 * i + 3])
+
+
 __all__ = ["CapsuleStatus", "CapsuleWorld", "attachment_step",
-           "capsule_fall_derivatives", "capsule_records", "hand_position",
-           "in_zone_of_reach", "statuses"]
+           "capsule_drag_constant", "capsule_fall_derivatives",
+           "capsule_position", "capsule_records", "check_capsule_layout",
+           "coupling_force_z", "hand_position", "in_zone_of_reach",
+           "initial_capsule_state", "is_holding", "payload_count",
+           "rack_position", "statuses"]
