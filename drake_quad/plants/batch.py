@@ -65,27 +65,40 @@ class BatchQuadrotorPlant(LeafSystem):
         - U
         - Omega_r
         - wind (optional)
+        - payload_attached (optional)
+        - external_force (optional)
         output_ports:
         - state
 
     ``U`` (4 N), ``Omega_r`` (N), ``wind`` (6 N; disconnected: zero),
-    ``state`` (12 N), all component-major (module doc). The numeric
-    parameter holds one parameter vector per sample ((31, N) flattened);
-    the capsule is not attached (payload 0, as the landing loop flies).
+    ``payload_attached`` (N; disconnected: ``config.payload_attached``
+    for every sample), ``external_force`` (3 N, world frame [N];
+    disconnected: none), ``state`` (12 N), all component-major (module
+    doc), each used as QuadrotorPlant uses its port of the same name
+    (the same ``quadrotor_dynamics`` arguments, one column per sample).
+    The numeric parameter holds one parameter vector per sample ((31, N)
+    flattened).
     """
 
     def __init__(self, config: PlantConfig, n: int):
         super().__init__()
-        if config.model != "B" or config.payload_attached:
-            raise ValueError("BatchQuadrotorPlant: config must be Plant B "
-                             "without the capsule (model='B', "
-                             "payload_attached=False)")
+        if not isinstance(config, PlantConfig) or config.model != "B":
+            raise ValueError("BatchQuadrotorPlant: config must be a Plant B "
+                             "PlantConfig (model='B')")
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) \
+                or n < 1:
+            raise ValueError(f"BatchQuadrotorPlant: n = {n!r}; allowed: an "
+                             "integer >= 1")
         self._config = config
-        self.n = int(n)
+        self.n = n = int(n)
         self.frozen = np.zeros(self.n, dtype=bool)
         self._U = self.DeclareVectorInputPort("U", 4 * n)
         self._Omega_r = self.DeclareVectorInputPort("Omega_r", n)
         self._wind = self.DeclareVectorInputPort("wind", 6 * n)
+        self._payload = self.DeclareVectorInputPort("payload_attached", n)
+        self._f_ext = self.DeclareVectorInputPort("external_force", 3 * n)
+        # QuadrotorPlant's payload when its port is disconnected.
+        self._default_payload = 1.0 if config.payload_attached else 0.0
         p0 = np.repeat(config.parameter_vector()[:, None], n, axis=1)
         self._n_p = p0.shape[0]
         self.DeclareNumericParameter(BasicVector(p0.ravel()))
@@ -118,12 +131,17 @@ class BatchQuadrotorPlant(LeafSystem):
         U = self._U.Eval(context).reshape(4, n)
         wind = (list(self._wind.Eval(context).reshape(6, n))
                 if self._wind.HasValue(context) else None)
+        payload = (self._payload.Eval(context).copy()
+                   if self._payload.HasValue(context)
+                   else self._default_payload)
+        f_ext = (list(self._f_ext.Eval(context).reshape(3, n))
+                 if self._f_ext.HasValue(context) else None)
         with np.errstate(all="ignore"):  # a diverged sample stays its own
             xdot = np.array(quadrotor_dynamics(
                 list(x), list(U), self._p_rows.Eval(context), model_b=True,
                 ground_contact=self._config.ground_contact,
                 Omega_r=self._Omega_r.Eval(context), wind=wind,
-                payload=0.0))
+                payload=payload, f_ext=f_ext))
         if self.frozen.any():
             xdot[:, self.frozen] = 0.0
         derivatives.SetFromVector(xdot.ravel())
