@@ -17,6 +17,8 @@ the very functions of the single-sample systems on those rows:
 - :class:`BatchWind`: Eq 3.26 plus each sample's Dryden filters
   (:func:`~drake_quad.plants.turbulence.dryden_state_space`) driven by its
   own seeded white noise, mapped by its own heading;
+- :class:`BatchPrismaticArm`: :func:`~drake_quad.plants.arm.arm_dynamics`
+  (Eq 3.29 with its end stops) on (N,) arrays, one ArmParams per sample;
 - :func:`MakeBatchSensorNoise`, :func:`MakeBatchAccelerometer`: the
   single-sample diagrams' Drake primitives around N seeded streams
   (drake_quad.plants.noise), the same stream per sample as a single run.
@@ -37,12 +39,14 @@ from pydrake.systems.framework import (
     ValueProducer)
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
+from drake_quad.plants.arm import arm_dynamics
 from drake_quad.plants.disturbances import NoiseParams, WindParams
 from drake_quad.plants.imu import DeltaVelocity, ImuParams
 from drake_quad.plants.mixer import (
     achieved_U, rotor_limits_squared, rotor_speeds_from_U,
     squared_speed_parts)
 from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
+from drake_quad.plants.parameters import ArmParams
 from drake_quad.plants.quadrotor import PlantConfig, quadrotor_dynamics
 from drake_quad.plants.turbulence import (
     WHITE_NOISE_INTENSITY, DrydenParams, dryden_state_space,
@@ -279,6 +283,53 @@ class BatchWind(LeafSystem):
         output.SetFromVector(w.ravel())
 
 
+class BatchPrismaticArm(LeafSystem):
+    """The prismatic joint of Section 3.5.5 (Eq 3.29) of N samples.
+
+    .. pydrake_system::
+
+        name: BatchPrismaticArm
+        input_ports:
+        - U_tau
+        output_ports:
+        - arm_state
+
+    ``U_tau`` (N) [N], ``arm_state`` (2 N) [m, m/s]: the strokes q of every
+    sample, then their rates (component-major, module doc), as
+    PrismaticArm's ports; each sample starts at rest at its
+    ``stroke_min``. ``arms``: one ArmParams per sample (N = its length);
+    ``gravity`` [m/s^2] shared. Not direct feedthrough.
+    """
+
+    def __init__(self, arms, gravity: float = 9.81):
+        super().__init__()
+        arms = list(arms)
+        if not arms or not all(isinstance(a, ArmParams) for a in arms):
+            raise ValueError("BatchPrismaticArm: arms must be a non-empty "
+                             "sequence of ArmParams (one per sample)")
+        if not (isinstance(gravity, (int, float)) and math.isfinite(gravity)
+                and 0.0 <= gravity <= 100.0):
+            raise ValueError(f"BatchPrismaticArm: gravity = {gravity!r}; "
+                             "allowed: a number in [0, 100] m/s^2")
+        self.arms = arms
+        self.n = n = len(arms)
+        self._gravity = float(gravity)
+        self._mass = np.array([a.mass for a in arms])
+        self._lo = np.array([a.stroke_min for a in arms])
+        self._hi = np.array([a.stroke_max for a in arms])
+        self._U = self.DeclareVectorInputPort("U_tau", n)
+        x0 = np.concatenate([self._lo, np.zeros(n)])
+        index = self.DeclareContinuousState(BasicVector(x0), n, n, 0)
+        self.DeclareStateOutputPort("arm_state", index)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        x = context.get_continuous_state_vector().value().reshape(2, self.n)
+        derivatives.SetFromVector(np.concatenate(arm_dynamics(
+            [x[0].copy(), x[1].copy()], self._U.Eval(context).copy(),
+            mass=self._mass, gravity=self._gravity, stroke_min=self._lo,
+            stroke_max=self._hi)))
+
+
 def MakeBatchSensorNoise(params: NoiseParams, seeds) -> Diagram:
     """SensorNoise of N samples (state 12 N -> measured_state 12 N), each
     with the ``"sensor"`` stream of its seed."""
@@ -325,5 +376,5 @@ def MakeBatchAccelerometer(params: ImuParams, seeds, biases) -> Diagram:
     return d
 
 
-__all__ = ["BatchQuadrotorPlant", "BatchRotorMixer", "BatchWind",
-           "MakeBatchAccelerometer", "MakeBatchSensorNoise"]
+__all__ = ["BatchPrismaticArm", "BatchQuadrotorPlant", "BatchRotorMixer",
+           "BatchWind", "MakeBatchAccelerometer", "MakeBatchSensorNoise"]
