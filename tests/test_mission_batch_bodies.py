@@ -322,6 +322,12 @@ def test_batch_capsules_match_single_through_a_whole_sortie():
         pos = batch.position_port().Eval(batch.GetMyContextFromRoot(ctx))
         np.testing.assert_allclose(pos, _positions_of_singles(singles, ctx),
                                    rtol=0, atol=TOL, err_msg="positions")
+        for j, s in enumerate(singles):   # one sample's, for its camera
+            sc = s.GetMyContextFromRoot(ctx)
+            np.testing.assert_array_equal(
+                batch.position_selection(j) @ pos,
+                np.concatenate([s.position_port(i).Eval(sc)
+                                for i in range(s.n)]))
         return got
 
     seen = _run(diagram, check, 4.0, 0.02)

@@ -91,7 +91,8 @@ class BatchSensorCapsules(LeafSystem):
     of every sample, sample j's vector being SensorCapsules's
     ``capsule_0_position`` ... ``capsule_{n-1}_position`` stacked
     (3 n), laid out component-major: coordinate k of capsule i of sample
-    j at (3 i + k) N + j (:meth:`position_index`).
+    j at (3 i + k) N + j (:meth:`position_index`; :meth:`position_selection`
+    picks one sample's 3 n vector for its camera).
 
     ``layouts``: one CapsuleLayout (drake_quad.mission.resolve) per sample
     (N = its length, each with the same number n of capsules); ``params``
@@ -221,6 +222,15 @@ class BatchSensorCapsules(LeafSystem):
 
     def position_port(self):
         return self._positions
+
+    def position_selection(self, j: int) -> np.ndarray:
+        """(3 n, 3 n N) 0/1 matrix taking sample j's capsule positions
+        (SensorCapsules's capsule_i_position stacked) out of
+        ``capsule_positions`` (a MatrixGain for that sample's camera)."""
+        rows = 3 * self.n
+        S = np.zeros((rows, rows * self.N))
+        S[np.arange(rows), np.arange(rows) * self.N + j] = 1.0
+        return S
 
     def _levels(self, port, context) -> np.ndarray:
         return port.Eval(context) > 0.5
