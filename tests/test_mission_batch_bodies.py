@@ -37,7 +37,7 @@ from drake_quad.mission.resolve import CapsuleLayout, resolve_mission
 from drake_quad.plants.arm import PrismaticArm
 from drake_quad.plants.batch import BatchPrismaticArm, BatchQuadrotorPlant
 from drake_quad.plants.parameters import ArmParams, CapsuleParams
-from drake_quad.plants.quadrotor import P, QuadrotorPlant
+from drake_quad.plants.quadrotor import P, PlantConfig, QuadrotorPlant
 
 N = 3
 TOL = 1e-12
@@ -197,7 +197,6 @@ def test_batch_plant_with_payload_and_force_matches_single(ports):
 
 
 def test_batch_plant_rejects_plant_a():
-    from drake_quad.plants.quadrotor import PlantConfig
     with pytest.raises(ValueError, match="model='B'"):
         BatchQuadrotorPlant(PlantConfig(model="A"), 2)
     with pytest.raises(ValueError, match="n = 0"):
