@@ -17,6 +17,8 @@ the very functions of the single-sample systems on those rows:
 - :class:`BatchWind`: Eq 3.26 plus each sample's Dryden filters
   (:func:`~drake_quad.plants.turbulence.dryden_state_space`) driven by its
   own seeded white noise, mapped by its own heading;
+- :class:`BatchPrismaticArm`: :func:`~drake_quad.plants.arm.arm_dynamics`
+  (Eq 3.29 with its end stops) on (N,) arrays, one ArmParams per sample;
 - :func:`MakeBatchSensorNoise`, :func:`MakeBatchAccelerometer`: the
   single-sample diagrams' Drake primitives around N seeded streams
   (drake_quad.plants.noise), the same stream per sample as a single run.
@@ -37,12 +39,14 @@ from pydrake.systems.framework import (
     ValueProducer)
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
+from drake_quad.plants.arm import arm_dynamics
 from drake_quad.plants.disturbances import NoiseParams, WindParams
 from drake_quad.plants.imu import DeltaVelocity, ImuParams
 from drake_quad.plants.mixer import (
     achieved_U, rotor_limits_squared, rotor_speeds_from_U,
     squared_speed_parts)
 from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
+from drake_quad.plants.parameters import ArmParams
 from drake_quad.plants.quadrotor import PlantConfig, quadrotor_dynamics
 from drake_quad.plants.turbulence import (
     WHITE_NOISE_INTENSITY, DrydenParams, dryden_state_space,
@@ -65,27 +69,40 @@ class BatchQuadrotorPlant(LeafSystem):
         - U
         - Omega_r
         - wind (optional)
+        - payload_attached (optional)
+        - external_force (optional)
         output_ports:
         - state
 
     ``U`` (4 N), ``Omega_r`` (N), ``wind`` (6 N; disconnected: zero),
-    ``state`` (12 N), all component-major (module doc). The numeric
-    parameter holds one parameter vector per sample ((31, N) flattened);
-    the capsule is not attached (payload 0, as the landing loop flies).
+    ``payload_attached`` (N; disconnected: ``config.payload_attached``
+    for every sample), ``external_force`` (3 N, world frame [N];
+    disconnected: none), ``state`` (12 N), all component-major (module
+    doc), each used as QuadrotorPlant uses its port of the same name
+    (the same ``quadrotor_dynamics`` arguments, one column per sample).
+    The numeric parameter holds one parameter vector per sample ((31, N)
+    flattened).
     """
 
     def __init__(self, config: PlantConfig, n: int):
         super().__init__()
-        if config.model != "B" or config.payload_attached:
-            raise ValueError("BatchQuadrotorPlant: config must be Plant B "
-                             "without the capsule (model='B', "
-                             "payload_attached=False)")
+        if not isinstance(config, PlantConfig) or config.model != "B":
+            raise ValueError("BatchQuadrotorPlant: config must be a Plant B "
+                             "PlantConfig (model='B')")
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) \
+                or n < 1:
+            raise ValueError(f"BatchQuadrotorPlant: n = {n!r}; allowed: an "
+                             "integer >= 1")
         self._config = config
-        self.n = int(n)
+        self.n = n = int(n)
         self.frozen = np.zeros(self.n, dtype=bool)
         self._U = self.DeclareVectorInputPort("U", 4 * n)
         self._Omega_r = self.DeclareVectorInputPort("Omega_r", n)
         self._wind = self.DeclareVectorInputPort("wind", 6 * n)
+        self._payload = self.DeclareVectorInputPort("payload_attached", n)
+        self._f_ext = self.DeclareVectorInputPort("external_force", 3 * n)
+        # QuadrotorPlant's payload when its port is disconnected.
+        self._default_payload = 1.0 if config.payload_attached else 0.0
         p0 = np.repeat(config.parameter_vector()[:, None], n, axis=1)
         self._n_p = p0.shape[0]
         self.DeclareNumericParameter(BasicVector(p0.ravel()))
@@ -118,12 +135,17 @@ class BatchQuadrotorPlant(LeafSystem):
         U = self._U.Eval(context).reshape(4, n)
         wind = (list(self._wind.Eval(context).reshape(6, n))
                 if self._wind.HasValue(context) else None)
+        payload = (self._payload.Eval(context).copy()
+                   if self._payload.HasValue(context)
+                   else self._default_payload)
+        f_ext = (list(self._f_ext.Eval(context).reshape(3, n))
+                 if self._f_ext.HasValue(context) else None)
         with np.errstate(all="ignore"):  # a diverged sample stays its own
             xdot = np.array(quadrotor_dynamics(
                 list(x), list(U), self._p_rows.Eval(context), model_b=True,
                 ground_contact=self._config.ground_contact,
                 Omega_r=self._Omega_r.Eval(context), wind=wind,
-                payload=0.0))
+                payload=payload, f_ext=f_ext))
         if self.frozen.any():
             xdot[:, self.frozen] = 0.0
         derivatives.SetFromVector(xdot.ravel())
@@ -261,6 +283,53 @@ class BatchWind(LeafSystem):
         output.SetFromVector(w.ravel())
 
 
+class BatchPrismaticArm(LeafSystem):
+    """The prismatic joint of Section 3.5.5 (Eq 3.29) of N samples.
+
+    .. pydrake_system::
+
+        name: BatchPrismaticArm
+        input_ports:
+        - U_tau
+        output_ports:
+        - arm_state
+
+    ``U_tau`` (N) [N], ``arm_state`` (2 N) [m, m/s]: the strokes q of every
+    sample, then their rates (component-major, module doc), as
+    PrismaticArm's ports; each sample starts at rest at its
+    ``stroke_min``. ``arms``: one ArmParams per sample (N = its length);
+    ``gravity`` [m/s^2] shared. Not direct feedthrough.
+    """
+
+    def __init__(self, arms, gravity: float = 9.81):
+        super().__init__()
+        arms = list(arms)
+        if not arms or not all(isinstance(a, ArmParams) for a in arms):
+            raise ValueError("BatchPrismaticArm: arms must be a non-empty "
+                             "sequence of ArmParams (one per sample)")
+        if not (isinstance(gravity, (int, float)) and math.isfinite(gravity)
+                and 0.0 <= gravity <= 100.0):
+            raise ValueError(f"BatchPrismaticArm: gravity = {gravity!r}; "
+                             "allowed: a number in [0, 100] m/s^2")
+        self.arms = arms
+        self.n = n = len(arms)
+        self._gravity = float(gravity)
+        self._mass = np.array([a.mass for a in arms])
+        self._lo = np.array([a.stroke_min for a in arms])
+        self._hi = np.array([a.stroke_max for a in arms])
+        self._U = self.DeclareVectorInputPort("U_tau", n)
+        x0 = np.concatenate([self._lo, np.zeros(n)])
+        index = self.DeclareContinuousState(BasicVector(x0), n, n, 0)
+        self.DeclareStateOutputPort("arm_state", index)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        x = context.get_continuous_state_vector().value().reshape(2, self.n)
+        derivatives.SetFromVector(np.concatenate(arm_dynamics(
+            [x[0].copy(), x[1].copy()], self._U.Eval(context).copy(),
+            mass=self._mass, gravity=self._gravity, stroke_min=self._lo,
+            stroke_max=self._hi)))
+
+
 def MakeBatchSensorNoise(params: NoiseParams, seeds) -> Diagram:
     """SensorNoise of N samples (state 12 N -> measured_state 12 N), each
     with the ``"sensor"`` stream of its seed."""
@@ -307,5 +376,5 @@ def MakeBatchAccelerometer(params: ImuParams, seeds, biases) -> Diagram:
     return d
 
 
-__all__ = ["BatchQuadrotorPlant", "BatchRotorMixer", "BatchWind",
-           "MakeBatchAccelerometer", "MakeBatchSensorNoise"]
+__all__ = ["BatchPrismaticArm", "BatchQuadrotorPlant", "BatchRotorMixer",
+           "BatchWind", "MakeBatchAccelerometer", "MakeBatchSensorNoise"]
