@@ -297,8 +297,8 @@ def fly_landing_batch(loops: list) -> list:
     plant.SetParameters(pctx, np.stack([faults.true_parameters(
         cfg.parameter_vector(), lp.sections.faults, cfg.capsule.mass)
         for lp in loops], axis=1))
-    ctrl.SetInitialEstimates(ctrl.GetMyMutableContextFromRoot(ctx), x0.T,
-                             [0.0, 0.0, 0.0, -cfg.quad.gravity])
+    ctrl.SetInitialEstimate(ctx, x0.T, np.tile(
+        [0.0, 0.0, 0.0, -cfg.quad.gravity], (len(loops), 1)))
     if wind is not None and loops[0].sections.faults.turbulence is not None:
         wind.SetStationaryState(wind.GetMyMutableContextFromRoot(ctx), [
             np.random.default_rng(lp.sections.faults.turbulence.state_seed)

@@ -134,6 +134,18 @@ def lyapunov(x, ref, gains: BacksteppingGains, channels=("phi", "theta",
     return V, W
 
 
+def payload_model(plant_config: PlantConfig, flag: int,
+                  models: dict) -> ControllerModel:
+    """The ControllerModel of the rounded payload flag ``flag`` (>= 1: the
+    capsule on, m-bar 2.0 kg; else 1.8 kg), kept in ``models`` (flag ->
+    model) so that each is built once."""
+    model = models.get(flag)
+    if model is None:
+        model = models[flag] = ControllerModel.from_plant_config(
+            plant_config, payload_attached=flag >= 1)
+    return model
+
+
 @TemplateSystem.define("BacksteppingController_")
 def BacksteppingController_(T):
 
@@ -278,11 +290,9 @@ def BacksteppingController_(T):
             elif not s.GetVariables().size():  # constant Expression
                 n = round(s.Evaluate())
             # A symbolic (free) flag keeps the construction-time model.
-            model = self._models.get(n, self.model if n is None else None)
-            if model is None:
-                model = self._models[n] = ControllerModel.from_plant_config(
-                    self.plant_config, payload_attached=n >= 1)
-            return model
+            if n is None:
+                return self.model
+            return payload_model(self.plant_config, n, self._models)
 
         def _law_of(self, x, ref, wind, Omega_r, payload):
             return backstepping_law(

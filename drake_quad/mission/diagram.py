@@ -22,7 +22,6 @@ Every subsystem is named; :data:`LOGGERS` lists the loggers.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 from pydrake.geometry import SceneGraph
@@ -36,10 +35,11 @@ from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController)
 from drake_quad.mission import faults
 from drake_quad.mission.capsule import SensorCapsules
-from drake_quad.mission.modes import ControllerMode
 from drake_quad.mission.resolve import (
     ResolvedMission, mission_plan, resolve_mission)
 from drake_quad.mission.scenario import MissionScenario
+from drake_quad.mission.selection import (
+    U_FLIGHT, U_LANDING, U_TRANSIT, limited_U, mode_code, selected_input)
 from drake_quad.mission.supervisor import Supervisor
 from drake_quad.mission.transit_controller import (TransitController,
                                                    plan_transit_legs)
@@ -109,6 +109,8 @@ class ControllerSelector(LeafSystem):
         self._mode = self.DeclareVectorInputPort("controller_mode", 1)
         self._limit = self.DeclareVectorInputPort("thrust_limit", 1)
         self._transit = self.DeclareVectorInputPort("U_transit", 4)
+        self._sources = {U_FLIGHT: self._flight, U_LANDING: self._landing,
+                         U_TRANSIT: self._transit}
         # The pick (mode, then that controller's held U) depends on the
         # controllers' and supervisor's ticks only; the flare's ceiling
         # (thrust_limit) depends on time too, so only the cap is redone
@@ -126,31 +128,17 @@ class ControllerSelector(LeafSystem):
             prerequisites_of_calc={self._pick.ticket(), self._limit.ticket()})
 
     def _calc_pick(self, context, value):
-        mode = int(self._mode.Eval(context)[0] + 0.5)
-        if mode == ControllerMode.TRANSIT_LQR and \
-                self._transit.HasValue(context):
-            value.set_value((mode, self._transit.Eval(context).copy()))
-        elif mode in (ControllerMode.FLIGHT, ControllerMode.TRANSIT_LQR):
-            value.set_value((mode, self._flight.Eval(context).copy()))
-        elif mode == ControllerMode.LANDING_ADRC:
-            value.set_value((mode, self._landing.Eval(context).copy()))
-        else:
-            value.set_value((mode, np.zeros(4)))
+        mode = mode_code(self._mode.Eval(context)[0])
+        source = selected_input(
+            mode, transit_connected=self._transit.HasValue(context))
+        value.set_value((mode, np.zeros(4) if source is None
+                         else self._sources[source].Eval(context).copy()))
 
     def _calc(self, context, output):
         mode, U = self._pick.Eval(context)
-        if mode == ControllerMode.LANDING_ADRC and self._limit.HasValue(
-                context):
-            limit = self._limit.Eval(context)[0]
-            if math.isfinite(limit):
-                U = U.copy()
-                U[0] = max(min(U[0], limit), 0.0)
-                # Eq 3.8: F_i = U1/4 +- U2/2 or U3/2 +- (kf/km) U4/4.
-                need = (max(abs(U[1]), abs(U[2])) / 2.0
-                        + self._kf_over_km * abs(U[3]) / 4.0)
-                if need > U[0] / 4.0:
-                    U[1:] *= (U[0] / 4.0) / need
-        output.SetFromVector(U)
+        limit = (self._limit.Eval(context)[0]
+                 if self._limit.HasValue(context) else None)
+        output.SetFromVector(limited_U(mode, U, limit, self._kf_over_km))
 
 
 def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
