@@ -10,12 +10,15 @@ with the position loop of Eq 4.44-4.45 (:func:`~drake_quad.control.
 backstepping.backstepping_law`, on (N,) arrays) on those samples. Each
 sample's model follows its sampled payload flag (m-bar 2.0 kg with the
 capsule, 1.8 kg without; :func:`~drake_quad.control.backstepping.
-payload_model`, the single controller's choice): samples that share a
-flag run one law call. Signals are component-major (entry i of sample j
+payload_model`, the single controller's choice); the models of the N
+samples enter the one law call as a ControllerModel whose differing
+fields (m-bar, inertias, z_G) are (N,) rows. Signals are component-major (entry i of sample j
 at i N + j, drake_quad.plants.batch).
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -89,6 +92,7 @@ class BatchBacksteppingController(LeafSystem):
         self.model = ControllerModel.from_plant_config(plant_config,
                                                        payload_attached)
         self._models = {}   # payload flag -> ControllerModel (payload_model)
+        self._stacked = None  # (flags, model of every sample), the last
         self._state = self.DeclareVectorInputPort("state", 12 * n)
         self._ref = self.DeclareVectorInputPort("reference",
                                                 REFERENCE_SIZE * n)
@@ -130,40 +134,53 @@ class BatchBacksteppingController(LeafSystem):
         v[_TICKED] = 1.0
         discrete_state.get_mutable_vector(0).SetFromVector(v.ravel())
 
-    def _groups(self, context, v, ticked):
-        """(model, sample indices) of the ticked samples: one group per
-        rounded payload flag (the single's _model_for), or one group with
-        the construction-time model when ``payload_attached`` is
+    def _model_rows(self, context, flags_row) -> ControllerModel:
+        """The model of every sample: each sample's payload_model of its
+        rounded flag (the single's _model_for), one ControllerModel whose
+        differing fields are (N,) rows (as BatchQuadrotorPlant's parameter
+        rows); the construction-time model when ``payload_attached`` is
         disconnected."""
-        idx = np.flatnonzero(ticked)
         if not self._payload.HasValue(context):
-            return [(self.model, idx)]
-        flags = np.array([round(s) for s in v[_PAYLOAD, idx].tolist()])
-        return [(payload_model(self.plant_config, int(f), self._models),
-                 idx[flags == f]) for f in np.unique(flags)]
+            return self.model
+        flags = tuple(round(s) for s in flags_row.tolist())
+        if self._stacked is None or self._stacked[0] != flags:
+            models = [payload_model(self.plant_config, f, self._models)
+                      for f in flags]
+            self._stacked = (flags, _stacked_model(models))
+        return self._stacked[1]
 
     def _calc_held_law(self, context, value):
         n = self.n
         v = context.get_discrete_state(0).value().reshape(_ROWS, n)
-        ticked = v[_TICKED] > 0.5
-        zero = v[0] * 0.0
-        # No tick yet: hover thrust of the construction-time model.
-        U = np.vstack([self.model.m * self.model.g + zero, zero, zero, zero])
-        att = np.vstack([zero, zero])
         wind_on = self._wind.HasValue(context)
-        for model, idx in self._groups(context, v, ticked):
-            if idx.size == 0:
-                continue
-            cols = v if idx.size == n else v[:, idx]
-            with np.errstate(all="ignore"):  # a diverged sample stays its own
-                Ug, attg = backstepping_law(
-                    list(cols[:12]), list(cols[12:_WIND]), model, self.gains,
-                    use_position_loop=True,
-                    wind=list(cols[_WIND:_OMEGA]) if wind_on else None,
-                    Omega_r=cols[_OMEGA])
-            U[:, idx] = np.array(Ug)
-            att[:, idx] = np.array(attg)
+        with np.errstate(all="ignore"):  # a diverged sample stays its own
+            U, att = backstepping_law(
+                list(v[:12]), list(v[12:_WIND]),
+                self._model_rows(context, v[_PAYLOAD]), self.gains,
+                use_position_loop=True,
+                wind=list(v[_WIND:_OMEGA]) if wind_on else None,
+                Omega_r=v[_OMEGA])
+        U, att = np.array(U), np.array(att)
+        ticked = v[_TICKED] > 0.5
+        if not ticked.all():
+            # No tick yet: hover thrust of the construction-time model.
+            zero = v[0] * 0.0
+            U = np.where(ticked, U, np.vstack(
+                [self.model.m * self.model.g + zero, zero, zero, zero]))
+            att = np.where(ticked, att, np.vstack([zero, zero]))
         value.set_value((U, att))
+
+
+def _stacked_model(models: list) -> ControllerModel:
+    """One ControllerModel of N samples' models: a field the samples share
+    stays a float, a field that differs becomes the (N,) row of values."""
+    first = models[0]
+    rows = {}
+    for f in dataclasses.fields(ControllerModel):
+        vals = [getattr(m, f.name) for m in models]
+        if any(x != vals[0] for x in vals):
+            rows[f.name] = np.array(vals, float)
+    return dataclasses.replace(first, **rows) if rows else first
 
 
 __all__ = ["BatchBacksteppingController"]
