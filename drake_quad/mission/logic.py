@@ -92,6 +92,29 @@ def transition(state: MissionState, inputs: LogicInputs,
     return replace(s, timers=tuple(timers.items())), None
 
 
+def logic_inputs(xf, *, U1=None, cap_p=None, cap_valid=None, cap_age=None,
+                 arm=None, holding=None) -> LogicInputs:
+    """The :class:`LogicInputs` of one update from the port values:
+    ``xf`` the 12 filtered states, ``U1`` [N], ``cap_p`` (3) [m],
+    ``cap_valid`` (> 0.5: valid), ``cap_age`` [s], ``arm`` (2),
+    ``holding`` (> 0.5: holding); None = that port is disconnected (the
+    capsule fix needs ``cap_valid``; without ``cap_age`` its age is 0, and
+    an infinite age is no fix). Pure (MissionLogic and the batch call it)."""
+    kw = dict(xf=tuple(xf))
+    if U1 is not None:
+        kw["U1"] = U1
+    if cap_valid is not None:
+        age = cap_age if cap_age is not None else 0.0
+        kw["cap_valid"] = bool(cap_valid > 0.5 and math.isfinite(age))
+        kw["cap_age"] = age
+        kw["cap_p"] = tuple(cap_p)
+    if arm is not None:
+        kw["arm"] = tuple(arm)
+    if holding is not None:
+        kw["holding"] = bool(holding > 0.5)
+    return LogicInputs(**kw)
+
+
 class MissionLogic(LeafSystem):
     """The decision block of Fig 5.1: the automaton of Figs 5.2/5.3.
 
@@ -153,21 +176,20 @@ class MissionLogic(LeafSystem):
         context.SetAbstractState(self._s, state)
 
     def read_inputs(self, context) -> LogicInputs:
-        kw = dict(xf=tuple(self._x.Eval(context).tolist()))
-        if self._U.HasValue(context):
-            kw["U1"] = float(self._U.Eval(context)[0])
-        if self._cap_valid.HasValue(context):
-            age = (float(self._cap_age.Eval(context)[0])
-                   if self._cap_age.HasValue(context) else 0.0)
-            kw["cap_valid"] = bool(self._cap_valid.Eval(context)[0] > 0.5
-                                   and math.isfinite(age))
-            kw["cap_age"] = age
-            kw["cap_p"] = tuple(self._cap_p.Eval(context).tolist())
-        if self._arm.HasValue(context):
-            kw["arm"] = tuple(self._arm.Eval(context).tolist())
-        if self._holding.HasValue(context):
-            kw["holding"] = bool(self._holding.Eval(context)[0] > 0.5)
-        return LogicInputs(**kw)
+        has = self._cap_valid.HasValue(context)
+        return logic_inputs(
+            self._x.Eval(context).tolist(),
+            U1=(float(self._U.Eval(context)[0])
+                if self._U.HasValue(context) else None),
+            cap_p=self._cap_p.Eval(context).tolist() if has else None,
+            cap_valid=float(self._cap_valid.Eval(context)[0]) if has
+            else None,
+            cap_age=(float(self._cap_age.Eval(context)[0])
+                     if has and self._cap_age.HasValue(context) else None),
+            arm=(self._arm.Eval(context).tolist()
+                 if self._arm.HasValue(context) else None),
+            holding=(float(self._holding.Eval(context)[0])
+                     if self._holding.HasValue(context) else None))
 
     def _update(self, context, state):
         old = self.mission_state(context)
@@ -179,4 +201,4 @@ class MissionLogic(LeafSystem):
         return EventStatus.Succeeded()
 
 
-__all__ = ["MissionLogic", "transition"]
+__all__ = ["MissionLogic", "logic_inputs", "transition"]

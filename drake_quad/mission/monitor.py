@@ -10,6 +10,17 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 
+def low_pass(x, xf, a):
+    """One step of the filter, x_f+ = x_f + a (x - x_f) (on floats or
+    numpy arrays; StateMonitor and the batch call it)."""
+    return xf + a * (x - xf)
+
+
+def smoothing_factor(rate_hz: float, time_constant: float) -> float:
+    """a = 1 - exp(-h / tau) of :func:`low_pass` (h = 1 / rate_hz)."""
+    return 1.0 - math.exp(-1.0 / (rate_hz * time_constant))
+
+
 class StateMonitor(LeafSystem):
     """Discrete low-pass filter x_f+ = x_f + a (x - x_f), a = 1 - exp(-h/tau),
     sampled at ``rate_hz`` (h = 1/rate_hz, tau = ``time_constant``); the first
@@ -39,7 +50,7 @@ class StateMonitor(LeafSystem):
         if not (rate_hz > 0.0 and time_constant > 0.0):
             raise ValueError(f"StateMonitor: rate_hz = {rate_hz!r} and "
                              f"time_constant = {time_constant!r} must be > 0")
-        self._a = 1.0 - math.exp(-1.0 / (rate_hz * time_constant))
+        self._a = smoothing_factor(rate_hz, time_constant)
         self._x = self.DeclareVectorInputPort("state", 12)
         # 12 filtered values + 1 flag (0 until the first sample).
         self._xf = self.DeclareDiscreteState(13)
@@ -57,8 +68,7 @@ class StateMonitor(LeafSystem):
         held = context.get_discrete_state(self._xf).get_value()
         if held[12] < 0.5:
             return np.array(x, float)
-        xf = held[:12]
-        return xf + self._a * (x - xf)
+        return low_pass(x, held[:12], self._a)
 
     def _calc(self, context, output: BasicVector):
         output.SetFromVector(self._filtered(context))
@@ -68,4 +78,4 @@ class StateMonitor(LeafSystem):
             [*self._out.Eval(context).tolist(), 1.0])
 
 
-__all__ = ["StateMonitor"]
+__all__ = ["StateMonitor", "low_pass", "smoothing_factor"]

@@ -43,6 +43,47 @@ def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
     return thrust_ceiling(s, p, t) if spec.flare else float("inf")
 
 
+def arm_command(s: MissionState, p: SupervisorParams) -> list:
+    """(q_r [m], q_r' [m/s]) for the arm PD (Eq 4.100): the grasp stroke
+    in an arm-out mode, else retracted."""
+    return [p.arm_extend_stroke if MODE_SPEC[s.mode].arm_extended else 0.0,
+            0.0]
+
+
+def controller_mode(s: MissionState, plan: MissionPlan):
+    """MODE_SPEC's controller; TRANSIT_LQR in a transit mode of a mission
+    with optimised legs."""
+    return controller_of(MODE_SPEC[s.mode], bool(plan.transit_legs))
+
+
+def reloading(s: MissionState, plan: MissionPlan) -> bool:
+    """At base before a deployment sortie (the next capsule goes in)."""
+    spec = MODE_SPEC[s.mode]
+    return (spec.at_base and not spec.terminal and s.phase == "deploy"
+            and s.index < len(plan.deploy_points))
+
+
+def unloading(s: MissionState) -> bool:
+    """At base after a retrieval sortie (the capsule goes to the rack)."""
+    return MODE_SPEC[s.mode].at_base and s.phase == "retrieve"
+
+
+def segment_values(s: MissionState) -> list:
+    """The ``segment`` output: p0 (x, y, z), p1 (x, y, z) [m], t0, T [s]."""
+    return [*s.p0, *s.p1, s.t0, s.T]
+
+
+#: The one-entry outputs that depend on the state only: (name, f(s, plan)).
+SCALAR_OUTPUTS = (
+    ("controller_mode", lambda s, plan: float(controller_mode(s, plan))),
+    ("camera_enabled", lambda s, plan: float(MODE_SPEC[s.mode].camera)),
+    ("gripper_command",
+     lambda s, plan: 0.0 if MODE_SPEC[s.mode].gripper_open else 1.0),
+    ("release", lambda s, plan: float(MODE_SPEC[s.mode].release)),
+    ("reload", lambda s, plan: float(reloading(s, plan))),
+    ("unload", lambda s, plan: float(unloading(s))))
+
+
 class SetpointGenerator(LeafSystem):
     """Set-points for the control system, capsules and arm from the mission
     logic's state (Fig 5.1: the decision block's commands).
@@ -97,54 +138,37 @@ class SetpointGenerator(LeafSystem):
                 self._state(c), c.get_time(), plan.yaw)),
             prerequisites_of_calc=timed)
         self.DeclareVectorOutputPort(
-            "arm_command", 2, lambda c, o: o.SetFromVector(
-                [params.arm_extend_stroke if self._spec(c).arm_extended
-                 else 0.0, 0.0]), prerequisites_of_calc=st)
-        scalars = (
-            ("controller_mode",
-             lambda c: float(self.controller_mode(self._state(c)))),
-            ("camera_enabled", lambda c: float(self._spec(c).camera)),
-            ("gripper_command",
-             lambda c: 0.0 if self._spec(c).gripper_open else 1.0),
-            ("release", lambda c: float(self._spec(c).release)),
-            ("reload", lambda c: float(self.reloading(self._state(c)))),
-            ("unload", lambda c: float(self.unloading(self._state(c)))))
-        for name, fn in scalars:
+            "arm_command", 2, lambda c, o: o.SetFromVector(arm_command(
+                self._state(c), params)), prerequisites_of_calc=st)
+        for name, fn in SCALAR_OUTPUTS:
             self.DeclareVectorOutputPort(
-                name, 1, lambda c, o, fn=fn: o.SetAtIndex(0, fn(c)),
-                prerequisites_of_calc=st)
+                name, 1, lambda c, o, fn=fn: o.SetAtIndex(
+                    0, fn(self._state(c), plan)), prerequisites_of_calc=st)
         self.DeclareVectorOutputPort(
             "thrust_limit", 1, lambda c, o: o.SetAtIndex(0, thrust_limit(
                 self._state(c), params, c.get_time())),
             prerequisites_of_calc=timed)
         self.DeclareVectorOutputPort(
-            "segment", 8, lambda c, o: o.SetFromVector(self._segment(c)),
+            "segment", 8, lambda c, o: o.SetFromVector(np.array(
+                segment_values(self._state(c)), float)),
             prerequisites_of_calc=st)
-
-    def _segment(self, context) -> np.ndarray:
-        s = self._state(context)
-        return np.array([*s.p0, *s.p1, s.t0, s.T], float)
 
     def _state(self, context) -> MissionState:
         return self._s.Eval(context)
 
-    def _spec(self, context):
-        return MODE_SPEC[self._state(context).mode]
-
     def controller_mode(self, s: MissionState):
-        """MODE_SPEC's controller; TRANSIT_LQR in a transit mode of a
-        mission with optimised legs."""
-        return controller_of(MODE_SPEC[s.mode], bool(self.plan.transit_legs))
+        """:func:`controller_mode` of this generator's plan."""
+        return controller_mode(s, self.plan)
 
     def reloading(self, s: MissionState) -> bool:
-        """At base before a deployment sortie (the next capsule goes in)."""
-        spec = MODE_SPEC[s.mode]
-        return (spec.at_base and not spec.terminal and s.phase == "deploy"
-                and s.index < len(self.plan.deploy_points))
+        """:func:`reloading` of this generator's plan."""
+        return reloading(s, self.plan)
 
     def unloading(self, s: MissionState) -> bool:
-        """At base after a retrieval sortie (the capsule goes to the rack)."""
-        return MODE_SPEC[s.mode].at_base and s.phase == "retrieve"
+        """:func:`unloading`."""
+        return unloading(s)
 
 
-__all__ = ["SetpointGenerator", "reference", "thrust_limit"]
+__all__ = ["SCALAR_OUTPUTS", "SetpointGenerator", "arm_command",
+           "controller_mode", "reference", "reloading", "segment_values",
+           "thrust_limit", "unloading"]
