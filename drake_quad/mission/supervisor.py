@@ -46,11 +46,30 @@ from drake_quad.mission.params import (
     MissionPlan, SupervisorParams, landing_gamma, quintic)
 from drake_quad.mission.setpoints import SetpointGenerator, thrust_limit
 
-_LOGIC_INPUTS = ("U", "capsule_position_W", "capsule_valid", "capsule_age",
-                 "arm_state", "holding")
-_SETPOINT_OUTPUTS = ("reference", "controller_mode", "camera_enabled",
-                     "arm_command", "gripper_command", "release",
-                     "thrust_limit", "reload", "unload", "segment")
+# The inputs of the mission logic and the outputs of the set-point
+# generator, exported under their own names (in this order).
+LOGIC_INPUTS = ("U", "capsule_position_W", "capsule_valid", "capsule_age",
+                "arm_state", "holding")
+SETPOINT_OUTPUTS = ("reference", "controller_mode", "camera_enabled",
+                    "arm_command", "gripper_command", "release",
+                    "thrust_limit", "reload", "unload", "segment")
+
+
+def transition_dicts(s: MissionState) -> list[dict]:
+    """The transition log of ``s`` as {"t", "from", "to", "guard",
+    "reason"} dicts (mode and guard names)."""
+    return [tr.as_dict() for tr in s.log]
+
+
+def event_dicts(s: MissionState) -> list[dict]:
+    """The recorded events of ``s`` as {"t", "kind", ...} dicts."""
+    return [dict(t=t, kind=k, **d) for (t, k, d) in s.events]
+
+
+def held_at(s: MissionState, xyz) -> MissionState:
+    """``s`` with its segment (the hold point) at ``xyz`` (m)."""
+    xyz = tuple(float(v) for v in xyz)
+    return replace(s, p0=xyz, p1=xyz)
 
 
 class Supervisor(Diagram):
@@ -108,11 +127,11 @@ class Supervisor(Diagram):
         b.ExportInput(monitor.GetInputPort("state"), "state")
         b.Connect(monitor.GetOutputPort("filtered_state"),
                   self._logic.GetInputPort("filtered_state"))
-        for name in _LOGIC_INPUTS:
+        for name in LOGIC_INPUTS:
             b.ExportInput(self._logic.GetInputPort(name), name)
         b.Connect(self._logic.GetOutputPort("mission_state"),
                   setpoints.GetInputPort("mission_state"))
-        for name in _SETPOINT_OUTPUTS:
+        for name in SETPOINT_OUTPUTS:
             b.ExportOutput(setpoints.GetOutputPort(name), name)
         b.ExportOutput(self._logic.GetOutputPort("mode"), "mode")
         b.BuildInto(self)
@@ -136,24 +155,23 @@ class Supervisor(Diagram):
     def transition_log(self, context) -> list[dict]:
         """Every transition: {"t", "from", "to", "guard", "reason"} (mode
         and guard names)."""
-        return [tr.as_dict() for tr in self.supervisor_state(context).log]
+        return transition_dicts(self.supervisor_state(context))
 
     def events(self, context) -> list[dict]:
         """Recorded events (releases, ZOR checks, grasps): {"t", "kind", ...}."""
-        return [dict(t=t, kind=k, **d)
-                for (t, k, d) in self.supervisor_state(context).events]
+        return event_dicts(self.supervisor_state(context))
 
     def set_initial_position(self, context, xyz) -> None:
         """Puts the supervisor's segment (its hold point) at ``xyz`` (m)."""
-        xyz = tuple(float(v) for v in xyz)
-        self.set_supervisor_state(context, replace(
-            self.supervisor_state(context), p0=xyz, p1=xyz))
+        self.set_supervisor_state(context, held_at(
+            self.supervisor_state(context), xyz))
 
     def thrust_limit(self, s: MissionState, t: float) -> float:
         """[N] Ceiling on the applied U1 in state ``s`` at ``t``."""
         return thrust_limit(s, self.params, t)
 
 
-__all__ = ["LogicInputs", "MissionPlan", "MissionState", "Supervisor",
-           "SupervisorParams", "landing_gamma", "predicted_impact", "quintic",
-           "transition"]
+__all__ = ["LOGIC_INPUTS", "LogicInputs", "MissionPlan", "MissionState",
+           "SETPOINT_OUTPUTS", "Supervisor",
+           "SupervisorParams", "event_dicts", "held_at", "landing_gamma",
+           "predicted_impact", "quintic", "transition", "transition_dicts"]
