@@ -14,8 +14,8 @@ reproduces N single supervisors:
   :class:`~drake_quad.mission.logic.MissionLogic`, calling the pure
   :func:`~drake_quad.mission.logic.transition` per sample (its inputs from
   :func:`~drake_quad.mission.logic.logic_inputs`, each port evaluated once
-  per update for all samples); the abstract state is the tuple of the N
-  :class:`MissionState`;
+  per update for all samples); the abstract state is the
+  :class:`SampleStates` (the N :class:`MissionState`);
 - :class:`BatchSetpointGenerator`: the outputs of
   :class:`~drake_quad.mission.setpoints.SetpointGenerator` per sample, by
   its functions (:func:`~drake_quad.mission.setpoints.reference`,
@@ -105,6 +105,16 @@ class BatchStateMonitor(LeafSystem):
             np.concatenate([self._out.Eval(context), np.ones(self.n)]))
 
 
+class SampleStates(tuple):
+    """The N :class:`MissionState` of a batch, in sample order. Immutable
+    (as each MissionState), so Drake's copies of the abstract state share
+    it instead of walking the N states."""
+    __slots__ = ()
+
+    def __deepcopy__(self, memo):
+        return self
+
+
 def _rows(port, context, size: int, n: int):
     """The port's value as n per-sample lists of ``size`` floats (None when
     disconnected)."""
@@ -135,8 +145,8 @@ class BatchMissionLogic(LeafSystem):
     (12 N), ``U`` (4 N), ``capsule_position_W`` (3 N), ``capsule_valid``,
     ``capsule_age`` (N), ``arm_state`` (2 N), ``holding`` (N); a
     disconnected port means what it means there, for every sample.
-    ``mission_state`` (abstract) is the tuple of the N
-    :class:`MissionState`; ``mode`` (N) their :class:`Mode` values. A
+    ``mission_state`` (abstract) is the :class:`SampleStates` (the N
+    :class:`MissionState`); ``mode`` (N) their :class:`Mode` values. A
     periodic unrestricted update at ``rate_hz`` calls :func:`transition`
     for every sample neither terminal nor ``frozen``.
     """
@@ -153,7 +163,7 @@ class BatchMissionLogic(LeafSystem):
         self._cap_age = self.DeclareVectorInputPort("capsule_age", n)
         self._arm = self.DeclareVectorInputPort("arm_state", 2 * n)
         self._holding = self.DeclareVectorInputPort("holding", n)
-        states = tuple(initial_state(p, params) for p in self.plans)
+        states = SampleStates(initial_state(p, params) for p in self.plans)
         self._s = self.DeclareAbstractState(AbstractValue.Make(states))
         self.DeclarePeriodicUnrestrictedUpdateEvent(
             1.0 / params.rate_hz, 0.0, self._update)
@@ -172,7 +182,7 @@ class BatchMissionLogic(LeafSystem):
         return context.get_abstract_state(self._s).get_value()
 
     def set_mission_states(self, context, states) -> None:
-        states = tuple(states)
+        states = SampleStates(states)
         if len(states) != self.n or not all(
                 isinstance(s, MissionState) for s in states):
             raise ValueError(f"BatchMissionLogic: states must be {self.n} "
@@ -215,7 +225,8 @@ class BatchMissionLogic(LeafSystem):
         for j in active:
             new[j], _ = transition(old[j], inputs[j], self.params, t,
                                    plan=self.plans[j])
-        state.get_mutable_abstract_state(self._s).set_value(tuple(new))
+        state.get_mutable_abstract_state(self._s).set_value(
+            SampleStates(new))
         return EventStatus.Succeeded()
 
 
@@ -240,8 +251,8 @@ class BatchSetpointGenerator(LeafSystem):
         - unload
         - segment
 
-    ``mission_state`` (abstract): the tuple of the N :class:`MissionState`
-    (BatchMissionLogic's). Outputs as SetpointGenerator's, N-fold,
+    ``mission_state`` (abstract): the :class:`SampleStates` of
+    BatchMissionLogic. Outputs as SetpointGenerator's, N-fold,
     component-major: ``reference`` (18 N), ``arm_command`` (2 N),
     ``segment`` (8 N), the others (N). ``reference`` and ``thrust_limit``
     depend on time; the others come from one cache entry computed once
@@ -254,7 +265,7 @@ class BatchSetpointGenerator(LeafSystem):
         n = self.n = len(self.plans)
         self._s = self.DeclareAbstractInputPort(
             "mission_state", AbstractValue.Make(
-                tuple(initial_state(p, params) for p in self.plans)))
+                SampleStates(initial_state(p, params) for p in self.plans)))
         timed = {self._s.ticket(), self.time_ticket()}
         self._cache = self.DeclareCacheEntry(
             description="state outputs", value_producer=ValueProducer(
@@ -438,4 +449,4 @@ class BatchSupervisor(Diagram):
 
 
 __all__ = ["BatchMissionLogic", "BatchSetpointGenerator",
-           "BatchStateMonitor", "BatchSupervisor"]
+           "BatchStateMonitor", "BatchSupervisor", "SampleStates"]
