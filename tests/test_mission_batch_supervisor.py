@@ -235,6 +235,7 @@ def test_final_states_transition_logs_and_filters_are_identical(flown):
     for j, sup in enumerate(singles):
         sctx = sup.GetMyContextFromRoot(root)
         assert batch.supervisor_state(ctx, j) == sup.supervisor_state(sctx)
+        assert batch.mission_state(ctx, j) is batch.supervisor_state(ctx, j)
         assert batch.transition_log(ctx, j) == sup.transition_log(sctx)
         assert batch.events(ctx, j) == sup.events(sctx)
         assert batch.get_mode(ctx, j) == sup.get_mode(sctx)

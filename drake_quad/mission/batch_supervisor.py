@@ -402,6 +402,10 @@ class BatchSupervisor(Diagram):
         """Sample ``j``'s mission state (Supervisor.supervisor_state)."""
         return self.supervisor_states(context)[self._sample(j)]
 
+    def mission_state(self, context, j: int) -> MissionState:
+        """:meth:`supervisor_state` (the name of MissionLogic's accessor)."""
+        return self.supervisor_state(context, j)
+
     def set_supervisor_states(self, context, states) -> None:
         self._logic.set_mission_states(
             self.GetMutableSubsystemContext(self._logic, context), states)
