@@ -193,7 +193,7 @@ def flown():
 
 
 def test_the_scripted_missions_cover_the_automaton(flown):
-    _, batch, _, _, root = flown
+    _, batch, _, logs, root = flown
     ctx = batch.GetMyContextFromRoot(root)
     assert batch.modes(ctx) == FINAL
     visited = [{e["to"] for e in batch.transition_log(ctx, j)}
@@ -209,6 +209,14 @@ def test_the_scripted_missions_cover_the_automaton(flown):
     assert {"SEARCH_CLIMB", "SEARCH_PATTERN"} <= visited[2]
     kinds = [e["kind"] for e in batch.events(ctx, 1)]
     assert kinds.count("release") == 2 and kinds.count("grasp") == 2
+    assert {"retry", "abort"} <= {e["kind"] for e in batch.events(ctx, 2)}
+    # Every sample flared (a finite, positive thrust ceiling); sample 1
+    # flew its planned leg under TRANSIT_LQR, the others did not.
+    limit = logs["batch"]["thrust_limit"].FindLog(root).data()
+    assert ((limit > 0) & np.isfinite(limit)).any(axis=1).all()
+    lqr = (logs["batch"]["controller_mode"].FindLog(root).data()
+           == float(ControllerMode.TRANSIT_LQR)).any(axis=1)
+    assert list(lqr) == [False, True, False]
 
 
 def test_every_output_of_every_sample_equals_its_single_supervisor(flown):
