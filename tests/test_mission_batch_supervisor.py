@@ -16,6 +16,7 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_quad.mission.batch_supervisor import BatchSupervisor
+from drake_quad.mission.logic_state import MissionState
 from drake_quad.mission.modes import ControllerMode, Mode
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import short_scenario
@@ -309,3 +310,44 @@ def test_bad_input_raises_naming_the_field():
         batch.set_initial_position(ctx, np.zeros((2, 3)))
     with pytest.raises(ValueError, match="sample j"):
         batch.transition_log(ctx, 3)
+
+
+def test_disconnected_optional_inputs_mean_what_they_mean_alone():
+    # Only ``state`` connected (fixed): the arm counts as arrived, the grasp
+    # as holding, the touchdown reads altitude and speed only; each sample
+    # starts in its own mode.
+    cap = (1.5, 1.2)
+    starts = [
+        MissionState(mode=Mode.EXTEND_ARM, phase="retrieve",
+                     cap=(*cap, 0.0), approach_start=-1.0,
+                     p0=(*cap, 0.15), p1=(*cap, 0.15)),
+        MissionState(mode=Mode.TAKEOFF, p0=(0.0, 0.0, 3.0),
+                     p1=(0.0, 0.0, 3.0)),
+        MissionState(mode=Mode.IDLE)]
+    xs = [_at(cap[0], cap[1], 0.15), _at(0.0, 0.0, 3.0), _at(0.0, 0.0, 0.15)]
+    batch = BatchSupervisor(plans=PLANS, params=P)
+    bctx = batch.CreateDefaultContext()
+    batch.GetInputPort("state").FixValue(bctx, np.stack(xs, 1).ravel())
+    batch.set_supervisor_states(bctx, starts)
+    bsim = Simulator(batch, bctx)
+    bsim.AdvanceTo(3.0)
+    assert batch.modes(bctx) == [Mode.LIFT_OFF, Mode.FLY_TO_SURVEY,
+                                 Mode.TAKEOFF]
+    for j, plan in enumerate(PLANS):
+        sup = Supervisor(plan=plan, params=P)
+        sctx = sup.CreateDefaultContext()
+        sup.GetInputPort("state").FixValue(sctx, xs[j])
+        sup.set_supervisor_state(sctx, starts[j])
+        Simulator(sup, sctx).AdvanceTo(3.0)
+        assert batch.supervisor_state(bctx, j) == sup.supervisor_state(sctx)
+        for name in _OUTPUTS:
+            size = sup.GetOutputPort(name).size()
+            np.testing.assert_array_equal(
+                batch.GetOutputPort(name).Eval(bctx).reshape(size, 3)[:, j],
+                sup.GetOutputPort(name).Eval(sctx), err_msg=name)
+
+
+def _at(x, y, z):
+    s = np.zeros(12)
+    s[6], s[8], s[10] = z, x, y
+    return s
