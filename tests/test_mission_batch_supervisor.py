@@ -1,10 +1,13 @@
 """BatchSupervisor (N supervisors in one diagram) against N single
 Supervisors: the same scripted vehicles fly three different plans of the
-resolved short mission through take-off, transfers, release, descents,
-grasp and (one sample) the search and abort; every output of every sample
-is compared at every 20 ms log sample, and the final mission states
-(transition logs, events, timers) and filters, all EXACTLY (tolerance 0:
-the batch runs the single systems' functions on the same floats)."""
+resolved short mission through take-off, transfers, release, descents
+with the flare, grasp, a planned TRANSIT_LQR leg and (one sample) the
+search, its retries and the abort; every output of every sample is
+compared at every 20 ms log sample, and the final mission states
+(transition logs, events, timers) and filters. All comparisons are EXACT
+(tolerance 0: the batch runs the single systems' functions on the same
+floats). Also: a frozen sample holds, the ports are the single's N-fold,
+the disconnected optional inputs mean what they mean alone, bad input."""
 
 import dataclasses
 import math

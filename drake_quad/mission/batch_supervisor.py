@@ -27,7 +27,8 @@ reproduces N single supervisors:
 Every signal is component-major (entry i of sample j at i N + j,
 drake_quad.plants.batch). ``frozen`` (a boolean per sample, as
 ``BatchQuadrotorPlant.frozen``) stops a sample's logic: its mission state
-holds (a terminal mode holds anyway, as in the single logic).
+holds (a terminal mode holds anyway, as in the single logic); its filter
+and outputs are still computed (per column, from its held state).
 """
 
 from __future__ import annotations
