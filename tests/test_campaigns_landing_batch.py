@@ -18,8 +18,9 @@ import pytest
 
 from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.kinds import run_landing_sample
+from drake_quad.campaigns.batching import batch_payloads
 from drake_quad.campaigns.landing_batch import (
-    batch_payloads, fly_landing_batch, run_landing_batch)
+    fly_landing_batch, run_landing_batch)
 from drake_quad.campaigns.landing_loop import fly_landing
 from drake_quad.plants import PlantConfig, QuadrotorPlant, RotorMixer
 from drake_quad.plants.batch import BatchQuadrotorPlant, BatchRotorMixer

@@ -42,9 +42,8 @@ from drake_quad.analysis.guard import (
 from drake_quad.campaigns.kinds import landing_row
 from drake_quad.campaigns.landing_loop import (
     LandingLoop, landing_profile_params, minimum_jerk_knots)
-from drake_quad.campaigns.mc_schema import (
-    MonteCarloConfig, montecarlo_from_dict)
-from drake_quad.campaigns.sampling import draw_sample, landing_loop_for
+from drake_quad.campaigns.mc_schema import MonteCarloConfig
+from drake_quad.campaigns.sampling import landing_loop_for
 from drake_quad.control.batch_adrc import BatchAdrcController
 from drake_quad.control.gains import LandingAdrcGains, landing_controller_gains
 from drake_quad.control.landing_profile import MakeLandingTrajectory
@@ -322,50 +321,5 @@ def run_landing_batch(config: MonteCarloConfig, samples: list) -> list:
     return rows
 
 
-def batch_payloads(config: MonteCarloConfig, payloads: list, *,
-                   workers: int = 1) -> list:
-    """The sample ``payloads`` (campaign_payloads) grouped into batch
-    payloads of at most ``config.batch_size`` samples, at least one per
-    worker when there are enough samples, sizes as even as possible:
-    ``{"config", "index": batch number, "samples": [{"index", "seed"},
-    ...]}``."""
-    n = len(payloads)
-    if n == 0:
-        return []
-    k = max(-(-n // config.batch_size), min(max(workers, 1), n))
-    bounds = np.linspace(0, n, k + 1).round().astype(int)
-    return [{"config": payloads[0]["config"], "index": b,
-             "samples": [{"index": p["index"], "seed": p["seed"]}
-                         for p in payloads[bounds[b]:bounds[b + 1]]]}
-            for b in range(k)]
-
-
-def batch_task(payload: dict) -> dict:
-    """Worker entry point of a batch payload (:func:`batch_payloads`):
-    ``{"index": batch number, "rows": [row, ...]}``, each row with its
-    sample's ``index``."""
-    config = montecarlo_from_dict(payload["config"])
-    samples = payload["samples"]
-    rows = run_landing_batch(config, [draw_sample(config, p["seed"])
-                                      for p in samples])
-    for p, r in zip(samples, rows):
-        r["index"] = p["index"]
-    return {"index": payload["index"], "rows": rows}
-
-
-def batch_rows(batches: list, results: list) -> list:
-    """The sample rows of :func:`batch_task` results, in sample order; a
-    batch that failed gives each of its samples the failure."""
-    rows = []
-    for b, res in zip(batches, results):
-        if "rows" in res:
-            rows.extend(res["rows"])
-            continue
-        for p in b["samples"]:
-            rows.append({"index": p["index"], "seed": p["seed"],
-                         "failure": res.get("failure", "batch failed")})
-    return sorted(rows, key=lambda r: r["index"])
-
-
-__all__ = ["MakeLandingBatchDiagram", "batch_payloads", "batch_rows",
-           "batch_task", "fly_landing_batch", "run_landing_batch"]
+__all__ = ["MakeLandingBatchDiagram", "fly_landing_batch",
+           "run_landing_batch"]

@@ -118,6 +118,12 @@ class MonteCarloConfig:
     # (campaigns.landing_batch); 1 flies every sample alone (the single
     # loop, campaigns.landing_loop). Batches are spread over the workers.
     batch_size: int = 256
+    # Mission kind: whole missions flown together as one batched diagram
+    # (campaigns.mission_batch); 1 flies every mission alone (the loop of
+    # drake-quad mission). Each sample keeps its own camera scene, about
+    # 30 MB on the flat field and 125 MB on the realistic one once it has
+    # rendered, so this bounds a worker's memory.
+    mission_batch_size: int = 16
 
 
 def validate_montecarlo(c: MonteCarloConfig) -> None:
@@ -130,6 +136,7 @@ def validate_montecarlo(c: MonteCarloConfig) -> None:
     check_int(f"{o}.seed", c.seed, 0, 2**32 - 1)
     check_int(f"{o}.workers", c.workers, 0, 256)
     check_int(f"{o}.batch_size", c.batch_size, 1, 1024)
+    check_int(f"{o}.mission_batch_size", c.mission_batch_size, 1, 256)
     check_range(f"{o}.duration", c.duration, 1.0, 1000.0)
     check_range(f"{o}.altitude", c.altitude, 1.0, 20.0)
     check_interval(f"{o}.capsule_x", c.capsule_x, -100.0, 100.0)

@@ -29,7 +29,8 @@ CSV_COLUMNS = (
     "inertia_factor_y", "inertia_factor_z", "rotor_limit_factor",
     "dryden_heading", "drake_seed", "dryden_state_seed", "imu_bias_x",
     "imu_bias_y", "imu_bias_z", "sim_time", "camera_frames",
-    "wall_time", "cpu_time", "final_mode", "mission_reason", "retries", "fault",
+    "wall_time", "cpu_time", "batch_size", "final_mode", "mission_reason",
+    "retries", "fault",
     "expected_final_mode", "fault_ok", "scenario_yaml")
 
 

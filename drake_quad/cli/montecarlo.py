@@ -14,10 +14,12 @@ replays it); written to a temporary folder and renamed at the end.
 this process, and writes ``replay.json``.
 
 Landing campaigns fly their samples in batches of ``batch_size`` (one
-batched diagram per batch, campaigns.landing_batch), the batches spread
-over the workers; ``batch_size: 1`` or ``--single`` flies each sample
+batched diagram per batch, campaigns.landing_batch), mission campaigns in
+batches of ``mission_batch_size`` (campaigns.mission_batch), the batches
+spread over the workers; a size of 1 or ``--single`` flies each sample
 alone. A replay always flies the single loop, which gives the batch row of
-the same seed (to the tolerance of tests/test_campaigns_landing_batch.py).
+the same seed (to the tolerance of tests/test_campaigns_landing_batch.py
+and tests/test_campaigns_mission_batch.py).
 """
 
 from __future__ import annotations
@@ -50,8 +52,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar")
     parser.add_argument("--single", action="store_true",
-                        help="landing kind: fly every sample alone (the "
-                             "single loop), as batch_size: 1")
+                        help="landing and mission kinds: fly every sample "
+                             "alone (the single loop), as a batch size of 1")
 
 
 def _jsonable(v):
@@ -68,6 +70,8 @@ def _jsonable(v):
 
 def run(args) -> int:
     from drake_quad.campaigns import montecarlo as mc
+    from drake_quad.campaigns.batching import (
+        batch_payloads, batch_rows, batch_size_of, batch_task)
     from drake_quad.campaigns.output import atomic_output_dir
     from drake_quad.campaigns.runner import run_tasks, validate_backend
 
@@ -113,13 +117,11 @@ def run(args) -> int:
         raise ValueError(f"--first-index = {args.first_index!r}; allowed "
                          "range: [0, 1000000]")
     payloads = mc.campaign_payloads(config, start=args.first_index)
-    batched = (config.kind == "landing" and config.batch_size > 1
-               and not args.single)
+    batched = batch_size_of(config) is not None and not args.single
     if batched:
-        from drake_quad.campaigns import landing_batch as lb
-        batches = lb.batch_payloads(config, payloads, workers=workers)
-        rows = lb.batch_rows(batches, run_tasks(
-            lb.batch_task, batches, workers=workers,
+        batches = batch_payloads(config, payloads, workers=workers)
+        rows = batch_rows(batches, run_tasks(
+            batch_task, batches, workers=workers,
             scheduler=args.scheduler, progress=not args.no_progress,
             desc="montecarlo batches"))
     else:
@@ -132,7 +134,8 @@ def run(args) -> int:
             r["outcome"], r["failure_reason"] = "error", r["failure"]
     summary = mc.summarize(config, rows)
     summary["backend"] = {"workers": workers, "scheduler": args.scheduler,
-                          "batch_size": config.batch_size if batched else 1}
+                          "batch_size": batch_size_of(config) if batched
+                          else 1}
     with atomic_output_dir(out) as tmp:
         summary["failed_scenarios"] = mc.write_failed_scenarios(
             config, rows, tmp)

@@ -1,0 +1,79 @@
+"""Campaign samples flown in batches: one batched diagram per batch
+(landing kind: campaigns.landing_batch; mission kind:
+campaigns.mission_batch), the batches spread over the workers.
+
+:func:`batch_size_of` is the campaign's batch size (None: the kind has no
+batch path, every sample flies alone); :func:`batch_payloads` groups the
+sample payloads, :func:`batch_task` flies one batch in a worker and
+:func:`batch_rows` puts the rows back in sample order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_quad.campaigns.landing_batch import run_landing_batch
+from drake_quad.campaigns.mc_schema import (
+    MonteCarloConfig, montecarlo_from_dict)
+from drake_quad.campaigns.mission_batch import run_mission_batch
+from drake_quad.campaigns.sampling import draw_sample
+
+# The batched path of each kind that has one.
+_RUN_BATCH = {"landing": run_landing_batch, "mission": run_mission_batch}
+
+
+def batch_size_of(config: MonteCarloConfig) -> int | None:
+    """The most samples one batch flies (``batch_size`` for landings,
+    ``mission_batch_size`` for missions); None for a kind without a batch
+    path (faults) or a size of 1 (every sample alone)."""
+    size = {"landing": config.batch_size,
+            "mission": config.mission_batch_size}.get(config.kind)
+    return size if size is not None and size > 1 else None
+
+
+def batch_payloads(config: MonteCarloConfig, payloads: list, *,
+                   workers: int = 1) -> list:
+    """The sample ``payloads`` (campaign_payloads) grouped into batch
+    payloads of at most :func:`batch_size_of` samples, at least one per
+    worker when there are enough samples, sizes as even as possible:
+    ``{"config", "index": batch number, "samples": [{"index", "seed"},
+    ...]}``."""
+    n = len(payloads)
+    if n == 0:
+        return []
+    k = max(-(-n // batch_size_of(config)), min(max(workers, 1), n))
+    bounds = np.linspace(0, n, k + 1).round().astype(int)
+    return [{"config": payloads[0]["config"], "index": b,
+             "samples": [{"index": p["index"], "seed": p["seed"]}
+                         for p in payloads[bounds[b]:bounds[b + 1]]]}
+            for b in range(k)]
+
+
+def batch_task(payload: dict) -> dict:
+    """Worker entry point of a batch payload (:func:`batch_payloads`):
+    ``{"index": batch number, "rows": [row, ...]}``, each row with its
+    sample's ``index``."""
+    config = montecarlo_from_dict(payload["config"])
+    samples = payload["samples"]
+    rows = _RUN_BATCH[config.kind](config, [draw_sample(config, p["seed"])
+                                            for p in samples])
+    for p, r in zip(samples, rows):
+        r["index"] = p["index"]
+    return {"index": payload["index"], "rows": rows}
+
+
+def batch_rows(batches: list, results: list) -> list:
+    """The sample rows of :func:`batch_task` results, in sample order; a
+    batch that failed gives each of its samples the failure."""
+    rows = []
+    for b, res in zip(batches, results):
+        if "rows" in res:
+            rows.extend(res["rows"])
+            continue
+        for p in b["samples"]:
+            rows.append({"index": p["index"], "seed": p["seed"],
+                         "failure": res.get("failure", "batch failed")})
+    return sorted(rows, key=lambda r: r["index"])
+
+
+__all__ = ["batch_payloads", "batch_rows", "batch_size_of", "batch_task"]

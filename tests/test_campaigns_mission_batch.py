@@ -1,0 +1,128 @@
+"""The batched mission path (campaigns.mission_batch) against the single
+loop (simulate_mission), on the campaign's own configuration
+(diagrams/mc_mission_dryden.yaml: short missions, Dryden, sensor and IMU
+noise, mass/inertia and rotor-limit draws), flat field.
+
+Tolerance of batch == single:
+- fixed step (the mission scenario's RK2, 10 ms): every sample takes the
+  steps it takes alone, so outcome, failure reason, final mode, transitions,
+  simulated time, frames and retries are identical and the errors and
+  speeds agree within 1e-9 (numpy's summation order against the scalar
+  path's, ~1e-16 relative per step);
+- error control (RK3, accuracy 1e-3, what the campaign flies): the batch's
+  steps are set by its worst sample, so each sample is integrated at least
+  as finely as alone but not on the same steps. Outcomes, frames within 5 %,
+  and the errors within 5 mm (measured: < 1 mm on these seeds) agree.
+"""
+
+import csv
+import dataclasses
+import json
+import math
+
+import pytest
+import yaml
+
+from drake_quad.campaigns import montecarlo as mc
+from drake_quad.campaigns.kinds import mission_row
+from drake_quad.campaigns.mission_batch import fly_mission_batch
+from drake_quad.campaigns.mission_batch_diagram import check_batch
+from drake_quad.campaigns.sampling import mission_scenario_for
+from drake_quad.mission.resolve import resolve_mission
+from drake_quad.mission.run import mission_report, simulate_mission
+
+YAML = "diagrams/mc_mission_dryden.yaml"
+TOL = 1e-9
+NUMBERS = ("landing_error", "landing_dx", "landing_dy", "release_error",
+           "touchdown_speed", "touchdown_time")
+
+
+def _config(**kw):
+    return dataclasses.replace(mc.load_montecarlo(YAML), field="flat", **kw)
+
+
+def _scenarios(config, n, base_seed=4242):
+    samples = [mc.draw_sample(config, mc.sample_seed(base_seed, i))
+               for i in range(n)]
+    return samples, [mission_scenario_for(config, s) for s in samples]
+
+
+def _same(a, b, tol):
+    a, b = float(a), float(b)
+    return (math.isnan(a) and math.isnan(b)) or abs(a - b) <= tol
+
+
+def test_the_batch_refuses_what_it_does_not_fly_before_building():
+    config = _config()
+    _, (s0, s1) = _scenarios(config, 2)
+    cases = [
+        (dataclasses.replace(s1, noise_streams="random_source"),
+         r"missions\[1\]\.run\.noise_streams"),
+        (dataclasses.replace(s1, transit=dataclasses.replace(
+            s1.transit, enabled=True)), r"missions\[1\]\.transit\.enabled"),
+        (dataclasses.replace(s1, controller_rate=50.0),
+         r"missions\[1\]\.controllers differs"),
+        (dataclasses.replace(s1, duration=120.0),
+         r"missions\[1\]\.run\.duration differs"),
+        (dataclasses.replace(s1, faults=dataclasses.replace(
+            s1.faults, descent_offset=[0.3, 0.0])),
+         r"missions\[1\]\.faults: descent_offset"),
+    ]
+    for bad, match in cases:
+        with pytest.raises(ValueError, match=match):
+            check_batch([resolve_mission(s0), resolve_mission(bad)])
+        with pytest.raises(ValueError, match=match):
+            fly_mission_batch([s0, bad])   # refused before any build
+
+
+def test_fixed_step_batch_gives_each_mission_its_single_run():
+    config = _config(mission_integrator="scenario")
+    samples, scenarios = _scenarios(config, 3)
+    # Sample 2 starts 60 m out, beyond the guard's 50 m envelope: it stops
+    # at once with its own cause and must not disturb the others.
+    far = dataclasses.replace(scenarios[2], base=[60.0, 0.0])
+    runs = fly_mission_batch([scenarios[0], scenarios[1], far])
+    alone = simulate_mission(far)
+    assert runs[2].fault == alone.fault == "diverged_position"
+    assert runs[2].fault_time == alone.fault_time
+    for j in (0, 1):
+        single = simulate_mission(scenarios[j])
+        b, s = mission_row(config, runs[j], samples[j]), mission_row(
+            config, single, samples[j])
+        for k in ("outcome", "failure_reason", "final_mode", "sim_time",
+                  "camera_frames", "retries"):
+            assert b[k] == s[k], (j, k, b[k], s[k])
+        for k in NUMBERS:
+            assert _same(b[k], s[k], TOL), (j, k, b[k], s[k])
+        rb, rs = mission_report(runs[j]), mission_report(single)
+        assert rb["transitions"] == rs["transitions"]
+        assert rb["success"] and rb["final_mode"] == "DONE"
+        assert _same(rb["thrust_integral"], rs["thrust_integral"], 1e-6)
+        # The logs stop where the sample stopped.
+        for name, (t, _) in runs[j].logs.items():
+            assert t[-1] <= runs[j].final_time + 1e-9, name
+
+
+def test_the_cli_flies_mission_batches_by_default_and_single_on_request(
+        tmp_path):
+    from drake_quad.cli import main
+    data = yaml.safe_load(open(YAML))
+    data.update(n=2, seed=4243, field="flat", workers=1)
+    scenario = tmp_path / "mc_mission_batch.yaml"
+    scenario.write_text(yaml.safe_dump(data))
+    rows = {}
+    for flag in ([], ["--single"]):
+        out = tmp_path / ("single" if flag else "batch")
+        assert main(["montecarlo", str(scenario), "--out", str(out),
+                     "--no-progress", *flag]) == 0
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["backend"]["batch_size"] == (1 if flag else 16)
+        with open(out / "samples.csv") as f:
+            rows[bool(flag)] = list(csv.DictReader(f))
+    for b, s in zip(rows[False], rows[True]):
+        assert b["seed"] == s["seed"] and b["outcome"] == s["outcome"]
+        assert b["batch_size"] == "2"
+        assert abs(int(b["camera_frames"]) - int(s["camera_frames"])) <= \
+            0.05 * int(s["camera_frames"])
+        for k in ("landing_error", "release_error"):
+            assert _same(b[k], s[k], 5e-3), (k, b[k], s[k])
