@@ -73,6 +73,15 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
             check_batch([resolve_mission(s0), resolve_mission(bad)])
         with pytest.raises(ValueError, match=match):
             fly_mission_batch([s0, bad])   # refused before any build
+    # The two new settings name themselves and their allowed values.
+    with pytest.raises(ValueError, match=r"mission\.noise_streams = 'numpy'"
+                       r".*'random_source', 'seeded'"):
+        resolve_mission(dataclasses.replace(s0, noise_streams="numpy"))
+    for bad in (0, 257, 2.5):
+        with pytest.raises(ValueError,
+                           match=r"montecarlo\.mission_batch_size"):
+            mc.montecarlo_from_dict(dict(yaml.safe_load(open(YAML)),
+                                         mission_batch_size=bad))
 
 
 def test_fixed_step_batch_gives_each_mission_its_single_run():
