@@ -175,7 +175,8 @@ def test_batches_cover_the_campaign_and_bad_sizes_are_named():
     payloads = mc.campaign_payloads(config)
     batches = batch_payloads(config, payloads, workers=2)
     sizes = [len(b["samples"]) for b in batches]
-    assert sorted(sizes) == [3, 3, 4] and max(sizes) <= config.batch_size
+    # ceil(10 / 4) = 3 batches, rounded up to a multiple of the workers.
+    assert sizes == [2, 3, 3, 2] and max(sizes) <= config.batch_size
     assert [p["index"] for b in batches for p in b["samples"]] == \
         list(range(10))
     # Fewer samples than the batch size: still one batch per worker.

@@ -22,26 +22,33 @@ from drake_quad.campaigns.sampling import draw_sample
 _RUN_BATCH = {"landing": run_landing_batch, "mission": run_mission_batch}
 
 
+def _limit(config: MonteCarloConfig) -> int | None:
+    """The kind's batch-size setting (None: no batch path)."""
+    return {"landing": config.batch_size,
+            "mission": config.mission_batch_size}.get(config.kind)
+
+
 def batch_size_of(config: MonteCarloConfig) -> int | None:
     """The most samples one batch flies (``batch_size`` for landings,
     ``mission_batch_size`` for missions); None for a kind without a batch
     path (faults) or a size of 1 (every sample alone)."""
-    size = {"landing": config.batch_size,
-            "mission": config.mission_batch_size}.get(config.kind)
+    size = _limit(config)
     return size if size is not None and size > 1 else None
 
 
 def batch_payloads(config: MonteCarloConfig, payloads: list, *,
                    workers: int = 1) -> list:
     """The sample ``payloads`` (campaign_payloads) grouped into batch
-    payloads of at most :func:`batch_size_of` samples, at least one per
-    worker when there are enough samples, sizes as even as possible:
-    ``{"config", "index": batch number, "samples": [{"index", "seed"},
-    ...]}``."""
+    payloads of at most the kind's batch size, as many batches for every
+    worker (a multiple of the workers, up to one sample each), sizes as
+    even as possible: ``{"config", "index": batch number, "samples":
+    [{"index", "seed"}, ...]}``."""
     n = len(payloads)
     if n == 0:
         return []
-    k = max(-(-n // batch_size_of(config)), min(max(workers, 1), n))
+    w = min(max(workers, 1), n)
+    k = -(-n // _limit(config))
+    k = min(-(-k // w) * w, n)
     bounds = np.linspace(0, n, k + 1).round().astype(int)
     return [{"config": payloads[0]["config"], "index": b,
              "samples": [{"index": p["index"], "seed": p["seed"]}

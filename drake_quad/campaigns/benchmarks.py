@@ -1,22 +1,19 @@
 """``drake-quad bench`` rows of the campaigns: the 2-worker speed-up of a
 fixed small Monte Carlo campaign (target >= 1.9x, issue 7) and the time per
-sample, and the wall time of 40 whole short missions under light Dryden
-with the camera in the loop (diagrams/mc_mission_dryden.yaml, 2 workers;
-target: 300 in <= 10 min, issue 13). Each pool is started and warmed (one sample per worker, so every
-worker has imported the package) before the campaign is timed; the
-start-up cost is reported in its own row."""
+sample, the landing-campaign throughput of the batched path (issue 13), and
+the whole-mission rows of :mod:`~drake_quad.campaigns.mission_benchmarks`.
+Each pool is started and warmed (one sample per worker, so every worker has
+imported the package) before the campaign is timed; the start-up cost is
+reported in its own row."""
 
 from __future__ import annotations
 
-import dataclasses
 import os
-import pathlib
 import time
 
-import numpy as np
 
-from drake_quad.vision.field import FieldConfig
-from drake_quad.vision.frame_cost import camera_frame_cost
+from drake_quad.campaigns.mission_benchmarks import (
+    flat_mission_rows, mission_campaign_rows)
 
 # A fixed campaign: short retrieval landings in light Dryden turbulence.
 _CAMPAIGN = {"description": "bench", "kind": "landing", "seed": 7,
@@ -42,122 +39,6 @@ def _time_campaign(n: int, workers: int) -> tuple[float, float]:
     if bad:
         raise RuntimeError(f"benchmark campaign failed: {bad[0]['failure']}")
     return warm - start, end - warm
-
-
-_MISSION_YAML = (pathlib.Path(__file__).resolve().parents[2] / "diagrams"
-                 / "mc_mission_dryden.yaml")
-
-
-def mission_campaign_rows(quick: bool) -> list[dict]:
-    """Whole-mission campaign: 40 (``quick``: 4) samples of
-    mc_mission_dryden on 2 workers, timed after a warm-up mission per
-    worker; 300 missions extrapolated linearly."""
-    from drake_quad.campaigns import montecarlo as mc
-    from drake_quad.campaigns.runner import CampaignPool
-    n, workers = (4 if quick else 40), 2
-    config = dataclasses.replace(mc.load_montecarlo(_MISSION_YAML),
-                                 n=n + workers, workers=workers)
-    payloads = mc.campaign_payloads(config)
-    with CampaignPool(workers=workers) as pool:
-        pool.map(mc.sample_task, payloads[n:])  # warm-up: one per worker
-        start = time.perf_counter()
-        rows = pool.map(mc.sample_task, payloads[:n])
-        wall = time.perf_counter() - start
-    bad = [r for r in rows if r.get("failure")]
-    if bad:
-        raise RuntimeError(f"mission benchmark failed: {bad[0]['failure']}")
-    sim = sum(r["sim_time"] for r in rows)
-    ok = sum(r["outcome"] == "success" for r in rows)
-    note = (f"{n} short missions of {_MISSION_YAML.name} (seed "
-            f"{config.seed}, {config.mission_integrator}), {workers} "
-            f"workers, pool warmed; {sim / n:.0f} s simulated per mission, "
-            f"{ok}/{n} successes; {os.cpu_count()} CPU cores, load average "
-            f"{os.getloadavg()[0]:.1f} at the end (other load lowers it)")
-    return [
-        {"name": f"campaigns: wall time of {n} whole missions (2 workers)",
-         "value": wall, "unit": "s", "target": None, "note": note},
-        {"name": "campaigns: 300 whole missions, extrapolated (2 workers)",
-         "value": wall * 300 / n / 60.0, "unit": "min", "target": "<= 10",
-         "note": note},
-        {"name": "campaigns: whole-mission real-time factor per worker",
-         "value": sim / (wall * workers), "unit": "x", "target": None,
-         "note": note},
-    ] + camera_floor_rows(config, rows, workers)
-
-
-def flat_mission_rows(quick: bool) -> list[dict]:
-    """One process flies samples of mc_mission_dryden on the flat field
-    (thesis 5.4's plain scene, so the camera's rendering is a small part)
-    with the camera in the loop, after a warm-up mission: simulated
-    seconds per wall second, and per CPU second of this process."""
-    from drake_quad.campaigns import montecarlo as mc
-    from drake_quad.campaigns.sampling import draw_sample, mission_scenario_for
-    from drake_quad.mission.run import simulate_mission
-    config = dataclasses.replace(mc.load_montecarlo(_MISSION_YAML),
-                                 field="flat")
-
-    def scenario(i):
-        return mission_scenario_for(config, draw_sample(
-            config, mc.sample_seed(config.seed, i)))
-    simulate_mission(scenario(0))  # warm-up (imports, first render)
-    samples = (1,) if quick else (1, 2, 3)
-    sim = wall = cpu = 0.0
-    frames = 0
-    for i in samples:
-        w, c = time.perf_counter(), time.process_time()
-        run = simulate_mission(scenario(i))
-        wall += time.perf_counter() - w
-        cpu += time.process_time() - c
-        sim += run.final_time
-        frames += run.outcome.frames_rendered
-    n = len(samples)
-    note = (f"samples {samples} of {_MISSION_YAML.name} (seed "
-            f"{config.seed}, {config.mission_integrator}) with field: flat, "
-            f"camera on; {sim / n:.1f} s simulated and {frames / n:.0f} "
-            f"frames per mission, {wall / n:.2f} s wall ({cpu / n:.2f} s "
-            f"CPU) each; load average {os.getloadavg()[0]:.1f}")
-    return [
-        {"name": "campaigns: whole mission on the flat field, real-time "
-                 "factor (camera on)", "value": sim / wall, "unit": "x",
-         "target": None, "note": note},
-        {"name": "campaigns: whole mission on the flat field, simulated s "
-                 "per CPU s", "value": sim / cpu, "unit": "x",
-         "target": None, "note": note},
-    ]
-
-
-def camera_floor_rows(config, rows: list[dict], workers: int) -> list[dict]:
-    """What the camera alone costs a mission campaign: the CPU time of one
-    frame (render, image effects, detection;
-    :func:`drake_quad.vision.frame_cost.camera_frame_cost`) on the
-    campaign's field and on the other one, times the frames the timed
-    missions rendered (``camera_frames``). Rendering stays per sample in
-    every simulation path (issue 13), so 300 missions' camera time over the
-    machine's cores is a floor no batched simulation goes below."""
-    frames = float(np.mean([r["camera_frames"] for r in rows]))
-    cores = min(workers, os.cpu_count() or 1)
-    per_mission_cpu = float(np.mean([r["cpu_time"] for r in rows]))
-    out = []
-    for kind in (config.field, "flat" if config.field == "realistic"
-                 else "realistic"):
-        cost = camera_frame_cost(FieldConfig(realistic=kind == "realistic"))
-        camera_s = frames * cost.total_ms / 1e3
-        share = (f"; {100 * camera_s / per_mission_cpu:.0f} % of the timed "
-                 f"missions' {per_mission_cpu:.1f} CPU-s each (cpu_time)"
-                 if kind == config.field else
-                 " (frame count of the campaign's field)")
-        out.append({
-            "name": f"campaigns: 300 missions, camera alone, {kind} field "
-                    f"({cores} cores)",
-            "value": 300 * camera_s / cores / 60.0, "unit": "min",
-            "target": "<= 10",
-            "note": f"{frames:.0f} frames per mission x {cost.total_ms:.1f} "
-                    f"ms CPU (render {cost.render_ms:.1f}, effects "
-                    f"{cost.effects_ms:.1f}, detection {cost.detect_ms:.1f}; "
-                    f"median of {cost.frames}) = {camera_s:.1f} CPU-s per "
-                    f"mission{share}; a floor for any path that renders "
-                    "each sample's camera at the thesis's 512x512"})
-    return out
 
 
 def bench_rows(quick: bool) -> list[dict]:

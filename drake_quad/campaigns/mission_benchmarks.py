@@ -1,0 +1,189 @@
+"""``drake-quad bench`` rows of whole-mission campaigns (issue 13): short
+missions of diagrams/mc_mission_dryden.yaml (light Dryden, the camera in
+the loop).
+
+- :func:`flat_mission_rows`: on the flat field (thesis 5.4's plain scene, a
+  cheap render), the single loop and batches of :data:`MISSION_BATCH_SIZES`
+  flown in this process: simulated seconds per CPU second, the batch's
+  ratio to the single loop in the same run, and the 300 missions this makes
+  on the machine's cores;
+- :func:`mission_campaign_rows`: 40 missions of the campaign as written
+  (realistic field) on 2 workers through the Monte Carlo CLI's default
+  path (batched), timed after a warm-up; 300 extrapolated;
+- :func:`camera_floor_rows`: what the camera alone costs 300 missions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import pathlib
+import time
+
+import numpy as np
+
+from drake_quad.campaigns.batching import (
+    batch_payloads, batch_rows, batch_size_of, batch_task)
+from drake_quad.campaigns.mission_batch import run_mission_batch
+from drake_quad.vision.field import FieldConfig
+from drake_quad.vision.frame_cost import camera_frame_cost
+
+_MISSION_YAML = (pathlib.Path(__file__).resolve().parents[2] / "diagrams"
+                 / "mc_mission_dryden.yaml")
+# Batch sizes of the flat-field rows (the campaign's default, 16, and 48).
+MISSION_BATCH_SIZES = (16, 48)
+# Base seed of the bench's flat-field samples (not a campaign's).
+_FLAT_SEED = 6007
+
+
+def _load(**changes):
+    from drake_quad.campaigns import montecarlo as mc
+    return dataclasses.replace(mc.load_montecarlo(_MISSION_YAML), **changes)
+
+
+def _single(config, samples) -> tuple:
+    """(simulated s, process CPU s, wall s, frames) of ``samples`` flown one
+    by one (the loop of drake-quad mission)."""
+    from drake_quad.campaigns.kinds import run_mission_sample
+    wall, cpu = time.perf_counter(), time.process_time()
+    rows = [run_mission_sample(config, s) for s in samples]
+    return (sum(r["sim_time"] for r in rows), time.process_time() - cpu,
+            time.perf_counter() - wall, sum(r["camera_frames"] for r in rows),
+            rows)
+
+
+def _batch(config, samples) -> tuple:
+    wall, cpu = time.perf_counter(), time.process_time()
+    rows = run_mission_batch(config, samples)
+    return (sum(r["sim_time"] for r in rows), time.process_time() - cpu,
+            time.perf_counter() - wall, sum(r["camera_frames"] for r in rows),
+            rows)
+
+
+def flat_mission_rows(quick: bool) -> list[dict]:
+    """The single loop (samples 1-3, ``quick``: 1) and batches of
+    :data:`MISSION_BATCH_SIZES` (``quick``: 4) of mc_mission_dryden on the
+    flat field in this process, after a warm-up mission: simulated s per
+    CPU s (Mesa's render threads included), per mission."""
+    from drake_quad.campaigns import montecarlo as mc
+    config = _load(field="flat")
+    draw = [mc.draw_sample(config, mc.sample_seed(_FLAT_SEED, i))
+            for i in range(max(MISSION_BATCH_SIZES) + 1)]
+    _single(config, draw[:1])  # warm-up (imports, first render)
+    n1 = 1 if quick else 3
+    sim, cpu, wall, frames, _ = _single(config, draw[1:1 + n1])
+    single = sim / cpu
+    load = os.getloadavg()[0]
+    note = (f"samples 1-{n1} of base seed {_FLAT_SEED}, {_MISSION_YAML.name} "
+            f"({config.mission_integrator}) with field: flat, camera on; "
+            f"{sim / n1:.1f} s simulated and {frames / n1:.0f} frames per "
+            f"mission, {wall / n1:.2f} s wall ({cpu / n1:.2f} s CPU) each; "
+            f"load average {load:.1f}")
+    rows = [
+        {"name": "campaigns: whole mission on the flat field, real-time "
+                 "factor (camera on)", "value": sim / wall, "unit": "x",
+         "target": None, "note": note},
+        {"name": "campaigns: whole mission on the flat field, simulated s "
+                 "per CPU s", "value": single, "unit": "x",
+         "target": None, "note": note}]
+    cores = os.cpu_count() or 1
+    for n in ((4,) if quick else MISSION_BATCH_SIZES):
+        sim, cpu, wall, frames, out = _batch(config, draw[1:1 + n])
+        ok = sum(r["outcome"] == "success" for r in out)
+        note = (f"{n} missions in one batch (samples 1-{n}), {cpu:.0f} s "
+                f"CPU, {wall:.0f} s wall, {cpu / n:.2f} CPU-s and "
+                f"{frames / n:.0f} frames per mission, {ok}/{n} successes; "
+                f"{sim / cpu / single:.2f}x the single loop's simulated s "
+                f"per CPU s in the same run; load average "
+                f"{os.getloadavg()[0]:.1f}")
+        rows += [
+            {"name": f"campaigns: whole missions on the flat field, batch "
+                     f"of {n}, simulated s per CPU s", "value": sim / cpu,
+             "unit": "x", "target": None, "note": note},
+            {"name": f"campaigns: 300 whole missions on the flat field, "
+                     f"batches of {n}, from CPU per mission ({cores} cores)",
+             "value": 300 * cpu / n / cores / 60.0, "unit": "min",
+             "target": "<= 10", "note": note}]
+    return rows
+
+
+def mission_campaign_rows(quick: bool) -> list[dict]:
+    """Whole-mission campaign: 40 (``quick``: 4) samples of
+    mc_mission_dryden as written on 2 workers, batched as the Monte Carlo
+    CLI flies them (:func:`~drake_quad.campaigns.batching.batch_payloads`),
+    timed after a warm-up batch of one sample per worker; 300 missions
+    extrapolated linearly."""
+    from drake_quad.campaigns import montecarlo as mc
+    from drake_quad.campaigns.runner import CampaignPool
+    n, workers = (4 if quick else 40), 2
+    config = _load(n=n + workers, workers=workers)
+    payloads = mc.campaign_payloads(config)
+    warm = batch_payloads(dataclasses.replace(config, mission_batch_size=1),
+                          payloads[n:], workers=workers)
+    batches = batch_payloads(config, payloads[:n], workers=workers)
+    with CampaignPool(workers=workers) as pool:
+        pool.map(batch_task, warm)
+        start = time.perf_counter()
+        rows = batch_rows(batches, pool.map(batch_task, batches))
+        wall = time.perf_counter() - start
+    bad = [r for r in rows if r.get("failure")]
+    if bad:
+        raise RuntimeError(f"mission benchmark failed: {bad[0]['failure']}")
+    sim = sum(r["sim_time"] for r in rows)
+    ok = sum(r["outcome"] == "success" for r in rows)
+    note = (f"{n} short missions of {_MISSION_YAML.name} (seed "
+            f"{config.seed}, {config.field} field, "
+            f"{config.mission_integrator}), {workers} workers, "
+            f"{len(batches)} batches (mission_batch_size "
+            f"{batch_size_of(config)}), pool warmed; {sim / n:.0f} s "
+            f"simulated per mission, {ok}/{n} successes; {os.cpu_count()} "
+            f"CPU cores, load average {os.getloadavg()[0]:.1f} at the end "
+            "(other load lowers it)")
+    return [
+        {"name": f"campaigns: wall time of {n} whole missions (2 workers)",
+         "value": wall, "unit": "s", "target": None, "note": note},
+        {"name": "campaigns: 300 whole missions, extrapolated (2 workers)",
+         "value": wall * 300 / n / 60.0, "unit": "min", "target": "<= 10",
+         "note": note},
+        {"name": "campaigns: whole-mission real-time factor per worker",
+         "value": sim / (wall * workers), "unit": "x", "target": None,
+         "note": note},
+    ] + camera_floor_rows(config, rows, workers)
+
+
+def camera_floor_rows(config, rows: list[dict], workers: int) -> list[dict]:
+    """What the camera alone costs a mission campaign: the CPU time of one
+    frame (render, image effects, detection;
+    :func:`drake_quad.vision.frame_cost.camera_frame_cost`) on the
+    campaign's field and on the other one, times the frames the timed
+    missions rendered (``camera_frames``). Rendering stays per sample in
+    every simulation path (issue 13), so 300 missions' camera time over the
+    machine's cores is a floor no batched simulation goes below."""
+    frames = float(np.mean([r["camera_frames"] for r in rows]))
+    cores = min(workers, os.cpu_count() or 1)
+    per_mission_cpu = float(np.mean([r["cpu_time"] for r in rows]))
+    out = []
+    for kind in (config.field, "flat" if config.field == "realistic"
+                 else "realistic"):
+        cost = camera_frame_cost(FieldConfig(realistic=kind == "realistic"))
+        camera_s = frames * cost.total_ms / 1e3
+        share = (f"; {100 * camera_s / per_mission_cpu:.0f} % of the timed "
+                 f"missions' {per_mission_cpu:.1f} CPU-s each (cpu_time)"
+                 if kind == config.field else
+                 " (frame count of the campaign's field)")
+        out.append({
+            "name": f"campaigns: 300 missions, camera alone, {kind} field "
+                    f"({cores} cores)",
+            "value": 300 * camera_s / cores / 60.0, "unit": "min",
+            "target": "<= 10",
+            "note": f"{frames:.0f} frames per mission x {cost.total_ms:.1f} "
+                    f"ms CPU (render {cost.render_ms:.1f}, effects "
+                    f"{cost.effects_ms:.1f}, detection {cost.detect_ms:.1f}; "
+                    f"median of {cost.frames}) = {camera_s:.1f} CPU-s per "
+                    f"mission{share}; a floor for any path that renders "
+                    "each sample's camera at the thesis's 512x512"})
+    return out
+
+
+__all__ = ["MISSION_BATCH_SIZES", "camera_floor_rows", "flat_mission_rows",
+           "mission_campaign_rows"]
