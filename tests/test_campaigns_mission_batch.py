@@ -12,7 +12,9 @@ Tolerance of batch == single:
 - error control (RK3, accuracy 1e-3, what the campaign flies): the batch's
   steps are set by its worst sample, so each sample is integrated at least
   as finely as alone but not on the same steps. Outcomes, frames within 5 %,
-  and the errors within 5 mm (measured: < 1 mm on these seeds) agree.
+  and the errors within 5 mm agree (measured on the CLI test's seeds: frames
+  equal, landing errors within 2.4e-7 m; the same sample in batches of 16
+  and of 48 within 7e-7 m).
 """
 
 import csv
