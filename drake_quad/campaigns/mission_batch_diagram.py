@@ -3,8 +3,9 @@ drake_quad.campaigns.mission_batch flies it).
 
 :func:`MakeMissionBatchDiagram` wires, for N resolved missions, the batched
 blocks of :func:`~drake_quad.mission.diagram.MakeMissionDiagram`, box for
-box and port for port (see that function's comments for why each wire is
-there): the plant (the same ``quadrotor_dynamics`` on (N,) arrays, with
+box, and connects them with the mission's own wires
+(:func:`~drake_quad.mission.wiring.ConnectMission`, which says why each wire
+is there): the plant (the same ``quadrotor_dynamics`` on (N,) arrays, with
 the capsule's mass and the soil's pull), the attitude-priority mixer with
 each sample's rotor limits, each sample's sensor noise and accelerometer
 (its seeded streams, its bias), the backstepping flight law and the
@@ -42,11 +43,11 @@ from drake_quad.mission.batch_selector import BatchControllerSelector
 from drake_quad.mission.batch_supervisor import BatchSupervisor
 from drake_quad.mission.diagram import camera_scene_spec
 from drake_quad.mission.resolve import ResolvedMission
+from drake_quad.mission.wiring import ConnectMission, navigation_pick
 from drake_quad.plants.batch import (
     BatchPrismaticArm, BatchQuadrotorPlant, BatchRotorMixer, BatchWind,
     MakeBatchAccelerometer, MakeBatchSensorNoise)
 from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
-from drake_quad.plants.state import STATE_NAMES
 from drake_quad.vision.batch_camera import BatchCameraVision
 
 # The per-sample logs a mission row and its report read (name -> port).
@@ -136,10 +137,15 @@ def MakeMissionBatchDiagram(missions: list):
     b = DiagramBuilder()
     h = {}
 
+    systems = {}
+
+    def add(name, system):
+        systems[name] = b.AddNamedSystem(name, system)
+        return system
+
     # The vehicle (AddVehicle): plant, mixer, sensor noise.
-    plant = h["plant"] = b.AddNamedSystem("plant",
-                                          BatchQuadrotorPlant(config, n))
-    mixer = b.AddNamedSystem("mixer", BatchRotorMixer(
+    plant = h["plant"] = add("plant", BatchQuadrotorPlant(config, n))
+    mixer = add("mixer", BatchRotorMixer(
         params=config.quad, n=n, limits=[faults.rotor_limits(
             r.faults, config.quad) for r in missions]))
     mixer.frozen = plant.frozen
@@ -151,65 +157,28 @@ def MakeMissionBatchDiagram(missions: list):
                                   MakeBatchSensorNoise(r0.noise, seeds))
         b.Connect(measured, sensor.GetInputPort("state"))
         measured = sensor.GetOutputPort("measured_state")
-
-    flight = b.AddNamedSystem("flight_controller", BatchBacksteppingController(
+    add("flight_controller", BatchBacksteppingController(
         n=n, plant_config=config, gains=ctrl.flight, period=period,
         payload_attached=r0.deploy))
-    landing = h["landing_controller"] = b.AddNamedSystem(
+    landing = h["landing_controller"] = add(
         "landing_controller", BatchAdrcController(
             n=n, plant_config=config, gains=lc.gains,
             landing=ctrl.landing_adrc, position_eso=lc.position_eso,
             altitude_imu=lc.altitude_imu, period=period))
     if r0.imu is not None:
-        imu = b.AddNamedSystem("accelerometer", MakeBatchAccelerometer(
+        add("accelerometer", MakeBatchAccelerometer(
             r0.imu, seeds, [r.imu.bias for r in missions]))
-        b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
-        b.Connect(imu.GetOutputPort("acceleration"),
-                  landing.GetInputPort("acceleration"))
-    selector = b.AddNamedSystem("controller_selector", BatchControllerSelector(
-        params=config.quad, n=n))
-    supervisor = h["supervisor"] = b.AddNamedSystem(
-        "supervisor", BatchSupervisor(plans=[r.plan for r in missions],
-                                      params=r0.supervisor))
-    for c in (flight, landing):
-        b.Connect(measured, c.GetInputPort("state"))
-        b.Connect(supervisor.GetOutputPort("reference"),
-                  c.GetInputPort("reference"))
-    b.Connect(mixer.GetOutputPort("Omega_r"), flight.GetInputPort("Omega_r"))
-    b.Connect(flight.GetOutputPort("U_command"),
-              selector.GetInputPort("U_flight"))
-    b.Connect(landing.GetOutputPort("U_command"),
-              selector.GetInputPort("U_landing"))
-    b.Connect(supervisor.GetOutputPort("controller_mode"),
-              selector.GetInputPort("controller_mode"))
-    # The flare's ceiling sampled with the controllers (MakeMissionDiagram).
-    hold = h["thrust_limit_hold"] = b.AddNamedSystem(
-        "thrust_limit_hold", ZeroOrderHold(period, n))
-    b.Connect(supervisor.GetOutputPort("thrust_limit"), hold.get_input_port())
-    b.Connect(hold.get_output_port(), selector.GetInputPort("thrust_limit"))
-    b.Connect(selector.GetOutputPort("U_command"),
-              mixer.GetInputPort("U_command"))
-    b.Connect(mixer.GetOutputPort("U"), landing.GetInputPort("U_applied"))
+    add("controller_selector", BatchControllerSelector(params=config.quad,
+                                                       n=n))
+    supervisor = h["supervisor"] = add("supervisor", BatchSupervisor(
+        plans=[r.plan for r in missions], params=r0.supervisor))
+    h["thrust_limit_hold"] = add("thrust_limit_hold",
+                                 ZeroOrderHold(period, n))
     if lc.altitude_imu is not None:
-        # The supervisor's z and z' from the ADRC's IMU-aided observer.
-        nav = b.AddNamedSystem("navigation_state_mux",
-                               Multiplexer([12 * n, 12 * n]))
-        b.Connect(measured, nav.get_input_port(0))
-        b.Connect(landing.GetOutputPort("estimated_state"),
-                  nav.get_input_port(1))
-        pick = np.zeros((12, 24))
-        for i, name in enumerate(STATE_NAMES):
-            pick[i, i + 12 if name in ("z", "zdot") else i] = 1.0
-        nav_state = b.AddNamedSystem("navigation_state", MatrixGain(
-            np.hstack([_kron_rows(pick[:, :12], n),
-                       _kron_rows(pick[:, 12:], n)])))
-        b.Connect(nav.get_output_port(0), nav_state.get_input_port())
-        b.Connect(nav_state.get_output_port(),
-                  supervisor.GetInputPort("state"))
-    else:
-        b.Connect(measured, supervisor.GetInputPort("state"))
-    b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
-
+        add("navigation_state_mux", Multiplexer([12 * n, 12 * n]))
+        pick = navigation_pick()
+        add("navigation_state", MatrixGain(np.hstack([
+            _kron_rows(pick[:, :12], n), _kron_rows(pick[:, 12:], n)])))
     # Wind: Eq 3.26 plus each sample's Dryden filters (faults.AddWind).
     turb = r0.faults.turbulence
     dryden = None if turb is None else faults.dryden_params(turb)
@@ -225,38 +194,15 @@ def MakeMissionBatchDiagram(missions: list):
                 stream=STREAMS["dryden"]))
             b.Connect(white.get_output_port(),
                       wind.GetInputPort("white_noise"))
-        b.Connect(wind.GetOutputPort("wind"), plant.GetInputPort("wind"))
-        b.Connect(wind.GetOutputPort("wind"), flight.GetInputPort("wind"))
-
-    # Capsules, arm, arm PD.
-    capsules = h["capsules"] = b.AddNamedSystem(
-        "capsules", BatchSensorCapsules.from_resolved(missions))
-    b.Connect(plant.GetOutputPort("state"), capsules.GetInputPort("state"))
-    for name in ("release", "gripper_command", "reload", "unload"):
-        b.Connect(supervisor.GetOutputPort(name),
-                  capsules.GetInputPort(name))
-    b.Connect(capsules.GetOutputPort("payload_attached"),
-              plant.GetInputPort("payload_attached"))
-    b.Connect(capsules.GetOutputPort("payload_attached"),
-              flight.GetInputPort("payload_attached"))
-    b.Connect(capsules.GetOutputPort("external_force"),
-              plant.GetInputPort("external_force"))
-    b.Connect(capsules.GetOutputPort("holding"),
-              supervisor.GetInputPort("holding"))
-    arm = b.AddNamedSystem("arm", BatchPrismaticArm(
-        [config.arm] * n, config.quad.gravity))
-    arm_ctrl = b.AddNamedSystem("arm_controller", BatchArmPdController(
+    capsules = h["capsules"] = add("capsules",
+                                   BatchSensorCapsules.from_resolved(missions))
+    add("arm", BatchPrismaticArm([config.arm] * n, config.quad.gravity))
+    add("arm_controller", BatchArmPdController(
         arms=[config.arm] * n, gains=ctrl.arm, gravity=config.quad.gravity,
         target=0.0, period=period))
-    b.Connect(supervisor.GetOutputPort("arm_command"),
-              arm_ctrl.GetInputPort("arm_reference"))
-    b.Connect(arm.GetOutputPort("arm_state"),
-              arm_ctrl.GetInputPort("arm_state"))
-    b.Connect(arm_ctrl.GetOutputPort("U_tau"), arm.GetInputPort("U_tau"))
-    b.Connect(arm.GetOutputPort("arm_state"),
-              supervisor.GetInputPort("arm_state"))
-    b.Connect(arm.GetOutputPort("arm_state"),
-              capsules.GetInputPort("arm_state"))
+    # Fig 5.1's wires, as MakeMissionDiagram makes them (mission.wiring).
+    ConnectMission(b, systems, measured=measured, wind=None if wind is None
+                   else wind.GetOutputPort("wind"))
 
     # Each sample's camera scene and capsule vision.
     camera = h["camera"] = b.AddNamedSystem("capsule_vision", BatchCameraVision(

@@ -40,6 +40,7 @@ from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.selection import (
     U_FLIGHT, U_LANDING, U_TRANSIT, limited_U, mode_code, selected_input)
 from drake_quad.mission.supervisor import Supervisor
+from drake_quad.mission.wiring import ConnectMission, navigation_pick
 from drake_quad.mission.transit_controller import (TransitController,
                                                    plan_transit_legs)
 from drake_quad.planning.obstacle_scene import AddObstacles
@@ -47,7 +48,7 @@ from drake_quad.plants import (
     PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise)
 from drake_quad.plants.imu import Accelerometer
 from drake_quad.plants.parameters import QuadrotorParams
-from drake_quad.plants.state import STATE_NAMES, QuadrotorState
+from drake_quad.plants.state import QuadrotorState
 from drake_quad.vision.camera_scene import AddCameraScene, CameraSceneSpec
 
 LOGGERS = {
@@ -187,22 +188,23 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     plant, mixer, measured = AddVehicle(b, config, fault_section=r.faults,
                                         noise=r.noise, seed=seed)
 
-    flight = b.AddNamedSystem("flight_controller", BacksteppingController(
+    systems = {"plant": plant, "mixer": mixer}
+
+    def add(name, system):
+        systems[name] = b.AddNamedSystem(name, system)
+        return system
+
+    add("flight_controller", BacksteppingController(
         plant_config=config, gains=ctrl.flight, period=period,
         payload_attached=r.deploy))
-    landing = b.AddNamedSystem("landing_controller", AdrcController(
+    landing = add("landing_controller", AdrcController(
         plant_config=config, gains=lc.gains, landing=ctrl.landing_adrc,
         position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
         period=period))
     if r.imu is not None:
-        imu = b.AddNamedSystem("accelerometer", Accelerometer(params=r.imu,
-                                                              seed=seed))
-        b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
-        b.Connect(imu.GetOutputPort("acceleration"),
-                  landing.GetInputPort("acceleration"))
-    selector = b.AddNamedSystem("controller_selector", ControllerSelector(
-        params=config.quad))
-    plan, transit = r.plan, None
+        add("accelerometer", Accelerometer(params=r.imu, seed=seed))
+    add("controller_selector", ControllerSelector(params=config.quad))
+    plan = r.plan
     if r.transit.enabled:
         # Section 7.3: the legs planned before the flight; the supervisor
         # times each transfer that flies one by its planned duration.
@@ -212,127 +214,32 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
             transit_legs=tuple((pl.leg.start, pl.leg.goal,
                                 pl.result.final_time, pl.leg.phase)
                                for pl in legs))
-        transit = b.AddNamedSystem("transit_controller", TransitController(
+        add("transit_controller", TransitController(
             transit=r.transit, legs=legs, period=period))
-    supervisor = b.AddNamedSystem("supervisor", Supervisor(
-        plan=plan, params=r.supervisor))
-    if transit is not None:
-        b.Connect(measured, transit.GetInputPort("state"))
-        for name in ("segment", "controller_mode"):
-            b.Connect(supervisor.GetOutputPort(name),
-                      transit.GetInputPort(name))
-        b.Connect(flight.GetOutputPort("U_command"),
-                  transit.GetInputPort("U_flight"))
-        b.Connect(transit.GetOutputPort("U_command"),
-                  selector.GetInputPort("U_transit"))
-    for c in (flight, landing):
-        b.Connect(measured, c.GetInputPort("state"))
-        b.Connect(supervisor.GetOutputPort("reference"),
-                  c.GetInputPort("reference"))
-    b.Connect(mixer.GetOutputPort("Omega_r"),
-              flight.GetInputPort("Omega_r"))
-    b.Connect(flight.GetOutputPort("U_command"),
-              selector.GetInputPort("U_flight"))
-    b.Connect(landing.GetOutputPort("U_command"),
-              selector.GetInputPort("U_landing"))
-    b.Connect(supervisor.GetOutputPort("controller_mode"),
-              selector.GetInputPort("controller_mode"))
-    # The flare's ceiling is sampled with the controllers (held between
-    # ticks, like every command they issue): the applied U then changes
-    # only at a tick, so the selector and the mixer are computed once per
-    # tick, not at every integrator stage.
-    limit_hold = b.AddNamedSystem("thrust_limit_hold",
-                                  ZeroOrderHold(period, 1))
-    b.Connect(supervisor.GetOutputPort("thrust_limit"),
-              limit_hold.get_input_port())
-    b.Connect(limit_hold.get_output_port(),
-              selector.GetInputPort("thrust_limit"))
-    b.Connect(selector.GetOutputPort("U_command"),
-              mixer.GetInputPort("U_command"))
-    # The landing ADRC's ESO sees the U the rotors really produce, whoever
-    # commands it (flight controller, flare ceiling, saturation): its
-    # estimates are right when it takes over (bumpless transfer).
-    b.Connect(mixer.GetOutputPort("U"), landing.GetInputPort("U_applied"))
+    supervisor = add("supervisor", Supervisor(plan=plan,
+                                              params=r.supervisor))
+    add("thrust_limit_hold", ZeroOrderHold(period, 1))
     if lc.altitude_imu is not None:
-        # The supervisor's altitude and climb rate come from the landing
-        # ADRC's accelerometer-aided observer (always valid: it reads the
-        # IMU and the applied U whoever flies), not from the 0.14 m-noise
-        # measurement: the spool-down and touchdown evidence need the
-        # height of the skids to a few cm (z^ error std about 2.5 cm
-        # against 0.14 m).
-        nav = b.AddNamedSystem("navigation_state_mux", Multiplexer([12, 12]))
-        b.Connect(measured, nav.get_input_port(0))
-        b.Connect(landing.GetOutputPort("estimated_state"),
-                  nav.get_input_port(1))
-        pick = np.zeros((12, 24))
-        for i, name in enumerate(STATE_NAMES):
-            pick[i, i + 12 if name in ("z", "zdot") else i] = 1.0
-        nav_state = b.AddNamedSystem("navigation_state", MatrixGain(pick))
-        b.Connect(nav.get_output_port(0), nav_state.get_input_port())
-        b.Connect(nav_state.get_output_port(),
-                  supervisor.GetInputPort("state"))
-    else:
-        b.Connect(measured, supervisor.GetInputPort("state"))
-    b.Connect(mixer.GetOutputPort("U"), supervisor.GetInputPort("U"))
-
+        add("navigation_state_mux", Multiplexer([12, 12]))
+        add("navigation_state", MatrixGain(navigation_pick()))
     wind = faults.AddWind(b, r.wind, r.faults,
                           mode_port=supervisor.GetOutputPort("mode"),
                           period=period, drag=config.quad.drag_translation,
                           seed=seed)
-    if wind is not None:
-        b.Connect(wind, plant.GetInputPort("wind"))
-        # Backstepping for Plant B knows the wind (Section 4.2.5); ADRC
-        # estimates it.
-        b.Connect(wind, flight.GetInputPort("wind"))
-
     # Capsules: one per sortie (resolve.CapsuleLayout).
     lay = r.capsules
     n = lay.n
-    capsules = b.AddNamedSystem("capsules", SensorCapsules(
+    capsules = add("capsules", SensorCapsules(
         n=n, initial_positions=(None if lay.initial_positions is None
                                 else list(lay.initial_positions)),
         in_hand=lay.in_hand, rack_xy=lay.rack_xy, params=config.capsule,
         world=r.capsule_world))
-    b.Connect(plant.GetOutputPort("state"), capsules.GetInputPort("state"))
-    b.Connect(supervisor.GetOutputPort("release"),
-              capsules.GetInputPort("release"))
-    b.Connect(supervisor.GetOutputPort("gripper_command"),
-              capsules.GetInputPort("gripper_command"))
-    b.Connect(supervisor.GetOutputPort("reload"),
-              capsules.GetInputPort("reload"))
-    b.Connect(supervisor.GetOutputPort("unload"),
-              capsules.GetInputPort("unload"))
-    b.Connect(capsules.GetOutputPort("payload_attached"),
-              plant.GetInputPort("payload_attached"))
-    # The supervisor knows when it released or grasped a capsule, so the
-    # backstepping model is told the mass changed (m-bar 2.0 <-> 1.8 kg):
-    # no altitude offset after the release (the thesis's fixed model keeps
-    # one, Section 6.3.3). ADRC needs no such input (its ESO estimates it).
-    b.Connect(capsules.GetOutputPort("payload_attached"),
-              flight.GetInputPort("payload_attached"))
-    b.Connect(capsules.GetOutputPort("external_force"),
-              plant.GetInputPort("external_force"))
-    b.Connect(capsules.GetOutputPort("holding"),
-              supervisor.GetInputPort("holding"))
-    if transit is not None:
-        b.Connect(capsules.GetOutputPort("payload_attached"),
-                  transit.GetInputPort("payload_attached"))
-
-    # Arm.
-    arm = b.AddNamedSystem("arm", PrismaticArm(config.arm,
-                                               config.quad.gravity))
-    arm_ctrl = b.AddNamedSystem("arm_controller", ArmPdController(
+    arm = add("arm", PrismaticArm(config.arm, config.quad.gravity))
+    add("arm_controller", ArmPdController(
         arm=config.arm, gains=ctrl.arm, gravity=config.quad.gravity,
         target=0.0, period=period))
-    b.Connect(supervisor.GetOutputPort("arm_command"),
-              arm_ctrl.GetInputPort("arm_reference"))
-    b.Connect(arm.GetOutputPort("arm_state"),
-              arm_ctrl.GetInputPort("arm_state"))
-    b.Connect(arm_ctrl.GetOutputPort("U_tau"), arm.GetInputPort("U_tau"))
-    b.Connect(arm.GetOutputPort("arm_state"),
-              supervisor.GetInputPort("arm_state"))
-    b.Connect(arm.GetOutputPort("arm_state"),
-              capsules.GetInputPort("arm_state"))
+    # Fig 5.1's wires, declared once (mission.wiring).
+    ConnectMission(b, systems, measured=measured, wind=wind)
 
     # Vision (vision.camera_scene): scene, survey field (ground, clutter, sun,
     # burial, optics), the transit section's keep-out cylinders, the capsules,
@@ -386,8 +293,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     b.Connect(vision.GetOutputPort("valid"), mux.get_input_port(1))
     b.Connect(vision.GetOutputPort("age"), mux.get_input_port(2))
     log(mux.get_output_port(0), "logger_vision")
-    if transit is not None:
-        log(transit.GetOutputPort("reference_state"),
+    if "transit_controller" in systems:
+        log(systems["transit_controller"].GetOutputPort("reference_state"),
             "logger_transit_reference")
 
     b.ExportOutput(camera.color_image_output_port(), "camera.color_image")
