@@ -51,6 +51,7 @@ class _MissionBatchMonitor:
         self.final_time = np.full(n, float(duration))
         self._terminal = np.array(sorted(float(int(m))
                                          for m in TERMINAL_MODES))
+        self._checked = None  # the mission states the last check read
 
     def states(self) -> np.ndarray:
         return self.plant_ctx.get_continuous_state_vector().value() \
@@ -71,10 +72,13 @@ class _MissionBatchMonitor:
             cause = self.guard.check(X[:, j].tolist())
             if cause is not None:
                 self.finish(j, t, cause=cause)
-        modes = self.supervisor.modes(self.sup_ctx)
-        for j in np.flatnonzero(np.isin(modes, self._terminal)
-                                & self.active):
-            self.finish(j, t)
+        states = self.supervisor.supervisor_states(self.sup_ctx)
+        if states is not self._checked:  # the modes change only with them
+            self._checked = states
+            modes = [s.mode for s in states]
+            for j in np.flatnonzero(np.isin(modes, self._terminal)
+                                    & self.active):
+                self.finish(j, t)
         if not self.active.any():
             return EventStatus.ReachedTermination(self.supervisor, "all_done")
         return EventStatus.Succeeded()

@@ -29,9 +29,10 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import scipy.sparse
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
-    LogVectorOutput, MatrixGain, Multiplexer, ZeroOrderHold)
+    LogVectorOutput, Multiplexer, SparseMatrixGain, ZeroOrderHold)
 
 from drake_quad.control.batch_adrc import BatchAdrcController
 from drake_quad.control.batch_arm_pd import BatchArmPdController
@@ -200,9 +201,11 @@ def MakeMissionBatchDiagram(missions: list):
         pick = np.zeros((12, 24))
         for i, name in enumerate(STATE_NAMES):
             pick[i, i + 12 if name in ("z", "zdot") else i] = 1.0
-        nav_state = b.AddNamedSystem("navigation_state", MatrixGain(
-            np.hstack([_kron_rows(pick[:, :12], n),
-                       _kron_rows(pick[:, 12:], n)])))
+        # A 0/1 selection (12 N, 24 N): sparse, the same sums on finite
+        # values as MatrixGain's dense product at a fraction of its cost.
+        nav_state = b.AddNamedSystem("navigation_state", SparseMatrixGain(
+            scipy.sparse.csc_matrix(np.hstack([
+                _kron_rows(pick[:, :12], n), _kron_rows(pick[:, 12:], n)]))))
         b.Connect(nav.get_output_port(0), nav_state.get_input_port())
         b.Connect(nav_state.get_output_port(),
                   supervisor.GetInputPort("state"))

@@ -158,6 +158,7 @@ class BatchSensorCapsules(LeafSystem):
         xd = {self.xd_ticket()}
         # Everything read from the records alone, once per update:
         # (statuses (n, N), payload (N), force z (N), holding (N)).
+        self._readings_of = [None] * N  # per sample (bytes, readings)
         self._readings = self.DeclareCacheEntry(
             description="record readings",
             value_producer=ValueProducer(
@@ -289,16 +290,30 @@ class BatchSensorCapsules(LeafSystem):
         return EventStatus.Succeeded()
 
     # ------------------------------------------------------------ outputs
+    def _sample_readings(self, j: int, r: np.ndarray) -> tuple:
+        """(payload_count, coupling_force_z, is_holding) of sample j's
+        record column ``r``; memoised on the record's exact bytes (most
+        updates leave most records as they were)."""
+        key = r.tobytes()
+        memo = self._readings_of[j]
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        n = self.n
+        out = (payload_count(r, n),
+               coupling_force_z(r, n, self.worlds[j].coupling_force),
+               is_holding(r, n))
+        self._readings_of[j] = (key, out)
+        return out
+
     def _calc_readings(self, context, value):
         rec, n = self._rec(context), self.n
         st = rec[_STATUS:_NREC * n:_NREC].astype(int)        # (n, N)
-        cols = [rec[:, j] for j in range(self.N)]
+        rows = [self._sample_readings(j, rec[:, j]) for j in range(self.N)]
         value.set_value((
             st,
-            np.array([payload_count(r, n) for r in cols]),
-            np.array([coupling_force_z(r, n, w.coupling_force)
-                      for r, w in zip(cols, self.worlds)]),
-            np.array([is_holding(r, n) for r in cols])))
+            np.array([r[0] for r in rows]),
+            np.array([r[1] for r in rows]),
+            np.array([r[2] for r in rows])))
 
     def _calc_force(self, context, output):
         f = np.zeros((3, self.N))

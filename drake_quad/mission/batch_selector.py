@@ -62,6 +62,7 @@ class BatchControllerSelector(LeafSystem):
         self._transit = self.DeclareVectorInputPort(U_TRANSIT, 4 * n)
         self._sources = {U_FLIGHT: self._flight, U_LANDING: self._landing,
                          U_TRANSIT: self._transit}
+        self._memo = None  # (key, columns) of the last controller modes
         # As the single selector: the pick follows the controllers' and
         # supervisor's ticks; only the cap is redone between them.
         self._pick = self.DeclareCacheEntry(
@@ -76,29 +77,43 @@ class BatchControllerSelector(LeafSystem):
             "U_command", 4 * n, self._calc,
             prerequisites_of_calc={self._pick.ticket(), self._limit.ticket()})
 
-    def _calc_pick(self, context, value):
-        """(modes (N,) int, U (4, N)) picked per sample."""
-        n = self.n
-        modes = np.array([mode_code(m) for m in
-                          self._mode.Eval(context).tolist()], dtype=int)
-        transit = self._transit.HasValue(context)
+    def _columns(self, raw: np.ndarray, transit: bool) -> tuple:
+        """(modes (N,) int, ((port, columns), ...), landing columns) of the
+        ``controller_mode`` entries ``raw``: each sample's mode_code and
+        selected_input, grouped by source. Memoised on the exact bytes of
+        ``raw`` (the modes change only at the supervisor's updates)."""
+        key = (raw.tobytes(), transit)
+        if self._memo is not None and self._memo[0] == key:
+            return self._memo[1]
+        modes = np.array([mode_code(m) for m in raw.tolist()], dtype=int)
         sources = [selected_input(int(m), transit_connected=transit)
                    for m in modes]
+        picks = tuple(
+            (port, cols) for name, port in self._sources.items()
+            if (cols := [j for j, s in enumerate(sources) if s == name]))
+        landing = np.flatnonzero(modes == ControllerMode.LANDING_ADRC)
+        self._memo = (key, (modes, picks, landing))
+        return self._memo[1]
+
+    def _calc_pick(self, context, value):
+        """(modes (N,) int, U (4, N), landing columns) picked per sample."""
+        n = self.n
+        modes, picks, landing = self._columns(
+            self._mode.Eval(context), self._transit.HasValue(context))
         U = np.zeros((4, n))
-        for name, port in self._sources.items():
-            cols = [j for j, s in enumerate(sources) if s == name]
-            if cols:
-                U[:, cols] = port.Eval(context).reshape(4, n)[:, cols]
-        value.set_value((modes, U))
+        for port, cols in picks:
+            U[:, cols] = port.Eval(context).reshape(4, n)[:, cols]
+        value.set_value((modes, U, landing))
 
     def _calc(self, context, output):
-        modes, U = self._pick.Eval(context)
-        if self._limit.HasValue(context):
+        modes, U, landing = self._pick.Eval(context)
+        if landing.size and self._limit.HasValue(context):
             limits = self._limit.Eval(context)
-            landing = np.flatnonzero(modes == ControllerMode.LANDING_ADRC)
-            if landing.size:
+            # limited_U passes U itself under an infinite limit.
+            capped = landing[np.isfinite(limits[landing])]
+            if capped.size:
                 U = U.copy()
-                for j in landing:
+                for j in capped.tolist():
                     U[:, j] = limited_U(int(modes[j]), U[:, j],
                                         float(limits[j]), self._kf_over_km)
         output.SetFromVector(U.ravel())

@@ -46,7 +46,8 @@ from drake_quad.mission.modes import Mode
 from drake_quad.mission.monitor import low_pass, smoothing_factor
 from drake_quad.mission.params import MissionPlan, SupervisorParams
 from drake_quad.mission.setpoints import (
-    SCALAR_OUTPUTS, arm_command, reference, segment_values, thrust_limit)
+    SCALAR_OUTPUTS, arm_command, reference, reference_settled,
+    segment_values, thrust_limit, thrust_limit_constant)
 from drake_quad.mission.supervisor import (
     LOGIC_INPUTS, SETPOINT_OUTPUTS, event_dicts, held_at, transition_dicts)
 
@@ -268,6 +269,13 @@ class BatchSetpointGenerator(LeafSystem):
             "mission_state", AbstractValue.Make(
                 SampleStates(initial_state(p, params) for p in self.plans)))
         timed = {self._s.ticket(), self.time_ticket()}
+        # Per sample (p1, reference) of a settled segment (setpoints.
+        # reference_settled): the reference of any state with that very p1
+        # tuple and yaw at any later time; a pure memo, valid in every
+        # context.
+        self._settled = [None] * n
+        self._outputs_of = [None] * n  # per sample (state, outputs) memo
+        self._limit_of = [None] * n  # per sample (state, constant ceiling)
         self._cache = self.DeclareCacheEntry(
             description="state outputs", value_producer=ValueProducer(
                 allocate=AbstractValue.Make({}).Clone,
@@ -286,26 +294,61 @@ class BatchSetpointGenerator(LeafSystem):
                     self._cache.Eval(c)[name]),
                 prerequisites_of_calc=cached)
         self.DeclareVectorOutputPort(
-            "thrust_limit", n, lambda c, o: o.SetFromVector([
-                thrust_limit(s, params, c.get_time())
-                for s in self._s.Eval(c)]),
+            "thrust_limit", n, self._calc_thrust_limit,
             prerequisites_of_calc=timed)
 
+    def _sample_outputs(self, j: int, s: MissionState) -> tuple:
+        """Sample j's (SCALAR_OUTPUTS values, arm_command, segment_values)
+        in state ``s``; memoised on the state object (immutable: a held
+        state, e.g. a frozen sample's, is not recomputed)."""
+        memo = self._outputs_of[j]
+        if memo is not None and memo[0] is s:
+            return memo[1]
+        p = self.plans[j]
+        row = (tuple(fn(s, p) for _, fn in SCALAR_OUTPUTS),
+               arm_command(s, self.params), segment_values(s))
+        self._outputs_of[j] = (s, row)
+        return row
+
     def _state_outputs(self, context) -> dict:
-        states, plans = self._s.Eval(context), self.plans
-        out = {name: np.array([fn(s, p) for s, p in zip(states, plans)])
-               for name, fn in SCALAR_OUTPUTS}
+        rows = [self._sample_outputs(j, s)
+                for j, s in enumerate(self._s.Eval(context))]
+        out = {name: np.array([r[0][k] for r in rows])
+               for k, (name, _) in enumerate(SCALAR_OUTPUTS)}
         out["arm_command"] = np.array(
-            [arm_command(s, self.params) for s in states], float).T.ravel()
+            [r[1] for r in rows], float).T.ravel()
         out["segment"] = np.array(
-            [segment_values(s) for s in states], float).T.ravel()
+            [r[2] for r in rows], float).T.ravel()
         return out
+
+    def _calc_thrust_limit(self, context, output: BasicVector):
+        t, memo = context.get_time(), self._limit_of
+        values = []
+        for j, s in enumerate(self._s.Eval(context)):
+            m = memo[j]
+            if m is None or m[0] is not s:
+                # thrust_limit of a state whose ceiling holds in time, or
+                # None: evaluated at every t.
+                m = memo[j] = (s, thrust_limit(s, self.params, t)
+                               if thrust_limit_constant(s) else None)
+            values.append(m[1] if m[1] is not None
+                          else thrust_limit(s, self.params, t))
+        output.SetFromVector(values)
 
     def _calc_reference(self, context, output: BasicVector):
         t = context.get_time()
-        output.SetFromVector(np.array([
-            reference(s, t, p.yaw)
-            for s, p in zip(self._s.Eval(context), self.plans)]).T.ravel())
+        held = self._settled
+        cols = []
+        for j, (s, p) in enumerate(zip(self._s.Eval(context), self.plans)):
+            h = held[j]
+            if h is not None and h[0] is s.p1 and reference_settled(s, t):
+                cols.append(h[1])  # reference(s, t, yaw): p1's, held
+                continue
+            r = reference(s, t, p.yaw)
+            held[j] = ((s.p1, r) if isinstance(s.p1, tuple)  # immutable
+                       and reference_settled(s, t) else None)
+            cols.append(r)
+        output.SetFromVector(np.array(cols).T.ravel())
 
 
 class BatchSupervisor(Diagram):

@@ -34,6 +34,14 @@ def reference(s: MissionState, t: float, yaw: float) -> np.ndarray:
     return np.array(ref, float)
 
 
+def reference_settled(s: MissionState, t: float) -> bool:
+    """True when :func:`reference` at ``t`` no longer depends on ``t``: no
+    descent profile and the segment over (``quintic_lists``' end branch,
+    which holds for every later ``t``). The reference is then a function
+    of ``s.p1`` and the yaw alone."""
+    return s.landing is None and (s.T <= 0.0 or t - s.t0 >= s.T)
+
+
 def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
     """[N] Ceiling on U1: the flare's in a flare mode, 0 with the motors
     off, inf otherwise."""
@@ -41,6 +49,13 @@ def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
     if spec.on_ground:
         return 0.0
     return thrust_ceiling(s, p, t) if spec.flare else float("inf")
+
+
+def thrust_limit_constant(s: MissionState) -> bool:
+    """True when :func:`thrust_limit` in state ``s`` does not depend on the
+    time (every mode but a flare mode in the air)."""
+    spec = MODE_SPEC[s.mode]
+    return spec.on_ground or not spec.flare
 
 
 def arm_command(s: MissionState, p: SupervisorParams) -> list:
@@ -170,5 +185,6 @@ class SetpointGenerator(LeafSystem):
 
 
 __all__ = ["SCALAR_OUTPUTS", "SetpointGenerator", "arm_command",
-           "controller_mode", "reference", "reloading", "segment_values",
+           "controller_mode", "reference", "reference_settled", "reloading",
+           "segment_values", "thrust_limit_constant",
            "thrust_limit", "unloading"]

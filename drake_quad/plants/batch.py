@@ -241,6 +241,9 @@ class BatchWind(LeafSystem):
         super().__init__()
         self.n = int(n)
         self._sine = sinusoid
+        if sinusoid is not None:  # Eq 3.26's rows, as (6, 1) columns
+            self._alpha = np.asarray(sinusoid.alpha)[:, None]
+            self._beta = np.asarray(sinusoid.beta)[:, None]
         self._dryden = dryden
         if dryden is not None:
             self._A, self._B, self._C = dryden_state_space(dryden.scales())
@@ -271,15 +274,15 @@ class BatchWind(LeafSystem):
             (self._A @ self._filters(context) + self._B @ W).ravel())
 
     def _calc(self, context, output):
-        w = np.zeros((6, self.n))
         if self._dryden is not None:
             gust = self._C @ self._filters(context)   # (3, N)
             w = np.einsum("jrc,cj->rj", self._M, gust)
+        else:
+            w = np.zeros((6, self.n))
         if self._sine is not None:
             t = context.get_time()
-            w = w + (np.asarray(self._sine.alpha)
-                     + np.asarray(self._sine.beta)
-                     * np.sin(self._sine.frequency * t))[:, None]
+            w = w + (self._alpha + self._beta
+                     * np.sin(self._sine.frequency * t))
         output.SetFromVector(w.ravel())
 
 

@@ -24,26 +24,32 @@ def _is_batch(v) -> bool:
 def sin(v):
     if isinstance(v, float):
         return math.sin(v)
-    return np.sin(v) if _is_batch(v) else dm.sin(v)
+    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # _is_batch
+        return np.sin(v)
+    return dm.sin(v)
 
 
 def cos(v):
     if isinstance(v, float):
         return math.cos(v)
-    return np.cos(v) if _is_batch(v) else dm.cos(v)
+    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # _is_batch
+        return np.cos(v)
+    return dm.cos(v)
 
 
 def sqrt(v):
     if isinstance(v, float):
         return math.sqrt(v)
-    return np.sqrt(v) if _is_batch(v) else dm.sqrt(v)
+    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # _is_batch
+        return np.sqrt(v)
+    return dm.sqrt(v)
 
 
 def where_positive(v, a, b):
     """``a`` where ``v > 0`` else ``b`` (a symbolic if-then-else on Expression)."""
     if isinstance(v, float):
         return a if v > 0.0 else b
-    if _is_batch(v):
+    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # _is_batch, inline
         return np.where(v > 0.0, a, b)
     if isinstance(v, Expression):
         return if_then_else(v > 0.0, a, b)
