@@ -162,7 +162,7 @@ def test_supervisor_reads_the_imu_aided_altitude(full_run):
     def out(name, port):
         sys = d.GetSubsystemByName(name)
         return sys.GetOutputPort(port).Eval(sys.GetMyContextFromRoot(root))
-    y = out("navigation_state", "y0")
+    y = out("navigation_state", "y")
     est = out("landing_controller", "estimated_state")
     measured = out("sensor_noise", "measured_state")
     assert y[6] == est[6] and y[7] == est[7]

@@ -30,9 +30,10 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import scipy.sparse
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
-    LogVectorOutput, MatrixGain, Multiplexer, ZeroOrderHold)
+    LogVectorOutput, Multiplexer, SparseMatrixGain, ZeroOrderHold)
 
 from drake_quad.control.batch_adrc import BatchAdrcController
 from drake_quad.control.batch_arm_pd import BatchArmPdController
@@ -176,9 +177,13 @@ def MakeMissionBatchDiagram(missions: list):
                                  ZeroOrderHold(period, n))
     if lc.altitude_imu is not None:
         add("navigation_state_mux", Multiplexer([12 * n, 12 * n]))
+        # A 0/1 selection (12 N, 24 N): sparse, the same sums on finite
+        # values as a dense product at a fraction of its cost, and a
+        # non-finite entry stays in its own sample's row.
         pick = navigation_pick()
-        add("navigation_state", MatrixGain(np.hstack([
-            _kron_rows(pick[:, :12], n), _kron_rows(pick[:, 12:], n)])))
+        add("navigation_state", SparseMatrixGain(scipy.sparse.csc_matrix(
+            np.hstack([_kron_rows(pick[:, :12], n),
+                       _kron_rows(pick[:, 12:], n)]))))
     # Wind: Eq 3.26 plus each sample's Dryden filters (faults.AddWind).
     turb = r0.faults.turbulence
     dryden = None if turb is None else faults.dryden_params(turb)

@@ -24,11 +24,12 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import scipy.sparse
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     Diagram, DiagramBuilder, LeafSystem, ValueProducer)
 from pydrake.systems.primitives import (
-    LogVectorOutput, MatrixGain, Multiplexer, ZeroOrderHold)
+    LogVectorOutput, Multiplexer, SparseMatrixGain, ZeroOrderHold)
 
 from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController)
@@ -221,7 +222,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     add("thrust_limit_hold", ZeroOrderHold(period, 1))
     if lc.altitude_imu is not None:
         add("navigation_state_mux", Multiplexer([12, 12]))
-        add("navigation_state", MatrixGain(navigation_pick()))
+        add("navigation_state", SparseMatrixGain(
+            scipy.sparse.csc_matrix(navigation_pick())))
     wind = faults.AddWind(b, r.wind, r.faults,
                           mode_port=supervisor.GetOutputPort("mode"),
                           period=period, drag=config.quad.drag_translation,

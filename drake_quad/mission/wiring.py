@@ -65,8 +65,8 @@ MISSION_WIRES = (
     ("mixer", "U", "landing_controller", "U_applied"),
     (MEASURED, "", "navigation_state_mux", "u0"),
     ("landing_controller", "estimated_state", "navigation_state_mux", "u1"),
-    ("navigation_state_mux", "y0", "navigation_state", "u0"),
-    ("navigation_state", "y0", "supervisor", "state"),
+    ("navigation_state_mux", "y0", "navigation_state", "u"),
+    ("navigation_state", "y", "supervisor", "state"),
     ("mixer", "U", "supervisor", "U"),
     (WIND, "", "plant", "wind"),
     (WIND, "", "flight_controller", "wind"),
@@ -89,8 +89,9 @@ MISSION_WIRES = (
 
 
 def navigation_pick() -> np.ndarray:
-    """The (12, 24) selection of ``navigation_state``: from [measured;
-    landing ADRC estimate], the estimate's z and z', the measured rest."""
+    """The (12, 24) selection of ``navigation_state`` (a SparseMatrixGain):
+    from [measured; landing ADRC estimate], the estimate's z and z', the
+    measured rest."""
     pick = np.zeros((12, 24))
     for i, name in enumerate(STATE_NAMES):
         pick[i, i + 12 if name in ("z", "zdot") else i] = 1.0
