@@ -11,6 +11,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_quad.campaigns import montecarlo as mc
+from drake_quad.campaigns.batching import (
+    batch_payloads, batch_rows, batch_task)
 from drake_quad.campaigns.runner import (
     GuardLimits, SimulationGuard, advance_guarded, run_tasks,
     validate_backend)
@@ -36,6 +38,17 @@ def test_processes_dask_and_in_process_agree_and_replay_is_exact():
     dask = run_tasks(mc.sample_task, payloads[:2], workers=2,
                      scheduler="local")
     assert _rows_key(dask) == _rows_key(serial[:2])
+    # Batches (the CLI's default path) go through Dask as well: one batch
+    # per worker, the single rows back in sample order.
+    batches = batch_payloads(config, payloads, workers=2)
+    assert len(batches) == 2
+    batched = batch_rows(batches, run_tasks(batch_task, batches, workers=2,
+                                            scheduler="local"))
+    for b, s in zip(batched, serial):
+        assert (b["index"], b["seed"], b["outcome"]) == (
+            s["index"], s["seed"], s["outcome"])
+        assert b["landing_error"] == pytest.approx(s["landing_error"],
+                                                   abs=1e-9)
     # Every sample has its own seed, and the seed alone reproduces it.
     assert len({r["seed"] for r in serial}) == 3
     r = serial[2]

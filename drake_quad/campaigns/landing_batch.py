@@ -87,10 +87,8 @@ def _check_shared(loops) -> None:
                 a.imu is not None and a.imu.sigma != b.imu.sigma):
             raise ValueError(f"landing batch: loops[{k}].sections.imu.sigma "
                              "differs from loops[0]'s; a batch shares it")
-        ta, tb = a.faults.turbulence, b.faults.turbulence
-        if (ta is None) != (tb is None) or (ta is not None and (
-                ta.wind_speed_20ft, ta.altitude, ta.min_advection_speed) != (
-                tb.wind_speed_20ft, tb.altitude, tb.min_advection_speed)):
+        if not faults.turbulence_shared(a.faults.turbulence,
+                                        b.faults.turbulence):
             raise ValueError(f"landing batch: loops[{k}].sections.faults."
                              "turbulence (speed, altitude, advection) "
                              "differs from loops[0]'s; a batch shares it")

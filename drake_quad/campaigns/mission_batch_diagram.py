@@ -105,10 +105,8 @@ def check_batch(missions) -> None:
                     first.imu.sigma, first.imu.period)):
             raise ValueError(f"{where}.imu (sigma, period) differs from "
                              "missions[0]'s; a batch shares it")
-        ta, tb = f.turbulence, first.faults.turbulence
-        if (ta is None) != (tb is None) or (ta is not None and (
-                ta.wind_speed_20ft, ta.altitude, ta.min_advection_speed) != (
-                tb.wind_speed_20ft, tb.altitude, tb.min_advection_speed)):
+        if not faults.turbulence_shared(f.turbulence,
+                                        first.faults.turbulence):
             raise ValueError(f"{where}.faults.turbulence (speed, altitude, "
                              "advection) differs from missions[0]'s; a batch "
                              "shares it")

@@ -210,6 +210,16 @@ def GateCamera(builder, faults: FaultSection, *, enabled_port, mode_port,
     return gate.GetOutputPort("enabled")
 
 
+def turbulence_shared(a, b) -> bool:
+    """Whether two turbulence sections (or None) can fly one batch's Dryden
+    filters: both off, or the same wind speed, altitude and advection speed
+    (the heading and the initial state are each sample's own)."""
+    if a is None or b is None:
+        return a is None and b is None
+    return (a.wind_speed_20ft, a.altitude, a.min_advection_speed) == (
+        b.wind_speed_20ft, b.altitude, b.min_advection_speed)
+
+
 def true_parameters(nominal: np.ndarray, faults: FaultSection,
                     capsule_mass: float) -> np.ndarray:
     """The plant's numeric parameters of the true vehicle: masses m0, m1 and
@@ -241,4 +251,4 @@ def SetFaultInitialState(diagram, context, f: FaultSection) -> None:
 
 __all__ = ["AddWind", "CameraBlackout", "GateCamera", "ModeTriggeredGust",
            "SetFaultInitialState", "dryden_params", "rotor_limits",
-           "true_parameters"]
+           "true_parameters", "turbulence_shared"]
