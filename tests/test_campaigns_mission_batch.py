@@ -88,30 +88,31 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
 
 def test_fixed_step_batch_gives_each_mission_its_single_run():
     config = _config(mission_integrator="scenario")
-    samples, scenarios = _scenarios(config, 3)
-    # Sample 2 starts 60 m out, beyond the guard's 50 m envelope: it stops
-    # at once with its own cause and must not disturb the others.
-    far = dataclasses.replace(scenarios[2], base=[60.0, 0.0])
-    runs = fly_mission_batch([scenarios[0], scenarios[1], far])
+    samples, scenarios = _scenarios(config, 2)
+    # Sample 1 starts 60 m out, beyond the guard's 50 m envelope: it stops
+    # at once with its own cause and must not disturb sample 0. (Two full
+    # missions in one batch: the CLI test below; every block against N
+    # single systems: the batch block tests.)
+    far = dataclasses.replace(scenarios[1], base=[60.0, 0.0])
+    runs = fly_mission_batch([scenarios[0], far])
     alone = simulate_mission(far)
-    assert runs[2].fault == alone.fault == "diverged_position"
-    assert runs[2].fault_time == alone.fault_time
-    for j in (0, 1):
-        single = simulate_mission(scenarios[j])
-        b, s = mission_row(config, runs[j], samples[j]), mission_row(
-            config, single, samples[j])
-        for k in ("outcome", "failure_reason", "final_mode", "sim_time",
-                  "camera_frames", "retries"):
-            assert b[k] == s[k], (j, k, b[k], s[k])
-        for k in NUMBERS:
-            assert _same(b[k], s[k], TOL), (j, k, b[k], s[k])
-        rb, rs = mission_report(runs[j]), mission_report(single)
-        assert rb["transitions"] == rs["transitions"]
-        assert rb["success"] and rb["final_mode"] == "DONE"
-        assert _same(rb["thrust_integral"], rs["thrust_integral"], 1e-6)
-        # The logs stop where the sample stopped.
-        for name, (t, _) in runs[j].logs.items():
-            assert t[-1] <= runs[j].final_time + 1e-9, name
+    assert runs[1].fault == alone.fault == "diverged_position"
+    assert runs[1].fault_time == alone.fault_time
+    single = simulate_mission(scenarios[0])
+    b, s = mission_row(config, runs[0], samples[0]), mission_row(
+        config, single, samples[0])
+    for k in ("outcome", "failure_reason", "final_mode", "sim_time",
+              "camera_frames", "retries"):
+        assert b[k] == s[k], (k, b[k], s[k])
+    for k in NUMBERS:
+        assert _same(b[k], s[k], TOL), (k, b[k], s[k])
+    rb, rs = mission_report(runs[0]), mission_report(single)
+    assert rb["transitions"] == rs["transitions"]
+    assert rb["success"] and rb["final_mode"] == "DONE"
+    assert _same(rb["thrust_integral"], rs["thrust_integral"], 1e-6)
+    # The logs stop where the sample stopped.
+    for name, (t, _) in runs[0].logs.items():
+        assert t[-1] <= runs[0].final_time + 1e-9, name
 
 
 def test_the_cli_flies_mission_batches_by_default_and_single_on_request(
