@@ -123,7 +123,8 @@ def test_the_cli_flies_mission_batches_by_default_and_single_on_request(
     scenario = tmp_path / "mc_mission_batch.yaml"
     scenario.write_text(yaml.safe_dump(data))
     rows = {}
-    for flag in ([], ["--single"]):
+    # Both samples in one batch; the first one alone on request.
+    for flag in ([], ["--single", "--n", "1"]):
         out = tmp_path / ("single" if flag else "batch")
         assert main(["montecarlo", str(scenario), "--out", str(out),
                      "--no-progress", *flag]) == 0
@@ -131,6 +132,8 @@ def test_the_cli_flies_mission_batches_by_default_and_single_on_request(
         assert summary["backend"]["batch_size"] == (1 if flag else 16)
         with open(out / "samples.csv") as f:
             rows[bool(flag)] = list(csv.DictReader(f))
+    assert len(rows[False]) == 2 and len(rows[True]) == 1
+    assert rows[False][0]["outcome"] == rows[False][1]["outcome"] == "success"
     for b, s in zip(rows[False], rows[True]):
         assert b["seed"] == s["seed"] and b["outcome"] == s["outcome"]
         assert b["batch_size"] == "2"
