@@ -76,8 +76,7 @@ def test_batch_plant_derivatives_are_the_scalar_plants():
         want = single.EvalTimeDerivatives(c).CopyToVector()
         np.testing.assert_allclose(got[:, j], want, rtol=1e-13, atol=1e-12)
     # A frozen sample holds its state; the others are unchanged.
-    batch.frozen[2] = True
-    bc.SetContinuousState(X.ravel())  # invalidates the derivative cache
+    batch.GetInputPort("frozen").FixValue(bc, np.arange(n) == 2)
     frozen = batch.EvalTimeDerivatives(bc).CopyToVector().reshape(12, n)
     assert np.all(frozen[:, 2] == 0.0)
     np.testing.assert_array_equal(np.delete(frozen, 2, 1),

@@ -264,7 +264,7 @@ def test_frozen_sample_holds_its_mission_state_while_the_others_fly():
     ctx = batch.GetMyContextFromRoot(root)
     sim.AdvanceTo(5.0)
     held = batch.supervisor_state(ctx, 1)
-    batch.frozen[1] = True
+    batch.GetInputPort("frozen").FixValue(ctx, np.arange(batch.n) == 1)
     sim.AdvanceTo(12.0)
     assert batch.supervisor_state(ctx, 1) == held
     for j in (0, 2):
@@ -280,9 +280,13 @@ def test_ports_names_and_initial_position():
     single = Supervisor(plan=BASE, params=P)
     assert {s.get_name() for s in batch.GetSystems()} == {
         "state_monitor", "mission_logic", "setpoint_generator"}
+    # The batch's one extra input: the per-sample frozen flags (last).
+    assert batch.get_input_port(batch.num_input_ports() - 1).get_name() \
+        == "frozen"
     for kind in ("input", "output"):
-        count = getattr(batch, f"num_{kind}_ports")()
-        assert count == getattr(single, f"num_{kind}_ports")()
+        count = getattr(single, f"num_{kind}_ports")()
+        assert getattr(batch, f"num_{kind}_ports")() == count + (
+            kind == "input")
         for i in range(count):
             bp = getattr(batch, f"get_{kind}_port")(i)
             sp = getattr(single, f"get_{kind}_port")(i)

@@ -16,8 +16,9 @@ sample j at i N + j, drake_quad.plants.batch).
 sample and per step, what the single loop's guard and ``on_step`` do:
 the numerical guard (analysis.guard: a fault freezes that sample with its
 cause), the first skid contact, the stop 0.5 s after it, and the state
-log's altitude samples (every 0.02 s). A finished sample is frozen (zero
-derivatives); the run ends when every sample has.
+log's altitude samples (every 0.02 s). A finished sample is frozen through the
+context (drake_quad.plants.width: zero derivatives); the run ends when
+every sample has.
 
 Batch and single runs of the same seeds give the same rows (the noise
 streams are per sample, drake_quad.plants.noise); the tolerance is stated
@@ -53,6 +54,7 @@ from drake_quad.plants.batch import (
     MakeBatchSensorNoise)
 from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
 from drake_quad.plants.quadrotor import PlantConfig, hover_state
+from drake_quad.plants.width import FROZEN_PORT, AddSampleMask, FreezeSamples
 
 # [s] the state log's period (landing_loop: VectorLogSink(12, 0.02)).
 _LOG_PERIOD = 0.02
@@ -123,7 +125,11 @@ def MakeLandingBatchDiagram(loops: list):
     mixer = b.AddNamedSystem("mixer", BatchRotorMixer(
         params=config.quad, n=n, limits=[faults.rotor_limits(
             lp.sections.faults, config.quad) for lp in loops]))
-    mixer.frozen = plant.frozen  # a stopped sample skips the fallback
+    # The per-sample frozen flags (plants.width), set by the run loop: a
+    # stopped sample holds its state and skips the mixer's fallback.
+    mask = AddSampleMask(b, n)
+    b.Connect(mask.get_output_port(), plant.GetInputPort(FROZEN_PORT))
+    b.Connect(mask.get_output_port(), mixer.GetInputPort(FROZEN_PORT))
     b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
     measured = plant.GetOutputPort("state")
@@ -194,9 +200,10 @@ class _BatchMonitor:
     contact below skid + 5 mm after the descent start, then the stop
     0.5 s after it; the altitude log every 0.02 s up to the stop."""
 
-    def __init__(self, loops, plant, plant_ctx):
+    def __init__(self, loops, plant, plant_ctx, freeze):
         self.n = len(loops)
         self.plant, self.plant_ctx = plant, plant_ctx
+        self._freeze = freeze
         self.guard = SimulationGuard(state_of=lambda _: None)
         self.skid = plant.config().quad.skid_height
         self.landing_start = loops[0].landing_start
@@ -217,7 +224,7 @@ class _BatchMonitor:
 
     def _finish(self, j, t, reason=None, cause=None):
         self.active[j] = False
-        self.plant.frozen[j] = True
+        self._freeze(j)
         self.final_time[j] = t
         self.stop_reason[j], self.cause[j] = reason, cause
         if cause is not None:
@@ -289,7 +296,8 @@ def fly_landing_batch(loops: list) -> list:
     ApplySimulatorConfig(SimulatorConfig(
         integration_scheme="runge_kutta2", max_step_size=loops[0].time_step,
         use_error_control=False), sim)
-    monitor = _BatchMonitor(loops, plant, plant.GetMyContextFromRoot(ctx))
+    monitor = _BatchMonitor(loops, plant, plant.GetMyContextFromRoot(ctx),
+                            lambda j: FreezeSamples(diagram, ctx, [j]))
     sim.set_monitor(monitor)
     try:
         sim.AdvanceTo(loops[0].duration)

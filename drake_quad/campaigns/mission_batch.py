@@ -5,8 +5,9 @@ path of mission campaigns).
 :mod:`~drake_quad.campaigns.mission_batch_diagram` and runs it under one
 monitor that does, per sample and per step, what ``simulate_mission`` does
 for one mission: the numerical guard (analysis.guard) and the stop at DONE
-or ABORTED. A finished sample is frozen (its plant's derivatives are zero,
-its logic no longer steps, its camera scene is released); the run ends when
+or ABORTED. A finished sample is frozen through the context (drake_quad.plants.
+width: its plant's derivatives are zero, its logic no longer steps) and
+its camera scene is released; the run ends when
 every sample has. Each sample then becomes a
 :class:`~drake_quad.mission.run.MissionRun` of its own (its logs up to its
 end, its :class:`~drake_quad.mission.outcome.MissionOutcome`), so its
@@ -31,6 +32,7 @@ from drake_quad.mission.mode_spec import TERMINAL_MODES
 from drake_quad.mission.outcome import MissionOutcome
 from drake_quad.mission.resolve import resolve_mission, simulator_config
 from drake_quad.mission.run import MissionRun
+from drake_quad.plants.width import FreezeSamples
 
 
 class _MissionBatchMonitor:
@@ -144,12 +146,9 @@ def fly_mission_batch(scenarios: list) -> list:
     context = sim.get_mutable_context()
     _initial_state(diagram, context, missions, h)
     plant, sup, camera = h["plant"], h["supervisor"], h["camera"]
-    frozen = [s for s in diagram.GetSystems() if hasattr(s, "frozen")
-              and s.frozen is not None]
 
     def freeze(j):
-        for s in frozen:
-            s.frozen[j] = True
+        FreezeSamples(diagram, context, [j])
         camera.release_scene(j)
 
     monitor = _MissionBatchMonitor(

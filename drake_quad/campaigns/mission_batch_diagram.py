@@ -49,6 +49,7 @@ from drake_quad.plants.batch import (
     BatchPrismaticArm, BatchQuadrotorPlant, BatchRotorMixer, BatchWind,
     MakeBatchAccelerometer, MakeBatchSensorNoise)
 from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
+from drake_quad.plants.width import SAMPLE_MASK, AddSampleMask
 from drake_quad.vision.batch_camera import BatchCameraVision
 
 # The per-sample logs a mission row and its report read (name -> port).
@@ -142,12 +143,13 @@ def MakeMissionBatchDiagram(missions: list):
         systems[name] = b.AddNamedSystem(name, system)
         return system
 
+    # The per-sample frozen flags (plants.width), set by the run loop.
+    systems[SAMPLE_MASK] = AddSampleMask(b, n)
     # The vehicle (AddVehicle): plant, mixer, sensor noise.
     plant = h["plant"] = add("plant", BatchQuadrotorPlant(config, n))
     mixer = add("mixer", BatchRotorMixer(
         params=config.quad, n=n, limits=[faults.rotor_limits(
             r.faults, config.quad) for r in missions]))
-    mixer.frozen = plant.frozen
     b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
     measured = plant.GetOutputPort("state")

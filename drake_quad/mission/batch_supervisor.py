@@ -25,8 +25,8 @@ reproduces N single supervisors:
   :func:`~drake_quad.mission.setpoints.segment_values`).
 
 Every signal is component-major (entry i of sample j at i N + j,
-drake_quad.plants.batch). ``frozen`` (a boolean per sample, as
-``BatchQuadrotorPlant.frozen``) stops a sample's logic: its mission state
+drake_quad.plants.batch). The optional ``frozen`` input (one flag per
+sample, drake_quad.plants.width) stops a sample's logic: its mission state
 holds (a terminal mode holds anyway, as in the single logic); its filter
 and outputs are still computed (per column, from its held state).
 """
@@ -49,6 +49,7 @@ from drake_quad.mission.batch_setpoints import (
 from drake_quad.mission.setpoints import thrust_limit
 from drake_quad.mission.supervisor import (
     LOGIC_INPUTS, SETPOINT_OUTPUTS, event_dicts, held_at, transition_dicts)
+from drake_quad.plants.width import FROZEN_PORT, frozen_mask
 
 
 class BatchStateMonitor(LeafSystem):
@@ -128,6 +129,7 @@ class BatchMissionLogic(LeafSystem):
         - capsule_age (optional)
         - arm_state (optional)
         - holding (optional)
+        - frozen (optional)
         output_ports:
         - mission_state
         - mode
@@ -139,14 +141,14 @@ class BatchMissionLogic(LeafSystem):
     ``mission_state`` (abstract) is the :class:`SampleStates` (the N
     :class:`MissionState`); ``mode`` (N) their :class:`Mode` values. A
     periodic unrestricted update at ``rate_hz`` calls :func:`transition`
-    for every sample neither terminal nor ``frozen``.
+    for every sample neither terminal nor ``frozen`` (N; disconnected:
+    none frozen).
     """
 
     def __init__(self, *, plans, params: SupervisorParams):
         super().__init__()
         self.plans, self.params = tuple(plans), params
         n = self.n = len(self.plans)
-        self.frozen = np.zeros(n, dtype=bool)
         self._x = self.DeclareVectorInputPort("filtered_state", 12 * n)
         self._U = self.DeclareVectorInputPort("U", 4 * n)
         self._cap_p = self.DeclareVectorInputPort("capsule_position_W", 3 * n)
@@ -154,6 +156,7 @@ class BatchMissionLogic(LeafSystem):
         self._cap_age = self.DeclareVectorInputPort("capsule_age", n)
         self._arm = self.DeclareVectorInputPort("arm_state", 2 * n)
         self._holding = self.DeclareVectorInputPort("holding", n)
+        self._frozen = self.DeclareVectorInputPort(FROZEN_PORT, n)
         states = SampleStates(initial_state(p, params) for p in self.plans)
         self._s = self.DeclareAbstractState(AbstractValue.Make(states))
         self.DeclarePeriodicUnrestrictedUpdateEvent(
@@ -206,8 +209,9 @@ class BatchMissionLogic(LeafSystem):
 
     def _update(self, context, state):
         old = self.mission_states(context)
+        frozen = frozen_mask(self._frozen, context, self.n)
         active = [j for j, s in enumerate(old)
-                  if not self.frozen[j] and not MODE_SPEC[s.mode].terminal]
+                  if not frozen[j] and not MODE_SPEC[s.mode].terminal]
         if not active:
             return EventStatus.DidNothing()
         inputs = self.read_inputs(context, active)
@@ -236,6 +240,7 @@ class BatchSupervisor(Diagram):
         - capsule_age (optional)
         - arm_state (optional)
         - holding (optional)
+        - frozen (optional)
         output_ports:
         - reference
         - controller_mode
@@ -258,8 +263,8 @@ class BatchSupervisor(Diagram):
     is direct feedthrough of an input.
 
     Subsystems: ``state_monitor``, ``mission_logic``, ``setpoint_generator``.
-    ``frozen`` (N booleans, the logic's): a frozen sample's mission state
-    holds.
+    ``frozen`` (N, the logic's; disconnected: none): a frozen sample's
+    mission state holds.
     """
 
     def __init__(self, *, plans: list[MissionPlan],
@@ -289,7 +294,7 @@ class BatchSupervisor(Diagram):
         b.ExportInput(monitor.GetInputPort("state"), "state")
         b.Connect(monitor.GetOutputPort("filtered_state"),
                   self._logic.GetInputPort("filtered_state"))
-        for name in LOGIC_INPUTS:
+        for name in LOGIC_INPUTS + (FROZEN_PORT,):
             b.ExportInput(self._logic.GetInputPort(name), name)
         b.Connect(self._logic.GetOutputPort("mission_state"),
                   setpoints.GetInputPort("mission_state"))
@@ -298,7 +303,6 @@ class BatchSupervisor(Diagram):
         b.ExportOutput(self._logic.GetOutputPort("mode"), "mode")
         b.BuildInto(self)
         self.set_name("supervisor")
-        self.frozen = self._logic.frozen
 
     # ------------------------------------------------------------ accessors
     def _sample(self, j: int) -> int:

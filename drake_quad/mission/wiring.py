@@ -33,6 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_quad.plants.state import STATE_NAMES
+from drake_quad.plants.width import FROZEN_PORT, SAMPLE_MASK
 
 # The state port the controllers read (sensor noise's, or the plant's
 # without noise) and the summed wind: ports, not named systems.
@@ -85,6 +86,10 @@ MISSION_WIRES = (
     ("arm_controller", "U_tau", "arm", "U_tau"),
     ("arm", "arm_state", "supervisor", "arm_state"),
     ("arm", "arm_state", "capsules", "arm_state"),
+    # A diagram of width n > 1: the per-sample frozen flags (plants.width).
+    (SAMPLE_MASK, "y0", "plant", FROZEN_PORT),
+    (SAMPLE_MASK, "y0", "mixer", FROZEN_PORT),
+    (SAMPLE_MASK, "y0", "supervisor", FROZEN_PORT),
 )
 
 

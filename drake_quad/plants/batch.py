@@ -23,9 +23,11 @@ the very functions of the single-sample systems on those rows:
   single-sample diagrams' Drake primitives around N seeded streams
   (drake_quad.plants.noise), the same stream per sample as a single run.
 
-``frozen`` (a boolean per sample) on the plant stops a finished or
-diverged sample: its derivatives are zero, so it holds its state and
-cannot spoil the others (every operation is per column anyway).
+The plant's and the mixer's optional ``frozen`` input (drake_quad.plants.
+width: one flag per sample, from the diagram's ``sample_frozen`` source)
+stops a finished or diverged sample: its derivatives are zero, so it holds
+its state and cannot spoil the others (every operation is per column
+anyway).
 """
 
 from __future__ import annotations
@@ -51,6 +53,7 @@ from drake_quad.plants.quadrotor import PlantConfig, quadrotor_dynamics
 from drake_quad.plants.turbulence import (
     WHITE_NOISE_INTENSITY, DrydenParams, dryden_state_space,
     gust_to_wind_matrix, stationary_state)
+from drake_quad.plants.width import FROZEN_PORT, frozen_mask
 
 
 def _param_rows(P: np.ndarray) -> list:
@@ -71,6 +74,7 @@ class BatchQuadrotorPlant(LeafSystem):
         - wind (optional)
         - payload_attached (optional)
         - external_force (optional)
+        - frozen (optional)
         output_ports:
         - state
 
@@ -79,7 +83,9 @@ class BatchQuadrotorPlant(LeafSystem):
     for every sample), ``external_force`` (3 N, world frame [N];
     disconnected: none), ``state`` (12 N), all component-major (module
     doc), each used as QuadrotorPlant uses its port of the same name
-    (the same ``quadrotor_dynamics`` arguments, one column per sample).
+    (the same ``quadrotor_dynamics`` arguments, one column per sample);
+    ``frozen`` (N, > 0.5: that sample's derivatives are zero;
+    disconnected: none frozen).
     The numeric parameter holds one parameter vector per sample ((31, N)
     flattened).
     """
@@ -95,12 +101,12 @@ class BatchQuadrotorPlant(LeafSystem):
                              "integer >= 1")
         self._config = config
         self.n = n = int(n)
-        self.frozen = np.zeros(self.n, dtype=bool)
         self._U = self.DeclareVectorInputPort("U", 4 * n)
         self._Omega_r = self.DeclareVectorInputPort("Omega_r", n)
         self._wind = self.DeclareVectorInputPort("wind", 6 * n)
         self._payload = self.DeclareVectorInputPort("payload_attached", n)
         self._f_ext = self.DeclareVectorInputPort("external_force", 3 * n)
+        self._frozen = self.DeclareVectorInputPort(FROZEN_PORT, n)
         # QuadrotorPlant's payload when its port is disconnected.
         self._default_payload = 1.0 if config.payload_attached else 0.0
         p0 = np.repeat(config.parameter_vector()[:, None], n, axis=1)
@@ -146,8 +152,9 @@ class BatchQuadrotorPlant(LeafSystem):
                 ground_contact=self._config.ground_contact,
                 Omega_r=self._Omega_r.Eval(context), wind=wind,
                 payload=payload, f_ext=f_ext))
-        if self.frozen.any():
-            xdot[:, self.frozen] = 0.0
+        frozen = frozen_mask(self._frozen, context, n)
+        if frozen.any():
+            xdot[:, frozen] = 0.0
         derivatives.SetFromVector(xdot.ravel())
 
 
@@ -159,6 +166,7 @@ class BatchRotorMixer(LeafSystem):
         name: BatchRotorMixer
         input_ports:
         - U_command
+        - frozen (optional)
         output_ports:
         - U
         - Omega_r
@@ -167,21 +175,20 @@ class BatchRotorMixer(LeafSystem):
     ``limits``: (N, 4) rotor speed limits [rad/s], one row per sample.
     Samples whose squared speeds leave [0, w_max_i^2] go through the
     single-sample :func:`rotor_speeds_from_U`; the others through the same
-    Eq 3.8/3.7 helpers on arrays (a sample flagged in ``frozen``, when
-    set to the plant's flags, skips the saturated path: its U drives
-    nothing). One cache entry feeds both outputs.
+    Eq 3.8/3.7 helpers on arrays (a sample flagged in ``frozen``, N;
+    disconnected: none, skips the saturated path: its U drives nothing).
+    One cache entry feeds both outputs.
     """
 
     def __init__(self, *, params, limits, n: int):
         super().__init__()
         self._params = params
         self.n = int(n)
-        # The plant's ``frozen`` flags (shared by the loop), or None.
-        self.frozen = None
         self.limits = np.asarray(limits, float).reshape(self.n, 4)
         self._hi = np.array([rotor_limits_squared(params, row)
                              for row in self.limits]).T  # (4, N)
         self._U_cmd = self.DeclareVectorInputPort("U_command", 4 * n)
+        self._frozen = self.DeclareVectorInputPort(FROZEN_PORT, n)
         self._cache = self.DeclareCacheEntry(
             description="mix", value_producer=ValueProducer(
                 allocate=AbstractValue.Make((np.zeros(4 * n),
@@ -205,8 +212,9 @@ class BatchRotorMixer(LeafSystem):
             sat = np.flatnonzero(((sq < 0.0) | (sq > self._hi)).any(axis=0))
             w = np.sqrt(sq)
         U = np.array(achieved_U(sq, kf, km))
+        frozen = frozen_mask(self._frozen, context, self.n)
         for j in sat:
-            if self.frozen is not None and self.frozen[j]:
+            if frozen[j]:
                 continue  # a stopped sample: its U drives nothing
             speeds, U_j, _ = rotor_speeds_from_U(
                 Uc[:, j].tolist(), self._params, "attitude_priority",

@@ -1,0 +1,107 @@
+"""A batch is a width: one system per block, ``n`` samples side by side.
+
+Every block that the campaigns fly in batches (plant, mixer, wind, noise,
+IMU, arm, the controllers, the supervisor, the capsules, the camera) is one
+LeafSystem (or Diagram) with a keyword ``n`` (default 1). Its vector ports
+are component-major: entry i of sample j sits at i n + j (an (size, n)
+array flattened in C order), so a row is one entry of every sample and at
+n = 1 a port is exactly the single system's port.
+
+One implementation serves every width. :func:`rows` views a port value as
+the rows the equations take: plain Python floats at n = 1 (the fast path of
+a single simulation: ``math`` on floats is several times faster than numpy
+on tiny arrays) and (n,) float arrays at n > 1 (drake_quad.plants.
+scalar_math dispatches ``sin``, ``sqrt``, ``where_positive`` ... on either).
+:func:`flat` turns the rows an equation returns back into a port value.
+
+A sample that has finished (DONE, landed) or diverged is *frozen*: the
+blocks whose work would otherwise go on for it (the plant's derivatives,
+the mixer's per-sample desaturation, the mission logic's transitions, the
+capsules' attachment steps, the camera's renders) have an optional vector
+input port ``frozen`` (n entries, > 0.5 = frozen; disconnected: no sample
+is frozen). A diagram of width n > 1 feeds them all from one
+``ConstantVectorSource`` named ``sample_frozen`` (:func:`AddSampleMask`);
+the run loop freezes samples by setting that source's value in the context
+(:func:`FreezeSamples`), so the flags live in the Context like every other
+run-time value: a change invalidates what depends on it, and two contexts
+of one diagram never share them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.primitives import ConstantVectorSource
+
+# The input port name of a block's per-sample frozen flags.
+FROZEN_PORT = "frozen"
+# The name of the one source of those flags in a diagram of width n > 1.
+SAMPLE_MASK = "sample_frozen"
+
+
+def check_width(n, owner: str) -> int:
+    """``n`` as an int >= 1, else ValueError naming ``owner``'s ``n``."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"{owner}.n = {n!r} is outside [1, inf) "
+                         "(an integer number of samples)")
+    return int(n)
+
+
+def rows(value, size: int, n: int) -> list:
+    """The ``size`` rows of a component-major port value of width ``n``:
+    Python floats at n = 1, (n,) float arrays (views) at n > 1."""
+    if n == 1:
+        return value.tolist()
+    return list(np.asarray(value).reshape(size, n))
+
+
+def flat(values) -> np.ndarray:
+    """The component-major vector of rows (floats or (n,) arrays), the
+    inverse of :func:`rows`."""
+    return np.asarray(values, dtype=float).ravel()
+
+
+def sample_column(value, j: int, n: int) -> np.ndarray:
+    """Sample ``j``'s entries (a copy) of a component-major vector of
+    width ``n``."""
+    v = np.asarray(value)
+    return v.reshape(-1, n)[:, j].copy()
+
+
+def frozen_mask(port, context, n: int) -> np.ndarray:
+    """The (n,) boolean frozen flags read from a block's ``frozen`` input
+    ``port`` (all False when it is disconnected)."""
+    if not port.HasValue(context):
+        return np.zeros(n, dtype=bool)
+    return port.Eval(context) > 0.5
+
+
+def AddSampleMask(builder, n: int) -> ConstantVectorSource:
+    """Adds the diagram's one source of frozen flags (``sample_frozen``, n
+    zeros) to ``builder`` and returns it; connect its output to every
+    block's ``frozen`` input."""
+    mask = ConstantVectorSource(np.zeros(check_width(n, SAMPLE_MASK)))
+    return builder.AddNamedSystem(SAMPLE_MASK, mask)
+
+
+def FreezeSamples(diagram, root_context, samples) -> None:
+    """Freezes ``samples`` (indices) of ``diagram``'s batch in
+    ``root_context``: sets their entries of the ``sample_frozen`` source's
+    value (a parameter of the context) to 1."""
+    mask = diagram.GetSubsystemByName(SAMPLE_MASK)
+    ctx = mask.GetMyMutableContextFromRoot(root_context)
+    value = mask.get_mutable_source_value(ctx)
+    v = value.get_value().copy()
+    v[np.asarray(list(samples), dtype=int)] = 1.0
+    value.SetFromVector(v)
+
+
+def frozen_samples(diagram, root_context) -> np.ndarray:
+    """The (n,) boolean flags held by ``diagram``'s ``sample_frozen``."""
+    mask = diagram.GetSubsystemByName(SAMPLE_MASK)
+    ctx = mask.GetMyContextFromRoot(root_context)
+    return mask.get_source_value(ctx).get_value() > 0.5
+
+
+__all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK",
+           "check_width", "flat", "frozen_mask", "frozen_samples", "rows",
+           "sample_column"]
