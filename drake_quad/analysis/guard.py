@@ -39,7 +39,7 @@ class SimulationGuard:
     order). After ``simulator.AdvanceTo``, ``cause`` is None (no fault) or
     one of ``non_finite_state``, ``diverged_position``, ``diverged_velocity``,
     ``diverged_attitude``, ``below_ground``, with ``fault_time`` [s]. Run it
-    with :func:`run_guarded`.
+    with :func:`run_guarded` (:func:`run_samples` for several samples).
     """
 
     def __init__(self, *, state_of: Callable, limits: GuardLimits | None = None):
@@ -66,30 +66,6 @@ class SimulationGuard:
         if max(abs(x[0]), abs(x[2])) > lim.attitude:
             return "diverged_attitude"
         return None
-
-    def Attach(self, simulator, on_step: Callable | None = None) -> None:
-        """Installs the monitor. ``on_step(root_context) -> str | None``
-        (optional) runs after the numerical check at every step; a string
-        stops the run there as a normal end (e.g. ``"DONE"``)."""
-        from pydrake.systems.framework import EventStatus
-        diagram = simulator.get_system()
-        self.stop_reason = None
-        ok = EventStatus.Succeeded()  # one object for every clean step
-
-        def monitor(root_context):
-            x = self._state_of(root_context)
-            cause = self.check(x.tolist() if hasattr(x, "tolist") else x)
-            if cause is not None:
-                self.cause, self.fault_time = cause, root_context.get_time()
-                return EventStatus.ReachedTermination(diagram, cause)
-            if on_step is not None:
-                reason = on_step(root_context)
-                if reason is not None:
-                    self.stop_reason = reason
-                    return EventStatus.ReachedTermination(diagram, reason)
-            return ok
-
-        simulator.set_monitor(monitor)
 
 
 @dataclass(frozen=True)
@@ -121,27 +97,106 @@ def flagged_samples(limits: GuardLimits, X) -> np.ndarray:
     return ~ok
 
 
-def run_guarded(simulator, t_final: float, guard: SimulationGuard, *,
-                on_step: Callable | None = None) -> GuardResult:
-    """The one guarded simulation loop (simulate, mission, campaigns):
-    ``AdvanceTo(t_final)`` with ``guard``'s
-    monitor (and ``on_step``, see :meth:`SimulationGuard.Attach`). An
-    integrator that throws is recorded as ``simulator_error: <first line>``
-    rather than raised; a non-finite final state is a fault too."""
-    guard.Attach(simulator, on_step)
+def run_samples(simulator, t_final: float, *, state_of: Callable,
+                n: int = 1, on_step: Callable | None = None,
+                freeze: Callable | None = None,
+                limits: GuardLimits | None = None) -> list:
+    """The one guarded run loop of every simulation (simulate, mission, the
+    landing loop, every campaign kind), for a diagram of ``n`` samples
+    (drake_quad.plants.width; n = 1: one simulation).
+
+    ``AdvanceTo(t_final)`` under a monitor that, at every step and for
+    every sample still running, applies the numerical guard
+    (:meth:`SimulationGuard.check`: a fault ends the sample with its named
+    cause) and then ``on_step(root_context, running) -> {j: reason}``
+    (optional; ``running``: the (n,) flags of the samples still running):
+    each sample it names ends there as a normal stop (e.g. ``"DONE"``).
+    A sample that ends while others run is passed to ``freeze(j)`` (the
+    diagram's ``sample_frozen`` flags); the run ends when every sample has.
+
+    ``state_of(root_context)`` -> the plants' states, (12 n) component-major
+    (the 12 states at n = 1). An integrator that throws ends every running
+    sample with ``simulator_error: <first line>`` rather than raising; a
+    non-finite final state is a fault too. Returns one :class:`GuardResult`
+    per sample.
+    """
+    from pydrake.systems.framework import EventStatus
+    limits = GuardLimits() if limits is None else limits
+    guard = SimulationGuard(state_of=state_of, limits=limits)
+    diagram = simulator.get_system()
+    running = np.ones(n, dtype=bool)
+    left = [n]
+    cause, fault_time = [None] * n, [None] * n
+    reason, final = [None] * n, [None] * n
+    ok = EventStatus.Succeeded()  # one object for every clean step
+
+    def end(j, t, *, why=None, fault=None):
+        running[j] = False
+        left[0] -= 1
+        final[j], reason[j] = t, why
+        if fault is not None:
+            cause[j], fault_time[j] = fault, t
+        if freeze is not None and left[0] > 0:
+            freeze(j)
+
+    def monitor(root_context):
+        t = root_context.get_time()
+        x = state_of(root_context)
+        if n == 1:  # the single simulation's hot path: plain floats
+            fault = guard.check(x.tolist() if hasattr(x, "tolist") else x)
+            if fault is not None:
+                end(0, t, fault=fault)
+        else:
+            X = np.asarray(x).reshape(12, n)
+            for j in np.flatnonzero(flagged_samples(limits, X) & running):
+                fault = guard.check(X[:, j].tolist())
+                if fault is not None:
+                    end(int(j), t, fault=fault)
+        if on_step is not None and left[0] > 0:
+            for j, why in (on_step(root_context, running) or {}).items():
+                if running[j]:
+                    end(int(j), t, why=why)
+        if left[0] == 0:
+            last = cause[0] or reason[0] if n == 1 else "all_samples_ended"
+            return EventStatus.ReachedTermination(diagram, last)
+        return ok
+
+    simulator.set_monitor(monitor)
     context = simulator.get_context()
     try:
         simulator.AdvanceTo(t_final)  # initializes a fresh simulator
     except RuntimeError as e:
         msg = str(e).splitlines()[0][:200]
-        guard.cause = guard.cause or f"simulator_error: {msg}"
-        guard.fault_time = context.get_time()
-    x = np.asarray(guard._state_of(context))
-    if guard.cause is None and not np.all(np.isfinite(x)):
-        guard.cause, guard.fault_time = "non_finite_state", context.get_time()
-    return GuardResult(cause=guard.cause, fault_time=guard.fault_time,
-                       stop_reason=guard.stop_reason,
-                       final_time=context.get_time())
+        for j in np.flatnonzero(running):
+            end(int(j), context.get_time(), fault=f"simulator_error: {msg}")
+    t = context.get_time()
+    X = np.asarray(state_of(context), dtype=float).reshape(12, n)
+    for j in np.flatnonzero(running):
+        running[j] = False
+        final[j] = t
+        if not np.all(np.isfinite(X[:, j])):
+            cause[j], fault_time[j] = "non_finite_state", t
+    return [GuardResult(cause=cause[j], fault_time=fault_time[j],
+                        stop_reason=reason[j], final_time=final[j])
+            for j in range(n)]
+
+
+def run_guarded(simulator, t_final: float, guard: SimulationGuard, *,
+                on_step: Callable | None = None) -> GuardResult:
+    """:func:`run_samples` of one simulation with ``guard``'s state and
+    limits; ``on_step(root_context) -> str | None`` (a string stops the
+    run there as a normal end). The outcome is also left on ``guard``
+    (``cause``, ``fault_time``, ``stop_reason``)."""
+    step = None
+    if on_step is not None:
+        def step(root_context, running):
+            why = on_step(root_context)
+            return None if why is None else {0: why}
+    result, = run_samples(simulator, t_final, state_of=guard._state_of,
+                          on_step=step, limits=guard.limits)
+    guard.cause, guard.fault_time = result.cause, result.fault_time
+    guard.stop_reason = result.stop_reason
+    return result
 
 
 def advance_guarded(simulator, guard: SimulationGuard, t_final: float) -> str | None:
