@@ -15,8 +15,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[1] / "drake_quad"
 # The floors, lowest first; a sub-package may import only lower floors
 # (and itself). Same floor = independent of each other.
 FLOORS = {
+    # Range checks: below the plants, whose parameter dataclasses use them
+    # (the module imports nothing from drake_quad).
+    "checks": -1,
     "plants": 0,
-    "scenario": 1,        # YAML loading, range checks, shared sections
+    "scenario": 1,        # YAML loading, shared sections, deprecated keys
     "control": 2,
     "planning": 3, "vision": 3, "experiments": 3,
     "analysis": 4,        # runs and measures experiments; the run guard

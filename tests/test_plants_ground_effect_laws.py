@@ -60,6 +60,6 @@ def test_validity_ranges_of_table_3_1():
 
 def test_unknown_law_is_rejected_naming_the_field():
     with pytest.raises(ValueError, match=r"PlantConfig.ground_effect_law = "
-                       r"'dragon_x8'; allowed values: \['cheeseman_bennett', "
-                       r"'quadrotor'\]"):
+                       r"'dragon_x8'; allowed values: 'cheeseman_bennett', "
+                       r"'quadrotor'$"):
         PlantConfig(ground_effect_law="dragon_x8")

@@ -21,15 +21,16 @@ from drake_quad.plants.part_geometry import (
 # --- parameters ------------------------------------------------------------
 
 @pytest.mark.parametrize("field,value,match", [
-    ("mass", -1.0, r"QuadrotorParams.mass = -1.0 is outside .*\(0.0, 100.0\]"),
-    ("mass", float("nan"), "QuadrotorParams.mass must be finite"),
+    ("mass", -1.0, r"^QuadrotorParams\.mass = -1\.0 is outside \(0\.0, 100\.0\]$"),
+    ("mass", float("nan"), "QuadrotorParams.mass must be a finite number"),
     ("Ixx", 0.0, r"QuadrotorParams.Ixx = 0.0 is outside"),
-    ("k_f", float("inf"), "QuadrotorParams.k_f must be finite"),
+    ("k_f", float("inf"), "QuadrotorParams.k_f must be a finite number"),
     ("rotor_inertia", -1e-4, "QuadrotorParams.rotor_inertia"),
     ("ground_effect_max", 1.0, "QuadrotorParams.ground_effect_max"),
     ("skid_height", 0.0, "QuadrotorParams.skid_height"),
-    ("max_rotor_speed", 300.0, "cannot hover"),
-    ("gravity", "9.81", "QuadrotorParams.gravity must be a number"),
+    ("max_rotor_speed", 300.0, r"max_rotor_speed = 300\.0 is outside "
+     r"\(361\.7, 100000\.0\] rad/s; the maximum thrust .* must hover"),  # sqrt(m g / 4 k_f)
+    ("gravity", "9.81", "QuadrotorParams.gravity must be a finite number"),
 ])
 def test_quadrotor_params_validation(field, value, match):
     with pytest.raises(ValueError, match=match):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from drake_quad.plants.quadrotor import STATE_NAMES
-from drake_quad.scenario.checks import (check_choice, check_int,
+from drake_quad.checks.ranges import (check_choice, check_int,
                                         check_interval, check_range,
                                         check_vector, check_xy)
 from drake_quad.scenario.loading import load_typed

@@ -17,7 +17,7 @@ from drake_quad.campaigns.fault_catalog import FAULTS
 from drake_quad.control.gains import LANDING_CONTROLLERS
 from drake_quad.plants.parameters import (
     ArmParams, CapsuleParams, QuadrotorParams)
-from drake_quad.scenario.checks import (
+from drake_quad.checks.ranges import (
     check_bool, check_choice, check_int, check_interval, check_range)
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import DrydenSection, WindSection

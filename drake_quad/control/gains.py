@@ -10,92 +10,73 @@ and the allowed range.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from drake_quad.checks.ranges import (check_choice, check_fields,
+                                     check_range, outside)
 
 # [rad] Section 4.2.4: the position loop assumes |eps| <= 20 degrees.
 MAX_TILT_DEFAULT = math.radians(20.0)
 
 
 def _check_number(owner: str, name: str, value, *, lo: float = 0.0,
-                  lo_open: bool = True, hi: float = 1e6) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
-    if (value <= lo if lo_open else value < lo) or value > hi:
-        left = "(" if lo_open else "["
-        raise ValueError(
-            f"{owner}.{name} = {value!r} is outside the allowed range "
-            f"{left}{lo}, {hi}]")
+                  lo_open: bool = True, hi: float = 1e6,
+                  unit: str = "") -> None:
+    check_range(f"{owner}.{name}", value, lo, hi, lo_open=lo_open, unit=unit)
 
 
 def _check_all_positive(obj, skip=()) -> None:
-    owner = type(obj).__name__
-    for f in dataclasses.fields(obj):
-        if f.name in skip:
-            continue
-        _check_number(owner, f.name, getattr(obj, f.name))
+    check_fields(obj, {}, default=(0.0, True, 1e6), skip=skip)
 
 
 def _check_tilt(obj) -> None:
     _check_number(type(obj).__name__, "max_tilt", obj.max_tilt, lo=0.0,
-                  lo_open=True, hi=math.radians(60.0))
+                  lo_open=True, hi=math.radians(60.0), unit="rad")
 
 
 def check_period(period) -> None:
     """A controller's sampling period: None (continuous) or [1e-5, 0.1] s."""
-    if period is not None and not (
-            isinstance(period, (int, float)) and math.isfinite(period)
-            and 1e-5 <= period <= 0.1):
-        raise ValueError(
-            f"period = {period!r}; allowed: None (continuous) or a "
-            "number of seconds in [1e-5, 0.1]")
+    if period is not None:
+        check_range("period", period, 1e-5, 0.1, unit="s",
+                    note="or None: a continuous controller")
 
 
 def check_hurwitz(owner: str, names: tuple[str, ...], coeffs) -> None:
     """Routh-Hurwitz test of s^n + c1 s^(n-1) + ... + cn (n = 3 or 4).
 
     Raises ValueError naming the coefficient (field) that breaks the
-    condition, with the allowed range of that field given the others.
+    condition, with the range of that field given the others.
     """
     c = [float(v) for v in coeffs]
     poly = " + ".join(
         [f"s^{len(c)}"] + [f"{n} s^{len(c) - 1 - i}" if len(c) - 1 - i > 1
                            else (f"{n} s" if len(c) - 1 - i == 1 else n)
                            for i, n in enumerate(names)])
+    why = f"outside it the ESO characteristic polynomial {poly} is not Hurwitz"
     for n, v in zip(names, c):
         if v <= 0.0:
-            raise ValueError(
-                f"{owner}.{n} = {v!r}: the ESO characteristic polynomial "
-                f"{poly} is not Hurwitz; allowed range: {n} > 0")
-    if len(c) == 3:
-        c1, c2, c3 = c
-        if c1 * c2 <= c3:  # Routh: c1 c2 > c3
-            raise ValueError(
-                f"{owner}.{names[2]} = {c3!r}: the ESO characteristic "
-                f"polynomial {poly} is not Hurwitz; allowed range: "
-                f"{names[2]} < {names[0]}*{names[1]} = {c1 * c2:.6g}")
-    elif len(c) == 4:
-        c1, c2, c3, c4 = c
-        if c1 * c2 <= c3:
-            raise ValueError(
-                f"{owner}.{names[2]} = {c3!r}: the ESO characteristic "
-                f"polynomial {poly} is not Hurwitz; allowed range: "
-                f"{names[2]} < {names[0]}*{names[1]} = {c1 * c2:.6g}")
+            raise outside(f"{owner}.{n}", v, 0.0, math.inf, lo_open=True,
+                          note=why)
+    if len(c) not in (3, 4):
+        raise ValueError(f"{owner}: only 3rd/4th order ESOs, got {len(c)}")
+    c1, c2, c3 = c[:3]
+    if c1 * c2 <= c3:  # Routh: c1 c2 > c3
+        raise outside(f"{owner}.{names[2]}", c3, 0.0,
+                      float(f"{c1 * c2:.6g}"), lo_open=True, hi_open=True,
+                      note=f"{why} ({names[2]} < {names[0]} {names[1]})")
+    if len(c) == 4:
+        c4 = c[3]
         # Routh: c1 c2 c3 > c3^2 + c1^2 c4
         if c1 * c2 * c3 <= c3 * c3 + c1 * c1 * c4:
             bound = (c1 * c2 * c3 - c3 * c3) / (c1 * c1)
-            raise ValueError(
-                f"{owner}.{names[3]} = {c4!r}: the ESO characteristic "
-                f"polynomial {poly} is not Hurwitz; allowed range: "
-                f"{names[3]} < ({names[0]} {names[1]} {names[2]} - "
-                f"{names[2]}^2)/{names[0]}^2 = {bound:.6g}")
-    else:
-        raise ValueError(f"{owner}: only 3rd/4th order ESOs, got {len(c)}")
+            raise outside(
+                f"{owner}.{names[3]}", c4, 0.0, float(f"{bound:.6g}"),
+                lo_open=True, hi_open=True,
+                note=f"{why} ({names[3]} < ({names[0]} {names[1]} "
+                f"{names[2]} - {names[2]}^2)/{names[0]}^2)")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -297,16 +278,14 @@ class LandingController:
 
 def landing_controller_gains(name: str) -> LandingController:
     """The parts of a named landing controller."""
+    check_choice("landing_controller", name, LANDING_CONTROLLERS)
     if name == "thesis":
         return LandingController(AdrcGains(), None, None)
     rejecting = (AdrcGains(k1_phi=100.0, k2_phi=20.0, k1_theta=100.0,
                            k2_theta=20.0), PositionEsoGains(bandwidth=8.0))
     if name == "gust_rejecting":
         return LandingController(*rejecting, None)
-    if name == "imu_aided":
-        return LandingController(*rejecting, ImuAltitudeGains())
-    raise ValueError(f"landing_controller = {name!r}; allowed: "
-                     f"{', '.join(LANDING_CONTROLLERS)}")
+    return LandingController(*rejecting, ImuAltitudeGains())  # imu_aided
 
 
 @dataclass(frozen=True, kw_only=True)

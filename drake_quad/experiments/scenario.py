@@ -22,7 +22,7 @@ from drake_quad.control import gains as g
 from drake_quad.plants import (ArmParams, CapsuleParams, GroundParams,
                                PlantConfig, QuadrotorParams)
 from drake_quad.plants.state import STATE_NAMES, QuadrotorState
-from drake_quad.scenario.checks import (check_choice, check_int,
+from drake_quad.checks.ranges import (check_choice, check_int,
                                         check_names, check_range)
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import NoiseSection, WindSection

@@ -18,7 +18,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_quad.control.gains import LANDING_CONTROLLERS
 from drake_quad.mission.supervisor import SupervisorParams
 from drake_quad.mission.transit_section import TransitSection, check_transit
-from drake_quad.scenario.checks import (check_choice, check_int,
+from drake_quad.checks.ranges import (check_choice, check_int,
                                         check_range, check_vector, check_xy)
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import ImuSection, NoiseSection, WindSection

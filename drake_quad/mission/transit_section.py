@@ -15,7 +15,7 @@ import dataclasses as dc
 
 from drake_quad.planning.transit_settings import (TransitPlan,
                                                   TransitPlanSettings)
-from drake_quad.scenario.checks import check_bool, check_range
+from drake_quad.checks.ranges import check_bool, check_range
 
 
 @dc.dataclass(kw_only=True)

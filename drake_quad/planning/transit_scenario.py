@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from drake_quad.planning.transit import TransitSettings
 from drake_quad.planning.transit_settings import TransitPlanSettings
 from drake_quad.plants.disturbances import NoiseParams, WindParams
-from drake_quad.scenario.checks import check_range, check_xy
+from drake_quad.checks.ranges import check_range, check_xy
 from drake_quad.scenario.loading import load_typed
 
 

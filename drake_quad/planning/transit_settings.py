@@ -25,7 +25,7 @@ hints.)
 import dataclasses as dc
 import math
 
-from drake_quad.scenario.checks import (check_int, check_range,
+from drake_quad.checks.ranges import (check_int, check_range,
                                         check_vector, check_xy)
 
 #: [-] keep-out cylinders per scenario at most (each is a constraint per

@@ -14,7 +14,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain, Sine
 
 from drake_quad.plants.noise import STREAMS, GaussianSource
-from drake_quad.plants.parameters import _check
+from drake_quad.checks.ranges import check_range, check_vector
 from drake_quad.plants.quadrotor import WIND_NAMES
 
 N_WIND = len(WIND_NAMES)
@@ -34,14 +34,10 @@ class WindParams:
 
     def __post_init__(self):
         for name in ("alpha", "beta"):
-            v = getattr(self, name)
-            if len(v) != N_WIND:
-                raise ValueError(
-                    f"WindParams.{name} must have {N_WIND} entries "
-                    f"{WIND_NAMES}, got {len(v)}")
-            for i, a in enumerate(v):
-                _check("WindParams", f"{name}[{i}]", a, lo=-100.0, hi=100.0)
-        _check("WindParams", "frequency", self.frequency, lo=0.0, hi=1000.0)
+            check_vector(f"WindParams.{name}", getattr(self, name), N_WIND,
+                         -100.0, 100.0, names=WIND_NAMES)
+        check_range("WindParams.frequency", self.frequency, 0.0, 1000.0,
+                    unit="rad/s")
 
     def value(self, t: float) -> np.ndarray:
         """Eq 3.26 evaluated at time t (for tests and plots)."""
@@ -91,14 +87,10 @@ class NoiseParams:
     sampling_interval: float = 0.01
 
     def __post_init__(self):
-        if len(self.sigma) != 12:
-            raise ValueError(
-                f"NoiseParams.sigma must have 12 entries (one per state), "
-                f"got {len(self.sigma)}")
-        for i, s in enumerate(self.sigma):
-            _check("NoiseParams", f"sigma[{i}]", s, lo=0.0, hi=100.0)
-        _check("NoiseParams", "sampling_interval", self.sampling_interval,
-               lo=1e-5, lo_open=False, hi=10.0)
+        check_vector("NoiseParams.sigma", self.sigma, 12, 0.0, 100.0,
+                     names=("one per state",))
+        check_range("NoiseParams.sampling_interval", self.sampling_interval,
+                    1e-5, 10.0, unit="s")
 
 
 class SensorNoise(Diagram):

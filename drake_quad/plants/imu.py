@@ -33,7 +33,7 @@ from pydrake.systems.framework import (
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
 from drake_quad.plants.noise import STREAMS, GaussianSource
-from drake_quad.plants.parameters import _check
+from drake_quad.checks.ranges import check_range, check_vector
 
 # Velocity entries x', y', z' of the thesis-order state.
 _VELOCITY = [9, 11, 7]
@@ -52,19 +52,11 @@ class ImuParams:
     period: float = 0.01
 
     def __post_init__(self):
-        for name in ("sigma", "bias"):
-            v = getattr(self, name)
-            if not isinstance(v, (tuple, list)) or len(v) != 3:
-                raise ValueError(f"ImuParams.{name} must have 3 entries "
-                                 f"(x, y, z), got {v!r}")
-        for i, s in enumerate(self.sigma):
-            _check("ImuParams", f"sigma[{i}]", s, lo=0.0, lo_open=False,
-                   hi=10.0)
-        for i, b in enumerate(self.bias):
-            _check("ImuParams", f"bias[{i}]", b, lo=-5.0, lo_open=False,
-                   hi=5.0)
-        _check("ImuParams", "period", self.period, lo=1e-4, lo_open=False,
-               hi=1.0)
+        check_vector("ImuParams.sigma", self.sigma, 3, 0.0, 10.0,
+                     names=("x", "y", "z"), unit="m/s^2")
+        check_vector("ImuParams.bias", self.bias, 3, -5.0, 5.0,
+                     names=("x", "y", "z"), unit="m/s^2")
+        check_range("ImuParams.period", self.period, 1e-4, 1.0, unit="s")
 
 
 class DeltaVelocity(LeafSystem):

@@ -18,10 +18,14 @@ experiments keep their realisations).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.common import RandomDistribution
 from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import RandomSource
+
+from drake_quad.checks.ranges import check_range
 
 # Stream number of each noise source (the second entry of the seed).
 STREAMS = {"sensor": 1, "imu": 2, "dryden": 3}
@@ -72,9 +76,8 @@ class SeededGaussianNoise(LeafSystem):
 
     def __init__(self, *, size: int, interval: float, seeds, stream: int):
         super().__init__()
-        if not interval > 0.0:
-            raise ValueError(f"SeededGaussianNoise.interval = {interval!r};"
-                             " allowed range: (0, inf) s")
+        check_range("SeededGaussianNoise.interval", interval, 0.0, math.inf,
+                    lo_open=True, unit="s")
         self.interval = float(interval)
         self.seeds = tuple(int(s) for s in seeds)
         self._streams = GaussianStreams(self.seeds, stream, size)

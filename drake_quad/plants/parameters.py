@@ -24,34 +24,10 @@ Where the numbers come from (see README, "thesis to code"):
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
-
-def _check(owner: str, name: str, value: float, *, lo: float = 0.0,
-           lo_open: bool = False, hi: float = math.inf) -> None:
-    """Raises ValueError unless ``value`` is finite and inside [lo, hi]."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(
-            f"{owner}.{name} must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(
-            f"{owner}.{name} must be finite, got {value!r}")
-    bad = value <= lo if lo_open else value < lo
-    if bad or value > hi:
-        left = "(" if lo_open else "["
-        raise ValueError(
-            f"{owner}.{name} = {value!r} is outside the allowed range "
-            f"{left}{lo}, {hi}]")
-
-
-def _validate_all(obj, ranges: dict[str, tuple]) -> None:
-    owner = type(obj).__name__
-    for f in dataclasses.fields(obj):
-        lo, lo_open, hi = ranges.get(f.name, (0.0, False, math.inf))
-        _check(owner, f.name, getattr(obj, f.name), lo=lo, lo_open=lo_open,
-               hi=hi)
+from drake_quad.checks.ranges import check_fields, outside
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -97,7 +73,7 @@ class QuadrotorParams:
     skid_height: float = 0.15
 
     def __post_init__(self):
-        _validate_all(self, {
+        check_fields(self, {
             "mass": (0.0, True, 100.0),
             "Ixx": (0.0, True, 10.0), "Iyy": (0.0, True, 10.0),
             "Izz": (0.0, True, 10.0), "Ixx_bar": (0.0, True, 10.0),
@@ -119,11 +95,12 @@ class QuadrotorParams:
         # body has it. It is shipped as printed (it is the thesis's model);
         # see triangle_inequality_violations().
         if self.max_thrust() <= self.mass * self.gravity:
-            raise ValueError(
-                f"QuadrotorParams.max_rotor_speed = {self.max_rotor_speed!r} "
-                f"gives a maximum thrust {self.max_thrust():.3f} N that cannot "
-                f"hover mass = {self.mass!r} kg; allowed range: "
-                f"> {self.hover_rotor_speed(self.mass):.1f} rad/s")
+            raise outside(
+                "QuadrotorParams.max_rotor_speed", self.max_rotor_speed,
+                round(self.hover_rotor_speed(self.mass), 1), 1e5,
+                lo_open=True, unit="rad/s",
+                note=f"the maximum thrust {self.max_thrust():.3f} N must "
+                f"hover mass = {self.mass!r} kg")
 
     def triangle_inequality_violations(self) -> list[str]:
         """Inertia sets that no rigid body can have (I_a + I_b < I_c)."""
@@ -167,7 +144,7 @@ class ArmParams:
     reach_radius: float = 0.12
 
     def __post_init__(self):
-        _validate_all(self, {
+        check_fields(self, {
             "mass": (0.0, True, 10.0),
             "z_G": (0.0, False, 1.0),
             "stroke_min": (0.0, False, 1.0),
@@ -175,9 +152,9 @@ class ArmParams:
             "reach_radius": (0.0, True, 1.0),
         })
         if self.stroke_max <= self.stroke_min:
-            raise ValueError(
-                f"ArmParams.stroke_max = {self.stroke_max!r} must be greater "
-                f"than stroke_min = {self.stroke_min!r}")
+            raise outside("ArmParams.stroke_max", self.stroke_max,
+                          self.stroke_min, 2.0, lo_open=True, unit="m",
+                          note="the stroke ends above stroke_min")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -200,7 +177,7 @@ class CapsuleParams:
     drag_coefficient: float = 0.8
 
     def __post_init__(self):
-        _validate_all(self, {
+        check_fields(self, {
             "mass": (0.0, True, 10.0),
             "attach_depth": (0.0, False, 2.0),
             "cap_diameter": (0.0, True, 1.0),

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from drake_quad.plants.parameters import _check
+from drake_quad.checks.ranges import check_int, check_range
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -54,14 +54,10 @@ class PartGeometry:
         for name in self.__dataclass_fields__:
             value = getattr(self, name)
             if name == "n_skids":
-                if not isinstance(value, int) or value < 0 or value > 8:
-                    raise ValueError(
-                        f"PartGeometry.n_skids = {value!r} must be an integer "
-                        "in [0, 8]")
+                check_int("PartGeometry.n_skids", value, 0, 8)
                 continue
-            lo_open = name.startswith("m_")
-            _check("PartGeometry", name, value, lo=0.0, lo_open=lo_open,
-                   hi=10.0)
+            check_range(f"PartGeometry.{name}", value, 0.0, 10.0,
+                        lo_open=name.startswith("m_"))
 
 
 @dataclass(frozen=True)
@@ -132,8 +128,10 @@ def center_of_mass(masses, distances) -> float:
             f"center_of_mass: masses ({len(masses)}) and distances "
             f"({len(distances)}) must be non-empty and of equal length")
     for i, (m, d) in enumerate(zip(masses, distances)):
-        _check("center_of_mass", f"masses[{i}]", m, lo=0.0)
-        _check("center_of_mass", f"distances[{i}]", d, lo=-100.0, hi=100.0)
+        check_range(f"center_of_mass.masses[{i}]", m, 0.0, math.inf,
+                    unit="kg")
+        check_range(f"center_of_mass.distances[{i}]", d, -100.0, 100.0,
+                    unit="m")
     total = math.fsum(masses)
     if total <= 0:
         raise ValueError("center_of_mass: the masses must not all be zero")

@@ -6,13 +6,16 @@ carries (one entry per name of ``P``, filled by
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from drake_quad.checks.ranges import (check_bool, check_choice,
+                                     check_fields, outside)
 from drake_quad.plants.ground_effect_laws import GROUND_EFFECT_LAWS
 from drake_quad.plants.parameters import (
-    ArmParams, CapsuleParams, QuadrotorParams, _check,
+    ArmParams, CapsuleParams, QuadrotorParams,
     manipulator_mass_properties)
 
 # Index of each entry of the numeric parameter vector.
@@ -56,16 +59,12 @@ class GroundParams:
     stiction_speed: float = 0.1
 
     def __post_init__(self):
-        _check("GroundParams", "vertical_frequency", self.vertical_frequency,
-               lo=1.0, hi=1000.0)
-        _check("GroundParams", "tilt_frequency", self.tilt_frequency,
-               lo=0.0, hi=1000.0)
-        _check("GroundParams", "lateral_damping", self.lateral_damping,
-               lo=0.0, hi=1000.0)
-        _check("GroundParams", "friction_coefficient",
-               self.friction_coefficient, lo=0.0, hi=2.0)
-        _check("GroundParams", "stiction_speed", self.stiction_speed,
-               lo=1e-4, hi=10.0)
+        check_fields(self, {
+            "vertical_frequency": (1.0, False, 1000.0),
+            "tilt_frequency": (0.0, False, 1000.0),
+            "lateral_damping": (0.0, False, 1000.0),
+            "friction_coefficient": (0.0, False, 2.0),
+            "stiction_speed": (1e-4, False, 10.0)})
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -88,19 +87,11 @@ class PlantConfig:
     ground_effect_law: str = "quadrotor"
 
     def __post_init__(self):
-        if self.model not in ("A", "B"):
-            raise ValueError(
-                f"PlantConfig.model = {self.model!r}; allowed values: 'A', 'B'")
-        if self.ground_effect_law not in GROUND_EFFECT_LAWS:
-            raise ValueError(
-                f"PlantConfig.ground_effect_law = "
-                f"{self.ground_effect_law!r}; allowed values: "
-                f"{sorted(GROUND_EFFECT_LAWS)}")
+        check_choice("PlantConfig.model", self.model, ("A", "B"))
+        check_choice("PlantConfig.ground_effect_law", self.ground_effect_law,
+                     sorted(GROUND_EFFECT_LAWS))
         for name in ("ground_contact", "payload_attached"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(
-                    f"PlantConfig.{name} must be true or false, got "
-                    f"{getattr(self, name)!r}")
+            check_bool(f"PlantConfig.{name}", getattr(self, name))
         for with_capsule in (False, True):
             mp = manipulator_mass_properties(
                 self.quad, self.arm, self.capsule, with_capsule=with_capsule)
@@ -108,11 +99,11 @@ class PlantConfig:
             # origin frame, must leave a positive I_c: J-bar is about the
             # CoM, so this only asks for a plausible z_G.
             if min(mp.Ixx, mp.Iyy) <= mp.mass * mp.z_G ** 2:
-                raise ValueError(
-                    f"ArmParams.z_G = {self.arm.z_G!r} is implausible for "
-                    f"J-bar (m z_G^2 = {mp.mass * mp.z_G ** 2:.4g} >= "
-                    f"I = {min(mp.Ixx, mp.Iyy):.4g}); allowed range: "
-                    f"z_G < sqrt(I/m)")
+                raise outside(
+                    "ArmParams.z_G", self.arm.z_G, 0.0,
+                    float(f"{math.sqrt(min(mp.Ixx, mp.Iyy) / mp.mass):.4g}"),
+                    hi_open=True, unit="m",
+                    note="m z_G^2 must stay below J-bar's I (z_G < sqrt(I/m))")
 
     def parameter_vector(self) -> np.ndarray:
         q = self.quad

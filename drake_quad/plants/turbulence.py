@@ -60,6 +60,7 @@ import scipy.linalg
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Gain, LinearSystem, MatrixGain
 
+from drake_quad.checks.ranges import check_range, outside
 from drake_quad.plants.noise import STREAMS, GaussianSource
 
 FT = 0.3048            # [m] per foot
@@ -70,16 +71,6 @@ W20_MODERATE = 30.0 * KNOT
 W20_SEVERE = 45.0 * KNOT
 _Z0_FT = 0.15          # [ft] MIL-HDBK-1797 roughness, terminal flight phase
 WHITE_NOISE_INTENSITY = math.pi  # q of the driving noise (see module doc)
-
-
-def _num(owner, name, value, lo, hi, lo_open=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
-    if not math.isfinite(value) or (value <= lo if lo_open else value < lo) \
-            or value > hi:
-        left = "(" if lo_open else "["
-        raise ValueError(f"{owner}.{name} = {value!r} is outside the allowed "
-                         f"range {left}{lo}, {hi}]")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -104,22 +95,26 @@ class DrydenParams:
 
     def __post_init__(self):
         o = "DrydenParams"
-        _num(o, "wind_speed_20ft", self.wind_speed_20ft, 0.0, 60.0)
-        _num(o, "altitude", self.altitude, 0.0, 1000.0 * FT, lo_open=True)
-        _num(o, "airspeed", self.airspeed, 0.0, 100.0)
+        check_range(f"{o}.wind_speed_20ft", self.wind_speed_20ft, 0.0, 60.0,
+                    unit="m/s")
+        check_range(f"{o}.altitude", self.altitude, 0.0, 1000.0 * FT,
+                    lo_open=True, unit="m")
+        check_range(f"{o}.airspeed", self.airspeed, 0.0, 100.0, unit="m/s")
         if self.min_advection_speed is not None:
-            _num(o, "min_advection_speed", self.min_advection_speed, 0.0,
-                 100.0, lo_open=True)
-        _num(o, "heading", self.heading, -10.0, 10.0)
-        _num(o, "drag", self.drag, 0.0, 100.0)
-        _num(o, "noise_interval", self.noise_interval, 1e-4, 1.0)
+            check_range(f"{o}.min_advection_speed", self.min_advection_speed,
+                        0.0, 100.0, lo_open=True, unit="m/s")
+        check_range(f"{o}.heading", self.heading, -10.0, 10.0, unit="rad")
+        check_range(f"{o}.drag", self.drag, 0.0, 100.0, unit="1/s")
+        check_range(f"{o}.noise_interval", self.noise_interval, 1e-4, 1.0,
+                    unit="s")
         s = self.scales()
         fastest = min(s.L_u, s.L_w) / s.V
         if self.noise_interval > fastest / 10.0:
-            raise ValueError(
-                f"DrydenParams.noise_interval = {self.noise_interval!r} s is "
-                f"too long for the fastest filter time constant L/V = "
-                f"{fastest:.4g} s; allowed range: <= {fastest / 10:.4g} s")
+            raise outside(
+                f"{o}.noise_interval", self.noise_interval, 1e-4,
+                float(f"{fastest / 10:.4g}"), unit="s",
+                note=f"a tenth of the fastest filter time constant L/V = "
+                f"{fastest:.4g} s")
 
     def scales(self) -> "DrydenScales":
         return dryden_low_altitude(

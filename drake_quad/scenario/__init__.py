@@ -5,7 +5,7 @@ Monte Carlo). A floor just above ``plants``.
 - :mod:`drake_quad.scenario.loading`: :func:`load_typed` (``defaults <- file
   <- overrides`` into any dataclass schema with pydrake's typed YAML;
   unknown keys and wrong types raise ValueError naming the field path).
-- :mod:`drake_quad.scenario.checks`: range checks whose errors name the
+- :mod:`drake_quad.checks.ranges`: range checks whose errors name the
   full field path (``check_range``, ``check_int``, ``check_choice``, ...).
 - :mod:`drake_quad.scenario.sections`: the sections every schema shares
   (wind, noise, IMU, Dryden), each with ``check(path)`` and ``params()``.

@@ -28,7 +28,7 @@ import typing
 from drake_quad.plants.disturbances import NoiseParams, WindParams
 from drake_quad.plants.imu import ImuParams
 from drake_quad.plants.quadrotor import STATE_NAMES
-from drake_quad.scenario.checks import (check_bool, check_names,
+from drake_quad.checks.ranges import (check_bool, check_names,
                                         check_range, check_vector)
 
 #: The six velocity rows Eq 3.26 acts on, in the plant's ``wind`` order.
