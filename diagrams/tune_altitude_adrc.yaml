@@ -3,7 +3,8 @@
 # bounds (thesis 4.6). Plant B with the capsule, hover at 4 m, step to 5 m.
 problem: altitude_adrc
 duration: 6.0
-time_step: 0.004
+# The integrator (Drake's SimulatorConfig): fixed-step RK3 at 4 ms.
+simulator: {integration_scheme: runge_kutta3, max_step_size: 0.004, use_error_control: false}
 sample_interval: 0.05
 initial: 4.0
 final: 5.0

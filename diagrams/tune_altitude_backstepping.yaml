@@ -2,9 +2,10 @@
 # by SQP against step-response bounds (thesis 4.6). Plant B with the capsule
 # (2.0 kg), hover at 4 m, reference step to 5 m.
 problem: altitude_backstepping
-# [s] simulated duration; [s] fixed RK3 step; [s] constraint sample spacing
+# [s] simulated duration; the integrator (Drake's SimulatorConfig: fixed-step
+# RK3 at 4 ms); [s] constraint sample spacing
 duration: 6.0
-time_step: 0.004
+simulator: {integration_scheme: runge_kutta3, max_step_size: 0.004, use_error_control: false}
 sample_interval: 0.05
 # [m] step from / to
 initial: 4.0

@@ -8,6 +8,7 @@ import pytest
 
 from drake_quad.campaigns.runner import CampaignPool
 from drake_quad.campaigns.tune_scenario import tuning_problem_from_dict
+from drake_quad.campaigns.tuning_problems import DEFAULT_SIMULATOR
 from drake_quad.campaigns.tuning import (
     StepRequirement, bound_values, step_metrics, tune)
 from drake_quad.cli import main
@@ -86,7 +87,8 @@ def test_tune_cli_meets_the_altitude_bounds_with_backstepping(tmp_path):
     assert (out / "convergence.png").stat().st_size > 1000
     assert (out / "responses.png").stat().st_size > 1000
     # Independent re-simulation of the tuned and the initial gains.
-    setup = dict(initial=4.0, final=5.0, duration=6.0, time_step=0.004,
+    setup = dict(initial=4.0, final=5.0, duration=6.0,
+                 simulator=dict(DEFAULT_SIMULATOR, max_step_size=0.004),
                  sample_interval=0.01)
     t, z, U1, fail = simulate_altitude_step(
         controller="backstepping", gains=doc["gains"], setup=setup)

@@ -45,8 +45,8 @@ def _scenario(*, enabled=True, faults=None, duration=14.0, deploy=True,
 
 @pytest.mark.parametrize("text, match", [
     ("{transit: {obstacles: [{center: [1, 1], radius: -1}]}}",
-     r"mission\.transit\.obstacles\[0\]\.radius = -1\.0 is outside the "
-     r"allowed range \(0\.0, 100\.0\] m"),
+     r"mission\.transit\.obstacles\[0\]\.radius = -1\.0 is outside "
+     r"\(0\.0, 100\.0\] m"),
     ("{transit: {obstacles: [{center: [1, 1], height: 0}]}}",
      r"mission\.transit\.obstacles\[0\]\.height = 0\.0 is outside"),
     # Over the survey point (15, 20) of the default mission.
@@ -63,12 +63,12 @@ def _scenario(*, enabled=True, faults=None, duration=14.0, deploy=True,
      "radius: 0.3}]}}", r"covers the stored point of "
      r"mission\.survey_points\[0\]"),
     ("{transit: {duration_bounds: [5, 2]}}",
-     r"mission\.transit\.duration_bounds = \[5\.0, 2\.0\]; allowed"),
+     r"mission\.transit\.duration_bounds\[1\] = 2\.0 is outside \(5\.0, "),
     ("{transit: {max_tilt: 2.0}}", r"mission\.transit\.max_tilt = 2\.0 is "
-     r"outside the allowed range \(0\.0, 1\.5707963267948966\) rad"),
+     r"outside \(0\.0, 1\.5707963267948966\) rad"),
     ("{transit: {replan_error: 0}}", r"mission\.transit\.replan_error"),
     ("{transit: {num_segments: 2}}",
-     r"mission\.transit\.num_segments = 2 is outside the allowed range "
+     r"mission\.transit\.num_segments = 2 is outside "
      r"\[4, 200\]"),
     ("{transit: {enabled: 1}}", r"mission\.transit\.enabled must be"),
 ])

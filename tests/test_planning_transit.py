@@ -116,5 +116,5 @@ def test_bad_transit_scenarios_are_named():
     with pytest.raises(ValueError, match=r"covers transit\.base"):
         load_transit(FILE, "{obstacles: [{center: [0.5, 0], radius: 0.5}]}")
     with pytest.raises(ValueError, match=r"transit\.max_tilt = 2\.0 is outside "
-                       r"the allowed range \(0\.0, 1\.5707963267948966\) rad"):
+                       r"\(0\.0, 1\.5707963267948966\) rad"):
         load_transit(FILE, "{max_tilt: 2.0}")

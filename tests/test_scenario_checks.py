@@ -1,16 +1,22 @@
-"""The shared range checks and scenario sections: every error names the full
-field path and the allowed values; the sections build the plant parameters
-the equations use."""
+"""The one range-check module and the shared scenario sections: every error
+names the full field path in one style (``<path> = <value> is outside
+<range> [unit]``); the sections build the plant parameters the equations
+use."""
 
 import math
 
 import numpy as np
 import pytest
 
+from drake_quad.control.gains import AdrcGains, check_period
+from drake_quad.mission.params import SupervisorParams
+from drake_quad.planning.transit_settings import TransitPlanSettings
+from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.quadrotor import STATE_NAMES
-from drake_quad.checks.ranges import (check_choice, check_int,
-                                        check_interval, check_range,
-                                        check_vector, check_xy)
+from drake_quad.plants.turbulence import DrydenParams
+from drake_quad.checks.ranges import (check_choice, check_fields, check_int,
+                                     check_interval, check_range,
+                                     check_vector, check_xy, outside, reroot)
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import (DrydenSection, ImuSection,
                                           NoiseSection, WindSection)
@@ -18,9 +24,17 @@ from drake_quad.scenario.sections import (DrydenSection, ImuSection,
 
 def test_check_range_names_the_path_and_the_interval():
     check_range("a.b", 1.0, 0.0, 1.0)
-    with pytest.raises(ValueError, match=r"^a\.b = 1\.5 is outside the "
-                       r"allowed range \[0\.0, 1\.0\]$"):
+    with pytest.raises(ValueError, match=r"^a\.b = 1\.5 is outside "
+                       r"\[0\.0, 1\.0\]$"):
         check_range("a.b", 1.5, 0.0, 1.0)
+    with pytest.raises(ValueError, match=r"^a\.b = 1\.5 is outside "
+                       r"\[0\.0, 1\.0\] m/s$"):
+        check_range("a.b", 1.5, 0.0, 1.0, unit="m/s")
+    # An infinite end is open; a note says why after a semicolon.
+    with pytest.raises(ValueError, match=r"^a\.b = -1 is outside \(0, inf\) "
+                       r"s; a period$"):
+        check_range("a.b", -1, 0, math.inf, lo_open=True, unit="s",
+                    note="a period")
     with pytest.raises(ValueError, match=r"a\.b = 0\.0 .* \(0\.0, 1\.0\]"):
         check_range("a.b", 0.0, 0.0, 1.0, lo_open=True)
     with pytest.raises(ValueError, match=r"\[0\.0, 1\.0\)"):
@@ -36,7 +50,7 @@ def test_check_int_choice_vector_interval():
         check_int("n", 2.0, 1, 3)
     with pytest.raises(ValueError, match=r"^n must be an integer"):
         check_int("n", True, 0, 3)
-    with pytest.raises(ValueError, match=r"^n = 4 is outside .* \[1, 3\]"):
+    with pytest.raises(ValueError, match=r"^n = 4 is outside \[1, 3\]$"):
         check_int("n", 4, 1, 3)
     with pytest.raises(ValueError, match=r"^m\.kind = 'x'; allowed values: "
                        r"'a', 'b'$"):
@@ -46,7 +60,8 @@ def test_check_int_choice_vector_interval():
         check_vector("w.alpha", [0, 0], 3, -1, 1, names=("p", "q", "r"))
     with pytest.raises(ValueError, match=r"^w\.alpha\[1\] = 2 is outside"):
         check_vector("w.alpha", [0, 2, 0], 3, -1, 1)
-    with pytest.raises(ValueError, match=r"^p\[0\] = 1001"):
+    with pytest.raises(ValueError, match=r"^p\[0\] = 1001 is outside "
+                       r"\[-1000\.0, 1000\.0\] m$"):
         check_xy("p", [1001, 0])
     with pytest.raises(ValueError, match=r"^r = \[2, 1\]: high must be"):
         check_interval("r", [2, 1], 0, 5)
@@ -85,9 +100,12 @@ def test_imu_and_dryden_sections():
     assert p.period == 0.01
     with pytest.raises(ValueError, match=r"^imu\.bias\[0\] = 6"):
         ImuSection(bias=[6.0, 0.0, 0.0]).check()
-    DrydenSection(enabled=True).check("montecarlo.wind.dryden")
-    with pytest.raises(ValueError, match=r"^mc\.dryden\.altitude = 0\.0"):
+    DrydenSection().check("mission.faults.turbulence")
+    with pytest.raises(ValueError, match=r"^mc\.dryden\.altitude = 0\.0 is "
+                       r"outside \(0\.0, 300\.0\] m$"):
         DrydenSection(altitude=0.0).check("mc.dryden")
+    with pytest.raises(ValueError, match=r"^t\.state_seed = -1 is outside"):
+        DrydenSection(state_seed=-1).check("t")
 
 
 def test_sections_load_from_yaml_with_defaults_merged():
@@ -97,3 +115,48 @@ def test_sections_load_from_yaml_with_defaults_merged():
     assert n.sigma == {"z": 0.14, "x": 0.05}
     with pytest.raises(ValueError, match=r"wind\.alpah: unknown field"):
         load_typed(WindSection, overrides="{alpah: [0]}", root="wind")
+
+
+def test_dataclass_checks_and_the_path_they_are_read_from():
+    import dataclasses
+
+    @dataclasses.dataclass(frozen=True)
+    class Gains:
+        kp: float = 1.0
+        kd: float = 2.0
+
+        def __post_init__(self):
+            check_fields(self, {"kd": (0.0, True, 10.0)})
+
+    with pytest.raises(ValueError, match=r"^Gains\.kd = 20\.0 is outside "
+                       r"\(0\.0, 10\.0\]$") as e:
+        Gains(kd=20.0)
+    # Read from a scenario, the error names the scenario's path.
+    assert str(reroot(e.value, "Gains", "scenario.controller.gains")) == \
+        "scenario.controller.gains.kd = 20.0 is outside (0.0, 10.0]"
+    assert str(reroot(ValueError("bad"), "Gains", "x.y")) == "x.y: bad"
+    assert str(outside("x", 3, 0, 2, hi_open=True, note="why")) == \
+        "x = 3 is outside [0, 2); why"
+
+
+@pytest.mark.parametrize("make, message", [
+    # One family per floor: the plants' parameters, the Dryden model, the
+    # gains (with the Routh-Hurwitz bound, p1 p2 = 85948.1 for Table 6.3's
+    # p1, p2), the mission's supervisor, the transit plan settings.
+    (lambda: QuadrotorParams(mass=-1.0),
+     "QuadrotorParams.mass = -1.0 is outside (0.0, 100.0]"),
+    (lambda: DrydenParams(heading=11.0),
+     "DrydenParams.heading = 11.0 is outside [-10.0, 10.0] rad"),
+    (lambda: AdrcGains(p3=9e4),
+     "AdrcGains.p3 = 90000.0 is outside (0.0, 85948.1); outside it the ESO"),
+    (lambda: check_period(0.5),
+     "period = 0.5 is outside [1e-05, 0.1] s; or None"),
+    (lambda: SupervisorParams(max_retries=40),
+     "SupervisorParams.max_retries = 40 is outside [0, 32]"),
+    (lambda: TransitPlanSettings(max_tilt=2.0).check("transit"),
+     "transit.max_tilt = 2.0 is outside (0.0, 1.5707963267948966) rad"),
+])
+def test_every_family_speaks_the_one_style(make, message):
+    with pytest.raises(ValueError) as e:
+        make()
+    assert str(e.value).startswith(message)

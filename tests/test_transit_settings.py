@@ -3,7 +3,7 @@
 mission's ``transit`` section and the trajopt transit scenario: both
 resolve the same defaults from it, neither declares a plan field of its
 own, and a bad value in either YAML fails naming the field path and the
-allowed range before any leg is planned."""
+range before any leg is planned."""
 
 import dataclasses
 import math
@@ -68,7 +68,7 @@ def test_the_two_transit_yaml_files_plan_the_same_legs():
     assert mission.cruise_altitude == trajopt.cruise_altitude == 5.0
 
 
-RANGE = r"is outside the allowed range \(0\.0, 1\.5707963267948966\) rad"
+RANGE = r"is outside \(0\.0, 1\.5707963267948966\) rad"
 
 
 @pytest.mark.parametrize("value", ["2.0", "0.0", "-0.1", "1.5707963267948966"])
@@ -82,8 +82,8 @@ def test_a_bad_max_tilt_in_the_mission_yaml_fails_before_planning(
     assert main(["mission", str(MISSION), "--scenario_text",
                  f"{{transit: {{max_tilt: {value}}}}}", "--no-meshcat",
                  "--no-progress", "--out", str(out)]) == 2
-    assert f"mission.transit.max_tilt = {value} is outside the allowed " \
-        "range (0.0, 1.5707963267948966) rad" in capsys.readouterr().err
+    assert f"mission.transit.max_tilt = {value} is outside " \
+        "(0.0, 1.5707963267948966) rad" in capsys.readouterr().err
     # No leg was planned and nothing was written.
     assert _plan_leg.cache_info().misses == misses
     assert not out.exists() or not any(out.iterdir())
@@ -103,12 +103,13 @@ def test_a_bad_max_tilt_in_the_trajopt_yaml_fails_before_planning(
 
 
 @pytest.mark.parametrize("text, match", [
-    ("{num_segments: 3}", r"^transit\.num_segments = 3 is outside the "
-     r"allowed range \[4, 200\]$"),
+    ("{num_segments: 3}", r"^transit\.num_segments = 3 is outside "
+     r"\[4, 200\]$"),
     ("{min_replan_horizon: -1}", r"^transit\.min_replan_horizon = -1\.0 is "
-     r"outside the allowed range \[0\.0, 100\.0\] s$"),
-    ("{duration_bounds: [5, 2]}", r"^transit\.duration_bounds = \[5\.0, "
-     r"2\.0\]; allowed: \[lo, hi\] with 0 < lo < hi <= 1000 s$"),
+     r"outside \[0\.0, 100\.0\] s$"),
+    ("{duration_bounds: [5, 2]}", r"^transit\.duration_bounds\[1\] = 2\.0 "
+     r"is outside \(5\.0, 1000\.0\] s; the upper bound must exceed the "
+     r"lower$"),
     ("{obstacles: [{center: [0.5, 0], radius: 0.5}]}",
      r"^transit\.obstacles\[0\] .* covers transit\.base \(0\.00, 0\.00\), "
      r"0\.50 m from its axis; allowed: more than 1\.50 m$"),
@@ -129,5 +130,5 @@ def test_the_same_bad_value_names_each_schema_path():
              "transit")):
         with pytest.raises(ValueError) as e:
             load(text)
-        assert str(e.value) == (f"{path}.replan_error = 0.0 is outside the "
-                                "allowed range (0.0, 100.0] m")
+        assert str(e.value) == (f"{path}.replan_error = 0.0 is outside "
+                                "(0.0, 100.0] m")

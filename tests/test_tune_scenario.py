@@ -6,6 +6,7 @@ import pytest
 from drake_quad.campaigns.tune_scenario import (
     TuneScenario, load_tuning_problem, tuning_problem_from_dict)
 from drake_quad.campaigns.tuning import SolverOptions, StepRequirement
+from drake_quad.scenario.deprecated import DeprecatedKeyWarning
 
 
 def test_shipped_tuning_scenarios_load_as_written():
@@ -19,6 +20,20 @@ def test_shipped_tuning_scenarios_load_as_written():
     assert p.solver.objective == SolverOptions().objective
     b = load_tuning_problem("diagrams/tune_altitude_backstepping.yaml")
     assert set(b.gains) == {"p7", "p8"}
+    # The integrator is Drake's SimulatorConfig, written as in every file.
+    for problem in (p, b):
+        assert problem.simulator["integration_scheme"] == "runge_kutta3"
+        assert problem.simulator["max_step_size"] == 0.004
+        assert problem.simulator["use_error_control"] is False
+
+
+def test_the_old_time_step_key_is_the_simulator_step_with_a_warning():
+    with pytest.warns(DeprecatedKeyWarning, match=r"^tune\.time_step is "
+                      r"deprecated; use tune\.simulator\.max_step_size"):
+        p = load_tuning_problem("diagrams/tune_altitude_backstepping.yaml",
+                                "{time_step: 0.003}")
+    assert p.simulator["max_step_size"] == 0.003
+    assert p.simulator["integration_scheme"] == "runge_kutta3"
 
 
 def test_schema_defaults_are_the_dataclasses_defaults():
@@ -37,6 +52,8 @@ def test_schema_defaults_are_the_dataclasses_defaults():
      r"tune\.solver\.tolerence: unknown field"),
     ("{gains: {k9: {initial: 1, lower: 0.5, upper: 2}}}", r"gains\.k9"),
     ("{problem: x}", r"tune\.problem = 'x'; allowed values"),
+    ("{simulator: {max_step_size: 0.5}}",
+     r"^tune\.simulator\.max_step_size = 0\.5 is outside \[1e-05, 0\.05\] s$"),
     ("{duration: null}", r"tune\.duration must not be null"),
 ])
 def test_bad_tuning_input_names_the_field(text, match):

@@ -11,6 +11,8 @@ from typing import Callable
 
 import numpy as np
 
+from drake_quad.checks.ranges import check_range
+
 
 @dataclass(frozen=True, kw_only=True)
 class GuardLimits:
@@ -26,10 +28,8 @@ class GuardLimits:
 
     def __post_init__(self):
         for name in ("position", "velocity", "attitude"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"GuardLimits.{name} = {v!r}; allowed range: "
-                                 "(0, inf)")
+            check_range(f"GuardLimits.{name}", getattr(self, name), 0.0,
+                        math.inf, lo_open=True)
 
 
 class SimulationGuard:

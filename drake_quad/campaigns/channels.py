@@ -5,9 +5,10 @@ controller (drake_quad.control), attitude and position held at zero.
 The step starts at rest at ``setup["initial"]`` altitude (ground contact
 off, so the skids do not enter) and the reference jumps to
 ``setup["final"]`` at t = 0 with zero rate and acceleration (a raw step, as
-Simulink Design Optimization applies it). Integration is fixed-step RK3 at
-``setup["time_step"]``, the controllers are continuous (``period=None``),
-so the response is a smooth function of the gains.
+Simulink Design Optimization applies it). The integrator is
+``setup["simulator"]`` (SimulatorConfig fields; the tune file's fixed-step
+RK3), the controllers are continuous (``period=None``), so the response is
+a smooth function of the gains.
 """
 
 from __future__ import annotations
@@ -77,9 +78,7 @@ def simulate_altitude_step(*, controller: str, gains: dict, setup: dict):
     ctx = sim.get_mutable_context()
     plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(
         hover_state(altitude=setup["initial"]))
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme="runge_kutta3", max_step_size=setup["time_step"],
-        use_error_control=False), sim)
+    ApplySimulatorConfig(SimulatorConfig(**setup["simulator"]), sim)
     guard = SimulationGuard(state_of=lambda c: plant.GetMyContextFromRoot(c)
                             .get_continuous_state_vector().CopyToVector())
     sim.Initialize()

@@ -28,6 +28,7 @@ from drake_quad.campaigns.landing_loop import fly_landing
 from drake_quad.campaigns.mc_schema import MonteCarloConfig, montecarlo_from_dict
 from drake_quad.campaigns.sampling import (
     draw_sample, fault_scenario, landing_loop_for, mission_scenario_for)
+from drake_quad.checks.ranges import check_choice
 from drake_quad.mission.mode_spec import DESCENT_MODES
 from drake_quad.mission.run import mission_report, simulate_mission
 
@@ -166,8 +167,7 @@ def run_mission_sample(config: MonteCarloConfig, sample: dict) -> dict:
 
 def run_fault(config: MonteCarloConfig, name: str) -> dict:
     """One fault scenario; ``fault_ok``: it ended in its safe mode."""
-    if name not in FAULTS:
-        raise ValueError(f"fault = {name!r}; allowed: {sorted(FAULTS)}")
+    check_choice("fault", name, sorted(FAULTS))
     fault = FAULTS[name]
     wall = time.perf_counter()
     scenario = fault_scenario(config, name)

@@ -31,6 +31,7 @@ import sys
 import traceback
 from typing import Callable
 
+from drake_quad.checks.ranges import check_int, outside
 # The guard lives with the other simulation tools; re-exported here.
 from drake_quad.analysis.guard import (  # noqa: F401
     GuardLimits, SimulationGuard, advance_guarded)
@@ -71,10 +72,7 @@ def _worker_init():
 
 
 def validate_backend(workers, scheduler) -> None:
-    if isinstance(workers, bool) or not isinstance(workers, int) \
-            or not 0 <= workers <= 256:
-        raise ValueError(f"workers = {workers!r}; allowed range: integer in "
-                         "[0, 256] (0 = in this process)")
+    check_int("workers", workers, 0, 256)  # 0: in this process
     if scheduler is not None and not isinstance(scheduler, str):
         raise ValueError(f"scheduler = {scheduler!r}; allowed values: None, "
                          "'local' or a Dask scheduler address")
@@ -83,8 +81,8 @@ def validate_backend(workers, scheduler) -> None:
         raise ValueError(f"scheduler = {scheduler!r}; allowed values: 'local' "
                          "or an address such as tcp://host:8786")
     if scheduler is not None and workers == 0:
-        raise ValueError("workers = 0 (in-process) cannot be combined with a "
-                         "Dask scheduler; allowed range with --scheduler: >= 1")
+        raise outside("workers", workers, 1, 256,
+                      note="in this process (0) there is no Dask scheduler")
 
 
 class CampaignPool:

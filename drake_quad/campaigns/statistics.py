@@ -8,6 +8,8 @@ import math
 import numpy as np
 import scipy.stats
 
+from drake_quad.checks.ranges import check_range, outside
+
 
 def clopper_pearson(successes: int, trials: int,
                     confidence: float = 0.95) -> tuple[float, float]:
@@ -18,17 +20,17 @@ def clopper_pearson(successes: int, trials: int,
     """
     for name, v in (("successes", successes), ("trials", trials)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-            raise ValueError(f"clopper_pearson: {name} must be an integer, "
+            raise ValueError(f"clopper_pearson.{name} must be an integer; "
                              f"got {v!r}")
     if trials < 1:
-        raise ValueError(f"clopper_pearson: trials = {trials!r}; allowed "
-                         "range: >= 1")
+        raise outside("clopper_pearson.trials", trials, 1, math.inf)
     if not 0 <= successes <= trials:
-        raise ValueError(f"clopper_pearson: successes = {successes!r}; "
-                         f"allowed range: [0, {trials}]")
-    if not (isinstance(confidence, float) and 0.0 < confidence < 1.0):
-        raise ValueError(f"clopper_pearson: confidence = {confidence!r}; "
-                         "allowed range: (0, 1)")
+        raise outside("clopper_pearson.successes", successes, 0, int(trials))
+    if not isinstance(confidence, float):
+        raise ValueError(f"clopper_pearson.confidence must be a float; got "
+                         f"{confidence!r}")
+    check_range("clopper_pearson.confidence", confidence, 0.0, 1.0,
+                lo_open=True, hi_open=True)
     alpha = 1.0 - confidence
     k, n = int(successes), int(trials)
     lo = 0.0 if k == 0 else float(scipy.stats.beta.ppf(alpha / 2, k, n - k + 1))

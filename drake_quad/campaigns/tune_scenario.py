@@ -16,10 +16,14 @@ import dataclasses as dc
 import pathlib
 import typing
 
+from pydrake.systems.analysis import SimulatorConfig
+
 from drake_quad.campaigns.tuning import (
     EffortRequirement, GainVariable, SolverOptions, StepRequirement,
     TuningProblem)
-from drake_quad.scenario.loading import load_typed
+from drake_quad.campaigns.tuning_problems import DEFAULT_SIMULATOR
+from drake_quad.scenario.deprecated import move_key
+from drake_quad.scenario.loading import config_values, load_typed
 
 _STEP, _SOLVER, _PROBLEM = StepRequirement, SolverOptions, TuningProblem
 
@@ -68,7 +72,9 @@ class TuneScenario:
     # Closed loop, a key of campaigns.tuning.PROBLEMS (required).
     problem: str = ""
     duration: float = _PROBLEM.duration
-    time_step: float = _PROBLEM.time_step
+    # The integrator (Drake's SimulatorConfig): fixed-step RK3 at 2 ms.
+    simulator: SimulatorConfig = dc.field(
+        default_factory=lambda: SimulatorConfig(**DEFAULT_SIMULATOR))
     sample_interval: float = _PROBLEM.sample_interval
     initial: float = _PROBLEM.initial
     final: float = _PROBLEM.final
@@ -110,7 +116,8 @@ def to_problem(s: TuneScenario, root: str = "tune") -> TuningProblem:
                                    upper=g.upper, table=g.table)
     try:
         return TuningProblem(
-            problem=s.problem, duration=s.duration, time_step=s.time_step,
+            problem=s.problem, duration=s.duration,
+            simulator=dict(config_values(s.simulator)),
             sample_interval=s.sample_interval, initial=s.initial,
             final=s.final, step=StepRequirement(**dc.asdict(s.step)),
             effort=EffortRequirement(upper=s.effort.upper,
@@ -121,10 +128,16 @@ def to_problem(s: TuneScenario, root: str = "tune") -> TuningProblem:
         raise _with_path(e, root) from None
 
 
+def _migrate(data, path: str):
+    """Deprecated keys: ``time_step`` is ``simulator.max_step_size``."""
+    return move_key(data, path, "time_step", "simulator.max_step_size")
+
+
 def tuning_problem_from_dict(data: dict, path: str = "tune"
                              ) -> TuningProblem:
     """A TuningProblem from an already parsed YAML mapping."""
-    return to_problem(load_typed(TuneScenario, data=data, root=path), path)
+    return to_problem(load_typed(TuneScenario, data=data, root=path,
+                                 migrate=_migrate), path)
 
 
 def load_tuning_problem(filename: str | pathlib.Path,
@@ -132,7 +145,8 @@ def load_tuning_problem(filename: str | pathlib.Path,
     """Strictly loads ``diagrams/tune_<name>.yaml`` (``overrides``: YAML
     merged last)."""
     return to_problem(load_typed(TuneScenario, filename=filename,
-                                 overrides=overrides, root="tune"))
+                                 overrides=overrides, root="tune",
+                                 migrate=_migrate))
 
 
 __all__ = ["EffortSection", "GainSection", "SolverSection", "StepSection",

@@ -79,7 +79,7 @@ class _Evaluator:
 
     def log_interval(self) -> float:
         p = self.problem
-        return min(p.sample_interval, p.time_step * 10)
+        return min(p.sample_interval, p.simulator["max_step_size"] * 10)
 
     def gains_of(self, x) -> dict:
         g = np.exp(self.lo + np.clip(x, 0.0, 1.0) * (self.hi - self.lo))
@@ -94,7 +94,7 @@ class _Evaluator:
     def _payload(self, x):
         p = self.problem
         return {"problem": p.problem, "gains": self.gains_of(x),
-                "setup": {"duration": p.duration, "time_step": p.time_step,
+                "setup": {"duration": p.duration, "simulator": p.simulator,
                           "sample_interval": self.log_interval(),
                           "initial": p.initial, "final": p.final}}
 

@@ -13,8 +13,30 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_quad.campaigns.config import (
-    check_number, check_choice, check_int)
+from drake_quad.checks.ranges import (
+    check_choice, check_int, check_range, outside)
+
+#: The tuning loops' integrator (SimulatorConfig fields): fixed-step RK3 at
+#: 2 ms, so the responses are smooth in the gains.
+DEFAULT_SIMULATOR = {
+    "integration_scheme": "runge_kutta3", "max_step_size": 0.002,
+    "accuracy": 1e-4, "use_error_control": False, "start_time": 0.0,
+    "target_realtime_rate": 0.0, "publish_every_time_step": False}
+
+
+def check_simulator(path: str, simulator: dict) -> None:
+    """``simulator`` (SimulatorConfig fields) is a fixed-step integrator
+    with a step in [1e-5, 0.05] s."""
+    if not isinstance(simulator, dict) or set(simulator) != set(
+            DEFAULT_SIMULATOR):
+        raise ValueError(f"{path} must hold the fields "
+                         f"{', '.join(DEFAULT_SIMULATOR)}; got {simulator!r}")
+    check_range(f"{path}.max_step_size", simulator["max_step_size"], 1e-5,
+                0.05, unit="s")
+    if simulator["use_error_control"]:
+        raise ValueError(f"{path}.use_error_control must be false: a fixed "
+                         "step keeps the responses smooth in the gains")
+
 
 # --------------------------------------------------------------------------
 # Requirements
@@ -39,31 +61,29 @@ class StepRequirement:
 
     def __post_init__(self):
         o = "StepRequirement"
-        check_number(o, "rise_time", self.rise_time, 0.0, 1e4, lo_open=True)
-        check_number(o, "rise_percent", self.rise_percent, 0.0, 100.0,
+        check_range(f"{o}.rise_time", self.rise_time, 0.0, 1e4, lo_open=True)
+        check_range(f"{o}.rise_percent", self.rise_percent, 0.0, 100.0,
                      lo_open=True)
-        check_number(o, "settling_time", self.settling_time, 0.0, 1e4,
+        check_range(f"{o}.settling_time", self.settling_time, 0.0, 1e4,
                      lo_open=True)
-        check_number(o, "settling_percent", self.settling_percent, 0.0, 50.0,
+        check_range(f"{o}.settling_percent", self.settling_percent, 0.0, 50.0,
                      lo_open=True)
-        check_number(o, "overshoot_percent", self.overshoot_percent, 0.0,
+        check_range(f"{o}.overshoot_percent", self.overshoot_percent, 0.0,
                      1000.0)
-        check_number(o, "undershoot_percent", self.undershoot_percent, 0.0,
+        check_range(f"{o}.undershoot_percent", self.undershoot_percent, 0.0,
                      100.0)
         if self.settling_time < self.rise_time:
-            raise ValueError(
-                f"StepRequirement.settling_time = {self.settling_time!r} must "
-                f"be >= rise_time = {self.rise_time!r}")
+            raise outside(f"{o}.settling_time", self.settling_time,
+                          self.rise_time, 1e4, unit="s",
+                          note="the response settles after its rise_time")
         if self.overshoot_percent < self.settling_percent:
-            raise ValueError(
-                f"StepRequirement.overshoot_percent = "
-                f"{self.overshoot_percent!r} must be >= settling_percent = "
-                f"{self.settling_percent!r}")
+            raise outside(f"{o}.overshoot_percent", self.overshoot_percent,
+                          self.settling_percent, 1000.0, unit="%",
+                          note="at least settling_percent")
         if 100.0 - self.settling_percent < self.rise_percent:
-            raise ValueError(
-                f"StepRequirement.rise_percent = {self.rise_percent!r} must "
-                f"be <= 100 - settling_percent = "
-                f"{100.0 - self.settling_percent!r}")
+            raise outside(f"{o}.rise_percent", self.rise_percent, 0.0,
+                          100.0 - self.settling_percent, lo_open=True,
+                          unit="%", note="at most 100 - settling_percent")
 
     def bounds(self, duration: float) -> tuple[list, list]:
         """(upper, lower) piecewise-linear bounds as [(t0, t1, y0, y1), ...]."""
@@ -98,10 +118,10 @@ def _check_segments(owner, name, segs):
             raise ValueError(f"{owner}.{name}[{i}] must be [t0, t1, y0, y1], "
                              f"got {seg!r}")
         for j, v in enumerate(seg):
-            check_number(owner, f"{name}[{i}][{j}]", v, -1e6, 1e6)
+            check_range(f"{owner}.{name}[{i}][{j}]", v, -1e6, 1e6)
         if seg[1] < seg[0]:
-            raise ValueError(f"{owner}.{name}[{i}]: t1 = {seg[1]!r} must be "
-                             f">= t0 = {seg[0]!r}")
+            raise outside(f"{owner}.{name}[{i}][1]", seg[1], seg[0], 1e6,
+                          unit="s", note="t1 >= t0")
         out.append(tuple(float(v) for v in seg))
     return tuple(out)
 
@@ -130,17 +150,16 @@ class GainVariable:
 
     def check(self, name: str):
         o = f"gains.{name}"
-        check_number(o, "lower", self.lower, 0.0, 1e7, lo_open=True)
-        check_number(o, "upper", self.upper, 0.0, 1e7, lo_open=True)
-        check_number(o, "initial", self.initial, 0.0, 1e7, lo_open=True)
+        check_range(f"{o}.lower", self.lower, 0.0, 1e7, lo_open=True)
+        check_range(f"{o}.upper", self.upper, 0.0, 1e7, lo_open=True)
+        check_range(f"{o}.initial", self.initial, 0.0, 1e7, lo_open=True)
         if self.table is not None:
-            check_number(o, "table", self.table, 0.0, 1e7, lo_open=True)
+            check_range(f"{o}.table", self.table, 0.0, 1e7, lo_open=True)
         if not self.lower < self.upper:
-            raise ValueError(f"{o}.lower = {self.lower!r} must be < upper = "
-                             f"{self.upper!r}")
-        if not self.lower <= self.initial <= self.upper:
-            raise ValueError(f"{o}.initial = {self.initial!r} is outside "
-                             f"[lower, upper] = [{self.lower}, {self.upper}]")
+            raise outside(f"{o}.upper", self.upper, self.lower, 1e7,
+                          lo_open=True, note="above lower")
+        check_range(f"{o}.initial", self.initial, self.lower, self.upper,
+                    note="within [lower, upper]")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -160,12 +179,12 @@ class SolverOptions:
 
     def __post_init__(self):
         o = "solver"
-        check_int(o, "max_iterations", self.max_iterations, 1, 1000)
-        check_number(o, "tolerance", self.tolerance, 0.0, 1.0, lo_open=True)
-        check_number(o, "finite_difference_step", self.finite_difference_step,
+        check_int(f"{o}.max_iterations", self.max_iterations, 1, 1000)
+        check_range(f"{o}.tolerance", self.tolerance, 0.0, 1.0, lo_open=True)
+        check_range(f"{o}.finite_difference_step", self.finite_difference_step,
                      1e-6, 0.1)
-        check_number(o, "effort_weight", self.effort_weight, 0.0, 1e3)
-        check_choice(o, "objective", self.objective, ("ise", "feasibility"))
+        check_range(f"{o}.effort_weight", self.effort_weight, 0.0, 1e3)
+        check_choice(f"{o}.objective", self.objective, ("ise", "feasibility"))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -175,8 +194,9 @@ class TuningProblem:
     problem: str
     # [s] simulated duration of each step response.
     duration: float = 8.0
-    # [s] fixed integration step.
-    time_step: float = 0.002
+    # The integrator: the fields of Drake's SimulatorConfig (JSON-ready:
+    # the workers build theirs from it); fixed-step RK3 at 2 ms.
+    simulator: dict = field(default_factory=lambda: dict(DEFAULT_SIMULATOR))
     # [s] spacing of the constraint samples.
     sample_interval: float = 0.05
     # Step: response starts at `initial`, reference jumps to `final` at t = 0.
@@ -192,21 +212,21 @@ class TuningProblem:
     workers: int = 2
 
     def __post_init__(self):
-        check_choice("TuningProblem", "problem", self.problem, sorted(PROBLEMS))
+        check_choice("TuningProblem.problem", self.problem, sorted(PROBLEMS))
         o = "TuningProblem"
-        check_number(o, "duration", self.duration, 0.0, 600.0, lo_open=True)
-        check_number(o, "time_step", self.time_step, 1e-5, 0.05)
-        check_number(o, "sample_interval", self.sample_interval, 1e-3,
+        check_range(f"{o}.duration", self.duration, 0.0, 600.0, lo_open=True)
+        check_simulator(f"{o}.simulator", self.simulator)
+        check_range(f"{o}.sample_interval", self.sample_interval, 1e-3,
                      self.duration)
-        check_number(o, "initial", self.initial, -1e4, 1e4)
-        check_number(o, "final", self.final, -1e4, 1e4)
+        check_range(f"{o}.initial", self.initial, -1e4, 1e4)
+        check_range(f"{o}.final", self.final, -1e4, 1e4)
         if self.final == self.initial:
             raise ValueError("TuningProblem.final must differ from initial "
                              "(the step height normalises the bounds)")
         if self.step.settling_time > self.duration:
-            raise ValueError(
-                f"step.settling_time = {self.step.settling_time!r} must be "
-                f"<= duration = {self.duration!r}")
+            raise outside("step.settling_time", self.step.settling_time,
+                          self.step.rise_time, self.duration, unit="s",
+                          note="within the duration")
         if not isinstance(self.gains, dict) or not self.gains:
             raise ValueError("TuningProblem.gains must name at least one gain")
         allowed = PROBLEMS[self.problem].gain_names
@@ -222,8 +242,8 @@ class TuningProblem:
                 raise ValueError(f"fixed.{name}: not a fixed gain of problem "
                                  f"{self.problem!r}; allowed: "
                                  f"{[n for n in allowed if n not in self.gains]}")
-            check_number("fixed", name, v, 0.0, 1e7, lo_open=True)
-        check_int(o, "workers", self.workers, 0, 256)
+            check_range(f"fixed.{name}", v, 0.0, 1e7, lo_open=True)
+        check_int(f"{o}.workers", self.workers, 0, 256)
 
     @property
     def names(self) -> list[str]:
@@ -269,9 +289,7 @@ def simulate_double_integrator_pd(gains: dict, setup: dict):
     ctx = sim.get_mutable_context()
     loop.GetMyMutableContextFromRoot(ctx).SetContinuousState(
         [setup["initial"], 0.0])
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme="runge_kutta3", max_step_size=setup["time_step"],
-        use_error_control=False), sim)
+    ApplySimulatorConfig(SimulatorConfig(**setup["simulator"]), sim)
     sim.AdvanceTo(setup["duration"])
     data = log.FindLog(ctx)
     return data.sample_times(), data.data()[0], data.data()[1], None

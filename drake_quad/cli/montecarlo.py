@@ -13,11 +13,10 @@ replays it); written to a temporary folder and renamed at the end.
 ``--replay SEED`` (or ``--replay-index I``) re-runs one sample exactly, in
 this process, and writes ``replay.json``.
 
-Landing campaigns fly their samples in batches of ``batch_size`` (one
-batched diagram per batch, campaigns.landing_batch), mission campaigns in
-batches of ``mission_batch_size`` (campaigns.mission_batch), the batches
-spread over the workers; a size of 1 or ``--single`` flies each sample
-alone. A replay always flies the single loop, which gives the batch row of
+Landing and mission campaigns fly their samples in batches of the file's
+``batch_size`` (one batched diagram per batch, campaigns.landing_batch and
+campaigns.mission_batch; null: the kind's default), the batches spread
+over the workers; a size of 1 or ``--single`` flies each sample alone. A replay always flies the single loop, which gives the batch row of
 the same seed (to the tolerance of tests/test_campaigns_landing_batch.py
 and tests/test_campaigns_mission_batch.py).
 """
@@ -74,11 +73,11 @@ def run(args) -> int:
         batch_payloads, batch_rows, batch_size_of, batch_task)
     from drake_quad.campaigns.output import atomic_output_dir
     from drake_quad.campaigns.runner import run_tasks, validate_backend
+    from drake_quad.checks.ranges import check_int
 
     config = mc.load_montecarlo(args.scenario)
     if args.n is not None:
-        if isinstance(args.n, bool) or args.n < 1 or args.n > 100000:
-            raise ValueError(f"--n = {args.n!r}; allowed range: [1, 100000]")
+        check_int("--n", args.n, 1, 100000)
         config = dataclasses.replace(config, n=args.n)
     workers = config.workers if args.workers is None else args.workers
     validate_backend(workers, args.scheduler)
@@ -86,14 +85,10 @@ def run(args) -> int:
 
     if args.replay is not None or args.replay_index is not None:
         if args.replay_index is not None:
-            if args.replay_index < 0:
-                raise ValueError(f"--replay-index = {args.replay_index!r}; "
-                                 "allowed range: >= 0")
+            check_int("--replay-index", args.replay_index, 0, 10**6)
             seed = mc.sample_seed(config.seed, args.replay_index)
         else:
-            if not 0 <= args.replay < 2**32:
-                raise ValueError(f"--replay = {args.replay!r}; allowed "
-                                 "range: [0, 2^32)")
+            check_int("--replay", args.replay, 0, 2**32 - 1)
             seed = args.replay
         if config.kind == "faults":
             names = mc.fault_names(config)
@@ -112,10 +107,7 @@ def run(args) -> int:
               f"{row['landing_error']:.4f} m -> {out / 'replay.json'}")
         return 0
 
-    if isinstance(args.first_index, bool) or not \
-            0 <= args.first_index <= 10**6:
-        raise ValueError(f"--first-index = {args.first_index!r}; allowed "
-                         "range: [0, 1000000]")
+    check_int("--first-index", args.first_index, 0, 10**6)
     payloads = mc.campaign_payloads(config, start=args.first_index)
     batched = batch_size_of(config) is not None and not args.single
     if batched:

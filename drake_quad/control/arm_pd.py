@@ -9,12 +9,11 @@ gives the real poles -1.72 and -3.78 1/s (overdamped, no overshoot).
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_quad.control.gains import ArmPdGains, _check_number
+from drake_quad.control.gains import ArmPdGains, _check_number, check_period
 from drake_quad.plants.parameters import ArmParams
 
 # [m] Section 6.4.4: the end effector is extended by 10 cm.
@@ -60,11 +59,7 @@ class ArmPdController(LeafSystem):
         _check_number("ArmPdController", "target", target,
                       lo=self.arm.stroke_min, lo_open=False,
                       hi=self.arm.stroke_max)
-        if period is not None and not (
-                isinstance(period, (int, float)) and math.isfinite(period)
-                and 1e-5 <= period <= 0.1):
-            raise ValueError(f"period = {period!r}; allowed: None or a number "
-                             "of seconds in [1e-5, 0.1]")
+        check_period(period)
         self.gravity, self.target, self.period = float(gravity), target, period
         self._x = self.DeclareVectorInputPort("arm_state", 2)
         self._ref = self.DeclareVectorInputPort("arm_reference", 2)

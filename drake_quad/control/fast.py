@@ -24,6 +24,7 @@ from pydrake.systems.primitives import (
     Demultiplexer, LinearSystem, MatrixGain, Multiplexer, Saturation,
     SymbolicVectorSystem, ZeroOrderHold)
 
+from drake_quad.checks.ranges import check_range
 from drake_quad.control.adrc import (
     AdrcController, adrc_law, eso_matrices,
     estimated_state_and_disturbance)
@@ -182,10 +183,7 @@ def linear_adrc_matrices(*, plant_config: PlantConfig | None = None,
     if landing is not None and not isinstance(landing, LandingAdrcGains):
         raise ValueError(f"landing must be LandingAdrcGains or None, got "
                          f"{type(landing).__name__}")
-    if not (isinstance(nominal_yaw, (int, float))
-            and abs(nominal_yaw) <= np.pi):
-        raise ValueError(f"nominal_yaw = {nominal_yaw!r}; allowed: a number "
-                         "of radians in [-pi, pi]")
+    check_range("nominal_yaw", nominal_yaw, -np.pi, np.pi, unit="rad")
     model = ControllerModel.from_plant_config(plant_config)
     A_eso, By, Bv, layout = eso_matrices(gains, landing)
     n = layout.size

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_quad.plants import scalar_math as sm
-from drake_quad.plants.parameters import _check
+from drake_quad.checks.ranges import check_int, check_range
 
 
 class CapsuleStatus(enum.IntEnum):
@@ -81,9 +81,8 @@ class CapsuleWorld:
         for name in ("air_density", "gravity", "coupling_force",
                      "breakout_height", "reach_radius", "grasp_min_stroke",
                      "grasp_max_altitude", "rate_hz"):
-            _check("CapsuleWorld", name, getattr(self, name), lo=0.0,
-                   hi=1e4)
-        _check("CapsuleWorld", "rate_hz", self.rate_hz, lo=1.0, hi=1e4)
+            check_range(f"CapsuleWorld.{name}", getattr(self, name), 0.0, 1e4)
+        check_range("CapsuleWorld.rate_hz", self.rate_hz, 1.0, 1e4, unit="Hz")
 
 
 # Discrete record per capsule.
@@ -279,9 +278,7 @@ def rack_position(rack_xy, i: int) -> tuple:
 def check_capsule_layout(owner: str, n, initial_positions, in_hand,
                          rack_xy) -> None:
     """ValueError naming the field of ``owner`` when the layout is bad."""
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 64:
-        raise ValueError(f"{owner}.n = {n!r}; allowed: an integer "
-                         "in [1, 64]")
+    check_int(f"{owner}.n", n, 1, 64)
     if initial_positions is not None and len(initial_positions) != n:
         raise ValueError(
             f"{owner}.initial_positions has "

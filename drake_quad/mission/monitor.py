@@ -9,6 +9,8 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_quad.checks.ranges import check_range
+
 
 def low_pass(x, xf, a):
     """One step of the filter, x_f+ = x_f + a (x - x_f) (on floats or
@@ -47,9 +49,10 @@ class StateMonitor(LeafSystem):
 
     def __init__(self, *, rate_hz: float, time_constant: float):
         super().__init__()
-        if not (rate_hz > 0.0 and time_constant > 0.0):
-            raise ValueError(f"StateMonitor: rate_hz = {rate_hz!r} and "
-                             f"time_constant = {time_constant!r} must be > 0")
+        check_range("StateMonitor.rate_hz", rate_hz, 0.0, math.inf,
+                    lo_open=True, unit="Hz")
+        check_range("StateMonitor.time_constant", time_constant, 0.0,
+                    math.inf, lo_open=True, unit="s")
         self._a = smoothing_factor(rate_hz, time_constant)
         self._x = self.DeclareVectorInputPort("state", 12)
         # 12 filtered values + 1 flag (0 until the first sample).

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_quad.plants.parameters import _check
+from drake_quad.checks.ranges import (check_int, check_range,
+                                     check_vector, outside)
 
 
 def landing_gamma(alpha: float, final_height: float) -> float:
@@ -210,11 +211,8 @@ class SupervisorParams:
 
     def __post_init__(self):
         owner = "SupervisorParams"
-        if len(self.descent_offset) != 2 or not all(
-                math.isfinite(float(v)) and abs(v) < 100
-                for v in self.descent_offset):
-            raise ValueError(f"{owner}.descent_offset = "
-                             f"{self.descent_offset!r}; must be (dx, dy) m")
+        check_vector(f"{owner}.descent_offset", self.descent_offset, 2,
+                     -100.0, 100.0, names=("dx", "dy"), unit="m")
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if f.name == "descent_offset":
@@ -225,20 +223,17 @@ class SupervisorParams:
                     # YAML overrides arrive as floats (mission.supervisor).
                     v = int(v)
                     object.__setattr__(self, f.name, v)
-                if isinstance(v, bool) or not isinstance(v, int) or not (
-                        lo <= v <= 32):
-                    raise ValueError(
-                        f"{owner}.{f.name} = {v!r}; allowed: an integer in "
-                        f"[{lo}, 32]")
+                check_int(f"{owner}.{f.name}", v, lo, 32)
                 continue
-            _check(owner, f.name, v, lo=0.0, hi=1e4)
+            check_range(f"{owner}.{f.name}", v, 0.0, 1e4)
         for name in _POSITIVE_FIELDS:
-            _check(owner, name, getattr(self, name), lo=0.0, lo_open=True,
-                   hi=1e4)
+            check_range(f"{owner}.{name}", getattr(self, name), 0.0, 1e4,
+                        lo_open=True)
         if self.landing_final_height >= self.skid_height + 0.1:
-            raise ValueError(
-                f"{owner}.landing_final_height = {self.landing_final_height!r}"
-                f" m; allowed range: [0, skid_height + 0.1) m")
+            raise outside(f"{owner}.landing_final_height",
+                          self.landing_final_height, 0.0,
+                          round(self.skid_height + 0.1, 6), hi_open=True,
+                          unit="m", note="below skid_height + 0.1")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -281,18 +276,16 @@ class MissionPlan:
     def __post_init__(self):
         for name in ("deploy_points", "retrieve_points"):
             for i, p in enumerate(getattr(self, name)):
-                if len(p) != 2 or not all(math.isfinite(float(v)) for v in p):
-                    raise ValueError(
-                        f"MissionPlan.{name}[{i}] = {p!r}; must be 2 finite "
-                        "numbers (x, y) [m]")
-        if len(self.base_xy) != 2:
-            raise ValueError(f"MissionPlan.base_xy = {self.base_xy!r}; must "
-                             "be (x, y) [m]")
-        _check("MissionPlan", "cruise_altitude", self.cruise_altitude,
-               lo=0.5, hi=9.0)
-        _check("MissionPlan", "release_height", self.release_height,
-               lo=0.3, hi=9.0)
-        _check("MissionPlan", "yaw", self.yaw, lo=-math.pi, hi=math.pi)
+                check_vector(f"MissionPlan.{name}[{i}]", p, 2, -math.inf,
+                             math.inf, names=("x", "y"), unit="m")
+        check_vector("MissionPlan.base_xy", self.base_xy, 2, -math.inf,
+                     math.inf, names=("x", "y"), unit="m")
+        check_range("MissionPlan.cruise_altitude", self.cruise_altitude,
+                    0.5, 9.0, unit="m")
+        check_range("MissionPlan.release_height", self.release_height,
+                    0.3, 9.0, unit="m")
+        check_range("MissionPlan.yaw", self.yaw, -math.pi, math.pi,
+                    unit="rad")
 
 
 __all__ = ["MissionPlan", "SupervisorParams", "landing_gamma", "quintic"]

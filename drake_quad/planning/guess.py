@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial
 
+from drake_quad.checks.ranges import check_range
 from drake_quad.plants.mixer import mixer_matrix
 from drake_quad.plants.quadrotor import PlantConfig
 
@@ -172,10 +173,8 @@ def quintic_flat_trajectory(x_start, x_goal, duration: float,
 def shifted_guess(x_traj, u_traj, t_now: float):
     """A previous solution re-timed to start at ``t_now`` (re-planning)."""
     t_end = x_traj.end_time()
-    if not (x_traj.start_time() <= t_now < t_end):
-        raise ValueError(
-            f"shifted_guess: t_now = {t_now!r}; allowed range: "
-            f"[{x_traj.start_time()}, {t_end})")
+    check_range("shifted_guess.t_now", t_now, x_traj.start_time(), t_end,
+                hi_open=True, unit="s")
     n = max(len(x_traj.get_segment_times()), 2)
     ts = np.linspace(t_now, t_end, n)
     X = np.column_stack([x_traj.value(t).ravel() for t in ts])

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_quad.checks.ranges import (check_choice, check_int, check_range,
+                                     check_vector, outside)
 from drake_quad.planning.dynamics import CHANNELS
 
 MODELS = ("plant_a",) + tuple(CHANNELS)
@@ -25,9 +27,7 @@ GUESSES = ("flat", "straight_line")
 
 
 def _finite_vector(owner, name, value, n):
-    if len(value) != n or not all(math.isfinite(float(v)) for v in value):
-        raise ValueError(
-            f"{owner}.{name} = {value!r}; allowed: {n} finite numbers")
+    check_vector(f"{owner}.{name}", value, n, -math.inf, math.inf)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -40,9 +40,8 @@ class CylinderObstacle:
 
     def __post_init__(self):
         _finite_vector("CylinderObstacle", "center", self.center, 2)
-        if not 0.0 < self.radius < 1e3:
-            raise ValueError(f"CylinderObstacle.radius = {self.radius!r}; "
-                             f"allowed range: (0, 1000) m")
+        check_range("CylinderObstacle.radius", self.radius, 0.0, 1e3,
+                    lo_open=True, hi_open=True, unit="m")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -110,54 +109,40 @@ class TrajectoryProblem:
     boxes: tuple[BoxObstacle, ...] = ()
 
     def __post_init__(self):
-        if self.model not in MODELS:
-            raise ValueError(f"TrajectoryProblem.model = {self.model!r}; "
-                             f"allowed values: {list(MODELS)}")
+        o = "TrajectoryProblem"
+        check_choice(f"{o}.model", self.model, MODELS)
         n = self.num_states
-        _finite_vector("TrajectoryProblem", "start", self.start, n)
-        _finite_vector("TrajectoryProblem", "goal", self.goal, n)
-        if not (isinstance(self.num_segments, int)
-                and 2 <= self.num_segments <= 500):
-            raise ValueError(f"TrajectoryProblem.num_segments = "
-                             f"{self.num_segments!r}; allowed range: 2..500")
+        _finite_vector(o, "start", self.start, n)
+        _finite_vector(o, "goal", self.goal, n)
+        check_int(f"{o}.num_segments", self.num_segments, 2, 500)
+        check_vector(f"{o}.duration_bounds", self.duration_bounds, 2, 0.0,
+                     1e3, names=("lo", "hi"), lo_open=True, unit="s")
         lo, hi = self.duration_bounds
-        if not 0.0 < lo < hi <= 1e3:
-            raise ValueError(f"TrajectoryProblem.duration_bounds = "
-                             f"{self.duration_bounds!r}; allowed: "
-                             f"0 < lo < hi <= 1000 s")
-        if self.duration is not None and not 0.0 < self.duration <= 1e3:
-            raise ValueError(f"TrajectoryProblem.duration = {self.duration!r}"
-                             f"; allowed range: (0, 1000] s or null")
-        if not 0.0 < self.max_tilt < math.pi / 2:
-            raise ValueError(f"TrajectoryProblem.max_tilt = {self.max_tilt!r}"
-                             f"; allowed range: (0, pi/2) rad")
-        if not 0.0 < self.rotor_limit_fraction <= 1.0:
-            raise ValueError(f"TrajectoryProblem.rotor_limit_fraction = "
-                             f"{self.rotor_limit_fraction!r}; allowed range: "
-                             f"(0, 1]")
-        if not -10.0 <= self.min_altitude <= 1e3:
-            raise ValueError(f"TrajectoryProblem.min_altitude = "
-                             f"{self.min_altitude!r}; allowed range: "
-                             f"[-10, 1000] m")
-        for name in ("position_tolerance", "attitude_tolerance"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and 1e-9 <= v <= 1.0):
-                raise ValueError(f"TrajectoryProblem.{name} = {v!r}; "
-                                 f"allowed range: [1e-9, 1] "
-                                 f"{'m' if name[0] == 'p' else 'rad'}")
-        if not (isinstance(self.max_refinements, int)
-                and 0 <= self.max_refinements <= 20):
-            raise ValueError(f"TrajectoryProblem.max_refinements = "
-                             f"{self.max_refinements!r}; allowed range: "
-                             f"0..20")
+        if not lo < hi:
+            raise outside(f"{o}.duration_bounds[1]", hi, lo, 1e3,
+                          lo_open=True, unit="s",
+                          note="the upper bound must exceed the lower")
+        if self.duration is not None:
+            check_range(f"{o}.duration", self.duration, 0.0, 1e3,
+                        lo_open=True, unit="s", note="or null: free")
+        check_range(f"{o}.max_tilt", self.max_tilt, 0.0, math.pi / 2,
+                    lo_open=True, hi_open=True, unit="rad")
+        check_range(f"{o}.rotor_limit_fraction", self.rotor_limit_fraction,
+                    0.0, 1.0, lo_open=True)
+        check_range(f"{o}.min_altitude", self.min_altitude, -10.0, 1e3,
+                    unit="m")
+        check_range(f"{o}.position_tolerance", self.position_tolerance,
+                    1e-9, 1.0, unit="m")
+        check_range(f"{o}.attitude_tolerance", self.attitude_tolerance,
+                    1e-9, 1.0, unit="rad")
+        check_int(f"{o}.max_refinements", self.max_refinements, 0, 20)
         if (self.waypoints or self.cylinders or self.boxes) \
                 and self.model != "plant_a":
             raise ValueError("TrajectoryProblem.waypoints/cylinders/boxes "
                              "need model = 'plant_a'")
-        for w in self.waypoints:
-            if not 0 < w.knot < self.num_segments:
-                raise ValueError(f"Waypoint.knot = {w.knot!r}; allowed "
-                                 f"range: 1..{self.num_segments - 1}")
+        for i, w in enumerate(self.waypoints):
+            check_int(f"{o}.waypoints[{i}].knot", w.knot, 1,
+                      self.num_segments - 1)
 
     @property
     def num_states(self) -> int:

@@ -11,6 +11,7 @@ import math
 import typing
 from dataclasses import dataclass, field
 
+from drake_quad.checks.ranges import check_choice, reroot
 from drake_quad.planning.problem import (BoxObstacle, CylinderObstacle,
                                          GUESSES, SOLVERS, TRANSCRIPTIONS,
                                          TrajectoryProblem, Waypoint)
@@ -98,26 +99,28 @@ def load_scenario(filename, overrides: str | None = None) -> TrajoptScenario:
 
 def to_problem(s: TrajoptScenario) -> TrajectoryProblem:
     """The problem of a scenario; ValueError names the bad field."""
-    if s.solver not in SOLVERS:
-        raise ValueError(f"trajopt.solver = {s.solver!r}; allowed values: "
-                         f"{list(SOLVERS)}")
-    if s.transcription not in TRANSCRIPTIONS:
-        raise ValueError(f"trajopt.transcription = {s.transcription!r}; "
-                         f"allowed values: {list(TRANSCRIPTIONS)}")
+    check_choice("trajopt.solver", s.solver, SOLVERS)
+    check_choice("trajopt.transcription", s.transcription, TRANSCRIPTIONS)
     if s.transcription == "thesis" and s.solver != "casadi_ipopt":
         raise ValueError(f"trajopt.transcription = 'thesis' needs "
                          f"trajopt.solver = 'casadi_ipopt' (is "
                          f"{s.solver!r})")
-    if s.initial_guess not in GUESSES:
-        raise ValueError(f"trajopt.initial_guess = {s.initial_guess!r}; "
-                         f"allowed values: {list(GUESSES)}")
+    check_choice("trajopt.initial_guess", s.initial_guess, GUESSES)
     for i, m in enumerate(s.tracking):
-        if m not in MODES:
-            raise ValueError(f"trajopt.tracking[{i}] = {m!r}; allowed "
-                             f"values: {list(MODES)}")
-    if len(s.duration_bounds) != 2:
-        raise ValueError(f"trajopt.duration_bounds = {s.duration_bounds!r};"
-                         f" allowed: [lo, hi] with 0 < lo < hi")
+        check_choice(f"trajopt.tracking[{i}]", m, MODES)
+    for name, items, build in (
+            ("waypoints", s.waypoints, lambda w: Waypoint(
+                knot=w.knot, position=tuple(w.position), at_rest=w.at_rest)),
+            ("cylinders", s.cylinders, lambda c: CylinderObstacle(
+                center=tuple(c.center), radius=c.radius)),
+            ("boxes", s.boxes, lambda b: BoxObstacle(
+                lower=tuple(b.lower), upper=tuple(b.upper)))):
+        for i, item in enumerate(items):
+            try:
+                build(item)
+            except ValueError as e:
+                owner = str(e).split(".", 1)[0]
+                raise reroot(e, owner, f"trajopt.{name}[{i}]") from None
     try:
         return TrajectoryProblem(
             model=s.model, start=tuple(s.start), goal=tuple(s.goal),
@@ -137,5 +140,4 @@ def to_problem(s: TrajoptScenario) -> TrajectoryProblem:
             boxes=tuple(BoxObstacle(lower=tuple(b.lower),
                                     upper=tuple(b.upper)) for b in s.boxes))
     except ValueError as e:
-        raise ValueError(f"trajopt: {e}".replace(
-            "TrajectoryProblem.", "trajopt.")) from None
+        raise reroot(e, "TrajectoryProblem", "trajopt") from None

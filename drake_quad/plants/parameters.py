@@ -222,7 +222,7 @@ def manipulator_mass_properties(
     if Ixx <= 0 or Iyy <= 0 or z_G < -1.0:
         raise ValueError(
             f"CapsuleParams.attach_depth = {d!r} removes more inertia than "
-            f"J-bar holds (Ixx_bar = {quad.Ixx_bar}); allowed range: a depth "
+            f"J-bar holds (Ixx_bar = {quad.Ixx_bar}); allowed: a depth "
             "giving positive Ixx, Iyy without the capsule")
     return MassProperties(mass=m_without, z_G=z_G, Ixx=Ixx, Iyy=Iyy,
                           Izz=quad.Izz_bar)
