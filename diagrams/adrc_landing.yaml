@@ -15,7 +15,7 @@ reference:
   psi_deg: 0.0
   landing: {alpha: 5.0, beta: 5.0, c: 5.0, gamma: 0.031}
 noise: {sigma: {z: 0.14}, sampling_interval: 0.01}
-random_seed: 6
+seed: 6
 figures:
   - {number: "6.50", kind: noise_integrator, title: "Effect of Integrator on Noise Signal", file: fig6_50_noise_integrator}
   - {number: "6.51", kind: ground_effect, title: "Ground Effect during Quadrotor Landing", file: fig6_51_ground_effect_landing}

@@ -25,5 +25,6 @@ cruise_speed: 3.0           # [m/s] (mission.yaml)
 min_segment_time: 2.0       # [s]
 max_acceleration: 1.0       # [m/s^2]
 wind: {alpha: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1], beta: [0.25, 0.25, 0.25, 0.25, 0.25, 0.25], frequency: 2.0}
-noise: {sigma: [0, 0, 0, 0, 0, 0, 0.14, 0, 0, 0, 0, 0], sampling_interval: 0.01}
+# [m] sigma by state name (Table 6.1: z 0.14 m), held for 10 ms
+noise: {sigma: {z: 0.14}, sampling_interval: 0.01}
 seed: 0

@@ -16,10 +16,11 @@ from drake_quad.mission.faults import (
     CameraBlackout, ModeTriggeredGust, rotor_limits, true_parameters)
 from drake_quad.mission.modes import Mode
 from drake_quad.mission.scenario import (
-    CameraBlackoutSection, FaultSection, GustSection, TurbulenceSection,
-    load_mission, short_scenario)
+    CameraBlackoutSection, FaultSection, GustSection, load_mission,
+    short_scenario)
 from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.quadrotor import P, PlantConfig
+from drake_quad.scenario.sections import DrydenSection
 
 PERIOD = 0.01
 # Supervisor mode over time: TAKEOFF, HOVER_CAMERA from 1.0 s, ALIGN from
@@ -137,7 +138,7 @@ def test_mission_diagram_holds_the_fault_systems_only_when_asked():
         gust=GustSection(start_mode="DESCEND", delay=1.0),
         camera_blackout=CameraBlackoutSection(start_mode="HOVER_CAMERA",
                                               length=4.0),
-        turbulence=TurbulenceSection(heading=1.0, state_seed=3)))
+        turbulence=DrydenSection(heading=1.0, state_seed=3)))
     d = md.MakeMissionDiagram(s)
     assert d.GetSubsystemByName("mixer").limits == (525.0, 700.0, 700.0,
                                                     700.0)

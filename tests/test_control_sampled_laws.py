@@ -23,7 +23,7 @@ from drake_quad.control.eso import (
 from drake_quad.control.model import ControllerModel
 from drake_quad.mission.diagram import MakeMissionDiagram, \
     SetMissionInitialState
-from drake_quad.mission.resolve import resolve_mission, simulator_config
+from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import short_scenario
 from drake_quad.plants import PlantConfig, hover_state
 from closed_loop import reference_loop, simulate_fixed_step
@@ -169,7 +169,7 @@ def test_mission_evaluates_only_the_flying_controllers_law(monkeypatch):
     r = resolve_mission(short_scenario())
     d = MakeMissionDiagram(r)
     sim = Simulator(d)
-    ApplySimulatorConfig(simulator_config(r.run.simulator), sim)
+    ApplySimulatorConfig(r.run.simulator, sim)
     ctx = sim.get_mutable_context()
     SetMissionInitialState(d, ctx, r)
     T = 15.0

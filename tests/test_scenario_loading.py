@@ -7,7 +7,8 @@ import math
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_quad.scenario import load_typed
+from drake_quad.scenario.deprecated import DeprecatedKeyWarning
+from drake_quad.scenario.loading import load_typed
 from drake_quad.experiments import (
     Scenario, diagrams_dir, list_scenarios, load_scenario,
     noise_params, plant_config, reference_values, wind_params)
@@ -66,9 +67,14 @@ def test_wrong_types_and_ranges_name_the_field():
         load_scenario(scenario_text="{controller: {type: pid}}")
     with pytest.raises(ValueError, match=r"scenario\.plant\.quad\.mas: unknown"):
         load_scenario(scenario_text="{plant: {quad: {mas: 2}}}")
-    with pytest.raises(ValueError, match=r"scenario\.plant\.quad: .*mass"):
+    with pytest.raises(ValueError, match=r"^scenario\.plant\.quad\.mass = -2\.0 "
+                       r"is outside \(0\.0, 100\.0\]$"):
         load_scenario(scenario_text="{plant: {quad: {mass: -2}}}")
-    with pytest.raises(ValueError, match=r"scenario\.controller\.gains: .*p3"):
+    with pytest.raises(ValueError, match=r"^scenario\.plant\.arm\.reach_radius "
+                       r"= 3\.0 is outside"):
+        load_scenario(scenario_text="{plant: {arm: {reach_radius: 3}}}")
+    with pytest.raises(ValueError, match=r"^scenario\.controller\.gains\.p3 = "
+                       r"5\.0 is outside \(0\.0, 1\.0\)"):
         # Not Hurwitz: p1 p2 <= p3 (Eq 4.66).
         load_scenario(scenario_text="{controller: {type: adrc, gains: "
                                     "{p1: 1, p2: 1, p3: 5}}}")
@@ -111,3 +117,15 @@ def test_load_typed_for_other_schemas():
     assert m.altitude == 3.0 and m.names == ["a"]
     with pytest.raises(ValueError, match=r"mission\.altitud: unknown"):
         load_typed(Mission, overrides="{altitud: 3}", root="mission")
+
+
+def test_the_old_random_seed_key_is_the_seed_with_a_warning(tmp_path):
+    f = tmp_path / "old.yaml"
+    f.write_text("random_seed: 6\nduration: 2\n")
+    with pytest.warns(DeprecatedKeyWarning, match=r"^scenario\.random_seed "
+                      r"is deprecated; use scenario\.seed\."):
+        s = load_scenario(f)
+    assert s.seed == 6
+    with pytest.warns(DeprecatedKeyWarning), \
+            pytest.raises(ValueError, match=r"scenario\.seed is given twice"):
+        load_scenario(scenario_text="{random_seed: 1, seed: 2}")

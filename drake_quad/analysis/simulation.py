@@ -32,7 +32,7 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None,
                  initial_disturbance=None) -> RunResult:
     """Simulates ``scenario`` for ``scenario.duration``.
 
-    The random context is seeded with ``scenario.random_seed`` first (it
+    The random context is seeded with ``scenario.seed`` first (it
     re-draws random state), then the plant's initial state is set.
     ``initial_disturbance``: the ESO's starting total-disturbance estimate
     (roll, pitch, yaw, altitude); None starts it at zero (told nothing).
@@ -43,7 +43,7 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None,
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
-    diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
+    diagram.SetRandomContext(context, RandomGenerator(scenario.seed))
     plant = diagram.GetSubsystemByName("plant")
     x0 = sc.initial_state(scenario, config.quad.skid_height)
     plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0)

@@ -30,7 +30,7 @@ from drake_quad.campaigns.sampling import mission_scenario_for
 from drake_quad.mission import faults
 from drake_quad.mission.mode_spec import TERMINAL_MODES
 from drake_quad.mission.outcome import MissionOutcome
-from drake_quad.mission.resolve import resolve_mission, simulator_config
+from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import MissionRun
 from drake_quad.plants.width import FreezeSamples
 
@@ -142,7 +142,7 @@ def fly_mission_batch(scenarios: list) -> list:
     diagram, h = MakeMissionBatchDiagram(missions)
     n = len(missions)
     sim = Simulator(diagram)
-    ApplySimulatorConfig(simulator_config(missions[0].run.simulator), sim)
+    ApplySimulatorConfig(missions[0].run.simulator, sim)
     context = sim.get_mutable_context()
     _initial_state(diagram, context, missions, h)
     plant, sup, camera = h["plant"], h["supervisor"], h["camera"]

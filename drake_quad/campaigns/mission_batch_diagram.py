@@ -97,7 +97,7 @@ def check_batch(missions) -> None:
             if getattr(r, fld.name) != getattr(first, fld.name):
                 raise ValueError(f"{where}.{fld.name} differs from "
                                  "missions[0]'s; a batch shares it")
-        for name in ("duration", "log_period", "simulator"):
+        for name in ("duration", "log_period", "simulator_values"):
             if getattr(r.run, name) != getattr(first.run, name):
                 raise ValueError(f"{where}.run.{name} differs from "
                                  "missions[0]'s; a batch shares it")

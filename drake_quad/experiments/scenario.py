@@ -23,7 +23,9 @@ from drake_quad.plants import (ArmParams, CapsuleParams, GroundParams,
                                PlantConfig, QuadrotorParams)
 from drake_quad.plants.state import STATE_NAMES, QuadrotorState
 from drake_quad.checks.ranges import (check_choice, check_int,
-                                        check_names, check_range)
+                                     check_names, check_range, outside,
+                                     reroot)
+from drake_quad.scenario.deprecated import move_key
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import NoiseSection, WindSection
 
@@ -156,7 +158,8 @@ class FigureSpec:
 
 
 def _fixed_step_rk3():
-    # Fixed-step RK3 at 1 ms: logging is then nearly free (DRAKE_NOTES), and
+    # Fixed-step RK3 at 1 ms: logging is then nearly free (an
+    # error-controlled step must also stop at every logger sample), and
     # 1 ms resolves the fastest loop (ESO poles up to ~55 rad/s, skid
     # contact 60 rad/s) with RK3's stability margin.
     return SimulatorConfig(integration_scheme="runge_kutta3",
@@ -174,8 +177,9 @@ class Scenario:
     # [s] simulated time.
     duration: float = 20.0
     # Random seed (sensor noise); the scenario always fixes it.
-    random_seed: int = 0
-    # Integrator and its settings.
+    seed: int = 0
+    # The integrator (Drake's SimulatorConfig; default fixed-step RK3 at
+    # 1 ms).
     simulator: SimulatorConfig = dc.field(default_factory=_fixed_step_rk3)
     # [s] period of the loggers.
     log_period: float = 0.01
@@ -199,7 +203,8 @@ class Scenario:
 # ---------------------------------------------------------------- validation
 
 def _build(path: str, factory, overrides: dict):
-    """Constructs a params dataclass with overrides; errors name the path."""
+    """Constructs a params dataclass with overrides; errors name the path
+    (``scenario.plant.quad.mass = ...``, not the dataclass's own)."""
     names = {f.name for f in dc.fields(factory)}
     for key in overrides:
         if key not in names:
@@ -208,7 +213,7 @@ def _build(path: str, factory, overrides: dict):
     try:
         return factory(**overrides)
     except ValueError as e:
-        raise ValueError(f"{path}: {e}") from None
+        raise reroot(e, factory.__name__, path) from None
 
 
 def plant_config(scenario: Scenario):
@@ -224,7 +229,11 @@ def plant_config(scenario: Scenario):
                            ground=ground, ground_contact=s.ground_contact,
                            payload_attached=s.payload_attached)
     except ValueError as e:
-        raise ValueError(f"scenario.plant: {e}") from None
+        owner = str(e).split(".", 1)[0]
+        sub = {"ArmParams": ".arm", "QuadrotorParams": ".quad",
+               "CapsuleParams": ".capsule", "GroundParams": ".ground"}
+        raise reroot(e, owner, "scenario.plant" + sub.get(owner, "")) \
+            from None
 
 
 def wind_params(scenario: Scenario):
@@ -270,7 +279,7 @@ def validate(scenario: Scenario) -> None:
         raise ValueError(f"expected a Scenario, got {type(s).__name__}")
     check_range("scenario.duration", s.duration, 0.0, 3600.0, lo_open=True)
     check_range("scenario.log_period", s.log_period, 1e-4, s.duration)
-    check_int("scenario.random_seed", s.random_seed, 0, 2**31 - 1)
+    check_int("scenario.seed", s.seed, 0, 2**31 - 1)
     sim = s.simulator
     check_choice("scenario.simulator.integration_scheme", sim.integration_scheme,
             ("runge_kutta2", "runge_kutta3", "runge_kutta5", "explicit_euler",
@@ -289,10 +298,11 @@ def validate(scenario: Scenario) -> None:
     check_range("scenario.controller.rate", c.rate, 0.0, 100000.0)
     if c.rate > 0 and 1.0 / c.rate < sim.max_step_size * 0.999 \
             and not sim.use_error_control:
-        raise ValueError(
-            f"scenario.controller.rate = {c.rate!r} Hz is faster than the "
-            f"fixed integration step {sim.max_step_size} s; allowed range: "
-            f"rate <= {1.0 / sim.max_step_size:g} Hz")
+        raise outside(
+            "scenario.controller.rate", c.rate, 0.0,
+            float(f"{1.0 / sim.max_step_size:g}"), unit="Hz",
+            note=f"at most one update per fixed integration step "
+            f"({sim.max_step_size} s)")
     if c.type != "adrc" and (c.landing_eso or c.landing_gains):
         raise ValueError(
             "scenario.controller.landing_eso / landing_gains apply to "
@@ -385,6 +395,11 @@ def arm_gains(scenario: Scenario):
     return _build("scenario.arm.gains", g.ArmPdGains, scenario.arm.gains)
 
 
+def _migrate(data, path: str):
+    """Deprecated keys: ``random_seed`` is ``seed``."""
+    return move_key(data, path, "random_seed", "seed")
+
+
 def load_scenario(filename: str | pathlib.Path | None = None, *,
                   scenario_text: str | None = None,
                   defaults: Scenario | None = None) -> Scenario:
@@ -394,6 +409,7 @@ def load_scenario(filename: str | pathlib.Path | None = None, *,
     of range) before anything is built or written.
     """
     scenario = load_typed(Scenario, filename=filename,
-                          overrides=scenario_text, defaults=defaults)
+                          overrides=scenario_text, defaults=defaults,
+                          migrate=_migrate)
     validate(scenario)
     return scenario

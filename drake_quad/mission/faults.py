@@ -29,11 +29,11 @@ from pydrake.systems.primitives import Adder
 
 from drake_quad.mission.modes import Mode
 from drake_quad.mission.scenario import (
-    CameraBlackoutSection, FaultSection, GustSection, ModeTrigger,
-    TurbulenceSection)
+    CameraBlackoutSection, FaultSection, GustSection, ModeTrigger)
 from drake_quad.plants import QuadrotorParams, SinusoidalWind, WindParams
 from drake_quad.plants.quadrotor import P
 from drake_quad.plants.turbulence import DrydenParams, DrydenTurbulence
+from drake_quad.scenario.sections import DrydenSection
 
 _NOT_YET = math.inf
 
@@ -154,7 +154,7 @@ def rotor_limits(faults: FaultSection, quad: QuadrotorParams) -> tuple:
                  for f in faults.rotor_limit_factors)
 
 
-def dryden_params(section: TurbulenceSection) -> DrydenParams:
+def dryden_params(section: DrydenSection) -> DrydenParams:
     return DrydenParams(wind_speed_20ft=section.wind_speed_20ft,
                         altitude=section.altitude,
                         min_advection_speed=section.min_advection_speed,

@@ -32,7 +32,6 @@ import math
 
 import yaml
 
-from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.control.gains import (ArmPdGains, BacksteppingGains,
@@ -48,26 +47,10 @@ from drake_quad.mission.transit_section import (ResolvedTransit,
                                                 resolve_transit)
 from drake_quad.plants import NoiseParams, PlantConfig, WindParams
 from drake_quad.plants.imu import ImuParams
+from drake_quad.scenario.loading import config_values, dump_data
 from drake_quad.vision.camera import CameraConfig
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.scene import VehicleShape
-
-#: SimulatorConfig as a frozen dataclass (comparable, printable).
-SimulatorSettings = dc.make_dataclass(
-    "SimulatorSettings",
-    [(f.name, f.type) for f in SimulatorConfig.__fields__],
-    frozen=True, kw_only=True, namespace={"__module__": __name__})
-
-
-def _simulator_settings(config: SimulatorConfig):
-    return SimulatorSettings(**{f.name: getattr(config, f.name)
-                                for f in SimulatorConfig.__fields__})
-
-
-def simulator_config(settings) -> SimulatorConfig:
-    """The pydrake SimulatorConfig of resolved ``SimulatorSettings``."""
-    return SimulatorConfig(**dc.asdict(settings))
-
 
 @dc.dataclass(frozen=True, kw_only=True)
 class PlanInfo:
@@ -122,7 +105,14 @@ class RunSettings:
     log_period: float
     meshcat_period: float
     save_frames: bool
-    simulator: SimulatorSettings
+    # The integrator (a copy of the scenario's; SimulatorConfig defines no
+    # ``==``, so the settings compare by ``simulator_values``).
+    simulator: SimulatorConfig = dc.field(compare=False)
+    simulator_values: tuple = dc.field(init=False, repr=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "simulator_values",
+                           config_values(self.simulator))
 
 
 @dc.dataclass(frozen=True, kw_only=True)
@@ -282,7 +272,7 @@ def resolve_mission(scenario: MissionScenario | None = None,
                         log_period=s.log_period,
                         meshcat_period=s.meshcat_period,
                         save_frames=s.save_frames,
-                        simulator=_simulator_settings(s.simulator)),
+                        simulator=copy.deepcopy(s.simulator)),
         transit=resolve_transit(s.transit, plan=plan))
 
 
@@ -303,30 +293,19 @@ def print_config_yaml(scenario: MissionScenario) -> str:
     head = ("# The resolved configuration of this mission (drake-quad "
             "mission --print-config);\n# every supervisor field is the value "
             "that flies. Load it back with --scenario.\n")
-    full = resolved_scenario(scenario)
-    data = yaml.safe_load(yaml_dump_typed(full, schema=MissionScenario))
-    _write_nulls(full, data)
+    data = dump_data(resolved_scenario(scenario), MissionScenario)
     return head + yaml.safe_dump(data, sort_keys=False,
                                  default_flow_style=None, width=78)
-
-
-def _write_nulls(obj, data: dict) -> None:
-    """yaml_dump_typed leaves a null Optional out, which would load back as
-    its default (a wind of None would come back as the Eq 3.26 wind): write
-    ``key: null`` for each."""
-    for f in dc.fields(obj):
-        value = getattr(obj, f.name)
-        if value is None:
-            data[f.name] = None
-        elif dc.is_dataclass(value) and isinstance(data.get(f.name), dict):
-            _write_nulls(value, data[f.name])
 
 
 def resolved_as_dict(resolved: ResolvedMission) -> dict:
     """A JSON-able dict of ``resolved`` (mission.json's ``resolved``)."""
     def plain(v):
         if dc.is_dataclass(v) and not isinstance(v, type):
-            return {f.name: plain(getattr(v, f.name)) for f in dc.fields(v)}
+            return {f.name: plain(getattr(v, f.name)) for f in dc.fields(v)
+                    if f.repr}
+        if hasattr(type(v), "__fields__"):   # a Drake config struct
+            return dict(config_values(v))
         if isinstance(v, (list, tuple)):
             return [plain(x) for x in v]
         if hasattr(v, "item"):   # numpy scalars
@@ -336,8 +315,7 @@ def resolved_as_dict(resolved: ResolvedMission) -> dict:
 
 
 __all__ = ["CapsuleLayout", "Controllers", "PlanInfo", "ResolvedMission",
-           "RunSettings", "SimulatorSettings", "derived_supervisor_fields",
+           "RunSettings", "derived_supervisor_fields",
            "mission_plan", "mission_plant", "print_config_yaml",
            "resolve_mission",
-           "resolve_supervisor", "resolved_as_dict", "resolved_scenario",
-           "simulator_config"]
+           "resolve_supervisor", "resolved_as_dict", "resolved_scenario"]

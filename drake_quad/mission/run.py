@@ -30,7 +30,7 @@ from drake_quad.mission.mode_spec import FRAME_MODES, TERMINAL_MODES
 from drake_quad.mission.modes import Mode
 from drake_quad.mission.outcome import MissionOutcome, outcome_of
 from drake_quad.mission.resolve import (
-    ResolvedMission, resolve_mission, resolved_as_dict, simulator_config)
+    ResolvedMission, resolve_mission, resolved_as_dict)
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.transit_report import transit_report
 from drake_quad.plants.state import QuadrotorState
@@ -76,7 +76,7 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         else capture_frames
     diagram = MakeMissionDiagram(resolved, meshcat=meshcat)
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(simulator_config(resolved.run.simulator), simulator)
+    ApplySimulatorConfig(resolved.run.simulator, simulator)
     context = simulator.get_mutable_context()
     SetMissionInitialState(diagram, context, resolved)
     supervisor = diagram.GetSubsystemByName("supervisor")

@@ -21,7 +21,8 @@ from drake_quad.mission.transit_section import TransitSection, check_transit
 from drake_quad.checks.ranges import (check_choice, check_int,
                                         check_range, check_vector, check_xy)
 from drake_quad.scenario.loading import load_typed
-from drake_quad.scenario.sections import ImuSection, NoiseSection, WindSection
+from drake_quad.scenario.sections import (DrydenSection, ImuSection,
+                                          NoiseSection, WindSection)
 from drake_quad.vision.field import FieldConfig, validate_field
 
 
@@ -29,7 +30,8 @@ def _fixed_step_rk2_10ms():
     # Fixed-step RK2 at 10 ms, aligned with the 100 Hz controllers: the
     # periodic events (controllers 100 Hz, supervisor and capsules 50 Hz,
     # camera 10 Hz) bound the step anyway, fixed steps make logging nearly
-    # free (DRAKE_NOTES), and the fastest continuous mode (skid contact,
+    # free (an error-controlled step must also stop at every logger
+    # sample), and the fastest continuous mode (skid contact,
     # 60 rad/s double root) gives h lambda = -0.6, well inside RK2's region.
     return SimulatorConfig(integration_scheme="runge_kutta2",
                            max_step_size=1e-2, use_error_control=False,
@@ -124,31 +126,6 @@ class GustSection(ModeTrigger):
 
 
 @dc.dataclass(kw_only=True)
-class TurbulenceSection:
-    """Dryden turbulence (MIL-F-8785C low altitude, plants.turbulence) on
-    top of the wind; its white noise is seeded by the mission's seed."""
-    # [m/s] wind speed at 20 ft (light: 15 kt = 7.72 m/s).
-    wind_speed_20ft: float = 7.716666
-    # [m] reference altitude of the scale lengths.
-    altitude: float = 5.0
-    # [m/s] minimum advection speed; null: the mean wind at altitude.
-    min_advection_speed: typing.Optional[float] = None
-    # [rad] heading of the mean wind (direction of the u gust) in x-y.
-    heading: float = 0.0
-    # Seed of the filters' stationary initial state.
-    state_seed: int = 0
-
-    def check(self, path: str) -> None:
-        check_range(f"{path}.wind_speed_20ft", self.wind_speed_20ft, 0.0, 30.0)
-        check_range(f"{path}.altitude", self.altitude, 0.0, 300.0, lo_open=True)
-        if self.min_advection_speed is not None:
-            check_range(f"{path}.min_advection_speed", self.min_advection_speed,
-                   0.0, 100.0, lo_open=True)
-        check_range(f"{path}.heading", self.heading, -10.0, 10.0)
-        check_int(f"{path}.state_seed", self.state_seed, 0, 2**31 - 1)
-
-
-@dc.dataclass(kw_only=True)
 class FaultSection:
     """Faults and perturbations of the true vehicle and its world (all off
     by default); wired by drake_quad.mission.faults. The controllers keep
@@ -175,15 +152,15 @@ class FaultSection:
     # One discrete gust from a supervisor mode on; null: none.
     gust: typing.Optional[GustSection] = None
     # Dryden turbulence added to the wind; null: none.
-    turbulence: typing.Optional[TurbulenceSection] = None
+    turbulence: typing.Optional[DrydenSection] = None
 
     def check(self, path: str = "mission.faults") -> None:
         """Raises ValueError naming the first bad field under ``path``."""
         check_xy(f"{path}.descent_offset", self.descent_offset)
         for i, p in enumerate(self.ground_capsules):
             check_xy(f"{path}.ground_capsules[{i}]", p)
-        check_range(f"{path}.capsule_mass_factor", self.capsule_mass_factor, 0.0,
-               10.0)
+        check_range(f"{path}.capsule_mass_factor", self.capsule_mass_factor,
+                    0.0, 10.0)
         check_range(f"{path}.mass_factor", self.mass_factor, 0.5, 1.5)
         check_vector(f"{path}.inertia_factors", self.inertia_factors, 3, 0.5,
                      1.5, names=("Ixx", "Iyy", "Izz"))
@@ -214,6 +191,8 @@ class MissionScenario:
     noise_streams: str = "random_source"
     # [s] longest simulated time (the run stops at DONE or ABORTED).
     duration: float = 260.0
+    # The integrator (Drake's SimulatorConfig; default fixed-step RK2 at
+    # 10 ms).
     simulator: SimulatorConfig = dc.field(default_factory=_fixed_step_rk2_10ms)
     # [s] logger period.
     log_period: float = 0.02
@@ -271,7 +250,9 @@ class MissionScenario:
     # Accelerometer (used by the imu_aided landing controller).
     imu: ImuSection = dc.field(default_factory=ImuSection)
     faults: FaultSection = dc.field(default_factory=FaultSection)
-    # [s] Meshcat recording period (0: no replay).
+    # [s] Meshcat recording period (0: no replay). One period, not Drake's
+    # VisualizationConfig: ApplyVisualizationConfig visualizes a
+    # MultibodyPlant, and this vehicle is a LeafSystem with its own geometry.
     meshcat_period: float = 0.05
     # Camera frames saved at key moments (PNG).
     save_frames: bool = True
@@ -283,74 +264,82 @@ class MissionScenario:
     transit: TransitSection = dc.field(default_factory=TransitSection)
 
 
-def validate(s: MissionScenario) -> None:
-    """Raises ValueError naming the first bad field (path from ``mission``)."""
-    check_int("mission.seed", s.seed, 0, 2**31 - 1)
-    check_choice("mission.noise_streams", s.noise_streams, NOISE_STREAMS)
-    check_range("mission.duration", s.duration, 0.0, 1e5, lo_open=True)
-    check_range("mission.log_period", s.log_period, 1e-3, 1.0)
-    check_xy("mission.base", s.base)
+def validate(s: MissionScenario, path: str = "mission") -> None:
+    """Raises ValueError naming the first bad field (paths from ``path``:
+    ``mission`` for a mission file, ``montecarlo.scenario`` for the base of
+    a campaign)."""
+    m = path
+    check_int(f"{m}.seed", s.seed, 0, 2**31 - 1)
+    check_choice(f"{m}.noise_streams", s.noise_streams, NOISE_STREAMS)
+    check_range(f"{m}.duration", s.duration, 0.0, 1e5, lo_open=True,
+                unit="s")
+    check_range(f"{m}.log_period", s.log_period, 1e-3, 1.0, unit="s")
+    check_xy(f"{m}.base", s.base)
     if not s.survey_points:
-        raise ValueError("mission.survey_points is empty; need at least one "
+        raise ValueError(f"{m}.survey_points is empty; need at least one "
                          "[x, y]")
     if len(s.survey_points) > 16:
-        raise ValueError(f"mission.survey_points has {len(s.survey_points)} "
+        raise ValueError(f"{m}.survey_points has {len(s.survey_points)} "
                          "points; allowed: at most 16")
     for i, p in enumerate(s.survey_points):
-        check_xy(f"mission.survey_points[{i}]", p)
-    check_choice("mission.order", s.order,
+        check_xy(f"{m}.survey_points[{i}]", p)
+    check_choice(f"{m}.order", s.order,
                  ("auto", "exact", "nearest", "given"))
     if s.order == "exact" and len(s.survey_points) > 10:
-        raise ValueError("mission.order = 'exact' allows at most 10 points")
+        raise ValueError(f"{m}.order = 'exact' allows at most 10 points")
     if not (s.deploy or s.retrieve):
-        raise ValueError("mission.deploy and mission.retrieve are both false;"
+        raise ValueError(f"{m}.deploy and {m}.retrieve are both false;"
                          " allowed: at least one true")
-    check_range("mission.cruise_altitude", s.cruise_altitude, 1.0, 9.0)
-    check_range("mission.release_height", s.release_height, 0.5, 9.0)
-    check_range("mission.required_impact_energy", s.required_impact_energy, 0.0,
-           1e4)
-    check_xy("mission.position_error", s.position_error)
-    check_range("mission.cruise_speed", s.cruise_speed, 0.1, 10.0)
-    check_range("mission.climb_speed", s.climb_speed, 0.1, 5.0)
-    check_range("mission.controller_rate", s.controller_rate, 20.0, 5000.0)
-    check_range("mission.camera_rate", s.camera_rate, 0.5, 60.0)
-    check_range("mission.capsule_rate", s.capsule_rate, 10.0, 2000.0)
-    check_range("mission.landing_beta", s.landing_beta, 0.05, 20.0,
-           lo_open=True)
-    check_range("mission.landing_c", s.landing_c, 0.0, 50.0)
-    check_range("mission.landing_final_height", s.landing_final_height, 0.0, 0.25,
-           lo_open=True)
-    check_choice("mission.landing_controller", s.landing_controller,
+    check_range(f"{m}.cruise_altitude", s.cruise_altitude, 1.0, 9.0,
+                unit="m")
+    check_range(f"{m}.release_height", s.release_height, 0.5, 9.0, unit="m")
+    check_range(f"{m}.required_impact_energy", s.required_impact_energy,
+                0.0, 1e4, unit="J")
+    check_xy(f"{m}.position_error", s.position_error)
+    check_range(f"{m}.cruise_speed", s.cruise_speed, 0.1, 10.0, unit="m/s")
+    check_range(f"{m}.climb_speed", s.climb_speed, 0.1, 5.0, unit="m/s")
+    check_range(f"{m}.controller_rate", s.controller_rate, 20.0, 5000.0,
+                unit="Hz")
+    check_range(f"{m}.camera_rate", s.camera_rate, 0.5, 60.0, unit="Hz")
+    check_range(f"{m}.capsule_rate", s.capsule_rate, 10.0, 2000.0,
+                unit="Hz")
+    check_range(f"{m}.landing_beta", s.landing_beta, 0.05, 20.0,
+                lo_open=True, unit="1/s")
+    check_range(f"{m}.landing_c", s.landing_c, 0.0, 50.0)
+    check_range(f"{m}.landing_final_height", s.landing_final_height, 0.0,
+                0.25, lo_open=True, unit="m")
+    check_choice(f"{m}.landing_controller", s.landing_controller,
                  LANDING_CONTROLLERS)
     if s.wind is not None:
-        s.wind.check("mission.wind")
+        s.wind.check(f"{m}.wind")
     if s.noise is not None:
-        s.noise.check("mission.noise")
-    s.imu.check("mission.imu")
-    s.faults.check("mission.faults")
+        s.noise.check(f"{m}.noise")
+    s.imu.check(f"{m}.imu")
+    s.faults.check(f"{m}.faults")
     if s.faults.ground_capsules and s.deploy:
-        raise ValueError("mission.faults.ground_capsules needs deploy: false "
+        raise ValueError(f"{m}.faults.ground_capsules needs deploy: false "
                          "(capsules either start carried or on the ground)")
     if not s.deploy and len(s.faults.ground_capsules) > len(s.survey_points):
-        raise ValueError("mission.faults.ground_capsules has more entries "
-                         "than mission.survey_points")
-    check_range("mission.meshcat_period", s.meshcat_period, 0.0, 10.0)
+        raise ValueError(f"{m}.faults.ground_capsules has more entries "
+                         f"than {m}.survey_points")
+    check_range(f"{m}.meshcat_period", s.meshcat_period, 0.0, 10.0,
+                unit="s")
     for name, value in supervisor_overrides(s.supervisor).items():
-        path = f"mission.supervisor.{name}"
+        where = f"{m}.supervisor.{name}"
         if name in ("search_points", "max_retries"):
-            check_int(path, value, 0, 32)
+            check_int(where, value, 0, 32)
         elif isinstance(value, list):
             for i, v in enumerate(value):
-                check_range(f"{path}[{i}]", v, -1e4, 1e4)
+                check_range(f"{where}[{i}]", v, -1e4, 1e4)
         else:
-            check_range(path, value, 0.0, 1e4)
-    validate_field(s.field, "mission.field")
+            check_range(where, value, 0.0, 1e4)
+    validate_field(s.field, f"{m}.field")
     ex, ey = s.position_error
-    check_transit(s.transit, "mission.transit", sites=[
-        ("mission.base", tuple(s.base)),
-        *((f"mission.survey_points[{i}]", tuple(p))
+    check_transit(s.transit, f"{m}.transit", sites=[
+        (f"{m}.base", tuple(s.base)),
+        *((f"{m}.survey_points[{i}]", tuple(p))
           for i, p in enumerate(s.survey_points)),
-        *((f"the stored point of mission.survey_points[{i}]",
+        *((f"the stored point of {m}.survey_points[{i}]",
            (p[0] - ex, p[1] - ey)) for i, p in enumerate(s.survey_points))])
 
 
@@ -368,8 +357,7 @@ def load_mission(filename: str | pathlib.Path | None = None, *,
 
 __all__ = ["CameraBlackoutSection", "FaultSection", "GustSection",
            "ImuSection", "MissionScenario", "ModeTrigger", "NoiseSection",
-           "SupervisorSection", "TransitSection", "TurbulenceSection",
-           "WindSection",
+           "SupervisorSection", "TransitSection", "WindSection",
            "load_mission", "short_scenario", "supervisor_overrides",
            "validate"]
 

@@ -6,7 +6,9 @@ naming ``transit.<field>`` and its allowed range). The plan settings
 (obstacles, keep_out_margin, num_segments, ... max_replans) are
 :class:`drake_quad.planning.transit_settings.TransitPlanSettings`, shared
 with the mission's ``transit`` section; this schema adds the two legs'
-ends, the set-point legs and the disturbances.
+ends, the set-point legs and the disturbances (the shared wind and noise
+sections of :mod:`drake_quad.scenario.sections`, written as in a mission
+file: ``noise: {sigma: {z: 0.14}}``).
 
 Units: SI, angles in radians.
 
@@ -18,31 +20,13 @@ import math
 import typing
 from dataclasses import dataclass, field
 
+from drake_quad.checks.ranges import check_range, check_xy
 from drake_quad.planning.transit import TransitSettings
 from drake_quad.planning.transit_settings import TransitPlanSettings
-from drake_quad.plants.disturbances import NoiseParams, WindParams
-from drake_quad.checks.ranges import check_range, check_xy
+from drake_quad.plants.state import STATE_NAMES
+from drake_quad.scenario.deprecated import warn_deprecated
 from drake_quad.scenario.loading import load_typed
-
-
-@dataclass
-class WindSpec:
-    # Eq 3.26 per velocity row (phi, theta, psi, z, x, y), Section 6.4.2:
-    # [m/s^2 or rad/s^2] constant part alpha and amplitude beta.
-    alpha: typing.List[float] = field(default_factory=lambda: [0.1] * 6)
-    beta: typing.List[float] = field(default_factory=lambda: [0.25] * 6)
-    # [rad/s] frequency n.
-    frequency: float = 2.0
-
-
-@dataclass
-class NoiseSpec:
-    # [state units] measurement-noise sigma per state x1..x12 (Table 6.1:
-    # sigma_z = 0.14 m).
-    sigma: typing.List[float] = field(
-        default_factory=lambda: [0.0] * 6 + [0.14] + [0.0] * 5)
-    # [s] sample-and-hold period.
-    sampling_interval: float = 0.01
+from drake_quad.scenario.sections import NoiseSection, WindSection
 
 
 @dataclass(kw_only=True)
@@ -59,16 +43,36 @@ class TransitScenario(TransitPlanSettings):
     cruise_speed: float = 3.0
     min_segment_time: float = 2.0
     max_acceleration: float = 1.0
-    wind: WindSpec = field(default_factory=WindSpec)
-    noise: NoiseSpec = field(default_factory=NoiseSpec)
+    # The mission's wind (Eq 3.26, Section 6.4.2) and sensor noise (Table
+    # 6.1's sigma_z by state name), the sections every scenario shares.
+    wind: WindSection = field(default_factory=WindSection)
+    noise: NoiseSection = field(default_factory=NoiseSection)
     # [-] noise seed.
     seed: int = 0
+
+
+def _migrate(data, path: str):
+    """The deprecated 12-entry ``noise.sigma`` list (thesis state order)
+    as the shared section's mapping by state name."""
+    noise = data.get("noise") if isinstance(data, dict) else None
+    sigma = noise.get("sigma") if isinstance(noise, dict) else None
+    if not isinstance(sigma, list):
+        return data
+    warn_deprecated(f"{path}.noise.sigma as a list",
+                    f"{path}.noise.sigma by state name",
+                    how="e.g. {z: 0.14}; the names are "
+                    + ", ".join(STATE_NAMES))
+    if len(sigma) != len(STATE_NAMES):
+        raise ValueError(f"{path}.noise.sigma has {len(sigma)} entries; "
+                         f"need {len(STATE_NAMES)} ({', '.join(STATE_NAMES)})")
+    # Every state named (zeros too): the mapping replaces the default's z.
+    return dict(data, noise=dict(noise, sigma=dict(zip(STATE_NAMES, sigma))))
 
 
 def load_transit(filename, overrides: str | None = None) -> TransitScenario:
     """Strict load of a transit scenario file, then range checks."""
     s = load_typed(TransitScenario, filename=filename, overrides=overrides,
-                   root="transit")
+                   root="transit", migrate=_migrate)
     to_settings(s)
     return s
 
@@ -91,13 +95,8 @@ def to_settings(s: TransitScenario) -> TransitSettings:
                 lo_open=True, unit="s")
     check_range("transit.max_acceleration", s.max_acceleration, 0.0, 50.0,
                 lo_open=True, unit="m/s^2")
-    try:
-        wind = WindParams(alpha=tuple(s.wind.alpha), beta=tuple(s.wind.beta),
-                          frequency=s.wind.frequency)
-        noise = NoiseParams(sigma=tuple(s.noise.sigma),
-                            sampling_interval=s.noise.sampling_interval)
-    except ValueError as e:
-        raise ValueError(f"transit: {e}") from None
+    wind = s.wind.params("transit.wind")
+    noise = s.noise.params("transit.noise")
     return TransitSettings(
         **s.plan_fields(), base=tuple(s.base),
         survey_point=tuple(s.survey_point),

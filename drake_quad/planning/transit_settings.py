@@ -25,7 +25,7 @@ hints.)
 import dataclasses as dc
 import math
 
-from drake_quad.checks.ranges import (check_int, check_range,
+from drake_quad.checks.ranges import (check_int, check_range, outside,
                                         check_vector, check_xy)
 
 #: [-] keep-out cylinders per scenario at most (each is a constraint per
@@ -62,28 +62,26 @@ class TransitPlanSettings:
     # Keep-out cylinders (in the mission also rendered and reported when
     # transit is not enabled). Scenario input.
     obstacles: list[ObstacleSpec] = dc.field(default_factory=list)
-    # [m] added to each radius in the plan. Project choice (issue 14): the
-    # vehicle's 0.3 m half-size plus a tracking margin; the trajopt_transit
-    # legs fly at most 0.49 m off their plan (README, transit table).
+    # [m] added to each radius in the plan. Project choice: the vehicle's
+    # 0.3 m half-size plus a tracking margin; the trajopt_transit legs fly
+    # at most 0.49 m off their plan (README, transit table).
     keep_out_margin: float = 1.0
     # [-] initial collocation segments per leg (mesh refinement adds
     # segments until the tolerances below are met). The thesis gives 50 for
     # the manoeuvres of Figs 6.60-6.67, nothing for transit legs. The
-    # mission said 20, the trajopt scenario 30; settled on 30, measured
-    # (one run, 2026-12-16, a one-off script: solve_trajectory of
-    # leg_problem at 20 / 30 / 40 initial segments): the initial mesh picks
-    # the local optimum. On the legs of the default mission and of
-    # diagrams/trajopt_transit.yaml (base -> (15, 20) of Fig 5.22 around
-    # its two cylinders) 30 is best: outbound cost 2767 (5.64 s leg, 81
-    # segments after 3 refinements, 2.5 s solve) against 3326 (6.75 s, 88,
-    # 3.7 s) at 20 and 2543 but 189 segments and 48 s at 40; return 1787
-    # (1.5 s solve) against 1786 (1.8 s) at 20 and 2265 at 40. On the
-    # tests' 6.4 m hops 20 is better (cost 1238 against 2492 at 30), so
-    # those tests set 20.
+    # initial mesh picks the local optimum; solve_trajectory of leg_problem
+    # at 20 / 30 / 40 initial segments on the legs of the default mission
+    # and of diagrams/trajopt_transit.yaml (base -> (15, 20) of Fig 5.22
+    # around its two cylinders): 30 is best, outbound cost 2767 (5.64 s
+    # leg, 81 segments after 3 refinements, 2.5 s solve) against 3326
+    # (6.75 s, 88, 3.7 s) at 20 and 2543 but 189 segments and 48 s at 40;
+    # return 1787 (1.5 s solve) against 1786 (1.8 s) at 20 and 2265 at 40.
+    # On the tests' 6.4 m hops 20 is better (cost 1238 against 2492 at
+    # 30), so those tests set 20.
     num_segments: int = 30
-    # [s] bounds [lo, hi] on each leg's free duration. Project choice
-    # (issue 14); the planned legs measured above last 2.5-6.8 s, the
-    # set-point legs of trajopt_transit 15.6 s.
+    # [s] bounds [lo, hi] on each leg's free duration. Project choice; the
+    # planned legs measured above last 2.5-6.8 s, the set-point legs of
+    # trajopt_transit 15.6 s.
     duration_bounds: list[float] = dc.field(
         default_factory=lambda: [1.0, 60.0])
     # [rad] bound on |phi| and on |theta| at every knot of the plan (Eq
@@ -92,23 +90,22 @@ class TransitPlanSettings:
     # 25 deg). Project choice, 25 deg (README, transit table: a per-axis
     # 17.8 deg made IPOPT report the first mission leg infeasible).
     max_tilt: float = 0.4363323
-    # [m], [rad] per-segment accuracy of the plan (mesh refinement). Issue
-    # 14: 1 mm and 1 mrad per segment.
+    # [m], [rad] per-segment accuracy of the plan (mesh refinement): 1 mm
+    # and 1 mrad per segment. Project choice.
     position_tolerance: float = 1e-3
     attitude_tolerance: float = 1e-3
     # [m] tracking error from the plan that re-plans from the current state
     # (the mission measures it horizontally, its measured altitude carrying
     # the 0.14 m noise; planning.transit.track on x, y, z of the true
-    # state). Project choice (issue 14), below keep_out_margin: an error
-    # that re-plans nothing leaves the vehicle outside the obstacle.
+    # state). Project choice, below keep_out_margin: an error that
+    # re-plans nothing leaves the vehicle outside the obstacle.
     replan_error: float = 0.5
-    # [s] between tracking-error checks. Project choice (issue 14): 10 Hz,
-    # a tenth of the mission controllers' 100 Hz.
+    # [s] between tracking-error checks. Project choice: 10 Hz, a tenth of
+    # the mission controllers' 100 Hz.
     check_interval: float = 0.1
-    # [-] re-plans per leg at most. Project choice (issue 14).
+    # [-] re-plans per leg at most. Project choice.
     max_replans: int = 3
-    # [s] no re-plan with less than this left on the leg. Project choice
-    # (issue 14; planning.transit.track had it as a literal 1.0).
+    # [s] no re-plan with less than this left on the leg. Project choice.
     min_replan_horizon: float = 1.0
 
     def check(self, path: str, *, sites=()) -> None:
@@ -142,8 +139,9 @@ class TransitPlanSettings:
         check_vector(f"{path}.duration_bounds", b, 2, 0.0, 1000.0,
                      names=("lo", "hi"), lo_open=True)
         if not b[1] > b[0]:
-            raise ValueError(f"{path}.duration_bounds = {list(b)!r}; "
-                             "allowed: [lo, hi] with 0 < lo < hi <= 1000 s")
+            raise outside(f"{path}.duration_bounds[1]", b[1], b[0], 1000.0,
+                          lo_open=True, unit="s",
+                          note="the upper bound must exceed the lower")
         check_range(f"{path}.max_tilt", self.max_tilt, 0.0, math.pi / 2,
                     lo_open=True, hi_open=True, unit="rad")
         check_range(f"{path}.position_tolerance", self.position_tolerance,

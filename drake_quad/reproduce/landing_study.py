@@ -106,7 +106,7 @@ VARIANTS = (
 def run_variant(name: str, *, duration: float | None = None,
                 seed: int | None = None):
     """(scenario, log, LandingNumbers) of one VARIANTS entry; ``seed``
-    replaces the scenario's ``random_seed`` (the sensor-noise draw)."""
+    replaces the scenario's ``seed`` (the sensor-noise draw)."""
     from drake_quad.analysis.simulation import run_scenario
     from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
     by_name = {v[0]: v for v in VARIANTS}
@@ -119,7 +119,7 @@ def run_variant(name: str, *, duration: float | None = None,
     if duration is not None:
         s = dataclasses.replace(s, duration=duration)
     if seed is not None:
-        s = dataclasses.replace(s, random_seed=seed)
+        s = dataclasses.replace(s, seed=seed)
     cfg = plant_config(s)
     dist = [0.0, 0.0, 0.0, -cfg.quad.gravity] if warm else None
     log = run_scenario(s, initial_disturbance=dist).log

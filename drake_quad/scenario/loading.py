@@ -31,7 +31,7 @@ import types
 import typing
 
 import yaml
-from pydrake.common.yaml import yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 
 def _is_optional(tp) -> bool:
@@ -118,7 +118,7 @@ def _parse(text: str, where: str):
 def load_typed(schema, *, filename: str | pathlib.Path | None = None,
                overrides: str | None = None, defaults=None,
                child_name: str | None = None, root: str = "scenario",
-               data: dict | None = None):
+               data: dict | None = None, migrate=None):
     """``defaults <- filename <- data <- overrides`` into a new ``schema``
     object.
 
@@ -130,6 +130,9 @@ def load_typed(schema, *, filename: str | pathlib.Path | None = None,
       defaults: the starting object (``schema()`` when None); not mutated.
       root: the name used at the start of error paths.
       data: an already parsed YAML mapping (e.g. from a campaign row).
+      migrate: ``migrate(layer, root) -> layer``, applied to each layer
+        before the key check: moves deprecated keys to their new place
+        (drake_quad.scenario.deprecated).
 
     Raises ValueError naming the field for unknown keys, wrong types or
     unreadable files. Range checks are the caller's (after loading).
@@ -154,6 +157,8 @@ def load_typed(schema, *, filename: str | pathlib.Path | None = None,
                        "--scenario_text"))
     for layer, where in layers:
         try:
+            if migrate is not None:
+                layer = migrate(layer, root)
             check_keys(schema, layer, root)
         except ValueError as e:
             raise ValueError(e if where == root else f"{where}: {e}") \
@@ -165,3 +170,40 @@ def load_typed(schema, *, filename: str | pathlib.Path | None = None,
                 NotImplementedError) as e:
             raise ValueError(f"{where}: {root}: {e}") from None
     return result
+
+
+def config_values(config) -> tuple:
+    """(name, value) of every field of a Drake config struct (e.g.
+    SimulatorConfig, which defines no ``==``): what two of them compare
+    by."""
+    return tuple((f.name, getattr(config, f.name))
+                 for f in type(config).__fields__)
+
+
+def dump_data(obj, schema, *, defaults=None) -> dict:
+    """``obj`` as plain YAML data (``yaml_dump_typed``; with ``defaults``,
+    only what differs from them), with ``key: null`` written for each
+    Optional field left None: ``yaml_dump_typed`` leaves it out, which
+    would load back as its default (a null wind as the Eq 3.26 wind)."""
+    data = yaml.safe_load(yaml_dump_typed(obj, schema=schema,
+                                          defaults=defaults)) or {}
+    _write_nulls(obj, defaults, data)
+    return data
+
+
+def _write_nulls(obj, defaults, data: dict) -> None:
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        default = None if defaults is None else getattr(defaults, f.name)
+        if value is None:
+            if defaults is None or default is not None:
+                data[f.name] = None
+        elif dataclasses.is_dataclass(value):
+            sub = data.get(f.name)
+            if sub is None and defaults is not None:
+                sub = {}
+            if isinstance(sub, dict):
+                _write_nulls(value, default if dataclasses.is_dataclass(
+                    default) else None, sub)
+                if sub:
+                    data[f.name] = sub

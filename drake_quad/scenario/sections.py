@@ -4,15 +4,18 @@ Each section is a plain dataclass that *is* its YAML format (loaded by
 :func:`drake_quad.scenario.loading.load_typed`), with ``check(path)``
 raising ValueError that names the field's full path and a ``params()``
 that builds the plant-side parameters. The closed-loop ``Scenario``, the
-``MissionScenario`` and the Monte Carlo schema all use these classes, so
-the wind is written one way and the noise one way. The allowed ranges are
-the plant parameters' own (``WindParams``, ``NoiseParams``, ``ImuParams``).
+``MissionScenario`` (and so the Monte Carlo files, whose base is one) and
+the trajopt transit scenario all use these classes, so the wind, the
+noise, the accelerometer and the Dryden turbulence are each written one
+way. The allowed ranges are the plant parameters' own (``WindParams``,
+``NoiseParams``, ``ImuParams``, ``DrydenParams``).
 
 YAML::
 
     wind: {alpha: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1], beta: [...], frequency: 2}
     noise: {sigma: {z: 0.14}, sampling_interval: 0.01}
     imu: {sigma: [0.1, 0.1, 0.1], bias: [0, 0, 0]}
+    faults: {turbulence: {wind_speed_20ft: 7.72, altitude: 5.0}}  # Dryden
 
 ``noise.sigma`` is by state name (``plants.quadrotor.STATE_NAMES``);
 missing states are noise-free. Maps merge with their defaults
@@ -25,11 +28,11 @@ hints at run time.)
 import dataclasses as dc
 import typing
 
+from drake_quad.checks.ranges import (check_int, check_names,
+                                     check_range, check_vector)
 from drake_quad.plants.disturbances import NoiseParams, WindParams
 from drake_quad.plants.imu import ImuParams
 from drake_quad.plants.quadrotor import STATE_NAMES
-from drake_quad.checks.ranges import (check_bool, check_names,
-                                        check_range, check_vector)
 
 #: The six velocity rows Eq 3.26 acts on, in the plant's ``wind`` order.
 WIND_ROWS = ("phi", "theta", "psi", "z", "x", "y")
@@ -50,7 +53,8 @@ class WindSection:
         for name in ("alpha", "beta"):
             check_vector(f"{path}.{name}", getattr(self, name), 6, -100.0,
                          100.0, names=WIND_ROWS)
-        check_range(f"{path}.frequency", self.frequency, 0.0, 1000.0)
+        check_range(f"{path}.frequency", self.frequency, 0.0, 1000.0,
+                    unit="rad/s")
 
     def params(self, path: str = "wind") -> WindParams:
         self.check(path)
@@ -73,7 +77,7 @@ class NoiseSection:
         for name, value in self.sigma.items():
             check_range(f"{path}.sigma.{name}", value, 0.0, 100.0)
         check_range(f"{path}.sampling_interval", self.sampling_interval,
-                    1e-5, 10.0)
+                    1e-5, 10.0, unit="s")
 
     def sigma_vector(self) -> tuple:
         """[state units] sigma per state x1..x12 (thesis order)."""
@@ -96,9 +100,9 @@ class ImuSection:
 
     def check(self, path: str = "imu") -> None:
         check_vector(f"{path}.sigma", self.sigma, 3, 0.0, 10.0,
-                     names=("x", "y", "z"))
+                     names=("x", "y", "z"), unit="m/s^2")
         check_vector(f"{path}.bias", self.bias, 3, -5.0, 5.0,
-                     names=("x", "y", "z"))
+                     names=("x", "y", "z"), unit="m/s^2")
 
     def params(self, period: float, path: str = "imu") -> ImuParams:
         """``period`` [s]: the IMU tick (the controllers' period)."""
@@ -109,25 +113,30 @@ class ImuSection:
 
 @dc.dataclass(kw_only=True)
 class DrydenSection:
-    """Dryden turbulence (MIL-F-8785C, low altitude; implemented in
-    ``campaigns.turbulence``). Data only: the campaigns build the model."""
-    enabled: bool = False
+    """Dryden turbulence (MIL-F-8785C low altitude, ``plants.turbulence``)
+    on top of the wind; its white noise is seeded by the scenario's seed."""
     # [m/s] wind speed at 20 ft (light: 15 kt = 7.72 m/s).
     wind_speed_20ft: float = 7.716666
     # [m] reference altitude of the scale lengths.
     altitude: float = 5.0
     # [m/s] minimum advection speed; null: the mean wind at altitude.
     min_advection_speed: typing.Optional[float] = None
+    # [rad] heading of the mean wind (direction of the u gust) in x-y.
+    heading: float = 0.0
+    # Seed of the filters' stationary initial state.
+    state_seed: int = 0
 
     def check(self, path: str = "dryden") -> None:
-        check_bool(f"{path}.enabled", self.enabled)
         check_range(f"{path}.wind_speed_20ft", self.wind_speed_20ft, 0.0,
-                    30.0)
+                    30.0, unit="m/s")
         check_range(f"{path}.altitude", self.altitude, 0.0, 300.0,
-                    lo_open=True)
+                    lo_open=True, unit="m")
         if self.min_advection_speed is not None:
             check_range(f"{path}.min_advection_speed",
-                        self.min_advection_speed, 0.0, 100.0, lo_open=True)
+                        self.min_advection_speed, 0.0, 100.0, lo_open=True,
+                        unit="m/s")
+        check_range(f"{path}.heading", self.heading, -10.0, 10.0, unit="rad")
+        check_int(f"{path}.state_seed", self.state_seed, 0, 2**31 - 1)
 
 
 def section_params(section, path: str, *args):
