@@ -13,7 +13,7 @@ from drake_quad.campaigns.montecarlo import montecarlo_from_dict
 from drake_quad.campaigns.tune_scenario import tuning_problem_from_dict
 from drake_quad.cli import main
 
-MC_VALID = yaml.safe_load(open("diagrams/mc_dryden_light.yaml"))
+MC_VALID = yaml.safe_load(open("diagrams/mc_landing_dryden_light_imu_aided.yaml"))
 TUNE_VALID = yaml.safe_load(open("diagrams/tune_altitude_backstepping.yaml"))
 
 # Values that no numeric field accepts.
@@ -69,8 +69,10 @@ def test_tuning_numeric_fields_reject_junk_by_name(path, value):
 
 
 @settings(max_examples=80, deadline=None, database=None)
-@given(path=st.sampled_from(MC_NUMERIC + [("kind",), ("wind", "sinusoid"),
-                                          ("rotor_limit",), ("capsule_x",)]),
+@given(path=st.sampled_from(MC_NUMERIC + [
+    ("kind",), ("scenario", "wind"), ("scenario", "faults", "turbulence"),
+    ("draws", "rotor_limit"), ("draws", "capsule_x"),
+    ("landing", "simulator")]),
        value=ANY)
 def test_montecarlo_any_value_is_accepted_or_a_value_error(path, value):
     try:
@@ -123,9 +125,9 @@ def test_cli_exits_2_and_writes_nothing(tmp_path_factory, command, path_value):
 
 def test_cli_rejects_bad_options_before_any_output(tmp_path):
     out = tmp_path / "out"
-    assert main(["montecarlo", "diagrams/mc_thesis_wind.yaml", "--n", "0",
+    assert main(["montecarlo", "diagrams/mc_landing_thesis_conditions_imu_aided.yaml", "--n", "0",
                  "--out", str(out)]) == 2
-    assert main(["montecarlo", "diagrams/mc_thesis_wind.yaml", "--workers",
+    assert main(["montecarlo", "diagrams/mc_landing_thesis_conditions_imu_aided.yaml", "--workers",
                  "-3", "--out", str(out)]) == 2
     assert main(["tune", "diagrams/tune_altitude_adrc.yaml", "--scheduler",
                  "nonsense", "--out", str(out)]) == 2
@@ -135,15 +137,22 @@ def test_cli_rejects_bad_options_before_any_output(tmp_path):
 
 
 def test_messages_name_the_field():
-    with pytest.raises(ValueError, match=r"montecarlo\.wind\.dryden\.wind_speed_20ft"):
-        montecarlo_from_dict(_set(MC_VALID, ("wind", "dryden",
-                                             "wind_speed_20ft"), -3.0))
-    with pytest.raises(ValueError, match=r"montecarlo\.imu_sigma"):
-        montecarlo_from_dict(_set(MC_VALID, ("imu_sigma",), -0.1))
-    with pytest.raises(ValueError, match=r"montecarlo\.landing_controller"):
-        montecarlo_from_dict(_set(MC_VALID, ("landing_controller",), "imu"))
-    with pytest.raises(ValueError, match=r"montecarlo\.wind\.dryden\.gust: unknown field"):
-        montecarlo_from_dict(_set(MC_VALID, ("wind", "dryden", "gust"), 1))
+    turbulence = ("scenario", "faults", "turbulence")
+    with pytest.raises(ValueError, match=r"^montecarlo\.scenario\.faults\."
+                       r"turbulence\.wind_speed_20ft = -3\.0 is outside"):
+        montecarlo_from_dict(_set(MC_VALID, turbulence + ("wind_speed_20ft",),
+                                  -3.0))
+    with pytest.raises(ValueError, match=r"^montecarlo\.scenario\.imu\."
+                       r"sigma\[0\] = -0\.1 is outside \[0\.0, 10\.0\] m/s\^2$"):
+        montecarlo_from_dict(_set(MC_VALID, ("scenario", "imu", "sigma"),
+                                  [-0.1, 0.1, 0.1]))
+    with pytest.raises(ValueError, match=r"^montecarlo\.scenario\."
+                       r"landing_controller = 'imu'; allowed values"):
+        montecarlo_from_dict(_set(MC_VALID, ("scenario", "landing_controller"),
+                                  "imu"))
+    with pytest.raises(ValueError, match=r"^montecarlo\.scenario\.faults\."
+                       r"turbulence\.gust: unknown field"):
+        montecarlo_from_dict(_set(MC_VALID, turbulence + ("gust",), 1))
     with pytest.raises(ValueError, match=r"gains\.p7\.initial"):
         tuning_problem_from_dict(_set(TUNE_VALID, ("gains", "p7", "initial"),
                                       500.0))

@@ -28,9 +28,11 @@ from drake_quad.plants.noise import GaussianStreams
 
 TOL = 1e-9
 SHORT = {"description": "batch test", "kind": "landing", "seed": 5,
-         "duration": 8.0, "transfer_time": 2.0, "landing_start": 2.0,
-         "landing_beta": 2.0, "landing_c": 4.0, "position_error_max": 1.5,
-         "rotor_limit": [0.9, 1.0], "wind": {"dryden": {"enabled": True}}}
+         "scenario": {"landing_beta": 2.0, "landing_c": 4.0,
+                      "faults": {"turbulence": {}}},
+         "draws": {"position_error_max": 1.5, "rotor_limit": [0.9, 1.0]},
+         "landing": {"duration": 8.0, "transfer_time": 2.0,
+                     "descent_start": 2.0}}
 
 
 def _config(**kw):

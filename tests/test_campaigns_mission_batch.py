@@ -1,6 +1,6 @@
 """The batched mission path (campaigns.mission_batch) against the single
 loop (simulate_mission), on the campaign's own configuration
-(diagrams/mc_mission_dryden.yaml: short missions, Dryden, sensor and IMU
+(diagrams/mc_mission_dryden_light_imu_aided.yaml: short missions, Dryden, sensor and IMU
 noise, mass/inertia and rotor-limit draws), flat field.
 
 Tolerance of batch == single:
@@ -29,18 +29,22 @@ from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.kinds import mission_row
 from drake_quad.campaigns.mission_batch import fly_mission_batch
 from drake_quad.campaigns.mission_batch_diagram import check_batch
+from drake_quad.campaigns.mc_schema import with_scenario
 from drake_quad.campaigns.sampling import mission_scenario_for
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
+from drake_quad.mission.scenario import MissionScenario
+from drake_quad.vision.field import FieldConfig
 
-YAML = "diagrams/mc_mission_dryden.yaml"
+YAML = "diagrams/mc_mission_dryden_light_imu_aided.yaml"
 TOL = 1e-9
 NUMBERS = ("landing_error", "landing_dx", "landing_dy", "release_error",
            "touchdown_speed", "touchdown_time")
 
 
 def _config(**kw):
-    return dataclasses.replace(mc.load_montecarlo(YAML), field="flat", **kw)
+    return with_scenario(mc.load_montecarlo(YAML),
+                         field=FieldConfig(realistic=False), **kw)
 
 
 def _scenarios(config, n, base_seed=4242):
@@ -80,14 +84,14 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
                        r".*'random_source', 'seeded'"):
         resolve_mission(dataclasses.replace(s0, noise_streams="numpy"))
     for bad in (0, 257, 2.5):
-        with pytest.raises(ValueError,
-                           match=r"montecarlo\.mission_batch_size"):
+        with pytest.raises(ValueError, match=r"montecarlo\.batch_size"):
             mc.montecarlo_from_dict(dict(yaml.safe_load(open(YAML)),
-                                         mission_batch_size=bad))
+                                         batch_size=bad))
 
 
 def test_fixed_step_batch_gives_each_mission_its_single_run():
-    config = _config(mission_integrator="scenario")
+    # The mission's own fixed-step RK2 at 10 ms.
+    config = _config(simulator=MissionScenario().simulator)
     samples, scenarios = _scenarios(config, 2)
     # Sample 1 starts 60 m out, beyond the guard's 50 m envelope: it stops
     # at once with its own cause and must not disturb sample 0. (Two full
@@ -119,7 +123,8 @@ def test_the_cli_flies_mission_batches_by_default_and_single_on_request(
         tmp_path):
     from drake_quad.cli import main
     data = yaml.safe_load(open(YAML))
-    data.update(n=2, seed=4243, field="flat", workers=1)
+    data.update(n=2, seed=4243, workers=1)
+    data["scenario"]["field"] = {"realistic": False}
     scenario = tmp_path / "mc_mission_batch.yaml"
     scenario.write_text(yaml.safe_dump(data))
     rows = {}

@@ -2,6 +2,7 @@
 the rows, exact replay, sampling ranges, perturbed plant parameters."""
 
 import csv
+import dataclasses
 import json
 import math
 
@@ -9,14 +10,17 @@ import numpy as np
 import pytest
 import yaml
 
+from drake_quad.campaigns import mc_legacy
 from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.statistics import clopper_pearson
 from drake_quad.cli import main
 
-SHORT = {"description": "test", "duration": 10.0, "transfer_time": 2.0,
-         "landing_start": 2.0, "landing_beta": 2.0, "landing_c": 4.0,
-         "position_error_max": 0.5, "seed": 5, "n": 4,
-         "wind": {"dryden": {"enabled": True}}}
+SHORT = {"description": "test", "seed": 5, "n": 4,
+         "scenario": {"landing_beta": 2.0, "landing_c": 4.0,
+                      "faults": {"turbulence": {}}},
+         "draws": {"position_error_max": 0.5},
+         "landing": {"duration": 10.0, "transfer_time": 2.0,
+                     "descent_start": 2.0}}
 
 
 def test_campaign_cli_writes_rows_summary_plots_and_replays(tmp_path):
@@ -69,7 +73,7 @@ def test_campaign_cli_writes_rows_summary_plots_and_replays(tmp_path):
 
 
 def test_samples_respect_their_ranges():
-    config = mc.montecarlo_from_dict({"rotor_limit": [0.9, 1.0]})
+    config = mc.montecarlo_from_dict({"draws": {"rotor_limit": [0.9, 1.0]}})
     draws = [mc.draw_sample(config, mc.sample_seed(0, i)) for i in range(300)]
     r = np.hypot([d["eps_x"] for d in draws], [d["eps_y"] for d in draws])
     assert r.max() <= 1.5 and r.max() > 1.3
@@ -100,8 +104,8 @@ def test_mass_and_inertia_factors_reach_the_plant_parameters():
 def test_mission_fault_payload_heavier_ends_done_through_the_campaign_runner():
     # The real mission (drake_quad.mission): the capsule weighs 2.5x what
     # the controllers were told (m-bar 2.3 kg instead of 2.0 kg).
-    config = mc.montecarlo_from_dict({"kind": "faults",
-                                      "faults": ["payload_heavier"]})
+    config = mc.load_montecarlo("diagrams/mc_mission_faults.yaml")
+    config = dataclasses.replace(config, faults=["payload_heavier"])
     rows = mc.campaign_payloads(config)
     assert [r["fault"] for r in rows] == ["payload_heavier"]
     row = mc.sample_task(rows[0])
@@ -113,7 +117,8 @@ def test_mission_fault_payload_heavier_ends_done_through_the_campaign_runner():
 
 def test_fault_names_are_validated():
     with pytest.raises(ValueError, match=r"faults\[0\]"):
-        mc.montecarlo_from_dict({"kind": "faults", "faults": ["gremlins"]})
+        mc.montecarlo_from_dict({"kind": "faults", "faults": ["gremlins"],
+                                 "scenario": dict(mc_legacy.CAMPAIGN_RUN)})
     for name, fault in mc.FAULTS.items():
         assert fault.expected_final_mode in ("DONE", "ABORTED"), name
 

@@ -19,9 +19,12 @@ from drake_quad.campaigns.runner import (
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant, hover_state
 
 # A short landing (descent 2 s after the start) keeps each sample < 0.5 s.
-SHORT = {"duration": 10.0, "transfer_time": 2.0, "landing_start": 2.0,
-         "landing_beta": 2.0, "landing_c": 4.0, "position_error_max": 0.5,
-         "seed": 1, "wind": {"dryden": {"enabled": True}}}
+SHORT = {"seed": 1,
+         "scenario": {"landing_beta": 2.0, "landing_c": 4.0,
+                      "faults": {"turbulence": {}}},
+         "draws": {"position_error_max": 0.5},
+         "landing": {"duration": 10.0, "transfer_time": 2.0,
+                     "descent_start": 2.0}}
 
 
 def _rows_key(rows):

@@ -4,8 +4,6 @@ kinematics and its declared statistics, the observer's error polynomial, its
 bias and disturbance estimates in closed loop, and touchdown speeds against
 the position-only observer under the same noise and turbulence."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 from pydrake.common import RandomGenerator
@@ -86,7 +84,8 @@ def test_accelerometer_noise_is_seeded_with_the_declared_sigma():
 def test_imu_params_validate_with_the_field_named():
     with pytest.raises(ValueError, match=r"ImuParams.sigma\[2\]"):
         ImuParams(sigma=(0.1, 0.1, -1.0))
-    with pytest.raises(ValueError, match="ImuParams.bias must have 3"):
+    with pytest.raises(ValueError, match=r"^ImuParams\.bias has 2 entries; "
+                       r"need 3 \(x, y, z\)$"):
         ImuParams(bias=(0.0, 0.0))
     with pytest.raises(ValueError, match="ImuAltitudeGains.bandwidth"):
         ImuAltitudeGains(bandwidth=0.0)
@@ -167,10 +166,11 @@ def test_imu_aided_landings_touch_down_slower_than_position_only():
     # Same six light-Dryden retrievals (sigma_z = 0.14 m, mass +-10 %):
     # the position-only observer (gust_rejecting) against the imu_aided one.
     import drake_quad.campaigns.montecarlo as mc
-    cfg0 = mc.load_montecarlo("diagrams/mc_dryden_light.yaml")
+    from drake_quad.campaigns.mc_schema import with_scenario
+    cfg0 = mc.load_montecarlo("diagrams/mc_landing_dryden_light_imu_aided.yaml")
     speeds = {}
     for name in ("gust_rejecting", "imu_aided"):
-        cfg = dataclasses.replace(cfg0, landing_controller=name)
+        cfg = with_scenario(cfg0, landing_controller=name)
         rows = [mc.run_landing_sample(cfg, mc.draw_sample(
             cfg, mc.sample_seed(cfg.seed, i))) for i in range(6)]
         assert all(r["outcome"] == "success" for r in rows)

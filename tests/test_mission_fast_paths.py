@@ -4,7 +4,7 @@ the capsules' fall cache follows the records, the guard's one-sum finite
 test names the same cause as the entry-wise test, the logic's ``replace``
 is ``dataclasses.replace``, the float quintic is the minimum-jerk closed
 form, the ESO layout's stored indices follow its rule; and a whole short
-mission of the campaign (mc_mission_dryden, flat field) still ends DONE
+mission of the campaign (mc_mission_dryden_light_imu_aided, flat field) still ends DONE
 with the capsule deployed and retrieved inside the zone of reach."""
 
 import dataclasses
@@ -16,6 +16,7 @@ import pytest
 
 from drake_quad.analysis.guard import SimulationGuard
 from drake_quad.campaigns import montecarlo as mc
+from drake_quad.campaigns.mc_schema import with_scenario
 from drake_quad.campaigns.sampling import draw_sample, mission_scenario_for
 from drake_quad.control.eso import EsoLayout
 from drake_quad.mission.capsule import (
@@ -27,9 +28,10 @@ from drake_quad.mission.params import quintic, quintic_lists
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.plants.quadrotor import (
     PlantConfig, QuadrotorPlant, quadrotor_dynamics)
+from drake_quad.vision.field import FieldConfig
 
 _YAML = (pathlib.Path(__file__).resolve().parents[1] / "diagrams"
-         / "mc_mission_dryden.yaml")
+         / "mc_mission_dryden_light_imu_aided.yaml")
 
 
 def test_plant_held_inputs_follow_every_input_change():
@@ -162,7 +164,8 @@ def test_eso_layout_indices_follow_the_rule(kw):
 
 
 def test_campaign_mission_on_the_flat_field_ends_done_inside_the_zone():
-    config = dataclasses.replace(mc.load_montecarlo(_YAML), field="flat")
+    config = with_scenario(mc.load_montecarlo(_YAML),
+                           field=FieldConfig(realistic=False))
     run = simulate_mission(mission_scenario_for(config, draw_sample(
         config, mc.sample_seed(config.seed, 1))))
     rep = mission_report(run)

@@ -189,15 +189,12 @@ def test_no_site_clutters_another_sites_clear_disc(tmp_path):
 
 
 def test_missions_fly_the_realistic_field_unless_a_campaign_asks_for_flat():
-    from drake_quad.campaigns.mc_schema import load_montecarlo, montecarlo_from_dict
-    from drake_quad.campaigns.sampling import base_mission
+    from drake_quad.campaigns.mc_schema import load_montecarlo
     from drake_quad.mission.scenario import MissionScenario, short_scenario
 
     assert MissionScenario().field.realistic and short_scenario().field.realistic
-    for name in ("mc_mission.yaml", "mc_mission_dryden.yaml"):
-        assert base_mission(load_montecarlo(f"diagrams/{name}")).field.realistic, name
-    flat = montecarlo_from_dict({"kind": "mission", "mission": "short", "field": "flat"})
-    assert base_mission(flat).field == FieldConfig(realistic=False)
-    with pytest.raises(ValueError, match=r"montecarlo\.field = 'grass'; allowed values: "
-                                         r"'realistic', 'flat'"):
-        montecarlo_from_dict({"kind": "mission", "field": "grass"})
+    for name in ("mc_mission_thesis_wind_imu_aided.yaml",
+                 "mc_mission_dryden_light_imu_aided.yaml"):
+        assert load_montecarlo(f"diagrams/{name}").scenario.field.realistic, name
+    flat = load_montecarlo("diagrams/mc_mission_thesis_conditions_imu_aided.yaml")
+    assert flat.scenario.field == FieldConfig(realistic=False)

@@ -14,7 +14,7 @@ import numpy as np
 
 from drake_quad.campaigns.landing_batch import run_landing_batch
 from drake_quad.campaigns.mc_schema import (
-    MonteCarloConfig, montecarlo_from_dict)
+    MonteCarloConfig, batch_size, montecarlo_from_dict)
 from drake_quad.campaigns.mission_batch import run_mission_batch
 from drake_quad.campaigns.sampling import draw_sample
 
@@ -22,17 +22,11 @@ from drake_quad.campaigns.sampling import draw_sample
 _RUN_BATCH = {"landing": run_landing_batch, "mission": run_mission_batch}
 
 
-def _limit(config: MonteCarloConfig) -> int | None:
-    """The kind's batch-size setting (None: no batch path)."""
-    return {"landing": config.batch_size,
-            "mission": config.mission_batch_size}.get(config.kind)
-
-
 def batch_size_of(config: MonteCarloConfig) -> int | None:
-    """The most samples one batch flies (``batch_size`` for landings,
-    ``mission_batch_size`` for missions); None for a kind without a batch
-    path (faults) or a size of 1 (every sample alone)."""
-    size = _limit(config)
+    """The most samples one batch flies (the campaign's ``batch_size``, or
+    its kind's default); None for a kind without a batch path (faults) or
+    a size of 1 (every sample alone)."""
+    size = batch_size(config)
     return size if size is not None and size > 1 else None
 
 
@@ -47,7 +41,7 @@ def batch_payloads(config: MonteCarloConfig, payloads: list, *,
     if n == 0:
         return []
     w = min(max(workers, 1), n)
-    k = -(-n // _limit(config))
+    k = -(-n // batch_size(config))
     k = min(-(-k // w) * w, n)
     bounds = np.linspace(0, n, k + 1).round().astype(int)
     return [{"config": payloads[0]["config"], "index": b,

@@ -17,10 +17,11 @@ from drake_quad.campaigns.mission_benchmarks import (
 
 # A fixed campaign: short retrieval landings in light Dryden turbulence.
 _CAMPAIGN = {"description": "bench", "kind": "landing", "seed": 7,
-             "duration": 10.0, "transfer_time": 2.0, "landing_start": 2.0,
-             "landing_beta": 2.0, "landing_c": 4.0,
-             "position_error_max": 1.5,
-             "wind": {"dryden": {"enabled": True}}}
+             "scenario": {"landing_beta": 2.0, "landing_c": 4.0,
+                          "faults": {"turbulence": {}}},
+             "draws": {"position_error_max": 1.5},
+             "landing": {"duration": 10.0, "transfer_time": 2.0,
+                         "descent_start": 2.0}}
 
 
 def _time_campaign(n: int, workers: int) -> tuple[float, float]:
@@ -81,14 +82,14 @@ def batch_throughput_rows(quick: bool) -> list[dict]:
     """Landing-campaign throughput, sample-seconds simulated per CPU
     second of this (single-threaded) process, i.e. per core: the single
     loop and batches of :data:`BATCH_SIZES`, in one run, on the samples of
-    ``diagrams/mc_dryden_light.yaml`` (base seed 6007; a sample flies until
+    ``diagrams/mc_landing_dryden_light_imu_aided.yaml`` (base seed 6007; a sample flies until
     0.5 s after touchdown, about 16 s). Wall-clock figures are in the
     notes (other load on the machine lowers them, not the CPU figures)."""
     from drake_quad.campaigns import montecarlo as mc
     root = os.path.dirname(os.path.dirname(os.path.dirname(
         os.path.abspath(__file__))))
     config = mc.load_montecarlo(os.path.join(root, "diagrams",
-                                             "mc_dryden_light.yaml"))
+                                             "mc_landing_dryden_light_imu_aided.yaml"))
     samples = [mc.draw_sample(config, mc.sample_seed(6007, i))
                for i in range(max(BATCH_SIZES))]
     n_single = 2 if quick else 8

@@ -30,8 +30,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from pydrake.systems.analysis import (
-    ApplySimulatorConfig, Simulator, SimulatorConfig)
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import (
     ConstantVectorSource, Demultiplexer, MatrixGain, Multiplexer,
@@ -55,13 +54,13 @@ from drake_quad.plants.batch import (
 from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
 from drake_quad.plants.quadrotor import PlantConfig, hover_state
 from drake_quad.plants.width import FROZEN_PORT, AddSampleMask, FreezeSamples
+from drake_quad.scenario.loading import config_values
 
 # [s] the state log's period (landing_loop: VectorLogSink(12, 0.02)).
 _LOG_PERIOD = 0.02
 
 # What every loop of one batch shares (the batch builds it once).
-_SHARED = ("altitude", "transfer_time", "landing_start", "duration",
-           "time_step")
+_SHARED = ("altitude", "transfer_time", "landing_start", "duration")
 _SHARED_SECTIONS = ("wind", "noise", "landing_controller", "landing_beta",
                     "landing_c", "landing_final_height", "controller_rate")
 
@@ -79,6 +78,9 @@ def _check_shared(loops) -> None:
             if getattr(lp, name) != getattr(first, name):
                 raise ValueError(f"landing batch: loops[{k}].{name} differs "
                                  f"from loops[0].{name}; a batch shares it")
+        if config_values(lp.simulator) != config_values(first.simulator):
+            raise ValueError(f"landing batch: loops[{k}].simulator differs "
+                             "from loops[0].simulator; a batch shares it")
         for name in _SHARED_SECTIONS:
             if getattr(lp.sections, name) != getattr(first.sections, name):
                 raise ValueError(
@@ -293,9 +295,7 @@ def fly_landing_batch(loops: list) -> list:
         wind.SetStationaryState(wind.GetMyMutableContextFromRoot(ctx), [
             np.random.default_rng(lp.sections.faults.turbulence.state_seed)
             for lp in loops])
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme="runge_kutta2", max_step_size=loops[0].time_step,
-        use_error_control=False), sim)
+    ApplySimulatorConfig(loops[0].simulator, sim)
     monitor = _BatchMonitor(loops, plant, plant.GetMyContextFromRoot(ctx),
                             lambda j: FreezeSamples(diagram, ctx, [j]))
     sim.set_monitor(monitor)

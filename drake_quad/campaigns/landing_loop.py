@@ -18,7 +18,7 @@ first skid contact.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.analysis import (
@@ -60,8 +60,12 @@ class LandingLoop:
     landing_start: float
     # [s] longest simulated time.
     duration: float
-    # [s] fixed RK2 step.
-    time_step: float = 0.005
+    # The integrator (Drake's SimulatorConfig, which defines no ``==``: a
+    # batch compares it by config_values); default fixed-step RK2 at 5 ms.
+    simulator: SimulatorConfig = field(
+        default_factory=lambda: SimulatorConfig(
+            integration_scheme="runge_kutta2", max_step_size=0.005,
+            use_error_control=False), compare=False)
 
     def __post_init__(self):
         f = self.sections.faults
@@ -171,9 +175,7 @@ def fly_landing(loop: LandingLoop) -> dict:
     g = plant.config().quad.gravity
     ctrl.SetInitialEstimate(ctx, x0, [0.0, 0.0, 0.0, -g])
     faults.SetFaultInitialState(diagram, ctx, loop.sections.faults)
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme="runge_kutta2", max_step_size=loop.time_step,
-        use_error_control=False), sim)
+    ApplySimulatorConfig(loop.simulator, sim)
     plant_ctx = plant.GetMyContextFromRoot(ctx)
 
     def state_of(_):

@@ -1,5 +1,5 @@
 """``drake-quad bench`` rows of whole-mission campaigns (issue 13): short
-missions of diagrams/mc_mission_dryden.yaml (light Dryden, the camera in
+missions of diagrams/mc_mission_dryden_light_imu_aided.yaml (light Dryden, the camera in
 the loop).
 
 - :func:`flat_mission_rows`: on the flat field (thesis 5.4's plain scene, a
@@ -29,16 +29,35 @@ from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.frame_cost import camera_frame_cost
 
 _MISSION_YAML = (pathlib.Path(__file__).resolve().parents[2] / "diagrams"
-                 / "mc_mission_dryden.yaml")
+                 / "mc_mission_dryden_light_imu_aided.yaml")
 # Batch sizes of the flat-field rows (the campaign's default, 16, and 48).
 MISSION_BATCH_SIZES = (16, 48)
 # Base seed of the bench's flat-field samples (not a campaign's).
 _FLAT_SEED = 6007
 
 
-def _load(**changes):
+def _load(*, flat: bool = False, **changes):
+    """The campaign of :data:`_MISSION_YAML` with ``changes`` (``flat``: on
+    the flat field)."""
     from drake_quad.campaigns import montecarlo as mc
-    return dataclasses.replace(mc.load_montecarlo(_MISSION_YAML), **changes)
+    from drake_quad.campaigns.mc_schema import with_scenario
+    config = mc.load_montecarlo(_MISSION_YAML)
+    if flat:
+        config = with_scenario(config, field=FieldConfig(realistic=False))
+    return dataclasses.replace(config, **changes)
+
+
+def _integrator(config) -> str:
+    """The campaign's integrator in a few words."""
+    s = config.scenario.simulator
+    return (f"{s.integration_scheme}, "
+            + (f"error control {s.accuracy:g}" if s.use_error_control
+               else "fixed step")
+            + f", steps <= {s.max_step_size:g} s")
+
+
+def _field(config) -> str:
+    return "realistic" if config.scenario.field.realistic else "flat"
 
 
 def _single(config, samples) -> tuple:
@@ -62,11 +81,11 @@ def _batch(config, samples) -> tuple:
 
 def flat_mission_rows(quick: bool) -> list[dict]:
     """The single loop (samples 1-3, ``quick``: 1) and batches of
-    :data:`MISSION_BATCH_SIZES` (``quick``: 4) of mc_mission_dryden on the
+    :data:`MISSION_BATCH_SIZES` (``quick``: 4) of mc_mission_dryden_light_imu_aided on the
     flat field in this process, after a warm-up mission: simulated s per
     CPU s (Mesa's render threads included), per mission."""
     from drake_quad.campaigns import montecarlo as mc
-    config = _load(field="flat")
+    config = _load(flat=True)
     draw = [mc.draw_sample(config, mc.sample_seed(_FLAT_SEED, i))
             for i in range(max(MISSION_BATCH_SIZES) + 1)]
     _single(config, draw[:1])  # warm-up (imports, first render)
@@ -75,7 +94,7 @@ def flat_mission_rows(quick: bool) -> list[dict]:
     single = sim / cpu
     load = os.getloadavg()[0]
     note = (f"samples 1-{n1} of base seed {_FLAT_SEED}, {_MISSION_YAML.name} "
-            f"({config.mission_integrator}) with field: flat, camera on; "
+            f"({_integrator(config)}) on the flat field, camera on; "
             f"{sim / n1:.1f} s simulated and {frames / n1:.0f} frames per "
             f"mission, {wall / n1:.2f} s wall ({cpu / n1:.2f} s CPU) each; "
             f"load average {load:.1f}")
@@ -109,7 +128,7 @@ def flat_mission_rows(quick: bool) -> list[dict]:
 
 def mission_campaign_rows(quick: bool) -> list[dict]:
     """Whole-mission campaign: 40 (``quick``: 4) samples of
-    mc_mission_dryden as written on 2 workers, batched as the Monte Carlo
+    mc_mission_dryden_light_imu_aided as written on 2 workers, batched as the Monte Carlo
     CLI flies them (:func:`~drake_quad.campaigns.batching.batch_payloads`),
     timed after a warm-up batch of one sample per worker; 300 missions
     extrapolated linearly."""
@@ -118,7 +137,7 @@ def mission_campaign_rows(quick: bool) -> list[dict]:
     n, workers = (4 if quick else 40), 2
     config = _load(n=n + workers, workers=workers)
     payloads = mc.campaign_payloads(config)
-    warm = batch_payloads(dataclasses.replace(config, mission_batch_size=1),
+    warm = batch_payloads(dataclasses.replace(config, batch_size=1),
                           payloads[n:], workers=workers)
     batches = batch_payloads(config, payloads[:n], workers=workers)
     with CampaignPool(workers=workers) as pool:
@@ -132,9 +151,9 @@ def mission_campaign_rows(quick: bool) -> list[dict]:
     sim = sum(r["sim_time"] for r in rows)
     ok = sum(r["outcome"] == "success" for r in rows)
     note = (f"{n} short missions of {_MISSION_YAML.name} (seed "
-            f"{config.seed}, {config.field} field, "
-            f"{config.mission_integrator}), {workers} workers, "
-            f"{len(batches)} batches (mission_batch_size "
+            f"{config.seed}, {_field(config)} field, "
+            f"{_integrator(config)}), {workers} workers, "
+            f"{len(batches)} batches (batch_size "
             f"{batch_size_of(config)}), pool warmed; {sim / n:.0f} s "
             f"simulated per mission, {ok}/{n} successes; {os.cpu_count()} "
             f"CPU cores, load average {os.getloadavg()[0]:.1f} at the end "
@@ -163,13 +182,13 @@ def camera_floor_rows(config, rows: list[dict], workers: int) -> list[dict]:
     cores = min(workers, os.cpu_count() or 1)
     per_mission_cpu = float(np.mean([r["cpu_time"] for r in rows]))
     out = []
-    for kind in (config.field, "flat" if config.field == "realistic"
-                 else "realistic"):
+    field = _field(config)
+    for kind in (field, "flat" if field == "realistic" else "realistic"):
         cost = camera_frame_cost(FieldConfig(realistic=kind == "realistic"))
         camera_s = frames * cost.total_ms / 1e3
         share = (f"; {100 * camera_s / per_mission_cpu:.0f} % of the timed "
                  f"missions' {per_mission_cpu:.1f} CPU-s each (cpu_time)"
-                 if kind == config.field else
+                 if kind == field else
                  " (frame count of the campaign's field)")
         out.append({
             "name": f"campaigns: 300 missions, camera alone, {kind} field "

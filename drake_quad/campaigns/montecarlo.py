@@ -1,9 +1,10 @@
 """Seeded Monte Carlo robustness campaigns (``drake-quad montecarlo``).
 
 A campaign file (``diagrams/mc_<name>.yaml``) is a
-:class:`~drake_quad.campaigns.mc_schema.MonteCarloConfig`. Sample ``i`` has
-the seed ``sample_seed(config.seed, i)``; everything random about it is drawn
-from that seed alone (:mod:`~drake_quad.campaigns.sampling`), so ``--replay
+:class:`~drake_quad.campaigns.mc_schema.MonteCarloConfig`: a base scenario in
+the sections of ``drake-quad mission`` and the ranges each sample draws
+from. Sample ``i`` has the seed ``sample_seed(config.seed, i)``; everything
+random about it is drawn from that seed alone (:mod:`~drake_quad.campaigns.sampling`), so ``--replay
 SEED`` re-runs exactly the same sample, and every mission row's draw is data
 of a complete mission scenario (``failed/*.yaml`` replays with ``drake-quad
 mission --scenario``).
@@ -46,17 +47,18 @@ from drake_quad.campaigns.report import (
     CSV_COLUMNS, plot_campaign, summarize, summary_markdown,
     write_failed_scenarios, write_rows_csv)
 from drake_quad.campaigns.sampling import (
-    base_mission, campaign_payloads, draw_sample, fault_names, fault_scenario,
-    imu_bias, landing_loop_for, mission_scenario_for, perturbed_parameters,
-    sample_seed)
+    campaign_payloads, draw_sample, fault_names, fault_scenario, imu_bias,
+    landing_loop_for, mission_scenario_for, perturbed_parameters,
+    sample_sections, sample_seed)
 
 __all__ = [
     "CSV_COLUMNS", "FAULTS", "Fault", "KINDS", "MonteCarloConfig",
-    "ZONE_OF_REACH", "base_mission", "campaign_payloads", "config_to_dict",
+    "ZONE_OF_REACH", "campaign_payloads", "config_to_dict",
     "draw_sample", "fault_names", "fault_scenario", "imu_bias",
     "landing_loop_for", "load_montecarlo", "mission_row",
     "mission_scenario_for", "montecarlo_from_dict", "perturbed_parameters",
     "plot_campaign", "run_fault", "run_landing_sample", "run_mission_sample",
-    "run_sample", "sample_seed", "sample_task", "summarize",
+    "run_sample", "sample_sections", "sample_seed", "sample_task",
+    "summarize",
     "summary_markdown", "touchdown_speeds", "validate_montecarlo",
     "write_failed_scenarios", "write_rows_csv"]

@@ -125,7 +125,7 @@ CONFIGURATIONS = (
     # (label, controller, period, integrator)
     ("faithful: Python ADRC discrete 1 kHz", "python", 0.001, FIXED_RK3),
     # The mission's control rate (100 Hz) with the mission campaigns'
-    # integrator (diagrams/mc_mission_dryden.yaml: RK3, error control,
+    # integrator (diagrams/mc_mission_dryden_light_imu_aided.yaml: RK3, error control,
     # steps <= 10 ms).
     ("faithful: Python ADRC discrete 100 Hz (mission rate)", "python",
      0.01, EC_RK3),

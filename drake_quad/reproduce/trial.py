@@ -5,10 +5,10 @@ Four campaigns under the thesis's own conditions (wind of Eq 3.26 with
 Section 6.4.2's numbers, sigma_z = 0.14 m of Table 6.1), each the same
 seeds for both landing controllers:
 
-    drake-quad montecarlo diagrams/mc_thesis_controller.yaml --out DIR/thesis_landing
-    drake-quad montecarlo diagrams/mc_thesis_wind.yaml --out DIR/imu_landing
-    drake-quad montecarlo diagrams/mc_thesis_controller_mission.yaml --out DIR/thesis_mission
-    drake-quad montecarlo diagrams/mc_thesis_conditions_mission.yaml --out DIR/imu_mission
+    drake-quad montecarlo diagrams/mc_landing_thesis_conditions_thesis_controller.yaml --out DIR/thesis_landing
+    drake-quad montecarlo diagrams/mc_landing_thesis_conditions_imu_aided.yaml --out DIR/imu_landing
+    drake-quad montecarlo diagrams/mc_mission_thesis_conditions_thesis_controller.yaml --out DIR/thesis_mission
+    drake-quad montecarlo diagrams/mc_mission_thesis_conditions_imu_aided.yaml --out DIR/imu_mission
 
 Rates carry their Clopper-Pearson 95 % interval; the touchdown speed its
 mean with a 95 % interval (bootstrap over the samples, fixed seed) and the
@@ -27,12 +27,12 @@ from scipy import stats
 
 # (folder, campaign label, landing controller) in table order.
 CAMPAIGNS = (
-    ("thesis_landing", "retrieval landings (mc_thesis_controller)",
+    ("thesis_landing", "retrieval landings (mc_landing_thesis_conditions_thesis_controller)",
      "thesis"),
-    ("imu_landing", "retrieval landings (mc_thesis_wind)", "imu_aided"),
-    ("thesis_mission", "whole missions (mc_thesis_controller_mission)",
+    ("imu_landing", "retrieval landings (mc_landing_thesis_conditions_imu_aided)", "imu_aided"),
+    ("thesis_mission", "whole missions (mc_mission_thesis_conditions_thesis_controller)",
      "thesis"),
-    ("imu_mission", "whole missions (mc_thesis_conditions_mission)",
+    ("imu_mission", "whole missions (mc_mission_thesis_conditions_imu_aided)",
      "imu_aided"),
 )
 

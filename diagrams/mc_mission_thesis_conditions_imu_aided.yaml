@@ -1,0 +1,53 @@
+# Whole deploy-and-retrieve missions (drake_quad.mission, the loop of
+# drake-quad mission) flown by the imu_aided landing controller under the
+# thesis's conditions: the wind of Eq 3.26, sigma_z = 0.14 m sensor noise,
+# no Dryden, nominal mass and inertia, and the thesis's plain scene. Each
+# sample draws its survey point in a 1 m square, the stored-position error
+# (up to 1.5 m) and the accelerometer bias. Paired with
+# mc_mission_thesis_conditions_thesis_controller.yaml (the same seeds and
+# field).
+#   drake-quad montecarlo diagrams/mc_mission_thesis_conditions_imu_aided.yaml --out out/mission_imu_aided
+description: short missions, imu_aided landing controller, thesis conditions (thesis wind, sigma_z 0.14 m, plain scene)
+kind: mission
+n: 300
+seed: 8123
+workers: 2
+# The base mission: the sections of drake-quad mission (MissionScenario),
+# the short mission (a survey point near (2, 1.5), 3 m cruise, short dwells).
+# Each sample's draw replaces its survey point, stored-position error, seed,
+# accelerometer bias and the true vehicle's factors.
+scenario:
+  description: shortened deploy-and-retrieve mission
+  duration: 150.0
+  cruise_altitude: 3.0
+  release_height: 2.0
+  required_impact_energy: 2.0
+  landing_beta: 1.5
+  supervisor: {arrive_dwell: 0.5, hover_dwell: 1.0, ground_dwell: 0.5,
+               release_dwell: 0.5, camera_timeout: 1.5, search_look_dwell: 0.5}
+  landing_controller: imu_aided
+  # RK3 with error control (accuracy 1e-3, steps <= 10 ms): the fixed 10 ms
+  # RK2 step of drake-quad mission is unstable in hard skid contact (the
+  # contact's tilt/lateral damping scales with the normal load, h * 2 w_tilt
+  # * load > 2 at load > 3.3), so rough touchdowns would blow up.
+  simulator: {integration_scheme: runge_kutta3, max_step_size: 0.01,
+              use_error_control: true, accuracy: 1.0e-3}
+  wind: {alpha: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1], beta: [0.25, 0.25, 0.25, 0.25, 0.25, 0.25], frequency: 2.0}
+  noise: {sigma: {z: 0.14}, sampling_interval: 0.01}
+  # [m/s^2] accelerometer white noise per 10 ms sample, per axis.
+  imu: {sigma: [0.1, 0.1, 0.1]}
+  # The thesis's plain scene (the VREP floor of Section 5.4).
+  field: {realistic: false}
+  # A campaign's samples record no replay and draw the seeded noise streams
+  # (the same draws alone, in a batch and in a replay).
+  meshcat_period: 0.0
+  save_frames: false
+  noise_streams: seeded
+draws:
+  capsule_x: [1.5, 2.5]      # [m] survey point
+  capsule_y: [1.0, 2.0]      # [m]
+  position_error_max: 1.5    # [m]
+  mass_variation: 0.0
+  inertia_variation: 0.0
+  rotor_limit: [1.0, 1.0]
+  imu_bias_max: 0.1          # [m/s^2]
