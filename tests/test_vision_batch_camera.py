@@ -11,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_quad.vision.batch_camera import BatchCameraVision, capsule_positions_vector
-from drake_quad.vision.camera import CameraConfig
+from drake_quad.vision.camera import HandCameraConfig
 from drake_quad.vision.camera_scene import AddCameraScene, CameraSceneSpec
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.scene import state_from_pose
@@ -19,7 +19,7 @@ from drake_quad.vision.scene import state_from_pose
 TICKS = (0.0, 0.1, 0.2, 0.3)  # CapsuleVision's ticks at 10 Hz
 
 
-def _spec(site, seed, *, realistic=False, n_capsules=1, camera=CameraConfig()):
+def _spec(site, seed, *, realistic=False, n_capsules=1, camera=HandCameraConfig()):
     return CameraSceneSpec(field=FieldConfig(realistic=realistic), seed=seed, base=(0.0, 0.0),
                            cap_sites=(tuple(site),), n_capsules=n_capsules,
                            release_height=2.0, capsule_mass=0.2, body_radius=0.02,
@@ -161,7 +161,7 @@ def test_construction_is_lazy_and_checked():
         "eye_in_hand_camera", "capsule_vision"}
     assert scene.vision.get_name() == "capsule_vision" and len(scene.capsules) == 2
     with pytest.raises(ValueError, match="rate_hz"):
-        BatchCameraVision([_spec((0, 0), 0), _spec((0, 0), 1, camera=CameraConfig(rate_hz=5.0))])
+        BatchCameraVision([_spec((0, 0), 0), _spec((0, 0), 1, camera=HandCameraConfig(rate_hz=5.0))])
     with pytest.raises(ValueError, match="n_capsules"):
         BatchCameraVision([_spec((0, 0), 0), _spec((0, 0), 1, n_capsules=2)])
     with pytest.raises(ValueError, match="specs"):

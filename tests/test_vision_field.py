@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from drake_quad.scenario.loading import load_typed
-from drake_quad.vision.camera import CameraConfig, camera_intrinsics
+from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import DetectionParams, _hsv_mask
 from drake_quad.vision.field import (FieldConfig, burial_depth, draw_burial, draw_sun,
                                      validate_field)
@@ -14,7 +14,7 @@ from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_mo
 from drake_quad.vision.scene import state_from_pose
 from drake_quad.vision.terrain import TEXTURE_KINDS, field_lights, ground_texture
 
-K = camera_intrinsics(CameraConfig())
+K = camera_intrinsics(HandCameraConfig())
 
 
 @pytest.mark.parametrize("changes, message", [
@@ -122,7 +122,7 @@ def test_noise_and_exposure_follow_the_sensor_model():
 
 def test_motion_blur_is_the_image_motion_during_the_exposure():
     # level camera 2 m up moving +x at 1 m/s for 10 ms: the ground slides f v T / Z to -u
-    cfg = CameraConfig()
+    cfg = HandCameraConfig()
     s = state_from_pose(z=2.0)
     s[9] = 1.0
     du, dv = image_motion_px(s, cfg.X_BC, K, 0.01)

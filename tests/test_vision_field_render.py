@@ -9,7 +9,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig, camera_intrinsics
+from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.optics import ImageEffects
@@ -19,7 +19,7 @@ from drake_quad.vision.scene import (VehicleGeometry, X_WB_from_state, _add_anch
 from drake_quad.vision.terrain import AddField
 from drake_quad.vision.testbed import MakeVisionTestbed
 
-K = camera_intrinsics(CameraConfig())
+K = camera_intrinsics(HandCameraConfig())
 
 
 def test_a_pole_casts_its_shadow_away_from_the_sun(tmp_path):
@@ -35,7 +35,7 @@ def test_a_pole_casts_its_shadow_away_from_the_sun(tmp_path):
     _add_anchored(sg, sid, RigidTransform([0.5, 1.0, 0.25]), Box(0.06, 0.06, 0.5), "pole",
                   (0.5, 0.5, 0.5))
     vehicle = VehicleGeometry.AddToBuilder(b, sg, None)
-    cam = CameraConfig()
+    cam = HandCameraConfig()
     sensor = AddEyeInHandCamera(b, sg, vehicle.body_frame_id, cam)
     diagram = b.Build()
     ctx = diagram.CreateDefaultContext()

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 from scipy import ndimage, stats
 
-from drake_quad.vision.camera import CameraConfig, camera_intrinsics
+from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
 from drake_quad.vision.optics import (_DFT_KERNEL_AREA, ImageEffects, _line_kernel,
                                       _standard_normal, apply_image_effects)
 
-K = camera_intrinsics(CameraConfig())
+K = camera_intrinsics(HandCameraConfig())
 
 
 def test_standard_normal_draws_are_gaussian_independent_and_reproducible():

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from drake_quad.vision.camera import CameraConfig, camera_intrinsics
+from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
 from drake_quad.vision.projection import pixel_to_ground, projection_matrix, world_to_pixel
 from drake_quad.vision.scene import X_WB_from_state, look_at, state_from_pose
 
@@ -28,7 +28,7 @@ def _Rz(a):
 
 
 def test_true_intrinsics_closed_form():
-    K = camera_intrinsics(CameraConfig())
+    K = camera_intrinsics(HandCameraConfig())
     f = 256.0 / math.tan(math.radians(30.0))  # 443.405 px
     assert K[0, 0] == pytest.approx(f, rel=1e-12)
     assert K[1, 1] == pytest.approx(f, rel=1e-12)
@@ -48,7 +48,7 @@ def test_state_pose_is_zyx_euler_z_up():
 
 
 def test_camera_mount_looks_down_with_map_axes():
-    cfg = CameraConfig()
+    cfg = HandCameraConfig()
     X_WC = X_WB_from_state(state_from_pose(z=2.0)) @ cfg.X_BC
     R = X_WC.rotation().matrix()
     np.testing.assert_allclose(R[:, 2], [0, 0, -1], atol=1e-12)  # optical axis down
@@ -126,10 +126,10 @@ def test_bad_geometry_raises():
 
 def test_camera_config_validation():
     with pytest.raises(ValueError, match="fov_y_deg"):
-        CameraConfig(fov_y_deg=0.0)
+        HandCameraConfig(fov_y_deg=0.0)
     with pytest.raises(ValueError, match="width"):
-        CameraConfig(width=10)
+        HandCameraConfig(width=10)
     with pytest.raises(ValueError, match="clip_near"):
-        CameraConfig(clip_near=5.0, clip_far=1.0)
+        HandCameraConfig(clip_near=5.0, clip_far=1.0)
     with pytest.raises(ValueError, match="rate_hz"):
-        CameraConfig(rate_hz=0.0)
+        HandCameraConfig(rate_hz=0.0)

@@ -7,7 +7,7 @@ import pytest
 from pydrake.geometry import Box, Cylinder, Role
 from pydrake.systems.analysis import Simulator
 
-from drake_quad.vision.camera import CameraConfig
+from drake_quad.vision.camera import HandCameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.plants.parameters import CapsuleParams, QuadrotorParams
 from drake_quad.vision.scene import CapsuleShape, VehicleShape, X_WB_from_state, state_from_pose
@@ -142,7 +142,7 @@ def test_depth_image_gives_camera_height(bed):
     bed.set_state(state_from_pose(x=-3.0, z=z))
     cam = bed.cameras["main"]
     depth = cam.depth_image_32F_output_port().Eval(cam.GetMyContextFromRoot(bed.context)).data
-    expected = z + CameraConfig().p_BC[2]
+    expected = z + HandCameraConfig().p_BC[2]
     assert float(depth[255, 255, 0]) == pytest.approx(expected, abs=2e-3)
     # off-axis pixels see the ground at the same depth Z (planar ground, level camera)
     assert float(depth[40, 470, 0]) == pytest.approx(expected, abs=2e-3)

@@ -9,7 +9,7 @@ scenario (:func:`resolved_scenario`) that ``--scenario`` accepts.
 The layers, in order (a later one wins):
 
 1. the parameter dataclasses' defaults (``SupervisorParams``,
-   ``PlantConfig``, the gains of ``control.gains``, ``CameraConfig``, ...);
+   ``PlantConfig``, the gains of ``control.gains``, ``HandCameraConfig``, ...);
 2. what the mission derives from the scenario and the plant
    (:func:`derived_supervisor_fields`): the speeds and the landing
    profile of the scenario, the skid height (``QuadrotorParams``) and the
@@ -48,7 +48,7 @@ from drake_quad.mission.transit_section import (ResolvedTransit,
 from drake_quad.plants import NoiseParams, PlantConfig, WindParams
 from drake_quad.plants.imu import ImuParams
 from drake_quad.scenario.loading import config_values, dump_data
-from drake_quad.vision.camera import CameraConfig
+from drake_quad.vision.camera import HandCameraConfig
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.scene import VehicleShape
 
@@ -128,7 +128,7 @@ class ResolvedMission:
     plan_info: PlanInfo
     supervisor: SupervisorParams
     controllers: Controllers
-    camera: CameraConfig
+    camera: HandCameraConfig
     vehicle_shape: VehicleShape
     capsule_world: CapsuleWorld
     capsules: CapsuleLayout
@@ -255,7 +255,7 @@ def resolve_mission(scenario: MissionScenario | None = None,
             period=period, flight=BacksteppingGains(),
             landing_name=s.landing_controller, landing=landing,
             landing_adrc=LandingAdrcGains(), arm=ArmPdGains()),
-        camera=CameraConfig(rate_hz=s.camera_rate),
+        camera=HandCameraConfig(rate_hz=s.camera_rate),
         vehicle_shape=VehicleShape.from_params(plant.quad),
         capsule_world=CapsuleWorld(gravity=plant.quad.gravity,
                                    reach_radius=plant.arm.reach_radius,

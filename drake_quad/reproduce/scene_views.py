@@ -21,7 +21,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_quad.vision.camera import (
-    AddEyeInHandCamera, AddVtkRenderer, CameraConfig, camera_intrinsics)
+    AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig, camera_intrinsics)
 from drake_quad.vision.scene import (
     AddCheckerboard, AddGround, CapsuleGeometry, VehicleGeometry,
     X_WB_from_state, look_at)
@@ -39,8 +39,8 @@ class SceneViews:
     capsule_source: object
     world_camera: object
     hand_camera: object
-    world_config: CameraConfig
-    hand_config: CameraConfig
+    world_config: HandCameraConfig
+    hand_config: HandCameraConfig
     X_WV: RigidTransform
 
     def set(self, state, capsule_xyz) -> None:
@@ -76,10 +76,10 @@ def MakeSceneViews(*, eye, target, checkerboard_X_WF=None,
                    capsule_xyz=(0.0, 0.0, 0.0)) -> SceneViews:
     """The scene (ground, capsule, vehicle, optional checkerboard) with a
     world camera at ``eye`` looking at ``target`` and the eye-in-hand camera
-    of CameraConfig on the vehicle."""
+    of HandCameraConfig on the vehicle."""
     builder = DiagramBuilder()
     sg = builder.AddNamedSystem("scene_graph", SceneGraph())
-    hand = CameraConfig()
+    hand = HandCameraConfig()
     AddVtkRenderer(sg, hand.renderer_name)
     AddGround(sg)
     if checkerboard_X_WF is not None:
@@ -107,7 +107,7 @@ def MakeSceneViews(*, eye, target, checkerboard_X_WF=None,
                       world_config=world, hand_config=hand, X_WV=X_WV)
 
 
-def fov_corners_W(state, config: CameraConfig = CameraConfig()):
+def fov_corners_W(state, config: HandCameraConfig = HandCameraConfig()):
     """(apex, 4 corners) in world: the eye-in-hand camera's view pyramid
     cut at the ground plane z = 0 (the camera looks down)."""
     X_WC = X_WB_from_state(state) @ config.X_BC

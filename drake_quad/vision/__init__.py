@@ -2,7 +2,7 @@
 
 - :mod:`~drake_quad.vision.scene`       -- SceneGraph geometry: ground, vehicle, capsule,
   distractors, checkerboard (``VehicleGeometry``, ``CapsuleGeometry``, ``AddGround`` ...)
-- :mod:`~drake_quad.vision.camera`      -- ``CameraConfig``, ``AddEyeInHandCamera`` (RgbdSensor +
+- :mod:`~drake_quad.vision.camera`      -- ``HandCameraConfig``, ``AddEyeInHandCamera`` (RgbdSensor +
   RenderEngineVtk), ``camera_intrinsics``
 - :mod:`~drake_quad.vision.calibration` -- checkerboard views + OpenCV calibration (5.4.2)
 - :mod:`~drake_quad.vision.detection`   -- ``detect_capsule`` (5.4.4.1)

@@ -20,7 +20,7 @@ from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_quad.vision.camera import AddEyeInHandCamera, AddVtkRenderer, CameraConfig, vtk_params
+from drake_quad.vision.camera import AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig, vtk_params
 from drake_quad.vision.camera import camera_intrinsics
 from drake_quad.vision.projection import world_to_pixel
 from drake_quad.vision.scene import (
@@ -45,7 +45,7 @@ class CalibrationConfig:
     max_roll_deg: float = 45.0  # deg, rotation about the optical axis
     max_target_offset: float = 0.06  # m, aim point offset from the board centre
     seed: int = 5  # random seed for the view poses
-    camera: CameraConfig = CameraConfig()
+    camera: HandCameraConfig = HandCameraConfig()
     board: CheckerboardSpec = CheckerboardSpec()
 
     def __post_init__(self):

@@ -32,8 +32,12 @@ SKY_RGB = (0.80, 0.90, 1.00)
 
 
 @dataclasses.dataclass(frozen=True)
-class CameraConfig:
-    """Intrinsics, rate and mounting of the eye-in-hand camera."""
+class HandCameraConfig:
+    """Intrinsics, rate and mounting of the eye-in-hand camera. Not Drake's
+    ``pydrake.systems.sensors.CameraConfig``: its ApplyCameraConfig mounts
+    the sensor on a MultibodyPlant frame and publishes over LCM, and this
+    camera rides on the vehicle's own SceneGraph frame (no MultibodyPlant),
+    read by CapsuleVision at ``rate_hz``."""
 
     fov_y_deg: float = 60.0  # deg, vertical field of view (thesis 5.4.2, "perspective angle")
     width: int = 512  # px (thesis 5.4.2)
@@ -48,23 +52,23 @@ class CameraConfig:
     def __post_init__(self):
         if not (1.0 <= self.fov_y_deg <= 170.0):
             raise ValueError(
-                f"CameraConfig.fov_y_deg must be in [1, 170] deg, got {self.fov_y_deg!r}")
+                f"HandCameraConfig.fov_y_deg must be in [1, 170] deg, got {self.fov_y_deg!r}")
         for f in ("width", "height"):
             v = getattr(self, f)
             if not (isinstance(v, int) and 16 <= v <= 8192):
-                raise ValueError(f"CameraConfig.{f} must be an int in [16, 8192] px, got {v!r}")
+                raise ValueError(f"HandCameraConfig.{f} must be an int in [16, 8192] px, got {v!r}")
         if not (0.0 < self.clip_near < self.clip_far):
             raise ValueError(
-                f"CameraConfig.clip_near/clip_far must satisfy 0 < near < far, got "
+                f"HandCameraConfig.clip_near/clip_far must satisfy 0 < near < far, got "
                 f"{self.clip_near!r}, {self.clip_far!r}"
             )
         if not (0.1 <= self.rate_hz <= 1000.0):
             raise ValueError(
-                f"CameraConfig.rate_hz must be in [0.1, 1000] Hz, got {self.rate_hz!r}")
+                f"HandCameraConfig.rate_hz must be in [0.1, 1000] Hz, got {self.rate_hz!r}")
         if len(self.p_BC) != 3 or len(self.rpy_BC) != 3:
-            raise ValueError("CameraConfig.p_BC and rpy_BC must have 3 entries each")
+            raise ValueError("HandCameraConfig.p_BC and rpy_BC must have 3 entries each")
         if not self.renderer_name:
-            raise ValueError("CameraConfig.renderer_name must be a non-empty string")
+            raise ValueError("HandCameraConfig.renderer_name must be a non-empty string")
 
     @property
     def X_BC(self) -> RigidTransform:
@@ -75,7 +79,7 @@ class CameraConfig:
         return CameraInfo(width=self.width, height=self.height, fov_y=math.radians(self.fov_y_deg))
 
 
-def camera_intrinsics(config: CameraConfig = CameraConfig()) -> np.ndarray:
+def camera_intrinsics(config: HandCameraConfig = HandCameraConfig()) -> np.ndarray:
     """The true 3x3 intrinsic matrix K of the render camera, as Drake's CameraInfo defines it.
 
     fy = (height / 2) / tan(fov_y / 2) = 443.4 px for 512 px and 60 deg; fx = fy (square
@@ -106,7 +110,7 @@ def AddVtkRenderer(scene_graph, name: str = "vtk", *, params: RenderEngineVtkPar
     scene_graph.AddRenderer(name, MakeRenderEngineVtk(params))
 
 
-def AddEyeInHandCamera(builder, scene_graph, body_frame_id, config: CameraConfig = CameraConfig(),
+def AddEyeInHandCamera(builder, scene_graph, body_frame_id, config: HandCameraConfig = HandCameraConfig(),
                        *, name: str = "eye_in_hand_camera", X_PC: RigidTransform | None = None
                        ) -> RgbdSensor:
     """Adds an RgbdSensor on ``body_frame_id`` at ``config.X_BC`` (or ``X_PC`` if given).
@@ -132,7 +136,7 @@ def AddEyeInHandCamera(builder, scene_graph, body_frame_id, config: CameraConfig
 __all__ = [
     "AddEyeInHandCamera",
     "AddVtkRenderer",
-    "CameraConfig",
+    "HandCameraConfig",
     "camera_intrinsics",
     "vtk_params",
 ]

@@ -20,7 +20,7 @@ from collections.abc import Callable, Sequence
 
 from pydrake.geometry import SceneGraph
 
-from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig
+from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.mission_field import AddMissionField, MissionField
@@ -49,7 +49,7 @@ class CameraSceneSpec:
     body_length: float  # [m] capsule body length (plants CapsuleParams)
     gravity: float = 9.81  # [m/s^2]
     vehicle_shape: VehicleShape = VehicleShape()  # rendered quadrotor (vision.scene)
-    camera: CameraConfig = CameraConfig()  # intrinsics, rate, mounting (thesis 5.4.2)
+    camera: HandCameraConfig = HandCameraConfig()  # intrinsics, rate, mounting (thesis 5.4.2)
     static_geometry: Callable | None = None  # f(scene_graph), after the field
 
     def __post_init__(self):

@@ -32,7 +32,7 @@ from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig, camera_intrinsics
+from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig, burial_depth, draw_burial, validate_field
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
@@ -100,7 +100,7 @@ def _build_scene(cfg: VisionCampaignConfig, scene: int, cache_dir):
     layout = AddField(sg, f, sites=[(0.0, 0.0)], cache_dir=cache_dir)
     vehicle = VehicleGeometry.AddToBuilder(b, sg, None)
     capsule = CapsuleGeometry.AddToBuilder(b, sg, pose_size=7)
-    camera_cfg = CameraConfig()
+    camera_cfg = HandCameraConfig()
     sensor = AddEyeInHandCamera(b, sg, vehicle.body_frame_id, camera_cfg)
     diagram = b.Build()
     return f, layout, diagram, vehicle, capsule, sensor, camera_cfg

@@ -13,7 +13,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
-from drake_quad.vision.camera import CameraConfig, camera_intrinsics
+from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import (DetectionParams, detect_capsule,
                                          expected_cap_diameter_px)
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
@@ -92,7 +92,7 @@ class CapsuleVision(LeafSystem):
     lowers the plane the cap is projected on (the expected depth of the impact model).
     """
 
-    def __init__(self, *, camera: CameraConfig = CameraConfig(), K=None, dist=None,
+    def __init__(self, *, camera: HandCameraConfig = HandCameraConfig(), K=None, dist=None,
                  detection: DetectionParams = DetectionParams(),
                  capsule: CapsuleShape = CapsuleShape(), ground_height: float = 0.0,
                  effects: ImageEffects | None = None, seed: int = 0,
@@ -228,7 +228,7 @@ class CapsuleVision(LeafSystem):
         return system
 
 
-def detect_at_altitude(image_rgb, altitude: float, *, camera: CameraConfig = CameraConfig(),
+def detect_at_altitude(image_rgb, altitude: float, *, camera: HandCameraConfig = HandCameraConfig(),
                        capsule: CapsuleShape = CapsuleShape(), dist=None,
                        detection: DetectionParams = DetectionParams()):
     """``detect_capsule`` with the size gate CapsuleVision uses, for a level camera on a

@@ -25,7 +25,7 @@ import numpy as np
 from pydrake.geometry import SceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_quad.vision.camera import AddEyeInHandCamera, CameraConfig, camera_intrinsics
+from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
@@ -53,7 +53,7 @@ class FrameCost:
 
 
 def camera_frame_cost(field: FieldConfig, *, frames: int = 30, seed: int = 0,
-                      camera: CameraConfig = CameraConfig()) -> FrameCost:
+                      camera: HandCameraConfig = HandCameraConfig()) -> FrameCost:
     """Renders, degrades and searches ``frames`` frames of ``field`` (after 3 warm-up
     frames) over a capsule at :data:`SITE_XY`, the vehicle at 0.5-3 m, within 0.2 z of the
     site horizontally (the cap stays in view), roll and pitch within 3 deg and up to

@@ -17,7 +17,7 @@ from pydrake.geometry import SceneGraph
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_quad.vision.camera import AddEyeInHandCamera, AddVtkRenderer, CameraConfig, vtk_params
+from drake_quad.vision.camera import AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig, vtk_params
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.scene import (
     AddDistractors,
@@ -39,7 +39,7 @@ class VisionTestbed:
     vehicle: VehicleGeometry
     capsule: CapsuleGeometry
     cameras: dict  # name -> RgbdSensor (one per renderer / lighting)
-    camera_config: CameraConfig
+    camera_config: HandCameraConfig
     capsule_shape: CapsuleShape
     vision: CapsuleVision | None = None
     state_source: object | None = None
@@ -72,7 +72,7 @@ class VisionTestbed:
 
 
 def MakeVisionTestbed(*, capsule_xy=(0.0, 0.0), red_xy=None, green_xy=None,
-                      camera: CameraConfig = CameraConfig(),
+                      camera: HandCameraConfig = HandCameraConfig(),
                       capsule_shape: CapsuleShape = CapsuleShape(),
                       extra_lightings: dict | None = None,
                       with_vision: bool = False, vision_kwargs: dict | None = None
