@@ -23,7 +23,7 @@ def _still_air(**faults):
         faults=FaultSection(**faults), landing_beta=2.0, landing_c=4.0)
     return LandingLoop(sections=sections, altitude=3.0, stored_xy=(0.5, -0.4),
                        estimate_xy=(1.0, 0.2), transfer_time=2.0,
-                       landing_start=2.5, duration=12.0)
+                       descent_start=2.5, duration=12.0)
 
 
 def test_still_air_landing_follows_eq_4_85_onto_the_estimate():
@@ -31,7 +31,7 @@ def test_still_air_landing_follows_eq_4_85_onto_the_estimate():
     flown = fly_landing(loop)
     touch, result = flown["touch"], flown["result"]
     assert result.cause is None and result.stop_reason == "landed"
-    assert touch is not None and touch["t"] > loop.landing_start
+    assert touch is not None and touch["t"] > loop.descent_start
     # Onto the estimate, softly.
     assert np.hypot(touch["x"] - 1.0, touch["y"] - 0.2) < 0.01
     assert touch["speed"] < 0.3 and touch["tilt"] < 0.02
@@ -40,10 +40,10 @@ def test_still_air_landing_follows_eq_4_85_onto_the_estimate():
     ref = MakeLandingTrajectory(LandingProfileParams(
         alpha=3.0, beta=s.landing_beta, c=s.landing_c,
         gamma=landing_gamma(3.0, s.landing_final_height),
-        start_time=loop.landing_start), duration=loop.duration)
+        start_time=loop.descent_start), duration=loop.duration)
     log = flown["log"]
     t, z = log.sample_times(), log.data()[6]
-    window = (t > loop.landing_start + 0.5) & (z > 1.0)
+    window = (t > loop.descent_start + 0.5) & (z > 1.0)
     assert window.sum() > 10
     z_ref = np.array([ref.value(tk)[0, 0] for tk in t[window]])
     assert np.max(np.abs(z[window] - z_ref)) < 0.05

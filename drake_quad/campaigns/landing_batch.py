@@ -60,7 +60,7 @@ from drake_quad.scenario.loading import config_values
 _LOG_PERIOD = 0.02
 
 # What every loop of one batch shares (the batch builds it once).
-_SHARED = ("altitude", "transfer_time", "landing_start", "duration")
+_SHARED = ("altitude", "transfer_time", "descent_start", "duration")
 _SHARED_SECTIONS = ("wind", "noise", "landing_controller", "landing_beta",
                     "landing_c", "landing_final_height", "controller_rate")
 
@@ -208,7 +208,7 @@ class _BatchMonitor:
         self._freeze = freeze
         self.guard = SimulationGuard(state_of=lambda _: None)
         self.skid = plant.config().quad.skid_height
-        self.landing_start = loops[0].landing_start
+        self.landing_start = loops[0].descent_start
         self.active = np.ones(self.n, dtype=bool)
         self.touch = [None] * self.n
         self.touch_t = np.full(self.n, np.inf)

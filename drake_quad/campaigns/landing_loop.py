@@ -57,7 +57,7 @@ class LandingLoop:
     estimate_xy: tuple
     # [s] minimum-jerk transfer time; [s] start of the descent.
     transfer_time: float
-    landing_start: float
+    descent_start: float
     # [s] longest simulated time.
     duration: float
     # The integrator (Drake's SimulatorConfig, which defines no ``==``: a
@@ -101,7 +101,7 @@ def landing_profile_params(loop: LandingLoop) -> LandingProfileParams:
     return LandingProfileParams(
         alpha=loop.altitude, beta=s.landing_beta, c=s.landing_c,
         gamma=landing_gamma(loop.altitude, s.landing_final_height),
-        start_time=loop.landing_start)
+        start_time=loop.descent_start)
 
 
 def MakeLandingLoopDiagram(loop: LandingLoop):
@@ -187,7 +187,7 @@ def fly_landing(loop: LandingLoop) -> dict:
 
     def on_step(root):
         x, t = state_of(root), root.get_time()
-        if not touch and x[6] <= skid + 0.005 and t > loop.landing_start:
+        if not touch and x[6] <= skid + 0.005 and t > loop.descent_start:
             touch.update(t=t, x=x[8], y=x[10], speed=abs(x[7]),
                          tilt=max(abs(x[0]), abs(x[2])))
         if touch and t > touch["t"] + 0.5:

@@ -144,7 +144,7 @@ def landing_loop_for(config: MonteCarloConfig, sample: dict) -> LandingLoop:
                    sample["capsule_y"] - sample["eps_y"]),
         estimate_xy=(sample["capsule_x"] + sample["vision_dx"],
                      sample["capsule_y"] + sample["vision_dy"]),
-        transfer_time=L.transfer_time, landing_start=L.descent_start,
+        transfer_time=L.transfer_time, descent_start=L.descent_start,
         duration=L.duration, simulator=L.simulator)
 
 

@@ -27,13 +27,14 @@ from scipy import stats
 
 # (folder, campaign label, landing controller) in table order.
 CAMPAIGNS = (
-    ("thesis_landing", "retrieval landings (mc_landing_thesis_conditions_thesis_controller)",
-     "thesis"),
-    ("imu_landing", "retrieval landings (mc_landing_thesis_conditions_imu_aided)", "imu_aided"),
-    ("thesis_mission", "whole missions (mc_mission_thesis_conditions_thesis_controller)",
-     "thesis"),
-    ("imu_mission", "whole missions (mc_mission_thesis_conditions_imu_aided)",
-     "imu_aided"),
+    ("thesis_landing", "retrieval landings "
+     "(mc_landing_thesis_conditions_thesis_controller)", "thesis"),
+    ("imu_landing", "retrieval landings "
+     "(mc_landing_thesis_conditions_imu_aided)", "imu_aided"),
+    ("thesis_mission", "whole missions "
+     "(mc_mission_thesis_conditions_thesis_controller)", "thesis"),
+    ("imu_mission", "whole missions "
+     "(mc_mission_thesis_conditions_imu_aided)", "imu_aided"),
 )
 
 

@@ -139,10 +139,5 @@ class DrydenSection:
         check_int(f"{path}.state_seed", self.state_seed, 0, 2**31 - 1)
 
 
-def section_params(section, path: str, *args):
-    """``section.params(*args, path=path)`` or None for a missing section."""
-    return None if section is None else section.params(*args, path=path)
-
-
 __all__ = ["DrydenSection", "ImuSection", "NoiseSection", "WIND_ROWS",
-           "WindSection", "section_params"]
+           "WindSection"]
