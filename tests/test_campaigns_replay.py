@@ -22,12 +22,11 @@ def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
     # abort, so not a success: its scenario is written out). The flat field
     # (a campaign option): the search renders every frame of a long climb,
     # twice, and what is tested is the replay, not the scene.
+    data = yaml.safe_load(open("diagrams/mc_mission_faults.yaml"))
+    data.update(description="one fault", faults=["capsule_absent"])
+    data["scenario"]["field"] = {"realistic": False}
     campaign = tmp_path / "mc_one_fault.yaml"
-    campaign.write_text(yaml.safe_dump({
-        "description": "one fault", "kind": "faults", "mission": "short",
-        "field": "flat",
-        "faults": ["capsule_absent"], "noise_sigma_z": 0.14,
-        "wind": {"sinusoid": True, "dryden": {"enabled": False}}}))
+    campaign.write_text(yaml.safe_dump(data))
     out = tmp_path / "mc"
     assert main(["montecarlo", str(campaign), "--out", str(out),
                  "--workers", "0", "--no-progress"]) == 0
