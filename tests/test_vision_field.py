@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from drake_quad.scenario.loading import load_typed
-from drake_quad.vision.camera import CameraConfig, camera_intrinsics
+from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import DetectionParams, _hsv_mask
 from drake_quad.vision.field import (FieldConfig, burial_depth, draw_burial, draw_sun,
                                      validate_field)
@@ -14,7 +14,7 @@ from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_mo
 from drake_quad.vision.scene import state_from_pose
 from drake_quad.vision.terrain import TEXTURE_KINDS, field_lights, ground_texture
 
-K = camera_intrinsics(CameraConfig())
+K = camera_intrinsics(HandCameraConfig())
 
 
 @pytest.mark.parametrize("changes, message", [
@@ -122,7 +122,7 @@ def test_noise_and_exposure_follow_the_sensor_model():
 
 def test_motion_blur_is_the_image_motion_during_the_exposure():
     # level camera 2 m up moving +x at 1 m/s for 10 ms: the ground slides f v T / Z to -u
-    cfg = CameraConfig()
+    cfg = HandCameraConfig()
     s = state_from_pose(z=2.0)
     s[9] = 1.0
     du, dv = image_motion_px(s, cfg.X_BC, K, 0.01)
@@ -189,15 +189,12 @@ def test_no_site_clutters_another_sites_clear_disc(tmp_path):
 
 
 def test_missions_fly_the_realistic_field_unless_a_campaign_asks_for_flat():
-    from drake_quad.campaigns.mc_schema import load_montecarlo, montecarlo_from_dict
-    from drake_quad.campaigns.sampling import base_mission
+    from drake_quad.campaigns.mc_schema import load_montecarlo
     from drake_quad.mission.scenario import MissionScenario, short_scenario
 
     assert MissionScenario().field.realistic and short_scenario().field.realistic
-    for name in ("mc_mission.yaml", "mc_mission_dryden.yaml"):
-        assert base_mission(load_montecarlo(f"diagrams/{name}")).field.realistic, name
-    flat = montecarlo_from_dict({"kind": "mission", "mission": "short", "field": "flat"})
-    assert base_mission(flat).field == FieldConfig(realistic=False)
-    with pytest.raises(ValueError, match=r"montecarlo\.field = 'grass'; allowed values: "
-                                         r"'realistic', 'flat'"):
-        montecarlo_from_dict({"kind": "mission", "field": "grass"})
+    for name in ("mc_mission_thesis_wind_imu_aided.yaml",
+                 "mc_mission_dryden_light_imu_aided.yaml"):
+        assert load_montecarlo(f"diagrams/{name}").scenario.field.realistic, name
+    flat = load_montecarlo("diagrams/mc_mission_thesis_conditions_imu_aided.yaml")
+    assert flat.scenario.field == FieldConfig(realistic=False)

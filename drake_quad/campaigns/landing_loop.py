@@ -18,7 +18,7 @@ first skid contact.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.analysis import (
@@ -57,11 +57,15 @@ class LandingLoop:
     estimate_xy: tuple
     # [s] minimum-jerk transfer time; [s] start of the descent.
     transfer_time: float
-    landing_start: float
+    descent_start: float
     # [s] longest simulated time.
     duration: float
-    # [s] fixed RK2 step.
-    time_step: float = 0.005
+    # The integrator (Drake's SimulatorConfig, which defines no ``==``: a
+    # batch compares it by config_values); default fixed-step RK2 at 5 ms.
+    simulator: SimulatorConfig = field(
+        default_factory=lambda: SimulatorConfig(
+            integration_scheme="runge_kutta2", max_step_size=0.005,
+            use_error_control=False), compare=False)
 
     def __post_init__(self):
         f = self.sections.faults
@@ -97,7 +101,7 @@ def landing_profile_params(loop: LandingLoop) -> LandingProfileParams:
     return LandingProfileParams(
         alpha=loop.altitude, beta=s.landing_beta, c=s.landing_c,
         gamma=landing_gamma(loop.altitude, s.landing_final_height),
-        start_time=loop.landing_start)
+        start_time=loop.descent_start)
 
 
 def MakeLandingLoopDiagram(loop: LandingLoop):
@@ -171,9 +175,7 @@ def fly_landing(loop: LandingLoop) -> dict:
     g = plant.config().quad.gravity
     ctrl.SetInitialEstimate(ctx, x0, [0.0, 0.0, 0.0, -g])
     faults.SetFaultInitialState(diagram, ctx, loop.sections.faults)
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme="runge_kutta2", max_step_size=loop.time_step,
-        use_error_control=False), sim)
+    ApplySimulatorConfig(loop.simulator, sim)
     plant_ctx = plant.GetMyContextFromRoot(ctx)
 
     def state_of(_):
@@ -185,7 +187,7 @@ def fly_landing(loop: LandingLoop) -> dict:
 
     def on_step(root):
         x, t = state_of(root), root.get_time()
-        if not touch and x[6] <= skid + 0.005 and t > loop.landing_start:
+        if not touch and x[6] <= skid + 0.005 and t > loop.descent_start:
             touch.update(t=t, x=x[8], y=x[10], speed=abs(x[7]),
                          tilt=max(abs(x[0]), abs(x[2])))
         if touch and t > touch["t"] + 0.5:
