@@ -1,14 +1,12 @@
 """``drake-quad reproduce --out DIR``: regenerates every thesis figure that
-exists so far and writes report.md / report.html: the claims of Sections
-6.2-6.4 with their verdicts (drake_quad.reproduce.claims), all 107 figures of
-Chapters 4-6 beside their captions, and the thesis-controller campaign
-table (from ``--campaigns DIR`` if those campaigns have been run).
+exists so far and writes report.md / report.html / claims.json: the claims
+of Sections 6.2-6.6 and 7.1-7.2 with their verdicts
+(drake_quad.reproduce.claims), all 107 figures of Chapters 4-6 beside their
+captions, and the thesis-controller campaign table (the committed results,
+or those in ``--campaigns DIR`` when DIR holds them).
 
-Entries come from drake_quad.reproduce.chapter6 (the controller
-figures of Chapter 6), drake_quad.reproduce.figures (Chapters 4/5,
-the diagrams and the rendered views) and from every
-``drake_quad/<subpkg>/reproduce.py`` that defines
-``reproduce(out_dir, quick) -> list[dict]``.
+Entries come from the modules of drake_quad.reproduce.sections.MODULES,
+each ``reproduce(out_dir, quick) -> list[dict]``.
 """
 
 from __future__ import annotations
@@ -16,26 +14,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import pathlib
-import pkgutil
 import sys
-
-import drake_quad
-
-# Always first: the Chapter 6 controller figures.
-CORE = ("drake_quad.reproduce.chapter6",
-        "drake_quad.reproduce.figures")
 
 
 def reproduce_modules() -> list[str]:
     """Every module that contributes entries, Chapter 6 first."""
-    names = list(CORE)
-    for info in pkgutil.iter_modules(drake_quad.__path__):
-        if not info.ispkg:
-            continue
-        mod = f"drake_quad.{info.name}.reproduce"
-        if importlib.util.find_spec(mod) is not None:
-            names.append(mod)
-    return names
+    from drake_quad.reproduce.sections import MODULES
+    return list(MODULES)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -48,8 +33,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "drake_quad.reproduce.chapter6")
     parser.add_argument("--campaigns", type=pathlib.Path,
                         default=pathlib.Path("out/campaigns"),
-                        help="folder of the thesis-controller campaign "
-                             "outputs (see drake_quad.reproduce.trial)")
+                        help="folder of thesis-controller campaign outputs "
+                             "that replace the committed results (see "
+                             "drake_quad.reproduce.trial)")
     parser.add_argument("--no-claims", action="store_true",
                         help="skip the claim checks (figures only)")
 
@@ -74,11 +60,13 @@ def run(args) -> int:
         print(f"{name}: {len(rows)} figures", file=sys.stderr)
         entries += rows
     from drake_quad.reproduce.claims import all_claims
-    from drake_quad.reproduce.trial import trial_section
-    claims = [] if args.no_claims else all_claims(args.quick)
+    from drake_quad.reproduce.sections import report_sections
+    sections, trial_rows = report_sections(args.campaigns)
+    claims = [] if args.no_claims else all_claims(args.quick,
+                                                  trial_rows=trial_rows)
     print(f"claims: {len(claims)}", file=sys.stderr)
     md, html = write_report(entries, args.out, claims=claims,
-                            extra_sections=[trial_section(args.campaigns)])
+                            extra_sections=sections)
     print(f"wrote {md} and {html} ({len(entries)} figures, "
           f"{len(claims)} claims)")
     return 0

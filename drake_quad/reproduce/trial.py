@@ -1,14 +1,20 @@
 """The thesis's controllers on trial: the campaign table of the reproduce
-report and the README, read from the ``drake-quad montecarlo`` outputs.
+report, read from the ``drake-quad montecarlo`` outputs of the campaigns of
+:data:`~drake_quad.reproduce.trial_store.CAMPAIGNS`.
 
 Four campaigns under the thesis's own conditions (wind of Eq 3.26 with
 Section 6.4.2's numbers, sigma_z = 0.14 m of Table 6.1), each the same
-seeds for both landing controllers:
+seeds for both landing controllers::
 
     drake-quad montecarlo diagrams/mc_thesis_controller.yaml --out DIR/thesis_landing
     drake-quad montecarlo diagrams/mc_thesis_wind.yaml --out DIR/imu_landing
     drake-quad montecarlo diagrams/mc_thesis_controller_mission.yaml --out DIR/thesis_mission
     drake-quad montecarlo diagrams/mc_thesis_conditions_mission.yaml --out DIR/imu_mission
+
+The report reads each campaign from ``--campaigns DIR`` when DIR holds it
+(a refresh) and else from the results committed with the package
+(:mod:`~drake_quad.reproduce.trial_store`), naming the source, the command
+and the versions that made it.
 
 Rates carry their Clopper-Pearson 95 % interval; the touchdown speed its
 mean with a 95 % interval (bootstrap over the samples, fixed seed) and the
@@ -25,16 +31,9 @@ import pathlib
 import numpy as np
 from scipy import stats
 
-# (folder, campaign label, landing controller) in table order.
-CAMPAIGNS = (
-    ("thesis_landing", "retrieval landings (mc_thesis_controller)",
-     "thesis"),
-    ("imu_landing", "retrieval landings (mc_thesis_wind)", "imu_aided"),
-    ("thesis_mission", "whole missions (mc_thesis_controller_mission)",
-     "thesis"),
-    ("imu_mission", "whole missions (mc_thesis_conditions_mission)",
-     "imu_aided"),
-)
+from drake_quad.reproduce import trial_store as ts
+
+CAMPAIGNS = tuple(c[:3] for c in ts.CAMPAIGNS)
 
 
 def quantile_interval(values, q: float, confidence: float = 0.95):
@@ -91,35 +90,74 @@ def campaign_row(folder: pathlib.Path) -> dict | None:
                 speed_mean=f"{m:.3f} ({mlo:.3f}-{mhi:.3f})",
                 speed_p95=f"{p95:.3f} ({qlo:.3f}-{qhi:.3f})",
                 speed_max=f"{max(speeds):.3f}" if speeds else "-",
-                raw=s, speeds=speeds)
+                p95=p95, raw=s, speeds=speeds)
 
 
-def trial_table(directory: pathlib.Path) -> tuple[str, dict]:
+def find_campaign(folder: str, directory: pathlib.Path | None,
+                  store: pathlib.Path = ts.STORE):
+    """(row, source text, provenance) of one campaign: from ``directory``
+    if it holds it, else the committed store; (None, why, None) if
+    neither."""
+    if directory is not None:
+        r = campaign_row(pathlib.Path(directory) / folder)
+        if r is not None:
+            return r, f"`{pathlib.Path(directory) / folder}` (refreshed)", \
+                ts.provenance(pathlib.Path(directory) / folder)
+    r = campaign_row(store / folder)
+    if r is None:
+        return None, f"not run: `{ts.command(folder)}`", None
+    prov = ts.provenance(store / folder)
+    stale = " (STALE: the campaign file changed since)" if ts.is_stale(
+        folder, prov) else ""
+    return r, f"committed results{stale}", prov
+
+
+def trial_table(directory: pathlib.Path | None, *,
+                store: pathlib.Path = ts.STORE) -> tuple[str, dict]:
     """(Markdown table, rows by folder) of the campaigns found."""
-    directory = pathlib.Path(directory)
     lines = ["| campaign | landing controller | n | inside the zone of reach "
              "(CP 95 %) | crashes (CP 95 %) | landing error P50 / P95 / max "
              "[m] | touchdown speed mean (95 %) [m/s] | P95 (95 %) [m/s] | "
-             "max [m/s] |", "|---|---|---|---|---|---|---|---|---|"]
+             "max [m/s] | source |", "|---|---|---|---|---|---|---|---|---|"
+             "---|"]
     rows = {}
     for folder, label, ctrl in CAMPAIGNS:
-        r = campaign_row(directory / folder)
+        r, source, prov = find_campaign(folder, directory, store)
         if r is None:
             lines.append(f"| {label} | `{ctrl}` | not run | - | - | - | - | "
-                         f"- | - |")
+                         f"- | - | {source} |")
             continue
+        r = dict(r, source=source, provenance=prov)
         rows[folder] = r
         lines.append(f"| {label} | `{ctrl}` | {r['n']} | {r['inside']} | "
                      f"{r['crashes']} | {r['error']} | {r['speed_mean']} | "
-                     f"{r['speed_p95']} | {r['speed_max']} |")
+                     f"{r['speed_p95']} | {r['speed_max']} | {source} |")
     return "\n".join(lines), rows
 
 
-def trial_section(directory: pathlib.Path) -> tuple[str, str]:
+def _provenance_lines(rows: dict) -> list[str]:
+    out = []
+    for folder, r in rows.items():
+        p = r.get("provenance")
+        if not p:
+            continue
+        v = ", ".join(f"{k} {x}" for k, x in p["versions"].items() if x)
+        wall = p.get("wall_time_s")
+        out.append(f"- {folder}: `{p['command']}` ({v}"
+                   + (f"; {wall:.0f} s wall" if wall else "") + ")")
+    return out
+
+
+def trial_section(directory: pathlib.Path | None) -> tuple[str, str]:
     """(heading, Markdown) for the reproduce report."""
     table, rows = trial_table(directory)
-    text = (f"Read from `{directory}` (the commands are in "
-            "drake_quad/analysis/trial.py). Thesis wind (Eq 3.26, Section "
-            "6.4.2) and sigma_z = 0.14 m (Table 6.1), the same seeds for "
-            "both controllers.\n\n" + table)
+    text = ("Thesis wind (Eq 3.26, Section 6.4.2) and sigma_z = 0.14 m "
+            "(Table 6.1), the same seeds for both controllers. Each "
+            "campaign is read from `--campaigns DIR` when DIR holds it, "
+            "else from the results committed with the package "
+            "(`drake_quad/reproduce/trial_results/`; refresh with `python "
+            "-m drake_quad.reproduce.trial_store <campaign>`).\n\n" + table)
+    prov = _provenance_lines(rows)
+    if prov:
+        text += "\n\nMade by:\n" + "\n".join(prov)
     return "The thesis's controllers on trial", text
