@@ -1,149 +1,210 @@
-"""The claims of Sections 6.2-6.4 that the reproduce report gives a verdict
-(drake_quad.reproduce.claims), asserted against the same thresholds on full
-runs of the real closed loop, and the ESO's closed form against its state
-space."""
+"""The claim rows of Section 6.4.3 (the landing, flown as written and as the
+thesis describes it), Section 6.6's comparisons, 4.6's tuning and Chapter
+7's system claims: each test re-measures the row's values from the runs
+itself, checks the verdict is the rule on them, and breaks the claim once
+(values that must not agree)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from drake_quad.reproduce import claims as cl
-from drake_quad.reproduce.landing_study import (
-    landing_numbers, profile_peak_rate, run_variant)
-from drake_quad.control import AdrcGains, PROFILES
-from drake_quad.control.adrc import eso_matrices
-from drake_quad.experiments import plant_config
+from drake_quad.analysis.logging import SimulationLog
+from drake_quad.reproduce import claims_comparisons as cc
+from drake_quad.reproduce import claims_landing as cl
+from drake_quad.reproduce import claims_system as cs
+from drake_quad.reproduce import runs
+from drake_quad.reproduce import trajopt_figures as tf
+from drake_quad.reproduce.landing_study import landing_numbers
+from drake_quad.reproduce.rules import Verdict
+from drake_quad.reproduce.solver_outcome import SolverOutcome
 
 
-def _state_space_lag(omega):
-    """|1 - F^/F| at j omega from eso_matrices' (A, B_y) of the altitude
-    ESO (Eq 4.66), with the plant c'' = F seen through y = c = F / s^2."""
-    A, By, _, layout = eso_matrices(AdrcGains())
-    k = layout.channels.index("z")
-    s = 1j * omega
-    x = np.linalg.solve(s * np.eye(A.shape[0]) - A, By[:, k])
-    H = x[layout.disturbance("z")] / s ** 2
-    return abs(1.0 - H)
-
-
-def test_wind_lag_of_table_6_3_eso_closed_form_and_state_space():
-    # Section 6.4.2: with Table 6.3 (p1 29.57, p2 2907, p3 3000) the ESO's
-    # estimate of the n = 2 rad/s wind misses ~90 % of it.
-    lag = cl.eso_disturbance_lag(AdrcGains().eso_gains(), 2.0)
-    assert lag == pytest.approx(_state_space_lag(2.0), rel=1e-9)
-    assert lag == pytest.approx(0.896, abs=0.005)
-    c = cl.claim_wind_tracking()
-    assert c.verdict == cl.DISAGREE and "0.896" in c.measured
-    # The bandwidth that makes the claim true: |1 - H(j2)| = 0.2 exactly.
-    w = cl.bandwidth_for_lag(0.2, 2.0)
-    assert cl.eso_disturbance_lag((3 * w, 3 * w * w, w ** 3), 2.0) \
-        == pytest.approx(0.2, rel=1e-6)
-    # A slower observer misses more of the wind.
-    assert cl.eso_disturbance_lag((3 * 0.5 * w, 3 * (0.5 * w) ** 2,
-                                   (0.5 * w) ** 3), 2.0) > 0.2
-
-
-def test_profile_peak_rate_closed_form():
-    # Eq 4.85 sampled densely against alpha beta / (4 (1 + gamma)).
-    from drake_quad.control import landing_profile
-    L1 = PROFILES["L1"]
-    t = np.linspace(0.0, 3.0, 300001)
-    _, dz, _ = landing_profile(t, L1)
-    assert np.max(-dz) == pytest.approx(
-        profile_peak_rate(L1.alpha, L1.beta, L1.gamma), rel=1e-6)
-
-
-def test_landing_as_written_falls_freely_and_bounces():
-    # Section 6.4.3 claims a landing without bounce; the scenario as written
-    # starts the ESO at F^ = 0, so U1 ~ 0 while the estimate catches up.
-    s, log, n = run_variant("as_written")
-    cfg = plant_config(s)
-    assert cl.free_fall_time(log, cfg.mass(True), cfg.quad.gravity) > 0.3
-    assert n.touchdown_speed > 2.0 and n.bounce_height > 0.2
-    assert n.touchdown_time < 1.5
-    # The noise is not the cause: sigma_z = 0 crashes alike.
-    _, _, nn = run_variant("no_noise")
-    assert nn.touchdown_speed == pytest.approx(n.touchdown_speed, rel=0.15)
-    assert nn.bounce_height > 0.2
-
-
-def test_warm_started_landing_is_the_thesis_landing():
-    # The same scenario with the ESO started at the hover's F = -g: soft
-    # touchdown, no bounce (Section 6.4.3), and Fig 6.56's aggressive U1
-    # ends by 2.5 s.
-    s, log, n = run_variant("warm_start")
-    assert 1.5 < n.touchdown_time < 3.0
-    cfg = plant_config(s)
-    c = cl.claim_aggressive_u1(log, cfg.mass(True), cfg.quad.gravity, cfg)
-    assert c.verdict == cl.AGREE, c.measured
-    # It still ends on the skids (Eq 4.85 ends at 0.150 m).
-    assert log.channel("state", "z")[-1] == pytest.approx(0.15, abs=0.01)
-
-
-def test_warm_started_landing_claim_is_decided_over_noise_draws():
-    # One noise draw does not decide "lands without bouncing": the verdict
-    # follows the rule over the draws, and each draw's numbers are the
-    # landing's own (touched down, no bounce of the 0.4 m class of the
-    # cold-started landing).
-    seeds = cl.WARM_START_SEEDS[:3]
-    numbers = [run_variant("warm_start", seed=k)[2] for k in seeds]
-    soft = [n.touchdown_speed <= cl.SOFT_TOUCHDOWN for n in numbers]
-    calm = [s and n.bounce_height <= cl.NO_BOUNCE
-            for s, n in zip(soft, numbers)]
-    expected = (cl.AGREE if all(calm) else cl.PARTLY if all(soft)
-                else cl.DISAGREE)
-    c = cl.claim_warm_start_over_seeds(seeds)
-    assert c.verdict == expected, c.measured
-    assert all(1.5 < n.touchdown_time < 3.0 for n in numbers)
-    assert max(n.bounce_height for n in numbers) < 0.2
-
-
-def test_landing_numbers_touchdown_and_bounce_detection():
-    # A synthetic log with a known drop and one hop of 0.1 m.
-    from drake_quad.analysis.logging import SimulationLog
-    t = np.linspace(0.0, 2.0, 201)
-    z = np.where(t < 1.0, 1.0 - 0.85 * t, 0.15 + 0.1 * np.sin(
-        np.pi * np.clip(t - 1.0, 0.0, 0.5) / 0.5))
-    vz = np.gradient(z, t)
+def _log(t, z):
     state = np.zeros((t.size, 12))
-    state[:, 6], state[:, 7] = z, vz
+    state[:, 6], state[:, 7] = z, np.gradient(z, t)
     ref = np.zeros((t.size, 18))
     ref[:, 9] = z
-    log = SimulationLog(t=t, signals={"state": state, "reference": ref})
-    n = landing_numbers(log, 0.15)
+    return SimulationLog(t=t, signals={"state": state, "reference": ref})
+
+
+def test_rebound_counts_air_and_skid_bounces_not_descents():
+    t = np.linspace(0.0, 3.0, 301)
+    descent = 0.15 + 4.85 * np.exp(-3.0 * t)
+    assert cl.rebound_height(_log(t, descent)) == 0.0
+    # A hop of 0.1 m off the skids after touching at t = 1 s.
+    hop = np.where(t < 1.0, 1.0 - 0.85 * t, 0.15 + 0.1 * np.sin(
+        np.pi * np.clip(t - 1.0, 0.0, 0.5) / 0.5))
+    assert cl.rebound_height(_log(t, hop)) == pytest.approx(0.1, abs=1e-3)
+    # Hanging on the air cushion: down to 0.26 m, back up to 0.38 m.
+    hang = np.where(t < 1.5, 1.0 - (0.74 / 1.5) * t,
+                    0.32 - 0.06 * np.cos(2 * np.pi * (t - 1.5)))
+    assert cl.rebound_height(_log(t, hang)) == pytest.approx(0.12, abs=2e-3)
+    n = landing_numbers(_log(t, hop), 0.15)
     assert n.touchdown_time == pytest.approx(1.0, abs=0.011)
-    assert n.touchdown_speed == pytest.approx(0.85, rel=0.02)
     assert n.bounce_height == pytest.approx(0.1, abs=1e-3)
 
 
-def test_noise_modified_eso_beats_the_plain_eso():
-    # Eq 4.75/4.76 against Eq 4.66 under sigma_z = 0.14 m (Fig 6.54).
-    c = cl.claim_noise_std(quick=False)
-    assert c.verdict == cl.AGREE, c.measured
+def _landing_rows(quick):
+    out = {}
+    for c in cl.landing_claims(quick):
+        out[c.key, c.variant] = c
+    return out
 
 
-def test_uncompensated_landing_hangs_in_ground_effect():
-    # Figs 6.50/6.51: b0 without G; the vehicle hangs above the skids
-    # where the compensated landing (b0 = G) touches down.
-    s, log, n = run_variant("warm_start_slow_no_G")
-    skid = plant_config(s).quad.skid_height
-    assert math.isnan(n.touchdown_time)
-    assert log.channel("state", "z")[-1] - skid > 0.03
-    _, _, nc = run_variant("warm_start_slow")
-    assert nc.touchdown_speed < cl.SOFT_TOUCHDOWN
+def _recheck_landing(rows, quick):
+    seeds = cl.QUICK_SEEDS if quick else cl.SEEDS
+    warm = [cl.landing_run(warm=True, seed=k, quick=quick)[1] for k in seeds]
+    unc = [cl.landing_run(warm=True, seed=k, compensated=False,
+                          quick=quick)[1] for k in seeds]
+    b = rows["landing_bounce_ground_effect", cl.WARM]
+    v = {"median_bounce_uncompensated": float(np.median(
+        [cl.rebound_height(x) for x in unc])),
+         "max_bounce_compensated": max(cl.rebound_height(x) for x in warm),
+         "median_bounce_compensated": float(np.median(
+             [cl.rebound_height(x) for x in warm]))}
+    for k, x in v.items():
+        assert b.values[k] == pytest.approx(x)
+    assert b.verdict == b.rule.judge(v).value
+    s, _ = cl.landing_run(warm=True, quick=quick)
+    sigma = s.noise.sigma["z"]
+    stds = [float(np.std(x.channel("estimated_state", "z")
+                         - x.channel("state", "z"))) for x in warm]
+    n = rows["landing_noise_not_amplified", cl.WARM]
+    assert n.values["max_estimate_std_over_sigma"] == pytest.approx(
+        max(stds) / sigma)
+    return v
 
 
-def test_pickup_claims():
-    # Section 6.3.3 (backstepping keeps the closed-form offset of the
-    # unmodelled 0.2 kg) and 6.4.2 (ADRC compensates); Fig 6.23's inset.
-    rows = cl.pickup_claims(quick=False)
-    assert [r.verdict for r in rows] == [cl.AGREE] * 3, [r.measured
-                                                         for r in rows]
+def test_landing_rows_quick():
+    rows = _landing_rows(True)
+    _recheck_landing(rows, True)
+    cold = rows["landing_stabilizes_noisy", cl.COLD]
+    # As written the vehicle falls freely and hits the ground hard.
+    assert cold.values["max_touchdown_speed"] > 2.0
+    assert cold.verdict == "disagree"
+    # Must fail: a bounce of 6 cm in one draw.
+    b = rows["landing_bounce_ground_effect", cl.WARM]
+    v = dict(b.values, max_bounce_compensated=0.06,
+             median_bounce_compensated=0.06)
+    assert b.rule.judge(v) is not Verdict.AGREE
 
 
-def test_roll_pitch_5deg_references_tracked():
-    # Section 6.2's 5 deg roll/pitch references (position loop off).
-    rows = cl.attitude_claims(quick=False)
-    assert [r.verdict for r in rows] == [cl.AGREE, cl.AGREE], \
-        [r.measured for r in rows]
+@pytest.mark.slow
+def test_landing_rows_full():
+    rows = _landing_rows(False)
+    v = _recheck_landing(rows, False)
+    expected = {
+        ("landing_integrator_drift", ""): "agree",
+        ("landing_bounce_ground_effect", cl.COLD): "disagree",
+        ("landing_stabilizes_noisy", cl.COLD): "disagree",
+        ("landing_tracks_profile", cl.COLD): "disagree",
+        ("landing_aggressive_u1", cl.COLD): "disagree",
+        ("landing_bounce_ground_effect", cl.WARM): "partly",
+        ("landing_stabilizes_noisy", cl.WARM): "partly",
+        ("landing_noise_not_amplified", cl.WARM): "agree",
+        ("landing_aggressive_u1", cl.WARM): "agree",
+    }
+    got = {k: rows[k].verdict for k in expected}
+    assert got == expected, {k: rows[k].measured for k in expected}
+    # Without b0 = G most draws bounce or hang on the air cushion.
+    assert v["median_bounce_uncompensated"] > 3 * cl.NO_BOUNCE
+
+
+def test_model_mismatch_rows():
+    bs, ad = cc.model_claims(True)
+    _, log = runs.run("backstepping_plant_a", cc._mismatch_text(),
+                      duration=6.0, controller_model="nominal")
+    late = log.t >= log.t[-1] - 1.0
+    off = abs(float(np.mean(log.channel("state", "z")[late] - 5.0)))
+    assert bs.values["bs_offset_mismatched"] == pytest.approx(off)
+    # The closed form of docs/closed_forms.md with m = 1.25 m_model.
+    assert off == pytest.approx(9.81 * 0.25 / (2.54 * 5.49 + 1.0), rel=1e-3)
+    assert bs.verdict == "agree"
+    assert bs.rule.judge({"bs_offset_mismatched": 0.0}) is Verdict.DISAGREE
+    assert ad.values["adrc_offset_mismatched"] < off
+
+
+@pytest.mark.slow
+def test_adrc_tracks_the_mismatched_plant():
+    _, ad = cc.model_claims(False)
+    assert ad.verdict == "agree", ad.measured
+
+
+def test_rate_sensors_unused_by_adrc_needed_by_backstepping():
+    c = cc.sensor_claim(False)
+    _, clean = runs.run("adrc_plant_a", duration=6.0)
+    _, noisy = runs.run("adrc_plant_a", cc._RATE_NOISE, duration=6.0)
+    assert np.array_equal(clean["state"], noisy["state"])
+    assert c.values["adrc_change_with_rate_noise"] == 0.0
+    assert c.values["bs_change_with_rate_noise"] > 1.0
+    assert c.verdict == "agree"
+    assert c.rule.judge(dict(c.values, adrc_change_with_rate_noise=1e-6)) \
+        is Verdict.DISAGREE
+
+
+def test_trajopt_rows_read_the_typed_outcome():
+    sols = tf.solutions(True)
+    for ch, r in sols.items():
+        v = tf.channel_values(ch, r)
+        assert v["outcome"] is SolverOutcome.SOLVED, (ch, r.status)
+        assert tf.SOLUTION.judge(v) is Verdict.AGREE
+        # A status that only reads like success does not agree.
+        assert tf.SOLUTION.judge(dict(v, outcome="Solve_Succeeded")) is \
+            Verdict.DISAGREE
+        assert tf.BOUNDS.judge(dict(v, bound_violation=1e-6)) is \
+            Verdict.DISAGREE
+    c = tf.optimal_claim(True)
+    assert c.values["channels_solved"] == 4 and c.verdict == "agree"
+    off = cc.offline_claim(True)
+    assert off.values["fastest_solve_in_periods"] == pytest.approx(
+        min(r.solve_time for r in sols.values()) / cc.CONTROL_PERIOD)
+    assert off.verdict == off.rule.judge(off.values).value
+
+
+def test_extended_state_row():
+    c = cc.hardware_claim(True)
+    assert c.values["extra_states"] == 12
+    assert c.verdict in ("agree", "partly")
+
+
+@pytest.mark.slow
+def test_tuning_row():
+    c = cc.tuning_claim(False)
+    assert c.values["initial_worst_margin"] < 0.0
+    assert c.values["final_worst_margin"] >= -1e-6
+    assert c.verdict == "agree", c.measured
+
+
+@pytest.mark.slow
+def test_trajectory_needs_a_good_model():
+    c = cc.disturbance_claim(False)
+    assert c.values["open_loop_error_disturbed"] > 0.1
+    assert c.verdict == "agree"
+
+
+def test_precision_landing_row_reads_the_trial():
+    from drake_quad.reproduce.trial import trial_table
+    _, rows = trial_table(None)
+    out = {c.variant: c for c in cs.precision_claims(rows)}
+    r = rows["thesis_landing"]
+    c = out["retrieval landings"]
+    assert c.values["inside_zone_ci_low"] == r["raw"]["inside_zone"][
+        "ci_low"]
+    assert c.values["touchdown_p95"] == pytest.approx(np.percentile(
+        r["speeds"], 95))
+    assert c.verdict == c.rule.judge(c.values).value
+    assert c.rule.judge(dict(c.values, crashes=1)) is not Verdict.AGREE
+    if "thesis_mission" not in rows:
+        assert out["whole missions"].verdict == "not run"
+
+
+@pytest.mark.slow
+def test_system_rows_from_the_mission():
+    fsm = cs.fsm_claim(False)
+    assert fsm.values["deployment_modes_entered"] == 1.0
+    assert fsm.values["retrieval_modes_entered"] == 1.0
+    assert fsm.verdict == "agree"
+    sw = cs.switch_claim(False)
+    assert math.isfinite(sw.values["min_dwell"])
+    assert sw.verdict == sw.rule.judge(sw.values).value

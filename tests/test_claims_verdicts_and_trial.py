@@ -1,48 +1,65 @@
-"""The verdict rules for the planning/vision reproduce entries (read from
-their check strings) and the campaign table's intervals."""
+"""Figure verdicts from rules (never from the check text), the report's
+claims.json walked by an evaluator of its own, and the trial table: the
+committed campaign results, a refresh from --campaigns DIR, provenance and
+staleness."""
 
+import json
 import math
 
 import numpy as np
 import pytest
 
-from drake_quad.reproduce import trial
+from drake_quad.reproduce import trial, trial_store
+from drake_quad.reproduce.claim import Claim, all_rules
+from drake_quad.reproduce.report import write_report
+from drake_quad.reproduce.solver_outcome import SolverOutcome
+from drake_quad.reproduce.trajopt_figures import SOLUTION
 from drake_quad.reproduce.verdicts import judge
 
+from claim_rows import walk
 
-@pytest.mark.parametrize("figure, check, verdict", [
-    ("Fig 6.60", "kSolutionFound (Success); T = 1.7 s; final-state error "
-     "0.00e+00; cost 568", "agree"),
-    ("Fig 6.60", "kSolutionFound (Success); T = 1.7 s; final-state error "
-     "2.0e-02; cost 568", "disagree"),
-    ("Fig 6.61", "u in [0.4556, 30.94] within the mixer bounds [0, 58.8]",
-     "agree"),
-    ("Fig 6.61", "u in [-1.0, 30.94] within the mixer bounds [0, 58.8]",
-     "disagree"),
-    ("Fig 5.11", "20/20 views accepted; fx 443.45 px (true 443.41), errors "
-     "fx +0.010 %, fy +0.002 %, cx +0.023 %, cy -0.230 %", "partly"),
-    ("Fig 5.16", "rendered cap centre pixel RGB = (0, 0, 255); soil", "partly"),
-    ("Fig 5.16", "rendered cap centre pixel RGB = (10, 20, 230); soil",
-     "agree"),
-    ("Fig 5.17", "mean R, G, B over the cap mask = 59, 46, 169", "agree"),
-    ("Fig 5.18", "one blob kept; attitude-compensated world error 2.1 mm",
-     "agree"),
-    ("Fig 5.19", "centroid ...; world error 12.5 mm", "disagree"),
-    ("Fig 5.20", "vector (+81.6, -55.1) px -> capsule at (+0.179, +0.121) m, "
-     "true (+0.180, +0.120) m", "agree"),
-    ("Fig 5.20", "vector (+81.6, -55.1) px -> capsule at (+0.199, +0.121) m, "
-     "true (+0.180, +0.120) m", "disagree"),
-])
-def test_rules_read_the_numbers(figure, check, verdict):
-    v, threshold = judge({"figure": figure, "check": check})
-    assert v == verdict and threshold.startswith("agree if")
-
-
-def test_unreadable_check_is_not_judged_and_own_verdicts_win():
-    assert judge({"figure": "Fig 6.60", "check": "solved"})[0] == \
+def test_figure_verdict_comes_from_the_rule_not_the_text():
+    v = {"outcome": SolverOutcome.SOLVED, "final_state_error": 0.0,
+         "segment_accuracy_met": True}
+    e = {"figure": "Fig 6.60", "rule": SOLUTION, "values": v,
+         "check": "casadi_ipopt Solve_Succeeded; final-state error 0.00e+00"}
+    assert judge(e)[0] == "agree"
+    # The same text with a failed typed outcome disagrees.
+    e["values"] = dict(v, outcome=SolverOutcome.LIMIT)
+    assert judge(e)[0] == "disagree"
+    assert judge({"figure": "Fig 6.60", "check": "Success"})[0] == \
         "not judged"
-    assert judge({"figure": "Fig 6.2", "check": "x", "verdict": "partly",
-                  "threshold": "agree if y"}) == ("partly", "agree if y")
+    assert judge({"figure": "Fig 6.60", "rule": SOLUTION,
+                  "values": None})[0] == "not run"
+
+
+def test_report_rows_are_not_contradicted_by_their_values(tmp_path):
+    rules = all_rules()
+    rule = rules["bs_drop_kink"]
+    good = {"error_before_drop": 0.0, "departure_after_drop": 0.06,
+            "late_offset": 0.066}
+    claims = [Claim("bs_drop_kink", "6.3.3", "kink", good, "m"),
+              Claim("bs_drop_kink", "6.3.3", "kink",
+                    dict(good, late_offset=0.001), "m", variant="b"),
+              Claim("precision_landing", "7.1", "x", None, "not run")]
+    entries = [{"figure": "Fig 6.20", "file": "", "rule": rule,
+                "values": good, "claim": "kink", "check": "x"},
+               {"figure": "Fig 6.60", "file": "", "rule": SOLUTION,
+                "values": {"outcome": SolverOutcome.INFEASIBLE,
+                           "final_state_error": 0.0,
+                           "segment_accuracy_met": True}}]
+    write_report(entries, tmp_path, claims=claims)
+    rows, wrong = walk(tmp_path / "claims.json")
+    assert [r["verdict"] for r in rows] == ["agree", "partly", "not run",
+                                            "agree", "disagree"]
+    assert wrong == []
+    # A row whose verdict was edited is caught by the walk.
+    data = json.loads((tmp_path / "claims.json").read_text())
+    data["rows"][1]["verdict"] = "agree"
+    (tmp_path / "claims.json").write_text(json.dumps(data))
+    assert len(walk(tmp_path / "claims.json")[1]) == 1
+    md = (tmp_path / "report.md").read_text()
+    assert rule.phrase.location in md and rule.phrase.quote in md
 
 
 def test_quantile_interval_covers_the_true_p95():
@@ -65,18 +82,53 @@ def test_mean_interval_brackets_the_mean():
     assert (hi - lo) / 2 == pytest.approx(1.96 * np.std(x) / 10, rel=0.15)
 
 
-def test_trial_table_reads_a_campaign_folder(tmp_path):
-    import json
-    d = tmp_path / "thesis_landing"
-    d.mkdir()
-    rate = dict(successes=3, trials=4, rate=0.75, ci_low=0.19, ci_high=0.99)
+def _campaign(d, successes=3, trials=4):
+    d.mkdir(parents=True)
+    rate = dict(successes=successes, trials=trials,
+                rate=successes / trials, ci_low=0.19, ci_high=0.99)
     (d / "summary.json").write_text(json.dumps(dict(
-        samples=4, inside_zone=rate, crashes=dict(rate, successes=1,
-                                                  rate=0.25),
+        samples=trials, inside_zone=rate,
+        crashes=dict(rate, successes=1, rate=0.25),
         landing_error=dict(count=4, p50=0.05, p95=0.1, max=0.12))))
     (d / "samples.csv").write_text(
-        "index,touchdown_speed\n0,0.1\n1,0.2\n2,nan\n3,0.3\n")
-    table, rows = trial.trial_table(tmp_path)
-    assert "3/4 = 75.0 %" in table and "not run" in table
+        "index,seed,outcome,landing_error,touchdown_speed,extra\n"
+        "0,1,success,0.1,0.1,a\n1,2,success,0.1,0.2,b\n"
+        "2,3,crash,0.1,nan,c\n3,4,success,0.1,0.3,d\n")
+
+
+def test_trial_table_prefers_a_refresh_and_falls_back_to_the_store(
+        tmp_path):
+    store = tmp_path / "store"
+    _campaign(tmp_path / "src" / "thesis_landing")
+    trial_store.store(tmp_path / "src" / "thesis_landing", "thesis_landing",
+                      wall_time=12.0, dest=store)
+    stored = store / "thesis_landing"
+    assert (stored / "samples.csv").read_text().splitlines()[0] == \
+        ",".join(trial_store.COLUMNS)
+    prov = trial_store.provenance(stored)
+    assert prov["command"].startswith("drake-quad montecarlo diagrams/"
+                                      "mc_thesis_controller.yaml")
+    assert prov["versions"]["drake"] and prov["wall_time_s"] == 12.0
+    assert not trial_store.is_stale("thesis_landing", prov)
+    table, rows = trial.trial_table(tmp_path / "nothing", store=store)
+    assert rows["thesis_landing"]["source"] == "committed results"
     assert rows["thesis_landing"]["speeds"] == [0.1, 0.2, 0.3]
-    assert rows["thesis_landing"]["speed_max"] == "0.300"
+    assert "not run: `drake-quad montecarlo" in table
+    _campaign(tmp_path / "refresh" / "thesis_landing", successes=4)
+    table, rows = trial.trial_table(tmp_path / "refresh", store=store)
+    assert "refreshed" in rows["thesis_landing"]["source"]
+    assert "4/4 = 100.0 %" in table
+    stale = dict(prov, campaign_sha256="0" * 64)
+    assert trial_store.is_stale("thesis_landing", stale)
+
+
+def test_committed_trial_results_are_the_shipped_campaigns():
+    for folder in ("thesis_landing", "imu_landing"):
+        d = trial_store.STORE / folder
+        prov = trial_store.provenance(d)
+        assert prov is not None, folder
+        assert not trial_store.is_stale(folder, prov), folder
+        s = json.loads((d / "summary.json").read_text())
+        assert s["samples"] == sum(1 for _ in open(d / "samples.csv")) - 1
+    with pytest.raises(ValueError, match="campaign"):
+        trial_store.campaign_file("no_such")

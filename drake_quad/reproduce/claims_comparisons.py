@@ -255,10 +255,14 @@ def tuning_claim(quick: bool) -> Claim:
     from drake_quad.campaigns.tune_scenario import load_tuning_problem
     from drake_quad.campaigns.tuning import response_margins, tune
     path = diagrams_dir() / "tune_altitude_backstepping.yaml"
-    problem = load_tuning_problem(path)
     if quick:
-        problem = dataclasses.replace(problem, solver=dataclasses.replace(
-            problem.solver, max_iterations=2))
+        return Claim("sqp_tuning", "4.6 / 7.2 (diagrams/tune_altitude_"
+                     "backstepping.yaml)", "SQP tunes the gains to meet the "
+                     "piecewise-linear response bounds", None,
+                     "not run in the quick report (about 45 simulations in "
+                     "two worker processes): `drake-quad tune "
+                     "diagrams/tune_altitude_backstepping.yaml`")
+    problem = load_tuning_problem(path)
     with CampaignPool(workers=problem.workers) as pool:
         res = tune(problem, pool=pool)
     # The worst margin of every bound, recomputed from the responses at

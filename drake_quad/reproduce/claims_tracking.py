@@ -101,8 +101,8 @@ GRAVITY = register("adrc_altitude_gravity", Rule(
            Bound("estimate_minus_g_late", "<=", 0.0981, "m/s^2")),
     partly=((Bound("max_true_minus_g_unsaturated", "<=", 1e-6, "m/s^2"),),),
     interval="every sample of the 20 s run with no rotor at a limit (true "
-             "F_z + g) and t >= 4.5 s (the estimate: the ESO's slowest "
-             "pole -1.03 rad/s leaves 1 % of its start-up by then)",
+             "F_z + g) and t >= 4.4 s (the estimate: the ESO's slowest "
+             "pole -1.04 rad/s leaves 1 % of its start-up by then)",
     why="1e-6: rounding of the logged signals; 0.0981 = 1 % of g"))
 
 # [rad/s^2] an estimate this small is zero: a constant yaw disturbance of
@@ -130,15 +130,16 @@ WIND_FOLLOW = register("eso_follows_wind", Rule(
     partly=((Bound("lag_closed_form", "<=", 0.5),
              Bound("lag_measured_z", "<=", 0.5)),),
     interval="the 2 rad/s component of F^_z - F_z and F_z fitted over t "
-             ">= 4.5 s to the end of the 20 s run (closed form: the Eq "
+             ">= 4.4 s to the end of the 20 s run (closed form: the Eq "
              "4.66 ESO's |1 - H(j n)|)",
     why="the estimate within 20 % of the wind; partly within 50 %"))
 WIND_ATTENUATION = register("adrc_wind_attenuation", Rule(
     ThesisPhrase("The controller was able to attenuate sinusoidal wind "
                  "disturbance", "6.4.2", 2374),
     agree=(Bound("max_amplitude_ratio", "<", 1.0),),
-    interval="the 2 rad/s component of z, x and y's error fitted over t >= "
-             "4.5 s to the end of the 20 s run",
+    interval="the 2 rad/s component of z, x and y's error fitted over the "
+             "second half of the 20 s run (t >= 10 s: after the 5 m steps "
+             "have settled, x by 7.1 s, y by 9.0 s)",
     why="ratio to beta / n^2, the amplitude the wind's beta = 0.25 m/s^2 "
         "at n = 2 rad/s gives a body nothing holds: < 1 is attenuation"))
 ARM = register("arm_extends", Rule(
@@ -236,7 +237,7 @@ def attitude_claims(quick: bool) -> tuple:
 
 
 def _late(t, gains=AdrcGains()) -> np.ndarray:
-    """t >= ln(100)/|slowest ESO pole| (4.5 s for Table 6.3)."""
+    """t >= ln(100)/|slowest ESO pole| (4.4 s for Table 6.3)."""
     slow = -max(np.roots([1.0, *gains.eso_gains()]).real)
     return t >= math.log(100.0) / slow
 
@@ -304,8 +305,9 @@ def wind_claims(quick: bool) -> tuple:
         sinusoid_amplitude(t[k], F, n), 1e-12)
     beta = s.wind.beta[3] if s.wind is not None else math.nan
     free = beta / n ** 2
-    amp = {c: sinusoid_amplitude(t[k], log.channel("state", c)[k]
-                                 - log.reference_value(c)[k], n)
+    half = t >= t[-1] / 2.0
+    amp = {c: sinusoid_amplitude(t[half], log.channel("state", c)[half]
+                                 - log.reference_value(c)[half], n)
            for c in ("z", "x", "y")}
     ratio = max(amp.values()) / free
     follow = Claim(
