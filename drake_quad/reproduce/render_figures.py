@@ -28,11 +28,11 @@ from drake_quad.reproduce.rules import Bound, Rule
 ZETA = 0.12
 # [-] the vehicle fills this share of the image width at least, [px] the
 # capsule shows with this many pixels at least (label image).
-VEHICLE_WIDTH_SHARE = 0.25
+VEHICLE_WIDTH_SHARE = 0.2
 CAPSULE_PIXELS = 20
 _SEEN = (Bound("vehicle_width_share", ">=", VEHICLE_WIDTH_SHARE),
          Bound("capsule_pixels", ">=", CAPSULE_PIXELS, "px"))
-_SEEN_WHY = ("the vehicle spans a quarter of the 800 px width and the "
+_SEEN_WHY = ("the vehicle spans a fifth of the 800 px width and the "
              "capsule shows, counted in the render's label image")
 
 

@@ -227,9 +227,9 @@ def MakeSceneViews(*, eye=(3.0, -3.0, 2.0), target=(0.0, 0.0, 0.5),
 
 
 def frame_on(p_vehicle, p_capsule, *, config: CameraConfig | None = None,
-             azimuth_deg: float = -60.0, elevation_deg: float = 35.0,
+             azimuth_deg: float = -60.0, elevation_deg: float = 60.0,
              arm_length: float = 0.45, skid_height: float = 0.15,
-             fill: float = 0.9) -> RigidTransform:
+             fill: float = 0.94) -> RigidTransform:
     """X_WV of a world camera that frames the vehicle (its arm tips and
     skids about p_vehicle, level) and the capsule (p_capsule and 0.2 m
     above it), seen from ``azimuth_deg`` and ``elevation_deg`` towards

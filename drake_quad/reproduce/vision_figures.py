@@ -142,10 +142,10 @@ def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
         "left to right)",
         "mean R, G, B over the cap mask = " + ", ".join(f"{x:.0f}"
                                                         for x in means)))
-    for fig, d, img, X, title in (
-            ("5.18", det_t, rgb_t, bed.X_WC(tilted), "with perspective "
-             "distortion (roll 7 deg, pitch -6 deg)"),
-            ("5.19", det, rgb, bed.X_WC(level), "level hover")):
+    for fig, d, X, title in (
+            ("5.18", det_t, bed.X_WC(tilted), "with perspective distortion "
+             "(roll 7 deg, pitch -6 deg)"),
+            ("5.19", det, bed.X_WC(level), "level hover")):
         p = pixel_to_ground(d.centroid_px, X, K, plane_height=plane)
         err = 1e3 * float(np.linalg.norm(p[:2] - p_cap[:2]))
         rows.append(entry(
