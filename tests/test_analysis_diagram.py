@@ -10,7 +10,8 @@ from drake_quad.experiments.disturbance import TotalDisturbanceMonitor
 from drake_quad.analysis.logging import SimulationLog
 from drake_quad.experiments.diagrams import MakeClosedLoopDiagram
 from drake_quad.plants import PlantConfig
-from drake_quad.experiments import diagrams_dir, load_scenario
+from drake_quad.experiments import load_scenario
+from drake_quad.scenario.catalog import scenario_file
 
 BASE = {"plant", "mixer", "reference", "controller", "true_disturbance",
         "logger_state", "logger_U", "logger_rotor_speeds", "logger_saturated",
@@ -28,7 +29,7 @@ EXTRA = {
 
 
 def _diagram(name, text=None):
-    s = load_scenario(diagrams_dir() / f"{name}.yaml", scenario_text=text)
+    s = load_scenario(scenario_file(name), scenario_text=text)
     return s, MakeClosedLoopDiagram(s)
 
 

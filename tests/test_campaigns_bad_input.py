@@ -12,9 +12,10 @@ from hypothesis import strategies as st
 from drake_quad.campaigns.montecarlo import montecarlo_from_dict
 from drake_quad.campaigns.tune_scenario import tuning_problem_from_dict
 from drake_quad.cli import main
+from drake_quad.scenario.catalog import scenario_file
 
-MC_VALID = yaml.safe_load(open("diagrams/mc_dryden_light.yaml"))
-TUNE_VALID = yaml.safe_load(open("diagrams/tune_altitude_backstepping.yaml"))
+MC_VALID = yaml.safe_load(open(scenario_file("mc_dryden_light")))
+TUNE_VALID = yaml.safe_load(open(scenario_file("tune_altitude_backstepping")))
 
 # Values that no numeric field accepts.
 JUNK = st.one_of(
@@ -123,11 +124,11 @@ def test_cli_exits_2_and_writes_nothing(tmp_path_factory, command, path_value):
 
 def test_cli_rejects_bad_options_before_any_output(tmp_path):
     out = tmp_path / "out"
-    assert main(["montecarlo", "diagrams/mc_thesis_wind.yaml", "--n", "0",
+    assert main(["montecarlo", "mc_thesis_wind", "--n", "0",
                  "--out", str(out)]) == 2
-    assert main(["montecarlo", "diagrams/mc_thesis_wind.yaml", "--workers",
+    assert main(["montecarlo", "mc_thesis_wind", "--workers",
                  "-3", "--out", str(out)]) == 2
-    assert main(["tune", "diagrams/tune_altitude_adrc.yaml", "--scheduler",
+    assert main(["tune", "tune_altitude_adrc", "--scheduler",
                  "nonsense", "--out", str(out)]) == 2
     assert main(["montecarlo", str(tmp_path / "missing.yaml"),
                  "--out", str(out)]) == 2

@@ -1,6 +1,6 @@
 """The batched mission path (campaigns.mission_batch) against the single
 loop (simulate_mission), on the campaign's own configuration
-(diagrams/mc_mission_dryden.yaml: short missions, Dryden, sensor and IMU
+(mc_mission_dryden.yaml: short missions, Dryden, sensor and IMU
 noise, mass/inertia and rotor-limit draws), flat field.
 
 Tolerance of batch == single:
@@ -32,8 +32,9 @@ from drake_quad.campaigns.mission_batch_diagram import check_batch
 from drake_quad.campaigns.sampling import mission_scenario_for
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
+from drake_quad.scenario.catalog import scenario_file
 
-YAML = "diagrams/mc_mission_dryden.yaml"
+YAML = scenario_file("mc_mission_dryden")
 TOL = 1e-9
 NUMBERS = ("landing_error", "landing_dx", "landing_dy", "release_error",
            "touchdown_speed", "touchdown_time")

@@ -40,7 +40,7 @@ def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
     assert scenario_yaml.is_file()
 
     replay = tmp_path / "replay"
-    assert main(["mission", "--scenario", str(scenario_yaml), "--out",
+    assert main(["mission", str(scenario_yaml), "--out",
                  str(replay), "--no-meshcat", "--no-progress"]) == 0
     report = json.loads((replay / "mission.json").read_text())
     assert report["final_mode"] == row["final_mode"]
@@ -54,7 +54,7 @@ def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
 
 
 def test_a_mission_sample_scenario_round_trips_through_yaml(tmp_path):
-    config = mc.load_montecarlo("diagrams/mc_mission_dryden.yaml")
+    config = mc.load_montecarlo("mc_mission_dryden")
     sample = mc.draw_sample(config, mc.sample_seed(config.seed, 3))
     scenario = mc.mission_scenario_for(config, sample)
     # Every draw is in the scenario as data.

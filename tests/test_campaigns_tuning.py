@@ -79,7 +79,7 @@ def test_sqp_finds_the_known_optimum_of_a_pd_loop():
 def test_tune_cli_meets_the_altitude_bounds_with_backstepping(tmp_path):
     from drake_quad.campaigns.channels import simulate_altitude_step
     out = tmp_path / "tune"
-    assert main(["tune", "diagrams/tune_altitude_backstepping.yaml",
+    assert main(["tune", "tune_altitude_backstepping",
                  "--out", str(out)]) == 0
     doc = json.loads((out / "result.json").read_text())
     assert doc["success"]

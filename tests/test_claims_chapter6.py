@@ -1,5 +1,5 @@
 """The thesis's Chapter 6 claims, checked by numbers on short runs of the
-diagrams/ scenarios (the real controllers, plant, mixer and Simulator)."""
+shipped scenarios (the real controllers, plant, mixer and Simulator)."""
 
 import math
 
@@ -8,11 +8,12 @@ import pytest
 
 from drake_quad.analysis.simulation import run_scenario
 from drake_quad.control.gains import AdrcGains, BacksteppingGains
-from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
+from drake_quad.experiments import load_scenario, plant_config
+from drake_quad.scenario.catalog import scenario_file
 
 
 def _run(name, text=None):
-    s = load_scenario(diagrams_dir() / f"{name}.yaml", scenario_text=text)
+    s = load_scenario(scenario_file(name), scenario_text=text)
     return s, run_scenario(s).log
 
 

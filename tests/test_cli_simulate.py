@@ -1,5 +1,5 @@
 """The real CLI on short runs: simulate (files written, bad input -> exit 2,
-nothing written), --list, compare and reproduce smoke runs."""
+nothing written), the scenario list, compare and reproduce smoke runs."""
 
 import json
 import subprocess
@@ -9,13 +9,13 @@ import numpy as np
 
 from drake_quad.analysis.logging import SimulationLog
 from drake_quad.cli import main
-from drake_quad.experiments import diagrams_dir
+from drake_quad.scenario.catalog import scenario_file
 
 
 def test_simulate_writes_every_artefact(tmp_path):
     out = tmp_path / "landing"
-    rc = main(["simulate", str(diagrams_dir() / "adrc_landing.yaml"),
-               "--out", str(out), "--scenario_text", "{duration: 0.5}"])
+    rc = main(["simulate", str(scenario_file("adrc_landing")),
+               "--out", str(out), "--scenario-text", "{duration: 0.5}"])
     assert rc == 0
     for name in ("log.npz", "log.csv", "metrics.json", "diagram.dot",
                  "diagram.svg", "scenario.yaml",
@@ -42,13 +42,13 @@ def test_simulate_writes_every_artefact(tmp_path):
 
 def test_bad_scenario_exits_2_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "bad"
-    rc = main(["simulate", str(diagrams_dir() / "adrc_plant_a.yaml"),
-               "--out", str(out), "--scenario_text",
+    rc = main(["simulate", str(scenario_file("adrc_plant_a")),
+               "--out", str(out), "--scenario-text",
                "{controller: {gainz: {p1: 3}}}"])
     assert rc == 2 and not out.exists()
     assert "scenario.controller.gainz" in capsys.readouterr().err
-    rc = main(["simulate", str(diagrams_dir() / "adrc_plant_a.yaml"),
-               "--out", str(out), "--scenario_text", "{duration: 0}"])
+    rc = main(["simulate", str(scenario_file("adrc_plant_a")),
+               "--out", str(out), "--scenario-text", "{duration: 0}"])
     assert rc == 2 and not out.exists()
 
 
@@ -58,8 +58,8 @@ def test_diverged_run_exits_3_with_the_named_cause(tmp_path, capsys):
     # up to then are written and the exit code says "run failed", not
     # "bad input".
     out = tmp_path / "gale"
-    rc = main(["simulate", str(diagrams_dir() / "adrc_plant_b_wind.yaml"),
-               "--out", str(out), "--scenario_text",
+    rc = main(["simulate", str(scenario_file("adrc_plant_b_wind")),
+               "--out", str(out), "--scenario-text",
                "{duration: 10.0, wind: {alpha: [0, 0, 0, 0, 60, 0], "
                "beta: [0, 0, 0, 0, 0, 0], frequency: 2.0}}"])
     assert rc == 3
@@ -70,12 +70,12 @@ def test_diverged_run_exits_3_with_the_named_cause(tmp_path, capsys):
     assert m["run"]["fault"] in capsys.readouterr().err
 
 
-def test_list_names_every_scenario():
+def test_list_names_every_closed_loop_scenario():
     r = subprocess.run(
-        [sys.executable, "-c",
-         "import sys; from drake_quad.cli import main; sys.exit(main())",
-         "simulate", "--list"], capture_output=True, text=True, check=True)
-    names = [line.split()[0] for line in r.stdout.splitlines()]
+        [sys.executable, "-m", "drake_quad.cli", "scenarios", "--kind",
+         "closed-loop"], capture_output=True, text=True, check=True)
+    names = [line.split()[0] for line in r.stdout.splitlines()
+             if line.startswith("  ")]
     assert {"backstepping_plant_a", "adrc_landing", "capsule_pickup",
             "arm_pd"} <= set(names)
 
@@ -103,7 +103,7 @@ def test_reproduce_report_pairs_figures_with_claims(tmp_path):
     from drake_quad.analysis.plots import plot_figures
     from drake_quad.analysis.simulation import run_scenario
     from drake_quad.experiments import load_scenario
-    s = load_scenario(diagrams_dir() / "arm_pd.yaml",
+    s = load_scenario(scenario_file("arm_pd"),
                       scenario_text="{duration: 3.0}")
     log = run_scenario(s).log
     log.meta["arm_reference"] = 0.10

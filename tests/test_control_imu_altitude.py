@@ -167,7 +167,7 @@ def test_imu_aided_landings_touch_down_slower_than_position_only():
     # Same six light-Dryden retrievals (sigma_z = 0.14 m, mass +-10 %):
     # the position-only observer (gust_rejecting) against the imu_aided one.
     import drake_quad.campaigns.montecarlo as mc
-    cfg0 = mc.load_montecarlo("diagrams/mc_dryden_light.yaml")
+    cfg0 = mc.load_montecarlo("mc_dryden_light")
     speeds = {}
     for name in ("gust_rejecting", "imu_aided"):
         cfg = dataclasses.replace(cfg0, landing_controller=name)

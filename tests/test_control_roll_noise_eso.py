@@ -12,7 +12,8 @@ from drake_quad.analysis.simulation import run_scenario
 from drake_quad.control import AdrcGains
 from drake_quad.control.adrc import (
     AdrcController, NoiseModifiedEsoGains, eso_matrices)
-from drake_quad.experiments import diagrams_dir, load_scenario
+from drake_quad.experiments import load_scenario
+from drake_quad.scenario.catalog import scenario_file
 
 
 def _phi_block(roll):
@@ -62,7 +63,7 @@ def _roll_run(roll):
             plant_config=config, gains=AdrcGains(), roll_eso=roll,
             use_position_loop=False, period=0.001,
             initial_state=initial_state(scenario, config.quad.skid_height))
-    s = load_scenario(diagrams_dir() / "attitude_5deg.yaml",
+    s = load_scenario(scenario_file("attitude_5deg"),
                       scenario_text="{duration: 5.0, controller: {type: "
                       "adrc}, noise: {sigma: {phi: 0.01}, "
                       "sampling_interval: 0.001}}")

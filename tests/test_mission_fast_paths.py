@@ -9,7 +9,6 @@ with the capsule deployed and retrieved inside the zone of reach."""
 
 import dataclasses
 import math
-import pathlib
 
 import numpy as np
 import pytest
@@ -27,9 +26,9 @@ from drake_quad.mission.params import quintic, quintic_lists
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.plants.quadrotor import (
     PlantConfig, QuadrotorPlant, quadrotor_dynamics)
+from drake_quad.scenario.catalog import scenario_file
 
-_YAML = (pathlib.Path(__file__).resolve().parents[1] / "diagrams"
-         / "mc_mission_dryden.yaml")
+_YAML = scenario_file("mc_mission_dryden")
 
 
 def test_plant_held_inputs_follow_every_input_change():

@@ -1,6 +1,6 @@
 """One resolved configuration: the mission's parameters come from
 resolve_mission alone, each physical constant from its owner, and
-``--print-config`` round-trips through ``--scenario``."""
+``--print-config`` round-trips through the SCENARIO it prints."""
 
 import contextlib
 import dataclasses as dc
@@ -86,14 +86,14 @@ def _print_config(*args) -> str:
     "{survey_points: [[3, 4], [5, 1]], supervisor: {arrive_dwell: 0.4}, "
     "noise: {sigma: {x: 0.02}}, faults: {descent_offset: [0.1, 0.0]}}"])
 def test_print_config_round_trips_through_scenario(tmp_path, text):
-    args = [] if text is None else ["--scenario_text", text]
+    args = [] if text is None else ["--scenario-text", text]
     printed = _print_config(*args)
     path = tmp_path / "resolved.yaml"
     path.write_text(printed)
     again = resolve_mission(load_mission(path))
     assert again == resolve_mission(load_mission(overrides=text))
     # Printing the loaded file prints the same text.
-    assert _print_config("--scenario", str(path)) == printed
+    assert _print_config(str(path)) == printed
 
 
 def test_resolved_scenario_is_complete_and_json_ready():

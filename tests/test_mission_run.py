@@ -258,7 +258,7 @@ def test_same_seed_same_mission_json(tmp_path):
 def test_bad_input_names_the_field_before_any_output(tmp_path):
     from drake_quad.cli import main
     out = tmp_path / "out"
-    assert main(["mission", "--scenario_text", "{release_height: 20}",
+    assert main(["mission", "--scenario-text", "{release_height: 20}",
                  "--out", str(out)]) == 2
     assert not out.exists()
     with pytest.raises(ValueError, match="mission.survey_points\\[0\\]"):
@@ -266,17 +266,17 @@ def test_bad_input_names_the_field_before_any_output(tmp_path):
     with pytest.raises(ValueError, match="mission.supervisor.dwell"):
         load_mission(overrides="{supervisor: {dwell: 1.0}}")
     with pytest.raises(ValueError, match="unknown field"):
-        load_mission("diagrams/mission.yaml", overrides="{sed: 1}")
+        load_mission("mission", overrides="{sed: 1}")
     with pytest.raises(ValueError, match="mission.imu.sigma has 2"):
         load_mission(overrides="{imu: {sigma: [0.1, 0.1]}}")
     with pytest.raises(ValueError, match=r"mission.imu.bias\[2\]"):
         load_mission(overrides="{imu: {bias: [0.0, 0.0, 9.0]}}")
     # The shipped scenarios load.
-    shipped, default = load_mission("diagrams/mission.yaml"), MissionScenario()
+    shipped, default = load_mission("mission"), MissionScenario()
     for f in ("survey_points", "release_height", "position_error", "seed",
               "cruise_altitude", "controller_rate", "camera_rate"):
         assert getattr(shipped, f) == getattr(default, f), f
-    assert len(load_mission("diagrams/mission_spread.yaml").survey_points) == 4
+    assert len(load_mission("mission_spread").survey_points) == 4
 
 
 def test_fly_away_stops_with_a_named_numerical_fault():

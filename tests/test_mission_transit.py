@@ -90,7 +90,7 @@ def test_unknown_transit_keys_are_errors():
 
 def test_transit_is_off_by_default_and_resolved_into_mission_json():
     assert resolve_mission(MissionScenario()).transit.enabled is False
-    r = resolve_mission(load_mission("diagrams/mission_transit.yaml"))
+    r = resolve_mission(load_mission("mission_transit"))
     t = r.transit
     assert t.enabled and len(t.obstacles) == 2
     # One sortie per capsule: base -> point -> base, deploy and retrieve.
@@ -219,11 +219,11 @@ def test_a_gust_forces_a_replan_from_the_current_state():
 
 
 def test_the_cli_takes_the_scenario_as_its_argument(capsys):
-    assert main(["mission", "diagrams/mission_transit.yaml",
+    assert main(["mission", "mission_transit",
                  "--print-config"]) == 0
     text = capsys.readouterr().out
     loaded = load_mission(overrides=text)
     assert loaded.transit.enabled and len(loaded.transit.obstacles) == 2
-    assert main(["mission", "diagrams/mission_transit.yaml", "--scenario",
-                 "diagrams/mission.yaml", "--print-config"]) == 2
-    assert "give the mission YAML once" in capsys.readouterr().err
+    assert main(["mission", "mission_transit", "--scenario",
+                 "mission", "--print-config"]) == 2
+    assert "give the mission scenario once" in capsys.readouterr().err

@@ -18,6 +18,7 @@ from drake_quad.planning.accuracy import refine_mesh, segment_accuracy
 from drake_quad.planning.scenario import load_scenario, to_problem
 from drake_quad.planning.transcriptions import channel_optimum
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant
+from drake_quad.scenario.catalog import scenario_file
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 CONFIG = PlantConfig(model="A", ground_contact=False)
@@ -50,7 +51,7 @@ def _worst_segment_errors(result):
 
 @pytest.fixture(scope="module")
 def full():
-    s = load_scenario(ROOT / "diagrams/trajopt_full.yaml")
+    s = load_scenario(scenario_file("trajopt_full"))
     problem = to_problem(s)
     return problem, solve_trajectory(problem, initial_guess=s.initial_guess)
 
@@ -143,7 +144,7 @@ def test_thesis_transcription_reaches_the_closed_form_optimum(channel):
 
 
 def test_tolerance_fields_are_validated_naming_the_field():
-    f = ROOT / "diagrams/trajopt_full.yaml"
+    f = scenario_file("trajopt_full")
     with pytest.raises(ValueError, match=r"trajopt.position_tolerance.*\] m"):
         load_scenario(f, "{position_tolerance: 0.0}")
     with pytest.raises(ValueError, match=r"trajopt.attitude_tolerance.*\] rad"):

@@ -11,18 +11,19 @@ from nbclient import NotebookClient
 from drake_quad.cli import main
 from drake_quad.planning.reproduce import reproduce
 from drake_quad.planning.scenario import load_scenario, to_problem
+from drake_quad.scenario.catalog import scenario_file
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("name", ["altitude", "roll", "pitch", "yaw", "full"])
 def test_scenarios_load(name):
-    s = load_scenario(ROOT / f"diagrams/trajopt_{name}.yaml")
+    s = load_scenario(scenario_file(f"trajopt_{name}"))
     assert to_problem(s).num_segments == 50
 
 
 def test_misspelt_key_and_bad_value_are_named():
-    f = ROOT / "diagrams/trajopt_full.yaml"
+    f = scenario_file("trajopt_full")
     with pytest.raises(ValueError, match="trajopt.solvr"):
         load_scenario(f, "{solvr: ipopt}")
     with pytest.raises(ValueError, match="rotor_limit_fraction"):
@@ -32,8 +33,8 @@ def test_misspelt_key_and_bad_value_are_named():
 
 
 def test_cli_writes_solution_and_plots(tmp_path):
-    rc = main(["trajopt", str(ROOT / "diagrams/trajopt_altitude.yaml"),
-               "--scenario_text", "{num_segments: 20}",
+    rc = main(["trajopt", str(scenario_file("trajopt_altitude")),
+               "--scenario-text", "{num_segments: 20}",
                "--out", str(tmp_path)])
     assert rc == 0
     sol = json.loads((tmp_path / "solution.json").read_text())
@@ -52,8 +53,8 @@ def test_cli_writes_solution_and_plots(tmp_path):
     assert modes["lqr"]["rms_error"] < 1e-3
     assert (tmp_path / "altitude_dynamics.png").stat().st_size > 1000
     assert (tmp_path / "altitude_input.png").stat().st_size > 1000
-    assert main(["trajopt", str(ROOT / "diagrams/trajopt_altitude.yaml"),
-                 "--scenario_text", "{num_segmnts: 20}",
+    assert main(["trajopt", str(scenario_file("trajopt_altitude")),
+                 "--scenario-text", "{num_segmnts: 20}",
                  "--out", str(tmp_path)]) == 2
 
 

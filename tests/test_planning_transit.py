@@ -17,9 +17,10 @@ from drake_quad.planning.transit import (fly_leg, leg_metrics,
                                          track)
 from drake_quad.planning.transit_scenario import load_transit, to_settings
 from drake_quad.planning.transit_settings import Obstacle
+from drake_quad.scenario.catalog import scenario_file
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-FILE = ROOT / "diagrams/trajopt_transit.yaml"
+FILE = scenario_file("trajopt_transit")
 # A short hop with one obstacle on the straight line.
 SHORT = ("{base: [0.0, 0.0], survey_point: [6.0, 0.0], cruise_altitude: 3.0,"
          " obstacles: [{center: [3.0, 0.1], radius: 0.4, height: 4.0}],"

@@ -1,4 +1,4 @@
-"""Strict scenario loading: every diagrams/ file, misspelt keys, ranges,
+"""Strict scenario loading: every shipped file, misspelt keys, ranges,
 layering defaults <- file <- overrides."""
 
 import dataclasses
@@ -9,8 +9,9 @@ from pydrake.common.yaml import yaml_dump_typed
 
 from drake_quad.scenario import load_typed
 from drake_quad.experiments import (
-    Scenario, diagrams_dir, list_scenarios, load_scenario,
+    Scenario, list_scenarios, load_scenario,
     noise_params, plant_config, reference_values, wind_params)
+from drake_quad.scenario.catalog import scenario_file
 
 EXPECTED = {"backstepping_plant_a", "backstepping_plant_b", "capsule_drop",
             "capsule_pickup", "adrc_plant_a", "adrc_plant_b_wind",
@@ -21,13 +22,13 @@ def test_every_thesis_scenario_loads():
     names = {n for n, _ in list_scenarios()}
     assert EXPECTED <= names
     for name in EXPECTED:
-        s = load_scenario(diagrams_dir() / f"{name}.yaml")
+        s = load_scenario(scenario_file(name))
         assert s.figures, name
         assert s.section.startswith("6."), name
 
 
 def test_thesis_numbers_in_the_files():
-    s = load_scenario(diagrams_dir() / "adrc_plant_b_wind.yaml")
+    s = load_scenario(scenario_file("adrc_plant_b_wind"))
     w = wind_params(s)
     assert w.alpha == (0.1,) * 6 and w.beta == (0.25,) * 6
     assert w.frequency == 2.0
@@ -35,11 +36,11 @@ def test_thesis_numbers_in_the_files():
     ref = reference_values(s)
     assert ref[3:] .tolist() == [5.0, 5.0, 5.0]       # Section 6.2
     assert ref[2] == pytest.approx(math.radians(5.0))
-    land = load_scenario(diagrams_dir() / "adrc_landing.yaml")
+    land = load_scenario(scenario_file("adrc_landing"))
     assert noise_params(land).sigma[6] == 0.14        # Table 6.1
     L = land.reference.landing
     assert (L.alpha, L.beta, L.c, L.gamma) == (5.0, 5.0, 5.0, 0.031)  # L1
-    drop = load_scenario(diagrams_dir() / "capsule_drop.yaml")
+    drop = load_scenario(scenario_file("capsule_drop"))
     assert drop.payload.drop_time == 5.0
     cfg = plant_config(drop)
     assert cfg.mass(True) == pytest.approx(2.0)
@@ -93,7 +94,7 @@ def test_layers_defaults_file_overrides(tmp_path):
 
 
 def test_dump_round_trip():
-    s = load_scenario(diagrams_dir() / "adrc_landing.yaml")
+    s = load_scenario(scenario_file("adrc_landing"))
     text = yaml_dump_typed(s, schema=Scenario)
     again = load_scenario(scenario_text=text)
     assert yaml_dump_typed(again, schema=Scenario) == text

@@ -22,10 +22,11 @@ from drake_quad.planning.transit_scenario import (TransitScenario,
                                                   load_transit, to_settings)
 from drake_quad.planning.transit_settings import (TransitPlan,
                                                   TransitPlanSettings)
+from drake_quad.scenario.catalog import scenario_file
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-MISSION = ROOT / "diagrams/mission_transit.yaml"
-TRAJOPT = ROOT / "diagrams/trajopt_transit.yaml"
+MISSION = scenario_file("mission_transit")
+TRAJOPT = scenario_file("trajopt_transit")
 PLAN_FIELDS = [f.name for f in dataclasses.fields(TransitPlanSettings)]
 
 
@@ -79,7 +80,7 @@ def test_a_bad_max_tilt_in_the_mission_yaml_fails_before_planning(
                                          rf"{value} {RANGE}$"):
         load_mission(MISSION, overrides=f"{{transit: {{max_tilt: {value}}}}}")
     out = tmp_path / "m"
-    assert main(["mission", str(MISSION), "--scenario_text",
+    assert main(["mission", str(MISSION), "--scenario-text",
                  f"{{transit: {{max_tilt: {value}}}}}", "--no-meshcat",
                  "--no-progress", "--out", str(out)]) == 2
     assert f"mission.transit.max_tilt = {value} is outside the allowed " \
@@ -96,7 +97,7 @@ def test_a_bad_max_tilt_in_the_trajopt_yaml_fails_before_planning(
                                          rf"{RANGE}$"):
         load_transit(TRAJOPT, f"{{max_tilt: {value}}}")
     out = tmp_path / "t"
-    assert main(["trajopt", str(TRAJOPT), "--transit", "--scenario_text",
+    assert main(["trajopt", str(TRAJOPT), "--transit", "--scenario-text",
                  f"{{max_tilt: {value}}}", "--out", str(out)]) == 2
     assert f"transit.max_tilt = {value}" in capsys.readouterr().err
     assert not out.exists()

@@ -9,7 +9,7 @@ from drake_quad.campaigns.tuning import SolverOptions, StepRequirement
 
 
 def test_shipped_tuning_scenarios_load_as_written():
-    p = load_tuning_problem("diagrams/tune_altitude_adrc.yaml")
+    p = load_tuning_problem("tune_altitude_adrc")
     assert p.problem == "altitude_adrc"
     assert (p.initial, p.final, p.duration) == (4.0, 5.0, 6.0)
     assert p.gains["k1z"].table == 10.5246          # Table 6.3
@@ -17,7 +17,7 @@ def test_shipped_tuning_scenarios_load_as_written():
     assert p.effort.upper == ((0.0, 6.0, 58.8, 58.8),)
     # Not in the file: the dataclasses' defaults.
     assert p.solver.objective == SolverOptions().objective
-    b = load_tuning_problem("diagrams/tune_altitude_backstepping.yaml")
+    b = load_tuning_problem("tune_altitude_backstepping")
     assert set(b.gains) == {"p7", "p8"}
 
 
@@ -41,7 +41,7 @@ def test_schema_defaults_are_the_dataclasses_defaults():
 ])
 def test_bad_tuning_input_names_the_field(text, match):
     with pytest.raises(ValueError, match=match):
-        load_tuning_problem("diagrams/tune_altitude_backstepping.yaml", text)
+        load_tuning_problem("tune_altitude_backstepping", text)
 
 
 def test_a_gain_needs_initial_lower_upper():

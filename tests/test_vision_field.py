@@ -195,7 +195,7 @@ def test_missions_fly_the_realistic_field_unless_a_campaign_asks_for_flat():
 
     assert MissionScenario().field.realistic and short_scenario().field.realistic
     for name in ("mc_mission.yaml", "mc_mission_dryden.yaml"):
-        assert base_mission(load_montecarlo(f"diagrams/{name}")).field.realistic, name
+        assert base_mission(load_montecarlo(name)).field.realistic, name
     flat = montecarlo_from_dict({"kind": "mission", "mission": "short", "field": "flat"})
     assert base_mission(flat).field == FieldConfig(realistic=False)
     with pytest.raises(ValueError, match=r"montecarlo\.field = 'grass'; allowed values: "

@@ -15,9 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import pathlib
 
-import yaml
 
 
 def check_number(owner: str, name: str, value, lo: float, hi: float, *,
@@ -146,20 +144,11 @@ def _with_path(msg: str, path: str, fields) -> str:
 
 
 def load_yaml(filename) -> dict:
-    """Reads a YAML mapping; any problem is a ValueError naming the file."""
-    p = pathlib.Path(filename)
-    if not p.is_file():
-        raise ValueError(f"{p}: no such scenario file")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ValueError(f"{p}: cannot be read ({e})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise ValueError(f"{p}: not valid YAML ({str(e).splitlines()[0]})") \
-            from None
+    """Reads a YAML mapping (a path or a shipped scenario's name); any
+    problem is a ValueError naming the file."""
+    from drake_quad.scenario.loading import read_scenario_file
+    data = read_scenario_file(filename)
     if not isinstance(data, dict):
-        raise ValueError(f"{p}: the file must hold a mapping of fields, got "
-                         f"{type(data).__name__}")
+        raise ValueError(f"{filename}: the file must hold a mapping of "
+                         f"fields, got {type(data).__name__}")
     return data

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import pathlib
 import time
 
 import numpy as np
@@ -27,9 +26,9 @@ from drake_quad.campaigns.batching import (
 from drake_quad.campaigns.mission_batch import run_mission_batch
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.frame_cost import camera_frame_cost
+from drake_quad.scenario.catalog import scenario_file
 
-_MISSION_YAML = (pathlib.Path(__file__).resolve().parents[2] / "diagrams"
-                 / "mc_mission_dryden.yaml")
+_MISSION_YAML = scenario_file("mc_mission_dryden")
 # Batch sizes of the flat-field rows (the campaign's default, 16, and 48).
 MISSION_BATCH_SIZES = (16, 48)
 # Base seed of the bench's flat-field samples (not a campaign's).

@@ -2,7 +2,7 @@
 
 Rows come from each sub-package's ``benchmarks.bench_rows(quick)``; ratios
 are computed within a row provider so both sides are measured in the same
-run on the same (shared, noisy) machine. Writes ``<out>/bench.json`` and
+run on the same (shared, noisy) machine. Writes ``bench.json`` into the output folder and
 prints a table.
 """
 
@@ -27,15 +27,23 @@ PROVIDERS = (
 )
 
 
+EXAMPLES = """
+drake-quad bench --out out/bench
+drake-quad bench --only campaigns --quick
+drake-quad bench --only plants --only control
+"""
+
+
 def add_arguments(parser):
-    parser.add_argument("--out", type=Path, default=Path("out/bench"),
-                        help="output folder (default: out/bench)")
+    from drake_quad.cli.grammar import add_out
+    add_out(parser, "out/bench")
     parser.add_argument("--quick", action="store_true",
                         help="short horizons (a smoke run, not a measurement)")
     parser.add_argument("--only", action="append", default=[],
                         metavar="SUBPACKAGE",
-                        help="run only these providers (plants, control, "
-                             "planning, vision, mission, campaigns)")
+                        help="run only this provider, repeatable: plants, "
+                             "control, planning, vision, mission, campaigns "
+                             "(default: all)")
 
 
 def _fmt(value: float) -> str:
@@ -56,6 +64,7 @@ def run(args) -> int:
         if name not in known:
             raise ValueError(
                 f"--only {name!r}: allowed values are {sorted(known)}")
+    args.out = Path(args.out)
     args.out.mkdir(parents=True, exist_ok=True)
     rows, errors = [], []
     t_start = time.perf_counter()

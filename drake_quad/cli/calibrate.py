@@ -11,22 +11,31 @@ from __future__ import annotations
 import argparse
 import pathlib
 
+from drake_quad.cli.grammar import add_out, flag_errors
+
+EXAMPLES = """
+drake-quad calibrate --out out/calibrate
+drake-quad calibrate --views 40 --seed 1
+"""
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("out/calibrate"),
-                        help="output directory (default: out/calibrate)")
+    add_out(parser, "out/calibrate")
     parser.add_argument("--views", type=int, default=20,
-                        help="number of checkerboard views to render (default 20, thesis 5.4.2)")
-    parser.add_argument("--seed", type=int, default=5, help="seed of the view poses")
+                        help="checkerboard views to render (thesis 5.4.2: 20; default: 20)")
+    parser.add_argument("--seed", type=int, default=5,
+                        help="seed of the view poses (default: 5)")
 
 
 def run(args: argparse.Namespace) -> int:
     from drake_quad.vision.calibration import CalibrationConfig, calibrate, write_calibration
     from drake_quad.vision.camera import camera_intrinsics
 
-    config = CalibrationConfig(n_views=args.views, seed=args.seed)  # validates first
+    with flag_errors({"CalibrationConfig.n_views": "--views",
+                      "CalibrationConfig.seed": "--seed"}):
+        config = CalibrationConfig(n_views=args.views, seed=args.seed)  # validates first
     result, images = calibrate(config)
-    paths = write_calibration(args.out, result, images, config)
+    paths = write_calibration(pathlib.Path(args.out), result, images, config)
     K_true = camera_intrinsics(config.camera)
     print(f"views: {len(result.accepted)} accepted, {len(result.rejected)} rejected "
           f"{list(result.rejected)}")

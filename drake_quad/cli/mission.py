@@ -1,11 +1,13 @@
-"""``drake-quad mission``: the deploy-and-retrieve mission of thesis Chapter 5.
+"""``drake-quad mission [SCENARIO]``: the deploy-and-retrieve mission of
+thesis Chapter 5.
 
-Loads the mission scenario strictly (the embedded default when no
-``--scenario`` is given: deploy one capsule at (15, 20), then retrieve it),
-runs it with a progress bar and writes mission.json, timing.json, plots,
-diagram.svg, camera frames and a self-contained Meshcat replay (replay.html)
-into ``--out``. Bad input raises ValueError naming the field before any
-output is written. ``--print-config`` prints the resolved configuration
+Loads the mission scenario strictly (the embedded default when no SCENARIO
+is given: deploy one capsule at (15, 20), then retrieve it; the same as the
+shipped ``mission``), flies it with a progress bar and writes
+``mission.json``, ``timing.json``, plots, ``diagram.svg``, camera frames and
+a self-contained Meshcat replay (``replay.html``) into the output folder.
+Bad input exits with code 2 naming the field before any output is written.
+``--print-config`` prints the resolved configuration
 (drake_quad.mission.resolve) as a mission YAML and flies nothing.
 """
 
@@ -14,33 +16,38 @@ from __future__ import annotations
 import argparse
 import pathlib
 
+from drake_quad.cli.grammar import add_out, add_scenario, add_scenario_text
+
+EXAMPLES = """
+drake-quad mission --out out/mission
+drake-quad mission mission_transit --out out/transit
+drake-quad mission mission_transit --transit-comparison --out out/transit_cmp
+drake-quad mission --print-config --seed 3 > my_mission.yaml
+drake-quad mission my_mission.yaml --scenario-text '{duration: 60}'
+"""
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("scenario_file", nargs="?", type=pathlib.Path,
-                        default=None, metavar="SCENARIO",
-                        help="mission YAML (the same as --scenario)")
-    parser.add_argument("--scenario", type=pathlib.Path, default=None,
-                        help="mission YAML (default: the embedded default "
-                             "mission; see diagrams/mission.yaml)")
-    parser.add_argument("--scenario_text", default=None,
-                        help="YAML merged over the scenario, e.g. "
-                             "'{duration: 60}'")
+    add_scenario(parser, "mission",
+                 optional_text="left out: the default mission")
+    parser.add_argument("--scenario", dest="scenario_flag",
+                        type=pathlib.Path, default=None,
+                        help=argparse.SUPPRESS)
+    add_out(parser, "out/mission")
+    add_scenario_text(parser, "{duration: 60}")
     parser.add_argument("--seed", type=int, default=None,
-                        help="random seed (overrides the scenario's)")
-    parser.add_argument("--out", type=pathlib.Path,
-                        default=pathlib.Path("out/mission"),
-                        help="output directory (default: out/mission)")
+                        help="random seed (default: the scenario's)")
     parser.add_argument("--no-meshcat", action="store_true",
                         help="skip the Meshcat HTML replay")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar")
     parser.add_argument("--transit-comparison", action="store_true",
                         help="fly the scenario twice, transit enabled and "
-                             "not (optimised vs set-point legs), and write "
-                             "transit_comparison.json/.md")
+                             "not (optimised against set-point legs), and "
+                             "write transit_comparison.json/.md")
     parser.add_argument("--print-config", action="store_true",
                         help="print the resolved configuration as a "
-                             "mission YAML (that --scenario accepts) and "
+                             "mission YAML (that SCENARIO accepts back) and "
                              "exit without flying")
 
 
@@ -48,14 +55,20 @@ def run(args: argparse.Namespace) -> int:
     from drake_quad.mission.resolve import (print_config_yaml,
                                             resolve_mission)
     from drake_quad.mission.scenario import load_mission
-    if args.scenario_file is not None:
+    from drake_quad.cli.grammar import flag_errors
+    from drake_quad.cli.kinds import check_kind
+    if args.scenario_flag is not None:
         if args.scenario is not None:
-            raise ValueError("give the mission YAML once: as SCENARIO or "
-                             "as --scenario")
-        args.scenario = args.scenario_file
-    scenario = load_mission(args.scenario, overrides=args.scenario_text,
-                            seed=args.seed)
-    resolve_mission(scenario)  # every check, before any output
+            raise ValueError("give the mission scenario once: as SCENARIO "
+                             "or as --scenario")
+        args.scenario = args.scenario_flag
+    path = None if args.scenario is None else check_kind(args.scenario,
+                                                         "mission")
+    with flag_errors({"mission.seed": "--seed"}):
+        scenario = load_mission(path, overrides=args.scenario_text,
+                                seed=args.seed)
+        resolve_mission(scenario)  # every check, before any output
+    out = pathlib.Path(args.out)
     if args.print_config:
         print(print_config_yaml(scenario), end="")
         return 0
@@ -63,9 +76,9 @@ def run(args: argparse.Namespace) -> int:
         from drake_quad.mission.transit_comparison import (
             compare_transit, comparison_markdown, write_comparison)
         cmp = compare_transit(scenario, progress=not args.no_progress)
-        paths = write_comparison(cmp, args.out)
+        paths = write_comparison(cmp, out)
         print(comparison_markdown(cmp), end="")
-        print(f"wrote {len(paths)} files to {args.out}")
+        print(f"wrote {len(paths)} files to {out}")
         return 0
     from drake_quad.mission.run import simulate_mission, write_mission_outputs
     meshcat = None
@@ -74,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         meshcat = StartMeshcat()
     result = simulate_mission(scenario, progress=not args.no_progress,
                               meshcat=meshcat)
-    paths = write_mission_outputs(result, args.out)
+    paths = write_mission_outputs(result, out)
     import json
     report = json.loads(paths["mission.json"].read_text())
     print(f"mission {'succeeded' if report['success'] else 'FAILED'} in "
@@ -101,5 +114,5 @@ def run(args: argparse.Namespace) -> int:
               f"{sm.get('retrieved')}, landing error max "
               f"{le.get('max', float('nan')):.3f} m, all grasps in the zone "
               f"of reach: {sm.get('all_grasps_in_zone_of_reach')}")
-    print(f"wrote {len(paths)} files to {args.out}")
+    print(f"wrote {len(paths)} files to {out}")
     return 0

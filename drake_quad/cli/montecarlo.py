@@ -1,25 +1,22 @@
-"""``drake-quad montecarlo SCENARIO --n N --out DIR``: a seeded Monte Carlo
-robustness campaign.
+"""``drake-quad montecarlo SCENARIO``: a seeded Monte Carlo campaign.
 
 The scenario is validated before anything is created; samples run in
 worker processes (``--workers``; Dask with ``--scheduler ADDRESS`` or
-``--scheduler local``); DIR receives ``samples.csv`` (one row per sample,
-with its seed), ``summary.json`` / ``summary.md`` (success rate with its
-Clopper-Pearson 95 % interval, landing error P50/P95/max against the zone of
-reach, touchdown speed, failure reasons), ``histograms.png`` and
-``landing_scatter.png``, and for mission kinds ``failed/*.yaml``: the mission
-scenario of every non-success row (``drake-quad mission --scenario FILE``
+``--scheduler local``); the output folder receives ``samples.csv`` (one row
+per sample, with its seed), ``summary.json`` / ``summary.md`` (success rate
+with its Clopper-Pearson 95 % interval, landing error P50/P95/max against
+the zone of reach, touchdown speed, failure reasons), ``histograms.png`` and
+``landing_scatter.png``, and for mission kinds ``failed/*.yaml``: the
+mission scenario of every non-success row (``drake-quad mission FILE``
 replays it); written to a temporary folder and renamed at the end.
 ``--replay SEED`` (or ``--replay-index I``) re-runs one sample exactly, in
 this process, and writes ``replay.json``.
 
 Landing campaigns fly their samples in batches of ``batch_size`` (one
-batched diagram per batch, campaigns.landing_batch), mission campaigns in
-batches of ``mission_batch_size`` (campaigns.mission_batch), the batches
-spread over the workers; a size of 1 or ``--single`` flies each sample
-alone. A replay always flies the single loop, which gives the batch row of
-the same seed (to the tolerance of tests/test_campaigns_landing_batch.py
-and tests/test_campaigns_mission_batch.py).
+batched diagram per batch), mission campaigns in batches of
+``mission_batch_size``, the batches spread over the workers; a size of 1 or
+``--single`` flies each sample alone. A replay always flies the single
+loop, which gives the batch row of the same seed.
 """
 
 from __future__ import annotations
@@ -29,26 +26,38 @@ import json
 import math
 import pathlib
 
+from drake_quad.cli.grammar import add_out, add_scenario, flag_errors
+
+EXAMPLES = """
+drake-quad montecarlo mc_thesis_wind --out out/mc_thesis_wind
+drake-quad montecarlo mc_mission_dryden --n 40 --workers 2 --out out/mc_missions
+drake-quad montecarlo mc_mission_dryden --first-index 40 --n 40 --out out/mc_more
+drake-quad montecarlo mc_dryden_light --replay-index 3 --out out/replay
+drake-quad montecarlo mc_faults --out out/mc_faults
+"""
+
 
 def add_arguments(parser) -> None:
-    parser.add_argument("scenario", help="diagrams/mc_<name>.yaml")
+    add_scenario(parser, "montecarlo")
     parser.add_argument("--first-index", type=int, default=0, metavar="I",
                         help="run samples I .. I+n-1 (extends a campaign "
                              "already run for 0 .. I-1; default 0)")
     parser.add_argument("--n", type=int, default=None,
                         help="number of samples (default: the scenario's n)")
-    parser.add_argument("--out", default="out/montecarlo",
-                        help="output folder (replaced atomically)")
+    add_out(parser, "out/montecarlo", note="replaced as a whole when done")
     parser.add_argument("--workers", type=int, default=None,
-                        help="worker processes (default: the scenario's)")
+                        help="worker processes, 0 = in this process "
+                             "(default: the scenario's workers)")
     parser.add_argument("--scheduler", default=None,
                         help="Dask scheduler address, or 'local' for a "
                              "LocalCluster (default: process pool)")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--replay", type=int, default=None, metavar="SEED",
-                       help="re-run the sample with this seed")
+                       help="re-run the sample with this seed (default: "
+                            "run the campaign)")
     group.add_argument("--replay-index", type=int, default=None,
-                       metavar="I", help="re-run sample I of the campaign")
+                       metavar="I", help="re-run sample I of the campaign "
+                                         "(default: run the campaign)")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar")
     parser.add_argument("--single", action="store_true",
@@ -75,13 +84,17 @@ def run(args) -> int:
     from drake_quad.campaigns.output import atomic_output_dir
     from drake_quad.campaigns.runner import run_tasks, validate_backend
 
-    config = mc.load_montecarlo(args.scenario)
+    from drake_quad.cli.kinds import check_kind
+    config = mc.load_montecarlo(check_kind(args.scenario, "montecarlo"))
     if args.n is not None:
         if isinstance(args.n, bool) or args.n < 1 or args.n > 100000:
             raise ValueError(f"--n = {args.n!r}; allowed range: [1, 100000]")
         config = dataclasses.replace(config, n=args.n)
     workers = config.workers if args.workers is None else args.workers
-    validate_backend(workers, args.scheduler)
+    with flag_errors({"workers": "--workers", "scheduler": "--scheduler"}
+                     if args.workers is not None else
+                     {"scheduler": "--scheduler"}):
+        validate_backend(workers, args.scheduler)
     out = pathlib.Path(args.out)
 
     if args.replay is not None or args.replay_index is not None:

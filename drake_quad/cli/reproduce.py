@@ -1,8 +1,9 @@
-"""``drake-quad reproduce --out DIR``: regenerates every thesis figure that
-exists so far and writes report.md / report.html: the claims of Sections
-6.2-6.4 with their verdicts (drake_quad.reproduce.claims), all 107 figures of
-Chapters 4-6 beside their captions, and the thesis-controller campaign
-table (from ``--campaigns DIR`` if those campaigns have been run).
+"""``drake-quad reproduce``: the thesis report. Regenerates the thesis's
+figures and writes ``report.md`` / ``report.html``: the claims of Sections
+6.2-6.5 and Chapter 7 with their verdicts (drake_quad.reproduce.claims), all
+107 figures of Chapters 4-6 beside their captions, and the thesis-controller
+campaign table (from ``--campaigns DIR`` where those campaigns have been
+run).
 
 Entries come from drake_quad.reproduce.chapter6 (the controller
 figures of Chapter 6), drake_quad.reproduce.figures (Chapters 4/5,
@@ -20,6 +21,14 @@ import pkgutil
 import sys
 
 import drake_quad
+from drake_quad.cli.grammar import add_out
+
+EXAMPLES = """
+drake-quad reproduce --out out/reproduce
+drake-quad reproduce --quick --out out/reproduce_quick
+drake-quad reproduce --only drake_quad.reproduce.chapter6 --no-claims
+drake-quad reproduce --campaigns out/campaigns
+"""
 
 # Always first: the Chapter 6 controller figures.
 CORE = ("drake_quad.reproduce.chapter6",
@@ -39,17 +48,16 @@ def reproduce_modules() -> list[str]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=pathlib.Path,
-                        default=pathlib.Path("out/reproduce"))
+    add_out(parser, "out/reproduce")
     parser.add_argument("--quick", action="store_true",
-                        help="short runs (smoke test)")
-    parser.add_argument("--only", default=None,
+                        help="short runs (a smoke run, not the report)")
+    parser.add_argument("--only", default=None, metavar="MODULES",
                         help="comma-separated module names to run, e.g. "
-                             "drake_quad.reproduce.chapter6")
-    parser.add_argument("--campaigns", type=pathlib.Path,
-                        default=pathlib.Path("out/campaigns"),
+                             "drake_quad.reproduce.chapter6 (default: all)")
+    parser.add_argument("--campaigns", metavar="DIR", default="out/campaigns",
                         help="folder of the thesis-controller campaign "
-                             "outputs (see drake_quad.reproduce.trial)")
+                             "outputs (drake_quad.reproduce.trial names the "
+                             "commands; default: out/campaigns)")
     parser.add_argument("--no-claims", action="store_true",
                         help="skip the claim checks (figures only)")
 
@@ -64,6 +72,8 @@ def run(args) -> int:
             raise ValueError(f"--only: unknown module(s) {unknown}; "
                              f"available: {modules}")
         modules = wanted
+    args.out = pathlib.Path(args.out)
+    args.campaigns = pathlib.Path(args.campaigns)
     args.out.mkdir(parents=True, exist_ok=True)
     entries = []
     for name in modules:

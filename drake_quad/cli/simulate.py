@@ -1,13 +1,14 @@
-"""``drake-quad simulate diagrams/<name>.yaml --out DIR``: one closed loop.
+"""``drake-quad simulate SCENARIO``: one closed loop of Chapter 6.
 
-Writes to DIR: ``log.npz`` and ``log.csv`` (time, true/measured/estimated
-state, ESO total-disturbance estimate and the true one, U, rotor speeds,
-saturation, ...), one PNG per thesis figure the scenario lists (named after
-it, e.g. ``fig6_24_altitude_adrc.png``), ``metrics.json``, the diagram graph
-as ``diagram.dot`` and ``diagram.svg``, and ``scenario.yaml`` (the scenario
-as run, with every default filled in). The scenario is loaded and validated
-before anything is built or written: a bad one exits with code 2 and a
-message naming the field.
+Writes to the output folder: ``log.npz`` and ``log.csv`` (time,
+true/measured/estimated state, ESO total-disturbance estimate and the true
+one, U, rotor speeds, saturation, ...), one PNG per thesis figure the
+scenario lists (named after it, e.g. ``fig6_24_altitude_adrc.png``),
+``metrics.json``, the diagram graph as ``diagram.dot`` and ``diagram.svg``
+(with graphviz's ``dot``), and ``scenario.yaml`` (the scenario as run, with
+every default filled in). The scenario is loaded and validated before
+anything is built or written: a bad one exits with code 2 and a message
+naming the field; a run stopped by a numerical fault exits with code 3.
 """
 
 from __future__ import annotations
@@ -15,37 +16,35 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
-import shutil
-import subprocess
 import sys
 
-from drake_quad.experiments import list_scenarios, load_scenario, scenario_path
+from drake_quad.cli.grammar import add_out, add_scenario, add_scenario_text
+
+EXAMPLES = """
+drake-quad simulate adrc_plant_b_wind --out out/adrc_wind
+drake-quad simulate adrc_landing --scenario-text '{duration: 2.0}'
+drake-quad simulate my_scenario.yaml --no-plots
+drake-quad scenarios --kind closed-loop
+"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("scenario", nargs="?",
-                        help="a scenario file (diagrams/<name>.yaml) or a "
-                             "scenario name")
-    parser.add_argument("--list", action="store_true",
-                        help="list the scenarios of diagrams/ and exit")
-    parser.add_argument("--out", type=pathlib.Path, default=None,
-                        help="output directory (default out/simulate/<name>)")
-    parser.add_argument("--scenario_text", default=None,
-                        help="YAML overrides merged last, e.g. "
-                             "'{duration: 2.0}'")
+    add_scenario(parser, "closed-loop")
+    add_out(parser, "out/simulate/<name>")
+    add_scenario_text(parser, "{duration: 2.0}")
     parser.add_argument("--no-plots", dest="plots", action="store_false",
                         help="skip the PNG figures")
 
 
 def write_graph(diagram, out_dir: pathlib.Path) -> list[pathlib.Path]:
-    """diagram.dot (GetGraphvizString) and diagram.svg (graphviz dot)."""
+    """diagram.dot (GetGraphvizString) and, with graphviz's ``dot``,
+    diagram.svg."""
+    from drake_quad.analysis.graphviz import dot_to_svg
     dot = out_dir / "diagram.dot"
     dot.write_text(diagram.GetGraphvizString(max_depth=1))
     written = [dot]
-    if shutil.which("dot"):
-        svg = out_dir / "diagram.svg"
-        subprocess.run(["dot", "-Tsvg", str(dot), "-o", str(svg)],
-                       check=True, capture_output=True)
+    svg = dot_to_svg(dot.read_text(), out_dir / "diagram.svg")
+    if svg is not None:
         written.append(svg)
     return written
 
@@ -85,16 +84,12 @@ def simulate_to(scenario, out_dir: pathlib.Path, *, name: str,
 
 
 def run(args) -> int:
-    if args.list:
-        for name, text in list_scenarios():
-            print(f"{name:24s} {text}")
-        return 0
-    if not args.scenario:
-        raise ValueError("give a scenario (diagrams/<name>.yaml) or --list")
-    path = scenario_path(args.scenario)
+    from drake_quad.cli.kinds import check_kind
+    from drake_quad.experiments import load_scenario
     # Load and validate first: nothing is built or written on bad input.
+    path = check_kind(args.scenario, "closed-loop")
     scenario = load_scenario(path, scenario_text=args.scenario_text)
-    out = args.out or pathlib.Path("out") / "simulate" / path.stem
+    out = pathlib.Path(str(args.out).replace("<name>", path.stem))
     metrics = simulate_to(scenario, out, name=path.stem, plots=args.plots)
     ch = metrics["channels"]
     print(f"{path.stem}: {metrics['run']['duration']:g} s simulated in "

@@ -1,5 +1,4 @@
-"""``drake-quad trajopt diagrams/<name>.yaml [--solver casadi_ipopt|drake_ipopt|drake_snopt] [--transcription first_order_hold|thesis] --out DIR``
-``drake-quad trajopt diagrams/trajopt_transit.yaml --transit --out DIR``
+"""``drake-quad trajopt SCENARIO``: Hermite-Simpson trajectory optimisation.
 
 Solves the scenario's Hermite-Simpson problem with mesh refinement to the
 scenario's tolerance, writes ``solution.json`` (knot times, states,
@@ -9,11 +8,12 @@ through the plant, tracking metrics), the Section 6.5 plots and
 ``<model>_accuracy.png``, and runs the tracking simulations. Exit status 1
 if the refined solution still misses the tolerance.
 
-With ``--transit`` (:mod:`drake_quad.planning.transit`): both transit legs
-planned around the scenario's obstacles and flown by TV-LQR on Plant B
-under wind and noise, against the set-point legs; writes ``transit.json``,
-``transit.md`` (the comparison table), ``transit_paths.png`` and
-``transit_obstacles.png`` (the obstacles rendered by RenderEngineVtk).
+With ``--transit`` (a transit scenario, e.g. ``trajopt_transit``): both
+transit legs planned around the scenario's obstacles and flown by TV-LQR on
+Plant B under wind and noise, against the set-point legs; writes
+``transit.json``, ``transit.md`` (the comparison table),
+``transit_paths.png`` and ``transit_obstacles.png`` (the obstacles rendered
+by RenderEngineVtk).
 """
 
 from __future__ import annotations
@@ -21,24 +21,32 @@ from __future__ import annotations
 import json
 import pathlib
 
+from drake_quad.cli.grammar import add_out, add_scenario, add_scenario_text
+
+EXAMPLES = """
+drake-quad trajopt trajopt_altitude --out out/trajopt_altitude
+drake-quad trajopt trajopt_full --solver drake_ipopt --out out/trajopt_full
+drake-quad trajopt trajopt_roll --transcription thesis --scenario-text '{num_segments: 20}'
+drake-quad trajopt trajopt_transit --transit --out out/transit
+"""
+
 
 def add_arguments(parser):
     from drake_quad.planning.problem import SOLVERS, TRANSCRIPTIONS
-    parser.add_argument("scenario", help="diagrams/trajopt_*.yaml")
+    add_scenario(parser, "trajopt")
+    add_out(parser, "out/trajopt")
     parser.add_argument("--solver", choices=list(SOLVERS), default=None,
-                        help="override the scenario's solver")
+                        help="the solver (default: the scenario's solver)")
     parser.add_argument("--transcription", choices=list(TRANSCRIPTIONS),
                         default=None,
-                        help="override the scenario's transcription")
-    parser.add_argument("--scenario_text", default=None,
-                        help="YAML overrides, e.g. '{num_segments: 20}'")
-    parser.add_argument("--out", default="out/trajopt",
-                        help="output directory")
+                        help="the transcription (default: the scenario's "
+                             "transcription)")
+    add_scenario_text(parser, "{num_segments: 20}")
     parser.add_argument("--transit", action="store_true",
-                        help="the scenario is a transit scenario "
-                             "(diagrams/trajopt_transit.yaml): plan both "
-                             "legs around its obstacles, fly them and the "
-                             "set-point legs under wind and noise")
+                        help="SCENARIO is a transit scenario (e.g. "
+                             "trajopt_transit): plan both legs around its "
+                             "obstacles, fly them and the set-point legs "
+                             "under wind and noise")
 
 
 def run_transit(args) -> int:
@@ -50,11 +58,13 @@ def run_transit(args) -> int:
     if args.solver or args.transcription:
         raise ValueError("--transit uses the default solver and "
                          "transcription; drop --solver/--transcription")
-    settings = to_settings(load_transit(args.scenario, args.scenario_text))
+    from drake_quad.cli.kinds import check_kind
+    path = check_kind(args.scenario, "transit")
+    settings = to_settings(load_transit(path, args.scenario_text))
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     flown = fly_transit(settings)
-    data = {"scenario": str(args.scenario), "legs": flown["legs"],
+    data = {"scenario": str(path), "legs": flown["legs"],
             "plans": [p.to_dict() for p in flown["plans"]]}
     (out / "transit.json").write_text(json.dumps(data, indent=1))
     table = markdown_table(flown["legs"])
@@ -80,7 +90,9 @@ def run(args) -> int:
     from drake_quad.planning.scenario import load_scenario, to_problem
     from drake_quad.planning.tracking import simulate_tracking
 
-    scenario = load_scenario(args.scenario, args.scenario_text)
+    from drake_quad.cli.kinds import check_kind
+    path = check_kind(args.scenario, "trajopt")
+    scenario = load_scenario(path, args.scenario_text)
     problem = to_problem(scenario)
     solver = args.solver or scenario.solver
     transcription = args.transcription or scenario.transcription
@@ -91,7 +103,7 @@ def run(args) -> int:
                               initial_guess=scenario.initial_guess)
     runs = [simulate_tracking(result, mode=m) for m in scenario.tracking]
     data = result.to_dict()
-    data["scenario"] = str(args.scenario)
+    data["scenario"] = str(path)
     data["tracking"] = [
         {k: v for k, v in r.items() if k not in ("times", "states", "inputs")}
         for r in runs]

@@ -1,10 +1,11 @@
-"""``drake-quad tune SCENARIO --out DIR``: gain tuning by SQP (thesis 4.6).
+"""``drake-quad tune SCENARIO``: gain tuning by SQP (thesis 4.6).
 
 Validates the scenario before anything is created, runs SLSQP with each
 iteration's simulations in parallel workers, prints one progress line per
 iteration, and writes ``result.json``, ``convergence.png`` and
-``responses.png`` (before/after/table responses with the bounds) into DIR
-atomically.
+``responses.png`` (before/after/table responses with the bounds) into the
+output folder, replaced as a whole when done. Exit status 1 if the bounds
+are not met.
 """
 
 from __future__ import annotations
@@ -13,18 +14,29 @@ import json
 import pathlib
 import sys
 
+from drake_quad.cli.grammar import (add_out, add_scenario, add_scenario_text,
+                                    flag_errors)
+
+EXAMPLES = """
+drake-quad tune tune_altitude_backstepping --out out/tune_backstepping
+drake-quad tune tune_altitude_adrc --workers 2 --max-iterations 10
+drake-quad scenarios --kind tune
+"""
+
 
 def add_arguments(parser) -> None:
-    parser.add_argument("scenario", help="diagrams/tune_<name>.yaml")
-    parser.add_argument("--out", default="out/tune",
-                        help="output folder (replaced atomically)")
+    add_scenario(parser, "tune")
+    add_out(parser, "out/tune", note="replaced as a whole when done")
+    add_scenario_text(parser, "{solver: {max_iterations: 5}}")
     parser.add_argument("--workers", type=int, default=None,
-                        help="worker processes (default: the scenario's)")
+                        help="worker processes, 0 = in this process "
+                             "(default: the scenario's workers)")
     parser.add_argument("--scheduler", default=None,
                         help="Dask scheduler address, or 'local' for a "
                              "LocalCluster (default: process pool)")
     parser.add_argument("--max-iterations", type=int, default=None,
-                        help="override solver.max_iterations")
+                        help="SQP iterations at most (default: the "
+                             "scenario's solver.max_iterations)")
 
 
 def run(args) -> int:
@@ -36,12 +48,19 @@ def run(args) -> int:
     from drake_quad.campaigns.tune_scenario import load_tuning_problem
     from drake_quad.campaigns.tuning import tune
 
-    problem = load_tuning_problem(args.scenario)
+    from drake_quad.cli.kinds import check_kind
+    path = check_kind(args.scenario, "tune")
+    problem = load_tuning_problem(path, args.scenario_text)
     if args.max_iterations is not None:
-        problem = dataclasses.replace(problem, solver=dataclasses.replace(
-            problem.solver, max_iterations=args.max_iterations))
+        with flag_errors({"tune.solver.max_iterations": "--max-iterations",
+                          "solver.max_iterations": "--max-iterations"}):
+            problem = dataclasses.replace(problem, solver=dataclasses.replace(
+                problem.solver, max_iterations=args.max_iterations))
     workers = problem.workers if args.workers is None else args.workers
-    validate_backend(workers, args.scheduler)
+    with flag_errors({"workers": "--workers", "scheduler": "--scheduler"}
+                     if args.workers is not None else
+                     {"scheduler": "--scheduler"}):
+        validate_backend(workers, args.scheduler)
     table = {n: g.table for n, g in problem.gains.items() if g.table}
     out = pathlib.Path(args.out)
 
@@ -55,7 +74,7 @@ def run(args) -> int:
                       table_gains=table or None)
     with atomic_output_dir(out) as tmp:
         doc = result.to_json()
-        doc["scenario"] = str(args.scenario)
+        doc["scenario"] = str(path)
         doc["problem"] = problem.problem
         doc["table_gains"] = table
         doc["backend"] = {"workers": workers, "scheduler": args.scheduler}

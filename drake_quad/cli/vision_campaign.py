@@ -9,7 +9,7 @@ ground-position error [m] (projection plane at the cap's true height, and at the
 the burial model expects from the impact energy). Writes ``vision_campaign.json``,
 ``table.md``, ``detection.png`` (rates and errors against altitude),
 ``altitudes.png`` (one panel per altitude: the ground-error distribution) and
-``examples.png`` (scene 0's first degraded frame with the cap per altitude). Targets (issue 15): detection
+``examples.png`` (scene 0's first degraded frame with the cap per altitude). Targets: detection
 >= 99 % at 5 m and below with no false positive; ground error P95 <= 1 cm at 2 m.
 """
 
@@ -19,21 +19,28 @@ import argparse
 import json
 import pathlib
 
+from drake_quad.cli.grammar import add_out, flag_errors
+
+EXAMPLES = """
+drake-quad vision-campaign --out out/vision_campaign
+drake-quad vision-campaign --quick
+drake-quad vision-campaign --altitudes 1,2,5 --frames 50 --scenes 4 --seed 3
+"""
+
 TARGETS = {"detection_rate_min": 0.99, "detection_max_altitude": 5.0,
            "ground_error_p95_max": 0.01, "ground_error_altitude": 2.0}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("out/vision_campaign"),
-                        help="output directory (default: out/vision_campaign)")
+    add_out(parser, "out/vision_campaign")
     parser.add_argument("--frames", type=int, default=200,
-                        help="frames per altitude (default 200: 1000 at 0.5-5 m)")
+                        help="frames per altitude (default: 200, i.e. 1000 at 0.5-5 m)")
     parser.add_argument("--scenes", type=int, default=10,
-                        help="distinct random fields (default 10)")
+                        help="distinct random fields (default: 10)")
     parser.add_argument("--altitudes", type=str, default="0.5,1,2,3,5,7.5,10",
-                        help="comma-separated body heights [m] (default 0.5,1,2,3,5,7.5,10)")
-    parser.add_argument("--seed", type=int, default=0, help="campaign seed")
-    parser.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+                        help="comma-separated body heights [m] (default: 0.5,1,2,3,5,7.5,10)")
+    parser.add_argument("--seed", type=int, default=0, help="campaign seed (default: 0)")
+    parser.add_argument("--workers", type=int, default=2, help="processes (default: 2)")
     parser.add_argument("--quick", action="store_true",
                         help="a smoke run: 4 frames at 2 and 5 m, 2 scenes, 1 worker")
 
@@ -47,10 +54,14 @@ def _config(args):
     try:
         alts = tuple(float(a) for a in args.altitudes.split(",") if a.strip())
     except ValueError:
-        raise ValueError(f"vision_campaign.altitudes = {args.altitudes!r}; must be "
+        raise ValueError(f"--altitudes = {args.altitudes!r}; must be "
                          "comma-separated numbers in metres") from None
-    return VisionCampaignConfig(altitudes=alts, frames_per_altitude=args.frames,
-                                scenes=args.scenes, seed=args.seed)
+    with flag_errors({"vision_campaign.altitudes": "--altitudes",
+                      "vision_campaign.frames_per_altitude": "--frames",
+                      "vision_campaign.scenes": "--scenes",
+                      "vision_campaign.seed": "--seed"}):
+        return VisionCampaignConfig(altitudes=alts, frames_per_altitude=args.frames,
+                                    scenes=args.scenes, seed=args.seed)
 
 
 def _scene_job(job):
@@ -183,8 +194,8 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = _config(args)  # validates before any work
     if not (1 <= args.workers <= 16):
-        raise ValueError(f"vision_campaign.workers = {args.workers!r}; allowed [1, 16]")
-    out = args.out
+        raise ValueError(f"--workers = {args.workers!r} is outside [1, 16]")
+    out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cache = str(out / "field_cache")
     jobs = [(cfg, k, cache) for k in range(cfg.scenes)]

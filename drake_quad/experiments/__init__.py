@@ -1,12 +1,13 @@
 """The closed-loop experiments of Chapter 6: one YAML scenario of
-``diagrams/`` -> one Drake Diagram of the thesis's Simulink models.
+:mod:`drake_quad.scenario.catalog` -> one Drake Diagram of the thesis's Simulink models.
 
 - :mod:`drake_quad.experiments.scenario`: :class:`Scenario` (the YAML
   format) and :func:`load_scenario` (strict, validated before any work).
 - :mod:`drake_quad.experiments.diagrams`: :func:`MakeClosedLoopDiagram`.
 - :mod:`drake_quad.experiments.disturbance`: the true total disturbance
   monitor logged beside the ESO's estimate.
-- :mod:`drake_quad.experiments.catalog`: the scenarios of ``diagrams/``.
+- :mod:`drake_quad.experiments.catalog`: the closed-loop scenarios among the
+  shipped ones.
 
 A floor above ``control`` (it wires plants and controllers); ``analysis``
 runs and measures these experiments.
@@ -18,6 +19,6 @@ from drake_quad.experiments.scenario import (  # noqa: F401
     Scenario, figure_file, initial_state, load_scenario, noise_params,
     plant_config, reference_values, validate, wind_params)
 from drake_quad.experiments.catalog import (  # noqa: F401
-    diagrams_dir, list_scenarios, scenario_path)
+    is_closed_loop_scenario, list_scenarios, scenario_path)
 from drake_quad.experiments.diagrams import (  # noqa: F401
     LOGGERS, MakeClosedLoopDiagram)

@@ -7,7 +7,6 @@ appears in the figure."""
 from __future__ import annotations
 
 import pathlib
-import subprocess
 
 from drake_quad.mission.mode_spec import MODE_SPEC
 from drake_quad.mission.modes import ControllerMode, Mode
@@ -75,14 +74,13 @@ def automaton_dot() -> str:
     return "\n".join(lines) + "\n"
 
 
-def draw_automaton(path) -> pathlib.Path:
-    """Writes the automaton as SVG to ``path`` (Graphviz ``dot``)."""
+def draw_automaton(path) -> pathlib.Path | None:
+    """Writes the automaton as SVG to ``path`` (Graphviz ``dot``); None,
+    with one warning, where ``dot`` is missing."""
+    from drake_quad.analysis.graphviz import dot_to_svg
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    subprocess.run(["dot", "-Tsvg", "-o", str(path)],
-                   input=automaton_dot().encode(), check=True,
-                   capture_output=True)
-    return path
+    return dot_to_svg(automaton_dot(), path)
 
 
 __all__ = ["automaton_dot", "draw_automaton"]

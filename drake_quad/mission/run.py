@@ -14,7 +14,6 @@ import dataclasses
 import json
 import math
 import pathlib
-import subprocess
 import sys
 import time
 
@@ -23,6 +22,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from drake_quad.analysis.guard import SimulationGuard, run_guarded
 from drake_quad.analysis.metrics import json_safe
+from drake_quad.analysis.graphviz import dot_to_svg
 from drake_quad.mission.automaton import draw_automaton
 from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState)
@@ -364,14 +364,11 @@ def write_mission_outputs(run: MissionRun, out_dir: pathlib.Path) -> dict:
     paths.update(plots.plot_mission(run, report, out_dir))
     dot = run.diagram.GetGraphvizString(max_depth=1)
     (out_dir / "diagram.dot").write_text(dot)
-    try:
-        subprocess.run(["dot", "-Tsvg", "-o", str(out_dir / "diagram.svg")],
-                       input=dot.encode(), check=True, capture_output=True)
-        paths["diagram.svg"] = out_dir / "diagram.svg"
-        paths["automaton.svg"] = draw_automaton(out_dir / "automaton.svg")
-    except (OSError, subprocess.CalledProcessError) as e:
-        print(f"warning: graphviz dot failed ({e}); wrote diagram.dot",
-              file=sys.stderr)
+    for name, svg in (("diagram.svg", dot_to_svg(dot, out_dir / "diagram.svg")),
+                      ("automaton.svg",
+                       draw_automaton(out_dir / "automaton.svg"))):
+        if svg is not None:
+            paths[name] = svg
     fdir = out_dir / "frames"
     if fdir.is_dir():            # no stale frames from an earlier run
         for f in fdir.glob("*.png"):

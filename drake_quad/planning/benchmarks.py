@@ -15,7 +15,6 @@
 
 from __future__ import annotations
 
-import pathlib
 import time
 
 import casadi as ca
@@ -29,8 +28,7 @@ from drake_quad.planning.problem import TrajectoryProblem
 from drake_quad.planning.scenario import load_scenario, to_problem
 from drake_quad.plants.quadrotor import PlantConfig, hover_state
 
-_FULL = pathlib.Path(__file__).resolve().parents[2] / \
-    "diagrams" / "trajopt_full.yaml"
+_FULL = "trajopt_full"
 
 
 def benchmark_problem() -> TrajectoryProblem:

@@ -12,8 +12,8 @@ from drake_quad.planning.collocation import (channel_input_bounds,
 from drake_quad.planning.plots import FIGURES, plot_channel
 from drake_quad.planning.scenario import load_scenario, to_problem
 from drake_quad.plants.quadrotor import PlantConfig
+from drake_quad.scenario.catalog import scenario_file
 
-_DIAGRAMS = pathlib.Path(__file__).resolve().parents[2] / "diagrams"
 
 
 def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
@@ -22,7 +22,7 @@ def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
     config = PlantConfig(model="A", ground_contact=False)
     entries = []
     for ch in ("altitude", "yaw", "roll", "pitch"):
-        s = load_scenario(_DIAGRAMS / f"trajopt_{ch}.yaml",
+        s = load_scenario(scenario_file(f"trajopt_{ch}"),
                           "{num_segments: 20}" if quick else None)
         r = solve_trajectory(to_problem(s), solver=s.solver,
                              transcription=s.transcription,

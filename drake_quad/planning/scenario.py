@@ -137,5 +137,5 @@ def to_problem(s: TrajoptScenario) -> TrajectoryProblem:
             boxes=tuple(BoxObstacle(lower=tuple(b.lower),
                                     upper=tuple(b.upper)) for b in s.boxes))
     except ValueError as e:
-        raise ValueError(f"trajopt: {e}".replace(
+        raise ValueError(str(e).replace(
             "TrajectoryProblem.", "trajopt.")) from None

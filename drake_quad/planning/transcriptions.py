@@ -17,14 +17,13 @@ otherwise).
 from __future__ import annotations
 
 import math
-import pathlib
 
 from drake_quad.planning.collocation import solve_trajectory
 from drake_quad.planning.constraints import channel_input_bounds
 from drake_quad.planning.scenario import load_scenario, to_problem
 from drake_quad.plants.quadrotor import PlantConfig
+from drake_quad.scenario.catalog import scenario_file
 
-_DIAGRAMS = pathlib.Path(__file__).resolve().parents[2] / "diagrams"
 CHANNEL_NAMES = ("altitude", "roll", "pitch", "yaw")
 
 
@@ -65,7 +64,7 @@ def compare_transcriptions(channels=CHANNEL_NAMES, overrides=None,
               if config is None else config)
     rows = []
     for ch in channels:
-        s = load_scenario(_DIAGRAMS / f"trajopt_{ch}.yaml", overrides)
+        s = load_scenario(scenario_file(f"trajopt_{ch}"), overrides)
         problem = to_problem(s)
         best = channel_optimum(problem, config)
         for tr in ("first_order_hold", "thesis"):

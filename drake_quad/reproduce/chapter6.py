@@ -20,7 +20,8 @@ from drake_quad.reproduce.landing_study import landing_numbers
 from drake_quad.analysis.logging import SimulationLog
 from drake_quad.analysis.metrics import closed_loop_metrics, rms
 from drake_quad.experiments import (
-    diagrams_dir, figure_file, list_scenarios, load_scenario, plant_config)
+    figure_file, list_scenarios, load_scenario, plant_config)
+from drake_quad.scenario.catalog import scenario_file
 from drake_quad.experiments.scenario import controller_gains
 
 # [s] durations of the quick mode.
@@ -222,7 +223,7 @@ def reproduce(out_dir: pathlib.Path, quick: bool) -> list[dict]:
     out_dir = pathlib.Path(out_dir)
     entries = []
     for name, _ in list_scenarios():
-        path = diagrams_dir() / f"{name}.yaml"
+        path = scenario_file(name)
         text = None
         if quick:
             text = f"{{duration: {QUICK_DURATION.get(name, QUICK_DEFAULT)}}}"

@@ -27,7 +27,8 @@ from drake_quad.planning.scenario import (
 from drake_quad.planning.tracking import simulate_tracking
 from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.quadrotor import PlantConfig, ground_effect
-from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
+from drake_quad.experiments import load_scenario, plant_config
+from drake_quad.scenario.catalog import scenario_file
 
 AGREE, DISAGREE, PARTLY = "agree", "disagree", "partly"
 
@@ -243,7 +244,7 @@ def claim_noise_std(quick: bool) -> Claim:
     out = {}
     for name, extra in (("modified", ""),
                         ("plain", ", controller: {landing_eso: false}")):
-        s = load_scenario(diagrams_dir() / "adrc_landing.yaml",
+        s = load_scenario(scenario_file("adrc_landing"),
                           scenario_text=text % (dur, extra))
         log = run_scenario(s, initial_disturbance=[0, 0, 0, -9.81]).log
         out[name] = hover_estimate_std(log, t0=0.5)
@@ -292,7 +293,7 @@ def pickup_claims(quick: bool) -> list[Claim]:
     dur = 5.0 if quick else 10.0
     res = {}
     for c in ("backstepping", "adrc"):
-        s = load_scenario(diagrams_dir() / "capsule_pickup.yaml",
+        s = load_scenario(scenario_file("capsule_pickup"),
                           scenario_text="{duration: %g, controller: {type: "
                           "%s}}" % (dur, c))
         res[c] = run_scenario(s).log
@@ -352,7 +353,7 @@ def attitude_claims(quick: bool) -> list[Claim]:
     limit = 4.0
     dur = 3.0 if quick else 5.0
     for c in ("backstepping", "adrc"):
-        s = load_scenario(diagrams_dir() / "attitude_5deg.yaml",
+        s = load_scenario(scenario_file("attitude_5deg"),
                           scenario_text="{duration: %g, controller: {type: "
                           "%s}}" % (dur, c))
         log = run_scenario(s).log
@@ -416,7 +417,7 @@ def trajectory_claim(quick: bool) -> Claim:
     handling disturbances": the altitude trajectory of Section 6.5 played
     open loop into a plant 5 % heavier than planned (an unmodelled constant
     disturbance), against the time-varying LQR around it."""
-    s = load_trajopt_scenario(diagrams_dir() / "trajopt_altitude.yaml",
+    s = load_trajopt_scenario(scenario_file("trajopt_altitude"),
                               "{num_segments: 20}" if quick else None)
     r = solve_trajectory(to_problem(s), solver=s.solver,
                          initial_guess=s.initial_guess)

@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import math
 import pathlib
-import subprocess
 
 import numpy as np
 
 from drake_quad.reproduce import mission_views as mv
 from drake_quad.reproduce import scene_views as sv
-from drake_quad.mission.automaton import draw_automaton
+from drake_quad.analysis.graphviz import dot_to_svg
+from drake_quad.mission.automaton import automaton_dot, draw_automaton
 from drake_quad.mission.mode_spec import MODE_SPEC
 from drake_quad.mission.modes import Mode
 
@@ -148,13 +148,13 @@ def _diagram_svg(name: str, path: pathlib.Path, quick: bool) -> str:
         diagram = MakeMissionDiagram(short_scenario())
     else:
         from drake_quad.experiments.diagrams import MakeClosedLoopDiagram
-        from drake_quad.experiments import diagrams_dir, load_scenario
+        from drake_quad.experiments import load_scenario
+        from drake_quad.scenario.catalog import scenario_file
         diagram = MakeClosedLoopDiagram(load_scenario(
-            diagrams_dir() / f"{name}.yaml"))
+            scenario_file(name)))
     dot = diagram.GetGraphvizString(max_depth=1)
-    svg = subprocess.run(["dot", "-Tsvg"], input=dot.encode(),
-                         capture_output=True, check=True).stdout
-    path.write_bytes(svg)
+    if dot_to_svg(dot, path) is None:
+        path.with_suffix(".dot").write_text(dot)
     names = sorted(s.get_name() for s in diagram.GetSystems())
     return f"{len(names)} subsystems: " + ", ".join(names[:12]) + (
         ", ..." if len(names) > 12 else "")
@@ -184,6 +184,9 @@ def automaton_figures(out_dir: pathlib.Path) -> list[dict]:
     sub = out_dir / "chapter5"
     sub.mkdir(parents=True, exist_ok=True)
     path = draw_automaton(sub / "fig5_3_automaton.svg")
+    if path is None:  # no graphviz: the Graphviz text instead
+        path = sub / "fig5_3_automaton.dot"
+        path.write_text(automaton_dot())
     n_exits = sum(len(g.exits) for s in MODE_SPEC.values() for g in s.guards)
     return [dict(figure=f"Fig {n}", file=f"chapter5/{path.name}",
                  claim="deployment (Fig 5.2) and retrieval (Fig 5.3) as one "

@@ -108,13 +108,14 @@ def run_variant(name: str, *, duration: float | None = None,
     """(scenario, log, LandingNumbers) of one VARIANTS entry; ``seed``
     replaces the scenario's ``random_seed`` (the sensor-noise draw)."""
     from drake_quad.analysis.simulation import run_scenario
-    from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
+    from drake_quad.experiments import load_scenario, plant_config
+    from drake_quad.scenario.catalog import scenario_file
     by_name = {v[0]: v for v in VARIANTS}
     if name not in by_name:
         raise ValueError(f"landing variant {name!r}: choose one of "
                          f"{sorted(by_name)}")
     _, _, text, warm = by_name[name]
-    s = load_scenario(diagrams_dir() / "adrc_landing.yaml",
+    s = load_scenario(scenario_file("adrc_landing"),
                       scenario_text=text)
     if duration is not None:
         s = dataclasses.replace(s, duration=duration)

@@ -33,6 +33,9 @@ import typing
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
+from drake_quad.scenario.catalog import find_scenario
+from drake_quad.scenario.yaml_text import YamlLoader, yaml_load  # noqa: F401
+
 
 def _is_optional(tp) -> bool:
     return typing.get_origin(tp) in (typing.Union, types.UnionType) and \
@@ -109,10 +112,33 @@ def check_keys(schema, data, path: str) -> None:
 
 def _parse(text: str, where: str):
     try:
-        data = yaml.safe_load(text)
+        data = yaml_load(text)
     except yaml.YAMLError as e:
         raise ValueError(f"{where}: not valid YAML: {e}") from None
     return {} if data is None else data
+
+
+def read_scenario_file(filename: str | pathlib.Path):
+    """The parsed YAML of a scenario file (a path, or the name of a shipped
+    scenario: :func:`drake_quad.scenario.catalog.find_scenario`). Raises
+    ValueError for a missing file, a folder, unreadable text, invalid YAML and a file with no fields
+    (empty or only comments: a scenario file that says nothing is refused
+    rather than silently flying the defaults; ``{}`` says "the defaults")."""
+    path = find_scenario(filename)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ValueError(f"{path}: cannot be read ({e})") from None
+    try:
+        data = yaml_load(text)
+    except yaml.YAMLError as e:
+        first = str(e).splitlines()[0] if str(e) else "invalid"
+        raise ValueError(f"{path}: not valid YAML ({first})") from None
+    if data is None:
+        raise ValueError(
+            f"{path}: the file holds no fields (it is empty or only "
+            "comments); write the fields to change, or {} for the defaults")
+    return data
 
 
 def load_typed(schema, *, filename: str | pathlib.Path | None = None,
@@ -137,10 +163,8 @@ def load_typed(schema, *, filename: str | pathlib.Path | None = None,
     result = schema() if defaults is None else defaults
     layers = []
     if filename is not None:
-        path = pathlib.Path(filename)
-        if not path.is_file():
-            raise ValueError(f"scenario file {str(path)!r} does not exist")
-        text = _parse(path.read_text(), str(path))
+        path = find_scenario(filename)
+        text = read_scenario_file(path)
         if child_name is not None:
             if not isinstance(text, dict) or child_name not in text:
                 raise ValueError(
@@ -150,8 +174,8 @@ def load_typed(schema, *, filename: str | pathlib.Path | None = None,
     if data is not None:
         layers.append((data, root))
     if overrides:
-        layers.append((_parse(overrides, "--scenario_text"),
-                       "--scenario_text"))
+        layers.append((_parse(overrides, "--scenario-text"),
+                       "--scenario-text"))
     for layer, where in layers:
         try:
             check_keys(schema, layer, root)
