@@ -11,11 +11,13 @@ NOTEBOOKS = pathlib.Path(__file__).resolve().parents[1] / "notebooks"
 
 
 @pytest.mark.parametrize("name", ["backstepping.ipynb", "adrc.ipynb"])
-def test_notebook_executes(name, monkeypatch):
+@pytest.mark.slow
+def test_notebook_executes(name, monkeypatch, tmp_path):
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     assert all(not c.get("outputs") for c in nb.cells
                if c.cell_type == "code"), "commit notebooks with cleared outputs"
     monkeypatch.setenv("DRAKE_QUAD_QUICK", "1")
+    monkeypatch.setenv("DRAKE_QUAD_OUT", str(tmp_path))
     monkeypatch.setenv("MPLBACKEND", "Agg")
     NotebookClient(nb, timeout=300, kernel_name="python3",
                    resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()

@@ -87,6 +87,7 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
                                          mission_batch_size=bad))
 
 
+@pytest.mark.slow
 def test_fixed_step_batch_gives_each_mission_its_single_run():
     config = _config(mission_integrator="scenario")
     samples, scenarios = _scenarios(config, 2)
@@ -116,6 +117,7 @@ def test_fixed_step_batch_gives_each_mission_its_single_run():
         assert t[-1] <= runs[0].final_time + 1e-9, name
 
 
+@pytest.mark.slow
 def test_the_cli_flies_mission_batches_by_default_and_single_on_request(
         tmp_path):
     from drake_quad.cli import main

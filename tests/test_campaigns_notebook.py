@@ -4,18 +4,21 @@
 import pathlib
 
 import nbformat
+import pytest
 from nbclient import NotebookClient
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def test_campaigns_notebook_executes(monkeypatch):
+@pytest.mark.slow
+def test_campaigns_notebook_executes(monkeypatch, tmp_path):
     path = ROOT / "notebooks" / "campaigns.ipynb"
     nb = nbformat.read(path, as_version=4)
     for cell in nb.cells:
         if cell.cell_type == "code":
             assert not cell.outputs, "commit the notebook with cleared outputs"
     monkeypatch.setenv("DRAKE_QUAD_QUICK", "1")
+    monkeypatch.setenv("DRAKE_QUAD_OUT", str(tmp_path))
     monkeypatch.setenv("MPLBACKEND", "Agg")
     NotebookClient(nb, timeout=300, kernel_name="python3",
                    resources={"metadata": {"path": str(path.parent)}}).execute()

@@ -4,6 +4,7 @@
 scenario survives the YAML round trip unchanged."""
 
 import csv
+import pytest
 import json
 import math
 
@@ -17,6 +18,7 @@ from drake_quad.mission.resolve import (
 from drake_quad.mission.scenario import load_mission
 
 
+@pytest.mark.slow
 def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
     # Capsule missing: the supervisor searches, then aborts to base (a safe
     # abort, so not a success: its scenario is written out). The flat field

@@ -29,6 +29,7 @@ def _rows_key(rows):
              r["touchdown_speed"]) for r in rows]
 
 
+@pytest.mark.slow
 def test_processes_dask_and_in_process_agree_and_replay_is_exact():
     config = mc.montecarlo_from_dict(dict(SHORT, n=3))
     payloads = mc.campaign_payloads(config)

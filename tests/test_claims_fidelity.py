@@ -81,6 +81,7 @@ def test_warm_started_landing_is_the_thesis_landing():
     assert log.channel("state", "z")[-1] == pytest.approx(0.15, abs=0.01)
 
 
+@pytest.mark.slow
 def test_warm_started_landing_claim_is_decided_over_noise_draws():
     # One noise draw does not decide "lands without bouncing": the verdict
     # follows the rule over the draws, and each draw's numbers are the

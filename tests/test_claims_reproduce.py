@@ -4,6 +4,7 @@ marked regenerated has its file, every claim and figure row carries a
 verdict and its threshold, and the campaign section is there."""
 
 import re
+import pytest
 
 from drake_quad.reproduce.figure_catalog import FIGURES, ILLUSTRATIONS
 from drake_quad.cli import main
@@ -19,6 +20,7 @@ def _table(md: str, heading: str) -> list[list[str]]:
             for r in rows[1:]]  # skip the header (the --- row has no "| ")
 
 
+@pytest.mark.slow
 def test_reproduce_quick_lists_every_figure_with_a_verdict(tmp_path):
     assert main(["reproduce", "--quick", "--out", str(tmp_path),
                  "--campaigns", str(tmp_path / "no_campaigns")]) == 0

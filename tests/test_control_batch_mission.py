@@ -1,4 +1,4 @@
-"""The batched control blocks of the mission (issue 13) against their
+"""The batched control blocks of the mission against their
 single systems: BatchBacksteppingController against N
 BacksteppingControllers, BatchAdrcController (with and without
 ``U_applied``) against N AdrcControllers, BatchControllerSelector against N

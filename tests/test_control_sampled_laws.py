@@ -1,5 +1,5 @@
 """The sampled controllers compute their law once per tick, only when an
-output asks for it (issue 13): the closed loop is the same as with the law
+output asks for it: the closed loop is the same as with the law
 computed in the tick's update (a reference system built here from the same
 law functions), and in the mission the controller that does not fly costs
 no law evaluations."""
@@ -34,7 +34,7 @@ CFG = PlantConfig(model="B", payload_attached=False)
 
 class EagerAdrc(LeafSystem):
     """Reference: the ADRC of Eq 4.66/4.76 + 4.67/4.83 with its law
-    computed in every tick's update (the formulation before issue 13), ESO
+    computed in every tick's update (the eager formulation), ESO
     driven by the applied U."""
 
     def __init__(self, landing):
@@ -149,9 +149,9 @@ def test_lazy_law_flies_the_same_trajectory_as_the_law_in_the_update(kind):
 def test_mission_evaluates_only_the_flying_controllers_law(monkeypatch):
     # Count the real law (and mixing) calls over the first 15 s of the
     # short mission: backstepping flies 0.5-12 s, the landing ADRC 12-14.4 s
-    # (controller_mode, Fig 5.1). At most one law per 10 ms tick; before
-    # issue 13 both laws ran at every tick and the mixer at every
-    # integrator stage.
+    # (controller_mode, Fig 5.1). At most one law per 10 ms tick (the eager
+    # formulation runs both laws at every tick and the mixer at every
+    # integrator stage).
     counts = {"bs": 0, "adrc": 0, "mix": 0}
 
     def counted(key, fn):

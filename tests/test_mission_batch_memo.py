@@ -1,4 +1,4 @@
-"""The batch set-point generator's per-sample memos (issue 13 speed-up):
+"""The batch set-point generator's per-sample memos:
 a settled segment's reference held by its p1 tuple, the time-free thrust
 ceilings and the state-only outputs held by the state object. Outputs
 are compared EXACTLY (bytes) with the single generator's functions over

@@ -1,4 +1,4 @@
-"""The mission's per-tick shortcuts (issue 13) give what the plain
+"""The mission's per-tick shortcuts give what the plain
 computation gives: the plant's held-input cache follows every input change,
 the capsules' fall cache follows the records, the guard's one-sum finite
 test names the same cause as the entry-wise test, the logic's ``replace``
@@ -160,6 +160,7 @@ def test_eso_layout_indices_follow_the_rule(kw):
         3 * len(lay.channels)
 
 
+@pytest.mark.slow
 def test_campaign_mission_on_the_flat_field_ends_done_inside_the_zone():
     config = dataclasses.replace(mc.load_montecarlo(_YAML), field="flat")
     run = simulate_mission(mission_scenario_for(config, draw_sample(

@@ -24,6 +24,7 @@ def full_run():
     return simulate_mission(short_scenario(save_frames=True))
 
 
+@pytest.mark.slow
 def test_shortened_full_mission_succeeds(full_run, tmp_path):
     rep = mission_report(full_run)
     assert rep["success"], rep["reason"]
@@ -169,6 +170,7 @@ def test_supervisor_reads_the_imu_aided_altitude(full_run):
     assert np.array_equal(np.delete(y, [6, 7]), np.delete(measured, [6, 7]))
 
 
+@pytest.mark.slow
 def test_shortened_two_point_spread_deploys_and_retrieves_both():
     # Two survey points on either side of the base: four sorties (load,
     # deploy, return; fly out, grasp, return, unload), exact mass each way.
@@ -213,6 +215,7 @@ def _retrieval_only(ground, **sup):
                           supervisor=dc.replace(base.supervisor, **sup))
 
 
+@pytest.mark.slow
 def test_capsule_missing_aborts_to_base():
     rep = mission_report(simulate_mission(_retrieval_only(
         [], max_retries=0, search_points=2)))
@@ -224,6 +227,7 @@ def test_capsule_missing_aborts_to_base():
     assert "DESCEND" not in modes
 
 
+@pytest.mark.slow
 def test_capsule_out_of_view_is_found_by_climbing():
     # Stored point (1.6, 1.8); capsule 2.4 m away: outside the 3 m view
     # (half-width 3 tan 30 = 1.73 m), inside the 5 m one (2.89 m).
@@ -234,6 +238,7 @@ def test_capsule_out_of_view_is_found_by_climbing():
     assert rep["success"], rep["reason"]
 
 
+@pytest.mark.slow
 def test_grasp_outside_zone_of_reach_is_refused_and_aborts():
     rep = mission_report(simulate_mission(_retrieval_only(
         [[2.0, 1.5]], max_retries=0, descent_offset=[0.3, 0.0])))
@@ -245,6 +250,7 @@ def test_grasp_outside_zone_of_reach_is_refused_and_aborts():
     assert "GRASP" not in _modes(rep)
 
 
+@pytest.mark.slow
 def test_same_seed_same_mission_json(tmp_path):
     # The first 25 s (take-off, hover with the camera on, search climb):
     # noise, rendering and detection all in play.

@@ -134,6 +134,7 @@ def test_obstacles_are_in_the_mission_scene_for_camera_and_meshcat():
     assert magenta.mean() > 0.05
 
 
+@pytest.mark.slow
 def test_planned_legs_clear_every_obstacle_and_meet_the_tolerance():
     r = resolve_mission(_scenario())
     t = r.transit

@@ -66,10 +66,13 @@ def test_reproduce_quick(tmp_path):
         assert (tmp_path / e["file"]).is_file()
 
 
-def test_notebook_executes():
+@pytest.mark.slow
+def test_notebook_executes(tmp_path, monkeypatch):
     nb = nbformat.read(ROOT / "notebooks/trajopt.ipynb", as_version=4)
     for cell in nb.cells:
         assert not cell.get("outputs"), "commit the notebook with outputs cleared"
-    nb.cells[1].source = nb.cells[1].source.replace("NUM_SEGMENTS = 50",
-                                                    "NUM_SEGMENTS = 12")
+    monkeypatch.setenv("DRAKE_QUAD_QUICK", "1")
+    monkeypatch.setenv("DRAKE_QUAD_OUT", str(tmp_path))
+    monkeypatch.setenv("MPLBACKEND", "Agg")
     NotebookClient(nb, timeout=300, kernel_name="python3").execute()
+    assert list((tmp_path / "notebooks" / "trajopt").glob("*.png"))

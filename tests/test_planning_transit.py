@@ -19,6 +19,9 @@ from drake_quad.planning.transit_scenario import load_transit, to_settings
 from drake_quad.planning.transit_settings import Obstacle
 from drake_quad.scenario.catalog import scenario_file
 
+# Solves and flies the transit legs (tens of seconds): the slow tier.
+pytestmark = pytest.mark.slow
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 FILE = scenario_file("trajopt_transit")
 # A short hop with one obstacle on the straight line.
@@ -107,6 +110,7 @@ def test_obstacles_are_rendered_at_their_projected_size(tmp_path):
     assert abs(rows.mean() - 239.5) < 1 and abs(cols.mean() - 239.5) < 1
     assert [int(v) for v in rgb[240, 240]] == pytest.approx([204, 25, 153],
                                                          abs=40)
+
 
 
 def test_bad_transit_scenarios_are_named():

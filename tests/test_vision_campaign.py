@@ -43,15 +43,16 @@ def test_quick_campaign_detects_without_false_positives(quick):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--altitudes", "0.1,2"], "vision_campaign.altitudes"),
-    (["--altitudes", "two"], "vision_campaign.altitudes"),
-    (["--frames", "0"], "vision_campaign.frames_per_altitude"),
-    (["--scenes", "500", "--frames", "10"], "vision_campaign.scenes"),
-    (["--workers", "0"], "vision_campaign.workers"),
+    (["--altitudes", "0.1,2"], "--altitudes"),
+    (["--altitudes", "two"], "--altitudes"),
+    (["--frames", "0"], "--frames"),
+    (["--scenes", "500", "--frames", "10"], "--scenes"),
+    (["--workers", "0"], "--workers"),
 ])
-def test_bad_arguments_exit_2_naming_the_field(argv, message, capsys, tmp_path):
+def test_bad_arguments_exit_2_naming_the_flag(argv, message, capsys, tmp_path):
     assert main(["vision-campaign", "--out", str(tmp_path), *argv]) == 2
-    assert message in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert message in err and "vision_campaign." not in err
     assert not (tmp_path / "vision_campaign.json").exists()
 
 

@@ -57,7 +57,7 @@ def _world_error(bed, state, capsule_xy, camera="main", image_op=None):
 
 
 def _tolerance(z):
-    return 0.01 if z == 2.0 else 0.005 * z  # issue 5: 1 cm at 2 m, else 0.5 % of altitude
+    return 0.01 if z == 2.0 else 0.005 * z  # target: 1 cm at 2 m, else 0.5 % of altitude
 
 
 ATTITUDES = [  # (roll, pitch, yaw) in degrees

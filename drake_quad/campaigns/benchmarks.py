@@ -1,6 +1,6 @@
 """``drake-quad bench`` rows of the campaigns: the 2-worker speed-up of a
-fixed small Monte Carlo campaign (target >= 1.9x, issue 7) and the time per
-sample, the landing-campaign throughput of the batched path (issue 13), and
+fixed small Monte Carlo campaign (target >= 1.9x) and the time per
+sample, the landing-campaign throughput of the batched path, and
 the whole-mission rows of :mod:`~drake_quad.campaigns.mission_benchmarks`.
 Each pool is started and warmed (one sample per worker, so every worker has
 imported the package) before the campaign is timed; the start-up cost is
@@ -61,7 +61,7 @@ def bench_rows(quick: bool) -> list[dict]:
     ] + flat_mission_rows(quick) + mission_campaign_rows(quick)
 
 
-# Batch sizes of the landing-campaign throughput rows (issue 13).
+# Batch sizes of the landing-campaign throughput rows.
 BATCH_SIZES = (1, 16, 64, 256)
 
 
@@ -81,7 +81,7 @@ def batch_throughput_rows(quick: bool) -> list[dict]:
     """Landing-campaign throughput, sample-seconds simulated per CPU
     second of this (single-threaded) process, i.e. per core: the single
     loop and batches of :data:`BATCH_SIZES`, in one run, on the samples of
-    ``diagrams/mc_dryden_light.yaml`` (base seed 6007; a sample flies until
+    ``drake_quad/scenarios/mc_dryden_light.yaml`` (base seed 6007; a sample flies until
     0.5 s after touchdown, about 16 s). Wall-clock figures are in the
     notes (other load on the machine lowers them, not the CPU figures)."""
     from drake_quad.campaigns import montecarlo as mc

@@ -1,4 +1,4 @@
-"""Strict loading of campaign files (``diagrams/tune_*.yaml``, ``diagrams/mc_*.yaml``)
+"""Strict loading of campaign files (``drake_quad/scenarios/tune_*.yaml``, ``drake_quad/scenarios/mc_*.yaml``)
 into frozen dataclasses.
 
 Every problem is a ``ValueError`` whose message starts with the path of the

@@ -1,4 +1,4 @@
-"""The deterministic fault scenarios of ``kind: faults`` (diagrams/mc_faults.yaml).
+"""The deterministic fault scenarios of ``kind: faults`` (drake_quad/scenarios/mc_faults.yaml).
 
 Each fault is data: a YAML overlay of the mission scenario (``mission.faults``
 and friends, :class:`~drake_quad.mission.scenario.FaultSection`), merged onto

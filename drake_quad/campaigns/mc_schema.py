@@ -1,4 +1,4 @@
-"""The Monte Carlo campaign file (``diagrams/mc_<name>.yaml``):
+"""The Monte Carlo campaign file (``drake_quad/scenarios/mc_<name>.yaml``):
 :class:`MonteCarloConfig`, loaded strictly by the project's one typed loader
 (:func:`drake_quad.scenario.loading.load_typed`, pydrake's
 ``yaml_load_typed``), then range-checked by :func:`validate_montecarlo`
@@ -43,7 +43,7 @@ class CampaignWindSection(WindSection):
 
 @dc.dataclass(kw_only=True)
 class MonteCarloConfig:
-    """A Monte Carlo campaign (``diagrams/mc_<name>.yaml``)."""
+    """A Monte Carlo campaign (``drake_quad/scenarios/mc_<name>.yaml``)."""
     # One line: what the campaign checks.
     description: str = ""
     # Closed loop: "landing", "mission" or "faults" (campaigns.montecarlo).

@@ -1,6 +1,6 @@
-"""``drake-quad bench`` rows of whole-mission campaigns (issue 13): short
-missions of diagrams/mc_mission_dryden.yaml (light Dryden, the camera in
-the loop).
+"""``drake-quad bench`` rows of whole-mission campaigns: short missions of
+the shipped mc_mission_dryden.yaml (light Dryden, the camera in the
+loop).
 
 - :func:`flat_mission_rows`: on the flat field (thesis 5.4's plain scene, a
   cheap render), the single loop and batches of :data:`MISSION_BATCH_SIZES`
@@ -156,7 +156,7 @@ def camera_floor_rows(config, rows: list[dict], workers: int) -> list[dict]:
     :func:`drake_quad.vision.frame_cost.camera_frame_cost`) on the
     campaign's field and on the other one, times the frames the timed
     missions rendered (``camera_frames``). Rendering stays per sample in
-    every simulation path (issue 13), so 300 missions' camera time over the
+    every simulation path, so 300 missions' camera time over the
     machine's cores is a floor no batched simulation goes below."""
     frames = float(np.mean([r["camera_frames"] for r in rows]))
     cores = min(workers, os.cpu_count() or 1)

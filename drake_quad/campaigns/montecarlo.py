@@ -1,6 +1,6 @@
 """Seeded Monte Carlo robustness campaigns (``drake-quad montecarlo``).
 
-A campaign file (``diagrams/mc_<name>.yaml``) is a
+A campaign file (``drake_quad/scenarios/mc_<name>.yaml``) is a
 :class:`~drake_quad.campaigns.mc_schema.MonteCarloConfig`. Sample ``i`` has
 the seed ``sample_seed(config.seed, i)``; everything random about it is drawn
 from that seed alone (:mod:`~drake_quad.campaigns.sampling`), so ``--replay

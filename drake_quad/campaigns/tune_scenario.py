@@ -1,4 +1,4 @@
-"""The tuning scenario (``diagrams/tune_<name>.yaml``): a dataclass that IS
+"""The tuning scenario (``drake_quad/scenarios/tune_<name>.yaml``): a dataclass that IS
 its YAML format, loaded strictly with the project's one loader
 (:func:`drake_quad.scenario.loading.load_typed`: pydrake's typed YAML, a
 misspelt key or a wrong type fails naming the field), then turned into the
@@ -129,7 +129,7 @@ def tuning_problem_from_dict(data: dict, path: str = "tune"
 
 def load_tuning_problem(filename: str | pathlib.Path,
                         overrides: str | None = None) -> TuningProblem:
-    """Strictly loads ``diagrams/tune_<name>.yaml`` (``overrides``: YAML
+    """Strictly loads ``drake_quad/scenarios/tune_<name>.yaml`` (``overrides``: YAML
     merged last)."""
     return to_problem(load_typed(TuneScenario, filename=filename,
                                  overrides=overrides, root="tune"))

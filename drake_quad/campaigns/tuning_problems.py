@@ -170,7 +170,7 @@ class SolverOptions:
 
 @dataclass(frozen=True, kw_only=True)
 class TuningProblem:
-    """A tuning scenario (``diagrams/tune_<name>.yaml``)."""
+    """A tuning scenario (``drake_quad/scenarios/tune_<name>.yaml``)."""
     # Closed loop, a key of PROBLEMS.
     problem: str
     # [s] simulated duration of each step response.

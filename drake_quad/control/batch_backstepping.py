@@ -1,5 +1,5 @@
 """The sampled backstepping controller of N samples in one system (the
-batched mission, issue 13).
+batched mission).
 
 :class:`BatchBacksteppingController` is what the mission's
 ``flight_controller`` (:class:`~drake_quad.control.backstepping.

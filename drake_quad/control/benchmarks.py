@@ -1,4 +1,4 @@
-"""`drake-quad bench` rows of the control sub-package (issue 3, section 5).
+"""`drake-quad bench` rows of the control sub-package.
 
 The 20 s Plant B + ADRC + wind + noise closed loop (Table 6.3 gains, the
 altitude on the noise-modified ESO of Table 6.4, wind alpha = 0.1, beta =
@@ -125,7 +125,7 @@ CONFIGURATIONS = (
     # (label, controller, period, integrator)
     ("faithful: Python ADRC discrete 1 kHz", "python", 0.001, FIXED_RK3),
     # The mission's control rate (100 Hz) with the mission campaigns'
-    # integrator (diagrams/mc_mission_dryden.yaml: RK3, error control,
+    # integrator (drake_quad/scenarios/mc_mission_dryden.yaml: RK3, error control,
     # steps <= 10 ms).
     ("faithful: Python ADRC discrete 100 Hz (mission rate)", "python",
      0.01, EC_RK3),
@@ -173,7 +173,7 @@ def bench_rows(quick: bool) -> list[dict]:
         rows += [
             {"name": f"ADRC loop RTF [{m['label']}]", "value": rtf,
              "unit": "x real time (CPU)",
-             # Issue 13: >= 60 at the mission's rate (gym-pybullet-drones'
+             # Target >= 60 at the mission's rate (gym-pybullet-drones'
              # PID loop runs 58.6x here).
              "target": ">= 60" if "mission rate" in m["label"] else ">= 100",
              "note": (f"{setting}; {ours['evals']} derivative evaluations, "

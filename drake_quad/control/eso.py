@@ -8,13 +8,17 @@ disturbance of
 
     c'' = F_c + b0_c U_c                                     (Eq 4.63-4.65)
 
-- linear ESO (Eq 4.66), states (c^, c^', F^):
+- linear ESO (Eq 4.66), states (c^, c^', F^)::
+
       c^'  = c^' + p1 (y - c^);  c^'' = F^ + p2 (y - c^) + v;  F^' = p3 (y - c^)
+
 - noise-modified ESO (Eq 4.75/4.76; Eq 4.81's last row is a typo), with the
   integrated measurement x0 = int y as the fictitious state. Only the
-  difference eps0 = x0 - x0^ enters, so the realisation keeps eps0:
+  difference eps0 = x0 - x0^ enters, so the realisation keeps eps0::
+
       eps0' = y - c^ - p1 eps0;  c^' = c^' + p2 eps0;
       c^'' = F^ + p3 eps0 + v;   F^' = p4 eps0
+
 - on the roll channel, the same noise-modified structure (Eq 4.80/4.81,
   :class:`NoiseModifiedEsoGains`);
 - beyond the thesis: the IMU-aided altitude observer

@@ -11,7 +11,8 @@ Both expose the ports of :class:`AdrcController` (``state``, ``reference``
 -> ``U_command``, ``estimated_state``, ``total_disturbance``,
 ``attitude_setpoint``). ``SymbolicVectorSystem`` has one input port, so it
 is wrapped in a small Diagram with a Multiplexer in front; it has state (a
-stateless one in a continuous diagram aborts, DRAKE_NOTES). The closed
+stateless one inside a diagram with continuous state aborts the whole
+simulation). The closed
 loops that time them are the benchmark's (``control/benchmarks.py``).
 """
 

@@ -1,4 +1,5 @@
-"""The closed-loop scenario: a dataclass that IS the YAML format of diagrams/.
+"""The closed-loop scenario: a dataclass that IS the YAML format of the
+closed-loop scenarios (drake_quad/scenarios).
 
 Each field has its unit in the comment above it. Angles in the YAML are in
 degrees (fields end in ``_deg``); the code converts to radians. Load with
@@ -156,7 +157,8 @@ class FigureSpec:
 
 
 def _fixed_step_rk3():
-    # Fixed-step RK3 at 1 ms: logging is then nearly free (DRAKE_NOTES), and
+    # Fixed-step RK3 at 1 ms: logging is then nearly free (with error
+    # control every periodic event, a logger's too, ends a step), and
     # 1 ms resolves the fastest loop (ESO poles up to ~55 rad/s, skid
     # contact 60 rad/s) with RK3's stability margin.
     return SimulatorConfig(integration_scheme="runge_kutta3",
@@ -166,7 +168,7 @@ def _fixed_step_rk3():
 
 @dc.dataclass(kw_only=True)
 class Scenario:
-    """A closed-loop experiment of Chapter 6 (one YAML file of diagrams/)."""
+    """A closed-loop experiment of Chapter 6 (one YAML file of drake_quad/scenarios)."""
     # One line: what the experiment is and its thesis section.
     description: str = ""
     # Thesis section reproduced, e.g. "6.4.1".

@@ -1,5 +1,5 @@
 """The sensor capsules of N missions in one block (the batched path of
-whole-mission campaigns, issue 13).
+whole-mission campaigns).
 
 :class:`BatchSensorCapsules` holds N samples' :class:`~drake_quad.mission.
 capsule.SensorCapsules`, each with its own layout (where its capsules

@@ -1,4 +1,4 @@
-"""The controller selector of N samples (the batched mission, issue 13).
+"""The controller selector of N samples (the batched mission).
 
 :class:`BatchControllerSelector` is the mission's
 :class:`~drake_quad.mission.diagram.ControllerSelector` per sample: each

@@ -1,5 +1,5 @@
 """The hybrid supervisor of thesis Chapter 5 (Fig 5.1) for N missions in
-one Drake diagram (the batched mission path, issue 13).
+one Drake diagram (the batched mission path).
 
 :class:`BatchSupervisor` is :class:`~drake_quad.mission.supervisor.
 Supervisor` for N samples: one plan per sample (survey points, stored

@@ -1,4 +1,4 @@
-"""MakeMissionDiagram: the whole hybrid system of Fig 5.1 as one Drake Diagram.
+"""MakeMissionDiagram: the whole hybrid system of Fig 5.1 as one Drake Diagram::
 
     supervisor.reference -> flight_controller (backstepping + position loop)
                          -> landing_controller (ADRC, ESO b0 = G)

@@ -1,5 +1,5 @@
 """The mission scenario: a dataclass that IS the YAML format of
-diagrams/mission*.yaml (loaded strictly by drake_quad.scenario.loading).
+drake_quad/scenarios/mission*.yaml (loaded strictly by drake_quad.scenario.loading).
 
 The default (``MissionScenario()``) is the embedded default mission: deploy
 one capsule at the survey point of Fig 5.22 (x = 15, y = 20), return, land,
@@ -29,7 +29,8 @@ def _fixed_step_rk2_10ms():
     # Fixed-step RK2 at 10 ms, aligned with the 100 Hz controllers: the
     # periodic events (controllers 100 Hz, supervisor and capsules 50 Hz,
     # camera 10 Hz) bound the step anyway, fixed steps make logging nearly
-    # free (DRAKE_NOTES), and the fastest continuous mode (skid contact,
+    # free (with error control every event ends a step), and the fastest
+    # continuous mode (skid contact,
     # 60 rad/s double root) gives h lambda = -0.6, well inside RK2's region.
     return SimulatorConfig(integration_scheme="runge_kutta2",
                            max_step_size=1e-2, use_error_control=False,

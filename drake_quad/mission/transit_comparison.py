@@ -1,5 +1,5 @@
 """Optimised against set-point transit legs on one scenario (thesis
-Section 7.3; ``drake-quad mission --scenario diagrams/mission_transit.yaml
+Section 7.3; ``drake-quad mission mission_transit
 --transit-comparison``): the mission flown twice, ``transit.enabled`` true
 and false, with the same seed, obstacles, wind, noise and faults; the
 per-leg figures of :func:`drake_quad.mission.transit_report.transit_report`

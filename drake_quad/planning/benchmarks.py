@@ -1,6 +1,6 @@
-"""Speed of trajectory optimisation (issue 14, part 5), one run.
+"""Speed of trajectory optimisation, one run.
 
-- ``trajopt_full`` (diagrams/trajopt_full.yaml: pad -> survey point at
+- ``trajopt_full`` (the shipped trajopt_full.yaml: pad -> survey point at
   rest -> pad, one keep-out cylinder, free time) with mesh refinement to
   its tolerance (1 mm, 1 mrad per segment), by the default solver (IPOPT
   with the exact Hessian through CasADi) and by Drake's IPOPT

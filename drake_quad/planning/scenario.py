@@ -1,4 +1,4 @@
-"""Trajectory-optimisation scenarios (diagrams/trajopt_*.yaml), loaded
+"""Trajectory-optimisation scenarios (drake_quad/scenarios/trajopt_*.yaml), loaded
 strictly into typed dataclasses with the project's loader
 (:func:`drake_quad.scenario.loading.load_typed`: a misspelt key or a wrong
 type fails naming the field; ranges are checked by :func:`to_problem`).

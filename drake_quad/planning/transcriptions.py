@@ -57,7 +57,7 @@ def channel_optimum(problem, config: PlantConfig):
 
 def compare_transcriptions(channels=CHANNEL_NAMES, overrides=None,
                            config: PlantConfig | None = None) -> list[dict]:
-    """One row per channel scenario (diagrams/trajopt_<channel>.yaml) and
+    """One row per channel scenario (drake_quad/scenarios/trajopt_<channel>.yaml) and
     transcription: cost, final time, relative cost error against the
     closed form, segments, refinements and the largest segment error."""
     config = (PlantConfig(model="A", ground_contact=False)

@@ -1,4 +1,4 @@
-"""Transit scenarios (diagrams/trajopt_transit.yaml): optimised legs around
+"""Transit scenarios (drake_quad/scenarios/trajopt_transit.yaml): optimised legs around
 obstacles against the mission's set-point legs, strictly loaded
 (:func:`drake_quad.scenario.loading.load_typed`: a misspelt key fails
 naming the field) and range-checked by :func:`to_settings` (ValueError

@@ -8,11 +8,11 @@ its keys stand flat in both YAML files:
 
 - the mission's ``transit`` section
   (:class:`drake_quad.mission.transit_section.TransitSection`,
-  ``mission.transit.max_tilt`` in diagrams/mission_transit.yaml);
+  ``mission.transit.max_tilt`` in the shipped mission_transit.yaml);
 - the trajopt transit scenario
   (:class:`drake_quad.planning.transit_scenario.TransitScenario`,
   ``transit.max_tilt``: ``max_tilt`` at the top of
-  diagrams/trajopt_transit.yaml).
+  the shipped trajopt_transit.yaml).
 
 The forms that run extend :class:`TransitPlan` (frozen, no defaults, the
 same field names; lists become tuples, obstacles :class:`Obstacle`), built
@@ -62,18 +62,18 @@ class TransitPlanSettings:
     # Keep-out cylinders (in the mission also rendered and reported when
     # transit is not enabled). Scenario input.
     obstacles: list[ObstacleSpec] = dc.field(default_factory=list)
-    # [m] added to each radius in the plan. Project choice (issue 14): the
-    # vehicle's 0.3 m half-size plus a tracking margin; the trajopt_transit
-    # legs fly at most 0.49 m off their plan (README, transit table).
+    # [m] added to each radius in the plan. Project choice: the vehicle's
+    # 0.3 m half-size plus a tracking margin; the trajopt_transit legs fly
+    # at most 0.49 m off their plan (`drake-quad trajopt trajopt_transit
+    # --transit`).
     keep_out_margin: float = 1.0
     # [-] initial collocation segments per leg (mesh refinement adds
     # segments until the tolerances below are met). The thesis gives 50 for
-    # the manoeuvres of Figs 6.60-6.67, nothing for transit legs. The
-    # mission said 20, the trajopt scenario 30; settled on 30, measured
-    # (one run, 2026-12-16, a one-off script: solve_trajectory of
-    # leg_problem at 20 / 30 / 40 initial segments): the initial mesh picks
-    # the local optimum. On the legs of the default mission and of
-    # diagrams/trajopt_transit.yaml (base -> (15, 20) of Fig 5.22 around
+    # the manoeuvres of Figs 6.60-6.67, nothing for transit legs. Project
+    # choice, 30, measured with solve_trajectory of leg_problem at 20 / 30
+    # / 40 initial segments (one run each): the initial mesh picks the
+    # local optimum. On the legs of the default mission and of the shipped
+    # trajopt_transit scenario (base -> (15, 20) of Fig 5.22 around
     # its two cylinders) 30 is best: outbound cost 2767 (5.64 s leg, 81
     # segments after 3 refinements, 2.5 s solve) against 3326 (6.75 s, 88,
     # 3.7 s) at 20 and 2543 but 189 segments and 48 s at 40; return 1787
@@ -81,34 +81,34 @@ class TransitPlanSettings:
     # tests' 6.4 m hops 20 is better (cost 1238 against 2492 at 30), so
     # those tests set 20.
     num_segments: int = 30
-    # [s] bounds [lo, hi] on each leg's free duration. Project choice
-    # (issue 14); the planned legs measured above last 2.5-6.8 s, the
-    # set-point legs of trajopt_transit 15.6 s.
+    # [s] bounds [lo, hi] on each leg's free duration. Project choice; the
+    # planned legs measured above last 2.5-6.8 s, the set-point legs of
+    # trajopt_transit 15.6 s.
     duration_bounds: list[float] = dc.field(
         default_factory=lambda: [1.0, 60.0])
     # [rad] bound on |phi| and on |theta| at every knot of the plan (Eq
     # 4.90's box bounds, a constraint per axis: the tilt acos(cos phi cos
     # theta) of a diagonal leg reaches acos(cos^2 max_tilt), 34.9 deg for
-    # 25 deg). Project choice, 25 deg (README, transit table: a per-axis
-    # 17.8 deg made IPOPT report the first mission leg infeasible).
+    # 25 deg). Project choice, 25 deg (a per-axis 17.8 deg made IPOPT
+    # report the first mission leg infeasible).
     max_tilt: float = 0.4363323
-    # [m], [rad] per-segment accuracy of the plan (mesh refinement). Issue
-    # 14: 1 mm and 1 mrad per segment.
+    # [m], [rad] per-segment accuracy of the plan (mesh refinement).
+    # Project choice: 1 mm and 1 mrad per segment.
     position_tolerance: float = 1e-3
     attitude_tolerance: float = 1e-3
     # [m] tracking error from the plan that re-plans from the current state
     # (the mission measures it horizontally, its measured altitude carrying
     # the 0.14 m noise; planning.transit.track on x, y, z of the true
-    # state). Project choice (issue 14), below keep_out_margin: an error
+    # state). Project choice, below keep_out_margin: an error
     # that re-plans nothing leaves the vehicle outside the obstacle.
     replan_error: float = 0.5
-    # [s] between tracking-error checks. Project choice (issue 14): 10 Hz,
+    # [s] between tracking-error checks. Project choice: 10 Hz,
     # a tenth of the mission controllers' 100 Hz.
     check_interval: float = 0.1
-    # [-] re-plans per leg at most. Project choice (issue 14).
+    # [-] re-plans per leg at most. Project choice.
     max_replans: int = 3
-    # [s] no re-plan with less than this left on the leg. Project choice
-    # (issue 14; planning.transit.track had it as a literal 1.0).
+    # [s] no re-plan with less than this left on the leg. Project
+    # choice.
     min_replan_horizon: float = 1.0
 
     def check(self, path: str, *, sites=()) -> None:

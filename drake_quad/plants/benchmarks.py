@@ -1,4 +1,4 @@
-"""Benchmark rows of the plants (issue 2): derivative cost per call and the
+"""Benchmark rows of the plants: derivative cost per call and the
 20 s closed-loop real-time factor of Plant B under an LQR, beside Drake's C++
 QuadrotorPlant + StabilizingLQRController with the same integrator."""
 

@@ -4,7 +4,8 @@ The dynamics are one function, :func:`quadrotor_dynamics`, written on lists of
 scalars so the same code runs on float, AutoDiffXd and symbolic Expression;
 :class:`QuadrotorPlant` is the Drake TemplateSystem around it.
 
-z-up re-derivation (THESIS_NOTES, fixed convention): thrust acts along body +z,
+z-up re-derivation (the thesis writes "z points down" but treats x7 as the
+height above ground; the project's fixed convention): thrust acts along body +z,
 R_WB = Rz(psi) Ry(theta) Rx(phi), so Eq 3.16 becomes
 
     z'' = (G U1 / m) cos(phi) cos(theta) - g

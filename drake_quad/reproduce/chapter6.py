@@ -1,6 +1,6 @@
 """Chapter 6 controller figures (Figs 6.2-6.59) for ``drake-quad reproduce``.
 
-Runs every closed-loop scenario of ``diagrams/``, draws the thesis figures
+Runs every closed-loop scenario of ``drake_quad/scenarios``, draws the thesis figures
 it lists and attaches to each the thesis's claim and the number that checks
 it (computed from the log, against the thesis's number or a closed form).
 ``quick`` shortens every run (for tests); the checks then describe the

@@ -1,7 +1,7 @@
 """The thesis's claims of Sections 6.2-6.4, each checked by a number with a
 verdict (agree / disagree / partly) and the threshold that decided it.
 
-Every check runs the real closed loop (diagrams/ scenarios through
+Every check runs the real closed loop (shipped scenarios through
 :func:`drake_quad.analysis.simulation.run_scenario`) or evaluates a closed
 form of the controller (the ESO's transfer function). ``quick`` shortens
 the runs (the reproduce smoke test); the numbers then describe the shortened
@@ -150,7 +150,7 @@ def landing_claims(quick: bool) -> list[Claim]:
     G1 = ground_effect(1.0, cfg.ground_effect_rho(), q.rotor_radius,
                        q.ground_effect_max)
     out = [_landing_claim(
-        "6.4.3 (Figs 6.52-6.53), diagrams/adrc_landing.yaml as written",
+        "6.4.3 (Figs 6.52-6.53), adrc_landing.yaml as written",
         "the noise-modified ADRC lands on the Eq 4.85 profile (L1) and "
         "eliminates the bounce of ground effect",
         n, f"; cause: the ESO starts at F^ = 0 against the true -g, so U1 < "
@@ -366,7 +366,7 @@ def attitude_claims(quick: bool) -> list[Claim]:
         out.append(Claim(
             f"6.2 (roll/pitch 5 deg), {c}",
             "the roll and pitch references of 5 deg are tracked",
-            f"diagrams/attitude_5deg.yaml ({_f(dur)} s): 2 % settling phi "
+            f"attitude_5deg.yaml ({_f(dur)} s): 2 % settling phi "
             f"{_f(ts['phi'])} s, theta {_f(ts['theta'])} s; final |error| "
             f"phi {_f(fin['phi'])} deg, theta {_f(fin['theta'])} deg",
             f"agree if both stay within 0.1 deg (2 %) from {limit:g} s on "

@@ -1,4 +1,4 @@
-"""Why the Section 6.4.3 landing (diagrams/adrc_landing.yaml) hits the ground,
+"""Why the Section 6.4.3 landing (adrc_landing.yaml) hits the ground,
 and the landing the thesis describes (Figs 6.50-6.56).
 
 Each variant changes one thing against the scenario as written (profile L1
@@ -84,7 +84,7 @@ def landing_numbers(log: SimulationLog, skid_height: float) -> LandingNumbers:
 # Variants: (name, what it changes, scenario override text, ESO warm start).
 # The warm start is the hover equilibrium's total disturbance F_z = -g.
 VARIANTS = (
-    ("as_written", "diagrams/adrc_landing.yaml as written", None, False),
+    ("as_written", "adrc_landing.yaml as written", None, False),
     ("no_noise", "sigma_z = 0", "{noise: {sigma: {z: 0.0}}}", False),
     ("plain_eso_no_G", "Eq 4.66 ESO (Table 6.3), b0 without G, no noise",
      "{controller: {landing_eso: false}, noise: {sigma: {z: 0.0}}}", False),

@@ -1,14 +1,15 @@
 """The thesis's controllers on trial: the campaign table of the reproduce
-report and the README, read from the ``drake-quad montecarlo`` outputs.
+report and of the manual's results, read from the ``drake-quad montecarlo``
+outputs.
 
 Four campaigns under the thesis's own conditions (wind of Eq 3.26 with
 Section 6.4.2's numbers, sigma_z = 0.14 m of Table 6.1), each the same
 seeds for both landing controllers:
 
-    drake-quad montecarlo diagrams/mc_thesis_controller.yaml --out DIR/thesis_landing
-    drake-quad montecarlo diagrams/mc_thesis_wind.yaml --out DIR/imu_landing
-    drake-quad montecarlo diagrams/mc_thesis_controller_mission.yaml --out DIR/thesis_mission
-    drake-quad montecarlo diagrams/mc_thesis_conditions_mission.yaml --out DIR/imu_mission
+    drake-quad montecarlo mc_thesis_controller --out DIR/thesis_landing
+    drake-quad montecarlo mc_thesis_wind --out DIR/imu_landing
+    drake-quad montecarlo mc_thesis_controller_mission --out DIR/thesis_mission
+    drake-quad montecarlo mc_thesis_conditions_mission --out DIR/imu_mission
 
 Rates carry their Clopper-Pearson 95 % interval; the touchdown speed its
 mean with a 95 % interval (bootstrap over the samples, fixed seed) and the
@@ -119,7 +120,7 @@ def trial_section(directory: pathlib.Path) -> tuple[str, str]:
     """(heading, Markdown) for the reproduce report."""
     table, rows = trial_table(directory)
     text = (f"Read from `{directory}` (the commands are in "
-            "drake_quad/analysis/trial.py). Thesis wind (Eq 3.26, Section "
+            "drake_quad/reproduce/trial.py). Thesis wind (Eq 3.26, Section "
             "6.4.2) and sigma_z = 0.14 m (Table 6.1), the same seeds for "
             "both controllers.\n\n" + table)
     return "The thesis's controllers on trial", text

@@ -11,7 +11,7 @@ raised as ``ValueError`` (the CLI turns it into exit code 2).
 Use it for your own schema (mission, trajopt, ...)::
 
     from drake_quad.scenario.loading import load_typed
-    cfg = load_typed(MyConfig, filename="diagrams/x.yaml",
+    cfg = load_typed(MyConfig, filename="my_scenario.yaml",
                      overrides="{duration: 2}", root="mission")
 
 Schemas must be plain (non-frozen) dataclasses with type hints that

@@ -1,7 +1,7 @@
 # Retrieval landings in light Dryden turbulence (MIL-F-8785C low altitude,
 # W20 = 15 kt) on top of the thesis wind, mass and inertia +-10 %, rotor
-# speed limit 90-100 % of nominal, 1.5 m stored-position error. Target
-# (issue 7): >= 97 % inside the zone of reach, every miss ends safely.
+# speed limit 90-100 % of nominal, 1.5 m stored-position error. Target:
+# >= 97 % inside the zone of reach, every miss ends safely.
 description: light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: landing
 n: 300

@@ -1,6 +1,6 @@
 # Deterministic fault scenarios on the short mission; each must end in its
 # safe mode (see drake_quad.campaigns.fault_catalog.FAULTS). Run all with:
-#   drake-quad montecarlo diagrams/mc_faults.yaml --out out/mc_faults
+#   drake-quad montecarlo mc_faults --out out/mc_faults
 description: fault scenarios (each deterministic, each ends in a safe mode)
 kind: faults
 mission: short

@@ -2,7 +2,7 @@
 # survey point near (2, 1.5), 3 m cruise) with the thesis wind (Eq 3.26,
 # Section 6.4.2) and sigma_z = 0.14 m noise; survey point drawn in a 1 m
 # square, stored-position error up to 1.5 m, nominal mass and inertia.
-# Target (issue 7): >= 99 % inside the zone of reach, 0 crashes.
+# Target: >= 99 % inside the zone of reach, 0 crashes.
 description: short missions, thesis wind, sigma_z 0.14 m
 kind: mission
 mission: short

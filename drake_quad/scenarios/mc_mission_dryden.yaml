@@ -5,7 +5,7 @@
 # mission scenario (mission.faults: turbulence, rotor_limit_factors, ...).
 # The rotor limit is the one RotorMixer's (attitude priority), as in
 # drake-quad mission.
-# Target (issue 7): >= 97 % inside the zone of reach, every miss ends safely
+# Target: >= 97 % inside the zone of reach, every miss ends safely
 # (abort or return, never a crash).
 description: short missions, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: mission

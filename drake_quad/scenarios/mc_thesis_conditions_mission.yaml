@@ -1,4 +1,4 @@
-# Issue 16 (thesis controllers on trial): the project's imu_aided landing
+# The thesis's controllers on trial: the project's imu_aided landing
 # controller (the default) on the whole missions of
 # mc_thesis_controller_mission.yaml: the same seeds, the thesis wind of
 # Eq 3.26, sigma_z = 0.14 m, no Dryden, nominal mass and inertia, the

@@ -1,4 +1,4 @@
-# Issue 16 (thesis controllers on trial): the retrieval landings of
+# The thesis's controllers on trial: the retrieval landings of
 # mc_thesis_wind.yaml (same seeds, thesis wind of Eq 3.26 / Section 6.4.2,
 # sigma_z = 0.14 m of Table 6.1) flown by the thesis's own landing design:
 # landing_controller: thesis (Table 6.3 on roll/pitch/yaw, Table 6.4's

@@ -1,4 +1,4 @@
-# Issue 16 (thesis controllers on trial): the whole missions of
+# The thesis's controllers on trial: the whole missions of
 # mc_mission.yaml (same seeds, thesis wind of Eq 3.26, sigma_z = 0.14 m)
 # with the thesis's own landing design, landing_controller: thesis
 # (Table 6.3 on roll/pitch/yaw, Table 6.4's noise-modified altitude ESO,

@@ -1,7 +1,7 @@
 # Retrieval landings with the thesis wind (Eq 3.26, Section 6.4.2) and
 # sigma_z = 0.14 m noise (Table 6.1); capsule anywhere in a 4 m x 4 m square,
 # stored-position error up to 1.5 m, camera estimate error 2 cm per axis,
-# nominal mass and inertia. Target (issue 7): >= 99 % inside the zone of
+# nominal mass and inertia. Target: >= 99 % inside the zone of
 # reach, 0 crashes, over 300 samples.
 description: thesis wind + sigma_z 0.14 m, 300 seeded retrieval landings
 kind: landing

@@ -1,12 +1,12 @@
 # The default mission (deploy one capsule at the survey point of Fig 5.22,
 # x = 15, y = 20, then retrieve it) with two cylinders standing on the
-# straight line base -> survey point (as diagrams/trajopt_transit.yaml) and
+# straight line base -> survey point (as trajopt_transit.yaml) and
 # the optimised transit legs on (thesis Section 7.3): each leg planned by
 # Hermite-Simpson collocation with mesh refinement around the keep-outs
 # (radius + keep_out_margin) before the flight, tracked by TV-LQR under the
 # mission's wind and noise, re-planned from the current state when the
 # horizontal tracking error exceeds replan_error.
-#   drake-quad mission --scenario diagrams/mission_transit.yaml --out DIR
+#   drake-quad mission mission_transit --out DIR
 #   ... --transit-comparison   (also with transit off: set-point legs)
 # Units: SI (m, s, rad). Unknown keys are errors.
 description: Deploy and retrieve at (15, 20) around two obstacles, optimised transit legs

@@ -4,7 +4,7 @@
 # mesh refinement and flown by TV-LQR on Plant B under the mission's wind
 # (Eq 3.26, Section 6.4.2) and sigma_z = 0.14 m noise; compared with the
 # mission's quintic set-point legs along the straight line.
-# drake-quad trajopt diagrams/trajopt_transit.yaml --transit --out DIR
+# drake-quad trajopt trajopt_transit --transit --out DIR
 description: Optimised transit around two obstacles vs the set-point legs
 base: [0.0, 0.0]
 survey_point: [15.0, 20.0]

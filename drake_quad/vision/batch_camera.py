@@ -1,6 +1,6 @@
 """The eye-in-hand cameras of a batch of N missions: one render scene per sample.
 
-Rendering stays per sample (issue 13): each sample's camera sees only its own field,
+Rendering stays per sample: each sample's camera sees only its own field,
 vehicle and capsules. :class:`BatchCameraVision` owns N scenes, each built by the single
 mission's :func:`~drake_quad.vision.camera_scene.AddCameraScene` from that sample's
 :class:`~drake_quad.vision.camera_scene.CameraSceneSpec` (lazily, at the sample's first

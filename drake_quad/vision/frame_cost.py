@@ -8,7 +8,7 @@ time is spread over Mesa's llvmpipe threads, so it is measured with ``time.proce
 all threads of the process, not the wall clock), ``apply_image_effects`` (realistic field
 only) and ``detect_capsule`` with the size gate. Multiplied by the frames a mission
 renders, this is the part of a mission's cost that a batched simulation cannot remove
-(issue 13: rendering stays per sample).
+(rendering stays per sample).
 
 The scene is a mission's: the field around a base at the origin and one survey site with
 its capsule on the ground; the vehicle is held over the site at the heights and small
