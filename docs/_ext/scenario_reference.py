@@ -104,6 +104,10 @@ def _inner_schema(tp):
     return None
 
 
+def _num(x) -> str:
+    return str(x) if isinstance(x, int) else f"{x:g}"
+
+
 def record_ranges(validate, *args) -> dict[str, str]:
     """Runs ``validate(*args)`` with every ``check_*`` of
     drake_quad.scenario.checks watched; returns field path -> range text."""
@@ -117,12 +121,14 @@ def record_ranges(validate, *args) -> dict[str, str]:
                 seen.setdefault(path, ", ".join(map(str, rest[0])))
             elif name == "check_vector":
                 size, lo, hi = (rest + (None, None, None))[:3]
-                seen.setdefault(path, f"{size} values in [{lo}, {hi}]")
+                seen.setdefault(path, f"{size} values in [{_num(lo)}, "
+                                      f"{_num(hi)}]")
             elif isinstance(lo, (int, float)) and isinstance(hi, (int, float)):
                 left = "(" if kw.get("lo_open") else "["
                 right = ")" if kw.get("hi_open") else "]"
                 unit = f" {kw['unit']}" if kw.get("unit") else ""
-                seen.setdefault(path, f"{left}{lo:g}, {hi:g}{right}{unit}")
+                seen.setdefault(path, f"{left}{_num(lo)}, {_num(hi)}{right}"
+                                      f"{unit}")
             return fn(path, value, *rest, **kw)
         return wrapped
 
@@ -160,7 +166,15 @@ def source_of(text: str) -> str:
     return "-"
 
 
-def field_rows(schema, prefix: str, ranges: dict, rows: list, depth=0):
+def field_rows(schema, prefix: str, ranges: dict, rows: list, depth=0,
+               instance=None):
+    """Appends one row per field of ``schema`` (and of its sections);
+    ``instance`` is the schema's default value (where it has one)."""
+    if instance is None:
+        try:
+            instance = schema()
+        except Exception:  # a schema without defaults for every field
+            instance = None
     hints = typing.get_type_hints(schema)
     comments = field_comments(schema) if dataclasses.is_dataclass(schema) \
         else {}
@@ -173,16 +187,21 @@ def field_rows(schema, prefix: str, ranges: dict, rows: list, depth=0):
         m = UNIT.match(text)
         if m:
             unit, text = m.group(1), text[m.end():]
+        if not text and not dataclasses.is_dataclass(schema):
+            text = f"a field of Drake's `{schema.__name__}`"
         path = f"{prefix}.{f.name}"
-        default = _default(f) if dataclasses.is_dataclass(schema) else \
-            dataclasses.MISSING
+        default = getattr(instance, f.name, dataclasses.MISSING) \
+            if instance is not None else (
+                _default(f) if dataclasses.is_dataclass(schema)
+                else dataclasses.MISSING)
         rng = ranges.get(path) or next(
             (v for k, v in ranges.items() if k.startswith(path + "[")), "")
         rows.append((depth, path, type_text(tp), unit, default_text(default),
                      rng or "-", source_of(text), text))
         inner = _inner_schema(tp)
         if inner is not None and depth < 4 and inner is not schema:
-            field_rows(inner, path, ranges, rows, depth + 1)
+            sub = default if isinstance(default, inner) else None
+            field_rows(inner, path, ranges, rows, depth + 1, sub)
 
 
 def kind_page(kind: str, schema, root: str, validate=None) -> str:

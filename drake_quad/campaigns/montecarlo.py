@@ -6,7 +6,7 @@ the seed ``sample_seed(config.seed, i)``; everything random about it is drawn
 from that seed alone (:mod:`~drake_quad.campaigns.sampling`), so ``--replay
 SEED`` re-runs exactly the same sample, and every mission row's draw is data
 of a complete mission scenario (``failed/*.yaml`` replays with ``drake-quad
-mission --scenario``).
+mission FILE``).
 
 The campaign composes existing closed loops, never rewires one
 (:mod:`~drake_quad.campaigns.kinds`):

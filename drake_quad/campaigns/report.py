@@ -3,7 +3,7 @@ seed), the summary (Clopper-Pearson 95 % intervals, landing error and
 touchdown speed percentiles, failure reasons), its Markdown, the histograms
 and scatter plot, and the YAML mission scenario of every failed mission row
 (``failed/<index>_seed<seed>.yaml``, the resolved scenario of
-``drake-quad mission --print-config``: ``drake-quad mission --scenario``
+``drake-quad mission --print-config``: ``drake-quad mission FILE``
 replays it)."""
 
 from __future__ import annotations
@@ -173,7 +173,7 @@ def summary_markdown(summary: dict) -> str:
         f"{summary['failed_seeds'][:20]}", ""]
     if summary.get("failed_scenarios"):
         lines.append(f"- failed rows' mission scenarios (replay with "
-                     f"drake-quad mission --scenario FILE): "
+                     f"drake-quad mission FILE): "
                      f"{summary['failed_scenarios'][:20]}")
     for f in summary.get("faults", []):
         lines.append(f"- fault {f['fault']}: expected {f['expected']}, got "
@@ -210,7 +210,7 @@ def write_failed_scenarios(config: MonteCarloConfig, rows: list[dict],
         (out_dir / name).write_text(
             f"# {config.description}: row {r['index']}, outcome "
             f"{r.get('outcome')} ({r.get('failure_reason') or ''}).\n"
-            f"# Replay: drake-quad mission --scenario {name}\n"
+            f"# Replay: drake-quad mission {name}\n"
             + print_config_yaml(scenario))
         r["scenario_yaml"] = name
         files.append(name)

@@ -7,7 +7,7 @@ vision error, Dryden heading and state seed, noise seed, mass/inertia
 factors, rotor limit, accelerometer bias) from that seed, so ``--replay
 SEED`` rebuilds it exactly. The draw becomes data of the mission scenario:
 :func:`mission_scenario_for` (mission kinds: a complete MissionScenario that
-``drake-quad mission --scenario`` replays) or :func:`landing_loop_for` (the
+``drake-quad mission FILE`` replays) or :func:`landing_loop_for` (the
 landing kind: the same sections around the one landing loop).
 """
 
