@@ -54,6 +54,7 @@ def test_profile_peak_rate_closed_form():
         profile_peak_rate(L1.alpha, L1.beta, L1.gamma), rel=1e-6)
 
 
+@pytest.mark.slow
 def test_landing_as_written_falls_freely_and_bounces():
     # Section 6.4.3 claims a landing without bounce; the scenario as written
     # starts the ESO at F^ = 0, so U1 ~ 0 while the estimate catches up.
@@ -68,6 +69,7 @@ def test_landing_as_written_falls_freely_and_bounces():
     assert nn.bounce_height > 0.2
 
 
+@pytest.mark.slow
 def test_warm_started_landing_is_the_thesis_landing():
     # The same scenario with the ESO started at the hover's F = -g: soft
     # touchdown, no bounce (Section 6.4.3), and Fig 6.56's aggressive U1
@@ -118,12 +120,14 @@ def test_landing_numbers_touchdown_and_bounce_detection():
     assert n.bounce_height == pytest.approx(0.1, abs=1e-3)
 
 
+@pytest.mark.slow
 def test_noise_modified_eso_beats_the_plain_eso():
     # Eq 4.75/4.76 against Eq 4.66 under sigma_z = 0.14 m (Fig 6.54).
     c = cl.claim_noise_std(quick=False)
     assert c.verdict == cl.AGREE, c.measured
 
 
+@pytest.mark.slow
 def test_uncompensated_landing_hangs_in_ground_effect():
     # Figs 6.50/6.51: b0 without G; the vehicle hangs above the skids
     # where the compensated landing (b0 = G) touches down.
@@ -135,6 +139,7 @@ def test_uncompensated_landing_hangs_in_ground_effect():
     assert nc.touchdown_speed < cl.SOFT_TOUCHDOWN
 
 
+@pytest.mark.slow
 def test_pickup_claims():
     # Section 6.3.3 (backstepping keeps the closed-form offset of the
     # unmodelled 0.2 kg) and 6.4.2 (ADRC compensates); Fig 6.23's inset.
@@ -143,6 +148,7 @@ def test_pickup_claims():
                                                          for r in rows]
 
 
+@pytest.mark.slow
 def test_roll_pitch_5deg_references_tracked():
     # Section 6.2's 5 deg roll/pitch references (position loop off).
     rows = cl.attitude_claims(quick=False)

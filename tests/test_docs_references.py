@@ -56,10 +56,16 @@ def test_every_named_file_and_name_exists(page):
     assert bad == [], f"{page.name}: " + "; ".join(bad)
 
 
+# Pages written when the manual builds (docs/_ext/generated_pages.py); the
+# build itself (sphinx -W) refuses a link to one that is not generated.
+GENERATED = "_generated/"
+
+
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
 def test_every_relative_link_points_at_a_file(page):
     bad = [link for link in LINK.findall(page.read_text())
-           if "://" not in link and not (page.parent / link).exists()]
+           if "://" not in link and not link.startswith(GENERATED)
+           and not (page.parent / link).exists()]
     assert bad == [], f"{page.name}: {bad}"
 
 
