@@ -191,6 +191,7 @@ def test_batches_cover_the_campaign_and_bad_sizes_are_named():
         fly_landing_batch(loops)
 
 
+@pytest.mark.slow
 def test_the_cli_flies_batches_by_default_and_single_on_request(tmp_path):
     import csv
 

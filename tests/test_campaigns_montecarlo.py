@@ -19,6 +19,7 @@ SHORT = {"description": "test", "duration": 10.0, "transfer_time": 2.0,
          "wind": {"dryden": {"enabled": True}}}
 
 
+@pytest.mark.slow
 def test_campaign_cli_writes_rows_summary_plots_and_replays(tmp_path):
     scenario = tmp_path / "mc_short.yaml"
     scenario.write_text(yaml.safe_dump(SHORT))
@@ -97,6 +98,7 @@ def test_mass_and_inertia_factors_reach_the_plant_parameters():
     assert p[P["g"]] == p0[P["g"]]
 
 
+@pytest.mark.slow
 def test_mission_fault_payload_heavier_ends_done_through_the_campaign_runner():
     # The real mission (drake_quad.mission): the capsule weighs 2.5x what
     # the controllers were told (m-bar 2.3 kg instead of 2.0 kg).

@@ -76,6 +76,7 @@ def test_sqp_finds_the_known_optimum_of_a_pd_loop():
     assert result.simulations >= 3 * result.iterations // 2
 
 
+@pytest.mark.slow
 def test_tune_cli_meets_the_altitude_bounds_with_backstepping(tmp_path):
     from drake_quad.campaigns.channels import simulate_altitude_step
     out = tmp_path / "tune"

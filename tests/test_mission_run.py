@@ -67,6 +67,7 @@ def test_shortened_full_mission_succeeds(full_run, tmp_path):
         assert name in svg
 
 
+@pytest.mark.slow
 def test_controller_told_of_the_mass_change_no_offset_after_release(
         full_run):
     # The capsules' payload signal feeds the plant and the backstepping
@@ -101,6 +102,7 @@ def test_controller_told_of_the_mass_change_no_offset_after_release(
     assert checked == {0, 1}   # flown with and without the capsule
 
 
+@pytest.mark.slow
 def test_descents_settle_without_bouncing(full_run):
     # With sigma_z = 0.14 m, b0 = G(z measured) made the vehicle bounce
     # between the skid height and ~0.3 m for 5-7 s before touchdown was
@@ -133,6 +135,7 @@ def test_descents_settle_without_bouncing(full_run):
         assert np.interp(e["t"], ts, X[:, 6]) < skid + 0.04, e
 
 
+@pytest.mark.slow
 def test_landed_vehicle_rests_motors_off_and_stays_put(full_run):
     # Settled, arm out, grasp: motors off (mission.modes), the full weight
     # on the skids, so the Coulomb friction holds the vehicle against the
@@ -155,6 +158,7 @@ def test_landed_vehicle_rests_motors_off_and_stays_put(full_run):
     assert moved.max() < 0.01
 
 
+@pytest.mark.slow
 def test_supervisor_reads_the_imu_aided_altitude(full_run):
     # The supervisor's state input carries the landing ADRC's z^, z^'
     # (error std about 2.5 cm) instead of the 0.14 m-noise measurement.

@@ -15,6 +15,7 @@ def quick(tmp_path_factory):
     return out, json.loads((out / "vision_campaign.json").read_text())
 
 
+@pytest.mark.slow
 def test_quick_campaign_writes_its_outputs(quick):
     out, data = quick
     for name in ("table.md", "detection.png", "altitudes.png", "examples.png"):
