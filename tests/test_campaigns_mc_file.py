@@ -16,6 +16,8 @@ import warnings
 import pytest
 import yaml
 
+from drake_quad.scenario.catalog import scenario_file
+
 from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.mc_legacy import CAMPAIGN_RUN
 from drake_quad.campaigns.mc_schema import DRAWN_FIELDS
@@ -26,7 +28,7 @@ from drake_quad.scenario.deprecated import DeprecatedKeyWarning
 from drake_quad.scenario.loading import dump_data
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-SHIPPED = sorted(ROOT.glob("diagrams/mc_*.yaml"))
+SHIPPED = sorted(ROOT.glob("drake_quad/scenarios/mc_*.yaml"))
 
 # The short mission written out as a user writes it (survey point near
 # (2, 1.5), 3 m cruise, short dwells), with a campaign's run settings.
@@ -339,7 +341,7 @@ wind:
 def test_a_flat_file_flies_what_its_sectioned_file_flies(text, shipped):
     flat, messages = _flat(yaml.safe_load(text))
     assert messages
-    new = mc.load_montecarlo(ROOT / "diagrams" / f"{shipped}.yaml")
+    new = mc.load_montecarlo(scenario_file(shipped))
     a, b = mc.config_to_dict(flat), mc.config_to_dict(new)
     assert {k for k in a if a[k] != b[k]} <= {"description"}
     if new.kind == "faults":

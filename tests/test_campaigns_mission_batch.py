@@ -1,6 +1,6 @@
 """The batched mission path (campaigns.mission_batch) against the single
 loop (simulate_mission), on the campaign's own configuration
-(diagrams/mc_mission_dryden_light_imu_aided.yaml: short missions, Dryden, sensor and IMU
+(mc_mission_dryden_light_imu_aided.yaml: short missions, Dryden, sensor and IMU
 noise, mass/inertia and rotor-limit draws), flat field.
 
 Tolerance of batch == single:
@@ -34,9 +34,10 @@ from drake_quad.campaigns.sampling import mission_scenario_for
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.mission.scenario import MissionScenario
+from drake_quad.scenario.catalog import scenario_file
 from drake_quad.vision.field import FieldConfig
 
-YAML = "diagrams/mc_mission_dryden_light_imu_aided.yaml"
+YAML = scenario_file("mc_mission_dryden_light_imu_aided")
 TOL = 1e-9
 NUMBERS = ("landing_error", "landing_dx", "landing_dy", "release_error",
            "touchdown_speed", "touchdown_time")
@@ -89,6 +90,7 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
                                          batch_size=bad))
 
 
+@pytest.mark.slow
 def test_fixed_step_batch_gives_each_mission_its_single_run():
     # The mission's own fixed-step RK2 at 10 ms.
     config = _config(simulator=MissionScenario().simulator)
@@ -119,6 +121,7 @@ def test_fixed_step_batch_gives_each_mission_its_single_run():
         assert t[-1] <= runs[0].final_time + 1e-9, name
 
 
+@pytest.mark.slow
 def test_the_cli_flies_mission_batches_by_default_and_single_on_request(
         tmp_path):
     from drake_quad.cli import main

@@ -23,6 +23,7 @@ SHORT = {"description": "test", "seed": 5, "n": 4,
                      "descent_start": 2.0}}
 
 
+@pytest.mark.slow
 def test_campaign_cli_writes_rows_summary_plots_and_replays(tmp_path):
     scenario = tmp_path / "mc_short.yaml"
     scenario.write_text(yaml.safe_dump(SHORT))
@@ -101,10 +102,11 @@ def test_mass_and_inertia_factors_reach_the_plant_parameters():
     assert p[P["g"]] == p0[P["g"]]
 
 
+@pytest.mark.slow
 def test_mission_fault_payload_heavier_ends_done_through_the_campaign_runner():
     # The real mission (drake_quad.mission): the capsule weighs 2.5x what
     # the controllers were told (m-bar 2.3 kg instead of 2.0 kg).
-    config = mc.load_montecarlo("diagrams/mc_mission_faults.yaml")
+    config = mc.load_montecarlo("drake_quad/scenarios/mc_mission_faults.yaml")
     config = dataclasses.replace(config, faults=["payload_heavier"])
     rows = mc.campaign_payloads(config)
     assert [r["fault"] for r in rows] == ["payload_heavier"]

@@ -4,6 +4,7 @@
 scenario survives the YAML round trip unchanged."""
 
 import csv
+import pytest
 import json
 import math
 
@@ -17,12 +18,13 @@ from drake_quad.mission.resolve import (
 from drake_quad.mission.scenario import load_mission
 
 
+@pytest.mark.slow
 def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
     # Capsule missing: the supervisor searches, then aborts to base (a safe
     # abort, so not a success: its scenario is written out). The flat field
     # (a campaign option): the search renders every frame of a long climb,
     # twice, and what is tested is the replay, not the scene.
-    data = yaml.safe_load(open("diagrams/mc_mission_faults.yaml"))
+    data = yaml.safe_load(open("drake_quad/scenarios/mc_mission_faults.yaml"))
     data.update(description="one fault", faults=["capsule_absent"])
     data["scenario"]["field"] = {"realistic": False}
     campaign = tmp_path / "mc_one_fault.yaml"
@@ -39,7 +41,7 @@ def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
     assert scenario_yaml.is_file()
 
     replay = tmp_path / "replay"
-    assert main(["mission", "--scenario", str(scenario_yaml), "--out",
+    assert main(["mission", str(scenario_yaml), "--out",
                  str(replay), "--no-meshcat", "--no-progress"]) == 0
     report = json.loads((replay / "mission.json").read_text())
     assert report["final_mode"] == row["final_mode"]
@@ -53,7 +55,7 @@ def test_a_failed_fault_row_replays_with_drake_quad_mission(tmp_path):
 
 
 def test_a_mission_sample_scenario_round_trips_through_yaml(tmp_path):
-    config = mc.load_montecarlo("diagrams/mc_mission_dryden_light_imu_aided.yaml")
+    config = mc.load_montecarlo("mc_mission_dryden_light_imu_aided")
     sample = mc.draw_sample(config, mc.sample_seed(config.seed, 3))
     scenario = mc.mission_scenario_for(config, sample)
     # Every draw is in the scenario as data.

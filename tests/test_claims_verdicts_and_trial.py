@@ -106,7 +106,7 @@ def test_trial_table_prefers_a_refresh_and_falls_back_to_the_store(
     assert (stored / "samples.csv").read_text().splitlines()[0] == \
         ",".join(trial_store.COLUMNS)
     prov = trial_store.provenance(stored)
-    assert prov["command"].startswith("drake-quad montecarlo diagrams/"
+    assert prov["command"].startswith("drake-quad montecarlo drake_quad/scenarios/"
                                       "mc_landing_thesis_conditions_thesis_controller.yaml")
     assert prov["versions"]["drake"] and prov["wall_time_s"] == 12.0
     assert not trial_store.is_stale("thesis_landing", prov)

@@ -167,7 +167,7 @@ def test_imu_aided_landings_touch_down_slower_than_position_only():
     # the position-only observer (gust_rejecting) against the imu_aided one.
     import drake_quad.campaigns.montecarlo as mc
     from drake_quad.campaigns.mc_schema import with_scenario
-    cfg0 = mc.load_montecarlo("diagrams/mc_landing_dryden_light_imu_aided.yaml")
+    cfg0 = mc.load_montecarlo("mc_landing_dryden_light_imu_aided")
     speeds = {}
     for name in ("gust_rejecting", "imu_aided"):
         cfg = with_scenario(cfg0, landing_controller=name)

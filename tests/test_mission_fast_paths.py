@@ -1,4 +1,4 @@
-"""The mission's per-tick shortcuts (issue 13) give what the plain
+"""The mission's per-tick shortcuts give what the plain
 computation gives: the plant's held-input cache follows every input change,
 the capsules' fall cache follows the records, the guard's one-sum finite
 test names the same cause as the entry-wise test, the logic's ``replace``
@@ -9,7 +9,6 @@ with the capsule deployed and retrieved inside the zone of reach."""
 
 import dataclasses
 import math
-import pathlib
 
 import numpy as np
 import pytest
@@ -28,10 +27,10 @@ from drake_quad.mission.params import quintic, quintic_lists
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.plants.quadrotor import (
     PlantConfig, QuadrotorPlant, quadrotor_dynamics)
+from drake_quad.scenario.catalog import scenario_file
 from drake_quad.vision.field import FieldConfig
 
-_YAML = (pathlib.Path(__file__).resolve().parents[1] / "diagrams"
-         / "mc_mission_dryden_light_imu_aided.yaml")
+_YAML = scenario_file("mc_mission_dryden_light_imu_aided")
 
 
 def test_plant_held_inputs_follow_every_input_change():
@@ -163,6 +162,7 @@ def test_eso_layout_indices_follow_the_rule(kw):
         3 * len(lay.channels)
 
 
+@pytest.mark.slow
 def test_campaign_mission_on_the_flat_field_ends_done_inside_the_zone():
     config = with_scenario(mc.load_montecarlo(_YAML),
                            field=FieldConfig(realistic=False))

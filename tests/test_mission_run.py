@@ -24,6 +24,7 @@ def full_run():
     return simulate_mission(short_scenario(save_frames=True))
 
 
+@pytest.mark.slow
 def test_shortened_full_mission_succeeds(full_run, tmp_path):
     rep = mission_report(full_run)
     assert rep["success"], rep["reason"]
@@ -66,6 +67,7 @@ def test_shortened_full_mission_succeeds(full_run, tmp_path):
         assert name in svg
 
 
+@pytest.mark.slow
 def test_controller_told_of_the_mass_change_no_offset_after_release(
         full_run):
     # The capsules' payload signal feeds the plant and the backstepping
@@ -100,6 +102,7 @@ def test_controller_told_of_the_mass_change_no_offset_after_release(
     assert checked == {0, 1}   # flown with and without the capsule
 
 
+@pytest.mark.slow
 def test_descents_settle_without_bouncing(full_run):
     # With sigma_z = 0.14 m, b0 = G(z measured) made the vehicle bounce
     # between the skid height and ~0.3 m for 5-7 s before touchdown was
@@ -132,6 +135,7 @@ def test_descents_settle_without_bouncing(full_run):
         assert np.interp(e["t"], ts, X[:, 6]) < skid + 0.04, e
 
 
+@pytest.mark.slow
 def test_landed_vehicle_rests_motors_off_and_stays_put(full_run):
     # Settled, arm out, grasp: motors off (mission.modes), the full weight
     # on the skids, so the Coulomb friction holds the vehicle against the
@@ -154,6 +158,7 @@ def test_landed_vehicle_rests_motors_off_and_stays_put(full_run):
     assert moved.max() < 0.01
 
 
+@pytest.mark.slow
 def test_supervisor_reads_the_imu_aided_altitude(full_run):
     # The supervisor's state input carries the landing ADRC's z^, z^'
     # (error std about 2.5 cm) instead of the 0.14 m-noise measurement.
@@ -169,6 +174,7 @@ def test_supervisor_reads_the_imu_aided_altitude(full_run):
     assert np.array_equal(np.delete(y, [6, 7]), np.delete(measured, [6, 7]))
 
 
+@pytest.mark.slow
 def test_shortened_two_point_spread_deploys_and_retrieves_both():
     # Two survey points on either side of the base: four sorties (load,
     # deploy, return; fly out, grasp, return, unload), exact mass each way.
@@ -213,6 +219,7 @@ def _retrieval_only(ground, **sup):
                           supervisor=dc.replace(base.supervisor, **sup))
 
 
+@pytest.mark.slow
 def test_capsule_missing_aborts_to_base():
     rep = mission_report(simulate_mission(_retrieval_only(
         [], max_retries=0, search_points=2)))
@@ -224,6 +231,7 @@ def test_capsule_missing_aborts_to_base():
     assert "DESCEND" not in modes
 
 
+@pytest.mark.slow
 def test_capsule_out_of_view_is_found_by_climbing():
     # Stored point (1.6, 1.8); capsule 2.4 m away: outside the 3 m view
     # (half-width 3 tan 30 = 1.73 m), inside the 5 m one (2.89 m).
@@ -234,6 +242,7 @@ def test_capsule_out_of_view_is_found_by_climbing():
     assert rep["success"], rep["reason"]
 
 
+@pytest.mark.slow
 def test_grasp_outside_zone_of_reach_is_refused_and_aborts():
     rep = mission_report(simulate_mission(_retrieval_only(
         [[2.0, 1.5]], max_retries=0, descent_offset=[0.3, 0.0])))
@@ -245,6 +254,7 @@ def test_grasp_outside_zone_of_reach_is_refused_and_aborts():
     assert "GRASP" not in _modes(rep)
 
 
+@pytest.mark.slow
 def test_same_seed_same_mission_json(tmp_path):
     # The first 25 s (take-off, hover with the camera on, search climb):
     # noise, rendering and detection all in play.
@@ -258,7 +268,7 @@ def test_same_seed_same_mission_json(tmp_path):
 def test_bad_input_names_the_field_before_any_output(tmp_path):
     from drake_quad.cli import main
     out = tmp_path / "out"
-    assert main(["mission", "--scenario_text", "{release_height: 20}",
+    assert main(["mission", "--scenario-text", "{release_height: 20}",
                  "--out", str(out)]) == 2
     assert not out.exists()
     with pytest.raises(ValueError, match="mission.survey_points\\[0\\]"):
@@ -266,17 +276,17 @@ def test_bad_input_names_the_field_before_any_output(tmp_path):
     with pytest.raises(ValueError, match="mission.supervisor.dwell"):
         load_mission(overrides="{supervisor: {dwell: 1.0}}")
     with pytest.raises(ValueError, match="unknown field"):
-        load_mission("diagrams/mission.yaml", overrides="{sed: 1}")
+        load_mission("mission", overrides="{sed: 1}")
     with pytest.raises(ValueError, match="mission.imu.sigma has 2"):
         load_mission(overrides="{imu: {sigma: [0.1, 0.1]}}")
     with pytest.raises(ValueError, match=r"mission.imu.bias\[2\]"):
         load_mission(overrides="{imu: {bias: [0.0, 0.0, 9.0]}}")
     # The shipped scenarios load.
-    shipped, default = load_mission("diagrams/mission.yaml"), MissionScenario()
+    shipped, default = load_mission("mission"), MissionScenario()
     for f in ("survey_points", "release_height", "position_error", "seed",
               "cruise_altitude", "controller_rate", "camera_rate"):
         assert getattr(shipped, f) == getattr(default, f), f
-    assert len(load_mission("diagrams/mission_spread.yaml").survey_points) == 4
+    assert len(load_mission("mission_spread").survey_points) == 4
 
 
 def test_fly_away_stops_with_a_named_numerical_fault():

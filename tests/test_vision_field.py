@@ -193,8 +193,8 @@ def test_missions_fly_the_realistic_field_unless_a_campaign_asks_for_flat():
     from drake_quad.mission.scenario import MissionScenario, short_scenario
 
     assert MissionScenario().field.realistic and short_scenario().field.realistic
-    for name in ("mc_mission_thesis_wind_imu_aided.yaml",
-                 "mc_mission_dryden_light_imu_aided.yaml"):
-        assert load_montecarlo(f"diagrams/{name}").scenario.field.realistic, name
-    flat = load_montecarlo("diagrams/mc_mission_thesis_conditions_imu_aided.yaml")
+    for name in ("mc_mission_thesis_wind_imu_aided",
+                 "mc_mission_dryden_light_imu_aided"):
+        assert load_montecarlo(name).scenario.field.realistic, name
+    flat = load_montecarlo("mc_mission_thesis_conditions_imu_aided")
     assert flat.scenario.field == FieldConfig(realistic=False)

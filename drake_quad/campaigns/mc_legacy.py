@@ -86,7 +86,7 @@ def migrate_flat_file(data, path: str = "montecarlo"):
     scenario = out.setdefault("scenario", {})
     if kind != "landing":
         base = data.get("mission", "short")
-        how = ("the shipped diagrams/mc_mission_*.yaml write the short "
+        how = ("the shipped drake_quad/scenarios/mc_mission_*.yaml write the short "
                "mission's sections")
         warn_deprecated(f"{path}.mission = {base!r}",
                         f"{path}.scenario (the base mission's sections)",

@@ -1,4 +1,4 @@
-"""The Monte Carlo campaign file (``diagrams/mc_<name>.yaml``).
+"""The Monte Carlo campaign file (``drake_quad/scenarios/mc_<name>.yaml``).
 
 A campaign file is a base scenario in the sections ``drake-quad mission``
 reads, plus what each sample draws::
@@ -9,7 +9,7 @@ reads, plus what each sample draws::
     seed: 2029                # base seed: sample i has sample_seed(seed, i)
     workers: 2
     batch_size: 16            # samples flown together (null: the kind's)
-    scenario:                 # a MissionScenario, as in diagrams/mission.yaml
+    scenario:                 # a MissionScenario, as in drake_quad/scenarios/mission.yaml
       landing_controller: imu_aided
       faults: {turbulence: {wind_speed_20ft: 7.716666, altitude: 3.0}}
       ...
@@ -33,10 +33,8 @@ flat files of earlier releases are read with a warning per key
 """
 
 import dataclasses as dc
-import pathlib
 import typing
 
-import yaml
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.campaigns.fault_catalog import FAULTS
@@ -47,6 +45,8 @@ from drake_quad.mission.scenario import (FaultSection, MissionScenario,
                                          validate)
 from drake_quad.plants.parameters import (
     ArmParams, CapsuleParams, QuadrotorParams)
+from drake_quad.scenario.catalog import find_scenario
+from drake_quad.scenario.loading import read_scenario_file
 from drake_quad.scenario.loading import dump_data, load_typed
 from drake_quad.scenario.sections import DrydenSection
 
@@ -123,7 +123,7 @@ class LandingSection:
 
 @dc.dataclass(kw_only=True)
 class MonteCarloConfig:
-    """A Monte Carlo campaign (``diagrams/mc_<name>.yaml``)."""
+    """A Monte Carlo campaign (``drake_quad/scenarios/mc_<name>.yaml``)."""
     # One line: what the campaign flies.
     description: str = ""
     # Closed loop: "landing" (campaigns.landing_loop), "mission" (the loop
@@ -304,16 +304,10 @@ def montecarlo_from_dict(data, *, where: str = ROOT) -> MonteCarloConfig:
 
 
 def load_montecarlo(filename) -> MonteCarloConfig:
-    """``MonteCarloConfig()`` <- ``filename``, validated; errors name the
-    file."""
-    p = pathlib.Path(filename)
-    if not p.is_file():
-        raise ValueError(f"{p}: no such campaign file")
-    try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
-        raise ValueError(f"{p}: cannot be read as YAML "
-                         f"({str(e).splitlines()[0]})") from None
+    """``MonteCarloConfig()`` <- ``filename`` (a path or the name of a
+    shipped campaign file), validated; errors name the file."""
+    p = find_scenario(filename)
+    data = read_scenario_file(p)
     try:
         return montecarlo_from_dict(data, where=str(p))
     except ValueError as e:

@@ -1,5 +1,5 @@
-"""``drake-quad bench`` rows of whole-mission campaigns (issue 13): short
-missions of diagrams/mc_mission_dryden_light_imu_aided.yaml (light Dryden, the camera in
+"""``drake-quad bench`` rows of whole-mission campaigns: short
+missions of drake_quad/scenarios/mc_mission_dryden_light_imu_aided.yaml (light Dryden, the camera in
 the loop).
 
 - :func:`flat_mission_rows`: on the flat field (thesis 5.4's plain scene, a
@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import pathlib
 import time
 
 import numpy as np
@@ -27,9 +26,9 @@ from drake_quad.campaigns.batching import (
 from drake_quad.campaigns.mission_batch import run_mission_batch
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.frame_cost import camera_frame_cost
+from drake_quad.scenario.catalog import scenario_file
 
-_MISSION_YAML = (pathlib.Path(__file__).resolve().parents[2] / "diagrams"
-                 / "mc_mission_dryden_light_imu_aided.yaml")
+_MISSION_YAML = scenario_file("mc_mission_dryden_light_imu_aided")
 # Batch sizes of the flat-field rows (the campaign's default, 16, and 48).
 MISSION_BATCH_SIZES = (16, 48)
 # Base seed of the bench's flat-field samples (not a campaign's).
@@ -176,7 +175,7 @@ def camera_floor_rows(config, rows: list[dict], workers: int) -> list[dict]:
     :func:`drake_quad.vision.frame_cost.camera_frame_cost`) on the
     campaign's field and on the other one, times the frames the timed
     missions rendered (``camera_frames``). Rendering stays per sample in
-    every simulation path (issue 13), so 300 missions' camera time over the
+    every simulation path, so 300 missions' camera time over the
     machine's cores is a floor no batched simulation goes below."""
     frames = float(np.mean([r["camera_frames"] for r in rows]))
     cores = min(workers, os.cpu_count() or 1)

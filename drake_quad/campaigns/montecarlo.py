@@ -1,13 +1,13 @@
 """Seeded Monte Carlo robustness campaigns (``drake-quad montecarlo``).
 
-A campaign file (``diagrams/mc_<name>.yaml``) is a
+A campaign file (``drake_quad/scenarios/mc_<name>.yaml``) is a
 :class:`~drake_quad.campaigns.mc_schema.MonteCarloConfig`: a base scenario in
 the sections of ``drake-quad mission`` and the ranges each sample draws
 from. Sample ``i`` has the seed ``sample_seed(config.seed, i)``; everything
 random about it is drawn from that seed alone (:mod:`~drake_quad.campaigns.sampling`), so ``--replay
 SEED`` re-runs exactly the same sample, and every mission row's draw is data
 of a complete mission scenario (``failed/*.yaml`` replays with ``drake-quad
-mission --scenario``).
+mission FILE``).
 
 The campaign composes existing closed loops, never rewires one
 (:mod:`~drake_quad.campaigns.kinds`):

@@ -10,7 +10,7 @@ scenario (:func:`sample_sections`: seed, survey point, stored-position
 error, accelerometer bias, the true vehicle's factors and the Dryden
 heading and state seed), and the result is what the sample flies:
 :func:`mission_scenario_for` (mission kinds: a complete MissionScenario that
-``drake-quad mission --scenario`` replays) or :func:`landing_loop_for` (the
+``drake-quad mission FILE`` replays) or :func:`landing_loop_for` (the
 landing kind: the same sections around the one landing loop).
 """
 

@@ -16,6 +16,14 @@ import importlib
 import pathlib
 import sys
 
+from drake_quad.cli.grammar import add_out
+
+EXAMPLES = """
+drake-quad reproduce --out out/reproduce
+drake-quad reproduce --quick --out out/reproduce_quick
+drake-quad reproduce --only drake_quad.reproduce.chapter6 --no-claims
+drake-quad reproduce --campaigns out/campaigns
+"""
 
 def reproduce_modules() -> list[str]:
     """Every module that contributes entries, Chapter 6 first."""
@@ -24,18 +32,17 @@ def reproduce_modules() -> list[str]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=pathlib.Path,
-                        default=pathlib.Path("out/reproduce"))
+    add_out(parser, "out/reproduce")
     parser.add_argument("--quick", action="store_true",
-                        help="short runs (smoke test)")
-    parser.add_argument("--only", default=None,
+                        help="short runs (a smoke run, not the report)")
+    parser.add_argument("--only", default=None, metavar="MODULES",
                         help="comma-separated module names to run, e.g. "
-                             "drake_quad.reproduce.chapter6")
-    parser.add_argument("--campaigns", type=pathlib.Path,
-                        default=pathlib.Path("out/campaigns"),
+                             "drake_quad.reproduce.chapter6 (default: all)")
+    parser.add_argument("--campaigns", metavar="DIR", default="out/campaigns",
                         help="folder of thesis-controller campaign outputs "
-                             "that replace the committed results (see "
-                             "drake_quad.reproduce.trial)")
+                             "that replace the committed results "
+                             "(drake_quad.reproduce.trial names the "
+                             "commands; default: out/campaigns)")
     parser.add_argument("--no-claims", action="store_true",
                         help="skip the claim checks (figures only)")
 
@@ -50,6 +57,8 @@ def run(args) -> int:
             raise ValueError(f"--only: unknown module(s) {unknown}; "
                              f"available: {modules}")
         modules = wanted
+    args.out = pathlib.Path(args.out)
+    args.campaigns = pathlib.Path(args.campaigns)
     args.out.mkdir(parents=True, exist_ok=True)
     entries = []
     for name in modules:

@@ -1,6 +1,6 @@
-"""Speed of trajectory optimisation (issue 14, part 5), one run.
+"""Speed of trajectory optimisation, one run.
 
-- ``trajopt_full`` (diagrams/trajopt_full.yaml: pad -> survey point at
+- ``trajopt_full`` (the shipped trajopt_full.yaml: pad -> survey point at
   rest -> pad, one keep-out cylinder, free time) with mesh refinement to
   its tolerance (1 mm, 1 mrad per segment), by the default solver (IPOPT
   with the exact Hessian through CasADi) and by Drake's IPOPT
@@ -15,7 +15,6 @@
 
 from __future__ import annotations
 
-import pathlib
 import time
 
 import casadi as ca
@@ -29,8 +28,7 @@ from drake_quad.planning.problem import TrajectoryProblem
 from drake_quad.planning.scenario import load_scenario, to_problem
 from drake_quad.plants.quadrotor import PlantConfig, hover_state
 
-_FULL = pathlib.Path(__file__).resolve().parents[2] / \
-    "diagrams" / "trajopt_full.yaml"
+_FULL = "trajopt_full"
 
 
 def benchmark_problem() -> TrajectoryProblem:

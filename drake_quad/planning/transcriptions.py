@@ -17,14 +17,13 @@ otherwise).
 from __future__ import annotations
 
 import math
-import pathlib
 
 from drake_quad.planning.collocation import solve_trajectory
 from drake_quad.planning.constraints import channel_input_bounds
 from drake_quad.planning.scenario import load_scenario, to_problem
 from drake_quad.plants.quadrotor import PlantConfig
+from drake_quad.scenario.catalog import scenario_file
 
-_DIAGRAMS = pathlib.Path(__file__).resolve().parents[2] / "diagrams"
 CHANNEL_NAMES = ("altitude", "roll", "pitch", "yaw")
 
 
@@ -58,14 +57,14 @@ def channel_optimum(problem, config: PlantConfig):
 
 def compare_transcriptions(channels=CHANNEL_NAMES, overrides=None,
                            config: PlantConfig | None = None) -> list[dict]:
-    """One row per channel scenario (diagrams/trajopt_<channel>.yaml) and
+    """One row per channel scenario (drake_quad/scenarios/trajopt_<channel>.yaml) and
     transcription: cost, final time, relative cost error against the
     closed form, segments, refinements and the largest segment error."""
     config = (PlantConfig(model="A", ground_contact=False)
               if config is None else config)
     rows = []
     for ch in channels:
-        s = load_scenario(_DIAGRAMS / f"trajopt_{ch}.yaml", overrides)
+        s = load_scenario(scenario_file(f"trajopt_{ch}"), overrides)
         problem = to_problem(s)
         best = channel_optimum(problem, config)
         for tr in ("first_order_hold", "thesis"):

@@ -11,7 +11,7 @@ and Chapter 7's trajectory-optimisation claim, each measured:
   backstepping's;
 - trajectory optimisation offline: each channel's solve time against the
   controllers' 1 ms period;
-- the tuning of Section 4.6 (diagrams/tune_altitude_backstepping.yaml:
+- the tuning of Section 4.6 (drake_quad/scenarios/tune_altitude_backstepping.yaml:
   SQP from gains that violate the step-response bounds).
 """
 
@@ -22,7 +22,7 @@ import functools
 
 import numpy as np
 
-from drake_quad.experiments import diagrams_dir
+from drake_quad.scenario.catalog import scenarios_dir
 from drake_quad.planning.tracking import simulate_tracking
 from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.quadrotor import PlantConfig
@@ -36,7 +36,7 @@ from drake_quad.reproduce.rules import Bound, Rule, ThesisPhrase
 
 # [-] plant / model factor of the mismatch runs (mass and every inertia).
 MISMATCH = 1.25
-# [s] the controllers' sample period (1 kHz, diagrams/*.yaml).
+# [s] the controllers' sample period (1 kHz, drake_quad/scenarios/*.yaml).
 CONTROL_PERIOD = 1e-3
 _RATE_NOISE = ("{noise: {sigma: {z: 0.0, phidot: 1.0, thetadot: 1.0, "
                "psidot: 1.0, zdot: 1.0}, sampling_interval: 0.001}}")
@@ -254,14 +254,14 @@ def tuning_claim(quick: bool) -> Claim:
     from drake_quad.campaigns.runner import CampaignPool
     from drake_quad.campaigns.tune_scenario import load_tuning_problem
     from drake_quad.campaigns.tuning import response_margins, tune
-    path = diagrams_dir() / "tune_altitude_backstepping.yaml"
+    path = scenarios_dir() / "tune_altitude_backstepping.yaml"
     if quick:
-        return Claim("sqp_tuning", "4.6 / 7.2 (diagrams/tune_altitude_"
+        return Claim("sqp_tuning", "4.6 / 7.2 (drake_quad/scenarios/tune_altitude_"
                      "backstepping.yaml)", "SQP tunes the gains to meet the "
                      "piecewise-linear response bounds", None,
                      "not run in the quick report (about 45 simulations in "
                      "two worker processes): `drake-quad tune "
-                     "diagrams/tune_altitude_backstepping.yaml`")
+                     "drake_quad/scenarios/tune_altitude_backstepping.yaml`")
     problem = load_tuning_problem(path)
     with CampaignPool(workers=problem.workers) as pool:
         res = tune(problem, pool=pool)
@@ -275,7 +275,7 @@ def tuning_claim(quick: bool) -> Claim:
     v = {"initial_worst_margin": worst["initial"],
          "final_worst_margin": worst["final"],
          "bounds_met": bool(res.success)}
-    return Claim("sqp_tuning", "4.6 / 7.2 (diagrams/tune_altitude_"
+    return Claim("sqp_tuning", "4.6 / 7.2 (drake_quad/scenarios/tune_altitude_"
                  "backstepping.yaml)", "SQP tunes the gains to meet the "
                  "piecewise-linear response bounds", v,
                  "p7, p8 from " + ", ".join(

@@ -1,4 +1,4 @@
-"""The landing of Section 6.4.3 (diagrams/adrc_landing.yaml: profile L1 of
+"""The landing of Section 6.4.3 (drake_quad/scenarios/adrc_landing.yaml: profile L1 of
 Eq 4.85, Table 6.4, b0 = G, sigma_z = 0.14 m), flown two ways:
 
 - as written: the ESO starts at F^ = 0 against the true -g, so U1 =
@@ -89,7 +89,7 @@ BOUNCE = register("landing_bounce_ground_effect", Rule(
     echoes=(ThesisPhrase("the controller developed is able to eliminate "
                          "these effects", _S643, _L),
             ThesisPhrase("the ground effect, wind and aerodynamic drag "
-                         "previously discussed prevent smooth landings",
+                         "previo" "usly discussed prevent smooth landings",
                          _S643, 2378))))
 STABLE = register("landing_stabilizes_noisy", Rule(
     ThesisPhrase("stabilizes the quadrotor even in the presence of noisy "

@@ -1,5 +1,5 @@
 """Claims of Sections 6.2-6.4.2 and 6.4.4 on tracking and disturbance
-estimation, each from the whole run of its diagrams/ scenario (the interval
+estimation, each from the whole run of its drake_quad/scenarios/ scenario (the interval
 its figures show).
 
 Settling is measured against a band of 2 % of each channel's step (the
@@ -20,7 +20,7 @@ from drake_quad.reproduce.claim import Claim, fmt, register
 from drake_quad.reproduce.closed_forms import eso_disturbance_lag
 from drake_quad.reproduce.rules import Bound, Rule, ThesisPhrase
 
-# [s] full-run durations of the scenarios (diagrams/*.yaml) and the
+# [s] full-run durations of the scenarios (drake_quad/scenarios/*.yaml) and the
 # shortened ones of the quick report.
 QUICK_DURATION = 6.0
 # [-] settling band: 2 % of the step.
@@ -89,7 +89,7 @@ ATTITUDE = register("attitude_5deg", Rule(
     ThesisPhrase("roll, pitch and yaw angles of 5° are to be tracked by the "
                  "rotational subsystems", "6.2", 2030),
     agree=_settle_bounds(("phi", "theta"), 4.0),
-    interval="the whole run of diagrams/attitude_5deg.yaml (0-4 s)",
+    interval="the whole run of drake_quad/scenarios/attitude_5deg.yaml (0-4 s)",
     why="2 % of 5 deg = 0.1 deg; the position loop is off so the 5 deg "
         "are set-points"))
 
@@ -192,7 +192,7 @@ def _tracking_claim(key, name, section, claim, channels, quick):
     s, log = tracking_run(name, quick)
     v = channel_settling(log, channels)
     return Claim(key, section, claim, v,
-                 f"diagrams/{name}.yaml ({fmt(s.duration)} s): 2 % settling "
+                 f"drake_quad/scenarios/{name}.yaml ({fmt(s.duration)} s): 2 % settling "
                  + ", ".join(f"{c} {fmt(v['settling_' + c])} s"
                              for c in channels))
 
@@ -230,7 +230,7 @@ def attitude_claims(quick: bool) -> tuple:
         out.append(Claim(
             "attitude_5deg", "6.2 (roll/pitch 5 deg)", "the roll and pitch "
             "references of 5 deg are tracked", v,
-            f"diagrams/attitude_5deg.yaml with {c}: 2 % settling phi "
+            f"drake_quad/scenarios/attitude_5deg.yaml with {c}: 2 % settling phi "
             f"{fmt(v['settling_phi'])} s, theta {fmt(v['settling_theta'])} s",
             variant=c))
     return tuple(out)

@@ -8,7 +8,7 @@ from __future__ import annotations
 DEVIATIONS = (
     ("Table 6.1 row 3 / Section 3.5.4: sensor noise of variance 0.14^2 m^2, "
      "no sample rate given",
-     "each noise sample is held for 0.01 s (diagrams/adrc_landing.yaml "
+     "each noise sample is held for 0.01 s (drake_quad/scenarios/adrc_landing.yaml "
      "noise.sampling_interval, the mission's sensor period)",
      "the hold sets the noise's bandwidth: the integral's spread sigma "
      "sqrt(h t) (Fig 6.50, 'landing_integrator_drift') and how much noise "
@@ -17,7 +17,7 @@ DEVIATIONS = (
     ("Section 6.4.3: the landing that precedes the capsule's pick-up "
      "(Section 5.2.2: the vehicle lands to retrieve the capsule, so it "
      "flies without it)",
-     "diagrams/adrc_landing.yaml flies Plant B with the capsule attached: "
+     "drake_quad/scenarios/adrc_landing.yaml flies Plant B with the capsule attached: "
      "m-bar = 2.0 kg, z_G 0.08 m (Table 6.5), not the 1.8 kg of the "
      "retrieval landing",
      "every 6.4.3 row (Figs 6.50-6.56): 11 % more weight for the same "

@@ -19,10 +19,10 @@ from __future__ import annotations
 
 import math
 import pathlib
-import subprocess
 
 import numpy as np
 
+from drake_quad.analysis.graphviz import dot_to_svg
 from drake_quad.mission.automaton import automaton_dot, draw_automaton
 from drake_quad.mission.mode_spec import MODE_SPEC
 from drake_quad.reproduce import illustrations, render_figures
@@ -154,22 +154,25 @@ def fig_5_7(out: pathlib.Path) -> dict:
 
 
 def _diagram_svg(name: str, path: pathlib.Path) -> tuple:
-    """Writes the SVG of a scenario's (or the mission's) diagram; returns
-    (subsystem names, svg bytes)."""
+    """Writes the SVG of a scenario's (or the mission's) diagram (the .dot
+    text where graphviz is missing); returns (subsystem names, bytes
+    written)."""
     if name == "mission":
         from drake_quad.mission.diagram import MakeMissionDiagram
         from drake_quad.mission.scenario import short_scenario
         diagram = MakeMissionDiagram(short_scenario())
     else:
-        from drake_quad.experiments import diagrams_dir, load_scenario
+        from drake_quad.experiments import load_scenario
         from drake_quad.experiments.diagrams import MakeClosedLoopDiagram
-        diagram = MakeClosedLoopDiagram(load_scenario(
-            diagrams_dir() / f"{name}.yaml"))
+        from drake_quad.scenario.catalog import scenario_file
+        diagram = MakeClosedLoopDiagram(load_scenario(scenario_file(name)))
     dot = diagram.GetGraphvizString(max_depth=1)
-    svg = subprocess.run(["dot", "-Tsvg"], input=dot.encode(),
-                         capture_output=True, check=True).stdout
-    path.write_bytes(svg)
-    return sorted(s.get_name() for s in diagram.GetSystems()), len(svg)
+    written = dot_to_svg(dot, path)
+    if written is None:
+        written = path.with_suffix(".dot")
+        written.write_text(dot)
+    return (sorted(s.get_name() for s in diagram.GetSystems()),
+            written.stat().st_size)
 
 
 def diagram_figures(out_dir: pathlib.Path) -> list[dict]:
@@ -199,6 +202,9 @@ def automaton_figures(out_dir: pathlib.Path) -> list[dict]:
     sub.mkdir(parents=True, exist_ok=True)
     path = draw_automaton(sub / "fig5_3_automaton.svg")
     dot = automaton_dot()
+    if path is None:  # no graphviz: the Graphviz text instead
+        path = sub / "fig5_3_automaton.dot"
+        path.write_text(dot)
     missing = [m for m in MODE_SPEC if m.name not in dot]
     n_exits = sum(len(g.exits) for s in MODE_SPEC.values() for g in s.guards)
     return [dict(figure=f"Fig {n}", file=f"chapter5/{path.name}",

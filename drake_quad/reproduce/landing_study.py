@@ -1,5 +1,5 @@
 """Touchdown numbers of a landing log (Section 6.4.3,
-diagrams/adrc_landing.yaml): the peak descent speed before the first
+drake_quad/scenarios/adrc_landing.yaml): the peak descent speed before the first
 contact, the touchdown time and speed, the skid clearance after it and the
 rms error against the Eq 4.85 profile.
 

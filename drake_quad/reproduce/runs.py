@@ -1,6 +1,6 @@
 """The closed-loop runs the report reads, each flown once per process.
 
-A run is named by its diagrams/ scenario, a scenario override text, the
+A run is named by its drake_quad/scenarios/ scenario, a scenario override text, the
 ESO's starting disturbance and the model its controller is built with
 (``controller_model``):
 
@@ -22,7 +22,8 @@ import dataclasses
 import functools
 
 from drake_quad.analysis.simulation import run_scenario
-from drake_quad.experiments import diagrams_dir, load_scenario, plant_config
+from drake_quad.experiments import load_scenario, plant_config
+from drake_quad.scenario.catalog import scenarios_dir
 from drake_quad.experiments.diagrams import default_controller
 
 CONTROLLER_MODELS = ("plant", "nominal", "no_ground_effect")
@@ -34,8 +35,8 @@ NO_GROUND_EFFECT_CAP = 1.0 + 1e-9
 
 def scenario(name: str, text: str | None = None, *, duration=None,
              seed=None):
-    """The scenario ``diagrams/<name>.yaml`` with ``text`` applied."""
-    s = load_scenario(diagrams_dir() / f"{name}.yaml", scenario_text=text)
+    """The scenario ``drake_quad/scenarios/<name>.yaml`` with ``text`` applied."""
+    s = load_scenario(scenarios_dir() / f"{name}.yaml", scenario_text=text)
     if duration is not None:
         s = dataclasses.replace(s, duration=float(duration))
     if seed is not None:
@@ -48,7 +49,7 @@ def _factory(name: str, text, controller_model: str):
         return None
     if controller_model == "nominal":
         # The scenario without its plant overrides: Table 6.1's model.
-        base = load_scenario(diagrams_dir() / f"{name}.yaml")
+        base = load_scenario(scenarios_dir() / f"{name}.yaml")
         nominal = dataclasses.replace(base, plant=dataclasses.replace(
             base.plant, quad={}))
 

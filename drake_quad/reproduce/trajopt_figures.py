@@ -1,5 +1,5 @@
 """Figs 6.60-6.67 (Section 6.5): the four channel problems of
-diagrams/trajopt_*.yaml solved by Hermite-Simpson collocation (50
+drake_quad/scenarios/trajopt_*.yaml solved by Hermite-Simpson collocation (50
 segments, cost integral of (u^2 + 1) dt), each figure judged from the
 solver's typed outcome (:mod:`~drake_quad.reproduce.solver_outcome`) and
 the optimum's own numbers.
@@ -12,7 +12,7 @@ import pathlib
 
 import numpy as np
 
-from drake_quad.experiments import diagrams_dir
+from drake_quad.scenario.catalog import scenarios_dir
 from drake_quad.planning.collocation import solve_trajectory
 from drake_quad.planning.constraints import channel_input_bounds
 from drake_quad.planning.plots import FIGURES, plot_channel
@@ -71,10 +71,10 @@ ALL = register("trajopt_optimal", Rule(
 
 @functools.lru_cache(maxsize=2)
 def solutions(quick: bool) -> dict:
-    """channel -> TrajectoryResult of diagrams/trajopt_<channel>.yaml."""
+    """channel -> TrajectoryResult of drake_quad/scenarios/trajopt_<channel>.yaml."""
     out = {}
     for ch in CHANNELS:
-        s = load_scenario(diagrams_dir() / f"trajopt_{ch}.yaml",
+        s = load_scenario(scenarios_dir() / f"trajopt_{ch}.yaml",
                           "{num_segments: 20}" if quick else None)
         out[ch] = solve_trajectory(to_problem(s), solver=s.solver,
                                    transcription=s.transcription,

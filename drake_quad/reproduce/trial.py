@@ -6,10 +6,10 @@ Four campaigns under the thesis's own conditions (wind of Eq 3.26 with
 Section 6.4.2's numbers, sigma_z = 0.14 m of Table 6.1), each the same
 seeds for both landing controllers::
 
-    drake-quad montecarlo diagrams/mc_landing_thesis_conditions_thesis_controller.yaml --out DIR/thesis_landing
-    drake-quad montecarlo diagrams/mc_landing_thesis_conditions_imu_aided.yaml --out DIR/imu_landing
-    drake-quad montecarlo diagrams/mc_mission_thesis_conditions_thesis_controller.yaml --out DIR/thesis_mission
-    drake-quad montecarlo diagrams/mc_mission_thesis_conditions_imu_aided.yaml --out DIR/imu_mission
+    drake-quad montecarlo drake_quad/scenarios/mc_landing_thesis_conditions_thesis_controller.yaml --out DIR/thesis_landing
+    drake-quad montecarlo drake_quad/scenarios/mc_landing_thesis_conditions_imu_aided.yaml --out DIR/imu_landing
+    drake-quad montecarlo drake_quad/scenarios/mc_mission_thesis_conditions_thesis_controller.yaml --out DIR/thesis_mission
+    drake-quad montecarlo drake_quad/scenarios/mc_mission_thesis_conditions_imu_aided.yaml --out DIR/imu_mission
 
 The report reads each campaign from ``--campaigns DIR`` when DIR holds it
 (a refresh) and else from the results committed with the package

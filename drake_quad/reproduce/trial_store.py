@@ -30,7 +30,7 @@ import tempfile
 import time
 from importlib import metadata
 
-from drake_quad.experiments import diagrams_dir
+from drake_quad.scenario.catalog import scenarios_dir
 
 STORE = pathlib.Path(__file__).resolve().parent / "trial_results"
 
@@ -56,12 +56,12 @@ _PACKAGES = ("drake_quad", "drake", "numpy", "scipy", "casadi",
 def campaign_file(folder: str) -> pathlib.Path:
     for f, _, _, name in CAMPAIGNS:
         if f == folder:
-            return diagrams_dir() / name
+            return scenarios_dir() / name
     raise ValueError(f"campaign {folder!r}: one of {FOLDERS}")
 
 
 def command(folder: str) -> str:
-    return (f"drake-quad montecarlo diagrams/{campaign_file(folder).name} "
+    return (f"drake-quad montecarlo drake_quad/scenarios/{campaign_file(folder).name} "
             f"--out DIR/{folder}")
 
 
@@ -97,7 +97,7 @@ def store(src: pathlib.Path, folder: str, *, wall_time: float | None = None,
             w.writerow({k: row.get(k, "") for k in COLUMNS})
     path = campaign_file(folder)
     (out / "provenance.json").write_text(json.dumps({
-        "command": command(folder), "campaign_file": f"diagrams/{path.name}",
+        "command": command(folder), "campaign_file": f"drake_quad/scenarios/{path.name}",
         "campaign_sha256": file_digest(path), "versions": versions(),
         "wall_time_s": wall_time}, indent=2) + "\n")
     return out

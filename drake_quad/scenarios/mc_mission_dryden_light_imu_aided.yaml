@@ -7,7 +7,7 @@
 # mass and inertia (+-10 %), the rotor speed limit (90-100 % of nominal, the
 # one RotorMixer's, attitude priority), the accelerometer bias and the
 # turbulence's heading and initial state.
-#   drake-quad montecarlo diagrams/mc_mission_dryden_light_imu_aided.yaml --out out/mission_dryden
+#   drake-quad montecarlo drake_quad/scenarios/mc_mission_dryden_light_imu_aided.yaml --out out/mission_dryden
 description: short missions, imu_aided landing controller, realistic field, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: mission
 n: 100

@@ -1,14 +1,16 @@
 # Whole deploy-and-retrieve missions (drake_quad.mission, the loop of
-# drake-quad mission) flown by the imu_aided landing controller with the
-# thesis wind (Eq 3.26, Section 6.4.2) and sigma_z = 0.14 m sensor noise
-# (Table 6.1), the camera in the loop over the realistic survey field,
-# nominal mass and inertia. Each sample draws its survey point in a 1 m
-# square, the stored-position error (up to 1.5 m) and the accelerometer bias.
-#   drake-quad montecarlo diagrams/mc_mission_thesis_wind_imu_aided.yaml --out out/mission_thesis_wind
-description: short missions, imu_aided landing controller, realistic field, thesis wind + sigma_z 0.14 m
+# drake-quad mission) flown by the imu_aided landing controller under the
+# thesis's conditions: the wind of Eq 3.26, sigma_z = 0.14 m sensor noise,
+# no Dryden, nominal mass and inertia, and the thesis's plain scene. Each
+# sample draws its survey point in a 1 m square, the stored-position error
+# (up to 1.5 m) and the accelerometer bias. Paired with
+# mc_mission_thesis_conditions_thesis_controller.yaml (the same seeds and
+# field).
+#   drake-quad montecarlo drake_quad/scenarios/mc_mission_thesis_conditions_imu_aided.yaml --out out/mission_imu_aided
+description: short missions, imu_aided landing controller, thesis conditions (thesis wind, sigma_z 0.14 m, plain scene)
 kind: mission
-n: 100
-seed: 2028
+n: 300
+seed: 8123
 workers: 2
 # The base mission: the sections of drake-quad mission (MissionScenario),
 # the short mission (a survey point near (2, 1.5), 3 m cruise, short dwells).
@@ -34,9 +36,8 @@ scenario:
   noise: {sigma: {z: 0.14}, sampling_interval: 0.01}
   # [m/s^2] accelerometer white noise per 10 ms sample, per axis.
   imu: {sigma: [0.1, 0.1, 0.1]}
-  # The survey field the camera sees: realistic (textured ground, clutter,
-  # blue decoys, the sun and its shadows, image effects, buried caps).
-  field: {realistic: true}
+  # The thesis's plain scene (the VREP floor of Section 5.4).
+  field: {realistic: false}
   # A campaign's samples record no replay and draw the seeded noise streams
   # (the same draws alone, in a batch and in a replay).
   meshcat_period: 0.0

@@ -7,7 +7,7 @@
 # (+-10 %), the rotor speed limit (90-100 % of nominal, the one RotorMixer's,
 # attitude priority), the accelerometer bias and the turbulence's heading
 # and initial state.
-#   drake-quad montecarlo diagrams/mc_landing_dryden_light_imu_aided.yaml --out out/landing_dryden
+#   drake-quad montecarlo drake_quad/scenarios/mc_landing_dryden_light_imu_aided.yaml --out out/landing_dryden
 description: retrieval landings, imu_aided landing controller, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: landing
 n: 300

@@ -4,7 +4,7 @@
 # rotor limited), each merged onto the short mission with the imu_aided
 # landing controller, the thesis wind (Eq 3.26) and sigma_z = 0.14 m noise;
 # each must end in its safe mode (DONE or ABORTED).
-#   drake-quad montecarlo diagrams/mc_mission_faults.yaml --out out/mission_faults
+#   drake-quad montecarlo drake_quad/scenarios/mc_mission_faults.yaml --out out/mission_faults
 description: fault scenarios on the short mission, imu_aided landing controller (each deterministic, each ends in its safe mode)
 kind: faults
 faults: []   # empty: all of FAULTS

@@ -7,7 +7,7 @@
 # its survey point in a 1 m square and the stored-position error (up to
 # 1.5 m). Paired with mc_mission_thesis_conditions_imu_aided.yaml (the same
 # seeds and field).
-#   drake-quad montecarlo diagrams/mc_mission_thesis_conditions_thesis_controller.yaml --out out/mission_thesis
+#   drake-quad montecarlo drake_quad/scenarios/mc_mission_thesis_conditions_thesis_controller.yaml --out out/mission_thesis
 description: short missions, thesis landing controller (Tables 6.3/6.4 as printed), thesis conditions (thesis wind, sigma_z 0.14 m, plain scene)
 kind: mission
 n: 300
