@@ -126,8 +126,8 @@ def test_log_round_trip(tmp_path):
 def test_monitor_x_y_disturbance_is_the_wind_on_plant_b():
     # At rest in hover attitude (no drag, no coupling), the x/y disturbance
     # is the Eq 3.26 wind's x/y rows; it is the one definition,
-    # control.adrc.true_total_disturbance.
-    from drake_quad.control.adrc import true_total_disturbance
+    # control.adrc_law.true_total_disturbance.
+    from drake_quad.control.adrc_law import true_total_disturbance
     cfg = PlantConfig(model="B", ground_contact=False)
     m = TotalDisturbanceMonitor(config=cfg)
     ctx = m.CreateDefaultContext()

@@ -12,7 +12,7 @@ from drake_quad.reproduce import claims as cl
 from drake_quad.reproduce.landing_study import (
     landing_numbers, profile_peak_rate, run_variant)
 from drake_quad.control import AdrcGains, PROFILES
-from drake_quad.control.adrc import eso_matrices
+from drake_quad.control.eso import eso_matrices
 from drake_quad.experiments import plant_config
 
 

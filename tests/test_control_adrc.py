@@ -13,7 +13,7 @@ from pydrake.systems.primitives import (
 from drake_quad.control import (
     AdrcController, AdrcGains, LandingAdrcGains, MakeEsoLinearSystem,
     make_reference, true_total_disturbance)
-from drake_quad.control.adrc import eso_matrices
+from drake_quad.control.eso import eso_matrices
 from drake_quad.control.benchmarks import (
     MakeAdrcClosedLoop, set_closed_loop_state)
 from closed_loop import simulate_fixed_step
@@ -119,7 +119,7 @@ def test_yaw_disturbance_estimate_is_about_zero_when_a5_is_zero():
 
 
 def test_landing_altitude_uses_ground_effect_in_b0():
-    from drake_quad.control.adrc import input_gains
+    from drake_quad.control.adrc_law import input_gains
     from drake_quad.control.model import ControllerModel
     from drake_quad.plants import ground_effect
     cfg = PlantConfig(model="B")

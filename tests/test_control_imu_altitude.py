@@ -16,7 +16,7 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_quad.control import AdrcController, AdrcGains, LandingAdrcGains
-from drake_quad.control.adrc import eso_matrices
+from drake_quad.control.eso import eso_matrices
 from drake_quad.control.gains import ImuAltitudeGains
 from drake_quad.plants import PlantConfig, hover_state
 from drake_quad.plants.imu import Accelerometer, ImuParams

@@ -10,8 +10,8 @@ import pytest
 
 from drake_quad.analysis.simulation import run_scenario
 from drake_quad.control import AdrcGains
-from drake_quad.control.adrc import (
-    AdrcController, NoiseModifiedEsoGains, eso_matrices)
+from drake_quad.control.adrc import AdrcController
+from drake_quad.control.eso import NoiseModifiedEsoGains, eso_matrices
 from drake_quad.experiments import diagrams_dir, load_scenario
 
 

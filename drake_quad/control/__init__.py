@@ -15,8 +15,11 @@ from drake_quad.control.model import ControllerModel  # noqa: F401
 from drake_quad.control.backstepping import (  # noqa: F401
     BacksteppingController, BacksteppingController_, backstepping_law)
 from drake_quad.control.adrc import (  # noqa: F401
-    AdrcController, AdrcController_, MakeEsoLinearSystem, adrc_law,
-    eso_matrices, true_total_disturbance)
+    AdrcController, AdrcController_)
+from drake_quad.control.adrc_law import (  # noqa: F401
+    adrc_law, true_total_disturbance)
+from drake_quad.control.eso import (  # noqa: F401
+    MakeEsoLinearSystem, eso_matrices)
 from drake_quad.control.landing_profile import (  # noqa: F401
     PROFILES, LandingProfile, LandingProfileParams, MakeLandingTrajectory,
     landing_profile)

@@ -24,9 +24,10 @@ from pydrake.systems.primitives import (
     Demultiplexer, LinearSystem, MatrixGain, Multiplexer, Saturation,
     SymbolicVectorSystem, ZeroOrderHold)
 
-from drake_quad.control.adrc import (
-    AdrcController, adrc_law, eso_matrices,
-    estimated_state_and_disturbance)
+from drake_quad.control.adrc import AdrcController
+from drake_quad.control.adrc_law import adrc_law
+from drake_quad.control.eso import (
+    eso_matrices, estimated_state_and_disturbance)
 from drake_quad.control.gains import AdrcGains, LandingAdrcGains
 from drake_quad.control.model import ControllerModel
 from drake_quad.control.reference import ACTUATED, REFERENCE_SIZE, STATE_INDEX

@@ -4,7 +4,7 @@ estimate.
 ADRC writes each channel as x'' = f + b0 u (Eq 4.63) and its ESO estimates f
 (Eq 4.66) without knowing the model. To check the estimate the closed loop
 logs f computed from the model itself by
-:func:`drake_quad.control.adrc.true_total_disturbance` (the one definition:
+:func:`drake_quad.control.adrc_law.true_total_disturbance` (the one definition:
 the plant's own ``quadrotor_dynamics`` at the achieved U, b0 u at the
 commanded U). It is evaluated only when a logger samples it.
 """
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem
 
-from drake_quad.control.adrc import true_total_disturbance
+from drake_quad.control.adrc_law import true_total_disturbance
 from drake_quad.control.model import ControllerModel
 from drake_quad.plants.quadrotor import (
     P, PlantConfig, ground_effect, quadrotor_dynamics)
