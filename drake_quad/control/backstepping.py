@@ -16,10 +16,12 @@ set-points.
 
 from __future__ import annotations
 
+import dataclasses
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
+from pydrake.systems.framework import (
+    BasicVector_, LeafSystem_, SystemScalarConverter, ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.control.gains import BacksteppingGains, check_period
@@ -28,11 +30,11 @@ from drake_quad.control.position_loop import position_loop
 from drake_quad.control.reference import REFERENCE_SIZE
 from drake_quad.plants import scalar_math as sm
 from drake_quad.plants.quadrotor import PlantConfig, ground_effect
+from drake_quad.plants.width import check_width, flat, rows
 
 # Sampled inputs of the discrete controller: state (12), reference (18),
 # wind (6), Omega_r (1), payload flag (1).
 _N_SAMPLED = 12 + REFERENCE_SIZE + 6 + 1 + 1
-_NO_WIND = (0.0,) * 6
 
 # (state index, reference index, gain names) of the four actuated channels.
 _CHANNEL_ROWS = {"phi": (0, 0, ("p1", "p2")), "theta": (2, 3, ("p3", "p4")),
@@ -134,16 +136,11 @@ def lyapunov(x, ref, gains: BacksteppingGains, channels=("phi", "theta",
     return V, W
 
 
-def payload_model(plant_config: PlantConfig, flag: int,
-                  models: dict) -> ControllerModel:
-    """The ControllerModel of the rounded payload flag ``flag`` (>= 1: the
-    capsule on, m-bar 2.0 kg; else 1.8 kg), kept in ``models`` (flag ->
-    model) so that each is built once."""
-    model = models.get(flag)
-    if model is None:
-        model = models[flag] = ControllerModel.from_plant_config(
-            plant_config, payload_attached=flag >= 1)
-    return model
+def _constant_row(value: float, n: int) -> np.ndarray:
+    """A read-only (n,) row of ``value``."""
+    row = np.full(n, value)
+    row.setflags(write=False)
+    return row
 
 
 @TemplateSystem.define("BacksteppingController_")
@@ -152,7 +149,8 @@ def BacksteppingController_(T):
     class Impl(LeafSystem_[T]):
         """Backstepping controller of Section 4.2 (Plant A: Eq 4.24,
         4.38-4.40; Plant B with known disturbances: Eq 4.59-4.62), z-up,
-        with the position loop of Eq 4.44-4.45.
+        with the position loop of Eq 4.44-4.45, for ``n`` samples side by
+        side.
 
         .. pydrake_system::
 
@@ -167,26 +165,33 @@ def BacksteppingController_(T):
             - U_command
             - attitude_setpoint
 
-        - ``state`` (12): measured state, thesis order.
-        - ``reference`` (18): (phi, theta, psi, z, x, y) x (value, rate,
+        - ``state`` (12 n): measured state, thesis order.
+        - ``reference`` (18 n): (phi, theta, psi, z, x, y) x (value, rate,
           acceleration), channel-major. With the position loop on, the phi
           and theta entries are ignored (replaced by Eq 4.44's set-points).
-        - ``wind`` (6): the wind accelerations, known to the controller
+        - ``wind`` (6 n): the wind accelerations, known to the controller
           (Section 4.2.5). Disconnected: taken as zero (unknown wind).
-        - ``Omega_r`` (1) [rad/s]: relative rotor speed for the gyroscopic
+        - ``Omega_r`` (n) [rad/s]: relative rotor speed for the gyroscopic
           terms. Disconnected: zero (Omega_r = 0 at hover).
-        - ``payload_attached`` (1, Plant B): 1 when the controller is told the
-          capsule is on (m-bar 2.0 kg), 0 when not (1.8 kg), e.g. by the
-          mission supervisor. Disconnected: the payload fixed at
-          construction, which is why backstepping keeps an altitude offset
-          after an unannounced drop (Section 6.3.3).
-        - ``U_command`` (4): U1..U4 (feed a RotorMixer or the plant).
-        - ``attitude_setpoint`` (2) [rad]: (phi_r, theta_r) in use.
+        - ``payload_attached`` (n, Plant B): 1 when the controller is told
+          the capsule is on (m-bar 2.0 kg), 0 when not (1.8 kg), e.g. by
+          the mission supervisor; each sample follows its own flag.
+          Disconnected: the payload fixed at construction, which is why
+          backstepping keeps an altitude offset after an unannounced drop
+          (Section 6.3.3).
+        - ``U_command`` (4 n): U1..U4 (feed a RotorMixer or the plant).
+        - ``attitude_setpoint`` (2 n) [rad]: (phi_r, theta_r) in use.
 
-        ``period`` None: continuous (direct feedthrough). ``period`` > 0:
-        the law is sampled every ``period`` seconds and held (zero-order
-        hold, no direct feedthrough). Scalar types: float, AutoDiffXd,
-        Expression (so the closed loop can be linearised).
+        Ports are component-major (entry i of sample j at i n + j,
+        drake_quad.plants.width). ``period`` None: continuous (direct
+        feedthrough). ``period`` > 0: the law is sampled every ``period``
+        seconds and held (zero-order hold, no direct feedthrough): the
+        discrete state holds, per sample, the inputs sampled at the last
+        tick (state, reference, wind, Omega_r, payload flag) and a flag
+        (0 before the first tick: the hover thrust of the construction-
+        time model is held), updated at every tick and at initialisation.
+        Scalar types: float, AutoDiffXd, Expression at n = 1 (so the
+        closed loop can be linearised); float only at n > 1.
         """
 
         def _construct(self, *, plant_config: PlantConfig | None = None,
@@ -194,8 +199,11 @@ def BacksteppingController_(T):
                        use_position_loop: bool = True,
                        period: float | None = 0.001,
                        payload_attached: bool | None = None,
-                       converter=None):
-            LeafSystem_[T].__init__(self, converter)
+                       n: int = 1, converter=None):
+            n = check_width(n, "BacksteppingController")
+            # A width above 1 is float only: no scalar converter.
+            LeafSystem_[T].__init__(
+                self, converter if n == 1 else SystemScalarConverter())
             plant_config = PlantConfig() if plant_config is None \
                 else plant_config
             gains = BacksteppingGains() if gains is None else gains
@@ -207,36 +215,53 @@ def BacksteppingController_(T):
             self._kwargs = dict(
                 plant_config=plant_config, gains=gains,
                 use_position_loop=use_position_loop, period=period,
-                payload_attached=payload_attached)
+                payload_attached=payload_attached, n=n)
+            self.n = n
+            self._float_one = T is float and n == 1
             self.plant_config = plant_config
             self.gains = gains
             self.model = ControllerModel.from_plant_config(
                 plant_config, payload_attached)
+            # The model of each payload flag (0: without, 1: with the
+            # capsule) and, of the fields in which the two differ, the
+            # (without, with) values.
+            self._flag_models = tuple(ControllerModel.from_plant_config(
+                plant_config, on) for on in (False, True))
+            self._flag_values = {
+                f.name: np.array([getattr(m, f.name)
+                                  for m in self._flag_models])
+                for f in dataclasses.fields(ControllerModel)
+                if getattr(self._flag_models[0], f.name)
+                != getattr(self._flag_models[1], f.name)}
+            self._model_fields = dataclasses.asdict(self._flag_models[0])
             self.use_position_loop = bool(use_position_loop)
             self.period = period
-            self._state = self.DeclareVectorInputPort("state", 12)
+            # Rows of "nothing sampled": 0.0 at n = 1, (n,) zeros above.
+            self._zero = 0.0 if n == 1 else _constant_row(0.0, n)
+            self._one = 1.0 if n == 1 else _constant_row(1.0, n)
+            self._state = self.DeclareVectorInputPort("state", 12 * n)
             self._ref = self.DeclareVectorInputPort("reference",
-                                                    REFERENCE_SIZE)
-            self._wind = (self.DeclareVectorInputPort("wind", 6)
+                                                    REFERENCE_SIZE * n)
+            self._wind = (self.DeclareVectorInputPort("wind", 6 * n)
                           if self.model.model_b else None)
-            self._Omega_r = self.DeclareVectorInputPort("Omega_r", 1)
+            self._Omega_r = self.DeclareVectorInputPort("Omega_r", n)
             # Plant B: what the controller is told about the payload.
-            self._payload = (self.DeclareVectorInputPort("payload_attached", 1)
+            self._payload = (self.DeclareVectorInputPort("payload_attached",
+                                                         n)
                              if self.model.model_b else None)
-            self._models = {}
             if period is None:
-                self.DeclareVectorOutputPort("U_command", 4, self._calc_U)
-                self.DeclareVectorOutputPort("attitude_setpoint", 2,
+                self.DeclareVectorOutputPort("U_command", 4 * n,
+                                             self._calc_U)
+                self.DeclareVectorOutputPort("attitude_setpoint", 2 * n,
                                              self._calc_att)
             else:
-                # Discrete state: the inputs sampled at the last tick
-                # (state, reference, wind, Omega_r, payload) and a flag
-                # (0 before the first tick: hover thrust held). The law of
-                # those samples is computed when an output is evaluated,
-                # once per tick (cache entry): a controller that does not
-                # fly (the selector passes another one) costs no law.
+                # Discrete state: per sample, the inputs sampled at the
+                # last tick and the tick flag. The law of those samples is
+                # computed when an output is evaluated, once per tick
+                # (cache entry): a controller that does not fly (the
+                # selector passes another one) costs no law.
                 self._held = self.DeclareDiscreteState(BasicVector_[T](
-                    np.zeros(_N_SAMPLED + 1)))
+                    np.zeros((_N_SAMPLED + 1) * n)))
                 self.DeclarePeriodicDiscreteUpdateEvent(
                     period_sec=period, offset_sec=0.0, update=self._update)
                 self.DeclareInitializationDiscreteUpdateEvent(
@@ -250,72 +275,117 @@ def BacksteppingController_(T):
                     prerequisites_of_calc=held)
                 law = {self._held_law.ticket()}
                 self.DeclareVectorOutputPort(
-                    "U_command", 4, self._out_held_U,
+                    "U_command", 4 * n, lambda c, o: o.SetFromVector(
+                        self._held_law.Eval(c)[0]),
                     prerequisites_of_calc=law)
                 self.DeclareVectorOutputPort(
-                    "attitude_setpoint", 2, self._out_held_att,
+                    "attitude_setpoint", 2 * n, lambda c, o: o.SetFromVector(
+                        self._held_law.Eval(c)[1]),
                     prerequisites_of_calc=law)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, **other._kwargs, converter=converter)
 
-        def _inputs(self, context):
-            """(x, ref, wind or None, Omega_r, payload flag or None)."""
-            if T is float:
-                x = self._state.Eval(context).tolist()
-                ref = self._ref.Eval(context).tolist()
-            else:
-                x = self._state.Eval(context)
-                ref = self._ref.Eval(context)
+        def _inputs(self, context, rows_of=True):
+            """(x, ref, wind or None, Omega_r, payload flag or None): rows
+            (drake_quad.plants.width.rows: floats at n = 1, (n,) arrays
+            above), or the vectors of a non-float scalar type (or, n > 1
+            and not ``rows_of``, the port values)."""
+            n = self.n
+            x = self._state.Eval(context)
+            ref = self._ref.Eval(context)
             wind = None
             if self._wind is not None and self._wind.HasValue(context):
                 wind = self._wind.Eval(context)
-            Omega_r = (self._Omega_r.Eval(context)[0]
-                       if self._Omega_r.HasValue(context) else 0.0)
+            Omega_r = (self._Omega_r.Eval(context)
+                       if self._Omega_r.HasValue(context) else None)
             payload = None
             if self._payload is not None and self._payload.HasValue(context):
-                payload = self._payload.Eval(context)[0]
-            return x, ref, wind, Omega_r, payload
+                payload = self._payload.Eval(context)
+            # One-entry ports: the entry at n = 1, the (n,) row above.
+            if self._float_one:   # the float fast path: .tolist()
+                return (x.tolist(), ref.tolist(),
+                        None if wind is None else wind.tolist(),
+                        0.0 if Omega_r is None else Omega_r[0],
+                        None if payload is None else payload[0])
+            if n > 1 and not rows_of:
+                return (x, ref, wind,
+                        self._zero if Omega_r is None else Omega_r, payload)
+            if n > 1:
+                return (rows(x, 12, n), rows(ref, REFERENCE_SIZE, n),
+                        None if wind is None else rows(wind, 6, n),
+                        self._zero if Omega_r is None else Omega_r, payload)
+            return (x, ref, wind, 0.0 if Omega_r is None else Omega_r[0],
+                    None if payload is None else payload[0])
 
         def _model_for(self, s):
-            """The ControllerModel for payload flag ``s`` (None: the
-            construction-time model)."""
+            """The ControllerModel of payload flag ``s`` (None: the
+            construction-time model): with the capsule when s rounds to
+            1 or more. At n > 1, ``s`` is the (n,) row and the model's
+            fields that differ between the two are (n,) rows."""
             if s is None:
                 return self.model
-            n = None
+            if self._float_one:
+                return self._flag_models[round(s) >= 1]
+            if self.n > 1:
+                on = s > 0.5                    # round(s) >= 1
+                if on.all() or not on.any():
+                    return self._flag_models[int(on[0])]
+                pick = on.view(np.int8)
+                return ControllerModel(**{
+                    **self._model_fields,
+                    **{f: v[pick] for f, v in self._flag_values.items()}})
+            k = None
             if T is float:
-                n = round(s)
+                k = round(s)
             elif hasattr(s, "value"):       # AutoDiffXd
-                n = round(s.value())
+                k = round(s.value())
             elif not s.GetVariables().size():  # constant Expression
-                n = round(s.Evaluate())
+                k = round(s.Evaluate())
             # A symbolic (free) flag keeps the construction-time model.
-            if n is None:
+            if k is None:
                 return self.model
-            return payload_model(self.plant_config, n, self._models)
+            return self._flag_models[int(k >= 1)]
 
         def _law_of(self, x, ref, wind, Omega_r, payload):
-            return backstepping_law(
+            """(U, set-points) as output vectors: the law's own sequences
+            at n = 1 (floats), lists (other scalar types), the
+            component-major arrays at n > 1."""
+            U, att = backstepping_law(
                 x, ref, self._model_for(payload), self.gains,
                 use_position_loop=self.use_position_loop, wind=wind,
                 Omega_r=Omega_r)
+            if self._float_one:
+                return U, att
+            if self.n == 1:
+                return U, list(att)
+            return flat(U), flat(att)
 
         def _law(self, context):
-            return self._law_of(*self._inputs(context))
+            if self.n == 1:
+                return self._law_of(*self._inputs(context))
+            with np.errstate(all="ignore"):  # a diverged sample stays its own
+                return self._law_of(*self._inputs(context))
 
         def _calc_U(self, context, output):
             output.SetFromVector(self._law(context)[0])
 
         def _calc_att(self, context, output):
-            output.SetFromVector(list(self._law(context)[1]))
+            output.SetFromVector(self._law(context)[1])
 
         def _update(self, context, discrete_state):
+            out = discrete_state.get_mutable_vector(0)
+            if self.n > 1:
+                # The component-major (39, n) layout is the inputs' vectors
+                # one after the other.
+                out.SetFromVector(np.concatenate(self._sampled_vectors(
+                    context)))
+                return
             x, ref, wind, Omega_r, payload = self._inputs(context)
             if T is float:  # one list, no numpy slicing (per tick)
-                v = [*x, *ref, *(wind.tolist() if wind is not None
-                                 else _NO_WIND), Omega_r,
-                     0.0 if payload is None else payload, 1.0]
-                discrete_state.get_mutable_vector(0).SetFromVector(v)
+                out.SetFromVector([*x, *ref, *(wind if wind is not None
+                                               else (0.0,) * 6), Omega_r,
+                                   0.0 if payload is None else payload, 1.0])
                 return
             v = np.zeros(_N_SAMPLED + 1, dtype=object)
             v[:12], v[12:30] = x, ref
@@ -324,28 +394,49 @@ def BacksteppingController_(T):
             v[36] = Omega_r
             v[37] = 0.0 if payload is None else payload
             v[_N_SAMPLED] = 1.0
-            discrete_state.get_mutable_vector(0).SetFromVector(v)
+            out.SetFromVector(v)
+
+        def _sampled_vectors(self, context) -> list:
+            """The sampled inputs' port values at n > 1 (zeros for a
+            disconnected one) and the tick flags."""
+            x, ref, wind, Omega_r, payload = self._inputs(context,
+                                                          rows_of=False)
+            return [x, ref, np.zeros(6 * self.n) if wind is None else wind,
+                    Omega_r, self._zero if payload is None else payload,
+                    self._one]
 
         def _calc_held_law(self, context, value):
             v = context.get_discrete_state(0)
-            v = v.value().tolist() if T is float else v.CopyToVector()
-            if not (v[_N_SAMPLED] > 0.5):   # no tick yet: hover thrust
-                zero = v[0] * 0.0
-                value.set_value(([self.model.m * self.model.g + zero, zero,
-                                  zero, zero], (zero, zero)))
-                return
+            if T is not float:
+                v = v.CopyToVector()
+            else:   # rows (floats at n = 1, the fast path: .tolist())
+                v = v.value().tolist() if self.n == 1 else \
+                    rows(v.value(), _N_SAMPLED + 1, self.n)
             wind = v[30:36] if self._wind is not None and \
                 self._wind.HasValue(context) else None
             payload = v[37] if self._payload is not None and \
                 self._payload.HasValue(context) else None
-            value.set_value(self._law_of(v[:12], v[12:30], wind, v[36],
-                                         payload))
-
-        def _out_held_U(self, context, output):
-            output.SetFromVector(list(self._held_law.Eval(context)[0]))
-
-        def _out_held_att(self, context, output):
-            output.SetFromVector(list(self._held_law.Eval(context)[1]))
+            if self.n == 1:
+                if not (v[_N_SAMPLED] > 0.5):   # no tick yet: hover thrust
+                    zero = v[0] * 0.0
+                    value.set_value(([self.model.m * self.model.g + zero,
+                                      zero, zero, zero], [zero, zero]))
+                    return
+                value.set_value(self._law_of(v[:12], v[12:30], wind, v[36],
+                                             payload))
+                return
+            with np.errstate(all="ignore"):  # a diverged sample stays its own
+                U, att = self._law_of(v[:12], v[12:30], wind, v[36],
+                                      payload)
+            ticked = v[_N_SAMPLED] > 0.5
+            if not ticked.all():
+                # No tick yet: hover thrust of the construction-time model.
+                zero = self._zero
+                hover = flat([self.model.m * self.model.g + zero, zero, zero,
+                              zero])
+                U = np.where(np.tile(ticked, 4), U, hover)
+                att = np.where(np.tile(ticked, 2), att, 0.0)
+            value.set_value((U, att))
 
     return Impl
 
