@@ -51,6 +51,8 @@ from drake_quad.planning.dynamics import MakeSymbolicPlantA
 from drake_quad.planning.result import TrajectoryOptimizationError
 from drake_quad.planning.transit import Q, R, leg_problem, planning_config
 from drake_quad.plants.quadrotor import hover_state
+from drake_quad.plants.width import (
+    FROZEN_PORT, check_width, frozen_mask, sample_column)
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -178,9 +180,35 @@ def _admit_start(problem, x, keep=0.05, tilt_room=0.02):
     return dataclasses.replace(problem, cylinders=tuple(out), max_tilt=tilt)
 
 
+@dataclasses.dataclass(frozen=True)
+class _Samples:
+    """The per-sample states of a controller of width n > 1 and the
+    samples that have a track or fly one (``engaged``)."""
+    states: tuple
+    engaged: frozenset = frozenset()
+
+    def __deepcopy__(self, memo):
+        return self      # frozen, as each _State
+
+
+def _per_sample_legs(legs, n: int) -> tuple:
+    """n tuples of PlannedLeg: ``legs`` (PlannedLeg each) for every
+    sample, or n such sequences, one per sample."""
+    legs = tuple(legs)
+    if all(isinstance(pl, PlannedLeg) for pl in legs):
+        return (legs,) * n
+    if len(legs) != n or not all(
+            isinstance(one, (list, tuple)) and all(
+                isinstance(pl, PlannedLeg) for pl in one) for one in legs):
+        raise ValueError(f"TransitController.legs must be PlannedLegs (every "
+                         f"sample's) or {n} sequences of them (one per "
+                         "sample)")
+    return tuple(tuple(one) for one in legs)
+
+
 class TransitController(LeafSystem):
     """TV-LQR along the optimised transit legs, re-planned on a tracking
-    error bound (see the module doc).
+    error bound (see the module doc), for ``n`` samples side by side.
 
     .. pydrake_system::
 
@@ -191,114 +219,188 @@ class TransitController(LeafSystem):
         - controller_mode
         - U_flight
         - payload_attached (optional)
+        - frozen (optional)
         output_ports:
         - U_command
         - reference_state
 
-    - ``state`` (12, thesis order): the measured state.
-    - ``segment`` (8): the supervisor's transfer p0, p1 (x, y, z) [m], t0,
-      T [s].
-    - ``controller_mode`` (1): it flies while this is TRANSIT_LQR (and
-      forgets its leg otherwise, so a re-entry starts afresh).
-    - ``U_flight`` (4): the flight controller's command, passed through
+    - ``state`` (12 n, thesis order): the measured state.
+    - ``segment`` (8 n): the supervisor's transfer p0, p1 (x, y, z) [m],
+      t0, T [s].
+    - ``controller_mode`` (n): a sample flies while this is TRANSIT_LQR
+      (and forgets its leg otherwise, so a re-entry starts afresh).
+    - ``U_flight`` (4 n): the flight controller's command, passed through
       after the leg's end, during a hold (p0 = p1) and when a plan fails
       (then the quintic set-point leg flies).
-    - ``payload_attached`` (1): capsule on board (the mass of a plan made
+    - ``payload_attached`` (n): capsule on board (the mass of a plan made
       in flight); disconnected: none.
-    - ``U_command`` (4): u*(t) - K(t)(x - x*(t)) - k0(t) on a leg, sampled
-      at ``period`` and held; else ``U_flight``.
-    - ``reference_state`` (12): x*(t) of the leg flown (held; NaN off a
+    - ``frozen`` (n): a sample flagged > 0.5 (finished or diverged,
+      drake_quad.plants.width) is neither tracked nor re-planned any more;
+      disconnected: none frozen.
+    - ``U_command`` (4 n): u*(t) - K(t)(x - x*(t)) - k0(t) on a leg,
+      sampled at ``period`` and held; else ``U_flight``.
+    - ``reference_state`` (12 n): x*(t) of the leg flown (held; NaN off a
       leg).
+
+    Ports are component-major (entry i of sample j at i n + j). ``legs``:
+    the PlannedLegs every sample may fly, or (n > 1) n sequences of them,
+    one per sample (each sample its own plan and TV-LQRs); ``transit``:
+    one ResolvedTransit or n of them. The abstract state is the sample's
+    leg, command and events at n = 1, the n samples' at n > 1; one
+    periodic unrestricted update at ``period``.
     """
 
-    def __init__(self, *, transit, legs: tuple, period: float):
+    def __init__(self, *, transit, legs, period: float, n: int = 1):
         super().__init__()
-        self.transit, self.legs, self.period = transit, tuple(legs), period
-        self._x = self.DeclareVectorInputPort("state", 12)
-        self._seg = self.DeclareVectorInputPort("segment", 8)
-        self._mode = self.DeclareVectorInputPort("controller_mode", 1)
-        self._flight = self.DeclareVectorInputPort("U_flight", 4)
-        self._payload = self.DeclareVectorInputPort("payload_attached", 1)
-        self._s = self.DeclareAbstractState(AbstractValue.Make(_State()))
+        self.n = n = check_width(n, "TransitController")
+        self._legs = _per_sample_legs(legs, n)
+        self._transit = (tuple(transit) if isinstance(transit, (list, tuple))
+                         else (transit,) * n)
+        if len(self._transit) != n:
+            raise ValueError(f"TransitController.transit must be one "
+                             f"ResolvedTransit or {n} of them, got "
+                             f"{len(self._transit)}")
+        self.period = period
+        self._x = self.DeclareVectorInputPort("state", 12 * n)
+        self._seg = self.DeclareVectorInputPort("segment", 8 * n)
+        self._mode = self.DeclareVectorInputPort("controller_mode", n)
+        self._flight = self.DeclareVectorInputPort("U_flight", 4 * n)
+        self._payload = self.DeclareVectorInputPort("payload_attached", n)
+        self._frozen = self.DeclareVectorInputPort(FROZEN_PORT, n)
+        self._s = self.DeclareAbstractState(AbstractValue.Make(
+            _State() if n == 1 else _Samples((_State(),) * n)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0,
                                                     self._update)
         st = self.abstract_state_ticket(self._s)
         self.DeclareVectorOutputPort(
-            "U_command", 4, self._calc_U,
+            "U_command", 4 * n, self._calc_U,
             prerequisites_of_calc={st, self._flight.ticket()})
         self.DeclareVectorOutputPort(
-            "reference_state", 12, lambda c, o: o.SetFromVector(
-                np.array(self._get(c).reference)),
+            "reference_state", 12 * n, self._calc_reference,
             prerequisites_of_calc={st})
 
-    def _get(self, context) -> _State:
-        return context.get_abstract_state(self._s).get_value()
+    @property
+    def legs(self) -> tuple:
+        """The planned legs of the one sample (n = 1)."""
+        if self.n != 1:
+            raise ValueError(f"TransitController.legs: width {self.n}; use "
+                             "planned_legs(sample)")
+        return self._legs[0]
+
+    def planned_legs(self, sample: int = 0) -> tuple:
+        """Sample ``sample``'s planned legs (PlannedLeg each)."""
+        return self._legs[sample]
+
+    def _states(self, context) -> tuple:
+        """The n samples' _State."""
+        held = context.get_abstract_state(self._s).get_value()
+        return (held,) if self.n == 1 else held.states
 
     def _calc_U(self, context, output):
-        s = self._get(context)
-        output.SetFromVector(np.array(s.U) if s.active
-                             else self._flight.Eval(context))
+        if self.n == 1:
+            s = context.get_abstract_state(self._s).get_value()
+            output.SetFromVector(np.array(s.U) if s.active
+                                 else self._flight.Eval(context))
+            return
+        held = context.get_abstract_state(self._s).get_value()
+        U = self._flight.Eval(context).reshape(4, self.n).copy()
+        for j in held.engaged:
+            if held.states[j].active:
+                U[:, j] = held.states[j].U
+        output.SetFromVector(U.ravel())
 
-    def events(self, context) -> list[dict]:
-        """Leg starts, re-plans and failed solves, in time order."""
-        return [dict(e) for e in self._get(context).events]
+    def _calc_reference(self, context, output):
+        output.SetFromVector(np.array(
+            [s.reference for s in self._states(context)]).T.ravel())
+
+    def events(self, context, sample: int = 0) -> list[dict]:
+        """Sample ``sample``'s leg starts, re-plans and failed solves, in
+        time order."""
+        return [dict(e) for e in self._states(context)[sample].events]
 
     # ------------------------------------------------------------ update
     def _update(self, context, state):
-        s = self._get(context)
-        t = context.get_time()
-        out = state.get_mutable_abstract_state(self._s)
-        mode = int(self._mode.Eval(context)[0] + 0.5)
-        if mode != ControllerMode.TRANSIT_LQR:
-            if s.track is not None or s.active:
-                out.set_value(_State(events=s.events))
+        """Each sample that flies a leg, or has one to forget, steps
+        (:meth:`_step`); the others (and frozen samples) keep their
+        state."""
+        n = self.n
+        held = context.get_abstract_state(self._s).get_value()
+        modes = self._mode.Eval(context)
+        if n == 1:
+            mode = int(modes[0] + 0.5)
+            if mode != ControllerMode.TRANSIT_LQR and held.track is None \
+                    and not held.active:
+                return
+            if not (self._frozen.HasValue(context)
+                    and self._frozen.Eval(context)[0] > 0.5):
+                state.get_mutable_abstract_state(self._s).set_value(
+                    self._step(context, 0, held, mode))
             return
-        x = np.asarray(self._x.Eval(context), float)
-        seg = np.asarray(self._seg.Eval(context), float)
+        frozen = frozen_mask(self._frozen, context, n)
+        out = state.get_mutable_abstract_state(self._s)
+        flying = (modes + 0.5).astype(int) == ControllerMode.TRANSIT_LQR
+        work = held.engaged.union(np.flatnonzero(flying & ~frozen).tolist())
+        if not work:
+            return
+        new = list(held.states)
+        for j in sorted(work):
+            if not frozen[j]:
+                new[j] = self._step(context, j, new[j], int(modes[j] + 0.5))
+        out.set_value(_Samples(tuple(new), frozenset(
+            j for j, s in enumerate(new) if s.track is not None or s.active)))
+
+    def _step(self, context, j, s, mode) -> _State:
+        """Sample ``j``'s next _State from ``s`` in controller ``mode``."""
+        if mode != ControllerMode.TRANSIT_LQR:
+            return _State(events=s.events)
+        n, t = self.n, context.get_time()
+        x, seg = self._x.Eval(context), self._seg.Eval(context)
+        if n > 1:
+            x, seg = sample_column(x, j, n), sample_column(seg, j, n)
         key = (float(seg[6]), tuple(float(v) for v in seg[3:6]))
         track, events = s.track, s.events
         if track is None or track.key != key:
-            payload = (bool(self._payload.Eval(context)[0] > 0.5)
+            payload = (bool(self._payload.Eval(context)[j] > 0.5)
                        if self._payload.HasValue(context) else None)
-            track, ev = self._start(key, seg, x, payload, t)
+            track, ev = self._start(j, key, seg, x, payload, t)
             events += (ev,)
             if track.active(t):
                 # Starting off the plan already (a planned leg matched
                 # within match_radius): re-plan now, from the hover, not
                 # after the TV-LQR has reacted to the offset.
-                track, ev = self._check(track, x, t)
+                track, ev = self._check(j, track, x, t)
                 if ev is not None:
                     events += (ev,)
         elif track.active(t) and t >= track.next_check - 1e-9:
-            track, ev = self._check(track, x, t)
+            track, ev = self._check(j, track, x, t)
             if ev is not None:
                 events += (ev,)
         if track.active(t):
             U, xr = track.control(t, x)
-            out.set_value(_State(
-                track=track, active=True, U=tuple(float(v) for v in U),
-                reference=tuple(float(v) for v in xr), events=events))
-        else:
-            out.set_value(_State(track=track, events=events))
+            return _State(track=track, active=True,
+                          U=tuple(float(v) for v in U),
+                          reference=tuple(float(v) for v in xr),
+                          events=events)
+        return _State(track=track, events=events)
 
-    def _match(self, seg, payload):
-        """The planned leg with the capsule on board as now (``payload``,
-        None: unknown) that ends at the segment's goal and starts nearest
-        its start, within ``match_radius``; or None."""
+    def _match(self, j, seg, payload):
+        """Sample ``j``'s planned leg with the capsule on board as now
+        (``payload``, None: unknown) that ends at the segment's goal and
+        starts nearest its start, within ``match_radius``; or None."""
         p0, p1 = seg[0:2], seg[3:5]
-        best, found = self.transit.match_radius, None
-        for pl in self.legs:
+        best, found = self._transit[j].match_radius, None
+        for pl in self._legs[j]:
             d = math.dist(pl.leg.start, p0)
             if math.dist(pl.leg.goal, p1) < 1e-6 and d <= best and (
                     payload is None or pl.leg.with_capsule == payload):
                 best, found = d, pl
         return found
 
-    def _start(self, key, seg, x, payload, t):
-        """The track of a new segment and its event."""
+    def _start(self, j, key, seg, x, payload, t):
+        """The track of sample ``j``'s new segment and its event."""
         p0, p1, t0 = seg[0:3], seg[3:6], float(seg[6])
-        pl = self._match(seg, payload)
-        check = t + self.transit.check_interval
+        pl = self._match(j, seg, payload)
+        check = t + self._transit[j].check_interval
         if pl is not None:
             track = _Track(key=key, leg=pl.leg.name, source="planned",
                            result=pl.result, K=pl.K, k0=pl.k0, t_start=t0,
@@ -314,7 +416,7 @@ class TransitController(LeafSystem):
                     {"t": t, "kind": "leg_start", "leg": name,
                      "source": "flight", "duration": float(seg[7])})
         config = planning_config(bool(payload))
-        problem = leg_problem(self.transit, p0[:2], p1[:2]).with_start(
+        problem = leg_problem(self._transit[j], p0[:2], p1[:2]).with_start(
             x, goal=tuple(hover_state(p1[2], p1[0], p1[1])))
         try:
             r = solve_trajectory(_admit_start(problem, x), config=config)
@@ -328,10 +430,10 @@ class TransitController(LeafSystem):
         return track, {"t": t, "kind": "leg_start", "leg": name,
                        "source": "online", "duration": r.final_time}
 
-    def _check(self, track, x, t):
-        """The tracking-error check: the track (re-planned or not) and an
-        event or None."""
-        tr = self.transit
+    def _check(self, j, track, x, t):
+        """Sample ``j``'s tracking-error check: the track (re-planned or
+        not) and an event or None."""
+        tr = self._transit[j]
         tau, xr, _ = track.reference(t)
         err = math.hypot(x[8] - xr[8], x[10] - xr[10])
         track = dataclasses.replace(track, next_check=t + tr.check_interval)
