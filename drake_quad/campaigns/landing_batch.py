@@ -45,7 +45,7 @@ from drake_quad.campaigns.landing_loop import (
     LandingLoop, landing_profile_params, minimum_jerk_knots)
 from drake_quad.campaigns.mc_schema import MonteCarloConfig
 from drake_quad.campaigns.sampling import landing_loop_for
-from drake_quad.control.batch_adrc import BatchAdrcController
+from drake_quad.control.adrc import AdrcController
 from drake_quad.control.gains import LandingAdrcGains, landing_controller_gains
 from drake_quad.control.landing_profile import MakeLandingTrajectory
 from drake_quad.mission import faults
@@ -139,7 +139,7 @@ def MakeLandingBatchDiagram(loops: list):
         b.Connect(measured, sensor.GetInputPort("state"))
         measured = sensor.GetOutputPort("measured_state")
     lc = landing_controller_gains(s.landing_controller)
-    ctrl = b.AddNamedSystem("landing_controller", BatchAdrcController(
+    ctrl = b.AddNamedSystem("landing_controller", AdrcController(
         n=n, plant_config=config, gains=lc.gains, landing=LandingAdrcGains(),
         position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
         period=period))

@@ -35,9 +35,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
     LogVectorOutput, Multiplexer, SparseMatrixGain, ZeroOrderHold)
 
-from drake_quad.control.batch_adrc import BatchAdrcController
-from drake_quad.control.batch_arm_pd import BatchArmPdController
-from drake_quad.control.batch_backstepping import BatchBacksteppingController
+from drake_quad.control.adrc import AdrcController
+from drake_quad.control.arm_pd import ArmPdController
+from drake_quad.control.backstepping import BacksteppingController
 from drake_quad.mission import faults
 from drake_quad.mission.batch_capsules import BatchSensorCapsules
 from drake_quad.mission.batch_selector import BatchControllerSelector
@@ -158,11 +158,11 @@ def MakeMissionBatchDiagram(missions: list):
                                   MakeBatchSensorNoise(r0.noise, seeds))
         b.Connect(measured, sensor.GetInputPort("state"))
         measured = sensor.GetOutputPort("measured_state")
-    add("flight_controller", BatchBacksteppingController(
+    add("flight_controller", BacksteppingController(
         n=n, plant_config=config, gains=ctrl.flight, period=period,
         payload_attached=r0.deploy))
     landing = h["landing_controller"] = add(
-        "landing_controller", BatchAdrcController(
+        "landing_controller", AdrcController(
             n=n, plant_config=config, gains=lc.gains,
             landing=ctrl.landing_adrc, position_eso=lc.position_eso,
             altitude_imu=lc.altitude_imu, period=period))
@@ -202,9 +202,9 @@ def MakeMissionBatchDiagram(missions: list):
     capsules = h["capsules"] = add("capsules",
                                    BatchSensorCapsules.from_resolved(missions))
     add("arm", BatchPrismaticArm([config.arm] * n, config.quad.gravity))
-    add("arm_controller", BatchArmPdController(
-        arms=[config.arm] * n, gains=ctrl.arm, gravity=config.quad.gravity,
-        target=0.0, period=period))
+    add("arm_controller", ArmPdController(
+        arm=config.arm, gains=ctrl.arm, gravity=config.quad.gravity,
+        target=0.0, period=period, n=n))
     # Fig 5.1's wires, as MakeMissionDiagram makes them (mission.wiring).
     ConnectMission(b, systems, measured=measured, wind=None if wind is None
                    else wind.GetOutputPort("wind"))
