@@ -10,8 +10,8 @@ steps for both) driven by the same scripted inputs.
   (found per update tick and interpolated back to z = 0), a grasp with the
   arm extended -> COUPLED -> breakout -> IN_HAND, a grasp refused with the
   arm retracted, unload and reload edges at base;
-- BatchPrismaticArm + BatchArmPdController vs PrismaticArm +
-  ArmPdController, sampled (the mission's period) and continuous, one
+- BatchPrismaticArm vs PrismaticArm, each under its ArmPdController
+  (width N, width 1), sampled (the mission's period) and continuous, one
   sample driven onto its end stop.
 
 Tolerance: 1e-12 absolute on every output and state (the records must
@@ -28,7 +28,6 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from drake_quad.control.arm_pd import ArmPdController
-from drake_quad.control.batch_arm_pd import BatchArmPdController
 from drake_quad.control.gains import ArmPdGains
 from drake_quad.mission.batch_capsules import BatchSensorCapsules
 from drake_quad.mission.capsule import (
@@ -394,18 +393,18 @@ def _arm_reference(t, j):
 
 
 @pytest.mark.parametrize("period", [0.01, None])
-def test_batch_arm_and_pd_match_single(period):
+def test_batch_arm_matches_single(period):
     b = DiagramBuilder()
     script = b.AddSystem(_Script({"arm_reference": (2, _arm_reference)}))
     arm = b.AddNamedSystem("batch_arm", BatchPrismaticArm(_ARMS, 9.81))
-    ctrl = b.AddNamedSystem("batch_pd", BatchArmPdController(
-        arms=_ARMS, gains=_GAINS, gravity=9.81,
-        target=[a.stroke_min for a in _ARMS], period=period))
+    ctrl = b.AddNamedSystem("batch_pd", ArmPdController(
+        arm=_ARMS, gains=_GAINS, gravity=9.81,
+        target=[a.stroke_min for a in _ARMS], period=period, n=N))
     b.Connect(script.GetOutputPort("arm_reference"),
               ctrl.GetInputPort("arm_reference"))
     b.Connect(arm.GetOutputPort("arm_state"), ctrl.GetInputPort("arm_state"))
     b.Connect(ctrl.GetOutputPort("U_tau"), arm.GetInputPort("U_tau"))
-    arms, ctrls = [], []
+    arms = []
     for j in range(N):
         a = b.AddNamedSystem(f"arm_{j}", PrismaticArm(_ARMS[j], 9.81))
         c = b.AddNamedSystem(f"pd_{j}", ArmPdController(
@@ -416,11 +415,9 @@ def test_batch_arm_and_pd_match_single(period):
         b.Connect(a.GetOutputPort("arm_state"), c.GetInputPort("arm_state"))
         b.Connect(c.GetOutputPort("U_tau"), a.GetInputPort("U_tau"))
         arms.append(a)
-        ctrls.append(c)
     diagram = b.Build()
 
     def check(ctx):
-        _compare(ctrl, ctrls, ctx, ["U_tau"])
         return _compare(arm, arms, ctx, ["arm_state"])["arm_state"]
 
     q = np.array(_run(diagram, check, 3.0, 0.05))[:, :N]
@@ -429,21 +426,6 @@ def test_batch_arm_and_pd_match_single(period):
     assert q[:, 2].max() > 0.09
 
 
-def test_batch_arm_pd_disconnected_reference_and_bad_input():
-    """Disconnected reference: each sample's own target."""
-    ctrl = BatchArmPdController(arms=_ARMS, gains=ArmPdGains(),
-                                target=[0.05, 0.1, 0.15])
-    ctx = ctrl.CreateDefaultContext()
-    ctrl.GetInputPort("arm_state").FixValue(ctx, np.zeros(2 * N))
-    got = ctrl.GetOutputPort("U_tau").Eval(ctx)
-    for j in range(N):
-        s = ArmPdController(arm=_ARMS[j], target=[0.05, 0.1, 0.15][j])
-        sc = s.CreateDefaultContext()
-        s.GetInputPort("arm_state").FixValue(sc, np.zeros(2))
-        assert got[j] == s.GetOutputPort("U_tau").Eval(sc)[0]
-    with pytest.raises(ValueError, match="target"):
-        BatchArmPdController(arms=_ARMS, target=0.13)   # past arm 1's stop
-    with pytest.raises(ValueError, match="gains"):
-        BatchArmPdController(arms=_ARMS, gains=_GAINS[:2])
+def test_batch_arm_bad_input():
     with pytest.raises(ValueError, match="arms"):
         BatchPrismaticArm([])
