@@ -183,10 +183,10 @@ def AdrcController_(T):
                        acceleration_feedforward: bool = True,
                        initial_state=None, n: int = 1, converter=None):
             n = check_width(n, "AdrcController")
-            self._T, self._float = T, T is float
             # A width above 1 is float only: no scalar converter.
             LeafSystem_[T].__init__(
                 self, converter if n == 1 else SystemScalarConverter())
+            self._T, self._float = T, T is float
             plant_config, gains, initial_state = _checked_options(
                 plant_config=plant_config, gains=gains, landing=landing,
                 position_eso=position_eso, altitude_imu=altitude_imu,
