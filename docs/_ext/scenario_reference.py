@@ -6,7 +6,7 @@ range and source. Unit and text come from the comment block above the field
 (``# [unit] what it is (Table 6.1)``); the source is the thesis reference
 found in that text (Eq, Table, Section, Fig) or "project choice"; the range
 is recorded by running the kind's own validation on the defaults with the
-range checks of :mod:`drake_quad.scenario.checks` watched, so it is the
+range checks of :mod:`drake_quad.checks.ranges` watched, so it is the
 range the loader enforces.
 """
 
@@ -21,7 +21,7 @@ import sys
 import textwrap
 import typing
 
-from drake_quad.scenario import checks
+from drake_quad.checks import ranges as checks
 
 THESIS_REF = re.compile(
     r"\b(Eqs?\.? ?[0-9][0-9.]*(?:[-/][0-9.]+)?|Tables? [0-9][0-9.]*(?:[-/][0-9.]+)?"
@@ -110,7 +110,7 @@ def _num(x) -> str:
 
 def record_ranges(validate, *args) -> dict[str, str]:
     """Runs ``validate(*args)`` with every ``check_*`` of
-    drake_quad.scenario.checks watched; returns field path -> range text."""
+    drake_quad.checks.ranges watched; returns field path -> range text."""
     seen: dict[str, str] = {}
 
     def watch(name, fn):
