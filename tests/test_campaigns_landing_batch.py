@@ -1,8 +1,8 @@
 """The batched landing path (campaigns.landing_batch) against the single
-loop: the batched plant and mixer give each sample's single-system
-derivative and mix; a batch gives the rows of run_landing_sample for the
-same seeds; a diverged sample is stopped with its own cause and leaves the
-others' rows unchanged.
+loop: a batch gives the rows of run_landing_sample for the same seeds; a
+diverged sample is stopped with its own cause and leaves the others' rows
+unchanged. (The plant-side blocks at width k against width 1:
+tests/test_plants_width.py.)
 
 Tolerance of batch == single: outcome, failure reason, touchdown time and
 simulated time identical; landing error, touchdown speed and the logged
@@ -22,8 +22,6 @@ from drake_quad.campaigns.batching import batch_payloads
 from drake_quad.campaigns.landing_batch import (
     fly_landing_batch, run_landing_batch)
 from drake_quad.campaigns.landing_loop import fly_landing
-from drake_quad.plants import PlantConfig, QuadrotorPlant, RotorMixer
-from drake_quad.plants.batch import BatchQuadrotorPlant, BatchRotorMixer
 from drake_quad.plants.noise import GaussianStreams
 
 TOL = 1e-9
@@ -40,78 +38,6 @@ def _config(**kw):
 def _samples(config, n):
     return [mc.draw_sample(config, mc.sample_seed(config.seed, i))
             for i in range(n)]
-
-
-def test_batch_plant_derivatives_are_the_scalar_plants():
-    rng = np.random.default_rng(3)
-    cfg = PlantConfig(model="B", payload_attached=False)
-    n = 6
-    X = rng.normal(0.0, 0.4, (12, n))
-    X[6] = [0.02, 0.1, 0.13, 0.5, 2.0, 5.0]   # in and out of skid contact
-    U = np.vstack([rng.uniform(10, 30, n), rng.normal(0, 0.5, (3, n))])
-    Om = rng.normal(0.0, 30.0, n)
-    W = rng.normal(0.0, 0.3, (6, n))
-    P = np.repeat(cfg.parameter_vector()[:, None], n, axis=1)
-    P[QuadrotorPlant.P["m0"]] *= rng.uniform(0.9, 1.1, n)
-    P[QuadrotorPlant.P["Ixx0"]] *= rng.uniform(0.9, 1.1, n)
-
-    batch = BatchQuadrotorPlant(cfg, n)
-    bc = batch.CreateDefaultContext()
-    bc.SetContinuousState(X.ravel())
-    batch.SetParameters(bc, P)
-    batch.GetInputPort("U").FixValue(bc, U.ravel())
-    batch.GetInputPort("Omega_r").FixValue(bc, Om)
-    batch.GetInputPort("wind").FixValue(bc, W.ravel())
-    got = batch.EvalTimeDerivatives(bc).CopyToVector().reshape(12, n)
-
-    single = QuadrotorPlant(cfg)
-    for j in range(n):
-        c = single.CreateDefaultContext()
-        c.SetContinuousState(X[:, j])
-        c.get_mutable_numeric_parameter(0).SetFromVector(P[:, j])
-        single.GetInputPort("U").FixValue(c, U[:, j])
-        single.GetInputPort("Omega_r").FixValue(c, [Om[j]])
-        single.GetInputPort("wind").FixValue(c, W[:, j])
-        single.GetInputPort("payload_attached").FixValue(c, [0.0])
-        want = single.EvalTimeDerivatives(c).CopyToVector()
-        np.testing.assert_allclose(got[:, j], want, rtol=1e-13, atol=1e-12)
-    # A frozen sample holds its state; the others are unchanged.
-    batch.GetInputPort("frozen").FixValue(bc, np.arange(n) == 2)
-    frozen = batch.EvalTimeDerivatives(bc).CopyToVector().reshape(12, n)
-    assert np.all(frozen[:, 2] == 0.0)
-    np.testing.assert_array_equal(np.delete(frozen, 2, 1),
-                                  np.delete(got, 2, 1))
-
-
-def test_batch_mixer_is_the_rotor_mixer_per_sample_also_saturated():
-    cfg = PlantConfig(model="B", payload_attached=False)
-    q = cfg.quad
-    limits = np.array([[q.max_rotor_speed] * 4,
-                       [0.9 * q.max_rotor_speed] * 4,
-                       [q.max_rotor_speed, 0.8 * q.max_rotor_speed,
-                        q.max_rotor_speed, q.max_rotor_speed],
-                       [q.max_rotor_speed] * 4])
-    # Hover; beyond max thrust with a roll moment; a big yaw; zero thrust.
-    U = np.array([[18.0, 0.1, -0.05, 0.01],
-                  [1.5 * q.max_thrust(), 3.0, -2.0, 0.05],
-                  [18.0, 0.0, 0.0, 2.0],
-                  [0.0, 0.5, 0.0, 0.0]]).T
-    batch = BatchRotorMixer(params=q, limits=limits, n=4)
-    bc = batch.CreateDefaultContext()
-    batch.GetInputPort("U_command").FixValue(bc, U.ravel())
-    Ub = batch.GetOutputPort("U").Eval(bc).reshape(4, 4)
-    Ob = batch.GetOutputPort("Omega_r").Eval(bc)
-    saturated = 0
-    for j in range(4):
-        m = RotorMixer(params=q, limits=limits[j])
-        c = m.CreateDefaultContext()
-        m.GetInputPort("U_command").FixValue(c, U[:, j])
-        np.testing.assert_allclose(Ub[:, j], m.GetOutputPort("U").Eval(c),
-                                   rtol=1e-14, atol=1e-12)
-        assert Ob[j] == pytest.approx(m.GetOutputPort("Omega_r").Eval(c)[0],
-                                      abs=1e-9)
-        saturated += m.GetOutputPort("saturated").Eval(c)[0]
-    assert saturated >= 3   # the fallback path was exercised
 
 
 def test_noise_streams_do_not_depend_on_the_batch():

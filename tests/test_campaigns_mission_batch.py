@@ -58,8 +58,6 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
     config = _config()
     _, (s0, s1) = _scenarios(config, 2)
     cases = [
-        (dataclasses.replace(s1, noise_streams="random_source"),
-         r"missions\[1\]\.run\.noise_streams"),
         (dataclasses.replace(s1, transit=dataclasses.replace(
             s1.transit, enabled=True)), r"missions\[1\]\.transit\.enabled"),
         (dataclasses.replace(s1, controller_rate=50.0),
@@ -75,7 +73,12 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
             check_batch([resolve_mission(s0), resolve_mission(bad)])
         with pytest.raises(ValueError, match=match):
             fly_mission_batch([s0, bad])   # refused before any build
-    # The two new settings name themselves and their allowed values.
+    # The deprecated noise_streams key: its old values are accepted with a
+    # warning naming what replaced it (one mechanism, the seeded streams),
+    # anything else is refused by name.
+    with pytest.warns(FutureWarning, match=r"mission\.noise_streams is "
+                      r"deprecated.*seeded stream of mission\.seed"):
+        resolve_mission(dataclasses.replace(s0, noise_streams="random_source"))
     with pytest.raises(ValueError, match=r"mission\.noise_streams = 'numpy'"
                        r".*'random_source', 'seeded'"):
         resolve_mission(dataclasses.replace(s0, noise_streams="numpy"))

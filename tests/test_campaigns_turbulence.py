@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 import scipy.integrate
 import scipy.signal
-from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import (
     ApplySimulatorConfig, Simulator, SimulatorConfig)
 from pydrake.systems.framework import DiagramBuilder
@@ -92,13 +91,12 @@ def test_simulated_gusts_match_the_dryden_variance_and_spectrum():
     V, T, dt = 30.0, 1500.0, 0.01
     params = DrydenParams(min_advection_speed=V, noise_interval=dt)
     b = DiagramBuilder()
-    turb = b.AddSystem(DrydenTurbulence(params=params))
+    turb = b.AddSystem(DrydenTurbulence(params=params, seed=11))
     log = b.AddSystem(VectorLogSink(3, dt))
     b.Connect(turb.GetOutputPort("gust_velocity"), log.get_input_port())
     diagram = b.Build()
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
-    diagram.SetRandomContext(ctx, RandomGenerator(11))
     turb.SetStationaryState(turb.GetMyMutableContextFromRoot(ctx),
                             np.random.default_rng(11))
     ApplySimulatorConfig(SimulatorConfig(

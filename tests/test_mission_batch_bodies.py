@@ -1,16 +1,14 @@
 """The mission's batched bodies against their single systems: N = 3
 samples with different parameters, layouts and input sequences, the batch
 block and N single blocks in ONE diagram (so one integrator takes the same
-steps for both) driven by the same scripted inputs.
+steps for both) driven by the same scripted inputs. (The plant at width N:
+tests/test_plants_width.py.)
 
-- BatchQuadrotorPlant (mission config, capsule attached) vs QuadrotorPlant:
-  payload on / off / switched, an external force on and off, wind, one
-  sample resting on its skids;
 - BatchSensorCapsules vs SensorCapsules: release -> fall -> ground impact
   (found per update tick and interpolated back to z = 0), a grasp with the
   arm extended -> COUPLED -> breakout -> IN_HAND, a grasp refused with the
   arm retracted, unload and reload edges at base;
-- BatchPrismaticArm + BatchArmPdController vs PrismaticArm +
+- PrismaticArm (width N) + BatchArmPdController vs PrismaticArm +
   ArmPdController, sampled (the mission's period) and continuous, one
   sample driven onto its end stop.
 
@@ -20,7 +18,6 @@ same operation sequence on numpy float64 columns); the margin is for a
 numpy whose sin/cos rounds differently from math's in the last ulp.
 """
 
-import math
 
 import numpy as np
 import pytest
@@ -33,11 +30,9 @@ from drake_quad.control.gains import ArmPdGains
 from drake_quad.mission.batch_capsules import BatchSensorCapsules
 from drake_quad.mission.capsule import (
     CapsuleStatus, CapsuleWorld, SensorCapsules, hand_position)
-from drake_quad.mission.resolve import CapsuleLayout, resolve_mission
+from drake_quad.mission.resolve import CapsuleLayout
 from drake_quad.plants.arm import PrismaticArm
-from drake_quad.plants.batch import BatchPrismaticArm, BatchQuadrotorPlant
 from drake_quad.plants.parameters import ArmParams, CapsuleParams
-from drake_quad.plants.quadrotor import P, PlantConfig, QuadrotorPlant
 
 N = 3
 TOL = 1e-12
@@ -107,100 +102,6 @@ def _run(diagram, check, t_end, dt):
         sim.AdvanceTo(float(t))
         out.append(check(ctx))
     return out
-
-
-# ----------------------------------------------------------------- plant
-def _plant_signals(cfg):
-    m1 = cfg.parameter_vector()[P["m1"]]
-    g = cfg.quad.gravity
-
-    def U(t, j):
-        return [m1 * g * (1.0 + 0.05 * j) + 0.3 * math.sin(3.0 * t + j),
-                0.02 * math.sin(5.0 * t), -0.01 * j * math.cos(4.0 * t),
-                0.005 * (j - 1)]
-
-    def payload(t, j):
-        # Always on, switched off at 0.3 s, always off.
-        return [(1.0, 1.0 - _step(t, 0.3), 0.0)[j]]
-
-    def force(t, j):
-        on = _step(t, 0.2) - _step(t, 0.6)
-        return [(0.4 * on, 0.0, 0.0), (0.0, -0.2, 0.1 * on),
-                (0.0, 0.0, -0.98 * on)][j]
-
-    return {"U": (4, U), "Omega_r": (1, lambda t, j: [20.0 * (j - 1)]),
-            "wind": (6, lambda t, j: 0.1 * (j + 1) * np.array(
-                [0.1, -0.1, 0.05, 0.2, math.sin(t), -0.3])),
-            "payload_attached": (1, payload), "external_force": (3, force)}
-
-
-def _plant_diagram(cfg, ports):
-    b = DiagramBuilder()
-    script = b.AddSystem(_Script(_plant_signals(cfg)))
-    batch = b.AddNamedSystem("batch", BatchQuadrotorPlant(cfg, N))
-    singles = [b.AddNamedSystem(f"plant_{j}", QuadrotorPlant(cfg))
-               for j in range(N)]
-    for name in ports:
-        b.Connect(script.GetOutputPort(name), batch.GetInputPort(name))
-        for j, s in enumerate(singles):
-            b.Connect(script.GetOutputPort(f"{name}_{j}"),
-                      s.GetInputPort(name))
-    return b.Build(), batch, singles
-
-
-def _set_plants(diagram, ctx, batch, singles):
-    p0 = batch.config().parameter_vector()
-    Ps, X0 = [], []
-    for j, s in enumerate(singles):
-        p = p0.copy()
-        for name in ("m0", "m1", "Ixx0", "Ixx1"):
-            p[P[name]] *= 1.0 + 0.1 * (j - 1)
-        Ps.append(p)
-        x = np.zeros(12)
-        # On the skids; hovering at 1 m; at 0.5 m, tilted and moving.
-        x[6] = (batch.config().quad.skid_height, 1.0, 0.5)[j]
-        if j == 2:
-            x[0], x[2], x[9], x[11] = 0.05, -0.03, 0.4, -0.2
-        X0.append(x)
-        sc = s.GetMyMutableContextFromRoot(ctx)
-        sc.get_mutable_numeric_parameter(0).SetFromVector(p)
-        sc.SetContinuousState(x)
-    bc = batch.GetMyMutableContextFromRoot(ctx)
-    batch.SetParameters(bc, np.stack(Ps, axis=1))
-    bc.SetContinuousState(_batch_of(X0))
-
-
-@pytest.mark.parametrize("ports", [
-    ("U", "Omega_r", "wind", "payload_attached", "external_force"),
-    ("U", "Omega_r")])
-def test_batch_plant_with_payload_and_force_matches_single(ports):
-    """The mission's plant config (capsule attached): payload and external
-    force connected (switched during the run), or both disconnected (the
-    config's payload, no force): batch == 3 QuadrotorPlants over 1 s."""
-    cfg = resolve_mission().plant
-    assert cfg.payload_attached and cfg.model == "B"
-    diagram, batch, singles = _plant_diagram(cfg, ports)
-
-    def check(ctx):
-        return _compare(batch, singles, ctx, ["state"])["state"]
-
-    sim = Simulator(diagram)
-    _set_plants(diagram, sim.get_mutable_context(), batch, singles)
-    ctx = sim.get_mutable_context()
-    states = [check(ctx)]
-    for t in np.arange(0.05, 1.0 + 1e-9, 0.05):
-        sim.AdvanceTo(float(t))
-        states.append(check(ctx))
-    # The samples really differ (the payload switch and force act).
-    z = np.array(states)[:, 6 * N:7 * N]
-    assert np.ptp(z[-1]) > 0.1
-
-
-def test_batch_plant_rejects_plant_a():
-    with pytest.raises(ValueError, match="model='B'"):
-        BatchQuadrotorPlant(PlantConfig(model="A"), 2)
-    with pytest.raises(ValueError, match="n = 0"):
-        BatchQuadrotorPlant(PlantConfig(model="B"), 0)
 
 
 # ----------------------------------------------------------------- capsules
@@ -397,7 +298,7 @@ def _arm_reference(t, j):
 def test_batch_arm_and_pd_match_single(period):
     b = DiagramBuilder()
     script = b.AddSystem(_Script({"arm_reference": (2, _arm_reference)}))
-    arm = b.AddNamedSystem("batch_arm", BatchPrismaticArm(_ARMS, 9.81))
+    arm = b.AddNamedSystem("batch_arm", PrismaticArm(_ARMS, 9.81, n=N))
     ctrl = b.AddNamedSystem("batch_pd", BatchArmPdController(
         arms=_ARMS, gains=_GAINS, gravity=9.81,
         target=[a.stroke_min for a in _ARMS], period=period))
@@ -445,5 +346,3 @@ def test_batch_arm_pd_disconnected_reference_and_bad_input():
         BatchArmPdController(arms=_ARMS, target=0.13)   # past arm 1's stop
     with pytest.raises(ValueError, match="gains"):
         BatchArmPdController(arms=_ARMS, gains=_GAINS[:2])
-    with pytest.raises(ValueError, match="arms"):
-        BatchPrismaticArm([])

@@ -208,31 +208,30 @@ def test_wind_is_eq_3_26():
         WindParams(alpha=(0.1,) * 5)
 
 
-def _noise_samples(seed, n=2000, *, stream: bool):
-    """``n`` noisy samples of a constant state 1: ``stream`` the seeded
-    numpy stream (``SensorNoise(seed=...)``, the landing campaigns'), else
-    Drake's RandomSource seeded by ``SetRandomContext``."""
+def _noise_samples(seed, n=2000, *, random_context=None):
+    """``n`` noisy samples of a constant state 1 (``SensorNoise(seed=...)``,
+    the seeded numpy stream); ``random_context``: a seed for the diagram's
+    SetRandomContext first (the noise must not depend on it)."""
     params = NoiseParams()
     builder = DiagramBuilder()
-    noise = builder.AddSystem(SensorNoise(params=params,
-                                          seed=seed if stream else None))
+    noise = builder.AddSystem(SensorNoise(params=params, seed=seed))
     src = builder.AddSystem(ConstantVectorSource(np.full(12, 1.0)))
     builder.Connect(src.get_output_port(), noise.get_input_port(0))
     log = builder.AddSystem(VectorLogSink(12, params.sampling_interval))
     builder.Connect(noise.get_output_port(0), log.get_input_port())
     diagram = builder.Build()
     sim = Simulator(diagram)
-    if not stream:
+    if random_context is not None:
         diagram.SetRandomContext(sim.get_mutable_context(),
-                                 RandomGenerator(seed))
+                                 RandomGenerator(random_context))
     sim.AdvanceTo(n * params.sampling_interval)
     return log.FindLog(sim.get_context()).data()
 
 
-@pytest.mark.parametrize("stream", [False, True])
-def test_sensor_noise_is_seeded_gaussian(stream):
-    a, b, c = (_noise_samples(s, stream=stream) for s in (7, 7, 8))
+def test_sensor_noise_is_seeded_gaussian():
+    a, b, c = (_noise_samples(s) for s in (7, 7, 8))
     np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(a, _noise_samples(7, random_context=3))
     assert not np.array_equal(a[6], c[6])
     z = a[6] - 1.0
     n = z.size

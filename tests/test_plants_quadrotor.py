@@ -37,11 +37,12 @@ def _xdot(plant, context):
 def test_ports_names_and_sizes():
     a, b = QuadrotorPlant(CFG_A), QuadrotorPlant(CFG_B)
     assert [a.get_input_port(i).get_name() for i in range(a.num_input_ports())] \
-        == ["U", "Omega_r"]
+        == ["U", "Omega_r", "frozen"]
     assert [b.get_input_port(i).get_name() for i in range(b.num_input_ports())] \
-        == ["U", "Omega_r", "wind", "payload_attached", "external_force"]
+        == ["U", "Omega_r", "wind", "payload_attached", "external_force",
+            "frozen"]
     sizes = [b.get_input_port(i).size() for i in range(b.num_input_ports())]
-    assert sizes == [4, 1, 6, 1, 3]
+    assert sizes == [4, 1, 6, 1, 3, 1]
     for plant in (a, b):
         assert plant.num_output_ports() == 1
         assert plant.get_output_port(0).get_name() == "state"

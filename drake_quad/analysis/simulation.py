@@ -5,7 +5,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram
 
@@ -32,8 +31,9 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None,
                  initial_disturbance=None) -> RunResult:
     """Simulates ``scenario`` for ``scenario.duration``.
 
-    The random context is seeded with ``scenario.random_seed`` first (it
-    re-draws random state), then the plant's initial state is set.
+    The sensor noise draws the seeded stream of ``scenario.random_seed``
+    (drake_quad.plants.noise); the plant starts at the scenario's initial
+    state.
     ``initial_disturbance``: the ESO's starting total-disturbance estimate
     (roll, pitch, yaw, altitude); None starts it at zero (told nothing).
     """
@@ -43,7 +43,6 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None,
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
-    diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
     plant = diagram.GetSubsystemByName("plant")
     x0 = sc.initial_state(scenario, config.quad.skid_height)
     plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0)

@@ -9,8 +9,9 @@ ESO matrices), each sample's accelerometer (its bias, its noise stream),
 sensor noise, Eq 3.26 wind plus its own Dryden filters (its heading, its
 stationary initial state, its white-noise stream), its own (x, y)
 reference (stored point -> camera estimate, the same cubic Hermite knots)
-and the shared Eq 4.85 descent. Signals are component-major (entry i of
-sample j at i N + j, drake_quad.plants.batch).
+and the shared Eq 4.85 descent. The plant-side blocks are the single
+loop's own systems at width N (drake_quad.plants.width: signals
+component-major, entry i of sample j at i N + j).
 
 :func:`fly_landing_batch` runs it under one monitor that applies, per
 sample and per step, what the single loop's guard and ``on_step`` do:
@@ -49,11 +50,10 @@ from drake_quad.control.batch_adrc import BatchAdrcController
 from drake_quad.control.gains import LandingAdrcGains, landing_controller_gains
 from drake_quad.control.landing_profile import MakeLandingTrajectory
 from drake_quad.mission import faults
-from drake_quad.plants.batch import (
-    BatchQuadrotorPlant, BatchRotorMixer, BatchWind, MakeBatchAccelerometer,
-    MakeBatchSensorNoise)
-from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
-from drake_quad.plants.quadrotor import PlantConfig, hover_state
+from drake_quad.plants.disturbances import SensorNoise
+from drake_quad.plants.imu import Accelerometer
+from drake_quad.plants.mixer import RotorMixer
+from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant, hover_state
 from drake_quad.plants.width import FROZEN_PORT, AddSampleMask, FreezeSamples
 
 # [s] the state log's period (landing_loop: VectorLogSink(12, 0.02)).
@@ -112,7 +112,7 @@ def _xy_reference(loops):
 def MakeLandingBatchDiagram(loops: list):
     """(diagram, handles) of the landing ``loops`` (one batch; they must
     share :data:`_SHARED` and the sections of :data:`_SHARED_SECTIONS`).
-    handles: plant, controller, wind."""
+    handles: plant, controller."""
     _check_shared(loops)
     n = len(loops)
     first = loops[0]
@@ -121,10 +121,11 @@ def MakeLandingBatchDiagram(loops: list):
     config = PlantConfig(model="B", payload_attached=False)
     period = 1.0 / s.controller_rate
     b = DiagramBuilder()
-    plant = b.AddNamedSystem("plant", BatchQuadrotorPlant(config, n))
-    mixer = b.AddNamedSystem("mixer", BatchRotorMixer(
-        params=config.quad, n=n, limits=[faults.rotor_limits(
-            lp.sections.faults, config.quad) for lp in loops]))
+    sections = [lp.sections.faults for lp in loops]
+    plant = b.AddNamedSystem("plant", QuadrotorPlant(config, n=n))
+    mixer = b.AddNamedSystem("mixer", RotorMixer(
+        params=config.quad, n=n,
+        limits=faults.rotor_limits(sections, config.quad)))
     # The per-sample frozen flags (plants.width), set by the run loop: a
     # stopped sample holds its state and skips the mixer's fallback.
     mask = AddSampleMask(b, n)
@@ -134,8 +135,8 @@ def MakeLandingBatchDiagram(loops: list):
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
     measured = plant.GetOutputPort("state")
     if s.noise is not None:
-        sensor = b.AddNamedSystem("sensor_noise", MakeBatchSensorNoise(
-            s.noise.params("landing.noise"), seeds))
+        sensor = b.AddNamedSystem("sensor_noise", SensorNoise(
+            params=s.noise.params("landing.noise"), seed=seeds, n=n))
         b.Connect(measured, sensor.GetInputPort("state"))
         measured = sensor.GetOutputPort("measured_state")
     lc = landing_controller_gains(s.landing_controller)
@@ -145,30 +146,20 @@ def MakeLandingBatchDiagram(loops: list):
         period=period))
     b.Connect(measured, ctrl.GetInputPort("state"))
     if lc.altitude_imu is not None:
-        imu = b.AddNamedSystem("accelerometer", MakeBatchAccelerometer(
-            s.imu.params(period, "landing.imu"), seeds,
-            [lp.sections.imu.bias for lp in loops]))
+        imu = b.AddNamedSystem("accelerometer", Accelerometer(
+            params=s.imu.params(period, "landing.imu"), seed=seeds, n=n,
+            biases=[lp.sections.imu.bias for lp in loops]))
         b.Connect(plant.GetOutputPort("state"), imu.GetInputPort("state"))
         b.Connect(imu.GetOutputPort("acceleration"),
                   ctrl.GetInputPort("acceleration"))
     b.Connect(ctrl.GetOutputPort("U_command"),
               mixer.GetInputPort("U_command"))
-    turb = s.faults.turbulence
-    dryden = None if turb is None else faults.dryden_params(turb)
-    wind = None
-    if s.wind is not None or dryden is not None:
-        wind = b.AddNamedSystem("wind", BatchWind(
-            n=n, sinusoid=None if s.wind is None
-            else s.wind.params("landing.wind"), dryden=dryden,
-            headings=[lp.sections.faults.turbulence.heading for lp in loops]
-            if dryden is not None else None))
-        b.Connect(wind.GetOutputPort("wind"), plant.GetInputPort("wind"))
-        if dryden is not None:
-            white = b.AddNamedSystem("dryden_white_noise", SeededGaussianNoise(
-                size=3, interval=dryden.noise_interval, seeds=seeds,
-                stream=STREAMS["dryden"]))
-            b.Connect(white.get_output_port(),
-                      wind.GetInputPort("white_noise"))
+    wind = faults.AddWind(
+        b, None if s.wind is None else s.wind.params("landing.wind"),
+        sections, mode_port=None, period=period,
+        drag=config.quad.drag_translation, seed=seeds, n=n)
+    if wind is not None:
+        b.Connect(wind, plant.GetInputPort("wind"))
 
     # Reference (18 N): attitude zeros, the shared Eq 4.85 descent
     # broadcast to every sample, each sample's x, x', x'', y, y', y''.
@@ -191,7 +182,7 @@ def MakeLandingBatchDiagram(loops: list):
     for k, src in enumerate((0, 2, 4, 1, 3, 5)):
         b.Connect(xy_split.get_output_port(src), mux.get_input_port(2 + k))
     b.Connect(mux.get_output_port(), ctrl.GetInputPort("reference"))
-    return b.Build(), {"plant": plant, "controller": ctrl, "wind": wind}
+    return b.Build(), {"plant": plant, "controller": ctrl}
 
 
 class _BatchMonitor:
@@ -276,23 +267,17 @@ def fly_landing_batch(loops: list) -> list:
     ``result`` (GuardResult), ``final_altitude`` and ``min_altitude`` of
     its 0.02 s state log (as landing_loop.fly_landing)."""
     diagram, h = MakeLandingBatchDiagram(loops)
-    plant, ctrl, wind = h["plant"], h["controller"], h["wind"]
+    plant, ctrl = h["plant"], h["controller"]
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
     x0 = np.stack([hover_state(altitude=lp.altitude, x=lp.stored_xy[0],
                                y=lp.stored_xy[1]) for lp in loops], axis=1)
     pctx = plant.GetMyMutableContextFromRoot(ctx)
     pctx.SetContinuousState(x0.ravel())
-    cfg = plant.config()
-    plant.SetParameters(pctx, np.stack([faults.true_parameters(
-        cfg.parameter_vector(), lp.sections.faults, cfg.capsule.mass)
-        for lp in loops], axis=1))
     ctrl.SetInitialEstimate(ctx, x0.T, np.tile(
-        [0.0, 0.0, 0.0, -cfg.quad.gravity], (len(loops), 1)))
-    if wind is not None and loops[0].sections.faults.turbulence is not None:
-        wind.SetStationaryState(wind.GetMyMutableContextFromRoot(ctx), [
-            np.random.default_rng(lp.sections.faults.turbulence.state_seed)
-            for lp in loops])
+        [0.0, 0.0, 0.0, -plant.config().quad.gravity], (len(loops), 1)))
+    faults.SetFaultInitialState(diagram, ctx,
+                                [lp.sections.faults for lp in loops])
     ApplySimulatorConfig(SimulatorConfig(
         integration_scheme="runge_kutta2", max_step_size=loops[0].time_step,
         use_error_control=False), sim)

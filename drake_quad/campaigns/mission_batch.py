@@ -100,18 +100,10 @@ def _initial_state(diagram, context, missions, h) -> None:
     x0[10] = [r.plan.base_xy[1] for r in missions]
     pctx = plant.GetMyMutableContextFromRoot(context)
     pctx.SetContinuousState(x0.ravel())
-    cfg = plant.config()
-    plant.SetParameters(pctx, np.stack([faults.true_parameters(
-        cfg.parameter_vector(), r.faults, cfg.capsule.mass)
-        for r in missions], axis=1))
     h["landing_controller"].SetInitialEstimate(
         context, x0.T, np.tile([0.0, 0.0, 0.0, -r0.plant.quad.gravity],
                                (n, 1)))
-    wind = h["wind"]
-    if wind is not None and r0.faults.turbulence is not None:
-        wind.SetStationaryState(wind.GetMyMutableContextFromRoot(context), [
-            np.random.default_rng(r.faults.turbulence.state_seed)
-            for r in missions])
+    faults.SetFaultInitialState(diagram, context, [r.faults for r in missions])
     sup = h["supervisor"]
     sup_ctx = sup.GetMyMutableContextFromRoot(context)
     sup.set_initial_position(sup_ctx, x0[[8, 10, 6]].T)

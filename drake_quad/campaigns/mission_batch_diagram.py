@@ -13,16 +13,17 @@ landing ADRC (the same laws on arrays), the controller selector, the
 supervisor (each sample's plan; the pure transition function per sample),
 the held flare ceiling, the navigation state (the ADRC's altitude
 estimate), Eq 3.26 wind plus each sample's Dryden filters, each sample's
-capsules, arm and arm PD, and each sample's own camera scene and capsule
-vision (vision.camera_scene: rendering stays per sample, each camera sees
-only its own field and capsule). Signals are component-major (entry i of
-sample j at i N + j, drake_quad.plants.batch).
+capsules, arm and arm PD, each sample's gust and camera blackout keyed to
+its own supervisor mode (mission.faults), and each sample's own camera
+scene and capsule vision (vision.camera_scene: rendering stays per sample,
+each camera sees only its own field and capsule). Signals are
+component-major (entry i of sample j at i N + j, drake_quad.plants.width).
 
 What a batch shares (everything but the sample's draws) is checked before
 anything is built (:func:`check_batch`); a configuration the batch does
-not fly (transit legs, gusts, camera blackouts, descent offsets, ground
-capsules, Drake's RandomSource noise, Meshcat, saved frames) is refused
-with the field's name: such missions fly the single path.
+not fly (transit legs, descent offsets, ground capsules, Meshcat, saved
+frames) is refused with the field's name: such missions fly the single
+path.
 """
 
 from __future__ import annotations
@@ -45,10 +46,11 @@ from drake_quad.mission.batch_supervisor import BatchSupervisor
 from drake_quad.mission.diagram import camera_scene_spec
 from drake_quad.mission.resolve import ResolvedMission
 from drake_quad.mission.wiring import ConnectMission, navigation_pick
-from drake_quad.plants.batch import (
-    BatchPrismaticArm, BatchQuadrotorPlant, BatchRotorMixer, BatchWind,
-    MakeBatchAccelerometer, MakeBatchSensorNoise)
-from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
+from drake_quad.plants.arm import PrismaticArm
+from drake_quad.plants.disturbances import SensorNoise
+from drake_quad.plants.imu import Accelerometer
+from drake_quad.plants.mixer import RotorMixer
+from drake_quad.plants.quadrotor import QuadrotorPlant
 from drake_quad.plants.width import SAMPLE_MASK, AddSampleMask
 from drake_quad.vision.batch_camera import BatchCameraVision
 
@@ -76,18 +78,10 @@ def check_batch(missions) -> None:
         if r.transit.enabled:
             raise ValueError(f"{where}.transit.enabled is true; the batch "
                              "flies no transit legs (use the single path)")
-        if r.run.noise_streams != "seeded":
-            raise ValueError(f"{where}.run.noise_streams = "
-                             f"{r.run.noise_streams!r}; the batch draws the "
-                             "seeded streams: allowed 'seeded'")
         if r.run.meshcat_period > 0 or r.run.save_frames:
             raise ValueError(f"{where}.run: meshcat_period must be 0 and "
                              "save_frames false in a batch")
         f = r.faults
-        for name in ("camera_blackout", "gust"):
-            if getattr(f, name) is not None:
-                raise ValueError(f"{where}.faults.{name} is set; the batch "
-                                 "flies no such fault (use the single path)")
         if list(f.descent_offset) != [0.0, 0.0] or f.ground_capsules:
             raise ValueError(f"{where}.faults: descent_offset and "
                              "ground_capsules must be off in a batch")
@@ -126,7 +120,7 @@ def _kron_rows(pick: np.ndarray, n: int) -> np.ndarray:
 def MakeMissionBatchDiagram(missions: list):
     """(diagram, handles) of the resolved ``missions`` (one batch: checked
     by :func:`check_batch`). handles: the named blocks (plant, supervisor,
-    capsules, camera, landing_controller, thrust_limit_hold, wind) and
+    capsules, camera, landing_controller, thrust_limit_hold) and
     ``loggers`` (name -> LogVectorSink of :data:`LOGS`)."""
     check_batch(missions)
     n = len(missions)
@@ -146,16 +140,17 @@ def MakeMissionBatchDiagram(missions: list):
     # The per-sample frozen flags (plants.width), set by the run loop.
     systems[SAMPLE_MASK] = AddSampleMask(b, n)
     # The vehicle (AddVehicle): plant, mixer, sensor noise.
-    plant = h["plant"] = add("plant", BatchQuadrotorPlant(config, n))
-    mixer = add("mixer", BatchRotorMixer(
-        params=config.quad, n=n, limits=[faults.rotor_limits(
-            r.faults, config.quad) for r in missions]))
+    fault_sections = [r.faults for r in missions]
+    plant = h["plant"] = add("plant", QuadrotorPlant(config, n=n))
+    mixer = add("mixer", RotorMixer(
+        params=config.quad, n=n,
+        limits=faults.rotor_limits(fault_sections, config.quad)))
     b.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     b.Connect(mixer.GetOutputPort("Omega_r"), plant.GetInputPort("Omega_r"))
     measured = plant.GetOutputPort("state")
     if r0.noise is not None:
-        sensor = b.AddNamedSystem("sensor_noise",
-                                  MakeBatchSensorNoise(r0.noise, seeds))
+        sensor = b.AddNamedSystem("sensor_noise", SensorNoise(
+            params=r0.noise, seed=seeds, n=n))
         b.Connect(measured, sensor.GetInputPort("state"))
         measured = sensor.GetOutputPort("measured_state")
     add("flight_controller", BatchBacksteppingController(
@@ -167,8 +162,9 @@ def MakeMissionBatchDiagram(missions: list):
             landing=ctrl.landing_adrc, position_eso=lc.position_eso,
             altitude_imu=lc.altitude_imu, period=period))
     if r0.imu is not None:
-        add("accelerometer", MakeBatchAccelerometer(
-            r0.imu, seeds, [r.imu.bias for r in missions]))
+        add("accelerometer", Accelerometer(
+            params=r0.imu, seed=seeds, n=n,
+            biases=[r.imu.bias for r in missions]))
     add("controller_selector", BatchControllerSelector(params=config.quad,
                                                        n=n))
     supervisor = h["supervisor"] = add("supervisor", BatchSupervisor(
@@ -184,30 +180,19 @@ def MakeMissionBatchDiagram(missions: list):
         add("navigation_state", SparseMatrixGain(scipy.sparse.csc_matrix(
             np.hstack([_kron_rows(pick[:, :12], n),
                        _kron_rows(pick[:, 12:], n)]))))
-    # Wind: Eq 3.26 plus each sample's Dryden filters (faults.AddWind).
-    turb = r0.faults.turbulence
-    dryden = None if turb is None else faults.dryden_params(turb)
-    wind = h["wind"] = None
-    if r0.wind is not None or dryden is not None:
-        wind = h["wind"] = b.AddNamedSystem("wind", BatchWind(
-            n=n, sinusoid=r0.wind, dryden=dryden,
-            headings=None if dryden is None else [
-                r.faults.turbulence.heading for r in missions]))
-        if dryden is not None:
-            white = b.AddNamedSystem("dryden_white_noise", SeededGaussianNoise(
-                size=3, interval=dryden.noise_interval, seeds=seeds,
-                stream=STREAMS["dryden"]))
-            b.Connect(white.get_output_port(),
-                      wind.GetInputPort("white_noise"))
+    # Wind: Eq 3.26 plus each sample's Dryden filters and gust.
+    wind = faults.AddWind(b, r0.wind, fault_sections,
+                          mode_port=supervisor.GetOutputPort("mode"),
+                          period=period, drag=config.quad.drag_translation,
+                          seed=seeds, n=n)
     capsules = h["capsules"] = add("capsules",
                                    BatchSensorCapsules.from_resolved(missions))
-    add("arm", BatchPrismaticArm([config.arm] * n, config.quad.gravity))
+    add("arm", PrismaticArm(config.arm, config.quad.gravity, n=n))
     add("arm_controller", BatchArmPdController(
         arms=[config.arm] * n, gains=ctrl.arm, gravity=config.quad.gravity,
         target=0.0, period=period))
     # Fig 5.1's wires, as MakeMissionDiagram makes them (mission.wiring).
-    ConnectMission(b, systems, measured=measured, wind=None if wind is None
-                   else wind.GetOutputPort("wind"))
+    ConnectMission(b, systems, measured=measured, wind=wind)
 
     # Each sample's camera scene and capsule vision.
     camera = h["camera"] = b.AddNamedSystem("capsule_vision", BatchCameraVision(
@@ -217,8 +202,11 @@ def MakeMissionBatchDiagram(missions: list):
               camera.GetInputPort("estimated_state"))
     b.Connect(capsules.GetOutputPort("capsule_positions"),
               camera.GetInputPort("capsule_positions"))
-    b.Connect(supervisor.GetOutputPort("camera_enabled"),
-              camera.GetInputPort("enabled"))
+    b.Connect(faults.GateCamera(
+        b, fault_sections, period=period, n=n,
+        enabled_port=supervisor.GetOutputPort("camera_enabled"),
+        mode_port=supervisor.GetOutputPort("mode")),
+        camera.GetInputPort("enabled"))
     for name, port in (("capsule_position_W", "capsule_position_W"),
                        ("valid", "capsule_valid"), ("age", "capsule_age")):
         b.Connect(camera.GetOutputPort(name), supervisor.GetInputPort(port))

@@ -108,9 +108,7 @@ def base_mission(config: MonteCarloConfig) -> MissionScenario:
     """The campaign's base mission (no sample): short or default, no replay
     recording, the campaign's controller, integrator, wind and noise."""
     base = short_scenario() if config.mission == "short" else MissionScenario()
-    # The seeded noise streams: a sample draws the same noise flown alone
-    # or in a batch of missions (campaigns.mission_batch).
-    kw = dict(meshcat_period=0.0, save_frames=False, noise_streams="seeded",
+    kw = dict(meshcat_period=0.0, save_frames=False,
               landing_controller=config.landing_controller,
               wind=_wind(config),
               noise=NoiseSection(sigma={"z": config.noise_sigma_z})

@@ -168,7 +168,8 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
 
     noise = sc.noise_params(scenario)
     if noise is not None:
-        sensor = b.AddNamedSystem("sensor_noise", SensorNoise(params=noise))
+        sensor = b.AddNamedSystem("sensor_noise", SensorNoise(
+            params=noise, seed=scenario.random_seed))
         b.Connect(plant.GetOutputPort("state"), sensor.GetInputPort("state"))
         measured = sensor.GetOutputPort("measured_state")
     else:

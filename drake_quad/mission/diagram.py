@@ -140,12 +140,12 @@ class ControllerSelector(LeafSystem):
 
 
 def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
-               noise, seed: int | None = None) -> tuple:
+               noise, seed: int = 0) -> tuple:
     """The vehicle every closed loop of the mission flies: Plant B
     (``plant``), the one attitude-priority ``RotorMixer`` with the fault
     section's per-rotor limits (``mixer``), and ``sensor_noise`` when
     ``noise`` (NoiseParams) is not None (``seed``: its seeded numpy stream,
-    plants.noise; None: Drake's RandomSource). Returns (plant, mixer, the
+    plants.noise). Returns (plant, mixer, the
     state port the controllers read)."""
     plant = builder.AddNamedSystem("plant", QuadrotorPlant(config))
     mixer = builder.AddNamedSystem("mixer", RotorMixer(
@@ -182,9 +182,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     period = ctrl.period
     lc = ctrl.landing
 
-    # The noise sources' seeded numpy streams (run.noise_streams "seeded"),
-    # or Drake's RandomSources (None; SetMissionInitialState seeds them).
-    seed = r.run.seed if r.run.noise_streams == "seeded" else None
+    # Every noise source draws the seeded numpy stream of run.seed.
+    seed = r.run.seed
     b = DiagramBuilder()
     plant, mixer, measured = AddVehicle(b, config, fault_section=r.faults,
                                         noise=r.noise, seed=seed)

@@ -114,9 +114,8 @@ class Controllers:
 @dc.dataclass(frozen=True, kw_only=True)
 class RunSettings:
     """How the mission is simulated and recorded."""
+    # Every noise source's seeded stream (drake_quad.plants.noise).
     seed: int
-    # "random_source" or "seeded" (MissionScenario.noise_streams).
-    noise_streams: str
     # [s] longest simulated time; logger period; Meshcat period (0: none).
     duration: float
     log_period: float
@@ -277,8 +276,7 @@ def resolve_mission(scenario: MissionScenario | None = None,
              else s.imu.params(period, "mission.imu")),
         faults=copy.deepcopy(s.faults),
         field=copy.deepcopy(s.field),
-        run=RunSettings(seed=s.seed, noise_streams=s.noise_streams,
-                        duration=s.duration,
+        run=RunSettings(seed=s.seed, duration=s.duration,
                         log_period=s.log_period,
                         meshcat_period=s.meshcat_period,
                         save_frames=s.save_frames,

@@ -12,6 +12,7 @@ import dataclasses as dc
 import math
 import pathlib
 import typing
+import warnings
 
 from pydrake.systems.analysis import SimulatorConfig
 
@@ -195,7 +196,7 @@ class FaultSection:
                 section.check(f"{path}.{name}")
 
 
-# The values of MissionScenario.noise_streams.
+# The values MissionScenario.noise_streams (deprecated) accepts.
 NOISE_STREAMS = ("random_source", "seeded")
 
 
@@ -207,11 +208,9 @@ class MissionScenario:
                         "and retrieve it with the camera in the loop")
     # Random seed of the sensor noise; same seed -> same mission.json.
     seed: int = 0
-    # Where the noise sources draw (drake_quad.plants.noise): "random_source"
-    # (Drake's RandomSource, seeded by SetRandomContext(seed)) or "seeded"
-    # (one numpy stream per source of this seed: the same draws in a single
-    # run and in a batch of missions; the campaigns fly this).
-    noise_streams: str = "random_source"
+    # Deprecated and ignored (accepted with a warning): every noise source
+    # draws the seeded numpy stream of ``seed`` (drake_quad.plants.noise).
+    noise_streams: typing.Optional[str] = None
     # [s] longest simulated time (the run stops at DONE or ABORTED).
     duration: float = 260.0
     simulator: SimulatorConfig = dc.field(default_factory=_fixed_step_rk2_10ms)
@@ -286,7 +285,12 @@ class MissionScenario:
 def validate(s: MissionScenario) -> None:
     """Raises ValueError naming the first bad field (path from ``mission``)."""
     check_int("mission.seed", s.seed, 0, 2**31 - 1)
-    check_choice("mission.noise_streams", s.noise_streams, NOISE_STREAMS)
+    if s.noise_streams is not None:
+        check_choice("mission.noise_streams", s.noise_streams, NOISE_STREAMS)
+        warnings.warn(
+            "mission.noise_streams is deprecated and ignored: every noise "
+            "source draws the seeded stream of mission.seed; remove the key",
+            FutureWarning, stacklevel=2)
     check_range("mission.duration", s.duration, 0.0, 1e5, lo_open=True)
     check_range("mission.log_period", s.log_period, 1e-3, 1.0)
     check_xy("mission.base", s.base)

@@ -29,7 +29,6 @@ import dataclasses
 import math
 
 import numpy as np
-from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import (
     FiniteHorizonLinearQuadraticRegulatorOptions,
@@ -110,7 +109,7 @@ def _tracking_simulator(x_traj, u_traj, s: TransitSettings, model_config,
     plant = b.AddNamedSystem("plant", QuadrotorPlant(PlantConfig(
         model="B", ground_contact=False, payload_attached=with_capsule)))
     wind = b.AddNamedSystem("wind", SinusoidalWind(params=s.wind))
-    noise = b.AddNamedSystem("noise", SensorNoise(params=s.noise))
+    noise = b.AddNamedSystem("noise", SensorNoise(params=s.noise, seed=seed))
     model = MakeSymbolicPlantA(model_config)
     opts = FiniteHorizonLinearQuadraticRegulatorOptions()
     opts.x0, opts.u0, opts.Qf = x_traj, u_traj, Q
@@ -125,7 +124,6 @@ def _tracking_simulator(x_traj, u_traj, s: TransitSettings, model_config,
     u_log = LogVectorOutput(lqr.get_output_port(), b, 0.01)
     diagram = b.Build()
     sim = Simulator(diagram)
-    diagram.SetRandomContext(sim.get_mutable_context(), RandomGenerator(seed))
     return sim, plant, x_log, u_log
 
 

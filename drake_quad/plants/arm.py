@@ -1,13 +1,18 @@
-"""The 1-DOF prismatic arm, Eq 3.29 / Eq 4.6, with stroke limits."""
+"""The 1-DOF prismatic arm, Eq 3.29 / Eq 4.6, with stroke limits, of batch
+width n (drake_quad.plants.width)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import (
+    BasicVector_, LeafSystem_, SystemScalarConverter)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.plants import scalar_math as sm
 from drake_quad.plants.parameters import ArmParams
+from drake_quad.plants.width import check_width, rows
 
 # [rad/s] natural frequency of the critically damped end stops.
 END_STOP_FREQUENCY = 200.0
@@ -32,6 +37,15 @@ def arm_dynamics(x, U_tau, *, mass, gravity, stroke_min, stroke_max,
     return [v, acc]
 
 
+def _arm_rows(arms, n: int):
+    """(mass, stroke_min, stroke_max) of the per-sample ``arms``: floats
+    where every sample has the same value, else (n,) arrays."""
+    def row(name):
+        v = np.array([getattr(a, name) for a in arms], dtype=float)
+        return float(v[0]) if n == 1 or np.all(v == v[0]) else v
+    return row("mass"), row("stroke_min"), row("stroke_max")
+
+
 @TemplateSystem.define("PrismaticArm_")
 def PrismaticArm_(T):
 
@@ -49,35 +63,65 @@ def PrismaticArm_(T):
         - ``U_tau`` [N]: joint actuation of Eq 3.29.
         - ``arm_state`` [m, m/s]: end-effector stroke q (0 retracted,
           ``stroke_max`` fully extended) and its rate. Not direct feedthrough.
+
+        Width ``n`` (drake_quad.plants.width): ``U_tau`` (n) and
+        ``arm_state`` (2 n: every sample's stroke, then every rate),
+        component-major, the same :func:`arm_dynamics` on (n,) rows;
+        ``params`` one ArmParams shared or a sequence of n (one per
+        sample); each sample starts at rest at its ``stroke_min``;
+        ``gravity`` shared. At n = 1 the system supports scalar conversion
+        (AutoDiffXd, Expression); at n > 1 it is float only.
         """
 
-        def _construct(self, params: ArmParams | None = None,
-                       gravity: float = 9.81, converter=None):
+        def _construct(self, params=None, gravity: float = 9.81, *,
+                       n: int = 1, converter=None):
+            n = check_width(n, "PrismaticArm")
+            if n > 1:
+                if T is not float:
+                    raise ValueError(f"PrismaticArm: n = {n} is float only; "
+                                     "scalar conversion needs n = 1")
+                converter = SystemScalarConverter()  # float only
             LeafSystem_[T].__init__(self, converter)
-            self._params = ArmParams() if params is None else params
+            params = ArmParams() if params is None else params
+            arms = ([params] * n if isinstance(params, ArmParams)
+                    else list(params))
+            if len(arms) != n or not all(isinstance(a, ArmParams)
+                                         for a in arms):
+                raise ValueError(
+                    f"PrismaticArm.params: one ArmParams or a sequence of "
+                    f"{n} ArmParams (one per sample), got {params!r}")
+            if not (isinstance(gravity, (int, float)) and math.isfinite(
+                    gravity) and 0.0 <= gravity <= 100.0):
+                raise ValueError(f"PrismaticArm.gravity = {gravity!r}; "
+                                 "allowed: a number in [0, 100] m/s^2")
+            self._params = params
+            self._arms = arms
+            self.n = n
             self._gravity = float(gravity)
-            self._U = self.DeclareVectorInputPort("U_tau", 1)
-            index = self.DeclareContinuousState(
-                BasicVector_[T](np.array([self._params.stroke_min, 0.0])),
-                1, 1, 0)
+            self._mass, self._lo, self._hi = _arm_rows(arms, n)
+            self._U = self.DeclareVectorInputPort("U_tau", n)
+            x0 = np.concatenate([[a.stroke_min for a in arms], np.zeros(n)])
+            index = self.DeclareContinuousState(BasicVector_[T](x0), n, n, 0)
             self.DeclareStateOutputPort("arm_state", index)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._params, other._gravity,
+            Impl._construct(self, other._params, other._gravity, n=other.n,
                             converter=converter)
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             x = context.get_continuous_state_vector()
-            u = self._U.Eval(context)[0]
-            p = self._params
-            if T is float:  # plain floats (numpy scalars are slower)
-                x, u = x.value().tolist(), u.item()
+            if T is float:  # plain floats at n = 1 (numpy scalars are
+                # slower), (n,) rows at n > 1
+                x = rows(x.value(), 2, self.n)
+                u = self._U.Eval(context)
+                u = u[0].item() if self.n == 1 else u
             else:
-                x = x.CopyToVector()
-            derivatives.SetFromVector(arm_dynamics(
-                x, u, mass=p.mass,
-                gravity=self._gravity, stroke_min=p.stroke_min,
-                stroke_max=p.stroke_max))
+                x, u = x.CopyToVector(), self._U.Eval(context)[0]
+            xdot = arm_dynamics(
+                x, u, mass=self._mass, gravity=self._gravity,
+                stroke_min=self._lo, stroke_max=self._hi)
+            derivatives.SetFromVector(
+                xdot if self.n == 1 else np.concatenate(xdot))
 
     return Impl
 

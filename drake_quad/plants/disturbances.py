@@ -1,8 +1,9 @@
 """Disturbance sources: the sinusoidal wind of Eq 3.26 and seeded sensor noise
 (Section 3.5.4). The wind is a diagram of Drake's C++ systems (Sine,
-constant, Adder); the noise adds Drake's Gain and Adder to a Gaussian
-source (a seeded numpy stream or Drake's RandomSource,
-drake_quad.plants.noise), one sample per sampling interval.
+constant, Adder); the noise adds Drake's Gain and Adder to the seeded
+Gaussian streams of drake_quad.plants.noise, one sample per sampling
+interval. Both have a batch width ``n`` (drake_quad.plants.width: ports
+component-major, entry i of sample j at i n + j).
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain, Sine
 
-from drake_quad.plants.noise import STREAMS, GaussianSource
+from drake_quad.plants.noise import STREAMS, SeededGaussianNoise, check_seeds
 from drake_quad.plants.parameters import _check
 from drake_quad.plants.quadrotor import WIND_NAMES
+from drake_quad.plants.width import check_width
 
 N_WIND = len(WIND_NAMES)
 
@@ -59,21 +61,23 @@ class SinusoidalWind(Diagram):
         - wind
 
     ``wind``: alpha + beta sin(n t), 6 channels in the order of the plant's
-    ``wind`` port (phi, theta, psi, z, x, y).
+    ``wind`` port (phi, theta, psi, z, x, y); at width ``n`` (6 n) every
+    sample gets the same ``params`` (component-major).
     """
 
-    def __init__(self, *, params: WindParams | None = None):
+    def __init__(self, *, params: WindParams | None = None, n: int = 1):
         super().__init__()
+        n = check_width(n, "SinusoidalWind")
         params = WindParams() if params is None else params
         self.params = params
         b = DiagramBuilder()
         sine = b.AddNamedSystem("sine", Sine(
-            amplitudes=np.asarray(params.beta, dtype=float),
-            frequencies=np.full(N_WIND, params.frequency),
-            phases=np.zeros(N_WIND)))
-        alpha = b.AddNamedSystem(
-            "alpha", ConstantVectorSource(np.asarray(params.alpha, float)))
-        adder = b.AddNamedSystem("sum", Adder(2, N_WIND))
+            amplitudes=np.repeat(np.asarray(params.beta, dtype=float), n),
+            frequencies=np.full(N_WIND * n, params.frequency),
+            phases=np.zeros(N_WIND * n)))
+        alpha = b.AddNamedSystem("alpha", ConstantVectorSource(
+            np.repeat(np.asarray(params.alpha, float), n)))
+        adder = b.AddNamedSystem("sum", Adder(2, N_WIND * n))
         b.Connect(sine.get_output_port(0), adder.get_input_port(0))
         b.Connect(alpha.get_output_port(), adder.get_input_port(1))
         b.ExportOutput(adder.get_output_port(), "wind")
@@ -114,23 +118,25 @@ class SensorNoise(Diagram):
 
     ``measured_state = state + sigma * n``, n ~ N(0, I) held piecewise
     constant for ``sampling_interval``: the ``"sensor"`` stream of ``seed``
-    (drake_quad.plants.noise; the same seed gives the same noise, in a
-    single run and in a batch), or with ``seed`` None Drake's RandomSource,
-    reproducible with ``diagram.SetRandomContext(context,
-    RandomGenerator(seed))``.
+    (drake_quad.plants.noise; the same seed gives the same noise, alone and
+    in a batch). At width ``n`` both ports are 12 n (component-major),
+    ``seed`` is one int per sample and ``params`` is shared.
     """
 
-    def __init__(self, *, params: NoiseParams | None = None,
-                 seed: int | None = None):
+    def __init__(self, *, params: NoiseParams | None = None, seed=0,
+                 n: int = 1):
         super().__init__()
+        n = check_width(n, "SensorNoise")
+        seed = check_seeds(seed, n, "SensorNoise")
         params = NoiseParams() if params is None else params
         self.params = params
         b = DiagramBuilder()
-        source = b.AddNamedSystem("gaussian", GaussianSource(
+        source = b.AddNamedSystem("gaussian", SeededGaussianNoise(
             size=12, interval=params.sampling_interval, seed=seed,
-            stream=STREAMS["sensor"]))
-        gain = b.AddNamedSystem("sigma", Gain(np.asarray(params.sigma, float)))
-        adder = b.AddNamedSystem("sum", Adder(2, 12))
+            stream=STREAMS["sensor"], n=n))
+        gain = b.AddNamedSystem("sigma", Gain(np.repeat(
+            np.asarray(params.sigma, float), n)))
+        adder = b.AddNamedSystem("sum", Adder(2, 12 * n))
         b.Connect(source.get_output_port(0), gain.get_input_port())
         b.Connect(gain.get_output_port(), adder.get_input_port(1))
         b.ExportInput(adder.get_input_port(0), "state")

@@ -16,8 +16,8 @@ specific force with the (measured) attitude and adding gravity back:
     a_k = (v(t_k) - v(t_{k-1})) / dt + b + sigma n_k,   n_k ~ N(0, I)
 
 with a constant bias b and white noise of standard deviation sigma per axis,
-per sample (the ``"imu"`` stream of the sample's seed, or Drake's
-RandomSource seeded through ``SetRandomContext``; drake_quad.plants.noise). The output has direct feedthrough from the state: at a
+per sample (the ``"imu"`` stream of the sample's seed,
+drake_quad.plants.noise). The output has direct feedthrough from the state: at a
 tick it is the last interval's mean acceleration, which a controller sampled
 at the same period reads before anything moves; between ticks it is the
 velocity change since the last tick over dt (not meant to be read there).
@@ -32,8 +32,9 @@ from pydrake.systems.framework import (
     BasicVector, Diagram, DiagramBuilder, EventStatus, LeafSystem)
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
-from drake_quad.plants.noise import STREAMS, GaussianSource
+from drake_quad.plants.noise import STREAMS, SeededGaussianNoise, check_seeds
 from drake_quad.plants.parameters import _check
+from drake_quad.plants.width import check_width
 
 # Velocity entries x', y', z' of the thesis-order state.
 _VELOCITY = [9, 11, 7]
@@ -81,15 +82,15 @@ class DeltaVelocity(LeafSystem):
     ``state`` (12, thesis order, true); ``acceleration`` (3) [m/s^2]
     (v - v_last) / dt for (x, y, z), v_last the velocity latched at the
     last tick (at initialisation: the initial velocity, so the first
-    reading is zero acceleration). ``samples`` N > 1: a batch, ``state``
-    (12 N, entry i of sample j at i N + j) and ``acceleration`` (3 N) laid
-    out the same way.
+    reading is zero acceleration). Width ``n``: ``state`` (12 n) and
+    ``acceleration`` (3 n), component-major (entry i of sample j at
+    i n + j).
     """
 
-    def __init__(self, *, period: float, samples: int = 1):
+    def __init__(self, *, period: float, n: int = 1):
         super().__init__()
         self.period = float(period)
-        n = int(samples)
+        n = check_width(n, "DeltaVelocity")
         self._index = np.concatenate([np.arange(r * n, (r + 1) * n)
                                       for r in _VELOCITY])
         self._state = self.DeclareVectorInputPort("state", 12 * n)
@@ -127,30 +128,41 @@ class Accelerometer(Diagram):
         - acceleration
 
     ``acceleration`` (3) [m/s^2]: world frame, z up (module doc). The noise
-    is the ``"imu"`` stream of ``seed`` (the same seed, the same noise),
-    or with ``seed`` None Drake's RandomSource (``diagram.SetRandomContext(
-    context, RandomGenerator(seed))`` before simulating).
+    is the ``"imu"`` stream of ``seed`` (the same seed, the same noise).
+
+    Width ``n``: ``state`` (12 n) -> ``acceleration`` (3 n),
+    component-major; ``seed`` one int per sample; ``biases`` (n, 3)
+    [m/s^2] each sample's bias (None: ``params.bias`` for every sample);
+    sigma and period shared.
     """
 
-    def __init__(self, *, params: ImuParams | None = None,
-                 seed: int | None = None):
+    def __init__(self, *, params: ImuParams | None = None, seed=0,
+                 n: int = 1, biases=None):
         super().__init__()
+        n = check_width(n, "Accelerometer")
+        seed = check_seeds(seed, n, "Accelerometer")
         params = ImuParams() if params is None else params
         if not isinstance(params, ImuParams):
             raise ValueError(f"params must be ImuParams, got "
                              f"{type(params).__name__}")
+        if biases is None:
+            biases = [params.bias] * n
+        biases = np.asarray(biases, float)
+        if biases.shape != (n, 3) or not np.all(np.abs(biases) <= 5.0):
+            raise ValueError(f"Accelerometer.biases = {biases.tolist()!r}; "
+                             f"allowed: ({n}, 3) values in [-5, 5] m/s^2")
         self.params = params
         b = DiagramBuilder()
         dv = b.AddNamedSystem("delta_velocity",
-                              DeltaVelocity(period=params.period))
-        noise = b.AddNamedSystem("gaussian", GaussianSource(
+                              DeltaVelocity(period=params.period, n=n))
+        noise = b.AddNamedSystem("gaussian", SeededGaussianNoise(
             size=3, interval=params.period, seed=seed,
-            stream=STREAMS["imu"]))
-        sigma = b.AddNamedSystem("sigma", Gain(np.asarray(params.sigma,
-                                                          float)))
+            stream=STREAMS["imu"], n=n))
+        sigma = b.AddNamedSystem("sigma", Gain(np.repeat(
+            np.asarray(params.sigma, float), n)))
         bias = b.AddNamedSystem("bias", ConstantVectorSource(
-            np.asarray(params.bias, float)))
-        add = b.AddNamedSystem("sum", Adder(3, 3))
+            biases.T.ravel()))
+        add = b.AddNamedSystem("sum", Adder(3, 3 * n))
         b.Connect(noise.get_output_port(0), sigma.get_input_port())
         b.Connect(dv.GetOutputPort("acceleration"), add.get_input_port(0))
         b.Connect(sigma.get_output_port(), add.get_input_port(1))

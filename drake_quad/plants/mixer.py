@@ -17,6 +17,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_quad.plants.parameters import QuadrotorParams
+from drake_quad.plants.width import FROZEN_PORT, check_width, frozen_mask
 
 
 def mixer_matrix(k_f: float, k_m: float) -> np.ndarray:
@@ -127,6 +128,26 @@ def rotor_speeds_from_U(U, params: QuadrotorParams,
     return speeds, achieved_U(sq, kf, km), saturated
 
 
+def _per_sample_limits(params: QuadrotorParams, limits, n: int) -> tuple:
+    """The mixer's ``limits`` as a tuple of 4 speeds (n = 1) or of n such
+    tuples (n > 1): None -> the maximum speed, (4,) shared, (n, 4) per
+    sample."""
+    if limits is None:
+        row = (params.max_rotor_speed,) * 4
+        return row if n == 1 else (row,) * n
+    a = np.asarray(limits, dtype=float)
+    if a.ndim == 2 and a.shape[0] == n:
+        each = [tuple(float(v) for v in r) for r in a]
+    elif a.ndim <= 1:
+        each = [tuple(float(v) for v in a.ravel())] * n
+    else:
+        raise ValueError(f"RotorMixer.limits has shape {a.shape}; allowed: "
+                         f"(4,) or ({n}, 4) rad/s")
+    for row in each:
+        rotor_limits_squared(params, row)  # validated here
+    return each[0] if n == 1 else tuple(each)
+
+
 class RotorMixer(LeafSystem):
     """Eq 3.8 then Eq 3.7: commanded U -> saturated rotor speeds -> achieved U.
 
@@ -135,6 +156,7 @@ class RotorMixer(LeafSystem):
         name: RotorMixer
         input_ports:
         - U_command
+        - frozen (optional)
         output_ports:
         - U
         - rotor_speeds
@@ -156,59 +178,78 @@ class RotorMixer(LeafSystem):
 
     All outputs are direct feedthrough of ``U_command`` (the plant has none,
     so a controller -> mixer -> plant loop is not algebraic). The outputs
-    share one cache entry, so the mixing runs once per evaluation.
+    share one cache entry, so the mixing runs once per evaluation (Drake
+    recomputes it only when ``U_command`` may have changed).
+
+    Width ``n`` (drake_quad.plants.width): ``U_command``, ``U`` and
+    ``rotor_speeds`` 4 n, ``Omega_r`` and ``saturated`` n, component-major;
+    ``limits`` (4,) shared or (n, 4) one row per sample. The samples
+    inside their limits go through the Eq 3.8/3.7 helpers on (n,) rows,
+    the saturated ones through :func:`rotor_speeds_from_U` one by one;
+    ``frozen`` (n; > 0.5: that sample skips the saturated path, its U
+    drives nothing; disconnected: none frozen).
     """
 
     def __init__(self, *, params: QuadrotorParams | None = None,
-                 desaturation: str = "attitude_priority", limits=None):
+                 desaturation: str = "attitude_priority", limits=None,
+                 n: int = 1):
         super().__init__()
+        self.n = n = check_width(n, "RotorMixer")
         self._params = QuadrotorParams() if params is None else params
-        rotor_limits_squared(self._params, limits)  # validated here
-        self.limits = (tuple(float(v) for v in limits) if limits is not None
-                       else (self._params.max_rotor_speed,) * 4)
+        self.limits = _per_sample_limits(self._params, limits, n)
         if desaturation not in DESATURATION_MODES:
             raise ValueError(
                 f"RotorMixer.desaturation = {desaturation!r}; allowed values: "
                 f"{DESATURATION_MODES}")
         self._desaturation = desaturation
-        self._U_cmd = self.DeclareVectorInputPort("U_command", 4)
-        self._last = None  # (U_command, mix) of the last mix computed
+        self._U_cmd = self.DeclareVectorInputPort("U_command", 4 * n)
+        self._frozen = self.DeclareVectorInputPort(FROZEN_PORT, n)
+        each = [self.limits] if n == 1 else self.limits
+        self._hi = np.array([rotor_limits_squared(self._params, row)
+                             for row in each]).T  # (4, n)
         self._cache = self.DeclareCacheEntry(
             description="mix",
             value_producer=ValueProducer(
                 allocate=lambda: AbstractValue.Make(
-                    (np.zeros(4), np.zeros(4), 0.0, 0.0)),
-                calc=self._calc_mix),
+                    (np.zeros(4 * n), np.zeros(4 * n), np.zeros(n),
+                     np.zeros(n))),
+                calc=self._calc_mix if n == 1 else self._calc_mix_rows),
             prerequisites_of_calc={self.all_input_ports_ticket()})
-        self.DeclareVectorOutputPort(
-            "U", 4, lambda c, out: out.SetFromVector(self._mix(c)[1]),
-            prerequisites_of_calc={self._cache.ticket()})
-        self.DeclareVectorOutputPort(
-            "rotor_speeds", 4,
-            lambda c, out: out.SetFromVector(self._mix(c)[0]),
-            prerequisites_of_calc={self._cache.ticket()})
-        self.DeclareVectorOutputPort(
-            "Omega_r", 1, lambda c, out: out.SetAtIndex(0, self._mix(c)[2]),
-            prerequisites_of_calc={self._cache.ticket()})
-        self.DeclareVectorOutputPort(
-            "saturated", 1, lambda c, out: out.SetAtIndex(0, self._mix(c)[3]),
-            prerequisites_of_calc={self._cache.ticket()})
+        # The cache holds (rotor_speeds, U, Omega_r, saturated).
+        for name, size, k in (("U", 4, 1), ("rotor_speeds", 4, 0),
+                              ("Omega_r", 1, 2), ("saturated", 1, 3)):
+            self.DeclareVectorOutputPort(
+                name, size * n,
+                lambda c, out, k=k: out.SetFromVector(self._cache.Eval(c)[k]),
+                prerequisites_of_calc={self._cache.ticket()})
 
     def _calc_mix(self, context, value):
-        # The mix is a pure function of U_command: the last one is reused
-        # when the command has not changed (an upstream time dependence,
-        # e.g. the flare's ceiling, recomputes the command between ticks).
-        U_cmd = tuple(self._U_cmd.Eval(context).tolist())
-        last = self._last
-        if last is not None and last[0] == U_cmd:
-            value.set_value(last[1])
+        if self._frozen.HasValue(context) and \
+                self._frozen.Eval(context)[0] > 0.5:
+            self._calc_mix_rows(context, value)
             return
         speeds, U, sat = rotor_speeds_from_U(
-            U_cmd, self._params, self._desaturation, self.limits)
+            self._U_cmd.Eval(context).tolist(), self._params,
+            self._desaturation, self.limits)
         Omega_r = -speeds[0] + speeds[1] - speeds[2] + speeds[3]
-        mix = (np.array(speeds), np.array(U), Omega_r, 1.0 if sat else 0.0)
-        self._last = (U_cmd, mix)
-        value.set_value(mix)
+        value.set_value((np.array(speeds), np.array(U), np.array([Omega_r]),
+                         np.array([1.0 if sat else 0.0])))
 
-    def _mix(self, context):
-        return self._cache.Eval(context)
+    def _calc_mix_rows(self, context, value):
+        n = self.n
+        kf, km = self._params.k_f, self._params.k_m
+        Uc = self._U_cmd.Eval(context).reshape(4, n)
+        _, _, _, sq = squared_speed_parts(*Uc, kf, km)
+        sq = np.array(sq)
+        with np.errstate(invalid="ignore"):
+            saturated = ((sq < 0.0) | (sq > self._hi)).any(axis=0)
+            w = np.sqrt(sq)
+        U = np.array(achieved_U(sq, kf, km))
+        frozen = frozen_mask(self._frozen, context, n)
+        for j in np.flatnonzero(saturated & ~frozen):
+            speeds, U_j, _ = rotor_speeds_from_U(
+                Uc[:, j].tolist(), self._params, self._desaturation,
+                self.limits if n == 1 else self.limits[j])
+            w[:, j], U[:, j] = speeds, U_j
+        value.set_value((w.ravel(), U.ravel(), -w[0] + w[1] - w[2] + w[3],
+                         saturated.astype(float)))

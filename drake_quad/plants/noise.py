@@ -1,39 +1,57 @@
 """Seeded Gaussian noise streams (Section 3.5.4), one per sample and source.
 
-A noise source of the vehicle (sensor noise, the IMU's accelerometer, the
-Dryden filters' white noise) given a ``seed`` draws its unit Gaussian
-samples from a numpy Generator seeded by that seed and the source's stream
-number (:data:`STREAMS`), one row per hold interval: sample k is held on
+Every noise source of the vehicle (sensor noise, the IMU's accelerometer,
+the Dryden filters' white noise) draws its unit Gaussian samples from a
+numpy Generator seeded by the sample's seed and the source's stream number
+(:data:`STREAMS`), one row per hold interval: sample k is held on
 [k h, (k+1) h), latched by a periodic discrete update at t = k h (as
 Drake's RandomSource holds its draws). The k-th row of a stream is a
-function of (seed, stream, k) alone, so a batch of N samples
-(drake_quad.plants.batch) reproduces each sample's single-run noise
-exactly: the batched source holds N streams and outputs their k-th rows
-side by side. The landing campaigns' loops use these streams (single and
-batched). Without a seed (:func:`GaussianSource` with ``seed=None``) a
-source is Drake's RandomSource, seeded through the diagram's
-``SetRandomContext`` as before (the missions and the chapter-6
-experiments keep their realisations).
+function of (seed, stream, k) alone, so a source of width n
+(drake_quad.plants.width) gives each sample exactly the noise it draws
+alone: it holds n streams and outputs their k-th rows side by side. The
+same seed gives the same noise, whatever the diagram's
+``SetRandomContext`` draws (no source of the vehicle reads it).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common import RandomDistribution
 from pydrake.systems.framework import BasicVector, LeafSystem
-from pydrake.systems.primitives import RandomSource
+
+from drake_quad.plants.width import check_width
 
 # Stream number of each noise source (the second entry of the seed).
 STREAMS = {"sensor": 1, "imu": 2, "dryden": 3}
-# Rows drawn at a time when a stream grows.
+# Rows drawn at a time when a stream's table grows.
 _CHUNK = 512
+
+
+def check_seeds(seed, n: int, owner: str) -> tuple:
+    """The ``n`` per-sample seeds of ``seed`` (an int at n = 1, else a
+    sequence of n ints in [0, 2^63)), else ValueError naming
+    ``owner``'s ``seed``."""
+    seeds = [seed] if n == 1 and not isinstance(seed, (list, tuple,
+                                                       np.ndarray)) \
+        else list(seed) if isinstance(seed, (list, tuple, np.ndarray)) \
+        else None
+    if seeds is None or len(seeds) != n or not all(
+            isinstance(s, (int, np.integer)) and not isinstance(s, bool)
+            and 0 <= s < 2 ** 63 for s in seeds):
+        raise ValueError(f"{owner}.seed = {seed!r}; allowed: one integer in "
+                         f"[0, 2^63) per sample ({n} sample(s))")
+    return tuple(int(s) for s in seeds)
 
 
 class GaussianStreams:
     """Unit Gaussian rows of ``size`` entries for each seed of ``seeds``;
     :meth:`rows` (k) -> (size, N): the k-th row of every stream, streams
-    side by side. The table grows on demand in chunks (a Generator's
-    draws continue its stream, so the rows do not depend on the chunking).
+    side by side.
+
+    The rows are constants of (seed, stream, k); the table holding them is
+    filled in chunks as far as a simulation has read (a Generator's draws
+    continue its stream, so the rows do not depend on the chunking or on
+    which context asked first): no value read from it depends on a
+    context.
     """
 
     def __init__(self, seeds, stream: int, size: int):
@@ -64,48 +82,35 @@ class SeededGaussianNoise(LeafSystem):
         output_ports:
         - noise
 
-    ``noise`` (size x N, entry i of sample j at i N + j): the k-th row of
-    each sample's stream (``seeds``, ``stream``: a :data:`STREAMS`
-    value) on [k h, (k+1) h), h = ``interval``. N = len(seeds); a single
-    run has N = 1.
+    ``noise`` (size n, entry i of sample j at i n + j): the k-th row of
+    each sample's stream (``seed``: one int per sample, ``stream``: a
+    :data:`STREAMS` value) on [k h, (k+1) h), h = ``interval``. The output
+    is the discrete state itself (one group of size n entries, holding row
+    0 by default): the periodic update at t = k h writes row k there, and
+    nothing is computed when the output is read.
     """
 
-    def __init__(self, *, size: int, interval: float, seeds, stream: int):
+    def __init__(self, *, size: int, interval: float, seed, stream: int,
+                 n: int = 1):
         super().__init__()
+        n = check_width(n, "SeededGaussianNoise")
         if not interval > 0.0:
             raise ValueError(f"SeededGaussianNoise.interval = {interval!r};"
                              " allowed range: (0, inf) s")
         self.interval = float(interval)
-        self.seeds = tuple(int(s) for s in seeds)
+        self.seeds = check_seeds(seed, n, "SeededGaussianNoise")
         self._streams = GaussianStreams(self.seeds, stream, size)
-        n = size * len(self.seeds)
-        self._k = self.DeclareDiscreteState(BasicVector([0.0]))
+        held = self.DeclareDiscreteState(BasicVector(
+            self._streams.rows(0).ravel()))
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=self.interval, offset_sec=0.0, update=self._latch)
-        self.DeclareVectorOutputPort(
-            "noise", n, self._calc,
-            prerequisites_of_calc={self.discrete_state_ticket(self._k)})
+        self.DeclareStateOutputPort("noise", held)
 
     def _latch(self, context, discrete_state):
-        discrete_state.get_mutable_vector(0).SetAtIndex(
-            0, float(round(context.get_time() / self.interval)))
-
-    def _calc(self, context, output):
-        k = int(context.get_discrete_state(0).GetAtIndex(0))
-        output.SetFromVector(self._streams.rows(k).ravel())
+        k = round(context.get_time() / self.interval)
+        discrete_state.get_mutable_vector(0).SetFromVector(
+            self._streams.rows(k).ravel())
 
 
-def GaussianSource(*, size: int, interval: float, seed: int | None,
-                   stream: int):
-    """Unit Gaussian noise of ``size`` entries held for ``interval``: the
-    ``stream`` of ``seed`` (:class:`SeededGaussianNoise`), or with ``seed``
-    None Drake's RandomSource (seeded by ``SetRandomContext``). Its output
-    is output port 0 either way."""
-    if seed is None:
-        return RandomSource(RandomDistribution.kGaussian, size, interval)
-    return SeededGaussianNoise(size=size, interval=interval, seeds=[seed],
-                               stream=stream)
-
-
-__all__ = ["GaussianSource", "GaussianStreams", "STREAMS",
-           "SeededGaussianNoise"]
+__all__ = ["GaussianStreams", "STREAMS", "SeededGaussianNoise",
+           "check_seeds"]

@@ -32,7 +32,8 @@ import math
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
-    BasicVector_, LeafSystem_, NumericParameterIndex, ValueProducer)
+    BasicVector_, LeafSystem_, NumericParameterIndex, SystemScalarConverter,
+    ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.plants import scalar_math as sm
@@ -44,6 +45,8 @@ from drake_quad.plants.plant_config import (  # noqa: F401
     P, GroundParams, PlantConfig)
 
 from drake_quad.plants.state import STATE_NAMES  # noqa: E402
+from drake_quad.plants.width import (  # noqa: E402
+    FROZEN_PORT, check_width, frozen_mask, rows)
 INPUT_NAMES = ("U1", "U2", "U3", "U4")
 # Wind enters the six velocity rows of Eq 4.2, in state order.
 WIND_NAMES = ("w_phi", "w_theta", "w_psi", "w_z", "w_x", "w_y")
@@ -64,6 +67,11 @@ def rotor_relative_speed_from_U(U, kf, km, w_max):
         # Plain-float path (the simulation's hot loop).
         w = [0.0 if s <= 0.0 else (w_max if s >= w2max else math.sqrt(s))
              for s in sq]
+        return -w[0] + w[1] - w[2] + w[3]
+    if isinstance(U1, np.ndarray) and U1.dtype.kind == "f":
+        # (n,) rows of a batch: the float path's values, per sample.
+        w = [np.where(s <= 0.0, 0.0, np.where(
+            s >= w2max, w_max, np.sqrt(np.maximum(s, 0.0)))) for s in sq]
         return -w[0] + w[1] - w[2] + w[3]
     w = []
     for s in sq:
@@ -202,6 +210,12 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
     return [dphi, ddphi, dth, ddth, dpsi, a_psi, dz, a_z, dx, ddx, dy, ddy]
 
 
+def _param_rows(P: np.ndarray) -> list:
+    """Rows of the (31, n) parameter array: a float where every sample has
+    the same value (numpy then broadcasts a scalar), else the (n,) row."""
+    return [float(r[0]) if np.all(r == r[0]) else r.copy() for r in P]
+
+
 @TemplateSystem.define("QuadrotorPlant_")
 def QuadrotorPlant_(T):
 
@@ -217,6 +231,7 @@ def QuadrotorPlant_(T):
             - wind (optional, Plant B)
             - payload_attached (optional, Plant B)
             - external_force (optional, Plant B)
+            - frozen (optional)
             output_ports:
             - state
 
@@ -233,11 +248,30 @@ def QuadrotorPlant_(T):
         - ``state``: the 12 states in thesis order (x1..x12).
 
         The numeric parameter vector (index ``plant.P[name]``) holds every
-        constant, so Monte Carlo and optimisers can change it per context.
+        constant, so Monte Carlo and optimisers can change it per context
+        (:meth:`SetParameters`).
+
+        Width ``n`` (drake_quad.plants.width): every port above carries n
+        samples component-major (``U`` 4 n, ``Omega_r`` n, ``wind`` 6 n,
+        ``payload_attached`` n, ``external_force`` 3 n, ``state`` 12 n;
+        entry i of sample j at i n + j), the same
+        :func:`quadrotor_dynamics` runs on (n,) rows, and the numeric
+        parameter holds one parameter vector per sample ((31, n)
+        component-major: ``P[name] * n + j``). ``frozen`` (n; > 0.5: that
+        sample's derivatives are zero, it holds its state; disconnected:
+        none frozen). A sample that diverges (inf, nan) stays in its own
+        column. At n = 1 the system supports scalar
+        conversion (AutoDiffXd, Expression); at n > 1 it is float only.
         """
 
-        def _construct(self, config: PlantConfig | None = None,
-                       converter=None):
+        def _construct(self, config: PlantConfig | None = None, *,
+                       n: int = 1, converter=None):
+            n = check_width(n, "QuadrotorPlant")
+            if n > 1:
+                if T is not float:
+                    raise ValueError(f"QuadrotorPlant: n = {n} is float "
+                                     "only; scalar conversion needs n = 1")
+                converter = SystemScalarConverter()  # float only
             LeafSystem_[T].__init__(self, converter)
             config = PlantConfig() if config is None else config
             if not isinstance(config, PlantConfig):
@@ -245,57 +279,79 @@ def QuadrotorPlant_(T):
                     f"QuadrotorPlant: config must be a PlantConfig, got "
                     f"{type(config).__name__}")
             self._config = config
+            self.n = n
             self._model_b = config.model == "B"
-            self._U = self.DeclareVectorInputPort("U", 4)
-            self._Omega_r = self.DeclareVectorInputPort("Omega_r", 1)
+            self._U = self.DeclareVectorInputPort("U", 4 * n)
+            self._Omega_r = self.DeclareVectorInputPort("Omega_r", n)
             if self._model_b:
-                self._wind = self.DeclareVectorInputPort("wind", 6)
+                self._wind = self.DeclareVectorInputPort("wind", 6 * n)
                 self._payload = self.DeclareVectorInputPort(
-                    "payload_attached", 1)
+                    "payload_attached", n)
                 self._f_ext = self.DeclareVectorInputPort(
-                    "external_force", 3)
-            self._p_index = self.DeclareNumericParameter(
-                BasicVector_[T](config.parameter_vector()))
+                    "external_force", 3 * n)
+            self._frozen = self.DeclareVectorInputPort(FROZEN_PORT, n)
+            p0 = config.parameter_vector()
+            self._n_p = p0.size
+            self._p_index = self.DeclareNumericParameter(BasicVector_[T](
+                p0 if n == 1 else np.repeat(p0[:, None], n, axis=1).ravel()))
             if T is float:
-                # The parameters as a Python list, recomputed only when the
-                # context's parameters change (saves a copy per evaluation).
+                # The parameters as Python floats (n = 1) or rows (n > 1),
+                # recomputed only when the context's parameters change.
                 self._p_list = self.DeclareCacheEntry(
                     description="parameter list",
                     value_producer=ValueProducer(
                         allocate=AbstractValue.Make([]).Clone,
-                        calc=lambda c, v: v.set_value(
-                            c.get_numeric_parameter(0).value().tolist())),
+                        calc=self._calc_p_list),
                     prerequisites_of_calc={self.numeric_parameter_ticket(
                         NumericParameterIndex(0))})
                 # What a sampled loop holds between ticks (U, Omega_r from
-                # the mixer, payload and force from the capsules), read when
-                # one of these ports changes, not at every stage; the wind
-                # (a function of time) is read per stage.
+                # the mixer, payload and force from the capsules, the
+                # frozen flags), read when one of these ports changes, not
+                # at every stage; the wind (a function of time) is read
+                # per stage.
                 held = [self._U, self._Omega_r]
                 if self._model_b:
                     held += [self._payload, self._f_ext]
+                held.append(self._frozen)
                 self._held_inputs = self.DeclareCacheEntry(
                     description="held inputs",
                     value_producer=ValueProducer(
                         allocate=AbstractValue.Make(()).Clone,
                         calc=self._calc_held_inputs),
                     prerequisites_of_calc={p.ticket() for p in held})
-            x0 = np.zeros(12)
+            x0 = np.zeros((12, n))
             x0[6] = config.quad.skid_height
             self._x_index = self.DeclareContinuousState(
-                BasicVector_[T](x0), 6, 6, 0)
+                BasicVector_[T](x0.ravel()), 6 * n, 6 * n, 0)
             self.DeclareStateOutputPort("state", self._x_index)
             self._default_payload = 1.0 if config.payload_attached else 0.0
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._config, converter=converter)
+            Impl._construct(self, other._config, n=other.n,
+                            converter=converter)
 
         def config(self) -> PlantConfig:
             return self._config
 
+        def SetParameters(self, context, p) -> None:
+            """Sets the numeric parameters in this plant's ``context``:
+            ``p`` one parameter vector (31; at n > 1 every sample's) or,
+            at n > 1, (31, n) one column per sample."""
+            p = np.asarray(p, float)
+            if p.shape == (self._n_p,) and self.n > 1:
+                p = np.repeat(p[:, None], self.n, axis=1)
+            if p.size != self._n_p * self.n:
+                raise ValueError(
+                    f"QuadrotorPlant.SetParameters: p has shape {p.shape}; "
+                    f"allowed: ({self._n_p},) or ({self._n_p}, {self.n})")
+            context.get_mutable_numeric_parameter(0).SetFromVector(p.ravel())
+
         def DoCalcTimeDerivatives(self, context, derivatives):
             if T is float:
-                self._calc_float(context, derivatives)
+                if self.n == 1:
+                    self._calc_float(context, derivatives)
+                else:
+                    self._calc_rows(context, derivatives)
                 return
             x = context.get_continuous_state_vector().CopyToVector()
             U = self._U.Eval(context)
@@ -319,32 +375,68 @@ def QuadrotorPlant_(T):
                 Omega_r=Omega_r, **kwargs)
             derivatives.SetFromVector(xdot)
 
+        def _calc_p_list(self, context, value):
+            p = context.get_numeric_parameter(0).value()
+            value.set_value(p.tolist() if self.n == 1 else _param_rows(
+                p.reshape(self._n_p, self.n)))
+
         def _calc_held_inputs(self, context, value):
-            """(U list, Omega_r or None, payload, f_ext list or None)."""
-            U = self._U.Eval(context).tolist()
-            Omega_r = (self._Omega_r.Eval(context)[0].item()
-                       if self._Omega_r.HasValue(context) else None)
-            payload = f_ext = None
+            """(U rows, Omega_r or None, payload, f_ext rows or None, the
+            frozen samples' indices or None): floats at n = 1, (n,)
+            arrays at n > 1."""
+            # (Port.Eval returns a fresh array: the rows need no copy.)
+            n = self.n
+            U = rows(self._U.Eval(context), 4, n)
+            Omega_r = payload = f_ext = frozen = None
+            if self._Omega_r.HasValue(context):
+                Omega_r = self._Omega_r.Eval(context)
+                Omega_r = Omega_r[0].item() if n == 1 else Omega_r
             if self._model_b:
-                payload = (self._payload.Eval(context)[0].item()
-                           if self._payload.HasValue(context)
-                           else self._default_payload)
-                f_ext = (self._f_ext.Eval(context).tolist()
+                payload = self._default_payload
+                if self._payload.HasValue(context):
+                    payload = self._payload.Eval(context)
+                    payload = payload[0].item() if n == 1 else payload
+                f_ext = (rows(self._f_ext.Eval(context), 3, n)
                          if self._f_ext.HasValue(context) else None)
-            value.set_value((U, Omega_r, payload, f_ext))
+            mask = frozen_mask(self._frozen, context, n)
+            if mask.any():
+                frozen = np.flatnonzero(mask)
+            value.set_value((U, Omega_r, payload, f_ext, frozen))
 
         def _calc_float(self, context, derivatives):
             # The simulation's hot path: plain Python floats throughout
             # (numpy scalars would make every operation several times
             # slower), the same quadrotor_dynamics as every scalar type.
             x = context.get_continuous_state_vector().value().tolist()
-            U, Omega_r, payload, f_ext = self._held_inputs.Eval(context)
+            U, Omega_r, payload, f_ext, frozen = self._held_inputs.Eval(
+                context)
+            if frozen is not None:
+                derivatives.SetFromVector([0.0] * 12)
+                return
             wind = (self._wind.Eval(context).tolist() if self._model_b
                     and self._wind.HasValue(context) else None)
             derivatives.SetFromVector(quadrotor_dynamics(
                 x, U, self._p_list.Eval(context), model_b=self._model_b,
                 ground_contact=self._config.ground_contact, Omega_r=Omega_r,
                 wind=wind, payload=payload, f_ext=f_ext))
+
+        def _calc_rows(self, context, derivatives):
+            # n > 1: the same quadrotor_dynamics on (n,) rows.
+            n = self.n
+            x = rows(context.get_continuous_state_vector().value(), 12, n)
+            U, Omega_r, payload, f_ext, frozen = self._held_inputs.Eval(
+                context)
+            wind = (rows(self._wind.Eval(context), 6, n) if self._model_b
+                    and self._wind.HasValue(context) else None)
+            with np.errstate(all="ignore"):  # a diverged sample stays its own
+                xdot = np.array(quadrotor_dynamics(
+                    x, U, self._p_list.Eval(context), model_b=self._model_b,
+                    ground_contact=self._config.ground_contact,
+                    Omega_r=Omega_r, wind=wind, payload=payload,
+                    f_ext=f_ext))
+            if frozen is not None:
+                xdot[:, frozen] = 0.0
+            derivatives.SetFromVector(xdot.ravel())
 
     return Impl
 

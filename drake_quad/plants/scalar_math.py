@@ -3,8 +3,8 @@
 The plant's dynamics are written once, on lists of scalars; these helpers pick
 the fastest implementation per scalar type (``math`` for float, ``numpy``
 for float arrays, ``pydrake.math`` for AutoDiffXd and Expression). A float
-ndarray entry stands for one scalar per sample of a batch (the batched
-plant of drake_quad.plants.batch runs the same equations that way).
+ndarray entry stands for one scalar per sample of a batch (a block of
+width n > 1, drake_quad.plants.width, runs the same equations that way).
 """
 
 from __future__ import annotations

@@ -43,8 +43,8 @@ Project choices (documented here and in the README):
   part); u is along the mean-wind heading ``chi`` in the x-y plane, v at
   +90 deg, w up.
 - **White noise.** A Gaussian source (the ``"dryden"`` stream of the
-  run's seed, or Drake's RandomSource; drake_quad.plants.noise) holds unit
-  Gaussian samples for ``dt``; a held sequence of variance s^2 has autocorrelation area s^2 dt, so
+  run's seed, drake_quad.plants.noise) holds unit Gaussian samples for
+  ``dt``; a held sequence of variance s^2 has autocorrelation area s^2 dt, so
   white noise of intensity q = pi (one-sided unit spectrum in omega) is
   ``sqrt(pi / dt)`` times the source. dt must be small against the fastest
   filter time constant (checked: dt <= L/(10 V) per channel).
@@ -57,10 +57,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Gain, LinearSystem, MatrixGain
+from pydrake.systems.primitives import (
+    Gain, Integrator, LinearSystem, MatrixGain, Multiplexer, SparseMatrixGain)
 
-from drake_quad.plants.noise import STREAMS, GaussianSource
+from drake_quad.plants.noise import STREAMS, SeededGaussianNoise, check_seeds
+from drake_quad.plants.width import check_width
 
 FT = 0.3048            # [m] per foot
 KNOT = 0.514444        # [m/s] per knot
@@ -229,48 +232,105 @@ class DrydenTurbulence(Diagram):
       ``drag * v_gust`` (see module doc).
     - ``gust_velocity`` [m/s]: [u, v, w] gusts (u along ``heading``, w up).
 
-    The white noise (the ``"dryden"`` stream of ``seed``, or with ``seed``
-    None Drake's RandomSource seeded by ``SetRandomContext``; one draw per
+    The white noise (the ``"dryden"`` stream of ``seed``, one draw per
     ``noise_interval``) drives Drake C++ systems (Gain -> LinearSystem ->
     MatrixGain). The filters start at rest unless
     :meth:`SetStationaryState` draws their state from the stationary
     distribution.
+
+    Width ``n``: ``wind`` (6 n) and ``gust_velocity`` (3 n),
+    component-major; ``seed`` one int per sample, ``headings`` [rad] one
+    per sample (None: ``params.heading`` for every sample); the scales,
+    drag and noise interval are shared. The filters of n > 1 samples are
+    the same equations on the (5, n) filter state, as C++ sparse products
+    (an Integrator fed by ``[A B] [x; w]``) rather than a dense
+    LinearSystem of 5 n states.
     """
 
-    def __init__(self, *, params: DrydenParams | None = None,
-                 seed: int | None = None):
+    def __init__(self, *, params: DrydenParams | None = None, seed=0,
+                 n: int = 1, headings=None):
         super().__init__()
+        n = check_width(n, "DrydenTurbulence")
+        seed = check_seeds(seed, n, "DrydenTurbulence")
         params = DrydenParams() if params is None else params
+        if headings is None:
+            headings = [params.heading] * n
+        headings = [float(h) for h in headings]
+        if len(headings) != n or not all(-10.0 <= h <= 10.0
+                                         for h in headings):
+            raise ValueError(f"DrydenTurbulence.headings = {headings!r}; "
+                             f"allowed: {n} values in [-10, 10] rad")
         self.params = params
+        self.n = n
         self.scales = params.scales()
         A, B, C = dryden_state_space(self.scales)
         self._A, self._B = A, B
         b = DiagramBuilder()
-        noise = b.AddNamedSystem("white_noise", GaussianSource(
+        noise = b.AddNamedSystem("white_noise", SeededGaussianNoise(
             size=3, interval=params.noise_interval, seed=seed,
-            stream=STREAMS["dryden"]))
+            stream=STREAMS["dryden"], n=n))
         scale = b.AddNamedSystem("noise_intensity", Gain(
-            math.sqrt(WHITE_NOISE_INTENSITY / params.noise_interval), 3))
-        self._filters = b.AddNamedSystem(
-            "dryden_filters", LinearSystem(A, B, C, np.zeros((3, 3))))
-        to_wind = b.AddNamedSystem("gust_to_wind", MatrixGain(
-            gust_to_wind_matrix(drag=params.drag, heading=params.heading)))
-        b.Connect(noise.get_output_port(0), scale.get_input_port())
-        b.Connect(scale.get_output_port(), self._filters.get_input_port())
-        b.Connect(self._filters.get_output_port(), to_wind.get_input_port())
+            math.sqrt(WHITE_NOISE_INTENSITY / params.noise_interval), 3 * n))
+        winds = [gust_to_wind_matrix(drag=params.drag, heading=h)
+                 for h in headings]
+        if n == 1:
+            self._filters = b.AddNamedSystem(
+                "dryden_filters", LinearSystem(A, B, C, np.zeros((3, 3))))
+            filter_in = self._filters.get_input_port()
+            gust = self._filters.get_output_port()
+            to_wind = b.AddNamedSystem("gust_to_wind", MatrixGain(winds[0]))
+        else:
+            gust, filter_in = self._sparse_filters(b, A, B, C, n)
+            # Each sample's 6x3 map, on component-major rows and columns.
+            M = np.zeros((6 * n, 3 * n))
+            for j, Mj in enumerate(winds):
+                M[j::n, j::n] = Mj
+            to_wind = b.AddNamedSystem("gust_to_wind", SparseMatrixGain(
+                scipy.sparse.csc_matrix(M)))
+        b.Connect(noise.get_output_port(), scale.get_input_port())
+        b.Connect(scale.get_output_port(), filter_in)
+        b.Connect(gust, to_wind.get_input_port())
         b.ExportOutput(to_wind.get_output_port(), "wind")
-        b.ExportOutput(self._filters.get_output_port(), "gust_velocity")
+        b.ExportOutput(gust, "gust_velocity")
         b.BuildInto(self)
+
+    def _sparse_filters(self, b, A, B, C, n):
+        """The n samples' filters: x' = (A (x) I) x + (B (x) I) w, gust =
+        (C (x) I) x on component-major rows; returns (gust port, the
+        scaled-noise input port)."""
+        eye = scipy.sparse.identity(n, format="csc")
+        ns = A.shape[0]
+        self._filters = b.AddNamedSystem("dryden_filters", Integrator(ns * n))
+        mux = b.AddNamedSystem("dryden_filter_inputs",
+                               Multiplexer([ns * n, 3 * n]))
+        rates = b.AddNamedSystem("dryden_filter_rates", SparseMatrixGain(
+            scipy.sparse.hstack([scipy.sparse.kron(A, eye),
+                                 scipy.sparse.kron(B, eye)]).tocsc()))
+        out = b.AddNamedSystem("dryden_gust", SparseMatrixGain(
+            scipy.sparse.kron(C, eye).tocsc()))
+        b.Connect(self._filters.get_output_port(), mux.get_input_port(0))
+        b.Connect(mux.get_output_port(), rates.get_input_port())
+        b.Connect(rates.get_output_port(), self._filters.get_input_port())
+        b.Connect(self._filters.get_output_port(), out.get_input_port())
+        return out.get_output_port(), mux.get_input_port(1)
 
     def stationary_covariance(self) -> np.ndarray:
         """Filter-state covariance P of A P + P A' + q B B' = 0."""
         return stationary_covariance(self._A, self._B)
 
-    def SetStationaryState(self, context, rng: np.random.Generator) -> None:
+    def SetStationaryState(self, context, rng) -> None:
         """Draws the filter state from its stationary distribution, in this
-        diagram's ``context`` (a subsystem context of an enclosing diagram)."""
+        diagram's ``context`` (a subsystem context of an enclosing
+        diagram): ``rng`` a numpy Generator, at width n > 1 one per
+        sample (each sample's draw is its Generator's, as alone)."""
+        rngs = [rng] if self.n == 1 else list(rng)
+        if len(rngs) != self.n:
+            raise ValueError(f"DrydenTurbulence.SetStationaryState: "
+                             f"{len(rngs)} generators for {self.n} samples")
+        X = np.stack([stationary_state(self._A, self._B, r) for r in rngs],
+                     axis=1)
         self.GetMutableSubsystemContext(self._filters, context) \
-            .SetContinuousState(stationary_state(self._A, self._B, rng))
+            .SetContinuousState(X.ravel())
 
 
 def stationary_covariance(A, B) -> np.ndarray:
