@@ -12,7 +12,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_quad.plants import scalar_math as sm
 from drake_quad.plants.parameters import ArmParams
-from drake_quad.plants.width import check_width, rows
+from drake_quad.plants.width import check_width
 
 # [rad/s] natural frequency of the critically damped end stops.
 END_STOP_FREQUENCY = 200.0
@@ -99,6 +99,8 @@ def PrismaticArm_(T):
             self.n = n
             self._gravity = float(gravity)
             self._mass, self._lo, self._hi = _arm_rows(arms, n)
+            # The one sample's parameters at n = 1 (its fast path).
+            self._single = arms[0] if n == 1 else None
             self._U = self.DeclareVectorInputPort("U_tau", n)
             x0 = np.concatenate([[a.stroke_min for a in arms], np.zeros(n)])
             index = self.DeclareContinuousState(BasicVector_[T](x0), n, n, 0)
@@ -110,18 +112,22 @@ def PrismaticArm_(T):
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             x = context.get_continuous_state_vector()
-            if T is float:  # plain floats at n = 1 (numpy scalars are
-                # slower), (n,) rows at n > 1
-                x = rows(x.value(), 2, self.n)
-                u = self._U.Eval(context)
-                u = u[0].item() if self.n == 1 else u
+            p = self._single
+            if p is None:  # n > 1 (float): the (n,) rows q, v
+                x = x.value().reshape(2, self.n)
+                derivatives.SetFromVector(np.concatenate(arm_dynamics(
+                    (x[0], x[1]), self._U.Eval(context),
+                    mass=self._mass, gravity=self._gravity,
+                    stroke_min=self._lo, stroke_max=self._hi)))
+                return
+            u = self._U.Eval(context)[0]
+            if T is float:  # plain floats (numpy scalars are slower)
+                x, u = x.value().tolist(), u.item()
             else:
-                x, u = x.CopyToVector(), self._U.Eval(context)[0]
-            xdot = arm_dynamics(
-                x, u, mass=self._mass, gravity=self._gravity,
-                stroke_min=self._lo, stroke_max=self._hi)
-            derivatives.SetFromVector(
-                xdot if self.n == 1 else np.concatenate(xdot))
+                x = x.CopyToVector()
+            derivatives.SetFromVector(arm_dynamics(
+                x, u, mass=p.mass, gravity=self._gravity,
+                stroke_min=p.stroke_min, stroke_max=p.stroke_max))
 
     return Impl
 

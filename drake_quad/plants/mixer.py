@@ -211,19 +211,30 @@ class RotorMixer(LeafSystem):
             description="mix",
             value_producer=ValueProducer(
                 allocate=lambda: AbstractValue.Make(
-                    (np.zeros(4 * n), np.zeros(4 * n), np.zeros(n),
-                     np.zeros(n))),
+                    (np.zeros(4 * n), np.zeros(4 * n)) + (
+                        (0.0, 0.0) if n == 1 else (np.zeros(n), np.zeros(n)))),
                 calc=self._calc_mix if n == 1 else self._calc_mix_rows),
             prerequisites_of_calc={self.all_input_ports_ticket()})
-        # The cache holds (rotor_speeds, U, Omega_r, saturated).
+        # The cache holds (rotor_speeds, U, Omega_r, saturated): arrays,
+        # at n = 1 Omega_r and saturated as floats.
         for name, size, k in (("U", 4, 1), ("rotor_speeds", 4, 0),
                               ("Omega_r", 1, 2), ("saturated", 1, 3)):
             self.DeclareVectorOutputPort(
-                name, size * n,
-                lambda c, out, k=k: out.SetFromVector(self._cache.Eval(c)[k]),
+                name, size * n, self._output_calc(k, scalar=n == 1 and
+                                                  size == 1),
                 prerequisites_of_calc={self._cache.ticket()})
 
+    def _output_calc(self, k: int, *, scalar: bool):
+        if scalar:
+            return lambda c, out: out.SetAtIndex(0, self._cache.Eval(c)[k])
+        if k == 3:  # the (n,) saturated flags are kept as booleans
+            return lambda c, out: out.SetFromVector(
+                self._cache.Eval(c)[3].astype(float))
+        return lambda c, out: out.SetFromVector(self._cache.Eval(c)[k])
+
     def _calc_mix(self, context, value):
+        # n = 1: floats through rotor_speeds_from_U (a frozen sample takes
+        # the rows path, which skips the saturated fallback).
         if self._frozen.HasValue(context) and \
                 self._frozen.Eval(context)[0] > 0.5:
             self._calc_mix_rows(context, value)
@@ -231,25 +242,29 @@ class RotorMixer(LeafSystem):
         speeds, U, sat = rotor_speeds_from_U(
             self._U_cmd.Eval(context).tolist(), self._params,
             self._desaturation, self.limits)
-        Omega_r = -speeds[0] + speeds[1] - speeds[2] + speeds[3]
-        value.set_value((np.array(speeds), np.array(U), np.array([Omega_r]),
-                         np.array([1.0 if sat else 0.0])))
+        value.set_value((
+            np.array(speeds), np.array(U),
+            -speeds[0] + speeds[1] - speeds[2] + speeds[3],
+            1.0 if sat else 0.0))
 
     def _calc_mix_rows(self, context, value):
         n = self.n
         kf, km = self._params.k_f, self._params.k_m
         Uc = self._U_cmd.Eval(context).reshape(4, n)
-        _, _, _, sq = squared_speed_parts(*Uc, kf, km)
-        sq = np.array(sq)
-        with np.errstate(invalid="ignore"):
-            saturated = ((sq < 0.0) | (sq > self._hi)).any(axis=0)
-            w = np.sqrt(sq)
+        sq = np.array(squared_speed_parts(*Uc, kf, km)[3])
+        # A negative squared speed saturates: its sample is mixed again
+        # below (unless frozen), so the clamp only spares numpy a warning.
+        w = np.sqrt(np.maximum(sq, 0.0))
         U = np.array(achieved_U(sq, kf, km))
-        frozen = frozen_mask(self._frozen, context, n)
-        for j in np.flatnonzero(saturated & ~frozen):
-            speeds, U_j, _ = rotor_speeds_from_U(
-                Uc[:, j].tolist(), self._params, self._desaturation,
-                self.limits if n == 1 else self.limits[j])
-            w[:, j], U[:, j] = speeds, U_j
-        value.set_value((w.ravel(), U.ravel(), -w[0] + w[1] - w[2] + w[3],
-                         saturated.astype(float)))
+        saturated = ((sq < 0.0) | (sq > self._hi)).any(axis=0)
+        if saturated.any():
+            live = saturated & ~frozen_mask(self._frozen, context, n)
+            for j in np.flatnonzero(live):
+                speeds, U_j, _ = rotor_speeds_from_U(
+                    Uc[:, j].tolist(), self._params, self._desaturation,
+                    self.limits if n == 1 else self.limits[j])
+                w[:, j], U[:, j] = speeds, U_j
+        Omega_r = -w[0] + w[1] - w[2] + w[3]
+        if n == 1:  # the n = 1 layout (floats), for a frozen sample
+            Omega_r, saturated = Omega_r.item(), float(saturated[0])
+        value.set_value((w.ravel(), U.ravel(), Omega_r, saturated))
