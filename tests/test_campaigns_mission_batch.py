@@ -32,6 +32,7 @@ from drake_quad.campaigns.mission_batch_diagram import check_batch
 from drake_quad.campaigns.sampling import mission_scenario_for
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
+from drake_quad.mission.scenario import CameraBlackoutSection, GustSection
 
 YAML = "diagrams/mc_mission_dryden.yaml"
 TOL = 1e-9
@@ -97,11 +98,20 @@ def test_fixed_step_batch_gives_each_mission_its_single_run():
     # missions in one batch: the CLI test below; every block against N
     # single systems: the batch block tests.)
     far = dataclasses.replace(scenarios[1], base=[60.0, 0.0])
-    runs = fly_mission_batch([scenarios[0], far])
+    # Sample 0 flies a gust during its descent and a camera blackout over
+    # the stored point, keyed to its own supervisor mode (sample 1 has
+    # neither).
+    faulty = dataclasses.replace(scenarios[0], faults=dataclasses.replace(
+        scenarios[0].faults,
+        gust=GustSection(start_mode="DESCEND", delay=0.5, length=1.5,
+                         peak_speed=2.0, direction=[0.0, 1.0, 0.0]),
+        camera_blackout=CameraBlackoutSection(start_mode="HOVER_CAMERA",
+                                              delay=0.0, length=1.0)))
+    runs = fly_mission_batch([faulty, far])
     alone = simulate_mission(far)
     assert runs[1].fault == alone.fault == "diverged_position"
     assert runs[1].fault_time == alone.fault_time
-    single = simulate_mission(scenarios[0])
+    single = simulate_mission(faulty)
     b, s = mission_row(config, runs[0], samples[0]), mission_row(
         config, single, samples[0])
     for k in ("outcome", "failure_reason", "final_mode", "sim_time",

@@ -107,10 +107,18 @@ def rotor_speeds_from_U(U, params: QuadrotorParams,
             f"desaturation = {desaturation!r}; allowed values: "
             f"{DESATURATION_MODES}")
     U1, U2, U3, U4 = (float(u) for u in U)
-    kf, km = params.k_f, params.k_m
-    hi = rotor_limits_squared(params, limits)
+    return _mix(U1, U2, U3, U4, params.k_f, params.k_m,
+                rotor_limits_squared(params, limits), desaturation)
+
+
+def _mix(U1: float, U2: float, U3: float, U4: float, kf: float, km: float,
+         hi: list, desaturation: str):
+    """:func:`rotor_speeds_from_U` on checked floats: ``hi`` the 4 squared
+    speed limits, ``desaturation`` one of :data:`DESATURATION_MODES`."""
     a, rp, yw, sq = squared_speed_parts(U1, U2, U3, U4, kf, km)
-    saturated = any(sq[i] < 0.0 or sq[i] > hi[i] for i in range(4))
+    s0, s1, s2, s3 = sq
+    saturated = (s0 < 0.0 or s0 > hi[0] or s1 < 0.0 or s1 > hi[1]
+                 or s2 < 0.0 or s2 > hi[2] or s3 < 0.0 or s3 > hi[3])
     if saturated and desaturation == "clip":
         sq = [min(max(sq[i], 0.0), hi[i]) for i in range(4)]
     elif saturated:
@@ -207,6 +215,7 @@ class RotorMixer(LeafSystem):
         each = [self.limits] if n == 1 else self.limits
         self._hi = np.array([rotor_limits_squared(self._params, row)
                              for row in each]).T  # (4, n)
+        self._hi_one = rotor_limits_squared(self._params, each[0])
         self._cache = self.DeclareCacheEntry(
             description="mix",
             value_producer=ValueProducer(
@@ -216,7 +225,7 @@ class RotorMixer(LeafSystem):
                 calc=self._calc_mix if n == 1 else self._calc_mix_rows),
             prerequisites_of_calc={self.all_input_ports_ticket()})
         # The cache holds (rotor_speeds, U, Omega_r, saturated): arrays,
-        # at n = 1 Omega_r and saturated as floats.
+        # at n = 1 lists and floats.
         for name, size, k in (("U", 4, 1), ("rotor_speeds", 4, 0),
                               ("Omega_r", 1, 2), ("saturated", 1, 3)):
             self.DeclareVectorOutputPort(
@@ -239,13 +248,14 @@ class RotorMixer(LeafSystem):
                 self._frozen.Eval(context)[0] > 0.5:
             self._calc_mix_rows(context, value)
             return
-        speeds, U, sat = rotor_speeds_from_U(
-            self._U_cmd.Eval(context).tolist(), self._params,
-            self._desaturation, self.limits)
-        value.set_value((
-            np.array(speeds), np.array(U),
-            -speeds[0] + speeds[1] - speeds[2] + speeds[3],
-            1.0 if sat else 0.0))
+        U1, U2, U3, U4 = self._U_cmd.Eval(context).tolist()
+        speeds, U, sat = _mix(U1, U2, U3, U4, self._params.k_f,
+                              self._params.k_m, self._hi_one,
+                              self._desaturation)
+        # Lists: converted only when an output is read.
+        value.set_value((speeds, U,
+                         -speeds[0] + speeds[1] - speeds[2] + speeds[3],
+                         1.0 if sat else 0.0))
 
     def _calc_mix_rows(self, context, value):
         n = self.n

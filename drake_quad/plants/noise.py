@@ -58,18 +58,25 @@ class GaussianStreams:
         if not seeds:
             raise ValueError("GaussianStreams.seeds: need at least one seed")
         self.size = int(size)
+        self._n = len(seeds)
         self._rngs = [np.random.default_rng([int(s), int(stream)])
                       for s in seeds]
-        # Chunks of (_CHUNK, size, N) rows.
+        # Chunks of _CHUNK rows, each row the (size, N) block flattened.
         self._chunks = []
 
-    def rows(self, k: int) -> np.ndarray:
+    def flat_row(self, k: int) -> np.ndarray:
+        """The k-th row of every stream, component-major (size N,
+        entry i of stream j at i N + j): a view, not to be written."""
         c = k // _CHUNK
         while c >= len(self._chunks):
             self._chunks.append(np.stack(
                 [g.standard_normal((_CHUNK, self.size)) for g in self._rngs],
-                axis=2))
+                axis=2).reshape(_CHUNK, self.size * self._n))
         return self._chunks[c][k - c * _CHUNK]
+
+    def rows(self, k: int) -> np.ndarray:
+        """The k-th row of every stream as (size, N)."""
+        return self.flat_row(k).reshape(self.size, self._n)
 
 
 class SeededGaussianNoise(LeafSystem):
@@ -101,15 +108,14 @@ class SeededGaussianNoise(LeafSystem):
         self.seeds = check_seeds(seed, n, "SeededGaussianNoise")
         self._streams = GaussianStreams(self.seeds, stream, size)
         held = self.DeclareDiscreteState(BasicVector(
-            self._streams.rows(0).ravel()))
+            self._streams.flat_row(0)))
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=self.interval, offset_sec=0.0, update=self._latch)
         self.DeclareStateOutputPort("noise", held)
 
     def _latch(self, context, discrete_state):
-        k = round(context.get_time() / self.interval)
         discrete_state.get_mutable_vector(0).SetFromVector(
-            self._streams.rows(k).ravel())
+            self._streams.flat_row(round(context.get_time() / self.interval)))
 
 
 __all__ = ["GaussianStreams", "STREAMS", "SeededGaussianNoise",
