@@ -8,7 +8,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
@@ -29,14 +28,13 @@ def _sampled_imu(params, state_traj, T, seed=1):
     (a ZeroOrderHold sampling at the same ticks): (times, readings)."""
     b = DiagramBuilder()
     src = b.AddSystem(TrajectorySource(state_traj))
-    imu = b.AddSystem(Accelerometer(params=params))
+    imu = b.AddSystem(Accelerometer(params=params, seed=seed))
     zoh = b.AddSystem(ZeroOrderHold(params.period, 3))
     b.Connect(src.get_output_port(), imu.GetInputPort("state"))
     b.Connect(imu.GetOutputPort("acceleration"), zoh.get_input_port())
     log = LogVectorOutput(zoh.get_output_port(), b, params.period)
     d = b.Build()
     sim = Simulator(d)
-    d.SetRandomContext(sim.get_mutable_context(), RandomGenerator(seed))
     sim.AdvanceTo(T)
     lg = log.FindLog(sim.get_context())
     return lg.sample_times(), lg.data()

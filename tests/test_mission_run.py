@@ -128,8 +128,9 @@ def test_descents_settle_without_bouncing(full_run):
     assert len(flares) == 3
     for e in flares:
         # Spool-down at 0.18 m of the IMU-aided estimate (3 cm above the
-        # skids), a few centimetres off (z^ error std about 2.5 cm).
-        assert np.interp(e["t"], ts, X[:, 6]) < skid + 0.04, e
+        # skids), a few centimetres off: within 3 std of the estimate's
+        # error (z^ error std about 2.5 cm).
+        assert np.interp(e["t"], ts, X[:, 6]) < skid + 0.03 + 3 * 0.025, e
 
 
 def test_landed_vehicle_rests_motors_off_and_stays_put(full_run):

@@ -193,7 +193,8 @@ class RotorMixer(LeafSystem):
     ``rotor_speeds`` 4 n, ``Omega_r`` and ``saturated`` n, component-major;
     ``limits`` (4,) shared or (n, 4) one row per sample. The samples
     inside their limits go through the Eq 3.8/3.7 helpers on (n,) rows,
-    the saturated ones through :func:`rotor_speeds_from_U` one by one;
+    the saturated ones through :func:`rotor_speeds_from_U`'s desaturation
+    one by one;
     ``frozen`` (n; > 0.5: that sample skips the saturated path, its U
     drives nothing; disconnected: none frozen).
     """
@@ -242,8 +243,9 @@ class RotorMixer(LeafSystem):
         return lambda c, out: out.SetFromVector(self._cache.Eval(c)[k])
 
     def _calc_mix(self, context, value):
-        # n = 1: floats through rotor_speeds_from_U (a frozen sample takes
-        # the rows path, which skips the saturated fallback).
+        # n = 1: rotor_speeds_from_U on floats, the squared limits computed
+        # once (a frozen sample takes the rows path, which skips the
+        # saturated fallback).
         if self._frozen.HasValue(context) and \
                 self._frozen.Eval(context)[0] > 0.5:
             self._calc_mix_rows(context, value)
@@ -270,9 +272,9 @@ class RotorMixer(LeafSystem):
         if saturated.any():
             live = saturated & ~frozen_mask(self._frozen, context, n)
             for j in np.flatnonzero(live):
-                speeds, U_j, _ = rotor_speeds_from_U(
-                    Uc[:, j].tolist(), self._params, self._desaturation,
-                    self.limits if n == 1 else self.limits[j])
+                speeds, U_j, _ = _mix(*Uc[:, j].tolist(), kf, km,
+                                      self._hi[:, j].tolist(),
+                                      self._desaturation)
                 w[:, j], U[:, j] = speeds, U_j
         Omega_r = -w[0] + w[1] - w[2] + w[3]
         if n == 1:  # the n = 1 layout (floats), for a frozen sample

@@ -210,10 +210,10 @@ def quadrotor_dynamics(x, U, p, *, model_b: bool, ground_contact: bool,
     return [dphi, ddphi, dth, ddth, dpsi, a_psi, dz, a_z, dx, ddx, dy, ddy]
 
 
-def _param_rows(P: np.ndarray) -> list:
+def _param_rows(p: np.ndarray) -> list:
     """Rows of the (31, n) parameter array: a float where every sample has
     the same value (numpy then broadcasts a scalar), else the (n,) row."""
-    return [float(r[0]) if np.all(r == r[0]) else r.copy() for r in P]
+    return [float(r[0]) if np.all(r == r[0]) else r.copy() for r in p]
 
 
 @TemplateSystem.define("QuadrotorPlant_")
