@@ -31,7 +31,7 @@ def run_scenario(scenario: sc.Scenario, *, controller_factory=None,
                  initial_disturbance=None) -> RunResult:
     """Simulates ``scenario`` for ``scenario.duration``.
 
-    The sensor noise draws the seeded stream of ``scenario.random_seed``
+    The sensor noise draws the seeded stream of ``scenario.seed``
     (drake_quad.plants.noise); the plant starts at the scenario's initial
     state.
     ``initial_disturbance``: the ESO's starting total-disturbance estimate

@@ -31,8 +31,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from pydrake.systems.analysis import (
-    ApplySimulatorConfig, Simulator, SimulatorConfig)
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import (
     ConstantVectorSource, Demultiplexer, MatrixGain, Multiplexer,
@@ -55,13 +54,13 @@ from drake_quad.plants.imu import Accelerometer
 from drake_quad.plants.mixer import RotorMixer
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant, hover_state
 from drake_quad.plants.width import FROZEN_PORT, AddSampleMask, FreezeSamples
+from drake_quad.scenario.loading import config_values
 
 # [s] the state log's period (landing_loop: VectorLogSink(12, 0.02)).
 _LOG_PERIOD = 0.02
 
 # What every loop of one batch shares (the batch builds it once).
-_SHARED = ("altitude", "transfer_time", "landing_start", "duration",
-           "time_step")
+_SHARED = ("altitude", "transfer_time", "descent_start", "duration")
 _SHARED_SECTIONS = ("wind", "noise", "landing_controller", "landing_beta",
                     "landing_c", "landing_final_height", "controller_rate")
 
@@ -79,6 +78,9 @@ def _check_shared(loops) -> None:
             if getattr(lp, name) != getattr(first, name):
                 raise ValueError(f"landing batch: loops[{k}].{name} differs "
                                  f"from loops[0].{name}; a batch shares it")
+        if config_values(lp.simulator) != config_values(first.simulator):
+            raise ValueError(f"landing batch: loops[{k}].simulator differs "
+                             "from loops[0].simulator; a batch shares it")
         for name in _SHARED_SECTIONS:
             if getattr(lp.sections, name) != getattr(first.sections, name):
                 raise ValueError(
@@ -197,7 +199,7 @@ class _BatchMonitor:
         self._freeze = freeze
         self.guard = SimulationGuard(state_of=lambda _: None)
         self.skid = plant.config().quad.skid_height
-        self.landing_start = loops[0].landing_start
+        self.landing_start = loops[0].descent_start
         self.active = np.ones(self.n, dtype=bool)
         self.touch = [None] * self.n
         self.touch_t = np.full(self.n, np.inf)
@@ -278,9 +280,7 @@ def fly_landing_batch(loops: list) -> list:
         [0.0, 0.0, 0.0, -plant.config().quad.gravity], (len(loops), 1)))
     faults.SetFaultInitialState(diagram, ctx,
                                 [lp.sections.faults for lp in loops])
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme="runge_kutta2", max_step_size=loops[0].time_step,
-        use_error_control=False), sim)
+    ApplySimulatorConfig(loops[0].simulator, sim)
     monitor = _BatchMonitor(loops, plant, plant.GetMyContextFromRoot(ctx),
                             lambda j: FreezeSamples(diagram, ctx, [j]))
     sim.set_monitor(monitor)

@@ -169,7 +169,7 @@ def MakeClosedLoopDiagram(scenario: sc.Scenario, *,
     noise = sc.noise_params(scenario)
     if noise is not None:
         sensor = b.AddNamedSystem("sensor_noise", SensorNoise(
-            params=noise, seed=scenario.random_seed))
+            params=noise, seed=scenario.seed))
         b.Connect(plant.GetOutputPort("state"), sensor.GetInputPort("state"))
         measured = sensor.GetOutputPort("measured_state")
     else:

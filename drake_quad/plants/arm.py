@@ -3,13 +3,12 @@ width n (drake_quad.plants.width)."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pydrake.systems.framework import (
     BasicVector_, LeafSystem_, SystemScalarConverter)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_quad.checks.ranges import check_range
 from drake_quad.plants import scalar_math as sm
 from drake_quad.plants.parameters import ArmParams
 from drake_quad.plants.width import check_width
@@ -90,10 +89,8 @@ def PrismaticArm_(T):
                 raise ValueError(
                     f"PrismaticArm.params: one ArmParams or a sequence of "
                     f"{n} ArmParams (one per sample), got {params!r}")
-            if not (isinstance(gravity, (int, float)) and math.isfinite(
-                    gravity) and 0.0 <= gravity <= 100.0):
-                raise ValueError(f"PrismaticArm.gravity = {gravity!r}; "
-                                 "allowed: a number in [0, 100] m/s^2")
+            check_range("PrismaticArm.gravity", gravity, 0.0, 100.0,
+                        unit="m/s^2")
             self._params = params
             self._arms = arms
             self.n = n

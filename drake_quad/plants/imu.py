@@ -32,8 +32,8 @@ from pydrake.systems.framework import (
     BasicVector, Diagram, DiagramBuilder, EventStatus, LeafSystem)
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
+from drake_quad.checks.ranges import check_range, check_vector
 from drake_quad.plants.noise import STREAMS, SeededGaussianNoise, check_seeds
-from drake_quad.plants.parameters import _check
 from drake_quad.plants.width import check_width
 
 # Velocity entries x', y', z' of the thesis-order state.
@@ -53,19 +53,11 @@ class ImuParams:
     period: float = 0.01
 
     def __post_init__(self):
-        for name in ("sigma", "bias"):
-            v = getattr(self, name)
-            if not isinstance(v, (tuple, list)) or len(v) != 3:
-                raise ValueError(f"ImuParams.{name} must have 3 entries "
-                                 f"(x, y, z), got {v!r}")
-        for i, s in enumerate(self.sigma):
-            _check("ImuParams", f"sigma[{i}]", s, lo=0.0, lo_open=False,
-                   hi=10.0)
-        for i, b in enumerate(self.bias):
-            _check("ImuParams", f"bias[{i}]", b, lo=-5.0, lo_open=False,
-                   hi=5.0)
-        _check("ImuParams", "period", self.period, lo=1e-4, lo_open=False,
-               hi=1.0)
+        check_vector("ImuParams.sigma", self.sigma, 3, 0.0, 10.0,
+                     names=("x", "y", "z"), unit="m/s^2")
+        check_vector("ImuParams.bias", self.bias, 3, -5.0, 5.0,
+                     names=("x", "y", "z"), unit="m/s^2")
+        check_range("ImuParams.period", self.period, 1e-4, 1.0, unit="s")
 
 
 class DeltaVelocity(LeafSystem):
@@ -147,10 +139,13 @@ class Accelerometer(Diagram):
                              f"{type(params).__name__}")
         if biases is None:
             biases = [params.bias] * n
+        if len(biases) != n:
+            raise ValueError(f"Accelerometer.biases has {len(biases)} rows; "
+                             f"need one (x, y, z) per sample ({n})")
+        for j, b_j in enumerate(biases):
+            check_vector(f"Accelerometer.biases[{j}]", list(b_j), 3, -5.0,
+                         5.0, names=("x", "y", "z"), unit="m/s^2")
         biases = np.asarray(biases, float)
-        if biases.shape != (n, 3) or not np.all(np.abs(biases) <= 5.0):
-            raise ValueError(f"Accelerometer.biases = {biases.tolist()!r}; "
-                             f"allowed: ({n}, 3) values in [-5, 5] m/s^2")
         self.params = params
         b = DiagramBuilder()
         dv = b.AddNamedSystem("delta_velocity",

@@ -15,9 +15,12 @@ same seed gives the same noise, whatever the diagram's
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_quad.checks.ranges import check_int, check_range
 from drake_quad.plants.width import check_width
 
 # Stream number of each noise source (the second entry of the seed).
@@ -30,16 +33,17 @@ def check_seeds(seed, n: int, owner: str) -> tuple:
     """The ``n`` per-sample seeds of ``seed`` (an int at n = 1, else a
     sequence of n ints in [0, 2^63)), else ValueError naming
     ``owner``'s ``seed``."""
-    seeds = [seed] if n == 1 and not isinstance(seed, (list, tuple,
-                                                       np.ndarray)) \
-        else list(seed) if isinstance(seed, (list, tuple, np.ndarray)) \
-        else None
-    if seeds is None or len(seeds) != n or not all(
-            isinstance(s, (int, np.integer)) and not isinstance(s, bool)
-            and 0 <= s < 2 ** 63 for s in seeds):
-        raise ValueError(f"{owner}.seed = {seed!r}; allowed: one integer in "
-                         f"[0, 2^63) per sample ({n} sample(s))")
-    return tuple(int(s) for s in seeds)
+    many = isinstance(seed, (list, tuple, np.ndarray))
+    if not many and n > 1 or many and len(seed) != n:
+        raise ValueError(f"{owner}.seed = {seed!r}; need one integer seed "
+                         f"per sample ({n})")
+    seeds = list(seed) if many else [seed]
+    for j, s in enumerate(seeds):
+        s = int(s) if isinstance(s, np.integer) else s
+        check_int(f"{owner}.seed" + (f"[{j}]" if many else ""), s, 0,
+                  2 ** 63 - 1)
+        seeds[j] = s
+    return tuple(seeds)
 
 
 class GaussianStreams:
@@ -101,9 +105,8 @@ class SeededGaussianNoise(LeafSystem):
                  n: int = 1):
         super().__init__()
         n = check_width(n, "SeededGaussianNoise")
-        if not interval > 0.0:
-            raise ValueError(f"SeededGaussianNoise.interval = {interval!r};"
-                             " allowed range: (0, inf) s")
+        check_range("SeededGaussianNoise.interval", interval, 0.0, math.inf,
+                    lo_open=True, unit="s")
         self.interval = float(interval)
         self.seeds = check_seeds(seed, n, "SeededGaussianNoise")
         self._streams = GaussianStreams(self.seeds, stream, size)
