@@ -33,8 +33,10 @@ from drake_quad.campaigns.mc_schema import with_scenario
 from drake_quad.campaigns.sampling import mission_scenario_for
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
-from drake_quad.mission.scenario import MissionScenario
+from drake_quad.mission.scenario import (
+    CameraBlackoutSection, GustSection, MissionScenario, load_mission)
 from drake_quad.scenario.catalog import scenario_file
+from drake_quad.scenario.deprecated import DeprecatedKeyWarning
 from drake_quad.vision.field import FieldConfig
 
 YAML = scenario_file("mc_mission_dryden_light_imu_aided")
@@ -63,8 +65,6 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
     config = _config()
     _, (s0, s1) = _scenarios(config, 2)
     cases = [
-        (dataclasses.replace(s1, noise_streams="random_source"),
-         r"missions\[1\]\.run\.noise_streams"),
         (dataclasses.replace(s1, transit=dataclasses.replace(
             s1.transit, enabled=True)), r"missions\[1\]\.transit\.enabled"),
         (dataclasses.replace(s1, controller_rate=50.0),
@@ -80,10 +80,22 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
             check_batch([resolve_mission(s0), resolve_mission(bad)])
         with pytest.raises(ValueError, match=match):
             fly_mission_batch([s0, bad])   # refused before any build
-    # The two new settings name themselves and their allowed values.
+    # The deprecated noise_streams key (every noise source draws the seeded
+    # streams, so the batch flies any mission's noise): read for one
+    # release with a warning naming mission.seed, its old values only, in a
+    # mission file and in a campaign's base scenario.
+    with pytest.warns(DeprecatedKeyWarning, match=r"mission\.noise_streams "
+                      r"is deprecated; use mission\.seed"):
+        assert load_mission(overrides="{noise_streams: random_source}").seed \
+            == 0
     with pytest.raises(ValueError, match=r"mission\.noise_streams = 'numpy'"
                        r".*'random_source', 'seeded'"):
-        resolve_mission(dataclasses.replace(s0, noise_streams="numpy"))
+        load_mission(overrides="{noise_streams: numpy}")
+    old = yaml.safe_load(open(YAML))
+    old["scenario"]["noise_streams"] = "seeded"
+    with pytest.warns(DeprecatedKeyWarning,
+                      match=r"montecarlo\.scenario\.noise_streams"):
+        mc.montecarlo_from_dict(old)
     for bad in (0, 257, 2.5):
         with pytest.raises(ValueError, match=r"montecarlo\.batch_size"):
             mc.montecarlo_from_dict(dict(yaml.safe_load(open(YAML)),
@@ -100,11 +112,20 @@ def test_fixed_step_batch_gives_each_mission_its_single_run():
     # missions in one batch: the CLI test below; every block against N
     # single systems: the batch block tests.)
     far = dataclasses.replace(scenarios[1], base=[60.0, 0.0])
-    runs = fly_mission_batch([scenarios[0], far])
+    # Sample 0 flies a gust during its descent and a camera blackout over
+    # the stored point, keyed to its own supervisor mode (sample 1 has
+    # neither).
+    faulty = dataclasses.replace(scenarios[0], faults=dataclasses.replace(
+        scenarios[0].faults,
+        gust=GustSection(start_mode="DESCEND", delay=0.5, length=1.5,
+                         peak_speed=2.0, direction=[0.0, 1.0, 0.0]),
+        camera_blackout=CameraBlackoutSection(start_mode="HOVER_CAMERA",
+                                              delay=0.0, length=1.0)))
+    runs = fly_mission_batch([faulty, far])
     alone = simulate_mission(far)
     assert runs[1].fault == alone.fault == "diverged_position"
     assert runs[1].fault_time == alone.fault_time
-    single = simulate_mission(scenarios[0])
+    single = simulate_mission(faulty)
     b, s = mission_row(config, runs[0], samples[0]), mission_row(
         config, single, samples[0])
     for k in ("outcome", "failure_reason", "final_mode", "sim_time",

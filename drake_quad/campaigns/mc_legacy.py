@@ -38,8 +38,7 @@ RK3_ERROR_CONTROLLED = {"integration_scheme": "runge_kutta3",
                         "max_step_size": 0.01, "use_error_control": True,
                         "accuracy": 1e-3}
 #: What the old mission kinds set on their base mission.
-CAMPAIGN_RUN = {"meshcat_period": 0.0, "save_frames": False,
-                "noise_streams": "seeded"}
+CAMPAIGN_RUN = {"meshcat_period": 0.0, "save_frames": False}
 
 
 def _base_mission(name) -> dict:
@@ -76,6 +75,11 @@ def migrate_flat_file(data, path: str = "montecarlo"):
     earlier releases (warning once per key); otherwise ``data`` itself."""
     if not isinstance(data, dict):
         return data
+    if isinstance(data.get("scenario"), dict):
+        from drake_quad.mission.scenario import migrate_mission
+        scenario = migrate_mission(data["scenario"], f"{path}.scenario")
+        if scenario is not data["scenario"]:
+            data = dict(data, scenario=scenario)
     flat = [k for k in data if k in FLAT_KEYS and not (
         k == "mission" and isinstance(data[k], dict))]
     if not flat:

@@ -206,15 +206,12 @@ def _check_scenario(c: MonteCarloConfig) -> None:
                     f"{o}.{dotted} is drawn for each sample (from "
                     f"{ROOT}.seed and {ROOT}.draws); leave it out")
     if c.kind != "landing":
-        for name, value in (("meshcat_period", 0.0), ("save_frames", False),
-                            ("noise_streams", "seeded")):
+        for name, value in (("meshcat_period", 0.0), ("save_frames", False)):
             if getattr(s, name) != value:
                 raise ValueError(
                     f"{o}.{name} = {getattr(s, name)!r}; a campaign's "
-                    "samples record no replay and draw the seeded noise "
-                    "streams (the same draws alone, in a batch and in a "
-                    "replay): write meshcat_period: 0.0, save_frames: "
-                    "false, noise_streams: seeded")
+                    "samples record no replay: write meshcat_period: 0.0, "
+                    "save_frames: false")
 
 
 def _check_draws(c: MonteCarloConfig) -> None:

@@ -20,6 +20,7 @@ from drake_quad.mission.supervisor import SupervisorParams
 from drake_quad.mission.transit_section import TransitSection, check_transit
 from drake_quad.checks.ranges import (check_choice, check_int,
                                         check_range, check_vector, check_xy)
+from drake_quad.scenario.deprecated import warn_deprecated
 from drake_quad.scenario.loading import load_typed
 from drake_quad.scenario.sections import (DrydenSection, ImuSection,
                                           NoiseSection, WindSection)
@@ -172,23 +173,16 @@ class FaultSection:
                 section.check(f"{path}.{name}")
 
 
-# The values of MissionScenario.noise_streams.
-NOISE_STREAMS = ("random_source", "seeded")
-
-
 @dc.dataclass(kw_only=True)
 class MissionScenario:
     """A deploy-and-retrieve mission (thesis 5.2.1, 5.2.2)."""
     # One line: what the mission is.
     description: str = ("Deploy one capsule at the survey point of Fig 5.22 "
                         "and retrieve it with the camera in the loop")
-    # Random seed of the sensor noise; same seed -> same mission.json.
+    # Random seed of the noise (sensor, accelerometer, Dryden: each
+    # source's seeded stream, drake_quad.plants.noise); same seed -> same
+    # mission.json.
     seed: int = 0
-    # Where the noise sources draw (drake_quad.plants.noise): "random_source"
-    # (Drake's RandomSource, seeded by SetRandomContext(seed)) or "seeded"
-    # (one numpy stream per source of this seed: the same draws in a single
-    # run and in a batch of missions; the campaigns fly this).
-    noise_streams: str = "random_source"
     # [s] longest simulated time (the run stops at DONE or ABORTED).
     duration: float = 260.0
     # The integrator (Drake's SimulatorConfig; default fixed-step RK2 at
@@ -270,7 +264,6 @@ def validate(s: MissionScenario, path: str = "mission") -> None:
     a campaign)."""
     m = path
     check_int(f"{m}.seed", s.seed, 0, 2**31 - 1)
-    check_choice(f"{m}.noise_streams", s.noise_streams, NOISE_STREAMS)
     check_range(f"{m}.duration", s.duration, 0.0, 1e5, lo_open=True,
                 unit="s")
     check_range(f"{m}.log_period", s.log_period, 1e-3, 1.0, unit="s")
@@ -343,12 +336,31 @@ def validate(s: MissionScenario, path: str = "mission") -> None:
            (p[0] - ex, p[1] - ey)) for i, p in enumerate(s.survey_points))])
 
 
+# The values the deprecated ``noise_streams`` key had.
+_NOISE_STREAMS = ("random_source", "seeded")
+
+
+def migrate_mission(data, path: str = "mission"):
+    """``data`` (a mission's YAML mapping) without the deprecated
+    ``noise_streams`` key (a copy, warning once): every noise source now
+    draws the seeded stream of ``seed``, whatever the key said."""
+    if not isinstance(data, dict) or "noise_streams" not in data:
+        return data
+    data = dict(data)
+    check_choice(f"{path}.noise_streams", data.pop("noise_streams"),
+                 _NOISE_STREAMS)
+    warn_deprecated(f"{path}.noise_streams", f"{path}.seed",
+                    how="every noise source draws the seeded stream of the "
+                    "seed; the old value is ignored")
+    return data
+
+
 def load_mission(filename: str | pathlib.Path | None = None, *,
                  overrides: str | None = None,
                  seed: int | None = None) -> MissionScenario:
     """``MissionScenario()`` <- file <- overrides <- seed, validated."""
     s = load_typed(MissionScenario, filename=filename, overrides=overrides,
-                   root="mission")
+                   root="mission", migrate=migrate_mission)
     if seed is not None:
         s = dc.replace(s, seed=seed)
     validate(s)
@@ -358,8 +370,8 @@ def load_mission(filename: str | pathlib.Path | None = None, *,
 __all__ = ["CameraBlackoutSection", "FaultSection", "GustSection",
            "ImuSection", "MissionScenario", "ModeTrigger", "NoiseSection",
            "SupervisorSection", "TransitSection", "WindSection",
-           "load_mission", "short_scenario", "supervisor_overrides",
-           "validate"]
+           "load_mission", "migrate_mission", "short_scenario",
+           "supervisor_overrides", "validate"]
 
 
 def short_scenario(**changes) -> MissionScenario:

@@ -1,19 +1,16 @@
 """Seeded Gaussian noise streams (Section 3.5.4), one per sample and source.
 
-A noise source of the vehicle (sensor noise, the IMU's accelerometer, the
-Dryden filters' white noise) given a ``seed`` draws its unit Gaussian
-samples from a numpy Generator seeded by that seed and the source's stream
-number (:data:`STREAMS`), one row per hold interval: sample k is held on
+Every noise source of the vehicle (sensor noise, the IMU's accelerometer,
+the Dryden filters' white noise) draws its unit Gaussian samples from a
+numpy Generator seeded by the sample's seed and the source's stream number
+(:data:`STREAMS`), one row per hold interval: sample k is held on
 [k h, (k+1) h), latched by a periodic discrete update at t = k h (as
 Drake's RandomSource holds its draws). The k-th row of a stream is a
-function of (seed, stream, k) alone, so a batch of N samples
-(drake_quad.plants.batch) reproduces each sample's single-run noise
-exactly: the batched source holds N streams and outputs their k-th rows
-side by side. The landing campaigns' loops use these streams (single and
-batched). Without a seed (:func:`GaussianSource` with ``seed=None``) a
-source is Drake's RandomSource, seeded through the diagram's
-``SetRandomContext`` as before (the missions and the chapter-6
-experiments keep their realisations).
+function of (seed, stream, k) alone, so a source of width n
+(drake_quad.plants.width) gives each sample exactly the noise it draws
+alone: it holds n streams and outputs their k-th rows side by side. The
+same seed gives the same noise, whatever the diagram's
+``SetRandomContext`` draws (no source of the vehicle reads it).
 """
 
 from __future__ import annotations
@@ -21,41 +18,69 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.common import RandomDistribution
 from pydrake.systems.framework import BasicVector, LeafSystem
-from pydrake.systems.primitives import RandomSource
 
-from drake_quad.checks.ranges import check_range
+from drake_quad.checks.ranges import check_int, check_range
+from drake_quad.plants.width import check_width
 
 # Stream number of each noise source (the second entry of the seed).
 STREAMS = {"sensor": 1, "imu": 2, "dryden": 3}
-# Rows drawn at a time when a stream grows.
+# Rows drawn at a time when a stream's table grows.
 _CHUNK = 512
+
+
+def check_seeds(seed, n: int, owner: str) -> tuple:
+    """The ``n`` per-sample seeds of ``seed`` (an int at n = 1, else a
+    sequence of n ints in [0, 2^63)), else ValueError naming
+    ``owner``'s ``seed``."""
+    many = isinstance(seed, (list, tuple, np.ndarray))
+    if not many and n > 1 or many and len(seed) != n:
+        raise ValueError(f"{owner}.seed = {seed!r}; need one integer seed "
+                         f"per sample ({n})")
+    seeds = list(seed) if many else [seed]
+    for j, s in enumerate(seeds):
+        s = int(s) if isinstance(s, np.integer) else s
+        check_int(f"{owner}.seed" + (f"[{j}]" if many else ""), s, 0,
+                  2 ** 63 - 1)
+        seeds[j] = s
+    return tuple(seeds)
 
 
 class GaussianStreams:
     """Unit Gaussian rows of ``size`` entries for each seed of ``seeds``;
     :meth:`rows` (k) -> (size, N): the k-th row of every stream, streams
-    side by side. The table grows on demand in chunks (a Generator's
-    draws continue its stream, so the rows do not depend on the chunking).
+    side by side.
+
+    The rows are constants of (seed, stream, k); the table holding them is
+    filled in chunks as far as a simulation has read (a Generator's draws
+    continue its stream, so the rows do not depend on the chunking or on
+    which context asked first): no value read from it depends on a
+    context.
     """
 
     def __init__(self, seeds, stream: int, size: int):
         if not seeds:
             raise ValueError("GaussianStreams.seeds: need at least one seed")
         self.size = int(size)
+        self._n = len(seeds)
         self._rngs = [np.random.default_rng([int(s), int(stream)])
                       for s in seeds]
-        # Chunks of (_CHUNK, size, N) rows.
+        # Chunks of _CHUNK rows, each row the (size, N) block flattened.
         self._chunks = []
 
-    def rows(self, k: int) -> np.ndarray:
+    def flat_row(self, k: int) -> np.ndarray:
+        """The k-th row of every stream, component-major (size N,
+        entry i of stream j at i N + j): a view, not to be written."""
         c = k // _CHUNK
         while c >= len(self._chunks):
             self._chunks.append(np.stack(
                 [g.standard_normal((_CHUNK, self.size)) for g in self._rngs],
-                axis=2))
+                axis=2).reshape(_CHUNK, self.size * self._n))
         return self._chunks[c][k - c * _CHUNK]
+
+    def rows(self, k: int) -> np.ndarray:
+        """The k-th row of every stream as (size, N)."""
+        return self.flat_row(k).reshape(self.size, self._n)
 
 
 class SeededGaussianNoise(LeafSystem):
@@ -68,47 +93,33 @@ class SeededGaussianNoise(LeafSystem):
         output_ports:
         - noise
 
-    ``noise`` (size x N, entry i of sample j at i N + j): the k-th row of
-    each sample's stream (``seeds``, ``stream``: a :data:`STREAMS`
-    value) on [k h, (k+1) h), h = ``interval``. N = len(seeds); a single
-    run has N = 1.
+    ``noise`` (size n, entry i of sample j at i n + j): the k-th row of
+    each sample's stream (``seed``: one int per sample, ``stream``: a
+    :data:`STREAMS` value) on [k h, (k+1) h), h = ``interval``. The output
+    is the discrete state itself (one group of size n entries, holding row
+    0 by default): the periodic update at t = k h writes row k there, and
+    nothing is computed when the output is read.
     """
 
-    def __init__(self, *, size: int, interval: float, seeds, stream: int):
+    def __init__(self, *, size: int, interval: float, seed, stream: int,
+                 n: int = 1):
         super().__init__()
+        n = check_width(n, "SeededGaussianNoise")
         check_range("SeededGaussianNoise.interval", interval, 0.0, math.inf,
                     lo_open=True, unit="s")
         self.interval = float(interval)
-        self.seeds = tuple(int(s) for s in seeds)
+        self.seeds = check_seeds(seed, n, "SeededGaussianNoise")
         self._streams = GaussianStreams(self.seeds, stream, size)
-        n = size * len(self.seeds)
-        self._k = self.DeclareDiscreteState(BasicVector([0.0]))
+        held = self.DeclareDiscreteState(BasicVector(
+            self._streams.flat_row(0)))
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=self.interval, offset_sec=0.0, update=self._latch)
-        self.DeclareVectorOutputPort(
-            "noise", n, self._calc,
-            prerequisites_of_calc={self.discrete_state_ticket(self._k)})
+        self.DeclareStateOutputPort("noise", held)
 
     def _latch(self, context, discrete_state):
-        discrete_state.get_mutable_vector(0).SetAtIndex(
-            0, float(round(context.get_time() / self.interval)))
-
-    def _calc(self, context, output):
-        k = int(context.get_discrete_state(0).GetAtIndex(0))
-        output.SetFromVector(self._streams.rows(k).ravel())
+        discrete_state.get_mutable_vector(0).SetFromVector(
+            self._streams.flat_row(round(context.get_time() / self.interval)))
 
 
-def GaussianSource(*, size: int, interval: float, seed: int | None,
-                   stream: int):
-    """Unit Gaussian noise of ``size`` entries held for ``interval``: the
-    ``stream`` of ``seed`` (:class:`SeededGaussianNoise`), or with ``seed``
-    None Drake's RandomSource (seeded by ``SetRandomContext``). Its output
-    is output port 0 either way."""
-    if seed is None:
-        return RandomSource(RandomDistribution.kGaussian, size, interval)
-    return SeededGaussianNoise(size=size, interval=interval, seeds=[seed],
-                               stream=stream)
-
-
-__all__ = ["GaussianSource", "GaussianStreams", "STREAMS",
-           "SeededGaussianNoise"]
+__all__ = ["GaussianStreams", "STREAMS", "SeededGaussianNoise",
+           "check_seeds"]

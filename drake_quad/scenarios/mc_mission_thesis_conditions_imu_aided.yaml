@@ -38,11 +38,9 @@ scenario:
   imu: {sigma: [0.1, 0.1, 0.1]}
   # The thesis's plain scene (the VREP floor of Section 5.4).
   field: {realistic: false}
-  # A campaign's samples record no replay and draw the seeded noise streams
-  # (the same draws alone, in a batch and in a replay).
+  # A campaign's samples record no replay.
   meshcat_period: 0.0
   save_frames: false
-  noise_streams: seeded
 draws:
   capsule_x: [1.5, 2.5]      # [m] survey point
   capsule_y: [1.0, 2.0]      # [m]

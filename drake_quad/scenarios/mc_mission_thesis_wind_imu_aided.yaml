@@ -37,11 +37,9 @@ scenario:
   # The survey field the camera sees: realistic (textured ground, clutter,
   # blue decoys, the sun and its shadows, image effects, buried caps).
   field: {realistic: true}
-  # A campaign's samples record no replay and draw the seeded noise streams
-  # (the same draws alone, in a batch and in a replay).
+  # A campaign's samples record no replay.
   meshcat_period: 0.0
   save_frames: false
-  noise_streams: seeded
 draws:
   capsule_x: [1.5, 2.5]      # [m] survey point
   capsule_y: [1.0, 2.0]      # [m]
