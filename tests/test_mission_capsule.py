@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_quad.mission.capsule import (
-    CapsuleStatus, CapsuleWorld, SensorCapsules, in_zone_of_reach)
+from drake_quad.mission.capsule import SensorCapsules
+from drake_quad.mission.capsule_physics import (
+    CapsuleLayout, CapsuleStatus, CapsuleWorld, in_zone_of_reach)
 from drake_quad.mission.planning import plan_order, tour_length
 from drake_quad.plants.parameters import CapsuleParams
 
@@ -24,8 +25,9 @@ def vehicle(x=0.0, y=0.0, z=3.0, vx=0.0):
 
 def make(n=1, initial=None, params=CapsuleParams(), *, x, release=0.0,
          gripper=1.0, arm=None):
-    caps = SensorCapsules(n=n, initial_positions=initial, params=params,
-                          world=CapsuleWorld(rate_hz=1000.0))
+    caps = SensorCapsules(
+        layout=CapsuleLayout(count=n, initial_positions=initial),
+        params=params, world=CapsuleWorld(rate_hz=1000.0))
     ctx = caps.CreateDefaultContext()
     caps.GetInputPort("state").FixValue(ctx, x)
     caps.GetInputPort("release").FixValue(ctx, [release])
@@ -166,8 +168,9 @@ def _edge(caps, sim, port, t):
 
 def test_sortie_cycle_reload_release_grasp_unload():
     # One capsule in the hand, one in the rack: the spread mission's sorties.
-    caps = SensorCapsules(n=2, in_hand=1, rack_xy=(-1.0, -1.0),
-                          world=CapsuleWorld(rate_hz=1000.0))
+    caps = SensorCapsules(
+        layout=CapsuleLayout(count=2, in_hand=1, rack_xy=(-1.0, -1.0)),
+        world=CapsuleWorld(rate_hz=1000.0))
     ctx = caps.CreateDefaultContext()
     for port, v in (("state", vehicle(0, 0, 2.0)), ("release", [0.0]),
                     ("gripper_command", [1.0]), ("arm_state", [0.1, 0.0]),

@@ -18,9 +18,9 @@ from drake_quad.analysis.guard import SimulationGuard
 from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.sampling import draw_sample, mission_scenario_for
 from drake_quad.control.eso import EsoLayout
-from drake_quad.mission.capsule import (
-    CapsuleStatus, SensorCapsules, capsule_fall_derivatives)
-from drake_quad.mission.capsule_physics import _NREC, _STATUS
+from drake_quad.mission.capsule import SensorCapsules
+from drake_quad.mission.capsule_physics import (
+    _NREC, _STATUS, CapsuleLayout, CapsuleStatus, capsule_fall_derivatives)
 from drake_quad.mission.logic_state import LogicInputs, MissionState, replace
 from drake_quad.mission.modes import Mode
 from drake_quad.mission.params import quintic, quintic_lists
@@ -73,7 +73,8 @@ def test_plant_held_inputs_follow_every_input_change():
 
 
 def test_capsule_derivatives_follow_the_records():
-    caps = SensorCapsules(n=2, initial_positions=[(1.0, 2.0), None])
+    caps = SensorCapsules(layout=CapsuleLayout(
+        count=2, initial_positions=((1.0, 2.0), None)))
     ctx = caps.CreateDefaultContext()
     xc = np.array([1.0, 2.0, 0.0, 0.0, 0.0, 0.0,
                    0.5, 0.5, 3.0, 0.4, -0.2, -2.0])
@@ -83,11 +84,12 @@ def test_capsule_derivatives_follow_the_records():
     rec = ctx.get_discrete_state(0).CopyToVector()
     rec[_NREC * 1 + _STATUS] = CapsuleStatus.FALLING
     ctx.SetDiscreteState(0, rec)
+    (params,), (world,) = caps.params, caps.worlds
     want = np.zeros(12)
     want[6:] = capsule_fall_derivatives(
-        xc[9:12], mass=caps.params.mass, gravity=caps.world.gravity,
-        drag_k=0.5 * caps.world.air_density * caps.params.drag_coefficient
-        * math.pi * caps.params.body_radius ** 2)
+        xc[9:12], mass=params.mass, gravity=world.gravity,
+        drag_k=0.5 * world.air_density * params.drag_coefficient
+        * math.pi * params.body_radius ** 2)
     got = caps.EvalTimeDerivatives(ctx).CopyToVector()
     np.testing.assert_allclose(got, want, rtol=1e-15)
     assert got[11] < -9.0  # it falls

@@ -19,7 +19,7 @@ from drake_quad.mission.mode_spec import (
 from drake_quad.mission.modes import ControllerMode, Mode
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.supervisor import MissionPlan
+from drake_quad.mission.params import MissionPlan
 
 P = resolve_mission(MissionScenario()).supervisor
 PLAN = MissionPlan(base_xy=(0.0, 0.0), deploy_points=((4.0, 3.0),),

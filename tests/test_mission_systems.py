@@ -16,7 +16,8 @@ from drake_quad.mission.monitor import StateMonitor
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.setpoints import SetpointGenerator
-from drake_quad.mission.supervisor import MissionPlan, Supervisor
+from drake_quad.mission.params import MissionPlan
+from drake_quad.mission.supervisor import Supervisor
 
 P = resolve_mission(MissionScenario()).supervisor
 PLAN = MissionPlan()
@@ -75,7 +76,7 @@ def test_supervisor_diagram_names_and_wiring():
     assert [sup.get_input_port(i).get_name()
             for i in range(sup.num_input_ports())] == [
         "state", "U", "capsule_position_W", "capsule_valid", "capsule_age",
-        "arm_state", "holding"]
+        "arm_state", "holding", "frozen"]
     assert {sup.get_output_port(i).get_name()
             for i in range(sup.num_output_ports())} == {
         "reference", "controller_mode", "camera_enabled", "arm_command",

@@ -39,11 +39,11 @@ from drake_quad.control.batch_adrc import BatchAdrcController
 from drake_quad.control.batch_arm_pd import BatchArmPdController
 from drake_quad.control.batch_backstepping import BatchBacksteppingController
 from drake_quad.mission import faults
-from drake_quad.mission.batch_capsules import BatchSensorCapsules
-from drake_quad.mission.batch_selector import BatchControllerSelector
-from drake_quad.mission.batch_supervisor import BatchSupervisor
+from drake_quad.mission.capsule import SensorCapsules
+from drake_quad.mission.controller_selector import ControllerSelector
 from drake_quad.mission.diagram import camera_scene_spec
 from drake_quad.mission.resolve import ResolvedMission
+from drake_quad.mission.supervisor import Supervisor
 from drake_quad.mission.wiring import ConnectMission, navigation_pick
 from drake_quad.plants.batch import (
     BatchPrismaticArm, BatchQuadrotorPlant, BatchRotorMixer, BatchWind,
@@ -111,9 +111,9 @@ def check_batch(missions) -> None:
             raise ValueError(f"{where}.faults.turbulence (speed, altitude, "
                              "advection) differs from missions[0]'s; a batch "
                              "shares it")
-        if r.capsules.n != first.capsules.n:
-            raise ValueError(f"{where}.capsules.n differs from missions[0]'s"
-                             "; a batch shares it")
+        if r.capsules.count != first.capsules.count:
+            raise ValueError(f"{where}.capsules.count differs from "
+                             "missions[0]'s; a batch shares it")
 
 
 
@@ -169,10 +169,9 @@ def MakeMissionBatchDiagram(missions: list):
     if r0.imu is not None:
         add("accelerometer", MakeBatchAccelerometer(
             r0.imu, seeds, [r.imu.bias for r in missions]))
-    add("controller_selector", BatchControllerSelector(params=config.quad,
-                                                       n=n))
-    supervisor = h["supervisor"] = add("supervisor", BatchSupervisor(
-        plans=[r.plan for r in missions], params=r0.supervisor))
+    add("controller_selector", ControllerSelector(params=config.quad, n=n))
+    supervisor = h["supervisor"] = add("supervisor", Supervisor(
+        plan=[r.plan for r in missions], params=r0.supervisor, n=n))
     h["thrust_limit_hold"] = add("thrust_limit_hold",
                                  ZeroOrderHold(period, n))
     if lc.altitude_imu is not None:
@@ -199,8 +198,10 @@ def MakeMissionBatchDiagram(missions: list):
                 stream=STREAMS["dryden"]))
             b.Connect(white.get_output_port(),
                       wind.GetInputPort("white_noise"))
-    capsules = h["capsules"] = add("capsules",
-                                   BatchSensorCapsules.from_resolved(missions))
+    capsules = h["capsules"] = add("capsules", SensorCapsules(
+        layout=[r.capsules for r in missions],
+        params=[r.plant.capsule for r in missions],
+        world=[r.capsule_world for r in missions], n=n))
     add("arm", BatchPrismaticArm([config.arm] * n, config.quad.gravity))
     add("arm_controller", BatchArmPdController(
         arms=[config.arm] * n, gains=ctrl.arm, gravity=config.quad.gravity,
@@ -215,7 +216,14 @@ def MakeMissionBatchDiagram(missions: list):
     b.Connect(plant.GetOutputPort("state"), camera.GetInputPort("state"))
     b.Connect(landing.GetOutputPort("estimated_state"),
               camera.GetInputPort("estimated_state"))
-    b.Connect(capsules.GetOutputPort("capsule_positions"),
+    # Every capsule's position (3 n each) stacked: coordinate k of capsule
+    # i of sample j at (3 i + k) n + j, the camera's layout.
+    count = r0.capsules.count
+    positions = b.AddNamedSystem("capsule_positions",
+                                 Multiplexer([3 * n] * count))
+    for i in range(count):
+        b.Connect(capsules.position_port(i), positions.get_input_port(i))
+    b.Connect(positions.get_output_port(0),
               camera.GetInputPort("capsule_positions"))
     b.Connect(supervisor.GetOutputPort("camera_enabled"),
               camera.GetInputPort("enabled"))

@@ -12,7 +12,13 @@ the loop (5.4.5), the capsule as a physical object, and the mission diagram.
   :mod:`~drake_quad.mission.monitor`, :mod:`~drake_quad.mission.logic` and
   :mod:`~drake_quad.mission.setpoints`); :mod:`drake_quad.mission.params`:
   :class:`SupervisorParams`, :class:`MissionPlan`.
-- :mod:`drake_quad.mission.capsule`: :class:`SensorCapsules` (LeafSystem).
+- :mod:`drake_quad.mission.controller_selector`: :class:`ControllerSelector`
+  (its rule: :mod:`drake_quad.mission.selection`).
+- :mod:`drake_quad.mission.capsule`: :class:`SensorCapsules` (LeafSystem;
+  its physics: :mod:`drake_quad.mission.capsule_physics`).
+
+Every block is one system with a batch width ``n`` (default 1): a width-n
+block runs n samples side by side on component-major ports.
 - :mod:`drake_quad.mission.planning`: visiting order of survey points.
 - :mod:`drake_quad.mission.diagram`: ``MakeMissionDiagram(scenario)``.
 - :mod:`drake_quad.mission.scenario`: the YAML schema (``MissionScenario``).
@@ -20,8 +26,10 @@ the loop (5.4.5), the capsule as a physical object, and the mission diagram.
 """
 
 from drake_quad.mission.modes import ControllerMode, Mode  # noqa: F401
-from drake_quad.mission.supervisor import (  # noqa: F401
-    MissionPlan, Supervisor, SupervisorParams, landing_gamma, quintic)
-from drake_quad.mission.capsule import (  # noqa: F401
-    CapsuleStatus, SensorCapsules, capsule_fall_derivatives, in_zone_of_reach)
+from drake_quad.mission.params import (  # noqa: F401
+    MissionPlan, SupervisorParams, landing_gamma, quintic)
+from drake_quad.mission.supervisor import Supervisor  # noqa: F401
+from drake_quad.mission.capsule import SensorCapsules  # noqa: F401
+from drake_quad.mission.capsule_physics import (  # noqa: F401
+    CapsuleStatus, capsule_fall_derivatives, in_zone_of_reach)
 from drake_quad.mission.planning import plan_order  # noqa: F401

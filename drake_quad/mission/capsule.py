@@ -27,8 +27,12 @@ magazine mass, while z_G and the inertia are extrapolated linearly in s
 (an approximation: the real CoM shift of a stack is not linear in its
 height), and the backstepping model only knows 0 or 1 capsule.
 
-The fall, the impacts and the attachment rules are plain functions in
-:mod:`drake_quad.mission.capsule_physics` (re-exported here).
+The fall, the impacts and the attachment rules are plain functions of one
+sample's arrays in :mod:`drake_quad.mission.capsule_physics`. A
+SensorCapsules of width n holds n vehicles' capsules side by side (each its
+own layout, CapsuleParams and CapsuleWorld) and runs those functions for
+each sample, so a sample of a width-n block is exactly the width-1 block of
+its configuration.
 """
 
 from __future__ import annotations
@@ -41,16 +45,25 @@ from pydrake.systems.framework import (
     BasicVector, EventStatus, LeafSystem, ValueProducer)
 
 from drake_quad.mission.capsule_physics import (
-    CapsuleStatus, CapsuleWorld, attachment_step,
-    capsule_drag_constant, capsule_fall_derivatives, capsule_position,
-    capsule_records, check_capsule_layout, coupling_force_z, hand_position,
-    in_zone_of_reach, initial_capsule_state, is_holding, payload_count,
-    rack_position, statuses)
+    _NGLOBAL, _NREC, _PREV_GRIPPER, _PREV_RELEASE, _PREV_RELOAD,
+    _PREV_UNLOAD, CapsuleLayout, CapsuleStatus, CapsuleWorld,
+    attachment_step, capsule_drag_constant, capsule_fall_derivatives,
+    capsule_records, coupling_force_z, hand_position, initial_capsule_state,
+    is_holding, payload_count, rack_position, statuses)
 from drake_quad.plants.parameters import CapsuleParams
+from drake_quad.plants.width import (
+    FROZEN_PORT, check_width, flat, per_sample, rows, stack_samples)
+
+_OWNER = "SensorCapsules"
+# The record's input levels held from the last update, by input port.
+_LEVELS = (("release", _PREV_RELEASE), ("gripper_command", _PREV_GRIPPER),
+           ("reload", _PREV_RELOAD), ("unload", _PREV_UNLOAD))
+_MOVING = (CapsuleStatus.FALLING, CapsuleStatus.COUPLED)
 
 
 class SensorCapsules(LeafSystem):
-    """The sensor capsules: carried, falling, on the ground, or grasped.
+    """The sensor capsules: carried, falling, on the ground, or grasped;
+    for each of n vehicles (samples).
 
     .. pydrake_system::
 
@@ -62,6 +75,7 @@ class SensorCapsules(LeafSystem):
         - arm_state (optional)
         - reload (optional)
         - unload (optional)
+        - frozen (optional)
         output_ports:
         - payload_attached
         - external_force
@@ -69,7 +83,10 @@ class SensorCapsules(LeafSystem):
         - status
         - capsule_0_position
         - ...
-        - capsule_{n-1}_position
+        - capsule_{count-1}_position
+
+    Every port is component-major (entry i of sample j at i n + j); per
+    sample:
 
     - ``state`` (12): the *true* vehicle state (the capsule is a real object).
     - ``release`` (1): a rising edge through 0.5 releases the lowest-index
@@ -84,167 +101,258 @@ class SensorCapsules(LeafSystem):
     - ``unload`` (1): a rising edge while landed moves the capsule taken at
       the last grasp from the hand to the rack (``AT_BASE``, delivered).
       Disconnected: never.
+    - ``frozen`` (1): > 0.5 freezes the sample: its capsules neither move
+      nor change state. Disconnected: no sample is frozen.
     - ``payload_attached`` (1): the number of capsules carried or grasped
       (0 or 1 in a mission; plant input of the same name).
     - ``external_force`` (3, N, world): [0, 0, -coupling_force] while a
       grasped capsule is still held by the soil, else 0 (plant input).
     - ``holding`` (1): the hand's proximity sensor: 1 if the capsule taken at
       the last closing is in the hand (grasped or lifted).
-    - ``status`` (n): :class:`CapsuleStatus` codes.
+    - ``status`` (count): :class:`CapsuleStatus` codes.
     - ``capsule_i_position`` (3, m): base centre p_WS of capsule i (for
       ``vision.scene.CapsuleGeometry``, an upright capsule).
 
-    The continuous state holds [p (3), v (3)] per capsule; only falling
-    capsules move. The attachment logic is a periodic unrestricted update at
-    ``world.rate_hz``; an impact found between two updates is interpolated
-    back to z = 0.
+    The continuous state holds [p (3), v (3)] per capsule of each sample
+    (6 count n); only falling capsules move. The discrete state is each
+    sample's record (capsule_physics: 9 per capsule + 5). The attachment
+    logic is a periodic unrestricted update at ``world.rate_hz``; an impact
+    found between two updates is interpolated back to z = 0. A sample whose
+    update could change nothing (no input level differs from the one held
+    at its last update, no capsule falling or coupled) is left as it is
+    (:func:`attachment_step` would leave it so), and an update that leaves
+    every sample so does nothing.
+
+    ``layout`` (CapsuleLayout: count, where the capsules start), ``params``
+    (CapsuleParams) and ``world`` (CapsuleWorld): each one for every sample
+    or a sequence of n (one per sample); every sample needs the same
+    ``count`` and ``world.rate_hz`` (one state layout, one event).
     """
 
-    def __init__(self, *, n: int = 1, initial_positions=None,
-                 in_hand: int | None = None, rack_xy=(0.0, 0.0),
-                 params: CapsuleParams = CapsuleParams(),
-                 world: CapsuleWorld = CapsuleWorld()):
-        """``initial_positions``: None (none on the ground) or a list of n
-        entries, each None (not on the ground) or (x, y) of a capsule lying
-        on the ground. Of the others the first ``in_hand`` (None: all) start
-        carried, the rest in the rack at ``rack_xy`` [m] (0.15 m apart in
-        x, 0.5 m below the ground)."""
+    def __init__(self, *, layout=CapsuleLayout(), params=CapsuleParams(),
+                 world=CapsuleWorld(), n: int = 1):
         super().__init__()
-        check_capsule_layout("SensorCapsules", n, initial_positions, in_hand,
-                             rack_xy)
-        self.n = n
-        self._rack_xy = (float(rack_xy[0]), float(rack_xy[1]))
-        self.params = params
-        self.world = world
-        self._drag_k = capsule_drag_constant(params, world)
-        self._state_port = self.DeclareVectorInputPort("state", 12)
-        self._release_port = self.DeclareVectorInputPort("release", 1)
-        self._gripper_port = self.DeclareVectorInputPort("gripper_command", 1)
-        self._arm_port = self.DeclareVectorInputPort("arm_state", 2)
-        self._reload_port = self.DeclareVectorInputPort("reload", 1)
-        self._unload_port = self.DeclareVectorInputPort("unload", 1)
-
-        xc, rec = initial_capsule_state(n, initial_positions, in_hand,
-                                        self._rack_xy)
-        self._xc_index = self.DeclareContinuousState(BasicVector(xc), 0, 0,
-                                                     6 * n)
-        self._no_motion = np.zeros(6 * n)
-        self._xd_index = self.DeclareDiscreteState(rec)
+        n = self.n = check_width(n, _OWNER)
+        self.layouts = per_sample(layout, n, CapsuleLayout, f"{_OWNER}.layout")
+        self.params = per_sample(params, n, CapsuleParams, f"{_OWNER}.params")
+        self.worlds = per_sample(world, n, CapsuleWorld, f"{_OWNER}.world")
+        count = self.count = self.layouts[0].count
+        rate = self.worlds[0].rate_hz
+        for j, (lay, w) in enumerate(zip(self.layouts, self.worlds)):
+            if lay.count != count:
+                raise ValueError(f"{_OWNER}.layout[{j}].count = {lay.count};"
+                                 f" every sample needs count = {count}")
+            if w.rate_hz != rate:
+                raise ValueError(f"{_OWNER}.world[{j}].rate_hz = {w.rate_hz}"
+                                 f"; every sample needs {rate} (one event)")
+        self._rack_xy = [(float(lay.rack_xy[0]), float(lay.rack_xy[1]))
+                         for lay in self.layouts]
+        # Each sample's fall constants: floats at n = 1, (n,) rows else.
+        self._mass, self._gravity, self._drag_k = (
+            v[0] if n == 1 else np.array(v) for v in (
+                [p.mass for p in self.params],
+                [w.gravity for w in self.worlds],
+                [capsule_drag_constant(p, w)
+                 for p, w in zip(self.params, self.worlds)]))
+        self._ports = {name: self.DeclareVectorInputPort(name, size * n)
+                       for name, size in (
+                           ("state", 12), ("release", 1),
+                           ("gripper_command", 1), ("arm_state", 2),
+                           ("reload", 1), ("unload", 1), (FROZEN_PORT, 1))}
+        self._n_rec = _NREC * count + _NGLOBAL
+        starts = [initial_capsule_state(
+            count, lay.initial_positions, lay.in_hand, xy)
+            for lay, xy in zip(self.layouts, self._rack_xy)]
+        xc = stack_samples([s[0] for s in starts])
+        self.DeclareContinuousState(BasicVector(xc), 0, 0, xc.size)
+        self._no_motion = np.zeros(xc.size)
+        self._xd_index = self.DeclareDiscreteState(
+            stack_samples([s[1] for s in starts]))
         self.DeclarePeriodicUnrestrictedUpdateEvent(
-            1.0 / world.rate_hz, 0.0, self._update)
+            1.0 / rate, 0.0, self._update)
 
         xd = {self.xd_ticket()}
-        # The falling capsules (the only ones that move): a function of the
-        # records, so the derivatives at every integration stage only look
-        # them up.
+        # Everything read from the records alone: per sample its statuses,
+        # payload count, soil pull and proximity sensor.
+        self._readings = self.DeclareCacheEntry(
+            description="record readings",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(()).Clone,
+                calc=self._calc_readings),
+            prerequisites_of_calc=xd)
+        # The falling capsules (the only ones that move) of the samples not
+        # frozen: ((capsule, sample mask or None = every sample), ...), so
+        # the derivatives at every integration stage only look them up.
         self._falling = self.DeclareCacheEntry(
             description="falling capsules",
             value_producer=ValueProducer(
                 allocate=AbstractValue.Make(()).Clone,
-                calc=lambda context, value: value.set_value(tuple(
-                    i for i, s in enumerate(self._statuses(self._rec(
-                        context))) if s == CapsuleStatus.FALLING))),
-            prerequisites_of_calc=xd)
-        self.DeclareVectorOutputPort("payload_attached", 1,
-                                     self._calc_payload,
-                                     prerequisites_of_calc=xd)
-        self.DeclareVectorOutputPort("external_force", 3, self._calc_force,
-                                     prerequisites_of_calc=xd)
-        self.DeclareVectorOutputPort("holding", 1, self._calc_holding,
-                                     prerequisites_of_calc=xd)
-        self.DeclareVectorOutputPort("status", n, self._calc_status,
-                                     prerequisites_of_calc=xd)
-        self._position_ports = []
-        for i in range(n):
-            self._position_ports.append(self.DeclareVectorOutputPort(
-                f"capsule_{i}_position", 3,
-                lambda context, output, i=i: self._calc_position(
-                    context, output, i),
-                prerequisites_of_calc={self.xc_ticket(), self.xd_ticket(),
-                                       self.input_port_ticket(
-                                           self._state_port.get_index())}))
+                calc=self._calc_falling),
+            prerequisites_of_calc={
+                self._readings.ticket(), self._ports[FROZEN_PORT].ticket()})
+        cached = {self._readings.ticket()}
+        self.DeclareVectorOutputPort(
+            "payload_attached", n, lambda c, o: o.SetFromVector(
+                self._readings.Eval(c)[1]), prerequisites_of_calc=cached)
+        self.DeclareVectorOutputPort("external_force", 3 * n,
+                                     self._calc_force,
+                                     prerequisites_of_calc=cached)
+        self.DeclareVectorOutputPort(
+            "holding", n, lambda c, o: o.SetFromVector(
+                self._readings.Eval(c)[3]), prerequisites_of_calc=cached)
+        self.DeclareVectorOutputPort(
+            "status", count * n, lambda c, o: o.SetFromVector(
+                stack_samples(self._readings.Eval(c)[0])),
+            prerequisites_of_calc=cached)
+        self._position_ports = [self.DeclareVectorOutputPort(
+            f"capsule_{i}_position", 3 * n,
+            lambda context, output, i=i: self._calc_position(
+                context, output, i),
+            prerequisites_of_calc={
+                self.xc_ticket(), self._readings.ticket(),
+                self._ports["state"].ticket()}) for i in range(count)]
 
     # ------------------------------------------------------------ helpers
-    def _rec(self, context) -> np.ndarray:
-        return context.get_discrete_state(self._xd_index).value()
+    def _sample(self, j) -> int:
+        if isinstance(j, bool) or not (isinstance(j, (int, np.integer))
+                                       and 0 <= j < self.n):
+            raise ValueError(f"{_OWNER}: sample j = {j!r} must be an "
+                             f"integer in [0, {self.n})")
+        return int(j)
 
-    def _statuses(self, rec):
-        return statuses(rec, self.n)
+    def _records(self, context) -> np.ndarray:
+        """The records, (9 count + 5, n)."""
+        return context.get_discrete_state(self._xd_index).get_value() \
+            .reshape(self._n_rec, self.n)
 
-    def rack_position(self, i: int) -> tuple:
-        """[m] Where capsule i is kept at base: a stowage pit below the
-        ground at ``rack_xy`` (out of the camera's view, and not graspable)."""
-        return rack_position(self._rack_xy, i)
+    def _levels(self, name, context):
+        """The n levels (> 0.5) of input ``name`` (False: disconnected)."""
+        port = self._ports[name]
+        if not port.HasValue(context):
+            return [False] * self.n
+        return [v > 0.5 for v in port.Eval(context).tolist()]
 
-    def hand_position(self, state) -> np.ndarray:
-        """[m] Where a carried capsule's base is: attach_depth below the body
-        origin along the body z axis."""
-        return hand_position(state, self.params.attach_depth)
+    def rack_position(self, i: int, j: int = 0) -> tuple:
+        """[m] Where capsule i of sample j is kept at base: a stowage pit
+        below the ground at its ``rack_xy`` (out of the camera's view, and
+        not graspable)."""
+        return rack_position(self._rack_xy[self._sample(j)], i)
 
     # ------------------------------------------------------------ dynamics
+    def _calc_falling(self, context, value):
+        st = self._readings.Eval(context)[0]
+        still = [not f for f in self._levels(FROZEN_PORT, context)]
+        falling = []
+        for i in range(self.count):
+            mask = [s[i] == CapsuleStatus.FALLING and k
+                    for s, k in zip(st, still)]
+            if all(mask):
+                falling.append((i, None))
+            elif any(mask):
+                falling.append((i, np.array(mask)))
+        value.set_value(tuple(falling))
+
     def DoCalcTimeDerivatives(self, context, derivatives):
         falling = self._falling.Eval(context)
         if not falling:
             derivatives.SetFromVector(self._no_motion)
             return
+        n = self.n
         xc = context.get_continuous_state_vector().value()
-        d = np.zeros(6 * self.n)
-        for i in falling:
-            d[6 * i:6 * i + 6] = capsule_fall_derivatives(
-                xc[6 * i + 3:6 * i + 6], mass=self.params.mass,
-                gravity=self.world.gravity, drag_k=self._drag_k)
+        d = np.zeros(xc.size)
+        for i, mask in falling:
+            v = rows(xc[(6 * i + 3) * n:(6 * i + 6) * n], 3, n)
+            rate = capsule_fall_derivatives(
+                v, mass=self._mass, gravity=self._gravity,
+                drag_k=self._drag_k)
+            if mask is not None:
+                rate = [np.where(mask, r, 0.0) for r in rate]
+            d[6 * i * n:(6 * i + 6) * n] = flat(rate)
         derivatives.get_mutable_vector().SetFromVector(d)
 
     def _update(self, context, state):
-        rec = self._rec(context).copy()
-        xc = context.get_continuous_state_vector().CopyToVector()
-        x = self._state_port.Eval(context)
-        attachment_step(
-            rec, xc, n=self.n, world=self.world, x=x, t=context.get_time(),
-            release=self._release_port.Eval(context)[0] > 0.5,
-            gripper=self._gripper_port.Eval(context)[0] > 0.5,
-            arm_q=(self._arm_port.Eval(context)[0]
-                   if self._arm_port.HasValue(context) else math.inf),
-            reload=(self._reload_port.HasValue(context)
-                    and self._reload_port.Eval(context)[0] > 0.5),
-            unload=(self._unload_port.HasValue(context)
-                    and self._unload_port.Eval(context)[0] > 0.5),
-            hand=self.hand_position(x), rack_position=self.rack_position)
-        state.get_mutable_discrete_state(self._xd_index).SetFromVector(rec)
-        state.get_mutable_continuous_state().SetFromVector(xc)
+        n = self.n
+        levels = {name: self._levels(name, context) for name, _ in _LEVELS}
+        frozen = self._levels(FROZEN_PORT, context)
+        st = self._readings.Eval(context)[0]
+        held = self._records(context)[_NREC * self.count:]
+        # Samples where attachment_step can change something (class doc).
+        active = [j for j in range(n) if not frozen[j] and (
+            any(s in _MOVING for s in st[j]) or any(
+                levels[name][j] != (held[k, j] > 0.5)
+                for name, k in _LEVELS))]
+        if not active:
+            return EventStatus.DidNothing()
+        rec = self._records(context).copy()
+        xc = context.get_continuous_state_vector().CopyToVector().reshape(
+            6 * self.count, n)
+        x = self._ports["state"].Eval(context).reshape(12, n)
+        arm = self._ports["arm_state"]
+        arm_q = (arm.Eval(context)[:n].tolist() if arm.HasValue(context)
+                 else [math.inf] * n)
+        t = context.get_time()
+        for j in active:
+            rec_j, xc_j, x_j = rec[:, j].copy(), xc[:, j].copy(), \
+                x[:, j].copy()
+            xy = self._rack_xy[j]
+            attachment_step(
+                rec_j, xc_j, n=self.count, world=self.worlds[j], x=x_j, t=t,
+                release=levels["release"][j],
+                gripper=levels["gripper_command"][j], arm_q=arm_q[j],
+                reload=levels["reload"][j], unload=levels["unload"][j],
+                hand=hand_position(x_j, self.params[j].attach_depth),
+                rack_position=lambda i, xy=xy: rack_position(xy, i))
+            rec[:, j], xc[:, j] = rec_j, xc_j
+        state.get_mutable_discrete_state(self._xd_index).SetFromVector(
+            rec.ravel())
+        state.get_mutable_continuous_state().SetFromVector(xc.ravel())
         return EventStatus.Succeeded()
 
     # ------------------------------------------------------------ outputs
-    def _calc_payload(self, context, output):
-        output.SetAtIndex(0, payload_count(self._rec(context), self.n))
+    def _calc_readings(self, context, value):
+        """(statuses, payload counts, soil pulls z, holding): per sample."""
+        rec, c = self._records(context), self.count
+        cols = [rec[:, j] for j in range(self.n)]
+        value.set_value((
+            [statuses(r, c) for r in cols],
+            [payload_count(r, c) for r in cols],
+            [coupling_force_z(r, c, w.coupling_force)
+             for r, w in zip(cols, self.worlds)],
+            [is_holding(r, c) for r in cols]))
 
     def _calc_force(self, context, output):
-        output.SetFromVector([0.0, 0.0, coupling_force_z(
-            self._rec(context), self.n, self.world.coupling_force)])
-
-    def _calc_holding(self, context, output):
-        output.SetAtIndex(0, is_holding(self._rec(context), self.n))
-
-    def _calc_status(self, context, output):
-        output.SetFromVector(np.asarray(self._statuses(self._rec(context)),
-                                        float))
+        f = np.zeros(3 * self.n)
+        f[2 * self.n:] = self._readings.Eval(context)[2]
+        output.SetFromVector(f)
 
     def _calc_position(self, context, output, i):
-        output.SetFromVector(capsule_position(
-            self._rec(context), context.get_continuous_state_vector().value(),
-            i, self._state_port.Eval(context), self.params.attach_depth))
+        n = self.n
+        xc = context.get_continuous_state_vector().CopyToVector()
+        P = xc[6 * i * n:(6 * i + 3) * n].reshape(3, n)
+        st = self._readings.Eval(context)[0]
+        carried = [j for j in range(n) if st[j][i] == CapsuleStatus.IN_HAND]
+        if carried:
+            x = self._ports["state"].Eval(context).reshape(12, n)
+            for j in carried:
+                P[:, j] = hand_position(x[:, j], self.params[j].attach_depth)
+        output.SetFromVector(P.ravel())
 
     # ------------------------------------------------------------ records
-    def records(self, context) -> list[dict]:
-        """Per capsule: status, impact (time, point, speed), grasp (time,
-        horizontal offset from the hand axis), delivery to the rack (time)."""
-        return capsule_records(self._rec(context), self.n, self.params.mass)
+    def records(self, context, j: int = 0) -> list[dict]:
+        """Sample j's capsules: per capsule, status, impact (time, point,
+        speed, energy), grasp (time, horizontal offset from the hand axis),
+        delivery to the rack (time)."""
+        j = self._sample(j)
+        return capsule_records(self._records(context)[:, j], self.count,
+                               self.params[j].mass)
+
+    def statuses(self, context, j: int = 0) -> list[int]:
+        """The CapsuleStatus codes of sample j's capsules."""
+        return list(self._readings.Eval(context)[0][self._sample(j)])
 
     def position_port(self, i: int):
+        """The ``capsule_i_position`` output port."""
         return self._position_ports[i]
 
 
-__all__ = ["CapsuleStatus", "CapsuleWorld", "SensorCapsules",
-           "capsule_fall_derivatives", "in_zone_of_reach"]
-__all__ += ["attachment_step", "capsule_records", "hand_position",
-            "statuses"]
+__all__ = ["SensorCapsules"]

@@ -1,6 +1,8 @@
-"""The capsules' physics and attachment rules, as plain functions on the
-record and state arrays of :class:`drake_quad.mission.capsule.SensorCapsules`
-(thesis 5.2, Eq 5.1, Eq 6.1).
+"""The capsules' physics and attachment rules, as plain functions on one
+sample's record and state arrays of
+:class:`drake_quad.mission.capsule.SensorCapsules` (thesis 5.2, Eq 5.1,
+Eq 6.1), and the data that configure them (:class:`CapsuleWorld`,
+:class:`CapsuleLayout`).
 
 - :func:`capsule_fall_derivatives`: the fall under gravity and quadratic drag;
 - :func:`in_zone_of_reach`: Eq 5.1;
@@ -14,7 +16,7 @@ record and state arrays of :class:`drake_quad.mission.capsule.SensorCapsules`
 - :func:`payload_count`, :func:`coupling_force_z`, :func:`is_holding`,
   :func:`capsule_position`: the outputs read from the record.
 
-SensorCapsules and the batch of N (mission.batch_capsules) both run these.
+SensorCapsules runs them for each sample of its batch.
 """
 
 from __future__ import annotations
@@ -84,6 +86,26 @@ class CapsuleWorld:
             _check("CapsuleWorld", name, getattr(self, name), lo=0.0,
                    hi=1e4)
         _check("CapsuleWorld", "rate_hz", self.rate_hz, lo=1.0, hi=1e4)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CapsuleLayout:
+    """Where one vehicle's capsules start."""
+    # Number of capsules (one per sortie), in [1, 64].
+    count: int = 1
+    # [m] (x, y) of each capsule lying on the ground at t = 0 (count
+    # entries, None: that one is not on the ground); None: none is.
+    initial_positions: tuple | None = None
+    # Of the capsules not on the ground, how many (the first ones) start in
+    # the hand; None: all of them. The rest start in the rack.
+    in_hand: int | None = None
+    # [m] (x, y) of the rack beside the base (rack_position).
+    rack_xy: tuple = (0.0, 0.0)
+
+    def __post_init__(self):
+        check_capsule_layout("CapsuleLayout", self.count,
+                             self.initial_positions, self.in_hand,
+                             self.rack_xy)
 
 
 # Discrete record per capsule.
@@ -276,21 +298,22 @@ def rack_position(rack_xy, i: int) -> tuple:
     return (rack_xy[0] + 0.15 * i, rack_xy[1], -0.5)
 
 
-def check_capsule_layout(owner: str, n, initial_positions, in_hand,
+def check_capsule_layout(owner: str, count, initial_positions, in_hand,
                          rack_xy) -> None:
     """ValueError naming the field of ``owner`` when the layout is bad."""
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 64:
-        raise ValueError(f"{owner}.n = {n!r}; allowed: an integer "
+    if isinstance(count, bool) or not isinstance(count, int) or \
+            not 1 <= count <= 64:
+        raise ValueError(f"{owner}.count = {count!r}; allowed: an integer "
                          "in [1, 64]")
-    if initial_positions is not None and len(initial_positions) != n:
+    if initial_positions is not None and len(initial_positions) != count:
         raise ValueError(
             f"{owner}.initial_positions has "
-            f"{len(initial_positions)} entries; need n = {n}")
+            f"{len(initial_positions)} entries; need count = {count}")
     if in_hand is not None and (isinstance(in_hand, bool) or
                                 not isinstance(in_hand, int) or
-                                not 0 <= in_hand <= n):
+                                not 0 <= in_hand <= count):
         raise ValueError(f"{owner}.in_hand = {in_hand!r}; allowed:"
-                         f" None or an integer in [0, n = {n}]")
+                         f" None or an integer in [0, count = {count}]")
     if len(rack_xy) != 2 or not all(math.isfinite(float(v))
                                     for v in rack_xy):
         raise ValueError(f"{owner}.rack_xy = {rack_xy!r}; must be "
@@ -357,7 +380,7 @@ def capsule_position(rec, xc, i: int, x, attach_depth: float) -> np.ndarray:
     return np.asarray(xc[6 * i:6 * i + 3])
 
 
-__all__ = ["CapsuleStatus", "CapsuleWorld", "attachment_step",
+__all__ = ["CapsuleLayout", "CapsuleStatus", "CapsuleWorld", "attachment_step",
            "capsule_drag_constant", "capsule_fall_derivatives",
            "capsule_position", "capsule_records", "check_capsule_layout",
            "coupling_force_z", "hand_position", "in_zone_of_reach",

@@ -25,9 +25,7 @@ import dataclasses
 
 import numpy as np
 import scipy.sparse
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import (
-    Diagram, DiagramBuilder, LeafSystem, ValueProducer)
+from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     LogVectorOutput, Multiplexer, SparseMatrixGain, ZeroOrderHold)
 
@@ -35,11 +33,10 @@ from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController)
 from drake_quad.mission import faults
 from drake_quad.mission.capsule import SensorCapsules
+from drake_quad.mission.controller_selector import ControllerSelector
 from drake_quad.mission.resolve import (
-    ResolvedMission, mission_plan, resolve_mission)
+    ResolvedMission, resolve_mission)
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.selection import (
-    U_FLIGHT, U_LANDING, U_TRANSIT, limited_U, mode_code, selected_input)
 from drake_quad.mission.supervisor import Supervisor
 from drake_quad.mission.wiring import ConnectMission, navigation_pick
 from drake_quad.mission.transit_controller import (TransitController,
@@ -48,7 +45,6 @@ from drake_quad.planning.obstacle_scene import AddObstacles
 from drake_quad.plants import (
     PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise)
 from drake_quad.plants.imu import Accelerometer
-from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.state import QuadrotorState
 from drake_quad.vision.camera_scene import AddCameraScene, CameraSceneSpec
 
@@ -60,83 +56,13 @@ LOGGERS = {
     "logger_mode": "supervisor.mode (1)",
     "logger_controller_mode": "supervisor.controller_mode (1)",
     "logger_camera_enabled": "supervisor.camera_enabled (1)",
-    "logger_capsule_status": "capsules.status (n)",
+    "logger_capsule_status": "capsules.status (one per capsule)",
     "logger_payload": "capsules.payload_attached (1)",
     "logger_arm_state": "arm.arm_state (2)",
     "logger_vision": "capsule_vision: position_W (3), valid, age",
     "logger_transit_reference": "transit_controller.reference_state (12; "
                                 "only with transit enabled)",
 }
-
-
-class ControllerSelector(LeafSystem):
-    """Switches the applied U between the controllers (Fig 5.1's control
-    system acting on the decision block's choice).
-
-    .. pydrake_system::
-
-        name: ControllerSelector
-        input_ports:
-        - U_flight
-        - U_landing
-        - controller_mode
-        - thrust_limit (optional)
-        - U_transit (optional)
-        output_ports:
-        - U_command
-
-    ``controller_mode`` is a :class:`ControllerMode` code: FLIGHT passes
-    ``U_flight``, LANDING_ADRC passes ``U_landing``, TRANSIT_LQR passes
-    ``U_transit`` (the transit controller; ``U_flight`` while it is
-    disconnected), MOTORS_OFF gives zero.
-    ``thrust_limit`` [N] caps U1 (the supervisor's flare or spool-down),
-    and while a cap is set (finite) U2..U4 are scaled down until every
-    rotor's thrust of Eq 3.8 at the applied U1 is >= 0 (the rotors spool down
-    together; why: docs/decisions.md, "The spool-down scales the torques
-    too"). Disconnected: no cap.
-    Direct feedthrough (the controllers are sampled, so no loop closes).
-    """
-
-    def __init__(self, *, params=None):
-        super().__init__()
-        params = QuadrotorParams() if params is None else params
-        # Yaw moment per unit of rotor thrust difference (U4 = km/kf x ...).
-        self._kf_over_km = params.k_f / params.k_m
-        self._flight = self.DeclareVectorInputPort("U_flight", 4)
-        self._landing = self.DeclareVectorInputPort("U_landing", 4)
-        self._mode = self.DeclareVectorInputPort("controller_mode", 1)
-        self._limit = self.DeclareVectorInputPort("thrust_limit", 1)
-        self._transit = self.DeclareVectorInputPort("U_transit", 4)
-        self._sources = {U_FLIGHT: self._flight, U_LANDING: self._landing,
-                         U_TRANSIT: self._transit}
-        # The pick (mode, then that controller's held U) depends on the
-        # controllers' and supervisor's ticks only; the flare's ceiling
-        # (thrust_limit) depends on time too, so only the cap is redone
-        # between ticks, and only while a cap is set.
-        self._pick = self.DeclareCacheEntry(
-            description="selected U",
-            value_producer=ValueProducer(
-                allocate=AbstractValue.Make(()).Clone, calc=self._calc_pick),
-            prerequisites_of_calc={self._flight.ticket(),
-                                   self._landing.ticket(),
-                                   self._transit.ticket(),
-                                   self._mode.ticket()})
-        self.DeclareVectorOutputPort(
-            "U_command", 4, self._calc,
-            prerequisites_of_calc={self._pick.ticket(), self._limit.ticket()})
-
-    def _calc_pick(self, context, value):
-        mode = mode_code(self._mode.Eval(context)[0])
-        source = selected_input(
-            mode, transit_connected=self._transit.HasValue(context))
-        value.set_value((mode, np.zeros(4) if source is None
-                         else self._sources[source].Eval(context).copy()))
-
-    def _calc(self, context, output):
-        mode, U = self._pick.Eval(context)
-        limit = (self._limit.Eval(context)[0]
-                 if self._limit.HasValue(context) else None)
-        output.SetFromVector(limited_U(mode, U, limit, self._kf_over_km))
 
 
 def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
@@ -228,14 +154,10 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
                           mode_port=supervisor.GetOutputPort("mode"),
                           period=period, drag=config.quad.drag_translation,
                           seed=seed)
-    # Capsules: one per sortie (resolve.CapsuleLayout).
+    # Capsules: one per sortie (capsule_physics.CapsuleLayout).
     lay = r.capsules
-    n = lay.n
     capsules = add("capsules", SensorCapsules(
-        n=n, initial_positions=(None if lay.initial_positions is None
-                                else list(lay.initial_positions)),
-        in_hand=lay.in_hand, rack_xy=lay.rack_xy, params=config.capsule,
-        world=r.capsule_world))
+        layout=lay, params=config.capsule, world=r.capsule_world))
     arm = add("arm", PrismaticArm(config.arm, config.quad.gravity))
     add("arm_controller", ArmPdController(
         arm=config.arm, gains=ctrl.arm, gravity=config.quad.gravity,
@@ -252,8 +174,8 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     scene = AddCameraScene(
         b, camera_scene_spec(r), state_port=plant.GetOutputPort("state"),
         estimated_state_port=landing.GetOutputPort("estimated_state"),
-        capsule_pose_ports=[capsules.GetOutputPort(f"capsule_{i}_position")
-                            for i in range(n)],
+        capsule_pose_ports=[capsules.position_port(i)
+                            for i in range(lay.count)],
         enabled_port=faults.GateCamera(
             b, r.faults, period=period,
             enabled_port=supervisor.GetOutputPort("camera_enabled"),
@@ -306,9 +228,9 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     return diagram
 
 
-__all__ = ["AddVehicle", "ControllerSelector", "LOGGERS", "MakeMissionDiagram",
+__all__ = ["AddVehicle", "LOGGERS", "MakeMissionDiagram",
            "camera_scene_spec",
-           "SetMissionInitialState", "as_resolved", "mission_plan"]
+           "SetMissionInitialState", "as_resolved"]
 
 
 def camera_scene_spec(mission: ResolvedMission | MissionScenario
@@ -326,7 +248,7 @@ def camera_scene_spec(mission: ResolvedMission | MissionScenario
         cap_sites=tuple(tuple(p) for p in (*r.plan_info.survey_points,
                                            *(r.capsules.initial_positions
                                              or ()))),
-        n_capsules=r.capsules.n, release_height=r.plan.release_height,
+        n_capsules=r.capsules.count, release_height=r.plan.release_height,
         capsule_mass=cap.mass, gravity=r.plant.quad.gravity,
         body_radius=cap.body_radius, body_length=cap.body_length,
         vehicle_shape=r.vehicle_shape, camera=r.camera,

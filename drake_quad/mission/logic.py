@@ -1,6 +1,7 @@
 """The decision block of thesis Fig 5.1: the pure transition function of the
 mission automaton (:func:`transition`) and :class:`MissionLogic`, the Drake
-system that calls it in a periodic unrestricted update."""
+system that calls it, per sample of a batch of width n, in a periodic
+unrestricted update."""
 
 from __future__ import annotations
 
@@ -10,10 +11,11 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_quad.mission.logic_state import (
-    Context, LogicInputs, MissionState, Transition, event, initial_state,
-    replace)
+    Context, LogicInputs, MissionState, SampleStates, Transition, event,
+    initial_state, replace)
 from drake_quad.mission.mode_spec import MODE_SPEC, Guard
 from drake_quad.mission.params import MissionPlan, SupervisorParams
+from drake_quad.plants.width import FROZEN_PORT, check_width, per_sample
 
 _EPS = 1e-9  # [s] dwell comparisons tolerate the update grid's rounding
 
@@ -94,12 +96,12 @@ def transition(state: MissionState, inputs: LogicInputs,
 
 def logic_inputs(xf, *, U1=None, cap_p=None, cap_valid=None, cap_age=None,
                  arm=None, holding=None) -> LogicInputs:
-    """The :class:`LogicInputs` of one update from the port values:
-    ``xf`` the 12 filtered states, ``U1`` [N], ``cap_p`` (3) [m],
+    """The :class:`LogicInputs` of one update of one sample from its port
+    values: ``xf`` the 12 filtered states, ``U1`` [N], ``cap_p`` (3) [m],
     ``cap_valid`` (> 0.5: valid), ``cap_age`` [s], ``arm`` (2),
     ``holding`` (> 0.5: holding); None = that port is disconnected (the
     capsule fix needs ``cap_valid``; without ``cap_age`` its age is 0, and
-    an infinite age is no fix). Pure (MissionLogic and the batch call it)."""
+    an infinite age is no fix). Pure."""
     kw = dict(xf=tuple(xf))
     if U1 is not None:
         kw["U1"] = U1
@@ -115,8 +117,20 @@ def logic_inputs(xf, *, U1=None, cap_p=None, cap_valid=None, cap_age=None,
     return LogicInputs(**kw)
 
 
+def sample_lists(port, context, size: int, n: int):
+    """A component-major input's value as n per-sample lists of ``size``
+    floats (None when the port is disconnected)."""
+    if not port.HasValue(context):
+        return None
+    value = port.Eval(context)
+    if n == 1:
+        return [value.tolist()]
+    return value.reshape(size, n).T.tolist()
+
+
 class MissionLogic(LeafSystem):
-    """The decision block of Fig 5.1: the automaton of Figs 5.2/5.3.
+    """The decision block of Fig 5.1: the automaton of Figs 5.2/5.3, for
+    each of n samples (n = 1: one mission).
 
     .. pydrake_system::
 
@@ -129,76 +143,130 @@ class MissionLogic(LeafSystem):
         - capsule_age (optional)
         - arm_state (optional)
         - holding (optional)
+        - frozen (optional)
         output_ports:
         - mission_state
         - mode
 
-    ``filtered_state`` (12) is the state monitor's output. Disconnected
-    optional inputs: ``U`` -- the touchdown guard uses altitude and vertical
-    speed only; capsule ports -- never found; ``arm_state`` -- the arm
-    counts as arrived after ``arm_dwell``; ``holding`` -- a grasp that passed
-    the ZOR check counts as successful.
+    Vector ports are component-major (entry i of sample j at i n + j):
+    ``filtered_state`` (12 n) is the state monitor's output, ``U`` (4 n),
+    ``capsule_position_W`` (3 n), ``capsule_valid``, ``capsule_age`` (n),
+    ``arm_state`` (2 n), ``holding`` (n). Disconnected optional inputs,
+    for every sample: ``U`` -- the touchdown guard uses altitude and
+    vertical speed only; capsule ports -- never found; ``arm_state`` -- the
+    arm counts as arrived after ``arm_dwell``; ``holding`` -- a grasp that
+    passed the ZOR check counts as successful; ``frozen`` (n, > 0.5 =
+    frozen) -- no sample is frozen.
 
     ``mission_state`` (abstract) is the :class:`MissionState` (mode,
-    counters, segment, transition log, events); ``mode`` (1) its
-    :class:`Mode` value. A periodic unrestricted update at ``rate_hz`` calls
-    :func:`transition`.
+    counters, segment, transition log, events) at n = 1, the
+    :class:`SampleStates` (the n MissionStates) at n > 1; ``mode`` (n) their
+    :class:`Mode` values. A periodic unrestricted update at ``rate_hz``
+    calls :func:`transition` for every sample neither in a terminal mode
+    nor frozen (a frozen sample's state holds); when there is none, it
+    does nothing.
+
+    ``plan``: one MissionPlan for every sample or a sequence of n (one per
+    sample); ``params``: shared.
     """
 
-    def __init__(self, *, plan: MissionPlan, params: SupervisorParams):
+    def __init__(self, *, plan, params: SupervisorParams, n: int = 1):
         super().__init__()
-        self.plan, self.params = plan, params
-        self._x = self.DeclareVectorInputPort("filtered_state", 12)
-        self._U = self.DeclareVectorInputPort("U", 4)
-        self._cap_p = self.DeclareVectorInputPort("capsule_position_W", 3)
-        self._cap_valid = self.DeclareVectorInputPort("capsule_valid", 1)
-        self._cap_age = self.DeclareVectorInputPort("capsule_age", 1)
-        self._arm = self.DeclareVectorInputPort("arm_state", 2)
-        self._holding = self.DeclareVectorInputPort("holding", 1)
-        self._s = self.DeclareAbstractState(
-            AbstractValue.Make(initial_state(plan, params)))
+        n = self.n = check_width(n, "MissionLogic")
+        self.plans = tuple(per_sample(plan, n, MissionPlan,
+                                      "MissionLogic.plan"))
+        self.params = params
+        self._x = self.DeclareVectorInputPort("filtered_state", 12 * n)
+        self._U = self.DeclareVectorInputPort("U", 4 * n)
+        self._cap_p = self.DeclareVectorInputPort("capsule_position_W", 3 * n)
+        self._cap_valid = self.DeclareVectorInputPort("capsule_valid", n)
+        self._cap_age = self.DeclareVectorInputPort("capsule_age", n)
+        self._arm = self.DeclareVectorInputPort("arm_state", 2 * n)
+        self._holding = self.DeclareVectorInputPort("holding", n)
+        self._frozen = self.DeclareVectorInputPort(FROZEN_PORT, n)
+        initial = self._value_of(
+            [initial_state(p, params) for p in self.plans])
+        self._s = self.DeclareAbstractState(AbstractValue.Make(initial))
         self.DeclarePeriodicUnrestrictedUpdateEvent(
             1.0 / params.rate_hz, 0.0, self._update)
         dep = {self.abstract_state_ticket(self._s)}
         self.DeclareAbstractOutputPort(
-            "mission_state", lambda: AbstractValue.Make(MissionState()),
-            lambda ctx, out: out.set_value(self.mission_state(ctx)),
+            "mission_state", lambda: AbstractValue.Make(initial),
+            lambda ctx, out: out.set_value(self._value(ctx)),
             prerequisites_of_calc=dep)
         self.DeclareVectorOutputPort(
-            "mode", 1, lambda ctx, out: out.SetAtIndex(
-                0, float(self.mission_state(ctx).mode)),
+            "mode", n, lambda ctx, out: out.SetFromVector(
+                [float(s.mode) for s in self.mission_states(ctx)]),
             prerequisites_of_calc=dep)
 
-    def mission_state(self, context) -> MissionState:
+    def _value(self, context):
+        """The abstract state's value: a MissionState or SampleStates."""
         return context.get_abstract_state(self._s).get_value()
 
-    def set_mission_state(self, context, state: MissionState) -> None:
-        context.SetAbstractState(self._s, state)
+    def _value_of(self, states):
+        """The abstract state's value holding ``states`` (n of them)."""
+        return states[0] if self.n == 1 else SampleStates(states)
 
-    def read_inputs(self, context) -> LogicInputs:
+    def mission_states(self, context) -> tuple:
+        """The n :class:`MissionState` (``context``: this system's)."""
+        value = self._value(context)
+        return (value,) if self.n == 1 else value
+
+    def mission_state(self, context, j: int = 0) -> MissionState:
+        """Sample ``j``'s :class:`MissionState`."""
+        return self.mission_states(context)[j]
+
+    def set_mission_states(self, context, states) -> None:
+        """Sets the n mission states (a sequence of n MissionState)."""
+        states = list(states)
+        if len(states) != self.n or not all(
+                isinstance(s, MissionState) for s in states):
+            raise ValueError(f"MissionLogic: states must be n = {self.n} "
+                             "MissionState")
+        context.SetAbstractState(self._s, self._value_of(states))
+
+    def read_inputs(self, context, samples) -> dict:
+        """{j: LogicInputs} of the samples ``samples``; each port is
+        evaluated once for all of them."""
+        n = self.n
+        X = sample_lists(self._x, context, 12, n)
+        U = (self._U.Eval(context)[:n].tolist()
+             if self._U.HasValue(context) else None)
         has = self._cap_valid.HasValue(context)
-        return logic_inputs(
-            self._x.Eval(context).tolist(),
-            U1=(float(self._U.Eval(context)[0])
-                if self._U.HasValue(context) else None),
-            cap_p=self._cap_p.Eval(context).tolist() if has else None,
-            cap_valid=float(self._cap_valid.Eval(context)[0]) if has
-            else None,
-            cap_age=(float(self._cap_age.Eval(context)[0])
-                     if has and self._cap_age.HasValue(context) else None),
-            arm=(self._arm.Eval(context).tolist()
-                 if self._arm.HasValue(context) else None),
-            holding=(float(self._holding.Eval(context)[0])
-                     if self._holding.HasValue(context) else None))
+        cap_p = sample_lists(self._cap_p, context, 3, n) if has else None
+        valid = self._cap_valid.Eval(context).tolist() if has else None
+        age = (self._cap_age.Eval(context).tolist()
+               if has and self._cap_age.HasValue(context) else None)
+        arm = sample_lists(self._arm, context, 2, n)
+        holding = (self._holding.Eval(context).tolist()
+                   if self._holding.HasValue(context) else None)
+        return {j: logic_inputs(
+            X[j], U1=None if U is None else U[j],
+            cap_p=None if cap_p is None else cap_p[j],
+            cap_valid=None if valid is None else valid[j],
+            cap_age=None if age is None else age[j],
+            arm=None if arm is None else arm[j],
+            holding=None if holding is None else holding[j])
+            for j in samples}
 
     def _update(self, context, state):
-        old = self.mission_state(context)
-        if MODE_SPEC[old.mode].terminal:
+        old = self.mission_states(context)
+        frozen = (self._frozen.Eval(context).tolist()
+                  if self._frozen.HasValue(context) else None)
+        active = [j for j, s in enumerate(old)
+                  if not MODE_SPEC[s.mode].terminal
+                  and (frozen is None or frozen[j] <= 0.5)]
+        if not active:
             return EventStatus.DidNothing()
-        new, _ = transition(old, self.read_inputs(context), self.params,
-                            context.get_time(), plan=self.plan)
-        state.get_mutable_abstract_state(self._s).set_value(new)
+        inputs = self.read_inputs(context, active)
+        t = context.get_time()
+        new = list(old)
+        for j in active:
+            new[j], _ = transition(old[j], inputs[j], self.params, t,
+                                   plan=self.plans[j])
+        state.get_mutable_abstract_state(self._s).set_value(
+            self._value_of(new))
         return EventStatus.Succeeded()
 
 
-__all__ = ["MissionLogic", "logic_inputs", "transition"]
+__all__ = ["MissionLogic", "logic_inputs", "sample_lists", "transition"]

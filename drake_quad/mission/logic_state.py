@@ -3,7 +3,8 @@ guards and reset maps share (thesis Fig 5.1: the decision block's memory).
 
 Everything here is a frozen dataclass or a pure function of them, so the
 logic can be tested and read without Drake plumbing; Drake only stores a
-:class:`MissionState` in the logic system's abstract state.
+:class:`MissionState` (one sample) or the :class:`SampleStates` (a batch of
+n samples) in the logic system's abstract state.
 """
 
 from __future__ import annotations
@@ -59,6 +60,16 @@ class MissionState:
     def __deepcopy__(self, memo):
         # Frozen and built from immutable parts (event payload dicts are
         # never changed after creation): Drake's copies may share it.
+        return self
+
+
+class SampleStates(tuple):
+    """The n :class:`MissionState` of a batch, in sample order. Immutable
+    (as each MissionState), so Drake's copies of the abstract state share
+    it instead of walking the n states."""
+    __slots__ = ()
+
+    def __deepcopy__(self, memo):
         return self
 
 
@@ -204,6 +215,25 @@ def thrust_ceiling(s: MissionState, p: SupervisorParams, t: float) -> float:
     return max(p.flare_floor, u0 + a * (p.flare_floor - u0))
 
 
-__all__ = ["Context", "LogicInputs", "MissionState", "Transition",
-           "initial_state", "predicted_impact", "segment", "start_landing",
-           "thrust_ceiling"]
+def transition_dicts(s: MissionState) -> list[dict]:
+    """The transition log of ``s`` as {"t", "from", "to", "guard",
+    "reason"} dicts (mode and guard names)."""
+    return [tr.as_dict() for tr in s.log]
+
+
+def event_dicts(s: MissionState) -> list[dict]:
+    """The recorded events of ``s`` (releases, ZOR checks, grasps) as
+    {"t", "kind", ...} dicts."""
+    return [dict(t=t, kind=k, **d) for (t, k, d) in s.events]
+
+
+def held_at(s: MissionState, xyz) -> MissionState:
+    """``s`` with its segment (the hold point) at ``xyz`` (m)."""
+    xyz = tuple(float(v) for v in xyz)
+    return replace(s, p0=xyz, p1=xyz)
+
+
+__all__ = ["Context", "LogicInputs", "MissionState", "SampleStates",
+           "Transition", "event_dicts", "held_at", "initial_state",
+           "predicted_impact", "segment", "start_landing", "thrust_ceiling",
+           "transition_dicts"]

@@ -9,10 +9,12 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_quad.plants.width import check_width
+
 
 def low_pass(x, xf, a):
     """One step of the filter, x_f+ = x_f + a (x - x_f) (on floats or
-    numpy arrays; StateMonitor and the batch call it)."""
+    numpy arrays)."""
     return xf + a * (x - xf)
 
 
@@ -23,8 +25,8 @@ def smoothing_factor(rate_hz: float, time_constant: float) -> float:
 
 class StateMonitor(LeafSystem):
     """Discrete low-pass filter x_f+ = x_f + a (x - x_f), a = 1 - exp(-h/tau),
-    sampled at ``rate_hz`` (h = 1/rate_hz, tau = ``time_constant``); the first
-    sample initialises it.
+    sampled at ``rate_hz`` (h = 1/rate_hz, tau = ``time_constant``); each
+    sample's first sample initialises its filter.
 
     .. pydrake_system::
 
@@ -34,48 +36,57 @@ class StateMonitor(LeafSystem):
         output_ports:
         - filtered_state
 
-    ``filtered_state`` (12) is the filter *including* the current input
-    (direct feedthrough of ``state``). Order at a sample time: Drake's
+    ``state`` and ``filtered_state`` (12 n, component-major: entry i of
+    sample j at i n + j; n = 1: the 12-state). The discrete state is the
+    12 n filtered values, then one initialised flag per sample (0 until its
+    first sample). ``filtered_state`` is the filter *including* the current
+    input (direct feedthrough of ``state``). Order at a sample time: Drake's
     Simulator handles that time's unrestricted updates (the mission logic's,
     and the sensor-noise ``RandomSource``s' new draws) before its discrete
     ones (this filter's), each from the context as it stands. So the logic
     reads this output with the measured state of the previous noise draw,
     while this filter's update, after the draw, stores the new one: the
     logic lags the stored filter by one noise sample (10 ms), far below its
-    guards' dwell times.
+    guards' dwell times. The filter is elementwise, so a width-n monitor
+    gives each sample exactly what a width-1 monitor gives it.
     """
 
-    def __init__(self, *, rate_hz: float, time_constant: float):
+    def __init__(self, *, rate_hz: float, time_constant: float, n: int = 1):
         super().__init__()
         if not (rate_hz > 0.0 and time_constant > 0.0):
             raise ValueError(f"StateMonitor: rate_hz = {rate_hz!r} and "
                              f"time_constant = {time_constant!r} must be > 0")
+        self.n = n = check_width(n, "StateMonitor")
         self._a = smoothing_factor(rate_hz, time_constant)
-        self._x = self.DeclareVectorInputPort("state", 12)
-        # 12 filtered values + 1 flag (0 until the first sample).
-        self._xf = self.DeclareDiscreteState(13)
+        self._x = self.DeclareVectorInputPort("state", 12 * n)
+        self._xf = self.DeclareDiscreteState(13 * n)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate_hz, 0.0,
                                                 self._update)
         # A function of the sample and the held filter only (not of time
         # or of other state): the logic's read at a sample time is then
         # still cached when this filter's own update stores it.
         self._out = self.DeclareVectorOutputPort(
-            "filtered_state", 12, self._calc, prerequisites_of_calc={
+            "filtered_state", 12 * n, self._calc, prerequisites_of_calc={
                 self._x.ticket(), self.discrete_state_ticket(self._xf)})
 
     def _filtered(self, context) -> np.ndarray:
+        n = self.n
         x = self._x.Eval(context)
         held = context.get_discrete_state(self._xf).get_value()
-        if held[12] < 0.5:
+        fresh = held[12 * n:] < 0.5
+        if fresh.all():
             return np.array(x, float)
-        return low_pass(x, held[:12], self._a)
+        xf = low_pass(x, held[:12 * n], self._a)
+        if fresh.any():
+            xf = np.where(np.tile(fresh, 12), x, xf)
+        return xf
 
     def _calc(self, context, output: BasicVector):
         output.SetFromVector(self._filtered(context))
 
     def _update(self, context, discrete_state):
         discrete_state.get_mutable_vector(self._xf).SetFromVector(
-            [*self._out.Eval(context).tolist(), 1.0])
+            np.concatenate([self._out.Eval(context), np.ones(self.n)]))
 
 
 __all__ = ["StateMonitor", "low_pass", "smoothing_factor"]

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from drake_quad.mission.logic_state import MissionState
+from drake_quad.mission.logic_state import (
+    MissionState, event_dicts, transition_dicts)
 from drake_quad.mission.modes import Mode
 
 
@@ -23,7 +24,7 @@ class MissionOutcome:
     """The end of one flown mission (see the module doc)."""
     # The mission logic's abstract state at the end of the run.
     state: MissionState
-    # SensorCapsules.records: one dict per capsule.
+    # SensorCapsules.records (of its sample): one dict per capsule.
     capsule_records: list
     # Frames the capsule vision processed (rendered and searched).
     frames_rendered: int
@@ -38,11 +39,11 @@ class MissionOutcome:
     def transition_log(self) -> list[dict]:
         """Every transition: {"t", "from", "to", "guard", "reason"}
         (Supervisor.transition_log)."""
-        return [tr.as_dict() for tr in self.state.log]
+        return transition_dicts(self.state)
 
     def events(self) -> list[dict]:
         """Recorded events: {"t", "kind", ...} (Supervisor.events)."""
-        return [dict(t=t, kind=k, **d) for (t, k, d) in self.state.events]
+        return event_dicts(self.state)
 
 
 def outcome_of(diagram, context) -> MissionOutcome:

@@ -38,12 +38,12 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_quad.control.gains import (ArmPdGains, BacksteppingGains,
                                       LandingAdrcGains, LandingController,
                                       landing_controller_gains)
-from drake_quad.mission.capsule import CapsuleWorld
+from drake_quad.mission.capsule_physics import CapsuleLayout, CapsuleWorld
 from drake_quad.mission.planning import plan_order
 from drake_quad.mission.scenario import (FaultSection, MissionScenario,
                                          SupervisorSection,
                                          supervisor_overrides, validate)
-from drake_quad.mission.supervisor import MissionPlan, SupervisorParams
+from drake_quad.mission.params import MissionPlan, SupervisorParams
 from drake_quad.mission.transit_section import (ResolvedTransit,
                                                 resolve_transit)
 from drake_quad.plants import NoiseParams, PlantConfig, WindParams
@@ -80,19 +80,6 @@ class PlanInfo:
     # [m] survey points and stored points (x, y), in visiting order.
     survey_points: tuple
     stored_points: tuple
-
-
-@dc.dataclass(frozen=True, kw_only=True)
-class CapsuleLayout:
-    """Where the capsules start."""
-    # Number of capsules (one per sortie).
-    n: int
-    # [m] (x, y) of capsules on the ground at t = 0; None: none.
-    initial_positions: tuple | None
-    # Capsules in the hand at t = 0 (0 or 1).
-    in_hand: int
-    # [m] (x, y) of the rack beside the base.
-    rack_xy: tuple
 
 
 @dc.dataclass(frozen=True, kw_only=True)
@@ -238,7 +225,7 @@ def _capsule_layout(scenario: MissionScenario) -> CapsuleLayout:
         n, initial = max(1, len(gc)), (gc or None)
     # The first capsule in the hand, the rest in the rack beside the base
     # (1 m back, 1 m to the side, clear of the landing).
-    return CapsuleLayout(n=n, initial_positions=initial,
+    return CapsuleLayout(count=n, initial_positions=initial,
                          in_hand=1 if scenario.deploy else 0,
                          rack_xy=(scenario.base[0] - 1.0,
                                   scenario.base[1] - 1.0))
@@ -335,7 +322,7 @@ def resolved_as_dict(resolved: ResolvedMission) -> dict:
     return plain(resolved)
 
 
-__all__ = ["CapsuleLayout", "Controllers", "PlanInfo", "ResolvedMission",
+__all__ = ["Controllers", "PlanInfo", "ResolvedMission",
            "RunSettings", "SimulatorSettings", "derived_supervisor_fields",
            "mission_plan", "mission_plant", "print_config_yaml",
            "resolve_mission",

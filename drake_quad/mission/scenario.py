@@ -16,7 +16,7 @@ import typing
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.control.gains import LANDING_CONTROLLERS
-from drake_quad.mission.supervisor import SupervisorParams
+from drake_quad.mission.params import SupervisorParams
 from drake_quad.mission.transit_section import TransitSection, check_transit
 from drake_quad.scenario.checks import (check_choice, check_int,
                                         check_range, check_vector, check_xy)

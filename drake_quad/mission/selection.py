@@ -1,8 +1,8 @@
 """What the controller selector does with one sample's inputs: which
 controller's U it passes (by the supervisor's ``controller_mode``) and the
 flare's or spool-down's thrust ceiling. Pure functions of floats, called
-by the mission's :class:`~drake_quad.mission.diagram.ControllerSelector`
-and, per sample, by the batched one (drake_quad.mission.batch_selector).
+per sample by
+:class:`~drake_quad.mission.controller_selector.ControllerSelector`.
 """
 
 from __future__ import annotations

@@ -8,10 +8,12 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from drake_quad.control.landing_profile import landing_profile
-from drake_quad.mission.logic_state import MissionState, thrust_ceiling
+from drake_quad.mission.logic_state import (
+    MissionState, SampleStates, initial_state, thrust_ceiling)
 from drake_quad.mission.mode_spec import MODE_SPEC, controller_of
 from drake_quad.mission.params import (MissionPlan, SupervisorParams,
                                       quintic_lists)
+from drake_quad.plants.width import check_width, per_sample, stack_samples
 
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
 # x, y) x (value, rate, acceleration), channel-major.
@@ -34,14 +36,6 @@ def reference(s: MissionState, t: float, yaw: float) -> np.ndarray:
     return np.array(ref, float)
 
 
-def reference_settled(s: MissionState, t: float) -> bool:
-    """True when :func:`reference` at ``t`` no longer depends on ``t``: no
-    descent profile and the segment over (``quintic_lists``' end branch,
-    which holds for every later ``t``). The reference is then a function
-    of ``s.p1`` and the yaw alone."""
-    return s.landing is None and (s.T <= 0.0 or t - s.t0 >= s.T)
-
-
 def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
     """[N] Ceiling on U1: the flare's in a flare mode, 0 with the motors
     off, inf otherwise."""
@@ -49,13 +43,6 @@ def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
     if spec.on_ground:
         return 0.0
     return thrust_ceiling(s, p, t) if spec.flare else float("inf")
-
-
-def thrust_limit_constant(s: MissionState) -> bool:
-    """True when :func:`thrust_limit` in state ``s`` does not depend on the
-    time (every mode but a flare mode in the air)."""
-    spec = MODE_SPEC[s.mode]
-    return spec.on_ground or not spec.flare
 
 
 def arm_command(s: MissionState, p: SupervisorParams) -> list:
@@ -101,7 +88,8 @@ SCALAR_OUTPUTS = (
 
 class SetpointGenerator(LeafSystem):
     """Set-points for the control system, capsules and arm from the mission
-    logic's state (Fig 5.1: the decision block's commands).
+    logic's state (Fig 5.1: the decision block's commands), for each of n
+    samples (n = 1: one mission).
 
     .. pydrake_system::
 
@@ -120,11 +108,15 @@ class SetpointGenerator(LeafSystem):
         - unload
         - segment
 
+    ``mission_state`` (abstract): the mission logic's (a MissionState at
+    n = 1, the n-tuple SampleStates at n > 1). Per sample (every output is
+    component-major, entry i of sample j at i n + j):
+
     - ``reference`` (18): (phi, theta, psi, z, x, y) x (value, rate,
       acceleration), channel-major; phi/theta are zero (the position loop
       sets them).
     - ``controller_mode`` (1): the mode's :class:`ControllerMode` code
-      (:meth:`controller_mode`).
+      (:func:`controller_mode`).
     - ``camera_enabled`` (1): 1 while the camera must render (5.2.2).
     - ``arm_command`` (2: m, m/s): stroke set-point (q_r, q_r') for the arm
       PD (Eq 4.100).
@@ -139,52 +131,51 @@ class SetpointGenerator(LeafSystem):
 
     ``reference`` and ``thrust_limit`` depend on time; every output depends
     on ``mission_state`` (which itself is no feedthrough of anything).
+    ``plan``: one MissionPlan for every sample or a sequence of n.
     """
 
-    def __init__(self, *, plan: MissionPlan, params: SupervisorParams):
+    def __init__(self, *, plan, params: SupervisorParams, n: int = 1):
         super().__init__()
-        self.plan, self.params = plan, params
+        n = self.n = check_width(n, "SetpointGenerator")
+        plans = self.plans = tuple(per_sample(plan, n, MissionPlan,
+                                              "SetpointGenerator.plan"))
+        self.params = params
+        model = (initial_state(plans[0], params) if n == 1 else
+                 SampleStates(initial_state(p, params) for p in plans))
         self._s = self.DeclareAbstractInputPort(
-            "mission_state", AbstractValue.Make(MissionState()))
+            "mission_state", AbstractValue.Make(model))
         st = {self._s.ticket()}
         timed = {self._s.ticket(), self.time_ticket()}
         self.DeclareVectorOutputPort(
-            "reference", 18, lambda c, o: o.SetFromVector(reference(
-                self._state(c), c.get_time(), plan.yaw)),
+            "reference", 18 * n, lambda c, o: o.SetFromVector(stack_samples([
+                reference(s, c.get_time(), p.yaw)
+                for s, p in zip(self._states(c), plans)])),
             prerequisites_of_calc=timed)
         self.DeclareVectorOutputPort(
-            "arm_command", 2, lambda c, o: o.SetFromVector(arm_command(
-                self._state(c), params)), prerequisites_of_calc=st)
+            "arm_command", 2 * n, lambda c, o: o.SetFromVector(stack_samples([
+                arm_command(s, params) for s in self._states(c)])),
+            prerequisites_of_calc=st)
         for name, fn in SCALAR_OUTPUTS:
             self.DeclareVectorOutputPort(
-                name, 1, lambda c, o, fn=fn: o.SetAtIndex(
-                    0, fn(self._state(c), plan)), prerequisites_of_calc=st)
+                name, n, lambda c, o, fn=fn: o.SetFromVector([
+                    fn(s, p) for s, p in zip(self._states(c), plans)]),
+                prerequisites_of_calc=st)
         self.DeclareVectorOutputPort(
-            "thrust_limit", 1, lambda c, o: o.SetAtIndex(0, thrust_limit(
-                self._state(c), params, c.get_time())),
+            "thrust_limit", n, lambda c, o: o.SetFromVector([
+                thrust_limit(s, params, c.get_time())
+                for s in self._states(c)]),
             prerequisites_of_calc=timed)
         self.DeclareVectorOutputPort(
-            "segment", 8, lambda c, o: o.SetFromVector(np.array(
-                segment_values(self._state(c)), float)),
+            "segment", 8 * n, lambda c, o: o.SetFromVector(stack_samples([
+                segment_values(s) for s in self._states(c)])),
             prerequisites_of_calc=st)
 
-    def _state(self, context) -> MissionState:
-        return self._s.Eval(context)
-
-    def controller_mode(self, s: MissionState):
-        """:func:`controller_mode` of this generator's plan."""
-        return controller_mode(s, self.plan)
-
-    def reloading(self, s: MissionState) -> bool:
-        """:func:`reloading` of this generator's plan."""
-        return reloading(s, self.plan)
-
-    def unloading(self, s: MissionState) -> bool:
-        """:func:`unloading`."""
-        return unloading(s)
+    def _states(self, context) -> tuple:
+        """The n mission states read from ``mission_state``."""
+        value = self._s.Eval(context)
+        return (value,) if self.n == 1 else value
 
 
 __all__ = ["SCALAR_OUTPUTS", "SetpointGenerator", "arm_command",
-           "controller_mode", "reference", "reference_settled", "reloading",
-           "segment_values", "thrust_limit_constant",
+           "controller_mode", "reference", "reloading", "segment_values",
            "thrust_limit", "unloading"]

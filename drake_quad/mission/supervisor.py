@@ -31,49 +31,41 @@ rests at base (ON_GROUND) while ``reload`` / ``unload`` are high.
 
 Every transition is logged with its time, guard and reason
 (:meth:`Supervisor.transition_log`).
+
+A supervisor of width n runs n missions side by side (one plan each, one
+:class:`SupervisorParams` for all): its ports are the single supervisor's,
+n-fold and component-major, and each sample's automaton steps by the same
+pure ``transition``, so a sample of a width-n supervisor is exactly the
+width-1 supervisor of its plan.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from drake_quad.mission.logic import MissionLogic, transition
+from drake_quad.mission.logic import MissionLogic
 from drake_quad.mission.logic_state import (
-    LogicInputs, MissionState, predicted_impact, replace)
+    MissionState, event_dicts, held_at, transition_dicts)
+from drake_quad.mission.mode_spec import MODE_SPEC
 from drake_quad.mission.modes import Mode
 from drake_quad.mission.monitor import StateMonitor
-from drake_quad.mission.params import (
-    MissionPlan, SupervisorParams, landing_gamma, quintic)
+from drake_quad.mission.params import MissionPlan, SupervisorParams
 from drake_quad.mission.setpoints import SetpointGenerator, thrust_limit
+from drake_quad.plants.width import FROZEN_PORT, check_width, per_sample
 
 # The inputs of the mission logic and the outputs of the set-point
 # generator, exported under their own names (in this order).
 LOGIC_INPUTS = ("U", "capsule_position_W", "capsule_valid", "capsule_age",
-                "arm_state", "holding")
+                "arm_state", "holding", FROZEN_PORT)
 SETPOINT_OUTPUTS = ("reference", "controller_mode", "camera_enabled",
                     "arm_command", "gripper_command", "release",
                     "thrust_limit", "reload", "unload", "segment")
 
 
-def transition_dicts(s: MissionState) -> list[dict]:
-    """The transition log of ``s`` as {"t", "from", "to", "guard",
-    "reason"} dicts (mode and guard names)."""
-    return [tr.as_dict() for tr in s.log]
-
-
-def event_dicts(s: MissionState) -> list[dict]:
-    """The recorded events of ``s`` as {"t", "kind", ...} dicts."""
-    return [dict(t=t, kind=k, **d) for (t, k, d) in s.events]
-
-
-def held_at(s: MissionState, xyz) -> MissionState:
-    """``s`` with its segment (the hold point) at ``xyz`` (m)."""
-    xyz = tuple(float(v) for v in xyz)
-    return replace(s, p0=xyz, p1=xyz)
-
-
 class Supervisor(Diagram):
-    """The state monitor, decision block and set-point generator of Fig 5.1.
+    """The state monitor, decision block and set-point generator of Fig 5.1,
+    for each of n samples (n = 1: one mission).
 
     .. pydrake_system::
 
@@ -86,6 +78,7 @@ class Supervisor(Diagram):
         - capsule_age (optional)
         - arm_state (optional)
         - holding (optional)
+        - frozen (optional)
         output_ports:
         - reference
         - controller_mode
@@ -99,31 +92,36 @@ class Supervisor(Diagram):
         - segment
         - mode
 
-    ``state`` (12, thesis order): the measured or estimated vehicle state,
-    filtered by the state monitor; every guard reads the filter. The other
-    inputs and the outputs are those of :class:`MissionLogic` and
+    ``state`` (12 n, thesis order, component-major: entry i of sample j at
+    i n + j): the measured or estimated vehicle states, filtered by the
+    state monitor; every guard reads the filter. The other inputs and the
+    outputs are those of :class:`MissionLogic` and
     :class:`SetpointGenerator` (a disconnected optional input is documented
-    there). No output is direct feedthrough of an input.
+    there; ``frozen`` (n), disconnected: no sample frozen; a frozen sample's
+    mission state holds). No output is direct feedthrough of an input.
 
-    Subsystems: ``state_monitor``, ``mission_logic``, ``setpoint_generator``.
+    ``plan``: one MissionPlan for every sample or a sequence of n (one per
+    sample); ``params``: shared. Subsystems: ``state_monitor``,
+    ``mission_logic``, ``setpoint_generator``. The accessors take the
+    sample index ``j`` (default 0).
     """
 
-    def __init__(self, *, plan: MissionPlan = MissionPlan(),
-                 params: SupervisorParams = SupervisorParams()):
+    def __init__(self, *, plan=MissionPlan(),
+                 params: SupervisorParams = SupervisorParams(), n: int = 1):
         super().__init__()
-        if not isinstance(plan, MissionPlan):
-            raise ValueError("Supervisor: plan must be a MissionPlan")
+        n = self.n = check_width(n, "Supervisor")
+        plans = per_sample(plan, n, MissionPlan, "Supervisor.plan")
         if not isinstance(params, SupervisorParams):
             raise ValueError("Supervisor: params must be SupervisorParams")
-        self.plan, self.params = plan, params
         b = DiagramBuilder()
         monitor = b.AddNamedSystem("state_monitor", StateMonitor(
             rate_hz=params.rate_hz,
-            time_constant=params.monitor_time_constant))
+            time_constant=params.monitor_time_constant, n=n))
         self._logic = b.AddNamedSystem("mission_logic", MissionLogic(
-            plan=plan, params=params))
+            plan=plans, params=params, n=n))
         setpoints = b.AddNamedSystem("setpoint_generator", SetpointGenerator(
-            plan=plan, params=params))
+            plan=self._logic.plans, params=params, n=n))
+        self.plans, self.params = self._logic.plans, params
         b.ExportInput(monitor.GetInputPort("state"), "state")
         b.Connect(monitor.GetOutputPort("filtered_state"),
                   self._logic.GetInputPort("filtered_state"))
@@ -138,40 +136,77 @@ class Supervisor(Diagram):
         self.set_name("supervisor")
 
     # ------------------------------------------------------------ accessors
-    def _logic_context(self, context):
-        return self.GetSubsystemContext(self._logic, context)
+    def _sample(self, j) -> int:
+        if isinstance(j, bool) or not (isinstance(j, (int, np.integer))
+                                       and 0 <= j < self.n):
+            raise ValueError(f"Supervisor: sample j = {j!r} must be an "
+                             f"integer in [0, {self.n})")
+        return int(j)
 
-    def supervisor_state(self, context) -> MissionState:
-        """The mission logic's abstract state (``context``: this diagram's)."""
-        return self._logic.mission_state(self._logic_context(context))
+    def supervisor_states(self, context) -> tuple:
+        """The n mission states (``context``: this diagram's)."""
+        return self._logic.mission_states(
+            self.GetSubsystemContext(self._logic, context))
 
-    def set_supervisor_state(self, context, state: MissionState) -> None:
-        self._logic.set_mission_state(
-            self.GetMutableSubsystemContext(self._logic, context), state)
+    def supervisor_state(self, context, j: int = 0) -> MissionState:
+        """Sample ``j``'s mission state (the mission logic's abstract
+        state)."""
+        return self.supervisor_states(context)[self._sample(j)]
 
-    def get_mode(self, context) -> Mode:
-        return self.supervisor_state(context).mode
+    def mission_state(self, context, j: int = 0) -> MissionState:
+        """:meth:`supervisor_state`."""
+        return self.supervisor_state(context, j)
 
-    def transition_log(self, context) -> list[dict]:
-        """Every transition: {"t", "from", "to", "guard", "reason"} (mode
-        and guard names)."""
-        return transition_dicts(self.supervisor_state(context))
+    def set_supervisor_states(self, context, states) -> None:
+        """Sets the n mission states."""
+        self._logic.set_mission_states(
+            self.GetMutableSubsystemContext(self._logic, context), states)
 
-    def events(self, context) -> list[dict]:
-        """Recorded events (releases, ZOR checks, grasps): {"t", "kind", ...}."""
-        return event_dicts(self.supervisor_state(context))
+    def set_supervisor_state(self, context, state: MissionState,
+                             j: int = 0) -> None:
+        """Sets sample ``j``'s mission state."""
+        states = list(self.supervisor_states(context))
+        states[self._sample(j)] = state
+        self.set_supervisor_states(context, states)
+
+    def modes(self, context) -> list[Mode]:
+        """Every sample's current mode."""
+        return [s.mode for s in self.supervisor_states(context)]
+
+    def get_mode(self, context, j: int = 0) -> Mode:
+        return self.supervisor_state(context, j).mode
+
+    def finished(self, context) -> np.ndarray:
+        """(n,) True where the sample's mode is terminal (DONE, ABORTED)."""
+        return np.array([MODE_SPEC[m].terminal for m in self.modes(context)])
+
+    def transition_log(self, context, j: int = 0) -> list[dict]:
+        """Sample ``j``'s transitions: {"t", "from", "to", "guard",
+        "reason"} (mode and guard names)."""
+        return transition_dicts(self.supervisor_state(context, j))
+
+    def events(self, context, j: int = 0) -> list[dict]:
+        """Sample ``j``'s recorded events (releases, ZOR checks, grasps):
+        {"t", "kind", ...}."""
+        return event_dicts(self.supervisor_state(context, j))
 
     def set_initial_position(self, context, xyz) -> None:
-        """Puts the supervisor's segment (its hold point) at ``xyz`` (m)."""
-        self.set_supervisor_state(context, held_at(
-            self.supervisor_state(context), xyz))
+        """Puts each sample's segment (its hold point) at ``xyz`` [m]: (3,)
+        at n = 1, (n, 3) (a row per sample) at any n."""
+        positions = np.asarray(xyz, float)
+        allowed = [(self.n, 3)] + ([(3,)] if self.n == 1 else [])
+        if positions.shape not in allowed:
+            raise ValueError(f"Supervisor.set_initial_position: xyz must be "
+                             f"(n, 3) = ({self.n}, 3) positions, got shape "
+                             f"{positions.shape}")
+        self.set_supervisor_states(context, [
+            held_at(s, p) for s, p in zip(
+                self.supervisor_states(context),
+                positions.reshape(self.n, 3).tolist())])
 
     def thrust_limit(self, s: MissionState, t: float) -> float:
         """[N] Ceiling on the applied U1 in state ``s`` at ``t``."""
         return thrust_limit(s, self.params, t)
 
 
-__all__ = ["LOGIC_INPUTS", "LogicInputs", "MissionPlan", "MissionState",
-           "SETPOINT_OUTPUTS", "Supervisor",
-           "SupervisorParams", "event_dicts", "held_at", "landing_gamma",
-           "predicted_impact", "quintic", "transition", "transition_dicts"]
+__all__ = ["LOGIC_INPUTS", "SETPOINT_OUTPUTS", "Supervisor"]

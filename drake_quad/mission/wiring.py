@@ -90,6 +90,7 @@ MISSION_WIRES = (
     (SAMPLE_MASK, "y0", "plant", FROZEN_PORT),
     (SAMPLE_MASK, "y0", "mixer", FROZEN_PORT),
     (SAMPLE_MASK, "y0", "supervisor", FROZEN_PORT),
+    (SAMPLE_MASK, "y0", "capsules", FROZEN_PORT),
 )
 
 

@@ -46,6 +46,23 @@ def check_width(n, owner: str) -> int:
     return int(n)
 
 
+def per_sample(value, n: int, kind, owner: str) -> list:
+    """The ``n`` per-sample values of a constructor argument: ``value`` n
+    times when it is one ``kind`` (every sample's), else its entries (a
+    sequence of exactly n ``kind``, one per sample); ValueError naming
+    ``owner`` (the argument, e.g. ``"Supervisor.plan"``) otherwise."""
+    if isinstance(value, kind):
+        return [value] * n
+    values = list(value) if isinstance(value, (list, tuple)) else None
+    if values is None or len(values) != n or not all(
+            isinstance(v, kind) for v in values):
+        raise ValueError(f"{owner} must be one {kind.__name__} or a sequence "
+                         f"of n = {n} of them (one per sample); got "
+                         f"{type(value).__name__}"
+                         + ("" if values is None else f" of {len(values)}"))
+    return values
+
+
 def rows(value, size: int, n: int) -> list:
     """The ``size`` rows of a component-major port value of width ``n``:
     Python floats at n = 1, (n,) float arrays (views) at n > 1."""
@@ -58,6 +75,15 @@ def flat(values) -> np.ndarray:
     """The component-major vector of rows (floats or (n,) arrays), the
     inverse of :func:`rows`."""
     return np.asarray(values, dtype=float).ravel()
+
+
+def stack_samples(values) -> np.ndarray:
+    """The component-major vector of n per-sample vectors ``values`` (each
+    of one size; n = 1: the one vector itself), the inverse of
+    :func:`sample_column`."""
+    if len(values) == 1:
+        return np.asarray(values[0], dtype=float)
+    return np.array(values, dtype=float).T.ravel()
 
 
 def sample_column(value, j: int, n: int) -> np.ndarray:
@@ -103,5 +129,5 @@ def frozen_samples(diagram, root_context) -> np.ndarray:
 
 
 __all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK",
-           "check_width", "flat", "frozen_mask", "frozen_samples", "rows",
-           "sample_column"]
+           "check_width", "flat", "frozen_mask", "frozen_samples",
+           "per_sample", "rows", "sample_column", "stack_samples"]

@@ -89,7 +89,7 @@ def fig_4_3(out: pathlib.Path) -> dict:
 
 def fig_5_6_5_7(out: pathlib.Path) -> list[dict]:
     import matplotlib.pyplot as plt
-    from drake_quad.mission.capsule import in_zone_of_reach
+    from drake_quad.mission.capsule_physics import in_zone_of_reach
     th = np.linspace(0.0, 2.0 * math.pi, 361)
     fig, ax = plt.subplots(figsize=(4.5, 4.5))
     ax.add_patch(plt.Circle((0, 0), ZETA, fill=False, ls="--"))
