@@ -6,7 +6,8 @@ path of mission campaigns).
 monitor that does, per sample and per step, what ``simulate_mission`` does
 for one mission: the numerical guard (analysis.guard) and the stop at DONE
 or ABORTED. A finished sample is frozen through the context (drake_quad.plants.
-width: its plant's derivatives are zero, its logic no longer steps) and
+width: its plant's derivatives are zero, its logic no longer steps, its
+capsules hold) and
 its camera scene is released; the run ends when
 every sample has. Each sample then becomes a
 :class:`~drake_quad.mission.run.MissionRun` of its own (its logs up to its

@@ -46,7 +46,7 @@ from pydrake.systems.framework import (
 
 from drake_quad.mission.capsule_physics import (
     _NGLOBAL, _NREC, _PREV_GRIPPER, _PREV_RELEASE, _PREV_RELOAD,
-    _PREV_UNLOAD, CapsuleLayout, CapsuleStatus, CapsuleWorld,
+    _PREV_UNLOAD, _STATUS, CapsuleLayout, CapsuleStatus, CapsuleWorld,
     attachment_step, capsule_drag_constant, capsule_fall_derivatives,
     capsule_records, coupling_force_z, hand_position, initial_capsule_state,
     is_holding, payload_count, rack_position, statuses)
@@ -58,7 +58,6 @@ _OWNER = "SensorCapsules"
 # The record's input levels held from the last update, by input port.
 _LEVELS = (("release", _PREV_RELEASE), ("gripper_command", _PREV_GRIPPER),
            ("reload", _PREV_RELOAD), ("unload", _PREV_UNLOAD))
-_MOVING = (CapsuleStatus.FALLING, CapsuleStatus.COUPLED)
 
 
 class SensorCapsules(LeafSystem):
@@ -270,19 +269,38 @@ class SensorCapsules(LeafSystem):
             d[6 * i * n:(6 * i + 6) * n] = flat(rate)
         derivatives.get_mutable_vector().SetFromVector(d)
 
+    def _active(self, context) -> list:
+        """The samples whose update can change something (class doc): not
+        frozen, and a capsule falling or coupled or an input level that
+        differs from the one held. Row-wise: bools at n = 1, (n,) arrays
+        else."""
+        n = self.n
+        rec = rows(context.get_discrete_state(self._xd_index).get_value(),
+                   self._n_rec, n)
+        g0 = _NREC * self.count
+        active = False
+        for i in range(self.count):
+            s = rec[_NREC * i + _STATUS]
+            active = active | (s == CapsuleStatus.FALLING) | (
+                s == CapsuleStatus.COUPLED)
+        for name, k in _LEVELS:
+            port = self._ports[name]
+            level = (rows(port.Eval(context), 1, n)[0] > 0.5
+                     if port.HasValue(context) else False)
+            active = active | (level != (rec[g0 + k] > 0.5))
+        frozen = self._ports[FROZEN_PORT]
+        if frozen.HasValue(context):
+            active = active & (rows(frozen.Eval(context), 1, n)[0] <= 0.5)
+        if n == 1:
+            return [0] if active else []
+        return np.flatnonzero(active).tolist()
+
     def _update(self, context, state):
         n = self.n
-        levels = {name: self._levels(name, context) for name, _ in _LEVELS}
-        frozen = self._levels(FROZEN_PORT, context)
-        st = self._readings.Eval(context)[0]
-        held = self._records(context)[_NREC * self.count:]
-        # Samples where attachment_step can change something (class doc).
-        active = [j for j in range(n) if not frozen[j] and (
-            any(s in _MOVING for s in st[j]) or any(
-                levels[name][j] != (held[k, j] > 0.5)
-                for name, k in _LEVELS))]
+        active = self._active(context)
         if not active:
             return EventStatus.DidNothing()
+        levels = {name: self._levels(name, context) for name, _ in _LEVELS}
         rec = self._records(context).copy()
         xc = context.get_continuous_state_vector().CopyToVector().reshape(
             6 * self.count, n)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_quad.control.landing_profile import landing_profile
 from drake_quad.mission.logic_state import (
@@ -16,24 +16,34 @@ from drake_quad.mission.params import (MissionPlan, SupervisorParams,
 from drake_quad.plants.width import check_width, per_sample, stack_samples
 
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
-# x, y) x (value, rate, acceleration), channel-major.
-_PSI, _Z, _X, _Y = 6, 9, 12, 15
+# x, y) x (value, rate, acceleration), channel-major; z starts at 9.
+_Z = 9
+
+
+def reference_values(s: MissionState, t: float, yaw: float) -> list:
+    """The 18 entries of :func:`reference` as floats (the generator's
+    per-tick path)."""
+    tau, T = t - s.t0, s.T
+    if T <= 0.0 or tau >= T:     # the segment is over: at p1, at rest
+        x, y, z = s.p1
+        ref = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, yaw, 0.0, 0.0,
+               float(z), 0.0, 0.0, float(x), 0.0, 0.0, float(y), 0.0, 0.0]
+    else:
+        val, rate, acc = quintic_lists(s.p0, s.p1, tau, T)
+        ref = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, yaw, 0.0, 0.0,
+               val[2], rate[2], acc[2], val[0], rate[0], acc[0],
+               val[1], rate[1], acc[1]]
+    if s.landing is not None:
+        z, zd, zdd = landing_profile(t, s.landing)  # Eq 4.85
+        ref[_Z:_Z + 3] = float(z), float(zd), float(zdd)
+    return ref
 
 
 def reference(s: MissionState, t: float, yaw: float) -> np.ndarray:
     """The 18-entry reference at ``t``: the quintic segment in x, y (and z),
-    or Eq 4.85 in z during a descent."""
-    ref = [0.0] * 18
-    ref[_PSI] = yaw
-    val, rate, acc = quintic_lists(s.p0, s.p1, t - s.t0, s.T)
-    ref[_X:_X + 3] = val[0], rate[0], acc[0]
-    ref[_Y:_Y + 3] = val[1], rate[1], acc[1]
-    if s.landing is not None:
-        z, zd, zdd = landing_profile(t, s.landing)  # Eq 4.85
-        ref[_Z:_Z + 3] = float(z), float(zd), float(zdd)
-    else:
-        ref[_Z:_Z + 3] = val[2], rate[2], acc[2]
-    return np.array(ref, float)
+    or Eq 4.85 in z during a descent; (phi, theta, psi, z, x, y) x (value,
+    rate, acceleration), channel-major."""
+    return np.array(reference_values(s, t, yaw), float)
 
 
 def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
@@ -144,31 +154,48 @@ class SetpointGenerator(LeafSystem):
                  SampleStates(initial_state(p, params) for p in plans))
         self._s = self.DeclareAbstractInputPort(
             "mission_state", AbstractValue.Make(model))
-        st = {self._s.ticket()}
         timed = {self._s.ticket(), self.time_ticket()}
+        # Every output that depends on the state alone, computed once per
+        # change of the state.
+        self._state_outputs = self.DeclareCacheEntry(
+            description="state outputs", value_producer=ValueProducer(
+                allocate=AbstractValue.Make({}).Clone,
+                calc=self._calc_state_outputs),
+            prerequisites_of_calc={self._s.ticket()})
+        cached = {self._state_outputs.ticket()}
         self.DeclareVectorOutputPort(
             "reference", 18 * n, lambda c, o: o.SetFromVector(stack_samples([
-                reference(s, c.get_time(), p.yaw)
+                reference_values(s, c.get_time(), p.yaw)
                 for s, p in zip(self._states(c), plans)])),
             prerequisites_of_calc=timed)
-        self.DeclareVectorOutputPort(
-            "arm_command", 2 * n, lambda c, o: o.SetFromVector(stack_samples([
-                arm_command(s, params) for s in self._states(c)])),
-            prerequisites_of_calc=st)
-        for name, fn in SCALAR_OUTPUTS:
+
+        def state_output(name, size):
             self.DeclareVectorOutputPort(
-                name, n, lambda c, o, fn=fn: o.SetFromVector([
-                    fn(s, p) for s, p in zip(self._states(c), plans)]),
-                prerequisites_of_calc=st)
+                name, size * n, lambda c, o: o.SetFromVector(
+                    self._state_outputs.Eval(c)[name]),
+                prerequisites_of_calc=cached)
+
+        state_output("arm_command", 2)
+        for name, _ in SCALAR_OUTPUTS:
+            state_output(name, 1)
         self.DeclareVectorOutputPort(
             "thrust_limit", n, lambda c, o: o.SetFromVector([
                 thrust_limit(s, params, c.get_time())
                 for s in self._states(c)]),
             prerequisites_of_calc=timed)
-        self.DeclareVectorOutputPort(
-            "segment", 8 * n, lambda c, o: o.SetFromVector(stack_samples([
-                segment_values(s) for s in self._states(c)])),
-            prerequisites_of_calc=st)
+        state_output("segment", 8)
+
+    def _calc_state_outputs(self, context, value):
+        """{output name: its value} of the outputs of the state alone."""
+        states, params = self._states(context), self.params
+        rows = [[fn(s, p) for _, fn in SCALAR_OUTPUTS]
+                for s, p in zip(states, self.plans)]
+        out = {name: [row[k] for row in rows]
+               for k, (name, _) in enumerate(SCALAR_OUTPUTS)}
+        out["arm_command"] = stack_samples(
+            [arm_command(s, params) for s in states])
+        out["segment"] = stack_samples([segment_values(s) for s in states])
+        value.set_value(out)
 
     def _states(self, context) -> tuple:
         """The n mission states read from ``mission_state``."""
@@ -177,5 +204,6 @@ class SetpointGenerator(LeafSystem):
 
 
 __all__ = ["SCALAR_OUTPUTS", "SetpointGenerator", "arm_command",
-           "controller_mode", "reference", "reloading", "segment_values",
+           "controller_mode", "reference", "reference_values", "reloading",
+           "segment_values",
            "thrust_limit", "unloading"]
