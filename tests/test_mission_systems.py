@@ -1,22 +1,25 @@
 """The supervisor's three boxes (Fig 5.1) as Drake systems: the state
 monitor against the closed form of its discrete filter, the set-point
-generator's outputs against the table for every mode, and the diagram's
-names and wiring."""
+generator's outputs against the table for every mode and its reference
+against the quintic and Eq 4.85, and the diagram's names and wiring."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from drake_quad.control.landing_profile import (
+    LandingProfileParams, landing_profile)
 from drake_quad.mission.logic_state import MissionState
 from drake_quad.mission.mode_spec import MODE_SPEC
 from drake_quad.mission.modes import Mode
 from drake_quad.mission.monitor import StateMonitor
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.setpoints import SetpointGenerator
-from drake_quad.mission.params import MissionPlan
+from drake_quad.mission.setpoints import SetpointGenerator, reference
+from drake_quad.mission.params import MissionPlan, quintic
 from drake_quad.mission.supervisor import Supervisor
 
 P = resolve_mission(MissionScenario()).supervisor
@@ -67,6 +70,37 @@ def test_setpoint_outputs_read_the_table(mode):
     assert out("reload")[0] == 0.0     # phase "retrieve": nothing to load
     limit = out("thrust_limit")[0]
     assert limit == (0.0 if spec.on_ground else math.inf)  # no flare yet
+
+
+@pytest.mark.parametrize("t", [0.0, 0.4, 1.0, 2.9, 3.0, 7.5])
+def test_reference_is_the_quintic_or_the_landing_profile(t):
+    """The 18-entry reference against numpy's quintic (params.quintic) and
+    Eq 4.85 (landing_profile): a transfer from 1 s over 2 s (moving, then
+    over: p1 at rest), a hold (T = 0) and a descent."""
+    moving = MissionState(mode=Mode.FLY_TO_SURVEY, p0=(0.0, 1.0, 2.0),
+                          p1=(3.0, -1.0, 2.5), t0=1.0, T=2.0)
+    hold = MissionState(mode=Mode.HOVER_CAMERA, p0=(1.0, 1.0, 2.0),
+                        p1=(1.0, 1.0, 2.0), t0=0.5, T=0.0)
+    descent = dataclasses.replace(
+        hold, mode=Mode.DESCEND, landing=LandingProfileParams(start_time=0.5))
+    gen = SetpointGenerator(plan=PLAN, params=P)
+    ctx = gen.CreateDefaultContext()
+    ctx.SetTime(t)
+    for s in (moving, hold, descent):
+        gen.GetInputPort("mission_state").FixValue(ctx, s)
+        ref = gen.GetOutputPort("reference").Eval(ctx).reshape(6, 3)
+        val, rate, acc = quintic(s.p0, s.p1, t - s.t0, s.T)
+        want = np.zeros((6, 3))
+        want[2, 0] = PLAN.yaw
+        want[[4, 5, 3]] = np.stack([val, rate, acc], axis=1)  # x, y, z
+        if s.landing is not None:
+            want[3] = [float(v) for v in landing_profile(t, s.landing)]
+        np.testing.assert_allclose(ref, want, rtol=1e-15, atol=1e-15,
+                                   err_msg=f"{s.mode.name} at {t}")
+        assert np.array_equal(ref, reference(s, t, PLAN.yaw).reshape(6, 3))
+    # Before its start and once over, the transfer is at rest.
+    assert (1.0 < t < 3.0) == bool(
+        np.any(reference(moving, t, 0.0)[[10, 13, 16]]))
 
 
 def test_supervisor_diagram_names_and_wiring():

@@ -372,6 +372,39 @@ def test_a_frozen_sample_holds_its_mission_state_while_the_others_fly():
     assert diagram.HasSubsystemNamed(SAMPLE_MASK)
 
 
+def test_two_contexts_of_one_supervisor_diagram_share_nothing():
+    """One scripted diagram, two contexts simulated interleaved (the second
+    freezes sample 1 at 5 s): each ends exactly where its own diagram
+    flown alone ends."""
+    diagram, batch, _, _ = _scripted_diagram()
+    sims = [Simulator(diagram), Simulator(diagram)]
+    for k in range(1, 25):
+        for which, sim in enumerate(sims):
+            if which == 1 and k == 11:            # at 5 s
+                FreezeSamples(diagram, sim.get_mutable_context(), [1])
+            sim.AdvanceTo(0.5 * k)
+    for which, sim in enumerate(sims):
+        alone_diagram, alone, _, _ = _scripted_diagram()
+        alone_sim = Simulator(alone_diagram)
+        alone_sim.AdvanceTo(5.0)
+        if which == 1:
+            FreezeSamples(alone_diagram, alone_sim.get_mutable_context(), [1])
+        alone_sim.AdvanceTo(12.0)
+        got = batch.supervisor_states(batch.GetMyContextFromRoot(
+            sim.get_context()))
+        want = alone.supervisor_states(alone.GetMyContextFromRoot(
+            alone_sim.get_context()))
+        assert got == want, which
+        ctx, alone_ctx = sim.get_context(), alone_sim.get_context()
+        for i in range(ctx.num_discrete_state_groups()):
+            np.testing.assert_array_equal(
+                ctx.get_discrete_state(i).get_value(),
+                alone_ctx.get_discrete_state(i).get_value())
+    first, second = (batch.supervisor_state(
+        batch.GetMyContextFromRoot(sim.get_context()), 1) for sim in sims)
+    assert first != second   # the freeze acted on the second context only
+
+
 # ------------------------------------------------------------- selector
 _F, _L = ControllerMode.FLIGHT, ControllerMode.LANDING_ADRC
 _M, _T = ControllerMode.MOTORS_OFF, ControllerMode.TRANSIT_LQR
@@ -620,6 +653,39 @@ def test_frozen_capsules_hold_mid_fall_while_the_others_go_on():
         c = alone.GetSubsystemByName("capsules")
         assert caps.records(ctx, j) == c.records(
             c.GetMyContextFromRoot(s.get_context()))
+
+
+def test_two_contexts_of_one_capsule_block_share_nothing():
+    """One capsule block, two contexts simulated interleaved (the second
+    freezes sample 1 mid-fall): each ends where the block alone ends."""
+    diagram = _capsule_block(list(range(K)))
+    sims = [Simulator(diagram), Simulator(diagram)]
+    alone = [_capsule_block(list(range(K))) for _ in sims]
+    alone_sims = [Simulator(d) for d in alone]
+
+    def fix(d, sim, flags):
+        d.GetInputPort("frozen").FixValue(sim.get_mutable_context(), flags)
+
+    for d, sim in [*zip(alone, alone_sims), *((diagram, s) for s in sims)]:
+        fix(d, sim, np.zeros(K))
+    # The same steps for all (an error-controlled integrator's steps end
+    # where AdvanceTo stops); the interleaved pair share one diagram.
+    for k in range(1, 61):
+        for which in range(2):
+            for d, sim in ((diagram, sims[which]),
+                           (alone[which], alone_sims[which])):
+                if which == 1 and k == 11:            # at 0.5 s
+                    fix(d, sim, [0.0, 1.0, 0.0])
+                sim.AdvanceTo(0.05 * k)
+    for sim, alone_sim in zip(sims, alone_sims):
+        for get in (lambda c: c.get_continuous_state_vector(),
+                    lambda c: c.get_discrete_state_vector()):
+            np.testing.assert_array_equal(
+                get(sim.get_context()).CopyToVector(),
+                get(alone_sim.get_context()).CopyToVector())
+    assert not np.array_equal(*(
+        s.get_context().get_continuous_state_vector().CopyToVector()
+        for s in sims))   # the freeze acted on the second context only
 
 
 def test_sensor_capsules_bad_input():
