@@ -344,6 +344,8 @@ class SensorCapsules(LeafSystem):
         output.SetFromVector(f)
 
     def _calc_position(self, context, output, i):
+        """Capsule i's base centre per sample: its own position, at the
+        hand while carried."""
         n = self.n
         xc = context.get_continuous_state_vector().CopyToVector()
         P = xc[6 * i * n:(6 * i + 3) * n].reshape(3, n)

@@ -13,8 +13,8 @@ Eq 6.1), and the data that configure them (:class:`CapsuleWorld`,
 - :func:`capsule_records`: the per-capsule results read from the record;
 - :func:`check_capsule_layout`, :func:`initial_capsule_state`,
   :func:`rack_position`, :func:`capsule_drag_constant`: the start layout;
-- :func:`payload_count`, :func:`coupling_force_z`, :func:`is_holding`,
-  :func:`capsule_position`: the outputs read from the record.
+- :func:`payload_count`, :func:`coupling_force_z`, :func:`is_holding`:
+  the outputs read from the record.
 
 SensorCapsules runs them for each sample of its batch.
 """
@@ -372,17 +372,9 @@ def is_holding(rec, n: int) -> float:
     return 1.0 if ok else 0.0
 
 
-def capsule_position(rec, xc, i: int, x, attach_depth: float) -> np.ndarray:
-    """[m] Base centre p_WS of capsule i: at the hand (:func:`hand_position`
-    of the vehicle state ``x``) while carried, else its own position."""
-    if int(rec[_NREC * i + _STATUS]) == CapsuleStatus.IN_HAND:
-        return hand_position(x, attach_depth)
-    return np.asarray(xc[6 * i:6 * i + 3])
-
-
 __all__ = ["CapsuleLayout", "CapsuleStatus", "CapsuleWorld", "attachment_step",
            "capsule_drag_constant", "capsule_fall_derivatives",
-           "capsule_position", "capsule_records", "check_capsule_layout",
+           "capsule_records", "check_capsule_layout",
            "coupling_force_z", "hand_position", "in_zone_of_reach",
            "initial_capsule_state", "is_holding", "payload_count",
            "rack_position", "statuses"]

@@ -117,7 +117,7 @@ def logic_inputs(xf, *, U1=None, cap_p=None, cap_valid=None, cap_age=None,
     return LogicInputs(**kw)
 
 
-def sample_lists(port, context, size: int, n: int):
+def _sample_lists(port, context, size: int, n: int):
     """A component-major input's value as n per-sample lists of ``size``
     floats (None when the port is disconnected)."""
     if not port.HasValue(context):
@@ -229,15 +229,15 @@ class MissionLogic(LeafSystem):
         """{j: LogicInputs} of the samples ``samples``; each port is
         evaluated once for all of them."""
         n = self.n
-        X = sample_lists(self._x, context, 12, n)
+        X = _sample_lists(self._x, context, 12, n)
         U = (self._U.Eval(context)[:n].tolist()
              if self._U.HasValue(context) else None)
         has = self._cap_valid.HasValue(context)
-        cap_p = sample_lists(self._cap_p, context, 3, n) if has else None
+        cap_p = _sample_lists(self._cap_p, context, 3, n) if has else None
         valid = self._cap_valid.Eval(context).tolist() if has else None
         age = (self._cap_age.Eval(context).tolist()
                if has and self._cap_age.HasValue(context) else None)
-        arm = sample_lists(self._arm, context, 2, n)
+        arm = _sample_lists(self._arm, context, 2, n)
         holding = (self._holding.Eval(context).tolist()
                    if self._holding.HasValue(context) else None)
         return {j: logic_inputs(
@@ -269,4 +269,4 @@ class MissionLogic(LeafSystem):
         return EventStatus.Succeeded()
 
 
-__all__ = ["MissionLogic", "logic_inputs", "sample_lists", "transition"]
+__all__ = ["MissionLogic", "logic_inputs", "transition"]
