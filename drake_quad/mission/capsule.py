@@ -146,13 +146,16 @@ class SensorCapsules(LeafSystem):
                                  f"; every sample needs {rate} (one event)")
         self._rack_xy = [(float(lay.rack_xy[0]), float(lay.rack_xy[1]))
                          for lay in self.layouts]
-        # Each sample's fall constants: floats at n = 1, (n,) rows else.
-        self._mass, self._gravity, self._drag_k = (
-            v[0] if n == 1 else np.array(v) for v in (
-                [p.mass for p in self.params],
-                [w.gravity for w in self.worlds],
-                [capsule_drag_constant(p, w)
-                 for p, w in zip(self.params, self.worlds)]))
+
+        def row(values):
+            """Per-sample constants as a row: a float at n = 1, else (n,)."""
+            return values[0] if n == 1 else np.array(values)
+
+        # Each sample's fall constants.
+        self._mass = row([p.mass for p in self.params])
+        self._gravity = row([w.gravity for w in self.worlds])
+        self._drag_k = row([capsule_drag_constant(p, w)
+                            for p, w in zip(self.params, self.worlds)])
         self._ports = {name: self.DeclareVectorInputPort(name, size * n)
                        for name, size in (
                            ("state", 12), ("release", 1),
