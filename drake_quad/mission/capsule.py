@@ -48,8 +48,8 @@ from drake_quad.mission.capsule_physics import (
     _NGLOBAL, _NREC, _PREV_GRIPPER, _PREV_RELEASE, _PREV_RELOAD,
     _PREV_UNLOAD, _STATUS, CapsuleLayout, CapsuleStatus, CapsuleWorld,
     attachment_step, capsule_drag_constant, capsule_fall_derivatives,
-    capsule_records, coupling_force_z, hand_position, initial_capsule_state,
-    is_holding, payload_count, rack_position, statuses)
+    capsule_records, hand_position, initial_capsule_state, rack_position,
+    record_readings)
 from drake_quad.plants.parameters import CapsuleParams
 from drake_quad.plants.width import (
     FROZEN_PORT, check_width, flat, per_sample, rows, stack_samples)
@@ -156,6 +156,7 @@ class SensorCapsules(LeafSystem):
         self._gravity = row([w.gravity for w in self.worlds])
         self._drag_k = row([capsule_drag_constant(p, w)
                             for p, w in zip(self.params, self.worlds)])
+        self._coupling = row([w.coupling_force for w in self.worlds])
         self._ports = {name: self.DeclareVectorInputPort(name, size * n)
                        for name, size in (
                            ("state", 12), ("release", 1),
@@ -174,8 +175,8 @@ class SensorCapsules(LeafSystem):
             1.0 / rate, 0.0, self._update)
 
         xd = {self.xd_ticket()}
-        # Everything read from the records alone: per sample its statuses,
-        # payload count, soil pull and proximity sensor.
+        # Everything read from the records alone, row-wise: the statuses,
+        # payload counts, soil pulls and proximity sensors.
         self._readings = self.DeclareCacheEntry(
             description="record readings",
             value_producer=ValueProducer(
@@ -195,16 +196,16 @@ class SensorCapsules(LeafSystem):
         cached = {self._readings.ticket()}
         self.DeclareVectorOutputPort(
             "payload_attached", n, lambda c, o: o.SetFromVector(
-                self._readings.Eval(c)[1]), prerequisites_of_calc=cached)
+                flat(self._readings.Eval(c)[1])), prerequisites_of_calc=cached)
         self.DeclareVectorOutputPort("external_force", 3 * n,
                                      self._calc_force,
                                      prerequisites_of_calc=cached)
         self.DeclareVectorOutputPort(
             "holding", n, lambda c, o: o.SetFromVector(
-                self._readings.Eval(c)[3]), prerequisites_of_calc=cached)
+                flat(self._readings.Eval(c)[3])), prerequisites_of_calc=cached)
         self.DeclareVectorOutputPort(
             "status", count * n, lambda c, o: o.SetFromVector(
-                stack_samples(self._readings.Eval(c)[0])),
+                flat(self._readings.Eval(c)[0])),
             prerequisites_of_calc=cached)
         self._position_ports = [self.DeclareVectorOutputPort(
             f"capsule_{i}_position", 3 * n,
@@ -242,16 +243,20 @@ class SensorCapsules(LeafSystem):
 
     # ------------------------------------------------------------ dynamics
     def _calc_falling(self, context, value):
-        st = self._readings.Eval(context)[0]
-        still = [not f for f in self._levels(FROZEN_PORT, context)]
+        status = self._readings.Eval(context)[0]
+        frozen = self._ports[FROZEN_PORT]
+        still = (rows(frozen.Eval(context), 1, self.n)[0] <= 0.5
+                 if frozen.HasValue(context) else True)
         falling = []
-        for i in range(self.count):
-            mask = [s[i] == CapsuleStatus.FALLING and k
-                    for s, k in zip(st, still)]
-            if all(mask):
+        for i, s in enumerate(status):
+            mask = (s == CapsuleStatus.FALLING) & still
+            if not isinstance(mask, np.ndarray):      # one sample
+                if mask:
+                    falling.append((i, None))
+            elif mask.all():
                 falling.append((i, None))
-            elif any(mask):
-                falling.append((i, np.array(mask)))
+            elif mask.any():
+                falling.append((i, mask))
         value.set_value(tuple(falling))
 
     def DoCalcTimeDerivatives(self, context, derivatives):
@@ -331,20 +336,21 @@ class SensorCapsules(LeafSystem):
 
     # ------------------------------------------------------------ outputs
     def _calc_readings(self, context, value):
-        """(statuses, payload counts, soil pulls z, holding): per sample."""
-        rec, c = self._records(context), self.count
-        cols = [rec[:, j] for j in range(self.n)]
-        value.set_value((
-            [statuses(r, c) for r in cols],
-            [payload_count(r, c) for r in cols],
-            [coupling_force_z(r, c, w.coupling_force)
-             for r, w in zip(cols, self.worlds)],
-            [is_holding(r, c) for r in cols]))
+        """(status rows, payload counts, soil pulls z, proximity sensors),
+        row-wise (capsule_physics.record_readings)."""
+        # A copy: the rows kept in the cache must not view the state.
+        rec = rows(context.get_discrete_state(self._xd_index).get_value()
+                   .copy(), self._n_rec, self.n)
+        value.set_value(record_readings(rec, self.count, self._coupling))
 
     def _calc_force(self, context, output):
         f = np.zeros(3 * self.n)
         f[2 * self.n:] = self._readings.Eval(context)[2]
         output.SetFromVector(f)
+
+    def _sample_rows(self, row) -> list:
+        """A readings row (a float, or (n,)) as n per-sample values."""
+        return [row] if self.n == 1 else row.tolist()
 
     def _calc_position(self, context, output, i):
         """Capsule i's base centre per sample: its own position, at the
@@ -352,8 +358,9 @@ class SensorCapsules(LeafSystem):
         n = self.n
         xc = context.get_continuous_state_vector().CopyToVector()
         P = xc[6 * i * n:(6 * i + 3) * n].reshape(3, n)
-        st = self._readings.Eval(context)[0]
-        carried = [j for j in range(n) if st[j][i] == CapsuleStatus.IN_HAND]
+        status = self._sample_rows(self._readings.Eval(context)[0][i])
+        carried = [j for j, s in enumerate(status)
+                   if s == CapsuleStatus.IN_HAND]
         if carried:
             x = self._ports["state"].Eval(context).reshape(12, n)
             for j in carried:
@@ -371,7 +378,9 @@ class SensorCapsules(LeafSystem):
 
     def statuses(self, context, j: int = 0) -> list[int]:
         """The CapsuleStatus codes of sample j's capsules."""
-        return list(self._readings.Eval(context)[0][self._sample(j)])
+        j = self._sample(j)
+        return [int(self._sample_rows(s)[j])
+                for s in self._readings.Eval(context)[0]]
 
     def position_port(self, i: int):
         """The ``capsule_i_position`` output port."""

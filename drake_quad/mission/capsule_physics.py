@@ -13,8 +13,8 @@ Eq 6.1), and the data that configure them (:class:`CapsuleWorld`,
 - :func:`capsule_records`: the per-capsule results read from the record;
 - :func:`check_capsule_layout`, :func:`initial_capsule_state`,
   :func:`rack_position`, :func:`capsule_drag_constant`: the start layout;
-- :func:`payload_count`, :func:`coupling_force_z`, :func:`is_holding`:
-  the outputs read from the record.
+- :func:`record_readings`: the outputs read from the record (one sample's
+  or, row-wise, n samples' at once).
 
 SensorCapsules runs them for each sample of its batch.
 """
@@ -349,32 +349,35 @@ def initial_capsule_state(n: int, initial_positions, in_hand,
     return xc, rec
 
 
-def payload_count(rec, n: int) -> float:
-    """The number of capsules carried or grasped (the plant's
-    ``payload_attached``)."""
-    return float(sum(s in (CapsuleStatus.IN_HAND, CapsuleStatus.COUPLED)
-                     for s in statuses(rec, n)))
-
-
-def coupling_force_z(rec, n: int, coupling_force: float) -> float:
-    """[N] World z of Eq 6.1's pull: -coupling_force while a grasped
-    capsule is still held by the soil, else 0."""
-    return (-coupling_force if CapsuleStatus.COUPLED in statuses(rec, n)
-            else 0.0)
-
-
-def is_holding(rec, n: int) -> float:
-    """The hand's proximity sensor: 1 if the capsule taken at the last
-    closing is in the hand (grasped or lifted), else 0."""
-    g = int(rec[_NREC * n + _GRASPED])
-    ok = g >= 0 and int(rec[_NREC * g + _STATUS]) in (
-        CapsuleStatus.COUPLED, CapsuleStatus.IN_HAND)
-    return 1.0 if ok else 0.0
+def record_readings(rec, count: int, coupling_force) -> tuple:
+    """What the outputs read from a record, row-wise: ``rec`` holds the
+    record's entries as rows (floats for one sample, (n,) arrays for n
+    samples side by side; plants.width.rows), ``coupling_force`` [N] a
+    float or one per sample. Returns (the ``count`` status rows, the
+    number of capsules carried or grasped (the plant's
+    ``payload_attached``), the world z of Eq 6.1's pull (-coupling_force
+    while a grasped capsule is still held by the soil, else 0), the hand's
+    proximity sensor (1 if the capsule taken at the last closing is in the
+    hand, grasped or lifted, else 0)), each a float or an (n,) row."""
+    grasped = rec[_NREC * count + _GRASPED]
+    status = [rec[_NREC * i + _STATUS] for i in range(count)]
+    payload, coupled, holding = 0, False, False
+    for i, s in enumerate(status):
+        held = s == CapsuleStatus.COUPLED
+        carried = (s == CapsuleStatus.IN_HAND) | held
+        payload = payload + carried
+        coupled = coupled | held
+        holding = holding | ((grasped == i) & carried)
+    if isinstance(coupled, np.ndarray):
+        return (status, payload.astype(float),
+                np.where(coupled, -coupling_force, 0.0), holding.astype(float))
+    return (status, float(payload), -coupling_force if coupled else 0.0,
+            1.0 if holding else 0.0)
 
 
 __all__ = ["CapsuleLayout", "CapsuleStatus", "CapsuleWorld", "attachment_step",
            "capsule_drag_constant", "capsule_fall_derivatives",
            "capsule_records", "check_capsule_layout",
-           "coupling_force_z", "hand_position", "in_zone_of_reach",
-           "initial_capsule_state", "is_holding", "payload_count",
+           "hand_position", "in_zone_of_reach",
+           "initial_capsule_state", "record_readings",
            "rack_position", "statuses"]
