@@ -15,7 +15,10 @@ the capsule records per sample).
   source holds its mission state while the others fly on;
 - SensorCapsules through release, fall, impact, grasp, coupled, breakout,
   reload and unload (three layouts, capsule parameters and worlds), and a
-  frozen sample's capsules holding mid-fall.
+  frozen sample's capsules holding mid-fall;
+- all run-time state in the Context: two contexts of one supervisor diagram
+  (and of one capsule block) simulated interleaved end where each alone
+  ends.
 """
 
 import dataclasses
