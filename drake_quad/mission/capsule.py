@@ -52,7 +52,8 @@ from drake_quad.mission.capsule_physics import (
     record_readings)
 from drake_quad.plants.parameters import CapsuleParams
 from drake_quad.plants.width import (
-    FROZEN_PORT, check_width, flat, per_sample, rows, stack_samples)
+    FROZEN_PORT, check_width, flat, per_sample, rows, set_output,
+    stack_samples)
 
 _OWNER = "SensorCapsules"
 # The record's input levels held from the last update, by input port.
@@ -195,14 +196,14 @@ class SensorCapsules(LeafSystem):
                 self._readings.ticket(), self._ports[FROZEN_PORT].ticket()})
         cached = {self._readings.ticket()}
         self.DeclareVectorOutputPort(
-            "payload_attached", n, lambda c, o: o.SetFromVector(
-                flat(self._readings.Eval(c)[1])), prerequisites_of_calc=cached)
+            "payload_attached", n, lambda c, o: set_output(
+                o, self._readings.Eval(c)[1]), prerequisites_of_calc=cached)
         self.DeclareVectorOutputPort("external_force", 3 * n,
                                      self._calc_force,
                                      prerequisites_of_calc=cached)
         self.DeclareVectorOutputPort(
-            "holding", n, lambda c, o: o.SetFromVector(
-                flat(self._readings.Eval(c)[3])), prerequisites_of_calc=cached)
+            "holding", n, lambda c, o: set_output(
+                o, self._readings.Eval(c)[3]), prerequisites_of_calc=cached)
         self.DeclareVectorOutputPort(
             "status", count * n, lambda c, o: o.SetFromVector(
                 flat(self._readings.Eval(c)[0])),
@@ -344,8 +345,12 @@ class SensorCapsules(LeafSystem):
         value.set_value(record_readings(rec, self.count, self._coupling))
 
     def _calc_force(self, context, output):
+        fz = self._readings.Eval(context)[2]
+        if self.n == 1:
+            output.SetFromVector([0.0, 0.0, fz])
+            return
         f = np.zeros(3 * self.n)
-        f[2 * self.n:] = self._readings.Eval(context)[2]
+        f[2 * self.n:] = fz
         output.SetFromVector(f)
 
     def _sample_rows(self, row) -> list:

@@ -15,7 +15,8 @@ from drake_quad.mission.logic_state import (
     initial_state, replace)
 from drake_quad.mission.mode_spec import MODE_SPEC, Guard
 from drake_quad.mission.params import MissionPlan, SupervisorParams
-from drake_quad.plants.width import FROZEN_PORT, check_width, per_sample
+from drake_quad.plants.width import (
+    FROZEN_PORT, check_width, per_sample, row_of, set_output)
 
 _EPS = 1e-9  # [s] dwell comparisons tolerate the update grid's rounding
 
@@ -195,8 +196,8 @@ class MissionLogic(LeafSystem):
             lambda ctx, out: out.set_value(self._value(ctx)),
             prerequisites_of_calc=dep)
         self.DeclareVectorOutputPort(
-            "mode", n, lambda ctx, out: out.SetFromVector(
-                [float(s.mode) for s in self.mission_states(ctx)]),
+            "mode", n, lambda ctx, out: set_output(out, row_of([
+                float(s.mode) for s in self.mission_states(ctx)])),
             prerequisites_of_calc=dep)
 
     def _value(self, context):
@@ -214,7 +215,8 @@ class MissionLogic(LeafSystem):
 
     def mission_state(self, context, j: int = 0) -> MissionState:
         """Sample ``j``'s :class:`MissionState`."""
-        return self.mission_states(context)[j]
+        value = self._value(context)
+        return (value,)[j] if self.n == 1 else value[j]
 
     def set_mission_states(self, context, states) -> None:
         """Sets the n mission states (a sequence of n MissionState)."""

@@ -9,7 +9,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_quad.plants.width import check_width
+from drake_quad.plants.width import check_width, rows
 
 
 def low_pass(x, xf, a):
@@ -73,11 +73,13 @@ class StateMonitor(LeafSystem):
         n = self.n
         x = self._x.Eval(context)
         held = context.get_discrete_state(self._xf).get_value()
-        fresh = held[12 * n:] < 0.5
-        if fresh.all():
+        # Each sample's flag: not yet initialised (a bool at n = 1).
+        fresh = rows(held[12 * n:], 1, n)[0] < 0.5
+        every, some = (fresh, fresh) if n == 1 else (fresh.all(), fresh.any())
+        if every:
             return np.array(x, float)
         xf = low_pass(x, held[:12 * n], self._a)
-        if fresh.any():
+        if some:
             xf = np.where(np.tile(fresh, 12), x, xf)
         return xf
 

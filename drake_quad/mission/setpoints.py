@@ -13,7 +13,8 @@ from drake_quad.mission.logic_state import (
 from drake_quad.mission.mode_spec import MODE_SPEC, controller_of
 from drake_quad.mission.params import (MissionPlan, SupervisorParams,
                                       quintic_lists)
-from drake_quad.plants.width import check_width, per_sample, stack_samples
+from drake_quad.plants.width import (
+    check_width, per_sample, row_of, set_output, stack_samples)
 
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
 # x, y) x (value, rate, acceleration), channel-major; z starts at 9.
@@ -171,17 +172,17 @@ class SetpointGenerator(LeafSystem):
 
         def state_output(name, size):
             self.DeclareVectorOutputPort(
-                name, size * n, lambda c, o: o.SetFromVector(
-                    self._state_outputs.Eval(c)[name]),
+                name, size * n, lambda c, o: set_output(
+                    o, self._state_outputs.Eval(c)[name]),
                 prerequisites_of_calc=cached)
 
         state_output("arm_command", 2)
         for name, _ in SCALAR_OUTPUTS:
             state_output(name, 1)
         self.DeclareVectorOutputPort(
-            "thrust_limit", n, lambda c, o: o.SetFromVector([
+            "thrust_limit", n, lambda c, o: set_output(o, row_of([
                 thrust_limit(s, params, c.get_time())
-                for s in self._states(c)]),
+                for s in self._states(c)])),
             prerequisites_of_calc=timed)
         state_output("segment", 8)
 
@@ -190,7 +191,7 @@ class SetpointGenerator(LeafSystem):
         states, params = self._states(context), self.params
         rows = [[fn(s, p) for _, fn in SCALAR_OUTPUTS]
                 for s, p in zip(states, self.plans)]
-        out = {name: [row[k] for row in rows]
+        out = {name: row_of([row[k] for row in rows])
                for k, (name, _) in enumerate(SCALAR_OUTPUTS)}
         out["arm_command"] = stack_samples(
             [arm_command(s, params) for s in states])

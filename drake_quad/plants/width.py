@@ -86,6 +86,22 @@ def stack_samples(values) -> np.ndarray:
     return np.array(values, dtype=float).T.ravel()
 
 
+def row_of(values):
+    """n per-sample scalars as the value of an n-entry port: the float
+    itself at n = 1 (for :func:`set_output`), else the sequence."""
+    return values[0] if len(values) == 1 else values
+
+
+def set_output(output, value) -> None:
+    """Writes ``value`` into a vector output ``output``: a float (the one
+    entry of a port of width 1, written by SetAtIndex: the cheapest write
+    on a single simulation's per-tick path) or a vector."""
+    if isinstance(value, float):
+        output.SetAtIndex(0, value)
+    else:
+        output.SetFromVector(value)
+
+
 def sample_column(value, j: int, n: int) -> np.ndarray:
     """Sample ``j``'s entries (a copy) of a component-major vector of
     width ``n``."""
@@ -130,4 +146,5 @@ def frozen_samples(diagram, root_context) -> np.ndarray:
 
 __all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK",
            "check_width", "flat", "frozen_mask", "frozen_samples",
-           "per_sample", "rows", "sample_column", "stack_samples"]
+           "per_sample", "row_of", "rows", "sample_column", "set_output",
+           "stack_samples"]
