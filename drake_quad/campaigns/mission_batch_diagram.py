@@ -40,11 +40,11 @@ from drake_quad.control.adrc import AdrcController
 from drake_quad.control.arm_pd import ArmPdController
 from drake_quad.control.backstepping import BacksteppingController
 from drake_quad.mission import faults
-from drake_quad.mission.batch_capsules import BatchSensorCapsules
-from drake_quad.mission.batch_selector import BatchControllerSelector
-from drake_quad.mission.batch_supervisor import BatchSupervisor
+from drake_quad.mission.capsule import SensorCapsules
+from drake_quad.mission.controller_selector import ControllerSelector
 from drake_quad.mission.diagram import camera_scene_spec
 from drake_quad.mission.resolve import ResolvedMission
+from drake_quad.mission.supervisor import Supervisor
 from drake_quad.mission.wiring import ConnectMission, navigation_pick
 from drake_quad.plants.arm import PrismaticArm
 from drake_quad.plants.disturbances import SensorNoise
@@ -105,9 +105,9 @@ def check_batch(missions) -> None:
             raise ValueError(f"{where}.faults.turbulence (speed, altitude, "
                              "advection) differs from missions[0]'s; a batch "
                              "shares it")
-        if r.capsules.n != first.capsules.n:
-            raise ValueError(f"{where}.capsules.n differs from missions[0]'s"
-                             "; a batch shares it")
+        if r.capsules.count != first.capsules.count:
+            raise ValueError(f"{where}.capsules.count differs from "
+                             "missions[0]'s; a batch shares it")
 
 
 
@@ -165,10 +165,9 @@ def MakeMissionBatchDiagram(missions: list):
         add("accelerometer", Accelerometer(
             params=r0.imu, seed=seeds, n=n,
             biases=[r.imu.bias for r in missions]))
-    add("controller_selector", BatchControllerSelector(params=config.quad,
-                                                       n=n))
-    supervisor = h["supervisor"] = add("supervisor", BatchSupervisor(
-        plans=[r.plan for r in missions], params=r0.supervisor))
+    add("controller_selector", ControllerSelector(params=config.quad, n=n))
+    supervisor = h["supervisor"] = add("supervisor", Supervisor(
+        plan=[r.plan for r in missions], params=r0.supervisor, n=n))
     h["thrust_limit_hold"] = add("thrust_limit_hold",
                                  ZeroOrderHold(period, n))
     if lc.altitude_imu is not None:
@@ -185,8 +184,10 @@ def MakeMissionBatchDiagram(missions: list):
                           mode_port=supervisor.GetOutputPort("mode"),
                           period=period, drag=config.quad.drag_translation,
                           seed=seeds, n=n)
-    capsules = h["capsules"] = add("capsules",
-                                   BatchSensorCapsules.from_resolved(missions))
+    capsules = h["capsules"] = add("capsules", SensorCapsules(
+        layout=[r.capsules for r in missions],
+        params=[r.plant.capsule for r in missions],
+        world=[r.capsule_world for r in missions], n=n))
     add("arm", PrismaticArm(config.arm, config.quad.gravity, n=n))
     add("arm_controller", ArmPdController(
         arm=config.arm, gains=ctrl.arm, gravity=config.quad.gravity,
@@ -200,7 +201,14 @@ def MakeMissionBatchDiagram(missions: list):
     b.Connect(plant.GetOutputPort("state"), camera.GetInputPort("state"))
     b.Connect(landing.GetOutputPort("estimated_state"),
               camera.GetInputPort("estimated_state"))
-    b.Connect(capsules.GetOutputPort("capsule_positions"),
+    # Every capsule's position (3 n each) stacked: coordinate k of capsule
+    # i of sample j at (3 i + k) n + j, the camera's layout.
+    count = r0.capsules.count
+    positions = b.AddNamedSystem("capsule_positions",
+                                 Multiplexer([3 * n] * count))
+    for i in range(count):
+        b.Connect(capsules.position_port(i), positions.get_input_port(i))
+    b.Connect(positions.get_output_port(0),
               camera.GetInputPort("capsule_positions"))
     b.Connect(faults.GateCamera(
         b, fault_sections, period=period, n=n,

@@ -1,6 +1,8 @@
-"""The capsules' physics and attachment rules, as plain functions on the
-record and state arrays of :class:`drake_quad.mission.capsule.SensorCapsules`
-(thesis 5.2, Eq 5.1, Eq 6.1).
+"""The capsules' physics and attachment rules, as plain functions on one
+sample's record and state arrays of
+:class:`drake_quad.mission.capsule.SensorCapsules` (thesis 5.2, Eq 5.1,
+Eq 6.1), and the data that configure them (:class:`CapsuleWorld`,
+:class:`CapsuleLayout`).
 
 - :func:`capsule_fall_derivatives`: the fall under gravity and quadratic drag;
 - :func:`in_zone_of_reach`: Eq 5.1;
@@ -11,10 +13,10 @@ record and state arrays of :class:`drake_quad.mission.capsule.SensorCapsules`
 - :func:`capsule_records`: the per-capsule results read from the record;
 - :func:`check_capsule_layout`, :func:`initial_capsule_state`,
   :func:`rack_position`, :func:`capsule_drag_constant`: the start layout;
-- :func:`payload_count`, :func:`coupling_force_z`, :func:`is_holding`,
-  :func:`capsule_position`: the outputs read from the record.
+- :func:`record_readings`: the outputs read from the record (one sample's
+  or, row-wise, n samples' at once).
 
-SensorCapsules and the batch of N (mission.batch_capsules) both run these.
+SensorCapsules runs them for each sample of its batch.
 """
 
 from __future__ import annotations
@@ -83,6 +85,26 @@ class CapsuleWorld:
                      "grasp_max_altitude", "rate_hz"):
             check_range(f"CapsuleWorld.{name}", getattr(self, name), 0.0, 1e4)
         check_range("CapsuleWorld.rate_hz", self.rate_hz, 1.0, 1e4, unit="Hz")
+
+
+@dataclass(frozen=True, kw_only=True)
+class CapsuleLayout:
+    """Where one vehicle's capsules start."""
+    # Number of capsules (one per sortie), in [1, 64].
+    count: int = 1
+    # [m] (x, y) of each capsule lying on the ground at t = 0 (count
+    # entries, None: that one is not on the ground); None: none is.
+    initial_positions: tuple | None = None
+    # Of the capsules not on the ground, how many (the first ones) start in
+    # the hand; None: all of them. The rest start in the rack.
+    in_hand: int | None = None
+    # [m] (x, y) of the rack beside the base (rack_position).
+    rack_xy: tuple = (0.0, 0.0)
+
+    def __post_init__(self):
+        check_capsule_layout("CapsuleLayout", self.count,
+                             self.initial_positions, self.in_hand,
+                             self.rack_xy)
 
 
 # Discrete record per capsule.
@@ -275,19 +297,19 @@ def rack_position(rack_xy, i: int) -> tuple:
     return (rack_xy[0] + 0.15 * i, rack_xy[1], -0.5)
 
 
-def check_capsule_layout(owner: str, n, initial_positions, in_hand,
+def check_capsule_layout(owner: str, count, initial_positions, in_hand,
                          rack_xy) -> None:
     """ValueError naming the field of ``owner`` when the layout is bad."""
-    check_int(f"{owner}.n", n, 1, 64)
-    if initial_positions is not None and len(initial_positions) != n:
+    check_int(f"{owner}.count", count, 1, 64)
+    if initial_positions is not None and len(initial_positions) != count:
         raise ValueError(
             f"{owner}.initial_positions has "
-            f"{len(initial_positions)} entries; need n = {n}")
+            f"{len(initial_positions)} entries; need count = {count}")
     if in_hand is not None and (isinstance(in_hand, bool) or
                                 not isinstance(in_hand, int) or
-                                not 0 <= in_hand <= n):
+                                not 0 <= in_hand <= count):
         raise ValueError(f"{owner}.in_hand = {in_hand!r}; allowed:"
-                         f" None or an integer in [0, n = {n}]")
+                         f" None or an integer in [0, count = {count}]")
     if len(rack_xy) != 2 or not all(math.isfinite(float(v))
                                     for v in rack_xy):
         raise ValueError(f"{owner}.rack_xy = {rack_xy!r}; must be "
@@ -323,40 +345,35 @@ def initial_capsule_state(n: int, initial_positions, in_hand,
     return xc, rec
 
 
-def payload_count(rec, n: int) -> float:
-    """The number of capsules carried or grasped (the plant's
-    ``payload_attached``)."""
-    return float(sum(s in (CapsuleStatus.IN_HAND, CapsuleStatus.COUPLED)
-                     for s in statuses(rec, n)))
+def record_readings(rec, count: int, coupling_force) -> tuple:
+    """What the outputs read from a record, row-wise: ``rec`` holds the
+    record's entries as rows (floats for one sample, (n,) arrays for n
+    samples side by side; plants.width.rows), ``coupling_force`` [N] a
+    float or one per sample. Returns (the ``count`` status rows, the
+    number of capsules carried or grasped (the plant's
+    ``payload_attached``), the world z of Eq 6.1's pull (-coupling_force
+    while a grasped capsule is still held by the soil, else 0), the hand's
+    proximity sensor (1 if the capsule taken at the last closing is in the
+    hand, grasped or lifted, else 0)), each a float or an (n,) row."""
+    grasped = rec[_NREC * count + _GRASPED]
+    status = [rec[_NREC * i + _STATUS] for i in range(count)]
+    payload, coupled, holding = 0, False, False
+    for i, s in enumerate(status):
+        held = s == CapsuleStatus.COUPLED
+        carried = (s == CapsuleStatus.IN_HAND) | held
+        payload = payload + carried
+        coupled = coupled | held
+        holding = holding | ((grasped == i) & carried)
+    if isinstance(coupled, np.ndarray):
+        return (status, payload.astype(float),
+                np.where(coupled, -coupling_force, 0.0), holding.astype(float))
+    return (status, float(payload), -coupling_force if coupled else 0.0,
+            1.0 if holding else 0.0)
 
 
-def coupling_force_z(rec, n: int, coupling_force: float) -> float:
-    """[N] World z of Eq 6.1's pull: -coupling_force while a grasped
-    capsule is still held by the soil, else 0."""
-    return (-coupling_force if CapsuleStatus.COUPLED in statuses(rec, n)
-            else 0.0)
-
-
-def is_holding(rec, n: int) -> float:
-    """The hand's proximity sensor: 1 if the capsule taken at the last
-    closing is in the hand (grasped or lifted), else 0."""
-    g = int(rec[_NREC * n + _GRASPED])
-    ok = g >= 0 and int(rec[_NREC * g + _STATUS]) in (
-        CapsuleStatus.COUPLED, CapsuleStatus.IN_HAND)
-    return 1.0 if ok else 0.0
-
-
-def capsule_position(rec, xc, i: int, x, attach_depth: float) -> np.ndarray:
-    """[m] Base centre p_WS of capsule i: at the hand (:func:`hand_position`
-    of the vehicle state ``x``) while carried, else its own position."""
-    if int(rec[_NREC * i + _STATUS]) == CapsuleStatus.IN_HAND:
-        return hand_position(x, attach_depth)
-    return np.asarray(xc[6 * i:6 * i + 3])
-
-
-__all__ = ["CapsuleStatus", "CapsuleWorld", "attachment_step",
+__all__ = ["CapsuleLayout", "CapsuleStatus", "CapsuleWorld", "attachment_step",
            "capsule_drag_constant", "capsule_fall_derivatives",
-           "capsule_position", "capsule_records", "check_capsule_layout",
-           "coupling_force_z", "hand_position", "in_zone_of_reach",
-           "initial_capsule_state", "is_holding", "payload_count",
+           "capsule_records", "check_capsule_layout",
+           "hand_position", "in_zone_of_reach",
+           "initial_capsule_state", "record_readings",
            "rack_position", "statuses"]

@@ -5,41 +5,46 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_quad.control.landing_profile import landing_profile
-from drake_quad.mission.logic_state import MissionState, thrust_ceiling
+from drake_quad.mission.logic_state import (
+    MissionState, SampleStates, initial_state, thrust_ceiling)
 from drake_quad.mission.mode_spec import MODE_SPEC, controller_of
 from drake_quad.mission.params import (MissionPlan, SupervisorParams,
                                       quintic_lists)
+from drake_quad.plants.width import (
+    check_width, per_sample, row_of, set_output, stack_samples)
 
 # Reference layout (the controller contract): channels (phi, theta, psi, z,
-# x, y) x (value, rate, acceleration), channel-major.
-_PSI, _Z, _X, _Y = 6, 9, 12, 15
+# x, y) x (value, rate, acceleration), channel-major; z starts at 9.
+_Z = 9
+
+
+def reference_values(s: MissionState, t: float, yaw: float) -> list:
+    """The 18 entries of :func:`reference` as floats (the generator's
+    per-tick path)."""
+    tau, T = t - s.t0, s.T
+    if T <= 0.0 or tau >= T:     # the segment is over: at p1, at rest
+        x, y, z = s.p1
+        ref = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, yaw, 0.0, 0.0,
+               float(z), 0.0, 0.0, float(x), 0.0, 0.0, float(y), 0.0, 0.0]
+    else:
+        val, rate, acc = quintic_lists(s.p0, s.p1, tau, T)
+        ref = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, yaw, 0.0, 0.0,
+               val[2], rate[2], acc[2], val[0], rate[0], acc[0],
+               val[1], rate[1], acc[1]]
+    if s.landing is not None:
+        z, zd, zdd = landing_profile(t, s.landing)  # Eq 4.85
+        ref[_Z:_Z + 3] = float(z), float(zd), float(zdd)
+    return ref
 
 
 def reference(s: MissionState, t: float, yaw: float) -> np.ndarray:
     """The 18-entry reference at ``t``: the quintic segment in x, y (and z),
-    or Eq 4.85 in z during a descent."""
-    ref = [0.0] * 18
-    ref[_PSI] = yaw
-    val, rate, acc = quintic_lists(s.p0, s.p1, t - s.t0, s.T)
-    ref[_X:_X + 3] = val[0], rate[0], acc[0]
-    ref[_Y:_Y + 3] = val[1], rate[1], acc[1]
-    if s.landing is not None:
-        z, zd, zdd = landing_profile(t, s.landing)  # Eq 4.85
-        ref[_Z:_Z + 3] = float(z), float(zd), float(zdd)
-    else:
-        ref[_Z:_Z + 3] = val[2], rate[2], acc[2]
-    return np.array(ref, float)
-
-
-def reference_settled(s: MissionState, t: float) -> bool:
-    """True when :func:`reference` at ``t`` no longer depends on ``t``: no
-    descent profile and the segment over (``quintic_lists``' end branch,
-    which holds for every later ``t``). The reference is then a function
-    of ``s.p1`` and the yaw alone."""
-    return s.landing is None and (s.T <= 0.0 or t - s.t0 >= s.T)
+    or Eq 4.85 in z during a descent; (phi, theta, psi, z, x, y) x (value,
+    rate, acceleration), channel-major."""
+    return np.array(reference_values(s, t, yaw), float)
 
 
 def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
@@ -49,13 +54,6 @@ def thrust_limit(s: MissionState, p: SupervisorParams, t: float) -> float:
     if spec.on_ground:
         return 0.0
     return thrust_ceiling(s, p, t) if spec.flare else float("inf")
-
-
-def thrust_limit_constant(s: MissionState) -> bool:
-    """True when :func:`thrust_limit` in state ``s`` does not depend on the
-    time (every mode but a flare mode in the air)."""
-    spec = MODE_SPEC[s.mode]
-    return spec.on_ground or not spec.flare
 
 
 def arm_command(s: MissionState, p: SupervisorParams) -> list:
@@ -101,7 +99,8 @@ SCALAR_OUTPUTS = (
 
 class SetpointGenerator(LeafSystem):
     """Set-points for the control system, capsules and arm from the mission
-    logic's state (Fig 5.1: the decision block's commands).
+    logic's state (Fig 5.1: the decision block's commands), for each of n
+    samples (n = 1: one mission).
 
     .. pydrake_system::
 
@@ -120,11 +119,15 @@ class SetpointGenerator(LeafSystem):
         - unload
         - segment
 
+    ``mission_state`` (abstract): the mission logic's (a MissionState at
+    n = 1, the n-tuple SampleStates at n > 1). Per sample (every output is
+    component-major, entry i of sample j at i n + j):
+
     - ``reference`` (18): (phi, theta, psi, z, x, y) x (value, rate,
       acceleration), channel-major; phi/theta are zero (the position loop
       sets them).
     - ``controller_mode`` (1): the mode's :class:`ControllerMode` code
-      (:meth:`controller_mode`).
+      (:func:`controller_mode`).
     - ``camera_enabled`` (1): 1 while the camera must render (5.2.2).
     - ``arm_command`` (2: m, m/s): stroke set-point (q_r, q_r') for the arm
       PD (Eq 4.100).
@@ -139,52 +142,69 @@ class SetpointGenerator(LeafSystem):
 
     ``reference`` and ``thrust_limit`` depend on time; every output depends
     on ``mission_state`` (which itself is no feedthrough of anything).
+    ``plan``: one MissionPlan for every sample or a sequence of n.
     """
 
-    def __init__(self, *, plan: MissionPlan, params: SupervisorParams):
+    def __init__(self, *, plan, params: SupervisorParams, n: int = 1):
         super().__init__()
-        self.plan, self.params = plan, params
+        n = self.n = check_width(n, "SetpointGenerator")
+        plans = self.plans = tuple(per_sample(plan, n, MissionPlan,
+                                              "SetpointGenerator.plan"))
+        self.params = params
+        model = (initial_state(plans[0], params) if n == 1 else
+                 SampleStates(initial_state(p, params) for p in plans))
         self._s = self.DeclareAbstractInputPort(
-            "mission_state", AbstractValue.Make(MissionState()))
-        st = {self._s.ticket()}
+            "mission_state", AbstractValue.Make(model))
         timed = {self._s.ticket(), self.time_ticket()}
+        # Every output that depends on the state alone, computed once per
+        # change of the state.
+        self._state_outputs = self.DeclareCacheEntry(
+            description="state outputs", value_producer=ValueProducer(
+                allocate=AbstractValue.Make({}).Clone,
+                calc=self._calc_state_outputs),
+            prerequisites_of_calc={self._s.ticket()})
+        cached = {self._state_outputs.ticket()}
         self.DeclareVectorOutputPort(
-            "reference", 18, lambda c, o: o.SetFromVector(reference(
-                self._state(c), c.get_time(), plan.yaw)),
+            "reference", 18 * n, lambda c, o: o.SetFromVector(stack_samples([
+                reference_values(s, c.get_time(), p.yaw)
+                for s, p in zip(self._states(c), plans)])),
             prerequisites_of_calc=timed)
-        self.DeclareVectorOutputPort(
-            "arm_command", 2, lambda c, o: o.SetFromVector(arm_command(
-                self._state(c), params)), prerequisites_of_calc=st)
-        for name, fn in SCALAR_OUTPUTS:
+
+        def state_output(name, size):
             self.DeclareVectorOutputPort(
-                name, 1, lambda c, o, fn=fn: o.SetAtIndex(
-                    0, fn(self._state(c), plan)), prerequisites_of_calc=st)
+                name, size * n, lambda c, o: set_output(
+                    o, self._state_outputs.Eval(c)[name]),
+                prerequisites_of_calc=cached)
+
+        state_output("arm_command", 2)
+        for name, _ in SCALAR_OUTPUTS:
+            state_output(name, 1)
         self.DeclareVectorOutputPort(
-            "thrust_limit", 1, lambda c, o: o.SetAtIndex(0, thrust_limit(
-                self._state(c), params, c.get_time())),
+            "thrust_limit", n, lambda c, o: set_output(o, row_of([
+                thrust_limit(s, params, c.get_time())
+                for s in self._states(c)])),
             prerequisites_of_calc=timed)
-        self.DeclareVectorOutputPort(
-            "segment", 8, lambda c, o: o.SetFromVector(np.array(
-                segment_values(self._state(c)), float)),
-            prerequisites_of_calc=st)
+        state_output("segment", 8)
 
-    def _state(self, context) -> MissionState:
-        return self._s.Eval(context)
+    def _calc_state_outputs(self, context, value):
+        """{output name: its value} of the outputs of the state alone."""
+        states, params = self._states(context), self.params
+        rows = [[fn(s, p) for _, fn in SCALAR_OUTPUTS]
+                for s, p in zip(states, self.plans)]
+        out = {name: row_of([row[k] for row in rows])
+               for k, (name, _) in enumerate(SCALAR_OUTPUTS)}
+        out["arm_command"] = stack_samples(
+            [arm_command(s, params) for s in states])
+        out["segment"] = stack_samples([segment_values(s) for s in states])
+        value.set_value(out)
 
-    def controller_mode(self, s: MissionState):
-        """:func:`controller_mode` of this generator's plan."""
-        return controller_mode(s, self.plan)
-
-    def reloading(self, s: MissionState) -> bool:
-        """:func:`reloading` of this generator's plan."""
-        return reloading(s, self.plan)
-
-    def unloading(self, s: MissionState) -> bool:
-        """:func:`unloading`."""
-        return unloading(s)
+    def _states(self, context) -> tuple:
+        """The n mission states read from ``mission_state``."""
+        value = self._s.Eval(context)
+        return (value,) if self.n == 1 else value
 
 
 __all__ = ["SCALAR_OUTPUTS", "SetpointGenerator", "arm_command",
-           "controller_mode", "reference", "reference_settled", "reloading",
-           "segment_values", "thrust_limit_constant",
+           "controller_mode", "reference", "reference_values", "reloading",
+           "segment_values",
            "thrust_limit", "unloading"]
