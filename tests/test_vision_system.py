@@ -39,7 +39,7 @@ def _fresh(bed):
 def test_ports_and_no_direct_feedthrough(bed):
     v = bed.vision
     assert [v.get_input_port(i).get_name() for i in range(v.num_input_ports())] == [
-        "color_image", "state", "enabled"]
+        "color_image", "state", "enabled", "frozen"]
     assert [v.get_output_port(i).get_name() for i in range(v.num_output_ports())] == [
         "capsule_position_W", "valid", "age", "confidence"]
     for i in range(v.num_input_ports()):

@@ -2,7 +2,7 @@
 the detection, measured on the survey field a mission flies (realistic or flat).
 
 A mission renders only while its camera is on (the supervisor's camera modes), at the
-camera's rate; every frame then runs the same three steps as ``CapsuleVision._update``:
+camera's rate; every frame then runs the same three steps as ``CapsuleVision._step``:
 ``RgbdSensor`` colour render (RenderEngineVtk on Mesa's software EGL here: the render's CPU
 time is spread over Mesa's llvmpipe threads, so it is measured with ``time.process_time``,
 all threads of the process, not the wall clock), ``apply_image_effects`` (realistic field
