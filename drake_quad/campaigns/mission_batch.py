@@ -6,12 +6,12 @@ path of mission campaigns).
 monitor that does, per sample and per step, what ``simulate_mission`` does
 for one mission: the numerical guard (analysis.guard) and the stop at DONE
 or ABORTED. A finished sample is frozen through the context (drake_quad.plants.
-width: its plant's derivatives are zero, its logic no longer steps) and
-its camera scene is released; the run ends when
-every sample has. Each sample then becomes a
-:class:`~drake_quad.mission.run.MissionRun` of its own (its logs up to its
-end, its :class:`~drake_quad.mission.outcome.MissionOutcome`), so its
-campaign row comes from the same ``mission_row`` as a mission flown alone.
+width: its plant's derivatives are zero, its logic no longer steps, its
+camera renders no more); the run ends when every sample has. Each sample
+then becomes a :class:`~drake_quad.mission.run.MissionRun` of its own (its
+logs up to its end, its :class:`~drake_quad.mission.outcome.MissionOutcome`),
+so its campaign row comes from the same ``mission_row`` as a mission flown
+alone.
 """
 
 from __future__ import annotations
@@ -147,14 +147,11 @@ def fly_mission_batch(scenarios: list) -> list:
     _initial_state(diagram, context, missions, h)
     plant, sup, camera = h["plant"], h["supervisor"], h["camera"]
 
-    def freeze(j):
-        FreezeSamples(diagram, context, [j])
-        camera.release_scene(j)
-
     monitor = _MissionBatchMonitor(
         n, plant=plant, plant_ctx=plant.GetMyContextFromRoot(context),
         supervisor=sup, sup_ctx=sup.GetMyContextFromRoot(context),
-        freeze=freeze, duration=missions[0].run.duration)
+        freeze=lambda j: FreezeSamples(diagram, context, [j]),
+        duration=missions[0].run.duration)
     sim.set_monitor(monitor)
     wall = time.perf_counter()
     try:
@@ -174,7 +171,7 @@ def fly_mission_batch(scenarios: list) -> list:
         outcome = MissionOutcome(
             state=sup.mission_state(sup_ctx, j),
             capsule_records=h["capsules"].records(caps_ctx, j),
-            frames_rendered=camera.frames_rendered(cam_ctx, j))
+            frames_rendered=camera.frames_processed(cam_ctx, j))
         runs.append(MissionRun(
             scenario=sc, resolved=r, diagram=None, context=None,
             outcome=outcome,

@@ -13,10 +13,10 @@ landing ADRC (the same laws on arrays), the controller selector, the
 supervisor (each sample's plan; the pure transition function per sample),
 the held flare ceiling, the navigation state (the ADRC's altitude
 estimate), Eq 3.26 wind plus each sample's Dryden filters, each sample's
-capsules, arm and arm PD, and each sample's own camera scene and capsule
-vision (vision.camera_scene: rendering stays per sample, each camera sees
-only its own field and capsule). Signals are component-major (entry i of
-sample j at i N + j, drake_quad.plants.batch).
+capsules, arm and arm PD, each sample's own camera scene and the one
+capsule vision of width N (vision.camera_scene: rendering stays per
+sample, each camera sees only its own field and capsule). Signals are
+component-major (entry i of sample j at i N + j, drake_quad.plants.batch).
 
 What a batch shares (everything but the sample's draws) is checked before
 anything is built (:func:`check_batch`); a configuration the batch does
@@ -33,7 +33,8 @@ import numpy as np
 import scipy.sparse
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
-    LogVectorOutput, Multiplexer, SparseMatrixGain, ZeroOrderHold)
+    Demultiplexer, LogVectorOutput, Multiplexer, SparseMatrixGain,
+    ZeroOrderHold)
 
 from drake_quad.control.batch_adrc import BatchAdrcController
 from drake_quad.control.batch_arm_pd import BatchArmPdController
@@ -50,7 +51,7 @@ from drake_quad.plants.batch import (
     MakeBatchAccelerometer, MakeBatchSensorNoise)
 from drake_quad.plants.noise import STREAMS, SeededGaussianNoise
 from drake_quad.plants.width import SAMPLE_MASK, AddSampleMask
-from drake_quad.vision.batch_camera import BatchCameraVision
+from drake_quad.vision.camera_scene import AddCameraScene
 
 # The per-sample logs a mission row and its report read (name -> port).
 LOGS = ("logger_state", "logger_U", "logger_mode", "logger_camera_enabled")
@@ -209,16 +210,21 @@ def MakeMissionBatchDiagram(missions: list):
     ConnectMission(b, systems, measured=measured, wind=None if wind is None
                    else wind.GetOutputPort("wind"))
 
-    # Each sample's camera scene and capsule vision.
-    camera = h["camera"] = b.AddNamedSystem("capsule_vision", BatchCameraVision(
-        [camera_scene_spec(r) for r in missions]))
-    b.Connect(plant.GetOutputPort("state"), camera.GetInputPort("state"))
-    b.Connect(landing.GetOutputPort("estimated_state"),
-              camera.GetInputPort("estimated_state"))
+    # Each sample's camera scene (its own SceneGraph, field, vehicle,
+    # capsules and camera) and the one capsule vision of width n.
+    n_caps = r0.capsules.n
+    caps = b.AddNamedSystem("capsule_position_demux",
+                            Demultiplexer(3 * n_caps * n, 3 * n))
     b.Connect(capsules.GetOutputPort("capsule_positions"),
-              camera.GetInputPort("capsule_positions"))
-    b.Connect(supervisor.GetOutputPort("camera_enabled"),
-              camera.GetInputPort("enabled"))
+              caps.get_input_port(0))
+    scene = AddCameraScene(
+        b, [camera_scene_spec(r) for r in missions],
+        state_port=plant.GetOutputPort("state"),
+        estimated_state_port=landing.GetOutputPort("estimated_state"),
+        capsule_pose_ports=[caps.get_output_port(i) for i in range(n_caps)],
+        enabled_port=supervisor.GetOutputPort("camera_enabled"),
+        frozen_port=systems[SAMPLE_MASK].get_output_port())
+    camera = h["camera"] = scene.vision
     for name, port in (("capsule_position_W", "capsule_position_W"),
                        ("valid", "capsule_valid"), ("age", "capsule_age")):
         b.Connect(camera.GetOutputPort(name), supervisor.GetInputPort(port))

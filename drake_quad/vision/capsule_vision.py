@@ -37,9 +37,6 @@ _CAND = slice(7, 9)  # last raw detection (x, y) [m]
 _RUN = 9  # consecutive raw detections consistent with each other
 _CONF = 10  # confidence of the last processed frame (0: no cap)
 _N = 11
-# The layout for the batch (vision.batch_camera), which holds N of these states.
-STATE_SIZE, STATE_POSITION, STATE_VALID, STATE_T_LAST, STATE_FRAMES = _N, _P, _VALID, \
-    _T_LAST, _FRAMES
 
 
 def initial_vision_state() -> np.ndarray:
@@ -334,5 +331,4 @@ def detect_at_altitude(image_rgb, altitude: float, *, camera: HandCameraConfig =
     return detect_capsule(image_rgb, K, dist, detection, expected_diameter_px=expected)
 
 
-__all__ = ["CapsuleVision", "STATE_FRAMES", "STATE_POSITION", "STATE_SIZE", "STATE_T_LAST",
-           "STATE_VALID", "detect_at_altitude", "detection_age", "initial_vision_state"]
+__all__ = ["CapsuleVision", "detect_at_altitude", "detection_age", "initial_vision_state"]
