@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from drake_quad.cli import main as cli_main
-from drake_quad.vision.calibration import CalibrationConfig, calibrate, calibration_poses
+from drake_quad.vision.calibration import (
+    CalibrationConfig, CheckerboardSpec, calibrate, calibration_poses)
 from drake_quad.vision.camera import camera_intrinsics
 from drake_quad.vision.projection import world_to_pixel
-from drake_quad.vision.scene import CheckerboardSpec
 
 
 @pytest.fixture(scope="module")

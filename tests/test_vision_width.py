@@ -119,19 +119,53 @@ def test_width_one_is_the_single_mission_camera():
             3, 1, 1, 1]
     diagram, scene = _camera([_spec((2.0, 1.5), 7), _spec((-3.0, 4.0), 8)])
     names = {s.get_name() for s in diagram.GetSystems()}
-    assert {"camera_scene_0", "camera_scene_1", "capsule_vision"} <= names
-    assert "scene_graph" not in names
-    inner = diagram.GetSubsystemByName("camera_scene_1")
-    assert {s.get_name() for s in inner.GetSystems()} >= {
-        "scene_graph", "quadrotor_geometry", "capsule_0_geometry", "eye_in_hand_camera"}
+    assert {"scene_graph_0", "scene_graph_1", "eye_in_hand_camera_0", "eye_in_hand_camera_1",
+            "quadrotor_geometry", "capsule_0_geometry", "capsule_vision"} <= names
+    assert "scene_graph" not in names and "eye_in_hand_camera" not in names
     v = scene.vision
     assert [v.get_input_port(i).get_name() for i in range(v.num_input_ports())] == [
         "color_image_0", "color_image_1", "state", "enabled", "frozen"]
     assert [v.get_output_port(i).size() for i in range(v.num_output_ports())] == [
         6, 2, 2, 2]
-    assert scene.samples[1].scene_graph is not scene.samples[0].scene_graph
-    with pytest.raises(ValueError, match="samples"):
+    vg = scene.vehicle
+    assert vg.get_input_port(0).size() == 24
+    assert [vg.get_output_port(j).get_name() for j in range(2)] == [
+        "geometry_pose_0", "geometry_pose_1"]
+    assert scene.scene_graphs[1] is not scene.scene_graphs[0]
+    with pytest.raises(ValueError, match="per-sample"):
         scene.sensor
+
+
+def test_geometry_systems_pose_each_sample_in_its_scene_graph():
+    """Width-2 VehicleGeometry and CapsuleGeometry (sample 1 buried): sample j's pose in
+    SceneGraph j equals the width-1 system's for that sample (X_WB from the state's
+    column j, the burial applied to sample 1 only)."""
+    from pydrake.geometry import SceneGraph
+
+    from drake_quad.vision.field import Burial
+    from drake_quad.vision.scene import CapsuleGeometry, VehicleGeometry, X_WB_from_state
+
+    states = [state_from_pose(x=1.0, y=2.0, z=3.0, roll=0.1, yaw=0.7),
+              state_from_pose(x=-4.0, z=1.5, pitch=-0.2)]
+    burial = Burial(depth=0.02, tilt=0.1, azimuth=0.5)
+    caps = [[0.5, -0.5, 0.0], [1.5, 2.5, 0.0]]
+    vg = VehicleGeometry(scene_graph=[SceneGraph(), SceneGraph()])
+    cg = CapsuleGeometry(scene_graph=[SceneGraph(), SceneGraph()], burial=[None, burial])
+    vc, cc = vg.CreateDefaultContext(), cg.CreateDefaultContext()
+    vg.get_input_port(0).FixValue(vc, stack(states))
+    cg.get_input_port(0).FixValue(cc, stack(caps))
+    for j in range(2):
+        X = vg.get_output_port(j).Eval(vc).value(vg.body_frame_ids[j])
+        assert X.IsExactlyEqualTo(X_WB_from_state(states[j]))
+        one = CapsuleGeometry(scene_graph=SceneGraph(), burial=[None, burial][j])
+        oc = one.CreateDefaultContext()
+        one.get_input_port(0).FixValue(oc, caps[j])
+        want = one.get_output_port(0).Eval(oc).value(one.frame_id)
+        assert cg.get_output_port(j).Eval(cc).value(cg.frame_ids[j]).IsExactlyEqualTo(want)
+    np.testing.assert_array_equal(  # sample 0 upright at its position, sample 1 buried
+        cg.get_output_port(0).Eval(cc).value(cg.frame_ids[0]).translation(), caps[0])
+    assert cg.get_output_port(1).Eval(cc).value(cg.frame_ids[1]).translation()[2] == \
+        pytest.approx(-burial.depth)
 
 
 def test_width_matches_the_shared_check():
@@ -184,6 +218,37 @@ def test_each_sample_equals_its_scene_alone():
         assert np.hypot(*(position[:2, j] - sites[j])) < 0.05
     # sample 0 froze at tick 3: its state held; sample 1 rendered again
     assert np.array_equal(column(got[3][0], 0, 2), column(got[2][0], 0, 2), equal_nan=True)
+
+
+def test_each_sample_renders_its_scene_alone_pixel_for_pixel():
+    """Two realistic fields (own seeds, sites, burials): at eight poses over each cap,
+    every sample's colour image equals the width-1 scene's, pixel for pixel (the
+    renderer's draw order, and with it the edge pixels, must not change with the
+    width)."""
+    sites = [(1.0, -2.5), (-2.0, 3.0)]
+    specs = [_spec(sites[0], 2026, realistic=True), _spec(sites[1], 77, realistic=True)]
+    rng = np.random.default_rng(3)
+    poses = [[state_from_pose(x=s[0] + rng.uniform(-0.2, 0.2), y=s[1] + rng.uniform(-0.2, 0.2),
+                              z=rng.uniform(0.6, 1.8), roll=rng.uniform(-0.1, 0.1),
+                              yaw=rng.uniform(-3.0, 3.0)) for s in sites] for _ in range(8)]
+    caps = [[*s, 0.0] for s in sites]
+
+    def images(diagram, scene, samples):
+        ctx = diagram.CreateDefaultContext()
+        diagram.GetInputPort("capsule_0_position").FixValue(
+            ctx, stack([caps[j] for j in samples]))
+        out = []
+        for states in poses:
+            diagram.GetInputPort("state").FixValue(ctx, stack([states[j] for j in samples]))
+            out.append([s.color_image_output_port().Eval(s.GetMyContextFromRoot(ctx)).data
+                        .copy() for s in scene.sensors])
+        return out
+
+    batch = images(*_camera(specs), [0, 1])
+    for j in range(2):
+        alone = images(*_camera([specs[j]]), [j])
+        for k in range(len(poses)):
+            assert np.array_equal(batch[k][j], alone[k][0]), (j, k)
 
 
 def test_each_camera_sees_only_its_own_capsule():

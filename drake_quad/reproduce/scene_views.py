@@ -39,10 +39,11 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_quad.vision.camera import (
     AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig, camera_intrinsics)
+from drake_quad.vision.calibration import AddCheckerboard
 from drake_quad.vision.camera_scene import AddCameraScene
 from drake_quad.vision.scene import (
-    AddCheckerboard, AddGround, CapsuleGeometry, PoseFrame, VehicleGeometry,
-    X_WB_from_state, look_at)
+    AddGround, CapsuleGeometry, PoseFrame, VehicleGeometry, X_WB_from_state,
+    look_at)
 
 # [px] the third-person views' image size (the thesis's screenshots are
 # wider than the 512x512 vision sensor).

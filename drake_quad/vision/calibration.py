@@ -16,22 +16,80 @@ import pathlib
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import SceneGraph
+from pydrake.geometry import Box, SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_quad.vision.camera import AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig, vtk_params
 from drake_quad.vision.camera import camera_intrinsics
 from drake_quad.vision.projection import world_to_pixel
-from drake_quad.vision.scene import (
-    AddCheckerboard,
-    AddGround,
-    CheckerboardSpec,
-    PoseFrame,
-    look_at,
-)
+from drake_quad.vision.scene import AddGround, PoseFrame, _add_anchored, look_at
 
 BACKGROUND_RGB = (0.45, 0.45, 0.45)  # plain grey floor under the board
+
+
+@dataclasses.dataclass(frozen=True)
+class CheckerboardSpec:
+    """Calibration board of thesis 5.4.2: 50x50 cm, 10x10 squares of 5 cm."""
+
+    squares: int = 10  # per side (thesis 5.4.2)
+    square_size: float = 0.05  # m (thesis 5.4.2)
+    margin: float = 0.05  # m of white border around the squares (chosen; helps detection)
+    thickness: float = 0.002  # m
+
+    def __post_init__(self):
+        if not (3 <= self.squares <= 30):
+            raise ValueError(f"CheckerboardSpec.squares must be in [3, 30], got {self.squares!r}")
+        if not (0.005 <= self.square_size <= 0.5):
+            raise ValueError(
+                f"CheckerboardSpec.square_size must be in [0.005, 0.5] m, got {self.square_size!r}"
+            )
+        if not (0.0 <= self.margin <= 0.5):
+            raise ValueError(f"CheckerboardSpec.margin must be in [0, 0.5] m, got {self.margin!r}")
+
+    @property
+    def inner_corners(self) -> tuple[int, int]:
+        return (self.squares - 1, self.squares - 1)
+
+    def corner_points_F(self) -> np.ndarray:
+        """Inner-corner positions in the board frame F (origin at the board centre, z up), (N, 3).
+
+        Order: x fastest, then y. (Calibration uses planar object points with OpenCV's
+        own corner order; the board is symmetric, so only spacing matters there.)
+        """
+        n = self.squares - 1
+        half = self.squares * self.square_size / 2
+        pts = []
+        for j in range(n):
+            for i in range(n):
+                pts.append([-half + (i + 1) * self.square_size, -half + (j + 1) * self.square_size,
+                            self.thickness])
+        return np.array(pts)
+
+
+def AddCheckerboard(scene_graph, *, spec: CheckerboardSpec = CheckerboardSpec(),
+                    X_WF: RigidTransform = RigidTransform(), name="checkerboard"):
+    """Adds the board as a white backing plate and 50 black squares (anchored).
+
+    Board frame F: origin at the centre of the squares, z normal to the board; the top face
+    of the squares is at z_F = thickness. Returns the source id.
+    """
+    sid = scene_graph.RegisterSource(name)
+    s, n = spec.square_size, spec.squares
+    half = n * s / 2
+    side = n * s + 2 * spec.margin
+    t = spec.thickness
+    _add_anchored(scene_graph, sid, X_WF @ RigidTransform([0, 0, t / 2 - 0.0005]),
+                  Box(side, side, t - 0.001), f"{name}_backing", (1.0, 1.0, 1.0))
+    for j in range(n):
+        for i in range(n):
+            if (i + j) % 2:
+                continue
+            c = [-half + (i + 0.5) * s, -half + (j + 0.5) * s, t / 2]
+            _add_anchored(scene_graph, sid, X_WF @ RigidTransform(c), Box(s, s, t),
+                          f"{name}_sq_{i}_{j}", (0.0, 0.0, 0.0))
+    return sid
+
 
 
 @dataclasses.dataclass(frozen=True)
@@ -262,11 +320,13 @@ def calibrate(config: CalibrationConfig = CalibrationConfig()):
 
 
 __all__ = [
+    "AddCheckerboard",
     "CalibrationConfig",
     "CalibrationResult",
     "MakeCalibrationDiagram",
     "calibrate",
     "calibrate_from_images",
+    "CheckerboardSpec",
     "calibration_poses",
     "draw_corners",
     "render_calibration_views",

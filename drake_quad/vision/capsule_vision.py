@@ -25,7 +25,7 @@ from drake_quad.vision.detection import (DetectionParams, detect_capsule,
                                          expected_cap_diameter_px)
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import pixel_to_ground
-from drake_quad.vision.scene import CapsuleShape, X_WB_from_state
+from drake_quad.vision.scene import CapsuleShape, X_WB_from_state, per_sample
 
 # discrete state layout (rows; at width n row r of sample j is entry r n + j)
 _P = slice(0, 3)  # capsule position in W [m]
@@ -52,22 +52,6 @@ def detection_age(t_last, t):
     """Seconds since the last valid detection at time ``t``; +inf where there has been
     none (``t_last`` NaN). Scalars or (n,) arrays."""
     return np.where(np.isnan(t_last), np.inf, t - t_last)
-
-
-def _per_sample(value, n: int, name: str, is_one) -> list:
-    """``value`` for each of the ``n`` samples: one value (``is_one(value)``) serves every
-    sample, else a sequence of exactly n."""
-    if is_one(value):
-        return [value] * n
-    try:
-        values = list(value)
-    except TypeError:
-        raise ValueError(f"CapsuleVision.{name} = {value!r}: need one value or a sequence "
-                         f"of {n} (one per sample)") from None
-    if len(values) != n or not all(is_one(v) for v in values):
-        raise ValueError(f"CapsuleVision.{name}: need one value or a sequence of {n} (one "
-                         f"per sample), got {value!r}")
-    return values
 
 
 class CapsuleVision(LeafSystem):
@@ -135,10 +119,11 @@ class CapsuleVision(LeafSystem):
             raise ValueError(f"ground_height must be finite, got {ground_height!r}")
         if not (isinstance(confirm_frames, int) and 1 <= confirm_frames <= 10):
             raise ValueError(f"confirm_frames must be an int in [1, 10], got {confirm_frames!r}")
-        effects = _per_sample(effects, n, "effects",
-                              lambda v: v is None or isinstance(v, ImageEffects))
-        seeds = _per_sample(seed, n, "seed", lambda v: isinstance(v, Integral))
-        depths = _per_sample(burial_depth, n, "burial_depth", lambda v: isinstance(v, Real))
+        effects = per_sample(effects, n, "CapsuleVision.effects",
+                             lambda v: v is None or isinstance(v, ImageEffects))
+        seeds = per_sample(seed, n, "CapsuleVision.seed", lambda v: isinstance(v, Integral))
+        depths = per_sample(burial_depth, n, "CapsuleVision.burial_depth",
+                            lambda v: isinstance(v, Real))
         for d in depths:
             if not (0.0 <= d < capsule.cap_top_height):
                 raise ValueError(f"burial_depth must be in [0, {capsule.cap_top_height}) m, "

@@ -1,4 +1,4 @@
-"""The scene SceneGraph renders: ground, quadrotor, sensor capsule, distractors, checkerboard.
+"""The scene SceneGraph renders: ground, quadrotor, sensor capsule, distractors.
 
 Geometry is registered by plain Python systems (no network: Drake's
 ``QuadrotorGeometry`` downloads a mesh at run time). Every geometry gets
@@ -121,6 +121,74 @@ class VehicleShape:
                             skid_height=params.skid_height)
 
 
+def per_sample(value, n: int, name: str, is_one) -> list:
+    """``value`` for each of ``n`` samples (drake_quad.plants.width): one value
+    (``is_one(value)``) serves every sample, else a sequence of exactly n; ValueError
+    naming ``name`` otherwise."""
+    try:
+        values = [value] * n if is_one(value) else list(value)
+    except TypeError:
+        values = []
+    if len(values) != n or not all(is_one(v) for v in values):
+        raise ValueError(f"{name} = {value!r}: need one value or a sequence of {n} (one per "
+                         "sample)")
+    return values
+
+
+def _scene_graphs(scene_graph) -> list:
+    """One SceneGraph (width 1) or a sequence of one per sample, as a list."""
+    return [scene_graph] if hasattr(scene_graph, "RegisterSource") else list(scene_graph)
+
+
+def _pose_port(system, n: int, j: int, calc, prerequisite) -> None:
+    """Declares sample ``j``'s FramePoseVector output (``geometry_pose`` at n = 1), computed
+    from ``prerequisite`` alone (a clock tick does not invalidate SceneGraph's poses)."""
+    system.DeclareAbstractOutputPort(
+        "geometry_pose" if n == 1 else f"geometry_pose_{j}",
+        lambda: AbstractValue.Make(FramePoseVector()),
+        lambda context, output: calc(context, output, j),
+        prerequisites_of_calc={prerequisite.ticket()})
+
+
+def _connect_poses(builder, system, scene_graph) -> None:
+    """Each sample's poses of ``system`` -> its SceneGraph's source pose port."""
+    for j, sg in enumerate(_scene_graphs(scene_graph)):
+        builder.Connect(system.get_output_port(j), sg.get_source_pose_port(system.source_ids[j]))
+
+
+def _ids(registered, n: int, owner: str):
+    """(source ids, frame ids) of ``registered`` [(source id, frame id)], one per sample."""
+    registered = list(registered)
+    if len(registered) != n:
+        raise ValueError(f"{owner}.registered: need {n} (source id, frame id) pairs, one per "
+                         f"SceneGraph, got {len(registered)}")
+    return [r[0] for r in registered], [r[1] for r in registered]
+
+
+def RegisterVehicle(scene_graph, shape: VehicleShape = VehicleShape(), name="quadrotor"):
+    """Registers the quadrotor's source, body frame ``{name}_body`` and geometry with
+    ``scene_graph``; returns (source id, body frame id) for :class:`VehicleGeometry`."""
+    sid = scene_graph.RegisterSource(name)
+    fid = scene_graph.RegisterFrame(sid, GeometryFrame(f"{name}_body"))
+    VehicleGeometry._register(scene_graph, sid, fid, shape, name)
+    return sid, fid
+
+
+def RegisterCapsule(scene_graph, shape: "CapsuleShape" = None, name="capsule"):
+    """Registers a sensor capsule's source, frame ``name`` and geometry (grey body, blue
+    cap) with ``scene_graph``; returns (source id, frame id) for :class:`CapsuleGeometry`."""
+    shape = CapsuleShape() if shape is None else shape
+    sid = scene_graph.RegisterSource(name)
+    fid = scene_graph.RegisterFrame(sid, GeometryFrame(name))
+    _add_geometry(scene_graph, sid, fid, RigidTransform([0, 0, shape.body_height / 2]),
+                  Cylinder(shape.body_radius, shape.body_height), f"{name}_body",
+                  CAPSULE_BODY_RGB)
+    _add_geometry(scene_graph, sid, fid,
+                  RigidTransform([0, 0, shape.body_height + shape.cap_thickness / 2]),
+                  Cylinder(shape.cap_diameter / 2, shape.cap_thickness), f"{name}_cap", CAP_RGB)
+    return sid, fid
+
+
 class VehicleGeometry(LeafSystem):
     """Registers the quadrotor and its gripper with SceneGraph and moves them with the state.
 
@@ -135,24 +203,34 @@ class VehicleGeometry(LeafSystem):
     ``state`` is the 12-vector of thesis 3.4 (it must be connected);
     ``geometry_pose`` is a FramePoseVector for SceneGraph's source pose port,
     holding X_WB with p_WB = (x, y, z) and R_WB = Rz(psi) Ry(theta) Rx(phi).
+
+    Width n (drake_quad.plants.width): ``scene_graph`` a sequence of n SceneGraphs, one
+    per sample (sample j's vehicle is registered in the j-th; ``shape`` one or n);
+    ``state`` has 12 n entries (component-major) and the outputs are ``geometry_pose_0``
+    ... ``geometry_pose_{n-1}``, sample j's for the j-th SceneGraph (``source_ids[j]``,
+    ``body_frame_ids[j]``; ``source_id``, ``body_frame_id`` at n = 1). ``registered``:
+    the (source id, frame id) :func:`RegisterVehicle` gave in each SceneGraph (None: the
+    constructor registers them).
     """
 
-    def __init__(self, *, scene_graph, shape: VehicleShape = VehicleShape(), name="quadrotor"):
+    def __init__(self, *, scene_graph, shape: VehicleShape = VehicleShape(), name="quadrotor",
+                 registered=None):
         super().__init__()
-        self._state_port = self.DeclareVectorInputPort("state", 12)
-        self.DeclareAbstractOutputPort(
-            "geometry_pose",
-            lambda: AbstractValue.Make(FramePoseVector()),
-            self._calc_pose,
-        )
-        self.source_id = scene_graph.RegisterSource(name)
-        self.body_frame_id = scene_graph.RegisterFrame(
-            self.source_id, GeometryFrame(f"{name}_body")
-        )
-        self._register(scene_graph, shape, name)
+        sgs = _scene_graphs(scene_graph)
+        self._n = n = len(sgs)
+        shapes = per_sample(shape, n, "VehicleGeometry.shape",
+                            lambda v: isinstance(v, VehicleShape))
+        if registered is None:
+            registered = [RegisterVehicle(sg, shapes[j], name) for j, sg in enumerate(sgs)]
+        self.source_ids, self.body_frame_ids = _ids(registered, n, "VehicleGeometry")
+        self._state_port = self.DeclareVectorInputPort("state", 12 * n)
+        for j in range(n):
+            _pose_port(self, n, j, self._calc_pose, self._state_port)
+        if n == 1:  # the one sample's
+            self.source_id, self.body_frame_id = self.source_ids[0], self.body_frame_ids[0]
 
-    def _register(self, sg, sh: VehicleShape, name):
-        sid, fid = self.source_id, self.body_frame_id
+    @staticmethod
+    def _register(sg, sid, fid, sh: VehicleShape, name):
         I = RigidTransform()
         # Central hub and the cross arms (along body x and y).
         _add_geometry(sg, sid, fid, I, Box(0.14, 0.14, 0.05), f"{name}_hub", VEHICLE_RGB)
@@ -184,21 +262,22 @@ class VehicleGeometry(LeafSystem):
         _add_geometry(sg, sid, fid, RigidTransform([0, 0, -0.025 - g_len / 2]),
                       Cylinder(sh.gripper_radius, g_len), f"{name}_gripper", VEHICLE_RGB)
 
-    def _calc_pose(self, context, output):
-        X_WB = X_WB_from_state(self._state_port.Eval(context))
-        output.get_mutable_value().set_value(self.body_frame_id, X_WB)
+    def _calc_pose(self, context, output, j):
+        state = self._state_port.Eval(context)
+        if self._n > 1:
+            state = state.reshape(12, self._n)[:, j]
+        output.get_mutable_value().set_value(self.body_frame_ids[j], X_WB_from_state(state))
 
     @staticmethod
     def AddToBuilder(builder, scene_graph, state_port, *, shape: VehicleShape = VehicleShape(),
-                     name="quadrotor") -> "VehicleGeometry":
-        """Adds the system, connects ``state_port`` -> state and its poses -> SceneGraph."""
-        system = builder.AddNamedSystem(f"{name}_geometry",
-                                        VehicleGeometry(scene_graph=scene_graph, shape=shape,
-                                                        name=name))
+                     name="quadrotor", registered=None) -> "VehicleGeometry":
+        """Adds the system (``{name}_geometry``), connects ``state_port`` -> state and each
+        sample's poses -> its SceneGraph (``scene_graph``: one, or one per sample)."""
+        system = builder.AddNamedSystem(f"{name}_geometry", VehicleGeometry(
+            scene_graph=scene_graph, shape=shape, name=name, registered=registered))
         if state_port is not None:
             builder.Connect(state_port, system.get_input_port(0))
-        builder.Connect(system.get_output_port(0),
-                        scene_graph.get_source_pose_port(system.source_id))
+        _connect_poses(builder, system, scene_graph)
         return system
 
 
@@ -247,70 +326,77 @@ class CapsuleGeometry(LeafSystem):
     ``burial`` (field.Burial, 3-vector poses only): a capsule at rest on the ground
     (p_WS z <= 0) is drawn ``depth`` lower and tilted by ``tilt`` about the horizontal axis
     at ``azimuth`` (its base centre is the pivot), as the impact left it.
+
+    Width n (drake_quad.plants.width): ``scene_graph`` a sequence of n SceneGraphs, one
+    per sample, ``burial`` one or n (None: not buried); ``capsule_pose`` has
+    ``pose_size`` n entries (component-major) and the outputs are ``geometry_pose_0`` ...
+    ``geometry_pose_{n-1}``, sample j's for the j-th SceneGraph (``source_ids[j]``,
+    ``frame_ids[j]``; ``source_id``, ``frame_id`` at n = 1). ``registered``: the (source
+    id, frame id) :func:`RegisterCapsule` gave in each SceneGraph (None: the constructor
+    registers them).
     """
 
     def __init__(self, *, scene_graph, position=(0.0, 0.0, 0.0), pose_size: int = 3,
-                 shape: CapsuleShape = CapsuleShape(), name="capsule", burial=None):
+                 shape: CapsuleShape = CapsuleShape(), name="capsule", burial=None,
+                 registered=None):
         super().__init__()
+        sgs = _scene_graphs(scene_graph)
+        self._n = n = len(sgs)
         if pose_size not in (3, 7):
             raise ValueError(f"pose_size must be 3 or 7, got {pose_size!r}")
-        if burial is not None and pose_size != 3:
+        burials = per_sample(burial, n, "CapsuleGeometry.burial",
+                             lambda v: not isinstance(v, (list, tuple)))
+        if any(b is not None for b in burials) and pose_size != 3:
             raise ValueError("burial applies to 3-vector poses only (pose_size=3)")
-        self._burial = None
-        if burial is not None:
-            axis = np.array([np.cos(burial.azimuth), np.sin(burial.azimuth), 0.0])
-            self._burial = RigidTransform(RotationMatrix(AngleAxis(burial.tilt, axis)),
-                                          [0.0, 0.0, -burial.depth])
+        self._burial = [None if b is None else RigidTransform(
+            RotationMatrix(AngleAxis(b.tilt, [np.cos(b.azimuth), np.sin(b.azimuth), 0.0])),
+            [0.0, 0.0, -b.depth]) for b in burials]
         p = np.asarray(position, dtype=float).reshape(-1)
         if p.shape[0] != 3 or not np.all(np.isfinite(p)):
             raise ValueError(f"position must be 3 finite numbers, got {position!r}")
         self.shape = shape
         self._pose_size = pose_size
         self._default_X_WS = RigidTransform(p)
-        self._pose_port = self.DeclareVectorInputPort("capsule_pose", pose_size)
-        self.DeclareAbstractOutputPort(
-            "geometry_pose", lambda: AbstractValue.Make(FramePoseVector()), self._calc_pose
-        )
-        self.source_id = scene_graph.RegisterSource(name)
-        self.frame_id = scene_graph.RegisterFrame(self.source_id, GeometryFrame(name))
-        sid, fid = self.source_id, self.frame_id
-        _add_geometry(scene_graph, sid, fid, RigidTransform([0, 0, shape.body_height / 2]),
-                      Cylinder(shape.body_radius, shape.body_height), f"{name}_body",
-                      CAPSULE_BODY_RGB)
-        _add_geometry(scene_graph, sid, fid,
-                      RigidTransform([0, 0, shape.body_height + shape.cap_thickness / 2]),
-                      Cylinder(shape.cap_diameter / 2, shape.cap_thickness), f"{name}_cap",
-                      CAP_RGB)
+        self._pose_port = self.DeclareVectorInputPort("capsule_pose", pose_size * n)
+        if registered is None:
+            registered = [RegisterCapsule(sg, shape, name) for sg in sgs]
+        self.source_ids, self.frame_ids = _ids(registered, n, "CapsuleGeometry")
+        for j in range(n):
+            _pose_port(self, n, j, self._calc_pose, self._pose_port)
+        if n == 1:  # the one sample's
+            self.source_id, self.frame_id = self.source_ids[0], self.frame_ids[0]
 
-    def _calc_pose(self, context, output):
+    def _calc_pose(self, context, output, j):
+        burial = self._burial[j]
         if self._pose_port.HasValue(context):
             v = self._pose_port.Eval(context)
+            if self._n > 1:
+                v = v.reshape(self._pose_size, self._n)[:, j].copy()
             if self._pose_size == 3:
                 X_WS = RigidTransform(v)
-                if self._burial is not None and v[2] <= 1e-9:
-                    X_WS = RigidTransform(v) @ self._burial
+                if burial is not None and v[2] <= 1e-9:
+                    X_WS = RigidTransform(v) @ burial
             else:
                 q = Quaternion(v[:4] / np.linalg.norm(v[:4]))
                 X_WS = RigidTransform(RotationMatrix(q), v[4:])
         else:
             X_WS = self._default_X_WS
-            if self._burial is not None and X_WS.translation()[2] <= 1e-9:
-                X_WS = X_WS @ self._burial
-        output.get_mutable_value().set_value(self.frame_id, X_WS)
+            if burial is not None and X_WS.translation()[2] <= 1e-9:
+                X_WS = X_WS @ burial
+        output.get_mutable_value().set_value(self.frame_ids[j], X_WS)
 
     @staticmethod
     def AddToBuilder(builder, scene_graph, *, pose_port=None, position=(0.0, 0.0, 0.0),
                      pose_size: int = 3, shape: CapsuleShape = CapsuleShape(),
-                     name="capsule", burial=None) -> "CapsuleGeometry":
-        system = builder.AddNamedSystem(
-            f"{name}_geometry",
-            CapsuleGeometry(scene_graph=scene_graph, position=position, pose_size=pose_size,
-                            shape=shape, name=name, burial=burial),
-        )
+                     name="capsule", burial=None, registered=None) -> "CapsuleGeometry":
+        """Adds the system (``{name}_geometry``), connects ``pose_port`` -> capsule_pose
+        (None: disconnected) and each sample's poses -> its SceneGraph."""
+        system = builder.AddNamedSystem(f"{name}_geometry", CapsuleGeometry(
+            scene_graph=scene_graph, position=position, pose_size=pose_size, shape=shape,
+            name=name, burial=burial, registered=registered))
         if pose_port is not None:
             builder.Connect(pose_port, system.get_input_port(0))
-        builder.Connect(system.get_output_port(0),
-                        scene_graph.get_source_pose_port(system.source_id))
+        _connect_poses(builder, system, scene_graph)
         return system
 
 
@@ -338,69 +424,6 @@ def AddDistractors(scene_graph, *, red_xy=None, green_xy=None, size: float = 0.0
             continue
         _add_anchored(scene_graph, sid, RigidTransform([xy[0], xy[1], size / 2]),
                       Cylinder(size / 2, size), f"{name}_{tag}", rgb)
-    return sid
-
-
-@dataclasses.dataclass(frozen=True)
-class CheckerboardSpec:
-    """Calibration board of thesis 5.4.2: 50x50 cm, 10x10 squares of 5 cm."""
-
-    squares: int = 10  # per side (thesis 5.4.2)
-    square_size: float = 0.05  # m (thesis 5.4.2)
-    margin: float = 0.05  # m of white border around the squares (chosen; helps detection)
-    thickness: float = 0.002  # m
-
-    def __post_init__(self):
-        if not (3 <= self.squares <= 30):
-            raise ValueError(f"CheckerboardSpec.squares must be in [3, 30], got {self.squares!r}")
-        if not (0.005 <= self.square_size <= 0.5):
-            raise ValueError(
-                f"CheckerboardSpec.square_size must be in [0.005, 0.5] m, got {self.square_size!r}"
-            )
-        if not (0.0 <= self.margin <= 0.5):
-            raise ValueError(f"CheckerboardSpec.margin must be in [0, 0.5] m, got {self.margin!r}")
-
-    @property
-    def inner_corners(self) -> tuple[int, int]:
-        return (self.squares - 1, self.squares - 1)
-
-    def corner_points_F(self) -> np.ndarray:
-        """Inner-corner positions in the board frame F (origin at the board centre, z up), (N, 3).
-
-        Order: x fastest, then y. (Calibration uses planar object points with OpenCV's
-        own corner order; the board is symmetric, so only spacing matters there.)
-        """
-        n = self.squares - 1
-        half = self.squares * self.square_size / 2
-        pts = []
-        for j in range(n):
-            for i in range(n):
-                pts.append([-half + (i + 1) * self.square_size, -half + (j + 1) * self.square_size,
-                            self.thickness])
-        return np.array(pts)
-
-
-def AddCheckerboard(scene_graph, *, spec: CheckerboardSpec = CheckerboardSpec(),
-                    X_WF: RigidTransform = RigidTransform(), name="checkerboard"):
-    """Adds the board as a white backing plate and 50 black squares (anchored).
-
-    Board frame F: origin at the centre of the squares, z normal to the board; the top face
-    of the squares is at z_F = thickness. Returns the source id.
-    """
-    sid = scene_graph.RegisterSource(name)
-    s, n = spec.square_size, spec.squares
-    half = n * s / 2
-    side = n * s + 2 * spec.margin
-    t = spec.thickness
-    _add_anchored(scene_graph, sid, X_WF @ RigidTransform([0, 0, t / 2 - 0.0005]),
-                  Box(side, side, t - 0.001), f"{name}_backing", (1.0, 1.0, 1.0))
-    for j in range(n):
-        for i in range(n):
-            if (i + j) % 2:
-                continue
-            c = [-half + (i + 0.5) * s, -half + (j + 0.5) * s, t / 2]
-            _add_anchored(scene_graph, sid, X_WF @ RigidTransform(c), Box(s, s, t),
-                          f"{name}_sq_{i}_{j}", (0.0, 0.0, 0.0))
     return sid
 
 
@@ -460,18 +483,19 @@ def look_at(p_WC, p_WT, up_W=(0.0, 1.0, 0.0)) -> RigidTransform:
 
 
 __all__ = [
-    "AddCheckerboard",
     "AddDistractors",
     "AddGround",
     "CAP_RGB",
     "CapsuleGeometry",
     "CapsuleShape",
-    "CheckerboardSpec",
     "PoseFrame",
+    "RegisterCapsule",
+    "RegisterVehicle",
     "SOIL_RGB",
     "VehicleGeometry",
     "VehicleShape",
     "X_WB_from_state",
+    "per_sample",
     "look_at",
     "state_from_pose",
 ]
