@@ -14,10 +14,11 @@ supervisor (each sample's plan; the pure transition function per sample),
 the held flare ceiling, the navigation state (the ADRC's altitude
 estimate), Eq 3.26 wind plus each sample's Dryden filters, each sample's
 capsules, arm and arm PD, each sample's gust and camera blackout keyed to
-its own supervisor mode (mission.faults), and each sample's own camera
-scene and capsule vision (vision.camera_scene: rendering stays per sample,
-each camera sees only its own field and capsule). Signals are
-component-major (entry i of sample j at i N + j, drake_quad.plants.width).
+its own supervisor mode (mission.faults), each sample's own camera scene
+and the one capsule vision of width N (vision.camera_scene: rendering
+stays per sample, each camera sees only its own field and capsule).
+Signals are component-major (entry i of sample j at i N + j,
+drake_quad.plants.width).
 
 What a batch shares (everything but the sample's draws) is checked before
 anything is built (:func:`check_batch`); a configuration the batch does
@@ -34,7 +35,8 @@ import numpy as np
 import scipy.sparse
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
-    LogVectorOutput, Multiplexer, SparseMatrixGain, ZeroOrderHold)
+    LogVectorOutput, Multiplexer, SparseMatrixGain,
+    ZeroOrderHold)
 
 from drake_quad.control.adrc import AdrcController
 from drake_quad.control.arm_pd import ArmPdController
@@ -52,7 +54,7 @@ from drake_quad.plants.imu import Accelerometer
 from drake_quad.plants.mixer import RotorMixer
 from drake_quad.plants.quadrotor import QuadrotorPlant
 from drake_quad.plants.width import SAMPLE_MASK, AddSampleMask
-from drake_quad.vision.batch_camera import BatchCameraVision
+from drake_quad.vision.camera_scene import AddCameraScene
 
 # The per-sample logs a mission row and its report read (name -> port).
 LOGS = ("logger_state", "logger_U", "logger_mode", "logger_camera_enabled")
@@ -195,26 +197,21 @@ def MakeMissionBatchDiagram(missions: list):
     # Fig 5.1's wires, as MakeMissionDiagram makes them (mission.wiring).
     ConnectMission(b, systems, measured=measured, wind=wind)
 
-    # Each sample's camera scene and capsule vision.
-    camera = h["camera"] = b.AddNamedSystem("capsule_vision", BatchCameraVision(
-        [camera_scene_spec(r) for r in missions]))
-    b.Connect(plant.GetOutputPort("state"), camera.GetInputPort("state"))
-    b.Connect(landing.GetOutputPort("estimated_state"),
-              camera.GetInputPort("estimated_state"))
-    # Every capsule's position (3 n each) stacked: coordinate k of capsule
-    # i of sample j at (3 i + k) n + j, the camera's layout.
+    # Each sample's camera scene (its own SceneGraph, field, vehicle,
+    # capsules and camera) and the one capsule vision of width n, gated by
+    # each sample's camera blackouts.
     count = r0.capsules.count
-    positions = b.AddNamedSystem("capsule_positions",
-                                 Multiplexer([3 * n] * count))
-    for i in range(count):
-        b.Connect(capsules.position_port(i), positions.get_input_port(i))
-    b.Connect(positions.get_output_port(0),
-              camera.GetInputPort("capsule_positions"))
-    b.Connect(faults.GateCamera(
-        b, fault_sections, period=period, n=n,
-        enabled_port=supervisor.GetOutputPort("camera_enabled"),
-        mode_port=supervisor.GetOutputPort("mode")),
-        camera.GetInputPort("enabled"))
+    scene = AddCameraScene(
+        b, [camera_scene_spec(r) for r in missions],
+        state_port=plant.GetOutputPort("state"),
+        estimated_state_port=landing.GetOutputPort("estimated_state"),
+        capsule_pose_ports=[capsules.position_port(i) for i in range(count)],
+        enabled_port=faults.GateCamera(
+            b, fault_sections, period=period, n=n,
+            enabled_port=supervisor.GetOutputPort("camera_enabled"),
+            mode_port=supervisor.GetOutputPort("mode")),
+        frozen_port=systems[SAMPLE_MASK].get_output_port())
+    camera = h["camera"] = scene.vision
     for name, port in (("capsule_position_W", "capsule_position_W"),
                        ("valid", "capsule_valid"), ("age", "capsule_age")):
         b.Connect(camera.GetOutputPort(name), supervisor.GetInputPort(port))

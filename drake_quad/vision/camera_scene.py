@@ -1,13 +1,18 @@
-"""The camera scene of one mission: what its eye-in-hand camera renders and what reads it.
+"""The camera scene of a mission: what its eye-in-hand camera renders and what reads it.
 
 :func:`AddCameraScene` adds, in this order, a ``SceneGraph``, the vehicle's geometry
 (posed by the TRUE state), the survey field (vision.mission_field: ground, clutter, sun,
 burial draws, image effects), the caller's static geometry (the mission's keep-out
 cylinders), one ``CapsuleGeometry`` per capsule (with its burial), the eye-in-hand
 ``RgbdSensor`` and :class:`~drake_quad.vision.capsule_vision.CapsuleVision` (posed by the
-state estimate). The single mission diagram (drake_quad.mission.diagram) and the batch's
-per-sample scenes (drake_quad.vision.batch_camera) both call it, so a batch sample renders
-exactly the scene its single mission renders.
+state estimate).
+
+A batch of ``n`` missions (drake_quad.plants.width) gets one SceneGraph, field and camera
+per sample, so each camera sees only its own sample's field, vehicle and capsules, while
+the vehicle's and each capsule's geometry system and CapsuleVision are one system of
+width n (each registers and poses sample j's geometry in sample j's SceneGraph). A
+sample renders only when CapsuleVision evaluates its image (its camera enabled, the
+sample not frozen). At n = 1 the scene is the single mission's, system for system.
 
 Every parameter is plain data (:class:`CameraSceneSpec`): vision sits below mission
 (tests/test_layering.py), so the caller resolves its configuration first.
@@ -20,11 +25,13 @@ from collections.abc import Callable, Sequence
 
 from pydrake.geometry import SceneGraph
 
+from drake_quad.plants.width import FROZEN_PORT
 from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.field import FieldConfig
-from drake_quad.vision.mission_field import AddMissionField, MissionField
-from drake_quad.vision.scene import CapsuleGeometry, VehicleGeometry, VehicleShape
+from drake_quad.vision.mission_field import AddMissionField
+from drake_quad.vision.scene import (
+    CapsuleGeometry, RegisterCapsule, RegisterVehicle, VehicleGeometry, VehicleShape)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,57 +72,122 @@ class CameraSceneSpec:
 
 @dataclasses.dataclass
 class CameraScene:
-    """The systems :func:`AddCameraScene` added (``capsules[i]``: capsule i's geometry)."""
+    """The systems :func:`AddCameraScene` added: per sample j ``scene_graphs[j]``,
+    ``fields[j]`` (vision.mission_field.MissionField) and ``sensors[j]`` (RgbdSensor); the
+    width-n ``vehicle``, ``capsules[i]`` (capsule i's geometry) and ``vision``. At width 1
+    ``scene_graph``, ``field`` and ``sensor`` name the one sample's."""
 
-    scene_graph: SceneGraph
+    scene_graphs: list
     vehicle: VehicleGeometry
-    field: MissionField
+    fields: list
     capsules: list
-    sensor: object  # RgbdSensor
+    sensors: list
     vision: CapsuleVision
 
+    def _single(self, items):
+        if len(items) != 1:
+            raise ValueError(f"CameraScene of width {len(items)}: use the per-sample lists "
+                             "(scene_graphs[j], fields[j], sensors[j])")
+        return items[0]
 
-def AddCameraScene(builder, spec: CameraSceneSpec, *, state_port=None,
-                   estimated_state_port=None, capsule_pose_ports: Sequence | None = None,
-                   enabled_port=None) -> CameraScene:
-    """Adds the camera scene of ``spec`` to ``builder`` (systems named ``scene_graph``,
-    ``quadrotor_geometry``, ``capsule_i_geometry``, ``eye_in_hand_camera``,
-    ``capsule_vision``).
+    scene_graph = property(lambda self: self._single(self.scene_graphs))
+    field = property(lambda self: self._single(self.fields))
+    sensor = property(lambda self: self._single(self.sensors))
 
-    ``state_port`` (12, the true state) poses the vehicle geometry;
-    ``estimated_state_port`` (12) is CapsuleVision's ``state`` (the camera pose it
-    projects with); ``capsule_pose_ports[i]`` (3, p_WS) poses capsule i; ``enabled_port``
-    (1) is CapsuleVision's ``enabled``. A port left None leaves that input unconnected
-    (to be fixed in the context: the batch's per-sample scenes).
+
+def _specs(spec) -> list:
+    specs = [spec] if isinstance(spec, CameraSceneSpec) else list(spec)
+    if not specs or not all(isinstance(s, CameraSceneSpec) for s in specs):
+        raise ValueError("AddCameraScene: spec must be a CameraSceneSpec or a non-empty "
+                         "sequence of them (one per sample)")
+    for name in ("camera", "n_capsules"):
+        values = [getattr(s, name) for s in specs]
+        if any(v != values[0] for v in values):
+            raise ValueError(f"AddCameraScene: every sample needs the same {name}, got "
+                             f"{values!r}")
+    return specs
+
+
+def AddCameraScene(builder, spec, *, state_port=None, estimated_state_port=None,
+                   capsule_pose_ports: Sequence | None = None, enabled_port=None,
+                   frozen_port=None) -> CameraScene:
+    """Adds the camera scene of ``spec`` to ``builder``: one CameraSceneSpec (width 1), or
+    a sequence of one per sample (width n = its length; every sample the same ``camera``
+    and ``n_capsules``).
+
+    Systems: ``scene_graph`` and ``eye_in_hand_camera`` (``scene_graph_j`` and
+    ``eye_in_hand_camera_j`` per sample at n > 1), ``quadrotor_geometry``,
+    ``capsule_i_geometry`` and ``capsule_vision`` (width n).
+
+    ``state_port`` (12 n, the true states, component-major) poses the vehicles;
+    ``estimated_state_port`` (12 n) is CapsuleVision's ``state`` (the camera poses it
+    projects with); ``capsule_pose_ports[i]`` (3 n, p_WS) poses capsule i;
+    ``enabled_port`` (n) and ``frozen_port`` (n) are CapsuleVision's ``enabled`` and
+    ``frozen``. A port left None leaves that input unconnected: to be fixed in the
+    context, or (capsules) at the origin, (camera) always enabled, never frozen.
+
+    Every SceneGraph gets one context made and dropped once its geometry is registered
+    (see the comment in the code): geometry a caller registers in it afterwards is not
+    covered, so its first context may render a few edge pixels differently.
     """
-    n = spec.n_capsules
-    if capsule_pose_ports is not None and len(capsule_pose_ports) != n:
-        raise ValueError(f"capsule_pose_ports: need {n} ports (n_capsules), got "
+    specs = _specs(spec)
+    n, n_caps = len(specs), specs[0].n_capsules
+    if capsule_pose_ports is not None and len(capsule_pose_ports) != n_caps:
+        raise ValueError(f"capsule_pose_ports: need {n_caps} ports (n_capsules), got "
                          f"{len(capsule_pose_ports)}")
-    scene_graph = builder.AddNamedSystem("scene_graph", SceneGraph())
-    vehicle = VehicleGeometry.AddToBuilder(builder, scene_graph, state_port,
-                                           shape=spec.vehicle_shape)
-    fld = AddMissionField(
-        scene_graph, spec.field, seed=spec.seed, base=spec.base,
-        cap_sites=list(spec.cap_sites), n_capsules=n, release_height=spec.release_height,
-        capsule_mass=spec.capsule_mass, gravity=spec.gravity,
-        body_radius=spec.body_radius, body_length=spec.body_length)
-    if spec.static_geometry is not None:
-        spec.static_geometry(scene_graph)
+
+    def named(base, j):
+        return base if n == 1 else f"{base}_{j}"
+
+    # Each SceneGraph gets all its geometry in one run, in the single mission's order
+    # (vehicle, field, static geometry, capsules): RenderEngineVtk draws in an order set
+    # by the geometry ids, so a sample's frames equal its single mission's only when its
+    # ids follow each other as they do there.
+    sgs = [builder.AddNamedSystem(named("scene_graph", j), SceneGraph()) for j in range(n)]
+    vehicles, fields, caps = [], [], [[] for _ in range(n_caps)]
+    for sg, s in zip(sgs, specs):
+        vehicles.append(RegisterVehicle(sg, s.vehicle_shape))
+        fields.append(AddMissionField(
+            sg, s.field, seed=s.seed, base=s.base, cap_sites=list(s.cap_sites),
+            n_capsules=n_caps, release_height=s.release_height,
+            capsule_mass=s.capsule_mass, gravity=s.gravity, body_radius=s.body_radius,
+            body_length=s.body_length))
+        if s.static_geometry is not None:
+            s.static_geometry(sg)
+        for i in range(n_caps):
+            caps[i].append(RegisterCapsule(sg, name=f"capsule_{i}"))
+    vehicle = VehicleGeometry.AddToBuilder(builder, sgs, state_port,
+                                           shape=[s.vehicle_shape for s in specs],
+                                           registered=vehicles)
     capsules = [CapsuleGeometry.AddToBuilder(
-        builder, scene_graph,
-        pose_port=None if capsule_pose_ports is None else capsule_pose_ports[i],
-        name=f"capsule_{i}", burial=fld.burial(i)) for i in range(n)]
-    sensor = AddEyeInHandCamera(builder, scene_graph, vehicle.body_frame_id, spec.camera)
+        builder, sgs, pose_port=None if capsule_pose_ports is None else capsule_pose_ports[i],
+        name=f"capsule_{i}", burial=[f.burial(i) for f in fields], registered=caps[i])
+        for i in range(n_caps)]
+    sensors = [AddEyeInHandCamera(builder, sg, vehicle.body_frame_ids[j], specs[j].camera,
+                                  name=named("eye_in_hand_camera", j))
+               for j, sg in enumerate(sgs)]
+    for sg in sgs:
+        # The first context made of a SceneGraph renders a few edge pixels of some frames
+        # differently from every later one (drake 1.51.1, RenderEngineVtk); one made and
+        # dropped here makes every context of the caller's diagram render alike.
+        sg.CreateDefaultContext()
+    if n == 1:
+        kwargs = dict(fields[0].vision_kwargs)
+    else:
+        kws = [f.vision_kwargs for f in fields]
+        kwargs = dict(effects=[k.get("effects") for k in kws],
+                      seed=[k.get("seed", 0) for k in kws],
+                      burial_depth=[k.get("burial_depth", 0.0) for k in kws])
     vision = builder.AddNamedSystem("capsule_vision", CapsuleVision(
-        camera=spec.camera, **fld.vision_kwargs))
-    builder.Connect(sensor.color_image_output_port(), vision.GetInputPort("color_image"))
-    if estimated_state_port is not None:
-        builder.Connect(estimated_state_port, vision.GetInputPort("state"))
-    if enabled_port is not None:
-        builder.Connect(enabled_port, vision.GetInputPort("enabled"))
-    return CameraScene(scene_graph=scene_graph, vehicle=vehicle, field=fld,
-                       capsules=capsules, sensor=sensor, vision=vision)
+        n=n, camera=specs[0].camera, **kwargs))
+    for j, sensor in enumerate(sensors):
+        builder.Connect(sensor.color_image_output_port(), vision.color_image_input_port(j))
+    for port, name in ((estimated_state_port, "state"), (enabled_port, "enabled"),
+                       (frozen_port, FROZEN_PORT)):
+        if port is not None:
+            builder.Connect(port, vision.GetInputPort(name))
+    return CameraScene(scene_graphs=sgs, vehicle=vehicle, fields=fields, capsules=capsules,
+                       sensors=sensors, vision=vision)
 
 
 __all__ = ["AddCameraScene", "CameraScene", "CameraSceneSpec"]
