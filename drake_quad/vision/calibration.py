@@ -20,6 +20,7 @@ from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
+from drake_quad.checks.ranges import check_int, check_range
 from drake_quad.vision.camera import AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig, vtk_params
 from drake_quad.vision.camera import camera_intrinsics
 from drake_quad.vision.projection import world_to_pixel
@@ -49,26 +50,14 @@ class CalibrationConfig:
     board: CheckerboardSpec = CheckerboardSpec()
 
     def __post_init__(self):
-        if not (3 <= self.n_views <= 200):
-            raise ValueError(f"CalibrationConfig.n_views must be in [3, 200], got {self.n_views!r}")
-        if not (0.05 <= self.distance_min <= self.distance_max <= 9.0):
-            raise ValueError(
-                "CalibrationConfig.distance_min/max must satisfy 0.05 <= min <= max <= 9 m, got "
-                f"{self.distance_min!r}, {self.distance_max!r}"
-            )
-        if not (0.0 <= self.max_tilt_deg <= 70.0):
-            raise ValueError(
-                f"CalibrationConfig.max_tilt_deg must be in [0, 70] deg, got {self.max_tilt_deg!r}"
-            )
-        if not (0.0 <= self.max_roll_deg <= 180.0):
-            raise ValueError(
-                f"CalibrationConfig.max_roll_deg must be in [0, 180] deg, got {self.max_roll_deg!r}"
-            )
-        if not (0.0 <= self.max_target_offset <= 0.5):
-            raise ValueError(
-                "CalibrationConfig.max_target_offset must be in [0, 0.5] m, got "
-                f"{self.max_target_offset!r}"
-            )
+        check_int("CalibrationConfig.n_views", self.n_views, 3, 200)
+        check_range("CalibrationConfig.distance_min", self.distance_min, 0.05, 9.0, unit="m")
+        check_range("CalibrationConfig.distance_max", self.distance_max, self.distance_min, 9.0,
+                    unit="m", note="from distance_min")
+        check_range("CalibrationConfig.max_tilt_deg", self.max_tilt_deg, 0.0, 70.0, unit="deg")
+        check_range("CalibrationConfig.max_roll_deg", self.max_roll_deg, 0.0, 180.0, unit="deg")
+        check_range("CalibrationConfig.max_target_offset", self.max_target_offset, 0.0, 0.5,
+                    unit="m")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -27,6 +27,8 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
+from drake_quad.checks.ranges import check_int, check_range, check_vector
+
 # Sky colour behind the scene (only seen when the camera looks above the horizon).
 SKY_RGB = (0.80, 0.90, 1.00)
 
@@ -50,25 +52,21 @@ class HandCameraConfig:
     renderer_name: str = "vtk"
 
     def __post_init__(self):
-        if not (1.0 <= self.fov_y_deg <= 170.0):
-            raise ValueError(
-                f"HandCameraConfig.fov_y_deg must be in [1, 170] deg, got {self.fov_y_deg!r}")
+        check_range("HandCameraConfig.fov_y_deg", self.fov_y_deg, 1.0, 170.0, unit="deg")
         for f in ("width", "height"):
-            v = getattr(self, f)
-            if not (isinstance(v, int) and 16 <= v <= 8192):
-                raise ValueError(f"HandCameraConfig.{f} must be an int in [16, 8192] px, got {v!r}")
-        if not (0.0 < self.clip_near < self.clip_far):
-            raise ValueError(
-                f"HandCameraConfig.clip_near/clip_far must satisfy 0 < near < far, got "
-                f"{self.clip_near!r}, {self.clip_far!r}"
-            )
-        if not (0.1 <= self.rate_hz <= 1000.0):
-            raise ValueError(
-                f"HandCameraConfig.rate_hz must be in [0.1, 1000] Hz, got {self.rate_hz!r}")
-        if len(self.p_BC) != 3 or len(self.rpy_BC) != 3:
-            raise ValueError("HandCameraConfig.p_BC and rpy_BC must have 3 entries each")
-        if not self.renderer_name:
-            raise ValueError("HandCameraConfig.renderer_name must be a non-empty string")
+            check_int(f"HandCameraConfig.{f}", getattr(self, f), 16, 8192, unit="px")
+        check_range("HandCameraConfig.clip_near", self.clip_near, 0.0, math.inf,
+                    lo_open=True, unit="m")
+        check_range("HandCameraConfig.clip_far", self.clip_far, self.clip_near, math.inf,
+                    lo_open=True, unit="m", note="beyond clip_near")
+        check_range("HandCameraConfig.rate_hz", self.rate_hz, 0.1, 1000.0, unit="Hz")
+        check_vector("HandCameraConfig.p_BC", list(self.p_BC), 3, -10.0, 10.0,
+                     names=("x", "y", "z"), unit="m")
+        check_vector("HandCameraConfig.rpy_BC", list(self.rpy_BC), 3, -2 * math.pi,
+                     2 * math.pi, names=("roll", "pitch", "yaw"), unit="rad")
+        if not isinstance(self.renderer_name, str) or not self.renderer_name:
+            raise ValueError("HandCameraConfig.renderer_name must be a non-empty string; got "
+                             f"{self.renderer_name!r}")
 
     @property
     def X_BC(self) -> RigidTransform:

@@ -6,12 +6,16 @@ its RgbdSensor + a capsule whose 7-vector pose is an input). Each *frame* then d
 the frame's own seed: the vehicle's position over the field, yaw, a small roll and pitch,
 a horizontal velocity (motion blur), the capsule's position in view (clear of clutter), its
 impact energy and hence its burial depth and tilt (``field.draw_burial``), or no capsule
-in view at all (``absent_fraction``: the false-positive trials), and the image effects.
+in view at all (``absent_fraction``: the false-positive trials), ``shape_decoys_per_frame``
+plates of the cap's blue that differ from it in shape only (drake_quad.vision.shape_decoys:
+rectangles, a square, strips, rings, half-discs, once to 2.5 times the cap's area) lying
+in view clear of the cap, and the image effects.
 The rendered frame (a copy) is degraded (``optics.apply_image_effects``) and given to
 ``detect_capsule`` with the expected cap size at the current height.
 
 Per frame the record holds: whether the cap was in view, whether the detector reported a
-cap, whether that report is the cap (within ``match_radius_px`` of the true pixel),
+cap, whether that report is the cap (within ``match_radius_px`` of the true pixel), the
+shape decoys in view (``decoys``) and the one a false report lies on (``taken_decoy``),
 the centroid error [px] against the ideal-pinhole pixel of the cap's top-face centre, and
 the ground-position error [m] of the projected centroid against that centre's (x, y), with
 the projection plane at the cap's true height (``ground_error``) and at the height the
@@ -32,12 +36,15 @@ from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
+from drake_quad.checks.ranges import check_int, check_interval, check_range
 from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig, burial_depth, draw_burial, validate_field
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
 from drake_quad.vision.scene import CapsuleGeometry, CapsuleShape, VehicleGeometry, X_WB_from_state
+from drake_quad.vision.shape_decoys import (HIDDEN_Z, PLATE_THICKNESS, SHAPE_DECOYS,
+                                            ShapeDecoys)
 from drake_quad.vision.terrain import AddField
 
 
@@ -55,38 +62,27 @@ class VisionCampaignConfig:
     impact_energy: tuple[float, float] = (2.0, 10.0)  # [J] (drops from ~1 to ~5 m)
     view_fraction: float = 0.8  # cap centre within this fraction of the half-image
     match_radius_px: float = 4.0  # [px] a report within this (or half the cap) is the cap
+    shape_decoys_per_frame: int = 2  # plates of SHAPE_DECOYS in view per frame (0: none)
     field: FieldConfig = dataclasses.field(default_factory=lambda: FieldConfig(
         clutter_radius=6.0, keep_out_radius=0.05, decoys_per_site=14, textured_margin=8.0))
 
     def __post_init__(self):
-        if not self.altitudes or any(not (0.3 <= a <= 10.0) for a in self.altitudes):
-            raise ValueError(f"vision_campaign.altitudes = {self.altitudes!r}; each must be in "
-                             "[0.3, 10] m (camera clip range 0.01-10 m)")
-        if not (1 <= self.frames_per_altitude <= 100000):
-            raise ValueError("vision_campaign.frames_per_altitude = "
-                             f"{self.frames_per_altitude!r}; allowed [1, 100000]")
-        if not (1 <= self.scenes <= self.frames_per_altitude):
-            raise ValueError(f"vision_campaign.scenes = {self.scenes!r}; allowed [1, "
-                             f"frames_per_altitude = {self.frames_per_altitude}]")
-        if not (0.0 <= self.absent_fraction < 1.0):
-            raise ValueError(f"vision_campaign.absent_fraction = {self.absent_fraction!r}; "
-                             "allowed [0, 1)")
-        if not (0.0 <= self.max_attitude_deg <= 30.0):
-            raise ValueError("vision_campaign.max_attitude_deg = "
-                             f"{self.max_attitude_deg!r}; allowed [0, 30] deg")
-        if not (0.0 <= self.max_speed <= 10.0):
-            raise ValueError(f"vision_campaign.max_speed = {self.max_speed!r}; allowed "
-                             "[0, 10] m/s")
-        lo, hi = self.impact_energy
-        if not (0.0 <= lo <= hi <= 200.0):
-            raise ValueError(f"vision_campaign.impact_energy = {self.impact_energy!r}; "
-                             "allowed 0 <= min <= max <= 200 J")
-        if not (0.1 <= self.view_fraction <= 0.95):
-            raise ValueError(f"vision_campaign.view_fraction = {self.view_fraction!r}; "
-                             "allowed [0.1, 0.95]")
-        if not (0.5 <= self.match_radius_px <= 50.0):
-            raise ValueError(f"vision_campaign.match_radius_px = {self.match_radius_px!r}; "
-                             "allowed [0.5, 50] px")
+        path = "vision_campaign"
+        if not self.altitudes:
+            raise ValueError(f"{path}.altitudes is empty; give at least one altitude [m]")
+        for i, a in enumerate(self.altitudes):
+            check_range(f"{path}.altitudes[{i}]", a, 0.3, 10.0, unit="m",
+                        note="camera clip range 0.01-10 m")
+        check_int(f"{path}.frames_per_altitude", self.frames_per_altitude, 1, 100000)
+        check_int(f"{path}.scenes", self.scenes, 1, max(self.frames_per_altitude, 1))
+        check_range(f"{path}.absent_fraction", self.absent_fraction, 0.0, 1.0, hi_open=True)
+        check_range(f"{path}.max_attitude_deg", self.max_attitude_deg, 0.0, 30.0, unit="deg")
+        check_range(f"{path}.max_speed", self.max_speed, 0.0, 10.0, unit="m/s")
+        check_interval(f"{path}.impact_energy", list(self.impact_energy), 0.0, 200.0, unit="J")
+        check_range(f"{path}.view_fraction", self.view_fraction, 0.1, 0.95)
+        check_range(f"{path}.match_radius_px", self.match_radius_px, 0.5, 50.0, unit="px")
+        check_int(f"{path}.shape_decoys_per_frame", self.shape_decoys_per_frame, 0,
+                  len(SHAPE_DECOYS))
         validate_field(self.field, "vision_campaign.field")
         if not self.field.realistic:
             raise ValueError("vision_campaign.field.realistic must be true (the campaign "
@@ -100,10 +96,40 @@ def _build_scene(cfg: VisionCampaignConfig, scene: int, cache_dir):
     layout = AddField(sg, f, sites=[(0.0, 0.0)], cache_dir=cache_dir)
     vehicle = VehicleGeometry.AddToBuilder(b, sg, None)
     capsule = CapsuleGeometry.AddToBuilder(b, sg, pose_size=7)
+    decoys = ShapeDecoys.AddToBuilder(b, sg, cache_dir=cache_dir)
     camera_cfg = HandCameraConfig()
     sensor = AddEyeInHandCamera(b, sg, vehicle.body_frame_id, camera_cfg)
     diagram = b.Build()
-    return f, layout, diagram, vehicle, capsule, sensor, camera_cfg
+    return f, layout, diagram, vehicle, capsule, decoys, sensor, camera_cfg
+
+
+def _place_decoys(cfg, rng, layout, X_WC, K, size, cap_uv, cap_radius_px):
+    """``decoy_poses`` with ``cfg.shape_decoys_per_frame`` plates in view (clear of the
+    clutter, and in the image of the cap and of each other by 4 px; a plate that finds no
+    clear place stays hidden) and the list of (name, pixel) of those in view."""
+    poses = np.tile([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, HIDDEN_Z], len(SHAPE_DECOYS))
+    placed = [] if cap_uv is None else [(np.asarray(cap_uv, float), cap_radius_px)]
+    shown = []
+    X_CW = X_WC.inverse()
+    half = cfg.view_fraction * (np.asarray(size) / 2.0 - 12.0)
+    for j in rng.choice(len(SHAPE_DECOYS), cfg.shape_decoys_per_frame, replace=False):
+        d = SHAPE_DECOYS[int(j)]
+        r = d.radius(0.04)
+        for _ in range(50):
+            uv = (np.asarray(size) - 1) / 2.0 + rng.uniform(-1, 1, 2) * half
+            p_W = pixel_to_ground(uv, X_WC, K, plane_height=PLATE_THICKNESS)
+            r_px = K[0, 0] * r / (X_CW @ p_W)[2]
+            if layout.clear_of_clutter(p_W[:2], r) and all(
+                    np.hypot(*(uv - c)) > r_px + rc + 4.0 for c, rc in placed):
+                break
+        else:
+            continue
+        yaw = rng.uniform(-math.pi, math.pi)
+        poses[7 * j:7 * j + 7] = [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2), p_W[0],
+                                  p_W[1], PLATE_THICKNESS / 2]
+        placed.append((uv, r_px))
+        shown.append((d.name, [float(uv[0]), float(uv[1])]))
+    return poses, shown
 
 
 def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=None
@@ -111,10 +137,12 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
     """Renders and detects this scene's share of frames at every altitude; one dict each.
 
     ``on_frame(record, rgb)``, if given, sees every degraded frame (e.g. to save misses)."""
-    f, layout, diagram, vehicle, capsule, sensor, cam = _build_scene(cfg, scene, cache_dir)
+    f, layout, diagram, vehicle, capsule, decoys, sensor, cam = _build_scene(cfg, scene,
+                                                                              cache_dir)
     context = diagram.CreateDefaultContext()
     v_ctx = vehicle.GetMyMutableContextFromRoot(context)
     c_ctx = capsule.GetMyMutableContextFromRoot(context)
+    d_ctx = decoys.GetMyMutableContextFromRoot(context)
     s_ctx = sensor.GetMyContextFromRoot(context)
     K = camera_intrinsics(cam)
     effects = ImageEffects.from_field(f)
@@ -167,6 +195,10 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
                 plane_model = shape.cap_top_height - burial_depth(energy, q_mid,
                                                                   shape.body_radius)
             capsule.get_input_port(0).FixValue(c_ctx, pose)
+            decoy_poses, shown = _place_decoys(
+                cfg, np.random.default_rng([cfg.seed, ia, frame, 2]), layout, X_WC, K, (W, H),
+                truth_uv, 0.5 * d_px if present else 0.0)
+            decoys.get_input_port(0).FixValue(d_ctx, decoy_poses)
             image = sensor.color_image_output_port().Eval(s_ctx)
             rng_fx = np.random.default_rng([cfg.seed, ia, frame, 1])
             blur = image_motion_px(s, cam.X_BC, K, effects.exposure_time)
@@ -182,7 +214,8 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
                        ground_error=None, ground_error_model=None,
                        expected_diameter_px=expected, blur_px=float(math.hypot(*blur)),
                        sun_elevation_deg=layout.sun.elevation_deg, detect_s=dt,
-                       confidence=None if det is None else det.confidence)
+                       confidence=None if det is None else det.confidence,
+                       decoys=[name for name, _ in shown], taken_decoy=None)
             if det is not None and present:
                 e_px = float(np.hypot(*(np.asarray(det.centroid_px) - truth_uv)))
                 rec["centroid_error_px"] = e_px
@@ -193,6 +226,11 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
                         p = pixel_to_ground(det.centroid_px, X_WC, K, plane_height=plane)
                         rec[key] = float(np.hypot(*(p[:2] - truth_xy)))
             rec["false_positive"] = bool(det is not None and not rec["correct"])
+            if rec["false_positive"] and shown:
+                gap, name = min((math.hypot(det.centroid_px[0] - p[0], det.centroid_px[1] - p[1]),
+                                 name) for name, p in shown)
+                if gap <= max(cfg.match_radius_px, 0.5 * expected):
+                    rec["taken_decoy"] = name
             if present:
                 rec["truth_px"] = [float(truth_uv[0]), float(truth_uv[1])]
             records.append(rec)

@@ -31,8 +31,11 @@ Design choices (documented in the README's thesis-to-code table):
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
+
+from drake_quad.checks.ranges import check_bool, check_int, check_range
 
 
 @dataclasses.dataclass(frozen=True)
@@ -48,50 +51,36 @@ class DetectionParams:
     min_area_px: int = 4  # px, smallest accepted blob (the cap at 5 m is ~ 10 px)
     max_area_fraction: float = 0.25  # of the image: larger blue regions are not the cap
     min_roundness: float = 0.45  # minor/major axis ratio from second moments (disc = 1)
+    min_circularity: float = 0.84  # 4 pi A / P^2 of the blob's outline (disc 1, 12:7 box 0.73)
+    min_solidity: float = 0.85  # blob pixels / pixels of its convex hull (disc 1, ring < 0.8)
+    shape_min_diameter_px: float = 7.0  # px, circularity and solidity gate blobs this large
     size_ratio_min: float = 0.5  # equivalent diameter / expected cap diameter, lower gate
     size_ratio_max: float = 1.7  # upper gate (blur and a low cap grow it; decoys are >= 2x)
     reject_border: bool = True  # a blob touching the image border is not trusted
     min_confidence: float = 0.2  # below it: "no cap"
 
     def __post_init__(self):
-        if not (0 <= self.hue_min < self.hue_max <= 179):
-            raise ValueError(
-                f"DetectionParams.hue_min/hue_max must satisfy 0 <= min < max <= 179, got "
-                f"{self.hue_min!r}, {self.hue_max!r}"
-            )
-        for f in ("sat_min", "val_min"):
-            v = getattr(self, f)
-            if not (0 <= v <= 255):
-                raise ValueError(f"DetectionParams.{f} must be in [0, 255], got {v!r}")
-        if not (0.0 <= self.blur_sigma_px <= 50.0):
-            raise ValueError(
-                f"DetectionParams.blur_sigma_px must be in [0, 50] px, got {self.blur_sigma_px!r}"
-            )
-        if not (0.0 < self.blur_sigma_per_radius <= 10.0):
-            raise ValueError(
-                "DetectionParams.blur_sigma_per_radius must be in (0, 10], got "
-                f"{self.blur_sigma_per_radius!r}"
-            )
-        if not (1 <= self.min_area_px <= 100000):
-            raise ValueError(
-                f"DetectionParams.min_area_px must be in [1, 100000] px, got {self.min_area_px!r}"
-            )
-        if not (0.0 < self.max_area_fraction <= 1.0):
-            raise ValueError(
-                "DetectionParams.max_area_fraction must be in (0, 1], got "
-                f"{self.max_area_fraction!r}"
-            )
-        if not (0.0 <= self.min_roundness <= 1.0):
-            raise ValueError(
-                f"DetectionParams.min_roundness must be in [0, 1], got {self.min_roundness!r}"
-            )
-        if not (0.05 <= self.size_ratio_min < 1.0 < self.size_ratio_max <= 20.0):
-            raise ValueError(
-                "DetectionParams.size_ratio_min/size_ratio_max must satisfy 0.05 <= min < 1 "
-                f"< max <= 20, got {self.size_ratio_min!r}, {self.size_ratio_max!r}")
-        if not (0.0 <= self.min_confidence < 1.0):
-            raise ValueError(
-                f"DetectionParams.min_confidence must be in [0, 1), got {self.min_confidence!r}")
+        check_int("DetectionParams.hue_min", self.hue_min, 0, 178)
+        check_int("DetectionParams.hue_max", self.hue_max, self.hue_min + 1, 179)
+        check_int("DetectionParams.sat_min", self.sat_min, 0, 255)
+        check_int("DetectionParams.val_min", self.val_min, 0, 255)
+        check_range("DetectionParams.blur_sigma_px", self.blur_sigma_px, 0.0, 50.0, unit="px")
+        check_range("DetectionParams.blur_sigma_per_radius", self.blur_sigma_per_radius, 0.0,
+                    10.0, lo_open=True)
+        check_int("DetectionParams.min_area_px", self.min_area_px, 1, 100000, unit="px")
+        check_range("DetectionParams.max_area_fraction", self.max_area_fraction, 0.0, 1.0,
+                    lo_open=True)
+        for f in ("min_roundness", "min_circularity", "min_solidity"):
+            check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 1.0)
+        check_range("DetectionParams.shape_min_diameter_px", self.shape_min_diameter_px, 3.0,
+                    1000.0, unit="px", note="an outline needs a few pixels")
+        check_range("DetectionParams.size_ratio_min", self.size_ratio_min, 0.05, 1.0,
+                    hi_open=True)
+        check_range("DetectionParams.size_ratio_max", self.size_ratio_max, 1.0, 20.0,
+                    lo_open=True)
+        check_bool("DetectionParams.reject_border", self.reject_border)
+        check_range("DetectionParams.min_confidence", self.min_confidence, 0.0, 1.0,
+                    hi_open=True)
 
 
 SIZE_SCORE_SIGMA = 0.35  # width of the size score in ln(ratio) (ratio 1.42 -> 0.61)
@@ -108,8 +97,7 @@ def size_score(area_px: float, expected_diameter_px: float | None) -> float:
 def expected_cap_diameter_px(K, height_above_cap: float, cap_diameter: float = 0.04) -> float:
     """f d_s / Z: the cap's diameter in pixels seen from ``height_above_cap`` [m] along the
     optical axis (pinhole, Eq 5.2), f the mean of K's focal lengths."""
-    if not (height_above_cap > 0.0):
-        raise ValueError(f"height_above_cap must be > 0 m, got {height_above_cap!r}")
+    check_range("height_above_cap", height_above_cap, 0.0, math.inf, lo_open=True, unit="m")
     K = np.asarray(K, float)
     return float(0.5 * (K[0, 0] + K[1, 1]) * cap_diameter / height_above_cap)
 
@@ -156,6 +144,35 @@ def _roundness(mu20, mu02, mu11) -> float:
     return float(np.sqrt(max(lam_min, 0.0) / lam_max))
 
 
+# [px] tolerance of the polygon fitted to a blob's pixel outline: the 8-connected chain
+# through the boundary pixels zigzags by up to a pixel around a smooth edge and lengthens a
+# circle's perimeter by ~5 % (its circularity would read 0.9); the fitted polygon follows
+# straight edges and corners and cuts the zigzag.
+OUTLINE_TOLERANCE_PX = 0.7
+
+
+def outline_measures(blob) -> tuple[float, float]:
+    """(circularity, solidity) of one 8-connected blob (uint8 image, nonzero inside).
+
+    circularity 4 pi A / P^2 of the polygon fitted to its outer outline (within
+    OUTLINE_TOLERANCE_PX): 1 for a disc, pi a b / (a + b)^2 for an a x b rectangle (0.73 at
+    12:7, 0.79 square), 0.75 for a half-disc; solidity: its pixels over the pixels of its
+    convex hull: 1 for a convex shape, 1 - (r_i / r_o)^2 for a ring."""
+    cv2 = _cv2()
+    b = np.ascontiguousarray(blob, dtype=np.uint8)
+    contours, _ = cv2.findContours(b, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return 0.0, 0.0
+    outer = max(contours, key=cv2.contourArea)
+    poly = cv2.approxPolyDP(outer, OUTLINE_TOLERANCE_PX, True)
+    perimeter = cv2.arcLength(poly, True)
+    circularity = 4.0 * math.pi * cv2.contourArea(poly) / perimeter**2 if perimeter > 0 else 0.0
+    hull = np.zeros_like(b)
+    cv2.fillConvexPoly(hull, cv2.convexHull(outer), 1)
+    solidity = cv2.countNonZero(b) / max(cv2.countNonZero(hull), 1)
+    return float(circularity), float(solidity)
+
+
 def _as_rgb(image) -> np.ndarray:
     img = np.asarray(image)
     if img.ndim != 3 or img.shape[2] not in (3, 4) or img.dtype != np.uint8:
@@ -189,8 +206,9 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         cx, cy = (W - 1) / 2.0, (H - 1) / 2.0
     if dist is not None and K is None:
         raise ValueError("dist given without K: undistortion needs the intrinsic matrix")
-    if expected_diameter_px is not None and not (expected_diameter_px > 0.0):
-        raise ValueError(f"expected_diameter_px must be > 0 px, got {expected_diameter_px!r}")
+    if expected_diameter_px is not None:
+        check_range("expected_diameter_px", expected_diameter_px, 0.0, math.inf,
+                    lo_open=True, unit="px")
     p = params
     stages = {} if debug else None
 
@@ -242,6 +260,10 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         r = _roundness(m["mu20"], m["mu02"], m["mu11"]) if area >= 3 else 0.0
         if r < p.min_roundness:
             continue
+        if math.sqrt(4.0 * area / math.pi) >= p.shape_min_diameter_px:
+            circularity, solidity = outline_measures(comp)
+            if circularity < p.min_circularity or solidity < p.min_solidity:
+                continue
         score = (area * r if expected_diameter_px is None
                  else r * size_score(area, expected_diameter_px))
         if score > best_score:
@@ -360,4 +382,4 @@ def draw_detection(image_rgb, detection: Detection | None, K=None) -> np.ndarray
 
 
 __all__ = ["Detection", "DetectionParams", "detect_capsule", "draw_detection",
-           "expected_cap_diameter_px", "size_score"]
+           "expected_cap_diameter_px", "outline_measures", "size_score"]

@@ -26,6 +26,9 @@ import math
 
 import numpy as np
 
+from drake_quad.checks.ranges import (check_bool, check_int, check_interval, check_range,
+                                     check_vector)
+
 
 @dc.dataclass(kw_only=True)
 class FieldConfig:
@@ -82,67 +85,58 @@ class FieldConfig:
     max_tilt: float = 15.0
 
 
-def _num(path, v, lo, hi, *, integer=False):
-    ok = (not isinstance(v, bool)) and isinstance(v, (int,) if integer else (int, float))
-    if not ok or not math.isfinite(v) or not (lo <= v <= hi):
-        kind = "an integer" if integer else "a number"
-        raise ValueError(f"{path} = {v!r}; must be {kind} in [{lo}, {hi}]")
+def _num(path, v, lo, hi, *, integer=False, unit=""):
+    if integer:
+        check_int(path, v, lo, hi, unit=unit)
+    else:
+        check_range(path, v, lo, hi, unit=unit)
 
 
-def _pair(path, v, lo, hi):
-    if not isinstance(v, (list, tuple)) or len(v) != 2:
-        raise ValueError(f"{path} = {v!r}; must be [min, max]")
-    for i, a in enumerate(v):
-        _num(f"{path}[{i}]", a, lo, hi)
-    if v[0] > v[1]:
-        raise ValueError(f"{path} = {v!r}; min must not exceed max")
+def _listed(v):
+    return list(v) if isinstance(v, tuple) else v
+
+
+def _pair(path, v, lo, hi, unit=""):
+    check_interval(path, _listed(v), lo, hi, unit=unit)
 
 
 def validate_field(f: FieldConfig, path: str = "field") -> None:
     """Raises ValueError naming the first bad field as ``path.name`` with its allowed range."""
     if not isinstance(f, FieldConfig):
         raise ValueError(f"{path} must be a FieldConfig, got {type(f).__name__}")
-    if not isinstance(f.realistic, bool):
-        raise ValueError(f"{path}.realistic = {f.realistic!r}; must be true or false")
-    if not isinstance(f.shadows, bool):
-        raise ValueError(f"{path}.shadows = {f.shadows!r}; must be true or false")
+    check_bool(f"{path}.realistic", f.realistic)
+    check_bool(f"{path}.shadows", f.shadows)
     _num(f"{path}.seed", f.seed, 0, 2**31 - 1, integer=True)
-    if not isinstance(f.texture_mix, (list, tuple)) or len(f.texture_mix) != 3:
-        raise ValueError(f"{path}.texture_mix = {f.texture_mix!r}; must be "
-                         "[soil, grass, gravel] fractions")
-    for i, a in enumerate(f.texture_mix):
-        _num(f"{path}.texture_mix[{i}]", a, 0.0, 1.0)
+    check_vector(f"{path}.texture_mix", _listed(f.texture_mix), 3, 0.0, 1.0,
+                 names=("soil", "grass", "gravel"))
     if sum(f.texture_mix) <= 0.0:
         raise ValueError(f"{path}.texture_mix = {f.texture_mix!r}; the sum must be > 0")
-    _num(f"{path}.tile_size", f.tile_size, 0.5, 50.0)
-    _num(f"{path}.texture_px", f.texture_px, 64, 4096, integer=True)
-    _num(f"{path}.textured_margin", f.textured_margin, 1.0, 200.0)
-    _num(f"{path}.clutter_radius", f.clutter_radius, 0.5, 50.0)
-    _num(f"{path}.stone_density", f.stone_density, 0.0, 20.0)
-    _num(f"{path}.tuft_density", f.tuft_density, 0.0, 20.0)
+    _num(f"{path}.tile_size", f.tile_size, 0.5, 50.0, unit="m")
+    _num(f"{path}.texture_px", f.texture_px, 64, 4096, integer=True, unit="px")
+    _num(f"{path}.textured_margin", f.textured_margin, 1.0, 200.0, unit="m")
+    _num(f"{path}.clutter_radius", f.clutter_radius, 0.5, 50.0, unit="m")
+    _num(f"{path}.stone_density", f.stone_density, 0.0, 20.0, unit="1/m^2")
+    _num(f"{path}.tuft_density", f.tuft_density, 0.0, 20.0, unit="1/m^2")
     _num(f"{path}.decoys_per_site", f.decoys_per_site, 0, 100, integer=True)
-    _num(f"{path}.keep_out_radius", f.keep_out_radius, 0.05, 10.0)
+    _num(f"{path}.keep_out_radius", f.keep_out_radius, 0.05, 10.0, unit="m")
     if f.keep_out_radius >= f.clutter_radius:
         raise ValueError(f"{path}.keep_out_radius = {f.keep_out_radius!r}; must be below "
                          f"{path}.clutter_radius = {f.clutter_radius!r}")
-    _pair(f"{path}.sun_elevation", f.sun_elevation, 5.0, 90.0)
-    _pair(f"{path}.sun_azimuth", f.sun_azimuth, -360.0, 360.0)
+    _pair(f"{path}.sun_elevation", f.sun_elevation, 5.0, 90.0, unit="deg")
+    _pair(f"{path}.sun_azimuth", f.sun_azimuth, -360.0, 360.0, unit="deg")
     _num(f"{path}.sun_intensity", f.sun_intensity, 0.0, 5.0)
     _num(f"{path}.sky_intensity", f.sky_intensity, 0.0, 5.0)
     if f.sun_intensity + f.sky_intensity <= 0.0:
         raise ValueError(f"{path}.sun_intensity + sky_intensity must be > 0 (a lit scene)")
-    _num(f"{path}.shadow_map_size", f.shadow_map_size, 64, 8192, integer=True)
+    _num(f"{path}.shadow_map_size", f.shadow_map_size, 64, 8192, integer=True, unit="px")
     _pair(f"{path}.exposure_gain", f.exposure_gain, 0.1, 5.0)
-    _num(f"{path}.read_noise", f.read_noise, 0.0, 50.0)
-    _num(f"{path}.shot_noise", f.shot_noise, 0.0, 5.0)
-    _num(f"{path}.exposure_time", f.exposure_time, 0.0, 0.1)
-    if not isinstance(f.lens_distortion, (list, tuple)) or len(f.lens_distortion) != 5:
-        raise ValueError(f"{path}.lens_distortion = {f.lens_distortion!r}; must be "
-                         "[k1, k2, p1, p2, k3]")
-    for i, a in enumerate(f.lens_distortion):
-        _num(f"{path}.lens_distortion[{i}]", a, -1.0, 1.0)
-    _pair(f"{path}.soil_resistance", f.soil_resistance, 1.0e3, 1.0e8)
-    _num(f"{path}.max_tilt", f.max_tilt, 0.0, 60.0)
+    _num(f"{path}.read_noise", f.read_noise, 0.0, 50.0, unit="DN")
+    _num(f"{path}.shot_noise", f.shot_noise, 0.0, 5.0, unit="DN^0.5")
+    _num(f"{path}.exposure_time", f.exposure_time, 0.0, 0.1, unit="s")
+    check_vector(f"{path}.lens_distortion", _listed(f.lens_distortion), 5, -1.0, 1.0,
+                 names=("k1", "k2", "p1", "p2", "k3"))
+    _pair(f"{path}.soil_resistance", f.soil_resistance, 1.0e3, 1.0e8, unit="Pa")
+    _num(f"{path}.max_tilt", f.max_tilt, 0.0, 60.0, unit="deg")
 
 
 def flat_field() -> FieldConfig:

@@ -34,6 +34,51 @@ def tiles_obj(tiles, tile: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def plate_obj(outer, inner=None, thickness: float = 0.004) -> str:
+    """OBJ text of a flat plate of ``thickness`` [m] whose top face (z = thickness / 2) is the
+    convex polygon ``outer`` ((x, y) [m], counter-clockwise), or, with ``inner`` (as many
+    vertices, counter-clockwise, inside ``outer``), the band between the two (a ring).
+    Outward normals on the top, bottom and side faces."""
+    outer = np.asarray(outer, float)
+    inner = None if inner is None else np.asarray(inner, float)
+    h = thickness / 2.0
+    lines, nv, k = [], 0, 0  # lines, vertices and normals written
+
+    def face(points, n):  # a convex polygon, counter-clockwise seen from where n points
+        nonlocal nv, k
+        lines.extend(f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in points)
+        lines.append(f"vn {n[0]:.6f} {n[1]:.6f} {n[2]:.6f}")
+        k += 1
+        lines.extend(f"f {nv + 1}//{k} {nv + j}//{k} {nv + j + 1}//{k}"
+                     for j in range(2, len(points)))
+        nv += len(points)
+
+    def walls(ring, sign):  # sign +1: the outer outline (normals outwards), -1: the hole's
+        for i in range(len(ring)):
+            (x0, y0), (x1, y1) = ring[i], ring[(i + 1) % len(ring)]
+            n = sign * np.array([y1 - y0, x0 - x1, 0.0]) / max(math.hypot(x1 - x0, y1 - y0),
+                                                               1e-12)
+            a, b = (x0, y0), (x1, y1)
+            if sign < 0:
+                a, b = b, a
+            face([(*a, -h), (*b, -h), (*b, h), (*a, h)], n)
+
+    up, down = (0.0, 0.0, 1.0), (0.0, 0.0, -1.0)
+    if inner is None:
+        face([(x, y, h) for x, y in outer], up)
+        face([(x, y, -h) for x, y in outer[::-1]], down)
+    else:
+        m = len(outer)
+        for i in range(m):
+            p, q = outer[i], outer[(i + 1) % m]
+            pi, qi = inner[i], inner[(i + 1) % m]
+            face([(*pi, h), (*p, h), (*q, h), (*qi, h)], up)
+            face([(*pi, -h), (*qi, -h), (*q, -h), (*p, -h)], down)
+        walls(inner, -1.0)
+    walls(outer, 1.0)
+    return "\n".join(lines) + "\n"
+
+
 STONE_SHAPES = 4  # lumpy low-poly stone meshes, shared by every stone (scaled per stone)
 
 
@@ -135,4 +180,4 @@ def cached_obj(cache_dir, stem: str, text: str) -> pathlib.Path:
 
 
 __all__ = ["STONE_SHAPES", "TUFT_COLOURS", "blades_obj", "cached_obj", "default_cache_dir",
-           "stone_files", "stone_mesh_obj", "tiles_obj", "write_atomic"]
+           "plate_obj", "stone_files", "stone_mesh_obj", "tiles_obj", "write_atomic"]

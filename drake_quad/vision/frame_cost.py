@@ -25,6 +25,7 @@ import numpy as np
 from pydrake.geometry import SceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
+from drake_quad.checks.ranges import check_int
 from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig
@@ -58,8 +59,8 @@ def camera_frame_cost(field: FieldConfig, *, frames: int = 30, seed: int = 0,
     frames) over a capsule at :data:`SITE_XY`, the vehicle at 0.5-3 m, within 0.2 z of the
     site horizontally (the cap stays in view), roll and pitch within 3 deg and up to
     0.5 m/s; returns the median CPU time of each step."""
-    if not (isinstance(frames, int) and 1 <= frames <= 10000):
-        raise ValueError(f"frames = {frames!r}; allowed: an integer in [1, 10000]")
+    check_int("frames", frames, 1, 10000)
+    check_int("seed", seed, 0, 2**63 - 1)
     b = DiagramBuilder()
     sg = b.AddNamedSystem("scene_graph", SceneGraph())
     AddField(sg, field, sites=[(0.0, 0.0), SITE_XY], cap_sites=[SITE_XY], layout_seed=seed)

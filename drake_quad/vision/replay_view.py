@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from drake_quad.checks.ranges import check_range
+
 
 def replay_camera_pose(p_W_vehicle, *, distance: float = 5.0, elevation_deg: float = 30.0,
                        azimuth_deg: float = -120.0) -> tuple[np.ndarray, np.ndarray]:
@@ -20,10 +22,9 @@ def replay_camera_pose(p_W_vehicle, *, distance: float = 5.0, elevation_deg: flo
     p = np.asarray(p_W_vehicle, float).reshape(-1)
     if p.shape[0] != 3 or not np.all(np.isfinite(p)):
         raise ValueError(f"p_W_vehicle must be 3 finite numbers, got {p_W_vehicle!r}")
-    if not (0.5 <= distance <= 500.0):
-        raise ValueError(f"distance must be in [0.5, 500] m, got {distance!r}")
-    if not (0.0 <= elevation_deg <= 89.0):
-        raise ValueError(f"elevation_deg must be in [0, 89] deg, got {elevation_deg!r}")
+    check_range("distance", distance, 0.5, 500.0, unit="m")
+    check_range("elevation_deg", elevation_deg, 0.0, 89.0, unit="deg")
+    check_range("azimuth_deg", azimuth_deg, -360.0, 360.0, unit="deg")
     e, a = math.radians(elevation_deg), math.radians(azimuth_deg)
     offset = distance * np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a),
                                   math.sin(e)])

@@ -31,6 +31,8 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
+from drake_quad.checks.ranges import check_int, check_range
+
 # Colours (linear RGB in [0, 1]).
 SOIL_RGB = (0.76, 0.60, 0.42)  # open desert field (thesis Fig 1.4); sandy soil
 CAP_RGB = (0.0, 0.0, 1.0)  # thesis 5.4.4: R = 0, G = 0, B = 255 (HSV 240 deg, 100 %, 100 %)
@@ -110,9 +112,8 @@ class VehicleShape:
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if not (0.0 < v < 2.0):
-                raise ValueError(f"VehicleShape.{f.name} must be in (0, 2) m, got {v!r}")
+            check_range(f"VehicleShape.{f.name}", getattr(self, f.name), 0.0, 2.0,
+                        lo_open=True, hi_open=True, unit="m")
 
     @staticmethod
     def from_params(params) -> "VehicleShape":
@@ -213,9 +214,8 @@ class CapsuleShape:
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if not (0.0 < v < 1.0):
-                raise ValueError(f"CapsuleShape.{f.name} must be in (0, 1) m, got {v!r}")
+            check_range(f"CapsuleShape.{f.name}", getattr(self, f.name), 0.0, 1.0,
+                        lo_open=True, hi_open=True, unit="m")
 
     @staticmethod
     def from_params(params, cap_thickness: float = 0.005) -> "CapsuleShape":
@@ -316,8 +316,7 @@ class CapsuleGeometry(LeafSystem):
 
 def AddGround(scene_graph, *, size: float = 60.0, rgb=SOIL_RGB, name="ground"):
     """Adds a large box whose top face is the plane z = 0 (anchored). Returns its source id."""
-    if not (1.0 <= size <= 1000.0):
-        raise ValueError(f"ground size must be in [1, 1000] m, got {size!r}")
+    check_range("AddGround.size", size, 1.0, 1000.0, unit="m")
     sid = scene_graph.RegisterSource(name)
     _add_anchored(scene_graph, sid, RigidTransform([0, 0, -0.05]), Box(size, size, 0.1),
                   name, rgb)
@@ -330,8 +329,7 @@ def AddDistractors(scene_graph, *, red_xy=None, green_xy=None, size: float = 0.0
 
     Either position may be None (that object is left out). Returns the source id.
     """
-    if not (0.005 <= size <= 1.0):
-        raise ValueError(f"distractor size must be in [0.005, 1] m, got {size!r}")
+    check_range("AddDistractors.size", size, 0.005, 1.0, unit="m")
     sid = scene_graph.RegisterSource(name)
     for tag, xy, rgb in (("red", red_xy, RED_RGB), ("green", green_xy, GREEN_RGB)):
         if xy is None:
@@ -351,14 +349,11 @@ class CheckerboardSpec:
     thickness: float = 0.002  # m
 
     def __post_init__(self):
-        if not (3 <= self.squares <= 30):
-            raise ValueError(f"CheckerboardSpec.squares must be in [3, 30], got {self.squares!r}")
-        if not (0.005 <= self.square_size <= 0.5):
-            raise ValueError(
-                f"CheckerboardSpec.square_size must be in [0.005, 0.5] m, got {self.square_size!r}"
-            )
-        if not (0.0 <= self.margin <= 0.5):
-            raise ValueError(f"CheckerboardSpec.margin must be in [0, 0.5] m, got {self.margin!r}")
+        check_int("CheckerboardSpec.squares", self.squares, 3, 30)
+        check_range("CheckerboardSpec.square_size", self.square_size, 0.005, 0.5, unit="m")
+        check_range("CheckerboardSpec.margin", self.margin, 0.0, 0.5, unit="m")
+        check_range("CheckerboardSpec.thickness", self.thickness, 0.0, 0.1, lo_open=True,
+                    unit="m")
 
     @property
     def inner_corners(self) -> tuple[int, int]:
