@@ -9,8 +9,12 @@ ground-position error [m] (projection plane at the cap's true height, and at the
 the burial model expects from the impact energy). Writes ``vision_campaign.json``,
 ``table.md``, ``detection.png`` (rates and errors against altitude),
 ``altitudes.png`` (one panel per altitude: the ground-error distribution) and
-``examples.png`` (scene 0's first degraded frame with the cap per altitude). Targets (issue 15): detection
->= 99 % at 5 m and below with no false positive; ground error P95 <= 1 cm at 2 m.
+``examples.png`` (scene 0's first degraded frame with the cap per altitude). Every frame
+also shows two plates of the cap's blue that differ from it in shape only (rectangles, a
+square, strips, rings, half-discs; drake_quad.vision.shape_decoys); the table counts, per
+plate, the frames it was in view and the false reports on it. Targets: detection >= 99 %
+at 5 m and below with no false positive; ground error P95 <= 5 mm at 2 m (the cap's height
+known).
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ import json
 import pathlib
 
 TARGETS = {"detection_rate_min": 0.99, "detection_max_altitude": 5.0,
-           "ground_error_p95_max": 0.01, "ground_error_altitude": 2.0}
+           "ground_error_p95_max": 0.005, "ground_error_altitude": 2.0}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,6 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--altitudes", type=str, default="0.5,1,2,3,5,7.5,10",
                         help="comma-separated body heights [m] (default 0.5,1,2,3,5,7.5,10)")
     parser.add_argument("--seed", type=int, default=0, help="campaign seed")
+    parser.add_argument("--shape-decoys", type=int, default=2,
+                        help="shape decoys in view per frame (default 2; 0: none)")
     parser.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     parser.add_argument("--quick", action="store_true",
                         help="a smoke run: 4 frames at 2 and 5 m, 2 scenes, 1 worker")
@@ -43,14 +49,15 @@ def _config(args):
 
     if args.quick:
         return VisionCampaignConfig(altitudes=(2.0, 5.0), frames_per_altitude=4, scenes=2,
-                                    seed=args.seed)
+                                    seed=args.seed, shape_decoys_per_frame=args.shape_decoys)
     try:
         alts = tuple(float(a) for a in args.altitudes.split(",") if a.strip())
     except ValueError:
         raise ValueError(f"vision_campaign.altitudes = {args.altitudes!r}; must be "
                          "comma-separated numbers in metres") from None
     return VisionCampaignConfig(altitudes=alts, frames_per_altitude=args.frames,
-                                scenes=args.scenes, seed=args.seed)
+                                scenes=args.scenes, seed=args.seed,
+                                shape_decoys_per_frame=args.shape_decoys)
 
 
 def _scene_job(job):
@@ -92,6 +99,18 @@ def summarise(records, altitudes) -> list[dict]:
     return rows
 
 
+def decoy_rows(records, max_alt) -> list[dict]:
+    """Per shape decoy, over the frames at or below ``max_alt``: frames with it in view and
+    false reports on it."""
+    from drake_quad.vision.shape_decoys import SHAPE_DECOYS
+
+    rs = [r for r in records if r["altitude"] <= max_alt]
+    return [{"decoy": d.name, "area_ratio": d.area_ratio,
+             "frames_in_view": sum(d.name in r["decoys"] for r in rs),
+             "false_reports": sum(r["taken_decoy"] == d.name for r in rs)}
+            for d in SHAPE_DECOYS]
+
+
 def _pooled(records, max_alt):
     from drake_quad.campaigns.statistics import rate_summary
 
@@ -102,7 +121,7 @@ def _pooled(records, max_alt):
             "false_positive": rate_summary(sum(r["false_positive"] for r in rs), max(len(rs), 1))}
 
 
-def table_markdown(rows, pooled) -> str:
+def table_markdown(rows, pooled, decoys=()) -> str:
     def pct(s):
         return "-" if s is None else (f"{100 * s['rate']:.1f} % [{100 * s['ci_low']:.1f}, "
                                       f"{100 * s['ci_high']:.1f}]")
@@ -130,6 +149,11 @@ def table_markdown(rows, pooled) -> str:
                  f"{p['false_positive']['successes']}/{p['false_positive']['trials']} "
                  f"[{100 * p['false_positive']['ci_low']:.2f}, "
                  f"{100 * p['false_positive']['ci_high']:.2f} %] | | | |")
+    if decoys:
+        lines += ["", f"| shape decoy (<= {p['max_altitude']:g} m) | area / cap's | frames in "
+                  "view | false reports |", "|---|---|---|---|"]
+        lines += [f"| {d['decoy']} | {d['area_ratio']:g} | {d['frames_in_view']} | "
+                  f"{d['false_reports']} |" for d in decoys]
     return "\n".join(lines) + "\n"
 
 
@@ -155,7 +179,8 @@ def _plots(out, rows, records, examples):
         for p, a in (("p50", 0.5), ("p95", 1.0)):
             ax[1].plot(alts, [1e3 * r[key][p] if r[key]["count"] else np.nan for r in rows], mk,
                        alpha=a, label=f"{key.replace('_', ' ')} {p.upper()}")
-    ax[1].axhline(10, color="g", lw=0.8, ls=":", label="target P95 at 2 m")
+    ax[1].axhline(1e3 * TARGETS["ground_error_p95_max"], color="g", lw=0.8, ls=":",
+                  label="target P95 at 2 m")
     ax[1].set(xlabel="altitude [m]", ylabel="mm", title="ground-position error")
     ax[1].legend(fontsize=7)
     fig.tight_layout()
@@ -200,13 +225,16 @@ def run(args: argparse.Namespace) -> int:
     max_alt = max([a for a in cfg.altitudes if a <= TARGETS["detection_max_altitude"]],
                   default=min(cfg.altitudes))
     pooled = _pooled(records, max_alt)
+    decoys = decoy_rows(records, max_alt)
     _plots(out, rows, records, examples)
-    table = table_markdown(rows, pooled)
+    table = table_markdown(rows, pooled, decoys)
     (out / "table.md").write_text(table)
     data = {"config": {"altitudes": list(cfg.altitudes), "frames_per_altitude":
                        cfg.frames_per_altitude, "scenes": cfg.scenes, "seed": cfg.seed,
-                       "absent_fraction": cfg.absent_fraction},
-            "targets": TARGETS, "per_altitude": rows, "pooled": pooled, "records": records}
+                       "absent_fraction": cfg.absent_fraction,
+                       "shape_decoys_per_frame": cfg.shape_decoys_per_frame},
+            "targets": TARGETS, "per_altitude": rows, "pooled": pooled,
+            "shape_decoys": decoys, "records": records}
     (out / "vision_campaign.json").write_text(json.dumps(data, indent=1))
     print(table, end="")
     for name in ("vision_campaign.json", "table.md", "detection.png", "altitudes.png",

@@ -51,9 +51,9 @@ class DetectionParams:
     min_area_px: int = 4  # px, smallest accepted blob (the cap at 5 m is ~ 10 px)
     max_area_fraction: float = 0.25  # of the image: larger blue regions are not the cap
     min_roundness: float = 0.45  # minor/major axis ratio from second moments (disc = 1)
-    min_circularity: float = 0.84  # 4 pi A / P^2 of the blob's outline (disc 1, 12:7 box 0.73)
+    min_circularity: float = 0.80  # 4 pi A / P^2 of the blob's outline (disc 1, 12:7 box 0.73)
     min_solidity: float = 0.85  # blob pixels / pixels of its convex hull (disc 1, ring < 0.8)
-    shape_min_diameter_px: float = 7.0  # px, circularity and solidity gate blobs this large
+    shape_min_diameter_px: float = 9.0  # px, circularity and solidity gate blobs this large
     size_ratio_min: float = 0.5  # equivalent diameter / expected cap diameter, lower gate
     size_ratio_max: float = 1.7  # upper gate (blur and a low cap grow it; decoys are >= 2x)
     reject_border: bool = True  # a blob touching the image border is not trusted

@@ -13,15 +13,16 @@ order light passes through a camera:
 
 The input image is never modified. OpenCV is imported inside the functions.
 
-How it is computed (the same model; ~5 ms of CPU per 512x512 frame, from 14, bench row
-"vision: apply_image_effects, realistic field"): the alpha channel is dropped in uint8 and
-the gain is applied in the float32 conversion (blur and distortion are linear, so the gain
-commutes with both; the clip at 255 comes after them); a blur kernel of OpenCV's DFT size
-is correlated as direct tiles; the Gaussian draws are Box-Muller on the rng's float32
-uniforms (``_standard_normal``); the noise pass runs band by band of rows (cache-sized),
-and signal + noise is rounded (half to even) and saturated in one OpenCV pass; work arrays
-are reused per thread. The rng gives the gain (first) and then the noise, so a replay
-reproduces the image.
+How it is computed (the same model; ~5 ms of CPU per 512x512 frame, bench row "vision:
+apply_image_effects, realistic field"): the alpha channel is dropped in uint8 and the gain
+is applied in the float32 conversion (blur and distortion are linear, so the gain commutes
+with both; the clip at 255 comes after them); a blur kernel of OpenCV's DFT size is
+correlated as a sum of shifted images, one per nonzero tap; the Gaussian draws are
+Box-Muller on the rng's float32 uniforms (``_standard_normal``: the whole pass takes 5.4 ms
+of CPU per frame with it, 11.9 ms with numpy's ``standard_normal(dtype=float32)``); the
+noise pass runs band by band of rows (cache-sized), and signal + noise is rounded (half to
+even) and saturated in one OpenCV pass; work arrays are reused per thread. The rng gives
+the gain (first) and then the noise, so a replay reproduces the image.
 """
 
 from __future__ import annotations
@@ -123,16 +124,17 @@ def _line_kernel(du: float, dv: float):
 
 
 # OpenCV's filter2D correlates float32 images directly below this kernel area and through a
-# DFT of the whole image above it (20-35 ms for a 512x512 RGB frame, against < 1 ms direct).
+# DFT of the whole image above it (13-14 ms of CPU for a 512x512 RGB frame, against 0.3-0.6
+# ms direct for a kernel up to 11 x 11).
 _DFT_KERNEL_AREA = 130
-_TILE = 11  # [px] tiles of a larger kernel: 11 x 11 = 121 < _DFT_KERNEL_AREA
 
 
 def _motion_blur(img, kernel, dst):
     """``cv2.filter2D(img, -1, kernel, borderType=BORDER_REPLICATE)`` (a correlation about the
-    kernel's centre) of a float32 image into ``dst``; a kernel of _DFT_KERNEL_AREA or more is
-    split into its nonzero tiles, each correlated directly with the replicate-padded image
-    and summed (linearity: the same kernel, the same border, float32 rounding aside)."""
+    kernel's centre) of a float32 image into ``dst``. A kernel of _DFT_KERNEL_AREA or more
+    (a blur of 6 px or longer) is a line of a few dozen nonzero taps: the sum over those taps
+    of the replicate-padded image shifted by each, times its weight (float32 rounding aside,
+    the same correlation; 1.3-5 ms where the DFT takes 13-14)."""
     import cv2
 
     n = kernel.shape[0]
@@ -141,23 +143,9 @@ def _motion_blur(img, kernel, dst):
     h, w = img.shape[:2]
     c = n // 2
     pad = cv2.copyMakeBorder(img, c, c, c, c, cv2.BORDER_REPLICATE)
-    first = True
-    for r0 in range(0, n, _TILE):
-        for c0 in range(0, n, _TILE):
-            tile = kernel[r0:r0 + _TILE, c0:c0 + _TILE]
-            rows, cols = np.flatnonzero(tile.any(axis=1)), np.flatnonzero(tile.any(axis=0))
-            if rows.size == 0:
-                continue
-            tile = tile[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
-            y0, x0 = r0 + rows[0], c0 + cols[0]  # dst(y, x) += sum tile(j, i) pad(y+y0+j, x+x0+i)
-            th, tw = tile.shape
-            part = cv2.filter2D(pad[y0:y0 + h + th - 1, x0:x0 + w + tw - 1], -1, tile,
-                                anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)[:h, :w]
-            if first:
-                dst[...] = part
-                first = False
-            else:
-                dst += part
+    dst[...] = 0.0
+    for y, x in zip(*np.nonzero(kernel)):  # dst(v, u) += k(y, x) pad(v + y, u + x)
+        cv2.scaleAdd(pad[y:y + h, x:x + w], float(kernel[y, x]), dst, dst=dst)
     return dst
 
 

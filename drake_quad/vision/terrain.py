@@ -1,8 +1,10 @@
 """Builds the realistic survey field of ``FieldConfig`` in SceneGraph (drake_quad.vision.field).
 
 * ``ground_texture``: tileable soil / grass / gravel RGB textures (numpy + OpenCV, seeded);
-  written as PNG ``diffuse_map`` files into a cache directory with the tiles of each kind in
-  one OBJ mesh (every tile maps the texture once: UVs in [0, 1]).
+  ``blend_texture``: a tile whose corners are of different kinds, the kinds meeting along
+  noise-bent edges (no straight boundary, no seam at the tile borders); written as PNG
+  ``diffuse_map`` files into a cache directory, the tiles of each corner pattern in one OBJ
+  mesh (every tile maps its texture once: UVs in [0, 1]).
 * ``AddField``: the textured ground (and plain soil beyond it), stones, grass tufts and blue
   decoys around each site, and returns a ``FieldLayout`` (what was placed where);
 * ``field_vtk_params``: the sun and sky lights with shadows for RenderEngineVtk.
@@ -120,6 +122,52 @@ def ground_texture(kind: str, size: int = 1024, seed: int = 0) -> np.ndarray:
     return (np.clip(img, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
 
+# The ground's kind is drawn at the tile corners; inside a tile the kinds meet along a line
+# that noise bends. Kind k's weight at a point (s, t) of a tile (its texture coordinates in
+# [0, 1]) is the bilinear interpolation of "corner is k" over the 4 corners plus
+# BLEND_NOISE (n_k(s, t) - 1/2), n_k a tileable noise of its own per kind; the blend is the
+# softmax of the weights at temperature BLEND_EDGE. Along a tile's side the interpolation
+# depends only on that side's two corners and n_k repeats from tile to tile, so the ground is
+# continuous across every border (every texture tiles too), and no boundary is straight.
+BLEND_NOISE = 0.45  # [-] amplitude of the mask noise (weights span 0..1 over a tile)
+BLEND_EDGE = 0.04  # [-] softmax temperature: the width of a blended edge (~8 cm on 2 m)
+
+
+def blend_noises(size: int, seed: int) -> list:
+    """The tileable mask noises n_k of ``blend_texture``, one per kind (TEXTURE_KINDS)."""
+    return [_noise(np.random.default_rng([seed, 7, k]), size, 2, octaves=4)
+            for k in range(len(TEXTURE_KINDS))]
+
+
+def blend_texture(corners, bases, noises) -> np.ndarray:
+    """The (size, size, 3) RGB uint8 texture of a tile whose corners (s, t) = (0, 0), (1, 0),
+    (0, 1), (1, 1) (s along the image's columns, t along its rows) are of the kinds
+    ``corners`` (indices into TEXTURE_KINDS), blending ``bases`` (the kinds'
+    ``ground_texture``, in TEXTURE_KINDS order) with the masks of ``noises``
+    (``blend_noises``); four equal corners give that kind's."""
+    corners = tuple(int(c) for c in corners)
+    if len(corners) != 4 or not all(0 <= c < len(TEXTURE_KINDS) for c in corners):
+        raise ValueError(f"corners = {corners!r}; need 4 indices into {TEXTURE_KINDS}")
+    size = bases[0].shape[0]
+    if len(set(corners)) == 1:
+        return bases[corners[0]].copy()
+    s = (np.arange(size, dtype=np.float32) + 0.5) / size
+    S, T = np.meshgrid(s, s)  # S along the columns, T along the rows
+    bilinear = ((1 - S) * (1 - T), S * (1 - T), (1 - S) * T, S * T)
+    kinds = sorted(set(corners))
+    logits = []
+    for k in kinds:
+        w = sum(b for b, c in zip(bilinear, corners) if c == k)
+        logits.append((w + BLEND_NOISE * (noises[k] - 0.5)) / BLEND_EDGE)
+    logits = np.stack(logits)
+    p = np.exp(logits - logits.max(axis=0))
+    p /= p.sum(axis=0)
+    out = np.zeros((size, size, 3), np.float32)
+    for k, pk in zip(kinds, p):
+        out += pk[..., None] * bases[k]
+    return (out + 0.5).astype(np.uint8)
+
+
 def texture_file(kind: str, size: int, seed: int, cache_dir=None) -> pathlib.Path:
     """PNG of ``ground_texture(kind, size, seed)`` in the cache (written once)."""
     import cv2
@@ -133,6 +181,31 @@ def texture_file(kind: str, size: int, seed: int, cache_dir=None) -> pathlib.Pat
     return path
 
 
+def blend_files(combos, size: int, seed: int, cache_dir=None) -> dict:
+    """{corner kinds: PNG} of ``blend_texture`` for each of ``combos`` in the cache (written
+    once; a uniform tile's is its kind's ``texture_file``)."""
+    import cv2
+
+    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    bases, noises, files = None, None, {}
+    for combo in combos:
+        if len(set(combo)) == 1:
+            files[combo] = texture_file(TEXTURE_KINDS[combo[0]], size, seed, d)
+            continue
+        path = d / f"blend{''.join(str(c) for c in combo)}_{size}_{seed}.png"
+        if not path.exists():
+            if bases is None:
+                bases = [cv2.cvtColor(cv2.imread(str(texture_file(k, size, seed, d))),
+                                      cv2.COLOR_BGR2RGB) for k in TEXTURE_KINDS]
+                noises = blend_noises(size, seed)
+            bgr = cv2.cvtColor(blend_texture(combo, bases, noises), cv2.COLOR_RGB2BGR)
+            write_atomic(path, lambda p: cv2.imwrite(str(p), bgr,
+                                                     [cv2.IMWRITE_PNG_COMPRESSION, 1]))
+        files[combo] = path
+    return files
+
+
 @dataclasses.dataclass
 class FieldLayout:
     """What ``AddField`` placed. ``footprints``: (x, y, radius) of every stone, tuft and decoy
@@ -144,6 +217,9 @@ class FieldLayout:
     footprints: list = dataclasses.field(default_factory=list)
     decoys: list = dataclasses.field(default_factory=list)
     texture_files: dict = dataclasses.field(default_factory=dict)
+    # the ground's kind (index into TEXTURE_KINDS) at the tile corners x0 + i t, y0 + j t:
+    # (x0, y0, t, kinds of shape (nx + 1, ny + 1)); None on the flat field
+    ground_corners: tuple | None = None
 
     def clear_of_clutter(self, xy, radius: float) -> bool:
         """True if a disc of ``radius`` at ``xy`` overlaps no stone, tuft or decoy."""
@@ -178,25 +254,32 @@ def _add_ground(scene_graph, sid, f: FieldConfig, box, cache_dir, layout):
         raise ValueError(f"field: the textured ground needs {nx * ny} tiles (> 20000); raise "
                          "field.tile_size or lower field.textured_margin")
     rng = np.random.default_rng([f.seed, 1])
-    # patchy kinds: a smooth random field over the tiles, cut at the mix quantiles
-    patch = _noise(rng, max(nx, ny) * 4, 2, octaves=2)[::4, ::4][:nx, :ny].ravel()
+    # patchy kinds at the tile corners: a smooth random field, cut at the mix quantiles
+    patch = _noise(rng, (max(nx, ny) + 1) * 4, 2, octaves=2)[::4, ::4][:nx + 1, :ny + 1]
     mix = np.asarray(f.texture_mix, float)
-    edges = np.quantile(patch, np.cumsum(mix / mix.sum())[:-1]) if patch.size > 1 else []
-    kinds = np.searchsorted(edges, patch)
+    edges = (np.quantile(patch, np.cumsum(mix / mix.sum())[:-1]) if patch.size > 1 else [])
+    corner = np.searchsorted(edges, patch)  # (nx + 1, ny + 1): the kind at x0 + i t, y0 + j t
+    layout.ground_corners = (x0, y0, t, corner)
+    # a tile's texture: s along +x, t along -y (the image's rows run down: OBJ v = 1 - t)
+    combos = {}
+    for i in range(nx):
+        for j in range(ny):
+            c = (int(corner[i, j + 1]), int(corner[i + 1, j + 1]), int(corner[i, j]),
+                 int(corner[i + 1, j]))
+            combos.setdefault(c, []).append((x0 + i * t, y0 + j * t))
     d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
     d.mkdir(parents=True, exist_ok=True)
-    for k, kind in enumerate(TEXTURE_KINDS):
-        tiles = [(x0 + (i // ny) * t, y0 + (i % ny) * t) for i in np.flatnonzero(kinds == k)]
-        if not tiles:
-            continue
-        png = texture_file(kind, f.texture_px, f.seed, d)
-        obj = d / f"ground_{kind}_{f.seed}_{x0:g}_{y0:g}_{nx}x{ny}_{t:g}.obj"
+    pngs = blend_files(sorted(combos), f.texture_px, f.seed, d)
+    for combo, tiles in sorted(combos.items()):
+        tag = "".join(str(c) for c in combo)
+        obj = d / f"ground_{tag}_{f.seed}_{x0:g}_{y0:g}_{nx}x{ny}_{t:g}.obj"
         if not obj.exists():
             text = tiles_obj(tiles, t)
             write_atomic(obj, lambda p: p.write_text(text))
-        _add_textured(scene_graph, sid, Mesh(str(obj)), f"ground_{kind}", png,
-                      _TEXTURE_MEAN_RGB[kind])
-        layout.texture_files[kind] = png
+        rgb = np.mean([_TEXTURE_MEAN_RGB[TEXTURE_KINDS[c]] for c in combo], axis=0)
+        _add_textured(scene_graph, sid, Mesh(str(obj)), f"ground_{tag}", pngs[combo],
+                      tuple(float(v) for v in rgb))
+        layout.texture_files[combo] = pngs[combo]
     # plain soil beyond the textured square for Meshcat only: the camera never looks past
     # the margin near a site, and the shadow maps (fitted to the perceived scene's bounds)
     # stay sharp when the rendered scene is just the textured square
@@ -383,5 +466,6 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
     return layout
 
 
-__all__ = ["AddField", "DECOY_KINDS", "FieldLayout", "TEXTURE_KINDS", "default_cache_dir",
-           "field_lights", "field_vtk_params", "ground_texture", "texture_file"]
+__all__ = ["AddField", "DECOY_KINDS", "FieldLayout", "TEXTURE_KINDS", "blend_files",
+           "blend_noises", "blend_texture", "default_cache_dir", "field_lights",
+           "field_vtk_params", "ground_texture", "texture_file"]
