@@ -39,7 +39,10 @@ def test_quick_campaign_detects_without_false_positives(quick):
     # rates and intervals from the records, independently of the CLI's summary
     present = [r for r in data["records"] if r["altitude"] == 2.0 and r["present"]]
     assert two["detection"]["trials"] == len(present) > 0
-    assert two["ground_error"]["p95"] < 0.01  # target: P95 <= 1 cm at 2 m
+    assert two["ground_error"]["p95"] < 0.01
+    # every frame shows the shape decoys, none of which is taken for the cap
+    assert all(len(r["decoys"]) == 2 and r["taken_decoy"] is None for r in data["records"])
+    assert {d["decoy"] for d in data["shape_decoys"]} >= {"box_12x7_1.5", "ring_1.3"}
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -48,6 +51,7 @@ def test_quick_campaign_detects_without_false_positives(quick):
     (["--frames", "0"], "vision_campaign.frames_per_altitude"),
     (["--scenes", "500", "--frames", "10"], "vision_campaign.scenes"),
     (["--workers", "0"], "vision_campaign.workers"),
+    (["--shape-decoys", "11"], "vision_campaign.shape_decoys_per_frame = 11 is outside [0, 10]"),
 ])
 def test_bad_arguments_exit_2_naming_the_field(argv, message, capsys, tmp_path):
     assert main(["vision-campaign", "--out", str(tmp_path), *argv]) == 2

@@ -193,7 +193,8 @@ def test_bad_input_raises():
         detect_capsule(np.zeros((10, 10, 3), np.float32))
     with pytest.raises(ValueError, match="dist given without K"):
         detect_capsule(np.zeros((10, 10, 3), np.uint8), dist=np.zeros(5))
-    with pytest.raises(ValueError, match="hue_min"):
+    with pytest.raises(ValueError, match=r"DetectionParams\.hue_max = 120 is outside "
+                                         r"\[141, 179\]"):
         DetectionParams(hue_min=140, hue_max=120)
     with pytest.raises(ValueError, match="min_roundness"):
         DetectionParams(min_roundness=1.5)

@@ -18,11 +18,16 @@ K = camera_intrinsics(HandCameraConfig())
 
 
 @pytest.mark.parametrize("changes, message", [
-    (dict(sun_elevation=[80.0, 20.0]), r"field\.sun_elevation = .*min must not exceed max"),
-    (dict(sun_elevation=[2.0, 20.0]), r"field\.sun_elevation\[0\] = 2.0; must be .* \[5.0, 90.0\]"),
+    (dict(sun_elevation=[80.0, 20.0]), r"field\.sun_elevation = \[80.0, 20.0\]: high must be "
+                                       r">= low"),
+    (dict(sun_elevation=[2.0, 20.0]), r"field\.sun_elevation\[0\] = 2.0 is outside "
+                                      r"\[5.0, 90.0\] deg"),
     (dict(texture_mix=[0.0, 0.0, 0.0]), r"field\.texture_mix .* sum must be > 0"),
-    (dict(lens_distortion=[0.1, 0.0]), r"field\.lens_distortion .* \[k1, k2, p1, p2, k3\]"),
-    (dict(texture_px=10), r"field\.texture_px = 10; must be an integer in \[64, 4096\]"),
+    (dict(lens_distortion=[0.1, 0.0]), r"field\.lens_distortion has 2 entries; need 5 "
+                                       r"\(k1, k2, p1, p2, k3\)"),
+    (dict(texture_px=10), r"field\.texture_px = 10 is outside \[64, 4096\] px"),
+    (dict(texture_px=256.0), r"field\.texture_px must be an integer; got 256.0"),
+    (dict(shadows="yes"), r"field\.shadows must be true or false; got 'yes'"),
     (dict(keep_out_radius=6.0), r"field\.keep_out_radius = 6.0; must be below"),
     (dict(exposure_time=0.5), r"field\.exposure_time = 0.5"),
 ])

@@ -19,5 +19,5 @@ def test_every_measured_frame_shows_the_capsule(realistic):
 
 
 def test_bad_frame_count_is_refused_before_any_render():
-    with pytest.raises(ValueError, match=r"frames = 0; allowed: an integer in \[1, 10000\]"):
+    with pytest.raises(ValueError, match=r"frames = 0 is outside \[1, 10000\]"):
         camera_frame_cost(FieldConfig(), frames=0)

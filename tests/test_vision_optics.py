@@ -112,7 +112,7 @@ def test_line_kernel_sums_to_one_centred_along_the_motion(du, dv):
 @pytest.mark.parametrize("du, dv", [(2.5, 1.0), (9.0, 7.0), (-40.0, 25.0)])
 def test_motion_blur_is_the_kernel_s_correlation_with_replicated_borders(du, dv):
     n = _line_kernel(du, dv).shape[0]
-    assert (n * n < _DFT_KERNEL_AREA) == (du == 2.5)  # a direct and two tiled cases
+    assert (n * n < _DFT_KERNEL_AREA) == (du == 2.5)  # a direct and two shifted-sum cases
     rng = np.random.default_rng(5)
     img = rng.integers(0, 256, (96, 128, 3), dtype=np.uint8)
     img[40:50, 60:70] = 255  # a bright block near the centre

@@ -129,7 +129,11 @@ def test_camera_config_validation():
         HandCameraConfig(fov_y_deg=0.0)
     with pytest.raises(ValueError, match="width"):
         HandCameraConfig(width=10)
-    with pytest.raises(ValueError, match="clip_near"):
+    with pytest.raises(ValueError, match=r"HandCameraConfig\.clip_far = 1\.0 is outside "
+                                         r"\(5\.0, inf\) m; beyond clip_near"):
         HandCameraConfig(clip_near=5.0, clip_far=1.0)
+    with pytest.raises(ValueError, match=r"HandCameraConfig\.width = 10 is outside "
+                                         r"\[16, 8192\] px"):
+        HandCameraConfig(width=10)
     with pytest.raises(ValueError, match="rate_hz"):
         HandCameraConfig(rate_hz=0.0)

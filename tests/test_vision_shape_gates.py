@@ -96,15 +96,14 @@ def test_discs_of_the_cap_pass_at_the_mission_s_sizes_and_blur(altitude):
         assert math.hypot(det.centroid_px[0] - uv[0], det.centroid_px[1] - uv[1]) < 2.0
 
 
-# (kind, area / cap's, aspect, body altitude [m]); a square's outline (circularity 0.79) is
-# told from a disc's only where the cap spans ~60 px (its pixel outline reads up to 0.85 at
-# 23 px, the cap from 1 m)
-DECOYS = [(kind, ratio, aspect, altitude) for altitude in (0.5, 1.0)
+# (kind, area / cap's, aspect, body altitude [m]): where the cap spans 14 px or more (from
+# 1.5 m down); a square's outline (circularity 0.79) is told from a disc's from 1 m down (23 px)
+DECOYS = [(kind, ratio, aspect, altitude) for altitude in (0.5, 1.0, 1.5)
           for kind, ratio, aspect in (("box", 1.0, 12 / 7), ("box", 1.5, 12 / 7),
                                       ("box", 2.5, 12 / 7), ("box", 1.5, 3.0),
                                       ("ring", 1.3, 0.5), ("ring", 1.6, 0.65),
                                       ("half_disc", 1.5, 1.0), ("half_disc", 2.5, 1.0))]
-DECOYS += [("box", 1.5, 1.0, 0.5)]
+DECOYS += [("box", 1.5, 1.0, 0.5), ("box", 1.0, 1.0, 1.0), ("box", 1.5, 1.0, 1.0)]
 
 
 @pytest.mark.parametrize("kind, area_ratio, aspect, altitude", DECOYS)

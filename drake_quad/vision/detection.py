@@ -51,9 +51,10 @@ class DetectionParams:
     min_area_px: int = 4  # px, smallest accepted blob (the cap at 5 m is ~ 10 px)
     max_area_fraction: float = 0.25  # of the image: larger blue regions are not the cap
     min_roundness: float = 0.45  # minor/major axis ratio from second moments (disc = 1)
-    min_circularity: float = 0.80  # 4 pi A / P^2 of the blob's outline (disc 1, 12:7 box 0.73)
+    min_circularity: float = 0.97  # 4 pi A / P^2 of a large blob's convex outline (disc 1)
+    circularity_slack_px: float = 1.2  # px: a blob D px across needs min - slack / D
     min_solidity: float = 0.85  # blob pixels / pixels of its convex hull (disc 1, ring < 0.8)
-    shape_min_diameter_px: float = 9.0  # px, circularity and solidity gate blobs this large
+    shape_min_diameter_px: float = 7.0  # px, circularity and solidity gate blobs this large
     size_ratio_min: float = 0.5  # equivalent diameter / expected cap diameter, lower gate
     size_ratio_max: float = 1.7  # upper gate (blur and a low cap grow it; decoys are >= 2x)
     reject_border: bool = True  # a blob touching the image border is not trusted
@@ -72,6 +73,8 @@ class DetectionParams:
                     lo_open=True)
         for f in ("min_roundness", "min_circularity", "min_solidity"):
             check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 1.0)
+        check_range("DetectionParams.circularity_slack_px", self.circularity_slack_px, 0.0,
+                    10.0, unit="px")
         check_range("DetectionParams.shape_min_diameter_px", self.shape_min_diameter_px, 3.0,
                     1000.0, unit="px", note="an outline needs a few pixels")
         check_range("DetectionParams.size_ratio_min", self.size_ratio_min, 0.05, 1.0,
@@ -144,32 +147,25 @@ def _roundness(mu20, mu02, mu11) -> float:
     return float(np.sqrt(max(lam_min, 0.0) / lam_max))
 
 
-# [px] tolerance of the polygon fitted to a blob's pixel outline: the 8-connected chain
-# through the boundary pixels zigzags by up to a pixel around a smooth edge and lengthens a
-# circle's perimeter by ~5 % (its circularity would read 0.9); the fitted polygon follows
-# straight edges and corners and cuts the zigzag.
-OUTLINE_TOLERANCE_PX = 0.7
-
-
 def outline_measures(blob) -> tuple[float, float]:
     """(circularity, solidity) of one 8-connected blob (uint8 image, nonzero inside).
 
-    circularity 4 pi A / P^2 of the polygon fitted to its outer outline (within
-    OUTLINE_TOLERANCE_PX): 1 for a disc, pi a b / (a + b)^2 for an a x b rectangle (0.73 at
-    12:7, 0.79 square), 0.75 for a half-disc; solidity: its pixels over the pixels of its
-    convex hull: 1 for a convex shape, 1 - (r_i / r_o)^2 for a ring."""
+    circularity 4 pi A / P^2 of its convex hull (the polygon through its outermost boundary
+    pixels: a noisy dent does not lengthen it): 1 for a disc, pi a b / (a + b)^2 for an
+    a x b rectangle (0.73 at 12:7, 0.79 square), 2 pi^2 / (pi + 2)^2 = 0.75 for a half-disc;
+    solidity: its pixels over the pixels of that hull: 1 for a convex shape, 1 - (r_i / r_o)^2
+    for a ring."""
     cv2 = _cv2()
     b = np.ascontiguousarray(blob, dtype=np.uint8)
     contours, _ = cv2.findContours(b, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not contours:
         return 0.0, 0.0
-    outer = max(contours, key=cv2.contourArea)
-    poly = cv2.approxPolyDP(outer, OUTLINE_TOLERANCE_PX, True)
-    perimeter = cv2.arcLength(poly, True)
-    circularity = 4.0 * math.pi * cv2.contourArea(poly) / perimeter**2 if perimeter > 0 else 0.0
-    hull = np.zeros_like(b)
-    cv2.fillConvexPoly(hull, cv2.convexHull(outer), 1)
-    solidity = cv2.countNonZero(b) / max(cv2.countNonZero(hull), 1)
+    hull = cv2.convexHull(np.vstack(contours))
+    perimeter = cv2.arcLength(hull, True)
+    circularity = 4.0 * math.pi * cv2.contourArea(hull) / perimeter**2 if perimeter > 0 else 0.0
+    filled = np.zeros_like(b)
+    cv2.fillConvexPoly(filled, hull, 1)
+    solidity = cv2.countNonZero(b) / max(cv2.countNonZero(filled), 1)
     return float(circularity), float(solidity)
 
 
@@ -260,12 +256,15 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         r = _roundness(m["mu20"], m["mu02"], m["mu11"]) if area >= 3 else 0.0
         if r < p.min_roundness:
             continue
-        if math.sqrt(4.0 * area / math.pi) >= p.shape_min_diameter_px:
+        diameter = math.sqrt(4.0 * area / math.pi)
+        circularity = 1.0
+        if diameter >= p.shape_min_diameter_px:
             circularity, solidity = outline_measures(comp)
-            if circularity < p.min_circularity or solidity < p.min_solidity:
+            if (circularity < p.min_circularity - p.circularity_slack_px / diameter
+                    or solidity < p.min_solidity):
                 continue
         score = (area * r if expected_diameter_px is None
-                 else r * size_score(area, expected_diameter_px))
+                 else r * circularity * size_score(area, expected_diameter_px))
         if score > best_score:
             best, best_score = (i, area, x0, y0, w, h), score
     if best is None:
