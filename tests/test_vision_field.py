@@ -12,7 +12,8 @@ from drake_quad.vision.field import (FieldConfig, burial_depth, draw_burial, dra
                                      validate_field)
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.scene import state_from_pose
-from drake_quad.vision.terrain import TEXTURE_KINDS, field_lights, ground_texture
+from drake_quad.vision.terrain import (TEXTURE_KINDS, blend_noises, blend_texture,
+                                       field_lights, ground_texture)
 
 K = camera_intrinsics(HandCameraConfig())
 
@@ -94,6 +95,36 @@ def test_textures_are_tileable_seeded_and_never_blue(kind):
     seam = np.abs(f[:, -1] - f[:, 0]).mean()
     inner = np.abs(np.diff(f, axis=1)).mean()
     assert seam < 2.5 * inner
+
+
+def test_blended_tiles_meet_without_a_step_at_any_border():
+    # a 5 x 5 mosaic of tiles with random corner kinds, laid out as the field lays them
+    # (image rows run along -y): the steps across the tile borders are those of the textures
+    size, seed = 96, 4
+    bases = [ground_texture(k, size, seed) for k in TEXTURE_KINDS]
+    noises = blend_noises(size, seed)
+    corner = np.random.default_rng(2).integers(0, 3, (6, 6))  # kinds at x_i, y_j
+    rows = []
+    for j in reversed(range(5)):  # the top row of the image is the largest y
+        rows.append(np.hstack([blend_texture(
+            (corner[i, j + 1], corner[i + 1, j + 1], corner[i, j], corner[i + 1, j]), bases,
+            noises) for i in range(5)]))
+    g = np.vstack(rows).astype(float).mean(axis=2)
+    du, dv = np.abs(np.diff(g, axis=1)), np.abs(np.diff(g, axis=0))
+    border = np.arange(size - 1, 5 * size - 1, size)[:-1]
+    inner = np.setdiff1d(np.arange(du.shape[1]), border)
+    assert du[:, border].mean() < 1.3 * du[:, inner].mean()
+    assert dv[border, :].mean() < 1.3 * dv[inner, :].mean()
+    # the same mosaic with one kind per tile steps at its borders
+    flat = np.vstack([np.hstack([bases[corner[i, j]] for i in range(5)])
+                      for j in reversed(range(5))]).astype(float).mean(axis=2)
+    assert np.abs(np.diff(flat, axis=1))[:, border].mean() > 1.5 * du[:, inner].mean()
+    # four equal corners are that kind's texture; every blend stays a mix of the kinds
+    assert np.array_equal(blend_texture((1, 1, 1, 1), bases, noises), bases[1])
+    mixed = blend_texture((0, 1, 2, 0), bases, noises).astype(float)
+    lo = np.minimum.reduce([b.astype(float) for b in bases])
+    hi = np.maximum.reduce([b.astype(float) for b in bases])
+    assert np.all(mixed >= lo - 0.5) and np.all(mixed <= hi + 0.5)
 
 
 def test_lens_distortion_moves_a_dot_where_opencv_projects_it():

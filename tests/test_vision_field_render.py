@@ -131,26 +131,28 @@ def _border_ratio(rgb, u_border, v_border):
             dv[v_border - 1, :].mean() / dv[rows, :].mean())
 
 
-def test_the_ground_shows_no_seam_along_tile_borders(tmp_path):
-    # level camera 2.5 m over a tile corner where the ground's kinds differ: the tile borders
-    # run along the image's centre column and row; a step there no larger than 1.5x the
-    # texture's own steps elsewhere (a soil | grass seam is 4-6x)
+@pytest.mark.parametrize("blend", [True, False])
+def test_the_ground_shows_no_seam_along_tile_borders(tmp_path, blend):
+    # level camera 2.5 m over a tile corner where the ground's kind changes across both
+    # borders through it (they run along the image's centre column and row): blended, the
+    # step across them is within 1.5x the texture's own steps elsewhere; one kind per tile
+    # (ground_blend false), the seam shows
     f = FieldConfig(seed=3, stone_density=0.0, tuft_density=0.0, decoys_per_site=0,
                     shadows=False, sun_elevation=[80.0, 80.0], exposure_gain=[1, 1],
-                    texture_px=256)
+                    texture_px=256, ground_blend=blend)
     b = DiagramBuilder()
     sg = b.AddNamedSystem("scene_graph", SceneGraph())
     layout = AddField(sg, f, sites=[(0.0, 0.0)], cache_dir=tmp_path)
-    x0, y0, t, kinds = layout.ground_corners
-    # an inner corner whose four tiles do not all have the same corner kinds
-    ij = next((i, j) for i in range(2, kinds.shape[0] - 2) for j in range(2, kinds.shape[1] - 2)
-              if len(set(kinds[i - 1:i + 2, j - 1:j + 2].ravel())) > 1)
+    x0, y0, t, k = layout.ground_corners
+    # unblended, tile (i, j) is of the kind of its corner (i, j)
+    i, j = next((i, j) for i in range(2, k.shape[0] - 2) for j in range(2, k.shape[1] - 2)
+                if k[i - 1, j] != k[i, j] and k[i, j - 1] != k[i, j])
     vehicle = VehicleGeometry.AddToBuilder(b, sg, None)
     cam = HandCameraConfig()
     sensor = AddEyeInHandCamera(b, sg, vehicle.body_frame_id, cam)
     diagram = b.Build()
     ctx = diagram.CreateDefaultContext()
-    corner = (x0 + ij[0] * t, y0 + ij[1] * t)
+    corner = (x0 + i * t, y0 + j * t)
     s = state_from_pose(x=corner[0], y=corner[1], z=2.5 - cam.p_BC[2])
     vehicle.get_input_port(0).FixValue(vehicle.GetMyMutableContextFromRoot(ctx), s)
     rgb = np.array(sensor.color_image_output_port().Eval(
@@ -158,5 +160,8 @@ def test_the_ground_shows_no_seam_along_tile_borders(tmp_path):
     uv = world_to_pixel([*corner, 0.0], X_WB_from_state(s) @ cam.X_BC, K)
     u, v = int(round(uv[0] + 0.5)), int(round(uv[1] + 0.5))  # first column / row past it
     assert abs(u - 256) <= 1 and abs(v - 256) <= 1
-    ratio_u, ratio_v = _border_ratio(rgb, u, v)
-    assert ratio_u < 1.5 and ratio_v < 1.5, (ratio_u, ratio_v)
+    ratios = _border_ratio(rgb, u, v)
+    if blend:
+        assert max(ratios) < 1.5, ratios
+    else:
+        assert max(ratios) > 1.5, ratios

@@ -43,6 +43,10 @@ class FieldConfig:
     tile_size: float = 2.0
     # [px] texture resolution per tile side.
     texture_px: int = 1024
+    # The ground's kinds drawn at the tile corners and blended across the tiles along
+    # noise-bent edges (no straight seam; one texture per corner pattern, about 30 on a
+    # mission's field); false: one kind per tile (3 textures, straight seams between tiles).
+    ground_blend: bool = True
     # [m] margin of the textured ground around the sites (beyond it: plain soil, Meshcat
     # only; the camera at 10 m sees 5.8 m from its axis).
     textured_margin: float = 8.0
@@ -106,6 +110,7 @@ def validate_field(f: FieldConfig, path: str = "field") -> None:
         raise ValueError(f"{path} must be a FieldConfig, got {type(f).__name__}")
     check_bool(f"{path}.realistic", f.realistic)
     check_bool(f"{path}.shadows", f.shadows)
+    check_bool(f"{path}.ground_blend", f.ground_blend)
     _num(f"{path}.seed", f.seed, 0, 2**31 - 1, integer=True)
     check_vector(f"{path}.texture_mix", _listed(f.texture_mix), 3, 0.0, 1.0,
                  names=("soil", "grass", "gravel"))

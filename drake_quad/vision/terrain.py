@@ -264,8 +264,8 @@ def _add_ground(scene_graph, sid, f: FieldConfig, box, cache_dir, layout):
     combos = {}
     for i in range(nx):
         for j in range(ny):
-            c = (int(corner[i, j + 1]), int(corner[i + 1, j + 1]), int(corner[i, j]),
-                 int(corner[i + 1, j]))
+            c = ((int(corner[i, j + 1]), int(corner[i + 1, j + 1]), int(corner[i, j]),
+                  int(corner[i + 1, j])) if f.ground_blend else (int(corner[i, j]),) * 4)
             combos.setdefault(c, []).append((x0 + i * t, y0 + j * t))
     d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
     d.mkdir(parents=True, exist_ok=True)
