@@ -67,17 +67,28 @@ def _view(altitude):
     return d, 1.0 * FX.exposure_time * K[0, 0] / (altitude - 0.11)
 
 
+def _half_disc_circularity():
+    """4 pi A / P^2 of a half-disc mapped to isotropic second moments: a half-ellipse with
+    semi-axes 1 / sigma_x = 2 (along the diameter) and 1 / sigma_y (across), sigma_y^2 =
+    1/4 - (4 / 3 pi)^2 for the unit half-disc; Ramanujan's perimeter for the curved half."""
+    a, b = 1.0 / math.sqrt(0.25 - (4.0 / (3.0 * math.pi)) ** 2), 2.0
+    h = ((a - b) / (a + b)) ** 2
+    perimeter = 0.5 * math.pi * (a + b) * (1 + 3 * h / (10 + math.sqrt(4 - 3 * h))) + 2 * b
+    return 4 * math.pi * (math.pi * a * b / 2) / perimeter**2
+
+
 def test_outline_measures_match_their_closed_forms():
     def draw(kind, **kw):
         return _shape(kind, 120.0, np.random.default_rng(1), **kw).astype(np.uint8)
-    c, s = outline_measures(draw("disc"))
-    assert c == pytest.approx(1.0, abs=0.03) and s == pytest.approx(1.0, abs=0.01)
-    for aspect in (1.0, 12 / 7, 3.0):  # pi a b / (a + b)^2
+    for aspect in (1.0, 0.7, 0.45):  # a disc at any tilt (an ellipse): 1
+        c, s = outline_measures(draw("disc", aspect=aspect))
+        assert c == pytest.approx(1.0, abs=0.02) and s == pytest.approx(1.0, abs=0.01)
+    for aspect in (1.0, 12 / 7, 3.0):  # any rectangle: a square, pi / 4
         c, s = outline_measures(draw("box", aspect=aspect))
-        assert c == pytest.approx(math.pi * aspect / (1 + aspect) ** 2, abs=0.02)
+        assert c == pytest.approx(math.pi / 4, abs=0.02)
         assert s == pytest.approx(1.0, abs=0.02)
-    c, _ = outline_measures(draw("half_disc"))  # 2 pi^2 / (pi + 2)^2
-    assert c == pytest.approx(2 * math.pi**2 / (math.pi + 2) ** 2, abs=0.02)
+    c, _ = outline_measures(draw("half_disc"))
+    assert c == pytest.approx(_half_disc_circularity(), abs=0.02)
     _, s = outline_measures(draw("ring", aspect=0.6))  # 1 - (r_i / r_o)^2
     assert s == pytest.approx(1 - 0.6**2, abs=0.02)
 
@@ -87,7 +98,7 @@ def test_discs_of_the_cap_pass_at_the_mission_s_sizes_and_blur(altitude):
     rng = np.random.default_rng([3, int(10 * altitude)])
     d, blur = _view(altitude)
     for _ in range(12):
-        tilt = min(abs(rng.normal(0.0, math.radians(15.0))), math.radians(45.0))
+        tilt = min(abs(rng.normal(0.0, math.radians(20.0))), math.radians(55.0))
         out, uv = _frame(_shape("disc", d, rng, aspect=math.cos(tilt)), rng,
                          rng.uniform(0, blur), rng.uniform(0.45, 1.0))
         det = detect_capsule(out, K, FX.dist_array, expected_diameter_px=d)

@@ -26,6 +26,25 @@ Design choices (documented in the README's thesis-to-code table):
   touching the image border may be a cut-off larger object and is refused; the confidence
   is roundness x mean saturation x a size score exp(-ln(ratio)^2 / (2 0.35^2)), and a best
   blob below ``min_confidence`` gives None.
+* Shape gates (beyond the thesis): the axis ratio passes a rectangle (0.58 for 12:7), so a
+  blob at least ``shape_min_diameter_px`` across must also have a convex outline of
+  circularity >= min_circularity - circularity_slack_px / D (D its equivalent diameter:
+  0.98 - 1.0 / D) and a solidity >= min_solidity (0.84), both of ``outline_measures``: the
+  circularity 4 pi A / P^2 is taken after the map that makes the blob's second moments
+  isotropic, so the cap tilted in the soil or seen obliquely (an ellipse) reads as a disc,
+  1, and every rectangle as a square, 0.79. Among the blobs that pass, the cap is the best
+  roundness x circularity x size score. The thresholds come from the cap's disc as the
+  mission sees it: synthetic frames of the cap's blue disc sampled at pixel centres (the
+  renderer has no anti-aliasing), tilted |N(0, 20 deg)| up to 55 deg, shaded 0.45-1, with
+  the field's gain, noise and distortion and up to 1 m/s of motion blur over the 8 ms
+  exposure, 150 per altitude: the lowest circularity was 0.988 at 0.5 m (D = 66 px), 0.968
+  at 1 m (23 px), 0.945 at 1.5 m (14 px), 0.910 at 2 m (10 px), 0.878 at 2.5 m (7.8 px),
+  0.013-0.03 above the gate; the lowest solidity 0.86. In 50 frames each, rectangles 12:7
+  and square of once and 1.5 times the cap's area read at most 0.86 at 0.5 m and 0.89 at
+  1 m, half-discs 0.88 and 0.90 (refused), and from 1.5 m (a 14 px cap) up to 0.90-0.93:
+  there a rectangle of the cap's size is no longer told from it by its outline. A ring of
+  inner radius 0.6 x the outer has solidity <= 0.82. Below 7 px across (the cap beyond
+  2.8 m) an outline is a few pixels and the two gates are off.
 """
 
 from __future__ import annotations
@@ -51,9 +70,9 @@ class DetectionParams:
     min_area_px: int = 4  # px, smallest accepted blob (the cap at 5 m is ~ 10 px)
     max_area_fraction: float = 0.25  # of the image: larger blue regions are not the cap
     min_roundness: float = 0.45  # minor/major axis ratio from second moments (disc = 1)
-    min_circularity: float = 0.97  # 4 pi A / P^2 of a large blob's convex outline (disc 1)
-    circularity_slack_px: float = 1.2  # px: a blob D px across needs min - slack / D
-    min_solidity: float = 0.85  # blob pixels / pixels of its convex hull (disc 1, ring < 0.8)
+    min_circularity: float = 0.98  # of a large blob's convex outline (outline_measures)
+    circularity_slack_px: float = 1.0  # px: a blob D px across needs min - slack / D
+    min_solidity: float = 0.84  # blob pixels / pixels of its convex hull (disc 1, ring < 0.8)
     shape_min_diameter_px: float = 7.0  # px, circularity and solidity gate blobs this large
     size_ratio_min: float = 0.5  # equivalent diameter / expected cap diameter, lower gate
     size_ratio_max: float = 1.7  # upper gate (blur and a low cap grow it; decoys are >= 2x)
@@ -150,22 +169,32 @@ def _roundness(mu20, mu02, mu11) -> float:
 def outline_measures(blob) -> tuple[float, float]:
     """(circularity, solidity) of one 8-connected blob (uint8 image, nonzero inside).
 
-    circularity 4 pi A / P^2 of its convex hull (the polygon through its outermost boundary
-    pixels: a noisy dent does not lengthen it): 1 for a disc, pi a b / (a + b)^2 for an
-    a x b rectangle (0.73 at 12:7, 0.79 square), 2 pi^2 / (pi + 2)^2 = 0.75 for a half-disc;
-    solidity: its pixels over the pixels of that hull: 1 for a convex shape, 1 - (r_i / r_o)^2
-    for a ring."""
+    circularity: 4 pi A / P^2 of its convex hull (the polygon through its outermost boundary
+    pixels: a noisy dent does not lengthen it) after the linear map that makes the blob's
+    second moments isotropic. A disc seen at any tilt or obliquity is an ellipse, which that
+    map turns back into a disc: 1; any rectangle becomes a square: pi / 4 = 0.79; a
+    half-disc 0.85. solidity: its pixels over the pixels of that hull: 1 for a convex shape,
+    1 - (r_i / r_o)^2 for a ring."""
     cv2 = _cv2()
     b = np.ascontiguousarray(blob, dtype=np.uint8)
     contours, _ = cv2.findContours(b, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not contours:
         return 0.0, 0.0
     hull = cv2.convexHull(np.vstack(contours))
-    perimeter = cv2.arcLength(hull, True)
-    circularity = 4.0 * math.pi * cv2.contourArea(hull) / perimeter**2 if perimeter > 0 else 0.0
     filled = np.zeros_like(b)
     cv2.fillConvexPoly(filled, hull, 1)
     solidity = cv2.countNonZero(b) / max(cv2.countNonZero(filled), 1)
+    m = cv2.moments(b, binaryImage=True)
+    cov = np.array([[m["mu20"], m["mu11"]], [m["mu11"], m["mu02"]]]) / max(m["m00"], 1.0)
+    w, v = np.linalg.eigh(cov)
+    if len(hull) < 3 or w[0] <= 1e-9:
+        return 0.0, float(solidity)
+    # hull vertices in the blob's principal axes, each axis scaled by 1 / its sigma
+    p = (hull.reshape(-1, 2) - (m["m10"] / m["m00"], m["m01"] / m["m00"])) @ v / np.sqrt(w)
+    q = np.roll(p, -1, axis=0)
+    area = 0.5 * abs(float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1])))
+    perimeter = float(np.sum(np.hypot(*(q - p).T)))
+    circularity = 4.0 * math.pi * area / perimeter**2 if perimeter > 0 else 0.0
     return float(circularity), float(solidity)
 
 

@@ -124,7 +124,7 @@ def _line_kernel(du: float, dv: float):
 
 
 # OpenCV's filter2D correlates float32 images directly below this kernel area and through a
-# DFT of the whole image above it (13-14 ms of CPU for a 512x512 RGB frame, against 0.3-0.6
+# DFT of the whole image above it (13-15 ms of CPU for a 512x512 RGB frame, against 0.3-0.9
 # ms direct for a kernel up to 11 x 11).
 _DFT_KERNEL_AREA = 130
 
@@ -134,7 +134,7 @@ def _motion_blur(img, kernel, dst):
     kernel's centre) of a float32 image into ``dst``. A kernel of _DFT_KERNEL_AREA or more
     (a blur of 6 px or longer) is a line of a few dozen nonzero taps: the sum over those taps
     of the replicate-padded image shifted by each, times its weight (float32 rounding aside,
-    the same correlation; 1.3-5 ms where the DFT takes 13-14)."""
+    the same correlation; 2.4-6.4 ms for 6-20 px where the DFT takes 14)."""
     import cv2
 
     n = kernel.shape[0]
