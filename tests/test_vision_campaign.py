@@ -26,10 +26,13 @@ def test_quick_campaign_writes_its_outputs(quick):
     assert "| 2 |" in table and "pooled" in table
 
 
-def test_quick_campaign_detects_without_false_positives(quick):
+def test_quick_campaign_finds_the_cap_and_takes_no_clutter_for_it(quick):
     _, data = quick
     for r in data["records"]:
-        assert not r["false_positive"]
+        # no field clutter is taken for the cap; a plate of the cap's blue and size is, only
+        # where the cap spans a few pixels (3.7 px at 5 m: no outline to tell them apart)
+        if r["false_positive"]:
+            assert r["taken_decoy"] is not None and r["expected_diameter_px"] < 7.0
         if r["present"]:
             assert r["correct"]
             # the expected cap size is f d / Z for the camera height above the cap (Eq 5.2)
@@ -40,7 +43,13 @@ def test_quick_campaign_detects_without_false_positives(quick):
     # rates and intervals from the records, independently of the CLI's summary
     present = [r for r in data["records"] if r["altitude"] == 2.0 and r["present"]]
     assert two["detection"]["trials"] == len(present) > 0
-    assert two["ground_error"]["p95"] < 0.01  # target: P95 <= 1 cm at 2 m
+    assert two["ground_error"]["p95"] < 0.01
+    # every frame shows two shape decoys; the table counts them and the reports on them
+    assert all(len(r["decoys"]) == 2 for r in data["records"])
+    for d in data["shape_decoys"]:
+        assert d["frames_in_view"] == sum(d["decoy"] in r["decoys"] for r in data["records"])
+        assert d["false_reports"] == sum(r["taken_decoy"] == d["decoy"]
+                                         for r in data["records"])
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -49,6 +58,7 @@ def test_quick_campaign_detects_without_false_positives(quick):
     (["--frames", "0"], "--frames"),
     (["--scenes", "500", "--frames", "10"], "--scenes"),
     (["--workers", "0"], "--workers"),
+    (["--shape-decoys", "11"], "--shape-decoys"),
 ])
 def test_bad_arguments_exit_2_naming_the_flag(argv, message, capsys, tmp_path):
     assert main(["vision-campaign", "--out", str(tmp_path), *argv]) == 2

@@ -84,8 +84,9 @@ def flag_errors(names: dict[str, str]):
     except ValueError as e:
         text = str(e)
         for field, flag in names.items():
+            # A list field's entry keeps its index: --altitudes[0] = 0.1.
             text = re.sub(rf"(?<![\w.-]){re.escape(field)}"
-                          rf"(?=\s*(=|:|must\b|is\b))", flag, text)
+                          rf"(?=(\[\d+\])?\s*(=|:|must\b|is\b))", flag, text)
         if text == str(e):
             raise
         raise ValueError(text) from None
