@@ -6,9 +6,15 @@ campaigns.mission_batch), the batches spread over the workers.
 batch path, every sample flies alone); :func:`batch_payloads` groups the
 sample payloads, :func:`batch_task` flies one batch in a worker and
 :func:`batch_rows` puts the rows back in sample order.
+
+A batch that raises is flown again one sample at a time (each a batch of
+one), so only the sample that raises becomes an ``error`` row (its
+exception and traceback); the other samples keep their rows.
 """
 
 from __future__ import annotations
+
+import traceback
 
 import numpy as np
 
@@ -56,11 +62,34 @@ def batch_task(payload: dict) -> dict:
     sample's ``index``."""
     config = montecarlo_from_dict(payload["config"])
     samples = payload["samples"]
-    rows = _RUN_BATCH[config.kind](config, [draw_sample(config, p["seed"])
-                                            for p in samples])
+    run = _RUN_BATCH[config.kind]
+    try:
+        rows = run(config, [draw_sample(config, p["seed"]) for p in samples])
+    except Exception:
+        if len(samples) == 1:
+            raise
+        # One of them raises: each alone, so the others keep their rows.
+        rows = [_alone(run, config, p) for p in samples]
     for p, r in zip(samples, rows):
         r["index"] = p["index"]
     return {"index": payload["index"], "rows": rows}
+
+
+def _alone(run, config, p) -> dict:
+    try:
+        return run(config, [draw_sample(config, p["seed"])])[0]
+    except Exception as e:
+        return error_row(p, e)
+
+
+def error_row(sample: dict, e: BaseException) -> dict:
+    """The ``error`` row of a sample whose flight raised ``e`` (in an
+    ``except`` block: its traceback)."""
+    msg = traceback.format_exception_only(type(e), e)[-1].strip()
+    return {"index": sample["index"], "seed": sample["seed"],
+            "outcome": "error", "failure_reason": f"exception: {msg}",
+            "failure": f"exception: {msg}",
+            "traceback": traceback.format_exc()}
 
 
 def batch_rows(batches: list, results: list) -> list:
@@ -73,8 +102,10 @@ def batch_rows(batches: list, results: list) -> list:
             continue
         for p in b["samples"]:
             rows.append({"index": p["index"], "seed": p["seed"],
-                         "failure": res.get("failure", "batch failed")})
+                         "failure": res.get("failure", "batch failed"),
+                         "traceback": res.get("traceback", "")})
     return sorted(rows, key=lambda r: r["index"])
 
 
-__all__ = ["batch_payloads", "batch_rows", "batch_size_of", "batch_task"]
+__all__ = ["batch_payloads", "batch_rows", "batch_size_of", "batch_task",
+           "error_row"]

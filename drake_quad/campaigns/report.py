@@ -31,7 +31,7 @@ CSV_COLUMNS = (
     "imu_bias_y", "imu_bias_z", "sim_time", "camera_frames",
     "wall_time", "cpu_time", "batch_size", "final_mode", "mission_reason",
     "retries", "fault",
-    "expected_final_mode", "fault_ok", "scenario_yaml")
+    "expected_final_mode", "fault_ok", "scenario_yaml", "replay")
 
 
 def summarize(config: MonteCarloConfig, rows: list[dict]) -> dict:
@@ -142,11 +142,30 @@ def plot_campaign(config: MonteCarloConfig, rows: list[dict], out_dir) -> list:
     return files
 
 
+def _journal_lines(summary: dict) -> list:
+    j = summary.get("journal")
+    if not j:
+        return []
+    lines = [f"- journal: {j['rows']} of {j['planned']} planned samples"
+             + ("" if j["complete"] else
+                f" (PARTIAL: {j['missing']} not flown yet; resume with "
+                f"{j.get('resume')})")]
+    for e in summary.get("errors", [])[:20]:
+        lines.append(f"- error row {e['index']} (seed {e['seed']}): "
+                     f"{e['failure']}; replay: {e['replay']}")
+    return lines
+
+
 def summary_markdown(summary: dict) -> str:
+    if not summary.get("samples"):
+        return "\n".join([f"# Monte Carlo: {summary['description']}", "",
+                          "- no sample has finished yet",
+                          *_journal_lines(summary), ""])
     s, le, ts = summary["success"], summary["landing_error"], \
         summary["touchdown_speed"]
     lines = [
         f"# Monte Carlo: {summary['description']}", "",
+        *_journal_lines(summary),
         f"- samples: {summary['samples']} (base seed {summary['base_seed']},"
         f" kind {summary['kind']})",
         f"- success: {s['successes']}/{s['trials']} = {100 * s['rate']:.1f} %"

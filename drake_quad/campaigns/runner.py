@@ -15,7 +15,19 @@ Backends (same API, same results):
   an existing Dask scheduler.
 
 A task that raises is not lost: its result is ``{"index", "failure":
-"exception: <type>: <message>"}``. Results come back ordered by ``index``.
+"exception: <type>: <message>", "traceback"}``. Results come back ordered
+by ``index``; :meth:`CampaignPool.map` also hands each to ``on_result`` as
+it arrives (the campaign journal appends it there).
+
+Faults of the machinery are survived: a Dask worker that dies has its
+tasks re-run elsewhere by the scheduler (a task that killed three workers
+comes back as a failure row); a process-pool worker that dies breaks the
+pool (BrokenProcessPool), which is rebuilt and given the unfinished
+payloads again; a payload whose worker died twice while it ran is flown
+alone in a fresh one-worker pool, and if its worker dies there too it gets
+a failure row. A ``stop`` event (SIGINT, SIGTERM) ends :meth:`~CampaignPool.
+map` within a fraction of a second: the outstanding tasks are cancelled,
+the pool's workers stopped, and :class:`CampaignInterrupted` is raised.
 
 :class:`SimulationGuard` is the numerical-fault monitor: attached to a
 Simulator it stops the run with a named cause (``non_finite_state``,
@@ -27,7 +39,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
+import time
 import traceback
 from typing import Callable
 
@@ -39,12 +53,34 @@ from drake_quad.analysis.guard import (  # noqa: F401
 _FORKSERVER_PRELOAD = ["pydrake.all", "numpy", "scipy.linalg"]
 
 
+#: [s] how often map() looks at its stop event while it waits.
+POLL_PERIOD = 0.2
+#: A payload under which a process-pool worker died this many times is
+#: flown alone in a fresh one-worker pool.
+DEATHS_BEFORE_ALONE = 2
+
+
+class CampaignInterrupted(Exception):
+    """:meth:`CampaignPool.map` stopped by its ``stop`` event; ``done`` of
+    ``total`` results were delivered."""
+
+    def __init__(self, done: int, total: int):
+        super().__init__(f"stopped after {done} of {total} tasks")
+        self.done, self.total = done, total
+
+
+def failure_result(index, failure: str, tb: str = "") -> dict:
+    """The result of a task that gave no rows."""
+    return {"index": index, "failure": failure, "traceback": tb}
+
+
 def _safe_call(fn: Callable, payload: dict) -> dict:
     try:
         out = fn(payload)
     except Exception as e:  # recorded, not swallowed: the cause is in the row
         tb = traceback.format_exception_only(type(e), e)[-1].strip()
-        return {"index": payload.get("index"), "failure": f"exception: {tb}"}
+        return failure_result(payload.get("index"), f"exception: {tb}",
+                              traceback.format_exc())
     if not isinstance(out, dict):
         return {"index": payload.get("index"),
                 "failure": f"exception: task returned {type(out).__name__}"}
@@ -69,6 +105,13 @@ def _worker_init():
     # One core per worker: keep BLAS from oversubscribing.
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ[var] = "1"
+    # Ctrl-C reaches the whole process group: the parent stops the
+    # campaign (and its workers) in order.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stopped(stop) -> bool:
+    return stop is not None and stop.is_set()
 
 
 def validate_backend(workers, scheduler) -> None:
@@ -94,14 +137,17 @@ class CampaignPool:
         self.workers, self.scheduler = workers, scheduler
         self._pool = self._client = self._cluster = None
 
+    def _new_pool(self, workers: int):
+        from concurrent.futures import ProcessPoolExecutor
+        return ProcessPoolExecutor(max_workers=workers,
+                                   mp_context=_mp_context(),
+                                   initializer=_worker_init)
+
     def __enter__(self):
         if self.workers == 0:
             return self
         if self.scheduler is None:
-            from concurrent.futures import ProcessPoolExecutor
-            self._pool = ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=_mp_context(),
-                initializer=_worker_init)
+            self._pool = self._new_pool(self.workers)
         else:
             from distributed import Client, LocalCluster
             if self.scheduler == "local":
@@ -123,8 +169,15 @@ class CampaignPool:
         self._pool = self._client = self._cluster = None
 
     def map(self, fn: Callable[[dict], dict], payloads: list[dict], *,
-            progress: bool = False, desc: str = "samples") -> list[dict]:
-        """Runs ``fn`` on every payload; results ordered by ``index``."""
+            progress: bool = False, desc: str = "samples",
+            on_result: Callable[[dict], None] | None = None,
+            stop=None) -> list[dict]:
+        """Runs ``fn`` on every payload; results ordered by ``index``.
+
+        ``on_result(result)`` is called in this process as each result
+        arrives (an exception it raises stops the map and propagates);
+        ``stop`` (an object with ``is_set()``, e.g. threading.Event) ends
+        the map early with :class:`CampaignInterrupted`."""
         payloads = [dict(p, index=p.get("index", i))
                     for i, p in enumerate(payloads)]
         bar = None
@@ -133,34 +186,140 @@ class CampaignPool:
             bar = tqdm(total=len(payloads), desc=desc, file=sys.stderr,
                        dynamic_ncols=True)
         results = []
+
+        def deliver(result):
+            results.append(result)
+            if on_result is not None:
+                on_result(result)
+            if bar:
+                bar.update()
+
         try:
+            if _stopped(stop):
+                raise CampaignInterrupted(0, len(payloads))
             if self.workers == 0:
                 for p in payloads:
-                    results.append(_safe_call(fn, p))
-                    if bar:
-                        bar.update()
+                    if _stopped(stop):
+                        raise CampaignInterrupted(len(results), len(payloads))
+                    deliver(_safe_call(fn, p))
             elif self._pool is not None:
-                from concurrent.futures import as_completed
-                futures = [self._pool.submit(_safe_call, fn, p)
-                           for p in payloads]
-                for f in as_completed(futures):
-                    results.append(f.result())
-                    if bar:
-                        bar.update()
+                self._map_pool(fn, payloads, deliver, stop)
             elif self._client is not None:
-                from distributed import as_completed
-                futures = self._client.map(
-                    _safe_call, [fn] * len(payloads), payloads, pure=False)
-                for f in as_completed(futures):
-                    results.append(f.result())
-                    if bar:
-                        bar.update()
+                self._map_dask(fn, payloads, deliver, stop)
             else:
                 raise RuntimeError("CampaignPool.map outside its 'with' block")
+        except CampaignInterrupted as e:
+            e.done = len(results)
+            raise
         finally:
             if bar:
                 bar.close()
         return sorted(results, key=lambda r: r["index"])
+
+    # -- process pool ------------------------------------------------------
+    def _drain(self, pool, fn, payloads, deliver, stop) -> list:
+        """Flies ``payloads`` on ``pool``, delivering each result; returns
+        ``[(payload, was_running), ...]`` of those lost to a broken pool
+        (``was_running``: on a worker when it died, as far as seen)."""
+        from concurrent.futures import FIRST_COMPLETED, wait
+        from concurrent.futures.process import BrokenProcessPool
+        pending = {pool.submit(_safe_call, fn, p): p for p in payloads}
+        running, lost = set(), []
+        try:
+            while pending:
+                if _stopped(stop):
+                    raise CampaignInterrupted(0, len(payloads))
+                done, _ = wait(pending, timeout=POLL_PERIOD,
+                               return_when=FIRST_COMPLETED)
+                for f in done:
+                    p = pending.pop(f)
+                    try:
+                        result = f.result()
+                    except BrokenProcessPool:
+                        lost.append((p, f in running))
+                        continue
+                    deliver(result)
+                if not lost:  # the snapshot from before the break is kept
+                    running = {f for f in pending if f.running()}
+        except BaseException:
+            for f in pending:
+                f.cancel()
+            self._stop_pool(pool)
+            raise
+        return lost
+
+    def _stop_pool(self, pool) -> None:
+        """Stops ``pool`` now: pending tasks cancelled, its worker processes
+        (the ones this pool started) terminated."""
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            if proc.is_alive():
+                proc.terminate()
+        for proc in procs:
+            proc.join(5.0)
+        if pool is self._pool:
+            self._pool = None
+
+    def _map_pool(self, fn, payloads, deliver, stop) -> None:
+        deaths: dict = {}
+        todo, alone = payloads, []
+        while todo:
+            lost = self._drain(self._pool, fn, todo, deliver, stop)
+            todo = []
+            if not lost:
+                break
+            # The pool is broken: a new one flies what it had not finished.
+            self._pool.shutdown(wait=False)
+            self._pool = self._new_pool(self.workers)
+            suspects = [p for p, was_running in lost if was_running] or \
+                [p for p, _ in lost]
+            for p in suspects:
+                deaths[p["index"]] = deaths.get(p["index"], 0) + 1
+            for p, _ in lost:
+                (alone if deaths.get(p["index"], 0) >= DEATHS_BEFORE_ALONE
+                 else todo).append(p)
+        for p in sorted(alone, key=lambda q: q["index"]):
+            pool = self._new_pool(1)
+            try:
+                lost = self._drain(pool, fn, [p], deliver, stop)
+            finally:
+                pool.shutdown(wait=False)
+            if lost:
+                deliver(failure_result(
+                    p["index"], "exception: WorkerDied: the worker process "
+                    f"died while flying it ({DEATHS_BEFORE_ALONE} times in "
+                    "the pool and once alone)"))
+
+    # -- Dask ----------------------------------------------------------------
+    def _map_dask(self, fn, payloads, deliver, stop) -> None:
+        from distributed import as_completed
+        futures = self._client.map(_safe_call, [fn] * len(payloads), payloads,
+                                   pure=False)
+        index_of = {f.key: p["index"] for f, p in zip(futures, payloads)}
+        pending = set(futures)
+        done = as_completed(futures)
+        del futures
+        try:
+            while pending:
+                if _stopped(stop):
+                    raise CampaignInterrupted(0, len(payloads))
+                if not done.has_ready():
+                    time.sleep(POLL_PERIOD)
+                    continue
+                for f in done.next_batch(block=False):
+                    pending.discard(f)
+                    try:
+                        result = f.result()
+                    except Exception as e:  # KilledWorker, CancelledError
+                        tb = traceback.format_exception_only(type(e), e)
+                        result = failure_result(
+                            index_of[f.key], f"exception: {tb[-1].strip()}")
+                    f.release()
+                    deliver(result)
+        except BaseException:
+            self._client.cancel(list(pending))
+            raise
 
 
 def run_tasks(fn: Callable[[dict], dict], payloads: list[dict], *,

@@ -9,9 +9,18 @@ Clopper-Pearson 95 % interval, landing error P50/P95/max against the zone of
 reach, touchdown speed, failure reasons), ``histograms.png`` and
 ``landing_scatter.png``, and for mission kinds ``failed/*.yaml``: the mission
 scenario of every non-success row (``drake-quad mission --scenario FILE``
-replays it); written to a temporary folder and renamed at the end.
+replays it). Every finished sample is first appended to DIR/journal.jsonl
+(campaigns.journal); the other files are built from the journal at the
+end, or at any moment with ``--summarise DIR`` (a partial summary of an
+unfinished campaign). ``--resume`` flies only the samples the journal
+lacks; SIGINT or SIGTERM stops the campaign with the journal whole, the
+partial summary written and the command that resumes it printed.
 ``--replay SEED`` (or ``--replay-index I``) re-runs one sample exactly, in
 this process, and writes ``replay.json``.
+
+Example: ``drake-quad montecarlo diagrams/mc_mission_dryden_light_imu_aided.yaml
+--out out/mission_dryden``, stopped with Ctrl-C, then the same with
+``--resume``; ``--resume --n 1000`` extends it to 1000 samples.
 
 Landing and mission campaigns fly their samples in batches of the file's
 ``batch_size`` (one batched diagram per batch, campaigns.landing_batch and
@@ -25,19 +34,34 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import pathlib
+import sys
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("scenario", help="diagrams/mc_<name>.yaml")
+    parser.add_argument("scenario", nargs="?", default=None,
+                        help="diagrams/mc_<name>.yaml")
     parser.add_argument("--first-index", type=int, default=0, metavar="I",
                         help="run samples I .. I+n-1 (extends a campaign "
                              "already run for 0 .. I-1; default 0)")
     parser.add_argument("--n", type=int, default=None,
                         help="number of samples (default: the scenario's n)")
     parser.add_argument("--out", default="out/montecarlo",
-                        help="output folder (replaced atomically)")
+                        help="output folder: its journal.jsonl gets every "
+                             "finished sample, the other files are built "
+                             "from it")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the campaign whose journal is in "
+                             "--out: fly only the samples it lacks (refused "
+                             "if the campaign file or the code differs); "
+                             "with --n, extend it to n samples. Example: "
+                             "drake-quad montecarlo FILE --out DIR --resume")
+    parser.add_argument("--summarise", default=None, metavar="DIR",
+                        help="build samples.csv, summary.json/md, plots "
+                             "and failed/ of DIR from its journal (a "
+                             "partial summary of a campaign not finished "
+                             "or still running) and exit. Example: "
+                             "drake-quad montecarlo --summarise DIR")
     parser.add_argument("--workers", type=int, default=None,
                         help="worker processes (default: the scenario's)")
     parser.add_argument("--scheduler", default=None,
@@ -55,26 +79,25 @@ def add_arguments(parser) -> None:
                              "alone (the single loop), as a batch size of 1")
 
 
-def _jsonable(v):
-    if isinstance(v, dict):
-        return {k: _jsonable(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
-    if hasattr(v, "item"):
-        v = v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
-
-
 def run(args) -> int:
     from drake_quad.campaigns import montecarlo as mc
-    from drake_quad.campaigns.batching import (
-        batch_payloads, batch_rows, batch_size_of, batch_task)
+    from drake_quad.campaigns.campaign import (
+        CampaignStopped, jsonable, run_campaign, stop_on_signals,
+        write_outputs)
     from drake_quad.campaigns.output import atomic_output_dir
-    from drake_quad.campaigns.runner import run_tasks, validate_backend
+    from drake_quad.campaigns.runner import validate_backend
     from drake_quad.checks.ranges import check_int
 
+    if args.summarise is not None:
+        if args.scenario is not None or args.resume:
+            raise ValueError("--summarise DIR reads the campaign from DIR's "
+                             "journal: give no campaign file and no --resume")
+        summary = write_outputs(args.summarise)
+        _report(summary, args.summarise)
+        return 0
+    if args.scenario is None:
+        raise ValueError("a campaign file (diagrams/mc_<name>.yaml) or "
+                         "--summarise DIR is required")
     config = mc.load_montecarlo(args.scenario)
     if args.n is not None:
         check_int("--n", args.n, 1, 100000)
@@ -84,6 +107,9 @@ def run(args) -> int:
     out = pathlib.Path(args.out)
 
     if args.replay is not None or args.replay_index is not None:
+        if args.resume:
+            raise ValueError("--resume continues a campaign; --replay flies "
+                             "one sample: give one of them")
         if args.replay_index is not None:
             check_int("--replay-index", args.replay_index, 0, 10**6)
             seed = mc.sample_seed(config.seed, args.replay_index)
@@ -101,51 +127,48 @@ def run(args) -> int:
         row["index"] = args.replay_index
         with atomic_output_dir(out) as tmp:
             (tmp / "replay.json").write_text(
-                json.dumps(_jsonable(row), indent=2))
+                json.dumps(jsonable(row), indent=2))
         print(f"[montecarlo] replay seed {seed}: {row['outcome']} "
               f"{row['failure_reason']} landing error "
               f"{row['landing_error']:.4f} m -> {out / 'replay.json'}")
         return 0
 
     check_int("--first-index", args.first_index, 0, 10**6)
-    payloads = mc.campaign_payloads(config, start=args.first_index)
-    batched = batch_size_of(config) is not None and not args.single
-    if batched:
-        batches = batch_payloads(config, payloads, workers=workers)
-        rows = batch_rows(batches, run_tasks(
-            batch_task, batches, workers=workers,
-            scheduler=args.scheduler, progress=not args.no_progress,
-            desc="montecarlo batches"))
-    else:
-        rows = run_tasks(mc.sample_task, payloads, workers=workers,
-                         scheduler=args.scheduler,
-                         progress=not args.no_progress, desc="montecarlo")
-    for p, r in zip(payloads, rows):
-        r.setdefault("seed", p["seed"])
-        if r.get("failure") and not r.get("outcome"):
-            r["outcome"], r["failure_reason"] = "error", r["failure"]
-    summary = mc.summarize(config, rows)
-    summary["backend"] = {"workers": workers, "scheduler": args.scheduler,
-                          "batch_size": batch_size_of(config) if batched
-                          else 1}
-    with atomic_output_dir(out) as tmp:
-        summary["failed_scenarios"] = mc.write_failed_scenarios(
-            config, rows, tmp)
-        mc.write_rows_csv(rows, tmp / "samples.csv")
-        (tmp / "summary.json").write_text(
-            json.dumps(_jsonable(summary), indent=2))
-        (tmp / "summary.md").write_text(mc.summary_markdown(summary))
-        (tmp / "config.json").write_text(json.dumps(
-            mc.config_to_dict(config), indent=2))
-        mc.plot_campaign(config, rows, tmp)
+    indices = range(args.first_index, args.first_index + config.n)
+    if args.resume and args.n is None and args.first_index == 0:
+        indices = None  # what the journal planned
+    try:
+        with stop_on_signals() as stop:
+            summary = run_campaign(
+                config, out, workers=workers, scheduler=args.scheduler,
+                single=args.single, indices=indices, resume=args.resume,
+                source=args.scenario, progress=not args.no_progress,
+                stop=stop)
+    except CampaignStopped as e:
+        print(f"[montecarlo] {e}", file=sys.stderr)
+        if e.summary is not None:
+            print(f"[montecarlo] partial summary: {out / 'summary.md'}",
+                  file=sys.stderr)
+        return 128 + e.signum if e.signum else 1
+    _report(summary, out)
+    if config.kind == "faults":
+        return 0 if all(f["ok"] for f in summary["faults"]) else 1
+    return 0
+
+
+def _report(summary: dict, out) -> None:
+    if not summary.get("samples"):
+        print(f"[montecarlo] no sample in the journal yet -> {out}")
+        return
     s = summary["success"]
     for f in summary.get("faults", []):
         print(f"[montecarlo] fault {f['fault']}: expected {f['expected']}, "
               f"got {f['final_mode']} -> {'OK' if f['ok'] else 'FAIL'}")
+    j = summary["journal"]
+    part = "" if j["complete"] else (
+        f" PARTIAL ({j['rows']} of {j['planned']}; resume with "
+        f"{j['resume']})")
     print(f"[montecarlo] {s['successes']}/{s['trials']} success "
           f"({100 * s['rate']:.1f} %, 95 % CI {100 * s['ci_low']:.1f}-"
           f"{100 * s['ci_high']:.1f} %), outcomes {summary['outcomes']} "
-          f"-> {out}")
-    if config.kind == "faults":
-        return 0 if all(f["ok"] for f in summary["faults"]) else 1
-    return 0
+          f"-> {out}{part}")

@@ -1,0 +1,94 @@
+"""How much memory a campaign's batch holds, checked before it starts.
+
+A worker flying a batch of ``k`` samples peaks at about ``BASE_MB + k *
+per-sample`` MB of resident memory (:func:`batch_memory_mb`), the
+per-sample figure by kind and, for missions, by survey field (each
+mission keeps its own camera scene and rendered images). The figures are
+peak resident set sizes (``ru_maxrss``) of one worker process flying a
+batch alone, measured at two batch sizes: the difference per sample is
+the slope, what is left the base.
+
+:func:`fit_batch_size` compares the estimate with each worker's share of
+the memory available now (``MemAvailable`` of ``/proc/meminfo`` over the
+worker count, with a margin) and gives the largest batch size that fits,
+so a batch is split before it starts rather than killed by the operating
+system; when not even one sample per worker fits, the campaign is refused
+with the estimate.
+"""
+
+from __future__ import annotations
+
+import pathlib
+
+from drake_quad.campaigns.mc_schema import MonteCarloConfig
+
+#: [MB] a worker with pydrake loaded and one sample's diagram built
+#: (peak RSS of a one-sample batch less its per-sample share).
+BASE_MB = 310.0
+#: [MB] peak resident memory each further sample of a batch adds.
+PER_SAMPLE_MB = {
+    "landing": 0.4,            # the landing loop: states and logs only
+    "mission_flat": 29.0,      # the thesis's plain scene
+    "mission_realistic": 210.0,  # the realistic field (textured, cluttered)
+}
+#: Share of the available memory a campaign's workers may plan to use.
+MEMORY_MARGIN = 0.85
+
+
+def per_sample_mb(config: MonteCarloConfig) -> float:
+    """[MB] what one more sample of a batch holds."""
+    if config.kind == "landing":
+        return PER_SAMPLE_MB["landing"]
+    realistic = config.scenario.field.realistic
+    return PER_SAMPLE_MB["mission_realistic" if realistic else
+                         "mission_flat"]
+
+
+def batch_memory_mb(config: MonteCarloConfig, size: int) -> float:
+    """[MB] estimated peak resident memory of a worker flying ``size``
+    samples of ``config`` in one batch."""
+    return BASE_MB + size * per_sample_mb(config)
+
+
+def memory_available_mb(meminfo="/proc/meminfo") -> float | None:
+    """[MB] ``MemAvailable`` of ``/proc/meminfo`` (None if unreadable)."""
+    try:
+        for line in pathlib.Path(meminfo).read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return float(line.split()[1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def fit_batch_size(config: MonteCarloConfig, size: int, *, workers: int,
+                   available: float | None, log=None) -> int:
+    """The largest batch size <= ``size`` whose estimate fits one worker's
+    share of ``available`` MB (``workers`` at once; 0: this process);
+    ``size`` when ``available`` is unknown. Raises ValueError with the
+    estimate when one sample per worker does not fit."""
+    if available is None:
+        return size
+    share = MEMORY_MARGIN * available / max(workers, 1)
+    per = per_sample_mb(config)
+    fit = int((share - BASE_MB) // per) if per > 0 else size
+    if fit < 1:
+        raise ValueError(
+            f"workers = {workers}: one {config.kind} sample per worker "
+            f"needs about {batch_memory_mb(config, 1):.0f} MB, and "
+            f"{100 * MEMORY_MARGIN:.0f} % of the {available:.0f} MB available "
+            f"leaves {share:.0f} MB per worker; use fewer workers")
+    if fit >= size:
+        return size
+    if log is not None:
+        log(f"[montecarlo] batch_size {size} would need about "
+            f"{batch_memory_mb(config, size):.0f} MB per worker "
+            f"({per:.0f} MB per sample), more than the {share:.0f} MB each "
+            f"of {max(workers, 1)} worker(s) has ({available:.0f} MB "
+            f"available): batches of {fit} (about "
+            f"{batch_memory_mb(config, fit):.0f} MB)")
+    return fit
+
+
+__all__ = ["BASE_MB", "MEMORY_MARGIN", "PER_SAMPLE_MB", "batch_memory_mb",
+           "fit_batch_size", "memory_available_mb", "per_sample_mb"]
