@@ -287,3 +287,17 @@ def test_a_batch_that_would_not_fit_in_memory_is_split_or_refused(
     assert plan["batch_size"] == fit
     assert max(len(t) for t in plan["tasks"]) <= fit
     assert sorted(i for t in plan["tasks"] for i in t) == list(range(40))
+
+
+def test_sigint_and_sigterm_set_the_stop_event_and_a_second_acts_as_before():
+    import signal
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        before = signal.getsignal(sig)
+        with campaign.stop_on_signals() as stop:
+            assert signal.getsignal(sig) is not before
+            os.kill(os.getpid(), sig)
+            time.sleep(0.05)
+            assert stop.is_set() and stop.signum == sig
+            # A second signal gets the previous handler.
+            assert signal.getsignal(sig) is before
+        assert signal.getsignal(sig) is before

@@ -6,4 +6,7 @@
   divergence/NaN guard.
 - :mod:`~drake_quad.campaigns.tuning`: gain tuning by SQP against piecewise-linear bounds (thesis 4.6).
 - :mod:`~drake_quad.campaigns.montecarlo`: seeded Monte Carlo sampling, replay, summaries.
+- :mod:`~drake_quad.campaigns.campaign`: a campaign flown through its sample journal
+  (:mod:`~drake_quad.campaigns.journal`), resumable; batches sized to the memory
+  available (:mod:`~drake_quad.campaigns.memory`).
 """

@@ -222,17 +222,17 @@ def run_campaign(config: MonteCarloConfig, out, *, workers: int,
     out = pathlib.Path(out)
     config = resolved_config(config, single=single)
     data = config_to_dict(config)
-    journal = _open_journal(out, data, resume=resume, source=source)
+    how = resume_command(source, out, scheduler)
+    try:
+        journal = _open_journal(out, data, resume=resume, source=source)
+    except JournalWriteError as e:
+        raise CampaignStopped(f"{e.strerror}", cause=e) from None
     try:
         target = _target(config, journal, indices)
-        size = config.batch_size or 1
-        cap = fit_batch_size(config, size, workers=workers,
+        cap = fit_batch_size(config, config.batch_size or 1, workers=workers,
                              available=memory_available_mb(), log=log)
         tasks, new = plan_tasks(config, journal, target, workers=workers,
                                 size=cap)
-        if new:
-            journal.append_plan(new, workers=workers, scheduler=scheduler,
-                                batch_size=cap)
         done = sum(i in journal.rows for i in target)
         if resume and done:
             log(f"[montecarlo] resuming {out}: {done} of {len(target)} "
@@ -243,25 +243,27 @@ def run_campaign(config: MonteCarloConfig, out, *, workers: int,
             journal.append_rows(_rows_of(config, result, tasks, source))
 
         try:
+            if new:
+                journal.append_plan(new, workers=workers,
+                                    scheduler=scheduler, batch_size=cap)
             if payloads:
                 with CampaignPool(workers=workers,
                                   scheduler=scheduler) as pool:
                     pool.map(fn, payloads, progress=progress,
                              desc="montecarlo", on_result=on_result,
                              stop=stop)
-        except (CampaignInterrupted, JournalWriteError) as e:
-            summary = _partial_summary(out, log)
-            how = resume_command(source, out, scheduler)
-            if isinstance(e, CampaignInterrupted):
-                signum = getattr(stop, "signum", None)
-                name = signal.Signals(signum).name if signum else "a stop"
-                msg = (f"stopped by {name} with {len(journal.rows)} of "
-                       f"{len(target)} samples in the journal "
-                       f"{journal.path}; resume with: {how}")
-                raise CampaignStopped(msg, summary=summary,
-                                      signum=signum) from None
-            msg = (f"{e.strerror}; free some space and resume with: {how}")
-            raise CampaignStopped(msg, summary=summary, cause=e) from None
+        except CampaignInterrupted:
+            signum = getattr(stop, "signum", None)
+            name = signal.Signals(signum).name if signum else "a stop"
+            msg = (f"stopped by {name} with {len(journal.rows)} of "
+                   f"{len(target)} samples in the journal {journal.path}; "
+                   f"resume with: {how}")
+            raise CampaignStopped(msg, summary=_partial_summary(out, log),
+                                  signum=signum) from None
+        except JournalWriteError as e:
+            msg = f"{e.strerror}; free some space and resume with: {how}"
+            raise CampaignStopped(msg, summary=_partial_summary(out, log),
+                                  cause=e) from None
     finally:
         journal.close()
     return write_outputs(out)
@@ -360,20 +362,25 @@ def write_outputs(folder) -> dict:
 @contextlib.contextmanager
 def stop_on_signals(signals=(signal.SIGINT, signal.SIGTERM)):
     """Yields a stop event that SIGINT and SIGTERM set (its ``signum``: the
-    signal), so a campaign stops in order; the previous handlers come back
-    at the end. (Only in the main thread; elsewhere the event is never
-    set.)"""
+    signal), so a campaign stops in order; a second signal gets the
+    previous handler (Ctrl-C twice stops at once), and the previous
+    handlers come back at the end. (Only in the main thread; elsewhere the
+    event is never set.)"""
     stop = threading.Event()
     stop.signum = None
 
     def handler(signum, frame):
         stop.signum = signum
         stop.set()
+        # A second signal acts as it did before (Ctrl-C twice: at once).
+        signal.signal(signum, old[signum])
 
     if threading.current_thread() is not threading.main_thread():
         yield stop
         return
-    old = {s: signal.signal(s, handler) for s in signals}
+    old = {}
+    for s in signals:
+        old[s] = signal.signal(s, handler)
     try:
         yield stop
     finally:

@@ -13,7 +13,9 @@ the memory available now (``MemAvailable`` of ``/proc/meminfo`` over the
 worker count, with a margin) and gives the largest batch size that fits,
 so a batch is split before it starts rather than killed by the operating
 system; when not even one sample per worker fits, the campaign is refused
-with the estimate.
+with the estimate. (With a Dask scheduler the workers are taken to share
+this machine's memory; a remote cluster's workers are bounded by their own
+``--memory-limit``.)
 """
 
 from __future__ import annotations

@@ -27,7 +27,11 @@ The campaign composes existing closed loops, never rewires one
   overlays, timed faults keyed to supervisor modes), each with the safe mode
   it must end in.
 
-Outputs (:mod:`~drake_quad.campaigns.report`): ``samples.csv``,
+Every finished sample is appended to the output folder's sample journal
+(:mod:`~drake_quad.campaigns.journal`, flown by
+:mod:`~drake_quad.campaigns.campaign`: resumable, stopped in order by
+SIGINT/SIGTERM); the outputs are built from the journal
+(:mod:`~drake_quad.campaigns.report`): ``samples.csv``,
 ``summary.json``/``summary.md`` with Clopper-Pearson intervals, histograms
 and the landing scatter.
 
