@@ -301,3 +301,15 @@ def test_sigint_and_sigterm_set_the_stop_event_and_a_second_acts_as_before():
             # A second signal gets the previous handler.
             assert signal.getsignal(sig) is before
         assert signal.getsignal(sig) is before
+
+
+def test_a_worker_is_replaced_after_its_tasks_per_worker():
+    payloads = [{"index": i, "sleep": 0.05} for i in range(6)]
+    with CampaignPool(workers=2, tasks_per_worker=1) as pool:
+        rows = pool.map(pool_tasks.square_slowly, payloads)
+    assert len({r["pid"] for r in rows}) == 6
+    with CampaignPool(workers=1) as pool:
+        rows = pool.map(pool_tasks.square_slowly, payloads)
+    assert len({r["pid"] for r in rows}) == 1
+    with pytest.raises(ValueError, match="tasks_per_worker"):
+        CampaignPool(workers=1, tasks_per_worker=0)

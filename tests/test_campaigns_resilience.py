@@ -343,3 +343,38 @@ def test_a_full_disk_stops_the_campaign_with_the_journal_whole(
                           timeout=WAIT)
     assert proc.returncode == 0, proc.stderr
     _assert_same_rows(out, reference)
+
+
+_PEAK_RSS = """
+import resource, sys
+from drake_quad.campaigns import batching, montecarlo as mc
+config = mc.load_montecarlo(sys.argv[1])
+k = int(sys.argv[2])
+samples = [mc.draw_sample(config, mc.sample_seed(config.seed + 1, i))
+           for i in range(k)]
+batching._RUN_BATCH[config.kind](config, samples)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+"""
+
+
+def test_the_memory_estimate_covers_a_flat_field_mission_batch():
+    # Peak resident memory of a worker flying a batch of 1 and of 3 flat
+    # field missions, each in a fresh process, against the estimate the
+    # campaign plans with (the realistic field's figure is measured the
+    # same way; its batches take minutes per mission).
+    from drake_quad.campaigns import memory
+    path = ROOT / "diagrams" / "mc_mission_thesis_conditions_imu_aided.yaml"
+    config = mc.load_montecarlo(path)
+    assert not config.scenario.field.realistic
+    peak = {}
+    for k in (1, 3):
+        proc = subprocess.run(
+            [sys.executable, "-c", _PEAK_RSS, str(path), str(k)], cwd=ROOT,
+            env=ENV, capture_output=True, text=True, timeout=WAIT)
+        assert proc.returncode == 0, proc.stderr
+        peak[k] = float(proc.stdout.split()[-1])
+        estimate = memory.batch_memory_mb(config, k)
+        assert 0.7 * estimate <= peak[k] <= estimate, (k, peak[k], estimate)
+    slope = (peak[3] - peak[1]) / 2
+    per = memory.PER_SAMPLE_MB["mission_flat"]
+    assert 0.5 * per <= slope <= 1.5 * per, slope

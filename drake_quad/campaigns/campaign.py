@@ -247,8 +247,9 @@ def run_campaign(config: MonteCarloConfig, out, *, workers: int,
                 journal.append_plan(new, workers=workers,
                                     scheduler=scheduler, batch_size=cap)
             if payloads:
-                with CampaignPool(workers=workers,
-                                  scheduler=scheduler) as pool:
+                with CampaignPool(workers=workers, scheduler=scheduler,
+                                  tasks_per_worker=_tasks_per_worker(
+                                      config)) as pool:
                     pool.map(fn, payloads, progress=progress,
                              desc="montecarlo", on_result=on_result,
                              stop=stop)
@@ -267,6 +268,14 @@ def run_campaign(config: MonteCarloConfig, out, *, workers: int,
     finally:
         journal.close()
     return write_outputs(out)
+
+
+def _tasks_per_worker(config: MonteCarloConfig):
+    """A mission keeps memory in its process after it ends (about 9 MB on
+    the flat field and 45 MB on the realistic one, per mission flown):
+    every mission task gets a fresh worker, so a worker holds one batch
+    at a time (campaigns.memory estimates that)."""
+    return None if config.kind == "landing" else 1
 
 
 def _partial_summary(out, log):

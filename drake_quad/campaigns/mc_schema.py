@@ -55,8 +55,8 @@ KINDS = ("landing", "mission", "faults")
 ROOT = "montecarlo"
 #: Samples flown together when ``batch_size`` is null, by kind (a mission
 #: sample keeps its own camera scene, about 30 MB on the flat field and
-#: 125 MB on the realistic one once it has rendered: this bounds a
-#: worker's memory).
+#: 150 MB on the realistic one once it has rendered: campaigns.memory
+#: splits a batch that would not fit).
 DEFAULT_BATCH_SIZES = {"landing": 256, "mission": 16}
 #: The scenario fields each sample's draw replaces (``faults.*`` inside the
 #: faults section, ``turbulence.*`` inside its Dryden turbulence).

@@ -4,9 +4,12 @@ A worker flying a batch of ``k`` samples peaks at about ``BASE_MB + k *
 per-sample`` MB of resident memory (:func:`batch_memory_mb`), the
 per-sample figure by kind and, for missions, by survey field (each
 mission keeps its own camera scene and rendered images). The figures are
-peak resident set sizes (``ru_maxrss``) of one worker process flying a
-batch alone, measured at two batch sizes: the difference per sample is
-the slope, what is left the base.
+peak resident set sizes (``ru_maxrss``) of a fresh process flying one
+batch (docs/decisions.md: "Batch memory"). A mission also leaves memory
+behind in its process when it ends (about 9 MB on the flat field, 45 MB
+on the realistic one, per mission flown), so a mission campaign gives
+every task a fresh worker (``CampaignPool(tasks_per_worker=1)``) and a
+worker holds one batch at a time.
 
 :func:`fit_batch_size` compares the estimate with each worker's share of
 the memory available now (``MemAvailable`` of ``/proc/meminfo`` over the
@@ -24,14 +27,16 @@ import pathlib
 
 from drake_quad.campaigns.mc_schema import MonteCarloConfig
 
-#: [MB] a worker with pydrake loaded and one sample's diagram built
-#: (peak RSS of a one-sample batch less its per-sample share).
-BASE_MB = 310.0
-#: [MB] peak resident memory each further sample of a batch adds.
+#: [MB] a worker with pydrake loaded and a batch's diagram built, less
+#: its samples (measured: 200 MB landing, 311 MB flat and 350 MB realistic
+#: field missions).
+BASE_MB = 360.0
+#: [MB] peak resident memory each sample of a batch adds (measured: 0.39
+#: landing, 29 flat, 133-146 realistic).
 PER_SAMPLE_MB = {
     "landing": 0.4,            # the landing loop: states and logs only
-    "mission_flat": 29.0,      # the thesis's plain scene
-    "mission_realistic": 210.0,  # the realistic field (textured, cluttered)
+    "mission_flat": 30.0,      # the thesis's plain scene
+    "mission_realistic": 150.0,  # the realistic field (textured, cluttered)
 }
 #: Share of the available memory a campaign's workers may plan to use.
 MEMORY_MARGIN = 0.85

@@ -50,7 +50,11 @@ from drake_quad.checks.ranges import check_int, outside
 from drake_quad.analysis.guard import (  # noqa: F401
     GuardLimits, SimulationGuard, advance_guarded)
 
-_FORKSERVER_PRELOAD = ["pydrake.all", "numpy", "scipy.linalg"]
+# The campaign's task modules too: a worker that replaces one
+# (tasks_per_worker) starts warm.
+_FORKSERVER_PRELOAD = ["pydrake.all", "numpy", "scipy.linalg",
+                       "drake_quad.campaigns.batching",
+                       "drake_quad.campaigns.kinds"]
 
 
 #: [s] how often map() looks at its stop event while it waits.
@@ -130,18 +134,28 @@ def validate_backend(workers, scheduler) -> None:
 
 class CampaignPool:
     """A pool of workers kept alive across batches (tuning runs one batch per
-    SQP iteration). Use as a context manager; :meth:`map` runs a batch."""
+    SQP iteration). Use as a context manager; :meth:`map` runs a batch.
 
-    def __init__(self, *, workers: int = 2, scheduler: str | None = None):
+    ``tasks_per_worker``: a process-pool worker is replaced by a fresh one
+    after this many tasks (None: kept), so what a task leaves behind in
+    the process (a mission keeps memory after it ends) does not add up;
+    Dask workers are kept (their nanny's memory limit bounds them)."""
+
+    def __init__(self, *, workers: int = 2, scheduler: str | None = None,
+                 tasks_per_worker: int | None = None):
         validate_backend(workers, scheduler)
+        if tasks_per_worker is not None:
+            check_int("tasks_per_worker", tasks_per_worker, 1, 10**6)
         self.workers, self.scheduler = workers, scheduler
+        self.tasks_per_worker = tasks_per_worker
         self._pool = self._client = self._cluster = None
 
     def _new_pool(self, workers: int):
         from concurrent.futures import ProcessPoolExecutor
         return ProcessPoolExecutor(max_workers=workers,
                                    mp_context=_mp_context(),
-                                   initializer=_worker_init)
+                                   initializer=_worker_init,
+                                   max_tasks_per_child=self.tasks_per_worker)
 
     def __enter__(self):
         if self.workers == 0:
