@@ -26,8 +26,9 @@ pool (BrokenProcessPool), which is rebuilt and given the unfinished
 payloads again; a payload whose worker died twice while it ran is flown
 alone in a fresh one-worker pool, and if its worker dies there too it gets
 a failure row. A ``stop`` event (SIGINT, SIGTERM) ends :meth:`~CampaignPool.
-map` within a fraction of a second: the outstanding tasks are cancelled,
-the pool's workers stopped, and :class:`CampaignInterrupted` is raised.
+map` within a fraction of a second (in this process, ``workers = 0``: once
+the task in hand is done): the outstanding tasks are cancelled, the pool's
+workers stopped, and :class:`CampaignInterrupted` is raised.
 
 :class:`SimulationGuard` is the numerical-fault monitor: attached to a
 Simulator it stops the run with a named cause (``non_finite_state``,
