@@ -44,7 +44,10 @@ from drake_quad.mission.supervisor import Supervisor
 from drake_quad.mission.wiring import ConnectMission, navigation_pick
 from drake_quad.mission.transit_controller import (TransitController,
                                                    plan_transit_legs)
+from drake_quad.mission.mode_spec import TRANSIT_MODES
+from drake_quad.planning.obstacle_monitor import ObstacleMonitor
 from drake_quad.planning.obstacle_scene import AddObstacles
+from drake_quad.planning.online_planner import OnlinePlanner
 from drake_quad.plants import (
     PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise)
 from drake_quad.plants.imu import Accelerometer
@@ -66,6 +69,12 @@ LOGGERS = {
     "logger_vision": "capsule_vision: position_W (3), valid, age",
     "logger_transit_reference": "transit_controller.reference_state (12; "
                                 "only with transit enabled)",
+    "logger_planner_reference": "online_planner.reference (18; only with "
+                                "the online planner)",
+    "logger_planner_status": "online_planner.status (4; only with the "
+                             "online planner)",
+    "logger_clearance": "obstacle_monitor.clearance (1; only with "
+                        "obstacles)",
 }
 
 
@@ -217,6 +226,17 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
                                for pl in legs))
         add("transit_controller", TransitController(
             transit=r.transit, legs=legs, period=period))
+    t = r.transit
+    if t.online is not None:
+        # Section 7.3 online: the planner feeds the flight controller in
+        # the transit modes (mission.wiring).
+        add("online_planner", OnlinePlanner(
+            settings=t.online, obstacles=t.obstacles, known=t.known or None,
+            active_modes=tuple(int(m) for m in TRANSIT_MODES)))
+    if t.obstacles:
+        add("obstacle_monitor", ObstacleMonitor(
+            obstacles=t.obstacles, body_radius=t.body_radius,
+            stop_on_collision=t.end_on_collision))
     supervisor = add("supervisor", Supervisor(plan=plan,
                                               params=r.supervisor))
     add("thrust_limit_hold", ZeroOrderHold(period, 1))
@@ -298,6 +318,14 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
     if "transit_controller" in systems:
         log(systems["transit_controller"].GetOutputPort("reference_state"),
             "logger_transit_reference")
+    if "online_planner" in systems:
+        log(systems["online_planner"].GetOutputPort("reference"),
+            "logger_planner_reference")
+        log(systems["online_planner"].GetOutputPort("status"),
+            "logger_planner_status")
+    if "obstacle_monitor" in systems:
+        log(systems["obstacle_monitor"].GetOutputPort("clearance"),
+            "logger_clearance")
 
     b.ExportOutput(camera.color_image_output_port(), "camera.color_image")
     b.ExportOutput(plant.GetOutputPort("state"), "plant.state")

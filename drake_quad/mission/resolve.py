@@ -283,7 +283,10 @@ def resolve_mission(scenario: MissionScenario | None = None,
                         meshcat_period=s.meshcat_period,
                         save_frames=s.save_frames,
                         simulator=_simulator_settings(s.simulator)),
-        transit=resolve_transit(s.transit, plan=plan))
+        transit=resolve_transit(
+            s.transit, plan=plan, seed=s.seed, plant=plant,
+            flight=BacksteppingGains(),
+            speeds=(s.cruise_speed, s.climb_speed)))
 
 
 def resolved_scenario(scenario: MissionScenario) -> MissionScenario:

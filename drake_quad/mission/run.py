@@ -33,6 +33,7 @@ from drake_quad.mission.resolve import (
     ResolvedMission, resolve_mission, resolved_as_dict, simulator_config)
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.transit_report import transit_report
+from drake_quad.planning.obstacle_monitor import COLLISION
 from drake_quad.plants.state import QuadrotorState
 from drake_quad.vision.replay_view import FrameReplayOnVehicle
 
@@ -57,9 +58,14 @@ class MissionRun:
     frames: list               # (t, label, rgb uint8 (H, W, 3))
     meshcat_html: str | None
     # The named numerical fault that stopped the run (analysis.guard), or
-    # None; and when [s].
+    # a collision with an obstacle (planning.obstacle_monitor.COLLISION),
+    # or None; and when [s].
     fault: str | None = None
     fault_time: float | None = None
+    # The obstacle monitor's result (min clearance, collisions) and the
+    # online planner's statistics and events; None without them.
+    obstacles: dict | None = None
+    planner: dict | None = None
 
 
 def simulate_mission(scenario: MissionScenario | None = None, *,
@@ -163,11 +169,30 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
         if name.startswith("logger_"):
             log = s.FindLog(context)
             logs[name] = (log.sample_times().copy(), log.data().T.copy())
+    fault, fault_time = guard.cause, guard.fault_time
+    obstacles, planner = _obstacle_results(diagram, context)
+    if fault is None and obstacles is not None and obstacles["collisions"]:
+        fault, fault_time = COLLISION, obstacles["collision_time"]
     return MissionRun(scenario=scenario, resolved=resolved, diagram=diagram,
                       context=context, outcome=outcome_of(diagram, context),
                       logs=logs, final_time=context.get_time(),
                       wall_time=wall, frames=frames, meshcat_html=html,
-                      fault=guard.cause, fault_time=guard.fault_time)
+                      fault=fault, fault_time=fault_time,
+                      obstacles=obstacles, planner=planner)
+
+
+def _obstacle_results(diagram, context):
+    """(the obstacle monitor's result, the online planner's statistics and
+    events), each None without that block."""
+    obstacles = planner = None
+    if diagram.HasSubsystemNamed("obstacle_monitor"):
+        mon = diagram.GetSubsystemByName("obstacle_monitor")
+        obstacles = mon.result(mon.GetMyContextFromRoot(context))
+    if diagram.HasSubsystemNamed("online_planner"):
+        p = diagram.GetSubsystemByName("online_planner")
+        pctx = p.GetMyContextFromRoot(context)
+        planner = dict(statistics=p.statistics(pctx), events=p.events(pctx))
+    return obstacles, planner
 
 
 def _interp_state(logs, t) -> QuadrotorState:
@@ -271,7 +296,11 @@ def mission_report(run: MissionRun) -> dict:
     camera_on = float(np.sum(cam[:-1, 0] * np.diff(tc))) if len(tc) > 1 else 0.0
 
     reasons = []
-    if run.fault is not None:
+    if run.fault == COLLISION:
+        reasons.append(f"collision with obstacle "
+                       f"{run.obstacles['collision_obstacle']} at t = "
+                       f"{run.fault_time:.2f} s")
+    elif run.fault is not None:
         reasons.append(f"numerical fault: {run.fault} at t = "
                        f"{run.fault_time:.2f} s")
     if final_mode == Mode.ABORTED:
@@ -329,6 +358,14 @@ def mission_report(run: MissionRun) -> dict:
         retries=[e for e in events if e["kind"] == "retry"],
         timeline=timeline, transitions=log, events=_plain(events),
         transit=transit_report(run),
+        obstacles=run.obstacles,
+        online_planner=None if run.planner is None else dict(
+            statistics={k: v for k, v in run.planner["statistics"].items()
+                        if k in ("solves", "failures", "routes",
+                                 "reroutes", "resets",
+                                 "last_failure_time")},
+            events=[{k: v for k, v in e.items() if k != "time"}
+                    for e in run.planner["events"]]),
         resolved=resolved_as_dict(run.resolved)))
 
 
@@ -355,10 +392,16 @@ def write_mission_outputs(run: MissionRun, out_dir: pathlib.Path) -> dict:
     p.write_text(json.dumps(_plain(report), indent=1, sort_keys=True))
     paths["mission.json"] = p
     p = out_dir / "timing.json"
-    p.write_text(json.dumps(dict(
+    timing = dict(
         wall_time=run.wall_time, simulated_time=run.final_time,
-        real_time_factor=run.final_time / max(run.wall_time, 1e-9)),
-        indent=1))
+        real_time_factor=run.final_time / max(run.wall_time, 1e-9))
+    if run.planner is not None:
+        st = run.planner["statistics"]
+        timing["online_planner"] = {k: st[k] for k in (
+            "solves", "median_step_time", "p95_step_time", "max_step_time",
+            "median_step_cpu", "p95_step_cpu", "max_step_cpu",
+            "max_route_time")}
+    p.write_text(json.dumps(timing, indent=1))
     paths["timing.json"] = p
     from drake_quad.mission import plots
     paths.update(plots.plot_mission(run, report, out_dir))

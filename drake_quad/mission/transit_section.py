@@ -8,13 +8,28 @@ set-point legs (enabled: false, straight through them) or the optimised
 legs (enabled: true) for the comparison of
 :mod:`drake_quad.mission.transit_report`.
 
+``transit.online_planner`` flies the transit legs with the online
+planner instead (drake_quad.planning.online_planner: a receding-horizon
+problem on the double integrator at 10 Hz, its reference tracked by the
+flight controller); ``transit.forest`` adds a seeded random field of trunks
+(drake_quad.planning.forest) to the obstacles, some of them not on the
+map. Whenever there are obstacles, the body sphere's clearance to them and
+every contact are recorded (drake_quad.planning.obstacle_monitor);
+``end_on_collision`` makes a contact end the run.
+
 (No ``from __future__ import annotations``: yaml_load_typed reads the hints.)
 """
 
 import dataclasses as dc
+import typing
 
+from drake_quad.planning.forest import ForestSection, make_forest
+from drake_quad.planning.online_settings import (OnlinePlannerSection,
+                                                 PlannerSettings,
+                                                 attitude_lag)
 from drake_quad.planning.transit_settings import (TransitPlan,
                                                   TransitPlanSettings)
+from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.scenario.checks import check_bool, check_range
 
 
@@ -32,6 +47,20 @@ class TransitSection(TransitPlanSettings):
     # from the current state. Project choice: the retrieval's return leg
     # starts over the capsule, 0.72 m from the stored point.
     match_radius: float = 1.5
+    # The online planner (planning.online_settings); exclusive with
+    # ``enabled``.
+    online_planner: OnlinePlannerSection = dc.field(
+        default_factory=OnlinePlannerSection)
+    # A random field of trunks added to ``obstacles``; null: none.
+    forest: typing.Optional[ForestSection] = None
+    # [m] radius of the vehicle's body sphere (clearance, collisions, the
+    # online planner's keep-out); null: arm length + rotor radius (Table
+    # 6.1 l = 0.45 m, Section 3.5.5 r = 0.1905 m: 0.6405 m, the sphere that
+    # holds the rotor discs).
+    body_radius: typing.Optional[float] = None
+    # A contact of the body sphere with an obstacle ends the run (a
+    # crash); false: it is recorded and the run goes on.
+    end_on_collision: bool = False
 
 
 def check_transit(t: TransitSection, path: str, *, sites) -> None:
@@ -42,6 +71,17 @@ def check_transit(t: TransitSection, path: str, *, sites) -> None:
     t.check(path, sites=sites)
     check_range(f"{path}.match_radius", t.match_radius, 0.0, 100.0,
                 unit="m")
+    t.online_planner.check(f"{path}.online_planner")
+    if t.enabled and t.online_planner.enabled:
+        raise ValueError(f"{path}.enabled and {path}.online_planner.enabled "
+                         "are both true; allowed: at most one (legs "
+                         "planned before the flight, or online)")
+    if t.forest is not None:
+        t.forest.check(f"{path}.forest")
+    if t.body_radius is not None:
+        check_range(f"{path}.body_radius", t.body_radius, 0.0, 5.0,
+                    lo_open=True, unit="m")
+    check_bool(f"{path}.end_on_collision", t.end_on_collision)
 
 
 @dc.dataclass(frozen=True, kw_only=True)
@@ -65,12 +105,23 @@ class ResolvedTransit(TransitPlan):
     match_radius: float              # [m]
     # The legs planned before the flight (empty when not enabled).
     legs: tuple
+    # The online planner's settings; None: it does not fly.
+    online: PlannerSettings | None
+    # [m] the body sphere's radius.
+    body_radius: float
+    end_on_collision: bool
 
 
-def resolve_transit(t: TransitSection, *, plan) -> ResolvedTransit:
+def resolve_transit(t: TransitSection, *, plan, seed: int = 0,
+                    plant=None, flight=None, speeds=(3.0, 1.5)
+                    ) -> ResolvedTransit:
     """The resolved section; ``plan`` (MissionPlan) gives the legs: one
     sortie per capsule, so base -> point -> base for every deployment
-    (capsule on board out, not back) and every retrieval (the reverse)."""
+    (capsule on board out, not back) and every retrieval (the reverse).
+    ``seed``: the mission's (the forest's draw when it names none);
+    ``plant`` (PlantConfig: body sphere, drag), ``flight``
+    (BacksteppingGains: the attitude lag) and ``speeds`` (the cruise and
+    climb speeds) resolve the online planner."""
     legs = []
     if t.enabled:
         base = tuple(plan.base_xy)
@@ -86,10 +137,32 @@ def resolve_transit(t: TransitSection, *, plan) -> ResolvedTransit:
                          TransitLeg(name=f"{site} {k} -> base", start=p,
                                     goal=base, with_capsule=not out_with,
                                     phase=phase)]
+    fields = t.plan_fields()
+    q = QuadrotorParams() if plant is None else plant.quad
+    body = (t.body_radius if t.body_radius is not None
+            else q.arm_length + q.rotor_radius)
+    online = None
+    if t.online_planner.enabled:
+        lag_x, lag_y = ((0.0, 0.0), (0.0, 0.0)) if flight is None \
+            else attitude_lag(flight)
+        online = t.online_planner.resolve(
+            cruise_speed=speeds[0], climb_speed=speeds[1], body_radius=body,
+            drag=q.drag_translation, lag_x=lag_x,
+            lag_y=lag_y)
+    known = ()
+    if t.forest is not None:
+        sites = [tuple(plan.base_xy), *map(tuple, plan.deploy_points),
+                 *map(tuple, plan.retrieve_points)]
+        inflation = online.inflation if online is not None \
+            else body + t.keep_out_margin
+        forest = make_forest(t.forest, sites, seed=seed, inflation=inflation)
+        known = (True,) * len(fields["obstacles"]) + forest.known
+        fields["obstacles"] = fields["obstacles"] + forest.obstacles
     return ResolvedTransit(
-        **t.plan_fields(), enabled=t.enabled,
+        **fields, known=known, enabled=t.enabled,
         cruise_altitude=plan.cruise_altitude, match_radius=t.match_radius,
-        legs=tuple(legs))
+        legs=tuple(legs), online=online, body_radius=body,
+        end_on_collision=t.end_on_collision)
 
 
 __all__ = ["ResolvedTransit", "TransitLeg",

@@ -25,7 +25,15 @@ Why each wire is there:
 - the supervisor knows when it released or grasped a capsule, so the
   backstepping model is told the mass changed (m-bar 2.0 <-> 1.8 kg): no
   altitude offset after the release (the thesis's fixed model keeps one,
-  Section 6.3.3); ADRC needs no such input (its ESO estimates it).
+  Section 6.3.3); ADRC needs no such input (its ESO estimates it);
+- with the online planner (Section 7.3), the flight controller's
+  reference comes from it: it passes the supervisor's through and, in the
+  transit modes, replaces the position channels with its plan;
+- the obstacle monitor reads the true state: a contact is the body's, not
+  the measurement's.
+
+An input that two wires feed takes the first whose source exists (the
+online planner's reference before the supervisor's).
 """
 
 from __future__ import annotations
@@ -52,6 +60,11 @@ MISSION_WIRES = (
     ("flight_controller", "U_command", "transit_controller", "U_flight"),
     ("transit_controller", "U_command", "controller_selector", "U_transit"),
     (MEASURED, "", "flight_controller", "state"),
+    (MEASURED, "", "online_planner", "state"),
+    ("supervisor", "reference", "online_planner", "reference"),
+    ("supervisor", "segment", "online_planner", "segment"),
+    ("supervisor", "mode", "online_planner", "mode"),
+    ("online_planner", "reference", "flight_controller", "reference"),
     ("supervisor", "reference", "flight_controller", "reference"),
     (MEASURED, "", "landing_controller", "state"),
     ("supervisor", "reference", "landing_controller", "reference"),
@@ -86,6 +99,7 @@ MISSION_WIRES = (
     ("arm_controller", "U_tau", "arm", "U_tau"),
     ("arm", "arm_state", "supervisor", "arm_state"),
     ("arm", "arm_state", "capsules", "arm_state"),
+    ("plant", "state", "obstacle_monitor", "state"),
     # A diagram of width n > 1: the per-sample frozen flags (plants.width).
     (SAMPLE_MASK, "y0", "plant", FROZEN_PORT),
     (SAMPLE_MASK, "y0", "mixer", FROZEN_PORT),
@@ -108,14 +122,15 @@ def ConnectMission(builder, systems: dict, *, measured, wind=None) -> int:
     ``systems`` (name -> system added to ``builder``; ``measured`` and
     ``wind`` are output ports, ``wind`` None: no wind). Without a
     ``navigation_state`` the supervisor reads ``measured``. Returns the
-    number of wires made."""
+    number of wires made. An input fed by two wires takes the first
+    whose source exists."""
     ports = {MEASURED: measured, WIND: wind}
     wires = MISSION_WIRES
     if "navigation_state" not in systems:
         wires += ((MEASURED, "", "supervisor", "state"),)
-    made = 0
+    made, fed = 0, set()
     for src, out, dst, inp in wires:
-        if dst not in systems:
+        if dst not in systems or (dst, inp) in fed:
             continue
         if src in ports:
             port = ports[src]
@@ -126,6 +141,7 @@ def ConnectMission(builder, systems: dict, *, measured, wind=None) -> int:
         if port is None:
             continue
         builder.Connect(port, systems[dst].GetInputPort(inp))
+        fed.add((dst, inp))
         made += 1
     return made
 

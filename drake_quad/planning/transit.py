@@ -82,7 +82,8 @@ def planning_config(with_capsule: bool) -> PlantConfig:
 def leg_problem(s: TransitPlan, p0, p1) -> TrajectoryProblem:
     """Rest to rest from hover over p0 to hover over p1 at the cruise
     altitude (``s.cruise_altitude``: TransitSettings or the mission's
-    ResolvedTransit), free time, around the keep-out cylinders."""
+    ResolvedTransit), free time, around the keep-out cylinders on the map
+    (``s.map_obstacles()``)."""
     return TrajectoryProblem(
         model="plant_a",
         start=tuple(hover_state(s.cruise_altitude, p0[0], p0[1])),
@@ -92,7 +93,7 @@ def leg_problem(s: TransitPlan, p0, p1) -> TrajectoryProblem:
         attitude_tolerance=s.attitude_tolerance,
         cylinders=tuple(CylinderObstacle(center=o.center,
                                          radius=o.radius + s.keep_out_margin)
-                        for o in s.obstacles))
+                        for o in s.map_obstacles()))
 
 
 def setpoint_duration(s: TransitSettings, p0, p1) -> float:

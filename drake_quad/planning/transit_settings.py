@@ -162,7 +162,8 @@ class TransitPlanSettings:
         """The :class:`TransitPlan` fields of these settings (obstacles as
         :class:`Obstacle`, lists as tuples), for the frozen forms that
         extend it. Call after :meth:`check`."""
-        fields = {f.name: getattr(self, f.name) for f in dc.fields(TransitPlan)}
+        fields = {f.name: getattr(self, f.name) for f in dc.fields(TransitPlan)
+                  if f.name != "known"}
         fields["obstacles"] = tuple(
             Obstacle(center=(float(o.center[0]), float(o.center[1])),
                      radius=float(o.radius), height=float(o.height))
@@ -190,6 +191,15 @@ class TransitPlan:
     check_interval: float
     max_replans: int
     min_replan_horizon: float
+    # Which obstacles are on the map (plans before the flight know only
+    # these); empty: all of them.
+    known: tuple = ()
+
+    def map_obstacles(self) -> tuple:
+        """The obstacles a plan made before the flight knows."""
+        if not self.known:
+            return tuple(self.obstacles)
+        return tuple(o for o, k in zip(self.obstacles, self.known) if k)
 
 
 __all__ = ["MAX_OBSTACLES", "Obstacle", "ObstacleSpec", "TransitPlan",
