@@ -124,6 +124,11 @@ def mission_row(config: MonteCarloConfig, run, sample: dict) -> dict:
         touchdown_speed=max(speeds) if speeds else math.nan,
         sim_time=run.final_time, retries=len(rep.get("retries", [])),
         camera_frames=rep["camera_frames_rendered"])
+    if run.obstacles is not None:
+        row.update(min_clearance=run.obstacles["min_clearance"],
+                   collisions=run.obstacles["collisions"])
+    if run.planner is not None:
+        row.update(planner_failures=run.planner["statistics"]["failures"])
     for k in ("landing_error", "release_error"):
         if row[k] is None:
             row[k] = math.nan

@@ -97,7 +97,9 @@ class MonteCarloConfig:
     # [s] fixed integration step (landing kind).
     time_step: float = 0.005
     # Mission kinds: the base mission, "short" (mission.scenario.
-    # short_scenario) or "default" (MissionScenario()).
+    # short_scenario), "default" (MissionScenario()) or a mission YAML file
+    # (e.g. diagrams/mission_forest.yaml; a relative path is taken from the
+    # working directory, then from the campaign file's folder's parent).
     mission: str = "short"
     # Mission kinds: the survey field the camera sees, "realistic" (the
     # mission's default, drake_quad.vision.field) or "flat" (the plain
@@ -162,7 +164,12 @@ def validate_montecarlo(c: MonteCarloConfig) -> None:
     check_range(f"{o}.imu_sigma", c.imu_sigma, 0.0, 10.0)
     check_range(f"{o}.imu_bias_max", c.imu_bias_max, 0.0, 5.0)
     check_range(f"{o}.time_step", c.time_step, 1e-4, 0.01)
-    check_choice(f"{o}.mission", c.mission, ("short", "default"))
+    if not str(c.mission).endswith((".yaml", ".yml")):
+        check_choice(f"{o}.mission", c.mission,
+                     ("short", "default", "<a mission .yaml file>"))
+    elif mission_file(c.mission) is None:
+        raise ValueError(f"{o}.mission = {c.mission!r}: no such mission "
+                         "file")
     check_choice(f"{o}.field", c.field, ("realistic", "flat"))
     check_choice(f"{o}.landing_controller", c.landing_controller,
                  LANDING_CONTROLLERS)
@@ -181,6 +188,16 @@ def validate_montecarlo(c: MonteCarloConfig) -> None:
         raise ValueError(
             f"{o}.rotor_limit[0] = {c.rotor_limit[0]!r} cannot hover the "
             f"heaviest vehicle with margin; allowed range: >= {w_min:.3f}")
+
+
+def mission_file(name: str) -> pathlib.Path | None:
+    """The mission YAML ``name`` names (from the working directory, else
+    from the package's diagrams folder's parent), or None."""
+    p = pathlib.Path(name)
+    for candidate in (p, pathlib.Path(__file__).resolve().parents[2] / p):
+        if candidate.is_file():
+            return candidate
+    return None
 
 
 def load_montecarlo(filename) -> MonteCarloConfig:
@@ -207,4 +224,5 @@ def config_to_dict(config: MonteCarloConfig) -> dict:
 
 __all__ = ["CampaignWindSection", "KINDS", "MonteCarloConfig",
            "ZONE_OF_REACH", "config_to_dict", "load_montecarlo",
+           "mission_file",
            "montecarlo_from_dict", "validate_montecarlo"]

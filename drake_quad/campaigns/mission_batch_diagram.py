@@ -76,6 +76,10 @@ def check_batch(missions) -> None:
         if r.transit.enabled:
             raise ValueError(f"{where}.transit.enabled is true; the batch "
                              "flies no transit legs (use the single path)")
+        if r.transit.online is not None or r.transit.obstacles:
+            raise ValueError(f"{where}.transit has obstacles or the online "
+                             "planner; the batch flies neither (use the "
+                             "single path)")
         if r.run.noise_streams != "seeded":
             raise ValueError(f"{where}.run.noise_streams = "
                              f"{r.run.noise_streams!r}; the batch draws the "

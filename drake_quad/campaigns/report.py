@@ -30,7 +30,7 @@ CSV_COLUMNS = (
     "dryden_heading", "drake_seed", "dryden_state_seed", "imu_bias_x",
     "imu_bias_y", "imu_bias_z", "sim_time", "camera_frames",
     "wall_time", "cpu_time", "batch_size", "final_mode", "mission_reason",
-    "retries", "fault",
+    "retries", "fault", "min_clearance", "collisions", "planner_failures",
     "expected_final_mode", "fault_ok", "scenario_yaml")
 
 
@@ -73,6 +73,10 @@ def summarize(config: MonteCarloConfig, rows: list[dict]) -> dict:
             [r.get("touchdown_speed", math.nan) for r in rows]),
         "release_error": distribution_summary(
             [r.get("release_error", math.nan) for r in rows]),
+        "min_clearance": distribution_summary(
+            [r.get("min_clearance", math.nan) for r in rows],
+            percentiles=(5, 50)),
+        "collisions": sum(int(r.get("collisions") or 0) for r in rows),
         "failed_seeds": [r["seed"] for r in rows
                          if r.get("outcome") != "success" and "seed" in r],
     }
@@ -169,6 +173,11 @@ def summary_markdown(summary: dict) -> str:
          f"P50 {summary['release_error']['p50']:.4f}, P95 "
          f"{summary['release_error']['p95']:.4f}, max "
          f"{summary['release_error']['max']:.4f}"),
+        *([] if summary.get("min_clearance", {}).get("count", 0) == 0 else [
+            f"- obstacles: {summary['collisions']} collisions; minimum "
+            f"clearance of the body sphere [m]: P5 "
+            f"{summary['min_clearance']['p5']:.3f}, P50 "
+            f"{summary['min_clearance']['p50']:.3f}"]),
         f"- failed seeds (replay with --replay SEED): "
         f"{summary['failed_seeds'][:20]}", ""]
     if summary.get("failed_scenarios"):

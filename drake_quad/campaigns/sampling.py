@@ -21,11 +21,12 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.campaigns.fault_catalog import FAULTS
 from drake_quad.campaigns.landing_loop import LandingLoop
-from drake_quad.campaigns.mc_schema import MonteCarloConfig, config_to_dict
+from drake_quad.campaigns.mc_schema import (MonteCarloConfig, config_to_dict,
+                                            mission_file)
 from drake_quad.mission.faults import true_parameters
 from drake_quad.mission.scenario import (
     FaultSection, ImuSection, MissionScenario, NoiseSection,
-    TurbulenceSection, WindSection, short_scenario, validate)
+    TurbulenceSection, WindSection, load_mission, short_scenario, validate)
 from drake_quad.scenario.loading import load_typed
 from drake_quad.vision.field import FieldConfig
 
@@ -105,9 +106,15 @@ def _wind(config: MonteCarloConfig) -> WindSection | None:
 
 
 def base_mission(config: MonteCarloConfig) -> MissionScenario:
-    """The campaign's base mission (no sample): short or default, no replay
-    recording, the campaign's controller, integrator, wind and noise."""
-    base = short_scenario() if config.mission == "short" else MissionScenario()
+    """The campaign's base mission (no sample): short, default or a mission
+    file's, no replay recording, the campaign's controller, integrator,
+    wind and noise."""
+    if config.mission == "short":
+        base = short_scenario()
+    elif config.mission == "default":
+        base = MissionScenario()
+    else:
+        base = load_mission(mission_file(config.mission))
     # The seeded noise streams: a sample draws the same noise flown alone
     # or in a batch of missions (campaigns.mission_batch).
     kw = dict(meshcat_period=0.0, save_frames=False, noise_streams="seeded",

@@ -1,12 +1,55 @@
 """``drake-quad bench`` rows: the full default mission's real-time factor
-with the camera on whenever the thesis turns it on, and where the time goes."""
+with the camera on whenever the thesis turns it on, and where the time goes;
+the forest mission's (diagrams/mission_forest.yaml) with the online planner
+on."""
 
 from __future__ import annotations
 
 import time
 
 
+def online_planner_rows(quick: bool) -> list[dict]:
+    """The forest mission with the online planner: real-time factor (wall
+    and CPU) and the planner's share of the CPU."""
+    import dataclasses
+    import pathlib
+    from drake_quad.mission.run import mission_report, simulate_mission
+    from drake_quad.mission.scenario import load_mission
+    path = pathlib.Path(__file__).resolve().parents[2] / "diagrams" / \
+        "mission_forest.yaml"
+    scenario = dataclasses.replace(load_mission(path), meshcat_period=0.0,
+                                   save_frames=False)
+    if quick:          # take-off and the first transit leg
+        scenario = dataclasses.replace(scenario, duration=30.0)
+    cpu0 = time.process_time()
+    run = simulate_mission(scenario)
+    cpu = time.process_time() - cpu0
+    rep = mission_report(run)
+    st = run.planner["statistics"]
+    name = ("forest mission with the online planner"
+            + (" (first 30 s)" if quick else ""))
+    return [
+        dict(name=f"{name} real-time factor", value=run.final_time
+             / run.wall_time, unit="x", target="> 1", note=(
+                 f"{run.final_time:.1f} s simulated in {run.wall_time:.1f} s"
+                 f" wall, {cpu:.1f} s CPU ({run.final_time / cpu:.2f}x per "
+                 f"CPU second); final mode {rep['final_mode']}, success "
+                 f"{rep['success']}; collisions "
+                 f"{rep['obstacles']['collisions']}")),
+        dict(name=f"{name}: planner share of the CPU", value=100.0
+             * st["sum_step_cpu"] / cpu, unit="%", target=None, note=(
+                 f"{int(st['solves'])} horizon solves, CPU median "
+                 f"{1e3 * st['median_step_cpu']:.1f} ms, P95 "
+                 f"{1e3 * st['p95_step_cpu']:.1f} ms")),
+    ]
+
+
 def bench_rows(quick: bool) -> list[dict]:
+    rows = _default_mission_rows(quick)
+    return rows + online_planner_rows(quick)
+
+
+def _default_mission_rows(quick: bool) -> list[dict]:
     from drake_quad.mission.run import mission_report, simulate_mission
     from drake_quad.mission.scenario import MissionScenario, short_scenario
     scenario = short_scenario() if quick else MissionScenario(

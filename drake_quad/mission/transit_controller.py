@@ -165,7 +165,8 @@ def _admit_start(problem, x, keep=0.05, tilt_room=0.02):
     """The problem with bounds that admit the start ``x`` (a disturbance
     or the tracking may have put the vehicle there): each keep-out
     cylinder shrunk so that x lies ``keep`` [m] outside it, and the tilt
-    bound raised to |phi|, |theta| of x plus ``tilt_room`` [rad] when x
+    bound raised to the tilt of x's body axis (>= |phi|, |theta|, so it
+    admits x under either tilt bound) plus ``tilt_room`` [rad] when x
     exceeds it (it stays a constraint; the optimum returns under it when
     it can)."""
     out = []
@@ -173,8 +174,8 @@ def _admit_start(problem, x, keep=0.05, tilt_room=0.02):
         d = math.hypot(x[8] - c.center[0], x[10] - c.center[1])
         out.append(dataclasses.replace(c, radius=min(c.radius, max(
             d - keep, 1e-3))) if d < c.radius + keep else c)
-    tilt = max(problem.max_tilt, min(max(abs(x[0]), abs(x[2])) + tilt_room,
-                                     1.45))
+    body = math.acos(max(-1.0, min(1.0, math.cos(x[0]) * math.cos(x[2]))))
+    tilt = max(problem.max_tilt, min(body + tilt_room, 1.45))
     return dataclasses.replace(problem, cylinders=tuple(out), max_tilt=tilt)
 
 

@@ -11,6 +11,13 @@
   path against a bare hand-written CasADi Hermite-Simpson + IPOPT of the
   same NLP (same dynamics Function, equal segments, straight-line guess):
   the project's overhead over calling CasADi directly.
+- ``online planner solve time``: the receding-horizon step (build + solve
+  of the horizon problem, Clarabel) at 10 Hz in the standalone planner
+  loop (planning.planner_loop: Plant B, mixer, backstepping, the Eq 3.26
+  wind and light Dryden turbulence) through a seeded forest with a trunk
+  not on the map: median, P95 and max per step, wall (what the step took
+  on this shared machine) with the CPU time in the note; the loop's
+  real-time factor.
 """
 
 from __future__ import annotations
@@ -122,10 +129,63 @@ def _note(r) -> str:
             f"{r.timing['total_s'] - r.solve_time - r.build_time:.3f} s")
 
 
+def online_planner_rows(quick: bool) -> list[dict]:
+    """The online planner's step times and its loop's real-time factor
+    (see the module doc)."""
+    from drake_quad.control.gains import BacksteppingGains
+    from drake_quad.planning.forest import (ForestSection, PopupSection,
+                                            make_forest)
+    from drake_quad.planning.online_settings import (OnlinePlannerSection,
+                                                     attitude_lag)
+    from drake_quad.planning.planner_loop import (PlannerLoop,
+                                                  fly_planner_loop)
+    from drake_quad.plants import QuadrotorParams, WindParams
+    from drake_quad.plants.turbulence import DrydenParams
+    q = QuadrotorParams()
+    lag_x, lag_y = attitude_lag(BacksteppingGains())
+    settings = OnlinePlannerSection(enabled=True).resolve(
+        cruise_speed=3.0, climb_speed=1.5,
+        body_radius=q.arm_length + q.rotor_radius,
+        drag=q.drag_translation, lag_x=lag_x, lag_y=lag_y)
+    goal = (25.0, 15.0, 5.0)
+    forest = make_forest(ForestSection(density=2.0, popups=[PopupSection()]),
+                         [(0.0, 0.0), goal[:2]], seed=3,
+                         inflation=settings.inflation)
+    cpu0 = time.process_time()
+    r = fly_planner_loop(PlannerLoop(
+        settings=settings, obstacles=forest.obstacles, known=forest.known,
+        goal=goal, duration=8.0 if quick else 16.0, wind=WindParams(),
+        dryden=DrydenParams(heading=0.7), seed=1))
+    cpu = time.process_time() - cpu0
+    st = r["statistics"]
+    note = (f"{int(st['solves'])} steps (Clarabel), {int(st['failures'])} "
+            f"failed; CPU per step: median {1e3 * st['median_step_cpu']:.1f}"
+            f" ms, P95 {1e3 * st['p95_step_cpu']:.1f} ms, max "
+            f"{1e3 * st['max_step_cpu']:.1f} ms; {len(forest.obstacles)} "
+            f"trunks, routes {int(st['routes'] + st['reroutes'])} (max "
+            f"{1e3 * st['max_route_time']:.0f} ms); histogram bins of "
+            f"0.5 ms")
+    rows = [dict(name=f"online planner solve time, {label}", value=1e3 * v,
+                 unit="ms", target=target, note=note)
+            for label, v, target in (
+                ("median", st["median_step_time"], None),
+                ("P95", st["p95_step_time"], "<= 20"),
+                ("max", st["max_step_time"], None))]
+    rows.append(dict(
+        name="online planner loop real-time factor", value=r["final_time"]
+        / r["wall_time"], unit="x", target=None, note=(
+            f"{r['final_time']:.1f} s simulated, {r['wall_time']:.1f} s wall"
+            f", {cpu:.1f} s CPU ({r['final_time'] / cpu:.2f}x per CPU "
+            f"second); collisions {r['monitor']['collisions']}, min "
+            f"clearance {r['monitor']['min_clearance']:.2f} m")))
+    return rows
+
+
 def bench_rows(quick: bool) -> list[dict]:
     """trajopt_full with refinement: default vs Drake IPOPT (not in quick
-    mode); 51 knots without refinement: default vs bare CasADi."""
-    rows = []
+    mode); 51 knots without refinement: default vs bare CasADi; the online
+    planner's step times."""
+    rows = online_planner_rows(quick)
     s = load_scenario(_FULL)
     full = to_problem(s)
     t_def, r_def = _timed(full, initial_guess=s.initial_guess)

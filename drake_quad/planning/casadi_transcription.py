@@ -33,8 +33,8 @@ import numpy as np
 from pydrake.symbolic import Expression, ExpressionKind as K
 from pydrake.symbolic import MakeVectorContinuousVariable
 
-from drake_quad.planning.constraints import (input_rows, keep_out_rows,
-                                             state_bounds)
+from drake_quad.planning.constraints import (body_tilt_bound, input_rows,
+                                             keep_out_rows, state_bounds)
 from drake_quad.planning.dynamics import channel_dynamics, plant_a_dynamics
 from drake_quad.planning.result import TrajectoryOptimizationError
 
@@ -164,6 +164,12 @@ def solve_on_mesh(problem, config, mesh, T0, Xg, Ug, Ucg, *,
         ubg.append(np.tile(ahi, cols))
         labels += [f"{alabel} ({where} {k})" for k in range(cols)
                    for _ in range(len(alo))]
+    c_tilt = body_tilt_bound(problem)
+    if c_tilt is not None:
+        g.append(ca.vec(ca.cos(X[0, :]) * ca.cos(X[2, :])))
+        lbg.append(np.full(N, c_tilt))
+        ubg.append(np.ones(N))
+        labels += [f"body-axis tilt (knot {k})" for k in range(N)]
     for k, a, b, label in keep_out_rows(problem, Xg):
         g.append(ca.mtimes(ca.DM(a).T, X[:, k]))
         lbg.append([b])

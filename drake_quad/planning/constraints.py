@@ -8,7 +8,11 @@ DirectCollocation):
   each knot outside a vertical keep-out cylinder, on the side the initial
   guess passes it;
 - :func:`input_rows` : ``lo <= A u <= hi`` at every input sample (rotor
-  limits through the mixer, Eq 3.7, or the channel's input interval).
+  limits through the mixer, Eq 3.7, or the channel's input interval);
+- :func:`body_tilt_bound` : with ``tilt_bound = "body_axis"`` the lower
+  bound cos(max_tilt) of cos(phi_k) cos(theta_k) at every knot: the body z
+  axis tilts at most max_tilt from the vertical (the per-axis box bounds
+  alone let a diagonal leg tilt it to acos(cos^2 max_tilt)).
 """
 
 from __future__ import annotations
@@ -113,6 +117,22 @@ def state_bounds(problem: TrajectoryProblem, x_guess_knots):
             "waypoints against altitude, tilt or boxes)", solver="none",
             status="contradictory bounds", infeasible=[])
     return lo, hi
+
+
+def body_tilt_bound(problem: TrajectoryProblem):
+    """cos(max_tilt), the lower bound of cos(phi) cos(theta) at every knot,
+    or None when the tilt is bounded per axis only (or the model has no
+    roll and pitch)."""
+    if problem.model != "plant_a" or problem.tilt_bound != "body_axis":
+        return None
+    return math.cos(problem.max_tilt)
+
+
+def tilt_of(x) -> float:
+    """[rad] The body axis's tilt from the vertical of a 12-state (or of
+    (12, N) knots: an array): acos(cos phi cos theta)."""
+    return np.arccos(np.clip(np.cos(np.asarray(x)[0]) * np.cos(
+        np.asarray(x)[2]), -1.0, 1.0))
 
 
 def half_space(center, p_guess, radius, direction_hint):

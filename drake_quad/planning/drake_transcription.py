@@ -21,8 +21,8 @@ from pydrake.planning import DirectCollocation
 from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_quad.planning.constraints import (input_rows, keep_out_rows,
-                                             state_bounds)
+from drake_quad.planning.constraints import (body_tilt_bound, input_rows,
+                                             keep_out_rows, state_bounds)
 from drake_quad.planning.dynamics import ChannelPlant, MakeSymbolicPlantA
 from drake_quad.planning.result import TrajectoryOptimizationError
 
@@ -84,6 +84,13 @@ def solve_on_mesh(problem, config, mesh, T0, Xg, Ug, *, solver: str,
     for b in dc.AddConstraintToAllKnotPoints(ge(Au, alo)) + \
             dc.AddConstraintToAllKnotPoints(le(Au, ahi)):
         b.evaluator().set_description(label)
+    c_tilt = body_tilt_bound(problem)
+    if c_tilt is not None:
+        from pydrake.symbolic import cos
+        x = dc.state()
+        for b in dc.AddConstraintToAllKnotPoints(
+                [cos(x[0]) * cos(x[2]) >= c_tilt]):
+            b.evaluator().set_description("body-axis tilt")
     for k, a, rhs, lab in keep_out_rows(problem, Xg):
         prog.AddLinearConstraint(a @ dc.state(k) >= rhs) \
             .evaluator().set_description(lab)

@@ -8,6 +8,11 @@
   U2..U4 from the angular accelerations), with the duration picked by a
   cheap 1-D search of the trapezoidal cost. It is nearly dynamically
   feasible, so the NLP starts close to its optimum.
+  Around keep-out cylinders that the straight line crosses, the flat
+  manoeuvre goes leg by leg through the corners of the shortest route
+  around them (:func:`drake_quad.planning.corridors.shortest_route`), so
+  the keep-out half-spaces, taken on the guess's side of each cylinder,
+  follow that route.
 - :func:`shifted_guess` : a previous solution re-timed from a current time
   (re-planning warm start).
 - :func:`simulation_guess` : samples of a closed-loop simulation.
@@ -205,6 +210,10 @@ def problem_guess(problem, config: PlantConfig, initial_guess):
         lo = hi = problem.duration
     if problem.model == "plant_a":
         u_hover = [config.hover_thrust(), 0.0, 0.0, 0.0]
+        corners = route_corners(problem) if initial_guess == "flat" \
+            and not problem.waypoints else []
+        if corners:
+            return _flat_through(problem, config, corners, lo, hi)
         if initial_guess == "flat" and not problem.waypoints:
             xt, ut, _ = flat_output_guess(
                 x0, xf, config=config, num_knots=problem.num_knots,
@@ -219,6 +228,55 @@ def problem_guess(problem, config: PlantConfig, initial_guess):
     return straight_line_guess(x0, xf, T, u_guess=u)
 
 
+#: [m] the guess's route keeps this much more than the keep-out radii.
+ROUTE_CLEARANCE = 0.2
+
+
+def route_corners(problem) -> list:
+    """[(x, y), ...] the corners of the shortest route start -> goal around
+    the problem's keep-out cylinders (radius + ROUTE_CLEARANCE) when the
+    straight line crosses one; [] when it crosses none (or no route
+    exists)."""
+    from drake_quad.planning.corridors import (Discs, segment_clearance,
+                                               shortest_route)
+    if not problem.cylinders:
+        return []
+    discs = Discs(np.array([c.center for c in problem.cylinders], float),
+                  np.array([c.radius for c in problem.cylinders], float))
+    a = (problem.start[8], problem.start[10])
+    b = (problem.goal[8], problem.goal[10])
+    if segment_clearance(a, b, discs) > 0.0:
+        return []
+    wp = shortest_route(a, b, Discs(discs.centers,
+                                    discs.radii + ROUTE_CLEARANCE),
+                        end_discs=discs)
+    return [] if wp is None else [tuple(p) for p in wp[1:-1]]
+
+
+def _flat_through(problem, config, corners, lo, hi):
+    """Flat legs start -> corners -> goal (altitude and yaw linear along
+    the way), the knots shared in proportion to the legs' lengths."""
+    x0, xf = np.array(problem.start), np.array(problem.goal)
+    xy = np.array([[x0[8], x0[10]], *corners, [xf[8], xf[10]]])
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(
+        np.diff(xy, axis=0), axis=1))])
+    S = problem.num_segments
+    knots = [0]
+    for c in cum[1:-1] / cum[-1]:
+        knots.append(min(max(int(round(S * c)), knots[-1] + 1),
+                         S - (len(cum) - 1 - len(knots))))
+    knots.append(S)
+    points = [x0]
+    for (x, y), c in zip(corners, cum[1:-1] / cum[-1]):
+        p = np.zeros(12)
+        p[4] = x0[4] + c * (xf[4] - x0[4])
+        p[6] = x0[6] + c * (xf[6] - x0[6])
+        p[8], p[10] = x, y
+        points.append(p)
+    points.append(xf)
+    return _flat_legs(problem, config, points, knots, lo, hi)
+
+
 def _flat_with_waypoints(problem, config, lo, hi):
     """Flat legs start -> waypoint(s) -> goal, concatenated, each leg's
     duration in proportion to its share of the knots."""
@@ -231,6 +289,12 @@ def _flat_with_waypoints(problem, config, lo, hi):
         knots.append(w.knot)
     points.append(np.array(problem.goal))
     knots.append(problem.num_segments)
+    return _flat_legs(problem, config, points, knots, lo, hi)
+
+
+def _flat_legs(problem, config, points, knots, lo, hi):
+    """Flat rest-to-rest legs between ``points`` at ``knots``,
+    concatenated."""
     ts, Xs, Us, t0 = [], [], [], 0.0
     for a, b, ka, kb in zip(points[:-1], points[1:], knots[:-1], knots[1:]):
         frac = (kb - ka) / problem.num_segments

@@ -22,6 +22,11 @@ SOLVERS = ("casadi_ipopt", "drake_ipopt", "drake_snopt")
 # variables and Eq 4.92 Simpson quadrature of the cost (casadi_ipopt only).
 TRANSCRIPTIONS = ("first_order_hold", "thesis")
 GUESSES = ("flat", "straight_line")
+# How max_tilt bounds the attitude (plant_a): "per_axis" |phi|, |theta| <=
+# max_tilt (Eq 4.90's box bounds); "body_axis" the tilt of the body z axis
+# from the vertical, cos(phi) cos(theta) >= cos(max_tilt) (a nonlinear
+# constraint per knot; the box bounds stay, implied by it).
+TILT_BOUNDS = ("per_axis", "body_axis")
 
 
 def _finite_vector(owner, name, value, n):
@@ -93,8 +98,11 @@ class TrajectoryProblem:
     duration_bounds: tuple[float, float] = (0.5, 20.0)
     # [m] altitude lower bound (the skid height of Table/Fig 3.2).
     min_altitude: float = 0.15
-    # [rad] |roll|, |pitch| upper bound.
+    # [rad] |roll|, |pitch| upper bound (and with tilt_bound "body_axis"
+    # the body axis's tilt from the vertical).
     max_tilt: float = math.radians(45.0)
+    # "per_axis" or "body_axis" (TILT_BOUNDS).
+    tilt_bound: str = "per_axis"
     # [-] fraction of the maximum rotor speed squared available (mixer
     # limits 0 <= W_i^2 <= fraction * W_max^2).
     rotor_limit_fraction: float = 1.0
@@ -131,6 +139,10 @@ class TrajectoryProblem:
         if not 0.0 < self.max_tilt < math.pi / 2:
             raise ValueError(f"TrajectoryProblem.max_tilt = {self.max_tilt!r}"
                              f"; allowed range: (0, pi/2) rad")
+        if self.tilt_bound not in TILT_BOUNDS:
+            raise ValueError(f"TrajectoryProblem.tilt_bound = "
+                             f"{self.tilt_bound!r}; allowed values: "
+                             f"{list(TILT_BOUNDS)}")
         if not 0.0 < self.rotor_limit_fraction <= 1.0:
             raise ValueError(f"TrajectoryProblem.rotor_limit_fraction = "
                              f"{self.rotor_limit_fraction!r}; allowed range: "

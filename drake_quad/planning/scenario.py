@@ -62,6 +62,10 @@ class TrajoptScenario:
     min_altitude: float = 0.15
     # [rad] |roll|, |pitch| bound.
     max_tilt: float = math.radians(45.0)
+    # "per_axis" (|roll|, |pitch| <= max_tilt) or "body_axis" (the body z
+    # axis within max_tilt of the vertical: cos(phi) cos(theta) >=
+    # cos(max_tilt)).
+    tilt_bound: str = "per_axis"
     # [-] usable fraction of W_max^2 in the mixer limits.
     rotor_limit_fraction: float = 1.0
     # [m] per-segment position error tolerance of mesh refinement (each
@@ -124,7 +128,7 @@ def to_problem(s: TrajoptScenario) -> TrajectoryProblem:
             num_segments=s.num_segments, duration=s.duration,
             duration_bounds=tuple(s.duration_bounds),
             min_altitude=s.min_altitude, max_tilt=s.max_tilt,
-            rotor_limit_fraction=s.rotor_limit_fraction,
+            tilt_bound=s.tilt_bound, rotor_limit_fraction=s.rotor_limit_fraction,
             position_tolerance=s.position_tolerance,
             attitude_tolerance=s.attitude_tolerance,
             max_refinements=s.max_refinements,

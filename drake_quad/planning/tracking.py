@@ -7,6 +7,13 @@
 - closed loop ``backstepping`` (Plant A only): the project's backstepping
   controller (drake_quad.control) fed the trajectory as its 18-entry
   reference (values, rates and accelerations of the optimised states).
+  Its position loop (Eq 4.44-4.45) bounds roll and pitch each to
+  ``max_tilt`` (20 deg by default, Section 4.2.4); a plan made with a
+  larger bound needs more (``trajopt_full``: 45 deg per axis, beyond 20
+  deg for 38 % of the manoeuvre), so the loop saturates and falls behind
+  (rms 3.74 m). The tracking diagram gives the position loop the plan's
+  own bound, the problem's ``max_tilt`` (docs/online_planner.md: rms
+  0.31 m on ``trajopt_full``).
 
 Metrics (:func:`simulate_tracking`): RMS and maximum tracking error of the
 position (Plant A, [m]) or the channel coordinate, the final error, and the
@@ -92,9 +99,14 @@ def MakeTrackingDiagram(result, *, mode: str = "lqr",
         builder.Connect(plant.get_output_port(), ctrl.get_input_port())
         u_port = ctrl.get_output_port()
     else:
+        import dataclasses
         from drake_quad.control.backstepping import BacksteppingController
+        from drake_quad.control.gains import BacksteppingGains
+        gains = BacksteppingGains()
+        gains = dataclasses.replace(gains, max_tilt=max(
+            gains.max_tilt, result.problem.max_tilt))
         ctrl = builder.AddNamedSystem("controller", BacksteppingController(
-            plant_config=config, period=None))
+            plant_config=config, gains=gains, period=None))
         ref = builder.AddNamedSystem(
             "reference", TrajectorySource(_reference_trajectory(result)))
         builder.Connect(plant.get_output_port(),

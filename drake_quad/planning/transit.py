@@ -89,7 +89,8 @@ def leg_problem(s: TransitPlan, p0, p1) -> TrajectoryProblem:
         start=tuple(hover_state(s.cruise_altitude, p0[0], p0[1])),
         goal=tuple(hover_state(s.cruise_altitude, p1[0], p1[1])),
         num_segments=s.num_segments, duration_bounds=s.duration_bounds,
-        max_tilt=s.max_tilt, position_tolerance=s.position_tolerance,
+        max_tilt=s.max_tilt, tilt_bound=s.tilt_bound,
+        position_tolerance=s.position_tolerance,
         attitude_tolerance=s.attitude_tolerance,
         cylinders=tuple(CylinderObstacle(center=o.center,
                                          radius=o.radius + s.keep_out_margin)

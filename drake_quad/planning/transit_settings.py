@@ -25,8 +25,8 @@ hints.)
 import dataclasses as dc
 import math
 
-from drake_quad.scenario.checks import (check_int, check_range,
-                                        check_vector, check_xy)
+from drake_quad.scenario.checks import (check_choice, check_int,
+                                        check_range, check_vector, check_xy)
 
 #: [-] keep-out cylinders per scenario at most (each is a constraint per
 #: knot of every leg).
@@ -86,12 +86,17 @@ class TransitPlanSettings:
     # set-point legs of trajopt_transit 15.6 s.
     duration_bounds: list[float] = dc.field(
         default_factory=lambda: [1.0, 60.0])
-    # [rad] bound on |phi| and on |theta| at every knot of the plan (Eq
-    # 4.90's box bounds, a constraint per axis: the tilt acos(cos phi cos
-    # theta) of a diagonal leg reaches acos(cos^2 max_tilt), 34.9 deg for
-    # 25 deg). Project choice, 25 deg (README, transit table: a per-axis
-    # 17.8 deg made IPOPT report the first mission leg infeasible).
+    # [rad] bound on the tilt at every knot of the plan. Project choice,
+    # 25 deg (a per-axis 17.8 deg made IPOPT report the first mission leg
+    # infeasible).
     max_tilt: float = 0.4363323
+    # How max_tilt bounds it: "body_axis" (cos(phi) cos(theta) >=
+    # cos(max_tilt) at every knot, the tilt of the body z axis) or
+    # "per_axis" (|phi|, |theta| <= max_tilt, Eq 4.90's box bounds: a
+    # diagonal leg then tilts the body axis to acos(cos^2 max_tilt), 34.9
+    # deg for 25 deg). Project choice: the body axis (docs/
+    # online_planner.md, the flown tilt of both).
+    tilt_bound: str = "body_axis"
     # [m], [rad] per-segment accuracy of the plan (mesh refinement). Issue
     # 14: 1 mm and 1 mrad per segment.
     position_tolerance: float = 1e-3
@@ -146,6 +151,8 @@ class TransitPlanSettings:
                              "allowed: [lo, hi] with 0 < lo < hi <= 1000 s")
         check_range(f"{path}.max_tilt", self.max_tilt, 0.0, math.pi / 2,
                     lo_open=True, hi_open=True, unit="rad")
+        check_choice(f"{path}.tilt_bound", self.tilt_bound,
+                     ("body_axis", "per_axis"))
         check_range(f"{path}.position_tolerance", self.position_tolerance,
                     1e-9, 1.0, unit="m")
         check_range(f"{path}.attitude_tolerance", self.attitude_tolerance,
@@ -185,6 +192,7 @@ class TransitPlan:
     num_segments: int
     duration_bounds: tuple
     max_tilt: float
+    tilt_bound: str
     position_tolerance: float
     attitude_tolerance: float
     replan_error: float
