@@ -187,9 +187,12 @@ def test_through_a_forest_with_a_trunk_not_on_the_map():
     st = r["statistics"]
     assert st["failures"] == 0 and st["solves"] == 160
     t, X = r["logs"]["logger_state"]
-    # Arrived and at rest.
+    # Arrived (as the mission's guard: within 0.5 m, slower than 0.2 m/s)
+    # and held there in the turbulence.
+    at = (np.hypot(X[:, 8] - goal[0], X[:, 10] - goal[1]) < 0.5) & \
+        (np.hypot(X[:, 9], X[:, 11]) < 0.2)
+    assert at.any() and t[np.argmax(at)] < 13.0
     assert math.hypot(X[-1, 8] - goal[0], X[-1, 10] - goal[1]) < 0.3
-    assert math.hypot(X[-1, 9], X[-1, 11]) < 0.2
     # The reference (the plan) within the tilt cone of its commands; the
     # flown tilt within 3 deg of the bound.
     _, R = r["logs"]["logger_reference"]

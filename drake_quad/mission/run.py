@@ -362,7 +362,7 @@ def mission_report(run: MissionRun) -> dict:
         online_planner=None if run.planner is None else dict(
             statistics={k: v for k, v in run.planner["statistics"].items()
                         if k in ("solves", "failures", "routes",
-                                 "reroutes", "resets",
+                                 "reroutes", "resets", "slack_steps", "max_slack",
                                  "last_failure_time")},
             events=[{k: v for k, v in e.items() if k != "time"}
                     for e in run.planner["events"]]),

@@ -15,6 +15,13 @@ RETURN_TO_BASE, FLY_TO_STORED). Per leg:
   obstacle's surface, horizontal distance to the axis minus the physical
   radius, counted where the centre is below the obstacle's top (negative:
   through it; none: no obstacle);
+- ``min_body_clearance_m``: the same for the body sphere (radius
+  ``transit.body_radius``) against the solid cylinders
+  (planning.obstacle_monitor.trajectory_clearance; negative: a contact);
+- ``arrival_time_s``: from the mode's entry to the first time the vehicle
+  is within 0.5 m (horizontally) of the leg's end and slower than 0.2 m/s
+  (the supervisor then waits out the rest of its transfer time and its
+  dwell; ``flight_time_s`` includes them);
 - with transit enabled, the tracking error against the plan flown
   (horizontal, true state), the re-plans and failed solves in the leg
   and which plan flew it.
@@ -29,6 +36,7 @@ import numpy as np
 
 from drake_quad.analysis.metrics import json_safe
 from drake_quad.mission.mode_spec import TRANSIT_MODES
+from drake_quad.planning.obstacle_monitor import trajectory_clearance
 
 _NAMES = {m.name for m in TRANSIT_MODES}
 
@@ -50,6 +58,18 @@ def min_clearance(X, obstacles) -> float | None:
                          X[below, 10] - o.center[1]) - o.radius
             best = min(best, float(d.min()))
     return best
+
+
+def _arrival(ts, X, t0) -> float | None:
+    """[s] From ``t0`` to the first sample within 0.5 m of the leg's last
+    position (horizontally) slower than 0.2 m/s; None if never."""
+    if not len(ts):
+        return None
+    end = X[-1, [8, 10]]
+    near = (np.hypot(X[:, 8] - end[0], X[:, 10] - end[1]) < 0.5) & \
+        (np.hypot(X[:, 9], X[:, 11]) < 0.2)
+    k = np.flatnonzero(near)
+    return float(ts[k[0]] - t0) if k.size else None
 
 
 def transit_report(run) -> dict:
@@ -95,6 +115,12 @@ def transit_report(run) -> dict:
         leg["peak_tilt_deg"] = float(np.degrees(np.max(np.arccos(np.clip(
             np.cos(Xi[:, 0]) * np.cos(Xi[:, 2]), -1.0, 1.0)))))
         leg["min_clearance_m"] = min_clearance(Xi, r.obstacles)
+        leg["min_body_clearance_m"] = (None if not r.obstacles else
+                                       trajectory_clearance(
+                                           Xi, r.obstacles, r.body_radius))
+        # A leg the run ended in (a crash, the duration) has no arrival.
+        leg["arrival_time_s"] = (_arrival(ts[i], Xi, t0)
+                                 if t1 < run.final_time - 1e-9 else None)
         if ref is not None:
             R = ref[1][_interval(ref[0], t0, t1)]
             on = ~np.isnan(R[:, 8])

@@ -20,7 +20,8 @@ Why each wire is there:
   the landing ADRC's estimate (``navigation_state``), not from the
   0.14 m-noise measurement: the spool-down and touchdown evidence need the
   height of the skids to a few cm (z^ error std about 2.5 cm);
-- backstepping for Plant B knows the wind (Section 4.2.5); ADRC estimates
+- backstepping for Plant B knows the wind (Section 4.2.5), and so does
+  the online planner, which plans the thrust against it; ADRC estimates
   it;
 - the supervisor knows when it released or grasped a capsule, so the
   backstepping model is told the mass changed (m-bar 2.0 <-> 1.8 kg): no
@@ -84,6 +85,7 @@ MISSION_WIRES = (
     ("mixer", "U", "supervisor", "U"),
     (WIND, "", "plant", "wind"),
     (WIND, "", "flight_controller", "wind"),
+    (WIND, "", "online_planner", "wind"),
     ("plant", "state", "capsules", "state"),
     ("supervisor", "release", "capsules", "release"),
     ("supervisor", "gripper_command", "capsules", "gripper_command"),

@@ -9,9 +9,11 @@ step, discretised exactly with the matrix exponential):
 - vertical: the double integrator p_z' = v_z, v_z' = u_z (the altitude
   law of the flight controller turns a commanded vertical acceleration
   into thrust at once, drag included);
-- horizontal: p' = v, v' = f - k v, where f is the horizontal specific
-  force of the thrust and k the translational drag per unit mass (Eq
-  3.18); f follows the commanded one, u, through the attitude loop:
+- horizontal: p' = v, v' = f - k v + w, where f is the horizontal
+  specific force of the thrust, k the translational drag per unit mass
+  (Eq 3.18) and w the wind's acceleration (Eq 3.26, the flight
+  controller knows it, Section 4.2.5), held at its value now over the
+  horizon; f follows the commanded one, u, through the attitude loop:
   f'' = c0 (u - f) - c1 f' (the backstepping attitude error dynamics
   s^2 + (pa + pb) s + (1 + pa pb) with a set-point tilt of zero rate,
   thesis Eq 4.18-4.22: c1 = pa + pb, c0 = 1 + pa pb). With c0 = c1 = 0
@@ -20,9 +22,10 @@ step, discretised exactly with the matrix exponential):
 Constraints:
 
 - start: p_0, v_0, f_0, f'_0 given (the plan's own state now); end at
-  rest (v_N = 0, f_N = f'_N = 0, u_N-1 = 0): the vehicle can always stop
-  inside the corridors it holds, so the previous plan shifted one step
-  (at rest for the added step) is feasible again;
+  rest (v_N = 0, f_N = -w, f'_N = 0, u_N-1 = (-w, 0): holding against the
+  wind): the vehicle can always stop inside the corridors it holds, so
+  the previous plan shifted one step (at rest for the added step) is
+  feasible again while the wind stays as it was;
 - thrust and tilt: the commanded specific force is (u_xy, u_z + g); its
   tilt from the vertical is at most ``max_tilt`` when
   ``|u_xy| <= (u_z + g) tan(max_tilt)`` (a second-order cone: the body
@@ -41,9 +44,16 @@ Constraints:
   flown now);
 - speed: v_xy inside the regular 16-gon inscribed in the circle of radius
   ``max_speed`` (linear rows: never faster, at least 98 % of it in every
-  direction), ``|v_z| <= max_climb_speed``, ``p_z >= min_altitude``;
+  direction), with the same exact-penalty slack as the corridors (the
+  lag leaves the first knots' velocity to the force already building),
+  ``|v_z| <= max_climb_speed``, ``p_z >= min_altitude``;
 - obstacles: segment k (knots k and k + 1) lies in one convex corridor
-  {A p_xy <= b} (:mod:`drake_quad.planning.corridors`); a convex set holds
+  {A p_xy <= b} (:mod:`drake_quad.planning.corridors`), each knot up to a
+  slack sigma_k >= 0 (A p_xy - sigma_k <= b) that the cost charges
+  ``corridor_penalty`` per metre: zero whenever the corridors can be kept
+  (an exact penalty), and a plan even when a change the warm start did
+  not foresee (a wind gust, a trunk seen late) leaves none that keeps
+  them; a convex set holds
   the chord between two of its points, and the path between knots leaves
   the chord by at most |f| h^2 / 8 (4.5 mm at 3.6 m/s^2 and h = 0.1 s),
   which the corridors' margin covers.
@@ -113,6 +123,11 @@ class HorizonSettings:
     # an altitude excursion the leg does not want.
     position_weight: float = 1.0
     vertical_weight: float = 10.0
+    # [1/m] cost per metre a knot leaves its corridor (an exact penalty:
+    # far above the largest pull of the targets, 2 w_p |p - c| < 200 for
+    # a target 100 m away, so a knot leaves only when no plan keeps them
+    # all in; the solve then still gives a plan, the least outside).
+    corridor_penalty: float = 1e4
     acceleration_weight: float = 0.05
     jerk_weight: float = 0.01
     gravity: float = GRAVITY
@@ -154,6 +169,8 @@ class HorizonSettings:
         for name in ("position_weight", "vertical_weight",
                      "acceleration_weight", "jerk_weight"):
             check_range(f"{path}.{name}", getattr(self, name), 0.0, 1e4)
+        check_range(f"{path}.corridor_penalty", self.corridor_penalty, 1.0,
+                    1e7, unit="1/m")
         if self.position_weight <= 0.0 or self.vertical_weight <= 0.0:
             raise ValueError(f"{path}.position_weight and vertical_weight "
                              "must be > 0")
@@ -168,6 +185,16 @@ def axis_model(drag: float, lag) -> tuple:
     A = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, -drag, 1.0, 0.0],
                   [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, -c0, -c1]])
     return A, np.array([0.0, 0.0, 0.0, c0])
+
+
+def wind_response(drag: float, tau: float) -> tuple:
+    """(p, v) after ``tau`` seconds of a unit wind acceleration from rest
+    (v' = -k v + 1): v = (1 - e^-k tau) / k, p = (tau - v) / k; tau^2 / 2
+    and tau without drag."""
+    if drag <= 0.0:
+        return 0.5 * tau * tau, tau
+    v = -math.expm1(-drag * tau) / drag
+    return (tau - v) / drag, v
 
 
 def step_matrices(drag: float, lag, tau: float):
@@ -199,6 +226,7 @@ class HorizonSolution:
     f: np.ndarray                    # [m/s^2] (N + 1, 2) specific force xy
     df: np.ndarray                   # [m/s^3] (N + 1, 2) its rate
     u: np.ndarray                    # [m/s^2] (N, 3) commands
+    slack: np.ndarray                # [m] (N,) corridor slack, knots 1..N
     success: bool
     status: str                      # Drake's SolutionResult name
     iterations: int
@@ -220,11 +248,18 @@ class HorizonProblem:
         # Variable layout: p (N+1, 3), v (N+1, 3), f (N+1, 2), df (N+1, 2),
         # u (N, 3).
         sizes = (3 * (N + 1), 3 * (N + 1), 2 * (N + 1), 2 * (N + 1), 3 * N,
-                 N)
+                 N, N, N)
         off = np.concatenate([[0], np.cumsum(sizes)])
         self.n_vars = int(off[-1])
         self._n_plan = int(off[-2])       # the plan's own variables
         self._iw = off[5] + np.arange(N)
+        # Corridor slack of knots 1..N (an exact penalty: zero whenever
+        # the corridors can be kept).
+        self._is = off[6] + np.arange(N)
+        # Speed slack of knots 1..N: the lag leaves the first knots'
+        # velocity to the specific force already building, which a wind
+        # change the plan did not foresee may carry over the bound.
+        self._isv = off[7] + np.arange(N)
         self._ip = off[0] + np.arange(sizes[0]).reshape(N + 1, 3)
         self._iv = off[1] + np.arange(sizes[1]).reshape(N + 1, 3)
         self._if = off[2] + np.arange(sizes[2]).reshape(N + 1, 2)
@@ -234,8 +269,12 @@ class HorizonProblem:
                         for lag in (s.lag_x, s.lag_y)]
         rows, cols, vals = [], [], []
         r = 0
+        # Rows of the horizontal p and v steps, per axis: their right-hand
+        # side is the wind's response (wind_response) times w.
+        self._wind_rows = ([], [])
         for k in range(N):
             for axis in (0, 1):
+                self._wind_rows[axis].append((r, r + 1))
                 Phi, Gam = self.step_xy[axis]
                 now = (self._ip[k, axis], self._iv[k, axis],
                        self._if[k, axis], self._idf[k, axis])
@@ -254,6 +293,7 @@ class HorizonProblem:
             r += 2
         self._A_dyn = scipy.sparse.csc_matrix(
             (vals, (rows, cols)), shape=(r, self.n_vars))
+        self._wind_p, self._wind_v = wind_response(s.drag, h)
         # Cost Hessian (0.5 z' H z + g' z).
         H = np.zeros((self.n_vars, self.n_vars))
         self._wp = np.array([s.position_weight, s.position_weight,
@@ -305,7 +345,8 @@ class HorizonProblem:
         for k in range(1, N + 1):
             for a in ang:
                 row(((self._iv[k, 0], math.cos(a)),
-                     (self._iv[k, 1], math.sin(a))), -np.inf, apothem)
+                     (self._iv[k, 1], math.sin(a)),
+                     (self._isv[k - 1], -1.0)), -np.inf, apothem)
         self._lin_A = scipy.sparse.csc_matrix(
             (vals, (rows, cols)), shape=(len(lo), self.n_vars))
         self._lin_lo, self._lin_hi = np.array(lo), np.array(hi)
@@ -320,6 +361,8 @@ class HorizonProblem:
         z[self._idf], z[self._iu] = df, u
         z[self._iw] = np.minimum(self.settings.gravity,
                                  np.asarray(u)[:, 2] + self.settings.gravity)
+        z[self._is] = 0.0
+        z[self._isv] = 0.0
         return z
 
     def unpack(self, z):
@@ -328,12 +371,13 @@ class HorizonProblem:
                 z[self._iu])
 
     # ------------------------------------------------------------- solve
-    def build(self, start, u_prev, targets, corridors):
+    def build(self, start, u_prev, targets, corridors, wind=(0.0, 0.0)):
         """The MathematicalProgram and its decision vector. ``start``:
         (p (3), v (3), f (2), df (2)); ``u_prev`` (3): the command flown
         now; ``targets``: (N, 3) target of knots 1..N; ``corridors``: N
         corridors (objects with ``A`` (m, 2) and ``b`` (m,): A p_xy <= b),
-        that of segment k (knots k and k + 1)."""
+        that of segment k (knots k and k + 1); ``wind`` (2) [m/s^2]: the
+        horizontal wind acceleration, held."""
         s, N = self.settings, self.N
         if len(corridors) != N or np.shape(targets) != (N, 3):
             raise ValueError(f"HorizonProblem.build: need {N} corridors and"
@@ -341,17 +385,23 @@ class HorizonProblem:
                              f"{np.shape(targets)}")
         prog = MathematicalProgram()
         z = prog.NewContinuousVariables(self.n_vars, "z")
-        prog.AddLinearEqualityConstraint(
-            self._A_dyn, np.zeros(self._A_dyn.shape[0]), z)
+        beq = np.zeros(self._A_dyn.shape[0])
+        for axis in (0, 1):
+            rows = np.array(self._wind_rows[axis])
+            beq[rows[:, 0]] = self._wind_p * wind[axis]
+            beq[rows[:, 1]] = self._wind_v * wind[axis]
+        prog.AddLinearEqualityConstraint(self._A_dyn, beq, z)
         for index, value in zip((self._ip, self._iv, self._if, self._idf),
                                 start):
             value = np.asarray(value, float)
             prog.AddBoundingBoxConstraint(value, value, z[index[0]])
         zero2, zero3 = np.zeros(2), np.zeros(3)
+        hold = -np.asarray(wind, float)
         prog.AddBoundingBoxConstraint(zero3, zero3, z[self._iv[N]])
-        prog.AddBoundingBoxConstraint(zero2, zero2, z[self._if[N]])
+        prog.AddBoundingBoxConstraint(hold, hold, z[self._if[N]])
         prog.AddBoundingBoxConstraint(zero2, zero2, z[self._idf[N]])
-        prog.AddBoundingBoxConstraint(zero3, zero3, z[self._iu[N - 1]])
+        u_end = np.array([hold[0], hold[1], 0.0])
+        prog.AddBoundingBoxConstraint(u_end, u_end, z[self._iu[N - 1]])
         prog.AddBoundingBoxConstraint(
             np.full(N, s.min_thrust_acceleration - s.gravity),
             np.full(N, s.max_thrust_acceleration - s.gravity),
@@ -385,9 +435,11 @@ class HorizonProblem:
                     continue
                 seen.add((knot, id(c)))
                 m = len(c.b)
-                rows.append(np.repeat(np.arange(r, r + m), 2))
-                cols.append(np.tile(self._ip[knot, :2], m))
-                vals.append(np.asarray(c.A, float).ravel())
+                rows.append(np.repeat(np.arange(r, r + m), 3))
+                cols.append(np.tile([*self._ip[knot, :2],
+                                     self._is[knot - 1]], m))
+                vals.append(np.column_stack([np.asarray(c.A, float),
+                                             -np.ones(m)]).ravel())
                 ub.append(np.asarray(c.b, float))
                 r += m
         if r:
@@ -397,44 +449,52 @@ class HorizonProblem:
                 shape=(r, self.n_vars))
             prog.AddLinearConstraint(Aq, np.full(r, -np.inf),
                                      np.concatenate(ub), z)
-        # Linear cost term of the targets and the command flown now.
+        prog.AddBoundingBoxConstraint(np.zeros(2 * N), np.full(2 * N, np.inf),
+                                      np.concatenate([z[self._is],
+                                                      z[self._isv]]))
+        # Linear cost term of the targets, the command flown now and the
+        # corridor slack.
         lin = np.zeros(self.n_vars)
+        lin[self._is] = s.corridor_penalty
+        lin[self._isv] = s.corridor_penalty
         lin[self._ip[1:]] = -2.0 * self._wp * np.asarray(targets, float)
         lin[self._iu[0]] = -2.0 * s.jerk_weight / (s.step ** 2) * u_prev
         prog.AddQuadraticCost(self._H, lin, z, is_convex=True)
         return prog, z
 
-    def solve(self, start, u_prev, targets, corridors,
-              guess=None) -> HorizonSolution:
+    def solve(self, start, u_prev, targets, corridors, guess=None,
+              wind=(0.0, 0.0)) -> HorizonSolution:
         """Build and solve with Clarabel (``guess``: a decision vector,
         e.g. the last plan shifted; Clarabel, an interior-point method,
         starts from its own point and ignores it)."""
         c0, t0 = time.process_time(), time.perf_counter()
-        prog, z = self.build(start, u_prev, targets, corridors)
+        prog, z = self.build(start, u_prev, targets, corridors, wind)
         t1 = time.perf_counter()
         result = self._solver.Solve(prog, guess, self._options)
         t2, c2 = time.perf_counter(), time.process_time()
-        p, v, f, df, u = self.unpack(np.asarray(result.GetSolution(z),
-                                                float))
+        x = np.asarray(result.GetSolution(z), float)
+        p, v, f, df, u = self.unpack(x)
         details = result.get_solver_details()
         return HorizonSolution(
             p=p.copy(), v=v.copy(), f=f.copy(), df=df.copy(), u=u.copy(),
-            success=bool(result.is_success()),
+            slack=np.maximum(x[self._is], 0.0), success=bool(result.is_success()),
             status=result.get_solution_result().name,
             iterations=int(getattr(details, "iterations", -1)),
             cost=float(result.get_optimal_cost()), build_time=t1 - t0,
             solve_time=t2 - t1, cpu_time=c2 - c0)
 
-    def state_at(self, plan, tau: float):
+    def state_at(self, plan, tau: float, wind=(0.0, 0.0)):
         """(p (3), v (3), f (2), df (2), u (3)) of ``plan`` (p, v, f, df,
-        u as in HorizonSolution) ``tau`` [s] after its first knot, exactly
-        (held commands; at rest after the last knot)."""
+        u as in HorizonSolution, made with ``wind``) ``tau`` [s] after its
+        first knot, exactly (held commands; at rest after the last
+        knot)."""
         p, v, f, df, u = plan
         N, h = self.N, self.settings.step
         k = int(math.floor(tau / h + 1e-9))
         if k >= N:
-            return p[-1].copy(), np.zeros(3), np.zeros(2), np.zeros(2), \
-                np.zeros(3)
+            w = np.asarray(wind, float)
+            return p[-1].copy(), np.zeros(3), -w, np.zeros(2), \
+                np.array([-w[0], -w[1], 0.0])
         k = max(k, 0)
         s = tau - k * h
         pk, vk, uk = p[k], v[k], u[k]
@@ -445,20 +505,26 @@ class HorizonProblem:
             Phi, Gam = step_matrices(self.settings.drag, lag, s)
             x = Phi @ np.array([pk[axis], vk[axis], f[k, axis],
                                 df[k, axis]]) + Gam * uk[axis]
+            wp, wv = wind_response(self.settings.drag, s)
+            x[0] += wp * wind[axis]
+            x[1] += wv * wind[axis]
             P[axis], V[axis], F[axis], DF[axis] = x
         P[2] = pk[2] + vk[2] * s + 0.5 * uk[2] * s * s
         V[2] = vk[2] + uk[2] * s
         return P, V, F, DF, uk.copy()
 
 
-def shifted(p, v, f, df, u):
+def shifted(p, v, f, df, u, wind=(0.0, 0.0)):
     """A plan shifted one knot: knots 1..N, then one more step at rest at
-    the last knot (the warm start that the next problem admits)."""
+    the last knot, holding against ``wind`` (the warm start that the next
+    problem admits)."""
+    w = np.asarray(wind, float)
     return (np.vstack([p[1:], p[-1:]]), np.vstack([v[1:], np.zeros((1, 3))]),
-            np.vstack([f[1:], np.zeros((1, 2))]),
+            np.vstack([f[1:], -w[None]]),
             np.vstack([df[1:], np.zeros((1, 2))]),
-            np.vstack([u[1:], np.zeros((1, 3))]))
+            np.vstack([u[1:], [[-w[0], -w[1], 0.0]]]))
 
 
 __all__ = ["GRAVITY", "HorizonProblem", "HorizonSettings",
-           "HorizonSolution", "axis_model", "shifted", "step_matrices"]
+           "HorizonSolution", "axis_model", "shifted", "step_matrices",
+           "wind_response"]

@@ -47,8 +47,9 @@ from drake_quad.planning.route_following import (assign_corridors,
 
 # Reference indices of the z, x, y values (rate +1, acceleration +2).
 _REF = {axis: reference_index(axis) for axis in ("x", "y", "z")}
-# Plan header: active, t_plan, segment t0, goal (x, y, z), j_min.
-_H = 7
+# Plan header: active, t_plan, segment t0, goal (x, y, z), j_min, the
+# wind (x, y) the plan was made with.
+_H = 9
 # Statistics: solves, failures, routes, re-routes, resets, last failure
 # time, max / sum of the step times (wall and process CPU), max route
 # time (wall); then the histograms of the step's wall and CPU times (0.5 ms
@@ -57,7 +58,10 @@ _H = 7
 # wall time what it waited too.
 STAT_NAMES = ("solves", "failures", "routes", "reroutes", "resets",
               "last_failure_time", "max_step_time", "sum_step_time",
-              "max_step_cpu", "sum_step_cpu", "max_route_time")
+              "max_step_cpu", "sum_step_cpu", "max_route_time",
+              "slack_steps", "max_slack")
+#: [m] a plan with a knot this far out of its corridor is counted.
+SLACK_TOLERANCE = 0.01
 HISTOGRAM_BIN = 5e-4
 HISTOGRAM_BINS = 101
 #: Events kept in the log (the counts go on beyond).
@@ -98,6 +102,7 @@ class OnlinePlanner(LeafSystem):
         - reference
         - segment
         - mode (optional)
+        - wind (optional)
         output_ports:
         - reference
         - status
@@ -113,6 +118,9 @@ class OnlinePlanner(LeafSystem):
       a hold (not planned).
     - ``mode`` (1): the planner plans while this (rounded) is one of
       ``active_modes``. Disconnected: every transfer is planned.
+    - ``wind`` (6): the wind accelerations (rows phi, theta, psi, z, x, y,
+      as the plant's and the flight controller's ``wind``); its x, y are
+      held over the horizon. Disconnected: no wind.
     - ``reference`` (18, output): the input with z, x, y (value, rate,
       acceleration) from the plan while a transfer is active: the position
       and velocity the vehicle flies in the plan's model (drag and the
@@ -150,6 +158,7 @@ class OnlinePlanner(LeafSystem):
         self._ref = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
         self._seg = self.DeclareVectorInputPort("segment", 8)
         self._mode = self.DeclareVectorInputPort("mode", 1)
+        self._wind = self.DeclareVectorInputPort("wind", 6)
         # Plan: header, p (N+1, 3), v (N+1, 3), f (N+1, 2), df (N+1, 2),
         # u (N, 3), assignment (N).
         self._sizes = (3 * (N + 1), 3 * (N + 1), 2 * (N + 1), 2 * (N + 1),
@@ -193,7 +202,7 @@ class OnlinePlanner(LeafSystem):
         """(p (3), v (3), f (2), df (2), u (3)) of a stored plan at time
         ``t`` (held commands; at rest at the last knot after it)."""
         return self._problem.state_at(self._split(plan_vector)[:5],
-                                      t - plan_vector[1])
+                                      t - plan_vector[1], plan_vector[7:9])
 
     # ----------------------------------------------------------- outputs
     def _calc_reference(self, context, output):
@@ -216,7 +225,9 @@ class OnlinePlanner(LeafSystem):
     # ----------------------------------------------------------- reading
     def statistics(self, context) -> dict:
         """Counts and step times of this context's run: solves, failures,
-        routes, reroutes, resets, last_failure_time, the max, median and
+        routes, reroutes, resets, last_failure_time, slack_steps (plans
+        with a knot more than SLACK_TOLERANCE out of its corridor) and
+        max_slack [m], the max, median and
         P95 step time [s] (build + solve of the horizon problem; wall
         ``*_step_time`` and process CPU ``*_step_cpu``), the max route time
         [s], and both histograms (``histogram``, ``histogram_cpu``)."""
@@ -281,6 +292,8 @@ class OnlinePlanner(LeafSystem):
         route, events = memory.route, memory.events
         x = np.asarray(self._x.Eval(context), float)
         s, N = self.settings, self._N
+        wind = (np.asarray(self._wind.Eval(context), float)[4:6]
+                if self._wind.HasValue(context) else np.zeros(2))
         goal = seg[3:6]
 
         def log(kind, **data):
@@ -304,13 +317,13 @@ class OnlinePlanner(LeafSystem):
             p0 = np.array([ref[_REF[a]] for a in ("x", "y", "z")])
             v0 = np.array([ref[_REF[a] + 1] for a in ("x", "y", "z")])
             a0 = np.array([ref[_REF[a] + 2] for a in ("x", "y", "z")])
-            f0, df0 = a0[:2] + kd * v0[:2], np.zeros(2)
+            f0, df0 = a0[:2] + kd * v0[:2] - wind, np.zeros(2)
             u_prev = np.array([*f0, a0[2]])
             route = new_route(p0, "route")
             warm = None
         else:
             p0, v0, f0, df0, u_prev = self.plan_at(plan, t)
-            warm = shifted(*self._split(plan)[:5]) \
+            warm = shifted(*self._split(plan)[:5], plan[7:9]) \
                 if abs(t - plan[1] - s.horizon.step) < 1e-6 else None
         # Obstacles that come into sensing range.
         if len(known):
@@ -333,7 +346,7 @@ class OnlinePlanner(LeafSystem):
             v0 = np.array([x[9], x[11], v0[2]])
             route = new_route(p0, "reroute")
             warm = None
-        header = np.array([1.0, t, seg[6], *goal, 0.0])
+        header = np.array([1.0, t, seg[6], *goal, 0.0, *wind])
         if route is None:
             # No way to the goal: hold where the plan is, at rest.
             stats[1] += 1
@@ -353,7 +366,8 @@ class OnlinePlanner(LeafSystem):
         sol = self._problem.solve(
             (p0, v0, f0, df0), u_prev, targets,
             [route.corridors[j] for j in assignment],
-            guess=None if warm is None else self._problem.pack(*warm))
+            guess=None if warm is None else self._problem.pack(*warm),
+            wind=wind)
         step_time = sol.build_time + sol.solve_time
         stats[0] += 1
         stats[6] = max(stats[6], step_time)
@@ -366,6 +380,11 @@ class OnlinePlanner(LeafSystem):
             stats[offset + min(int(value / HISTOGRAM_BIN),
                                HISTOGRAM_BINS - 1)] += 1
         if sol.success:
+            slack = float(np.max(sol.slack))
+            if slack > SLACK_TOLERANCE:
+                stats[11] += 1
+                stats[12] = max(stats[12], slack)
+                log("corridor_slack", slack=slack)
             header[6] = assignment[0]
             plan_out.SetFromVector(self._pack(header, sol.p, sol.v, sol.f,
                                               sol.df, sol.u, assignment))
@@ -379,8 +398,11 @@ class OnlinePlanner(LeafSystem):
         self._store(state, stats, known, route, events)
 
     def _hold(self, header, p0):
-        """A plan at rest at ``p0``."""
+        """A plan at rest at ``p0`` (no wind in its model: the flight
+        controller's feedback holds the point)."""
         N = self._N
+        header = np.array(header, float)
+        header[7:9] = 0.0
         return self._pack(header, np.tile(p0, (N + 1, 1)),
                           np.zeros((N + 1, 3)), np.zeros((N + 1, 2)),
                           np.zeros((N + 1, 2)), np.zeros((N, 3)),

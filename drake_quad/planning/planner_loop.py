@@ -102,6 +102,7 @@ def MakePlannerLoopDiagram(loop: PlannerLoop):
             b.Connect(port, total.get_input_port(i))
         b.Connect(total.get_output_port(), plant.GetInputPort("wind"))
         b.Connect(total.get_output_port(), ctrl.GetInputPort("wind"))
+        b.Connect(total.get_output_port(), planner.GetInputPort("wind"))
     for port, name in ((plant.GetOutputPort("state"), "logger_state"),
                        (planner.GetOutputPort("reference"),
                         "logger_reference"),
