@@ -61,6 +61,16 @@ def test_the_planner_feeds_the_flight_controller():
     assert wires[("obstacle_monitor", "state")] == ("plant", "state")
     assert planner.active_modes == frozenset(int(m) for m in TRANSIT_MODES)
     assert monitor.obstacles == planner.obstacles
+    # Every trunk, the unmapped one too, is in the scene the camera and
+    # Meshcat see.
+    sg = d.GetSubsystemByName("scene_graph")
+    inspector = sg.model_inspector()
+    trunks = [g for g in inspector.GetAllGeometryIds()
+              if inspector.GetName(g).startswith("transit_obstacles")]
+    assert len(trunks) == len(planner.obstacles)
+    for g in trunks:
+        assert inspector.GetPerceptionProperties(g) is not None
+        assert inspector.GetIllustrationProperties(g) is not None
 
 
 @pytest.mark.parametrize("text, match", [

@@ -23,6 +23,7 @@ from drake_quad.mission.transit_report import transit_report
 def _row(kind, leg):
     return {"reference": kind, **{k: leg.get(k) for k in (
         "mode", "flight_time_s", "arrival_time_s", "thrust_integral_Ns",
+        "thrust_to_arrival_Ns",
         "peak_tilt_deg", "min_clearance_m", "min_body_clearance_m",
         "max_tracking_error_m", "replans", "failed_solves")}}
 
@@ -66,6 +67,9 @@ def compare_transit(scenario, *, progress: bool = False) -> dict:
         arrival_time_s=(None if any(g.get("arrival_time_s") is None
                                     for g in v["legs"]) else
                         sum(g["arrival_time_s"] for g in v["legs"])),
+        thrust_to_arrival_Ns=(None if any(
+            g.get("thrust_to_arrival_Ns") is None for g in v["legs"]) else
+            sum(g["thrust_to_arrival_Ns"] for g in v["legs"])),
         min_body_clearance_m=min((g["min_body_clearance_m"]
                                   for g in v["legs"]
                                   if g.get("min_body_clearance_m")
@@ -91,16 +95,17 @@ def _f(v, fmt):
 
 def comparison_markdown(cmp: dict) -> str:
     lines = ["| leg | mode | reference | flight time [s] | arrival [s] | "
-             "thrust integral [N s] | peak tilt [deg] | min obstacle "
-             "clearance, centre / body sphere [m] | max tracking error [m] "
-             "| re-plans (failed solves) |",
+             "thrust integral, leg / to arrival [N s] | peak tilt [deg] | "
+             "min obstacle clearance, centre / body sphere [m] | max "
+             "tracking error [m] | re-plans (failed solves) |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in cmp["rows"]:
         lines.append(
             f"| {r['leg']} | {r['mode']} | {r['reference']} | "
             f"{_f(r['flight_time_s'], '.2f')} | "
             f"{_f(r.get('arrival_time_s'), '.2f')} | "
-            f"{_f(r['thrust_integral_Ns'], '.1f')} | "
+            f"{_f(r['thrust_integral_Ns'], '.1f')} / "
+            f"{_f(r.get('thrust_to_arrival_Ns'), '.1f')} | "
             f"{_f(r['peak_tilt_deg'], '.1f')} | "
             f"{_f(r['min_clearance_m'], '.2f')} / "
             f"{_f(r.get('min_body_clearance_m'), '.2f')} | "
@@ -114,7 +119,8 @@ def comparison_markdown(cmp: dict) -> str:
             f"{_f(t.get('collisions'), 'd')}{crash}) | "
             f"{t['flight_time_s']:.2f} | "
             f"{_f(t.get('arrival_time_s'), '.2f')} | "
-            f"{t['thrust_integral_Ns']:.1f} | "
+            f"{t['thrust_integral_Ns']:.1f} / "
+            f"{_f(t.get('thrust_to_arrival_Ns'), '.1f')} | "
             f"{_f(t['peak_tilt_deg'], '.1f')} | "
             f"{_f(t['min_clearance_m'], '.2f')} / "
             f"{_f(t.get('min_body_clearance_m'), '.2f')} | - | "

@@ -119,8 +119,12 @@ def transit_report(run) -> dict:
                                        trajectory_clearance(
                                            Xi, r.obstacles, r.body_radius))
         # A leg the run ended in (a crash, the duration) has no arrival.
-        leg["arrival_time_s"] = (_arrival(ts[i], Xi, t0)
-                                 if t1 < run.final_time - 1e-9 else None)
+        arrival = (_arrival(ts[i], Xi, t0)
+                   if t1 < run.final_time - 1e-9 else None)
+        leg["arrival_time_s"] = arrival
+        ja = _interval(tu, t0, t0 + arrival) if arrival is not None else None
+        leg["thrust_to_arrival_Ns"] = (None if ja is None else float(
+            np.trapezoid(U[ja, 0], tu[ja])))
         if ref is not None:
             R = ref[1][_interval(ref[0], t0, t1)]
             on = ~np.isnan(R[:, 8])

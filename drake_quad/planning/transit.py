@@ -38,6 +38,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_quad.planning.collocation import replan, solve_trajectory
+from drake_quad.planning.constraints import tilt_of
 from drake_quad.planning.dynamics import MakeSymbolicPlantA
 from drake_quad.planning.guess import quintic_flat_trajectory
 from drake_quad.planning.problem import CylinderObstacle, TrajectoryProblem
@@ -191,7 +192,8 @@ def track(plan_x, plan_u, s: TransitSettings, *, with_capsule: bool,
 
 
 def leg_metrics(run: dict, obstacles) -> dict:
-    """Flight time, energy (thrust integral), peak tilt, tracking error
+    """Flight time, energy (thrust integral), peak tilt of the body axis
+    (acos(cos phi cos theta)) and of roll or pitch alone, tracking error
     and the closest approach of the vehicle's centre to an obstacle's
     surface (negative: through it) of a flown leg."""
     t, X, U = run["times"], run["states"], run["inputs"]
@@ -202,7 +204,9 @@ def leg_metrics(run: dict, obstacles) -> dict:
                      for c in obstacles), default=math.inf)
     return {"flight_time_s": float(t[-1] - t[0]),
             "thrust_integral_Ns": float(np.trapezoid(U[0], t)),
-            "peak_tilt_deg": float(np.degrees(np.max(np.abs(X[[0, 2]])))),
+            "peak_tilt_deg": float(np.degrees(np.max(tilt_of(X)))),
+            "peak_roll_pitch_deg": float(np.degrees(np.max(np.abs(
+                X[[0, 2]])))),
             "rms_tracking_error_m": float(np.sqrt(np.mean(err ** 2))),
             "max_tracking_error_m": float(np.max(err)),
             "min_clearance_m": clearance, "replans": run["replans"]}
@@ -246,13 +250,14 @@ def fly_transit(s: TransitSettings) -> dict:
 
 def markdown_table(legs) -> str:
     lines = ["| leg | reference | flight time [s] | thrust integral [N s] "
-             "| peak tilt [deg] | rms / max tracking error [m] | closest "
-             "obstacle surface [m] | re-plans |", "|---|---|---|---|---|---|"
-             "---|---|"]
+             "| peak tilt, body axis / roll or pitch [deg] | rms / max "
+             "tracking error [m] | closest obstacle surface [m] | re-plans |",
+             "|---|---|---|---|---|---|---|---|"]
     for m in legs:
         lines.append(
             f"| {m['leg']} | {m['kind']} | {m['flight_time_s']:.2f} | "
-            f"{m['thrust_integral_Ns']:.1f} | {m['peak_tilt_deg']:.1f} | "
+            f"{m['thrust_integral_Ns']:.1f} | {m['peak_tilt_deg']:.1f} / "
+            f"{m['peak_roll_pitch_deg']:.1f} | "
             f"{m['rms_tracking_error_m']:.3f} / "
             f"{m['max_tracking_error_m']:.3f} | {m['min_clearance_m']:.2f} "
             f"| {m['replans']} |")
