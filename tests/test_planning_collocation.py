@@ -200,6 +200,11 @@ def test_cylinder_keep_out_and_replanning():
     # Re-plan from a perturbed mid-course state, warm-started.
     t_now = 0.5 * r.final_time
     x_now = r.state_trajectory.value(t_now).ravel() + 0.02
+    # The optimum grazes the keep-out there: the position is perturbed
+    # away from the axis, so the re-plan starts outside it.
+    out = x_now[[8, 10]] - 0.02 - np.array(cyl.center)
+    x_now[[8, 10]] = np.array(cyl.center) + out * (1.0 + 0.02 / np.hypot(
+        *out))
     r2 = replan(r, t_now=t_now, current_state=x_now)
     np.testing.assert_allclose(r2.knot_states[:, 0], x_now, atol=1e-7)
     np.testing.assert_allclose(r2.knot_states[:, -1], p.goal, atol=1e-7)

@@ -63,9 +63,10 @@ class PlannedLeg:
     plan_time: float                 # [s] wall time of solve + LQR
 
 
-def hover_lqr(x, u, config):
-    """(K, S) of the infinite-horizon LQR of Plant A linearised at (x, u)."""
-    model = MakeSymbolicPlantA(config)
+def hover_lqr(x, u, config, drag: float = 0.0):
+    """(K, S) of the infinite-horizon LQR of Plant A (with ``drag``, as
+    planning.dynamics) linearised at (x, u)."""
+    model = MakeSymbolicPlantA(config, drag=drag)
     ctx = model.CreateDefaultContext()
     ctx.SetContinuousState(np.asarray(x, float).ravel())
     model.get_input_port().FixValue(ctx, np.asarray(u, float).ravel())
@@ -73,7 +74,7 @@ def hover_lqr(x, u, config):
     return LinearQuadraticRegulator(lin.A(), lin.B(), Q, R)
 
 
-def tvlqr(x_traj, u_traj, config):
+def tvlqr(x_traj, u_traj, config, drag: float = 0.0):
     """(K, k0) of the finite-horizon LQR of Plant A along (x, u); its final
     cost is the cost-to-go S of the infinite-horizon LQR at the final
     hover (Qf = Q would leave only rate feedback at the end: K(tf) =
@@ -82,8 +83,8 @@ def tvlqr(x_traj, u_traj, config):
     xf = x_traj.value(T).ravel()
     _, S_end = hover_lqr(hover_state(xf[6], xf[8], xf[10], xf[4]),
                              [config.hover_thrust(False), 0.0, 0.0, 0.0],
-                             config)
-    model = MakeSymbolicPlantA(config)
+                             config, drag)
+    model = MakeSymbolicPlantA(config, drag=drag)
     opts = FiniteHorizonLinearQuadraticRegulatorOptions()
     opts.x0, opts.u0, opts.Qf = x_traj, u_traj, S_end
     res = FiniteHorizonLinearQuadraticRegulator(
@@ -98,7 +99,8 @@ def _plan_leg(transit, leg) -> PlannedLeg:
     cfg = planning_config(leg.with_capsule)
     result = solve_trajectory(leg_problem(transit, leg.start, leg.goal),
                               config=cfg)
-    K, k0 = tvlqr(result.state_trajectory, result.input_trajectory, cfg)
+    K, k0 = tvlqr(result.state_trajectory, result.input_trajectory, cfg,
+                  result.problem.drag)
     return PlannedLeg(leg=leg, result=result, K=K, k0=k0,
                       plan_time=time.perf_counter() - t0)
 
@@ -323,7 +325,8 @@ class TransitController(LeafSystem):
             return (_Track(key=key, leg=name, source="flight"),
                     {"t": t, "kind": "plan_failed", "leg": name,
                      "reason": str(e)[:200]})
-        K, k0 = tvlqr(r.state_trajectory, r.input_trajectory, config)
+        K, k0 = tvlqr(r.state_trajectory, r.input_trajectory, config,
+                      r.problem.drag)
         track = _Track(key=key, leg=name, source="online", result=r, K=K,
                        k0=k0, t_start=t, config=config, next_check=check)
         return track, {"t": t, "kind": "leg_start", "leg": name,
@@ -347,7 +350,8 @@ class TransitController(LeafSystem):
             return (dataclasses.replace(track, replans=track.replans + 1),
                     {"t": t, "kind": "replan_failed", "leg": track.leg,
                      "error": err, "reason": str(e)[:200]})
-        K, k0 = tvlqr(r.state_trajectory, r.input_trajectory, track.config)
+        K, k0 = tvlqr(r.state_trajectory, r.input_trajectory, track.config,
+                      r.problem.drag)
         new = dataclasses.replace(track, result=r, K=K, k0=k0, t_start=t,
                                   replans=track.replans + 1)
         return new, {"t": t, "kind": "replan", "leg": track.leg,

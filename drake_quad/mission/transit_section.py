@@ -105,6 +105,9 @@ class ResolvedTransit(TransitPlan):
     match_radius: float              # [m]
     # The legs planned before the flight (empty when not enabled).
     legs: tuple
+    # Which obstacles are on the map (the forest's pop-ups are not; plans
+    # before the flight know only these); empty: all of them.
+    known: tuple
     # The online planner's settings; None: it does not fly.
     online: PlannerSettings | None
     # [m] the body sphere's radius.

@@ -8,6 +8,9 @@ error [rad] of every segment. For Plant A the plant is the QuadrotorPlant
 TemplateSystem itself, whose gyroscopic term Omega_r comes from its own
 Eq 3.8 rotor speeds (the transcription uses a smoothed form), integrated by
 a different scheme: an estimate independent of the collocation equations.
+A problem with drag (``TrajectoryProblem.drag``) is integrated through
+Plant A with that drag as a SymbolicVectorSystem (the planning model's
+equations, by another scheme).
 
 :func:`refine_mesh` splits every segment whose error exceeds the tolerance
 (GPOPS-II / OptimTraj style h-refinement): into 2, 3 or 4 equal parts by
@@ -24,7 +27,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 
 from drake_quad.planning.constraints import ATTITUDE_ROWS, POSITION_ROWS
-from drake_quad.planning.dynamics import ChannelPlant
+from drake_quad.planning.dynamics import ChannelPlant, MakeSymbolicPlantA
 from drake_quad.planning.result import SegmentAccuracy
 from drake_quad.plants.quadrotor import QuadrotorPlant
 
@@ -47,9 +50,13 @@ def segment_accuracy(problem, config, knot_times, knot_states,
     """Per-segment error of (knot_times, knot_states) against integrating
     ``input_trajectory`` through the plant from each knot."""
     builder = DiagramBuilder()
-    plant = builder.AddSystem(QuadrotorPlant(config)
-                              if problem.model == "plant_a"
-                              else ChannelPlant(problem.model, config))
+    if problem.model != "plant_a":
+        system = ChannelPlant(problem.model, config)
+    elif problem.drag:
+        system = MakeSymbolicPlantA(config, drag=problem.drag)
+    else:
+        system = QuadrotorPlant(config)
+    plant = builder.AddSystem(system)
     src = builder.AddSystem(TrajectorySource(input_trajectory))
     builder.Connect(src.get_output_port(), plant.get_input_port(0))
     sim = Simulator(builder.Build())

@@ -91,17 +91,17 @@ def _to_casadi(e, env, memo):
     return out
 
 
-def casadi_dynamics(model: str, config) -> ca.Function:
+def casadi_dynamics(model: str, config, drag: float = 0.0) -> ca.Function:
     """f(x, u) of ``model`` ("plant_a" or a channel) as a CasADi Function,
     translated from the Drake symbolic expressions of the plant's one
-    implementation of the equations."""
-    key = (model, tuple(config.parameter_vector()))
+    implementation of the equations (``drag``: plant_a_dynamics')."""
+    key = (model, tuple(config.parameter_vector()), float(drag))
     if key in _CACHE:
         return _CACHE[key]
     n, m = (12, 4) if model == "plant_a" else (2, 1)
     xv = MakeVectorContinuousVariable(n, "x")
     uv = MakeVectorContinuousVariable(m, "u")
-    f = (plant_a_dynamics(xv, uv, config) if model == "plant_a"
+    f = (plant_a_dynamics(xv, uv, config, drag=drag) if model == "plant_a"
          else channel_dynamics(model, xv, uv, config))
     xs, us = ca.SX.sym("x", n), ca.SX.sym("u", m)
     env = {v.get_id(): xs[i] for i, v in enumerate(xv)}
@@ -132,7 +132,7 @@ def solve_on_mesh(problem, config, mesh, T0, Xg, Ug, Ucg, *,
     t_build = time.perf_counter()
     n, m = problem.num_states, problem.num_inputs
     N, S = problem.num_knots, problem.num_segments
-    f = casadi_dynamics(problem.model, config)
+    f = casadi_dynamics(problem.model, config, problem.drag)
     thesis = transcription == "thesis"
     T = ca.MX.sym("T")
     X = ca.MX.sym("X", n, N)

@@ -154,14 +154,16 @@ def half_space(center, p_guess, radius, direction_hint):
 
 def keep_out_rows(problem: TrajectoryProblem, x_guess_knots):
     """[(knot, a (n,), b, label)]: a . x_knot >= b keeps the knot outside a
-    cylinder, n . (p - c) >= r with n the guess-side normal."""
+    cylinder, n . (p - c) >= r with n the guess-side normal. The first and
+    last knots, fixed at the start and the goal, get none (a re-plan may
+    start next to a cylinder, on the far side of the guess's half-space)."""
     rows = []
     if not problem.cylinders:
         return rows
     travel = (np.array([problem.goal[8], problem.goal[10]])
               - np.array([problem.start[8], problem.start[10]]))
     for j, cyl in enumerate(problem.cylinders):
-        for k in range(problem.num_knots):
+        for k in range(1, problem.num_knots - 1):
             nvec = half_space(cyl.center, x_guess_knots[[8, 10], k],
                               cyl.radius, travel)
             a = np.zeros(problem.num_states)

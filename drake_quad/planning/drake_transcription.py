@@ -63,7 +63,8 @@ def solve_on_mesh(problem, config, mesh, T0, Xg, Ug, *, solver: str,
     lo, hi = problem.duration_bounds
     if problem.duration is not None:
         lo = hi = problem.duration
-    system = (MakeSymbolicPlantA(config) if problem.model == "plant_a"
+    system = (MakeSymbolicPlantA(config, drag=problem.drag)
+              if problem.model == "plant_a"
               else ChannelPlant(problem.model, config))
     dc = DirectCollocation(system, system.CreateDefaultContext(), N,
                            lo * mesh.min(), hi * mesh.max())

@@ -58,13 +58,22 @@ def smooth_omega_r(U, k_f: float, k_m: float):
     return total
 
 
-def plant_a_dynamics(x, U, config: PlantConfig, *, gyroscopic: bool = True):
-    """Plant A (Eq 4.1) right-hand side, no ground contact, any scalar type."""
+def plant_a_dynamics(x, U, config: PlantConfig, *, gyroscopic: bool = True,
+                     drag: float = 0.0):
+    """Plant A (Eq 4.1) right-hand side, no ground contact, any scalar type.
+    ``drag`` [1/s]: a translational drag -k (z', x', y') on the linear
+    accelerations (Eq 3.18, Plant B's k = 0.3729), for a plan flown by
+    Plant B; 0: Plant A as the thesis writes it."""
     p = config.parameter_vector()
     Omega_r = (smooth_omega_r(U, config.quad.k_f, config.quad.k_m)
                if gyroscopic else 0.0)
-    return quadrotor_dynamics(list(x), list(U), p, model_b=False,
-                              ground_contact=False, Omega_r=Omega_r)
+    f = quadrotor_dynamics(list(x), list(U), p, model_b=False,
+                           ground_contact=False, Omega_r=Omega_r)
+    if drag:
+        f = list(f)
+        for i in (7, 9, 11):
+            f[i] = f[i] - drag * x[i]
+    return f
 
 
 def channel_dynamics(channel: str, x, u, config: PlantConfig):
@@ -132,10 +141,12 @@ def ChannelPlant_(T):
 ChannelPlant = ChannelPlant_[None]
 
 
-def MakeSymbolicPlantA(config: PlantConfig, *, gyroscopic: bool = True):
+def MakeSymbolicPlantA(config: PlantConfig, *, gyroscopic: bool = True,
+                       drag: float = 0.0):
     """Plant A as a SymbolicVectorSystem (state 12, input U 4), C++-evaluated
-    on double and AutoDiffXd; the expressions come from quadrotor_dynamics."""
+    on double and AutoDiffXd; the expressions come from quadrotor_dynamics
+    (``drag``: :func:`plant_a_dynamics`'s)."""
     x = MakeVectorContinuousVariable(12, "x")
     u = MakeVectorContinuousVariable(4, "u")
-    f = plant_a_dynamics(x, u, config, gyroscopic=gyroscopic)
+    f = plant_a_dynamics(x, u, config, gyroscopic=gyroscopic, drag=drag)
     return SymbolicVectorSystem(state=x, input=u, dynamics=np.array(f))

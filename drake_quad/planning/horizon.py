@@ -70,6 +70,7 @@ run-time state of a system); the structure that does not change
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 
@@ -198,9 +199,17 @@ def wind_response(drag: float, tau: float) -> tuple:
 
 
 def step_matrices(drag: float, lag, tau: float):
-    """(Phi (4, 4), Gamma (4,)): the horizontal state (p, v, f, f') after
-    ``tau`` seconds of a held input u is Phi s + Gamma u. Without a lag
-    the f, f' rows give f = u, f' = 0."""
+    """(Phi (4, 4), Gamma (4,)), read-only: the horizontal state (p, v, f,
+    f') after ``tau`` seconds of a held input u is Phi s + Gamma u. Without
+    a lag the f, f' rows give f = u, f' = 0. A pure function of its
+    arguments, kept for the last 256 (the planner's output asks for the
+    same few tau, the flight controller's sample times, at every tick)."""
+    return _step_matrices(float(drag), tuple(float(c) for c in lag),
+                          round(float(tau), 9))
+
+
+@functools.lru_cache(maxsize=256)
+def _step_matrices(drag: float, lag: tuple, tau: float):
     c1, c0 = lag
     if c0 > 0.0:
         A, B = axis_model(drag, lag)
@@ -215,6 +224,8 @@ def step_matrices(drag: float, lag, tau: float):
     if not c0 > 0.0:
         Phi[2:, :] = 0.0
         Gamma[2:] = (1.0, 0.0)
+    Phi.setflags(write=False)
+    Gamma.setflags(write=False)
     return Phi, Gamma
 
 

@@ -103,6 +103,9 @@ class TrajectoryProblem:
     max_tilt: float = math.radians(45.0)
     # "per_axis" or "body_axis" (TILT_BOUNDS).
     tilt_bound: str = "per_axis"
+    # [1/s] translational drag of the model (plant_a only; Eq 3.18, Plant
+    # B's k = 0.3729 for a plan Plant B flies; 0: Plant A as Eq 4.1).
+    drag: float = 0.0
     # [-] fraction of the maximum rotor speed squared available (mixer
     # limits 0 <= W_i^2 <= fraction * W_max^2).
     rotor_limit_fraction: float = 1.0
@@ -139,6 +142,11 @@ class TrajectoryProblem:
         if not 0.0 < self.max_tilt < math.pi / 2:
             raise ValueError(f"TrajectoryProblem.max_tilt = {self.max_tilt!r}"
                              f"; allowed range: (0, pi/2) rad")
+        if not (isinstance(self.drag, (int, float)) and
+                0.0 <= self.drag <= 10.0) or (self.drag and
+                                              self.model != "plant_a"):
+            raise ValueError(f"TrajectoryProblem.drag = {self.drag!r}; "
+                             f"allowed range: [0, 10] 1/s, plant_a only")
         if self.tilt_bound not in TILT_BOUNDS:
             raise ValueError(f"TrajectoryProblem.tilt_bound = "
                              f"{self.tilt_bound!r}; allowed values: "

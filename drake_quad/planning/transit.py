@@ -42,11 +42,16 @@ from drake_quad.planning.constraints import tilt_of
 from drake_quad.planning.dynamics import MakeSymbolicPlantA
 from drake_quad.planning.guess import quintic_flat_trajectory
 from drake_quad.planning.problem import CylinderObstacle, TrajectoryProblem
-from drake_quad.planning.transit_settings import TransitPlan
+from drake_quad.planning.transit_settings import TransitPlan, map_obstacles
 from drake_quad.plants.disturbances import (NoiseParams, SensorNoise,
                                             SinusoidalWind, WindParams)
-from drake_quad.plants.parameters import manipulator_mass_properties
+from drake_quad.plants.parameters import (QuadrotorParams,
+                                          manipulator_mass_properties)
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant, hover_state
+
+# [1/s] the translational drag of Plant B, which flies the legs (Table
+# 6.1 row 4, Eq 3.18).
+FLOWN_DRAG = QuadrotorParams().drag_translation
 
 # TV-LQR weights (state in thesis order, U1..U4), as planning/tracking.py.
 Q = np.diag([10, 1, 10, 1, 10, 1, 100, 10, 100, 10, 100, 10.0])
@@ -84,18 +89,21 @@ def leg_problem(s: TransitPlan, p0, p1) -> TrajectoryProblem:
     """Rest to rest from hover over p0 to hover over p1 at the cruise
     altitude (``s.cruise_altitude``: TransitSettings or the mission's
     ResolvedTransit), free time, around the keep-out cylinders on the map
-    (``s.map_obstacles()``)."""
+    (``map_obstacles(s)``), tilted at most ``max_tilt - tilt_reserve`` (on
+    the body axis or per axis, ``tilt_bound``), on Plant A with Plant B's
+    drag when ``plan_drag``."""
     return TrajectoryProblem(
         model="plant_a",
         start=tuple(hover_state(s.cruise_altitude, p0[0], p0[1])),
         goal=tuple(hover_state(s.cruise_altitude, p1[0], p1[1])),
         num_segments=s.num_segments, duration_bounds=s.duration_bounds,
-        max_tilt=s.max_tilt, tilt_bound=s.tilt_bound,
+        max_tilt=s.max_tilt - s.tilt_reserve, tilt_bound=s.tilt_bound,
+        drag=FLOWN_DRAG if s.plan_drag else 0.0,
         position_tolerance=s.position_tolerance,
         attitude_tolerance=s.attitude_tolerance,
         cylinders=tuple(CylinderObstacle(center=o.center,
                                          radius=o.radius + s.keep_out_margin)
-                        for o in s.map_obstacles()))
+                        for o in map_obstacles(s)))
 
 
 def setpoint_duration(s: TransitSettings, p0, p1) -> float:
@@ -106,15 +114,16 @@ def setpoint_duration(s: TransitSettings, p0, p1) -> float:
 
 
 def _tracking_simulator(x_traj, u_traj, s: TransitSettings, model_config,
-                        with_capsule: bool, seed: int):
+                        with_capsule: bool, seed: int, drag: float = 0.0):
     """Plant B + wind + noise + TV-LQR about (x_traj, u_traj) on its own
-    time axis; returns (simulator, plant, state log, input log)."""
+    time axis (linearising Plant A with ``drag``, the plan's model);
+    returns (simulator, plant, state log, input log)."""
     b = DiagramBuilder()
     plant = b.AddNamedSystem("plant", QuadrotorPlant(PlantConfig(
         model="B", ground_contact=False, payload_attached=with_capsule)))
     wind = b.AddNamedSystem("wind", SinusoidalWind(params=s.wind))
     noise = b.AddNamedSystem("noise", SensorNoise(params=s.noise))
-    model = MakeSymbolicPlantA(model_config)
+    model = MakeSymbolicPlantA(model_config, drag=drag)
     opts = FiniteHorizonLinearQuadraticRegulatorOptions()
     opts.x0, opts.u0, opts.Qf = x_traj, u_traj, Q
     lqr = b.AddNamedSystem("controller", MakeFiniteHorizonLinearQuadraticRegulator(
@@ -152,7 +161,8 @@ def track(plan_x, plan_u, s: TransitSettings, *, with_capsule: bool,
     t = t_start
     while True:
         sim, plant, x_log, u_log = _tracking_simulator(
-            x_ref, u_ref, s, model_config, with_capsule, seed + replans)
+            x_ref, u_ref, s, model_config, with_capsule, seed + replans,
+            drag=0.0 if result is None else result.problem.drag)
         ctx = sim.get_mutable_context()
         ctx.SetTime(t)
         plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(x)

@@ -25,7 +25,7 @@ hints.)
 import dataclasses as dc
 import math
 
-from drake_quad.scenario.checks import (check_choice, check_int,
+from drake_quad.scenario.checks import (check_bool, check_choice, check_int,
                                         check_range, check_vector, check_xy)
 
 #: [-] keep-out cylinders per scenario at most (each is a constraint per
@@ -97,6 +97,17 @@ class TransitPlanSettings:
     # deg for 25 deg). Project choice: the body axis (docs/
     # online_planner.md, the flown tilt of both).
     tilt_bound: str = "body_axis"
+    # Plan on Plant A with Plant B's translational drag (Eq 3.18, k =
+    # 0.3729 1/s), the vehicle that flies the legs. Project choice
+    # (docs/online_planner.md): without it, at the legs' 8.75 m/s, Plant B
+    # needs 36 deg of tilt for a path the plan flies at 25.
+    plan_drag: bool = True
+    # [rad] the plan keeps this much of max_tilt in reserve for the
+    # tracking (its bound is max_tilt - tilt_reserve). Project choice, 2
+    # deg (docs/online_planner.md): with the drag in the plan, the TV-LQR
+    # flies a 25 deg plan at 26.5-26.7 deg in calm air and 29.5-29.7 deg
+    # under the Eq 3.26 wind and sigma_z = 0.14 m noise it is not told of.
+    tilt_reserve: float = 0.0349066
     # [m], [rad] per-segment accuracy of the plan (mesh refinement). Issue
     # 14: 1 mm and 1 mrad per segment.
     position_tolerance: float = 1e-3
@@ -153,6 +164,9 @@ class TransitPlanSettings:
                     lo_open=True, hi_open=True, unit="rad")
         check_choice(f"{path}.tilt_bound", self.tilt_bound,
                      ("body_axis", "per_axis"))
+        check_bool(f"{path}.plan_drag", self.plan_drag)
+        check_range(f"{path}.tilt_reserve", self.tilt_reserve, 0.0,
+                    0.5 * self.max_tilt, unit="rad")
         check_range(f"{path}.position_tolerance", self.position_tolerance,
                     1e-9, 1.0, unit="m")
         check_range(f"{path}.attitude_tolerance", self.attitude_tolerance,
@@ -169,8 +183,7 @@ class TransitPlanSettings:
         """The :class:`TransitPlan` fields of these settings (obstacles as
         :class:`Obstacle`, lists as tuples), for the frozen forms that
         extend it. Call after :meth:`check`."""
-        fields = {f.name: getattr(self, f.name) for f in dc.fields(TransitPlan)
-                  if f.name != "known"}
+        fields = {f.name: getattr(self, f.name) for f in dc.fields(TransitPlan)}
         fields["obstacles"] = tuple(
             Obstacle(center=(float(o.center[0]), float(o.center[1])),
                      radius=float(o.radius), height=float(o.height))
@@ -193,22 +206,25 @@ class TransitPlan:
     duration_bounds: tuple
     max_tilt: float
     tilt_bound: str
+    plan_drag: bool
+    tilt_reserve: float
     position_tolerance: float
     attitude_tolerance: float
     replan_error: float
     check_interval: float
     max_replans: int
     min_replan_horizon: float
-    # Which obstacles are on the map (plans before the flight know only
-    # these); empty: all of them.
-    known: tuple = ()
 
-    def map_obstacles(self) -> tuple:
-        """The obstacles a plan made before the flight knows."""
-        if not self.known:
-            return tuple(self.obstacles)
-        return tuple(o for o, k in zip(self.obstacles, self.known) if k)
+
+def map_obstacles(plan) -> tuple:
+    """The obstacles of ``plan`` (a TransitPlan) that a plan made before
+    the flight knows: those its ``known`` flags mark (the mission's
+    ResolvedTransit has them); all when it has none."""
+    known = getattr(plan, "known", ())
+    if not known:
+        return tuple(plan.obstacles)
+    return tuple(o for o, k in zip(plan.obstacles, known) if k)
 
 
 __all__ = ["MAX_OBSTACLES", "Obstacle", "ObstacleSpec", "TransitPlan",
-           "TransitPlanSettings"]
+           "TransitPlanSettings", "map_obstacles"]
