@@ -201,8 +201,10 @@ def test_a_short_leg_is_tracked_by_tv_lqr_within_the_bound():
 
 
 def test_a_gust_forces_a_replan_from_the_current_state():
+    # 16 m/s: the legs, planned with Plant B's drag, are tracked to a few
+    # cm, and a 12 m/s gust no longer takes them 0.5 m off.
     gust = GustSection(start_mode="FLY_TO_SURVEY", delay=0.3, length=1.5,
-                       peak_speed=12.0, direction=[1.0, -1.0, 0.0])
+                       peak_speed=16.0, direction=[1.0, -1.0, 0.0])
     run = simulate_mission(_scenario(faults=FaultSection(gust=gust)))
     rep, leg = _leg(run)
     replans = [e for e in rep["events"] if e["kind"] == "replan"]
