@@ -159,18 +159,20 @@ def online_planner_rows(quick: bool) -> list[dict]:
     cpu = time.process_time() - cpu0
     st = r["statistics"]
     note = (f"{int(st['solves'])} steps (Clarabel), {int(st['failures'])} "
-            f"failed; CPU per step: median {1e3 * st['median_step_cpu']:.1f}"
-            f" ms, P95 {1e3 * st['p95_step_cpu']:.1f} ms, max "
-            f"{1e3 * st['max_step_cpu']:.1f} ms; {len(forest.obstacles)} "
-            f"trunks, routes {int(st['routes'] + st['reroutes'])} (max "
+            f"failed; {len(forest.obstacles)} trunks, routes "
+            f"{int(st['routes'] + st['reroutes'])} (max "
             f"{1e3 * st['max_route_time']:.0f} ms); histogram bins of "
-            f"0.5 ms")
-    rows = [dict(name=f"online planner solve time, {label}", value=1e3 * v,
-                 unit="ms", target=target, note=note)
-            for label, v, target in (
-                ("median", st["median_step_time"], None),
-                ("P95", st["p95_step_time"], "<= 20"),
-                ("max", st["max_step_time"], None))]
+            f"0.5 ms; CPU: the process's CPU time for the step, wall: what "
+            f"it took on the (shared) machine")
+    rows = []
+    for clock, key in (("CPU", "cpu"), ("wall", "time")):
+        for label, stat, target in (("median", "median", None),
+                                    ("P95", "p95", "<= 20"),
+                                    ("max", "max", None)):
+            rows.append(dict(
+                name=f"online planner solve time, {label} ({clock} per "
+                f"step)", value=1e3 * st[f"{stat}_step_{key}"], unit="ms",
+                target=target, note=note))
     rows.append(dict(
         name="online planner loop real-time factor", value=r["final_time"]
         / r["wall_time"], unit="x", target=None, note=(

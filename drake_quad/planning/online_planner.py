@@ -53,7 +53,7 @@ _H = 9
 # Statistics: solves, failures, routes, re-routes, resets, last failure
 # time, max / sum of the step times (wall and process CPU), max route
 # time (wall); then the histograms of the step's wall and CPU times (0.5 ms
-# bins to 50 ms, the last bin open). A step is the build and solve of the
+# bins to 250 ms, the last bin open). A step is the build and solve of the
 # horizon problem; on a shared machine its CPU time is what it costs, its
 # wall time what it waited too.
 STAT_NAMES = ("solves", "failures", "routes", "reroutes", "resets",
@@ -63,7 +63,7 @@ STAT_NAMES = ("solves", "failures", "routes", "reroutes", "resets",
 #: [m] a plan with a knot this far out of its corridor is counted.
 SLACK_TOLERANCE = 0.01
 HISTOGRAM_BIN = 5e-4
-HISTOGRAM_BINS = 101
+HISTOGRAM_BINS = 501
 #: Events kept in the log (the counts go on beyond).
 MAX_EVENTS = 64
 
