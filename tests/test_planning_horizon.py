@@ -13,8 +13,9 @@ import pytest
 import scipy.integrate
 
 from drake_quad.planning.corridors import Corridor, keep_out_discs, plan_route
-from drake_quad.planning.horizon import (HorizonProblem, HorizonSettings,
-                                         shifted, step_matrices)
+from drake_quad.planning.horizon import HorizonProblem
+from drake_quad.planning.horizon_model import (HorizonSettings, shifted,
+                                               step_matrices)
 from drake_quad.planning.route_following import (assign_corridors,
                                                  knot_targets)
 from drake_quad.planning.transit_settings import Obstacle

@@ -39,7 +39,8 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_quad.control.reference import REFERENCE_SIZE, reference_index
 from drake_quad.planning.corridors import keep_out_discs, plan_route
-from drake_quad.planning.horizon import HorizonProblem, shifted
+from drake_quad.planning.horizon import HorizonProblem
+from drake_quad.planning.horizon_model import shifted
 from drake_quad.planning.online_settings import PlannerSettings
 from drake_quad.planning.route_following import (assign_corridors,
                                                  knot_targets,

@@ -18,7 +18,7 @@ import dataclasses as dc
 import math
 import typing
 
-from drake_quad.planning.horizon import GRAVITY, HorizonSettings
+from drake_quad.planning.horizon_model import GRAVITY, HorizonSettings
 from drake_quad.scenario.checks import (check_bool, check_choice,
                                         check_int, check_range)
 
