@@ -80,6 +80,10 @@ def check_batch(missions) -> None:
         if r.transit.enabled:
             raise ValueError(f"{where}.transit.enabled is true; the batch "
                              "flies no transit legs (use the single path)")
+        if r.transit.online is not None or r.transit.obstacles:
+            raise ValueError(f"{where}.transit has obstacles or the online "
+                             "planner; the batch flies neither (use the "
+                             "single path)")
         if r.run.meshcat_period > 0 or r.run.save_frames:
             raise ValueError(f"{where}.run: meshcat_period must be 0 and "
                              "save_frames false in a batch")

@@ -258,7 +258,10 @@ def resolve_mission(scenario: MissionScenario | None = None,
                         meshcat_period=s.meshcat_period,
                         save_frames=s.save_frames,
                         simulator=copy.deepcopy(s.simulator)),
-        transit=resolve_transit(s.transit, plan=plan))
+        transit=resolve_transit(
+            s.transit, plan=plan, seed=s.seed, plant=plant,
+            flight=BacksteppingGains(),
+            speeds=(s.cruise_speed, s.climb_speed)))
 
 
 def resolved_scenario(scenario: MissionScenario) -> MissionScenario:

@@ -8,7 +8,11 @@ DirectCollocation):
   each knot outside a vertical keep-out cylinder, on the side the initial
   guess passes it;
 - :func:`input_rows` : ``lo <= A u <= hi`` at every input sample (rotor
-  limits through the mixer, Eq 3.7, or the channel's input interval).
+  limits through the mixer, Eq 3.7, or the channel's input interval);
+- :func:`body_tilt_bound` : with ``tilt_bound = "body_axis"`` the lower
+  bound cos(max_tilt) of cos(phi_k) cos(theta_k) at every knot: the body z
+  axis tilts at most max_tilt from the vertical (the per-axis box bounds
+  alone let a diagonal leg tilt it to acos(cos^2 max_tilt)).
 """
 
 from __future__ import annotations
@@ -115,6 +119,22 @@ def state_bounds(problem: TrajectoryProblem, x_guess_knots):
     return lo, hi
 
 
+def body_tilt_bound(problem: TrajectoryProblem):
+    """cos(max_tilt), the lower bound of cos(phi) cos(theta) at every knot,
+    or None when the tilt is bounded per axis only (or the model has no
+    roll and pitch)."""
+    if problem.model != "plant_a" or problem.tilt_bound != "body_axis":
+        return None
+    return math.cos(problem.max_tilt)
+
+
+def tilt_of(x) -> float:
+    """[rad] The body axis's tilt from the vertical of a 12-state (or of
+    (12, N) knots: an array): acos(cos phi cos theta)."""
+    return np.arccos(np.clip(np.cos(np.asarray(x)[0]) * np.cos(
+        np.asarray(x)[2]), -1.0, 1.0))
+
+
 def half_space(center, p_guess, radius, direction_hint):
     """Unit normal of the cylinder's supporting half-space facing p_guess."""
     d = np.asarray(p_guess[:2], float) - np.asarray(center, float)
@@ -134,14 +154,16 @@ def half_space(center, p_guess, radius, direction_hint):
 
 def keep_out_rows(problem: TrajectoryProblem, x_guess_knots):
     """[(knot, a (n,), b, label)]: a . x_knot >= b keeps the knot outside a
-    cylinder, n . (p - c) >= r with n the guess-side normal."""
+    cylinder, n . (p - c) >= r with n the guess-side normal. The first and
+    last knots, fixed at the start and the goal, get none (a re-plan may
+    start next to a cylinder, on the far side of the guess's half-space)."""
     rows = []
     if not problem.cylinders:
         return rows
     travel = (np.array([problem.goal[8], problem.goal[10]])
               - np.array([problem.start[8], problem.start[10]]))
     for j, cyl in enumerate(problem.cylinders):
-        for k in range(problem.num_knots):
+        for k in range(1, problem.num_knots - 1):
             nvec = half_space(cyl.center, x_guess_knots[[8, 10], k],
                               cyl.radius, travel)
             a = np.zeros(problem.num_states)

@@ -24,6 +24,11 @@ SOLVERS = ("casadi_ipopt", "drake_ipopt", "drake_snopt")
 # variables and Eq 4.92 Simpson quadrature of the cost (casadi_ipopt only).
 TRANSCRIPTIONS = ("first_order_hold", "thesis")
 GUESSES = ("flat", "straight_line")
+# How max_tilt bounds the attitude (plant_a): "per_axis" |phi|, |theta| <=
+# max_tilt (Eq 4.90's box bounds); "body_axis" the tilt of the body z axis
+# from the vertical, cos(phi) cos(theta) >= cos(max_tilt) (a nonlinear
+# constraint per knot; the box bounds stay, implied by it).
+TILT_BOUNDS = ("per_axis", "body_axis")
 
 
 def _finite_vector(owner, name, value, n):
@@ -92,8 +97,14 @@ class TrajectoryProblem:
     duration_bounds: tuple[float, float] = (0.5, 20.0)
     # [m] altitude lower bound (the skid height of Table/Fig 3.2).
     min_altitude: float = 0.15
-    # [rad] |roll|, |pitch| upper bound.
+    # [rad] |roll|, |pitch| upper bound (and with tilt_bound "body_axis"
+    # the body axis's tilt from the vertical).
     max_tilt: float = math.radians(45.0)
+    # "per_axis" or "body_axis" (TILT_BOUNDS).
+    tilt_bound: str = "per_axis"
+    # [1/s] translational drag of the model (plant_a only; Eq 3.18, Plant
+    # B's k = 0.3729 for a plan Plant B flies; 0: Plant A as Eq 4.1).
+    drag: float = 0.0
     # [-] fraction of the maximum rotor speed squared available (mixer
     # limits 0 <= W_i^2 <= fraction * W_max^2).
     rotor_limit_fraction: float = 1.0
@@ -127,6 +138,12 @@ class TrajectoryProblem:
                         lo_open=True, unit="s", note="or null: free")
         check_range(f"{o}.max_tilt", self.max_tilt, 0.0, math.pi / 2,
                     lo_open=True, hi_open=True, unit="rad")
+        check_range(f"{o}.drag", self.drag, 0.0, 10.0, unit="1/s")
+        if self.drag and self.model != "plant_a":
+            raise ValueError(f"{o}.drag = {self.drag!r}; only plant_a "
+                             f"plans with the drag (allowed for model = "
+                             f"{self.model!r}: 0)")
+        check_choice(f"{o}.tilt_bound", self.tilt_bound, TILT_BOUNDS)
         check_range(f"{o}.rotor_limit_fraction", self.rotor_limit_fraction,
                     0.0, 1.0, lo_open=True)
         check_range(f"{o}.min_altitude", self.min_altitude, -10.0, 1e3,

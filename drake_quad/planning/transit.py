@@ -37,14 +37,20 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_quad.planning.collocation import replan, solve_trajectory
+from drake_quad.planning.constraints import tilt_of
 from drake_quad.planning.dynamics import MakeSymbolicPlantA
 from drake_quad.planning.guess import quintic_flat_trajectory
 from drake_quad.planning.problem import CylinderObstacle, TrajectoryProblem
-from drake_quad.planning.transit_settings import TransitPlan
+from drake_quad.planning.transit_settings import TransitPlan, map_obstacles
 from drake_quad.plants.disturbances import (NoiseParams, SensorNoise,
                                             SinusoidalWind, WindParams)
-from drake_quad.plants.parameters import manipulator_mass_properties
+from drake_quad.plants.parameters import (QuadrotorParams,
+                                          manipulator_mass_properties)
 from drake_quad.plants.quadrotor import PlantConfig, QuadrotorPlant, hover_state
+
+# [1/s] the translational drag of Plant B, which flies the legs (Table
+# 6.1 row 4, Eq 3.18).
+FLOWN_DRAG = QuadrotorParams().drag_translation
 
 # TV-LQR weights (state in thesis order, U1..U4), as planning/tracking.py.
 Q = np.diag([10, 1, 10, 1, 10, 1, 100, 10, 100, 10, 100, 10.0])
@@ -81,17 +87,22 @@ def planning_config(with_capsule: bool) -> PlantConfig:
 def leg_problem(s: TransitPlan, p0, p1) -> TrajectoryProblem:
     """Rest to rest from hover over p0 to hover over p1 at the cruise
     altitude (``s.cruise_altitude``: TransitSettings or the mission's
-    ResolvedTransit), free time, around the keep-out cylinders."""
+    ResolvedTransit), free time, around the keep-out cylinders on the map
+    (``map_obstacles(s)``), tilted at most ``max_tilt - tilt_reserve`` (on
+    the body axis or per axis, ``tilt_bound``), on Plant A with Plant B's
+    drag when ``plan_drag``."""
     return TrajectoryProblem(
         model="plant_a",
         start=tuple(hover_state(s.cruise_altitude, p0[0], p0[1])),
         goal=tuple(hover_state(s.cruise_altitude, p1[0], p1[1])),
         num_segments=s.num_segments, duration_bounds=s.duration_bounds,
-        max_tilt=s.max_tilt, position_tolerance=s.position_tolerance,
+        max_tilt=s.max_tilt - s.tilt_reserve, tilt_bound=s.tilt_bound,
+        drag=FLOWN_DRAG if s.plan_drag else 0.0,
+        position_tolerance=s.position_tolerance,
         attitude_tolerance=s.attitude_tolerance,
         cylinders=tuple(CylinderObstacle(center=o.center,
                                          radius=o.radius + s.keep_out_margin)
-                        for o in s.obstacles))
+                        for o in map_obstacles(s)))
 
 
 def setpoint_duration(s: TransitSettings, p0, p1) -> float:
@@ -102,15 +113,16 @@ def setpoint_duration(s: TransitSettings, p0, p1) -> float:
 
 
 def _tracking_simulator(x_traj, u_traj, s: TransitSettings, model_config,
-                        with_capsule: bool, seed: int):
+                        with_capsule: bool, seed: int, drag: float = 0.0):
     """Plant B + wind + noise + TV-LQR about (x_traj, u_traj) on its own
-    time axis; returns (simulator, plant, state log, input log)."""
+    time axis (linearising Plant A with ``drag``, the plan's model);
+    returns (simulator, plant, state log, input log)."""
     b = DiagramBuilder()
     plant = b.AddNamedSystem("plant", QuadrotorPlant(PlantConfig(
         model="B", ground_contact=False, payload_attached=with_capsule)))
     wind = b.AddNamedSystem("wind", SinusoidalWind(params=s.wind))
     noise = b.AddNamedSystem("noise", SensorNoise(params=s.noise, seed=seed))
-    model = MakeSymbolicPlantA(model_config)
+    model = MakeSymbolicPlantA(model_config, drag=drag)
     opts = FiniteHorizonLinearQuadraticRegulatorOptions()
     opts.x0, opts.u0, opts.Qf = x_traj, u_traj, Q
     lqr = b.AddNamedSystem("controller", MakeFiniteHorizonLinearQuadraticRegulator(
@@ -147,7 +159,8 @@ def track(plan_x, plan_u, s: TransitSettings, *, with_capsule: bool,
     t = t_start
     while True:
         sim, plant, x_log, u_log = _tracking_simulator(
-            x_ref, u_ref, s, model_config, with_capsule, seed + replans)
+            x_ref, u_ref, s, model_config, with_capsule, seed + replans,
+            drag=0.0 if result is None else result.problem.drag)
         ctx = sim.get_mutable_context()
         ctx.SetTime(t)
         plant.GetMyMutableContextFromRoot(ctx).SetContinuousState(x)
@@ -187,7 +200,8 @@ def track(plan_x, plan_u, s: TransitSettings, *, with_capsule: bool,
 
 
 def leg_metrics(run: dict, obstacles) -> dict:
-    """Flight time, energy (thrust integral), peak tilt, tracking error
+    """Flight time, energy (thrust integral), peak tilt of the body axis
+    (acos(cos phi cos theta)) and of roll or pitch alone, tracking error
     and the closest approach of the vehicle's centre to an obstacle's
     surface (negative: through it) of a flown leg."""
     t, X, U = run["times"], run["states"], run["inputs"]
@@ -198,7 +212,9 @@ def leg_metrics(run: dict, obstacles) -> dict:
                      for c in obstacles), default=math.inf)
     return {"flight_time_s": float(t[-1] - t[0]),
             "thrust_integral_Ns": float(np.trapezoid(U[0], t)),
-            "peak_tilt_deg": float(np.degrees(np.max(np.abs(X[[0, 2]])))),
+            "peak_tilt_deg": float(np.degrees(np.max(tilt_of(X)))),
+            "peak_roll_pitch_deg": float(np.degrees(np.max(np.abs(
+                X[[0, 2]])))),
             "rms_tracking_error_m": float(np.sqrt(np.mean(err ** 2))),
             "max_tracking_error_m": float(np.max(err)),
             "min_clearance_m": clearance, "replans": run["replans"]}
@@ -242,13 +258,14 @@ def fly_transit(s: TransitSettings) -> dict:
 
 def markdown_table(legs) -> str:
     lines = ["| leg | reference | flight time [s] | thrust integral [N s] "
-             "| peak tilt [deg] | rms / max tracking error [m] | closest "
-             "obstacle surface [m] | re-plans |", "|---|---|---|---|---|---|"
-             "---|---|"]
+             "| peak tilt, body axis / roll or pitch [deg] | rms / max "
+             "tracking error [m] | closest obstacle surface [m] | re-plans |",
+             "|---|---|---|---|---|---|---|---|"]
     for m in legs:
         lines.append(
             f"| {m['leg']} | {m['kind']} | {m['flight_time_s']:.2f} | "
-            f"{m['thrust_integral_Ns']:.1f} | {m['peak_tilt_deg']:.1f} | "
+            f"{m['thrust_integral_Ns']:.1f} | {m['peak_tilt_deg']:.1f} / "
+            f"{m['peak_roll_pitch_deg']:.1f} | "
             f"{m['rms_tracking_error_m']:.3f} / "
             f"{m['max_tracking_error_m']:.3f} | {m['min_clearance_m']:.2f} "
             f"| {m['replans']} |")

@@ -25,8 +25,9 @@ hints.)
 import dataclasses as dc
 import math
 
-from drake_quad.checks.ranges import (check_int, check_range, outside,
-                                        check_vector, check_xy)
+from drake_quad.checks.ranges import (check_bool, check_choice, check_int,
+                                      check_range, check_vector, check_xy,
+                                      outside)
 
 #: [-] keep-out cylinders per scenario at most (each is a constraint per
 #: knot of every leg).
@@ -86,14 +87,30 @@ class TransitPlanSettings:
     # trajopt_transit 15.6 s.
     duration_bounds: list[float] = dc.field(
         default_factory=lambda: [1.0, 60.0])
-    # [rad] bound on |phi| and on |theta| at every knot of the plan (Eq
-    # 4.90's box bounds, a constraint per axis: the tilt acos(cos phi cos
-    # theta) of a diagonal leg reaches acos(cos^2 max_tilt), 34.9 deg for
-    # 25 deg). Project choice, 25 deg (a per-axis 17.8 deg made IPOPT
-    # report the first mission leg infeasible).
+    # [rad] bound on the tilt at every knot of the plan. Project choice,
+    # 25 deg (a per-axis 17.8 deg made IPOPT report the first mission leg
+    # infeasible).
     max_tilt: float = 0.4363323
-    # [m], [rad] per-segment accuracy of the plan (mesh refinement).
-    # Project choice: 1 mm and 1 mrad per segment.
+    # How max_tilt bounds it: "body_axis" (cos(phi) cos(theta) >=
+    # cos(max_tilt) at every knot, the tilt of the body z axis) or
+    # "per_axis" (|phi|, |theta| <= max_tilt, Eq 4.90's box bounds: a
+    # diagonal leg then tilts the body axis to acos(cos^2 max_tilt), 34.9
+    # deg for 25 deg). Project choice: the body axis (docs/
+    # online_planner.md, the flown tilt of both).
+    tilt_bound: str = "body_axis"
+    # Plan on Plant A with Plant B's translational drag (Eq 3.18, k =
+    # 0.3729 1/s), the vehicle that flies the legs. Project choice
+    # (docs/online_planner.md): without it, at the legs' 8.75 m/s, Plant B
+    # needs 36 deg of tilt for a path the plan flies at 25.
+    plan_drag: bool = True
+    # [rad] the plan keeps this much of max_tilt in reserve for the
+    # tracking (its bound is max_tilt - tilt_reserve). Project choice, 2
+    # deg (docs/online_planner.md): with the drag in the plan, the TV-LQR
+    # flies a 25 deg plan at 26.5-26.7 deg in calm air and 29.5-29.7 deg
+    # under the Eq 3.26 wind and sigma_z = 0.14 m noise it is not told of.
+    tilt_reserve: float = 0.0349066
+    # [m], [rad] per-segment accuracy of the plan (mesh refinement). Project
+    # choice: 1 mm and 1 mrad per segment.
     position_tolerance: float = 1e-3
     attitude_tolerance: float = 1e-3
     # [m] tracking error from the plan that re-plans from the current state
@@ -147,6 +164,11 @@ class TransitPlanSettings:
                           note="the upper bound must exceed the lower")
         check_range(f"{path}.max_tilt", self.max_tilt, 0.0, math.pi / 2,
                     lo_open=True, hi_open=True, unit="rad")
+        check_choice(f"{path}.tilt_bound", self.tilt_bound,
+                     ("body_axis", "per_axis"))
+        check_bool(f"{path}.plan_drag", self.plan_drag)
+        check_range(f"{path}.tilt_reserve", self.tilt_reserve, 0.0,
+                    0.5 * self.max_tilt, unit="rad")
         check_range(f"{path}.position_tolerance", self.position_tolerance,
                     1e-9, 1.0, unit="m")
         check_range(f"{path}.attitude_tolerance", self.attitude_tolerance,
@@ -185,6 +207,9 @@ class TransitPlan:
     num_segments: int
     duration_bounds: tuple
     max_tilt: float
+    tilt_bound: str
+    plan_drag: bool
+    tilt_reserve: float
     position_tolerance: float
     attitude_tolerance: float
     replan_error: float
@@ -193,5 +218,15 @@ class TransitPlan:
     min_replan_horizon: float
 
 
+def map_obstacles(plan) -> tuple:
+    """The obstacles of ``plan`` (a TransitPlan) that a plan made before
+    the flight knows: those its ``known`` flags mark (the mission's
+    ResolvedTransit has them); all when it has none."""
+    known = getattr(plan, "known", ())
+    if not known:
+        return tuple(plan.obstacles)
+    return tuple(o for o, k in zip(plan.obstacles, known) if k)
+
+
 __all__ = ["MAX_OBSTACLES", "Obstacle", "ObstacleSpec", "TransitPlan",
-           "TransitPlanSettings"]
+           "TransitPlanSettings", "map_obstacles"]
