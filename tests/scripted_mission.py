@@ -17,7 +17,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_quad.mission.modes import ControllerMode
+from drake_quad.mission.supervisor.modes import ControllerMode
 
 # Where each sample's vehicle sees its capsule (x, y) during retrieval,
 # per retrieval sortie: near the stored points of the width test's plans,

@@ -14,7 +14,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_quad.mission.faults import (
     CameraBlackout, ModeTriggeredGust, rotor_limits, true_parameters)
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.supervisor.modes import Mode
 from drake_quad.mission.scenario import (
     CameraBlackoutSection, FaultSection, GustSection, load_mission,
     short_scenario)

@@ -12,7 +12,7 @@ from drake_quad.control.landing_profile import (
     LandingProfileParams, MakeLandingTrajectory)
 from drake_quad.mission.scenario import (
     FaultSection, GustSection, ImuSection, MissionScenario, NoiseSection)
-from drake_quad.mission.params import landing_gamma
+from drake_quad.mission.supervisor.params import landing_gamma
 from drake_quad.plants.mixer import RotorMixer
 
 

@@ -35,12 +35,12 @@ from drake_quad.control.arm_pd import ArmPdController
 from drake_quad.control.backstepping import BacksteppingController
 from drake_quad.control.eso import NoiseModifiedEsoGains
 from drake_quad.control.gains import ArmPdGains, LandingAdrcGains
-from drake_quad.mission.modes import ControllerMode
+from drake_quad.mission.supervisor.modes import ControllerMode
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import short_scenario
-from drake_quad.mission.transit_controller import (
+from drake_quad.mission.transit.controller import (
     TransitController, plan_transit_legs)
-from drake_quad.mission.transit_section import TransitSection
+from drake_quad.mission.transit.section import TransitSection
 from drake_quad.plants.parameters import ArmParams
 from width import assert_width_matches, column, stack
 

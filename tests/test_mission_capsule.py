@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_quad.mission.capsule import SensorCapsules
-from drake_quad.mission.capsule_physics import (
+from drake_quad.mission.capsules.sensor_capsules import SensorCapsules
+from drake_quad.mission.capsules.physics import (
     CapsuleLayout, CapsuleStatus, CapsuleWorld, in_zone_of_reach)
-from drake_quad.mission.planning import plan_order, tour_length
+from drake_quad.mission.visiting_order import plan_order, tour_length
 from drake_quad.plants.parameters import CapsuleParams
 
 G = 9.81

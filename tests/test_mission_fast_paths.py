@@ -18,12 +18,12 @@ from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.mc_schema import with_scenario
 from drake_quad.campaigns.sampling import draw_sample, mission_scenario_for
 from drake_quad.control.eso import EsoLayout
-from drake_quad.mission.capsule import SensorCapsules
-from drake_quad.mission.capsule_physics import (
+from drake_quad.mission.capsules.sensor_capsules import SensorCapsules
+from drake_quad.mission.capsules.physics import (
     _NREC, _STATUS, CapsuleLayout, CapsuleStatus, capsule_fall_derivatives)
-from drake_quad.mission.logic_state import LogicInputs, MissionState, replace
-from drake_quad.mission.modes import Mode
-from drake_quad.mission.params import quintic, quintic_lists
+from drake_quad.mission.supervisor.logic_state import LogicInputs, MissionState, replace
+from drake_quad.mission.supervisor.modes import Mode
+from drake_quad.mission.supervisor.params import quintic, quintic_lists
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.plants.quadrotor import (
     PlantConfig, QuadrotorPlant, quadrotor_dynamics)

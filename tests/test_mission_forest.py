@@ -15,12 +15,12 @@ import pytest
 from drake_quad.scenario.catalog import scenario_file
 from drake_quad.control.gains import BacksteppingGains
 from drake_quad.mission.diagram import MakeMissionDiagram
-from drake_quad.mission.mode_spec import TRANSIT_MODES
-from drake_quad.mission.modes import ControllerMode, Mode
+from drake_quad.mission.supervisor.mode_spec import TRANSIT_MODES
+from drake_quad.mission.supervisor.modes import ControllerMode, Mode
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.mission.scenario import load_mission, short_scenario
-from drake_quad.mission.transit_section import TransitSection
+from drake_quad.mission.transit.section import TransitSection
 from drake_quad.planning.forest import ForestSection, PopupSection
 from drake_quad.planning.online_settings import OnlinePlannerSection
 

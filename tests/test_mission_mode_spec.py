@@ -7,19 +7,19 @@ import math
 
 import pytest
 
-from drake_quad.mission import guards as g
-from drake_quad.mission import resets as r
-from drake_quad.mission.automaton import automaton_dot, draw_automaton
-from drake_quad.mission.logic import transition
-from drake_quad.mission.logic_state import (
+from drake_quad.mission.supervisor import guards as g
+from drake_quad.mission.supervisor import resets as r
+from drake_quad.mission.supervisor.automaton import automaton_dot, draw_automaton
+from drake_quad.mission.supervisor.logic import transition
+from drake_quad.mission.supervisor.logic_state import (
     Context, LogicInputs, MissionState, predicted_impact)
-from drake_quad.mission.mode_spec import (
+from drake_quad.mission.supervisor.mode_spec import (
     CAMERA_MODES, FLARE_MODES, MODE_SPEC, ON_GROUND_MODES, TERMINAL_MODES,
     Exit, Guard, ModeSpec, check_table)
-from drake_quad.mission.modes import ControllerMode, Mode
+from drake_quad.mission.supervisor.modes import ControllerMode, Mode
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.params import MissionPlan
+from drake_quad.mission.supervisor.params import MissionPlan
 
 P = resolve_mission(MissionScenario()).supervisor
 PLAN = MissionPlan(base_xy=(0.0, 0.0), deploy_points=((4.0, 3.0),),
@@ -155,7 +155,7 @@ def test_no_mode_hangs_when_nothing_goes_right():
 
 def _landing(alpha):
     from drake_quad.control.landing_profile import LandingProfileParams
-    from drake_quad.mission.params import landing_gamma
+    from drake_quad.mission.supervisor.params import landing_gamma
     return LandingProfileParams(
         alpha=alpha, beta=P.landing_beta, c=P.landing_c,
         gamma=landing_gamma(alpha, P.landing_final_height))

@@ -14,7 +14,7 @@ from drake_quad.mission.resolve import (resolve_mission, resolved_as_dict,
                                         resolved_scenario)
 from drake_quad.mission.scenario import (MissionScenario, SupervisorSection,
                                          load_mission, short_scenario)
-from drake_quad.mission.params import SupervisorParams
+from drake_quad.mission.supervisor.params import SupervisorParams
 from drake_quad.plants import ArmParams, PlantConfig, QuadrotorParams
 
 

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.supervisor.modes import Mode
 from drake_quad.mission.run import (
     mission_report, simulate_mission, write_mission_outputs)
 from drake_quad.mission.scenario import (
@@ -138,7 +138,7 @@ def test_descents_settle_without_bouncing(full_run):
 
 @pytest.mark.slow
 def test_landed_vehicle_rests_motors_off_and_stays_put(full_run):
-    # Settled, arm out, grasp: motors off (mission.modes), the full weight
+    # Settled, arm out, grasp: motors off (mission.supervisor.modes), the full weight
     # on the skids, so the Coulomb friction holds the vehicle against the
     # thesis wind (0.1 + 0.25 sin 2t m/s^2 per axis, well below mu g).
     rep = mission_report(full_run)

@@ -10,13 +10,13 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from drake_quad.control.landing_profile import LandingProfileParams, landing_profile
-from drake_quad.mission.modes import ControllerMode, Mode
-from drake_quad.mission.logic_state import MissionState
+from drake_quad.mission.supervisor.modes import ControllerMode, Mode
+from drake_quad.mission.supervisor.logic_state import MissionState
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.params import (
+from drake_quad.mission.supervisor.params import (
     MissionPlan, SupervisorParams, landing_gamma, quintic)
-from drake_quad.mission.supervisor import Supervisor
+from drake_quad.mission.supervisor.system import Supervisor
 
 PLAN = MissionPlan(base_xy=(0.0, 0.0), deploy_points=((4.0, 3.0),),
                    retrieve_points=((3.5, 3.5),), cruise_altitude=5.0,
@@ -435,7 +435,7 @@ def test_flare_ramps_the_thrust_ceiling_down_then_releases_it():
 
 
 def test_selector_caps_only_the_landing_adrc_thrust():
-    from drake_quad.mission.controller_selector import ControllerSelector
+    from drake_quad.mission.supervisor.controller_selector import ControllerSelector
     sel = ControllerSelector()
     ctx = sel.CreateDefaultContext()
     sel.GetInputPort("U_flight").FixValue(ctx, [20.0, 1, 2, 3])

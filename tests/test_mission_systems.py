@@ -12,15 +12,15 @@ from pydrake.systems.analysis import Simulator
 
 from drake_quad.control.landing_profile import (
     LandingProfileParams, landing_profile)
-from drake_quad.mission.logic_state import MissionState
-from drake_quad.mission.mode_spec import MODE_SPEC
-from drake_quad.mission.modes import Mode
-from drake_quad.mission.monitor import StateMonitor
+from drake_quad.mission.supervisor.logic_state import MissionState
+from drake_quad.mission.supervisor.mode_spec import MODE_SPEC
+from drake_quad.mission.supervisor.modes import Mode
+from drake_quad.mission.supervisor.monitor import StateMonitor
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.setpoints import SetpointGenerator, reference
-from drake_quad.mission.params import MissionPlan, quintic
-from drake_quad.mission.supervisor import Supervisor
+from drake_quad.mission.supervisor.setpoints import SetpointGenerator, reference
+from drake_quad.mission.supervisor.params import MissionPlan, quintic
+from drake_quad.mission.supervisor.system import Supervisor
 
 P = resolve_mission(MissionScenario()).supervisor
 PLAN = MissionPlan()

@@ -13,14 +13,14 @@ from pydrake.geometry import Role
 
 from drake_quad.cli import main
 from drake_quad.mission.diagram import MakeMissionDiagram
-from drake_quad.mission.modes import ControllerMode, Mode
+from drake_quad.mission.supervisor.modes import ControllerMode, Mode
 from drake_quad.mission.resolve import resolve_mission, resolved_as_dict
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.mission.scenario import (FaultSection, GustSection,
                                          MissionScenario, load_mission,
                                          short_scenario)
-from drake_quad.mission.transit_controller import plan_transit_legs
-from drake_quad.mission.transit_section import TransitSection
+from drake_quad.mission.transit.controller import plan_transit_legs
+from drake_quad.mission.transit.section import TransitSection
 from drake_quad.planning.obstacle_scene import OBSTACLE_RGB
 from drake_quad.planning.transit_settings import ObstacleSpec
 

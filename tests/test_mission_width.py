@@ -31,19 +31,19 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_quad.control.landing_profile import LandingProfileParams
-from drake_quad.mission.capsule import SensorCapsules
-from drake_quad.mission.capsule_physics import (
+from drake_quad.mission.capsules.sensor_capsules import SensorCapsules
+from drake_quad.mission.capsules.physics import (
     CapsuleLayout, CapsuleStatus, CapsuleWorld, hand_position)
-from drake_quad.mission.controller_selector import ControllerSelector
-from drake_quad.mission.logic import MissionLogic
-from drake_quad.mission.logic_state import MissionState, SampleStates
-from drake_quad.mission.modes import ControllerMode, Mode
-from drake_quad.mission.monitor import StateMonitor
+from drake_quad.mission.supervisor.controller_selector import ControllerSelector
+from drake_quad.mission.supervisor.logic import MissionLogic
+from drake_quad.mission.supervisor.logic_state import MissionState, SampleStates
+from drake_quad.mission.supervisor.modes import ControllerMode, Mode
+from drake_quad.mission.supervisor.monitor import StateMonitor
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import short_scenario
-from drake_quad.mission.selection import limited_U, selected_input
-from drake_quad.mission.setpoints import SetpointGenerator
-from drake_quad.mission.supervisor import (
+from drake_quad.mission.supervisor.selection import limited_U, selected_input
+from drake_quad.mission.supervisor.setpoints import SetpointGenerator
+from drake_quad.mission.supervisor.system import (
     LOGIC_INPUTS, SETPOINT_OUTPUTS, Supervisor)
 from drake_quad.plants.parameters import CapsuleParams, QuadrotorParams
 from drake_quad.plants.width import (

@@ -23,7 +23,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.symbolic import Expression
 
 from drake_quad.mission.faults import CameraBlackout, ModeTriggeredGust
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.supervisor.modes import Mode
 from drake_quad.mission.scenario import CameraBlackoutSection, GustSection
 from drake_quad.plants.arm import PrismaticArm, PrismaticArm_
 from drake_quad.plants.disturbances import (

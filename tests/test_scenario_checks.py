@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from drake_quad.control.gains import AdrcGains, check_period
-from drake_quad.mission.params import SupervisorParams
+from drake_quad.mission.supervisor.params import SupervisorParams
 from drake_quad.planning.transit_settings import TransitPlanSettings
 from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.quadrotor import STATE_NAMES

@@ -14,8 +14,8 @@ import pytest
 from drake_quad.cli import main
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import MissionScenario, load_mission
-from drake_quad.mission.transit_controller import _plan_leg
-from drake_quad.mission.transit_section import (ResolvedTransit,
+from drake_quad.mission.transit.controller import _plan_leg
+from drake_quad.mission.transit.section import (ResolvedTransit,
                                                 TransitSection)
 from drake_quad.planning.transit import TransitSettings
 from drake_quad.planning.transit_scenario import (TransitScenario,

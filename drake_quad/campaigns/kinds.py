@@ -29,7 +29,7 @@ from drake_quad.campaigns.mc_schema import MonteCarloConfig, montecarlo_from_dic
 from drake_quad.campaigns.sampling import (
     draw_sample, fault_scenario, landing_loop_for, mission_scenario_for)
 from drake_quad.checks.ranges import check_choice
-from drake_quad.mission.mode_spec import DESCENT_MODES
+from drake_quad.mission.supervisor.mode_spec import DESCENT_MODES
 from drake_quad.mission.run import mission_report, simulate_mission
 
 

@@ -37,7 +37,7 @@ from drake_quad.control.landing_profile import (
 from drake_quad.mission import faults
 from drake_quad.mission.diagram import AddVehicle
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.params import landing_gamma, quintic
+from drake_quad.mission.supervisor.params import landing_gamma, quintic
 from drake_quad.plants.imu import Accelerometer
 from drake_quad.plants.quadrotor import PlantConfig, hover_state
 

@@ -28,7 +28,7 @@ from drake_quad.campaigns.mc_schema import MonteCarloConfig
 from drake_quad.campaigns.mission_batch_diagram import MakeMissionBatchDiagram
 from drake_quad.campaigns.sampling import mission_scenario_for
 from drake_quad.mission import faults
-from drake_quad.mission.mode_spec import TERMINAL_MODES
+from drake_quad.mission.supervisor.mode_spec import TERMINAL_MODES
 from drake_quad.mission.outcome import MissionOutcome
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import MissionRun

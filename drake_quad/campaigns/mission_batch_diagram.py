@@ -42,11 +42,11 @@ from drake_quad.control.adrc import AdrcController
 from drake_quad.control.arm_pd import ArmPdController
 from drake_quad.control.backstepping import BacksteppingController
 from drake_quad.mission import faults
-from drake_quad.mission.capsule import SensorCapsules
-from drake_quad.mission.controller_selector import ControllerSelector
+from drake_quad.mission.capsules.sensor_capsules import SensorCapsules
+from drake_quad.mission.supervisor.controller_selector import ControllerSelector
 from drake_quad.mission.diagram import camera_scene_spec
 from drake_quad.mission.resolve import ResolvedMission
-from drake_quad.mission.supervisor import Supervisor
+from drake_quad.mission.supervisor.system import Supervisor
 from drake_quad.mission.wiring import ConnectMission, navigation_pick
 from drake_quad.plants.arm import PrismaticArm
 from drake_quad.plants.disturbances import SensorNoise

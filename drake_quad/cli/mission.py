@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         print(print_config_yaml(scenario), end="")
         return 0
     if args.transit_comparison:
-        from drake_quad.mission.transit_comparison import (
+        from drake_quad.mission.transit.comparison import (
             compare_transit, comparison_markdown, write_comparison)
         cmp = compare_transit(scenario, progress=not args.no_progress)
         paths = write_comparison(cmp, out)

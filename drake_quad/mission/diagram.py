@@ -32,16 +32,16 @@ from pydrake.systems.primitives import (
 from drake_quad.control import (
     AdrcController, ArmPdController, BacksteppingController)
 from drake_quad.mission import faults
-from drake_quad.mission.capsule import SensorCapsules
-from drake_quad.mission.controller_selector import ControllerSelector
+from drake_quad.mission.capsules.sensor_capsules import SensorCapsules
+from drake_quad.mission.supervisor.controller_selector import ControllerSelector
 from drake_quad.mission.resolve import (
     ResolvedMission, resolve_mission)
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.supervisor import Supervisor
+from drake_quad.mission.supervisor.system import Supervisor
 from drake_quad.mission.wiring import ConnectMission, navigation_pick
-from drake_quad.mission.transit_controller import (TransitController,
+from drake_quad.mission.transit.controller import (TransitController,
                                                    plan_transit_legs)
-from drake_quad.mission.mode_spec import TRANSIT_MODES
+from drake_quad.mission.supervisor.mode_spec import TRANSIT_MODES
 from drake_quad.planning.obstacle_monitor import ObstacleMonitor
 from drake_quad.planning.obstacle_scene import AddObstacles
 from drake_quad.planning.online_planner import OnlinePlanner

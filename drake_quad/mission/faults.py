@@ -32,7 +32,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import Adder
 
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.supervisor.modes import Mode
 from drake_quad.mission.scenario import (
     CameraBlackoutSection, FaultSection, GustSection, ModeTrigger)
 from drake_quad.plants import QuadrotorParams, SinusoidalWind, WindParams

@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import dataclasses
 
-from drake_quad.mission.logic_state import (
+from drake_quad.mission.supervisor.logic_state import (
     MissionState, event_dicts, transition_dicts)
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.supervisor.modes import Mode
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

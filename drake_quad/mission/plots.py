@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from drake_quad.mission.modes import Mode  # noqa: E402
+from drake_quad.mission.supervisor.modes import Mode  # noqa: E402
 
 
 def _mode_spans(run):

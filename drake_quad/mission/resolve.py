@@ -37,13 +37,13 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_quad.control.gains import (ArmPdGains, BacksteppingGains,
                                       LandingAdrcGains, LandingController,
                                       landing_controller_gains)
-from drake_quad.mission.capsule_physics import CapsuleLayout, CapsuleWorld
-from drake_quad.mission.planning import plan_order
+from drake_quad.mission.capsules.physics import CapsuleLayout, CapsuleWorld
+from drake_quad.mission.visiting_order import plan_order
 from drake_quad.mission.scenario import (FaultSection, MissionScenario,
                                          SupervisorSection,
                                          supervisor_overrides, validate)
-from drake_quad.mission.params import MissionPlan, SupervisorParams
-from drake_quad.mission.transit_section import (ResolvedTransit,
+from drake_quad.mission.supervisor.params import MissionPlan, SupervisorParams
+from drake_quad.mission.transit.section import (ResolvedTransit,
                                                 resolve_transit)
 from drake_quad.plants import NoiseParams, PlantConfig, WindParams
 from drake_quad.plants.imu import ImuParams

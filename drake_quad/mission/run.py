@@ -23,16 +23,16 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from drake_quad.analysis.guard import SimulationGuard, run_guarded
 from drake_quad.analysis.metrics import json_safe
 from drake_quad.analysis.graphviz import dot_to_svg
-from drake_quad.mission.automaton import draw_automaton
+from drake_quad.mission.supervisor.automaton import draw_automaton
 from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState)
-from drake_quad.mission.mode_spec import FRAME_MODES, TERMINAL_MODES
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.supervisor.mode_spec import FRAME_MODES, TERMINAL_MODES
+from drake_quad.mission.supervisor.modes import Mode
 from drake_quad.mission.outcome import MissionOutcome, outcome_of
 from drake_quad.mission.resolve import (
     ResolvedMission, resolve_mission, resolved_as_dict)
 from drake_quad.mission.scenario import MissionScenario
-from drake_quad.mission.transit_report import transit_report
+from drake_quad.mission.transit.report import transit_report
 from drake_quad.planning.obstacle_monitor import COLLISION
 from drake_quad.plants.state import QuadrotorState
 from drake_quad.vision.replay_view import FrameReplayOnVehicle

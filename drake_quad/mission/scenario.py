@@ -16,8 +16,8 @@ import typing
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_quad.control.gains import LANDING_CONTROLLERS
-from drake_quad.mission.params import SupervisorParams
-from drake_quad.mission.transit_section import TransitSection, check_transit
+from drake_quad.mission.supervisor.params import SupervisorParams
+from drake_quad.mission.transit.section import TransitSection, check_transit
 from drake_quad.checks.ranges import (check_choice, check_int,
                                         check_range, check_vector, check_xy)
 from drake_quad.scenario.deprecated import warn_deprecated
@@ -49,7 +49,7 @@ def _optional_field(f: dc.Field, hint):
 _NOT_IN_SUPERVISOR_SECTION = ("descent_offset",)
 
 #: The scenario's ``supervisor`` section: every field of
-#: :class:`drake_quad.mission.supervisor.SupervisorParams` (guards, dwell
+#: :class:`drake_quad.mission.supervisor.params.SupervisorParams` (guards, dwell
 #: times, timeouts; units and meaning there), each optional. A field left
 #: null takes the value :func:`drake_quad.mission.resolve.resolve_mission`
 #: gives it (SupervisorParams' default, or the value the mission derives
@@ -77,7 +77,7 @@ class ModeTrigger:
     """When a timed fault starts: ``delay`` seconds after the supervisor
     enters ``start_mode`` for the ``occurrence``-th time (read from its
     ``mode`` port while flying, so no nominal pre-run is needed)."""
-    # A supervisor mode name (drake_quad.mission.modes.Mode), e.g. DESCEND.
+    # A supervisor mode name (drake_quad.mission.supervisor.modes.Mode), e.g. DESCEND.
     start_mode: str = "TAKEOFF"
     # [-] which entry of start_mode (1 = the first).
     occurrence: int = 1
@@ -85,7 +85,7 @@ class ModeTrigger:
     delay: float = 0.0
 
     def check(self, path: str) -> None:
-        from drake_quad.mission.modes import Mode
+        from drake_quad.mission.supervisor.modes import Mode
         check_choice(f"{path}.start_mode", self.start_mode, Mode.__members__)
         check_int(f"{path}.occurrence", self.occurrence, 1, 100)
         check_range(f"{path}.delay", self.delay, 0.0, 1e4)
@@ -254,7 +254,7 @@ class MissionScenario:
     # default, ``field: {realistic: false}`` for the flat scene of 5.4).
     field: FieldConfig = dc.field(default_factory=FieldConfig)
     # Optimised transit legs around keep-out cylinders (Section 7.3;
-    # drake_quad.mission.transit_section); off by default.
+    # drake_quad.mission.transit.section); off by default.
     transit: TransitSection = dc.field(default_factory=TransitSection)
 
 

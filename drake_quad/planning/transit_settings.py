@@ -7,7 +7,7 @@ their defaults, units and sources, and their allowed ranges
 its keys stand flat in both YAML files:
 
 - the mission's ``transit`` section
-  (:class:`drake_quad.mission.transit_section.TransitSection`,
+  (:class:`drake_quad.mission.transit.section.TransitSection`,
   ``mission.transit.max_tilt`` in the shipped mission_transit.yaml);
 - the trajopt transit scenario
   (:class:`drake_quad.planning.transit_scenario.TransitScenario`,

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import functools
 
-from drake_quad.mission.mode_spec import MODE_SPEC
+from drake_quad.mission.supervisor.mode_spec import MODE_SPEC
 from drake_quad.plants.quadrotor import PlantConfig
 from drake_quad.reproduce import mission_views as mv
 from drake_quad.reproduce.claim import Claim, fmt, register

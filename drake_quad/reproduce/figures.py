@@ -23,8 +23,8 @@ import pathlib
 import numpy as np
 
 from drake_quad.analysis.graphviz import dot_to_svg
-from drake_quad.mission.automaton import automaton_dot, draw_automaton
-from drake_quad.mission.mode_spec import MODE_SPEC
+from drake_quad.mission.supervisor.automaton import automaton_dot, draw_automaton
+from drake_quad.mission.supervisor.mode_spec import MODE_SPEC
 from drake_quad.reproduce import illustrations, render_figures
 from drake_quad.reproduce import mission_views as mv
 from drake_quad.reproduce.claim import register
@@ -122,7 +122,7 @@ def fig_4_3(out: pathlib.Path) -> dict:
 
 def fig_5_7(out: pathlib.Path) -> dict:
     import matplotlib.pyplot as plt
-    from drake_quad.mission.capsule_physics import in_zone_of_reach
+    from drake_quad.mission.capsules.physics import in_zone_of_reach
     th = np.linspace(0.0, 2.0 * math.pi, 361)
     fig, ax = plt.subplots(figsize=(4.5, 4.5))
     ax.plot(ZETA * np.cos(th), ZETA * np.sin(th), "g")

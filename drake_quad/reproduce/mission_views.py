@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from drake_quad.mission.modes import ControllerMode, Mode
+from drake_quad.mission.supervisor.modes import ControllerMode, Mode
 
 # [s] simulated time of the quick mission (takes off, flies, releases).
 MISSION_QUICK_DURATION = 18.0

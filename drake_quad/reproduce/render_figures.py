@@ -17,7 +17,7 @@ import pathlib
 
 import numpy as np
 
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.supervisor.modes import Mode
 from drake_quad.reproduce import mission_views as mv
 from drake_quad.reproduce import scene_views as sv
 from drake_quad.reproduce.claim import register

@@ -2,7 +2,7 @@
 returns what the capsule geometries and CapsuleVision need (burial, image effects).
 
 The capsules are dropped from ``release_height``: the impact energy is taken as
-E = m g h (drag neglected: 0.2 kg from 3 m gives 5.9 J; mission/capsule.py records the
+E = m g h (drag neglected: 0.2 kg from 3 m gives 5.9 J; mission/capsules/sensor_capsules.py records the
 simulated 5.8 J), each capsule's burial is drawn from it (field.draw_burial, seeded by the
 mission's seed) and CapsuleVision projects onto the cap plane lowered by the depth expected
 at the geometric-mean soil resistance (it does not know the soil).

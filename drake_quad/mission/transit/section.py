@@ -6,7 +6,7 @@ scene whether or not ``transit.enabled``: they are rendered (camera and
 Meshcat) and reported (closest approach), so the same scenario flies the
 set-point legs (enabled: false, straight through them) or the optimised
 legs (enabled: true) for the comparison of
-:mod:`drake_quad.mission.transit_report`.
+:mod:`drake_quad.mission.transit.report`.
 
 ``transit.online_planner`` flies the transit legs with the online
 planner instead (drake_quad.planning.online_planner: a receding-horizon

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import math
 
-from drake_quad.mission.guards import impact_miss
-from drake_quad.mission.logic_state import (
+from drake_quad.mission.supervisor.guards import impact_miss
+from drake_quad.mission.supervisor.logic_state import (
     Context, LogicInputs, MissionState, event, points, replace, segment,
     start_landing)
 

@@ -1,6 +1,6 @@
 """Modes of the finite-state automaton (thesis Figs 5.2, 5.3) and the codes of
 the supervisor's ``controller_mode`` output. What each mode does (controller,
-camera, arm, guards) is the table :data:`drake_quad.mission.mode_spec.MODE_SPEC`."""
+camera, arm, guards) is the table :data:`drake_quad.mission.supervisor.mode_spec.MODE_SPEC`."""
 
 from __future__ import annotations
 
@@ -42,5 +42,5 @@ class ControllerMode(enum.IntEnum):
     LANDING_ADRC = 1  # landing ADRC, ESO with b0 = G (Section 4.3.3)
     MOTORS_OFF = 2    # U = 0 (resting on the skids)
     # TV-LQR along an optimised transit leg (mission ``transit`` enabled,
-    # in the MODE_SPEC modes marked ``transit``; mission.transit_controller)
+    # in the MODE_SPEC modes marked ``transit``; mission.transit.controller)
     TRANSIT_LQR = 3

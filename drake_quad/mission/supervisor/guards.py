@@ -1,17 +1,17 @@
 """Guard conditions and reset maps of the mission automaton (Figs 5.2, 5.3).
 
 A *condition* is a pure predicate ``(state, inputs, context, t) -> bool``;
-the table (:mod:`drake_quad.mission.mode_spec`) says how long it must hold
+the table (:mod:`drake_quad.mission.supervisor.mode_spec`) says how long it must hold
 (its dwell) and where it leads. A *branch* is a predicate ``(state, context)
 -> bool`` on the discrete state only, choosing among the exits of a guard
-that fired. The reset maps are in :mod:`drake_quad.mission.resets`.
+that fired. The reset maps are in :mod:`drake_quad.mission.supervisor.resets`.
 """
 
 from __future__ import annotations
 
 import math
 
-from drake_quad.mission.logic_state import (
+from drake_quad.mission.supervisor.logic_state import (
     Context, LogicInputs, MissionState, points, predicted_impact)
 
 S, In, C = MissionState, LogicInputs, Context

@@ -18,10 +18,10 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Callable
 
-from drake_quad.mission import guards as g
-from drake_quad.mission import resets as r
-from drake_quad.mission.modes import ControllerMode, Mode
-from drake_quad.mission.params import SupervisorParams
+from drake_quad.mission.supervisor import guards as g
+from drake_quad.mission.supervisor import resets as r
+from drake_quad.mission.supervisor.modes import ControllerMode, Mode
+from drake_quad.mission.supervisor.params import SupervisorParams
 
 FL, ADRC, OFF = (ControllerMode.FLIGHT, ControllerMode.LANDING_ADRC,
                  ControllerMode.MOTORS_OFF)

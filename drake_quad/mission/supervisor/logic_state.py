@@ -14,8 +14,8 @@ import math
 from dataclasses import dataclass
 
 from drake_quad.control.landing_profile import LandingProfileParams
-from drake_quad.mission.modes import Mode
-from drake_quad.mission.params import (
+from drake_quad.mission.supervisor.modes import Mode
+from drake_quad.mission.supervisor.params import (
     MissionPlan, SupervisorParams, landing_gamma, quintic)
 from drake_quad.plants.parameters import QuadrotorParams
 

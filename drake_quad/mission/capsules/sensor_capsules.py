@@ -28,7 +28,7 @@ magazine mass, while z_G and the inertia are extrapolated linearly in s
 height), and the backstepping model only knows 0 or 1 capsule.
 
 The fall, the impacts and the attachment rules are plain functions of one
-sample's arrays in :mod:`drake_quad.mission.capsule_physics`. A
+sample's arrays in :mod:`drake_quad.mission.capsules.physics`. A
 SensorCapsules of width n holds n vehicles' capsules side by side (each its
 own layout, CapsuleParams and CapsuleWorld) and runs those functions for
 each sample, so a sample of a width-n block is exactly the width-1 block of
@@ -44,7 +44,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     BasicVector, EventStatus, LeafSystem, ValueProducer)
 
-from drake_quad.mission.capsule_physics import (
+from drake_quad.mission.capsules.physics import (
     _NGLOBAL, _NREC, _PREV_GRIPPER, _PREV_RELEASE, _PREV_RELOAD,
     _PREV_UNLOAD, _STATUS, CapsuleLayout, CapsuleStatus, CapsuleWorld,
     attachment_step, capsule_drag_constant, capsule_fall_derivatives,

@@ -2,7 +2,7 @@
 applies the decision block's choice of controller, per sample of a batch of
 width n. What it does with one sample's inputs (which U it passes, the
 flare's or spool-down's thrust cap) is the pure rule of
-:mod:`drake_quad.mission.selection`."""
+:mod:`drake_quad.mission.supervisor.selection`."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from drake_quad.mission.modes import ControllerMode
-from drake_quad.mission.selection import (
+from drake_quad.mission.supervisor.modes import ControllerMode
+from drake_quad.mission.supervisor.selection import (
     U_FLIGHT, U_LANDING, U_TRANSIT, limited_U, mode_code, selected_input)
 from drake_quad.plants.parameters import QuadrotorParams
 from drake_quad.plants.width import check_width

@@ -45,7 +45,7 @@ from pydrake.systems.controllers import (
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import Linearize
 
-from drake_quad.mission.modes import ControllerMode
+from drake_quad.mission.supervisor.modes import ControllerMode
 from drake_quad.planning.collocation import replan, solve_trajectory
 from drake_quad.planning.dynamics import MakeSymbolicPlantA
 from drake_quad.planning.result import TrajectoryOptimizationError

@@ -8,10 +8,10 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_quad.control.landing_profile import landing_profile
-from drake_quad.mission.logic_state import (
+from drake_quad.mission.supervisor.logic_state import (
     MissionState, SampleStates, initial_state, thrust_ceiling)
-from drake_quad.mission.mode_spec import MODE_SPEC, controller_of
-from drake_quad.mission.params import (MissionPlan, SupervisorParams,
+from drake_quad.mission.supervisor.mode_spec import MODE_SPEC, controller_of
+from drake_quad.mission.supervisor.params import (MissionPlan, SupervisorParams,
                                       quintic_lists)
 from drake_quad.plants.width import (
     check_width, per_sample, row_of, set_output, stack_samples)

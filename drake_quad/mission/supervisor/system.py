@@ -1,16 +1,16 @@
 """The hybrid supervisor of thesis Chapter 5 (Figs 5.1-5.3) as a Drake
 diagram of Fig 5.1's own boxes:
 
-- :class:`~drake_quad.mission.monitor.StateMonitor` -- the *state monitor*,
+- :class:`~drake_quad.mission.supervisor.monitor.StateMonitor` -- the *state monitor*,
   a low-pass filter of the measured state (guards do not chatter on the
   sigma_z = 0.14 m altitude noise);
-- :class:`~drake_quad.mission.logic.MissionLogic` -- the *decision block*,
+- :class:`~drake_quad.mission.supervisor.logic.MissionLogic` -- the *decision block*,
   the finite-state automaton of Figs 5.2/5.3 in the table
-  :data:`~drake_quad.mission.mode_spec.MODE_SPEC`: a periodic unrestricted
-  update calls the pure :func:`~drake_quad.mission.logic.transition`, which
+  :data:`~drake_quad.mission.supervisor.mode_spec.MODE_SPEC`: a periodic unrestricted
+  update calls the pure :func:`~drake_quad.mission.supervisor.logic.transition`, which
   checks the guards of the current mode, each with its own dwell timer and
   timeout (the switched-system dwell-time argument of 5.2);
-- :class:`~drake_quad.mission.setpoints.SetpointGenerator` -- the commands
+- :class:`~drake_quad.mission.supervisor.setpoints.SetpointGenerator` -- the commands
   to the control system, capsules and arm, read from the table:
 
   - position transfers are quintic (minimum-jerk) segments with value, rate
@@ -44,14 +44,14 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from drake_quad.mission.logic import MissionLogic
-from drake_quad.mission.logic_state import (
+from drake_quad.mission.supervisor.logic import MissionLogic
+from drake_quad.mission.supervisor.logic_state import (
     MissionState, event_dicts, held_at, transition_dicts)
-from drake_quad.mission.mode_spec import MODE_SPEC
-from drake_quad.mission.modes import Mode
-from drake_quad.mission.monitor import StateMonitor
-from drake_quad.mission.params import MissionPlan, SupervisorParams
-from drake_quad.mission.setpoints import SetpointGenerator, thrust_limit
+from drake_quad.mission.supervisor.mode_spec import MODE_SPEC
+from drake_quad.mission.supervisor.modes import Mode
+from drake_quad.mission.supervisor.monitor import StateMonitor
+from drake_quad.mission.supervisor.params import MissionPlan, SupervisorParams
+from drake_quad.mission.supervisor.setpoints import SetpointGenerator, thrust_limit
 from drake_quad.plants.width import FROZEN_PORT, check_width, per_sample
 
 # The inputs of the mission logic and the outputs of the set-point

@@ -1,6 +1,6 @@
 """The capsules' physics and attachment rules, as plain functions on one
 sample's record and state arrays of
-:class:`drake_quad.mission.capsule.SensorCapsules` (thesis 5.2, Eq 5.1,
+:class:`drake_quad.mission.capsules.sensor_capsules.SensorCapsules` (thesis 5.2, Eq 5.1,
 Eq 6.1), and the data that configure them (:class:`CapsuleWorld`,
 :class:`CapsuleLayout`).
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import pathlib
 
-from drake_quad.mission.mode_spec import MODE_SPEC
-from drake_quad.mission.modes import ControllerMode, Mode
+from drake_quad.mission.supervisor.mode_spec import MODE_SPEC
+from drake_quad.mission.supervisor.modes import ControllerMode, Mode
 
 # Which figure a mode belongs to (the drawing's clusters).
 _CLUSTERS = {

@@ -5,7 +5,7 @@ and false, with the same seed, obstacles, wind, noise and faults (three
 times when the scenario flies the online planner,
 ``transit.online_planner.enabled``: online, the legs planned before the
 flight with re-planning, set-point); the
-per-leg figures of :func:`drake_quad.mission.transit_report.transit_report`
+per-leg figures of :func:`drake_quad.mission.transit.report.transit_report`
 side by side in transit_comparison.json and .md.
 """
 
@@ -17,7 +17,7 @@ import pathlib
 
 from drake_quad.analysis.metrics import json_safe
 from drake_quad.mission.run import simulate_mission
-from drake_quad.mission.transit_report import transit_report
+from drake_quad.mission.transit.report import transit_report
 
 
 def _row(kind, leg):

@@ -1,6 +1,6 @@
 """The transit legs of a flown mission, measured from its logs (thesis
 Section 7.3): mission.json's ``transit``. The comparison of optimised
-against set-point legs is :mod:`drake_quad.mission.transit_comparison`.
+against set-point legs is :mod:`drake_quad.mission.transit.comparison`.
 
 A leg is one stay in a MODE_SPEC transit mode (FLY_TO_SURVEY,
 RETURN_TO_BASE, FLY_TO_STORED). Per leg:
@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from drake_quad.analysis.metrics import json_safe
-from drake_quad.mission.mode_spec import TRANSIT_MODES
+from drake_quad.mission.supervisor.mode_spec import TRANSIT_MODES
 from drake_quad.planning.obstacle_monitor import trajectory_clearance
 
 _NAMES = {m.name for m in TRANSIT_MODES}

@@ -2,7 +2,7 @@
 controller's U it passes (by the supervisor's ``controller_mode``) and the
 flare's or spool-down's thrust ceiling. Pure functions of floats, called
 per sample by
-:class:`~drake_quad.mission.controller_selector.ControllerSelector`.
+:class:`~drake_quad.mission.supervisor.controller_selector.ControllerSelector`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from drake_quad.mission.modes import ControllerMode
+from drake_quad.mission.supervisor.modes import ControllerMode
 
 # Names of the selector's U input ports (the sources of selected_input).
 U_FLIGHT, U_LANDING, U_TRANSIT = "U_flight", "U_landing", "U_transit"

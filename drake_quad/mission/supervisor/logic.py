@@ -10,11 +10,11 @@ import math
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from drake_quad.mission.logic_state import (
+from drake_quad.mission.supervisor.logic_state import (
     Context, LogicInputs, MissionState, SampleStates, Transition, event,
     initial_state, replace)
-from drake_quad.mission.mode_spec import MODE_SPEC, Guard
-from drake_quad.mission.params import MissionPlan, SupervisorParams
+from drake_quad.mission.supervisor.mode_spec import MODE_SPEC, Guard
+from drake_quad.mission.supervisor.params import MissionPlan, SupervisorParams
 from drake_quad.plants.width import (
     FROZEN_PORT, check_width, per_sample, row_of, set_output)
 
