@@ -32,13 +32,13 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
 from drake_quad.checks.ranges import check_range
+from drake_quad.vision.vehicle_shape import VehicleShape, vehicle_solids
+from drake_quad.vision.rest_anchor import anchor_frame, anchored_at, is_anchored, release_frame
 
 # Colours (linear RGB in [0, 1]).
 SOIL_RGB = (0.76, 0.60, 0.42)  # open desert field (thesis Fig 1.4); sandy soil
 CAP_RGB = (0.0, 0.0, 1.0)  # thesis 5.4.4: R = 0, G = 0, B = 255 (HSV 240 deg, 100 %, 100 %)
 CAPSULE_BODY_RGB = (0.55, 0.55, 0.57)  # grey housing (not specified by the thesis)
-VEHICLE_RGB = (0.15, 0.15, 0.17)
-ROTOR_RGB = (0.30, 0.30, 0.32)
 RED_RGB = (1.0, 0.0, 0.0)
 GREEN_RGB = (0.0, 1.0, 0.0)
 
@@ -99,29 +99,6 @@ def state_from_pose(*, x=0.0, y=0.0, z=0.0, roll=0.0, pitch=0.0, yaw=0.0) -> np.
     return s
 
 
-@dataclasses.dataclass(frozen=True)
-class VehicleShape:
-    """Dimensions of the rendered quadrotor + gripper (visual only)."""
-
-    arm_length: float = 0.45  # m, centre to rotor axis (thesis Table 6.1, l)
-    rotor_radius: float = 0.1905  # m (thesis 3.5.5, r)
-    skid_height: float = 0.15  # m, body origin to skid bottom (thesis 6.1, landing at z = 0.15)
-    skid_half_spacing: float = 0.16  # m, lateral offset of each skid from the centre (chosen)
-    gripper_radius: float = 0.03  # m, Barrett-hand housing on the central axis (chosen)
-    gripper_bottom: float = 0.10  # m below the body origin (chosen; camera sits just below it)
-
-    def __post_init__(self):
-        for f in dataclasses.fields(self):
-            check_range(f"VehicleShape.{f.name}", getattr(self, f.name), 0.0, 2.0,
-                        lo_open=True, hi_open=True, unit="m")
-
-    @staticmethod
-    def from_params(params) -> "VehicleShape":
-        """Arm length, rotor radius and skid height from a plants ``QuadrotorParams``."""
-        return VehicleShape(arm_length=params.arm_length, rotor_radius=params.rotor_radius,
-                            skid_height=params.skid_height)
-
-
 def per_sample(value, n: int, name: str, is_one) -> list:
     """``value`` for each of ``n`` samples (drake_quad.plants.width): one value
     (``is_one(value)``) serves every sample, else a sequence of exactly n; ValueError
@@ -166,12 +143,16 @@ def _ids(registered, n: int, owner: str):
     return [r[0] for r in registered], [r[1] for r in registered]
 
 
-def RegisterVehicle(scene_graph, shape: VehicleShape = VehicleShape(), name="quadrotor"):
+def RegisterVehicle(scene_graph, shape: VehicleShape = VehicleShape(), name="quadrotor", *,
+                    perception: bool = True):
     """Registers the quadrotor's source, body frame ``{name}_body`` and geometry with
-    ``scene_graph``; returns (source id, body frame id) for :class:`VehicleGeometry`."""
+    ``scene_graph``; returns (source id, body frame id) for :class:`VehicleGeometry`.
+    ``perception=False``: no solid gets the perception role (the renderer neither draws it
+    nor its shadow; e.g. for a camera below the body that never sees it, with the shadow
+    drawn as an image effect: vision.vehicle_shadow)."""
     sid = scene_graph.RegisterSource(name)
     fid = scene_graph.RegisterFrame(sid, GeometryFrame(f"{name}_body"))
-    VehicleGeometry._register(scene_graph, sid, fid, shape, name)
+    VehicleGeometry._register(scene_graph, sid, fid, shape, name, perception)
     return sid, fid
 
 
@@ -231,37 +212,10 @@ class VehicleGeometry(LeafSystem):
             self.source_id, self.body_frame_id = self.source_ids[0], self.body_frame_ids[0]
 
     @staticmethod
-    def _register(sg, sid, fid, sh: VehicleShape, name):
-        I = RigidTransform()
-        # Central hub and the cross arms (along body x and y).
-        _add_geometry(sg, sid, fid, I, Box(0.14, 0.14, 0.05), f"{name}_hub", VEHICLE_RGB)
-        _add_geometry(sg, sid, fid, I, Box(2 * sh.arm_length, 0.03, 0.02), f"{name}_arm_x",
-                      VEHICLE_RGB)
-        _add_geometry(sg, sid, fid, I, Box(0.03, 2 * sh.arm_length, 0.02), f"{name}_arm_y",
-                      VEHICLE_RGB)
-        # Four rotor discs at the arm tips (rotors 1..4 at +x, +y, -x, -y), for Meshcat only:
-        # spinning propellers are nearly see-through, so they cast no solid shadow in the
-        # rendered field (and the camera below the body never sees them).
-        for i, (cx, cy) in enumerate(
-            [(sh.arm_length, 0), (0, sh.arm_length), (-sh.arm_length, 0), (0, -sh.arm_length)]
-        ):
-            _add_geometry(sg, sid, fid, RigidTransform([cx, cy, 0.03]),
-                          Cylinder(sh.rotor_radius, 0.005), f"{name}_rotor{i + 1}", ROTOR_RGB,
-                          perception_role=False)
-        # Two skids: a rail along x and two struts each; rail bottom at z_B = -skid_height.
-        rail_h = 0.02
-        for side, sy in (("left", sh.skid_half_spacing), ("right", -sh.skid_half_spacing)):
-            _add_geometry(sg, sid, fid, RigidTransform([0, sy, -sh.skid_height + rail_h / 2]),
-                          Box(0.36, 0.02, rail_h), f"{name}_skid_{side}", VEHICLE_RGB)
-            strut_len = sh.skid_height - rail_h
-            for sx in (-0.12, 0.12):
-                _add_geometry(sg, sid, fid, RigidTransform([sx, sy, -strut_len / 2]),
-                              Box(0.015, 0.015, strut_len), f"{name}_strut_{side}_{sx:+.2f}",
-                              VEHICLE_RGB)
-        # Prismatic arm housing + Barrett hand on the central axis, ending at -gripper_bottom.
-        g_len = sh.gripper_bottom - 0.025
-        _add_geometry(sg, sid, fid, RigidTransform([0, 0, -0.025 - g_len / 2]),
-                      Cylinder(sh.gripper_radius, g_len), f"{name}_gripper", VEHICLE_RGB)
+    def _register(sg, sid, fid, sh: VehicleShape, name, perception: bool = True):
+        for part, X_BG, shape, rgb, perceived in vehicle_solids(sh):
+            _add_geometry(sg, sid, fid, X_BG, shape, f"{name}_{part}", rgb,
+                          perception_role=perceived and perception)
 
     def _calc_pose(self, context, output, j):
         state = self._state_port.Eval(context)
@@ -361,12 +315,14 @@ class CapsuleGeometry(LeafSystem):
         if registered is None:
             registered = [RegisterCapsule(sg, shape, name) for sg in sgs]
         self.source_ids, self.frame_ids = _ids(registered, n, "CapsuleGeometry")
+        self._scene_graphs = sgs
         for j in range(n):
             _pose_port(self, n, j, self._calc_pose, self._pose_port)
         if n == 1:  # the one sample's
             self.source_id, self.frame_id = self.source_ids[0], self.frame_ids[0]
 
-    def _calc_pose(self, context, output, j):
+    def _X_WS(self, context, j):
+        """Sample ``j``'s capsule pose X_WS (with its burial when at rest on the ground)."""
         burial = self._burial[j]
         if self._pose_port.HasValue(context):
             v = self._pose_port.Eval(context)
@@ -383,7 +339,47 @@ class CapsuleGeometry(LeafSystem):
             X_WS = self._default_X_WS
             if burial is not None and X_WS.translation()[2] <= 1e-9:
                 X_WS = X_WS @ burial
-        output.get_mutable_value().set_value(self.frame_ids[j], X_WS)
+        return X_WS
+
+    def _calc_pose(self, context, output, j):
+        output.get_mutable_value().set_value(self.frame_ids[j], self._X_WS(context, j))
+
+    def at_rest(self, context, j: int = 0) -> bool:
+        """Whether sample ``j``'s capsule rests on the ground (its input p_WS z <= 0, or the
+        constructor's position when disconnected)."""
+        if self._pose_port.HasValue(context):
+            v = self._pose_port.Eval(context)
+            z = v[(2 if self._pose_size == 3 else 6) * self._n + j]
+        else:
+            z = self._default_X_WS.translation()[2]
+        return bool(z <= 1e-9)
+
+    def AnchorAtRest(self, root_context) -> int:
+        """Keeps each sample's resting capsule fixed for the renderer: while sample j's
+        capsule rests on the ground (:meth:`at_rest`), its perceived geometry in sample j's
+        SceneGraph context is an anchored copy at its pose (vision.rest_anchor), so a
+        camera's sun shadow map is baked once instead of at every frame; once it leaves the
+        ground (grasped), the copy goes and the frame's geometry is drawn again. The swap's
+        record is that context's geometry. Call it from the loop that advances the
+        simulation (every step is cheap: nothing changes while the state of rest does not)
+        and before the first render. Returns the number of samples swapped."""
+        ctx = self.GetMyContextFromRoot(root_context)
+        swapped = 0
+        for j, sg in enumerate(self._scene_graphs):
+            sg_ctx = sg.GetMyMutableContextFromRoot(root_context)
+            rest = self.at_rest(ctx, j)
+            anchored = is_anchored(sg, sg_ctx, self.frame_ids[j])
+            if not rest and not anchored:
+                continue
+            X_WS = self._X_WS(ctx, j) if rest else None
+            if rest and anchored and anchored_at(sg, sg_ctx, self.frame_ids[j], X_WS):
+                continue
+            if anchored:
+                release_frame(sg, sg_ctx, self.source_ids[j], self.frame_ids[j])
+            if rest:
+                anchor_frame(sg, sg_ctx, self.source_ids[j], self.frame_ids[j], X_WS)
+            swapped += 1
+        return swapped
 
     @staticmethod
     def AddToBuilder(builder, scene_graph, *, pose_port=None, position=(0.0, 0.0, 0.0),
@@ -496,4 +492,5 @@ __all__ = [
     "per_sample",
     "look_at",
     "state_from_pose",
+    "vehicle_solids",
 ]
