@@ -313,3 +313,34 @@ def test_bad_input_is_refused():
         CapsuleVision(n=2, burial_depth=[0.0, 1.0])
     with pytest.raises(ValueError, match="sample index"):
         CapsuleVision(n=2).frames_processed(CapsuleVision(n=2).CreateDefaultContext(), 2)
+
+
+def test_resting_capsules_are_anchored_in_their_own_sample_scene():
+    """AnchorRestingCapsules anchors a resting capsule in its own sample's SceneGraph
+    context only, releases it when it leaves the ground; the vehicles are out of the
+    renderer and each realistic sample draws its own sun's vehicle shadow."""
+    from pydrake.geometry import Role
+
+    from drake_quad.vision.camera_scene import AnchorRestingCapsules
+    from drake_quad.vision.rest_anchor import is_anchored
+
+    sites = [(2.0, 1.5), (1.0, -2.5)]
+    diagram, scene = _camera([_spec(sites[0], 7, realistic=True),
+                              _spec(sites[1], 2026, realistic=True)])
+    ctx = diagram.CreateDefaultContext()
+    cap = scene.capsules[0]
+
+    def anchored():
+        return [is_anchored(sg, sg.GetMyContextFromRoot(ctx), cap.frame_ids[j])
+                for j, sg in enumerate(scene.scene_graphs)]
+
+    port = diagram.GetInputPort("capsule_0_position")
+    port.FixValue(ctx, stack([[*sites[0], 0.0], [*sites[1], 0.4]]))
+    assert AnchorRestingCapsules(diagram, ctx) == 1 and anchored() == [True, False]
+    port.FixValue(ctx, stack([[*sites[0], 0.3], [*sites[1], 0.0]]))
+    assert AnchorRestingCapsules(diagram, ctx) == 2 and anchored() == [False, True]
+    for j, sg in enumerate(scene.scene_graphs):
+        assert not sg.model_inspector().GetGeometries(scene.vehicle.body_frame_ids[j],
+                                                      Role.kPerception)
+    shadows = [e.vehicle_shadow for e in scene.vision._effects]
+    assert all(s is not None for s in shadows) and shadows[0] != shadows[1]

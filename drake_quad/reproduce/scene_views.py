@@ -205,7 +205,8 @@ def MakeSceneViews(*, eye=(3.0, -3.0, 2.0), target=(0.0, 0.0, 0.5),
         scene = AddCameraScene(builder, field_spec,
                                state_port=st_src.get_output_port(),
                                capsule_pose_ports=[c.get_output_port()
-                                                   for c in cap_srcs])
+                                                   for c in cap_srcs],
+                               vehicle_perception=True)
         sg, vehicle, capsules = scene.scene_graph, scene.vehicle, \
             scene.capsules
         hand_cam = scene.sensor

@@ -26,12 +26,13 @@ from collections.abc import Callable, Sequence
 from pydrake.geometry import SceneGraph
 
 from drake_quad.plants.width import FROZEN_PORT
-from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig
+from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.mission_field import AddMissionField
 from drake_quad.vision.scene import (
     CapsuleGeometry, RegisterCapsule, RegisterVehicle, VehicleGeometry, VehicleShape)
+from drake_quad.vision.vehicle_shadow import VehicleShadow
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,9 +109,37 @@ def _specs(spec) -> list:
     return specs
 
 
+def _vision_kwargs(field, spec: CameraSceneSpec, vehicle_perception: bool) -> dict:
+    """CapsuleVision's keywords of one sample: its field's, the image effects with the
+    vehicle's shadow when the renderer leaves the vehicle out."""
+    kwargs = dict(field.vision_kwargs)
+    effects = kwargs.get("effects")
+    if effects is not None and not vehicle_perception:
+        shadow = VehicleShadow.from_field(spec.field, field.layout.sun,
+                                          shape=spec.vehicle_shape,
+                                          focal_px=camera_intrinsics(spec.camera)[0, 0])
+        kwargs["effects"] = dataclasses.replace(effects, vehicle_shadow=shadow)
+    return kwargs
+
+
+def AnchorRestingCapsules(diagram, root_context) -> int:
+    """Calls :meth:`CapsuleGeometry.AnchorAtRest` of every capsule geometry of
+    :func:`AddCameraScene` in ``diagram`` (systems ``capsule_<i>_geometry``): each resting
+    capsule is anchored in its sample's SceneGraph context, each grasped one released.
+    Call it from the loop that advances the simulation (e.g. its per-step monitor) and
+    before the first render; returns the number of swaps it made."""
+    swaps, i = 0, 0
+    while diagram.HasSubsystemNamed(f"capsule_{i}_geometry"):
+        system = diagram.GetSubsystemByName(f"capsule_{i}_geometry")
+        if isinstance(system, CapsuleGeometry):
+            swaps += system.AnchorAtRest(root_context)
+        i += 1
+    return swaps
+
+
 def AddCameraScene(builder, spec, *, state_port=None, estimated_state_port=None,
                    capsule_pose_ports: Sequence | None = None, enabled_port=None,
-                   frozen_port=None) -> CameraScene:
+                   frozen_port=None, vehicle_perception: bool = False) -> CameraScene:
     """Adds the camera scene of ``spec`` to ``builder``: one CameraSceneSpec (width 1), or
     a sequence of one per sample (width n = its length; every sample the same ``camera``
     and ``n_capsules``).
@@ -125,6 +154,13 @@ def AddCameraScene(builder, spec, *, state_port=None, estimated_state_port=None,
     ``enabled_port`` (n) and ``frozen_port`` (n) are CapsuleVision's ``enabled`` and
     ``frozen``. A port left None leaves that input unconnected: to be fixed in the
     context, or (capsules) at the origin, (camera) always enabled, never frozen.
+
+    The camera below the body never sees the vehicle: unless ``vehicle_perception``, the
+    vehicle's solids have no perception role (nothing the renderer draws moves with the
+    vehicle, so the sun's shadow map is baked once while the capsules rest, see
+    :func:`AnchorRestingCapsules`) and CapsuleVision draws the vehicle's shadow as an image
+    effect (vision.vehicle_shadow) on the realistic field. ``vehicle_perception=True``
+    gives the vehicle to the renderer (e.g. for another camera that shows it).
 
     Every SceneGraph gets one context made and dropped once its geometry is registered
     (see the comment in the code): geometry a caller registers in it afterwards is not
@@ -146,7 +182,7 @@ def AddCameraScene(builder, spec, *, state_port=None, estimated_state_port=None,
     sgs = [builder.AddNamedSystem(named("scene_graph", j), SceneGraph()) for j in range(n)]
     vehicles, fields, caps = [], [], [[] for _ in range(n_caps)]
     for sg, s in zip(sgs, specs):
-        vehicles.append(RegisterVehicle(sg, s.vehicle_shape))
+        vehicles.append(RegisterVehicle(sg, s.vehicle_shape, perception=vehicle_perception))
         fields.append(AddMissionField(
             sg, s.field, seed=s.seed, base=s.base, cap_sites=list(s.cap_sites),
             n_capsules=n_caps, release_height=s.release_height,
@@ -171,10 +207,10 @@ def AddCameraScene(builder, spec, *, state_port=None, estimated_state_port=None,
         # differently from every later one (drake 1.51.1, RenderEngineVtk); one made and
         # dropped here makes every context of the caller's diagram render alike.
         sg.CreateDefaultContext()
+    kws = [_vision_kwargs(f, s, vehicle_perception) for f, s in zip(fields, specs)]
     if n == 1:
-        kwargs = dict(fields[0].vision_kwargs)
+        kwargs = dict(kws[0])
     else:
-        kws = [f.vision_kwargs for f in fields]
         kwargs = dict(effects=[k.get("effects") for k in kws],
                       seed=[k.get("seed", 0) for k in kws],
                       burial_depth=[k.get("burial_depth", 0.0) for k in kws])
@@ -190,4 +226,4 @@ def AddCameraScene(builder, spec, *, state_port=None, estimated_state_port=None,
                        sensors=sensors, vision=vision)
 
 
-__all__ = ["AddCameraScene", "CameraScene", "CameraSceneSpec"]
+__all__ = ["AddCameraScene", "AnchorRestingCapsules", "CameraScene", "CameraSceneSpec"]

@@ -9,7 +9,8 @@ impact energy and hence its burial depth and tilt (``field.draw_burial``), or no
 in view at all (``absent_fraction``: the false-positive trials), ``shape_decoys_per_frame``
 plates of the cap's blue that differ from it in shape only (drake_quad.vision.shape_decoys:
 rectangles, a square, strips, rings, half-discs, once to 2.5 times the cap's area) lying
-in view clear of the cap, and the image effects.
+in view clear of the cap, and the image effects (with the vehicle's shadow: the renderer
+leaves the vehicle out, as the mission's camera scene does).
 The rendered frame (a copy) is degraded (``optics.apply_image_effects``) and given to
 ``detect_capsule`` with the expected cap size at the current height.
 
@@ -42,10 +43,12 @@ from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig, burial_depth, draw_burial, validate_field
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
-from drake_quad.vision.scene import CapsuleGeometry, CapsuleShape, VehicleGeometry, X_WB_from_state
+from drake_quad.vision.scene import (CapsuleGeometry, CapsuleShape, RegisterVehicle,
+                                     VehicleGeometry, X_WB_from_state)
 from drake_quad.vision.shape_decoys import (HIDDEN_Z, PLATE_THICKNESS, SHAPE_DECOYS,
                                             ShapeDecoys)
 from drake_quad.vision.terrain import AddField
+from drake_quad.vision.vehicle_shadow import VehicleShadow
 
 
 @dataclasses.dataclass(frozen=True)
@@ -94,7 +97,9 @@ def _build_scene(cfg: VisionCampaignConfig, scene: int, cache_dir):
     b = DiagramBuilder()
     sg = b.AddNamedSystem("scene_graph", SceneGraph())
     layout = AddField(sg, f, sites=[(0.0, 0.0)], cache_dir=cache_dir)
-    vehicle = VehicleGeometry.AddToBuilder(b, sg, None)
+    # the camera never sees the vehicle: its shadow is an image effect (vision.vehicle_shadow)
+    vehicle = VehicleGeometry.AddToBuilder(
+        b, sg, None, registered=[RegisterVehicle(sg, perception=False)])
     capsule = CapsuleGeometry.AddToBuilder(b, sg, pose_size=7)
     decoys = ShapeDecoys.AddToBuilder(b, sg, cache_dir=cache_dir)
     camera_cfg = HandCameraConfig()
@@ -146,6 +151,8 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
     s_ctx = sensor.GetMyContextFromRoot(context)
     K = camera_intrinsics(cam)
     effects = ImageEffects.from_field(f)
+    effects = dataclasses.replace(effects, vehicle_shadow=VehicleShadow.from_field(
+        f, layout.sun, focal_px=K[0, 0]))
     shape = CapsuleShape()
     W, H = cam.width, cam.height
     frames = range(scene, cfg.frames_per_altitude, cfg.scenes)
@@ -202,7 +209,10 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
             image = sensor.color_image_output_port().Eval(s_ctx)
             rng_fx = np.random.default_rng([cfg.seed, ia, frame, 1])
             blur = image_motion_px(s, cam.X_BC, K, effects.exposure_time)
-            rgb = apply_image_effects(image.data, effects, rng_fx, K=K, blur_px=blur)
+            shadow = None if effects.vehicle_shadow is None else effects.vehicle_shadow.mask(
+                X_WB_from_state(s), X_WC, K, W, H)
+            rgb = apply_image_effects(image.data, effects, rng_fx, K=K, blur_px=blur,
+                                      shadow=shadow)
             depth = (X_WC.translation()[2] - shape.cap_top_height) / max(
                 -X_WC.rotation().matrix()[2, 2], 1e-3)
             expected = expected_cap_diameter_px(K, depth, shape.cap_diameter)

@@ -104,7 +104,9 @@ class CapsuleVision(LeafSystem):
     (temporal consistency: one stray blue blob never becomes a set-point). ``effects``
     (ImageEffects) degrades each rendered frame first (exposure, noise, lens distortion,
     motion blur from ``state``'s velocities; the noise is seeded by ``seed`` and the frame
-    count); the detector then undistorts with the same coefficients. ``burial_depth`` [m]
+    count; with ``effects.vehicle_shadow``, the vehicle's shadow drawn from ``state``, for a
+    scene whose renderer leaves the vehicle out); the detector then undistorts with the
+    same coefficients. ``burial_depth`` [m]
     lowers the plane the cap is projected on (the expected depth of the impact model).
     """
 
@@ -221,7 +223,8 @@ class CapsuleVision(LeafSystem):
         """Sample ``j``'s detector update on its state ``x`` (11, changed in place) from its
         ``image`` and vehicle ``state`` (12) at time ``t``."""
         plane = self._plane_height[j]
-        X_WC = X_WB_from_state(state) @ self._X_BC
+        X_WB = X_WB_from_state(state)
+        X_WC = X_WB @ self._X_BC
         x[_FRAMES] += 1
         rgb = image.data  # aliases Drake's cache: read only (the effects return a new array)
         effects = self._effects[j]
@@ -229,7 +232,12 @@ class CapsuleVision(LeafSystem):
             rng = np.random.default_rng([self._seed[j], int(x[_FRAMES])])
             blur = image_motion_px(state, self._X_BC, self._K, effects.exposure_time,
                                    ground_height=self._ground_height)
-            rgb = apply_image_effects(rgb, effects, rng, K=self._K, blur_px=blur)
+            shadow = None
+            if effects.vehicle_shadow is not None:
+                size = self._camera.width, self._camera.height
+                shadow = effects.vehicle_shadow.mask(X_WB, X_WC, self._K, *size)
+            rgb = apply_image_effects(rgb, effects, rng, K=self._K, blur_px=blur,
+                                      shadow=shadow)
         expected = None
         depth = (X_WC.translation()[2] - plane) / max(-X_WC.rotation().matrix()[2, 2], 1e-3)
         if self._size_gate and depth > 0.0:

@@ -12,7 +12,11 @@ renders, this is the part of a mission's cost that a batched simulation cannot r
 
 The scene is a mission's: the field around a base at the origin and one survey site with
 its capsule on the ground; the vehicle is held over the site at the heights and small
-attitudes of the camera modes (the 3 m hover down to 0.5 m).
+attitudes of the camera modes (the 3 m hover down to 0.5 m). ``fixed_scene`` (the camera
+scene of vision.camera_scene): the vehicle's solids out of the renderer and its shadow an
+image effect (vision.vehicle_shadow), the resting capsule anchored
+(CapsuleGeometry.AnchorAtRest), so the sun's shadow map is baked once; otherwise the
+renderer draws the vehicle and the capsule on their frames and bakes the map every frame.
 """
 
 from __future__ import annotations
@@ -30,8 +34,10 @@ from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camer
 from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
-from drake_quad.vision.scene import CapsuleGeometry, CapsuleShape, VehicleGeometry, state_from_pose
+from drake_quad.vision.scene import (CapsuleGeometry, CapsuleShape, RegisterVehicle,
+                                     VehicleGeometry, X_WB_from_state, state_from_pose)
 from drake_quad.vision.terrain import AddField
+from drake_quad.vision.vehicle_shadow import VehicleShadow
 
 # [m] the survey site of the scene (a short mission's is 2-3 m from the base).
 SITE_XY = (2.0, 1.5)
@@ -54,7 +60,8 @@ class FrameCost:
 
 
 def camera_frame_cost(field: FieldConfig, *, frames: int = 30, seed: int = 0,
-                      camera: HandCameraConfig = HandCameraConfig()) -> FrameCost:
+                      camera: HandCameraConfig = HandCameraConfig(),
+                      fixed_scene: bool = True) -> FrameCost:
     """Renders, degrades and searches ``frames`` frames of ``field`` (after 3 warm-up
     frames) over a capsule at :data:`SITE_XY`, the vehicle at 0.5-3 m, within 0.2 z of the
     site horizontally (the cap stays in view), roll and pitch within 3 deg and up to
@@ -63,17 +70,24 @@ def camera_frame_cost(field: FieldConfig, *, frames: int = 30, seed: int = 0,
     check_int("seed", seed, 0, 2**63 - 1)
     b = DiagramBuilder()
     sg = b.AddNamedSystem("scene_graph", SceneGraph())
-    AddField(sg, field, sites=[(0.0, 0.0), SITE_XY], cap_sites=[SITE_XY], layout_seed=seed)
+    layout = AddField(sg, field, sites=[(0.0, 0.0), SITE_XY], cap_sites=[SITE_XY],
+                      layout_seed=seed)
     shape = CapsuleShape()
-    vehicle = VehicleGeometry.AddToBuilder(b, sg, None)
-    CapsuleGeometry.AddToBuilder(b, sg, position=(*SITE_XY, 0.0), shape=shape)
+    vehicle = VehicleGeometry.AddToBuilder(
+        b, sg, None, registered=[RegisterVehicle(sg, perception=not fixed_scene)])
+    capsule = CapsuleGeometry.AddToBuilder(b, sg, position=(*SITE_XY, 0.0), shape=shape)
     sensor = AddEyeInHandCamera(b, sg, vehicle.body_frame_id, camera)
     diagram = b.Build()
     ctx = diagram.CreateDefaultContext()
+    if fixed_scene:
+        capsule.AnchorAtRest(ctx)
     v_ctx = vehicle.GetMyMutableContextFromRoot(ctx)
     s_ctx = sensor.GetMyContextFromRoot(ctx)
     K = camera_intrinsics(camera)
     effects = ImageEffects.from_field(field)
+    if effects is not None and fixed_scene:
+        effects = dataclasses.replace(effects, vehicle_shadow=VehicleShadow.from_field(
+            field, layout.sun, focal_px=K[0, 0]))
     dist = None if effects is None else effects.dist_array
     rng = np.random.default_rng([seed, 13])
     cost = {"render": [], "effects": [], "detect": []}
@@ -93,8 +107,13 @@ def camera_frame_cost(field: FieldConfig, *, frames: int = 30, seed: int = 0,
         rgb = image.data
         if effects is not None:
             blur = image_motion_px(s, camera.X_BC, K, effects.exposure_time)
+            shadow = None
+            if effects.vehicle_shadow is not None:
+                X_WB = X_WB_from_state(s)
+                shadow = effects.vehicle_shadow.mask(X_WB, X_WB @ camera.X_BC, K,
+                                                     camera.width, camera.height)
             rgb = apply_image_effects(rgb, effects, np.random.default_rng([seed, i + 3]),
-                                      K=K, blur_px=blur)
+                                      K=K, blur_px=blur, shadow=shadow)
         c2 = time.process_time()
         depth = s[6] + camera.p_BC[2] - shape.cap_top_height
         det = detect_capsule(rgb, K, dist, expected_diameter_px=expected_cap_diameter_px(

@@ -36,6 +36,7 @@ import numpy as np
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
 from drake_quad.vision.scene import X_WB_from_state
+from drake_quad.vision.vehicle_shadow import VehicleShadow, apply_shadow
 
 _MAP_CACHE: dict = {}
 _SCRATCH = threading.local()  # per-thread work arrays, reused from frame to frame
@@ -65,6 +66,8 @@ class ImageEffects:
     shot_noise: float = 0.0  # [DN^0.5]
     exposure_time: float = 0.0  # [s]
     dist: tuple[float, ...] | None = None  # OpenCV k1, k2, p1, p2, k3 (None: ideal lens)
+    # the vehicle's shadow drawn on the frame (a renderer without the vehicle's solids)
+    vehicle_shadow: VehicleShadow | None = None
 
     @staticmethod
     def from_field(f: FieldConfig) -> "ImageEffects | None":
@@ -181,8 +184,12 @@ _BAND_ROWS = 64
 
 
 def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generator, *, K,
-                        blur_px=(0.0, 0.0)) -> np.ndarray:
+                        blur_px=(0.0, 0.0), shadow=None) -> np.ndarray:
     """A new (H, W, 3) RGB uint8 image: motion blur, distortion, exposure, noise (see above).
+
+    ``shadow``: the vehicle's shadow mask in the rendered image
+    (``effects.vehicle_shadow.mask(...)``; None: none), darkened into the scene first (it
+    is part of the light the lens gathers: blurred and distorted with it).
 
     rng draws the exposure gain (one uniform, if the range is not a point), then the noise
     (``_standard_normal``, band after band of _BAND_ROWS rows): the same rng state gives the
@@ -200,6 +207,8 @@ def apply_image_effects(image_rgb, effects: ImageEffects, rng: np.random.Generat
         rgb = cv2.cvtColor(img, cv2.COLOR_RGBA2RGB, dst=_scratch("rgb", shape, np.uint8))
     # the exposure gain first: blur and distortion are linear, so it commutes with both
     out = np.multiply(rgb, np.float32(gain), out=_scratch("a", shape), dtype=np.float32)
+    if shadow is not None and effects.vehicle_shadow is not None:
+        apply_shadow(out, shadow, effects.vehicle_shadow.shade_rgb)
     du, dv = float(blur_px[0]), float(blur_px[1])
     length = math.hypot(du, dv)
     if not math.isfinite(length):
