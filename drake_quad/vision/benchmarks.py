@@ -69,7 +69,62 @@ def bench_rows(quick: bool) -> list[dict]:
         field_render,
         field_effects,
         field_row,
-    ]
+    ] + frame_cost_rows(quick)
+
+
+# The knobs of the realistic frame's cost beside the defaults (shadow map 1024 px, ground
+# texture 1024 px, 512 x 512 image): each alone, on the fixed scene.
+FRAME_COST_KNOBS = (("shadow map 512 px", dict(shadow_map_size=512), None),
+                    ("shadow map 256 px", dict(shadow_map_size=256), None),
+                    ("ground texture 512 px", dict(texture_px=512), None),
+                    ("image 384 x 384", {}, 384),
+                    ("shadow map 256 px, texture 512 px, image 384 x 384",
+                     dict(shadow_map_size=256, texture_px=512), 384))
+
+
+def frame_cost_rows(quick: bool, knobs: bool = True) -> list[dict]:
+    """The realistic frame's CPU cost (render + image effects + detection,
+    vision.frame_cost) with the renderer drawing the vehicle and the capsule on their
+    moving frames (the shadow map baked every frame) and with the fixed scene (the vehicle
+    out of the renderer, its shadow an image effect, the resting capsule anchored: the map
+    baked once), measured in turn in one run; then each knob of FRAME_COST_KNOBS on the
+    fixed scene, with the frames where the cap was found."""
+    import dataclasses
+
+    from drake_quad.vision.camera import HandCameraConfig
+    from drake_quad.vision.field import FieldConfig
+    from drake_quad.vision.frame_cost import camera_frame_cost
+
+    frames = 8 if quick else 30
+    runs = {True: [], False: []}
+    for _ in range(1 if quick else 2):  # in turn: the machine's load falls on both
+        for fixed in (False, True):
+            runs[fixed].append(camera_frame_cost(FieldConfig(), frames=frames,
+                                                 fixed_scene=fixed))
+
+    def row(name, cost, target, extra=""):
+        return {"name": name, "value": cost.total_ms, "unit": "ms/frame (CPU)",
+                "target": target,
+                "note": f"render {cost.render_ms:.1f} + effects {cost.effects_ms:.1f} + "
+                        f"detection {cost.detect_ms:.1f} ms (process_time, medians of "
+                        f"{cost.frames} frames at 0.5-3 m over a resting capsule); cap found "
+                        f"in {cost.detected}/{cost.frames}{extra}"}
+
+    best = {k: min(v, key=lambda c: c.total_ms) for k, v in runs.items()}
+    rows = [row("vision: realistic frame, vehicle and capsule on moving frames",
+                best[False], None, "; the renderer bakes the sun's shadow map every frame"),
+            row("vision: realistic frame, fixed scene", best[True], "<= 15 ms",
+                f"; the shadow map baked once (vehicle shadow drawn as an image effect); "
+                f"{best[False].total_ms / best[True].total_ms:.2f}x faster than the "
+                f"moving row, same run")]
+    if not knobs:
+        return rows
+    for label, field_kw, size in FRAME_COST_KNOBS:
+        camera = HandCameraConfig() if size is None else dataclasses.replace(
+            HandCameraConfig(), width=size, height=size)
+        cost = camera_frame_cost(FieldConfig(**field_kw), frames=frames, camera=camera)
+        rows.append(row(f"vision: realistic frame, fixed scene, {label}", cost, None))
+    return rows
 
 
 def _field_detection_row(quick: bool, K) -> dict:
