@@ -175,8 +175,8 @@ def _field_render_row(n: int):
     from drake_quad.vision.campaign import VisionCampaignConfig, _build_scene
     from drake_quad.vision.scene import state_from_pose
 
-    _, _, diagram, vehicle, capsule, sensor, camera = _build_scene(VisionCampaignConfig(), 0,
-                                                                   None)
+    _, _, diagram, vehicle, capsule, _, sensor, camera = _build_scene(
+        VisionCampaignConfig(), 0, None)  # the shape decoys disconnected: hidden
     ctx = diagram.CreateDefaultContext()
     v_ctx = vehicle.GetMyMutableContextFromRoot(ctx)
     s_ctx = sensor.GetMyContextFromRoot(ctx)
@@ -199,8 +199,9 @@ def _field_render_row(n: int):
     row = {"name": "vision: render colour frame, realistic field",
            "value": 1e3 * float(np.median(times)), "unit": "ms/frame", "target": None,
            "note": f"512x512, textured ground, stones, tufts, decoys, the sun's shadow map "
-                   f"(1024 px) and an unshadowed sky light, median of {n}; compare the flat "
-                   "row above"}
+                   f"(1024 px, baked every frame: the capsule is on a moving frame) and an "
+                   f"unshadowed sky light, the vehicle out of the renderer, median of {n}; "
+                   "compare the flat row above"}
     return row, frames, camera
 
 
