@@ -42,6 +42,7 @@ def test_the_anchored_capsule_looks_like_the_one_on_its_frame():
     for ctx in (moving, fixed):
         capsule.get_input_port(0).FixValue(capsule.GetMyMutableContextFromRoot(ctx),
                                            [0.1, 0.05, 0.0])
+    assert capsule.AnchorAtRest(fixed) == 0  # the pose not yet seen twice
     assert capsule.AnchorAtRest(fixed) == 1
     a, b = _render(diagram, vehicle, sensor, moving), _render(diagram, vehicle, sensor, fixed)
     blue = (a[..., 2] > 150) & (a[..., 0] < 60)
@@ -61,7 +62,12 @@ def test_the_swap_follows_rest_and_grasp_in_each_context_alone():
     port = capsule.get_input_port(0)
     port.FixValue(c_ctx, [0.0, 0.0, 0.4])  # carried: on its frame
     assert capsule.AnchorAtRest(ctx) == 0 and not is_anchored(sg, sg_ctx, fid)
-    port.FixValue(c_ctx, [0.3, -0.2, 0.0])  # at rest: anchored at its (buried) pose
+    port.FixValue(c_ctx, [0.0, 0.0, -0.1])  # below the ground but moving (carried at the
+    for k in range(3):  # base): never anchored
+        port.FixValue(c_ctx, [0.01 * k, 0.0, -0.1])
+        assert capsule.AnchorAtRest(ctx) == 0 and not is_anchored(sg, sg_ctx, fid)
+    port.FixValue(c_ctx, [0.3, -0.2, 0.0])  # at rest: anchored at its (buried) pose once
+    assert capsule.AnchorAtRest(ctx) == 0 and not is_anchored(sg, sg_ctx, fid)  # seen twice
     assert capsule.AnchorAtRest(ctx) == 1 and is_anchored(sg, sg_ctx, fid)
     assert capsule.AnchorAtRest(ctx) == 0  # nothing changed: nothing swapped
     X_WS = capsule.get_output_port(0).Eval(c_ctx).value(fid)
@@ -78,8 +84,9 @@ def test_the_swap_follows_rest_and_grasp_in_each_context_alone():
     assert all(inspector.GetPerceptionProperties(g) is None for g in gids)
     assert all(inspector.GetIllustrationProperties(g) is not None for g in gids)
     assert not is_anchored(sg, sg.GetMyContextFromRoot(other), fid)  # its own context only
-    port.FixValue(c_ctx, [0.5, -0.2, 0.0])  # at rest elsewhere: moved
-    assert capsule.AnchorAtRest(ctx) == 1
+    port.FixValue(c_ctx, [0.5, -0.2, 0.0])  # at rest elsewhere: released, then anchored
+    assert capsule.AnchorAtRest(ctx) == 1 and not is_anchored(sg, sg_ctx, fid)
+    assert capsule.AnchorAtRest(ctx) == 1 and is_anchored(sg, sg_ctx, fid)
     X_WS = capsule.get_output_port(0).Eval(c_ctx).value(fid)
     assert X_WS.translation()[0] == pytest.approx(0.5)
     for gid, (_, X_WG) in zip(gids, anchored_copies(sg, sg_ctx, fid)):

@@ -336,9 +336,11 @@ def test_resting_capsules_are_anchored_in_their_own_sample_scene():
 
     port = diagram.GetInputPort("capsule_0_position")
     port.FixValue(ctx, stack([[*sites[0], 0.0], [*sites[1], 0.4]]))
+    assert AnchorRestingCapsules(diagram, ctx) == 0  # a resting pose is seen twice first
     assert AnchorRestingCapsules(diagram, ctx) == 1 and anchored() == [True, False]
     port.FixValue(ctx, stack([[*sites[0], 0.3], [*sites[1], 0.0]]))
-    assert AnchorRestingCapsules(diagram, ctx) == 2 and anchored() == [False, True]
+    assert AnchorRestingCapsules(diagram, ctx) == 1 and anchored() == [False, False]
+    assert AnchorRestingCapsules(diagram, ctx) == 1 and anchored() == [False, True]
     for j, sg in enumerate(scene.scene_graphs):
         assert not sg.model_inspector().GetGeometries(scene.vehicle.body_frame_ids[j],
                                                       Role.kPerception)

@@ -124,10 +124,10 @@ def _vision_kwargs(field, spec: CameraSceneSpec, vehicle_perception: bool) -> di
 
 def AnchorRestingCapsules(diagram, root_context) -> int:
     """Calls :meth:`CapsuleGeometry.AnchorAtRest` of every capsule geometry of
-    :func:`AddCameraScene` in ``diagram`` (systems ``capsule_<i>_geometry``): each resting
-    capsule is anchored in its sample's SceneGraph context, each grasped one released.
-    Call it from the loop that advances the simulation (e.g. its per-step monitor) and
-    before the first render; returns the number of swaps it made."""
+    :func:`AddCameraScene` in ``diagram`` (systems ``capsule_<i>_geometry``): each capsule
+    resting at the same pose as at the previous call is anchored in its sample's
+    SceneGraph context, each one that moved or left the ground released. Call it from the
+    loop that advances the simulation (e.g. at each step); returns the swaps it made."""
     swaps, i = 0, 0
     while diagram.HasSubsystemNamed(f"capsule_{i}_geometry"):
         system = diagram.GetSubsystemByName(f"capsule_{i}_geometry")

@@ -79,7 +79,8 @@ def camera_frame_cost(field: FieldConfig, *, frames: int = 30, seed: int = 0,
     sensor = AddEyeInHandCamera(b, sg, vehicle.body_frame_id, camera)
     diagram = b.Build()
     ctx = diagram.CreateDefaultContext()
-    if fixed_scene:
+    if fixed_scene:  # the resting pose seen twice: anchored
+        capsule.AnchorAtRest(ctx)
         capsule.AnchorAtRest(ctx)
     v_ctx = vehicle.GetMyMutableContextFromRoot(ctx)
     s_ctx = sensor.GetMyContextFromRoot(ctx)

@@ -316,6 +316,8 @@ class CapsuleGeometry(LeafSystem):
             registered = [RegisterCapsule(sg, shape, name) for sg in sgs]
         self.source_ids, self.frame_ids = _ids(registered, n, "CapsuleGeometry")
         self._scene_graphs = sgs
+        # sample j's pose at the last AnchorAtRest call while at rest (3 x 4), else None
+        self._rest_index = self.DeclareAbstractState(AbstractValue.Make((None,) * n))
         for j in range(n):
             _pose_port(self, n, j, self._calc_pose, self._pose_port)
         if n == 1:  # the one sample's
@@ -355,30 +357,37 @@ class CapsuleGeometry(LeafSystem):
         return bool(z <= 1e-9)
 
     def AnchorAtRest(self, root_context) -> int:
-        """Keeps each sample's resting capsule fixed for the renderer: while sample j's
-        capsule rests on the ground (:meth:`at_rest`), its perceived geometry in sample j's
-        SceneGraph context is an anchored copy at its pose (vision.rest_anchor), so a
-        camera's sun shadow map is baked once instead of at every frame; once it leaves the
-        ground (grasped), the copy goes and the frame's geometry is drawn again. The swap's
-        record is that context's geometry. Call it from the loop that advances the
-        simulation (every step is cheap: nothing changes while the state of rest does not)
-        and before the first render. Returns the number of samples swapped."""
-        ctx = self.GetMyContextFromRoot(root_context)
-        swapped = 0
+        """Keeps each sample's resting capsule fixed for the renderer: once sample j's
+        capsule is on the ground (:meth:`at_rest`) with the same pose as at the previous
+        call, its perceived geometry in sample j's SceneGraph context becomes an anchored
+        copy at that pose (vision.rest_anchor), so a camera's sun shadow map is baked once
+        instead of at every frame; once the pose changes or it leaves the ground (carried,
+        grasped), the copy goes and the frame's geometry is drawn again. The pose seen at
+        each call is this system's abstract state ``rest_poses``; the swap's record is the
+        SceneGraph context's geometry. Call it from the loop that advances the simulation
+        (each step: nothing is swapped while nothing changes), twice before a first render
+        of a resting capsule. Returns the number of swaps made."""
+        ctx = self.GetMyMutableContextFromRoot(root_context)
+        seen = ctx.get_abstract_state(self._rest_index).get_value()
+        now, swapped = [], 0
         for j, sg in enumerate(self._scene_graphs):
-            sg_ctx = sg.GetMyMutableContextFromRoot(root_context)
             rest = self.at_rest(ctx, j)
+            X_WS = self._X_WS(ctx, j)
+            X34 = X_WS.GetAsMatrix34() if rest else None
+            now.append(X34)
+            still = rest and seen[j] is not None and np.array_equal(seen[j], X34)
+            sg_ctx = sg.GetMyMutableContextFromRoot(root_context)
             anchored = is_anchored(sg, sg_ctx, self.frame_ids[j])
-            if not rest and not anchored:
-                continue
-            X_WS = self._X_WS(ctx, j) if rest else None
-            if rest and anchored and anchored_at(sg, sg_ctx, self.frame_ids[j], X_WS):
-                continue
-            if anchored:
+            if anchored and not (still and anchored_at(sg, sg_ctx, self.frame_ids[j], X_WS)):
                 release_frame(sg, sg_ctx, self.source_ids[j], self.frame_ids[j])
-            if rest:
+                anchored = False
+                swapped += 1
+            if still and not anchored:
                 anchor_frame(sg, sg_ctx, self.source_ids[j], self.frame_ids[j], X_WS)
-            swapped += 1
+                swapped += 1
+        if any((a is None) != (b is None) or (a is not None and not np.array_equal(a, b))
+               for a, b in zip(seen, now)):
+            ctx.get_mutable_abstract_state(self._rest_index).set_value(tuple(now))
         return swapped
 
     @staticmethod
