@@ -33,7 +33,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_quad.checks.ranges import check_range
 from drake_quad.vision.vehicle_shape import VehicleShape, vehicle_solids
-from drake_quad.vision.rest_anchor import anchor_frame, anchored_at, is_anchored, release_frame
+from drake_quad.vision.rest_anchor import anchor_frame, release_frame
 
 # Colours (linear RGB in [0, 1]).
 SOIL_RGB = (0.76, 0.60, 0.42)  # open desert field (thesis Fig 1.4); sandy soil
@@ -316,8 +316,9 @@ class CapsuleGeometry(LeafSystem):
             registered = [RegisterCapsule(sg, shape, name) for sg in sgs]
         self.source_ids, self.frame_ids = _ids(registered, n, "CapsuleGeometry")
         self._scene_graphs = sgs
-        # sample j's pose at the last AnchorAtRest call while at rest (3 x 4), else None
-        self._rest_index = self.DeclareAbstractState(AbstractValue.Make((None,) * n))
+        # per sample: (its pose X_WS (3 x 4) at the last AnchorAtRest call if at rest, else
+        # None; whether its anchored copy is in its SceneGraph context)
+        self._rest_index = self.DeclareAbstractState(AbstractValue.Make(((None, False),) * n))
         for j in range(n):
             _pose_port(self, n, j, self._calc_pose, self._pose_port)
         if n == 1:  # the one sample's
@@ -363,30 +364,28 @@ class CapsuleGeometry(LeafSystem):
         copy at that pose (vision.rest_anchor), so a camera's sun shadow map is baked once
         instead of at every frame; once the pose changes or it leaves the ground (carried,
         grasped), the copy goes and the frame's geometry is drawn again. The pose seen at
-        each call is this system's abstract state ``rest_poses``; the swap's record is the
-        SceneGraph context's geometry. Call it from the loop that advances the simulation
-        (each step: nothing is swapped while nothing changes), twice before a first render
-        of a resting capsule. Returns the number of swaps made."""
+        each call and whether the copy is in place are this system's abstract state (the
+        copy itself lives in the SceneGraph context). Call it from the loop that advances
+        the simulation (each step: a few microseconds while nothing changes), twice before
+        a first render of a resting capsule. Returns the number of swaps made."""
         ctx = self.GetMyMutableContextFromRoot(root_context)
         seen = ctx.get_abstract_state(self._rest_index).get_value()
         now, swapped = [], 0
         for j, sg in enumerate(self._scene_graphs):
-            rest = self.at_rest(ctx, j)
-            X_WS = self._X_WS(ctx, j)
-            X34 = X_WS.GetAsMatrix34() if rest else None
-            now.append(X34)
-            still = rest and seen[j] is not None and np.array_equal(seen[j], X34)
-            sg_ctx = sg.GetMyMutableContextFromRoot(root_context)
-            anchored = is_anchored(sg, sg_ctx, self.frame_ids[j])
-            if anchored and not (still and anchored_at(sg, sg_ctx, self.frame_ids[j], X_WS)):
-                release_frame(sg, sg_ctx, self.source_ids[j], self.frame_ids[j])
-                anchored = False
+            X_seen, anchored = seen[j]
+            X_WS = self._X_WS(ctx, j) if self.at_rest(ctx, j) else None
+            X34 = None if X_WS is None else X_WS.GetAsMatrix34()
+            still = X34 is not None and X_seen is not None and np.array_equal(X_seen, X34)
+            if anchored != still:  # a swap: in sample j's SceneGraph context
+                sg_ctx = sg.GetMyMutableContextFromRoot(root_context)
+                if anchored:
+                    release_frame(sg, sg_ctx, self.source_ids[j], self.frame_ids[j])
+                else:
+                    anchor_frame(sg, sg_ctx, self.source_ids[j], self.frame_ids[j], X_WS)
                 swapped += 1
-            if still and not anchored:
-                anchor_frame(sg, sg_ctx, self.source_ids[j], self.frame_ids[j], X_WS)
-                swapped += 1
-        if any((a is None) != (b is None) or (a is not None and not np.array_equal(a, b))
-               for a, b in zip(seen, now)):
+            now.append((X34, still))
+        if swapped or any((a[0] is None) != (b[0] is None) or (
+                a[0] is not None and not np.array_equal(a[0], b[0])) for a, b in zip(seen, now)):
             ctx.get_mutable_abstract_state(self._rest_index).set_value(tuple(now))
         return swapped
 
