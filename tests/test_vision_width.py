@@ -345,4 +345,5 @@ def test_resting_capsules_are_anchored_in_their_own_sample_scene():
         assert not sg.model_inspector().GetGeometries(scene.vehicle.body_frame_ids[j],
                                                       Role.kPerception)
     shadows = [e.vehicle_shadow for e in scene.vision._effects]
-    assert all(s is not None for s in shadows) and shadows[0] != shadows[1]
+    assert all(s is not None for s in shadows)
+    assert shadows[0].direction_W != shadows[1].direction_W  # each field's own sun

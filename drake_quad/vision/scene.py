@@ -32,8 +32,8 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
 from drake_quad.checks.ranges import check_range
-from drake_quad.vision.vehicle_shape import VehicleShape, vehicle_solids
 from drake_quad.vision.rest_anchor import anchor_frame, release_frame
+from drake_quad.vision.vehicle_shape import VehicleShape, vehicle_solids
 
 # Colours (linear RGB in [0, 1]).
 SOIL_RGB = (0.76, 0.60, 0.42)  # open desert field (thesis Fig 1.4); sandy soil
@@ -288,6 +288,11 @@ class CapsuleGeometry(LeafSystem):
     ``frame_ids[j]``; ``source_id``, ``frame_id`` at n = 1). ``registered``: the (source
     id, frame id) :func:`RegisterCapsule` gave in each SceneGraph (None: the constructor
     registers them).
+
+    :meth:`AnchorAtRest` (called by the loop that advances the simulation) swaps a resting
+    capsule for an anchored copy in its SceneGraph context, so that the renderer's shadow
+    map is not baked again at every frame; its abstract state records the pose it last
+    saw and whether the copy is in place.
     """
 
     def __init__(self, *, scene_graph, position=(0.0, 0.0, 0.0), pose_size: int = 3,
@@ -348,8 +353,8 @@ class CapsuleGeometry(LeafSystem):
         output.get_mutable_value().set_value(self.frame_ids[j], self._X_WS(context, j))
 
     def at_rest(self, context, j: int = 0) -> bool:
-        """Whether sample ``j``'s capsule rests on the ground (its input p_WS z <= 0, or the
-        constructor's position when disconnected)."""
+        """Whether sample ``j``'s capsule is on or below the ground (its input p_WS z <= 0,
+        or the constructor's position when disconnected)."""
         if self._pose_port.HasValue(context):
             v = self._pose_port.Eval(context)
             z = v[(2 if self._pose_size == 3 else 6) * self._n + j]

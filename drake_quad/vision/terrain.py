@@ -390,6 +390,8 @@ def _add_decoys(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, t
 # frame (software GL), and a real overcast sky gives soft shading, not a second hard shadow.
 SKY_ELEVATION_DEG = 55.0
 SKY_DISTANCE = 1000.0  # [m]
+SUN_COLOR = (1.0, 0.97, 0.92)  # [-] linear RGB of the sun's light
+SKY_COLOR = (0.9, 0.95, 1.0)  # [-] linear RGB of the sky light
 
 
 def field_lights(f: FieldConfig, sun: Sun | None, centre=(0.0, 0.0)) -> list:
@@ -398,13 +400,13 @@ def field_lights(f: FieldConfig, sun: Sun | None, centre=(0.0, 0.0)) -> list:
     if sun is None:
         return None
     lights = [LightParameter(type="directional", frame="world", intensity=f.sun_intensity,
-                             direction=list(sun.direction_W), color=Rgba(1.0, 0.97, 0.92, 1))]
+                             direction=list(sun.direction_W), color=Rgba(*SUN_COLOR, 1))]
     if f.sky_intensity > 0:
         e, a = math.radians(SKY_ELEVATION_DEG), math.radians(sun.azimuth_deg + 180.0)
         u = np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
         p = np.array([centre[0], centre[1], 0.0]) + SKY_DISTANCE * u
         lights.append(LightParameter(type="point", frame="world", intensity=f.sky_intensity,
-                                     position=list(p), color=Rgba(0.9, 0.95, 1.0, 1)))
+                                     position=list(p), color=Rgba(*SKY_COLOR, 1)))
     return lights
 
 

@@ -36,6 +36,7 @@ import math
 import numpy as np
 from pydrake.geometry import Box, Cylinder
 
+from drake_quad.vision.terrain import SKY_COLOR, SKY_ELEVATION_DEG, SUN_COLOR
 from drake_quad.vision.vehicle_shape import VehicleShape, vehicle_solids
 
 SUN_DIAMETER_RAD = math.radians(0.53)
@@ -70,9 +71,10 @@ def _solid_points(X_BG, shape) -> np.ndarray:
     return pts @ R.T + p
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class VehicleShadow:
-    """The sun's shadow of the vehicle as an image effect (module doc)."""
+    """The sun's shadow of the vehicle as an image effect (module doc); compared by
+    identity (it holds arrays)."""
 
     direction_W: tuple  # [-] unit travel direction of the sun's light (d_z < 0)
     shade_rgb: tuple  # [-] per channel: shadowed / lit radiance of the ground
@@ -85,15 +87,13 @@ class VehicleShadow:
         """The shadow of a realistic field ``f`` (vision.field.FieldConfig with shadows) under
         ``sun`` (vision.field.Sun; None: no sun, no shadow) for a camera of focal length
         ``focal_px``; None on a flat or unshadowed field."""
-        from drake_quad.vision.terrain import SKY_ELEVATION_DEG
-
         if sun is None or not f.realistic or not f.shadows:
             return None
         d = np.asarray(sun.direction_W, float)
         sin_sun = -d[2]
-        sun_rgb = f.sun_intensity * sin_sun * np.array([1.0, 0.97, 0.92])
+        sun_rgb = f.sun_intensity * sin_sun * np.array(SUN_COLOR)
         sky_rgb = (f.sky_intensity * math.sin(math.radians(SKY_ELEVATION_DEG))
-                   * np.array([0.9, 0.95, 1.0]))
+                   * np.array(SKY_COLOR))
         shade = (sky_rgb + RESIDUAL_LIGHT) / (sun_rgb + sky_rgb + RESIDUAL_LIGHT)
         edge = 0.25 * focal_px * SUN_DIAMETER_RAD / max(sin_sun, 0.05)
         points = tuple(_solid_points(X, s) for _, X, s, _, perceived in vehicle_solids(shape)
