@@ -1,7 +1,7 @@
-"""The batched landing path (campaigns.landing_batch) against the single
-loop: a batch gives the rows of run_landing_sample for the same seeds; a
-diverged sample is stopped with its own cause and leaves the others' rows
-unchanged. (The plant-side blocks at width k against width 1:
+"""The landing loop at width n (campaigns.landing_loop given a list of
+loops; kinds.run_landing_batch) against the single loop: a batch gives the
+rows of run_landing_sample for the same seeds; a diverged sample is
+stopped with its own cause and leaves the others' rows unchanged. (The plant-side blocks at width k against width 1:
 tests/test_plants_width.py.)
 
 Tolerance of batch == single: outcome, failure reason, touchdown time and
@@ -17,10 +17,8 @@ import numpy as np
 import pytest
 
 from drake_quad.campaigns import montecarlo as mc
-from drake_quad.campaigns.kinds import run_landing_sample
+from drake_quad.campaigns.kinds import run_landing_batch, run_landing_sample
 from drake_quad.campaigns.batching import batch_payloads
-from drake_quad.campaigns.landing_batch import (
-    fly_landing_batch, run_landing_batch)
 from drake_quad.campaigns.landing_loop import fly_landing
 from drake_quad.plants.noise import GaussianStreams
 
@@ -85,7 +83,7 @@ def test_a_diverged_sample_stops_alone_with_its_cause():
     loops = [mc.landing_loop_for(config, s) for s in _samples(config, 3)]
     # Sample 1 starts beyond the guard's 50 m envelope.
     far = dataclasses.replace(loops[1], stored_xy=(60.0, 0.0))
-    flown = fly_landing_batch([loops[0], far, loops[2]])
+    flown = fly_landing([loops[0], far, loops[2]])
     alone = fly_landing(far)["result"]
     assert flown[1]["result"].cause == alone.cause == "diverged_position"
     assert flown[1]["result"].fault_time == alone.fault_time
@@ -116,7 +114,7 @@ def test_batches_cover_the_campaign_and_bad_sizes_are_named():
     loops = [mc.landing_loop_for(config, s) for s in _samples(config, 2)]
     loops[1] = dataclasses.replace(loops[1], duration=9.0)
     with pytest.raises(ValueError, match=r"loops\[1\]\.duration"):
-        fly_landing_batch(loops)
+        fly_landing(loops)
 
 
 @pytest.mark.slow

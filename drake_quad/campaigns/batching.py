@@ -1,6 +1,7 @@
 """Campaign samples flown in batches: one batched diagram per batch
-(landing kind: campaigns.landing_batch; mission kind:
-campaigns.mission_batch), the batches spread over the workers.
+(landing kind: the landing loop at width n, kinds.run_landing_batch;
+mission kind: campaigns.mission_batch), the batches spread over the
+workers.
 
 :func:`batch_size_of` is the campaign's batch size (None: the kind has no
 batch path, every sample flies alone); :func:`batch_payloads` groups the
@@ -18,7 +19,7 @@ import traceback
 
 import numpy as np
 
-from drake_quad.campaigns.landing_batch import run_landing_batch
+from drake_quad.campaigns.kinds import run_landing_batch
 from drake_quad.campaigns.mc_schema import (
     MonteCarloConfig, batch_size, montecarlo_from_dict)
 from drake_quad.campaigns.mission_batch import run_mission_batch

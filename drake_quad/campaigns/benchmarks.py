@@ -69,8 +69,8 @@ BATCH_SIZES = (1, 16, 64, 256)
 def _landing_throughput(config, samples, batch: bool) -> tuple:
     """(sample-seconds simulated, process CPU seconds, wall seconds) of
     ``samples`` flown as one batch or one by one (single loop)."""
-    from drake_quad.campaigns.kinds import run_landing_sample
-    from drake_quad.campaigns.landing_batch import run_landing_batch
+    from drake_quad.campaigns.kinds import (
+        run_landing_batch, run_landing_sample)
     wall, cpu = time.perf_counter(), time.process_time()
     rows = (run_landing_batch(config, samples) if batch
             else [run_landing_sample(config, s) for s in samples])

@@ -1,7 +1,8 @@
 """The three kinds of Monte Carlo sample, each flying an existing closed loop:
 
 - ``landing``: the one retrieval-landing loop
-  (:mod:`~drake_quad.campaigns.landing_loop`) of the sample's sections;
+  (:mod:`~drake_quad.campaigns.landing_loop`) of the sample's sections
+  (a batch of samples: the same loop at width n, :func:`run_landing_batch`);
 - ``mission``: ``simulate_mission`` (the loop of ``drake-quad mission``) of
   the sample's complete MissionScenario;
 - ``faults``: ``simulate_mission`` of the base mission with one fault of
@@ -44,27 +45,45 @@ def _blank_row(sample: dict) -> dict:
 
 def run_landing_sample(config: MonteCarloConfig, sample: dict, *,
                        keep_log: bool = False) -> dict:
-    """Simulates one landing sample; returns its result row (with
-    ``keep_log`` also the logged true state: ``log_times`` (n,),
+    """Simulates one landing sample (the single loop); returns its result
+    row (with ``keep_log`` also the logged true state: ``log_times`` (n,),
     ``log_states`` (12, n))."""
     wall = time.perf_counter()
     flown = fly_landing(landing_loop_for(config, sample))
-    touch, result, log = flown["touch"], flown["result"], flown["log"]
-    z_log = log.data()[6]
-    row = landing_row(
-        config, sample, touch, result,
-        final_altitude=float(z_log[-1]) if z_log.size else math.nan,
-        min_altitude=float(z_log.min()) if z_log.size else math.nan)
+    row = _landing_row_of(config, sample, flown)
     row["wall_time"] = time.perf_counter() - wall
     if keep_log:
+        log = flown["log"]
         row.update(log_times=log.sample_times().copy(),
                    log_states=log.data().copy())
     return row
 
 
+def run_landing_batch(config: MonteCarloConfig, samples: list) -> list:
+    """The result rows of the landing ``samples`` (drawn dicts), flown as
+    one diagram of width len(samples) (one sample: the single loop); the
+    same rows as :func:`run_landing_sample` per sample (to the tolerance
+    of tests/test_campaigns_landing_batch.py). ``wall_time`` is the
+    batch's wall time shared out evenly."""
+    wall = time.perf_counter()
+    flown = fly_landing([landing_loop_for(config, s) for s in samples])
+    rows = [_landing_row_of(config, s, f) for s, f in zip(samples, flown)]
+    share = (time.perf_counter() - wall) / max(len(rows), 1)
+    for r in rows:
+        r["wall_time"] = share
+        r["batch_size"] = len(rows)
+    return rows
+
+
+def _landing_row_of(config, sample, flown) -> dict:
+    return landing_row(config, sample, flown["touch"], flown["result"],
+                       final_altitude=flown["final_altitude"],
+                       min_altitude=flown["min_altitude"])
+
+
 def landing_row(config: MonteCarloConfig, sample: dict, touch, result, *,
                 final_altitude: float, min_altitude: float) -> dict:
-    """The result row of a flown landing sample (single or batched path):
+    """The result row of a flown landing sample (alone or in a batch):
     ``touch`` (None or the first skid contact), the guard ``result``, the
     logged altitude's last and least values."""
     row = _blank_row(sample)
@@ -210,6 +229,6 @@ def sample_task(payload: dict) -> dict:
     return row
 
 
-__all__ = ["landing_row", "mission_row", "run_fault", "run_landing_sample",
-           "run_mission_sample", "run_sample", "sample_task",
-           "touchdown_speeds"]
+__all__ = ["landing_row", "mission_row", "run_fault", "run_landing_batch",
+           "run_landing_sample", "run_mission_sample", "run_sample",
+           "sample_task", "touchdown_speeds"]
