@@ -19,7 +19,8 @@ import pytest
 from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.kinds import run_landing_batch, run_landing_sample
 from drake_quad.campaigns.batching import batch_payloads
-from drake_quad.campaigns.landing_loop import fly_landing
+from drake_quad.campaigns.landing_loop import (
+    MakeLandingLoopDiagram, fly_landing)
 from drake_quad.plants.noise import GaussianStreams
 
 TOL = 1e-9
@@ -143,3 +144,28 @@ def test_the_cli_flies_batches_by_default_and_single_on_request(tmp_path):
                 for k in text + numbers}
     for b, s in zip(tables["batch"], tables["single"]):
         _assert_same_row(parsed(s), parsed(b))
+
+
+def test_one_factory_gives_the_single_diagram_for_one_loop():
+    config = _config(n=2)
+    loops = [mc.landing_loop_for(config, s) for s in _samples(config, 2)]
+    single, h1 = MakeLandingLoopDiagram(loops[0])
+    names = {s.get_name() for s in single.GetSystems()}
+    assert "state_log" in names and "log" in h1
+    assert not names & {"sample_frozen", "z_broadcast"}
+    assert h1["plant"].n == 1
+    batch, h2 = MakeLandingLoopDiagram(loops)
+    names = {s.get_name() for s in batch.GetSystems()}
+    assert {"sample_frozen", "z_broadcast"} <= names
+    assert "state_log" not in names and h2["plant"].n == 2
+    # A list of one loop flies the single diagram: the same row exactly.
+    alone, listed = fly_landing(loops[0]), fly_landing(loops[:1])[0]
+    assert listed["touch"] == alone["touch"]
+    assert listed["result"] == alone["result"]
+    assert listed["final_altitude"] == alone["final_altitude"]
+    with pytest.raises(ValueError, match="loop_or_list"):
+        MakeLandingLoopDiagram({"loop": loops[0]})
+    with pytest.raises(ValueError, match=r"loops\[1\]\.sections\.landing_c"):
+        MakeLandingLoopDiagram([loops[0], dataclasses.replace(
+            loops[1], sections=dataclasses.replace(loops[1].sections,
+                                                   landing_c=5.0))])
