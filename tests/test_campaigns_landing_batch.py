@@ -1,7 +1,7 @@
-"""The batched landing path (campaigns.landing_batch) against the single
-loop: a batch gives the rows of run_landing_sample for the same seeds; a
-diverged sample is stopped with its own cause and leaves the others' rows
-unchanged. (The plant-side blocks at width k against width 1:
+"""The landing loop at width n (campaigns.landing_loop given a list of
+loops; kinds.run_landing_batch) against the single loop: a batch gives the
+rows of run_landing_sample for the same seeds; a diverged sample is
+stopped with its own cause and leaves the others' rows unchanged. (The plant-side blocks at width k against width 1:
 tests/test_plants_width.py.)
 
 Tolerance of batch == single: outcome, failure reason, touchdown time and
@@ -17,11 +17,10 @@ import numpy as np
 import pytest
 
 from drake_quad.campaigns import montecarlo as mc
-from drake_quad.campaigns.kinds import run_landing_sample
+from drake_quad.campaigns.kinds import run_landing_batch, run_landing_sample
 from drake_quad.campaigns.batching import batch_payloads
-from drake_quad.campaigns.landing_batch import (
-    fly_landing_batch, run_landing_batch)
-from drake_quad.campaigns.landing_loop import fly_landing
+from drake_quad.campaigns.landing_loop import (
+    MakeLandingLoopDiagram, fly_landing)
 from drake_quad.plants.noise import GaussianStreams
 
 TOL = 1e-9
@@ -85,7 +84,7 @@ def test_a_diverged_sample_stops_alone_with_its_cause():
     loops = [mc.landing_loop_for(config, s) for s in _samples(config, 3)]
     # Sample 1 starts beyond the guard's 50 m envelope.
     far = dataclasses.replace(loops[1], stored_xy=(60.0, 0.0))
-    flown = fly_landing_batch([loops[0], far, loops[2]])
+    flown = fly_landing([loops[0], far, loops[2]])
     alone = fly_landing(far)["result"]
     assert flown[1]["result"].cause == alone.cause == "diverged_position"
     assert flown[1]["result"].fault_time == alone.fault_time
@@ -116,7 +115,7 @@ def test_batches_cover_the_campaign_and_bad_sizes_are_named():
     loops = [mc.landing_loop_for(config, s) for s in _samples(config, 2)]
     loops[1] = dataclasses.replace(loops[1], duration=9.0)
     with pytest.raises(ValueError, match=r"loops\[1\]\.duration"):
-        fly_landing_batch(loops)
+        fly_landing(loops)
 
 
 @pytest.mark.slow
@@ -145,3 +144,28 @@ def test_the_cli_flies_batches_by_default_and_single_on_request(tmp_path):
                 for k in text + numbers}
     for b, s in zip(tables["batch"], tables["single"]):
         _assert_same_row(parsed(s), parsed(b))
+
+
+def test_one_factory_gives_the_single_diagram_for_one_loop():
+    config = _config(n=2)
+    loops = [mc.landing_loop_for(config, s) for s in _samples(config, 2)]
+    single, h1 = MakeLandingLoopDiagram(loops[0])
+    names = {s.get_name() for s in single.GetSystems()}
+    assert "state_log" in names and "log" in h1
+    assert not names & {"sample_frozen", "z_broadcast"}
+    assert h1["plant"].n == 1
+    batch, h2 = MakeLandingLoopDiagram(loops)
+    names = {s.get_name() for s in batch.GetSystems()}
+    assert {"sample_frozen", "z_broadcast"} <= names
+    assert "state_log" not in names and h2["plant"].n == 2
+    # A list of one loop flies the single diagram: the same row exactly.
+    alone, listed = fly_landing(loops[0]), fly_landing(loops[:1])[0]
+    assert listed["touch"] == alone["touch"]
+    assert listed["result"] == alone["result"]
+    assert listed["final_altitude"] == alone["final_altitude"]
+    with pytest.raises(ValueError, match="loop_or_list"):
+        MakeLandingLoopDiagram({"loop": loops[0]})
+    with pytest.raises(ValueError, match=r"loops\[1\]\.sections\.landing_c"):
+        MakeLandingLoopDiagram([loops[0], dataclasses.replace(
+            loops[1], sections=dataclasses.replace(loops[1].sections,
+                                                   landing_c=5.0))])
