@@ -33,9 +33,11 @@ CAMPAIGNS = (
     ("mc_mission_thesis_wind_imu_aided", "drake-quad montecarlo mc_mission_thesis_wind_imu_aided"),
     ("mc_mission_dryden_light_imu_aided", "drake-quad montecarlo mc_mission_dryden_light_imu_aided"),
     ("mc_mission_faults", "drake-quad montecarlo mc_mission_faults"),
+    ("mc_mission_forest_dryden_light_imu_aided", "drake-quad montecarlo mc_mission_forest_dryden_light_imu_aided"),
 )
 PAGES = (("reliability", "Reliability"), ("detection", "Detection"),
-         ("speed", "Speed"), ("trial", "The thesis's controllers on trial"),
+         ("speed", "Speed"), ("transit", "Transit legs and the online planner"),
+         ("trial", "The thesis's controllers on trial"),
          ("claims", "Claims and verdicts"))
 
 
@@ -127,6 +129,23 @@ def detection(outputs: pathlib.Path) -> list[str]:
     return lines
 
 
+def transit(outputs: pathlib.Path) -> list[str]:
+    f = outputs / "transit_comparison" / "transit_comparison.md"
+    lines = ["The forest mission (`mission_forest`: deploy and retrieve "
+             "through a seeded random forest with a pop-up trunk) flown three "
+             "ways on the same seed by `drake-quad mission mission_forest "
+             "--transit-comparison`: the online receding-horizon planner, the "
+             "legs optimised before the flight (TV-LQR, re-planned when "
+             "pushed off), and straight set-point legs. The forest campaign's "
+             "figures are on the reliability page.", ""]
+    if not f.is_file():
+        return lines + _missing(
+            [f"drake-quad mission mission_forest --transit-comparison --out "
+             f"{outputs}/transit_comparison"])
+    lines += [f"From {_stamp(f, outputs)}:", ""]
+    return lines + f.read_text().strip().splitlines() + [""]
+
+
 def speed(outputs: pathlib.Path) -> list[str]:
     f = outputs / "bench" / "bench.json"
     lines = ["Every speed figure, measured in one run of `drake-quad bench` "
@@ -209,7 +228,8 @@ def write_pages(outputs: pathlib.Path, pages: pathlib.Path) -> list:
     import drake_quad
     pages.mkdir(parents=True, exist_ok=True)
     makers = {"reliability": reliability, "detection": detection,
-              "speed": speed, "trial": trial, "claims": claims}
+              "speed": speed, "transit": transit, "trial": trial,
+              "claims": claims}
     written = []
     for name, title in PAGES:
         body = makers[name](outputs)
@@ -234,6 +254,8 @@ def write_pages(outputs: pathlib.Path, pages: pathlib.Path) -> list:
               "drake-quad montecarlo mc_mission_thesis_conditions_imu_aided --out "
               "out/campaigns/imu_mission",
               "drake-quad vision-campaign --out out/vision_campaign",
+              "drake-quad mission mission_forest --transit-comparison --out "
+              "out/transit_comparison",
               "drake-quad bench --out out/bench",
               "drake-quad reproduce --campaigns out/campaigns --out "
               "out/reproduce",

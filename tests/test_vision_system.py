@@ -10,7 +10,8 @@ from pydrake.systems.analysis import Simulator
 from drake_quad.vision.camera import HandCameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.plants.parameters import CapsuleParams, QuadrotorParams
-from drake_quad.vision.scene import CapsuleShape, VehicleShape, X_WB_from_state, state_from_pose
+from drake_quad.vision.scene import CapsuleShape, X_WB_from_state, state_from_pose
+from drake_quad.vision.vehicle_shape import VehicleShape
 from drake_quad.vision.testbed import MakeVisionTestbed
 
 CAPSULE_XY = (0.35, -0.25)

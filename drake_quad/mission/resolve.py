@@ -50,7 +50,7 @@ from drake_quad.plants.imu import ImuParams
 from drake_quad.scenario.loading import config_values, dump_data
 from drake_quad.vision.camera import HandCameraConfig
 from drake_quad.vision.field import FieldConfig
-from drake_quad.vision.scene import VehicleShape
+from drake_quad.vision.vehicle_shape import VehicleShape
 
 @dc.dataclass(frozen=True, kw_only=True)
 class PlanInfo:
