@@ -1,5 +1,5 @@
-"""The batched mission path (campaigns.mission_batch) against the single
-loop (simulate_mission), on the campaign's own configuration
+"""The batched mission path (mission.fly: MakeMissionDiagram of n missions
+at width n) against the single loop (simulate_mission), on the campaign's own configuration
 (mc_mission_dryden_light_imu_aided.yaml: short missions, Dryden, sensor and IMU
 noise, mass/inertia and rotor-limit draws), flat field.
 
@@ -27,10 +27,10 @@ import yaml
 
 from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.kinds import mission_row
-from drake_quad.campaigns.mission_batch import fly_mission_batch
-from drake_quad.campaigns.mission_batch_diagram import check_batch
 from drake_quad.campaigns.mc_schema import with_scenario
 from drake_quad.campaigns.sampling import mission_scenario_for
+from drake_quad.mission.diagram import check_shared
+from drake_quad.mission.fly import fly_missions
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.mission.scenario import (
@@ -66,20 +66,20 @@ def test_the_batch_refuses_what_it_does_not_fly_before_building():
     _, (s0, s1) = _scenarios(config, 2)
     cases = [
         (dataclasses.replace(s1, transit=dataclasses.replace(
-            s1.transit, enabled=True)), r"missions\[1\]\.transit\.enabled"),
+            s1.transit, enabled=True)),
+         r"missions\[1\]\.transit\.enabled differs"),
         (dataclasses.replace(s1, controller_rate=50.0),
          r"missions\[1\]\.controllers differs"),
         (dataclasses.replace(s1, duration=120.0),
          r"missions\[1\]\.run\.duration differs"),
-        (dataclasses.replace(s1, faults=dataclasses.replace(
-            s1.faults, descent_offset=[0.3, 0.0])),
-         r"missions\[1\]\.faults: descent_offset"),
+        (dataclasses.replace(s1, landing_beta=s1.landing_beta + 0.5),
+         r"missions\[1\]\.supervisor \(but descent_offset\) differs"),
     ]
     for bad, match in cases:
         with pytest.raises(ValueError, match=match):
-            check_batch([resolve_mission(s0), resolve_mission(bad)])
+            check_shared([resolve_mission(s0), resolve_mission(bad)])
         with pytest.raises(ValueError, match=match):
-            fly_mission_batch([s0, bad])   # refused before any build
+            fly_missions([s0, bad])   # refused before any build
     # The deprecated noise_streams key (every noise source draws the seeded
     # streams, so the batch flies any mission's noise): read for one
     # release with a warning naming mission.seed, its old values only, in a
@@ -121,7 +121,7 @@ def test_fixed_step_batch_gives_each_mission_its_single_run():
                          peak_speed=2.0, direction=[0.0, 1.0, 0.0]),
         camera_blackout=CameraBlackoutSection(start_mode="HOVER_CAMERA",
                                               delay=0.0, length=1.0)))
-    runs = fly_mission_batch([faulty, far])
+    runs = fly_missions([faulty, far])
     alone = simulate_mission(far)
     assert runs[1].fault == alone.fault == "diverged_position"
     assert runs[1].fault_time == alone.fault_time

@@ -1,6 +1,6 @@
 """Campaign samples flown in batches: one batched diagram per batch
 (landing kind: campaigns.landing_batch; mission kind:
-campaigns.mission_batch), the batches spread over the workers.
+campaigns.kinds.run_mission_batch, mission.fly), the batches spread over the workers.
 
 :func:`batch_size_of` is the campaign's batch size (None: the kind has no
 batch path, every sample flies alone); :func:`batch_payloads` groups the
@@ -21,7 +21,7 @@ import numpy as np
 from drake_quad.campaigns.landing_batch import run_landing_batch
 from drake_quad.campaigns.mc_schema import (
     MonteCarloConfig, batch_size, montecarlo_from_dict)
-from drake_quad.campaigns.mission_batch import run_mission_batch
+from drake_quad.campaigns.kinds import run_mission_batch
 from drake_quad.campaigns.sampling import draw_sample
 
 # The batched path of each kind that has one.

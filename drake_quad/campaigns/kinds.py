@@ -3,7 +3,8 @@
 - ``landing``: the one retrieval-landing loop
   (:mod:`~drake_quad.campaigns.landing_loop`) of the sample's sections;
 - ``mission``: ``simulate_mission`` (the loop of ``drake-quad mission``) of
-  the sample's complete MissionScenario;
+  the sample's complete MissionScenario, or a batch of them as one diagram
+  of width n (:func:`run_mission_batch`, drake_quad.mission.fly);
 - ``faults``: ``simulate_mission`` of the base mission with one fault of
   :data:`~drake_quad.campaigns.fault_catalog.FAULTS` merged in.
 
@@ -30,6 +31,7 @@ from drake_quad.campaigns.sampling import (
     draw_sample, fault_scenario, landing_loop_for, mission_scenario_for)
 from drake_quad.checks.ranges import check_choice
 from drake_quad.mission.mode_spec import DESCENT_MODES
+from drake_quad.mission.fly import fly_missions
 from drake_quad.mission.run import mission_report, simulate_mission
 
 
@@ -170,6 +172,23 @@ def run_mission_sample(config: MonteCarloConfig, sample: dict) -> dict:
     return row
 
 
+def run_mission_batch(config: MonteCarloConfig, samples: list) -> list:
+    """The result rows of the mission ``samples`` (drawn dicts) flown as one
+    batch (drake_quad.mission.fly: one diagram of width len(samples)): the
+    rows :func:`run_mission_sample` gives per sample (to the tolerance of
+    tests/test_campaigns_mission_batch.py). ``wall_time`` and ``cpu_time``
+    are the batch's shared out evenly."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    runs = fly_missions([mission_scenario_for(config, s) for s in samples])
+    rows = [mission_row(config, run, s) for run, s in zip(runs, samples)]
+    n = max(len(rows), 1)
+    wall = (time.perf_counter() - wall) / n
+    cpu = (time.process_time() - cpu) / n
+    for r in rows:
+        r.update(wall_time=wall, cpu_time=cpu, batch_size=len(rows))
+    return rows
+
+
 def run_fault(config: MonteCarloConfig, name: str) -> dict:
     """One fault scenario; ``fault_ok``: it ended in its safe mode."""
     check_choice("fault", name, sorted(FAULTS))
@@ -211,5 +230,5 @@ def sample_task(payload: dict) -> dict:
 
 
 __all__ = ["landing_row", "mission_row", "run_fault", "run_landing_sample",
-           "run_mission_sample", "run_sample", "sample_task",
+           "run_mission_batch", "run_mission_sample", "run_sample", "sample_task",
            "touchdown_speeds"]

@@ -23,7 +23,7 @@ import numpy as np
 
 from drake_quad.campaigns.batching import (
     batch_payloads, batch_rows, batch_size_of, batch_task)
-from drake_quad.campaigns.mission_batch import run_mission_batch
+from drake_quad.campaigns.kinds import run_mission_batch
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.frame_cost import camera_frame_cost
 from drake_quad.scenario.catalog import scenario_file

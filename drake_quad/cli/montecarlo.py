@@ -23,7 +23,7 @@ Example: ``drake-quad montecarlo mc_mission_dryden_light_imu_aided
 
 Landing and mission campaigns fly their samples in batches of the file's
 ``batch_size`` (one batched diagram per batch, campaigns.landing_batch and
-campaigns.mission_batch; null: the kind's default), the batches spread
+mission.fly; null: the kind's default), the batches spread
 over the workers; a size of 1 or ``--single`` flies each sample alone. A replay always flies the single loop, which gives the batch row of
 the same seed (to the tolerance of tests/test_campaigns_landing_batch.py
 and tests/test_campaigns_mission_batch.py).

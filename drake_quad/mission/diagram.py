@@ -16,7 +16,10 @@
                        -> supervisor (capsule_position_W, valid, age)
     logger_*: VectorLogSinks
 
-Every subsystem is named; :data:`LOGGERS` lists the loggers.
+Every subsystem is named; :data:`LOGGERS` lists the loggers. A list of n
+missions gives the same diagram at width n (drake_quad.plants.width): the
+same systems, names and wires, each port n samples wide, one sample per
+mission (what a batch of missions flies, drake_quad.mission.fly).
 """
 
 from __future__ import annotations
@@ -48,7 +51,7 @@ from drake_quad.planning.online_planner import OnlinePlanner
 from drake_quad.plants import (
     PrismaticArm, QuadrotorPlant, RotorMixer, SensorNoise)
 from drake_quad.plants.imu import Accelerometer
-from drake_quad.plants.state import QuadrotorState
+from drake_quad.plants.width import SAMPLE_MASK, AddSampleMask
 from drake_quad.vision.camera_scene import AddCameraScene, CameraSceneSpec
 
 LOGGERS = {
@@ -75,55 +78,129 @@ LOGGERS = {
 
 
 def AddVehicle(builder: DiagramBuilder, config, *, fault_section,
-               noise, seed: int = 0) -> tuple:
+               noise, seed=0, n: int = 1) -> tuple:
     """The vehicle every closed loop of the mission flies: Plant B
     (``plant``), the one attitude-priority ``RotorMixer`` with the fault
     section's per-rotor limits (``mixer``), and ``sensor_noise`` when
     ``noise`` (NoiseParams) is not None (``seed``: its seeded numpy stream,
-    plants.noise). Returns (plant, mixer, the
-    state port the controllers read)."""
-    plant = builder.AddNamedSystem("plant", QuadrotorPlant(config))
+    plants.noise). Width ``n``: ``fault_section`` and ``seed`` one per
+    sample (sequences of n). Returns (plant, mixer, the state port the
+    controllers read)."""
+    plant = builder.AddNamedSystem("plant", QuadrotorPlant(config, n=n))
     mixer = builder.AddNamedSystem("mixer", RotorMixer(
-        params=config.quad, limits=faults.rotor_limits(fault_section,
-                                                       config.quad)))
+        params=config.quad, n=n,
+        limits=faults.rotor_limits(fault_section, config.quad)))
     builder.Connect(mixer.GetOutputPort("U"), plant.GetInputPort("U"))
     builder.Connect(mixer.GetOutputPort("Omega_r"),
                     plant.GetInputPort("Omega_r"))
     if noise is None:
         return plant, mixer, plant.GetOutputPort("state")
-    sensor = builder.AddNamedSystem("sensor_noise", SensorNoise(params=noise,
-                                                            seed=seed))
+    sensor = builder.AddNamedSystem("sensor_noise", SensorNoise(
+        params=noise, seed=seed, n=n))
     builder.Connect(plant.GetOutputPort("state"), sensor.GetInputPort("state"))
     return plant, mixer, sensor.GetOutputPort("measured_state")
 
 
-def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
-                       *, meshcat=None) -> Diagram:
-    """The mission diagram of a resolved configuration (a
-    :class:`MissionScenario` is resolved first by
+# ResolvedMission fields a sample of a batch has of its own (its draws and
+# its plan); every other field is the batch's (check_shared).
+PER_SAMPLE = ("description", "plan", "plan_info", "imu", "faults", "run",
+              "capsules", "transit", "supervisor")
+
+
+def check_shared(missions: list) -> None:
+    """Raises ValueError naming the first field of ``missions`` (resolved)
+    that differs from ``missions[0]``'s where a diagram of width n shares
+    it, or that only the single mission flies (obstacles, the online
+    planner)."""
+    first = missions[0]
+    for k, r in enumerate(missions):
+        where = f"mission batch: missions[{k}]"
+        t = r.transit
+        if t.online is not None or t.obstacles:
+            raise ValueError(f"{where}.transit has obstacles or the online "
+                             "planner; a batch flies neither (fly it alone)")
+        for fld in dataclasses.fields(ResolvedMission):
+            if fld.name not in PER_SAMPLE and \
+                    getattr(r, fld.name) != getattr(first, fld.name):
+                raise ValueError(f"{where}.{fld.name} differs from "
+                                 "missions[0]'s; a batch shares it")
+        shared = [(f"run.{a}", getattr(r.run, a), getattr(first.run, a))
+                  for a in ("duration", "log_period", "simulator_values")]
+        shared.append(("transit.enabled", t.enabled, first.transit.enabled))
+        shared.append(("supervisor (but descent_offset)", dataclasses.replace(
+            r.supervisor, descent_offset=(0.0, 0.0)), dataclasses.replace(
+                first.supervisor, descent_offset=(0.0, 0.0))))
+        shared.append(("imu (sigma, period)",
+                       None if r.imu is None else (r.imu.sigma, r.imu.period),
+                       None if first.imu is None else (first.imu.sigma,
+                                                       first.imu.period)))
+        shared.append(("capsules.count", r.capsules.count,
+                       first.capsules.count))
+        for name, mine, theirs in shared:
+            if mine != theirs:
+                raise ValueError(f"{where}.{name} differs from "
+                                 "missions[0]'s; a batch shares it")
+        if not faults.turbulence_shared(r.faults.turbulence,
+                                        first.faults.turbulence):
+            raise ValueError(f"{where}.faults.turbulence (speed, altitude, "
+                             "advection) differs from missions[0]'s; a batch "
+                             "shares it")
+
+
+def _kron_rows(pick: np.ndarray, n: int) -> np.ndarray:
+    """A per-sample selection matrix ``pick`` (rows, cols) on component-
+    major signals of n samples (``pick`` itself at n = 1)."""
+    return pick if n == 1 else np.kron(pick, np.eye(n))
+
+
+def MakeMissionDiagram(mission=None, *, meshcat=None) -> Diagram:
+    """The mission diagram of a resolved configuration, or of width n of a
+    list of n of them (a :class:`MissionScenario` is resolved first by
     :func:`drake_quad.mission.resolve.resolve_mission`; it is never
-    mutated). Every parameter comes from the resolved configuration.
+    mutated). Every parameter comes from the resolved configurations.
+
+    Width n (drake_quad.plants.width): every block is the one system at
+    width n, each sample with its own plan, seeds, faults, capsule layout,
+    transit legs and camera scene (``scene_graph_j``, ``eye_in_hand_camera_j``);
+    what the samples share is checked first (:func:`check_shared`), and a
+    ``sample_frozen`` source feeds every block's ``frozen`` input. One
+    mission (n = 1) has no ``sample_frozen`` and exports
+    ``camera.color_image``; every width exports ``plant.state``.
 
     ``meshcat``: a Meshcat instance to add a MeshcatVisualizer to (its
-    publish period is ``run.meshcat_period``), or None.
+    publish period is ``run.meshcat_period``; n = 1 only), or None.
 
     ``faults`` (drake_quad.mission.faults, data of ``mission.faults``) set
     the rotor limits, add turbulence and gusts to the wind and gate the
     camera.
     """
-    r = as_resolved(mission)
+    missions = as_resolved_list(mission)
+    n = len(missions)
+    if n > 1:
+        check_shared(missions)
+        if meshcat is not None:
+            raise ValueError("MakeMissionDiagram: meshcat needs one mission "
+                             f"(n = 1), got n = {n}")
+
+    def each(values):   # one value per sample, the value itself at n = 1
+        return values[0] if n == 1 else list(values)
+
+    r = missions[0]
     config = r.plant
     ctrl = r.controllers
     period = ctrl.period
     lc = ctrl.landing
 
     # Every noise source draws the seeded numpy stream of run.seed.
-    seed = r.run.seed
+    seed = each([m.run.seed for m in missions])
+    fault_section = each([m.faults for m in missions])
     b = DiagramBuilder()
-    plant, mixer, measured = AddVehicle(b, config, fault_section=r.faults,
-                                        noise=r.noise, seed=seed)
-
-    systems = {"plant": plant, "mixer": mixer}
+    systems = {}
+    if n > 1:  # the per-sample frozen flags (plants.width)
+        systems[SAMPLE_MASK] = AddSampleMask(b, n)
+    plant, mixer, measured = AddVehicle(b, config, fault_section=fault_section,
+                                        noise=r.noise, seed=seed, n=n)
+    systems.update(plant=plant, mixer=mixer)
 
     def add(name, system):
         systems[name] = b.AddNamedSystem(name, system)
@@ -131,26 +208,30 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
 
     add("flight_controller", BacksteppingController(
         plant_config=config, gains=ctrl.flight, period=period,
-        payload_attached=r.deploy))
+        payload_attached=r.deploy, n=n))
     landing = add("landing_controller", AdrcController(
         plant_config=config, gains=lc.gains, landing=ctrl.landing_adrc,
         position_eso=lc.position_eso, altitude_imu=lc.altitude_imu,
-        period=period))
+        period=period, n=n))
     if r.imu is not None:
-        add("accelerometer", Accelerometer(params=r.imu, seed=seed))
-    add("controller_selector", ControllerSelector(params=config.quad))
-    plan = r.plan
+        add("accelerometer", Accelerometer(params=r.imu, seed=seed) if n == 1
+            else Accelerometer(params=r.imu, seed=seed, n=n,
+                               biases=[m.imu.bias for m in missions]))
+    add("controller_selector", ControllerSelector(params=config.quad, n=n))
+    plans = [m.plan for m in missions]
     if r.transit.enabled:
         # Section 7.3: the legs planned before the flight; the supervisor
         # times each transfer that flies one by its planned duration.
-        legs = plan_transit_legs(r.transit)
-        plan = dataclasses.replace(
-            plan, transit_match_radius=r.transit.match_radius,
+        legs = [plan_transit_legs(m.transit) for m in missions]
+        plans = [dataclasses.replace(
+            p, transit_match_radius=m.transit.match_radius,
             transit_legs=tuple((pl.leg.start, pl.leg.goal,
                                 pl.result.final_time, pl.leg.phase)
-                               for pl in legs))
+                               for pl in one))
+            for p, m, one in zip(plans, missions, legs)]
         add("transit_controller", TransitController(
-            transit=r.transit, legs=legs, period=period))
+            transit=each([m.transit for m in missions]), legs=each(legs),
+            period=period, n=n))
     t = r.transit
     if t.online is not None:
         # Section 7.3 online: the planner feeds the flight controller in
@@ -162,44 +243,54 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         add("obstacle_monitor", ObstacleMonitor(
             obstacles=t.obstacles, body_radius=t.body_radius,
             stop_on_collision=t.end_on_collision))
-    supervisor = add("supervisor", Supervisor(plan=plan,
-                                              params=r.supervisor))
-    add("thrust_limit_hold", ZeroOrderHold(period, 1))
+    supervisor = add("supervisor", Supervisor(
+        plan=each(plans), params=each([m.supervisor for m in missions]),
+        n=n))
+    add("thrust_limit_hold", ZeroOrderHold(period, n))
     if lc.altitude_imu is not None:
-        add("navigation_state_mux", Multiplexer([12, 12]))
-        add("navigation_state", SparseMatrixGain(
-            scipy.sparse.csc_matrix(navigation_pick())))
-    wind = faults.AddWind(b, r.wind, r.faults,
+        add("navigation_state_mux", Multiplexer([12 * n, 12 * n]))
+        # A 0/1 selection: sparse, the same sums on finite values as a
+        # dense product at a fraction of its cost, and a non-finite entry
+        # stays in its own sample's row.
+        pick = navigation_pick()
+        add("navigation_state", SparseMatrixGain(scipy.sparse.csc_matrix(
+            pick if n == 1 else np.hstack([_kron_rows(pick[:, :12], n),
+                                           _kron_rows(pick[:, 12:], n)]))))
+    wind = faults.AddWind(b, r.wind, fault_section,
                           mode_port=supervisor.GetOutputPort("mode"),
                           period=period, drag=config.quad.drag_translation,
-                          seed=seed)
+                          seed=seed, n=n)
     # Capsules: one per sortie (capsule_physics.CapsuleLayout).
-    lay = r.capsules
     capsules = add("capsules", SensorCapsules(
-        layout=lay, params=config.capsule, world=r.capsule_world))
-    arm = add("arm", PrismaticArm(config.arm, config.quad.gravity))
+        layout=each([m.capsules for m in missions]),
+        params=each([m.plant.capsule for m in missions]),
+        world=each([m.capsule_world for m in missions]), n=n))
+    add("arm", PrismaticArm(config.arm, config.quad.gravity, n=n))
     add("arm_controller", ArmPdController(
         arm=config.arm, gains=ctrl.arm, gravity=config.quad.gravity,
-        target=0.0, period=period))
+        target=0.0, period=period, n=n))
     # Fig 5.1's wires, declared once (mission.wiring).
     ConnectMission(b, systems, measured=measured, wind=wind)
 
     # Vision (vision.camera_scene): scene, survey field (ground, clutter, sun,
     # burial, optics), the transit section's keep-out cylinders, the capsules,
-    # eye-in-hand camera, CapsuleVision. The camera pose comes from the landing
-    # ADRC's ESO estimate (the noise-modified altitude ESO of Eq 4.76 filters
-    # sigma_z = 0.14 m, which would otherwise scale the projected position near
-    # the ground).
+    # eye-in-hand camera, CapsuleVision; one scene per sample. The camera pose
+    # comes from the landing ADRC's ESO estimate (the noise-modified altitude
+    # ESO of Eq 4.76 filters sigma_z = 0.14 m, which would otherwise scale the
+    # projected position near the ground).
     scene = AddCameraScene(
-        b, camera_scene_spec(r), state_port=plant.GetOutputPort("state"),
+        b, each([camera_scene_spec(m) for m in missions]),
+        state_port=plant.GetOutputPort("state"),
         estimated_state_port=landing.GetOutputPort("estimated_state"),
         capsule_pose_ports=[capsules.position_port(i)
-                            for i in range(lay.count)],
+                            for i in range(r.capsules.count)],
         enabled_port=faults.GateCamera(
-            b, r.faults, period=period,
+            b, fault_section, period=period, n=n,
             enabled_port=supervisor.GetOutputPort("camera_enabled"),
-            mode_port=supervisor.GetOutputPort("mode")))
-    scene_graph, camera, vision = scene.scene_graph, scene.sensor, scene.vision
+            mode_port=supervisor.GetOutputPort("mode")),
+        frozen_port=(systems[SAMPLE_MASK].get_output_port() if n > 1
+                     else None))
+    vision = scene.vision
     b.Connect(vision.GetOutputPort("capsule_position_W"),
               supervisor.GetInputPort("capsule_position_W"))
     b.Connect(vision.GetOutputPort("valid"),
@@ -211,53 +302,56 @@ def MakeMissionDiagram(mission: ResolvedMission | MissionScenario | None = None,
         from pydrake.geometry import (MeshcatVisualizer,
                                       MeshcatVisualizerParams)
         MeshcatVisualizer.AddToBuilder(
-            b, scene_graph, meshcat,
+            b, scene.scene_graph, meshcat,
             MeshcatVisualizerParams(publish_period=r.run.meshcat_period))
-
-    # Loggers.
-    lp = r.run.log_period
-
-    def log(port, name):
-        sink = LogVectorOutput(port, b, lp)
-        sink.set_name(name)
-
-    log(plant.GetOutputPort("state"), "logger_state")
-    log(measured, "logger_measured_state")
-    log(supervisor.GetOutputPort("reference"), "logger_reference")
-    log(mixer.GetOutputPort("U"), "logger_U")
-    log(supervisor.GetOutputPort("mode"), "logger_mode")
-    log(supervisor.GetOutputPort("controller_mode"), "logger_controller_mode")
-    log(supervisor.GetOutputPort("camera_enabled"), "logger_camera_enabled")
-    log(capsules.GetOutputPort("status"), "logger_capsule_status")
-    log(capsules.GetOutputPort("payload_attached"), "logger_payload")
-    log(arm.GetOutputPort("arm_state"), "logger_arm_state")
-    mux = b.AddNamedSystem("vision_mux", Multiplexer([3, 1, 1]))
-    b.Connect(vision.GetOutputPort("capsule_position_W"), mux.get_input_port(0))
-    b.Connect(vision.GetOutputPort("valid"), mux.get_input_port(1))
-    b.Connect(vision.GetOutputPort("age"), mux.get_input_port(2))
-    log(mux.get_output_port(0), "logger_vision")
-    if "transit_controller" in systems:
-        log(systems["transit_controller"].GetOutputPort("reference_state"),
-            "logger_transit_reference")
-    if "online_planner" in systems:
-        log(systems["online_planner"].GetOutputPort("reference"),
-            "logger_planner_reference")
-        log(systems["online_planner"].GetOutputPort("status"),
-            "logger_planner_status")
-    if "obstacle_monitor" in systems:
-        log(systems["obstacle_monitor"].GetOutputPort("clearance"),
-            "logger_clearance")
-
-    b.ExportOutput(camera.color_image_output_port(), "camera.color_image")
+    _AddLoggers(b, systems, measured=measured, vision=vision,
+                period=r.run.log_period, n=n)
+    if n == 1:
+        b.ExportOutput(scene.sensors[0].color_image_output_port(),
+                       "camera.color_image")
     b.ExportOutput(plant.GetOutputPort("state"), "plant.state")
     diagram = b.Build()
     diagram.set_name("mission")
     return diagram
 
 
-__all__ = ["AddVehicle", "LOGGERS", "MakeMissionDiagram",
-           "camera_scene_spec",
-           "SetMissionInitialState", "as_resolved"]
+def _AddLoggers(b, systems, *, measured, vision, period, n) -> None:
+    """The VectorLogSinks of :data:`LOGGERS` whose source exists."""
+    def log(port, name):
+        sink = LogVectorOutput(port, b, period)
+        sink.set_name(name)
+
+    def out(system, port):
+        return systems[system].GetOutputPort(port)
+
+    log(out("plant", "state"), "logger_state")
+    log(measured, "logger_measured_state")
+    log(out("supervisor", "reference"), "logger_reference")
+    log(out("mixer", "U"), "logger_U")
+    log(out("supervisor", "mode"), "logger_mode")
+    log(out("supervisor", "controller_mode"), "logger_controller_mode")
+    log(out("supervisor", "camera_enabled"), "logger_camera_enabled")
+    log(out("capsules", "status"), "logger_capsule_status")
+    log(out("capsules", "payload_attached"), "logger_payload")
+    log(out("arm", "arm_state"), "logger_arm_state")
+    mux = b.AddNamedSystem("vision_mux", Multiplexer([3 * n, n, n]))
+    b.Connect(vision.GetOutputPort("capsule_position_W"), mux.get_input_port(0))
+    b.Connect(vision.GetOutputPort("valid"), mux.get_input_port(1))
+    b.Connect(vision.GetOutputPort("age"), mux.get_input_port(2))
+    log(mux.get_output_port(0), "logger_vision")
+    if "transit_controller" in systems:
+        log(out("transit_controller", "reference_state"),
+            "logger_transit_reference")
+    if "online_planner" in systems:
+        log(out("online_planner", "reference"), "logger_planner_reference")
+        log(out("online_planner", "status"), "logger_planner_status")
+    if "obstacle_monitor" in systems:
+        log(out("obstacle_monitor", "clearance"), "logger_clearance")
+
+
+__all__ = ["AddVehicle", "LOGGERS", "MakeMissionDiagram", "PER_SAMPLE",
+           "SetMissionInitialState", "as_resolved", "as_resolved_list",
+           "camera_scene_spec", "check_shared"]
 
 
 def camera_scene_spec(mission: ResolvedMission | MissionScenario
@@ -290,28 +384,52 @@ def as_resolved(mission: ResolvedMission | MissionScenario | None
     return resolve_mission(mission)
 
 
-def SetMissionInitialState(diagram: Diagram, context,
-                           mission: ResolvedMission | MissionScenario
-                           ) -> None:
-    """Seeds the noise (``run.seed``) and puts the vehicle at rest on
-    its skids at the base, with the landing ADRC's ESO estimating that state
-    and the hover disturbance f_z = -g (z'' = f + b0 U): the ESO then starts
-    consistent with the plant when the supervisor first switches it in."""
+def as_resolved_list(mission) -> list:
+    """The resolved missions of ``mission``: one (ResolvedMission,
+    MissionScenario or None) or a non-empty list of them."""
+    if not isinstance(mission, (list, tuple)):
+        return [as_resolved(mission)]
+    if not mission:
+        raise ValueError("mission batch: missions must hold at least one "
+                         "mission")
+    for k, m in enumerate(mission):
+        if not isinstance(m, (ResolvedMission, MissionScenario)):
+            raise ValueError(f"mission batch: missions[{k}] must be a "
+                             "ResolvedMission or MissionScenario, got "
+                             f"{type(m).__name__}")
+    return [as_resolved(m) for m in mission]
+
+
+def SetMissionInitialState(diagram: Diagram, context, mission) -> None:
+    """Seeds the noise (``run.seed``) and puts each vehicle at rest on
+    its skids at its base, with the landing ADRC's ESO estimating that
+    state and the hover disturbance f_z = -g (z'' = f + b0 U): the ESO then
+    starts consistent with the plant when the supervisor first switches it
+    in. ``mission``: the one mission of the diagram, or its n missions
+    (width n)."""
     from pydrake.common import RandomGenerator
-    r = as_resolved(mission)
+    missions = as_resolved_list(mission)
+    n, r = len(missions), missions[0]
     diagram.SetRandomContext(context, RandomGenerator(r.run.seed))
     plant = diagram.GetSubsystemByName("plant")
-    x0 = QuadrotorState(np.zeros(12))
-    x0.z = r.plant.quad.skid_height
-    x0.x, x0.y = r.plan.base_xy
-    plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0[:])
+    x0 = np.zeros((12, n))
+    x0[6] = r.plant.quad.skid_height
+    x0[8] = [m.plan.base_xy[0] for m in missions]
+    x0[10] = [m.plan.base_xy[1] for m in missions]
+    plant.GetMyMutableContextFromRoot(context).SetContinuousState(x0.ravel())
     landing = diagram.GetSubsystemByName("landing_controller")
-    g = r.plant.quad.gravity
-    landing.SetInitialEstimate(context, x0[:], [0.0, 0.0, 0.0, -g])
-    faults.SetFaultInitialState(diagram, context, r.faults)
+    f0 = [0.0, 0.0, 0.0, -r.plant.quad.gravity]
+    if n == 1:
+        landing.SetInitialEstimate(context, x0[:, 0], f0)
+    else:
+        landing.SetInitialEstimate(context, x0.T, np.tile(f0, (n, 1)))
+    faults.SetFaultInitialState(diagram, context,
+                                [m.faults for m in missions] if n > 1
+                                else r.faults)
     supervisor = diagram.GetSubsystemByName("supervisor")
     sup_ctx = supervisor.GetMyMutableContextFromRoot(context)
-    supervisor.set_initial_position(sup_ctx, (x0.x, x0.y, x0.z))
+    p0 = x0[[8, 10, 6]].T
+    supervisor.set_initial_position(sup_ctx, tuple(p0[0]) if n == 1 else p0)
     # The held flare ceiling starts at the supervisor's initial one (the
     # first tick at t = 0 samples it again).
     hold = diagram.GetSubsystemByName("thrust_limit_hold")

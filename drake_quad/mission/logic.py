@@ -168,15 +168,19 @@ class MissionLogic(LeafSystem):
     does nothing.
 
     ``plan``: one MissionPlan for every sample or a sequence of n (one per
-    sample); ``params``: shared.
+    sample); ``params``: one SupervisorParams for every sample or a
+    sequence of n that differ only in what the transitions read per sample
+    (``descent_offset``; the update rate is sample 0's).
     """
 
-    def __init__(self, *, plan, params: SupervisorParams, n: int = 1):
+    def __init__(self, *, plan, params, n: int = 1):
         super().__init__()
         n = self.n = check_width(n, "MissionLogic")
         self.plans = tuple(per_sample(plan, n, MissionPlan,
                                       "MissionLogic.plan"))
-        self.params = params
+        self.sample_params = tuple(per_sample(
+            params, n, SupervisorParams, "MissionLogic.params"))
+        self.params = params = self.sample_params[0]
         self._x = self.DeclareVectorInputPort("filtered_state", 12 * n)
         self._U = self.DeclareVectorInputPort("U", 4 * n)
         self._cap_p = self.DeclareVectorInputPort("capsule_position_W", 3 * n)
@@ -264,7 +268,8 @@ class MissionLogic(LeafSystem):
         t = context.get_time()
         new = list(old)
         for j in active:
-            new[j], _ = transition(old[j], inputs[j], self.params, t,
+            new[j], _ = transition(old[j], inputs[j],
+                                   self.sample_params[j], t,
                                    plan=self.plans[j])
         state.get_mutable_abstract_state(self._s).set_value(
             self._value_of(new))

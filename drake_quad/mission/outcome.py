@@ -5,9 +5,9 @@ final abstract state (mode, transition log, events), the capsules' records,
 the camera's processed-frame count and the transit controller's events and
 planned legs. The report (drake_quad.mission.run.mission_report), the
 campaign rows and the figures read it instead of the diagram, so a mission
-flown alone (:func:`outcome_of` its diagram) and a mission flown as one
-sample of a batch (drake_quad.campaigns.mission_batch builds the same
-record per sample) are reported by the same code.
+flown alone and a mission flown as one sample of a batch (both
+:func:`outcome_of` their diagram, the second for its sample) are reported
+by the same code.
 """
 
 from __future__ import annotations
@@ -46,24 +46,25 @@ class MissionOutcome:
         return event_dicts(self.state)
 
 
-def outcome_of(diagram, context) -> MissionOutcome:
-    """The outcome of a mission diagram (MakeMissionDiagram) in its root
-    ``context`` at the end of a run."""
+def outcome_of(diagram, context, sample: int = 0) -> MissionOutcome:
+    """The outcome of sample ``sample`` of a mission diagram
+    (MakeMissionDiagram, of any width) in its root ``context`` at the end
+    of a run."""
     supervisor = diagram.GetSubsystemByName("supervisor")
     capsules = diagram.GetSubsystemByName("capsules")
     vision = diagram.GetSubsystemByName("capsule_vision")
     events, legs = [], ()
     if diagram.HasSubsystemNamed("transit_controller"):
         ctrl = diagram.GetSubsystemByName("transit_controller")
-        events = ctrl.events(ctrl.GetMyContextFromRoot(context))
-        legs = tuple(ctrl.legs)
+        events = ctrl.events(ctrl.GetMyContextFromRoot(context), sample)
+        legs = tuple(ctrl.planned_legs(sample))
     return MissionOutcome(
         state=supervisor.supervisor_state(
-            supervisor.GetMyContextFromRoot(context)),
+            supervisor.GetMyContextFromRoot(context), sample),
         capsule_records=capsules.records(
-            capsules.GetMyContextFromRoot(context)),
+            capsules.GetMyContextFromRoot(context), sample),
         frames_rendered=int(vision.frames_processed(
-            vision.GetMyContextFromRoot(context))),
+            vision.GetMyContextFromRoot(context), sample)),
         transit_events=events, transit_legs=legs)
 
 

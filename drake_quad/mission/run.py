@@ -15,22 +15,16 @@ import json
 import math
 import pathlib
 import sys
-import time
 
 import numpy as np
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from drake_quad.analysis.guard import SimulationGuard, run_guarded
 from drake_quad.analysis.metrics import json_safe
 from drake_quad.analysis.graphviz import dot_to_svg
 from drake_quad.mission.automaton import draw_automaton
-from drake_quad.mission.diagram import (
-    MakeMissionDiagram, SetMissionInitialState)
+from drake_quad.mission.fly import MissionRun, run_missions, start_missions
 from drake_quad.mission.mode_spec import FRAME_MODES, TERMINAL_MODES
 from drake_quad.mission.modes import Mode
-from drake_quad.mission.outcome import MissionOutcome, outcome_of
-from drake_quad.mission.resolve import (
-    ResolvedMission, resolve_mission, resolved_as_dict)
+from drake_quad.mission.resolve import resolve_mission, resolved_as_dict
 from drake_quad.mission.scenario import MissionScenario
 from drake_quad.mission.transit_report import transit_report
 from drake_quad.planning.obstacle_monitor import COLLISION
@@ -41,38 +35,15 @@ from drake_quad.vision.replay_view import FrameReplayOnVehicle
 # mid-descent (1 m) and 0.3 s after each release (the capsule falling).
 
 
-@dataclasses.dataclass
-class MissionRun:
-    scenario: MissionScenario
-    # Every parameter the mission flew (drake_quad.mission.resolve).
-    resolved: ResolvedMission
-    # The flown diagram and its root context (None for a sample of a batch,
-    # drake_quad.campaigns.mission_batch).
-    diagram: object
-    context: object
-    # How it ended (what the report reads).
-    outcome: MissionOutcome
-    logs: dict                 # logger name -> (t, data[rows, n])
-    final_time: float
-    wall_time: float
-    frames: list               # (t, label, rgb uint8 (H, W, 3))
-    meshcat_html: str | None
-    # The named numerical fault that stopped the run (analysis.guard), or
-    # a collision with an obstacle (planning.obstacle_monitor.COLLISION),
-    # or None; and when [s].
-    fault: str | None = None
-    fault_time: float | None = None
-    # The obstacle monitor's result (min clearance, collisions) and the
-    # online planner's statistics and events; None without them.
-    obstacles: dict | None = None
-    planner: dict | None = None
-
-
 def simulate_mission(scenario: MissionScenario | None = None, *,
                      progress: bool = False, meshcat=None,
                      capture_frames: bool | None = None) -> MissionRun:
     """Builds and runs the mission of ``scenario``, resolved once
-    (:func:`drake_quad.mission.resolve.resolve_mission`, which validates).
+    (:func:`drake_quad.mission.resolve.resolve_mission`, which validates):
+    the flight of one sample (drake_quad.mission.fly), with the camera
+    frames of the FRAME_MODES (``capture_frames``, default the scenario's
+    ``save_frames``), a progress bar (``progress``) and a Meshcat replay
+    (``meshcat``) on it.
 
     The controller switch is bumpless by construction: the landing ADRC's
     ESO is driven by the mixer's applied U (its ``U_applied`` input)."""
@@ -80,38 +51,60 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
     resolved = resolve_mission(scenario)
     capture = resolved.run.save_frames if capture_frames is None \
         else capture_frames
-    diagram = MakeMissionDiagram(resolved, meshcat=meshcat)
-    simulator = Simulator(diagram)
-    ApplySimulatorConfig(resolved.run.simulator, simulator)
-    context = simulator.get_mutable_context()
-    SetMissionInitialState(diagram, context, resolved)
-    supervisor = diagram.GetSubsystemByName("supervisor")
-    sup_ctx = supervisor.GetMyContextFromRoot(context)
-    image_port = diagram.GetOutputPort("camera.color_image")
-    frames = []
-    seen = {"mode": None, "mid_descent": False, "release_shot": False}
-
+    flight = start_missions(resolved, meshcat=meshcat)
+    diagram, context = flight.diagram, flight.context
     bar = None
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=round(resolved.run.duration), unit="sim s",
                    file=sys.stderr, desc="mission", leave=True)
+    frames = []
+    on_step = _single_step(diagram, context, frames, capture, bar)
+    html = None
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer
+        vis = [s for s in diagram.GetSystems()
+               if isinstance(s, MeshcatVisualizer)]
+        for v in vis:
+            v.StartRecording(set_transforms_while_recording=False)
+    run, = run_missions(flight, [scenario], on_step=on_step)
+    if bar is not None:
+        supervisor = diagram.GetSubsystemByName("supervisor")
+        bar.update(max(0, round(context.get_time()) - bar.n))
+        # Ended at DONE/ABORTED before the duration: show it as complete.
+        bar.total = max(bar.n, 1)
+        bar.set_postfix_str(Mode(supervisor.supervisor_state(
+            supervisor.GetMyContextFromRoot(context)).mode).name)
+        bar.refresh()
+        bar.close()
+    if meshcat is not None:
+        for v in vis:
+            v.StopRecording()
+            v.PublishRecording()
+        # The replay opens framed on the vehicle at the base.
+        FrameReplayOnVehicle(meshcat, [*resolved.plan.base_xy,
+                                       resolved.plant.quad.skid_height])
+        html = meshcat.StaticHtml()
+    return dataclasses.replace(run, frames=frames, meshcat_html=html)
+
+
+def _single_step(diagram, context, frames: list, capture: bool, bar):
+    """The single mission's ``on_step`` (analysis.guard.run_samples, after
+    the guard's numerical check): the progress bar, the camera frames
+    (appended to ``frames``) and the stop at a terminal mode."""
+    supervisor = diagram.GetSubsystemByName("supervisor")
+    sup_ctx = supervisor.GetMyContextFromRoot(context)
+    image_port = diagram.GetOutputPort("camera.color_image")
+    logic = supervisor.GetSubsystemByName("mission_logic")
+    logic_ctx = logic.GetMyContextFromRoot(context)
+    seen = {"mode": None, "mid_descent": False, "release_shot": False}
     last_bar = [0.0]
 
     def grab(label, t):
         img = image_port.Eval(context).data[:, :, :3].copy()
         frames.append((t, label, img))
 
-    plant_ctx = diagram.GetSubsystemByName("plant").GetMyContextFromRoot(
-        context)
-    guard = SimulationGuard(
-        state_of=lambda c: plant_ctx.get_continuous_state_vector()
-        .CopyToVector())
-
-    logic = supervisor.GetSubsystemByName("mission_logic")
-    logic_ctx = logic.GetMyContextFromRoot(context)
-
-    def on_step(root_context):  # after the guard's numerical check
+    def on_step(root_context, running):
         t = root_context.get_time()
         mode = logic.mission_state(logic_ctx).mode   # a Mode
         if bar is not None and t - last_bar[0] >= 1.0:
@@ -135,64 +128,8 @@ def simulate_mission(scenario: MissionScenario | None = None, *,
                 grab("descent_1m", t)
                 seen["mid_descent"] = True
         seen["mode"] = mode
-        return mode.name if mode in TERMINAL_MODES else None
-
-    html = None
-    if meshcat is not None:
-        from pydrake.geometry import MeshcatVisualizer
-        vis = [s for s in diagram.GetSystems()
-               if isinstance(s, MeshcatVisualizer)]
-        for v in vis:
-            v.StartRecording(set_transforms_while_recording=False)
-    start = time.perf_counter()
-    run_guarded(simulator, resolved.run.duration, guard, on_step=on_step)
-    wall = time.perf_counter() - start
-    if bar is not None:
-        bar.update(max(0, round(context.get_time()) - int(last_bar[0])))
-        # Ended at DONE/ABORTED before the duration: show it as complete.
-        bar.total = max(bar.n, 1)
-        bar.set_postfix_str(Mode(supervisor.supervisor_state(sup_ctx)
-                                 .mode).name)
-        bar.refresh()
-        bar.close()
-    if meshcat is not None:
-        for v in vis:
-            v.StopRecording()
-            v.PublishRecording()
-        # The replay opens framed on the vehicle at the base.
-        FrameReplayOnVehicle(meshcat, [*resolved.plan.base_xy,
-                                       resolved.plant.quad.skid_height])
-        html = meshcat.StaticHtml()
-    logs = {}
-    for s in diagram.GetSystems():
-        name = s.get_name()
-        if name.startswith("logger_"):
-            log = s.FindLog(context)
-            logs[name] = (log.sample_times().copy(), log.data().T.copy())
-    fault, fault_time = guard.cause, guard.fault_time
-    obstacles, planner = _obstacle_results(diagram, context)
-    if fault is None and obstacles is not None and obstacles["collisions"]:
-        fault, fault_time = COLLISION, obstacles["collision_time"]
-    return MissionRun(scenario=scenario, resolved=resolved, diagram=diagram,
-                      context=context, outcome=outcome_of(diagram, context),
-                      logs=logs, final_time=context.get_time(),
-                      wall_time=wall, frames=frames, meshcat_html=html,
-                      fault=fault, fault_time=fault_time,
-                      obstacles=obstacles, planner=planner)
-
-
-def _obstacle_results(diagram, context):
-    """(the obstacle monitor's result, the online planner's statistics and
-    events), each None without that block."""
-    obstacles = planner = None
-    if diagram.HasSubsystemNamed("obstacle_monitor"):
-        mon = diagram.GetSubsystemByName("obstacle_monitor")
-        obstacles = mon.result(mon.GetMyContextFromRoot(context))
-    if diagram.HasSubsystemNamed("online_planner"):
-        p = diagram.GetSubsystemByName("online_planner")
-        pctx = p.GetMyContextFromRoot(context)
-        planner = dict(statistics=p.statistics(pctx), events=p.events(pctx))
-    return obstacles, planner
+        return {0: mode.name} if mode in TERMINAL_MODES else None
+    return on_step
 
 
 def _interp_state(logs, t) -> QuadrotorState:
@@ -436,5 +373,4 @@ def write_mission_outputs(run: MissionRun, out_dir: pathlib.Path) -> dict:
     return paths
 
 
-__all__ = ["MissionRun", "mission_report", "simulate_mission",
-           "write_mission_outputs"]
+__all__ = ["mission_report", "simulate_mission", "write_mission_outputs"]

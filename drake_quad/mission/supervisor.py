@@ -41,6 +41,8 @@ width-1 supervisor of its plan.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
@@ -101,7 +103,9 @@ class Supervisor(Diagram):
     mission state holds). No output is direct feedthrough of an input.
 
     ``plan``: one MissionPlan for every sample or a sequence of n (one per
-    sample); ``params``: shared. Subsystems: ``state_monitor``,
+    sample); ``params``: one SupervisorParams shared, or a sequence of n
+    that differ only in ``descent_offset`` (the mission logic's, per
+    sample; every other field is sample 0's). Subsystems: ``state_monitor``,
     ``mission_logic``, ``setpoint_generator``. The accessors take the
     sample index ``j`` (default 0).
     """
@@ -111,14 +115,20 @@ class Supervisor(Diagram):
         super().__init__()
         n = self.n = check_width(n, "Supervisor")
         plans = per_sample(plan, n, MissionPlan, "Supervisor.plan")
-        if not isinstance(params, SupervisorParams):
-            raise ValueError("Supervisor: params must be SupervisorParams")
+        sample_params = per_sample(params, n, SupervisorParams,
+                                   "Supervisor.params")
+        params = sample_params[0]
+        for j, p in enumerate(sample_params):
+            if dataclasses.replace(p, descent_offset=params.descent_offset
+                                   ) != params:
+                raise ValueError(f"Supervisor.params[{j}] differs from "
+                                 "params[0] in more than descent_offset")
         b = DiagramBuilder()
         monitor = b.AddNamedSystem("state_monitor", StateMonitor(
             rate_hz=params.rate_hz,
             time_constant=params.monitor_time_constant, n=n))
         self._logic = b.AddNamedSystem("mission_logic", MissionLogic(
-            plan=plans, params=params, n=n))
+            plan=plans, params=sample_params if n > 1 else params, n=n))
         setpoints = b.AddNamedSystem("setpoint_generator", SetpointGenerator(
             plan=self._logic.plans, params=params, n=n))
         self.plans, self.params = self._logic.plans, params

@@ -1,9 +1,9 @@
 """The wires of the mission diagram (thesis Fig 5.1), declared once.
 
-The mission diagram (:func:`~drake_quad.mission.diagram.MakeMissionDiagram`)
-and the batch of missions (drake_quad.campaigns.mission_batch_diagram) name
-their blocks alike and connect them with :func:`ConnectMission`, so a batch
-is wired as the mission a user flies, port for port. A wire is made when
+The mission diagram (:func:`~drake_quad.mission.diagram.MakeMissionDiagram`,
+of one mission or of a batch of n at width n) connects its blocks with
+:func:`ConnectMission`, so a batch is wired as the mission a user flies,
+port for port. A wire is made when
 both of its ends exist: the optional blocks (accelerometer, transit
 controller, navigation state, wind) bring their wires with them.
 
@@ -107,6 +107,7 @@ MISSION_WIRES = (
     (SAMPLE_MASK, "y0", "mixer", FROZEN_PORT),
     (SAMPLE_MASK, "y0", "supervisor", FROZEN_PORT),
     (SAMPLE_MASK, "y0", "capsules", FROZEN_PORT),
+    (SAMPLE_MASK, "y0", "transit_controller", FROZEN_PORT),
 )
 
 
