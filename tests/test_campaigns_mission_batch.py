@@ -15,6 +15,10 @@ Tolerance of batch == single:
   and the errors within 5 mm agree (measured on the CLI test's seeds: frames
   equal, landing errors within 2.4e-7 m; the same sample in batches of 16
   and of 48 within 7e-7 m).
+
+The faults kind (mc_mission_faults.yaml, fixed step) flies its faults in
+as few diagrams as they share: each fault's row equals its single row to
+1e-9.
 """
 
 import csv
@@ -26,10 +30,11 @@ import pytest
 import yaml
 
 from drake_quad.campaigns import montecarlo as mc
-from drake_quad.campaigns.kinds import mission_row
-from drake_quad.campaigns.mc_schema import with_scenario
-from drake_quad.campaigns.sampling import mission_scenario_for
-from drake_quad.mission.diagram import check_shared
+from drake_quad.campaigns.fault_catalog import FAULTS
+from drake_quad.campaigns.kinds import mission_row, run_fault, run_fault_batch
+from drake_quad.campaigns.mc_schema import batch_size, with_scenario
+from drake_quad.campaigns.sampling import fault_scenario, mission_scenario_for
+from drake_quad.mission.diagram import check_shared, shared_groups
 from drake_quad.mission.fly import fly_missions
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
@@ -170,3 +175,40 @@ def test_the_cli_flies_mission_batches_by_default_and_single_on_request(
             0.05 * int(s["camera_frames"])
         for k in ("landing_error", "release_error"):
             assert _same(b[k], s[k], 5e-3), (k, b[k], s[k])
+
+
+def _faults_config(names):
+    config = mc.load_montecarlo(scenario_file("mc_mission_faults"))
+    return dataclasses.replace(with_scenario(
+        config, field=FieldConfig(realistic=False)), faults=list(names))
+
+
+def test_faults_share_a_diagram_unless_they_change_what_a_batch_shares():
+    # No deployment (capsule_absent: the plant's payload, the plan, the
+    # capsules) changes what a batch shares; the other faults are the
+    # samples' own (descent offset, rotor limits, the true capsule mass,
+    # gust, camera blackouts).
+    names = sorted(FAULTS)
+    config = _faults_config(names)
+    groups = shared_groups([resolve_mission(fault_scenario(config, f))
+                            for f in names])
+    named = sorted(sorted(names[k] for k in g) for g in groups)
+    assert named == sorted([["capsule_absent"],
+                            sorted(set(names) - {"capsule_absent"})])
+    assert batch_size(config) == 16
+
+
+@pytest.mark.slow
+def test_fault_batches_give_each_fault_its_single_row():
+    names = ["landed_beside_capsule", "capsule_absent", "one_rotor_limited"]
+    config = _faults_config(names)
+    rows = run_fault_batch(config, names)
+    assert [r["batch_size"] for r in rows] == [2, 1, 2]
+    for name, b in zip(names, rows):
+        s = run_fault(config, name)
+        for k in ("fault", "outcome", "failure_reason", "final_mode",
+                  "sim_time", "camera_frames", "retries", "fault_ok"):
+            assert b[k] == s[k], (name, k, b[k], s[k])
+        for k in NUMBERS:
+            assert _same(b[k], s[k], TOL), (name, k, b[k], s[k])
+        assert b["fault_ok"], name

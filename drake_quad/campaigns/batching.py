@@ -1,6 +1,7 @@
 """Campaign samples flown in batches: one batched diagram per batch
-(landing kind: campaigns.landing_batch; mission kind:
-campaigns.kinds.run_mission_batch, mission.fly), the batches spread over the workers.
+(landing kind: campaigns.landing_batch; mission and faults kinds:
+campaigns.kinds.run_mission_batch and run_fault_batch, mission.fly), the
+batches spread over the workers.
 
 :func:`batch_size_of` is the campaign's batch size (None: the kind has no
 batch path, every sample flies alone); :func:`batch_payloads` groups the
@@ -21,16 +22,17 @@ import numpy as np
 from drake_quad.campaigns.landing_batch import run_landing_batch
 from drake_quad.campaigns.mc_schema import (
     MonteCarloConfig, batch_size, montecarlo_from_dict)
-from drake_quad.campaigns.kinds import run_mission_batch
-from drake_quad.campaigns.sampling import draw_sample
+from drake_quad.campaigns.kinds import run_fault_batch, run_mission_batch
+from drake_quad.campaigns.sampling import draw_sample, fault_names
 
 # The batched path of each kind that has one.
-_RUN_BATCH = {"landing": run_landing_batch, "mission": run_mission_batch}
+_RUN_BATCH = {"landing": run_landing_batch, "mission": run_mission_batch,
+              "faults": run_fault_batch}
 
 
 def batch_size_of(config: MonteCarloConfig) -> int | None:
     """The most samples one batch flies (the campaign's ``batch_size``, or
-    its kind's default); None for a kind without a batch path (faults) or
+    its kind's default); None for a kind without a batch path or
     a size of 1 (every sample alone)."""
     size = batch_size(config)
     return size if size is not None and size > 1 else None
@@ -63,21 +65,31 @@ def batch_task(payload: dict) -> dict:
     config = montecarlo_from_dict(payload["config"])
     samples = payload["samples"]
     run = _RUN_BATCH[config.kind]
+    items = [_item(config, p) for p in samples]
     try:
-        rows = run(config, [draw_sample(config, p["seed"]) for p in samples])
+        rows = run(config, items)
     except Exception:
         if len(samples) == 1:
             raise
         # One of them raises: each alone, so the others keep their rows.
-        rows = [_alone(run, config, p) for p in samples]
+        rows = [_alone(run, config, p, item)
+                for p, item in zip(samples, items)]
     for p, r in zip(samples, rows):
         r["index"] = p["index"]
     return {"index": payload["index"], "rows": rows}
 
 
-def _alone(run, config, p) -> dict:
+def _item(config, p):
+    """What the kind's batch path flies for sample payload ``p``: its drawn
+    sample, or (faults) the name of its fault."""
+    if config.kind == "faults":
+        return fault_names(config)[p["index"]]
+    return draw_sample(config, p["seed"])
+
+
+def _alone(run, config, p, item) -> dict:
     try:
-        return run(config, [draw_sample(config, p["seed"])])[0]
+        return run(config, [item])[0]
     except Exception as e:
         return error_row(p, e)
 

@@ -6,7 +6,9 @@
   the sample's complete MissionScenario, or a batch of them as one diagram
   of width n (:func:`run_mission_batch`, drake_quad.mission.fly);
 - ``faults``: ``simulate_mission`` of the base mission with one fault of
-  :data:`~drake_quad.campaigns.fault_catalog.FAULTS` merged in.
+  :data:`~drake_quad.campaigns.fault_catalog.FAULTS` merged in, or the
+  faults of a batch in as few diagrams of width n as they share
+  (:func:`run_fault_batch`).
 
 Outcome of a landing sample: ``success`` (touched down within the zone of
 reach, zeta = 0.12 m, Eq 5.1, without a crash), ``miss`` (touched down
@@ -31,7 +33,9 @@ from drake_quad.campaigns.sampling import (
     draw_sample, fault_scenario, landing_loop_for, mission_scenario_for)
 from drake_quad.checks.ranges import check_choice
 from drake_quad.mission.mode_spec import DESCENT_MODES
+from drake_quad.mission.diagram import shared_groups
 from drake_quad.mission.fly import fly_missions
+from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.run import mission_report, simulate_mission
 
 
@@ -192,10 +196,16 @@ def run_mission_batch(config: MonteCarloConfig, samples: list) -> list:
 def run_fault(config: MonteCarloConfig, name: str) -> dict:
     """One fault scenario; ``fault_ok``: it ended in its safe mode."""
     check_choice("fault", name, sorted(FAULTS))
-    fault = FAULTS[name]
     wall = time.perf_counter()
     scenario = fault_scenario(config, name)
-    run = simulate_mission(scenario)
+    row = fault_row(config, name, scenario, simulate_mission(scenario))
+    row["wall_time"] = time.perf_counter() - wall
+    return row
+
+
+def fault_row(config: MonteCarloConfig, name: str, scenario, run) -> dict:
+    """The result row of fault ``name`` flown (``run``: its MissionRun)."""
+    fault = FAULTS[name]
     sample = {"seed": int(scenario.seed), "fault": name,
               "capsule_x": scenario.survey_points[0][0],
               "capsule_y": scenario.survey_points[0][1],
@@ -205,8 +215,29 @@ def run_fault(config: MonteCarloConfig, name: str) -> dict:
     row["expected_final_mode"] = fault.expected_final_mode
     row["fault_ok"] = (row["final_mode"] == fault.expected_final_mode
                        and run.fault is None)
-    row["wall_time"] = time.perf_counter() - wall
     return row
+
+
+def run_fault_batch(config: MonteCarloConfig, names: list) -> list:
+    """The rows of the faults ``names``, in their order, flown in as few
+    diagrams of width n as their scenarios allow (a fault that changes
+    what a batch shares, e.g. no deployment or a heavier capsule, flies
+    with the faults it shares it with; drake_quad.mission.diagram.
+    check_shared): the rows :func:`run_fault` gives each. ``wall_time``
+    is each batch's shared out evenly."""
+    for name in names:
+        check_choice("fault", name, sorted(FAULTS))
+    scenarios = [fault_scenario(config, name) for name in names]
+    groups = shared_groups([resolve_mission(sc) for sc in scenarios])
+    rows = [None] * len(names)
+    for members in groups:
+        wall = time.perf_counter()
+        runs = fly_missions([scenarios[k] for k in members])
+        wall = (time.perf_counter() - wall) / len(members)
+        for k, run in zip(members, runs):
+            rows[k] = fault_row(config, names[k], scenarios[k], run)
+            rows[k].update(wall_time=wall, batch_size=len(members))
+    return rows
 
 
 def run_sample(config: MonteCarloConfig, sample: dict) -> dict:
@@ -229,6 +260,6 @@ def sample_task(payload: dict) -> dict:
     return row
 
 
-__all__ = ["landing_row", "mission_row", "run_fault", "run_landing_sample",
-           "run_mission_batch", "run_mission_sample", "run_sample", "sample_task",
+__all__ = ["fault_row", "landing_row", "mission_row", "run_fault",
+           "run_fault_batch", "run_landing_sample", "run_mission_batch", "run_mission_sample", "run_sample", "sample_task",
            "touchdown_speeds"]

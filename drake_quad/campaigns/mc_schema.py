@@ -57,7 +57,7 @@ ROOT = "montecarlo"
 #: sample keeps its own camera scene, about 30 MB on the flat field and
 #: 150 MB on the realistic one once it has rendered: campaigns.memory
 #: splits a batch that would not fit).
-DEFAULT_BATCH_SIZES = {"landing": 256, "mission": 16}
+DEFAULT_BATCH_SIZES = {"landing": 256, "mission": 16, "faults": 16}
 #: The scenario fields each sample's draw replaces (``faults.*`` inside the
 #: faults section, ``turbulence.*`` inside its Dryden turbulence).
 DRAWN_FIELDS = ("seed", "survey_points", "position_error", "imu.bias",

@@ -147,6 +147,24 @@ def check_shared(missions: list) -> None:
                              "shares it")
 
 
+def shared_groups(missions: list) -> list:
+    """``missions`` (resolved) in groups that can each fly as one diagram
+    (:func:`check_shared` passes): lists of indices, each mission in the
+    first group whose first mission it shares with, in order."""
+    groups = []
+    for k, r in enumerate(missions):
+        for group in groups:
+            try:
+                check_shared([missions[group[0]], r])
+            except ValueError:
+                continue
+            group.append(k)
+            break
+        else:
+            groups.append([k])
+    return groups
+
+
 def _kron_rows(pick: np.ndarray, n: int) -> np.ndarray:
     """A per-sample selection matrix ``pick`` (rows, cols) on component-
     major signals of n samples (``pick`` itself at n = 1)."""
@@ -351,7 +369,7 @@ def _AddLoggers(b, systems, *, measured, vision, period, n) -> None:
 
 __all__ = ["AddVehicle", "LOGGERS", "MakeMissionDiagram", "PER_SAMPLE",
            "SetMissionInitialState", "as_resolved", "as_resolved_list",
-           "camera_scene_spec", "check_shared"]
+           "camera_scene_spec", "check_shared", "shared_groups"]
 
 
 def camera_scene_spec(mission: ResolvedMission | MissionScenario
