@@ -20,9 +20,13 @@ the loop (5.4.5), the capsule as a physical object, and the mission diagram.
 Every block is one system with a batch width ``n`` (default 1): a width-n
 block runs n samples side by side on component-major ports.
 - :mod:`drake_quad.mission.planning`: visiting order of survey points.
-- :mod:`drake_quad.mission.diagram`: ``MakeMissionDiagram(scenario)``.
+- :mod:`drake_quad.mission.diagram`: ``MakeMissionDiagram(scenario)``, or
+  of a list of n missions: the same diagram at width n.
 - :mod:`drake_quad.mission.scenario`: the YAML schema (``MissionScenario``).
-- :mod:`drake_quad.mission.run`: run a mission and write its report.
+- :mod:`drake_quad.mission.fly`: fly one mission or a batch of n through
+  the one guarded run loop (``fly_missions``, ``MissionRun``).
+- :mod:`drake_quad.mission.run`: run a mission (frames, progress, Meshcat)
+  and write its report.
 """
 
 from drake_quad.mission.modes import ControllerMode, Mode  # noqa: F401

@@ -2,7 +2,8 @@
 camera frames, Meshcat replay).
 
 :func:`simulate_mission` runs the diagram to DONE/ABORTED (or the scenario's
-duration) and returns a :class:`MissionRun`; :func:`mission_report` turns it
+duration) and returns a
+:class:`~drake_quad.mission.fly.MissionRun`; :func:`mission_report` turns it
 into the dict written as mission.json (deterministic: the same scenario and
 seed give the same report; wall-clock figures go to timing.json instead);
 :func:`write_mission_outputs` writes everything.
