@@ -241,6 +241,13 @@ def test_supervisor_ports_initial_position_and_bad_input():
         Supervisor(params=P, n=0)
     with pytest.raises(ValueError, match="params"):
         Supervisor(plan=BASE, params=None)
+    # Per-sample params differ only in the descent offset.
+    Supervisor(plan=BASE, params=[P, dataclasses.replace(
+        P, descent_offset=(0.3, 0.0))], n=2)
+    with pytest.raises(ValueError, match=r"Supervisor\.params\[1\] differs "
+                       "from params\[0\] in more than descent_offset"):
+        Supervisor(plan=BASE, params=[P, dataclasses.replace(
+            P, landing_beta=P.landing_beta + 1.0)], n=2)
     with pytest.raises(ValueError, match="xyz"):
         batch.set_initial_position(ctx, np.zeros(3))
     with pytest.raises(ValueError, match="sample j"):
