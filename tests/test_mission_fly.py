@@ -21,7 +21,7 @@ from drake_quad.mission.diagram import MakeMissionDiagram
 from drake_quad.mission.fly import fly_missions
 from drake_quad.mission.run import mission_report, simulate_mission
 from drake_quad.mission.scenario import FaultSection, short_scenario
-from drake_quad.mission.transit_section import TransitSection
+from drake_quad.mission.transit.section import TransitSection
 from drake_quad.plants.width import SAMPLE_MASK
 
 TOL = 1e-9

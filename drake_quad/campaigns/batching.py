@@ -1,7 +1,8 @@
 """Campaign samples flown in batches: one batched diagram per batch
-(landing kind: campaigns.landing_batch; mission and faults kinds:
-campaigns.kinds.run_mission_batch and run_fault_batch, mission.fly), the
-batches spread over the workers.
+(landing kind: the landing loop at width n, kinds.run_landing_batch;
+mission and faults kinds: the mission at width n, mission.fly,
+kinds.run_mission_batch and run_fault_batch), the batches spread over the
+workers.
 
 :func:`batch_size_of` is the campaign's batch size (None: the kind has no
 batch path, every sample flies alone); :func:`batch_payloads` groups the
@@ -19,10 +20,10 @@ import traceback
 
 import numpy as np
 
-from drake_quad.campaigns.landing_batch import run_landing_batch
+from drake_quad.campaigns.kinds import (
+    run_fault_batch, run_landing_batch, run_mission_batch)
 from drake_quad.campaigns.mc_schema import (
     MonteCarloConfig, batch_size, montecarlo_from_dict)
-from drake_quad.campaigns.kinds import run_fault_batch, run_mission_batch
 from drake_quad.campaigns.sampling import draw_sample, fault_names
 
 # The batched path of each kind that has one.

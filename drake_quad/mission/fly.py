@@ -29,8 +29,8 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from drake_quad.analysis.guard import run_samples
 from drake_quad.mission.diagram import (
     MakeMissionDiagram, SetMissionInitialState)
-from drake_quad.mission.mode_spec import TERMINAL_MODES
-from drake_quad.mission.modes import Mode
+from drake_quad.mission.supervisor.mode_spec import TERMINAL_MODES
+from drake_quad.mission.supervisor.modes import Mode
 from drake_quad.mission.outcome import MissionOutcome, outcome_of
 from drake_quad.mission.resolve import ResolvedMission, resolve_mission
 from drake_quad.mission.scenario import MissionScenario
