@@ -20,10 +20,14 @@ Modules:
 - :mod:`drake_quad.mission.scenario`: the YAML schema (``MissionScenario``);
   :mod:`drake_quad.mission.resolve`: its one resolved configuration.
 - :mod:`drake_quad.mission.visiting_order`: the order of the survey points.
-- :mod:`drake_quad.mission.diagram`: ``MakeMissionDiagram``, wired by
+- :mod:`drake_quad.mission.diagram`: ``MakeMissionDiagram`` (of one mission,
+  or of a list of n: the same diagram at width n), wired by
   :mod:`drake_quad.mission.wiring`; :mod:`drake_quad.mission.faults`: the
   fault injections.
-- :mod:`drake_quad.mission.run`: fly a mission and write its report.
+- :mod:`drake_quad.mission.fly`: fly one mission or a batch of n through
+  the one guarded run loop (``fly_missions``, ``MissionRun``).
+- :mod:`drake_quad.mission.run`: fly a mission (frames, progress, Meshcat)
+  and write its report.
 
 Every block is one system with a batch width ``n`` (default 1): a width-n
 block runs n samples side by side on component-major ports.
