@@ -346,15 +346,19 @@ def test_a_full_disk_stops_the_campaign_with_the_journal_whole(
     _assert_same_rows(out, reference)
 
 
+# The process's own peak (VmHWM of its address space): getrusage's
+# ru_maxrss would also count the parent's memory at the fork before exec
+# (Linux keeps the larger across exec), e.g. a pytest worker's.
 _PEAK_RSS = """
-import resource, sys
+import sys
 from drake_quad.campaigns import batching, montecarlo as mc
 config = mc.load_montecarlo(sys.argv[1])
 k = int(sys.argv[2])
 samples = [mc.draw_sample(config, mc.sample_seed(config.seed + 1, i))
            for i in range(k)]
 batching._RUN_BATCH[config.kind](config, samples)
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+hwm = [line for line in open("/proc/self/status") if line.startswith("VmHWM")]
+print(int(hwm[0].split()[1]) / 1024)
 """
 
 
