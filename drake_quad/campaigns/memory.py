@@ -28,9 +28,10 @@ import pathlib
 from drake_quad.campaigns.mc_schema import MonteCarloConfig
 
 #: [MB] a worker with pydrake loaded and a batch's diagram built, less
-#: its samples (measured: 200 MB landing, 311 MB flat and 350 MB realistic
-#: field missions).
-BASE_MB = 360.0
+#: its samples (measured alone: 229 MB landing, 330 MB flat and 350 MB
+#: realistic field missions; one flat mission peaked 360 MB alone and 439 MB
+#: while the test suite ran beside it, so the estimate keeps the higher).
+BASE_MB = 450.0
 #: [MB] peak resident memory each sample of a batch adds (measured: 0.39
 #: landing, 29 flat, 133-146 realistic).
 PER_SAMPLE_MB = {
