@@ -32,8 +32,8 @@ from drake_quad.campaigns.mc_schema import MonteCarloConfig
 #: realistic field missions; one flat mission peaked 360 MB alone and 439 MB
 #: while the test suite ran beside it, so the estimate keeps the higher).
 BASE_MB = 450.0
-#: [MB] peak resident memory each sample of a batch adds (measured: 0.39
-#: landing, 29 flat, 133-146 realistic).
+#: [MB] peak resident memory each sample of a batch adds (measured 0.39
+#: per landing, 29 per flat and 133-146 per realistic field mission).
 PER_SAMPLE_MB = {
     "landing": 0.4,            # the landing loop: states and logs only
     "mission_flat": 30.0,      # the thesis's plain scene

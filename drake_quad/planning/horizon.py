@@ -27,7 +27,7 @@ Constraints:
   past commands (the lag's impulse response is positive when it is not
   underdamped), so it stays inside the same cone (the Table 6.2 pitch
   gains give a damping ratio of 0.992: an overshoot of 2e-11);
-- jerk: ``|u_k,i - u_k-1,i| <= max_jerk h`` per axis (u_-1 the command
+- jerk: ``|u_k,i - u_k-1,i| <= max_jerk h`` per axis (``u_-1`` the command
   flown now);
 - speed: v_xy inside the regular 16-gon inscribed in the circle of radius
   ``max_speed`` (linear rows: never faster, at least 98 % of it in every
