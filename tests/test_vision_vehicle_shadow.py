@@ -3,6 +3,8 @@ rendered by RenderEngineVtk (the vehicle's solids given to the renderer, a fine 
 map): the same pixels (intersection over union) and the same darkening, at 1, 2 and 5 m;
 and the eye-in-hand camera never sees the vehicle itself (only its shadow)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.geometry import Role, SceneGraph
@@ -37,7 +39,7 @@ def scene():
         sg.RemoveRole(sg_ctx, vehicle.source_id, gid, Role.kPerception)
     K = camera_intrinsics(CAM)
     return dict(f=f, vehicle=vehicle, sensor=sensor, sg=sg, contexts=(shadowed, plain), K=K,
-                shadow=VehicleShadow.from_field(f, sun, focal_px=K[0, 0]))
+                shadow=VehicleShadow.from_field(f, sun))
 
 
 def _state(h):
@@ -62,10 +64,9 @@ def _full_mask(scene, s):
     return full
 
 
-# The least intersection over union at each height. At 5 m the arms' and struts' shadows
-# are 1.3-2.6 px wide, so one pixel row along an edge is a fifth of an arm's area: the
-# drawn shadow gives 0.86 there (0.94-0.95 at 1 and 2 m).
-MIN_IOU = {1.0: 0.9, 2.0: 0.9, 5.0: 0.84}
+# The least intersection over union at each height (at 5 m the arms' and struts' shadows
+# are 1.3-2.6 px wide: one pixel row along an edge is a fifth of an arm's area).
+MIN_IOU = {1.0: 0.9, 2.0: 0.9, 5.0: 0.9}
 
 
 @pytest.mark.parametrize("height", [1.0, 2.0, 5.0])
@@ -107,6 +108,54 @@ def test_the_camera_never_sees_the_vehicle(scene):
 
 
 def test_no_sun_or_no_shadows_draws_nothing():
-    assert VehicleShadow.from_field(FieldConfig(), None, focal_px=443.0) is None
-    assert VehicleShadow.from_field(FieldConfig(shadows=False), SUN, focal_px=443.0) is None
-    assert VehicleShadow.from_field(FieldConfig(realistic=False), SUN, focal_px=443.0) is None
+    assert VehicleShadow.from_field(FieldConfig(), None) is None
+    assert VehicleShadow.from_field(FieldConfig(shadows=False), SUN) is None
+    assert VehicleShadow.from_field(FieldConfig(realistic=False), SUN) is None
+
+
+def _ground_shadow(shadow, X_WB, d):
+    """The drawn shadow seen by a camera straight above the ground at 10 m (f = 1000 px),
+    and the pixel -> ground (x, y) scale [m/px]."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+    K = np.array([[1000.0, 0, 400], [0, 1000.0, 400], [0, 0, 1]])
+    X_WC = RigidTransform(RollPitchYaw(np.pi, 0, 0), [0.0, 0.0, 10.0])
+    m = shadow.mask(X_WB, X_WC, K, 800, 800)
+    full = np.zeros((800, 800), np.float32)
+    mm, y0, x0 = m
+    full[y0:y0 + mm.shape[0], x0:x0 + mm.shape[1]] = mm
+    return full, 10.0 / 1000.0
+
+
+@pytest.mark.parametrize("elevation", [40.0, 70.0])
+def test_the_shadow_falls_away_from_the_sun_at_the_size_of_the_vehicle(elevation):
+    # parallel rays: the level vehicle's shadow on the ground is its own plan view, shifted
+    # by z / tan(e) away from the sun's azimuth, the same size at every height
+    from pydrake.math import RigidTransform, RollPitchYaw
+    sun = Sun(elevation_deg=elevation, azimuth_deg=30.0)
+    shadow = dataclasses.replace(VehicleShadow.from_field(FieldConfig(), sun),
+                                 sun_diameter_rad=0.0)
+    d = sun.direction_W
+    a = d[:2] / np.hypot(d[0], d[1])
+    areas = []
+    for h in (1.0, 3.0):
+        X_WB = RigidTransform(RollPitchYaw(0, 0, 0.3), [0.0, 0.0, h])
+        full, scale = _ground_shadow(shadow, X_WB, d)
+        ys, xs = np.nonzero(full > 0.5)
+        areas.append(full.sum() * scale**2)
+        # the hub's shadow (its centre at the body's height, the mask's densest part) lies
+        # along the sun's travel direction a, h / tan(e) from below the body
+        gx, gy = (xs + 0.5 - 400) * scale, -(ys + 0.5 - 400) * scale  # image right +x, up +y
+        hub = (np.abs(gx - h / np.tan(np.radians(elevation)) * a[0]) < 0.05) & (
+            np.abs(gy - h / np.tan(np.radians(elevation)) * a[1]) < 0.05)
+        assert hub.sum() * scale**2 == pytest.approx(0.1**2, rel=0.05)  # within the 0.14 m hub
+        # the arm along body x, yawed by 0.3: its shadow's extent along that axis is 0.9 m
+        along = gx * np.cos(0.3) + gy * np.sin(0.3)
+        across = -gx * np.sin(0.3) + gy * np.cos(0.3)
+        c_along, c_across = (h / np.tan(np.radians(elevation))
+                             * np.array([a[0] * np.cos(0.3) + a[1] * np.sin(0.3),
+                                         -a[0] * np.sin(0.3) + a[1] * np.cos(0.3)]))
+        on_arm = np.abs(across - c_across) < 0.01
+        extent = (along[on_arm] - c_along)
+        assert extent.max() == pytest.approx(0.45, abs=0.02)
+        assert extent.min() == pytest.approx(-0.45, abs=0.02)
+    assert areas[0] == pytest.approx(areas[1], rel=0.01)  # the same size at 1 and 3 m

@@ -26,7 +26,7 @@ from collections.abc import Callable, Sequence
 from pydrake.geometry import SceneGraph
 
 from drake_quad.plants.width import FROZEN_PORT
-from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
+from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.mission_field import AddMissionField
@@ -116,8 +116,7 @@ def _vision_kwargs(field, spec: CameraSceneSpec, vehicle_perception: bool) -> di
     effects = kwargs.get("effects")
     if effects is not None and not vehicle_perception:
         shadow = VehicleShadow.from_field(spec.field, field.layout.sun,
-                                          shape=spec.vehicle_shape,
-                                          focal_px=camera_intrinsics(spec.camera)[0, 0])
+                                          shape=spec.vehicle_shape)
         kwargs["effects"] = dataclasses.replace(effects, vehicle_shadow=shadow)
     return kwargs
 

@@ -152,7 +152,7 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
     K = camera_intrinsics(cam)
     effects = ImageEffects.from_field(f)
     effects = dataclasses.replace(effects, vehicle_shadow=VehicleShadow.from_field(
-        f, layout.sun, focal_px=K[0, 0]))
+        f, layout.sun))
     shape = CapsuleShape()
     W, H = cam.width, cam.height
     frames = range(scene, cfg.frames_per_altitude, cfg.scenes)

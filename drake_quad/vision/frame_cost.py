@@ -88,7 +88,7 @@ def camera_frame_cost(field: FieldConfig, *, frames: int = 30, seed: int = 0,
     effects = ImageEffects.from_field(field)
     if effects is not None and fixed_scene:
         effects = dataclasses.replace(effects, vehicle_shadow=VehicleShadow.from_field(
-            field, layout.sun, focal_px=K[0, 0]))
+            field, layout.sun))
     dist = None if effects is None else effects.dist_array
     rng = np.random.default_rng([seed, 13])
     cost = {"render": [], "effects": [], "detect": []}
