@@ -34,7 +34,10 @@ shadow is put back here:
    lights of vision.terrain.field_lights).
 
 The plane is the ground: on a raised surface (the cap, a stone) the rendered shadow would
-fall shifted by its height / tan(elevation) towards the sun's azimuth.
+fall shifted by its height / tan(elevation) towards the sun's azimuth, and is drawn where
+the ground's would be. On a capsule's cap (its top 0.12 m up) that is 0.12 / tan(e): more
+than the 0.04 m cap below e = 72 deg, so the drawn shadow may darken a cap the sun still
+lights, or miss one it shades.
 """
 
 from __future__ import annotations
