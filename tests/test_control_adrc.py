@@ -289,7 +289,13 @@ def test_position_eso_gains_and_variants_validate():
     thesis = landing_controller_gains("thesis")
     assert (thesis.gains, thesis.position_eso) == (AdrcGains(), None)
     imu = landing_controller_gains("imu_aided")
-    assert imu.gains == lc.gains and imu.position_eso == lc.position_eso
+    assert imu.position_eso == lc.position_eso
+    for ch in ("phi", "theta", "psi", "z"):
+        assert imu.gains.pd_gains(ch) == lc.gains.pd_gains(ch)
+    # The position loop critically damped at 5 rad/s (Eq 4.45).
+    for ch in ("x", "y"):
+        k1, k2 = imu.gains.pd_gains(ch)
+        assert np.allclose(np.roots([1.0, k2, k1]), -5.0)
     assert imu.altitude_imu is not None
     with pytest.raises(ValueError, match="position_eso"):
         AdrcController(position_eso=AdrcGains())

@@ -263,8 +263,15 @@ class ImuAltitudeGains:
 #   (see README, campaigns).
 # - "imu_aided": "gust_rejecting" with the altitude observed by
 #   ImuAltitudeGains from the accelerometer and the 0.14 m-noise altitude
-#   (b0 without G: the accelerometer measures the ground effect's thrust).
-#   Light Dryden landings: touchdown speed P95 0.44 -> 0.1 m/s (README).
+#   (b0 without G: the accelerometer measures the ground effect's thrust),
+#   and the position loop of Eq 4.45 critically damped at 5 rad/s
+#   (s^2 + 10 s + 25, half the attitude loops' 10 rad/s). Table 6.3's
+#   k1 = 3.9, k2 = 7.3 put a pole at -0.58 rad/s: a turbulent push is
+#   taken back over seconds, and a 5 m descent ends where the gusts left
+#   it. Light Dryden landings (mc_landing_dryden_light_imu_aided, 300
+#   samples): landing error P95 0.101 -> 0.061 m, touchdown speed
+#   unchanged; touchdown speed P95 0.44 -> 0.1 m/s against
+#   "gust_rejecting" (README).
 LANDING_CONTROLLERS = ("thesis", "gust_rejecting", "imu_aided")
 
 
@@ -281,11 +288,14 @@ def landing_controller_gains(name: str) -> LandingController:
     check_choice("landing_controller", name, LANDING_CONTROLLERS)
     if name == "thesis":
         return LandingController(AdrcGains(), None, None)
-    rejecting = (AdrcGains(k1_phi=100.0, k2_phi=20.0, k1_theta=100.0,
-                           k2_theta=20.0), PositionEsoGains(bandwidth=8.0))
+    attitude = dict(k1_phi=100.0, k2_phi=20.0, k1_theta=100.0,
+                    k2_theta=20.0)
+    eso = PositionEsoGains(bandwidth=8.0)
     if name == "gust_rejecting":
-        return LandingController(*rejecting, None)
-    return LandingController(*rejecting, ImuAltitudeGains())  # imu_aided
+        return LandingController(AdrcGains(**attitude), eso, None)
+    position = dict(k1_x=25.0, k2_x=10.0, k1_y=25.0, k2_y=10.0)
+    return LandingController(AdrcGains(**attitude, **position), eso,
+                             ImuAltitudeGains())  # imu_aided
 
 
 @dataclass(frozen=True, kw_only=True)
