@@ -39,6 +39,9 @@ def test_shortened_full_mission_succeeds(full_run, tmp_path):
     assert c["impact_energy"] == pytest.approx(0.2 * 9.81 * 2.0, rel=0.05)
     assert c["impact_error"] < 0.15
     assert c["landing_error"] < 0.12          # inside the zone of reach
+    phases = c["landing_error_by_phase"]
+    assert phases["touchdown"] == c["landing_error"]
+    assert 0.0 <= phases["align_end"] < 0.12 and 0.0 <= phases["at_1m"] < 0.12
     assert c["retrieved"] and c["grasp_in_zone_true"]
     assert rep["camera_frames_rendered"] > 0
     assert rep["thrust_integral"] > 0

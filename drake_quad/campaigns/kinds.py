@@ -37,7 +37,8 @@ from drake_quad.mission.diagram import shared_groups
 from drake_quad.mission.fly import fly_missions
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.supervisor.mode_spec import DESCENT_MODES
-from drake_quad.mission.run import mission_report, simulate_mission
+from drake_quad.mission.run import (LANDING_PHASES, mission_report,
+                                   simulate_mission)
 
 
 def _blank_row(sample: dict) -> dict:
@@ -146,6 +147,8 @@ def mission_row(config: MonteCarloConfig, run, sample: dict) -> dict:
     row.update(
         final_mode=rep["final_mode"], mission_reason=rep["reason"] or "",
         landing_error=cap.get("landing_error", math.nan),
+        **{f"landing_error_{k}": (cap.get("landing_error_by_phase") or {})
+           .get(k) for k in LANDING_PHASES[:-1]},
         release_error=cap.get("impact_error", math.nan),
         touchdown_speed=max(speeds) if speeds else math.nan,
         sim_time=run.final_time, retries=len(rep.get("retries", [])),
@@ -155,7 +158,8 @@ def mission_row(config: MonteCarloConfig, run, sample: dict) -> dict:
                    collisions=run.obstacles["collisions"])
     if run.planner is not None:
         row.update(planner_failures=run.planner["statistics"]["failures"])
-    for k in ("landing_error", "release_error"):
+    for k in ("landing_error", "release_error", *(
+            f"landing_error_{p}" for p in LANDING_PHASES[:-1])):
         if row[k] is None:
             row[k] = math.nan
     touches = [e for e in rep.get("events", []) if e.get("kind") == "touchdown"]

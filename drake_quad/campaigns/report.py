@@ -23,6 +23,7 @@ from drake_quad.mission.resolve import print_config_yaml
 
 CSV_COLUMNS = (
     "index", "seed", "outcome", "failure_reason", "landing_error",
+    "landing_error_align_end", "landing_error_at_1m",
     "landing_dx", "landing_dy", "touchdown_speed", "touchdown_time",
     "release_error", "capsule_x", "capsule_y", "eps_x", "eps_y",
     "vision_dx", "vision_dy", "mass_factor", "inertia_factor_x",
@@ -69,6 +70,12 @@ def summarize(config: MonteCarloConfig, rows: list[dict]) -> dict:
         "failure_reasons": reasons,
         "zone_radius": config.zone_radius,
         "landing_error": distribution_summary(landed_err),
+        # Mission kinds: the same distance at the end of ALIGN and 1 m up
+        # in the descent (drake_quad.mission.run.LANDING_PHASES).
+        "landing_error_by_phase": {
+            k: distribution_summary([r.get(f"landing_error_{k}", math.nan)
+                                     for r in rows])
+            for k in ("align_end", "at_1m")},
         "touchdown_speed": distribution_summary(
             [r.get("touchdown_speed", math.nan) for r in rows]),
         "release_error": distribution_summary(
@@ -160,6 +167,15 @@ def _journal_lines(summary: dict) -> list:
     return lines
 
 
+def _phase_lines(summary: dict) -> list:
+    """The landing error at the end of ALIGN and at 1 m (mission kinds)."""
+    by = summary.get("landing_error_by_phase") or {}
+    words = dict(align_end="at the end of ALIGN", at_1m="at 1 m")
+    return [f"- landing error {words[k]} [m]: P50 {d['p50']:.4f}, P95 "
+            f"{d['p95']:.4f}, max {d['max']:.4f}"
+            for k, d in by.items() if d.get("count")]
+
+
 def summary_markdown(summary: dict) -> str:
     if not summary.get("samples"):
         return "\n".join([f"# Monte Carlo: {summary['description']}", "",
@@ -184,6 +200,7 @@ def summary_markdown(summary: dict) -> str:
         f"- failure reasons: {summary['failure_reasons'] or 'none'}",
         f"- landing error [m]: P50 {le['p50']:.4f}, P95 {le['p95']:.4f}, "
         f"max {le['max']:.4f} (zone of reach {summary['zone_radius']} m)",
+        *_phase_lines(summary),
         f"- touchdown speed [m/s]: P50 {ts['p50']:.3f}, P95 {ts['p95']:.3f},"
         f" max {ts['max']:.3f}",
         ("- release error [m]: n/a (no deployment in this kind)"

@@ -143,6 +143,32 @@ def _xy(x: QuadrotorState) -> tuple:
     return (x.x, x.y)
 
 
+#: Where a retrieval's horizontal error over the capsule is read: the end of
+#: ALIGN (the hover over the fix), 1 m up in the descent, the touchdown.
+LANDING_PHASES = ("align_end", "at_1m", "touchdown")
+
+
+def landing_error_by_phase(logs, t_touch: float, impact) -> dict:
+    """[m] Horizontal distance of the vehicle from ``impact`` (the capsule)
+    at the :data:`LANDING_PHASES` of the descent that touched down at
+    ``t_touch``: the last logged instant of ALIGN before it, the first of
+    the descent below 1 m after that, and ``t_touch`` (None where the
+    mission has no such instant)."""
+    ts, xs = logs["logger_state"]
+    tm, modes = logs["logger_mode"]
+    mode = np.rint(np.interp(ts, tm, modes[:, 0]))
+    before = ts <= t_touch
+    align = np.flatnonzero(before & (mode == Mode.ALIGN))
+    times = dict(align_end=ts[align[-1]] if len(align) else None,
+                 touchdown=t_touch)
+    low = np.flatnonzero(before & (mode == Mode.DESCEND) & (xs[:, 6] < 1.0)
+                         & (ts > (times["align_end"] or -np.inf)))
+    times["at_1m"] = ts[low[0]] if len(low) else None
+    return {k: None if times[k] is None else
+            math.dist(_xy(_interp_state(logs, times[k])), impact[:2])
+            for k in LANDING_PHASES}
+
+
 def mission_report(run: MissionRun) -> dict:
     """The content of mission.json (no wall-clock numbers)."""
     sc, out = run.scenario, run.outcome
@@ -190,6 +216,8 @@ def mission_report(run: MissionRun) -> dict:
         if touch and impact is not None:
             x = _interp_state(run.logs, touch[-1]["t"])
             entry["landing_error"] = math.dist((x.x, x.y), impact[:2])
+            entry["landing_error_by_phase"] = landing_error_by_phase(
+                run.logs, touch[-1]["t"], impact)
             entry["landing_error_all_attempts"] = [
                 math.dist(_xy(_interp_state(run.logs, e["t"])), impact[:2])
                 for e in touch]
