@@ -1,13 +1,14 @@
 # Two commands for a fresh machine: `make mission` and `make test`.
 # Both bootstrap .venv with the exact versions of constraints.txt (the
 # ranges are in pyproject.toml) and install the Debian packages they need
-# (graphviz's dot, Mesa EGL for headless rendering) when those are missing.
+# (graphviz's dot, Mesa EGL for headless rendering, Xvfb and Mesa GLX for the
+# `renderer: gl` camera) when those are missing.
 
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
-DEB_PACKAGES := graphviz libegl1 libegl-mesa0 libgl1-mesa-dri
+DEB_PACKAGES := graphviz libegl1 libegl-mesa0 libgl1-mesa-dri xvfb libglx-mesa0
 OUT ?= out
 # pytest-xdist workers for the test tiers (XDIST= runs in one process).
 XDIST ?= -n 2

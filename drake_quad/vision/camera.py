@@ -1,6 +1,8 @@
 """The eye-in-hand camera of thesis 5.4.2: perspective, 60 deg FOV, 512x512, clip 0.01-10 m.
 
-Drake's ``RgbdSensor`` renders through ``RenderEngineVtk`` (headless EGL here). The
+Drake's ``RgbdSensor`` renders through ``RenderEngineVtk`` (headless EGL here) or, when the
+field chooses ``renderer: gl``, through ``RenderEngineGl`` (GLX: an X server, vision.display;
+no shadows, at most 5 lights). The
 camera rides on the vehicle body frame B at X_BC: on the gripper's central axis, just
 below the hand, looking along -z_B (straight down when the vehicle is level).
 Camera axes are Drake's: +Z_C optical axis, +X_C image right, +Y_C image down. With
@@ -19,8 +21,10 @@ from pydrake.geometry import (
     DepthRange,
     DepthRenderCamera,
     LightParameter,
+    MakeRenderEngineGl,
     MakeRenderEngineVtk,
     RenderCameraCore,
+    RenderEngineGlParams,
     RenderEngineVtkParams,
     Rgba,
 )
@@ -28,9 +32,14 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
 from drake_quad.checks.ranges import check_int, check_range, check_vector
+from drake_quad.vision.display import ensure_display
 
 # Sky colour behind the scene (only seen when the camera looks above the horizon).
 SKY_RGB = (0.80, 0.90, 1.00)
+# The render engines a camera can use: Drake's RenderEngineVtk and RenderEngineGl.
+RENDERERS = ("vtk", "gl")
+# RenderEngineGl draws at most this many lights.
+GL_MAX_LIGHTS = 5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -49,7 +58,7 @@ class HandCameraConfig:
     rate_hz: float = 10.0  # Hz, image rate used by CapsuleVision (chosen; thesis gives none)
     p_BC: tuple[float, float, float] = (0.0, 0.0, -0.11)  # m, camera in B (below the gripper)
     rpy_BC: tuple[float, float, float] = (math.pi, 0.0, 0.0)  # rad, R_BC = Rx(pi): looks down
-    renderer_name: str = "vtk"
+    renderer_name: str = "vtk"  # SceneGraph's name of the camera's renderer (any engine)
 
     def __post_init__(self):
         check_range("HandCameraConfig.fov_y_deg", self.fov_y_deg, 1.0, 170.0, unit="deg")
@@ -100,12 +109,34 @@ def vtk_params(*, lights=None, clear_rgb=SKY_RGB) -> RenderEngineVtkParams:
     return params
 
 
+def gl_params(*, lights=None, clear_rgb=SKY_RGB) -> RenderEngineGlParams:
+    """RenderEngineGl parameters with the lights of :func:`vtk_params` (``lights=None``: the
+    camera headlight); ValueError beyond :data:`GL_MAX_LIGHTS` lights."""
+    params = RenderEngineGlParams()
+    params.default_clear_color = Rgba(*clear_rgb, 1.0)
+    params.lights = list(vtk_params(lights=lights).lights)
+    if len(params.lights) > GL_MAX_LIGHTS:
+        raise ValueError(f"gl_params: RenderEngineGl draws at most {GL_MAX_LIGHTS} lights, "
+                         f"got {len(params.lights)}")
+    return params
+
+
 def AddVtkRenderer(scene_graph, name: str = "vtk", *, params: RenderEngineVtkParams | None = None):
     """Adds a RenderEngineVtk called ``name`` to SceneGraph unless it is already there."""
     if scene_graph.HasRenderer(name):
         return
     params = params if params is not None else vtk_params()
     scene_graph.AddRenderer(name, MakeRenderEngineVtk(params))
+
+
+def AddGlRenderer(scene_graph, name: str = "vtk", *, params: RenderEngineGlParams | None = None):
+    """Adds a RenderEngineGl called ``name`` to SceneGraph unless it is already there,
+    first starting an X server for the process if none is set (vision.display)."""
+    if scene_graph.HasRenderer(name):
+        return
+    ensure_display()
+    scene_graph.AddRenderer(name, MakeRenderEngineGl(params if params is not None
+                                                     else gl_params()))
 
 
 def AddEyeInHandCamera(builder, scene_graph, body_frame_id, config: HandCameraConfig = HandCameraConfig(),
@@ -133,8 +164,12 @@ def AddEyeInHandCamera(builder, scene_graph, body_frame_id, config: HandCameraCo
 
 __all__ = [
     "AddEyeInHandCamera",
+    "AddGlRenderer",
     "AddVtkRenderer",
+    "GL_MAX_LIGHTS",
     "HandCameraConfig",
+    "RENDERERS",
     "camera_intrinsics",
+    "gl_params",
     "vtk_params",
 ]

@@ -11,6 +11,8 @@ drake_quad.vision.optics degrades the images):
   geometry;
 * a sun (directional light, random elevation and azimuth) casting shadows (RenderEngineVtk
   shadow map) and a dimmer, unshadowed sky light at 55 deg elevation opposite it;
+  ``renderer: gl`` draws the same scene and lights with RenderEngineGl, which has no
+  shadows: only the vehicle's (an image effect, vision.vehicle_shadow) remains;
 * blue decoys that differ from the cap in shape or size (tarps, bottles, boxes, balls,
   bucket lids, puddles);
 * the capsule at a burial depth and tilt drawn from the impact energy (``burial_pose``);
@@ -28,6 +30,7 @@ import numpy as np
 
 from drake_quad.checks.ranges import (check_bool, check_int, check_interval, check_range,
                                      check_vector)
+from drake_quad.vision.camera import RENDERERS
 
 
 @dc.dataclass(kw_only=True)
@@ -68,7 +71,12 @@ class FieldConfig:
     sun_intensity: float = 0.85
     # [-] sky intensity (one light at 55 deg elevation opposite the sun).
     sky_intensity: float = 0.4
-    # The sun's shadows (RenderEngineVtkParams.cast_shadows; the sky light casts none).
+    # The camera's render engine: "vtk" (RenderEngineVtk, headless EGL, the sun's shadows)
+    # or "gl" (RenderEngineGl: GLX, an Xvfb server is started when DISPLAY is unset; no
+    # shadows of the scene, the vehicle's shadow is still drawn as an image effect).
+    renderer: str = "vtk"
+    # The sun's shadows (RenderEngineVtkParams.cast_shadows; the sky light casts none; with
+    # renderer "gl" the vehicle's alone).
     shadows: bool = True
     # [px] shadow map size (RenderEngineVtkParams.shadow_map_size).
     shadow_map_size: int = 1024
@@ -109,6 +117,9 @@ def validate_field(f: FieldConfig, path: str = "field") -> None:
     if not isinstance(f, FieldConfig):
         raise ValueError(f"{path} must be a FieldConfig, got {type(f).__name__}")
     check_bool(f"{path}.realistic", f.realistic)
+    if f.renderer not in RENDERERS:
+        raise ValueError(f"{path}.renderer = {f.renderer!r}; allowed: "
+                         f"{', '.join(repr(r) for r in RENDERERS)}")
     check_bool(f"{path}.shadows", f.shadows)
     check_bool(f"{path}.ground_blend", f.ground_blend)
     _num(f"{path}.seed", f.seed, 0, 2**31 - 1, integer=True)

@@ -7,7 +7,8 @@
   mesh (every tile maps its texture once: UVs in [0, 1]).
 * ``AddField``: the textured ground (and plain soil beyond it), stones, grass tufts and blue
   decoys around each site, and returns a ``FieldLayout`` (what was placed where);
-* ``field_vtk_params``: the sun and sky lights with shadows for RenderEngineVtk.
+* ``field_vtk_params``: the sun and sky lights with shadows for RenderEngineVtk;
+  ``AddFieldRenderer``: that engine, or RenderEngineGl with the same lights (``renderer``).
 
 The meshes (ground tiles, stones, grass) and the file cache are in
 ``drake_quad.vision.field_meshes``. OpenCV is imported inside the functions that use it.
@@ -34,7 +35,7 @@ from pydrake.geometry import (
 )
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from drake_quad.vision.camera import SKY_RGB, AddVtkRenderer, vtk_params
+from drake_quad.vision.camera import SKY_RGB, AddGlRenderer, AddVtkRenderer, gl_params, vtk_params
 from drake_quad.vision.field import FieldConfig, Sun, draw_sun, validate_field
 from drake_quad.vision.field_meshes import (
     TUFT_COLOURS, blades_obj, cached_obj, default_cache_dir, stone_files, tiles_obj, write_atomic)
@@ -421,6 +422,19 @@ def field_vtk_params(f: FieldConfig, sun: Sun | None, centre=(0.0, 0.0)):
     return params
 
 
+def AddFieldRenderer(scene_graph, f: FieldConfig, sun: Sun | None, centre=(0.0, 0.0), *,
+                     name: str = "vtk") -> None:
+    """Adds the renderer ``name`` of ``f.renderer`` with the field's lights (unless
+    SceneGraph has it): RenderEngineVtk with :func:`field_vtk_params`, or RenderEngineGl
+    with the same lights and clear colour and no shadows (it has none)."""
+    vtk = field_vtk_params(f, sun, centre)
+    if f.renderer == "gl":
+        AddGlRenderer(scene_graph, name, params=gl_params(
+            lights=vtk.lights, clear_rgb=tuple(vtk.default_clear_color)))
+    else:
+        AddVtkRenderer(scene_graph, name, params=vtk)
+
+
 def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=None,
              ground_size: float = 200.0, renderer_name: str = "vtk",
              layout_seed: int = 0) -> FieldLayout:
@@ -433,14 +447,14 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
     only a 1 m clear radius (the landing pad of the base). No site's clutter lies in another
     site's clear disc (decoys: with their whole extent). Flat (``realistic: false``): the
     plain ground of ``AddGround`` and the headlight renderer. Call it before adding cameras:
-    it adds the RenderEngineVtk ``renderer_name`` with the field's lights.
+    it adds the renderer ``renderer_name`` with the field's lights (:func:`AddFieldRenderer`).
     """
     validate_field(f)
     sites = [tuple(float(c) for c in s) for s in sites]
     if not sites:
         raise ValueError("AddField: need at least one site (x, y)")
     if not f.realistic:
-        AddVtkRenderer(scene_graph, renderer_name, params=field_vtk_params(f, None))
+        AddFieldRenderer(scene_graph, f, None, name=renderer_name)
         AddGround(scene_graph, size=ground_size)
         xs = [s[0] for s in sites]
         ys = [s[1] for s in sites]
@@ -449,8 +463,8 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
     rng = np.random.default_rng([f.seed, 0, int(layout_seed)])
     sun = draw_sun(f, rng)
     xs, ys = [s[0] for s in sites], [s[1] for s in sites]
-    AddVtkRenderer(scene_graph, renderer_name, params=field_vtk_params(
-        f, sun, (float(np.mean(xs)), float(np.mean(ys)))))
+    AddFieldRenderer(scene_graph, f, sun, (float(np.mean(xs)), float(np.mean(ys))),
+                     name=renderer_name)
     m, t = f.textured_margin, f.tile_size
     box = (math.floor((min(xs) - m) / t) * t, math.floor((min(ys) - m) / t) * t,
            math.ceil((max(xs) + m) / t) * t, math.ceil((max(ys) + m) / t) * t)
@@ -468,6 +482,6 @@ def AddField(scene_graph, f: FieldConfig, *, sites, cap_sites=None, cache_dir=No
     return layout
 
 
-__all__ = ["AddField", "DECOY_KINDS", "FieldLayout", "TEXTURE_KINDS", "blend_files",
+__all__ = ["AddField", "AddFieldRenderer", "DECOY_KINDS", "FieldLayout", "TEXTURE_KINDS", "blend_files",
            "blend_noises", "blend_texture", "default_cache_dir", "field_lights",
            "field_vtk_params", "ground_texture", "texture_file"]
