@@ -31,6 +31,8 @@ K = camera_intrinsics(HandCameraConfig())
     (dict(shadows="yes"), r"field\.shadows must be true or false; got 'yes'"),
     (dict(keep_out_radius=6.0), r"field\.keep_out_radius = 6.0; must be below"),
     (dict(exposure_time=0.5), r"field\.exposure_time = 0.5"),
+    (dict(renderer="egl"), r"field\.renderer = 'egl'; allowed: 'vtk', 'gl'"),
+    (dict(renderer="GL"), r"field\.renderer = 'GL'; allowed: 'vtk', 'gl'"),
 ])
 def test_bad_field_names_the_path_and_range(changes, message):
     with pytest.raises(ValueError, match=message):
@@ -43,6 +45,19 @@ def test_field_loads_from_yaml_with_unknown_keys_rejected():
     assert f.realistic is False and f.sun_elevation == [30, 40]
     with pytest.raises(ValueError, match=r"field\.sun_elevaton: unknown field"):
         load_typed(FieldConfig, overrides="{sun_elevaton: [30, 40]}", root="field")
+
+
+def test_a_mission_refuses_an_unknown_renderer_before_it_builds_anything():
+    from drake_quad.mission.resolve import resolve_mission
+    from drake_quad.mission.scenario import MissionScenario
+
+    gl = load_typed(MissionScenario, overrides="{field: {renderer: gl}}", root="mission")
+    assert gl.field.renderer == "gl" and MissionScenario().field.renderer == "vtk"
+    bad = load_typed(MissionScenario, overrides="{field: {renderer: opengl}}",
+                     root="mission")
+    with pytest.raises(ValueError, match=r"mission\.field\.renderer = 'opengl'; allowed: "
+                                         r"'vtk', 'gl'"):
+        resolve_mission(bad)
 
 
 def test_burial_depth_is_energy_over_resistance_times_area():

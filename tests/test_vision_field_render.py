@@ -1,5 +1,6 @@
-"""The realistic field rendered (RgbdSensor + RenderEngineVtk): shadows, gates, temporal
-consistency and image effects inside CapsuleVision. Few renders each."""
+"""The realistic field rendered (RgbdSensor + RenderEngineVtk, and RenderEngineGl where the
+field's ``renderer`` says so): shadows, gates, temporal consistency and image effects inside
+CapsuleVision. Few renders each."""
 
 
 import numpy as np
@@ -12,9 +13,10 @@ from pydrake.systems.framework import DiagramBuilder
 from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig
-from drake_quad.vision.optics import ImageEffects
+from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import world_to_pixel
-from drake_quad.vision.scene import (VehicleGeometry, X_WB_from_state, _add_anchored,
+from drake_quad.vision.scene import (CapsuleGeometry, CapsuleShape, RegisterVehicle,
+                                     VehicleGeometry, X_WB_from_state, _add_anchored,
                                      state_from_pose)
 from drake_quad.vision.terrain import AddField
 from drake_quad.vision.testbed import MakeVisionTestbed
@@ -22,11 +24,14 @@ from drake_quad.vision.testbed import MakeVisionTestbed
 K = camera_intrinsics(HandCameraConfig())
 
 
-def test_a_pole_casts_its_shadow_away_from_the_sun(tmp_path):
+@pytest.mark.parametrize("renderer", ["vtk", "gl"])
+def test_a_pole_casts_its_shadow_away_from_the_sun(tmp_path, renderer):
     # sun from +x at 45 deg: a 0.5 m pole at (0.5, 1) shades the ground from x = 0.5 to 0.0
-    # (the sky light opposite casts no shadow); all inside one 2 m texture tile
+    # (the sky light opposite casts no shadow); all inside one 2 m texture tile.
+    # RenderEngineGl has no shadows: the strip stays as bright as its neighbour.
     f = FieldConfig(seed=4, stone_density=0.0, tuft_density=0.0, decoys_per_site=0,
-                    sun_elevation=[45.0, 45.0], sun_azimuth=[0.0, 0.0], exposure_gain=[1, 1])
+                    sun_elevation=[45.0, 45.0], sun_azimuth=[0.0, 0.0], exposure_gain=[1, 1],
+                    renderer=renderer)
     b = DiagramBuilder()
     sg = b.AddNamedSystem("scene_graph", SceneGraph())
     layout = AddField(sg, f, sites=[(0.0, 0.0)], cache_dir=tmp_path)
@@ -51,7 +56,48 @@ def test_a_pole_casts_its_shadow_away_from_the_sun(tmp_path):
         (ua, va), (ub, vb) = np.floor(uv.min(0)).astype(int), np.ceil(uv.max(0)).astype(int)
         return float(rgb[va:vb, ua:ub].mean())
     shade, lit = mean_lum(1.0), mean_lum(1.25)
-    assert shade < 0.6 * lit
+    if renderer == "vtk":
+        assert shade < 0.6 * lit
+    else:
+        assert 0.85 * lit < shade < 1.15 * lit
+
+
+@pytest.mark.parametrize("renderer", ["vtk", "gl"])
+def test_a_degraded_realistic_frame_shows_the_cap_from_2_m(tmp_path, renderer):
+    # the camera 2 m up, 0.3 m off a resting capsule: the size-gated detector finds the cap
+    # where the pinhole puts the centre of its top face, through the field's image effects
+    # (noise, exposure, blur at 0.5 m/s, lens distortion, undistorted by the detector)
+    site = (0.4, -0.3)
+    f = FieldConfig(seed=2, renderer=renderer)
+    b = DiagramBuilder()
+    sg = b.AddNamedSystem("scene_graph", SceneGraph())
+    AddField(sg, f, sites=[(0.0, 0.0), site], cap_sites=[site], cache_dir=tmp_path)
+    vehicle = VehicleGeometry.AddToBuilder(
+        b, sg, None, registered=[RegisterVehicle(sg, perception=False)])
+    shape = CapsuleShape()
+    CapsuleGeometry.AddToBuilder(b, sg, position=(*site, 0.0), shape=shape)
+    cam = HandCameraConfig()
+    sensor = AddEyeInHandCamera(b, sg, vehicle.body_frame_id, cam)
+    diagram = b.Build()
+    ctx = diagram.CreateDefaultContext()
+    effects = ImageEffects.from_field(f)
+    found = []
+    for i, (dx, dy, yaw) in enumerate([(0.3, 0.0, 0.0), (-0.2, 0.25, 1.0), (0.0, -0.3, 2.5)]):
+        s = state_from_pose(x=site[0] + dx, y=site[1] + dy, z=2.0, yaw=yaw)
+        s[9] = 0.5  # [m/s]
+        vehicle.get_input_port(0).FixValue(vehicle.GetMyMutableContextFromRoot(ctx), s)
+        rgba = sensor.color_image_output_port().Eval(sensor.GetMyContextFromRoot(ctx)).data
+        rgb = apply_image_effects(rgba, effects, np.random.default_rng([3, i]), K=K,
+                                  blur_px=image_motion_px(s, cam.X_BC, K,
+                                                          effects.exposure_time))
+        X_WC = X_WB_from_state(s) @ cam.X_BC
+        depth = 2.0 + cam.p_BC[2] - shape.cap_top_height
+        det = detect_capsule(rgb, K, effects.dist_array,
+                             expected_diameter_px=expected_cap_diameter_px(K, depth))
+        assert det is not None, f"frame {i}: no cap found ({renderer})"
+        uv = world_to_pixel(np.array([*site, shape.cap_top_height]), X_WC, K)
+        found.append(np.hypot(*(np.asarray(det.centroid_px) - uv)))
+    assert max(found) < 1.5, found
 
 
 def test_size_gate_and_border_refuse_decoys_but_keep_the_cap():
