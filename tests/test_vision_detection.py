@@ -15,7 +15,8 @@ from pydrake.geometry import LightParameter, Rgba
 from drake_quad.vision.camera import camera_intrinsics
 from drake_quad.vision.detection import DetectionParams, detect_capsule, draw_detection
 from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
-from drake_quad.vision.scene import CAP_RGB, SOIL_RGB, state_from_pose
+from drake_quad.vision.capsule_geometry import CAP_RGB
+from drake_quad.vision.scene import SOIL_RGB, state_from_pose
 from drake_quad.vision.testbed import MakeVisionTestbed
 
 FAR = (40.0, 40.0)  # a place no camera here can see

@@ -10,8 +10,8 @@ from pydrake.systems.framework import DiagramBuilder
 from drake_quad.vision.camera import AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig
 from drake_quad.vision.field import Burial
 from drake_quad.vision.rest_anchor import anchored_copies, is_anchored
-from drake_quad.vision.scene import (AddGround, CapsuleGeometry, RegisterVehicle,
-                                     VehicleGeometry, state_from_pose)
+from drake_quad.vision.capsule_geometry import CapsuleGeometry
+from drake_quad.vision.scene import AddGround, RegisterVehicle, VehicleGeometry, state_from_pose
 
 BURIAL = Burial(depth=0.02, tilt=0.2, azimuth=0.7)
 

@@ -10,7 +10,8 @@ from pydrake.systems.analysis import Simulator
 from drake_quad.vision.camera import HandCameraConfig
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.plants.parameters import CapsuleParams, QuadrotorParams
-from drake_quad.vision.scene import CapsuleShape, X_WB_from_state, state_from_pose
+from drake_quad.vision.capsule_geometry import CapsuleShape
+from drake_quad.vision.scene import X_WB_from_state, state_from_pose
 from drake_quad.vision.vehicle_shape import VehicleShape
 from drake_quad.vision.testbed import MakeVisionTestbed
 
@@ -161,7 +162,7 @@ def test_capsule_geometry_pose_inputs():
     from pydrake.geometry import SceneGraph
     from pydrake.math import RollPitchYaw
 
-    from drake_quad.vision.scene import CapsuleGeometry
+    from drake_quad.vision.capsule_geometry import CapsuleGeometry
 
     sg = SceneGraph()
     fixed = CapsuleGeometry(scene_graph=sg, position=(1.0, 2.0, 0.0), name="c_fixed")

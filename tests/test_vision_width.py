@@ -143,7 +143,8 @@ def test_geometry_systems_pose_each_sample_in_its_scene_graph():
     from pydrake.geometry import SceneGraph
 
     from drake_quad.vision.field import Burial
-    from drake_quad.vision.scene import CapsuleGeometry, VehicleGeometry, X_WB_from_state
+    from drake_quad.vision.capsule_geometry import CapsuleGeometry
+    from drake_quad.vision.scene import VehicleGeometry, X_WB_from_state
 
     states = [state_from_pose(x=1.0, y=2.0, z=3.0, roll=0.1, yaw=0.7),
               state_from_pose(x=-4.0, z=1.5, pitch=-0.2)]

@@ -41,9 +41,8 @@ from drake_quad.vision.camera import (
     AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig, camera_intrinsics)
 from drake_quad.vision.calibration import AddCheckerboard
 from drake_quad.vision.camera_scene import AddCameraScene
-from drake_quad.vision.scene import (
-    AddGround, CapsuleGeometry, PoseFrame, VehicleGeometry, X_WB_from_state,
-    look_at)
+from drake_quad.vision.capsule_geometry import CapsuleGeometry
+from drake_quad.vision.scene import AddGround, PoseFrame, VehicleGeometry, X_WB_from_state, look_at
 
 # [px] the third-person views' image size (the thesis's screenshots are
 # wider than the 512x512 vision sensor).

@@ -30,8 +30,8 @@ from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camer
 from drake_quad.vision.capsule_vision import CapsuleVision
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.mission_field import AddMissionField
-from drake_quad.vision.scene import (
-    CapsuleGeometry, RegisterCapsule, RegisterVehicle, VehicleGeometry, VehicleShape)
+from drake_quad.vision.capsule_geometry import CapsuleGeometry, RegisterCapsule
+from drake_quad.vision.scene import RegisterVehicle, VehicleGeometry, VehicleShape
 from drake_quad.vision.vehicle_shadow import VehicleShadow
 
 

@@ -43,8 +43,8 @@ from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig, burial_depth, draw_burial, validate_field
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
-from drake_quad.vision.scene import (CapsuleGeometry, CapsuleShape, RegisterVehicle,
-                                     VehicleGeometry, X_WB_from_state)
+from drake_quad.vision.capsule_geometry import CapsuleGeometry, CapsuleShape
+from drake_quad.vision.scene import RegisterVehicle, VehicleGeometry, X_WB_from_state
 from drake_quad.vision.shape_decoys import (HIDDEN_Z, PLATE_THICKNESS, SHAPE_DECOYS,
                                             ShapeDecoys)
 from drake_quad.vision.terrain import AddField

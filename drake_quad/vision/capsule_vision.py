@@ -25,7 +25,8 @@ from drake_quad.vision.detection import (DetectionParams, detect_capsule,
                                          expected_cap_diameter_px)
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import pixel_to_ground
-from drake_quad.vision.scene import CapsuleShape, X_WB_from_state, per_sample
+from drake_quad.vision.capsule_geometry import CapsuleShape
+from drake_quad.vision.scene import X_WB_from_state, per_sample
 
 # discrete state layout (rows; at width n row r of sample j is entry r n + j)
 _P = slice(0, 3)  # capsule position in W [m]

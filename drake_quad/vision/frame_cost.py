@@ -34,8 +34,8 @@ from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camer
 from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
-from drake_quad.vision.scene import (CapsuleGeometry, CapsuleShape, RegisterVehicle,
-                                     VehicleGeometry, X_WB_from_state, state_from_pose)
+from drake_quad.vision.capsule_geometry import CapsuleGeometry, CapsuleShape
+from drake_quad.vision.scene import RegisterVehicle, VehicleGeometry, X_WB_from_state, state_from_pose
 from drake_quad.vision.terrain import AddField
 from drake_quad.vision.vehicle_shadow import VehicleShadow
 

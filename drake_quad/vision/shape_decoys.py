@@ -22,7 +22,8 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
 from drake_quad.vision.field_meshes import cached_obj, plate_obj
-from drake_quad.vision.scene import CAP_RGB, _add_geometry
+from drake_quad.vision.capsule_geometry import CAP_RGB
+from drake_quad.vision.scene import _add_geometry
 
 PLATE_THICKNESS = 0.004  # [m]
 HIDDEN_Z = -5.0  # [m] a decoy out of view lies this far below the ground

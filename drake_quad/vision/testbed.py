@@ -19,14 +19,8 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_quad.vision.camera import AddEyeInHandCamera, AddVtkRenderer, HandCameraConfig, vtk_params
 from drake_quad.vision.capsule_vision import CapsuleVision
-from drake_quad.vision.scene import (
-    AddDistractors,
-    AddGround,
-    CapsuleGeometry,
-    CapsuleShape,
-    VehicleGeometry,
-    X_WB_from_state,
-)
+from drake_quad.vision.capsule_geometry import CapsuleGeometry, CapsuleShape
+from drake_quad.vision.scene import AddDistractors, AddGround, VehicleGeometry, X_WB_from_state
 
 
 @dataclasses.dataclass

@@ -111,7 +111,7 @@ class SensorCapsules(LeafSystem):
       the last closing is in the hand (grasped or lifted).
     - ``status`` (count): :class:`CapsuleStatus` codes.
     - ``capsule_i_position`` (3, m): base centre p_WS of capsule i (for
-      ``vision.scene.CapsuleGeometry``, an upright capsule).
+      ``vision.capsule_geometry.CapsuleGeometry``, an upright capsule).
 
     The continuous state holds [p (3), v (3)] per capsule of each sample
     (6 count n); only falling capsules move. The discrete state is each
