@@ -3,6 +3,10 @@ frame."""
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -69,7 +73,7 @@ def bench_rows(quick: bool) -> list[dict]:
         field_render,
         field_effects,
         field_row,
-    ] + frame_cost_rows(quick)
+    ] + frame_cost_rows(quick) + renderer_rows(quick) + llvmpipe_thread_rows(quick)
 
 
 # The knobs of the realistic frame's cost beside the defaults (shadow map 1024 px, ground
@@ -80,6 +84,14 @@ FRAME_COST_KNOBS = (("shadow map 512 px", dict(shadow_map_size=512), None),
                     ("image 384 x 384", {}, 384),
                     ("shadow map 256 px, texture 512 px, image 384 x 384",
                      dict(shadow_map_size=256, texture_px=512), 384))
+
+
+def _cost_row(name, cost, target, extra=""):
+    return {"name": name, "value": cost.total_ms, "unit": "ms/frame (CPU)", "target": target,
+            "note": f"render {cost.render_ms:.1f} + effects {cost.effects_ms:.1f} + "
+                    f"detection {cost.detect_ms:.1f} ms (process_time, medians of "
+                    f"{cost.frames} frames at 0.5-3 m over a resting capsule); cap found "
+                    f"in {cost.detected}/{cost.frames}{extra}"}
 
 
 def frame_cost_rows(quick: bool, knobs: bool = True) -> list[dict]:
@@ -102,14 +114,7 @@ def frame_cost_rows(quick: bool, knobs: bool = True) -> list[dict]:
             runs[fixed].append(camera_frame_cost(FieldConfig(), frames=frames,
                                                  fixed_scene=fixed))
 
-    def row(name, cost, target, extra=""):
-        return {"name": name, "value": cost.total_ms, "unit": "ms/frame (CPU)",
-                "target": target,
-                "note": f"render {cost.render_ms:.1f} + effects {cost.effects_ms:.1f} + "
-                        f"detection {cost.detect_ms:.1f} ms (process_time, medians of "
-                        f"{cost.frames} frames at 0.5-3 m over a resting capsule); cap found "
-                        f"in {cost.detected}/{cost.frames}{extra}"}
-
+    row = _cost_row
     best = {k: min(v, key=lambda c: c.total_ms) for k, v in runs.items()}
     rows = [row("vision: realistic frame, vehicle and capsule on moving frames",
                 best[False], None, "; the renderer bakes the sun's shadow map every frame"),
@@ -125,6 +130,77 @@ def frame_cost_rows(quick: bool, knobs: bool = True) -> list[dict]:
         cost = camera_frame_cost(FieldConfig(**field_kw), frames=frames, camera=camera)
         rows.append(row(f"vision: realistic frame, fixed scene, {label}", cost, None))
     return rows
+
+
+# The realistic frame on the fixed scene per renderer (field.renderer), then what is left
+# of RenderEngineGl's cost without the blended ground (3 textures instead of one per corner
+# pattern) and on the flat field (one box, the headlight, no effects): its floor.
+RENDERER_CASES = (("vtk", dict(renderer="vtk")), ("gl", dict(renderer="gl")),
+                  ("gl, ground_blend false", dict(renderer="gl", ground_blend=False)),
+                  ("gl, flat field", dict(renderer="gl", realistic=False)))
+
+
+def renderer_rows(quick: bool) -> list[dict]:
+    """The realistic frame's CPU cost (vision.frame_cost, fixed scene) with each engine of
+    ``field.renderer`` and the cases of RENDERER_CASES, measured in turn in one run (the
+    machine's load falls on all); best of the turns per case."""
+    from drake_quad.vision.field import FieldConfig
+    from drake_quad.vision.frame_cost import camera_frame_cost
+
+    frames = 8 if quick else 30
+    runs = {label: [] for label, _ in RENDERER_CASES}
+    for _ in range(1 if quick else 2):
+        for label, kw in RENDERER_CASES:
+            runs[label].append(camera_frame_cost(FieldConfig(**kw), frames=frames))
+    best = {k: min(v, key=lambda c: c.total_ms) for k, v in runs.items()}
+    vtk = best["vtk"].total_ms
+    notes = {"vtk": "; RenderEngineVtk (EGL), the sun's shadow map baked once",
+             "gl": "; RenderEngineGl (GLX on Xvfb), the same lights, no shadows of the "
+                   "scene (the vehicle's drawn as an image effect)"}
+    return [_cost_row(f"vision: realistic frame, fixed scene, renderer {label}", cost,
+                      "<= 15 ms" if label in ("vtk", "gl") else None,
+                      notes.get(label, "") + ("" if label == "vtk" else
+                                              f"; {vtk / cost.total_ms:.2f}x faster than "
+                                              f"vtk, same run"))
+            for label, cost in best.items()]
+
+
+# A child process measures one realistic frame cost (vision.frame_cost, fixed scene) and
+# prints it as JSON: Mesa reads LP_NUM_THREADS when the render engine loads, so each
+# setting needs its own process.
+_CHILD = ("import dataclasses, json, sys; from drake_quad.vision.field import FieldConfig; "
+          "from drake_quad.vision.frame_cost import camera_frame_cost; "
+          "c = camera_frame_cost(FieldConfig(renderer=sys.argv[1]), frames=int(sys.argv[2])); "
+          "print(json.dumps(dataclasses.asdict(c)))")
+
+
+def _child_frame_cost(renderer: str, frames: int, lp_threads: str | None):
+    from drake_quad.vision.frame_cost import FrameCost
+
+    env = {k: v for k, v in os.environ.items() if k != "LP_NUM_THREADS"}
+    if lp_threads is not None:
+        env["LP_NUM_THREADS"] = lp_threads
+    out = subprocess.run([sys.executable, "-c", _CHILD, renderer, str(frames)], env=env,
+                         capture_output=True, text=True, check=True, timeout=600)
+    return FrameCost(**json.loads(out.stdout.strip().splitlines()[-1]))
+
+
+def llvmpipe_thread_rows(quick: bool) -> list[dict]:
+    """The realistic frame's CPU cost with RenderEngineVtk in a child process with Mesa's
+    llvmpipe on one render thread (LP_NUM_THREADS=1) and with it unset (one thread per
+    core), in turn; best of the turns."""
+    frames = 8 if quick else 30
+    cases = (("1", "1"), ("unset", None))
+    runs = {label: [] for label, _ in cases}
+    for _ in range(1 if quick else 2):
+        for label, value in cases:
+            runs[label].append(_child_frame_cost("vtk", frames, value))
+    best = {k: min(v, key=lambda c: c.total_ms) for k, v in runs.items()}
+    ratio = best["unset"].total_ms / best["1"].total_ms
+    return [_cost_row(f"vision: realistic frame, fixed scene, vtk, LP_NUM_THREADS={label}",
+                      cost, None, f"; a child process ({os.cpu_count()} cores)" + (
+                          f"; unset / 1 = {ratio:.2f}, same run" if label == "1" else ""))
+            for label, cost in best.items()]
 
 
 def _field_detection_row(quick: bool, K) -> dict:
