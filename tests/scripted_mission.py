@@ -1,7 +1,8 @@
 """Scripted stand-ins for the vehicle around the mission's blocks, at a
 batch width (component-major ports, drake_quad.plants.width), for the
 width tests of the supervisor and the capsules. Not a test module (no
-``test_`` prefix): tests/test_mission_width.py imports it.
+``test_`` prefix): tests/test_mission_supervisor_width.py and
+tests/test_mission_capsules_width.py import it.
 
 - :class:`ScriptedVehicles`: n vehicles closing the loop around a
   supervisor with elementwise arithmetic only, so a width-n script gives

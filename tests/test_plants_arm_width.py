@@ -2,7 +2,7 @@
 samples with different parameters, and input sequences, the batch
 block and N single blocks in ONE diagram (so one integrator takes the same
 steps for both) driven by the same scripted inputs. (The plant at width N:
-tests/test_plants_width.py; the capsules: tests/test_mission_width.py.)
+tests/test_plants_width.py; the capsules: tests/test_mission_capsules_width.py.)
 
 - PrismaticArm (width N) vs PrismaticArm (width 1), each under its
   ArmPdController (width N, width 1), sampled (the mission's period) and continuous, one

@@ -1,11 +1,11 @@
-"""The mission's blocks at a batch width k: each sample of a width-k block
-gets exactly (bit for bit: every block runs the same float operations per
-sample) what the width-1 block gives that sample alone
-(tests/width.py: assert_width_matches, plus the abstract mission states and
-the capsule records per sample).
+"""The supervisor's blocks at a batch width k: each sample of a width-k
+block gets exactly (bit for bit: every block runs the same float operations
+per sample) what the width-1 block gives that sample alone
+(tests/width.py: assert_width_matches, plus the abstract mission states per
+sample).
 
-- StateMonitor, MissionLogic, SetpointGenerator, Supervisor, ControllerSelector
-  with per-sample fixed inputs, states and plans;
+- StateMonitor, MissionLogic, SetpointGenerator and Supervisor with
+  per-sample fixed inputs, states and plans;
 - the whole automaton: three different plans flown by scripted vehicles
   through take-off, transfers, release, descents with the flare, grasp, a
   planned TRANSIT_LQR leg and (one sample) the search, its retries and the
@@ -13,12 +13,8 @@ the capsule records per sample).
   states, transition logs, events and filters equal its width-1
   supervisor's; a sample frozen through the diagram's ``sample_frozen``
   source holds its mission state while the others fly on;
-- SensorCapsules through release, fall, impact, grasp, coupled, breakout,
-  reload and unload (three layouts, capsule parameters and worlds), and a
-  frozen sample's capsules holding mid-fall;
 - all run-time state in the Context: two contexts of one supervisor diagram
-  (and of one capsule block) simulated interleaved end where each alone
-  ends.
+  simulated interleaved end where each alone ends.
 """
 
 import dataclasses
@@ -31,25 +27,19 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_quad.control.landing_profile import LandingProfileParams
-from drake_quad.mission.capsules.sensor_capsules import SensorCapsules
-from drake_quad.mission.capsules.physics import (
-    CapsuleLayout, CapsuleStatus, CapsuleWorld, hand_position)
-from drake_quad.mission.supervisor.controller_selector import ControllerSelector
 from drake_quad.mission.supervisor.logic import MissionLogic
 from drake_quad.mission.supervisor.logic_state import MissionState, SampleStates
 from drake_quad.mission.supervisor.modes import ControllerMode, Mode
 from drake_quad.mission.supervisor.monitor import StateMonitor
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.scenario import short_scenario
-from drake_quad.mission.supervisor.selection import limited_U, selected_input
 from drake_quad.mission.supervisor.setpoints import SetpointGenerator
 from drake_quad.mission.supervisor.system import (
     LOGIC_INPUTS, SETPOINT_OUTPUTS, Supervisor)
-from drake_quad.plants.parameters import CapsuleParams, QuadrotorParams
 from drake_quad.plants.width import (
     SAMPLE_MASK, AddSampleMask, FreezeSamples)
 from width import assert_width_matches, column, stack
-from scripted_mission import CAPSULES, ScriptedSignals, ScriptedVehicles
+from scripted_mission import CAPSULES, ScriptedVehicles
 
 R = resolve_mission(short_scenario())
 # The short mission's supervisor, faster (quicker transfers and descents,
@@ -414,302 +404,3 @@ def test_two_contexts_of_one_supervisor_diagram_share_nothing():
         batch.GetMyContextFromRoot(sim.get_context()), 1) for sim in sims)
     assert first != second   # the freeze acted on the second context only
 
-
-# ------------------------------------------------------------- selector
-_F, _L = ControllerMode.FLIGHT, ControllerMode.LANDING_ADRC
-_M, _T = ControllerMode.MOTORS_OFF, ControllerMode.TRANSIT_LQR
-# Five samples over six ticks: every mode, thrust limits finite (above and
-# below U1, small enough to scale the moments) and infinite.
-_MODES = [[_F, _F, _L, _M, _T], [_F, _L, _L, _T, _T], [_L, _L, _M, _F, _L],
-          [_T, _L, _F, _L, _M], [_M, _L, _L, _L, _F], [_L, _T, _L, _L, _L]]
-_INF = math.inf
-_LIMITS = [[_INF, _INF, 7.0, _INF, _INF], [_INF, 25.0, 4.0, _INF, _INF],
-           [3.0, _INF, _INF, _INF, 30.0], [_INF, 2.0, _INF, 12.0, _INF],
-           [_INF, 0.5, 16.0, _INF, _INF], [1.0, _INF, _INF, 100.0, 6.0]]
-_KF_OVER_KM = QuadrotorParams().k_f / QuadrotorParams().k_m
-
-
-def _selector_inputs(tick, transit, limited):
-    rng = np.random.default_rng(2028 + tick)
-    n = len(_MODES[tick])
-    inputs = {"controller_mode": np.array(_MODES[tick], float)[:, None]}
-    if limited:
-        inputs["thrust_limit"] = np.array(_LIMITS[tick])[:, None]
-    for name in ("U_flight", "U_landing") + (("U_transit",) if transit
-                                             else ()):
-        inputs[name] = np.column_stack([rng.uniform(10.0, 24.0, n),
-                                        rng.normal(0.0, 2.0, (n, 3))])
-    return inputs
-
-
-@pytest.mark.parametrize("transit", [True, False], ids=["transit", "none"])
-@pytest.mark.parametrize("limited", [True, False], ids=["limit", "no_limit"])
-@pytest.mark.parametrize("tick", range(len(_MODES)))
-def test_controller_selector_width_matches_and_follows_its_rule(
-        tick, transit, limited):
-    inputs = _selector_inputs(tick, transit, limited)
-
-    def rule(j):
-        """Sample j's U_command by the selection rule (selection.py)."""
-        mode = int(_MODES[tick][j])
-        source = selected_input(mode, transit_connected=transit)
-        U = np.zeros(4) if source is None else inputs[source][j]
-        limit = _LIMITS[tick][j] if limited else None
-        return limited_U(mode, U, limit, _KF_OVER_KM)
-
-    def compare(batch, bctx, single, sctx, j):
-        np.testing.assert_array_equal(
-            single.GetOutputPort("U_command").Eval(sctx), rule(j))
-
-    assert_width_matches(lambda s: ControllerSelector(n=len(s)),
-                         len(_MODES[tick]), inputs=inputs,
-                         compare_extra=compare)
-
-
-def test_the_selector_cases_scale_the_moments():
-    """The spool-down's moment scaling is among the cases above."""
-    scaled = 0
-    for tick in range(len(_MODES)):
-        inputs = _selector_inputs(tick, True, True)
-        for j, mode in enumerate(_MODES[tick]):
-            U = inputs["U_landing"][j]
-            out = limited_U(int(mode), U, _LIMITS[tick][j], _KF_OVER_KM)
-            scaled += mode == _L and not np.array_equal(out[1:], U[1:])
-    assert scaled >= 2
-    with pytest.raises(ValueError, match="ControllerSelector.n"):
-        ControllerSelector(n=0)
-
-
-# ------------------------------------------------------------- capsules
-_CAPSULE_PARAMS = [CapsuleParams(),
-                   CapsuleParams(mass=0.3, drag_coefficient=1.2),
-                   CapsuleParams(mass=0.15, attach_depth=0.3)]
-_WORLDS = [CapsuleWorld(), CapsuleWorld(breakout_height=0.1),
-           CapsuleWorld(breakout_height=0.2, coupling_force=1.5)]
-# Sample 2 has capsule 1 on the ground from the start.
-_GROUND_2 = (0.8, -0.5)
-_LAYOUTS = [
-    CapsuleLayout(count=3, in_hand=1, rack_xy=(-1.0, -1.0)),
-    CapsuleLayout(count=3, in_hand=1, rack_xy=(2.0, 0.5)),
-    CapsuleLayout(count=3, initial_positions=(None, _GROUND_2, None),
-                  in_hand=1, rack_xy=(0.0, 3.0))]
-_HOVER = [dict(z=2.0, x=0.5, y=0.2, phi=0.0, vx=0.0),
-          dict(z=2.5, x=-1.0, y=1.0, phi=0.06, vx=0.0),
-          dict(z=3.0, x=1.5, y=-0.5, phi=-0.03, vx=0.3)]
-_SKID = 0.15
-
-
-def _hover_state(j):
-    h = _HOVER[j]
-    x = np.zeros(12)
-    x[0], x[6], x[8], x[10], x[9] = h["phi"], h["z"], h["x"], h["y"], h["vx"]
-    return x
-
-
-def _landing_xy(j):
-    """Where sample j lands to grasp: 3 cm off the capsule it dropped
-    (straight below the hand: zero horizontal velocity), or next to the
-    capsule lying there from the start (sample 2)."""
-    if j == 2:
-        return _GROUND_2[0] + 0.05, _GROUND_2[1]
-    hx, hy, _ = hand_position(_hover_state(j),
-                              _CAPSULE_PARAMS[j].attach_depth)
-    return hx + 0.03, hy - 0.02
-
-
-def _vehicle(t, j):
-    if t < 1.2:                       # hover, release at 0.2 s
-        return _hover_state(j)
-    x = np.zeros(12)
-    if t < 2.0:                       # landed at the capsule
-        x[6], (x[8], x[10]) = _SKID, _landing_xy(j)
-    elif t < 3.0:                     # climb at 0.5 m/s
-        x[6], (x[8], x[10]) = _SKID + 0.5 * (t - 2.0), _landing_xy(j)
-        x[7] = 0.5
-    else:                             # landed at the base
-        x[6], x[8], x[10] = _SKID, 0.0, 0.0
-    return x
-
-
-def _step(t, t0):
-    return 1.0 if t >= t0 else 0.0
-
-
-def _gripper(t, j):
-    # Closed, opened to land over the capsule, closed at 1.5 s; sample 2
-    # (arm still retracted then) opens and closes again at 1.8 s.
-    if j == 2:
-        return [1.0 - _step(t, 1.3) + _step(t, 1.5) - _step(t, 1.7)
-                + _step(t, 1.8)]
-    return [1.0 - _step(t, 1.3) + _step(t, 1.5)]
-
-
-_CAPSULE_SIGNALS = {
-    "state": (12, _vehicle),
-    "release": (1, lambda t, j: [_step(t, 0.2 + 0.01 * j)]),
-    "gripper_command": (1, _gripper),
-    "arm_state": (2, lambda t, j: [0.1 * _step(t, 1.75 if j == 2 else 1.4),
-                                   0.0]),
-    "unload": (1, lambda t, j: [_step(t, 3.3 + 0.02 * j)]),
-    "reload": (1, lambda t, j: [_step(t, 3.6)]),
-}
-_CAPSULE_OUTPUTS = ("payload_attached", "external_force", "holding",
-                    "status", "capsule_0_position", "capsule_1_position",
-                    "capsule_2_position")
-
-
-def _capsule_block(samples):
-    """The capsules of ``samples`` driven by the scripted signals: a
-    diagram exporting every capsule output and the ``frozen`` input."""
-    b = DiagramBuilder()
-    script = b.AddSystem(ScriptedSignals(_CAPSULE_SIGNALS, samples))
-    caps = b.AddNamedSystem("capsules", SensorCapsules(
-        layout=[_LAYOUTS[s] for s in samples],
-        params=[_CAPSULE_PARAMS[s] for s in samples],
-        world=[_WORLDS[s] for s in samples], n=len(samples)))
-    for name in _CAPSULE_SIGNALS:
-        b.Connect(script.GetOutputPort(name), caps.GetInputPort(name))
-    b.ExportInput(caps.GetInputPort("frozen"), "frozen")
-    for name in _CAPSULE_OUTPUTS:
-        b.ExportOutput(caps.GetOutputPort(name), name)
-    return b.Build()
-
-
-def _capsule_records_equal(batch, bctx, single, sctx, j):
-    bc, sc = (d.GetSubsystemByName("capsules") for d in (batch, single))
-    bcx, scx = bc.GetMyContextFromRoot(bctx), sc.GetMyContextFromRoot(sctx)
-    assert bc.records(bcx, j) == sc.records(scx)
-    np.testing.assert_array_equal(
-        column(bcx.get_discrete_state(0).get_value(), j, K),
-        scx.get_discrete_state(0).get_value())
-
-
-# The phases of the capsule each sample works with: falling, on the
-# ground, grasped (coupled), broken out and carried, unloaded; then (4 s)
-# the next one reloaded from the rack.
-_PHASES = {0.5: CapsuleStatus.FALLING, 1.45: CapsuleStatus.ON_GROUND,
-           1.9: CapsuleStatus.COUPLED, 3.2: CapsuleStatus.IN_HAND,
-           3.5: CapsuleStatus.AT_BASE, 4.0: None}
-
-
-@pytest.mark.parametrize("t", sorted(_PHASES))
-def test_sensor_capsules_width_matches_through_a_whole_sortie(t):
-    assert_width_matches(_capsule_block, K, advance=t,
-                         compare_extra=_capsule_records_equal)
-    for j in range(K):
-        d = _capsule_block([j])
-        sim = Simulator(d)
-        sim.AdvanceTo(t)
-        caps = d.GetSubsystemByName("capsules")
-        st = caps.statuses(caps.GetMyContextFromRoot(sim.get_context()))
-        # Sample 2 grasps the capsule lying there from the start.
-        worked = 1 if j == 2 and t > 1.45 else 0
-        if _PHASES[t] is not None:
-            assert st[worked] == _PHASES[t], (t, j, st)
-        elif j < 2:
-            assert st[:2] == [CapsuleStatus.AT_BASE, CapsuleStatus.IN_HAND]
-
-
-def test_sensor_capsules_records_and_the_soil_pull():
-    sim = Simulator(_capsule_block(list(range(K))))
-    diagram = sim.get_system()
-    force = []
-    while sim.get_context().get_time() < 4.0 - 1e-9:
-        sim.AdvanceTo(sim.get_context().get_time() + 0.02)
-        force.append(diagram.GetOutputPort("external_force").Eval(
-            sim.get_context()).reshape(3, K)[2])
-    force = np.array(force)
-    caps = diagram.GetSubsystemByName("capsules")
-    ctx = caps.GetMyContextFromRoot(sim.get_context())
-    for j in range(K):
-        # Coupled with its own Eq 6.1 pull, then broken out.
-        assert force[:, j].min() == -_WORLDS[j].coupling_force
-        assert force[-1, j] == 0.0
-    for j in range(2):   # dropped, grasped back, delivered; next loaded
-        r = caps.records(ctx, j)
-        assert [c["status"] for c in r] == ["AT_BASE", "IN_HAND", "AT_BASE"]
-        assert 0.2 < r[0]["impact_time"] < 1.2
-        assert r[0]["grasp_time"] == pytest.approx(1.5, abs=0.006)
-        assert r[0]["delivered_time"] is not None
-    # Sample 2: the first closing (arm retracted) grasped nothing.
-    assert caps.records(ctx, 2)[1]["grasp_time"] == pytest.approx(
-        1.8, abs=0.006)
-
-
-def test_frozen_capsules_hold_mid_fall_while_the_others_go_on():
-    diagram = _capsule_block(list(range(K)))
-    sim = Simulator(diagram)
-    root = sim.get_mutable_context()
-    diagram.GetInputPort("frozen").FixValue(root, np.zeros(K))
-    sim.AdvanceTo(0.5)
-    caps = diagram.GetSubsystemByName("capsules")
-    ctx = caps.GetMyContextFromRoot(root)
-    assert caps.statuses(ctx, 1)[0] == CapsuleStatus.FALLING
-
-    def held(j):
-        return (column(ctx.get_continuous_state_vector().CopyToVector(),
-                       j, K).copy(),
-                column(ctx.get_discrete_state(0).get_value(), j, K).copy())
-
-    before = held(1)
-    diagram.GetInputPort("frozen").FixValue(root, [0.0, 1.0, 0.0])
-    sim.AdvanceTo(3.0)
-    for got, want in zip(held(1), before):
-        np.testing.assert_array_equal(got, want)
-    for j in (0, 2):
-        alone = _capsule_block([j])
-        s = Simulator(alone)
-        s.AdvanceTo(3.0)
-        c = alone.GetSubsystemByName("capsules")
-        assert caps.records(ctx, j) == c.records(
-            c.GetMyContextFromRoot(s.get_context()))
-
-
-def test_two_contexts_of_one_capsule_block_share_nothing():
-    """One capsule block, two contexts simulated interleaved (the second
-    freezes sample 1 mid-fall): each ends where the block alone ends."""
-    diagram = _capsule_block(list(range(K)))
-    sims = [Simulator(diagram), Simulator(diagram)]
-    alone = [_capsule_block(list(range(K))) for _ in sims]
-    alone_sims = [Simulator(d) for d in alone]
-
-    def fix(d, sim, flags):
-        d.GetInputPort("frozen").FixValue(sim.get_mutable_context(), flags)
-
-    for d, sim in [*zip(alone, alone_sims), *((diagram, s) for s in sims)]:
-        fix(d, sim, np.zeros(K))
-    # The same steps for all (an error-controlled integrator's steps end
-    # where AdvanceTo stops); the interleaved pair share one diagram.
-    for k in range(1, 61):
-        for which in range(2):
-            for d, sim in ((diagram, sims[which]),
-                           (alone[which], alone_sims[which])):
-                if which == 1 and k == 11:            # at 0.5 s
-                    fix(d, sim, [0.0, 1.0, 0.0])
-                sim.AdvanceTo(0.05 * k)
-    for sim, alone_sim in zip(sims, alone_sims):
-        for get in (lambda c: c.get_continuous_state_vector(),
-                    lambda c: c.get_discrete_state_vector()):
-            np.testing.assert_array_equal(
-                get(sim.get_context()).CopyToVector(),
-                get(alone_sim.get_context()).CopyToVector())
-    assert not np.array_equal(*(
-        s.get_context().get_continuous_state_vector().CopyToVector()
-        for s in sims))   # the freeze acted on the second context only
-
-
-def test_sensor_capsules_bad_input():
-    with pytest.raises(ValueError, match="SensorCapsules.layout"):
-        SensorCapsules(layout=_LAYOUTS[:2], n=K)
-    with pytest.raises(ValueError, match=r"layout\[1\].count"):
-        SensorCapsules(layout=[_LAYOUTS[0], CapsuleLayout(count=2)], n=2)
-    with pytest.raises(ValueError, match="rate_hz"):
-        SensorCapsules(world=[CapsuleWorld(), CapsuleWorld(rate_hz=100.0)],
-                       n=2)
-    with pytest.raises(ValueError, match="SensorCapsules.params"):
-        SensorCapsules(params=_CAPSULE_PARAMS[:2], n=K)
-    with pytest.raises(ValueError, match="CapsuleLayout.count"):
-        CapsuleLayout(count=0)
-    with pytest.raises(ValueError, match="sample j"):
-        caps = SensorCapsules(n=2)
-        caps.records(caps.CreateDefaultContext(), 2)
