@@ -1,11 +1,16 @@
-"""Section 3.5.3's ground-effect laws as PlantConfig options (Eq 3.22 and
-Eq 3.25), each against its formula through the plant's own derivatives, and
-the Table 3.1 validity ranges."""
+"""Section 3.5.3's ground effect: ``ground_effect`` against Eq 3.25 (its
+singular height, the cap G_max, monotone towards 1 with height), the
+ground-effect laws as PlantConfig options (Eq 3.22 and Eq 3.25), each
+against its formula through the plant's own derivatives, and the Table 3.1
+validity ranges."""
+
+import math
 
 import numpy as np
 import pytest
 
-from drake_quad.plants import PlantConfig, QuadrotorPlant
+from drake_quad.plants import (
+    PlantConfig, QuadrotorParams, QuadrotorPlant, ground_effect)
 from drake_quad.plants.quadrotor import GROUND_EFFECT_LAWS
 
 
@@ -17,6 +22,30 @@ def _a_z(config, z, U1):
     ctx.SetContinuousState(x)
     plant.get_input_port(0).FixValue(ctx, [U1, 0.0, 0.0, 0.0])
     return plant.EvalTimeDerivatives(ctx).CopyToVector()[7]
+
+
+def test_ground_effect_against_formula():
+    q = QuadrotorParams()
+    rho, r = q.ground_effect_rho, q.rotor_radius
+    for z in (0.25, 0.3, 0.5, 1.0, 2.0, 5.0):
+        expected = 1.0 / (1.0 - rho * (r / (4 * z)) ** 2)
+        assert ground_effect(z, rho, r, q.ground_effect_max) == \
+            pytest.approx(expected, rel=1e-14)
+    # Values from the formula by hand: z = 0.5 m -> 1/(1 - 8.6*0.09525^2).
+    assert ground_effect(0.5, rho, r, 2.0) == pytest.approx(
+        1 / (1 - 8.6 * 0.09525 ** 2))
+    # Singular at (r/4) sqrt(rho) = 0.1397 m; capped at G_max below 0.1976 m.
+    assert q.ground_effect_singular_height() == pytest.approx(0.139667, 1e-4)
+    z_cap = r / 4 * math.sqrt(rho / (1 - 1 / 2.0))
+    assert z_cap == pytest.approx(0.19751, rel=1e-4)
+    for z in (0.0, 0.1, 0.1397, 0.15, z_cap):
+        assert ground_effect(z, rho, r, 2.0) == pytest.approx(2.0)
+    assert 1.0 < ground_effect(0.2, rho, r, 2.0) < 2.0
+    # Monotone decreasing towards 1 with height.
+    zs = np.linspace(0.2, 5, 50)
+    G = [ground_effect(z, rho, r, 2.0) for z in zs]
+    assert all(a > b for a, b in zip(G, G[1:]))
+
 
 
 @pytest.mark.parametrize("law, rho", [("quadrotor", 8.6),

@@ -1,6 +1,10 @@
-"""Plant A / Plant B: ports, physics against closed forms and an independent
-model (Drake's RollPitchYaw rotation), scalar conversion, linearisation,
-ground effect, CoM coupling and the ground."""
+"""Plant A / Plant B: ports, the equations against an independent model
+(Drake's RollPitchYaw rotation, Euler's and Newton's equations) and closed
+forms (hover, free fall, linear drag), the optional inputs and the CoM
+coupling. Linearisation and scalar conversion:
+tests/test_plants_quadrotor_conversion.py; the ground contact:
+tests/test_plants_quadrotor_ground.py; the ground-effect formula:
+tests/test_plants_ground_effect_laws.py."""
 
 import itertools
 import math
@@ -11,27 +15,13 @@ from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
-    ConstantVectorSource, FirstOrderTaylorApproximation, Linearize)
-from pydrake.symbolic import Expression, Variable
+    ConstantVectorSource, FirstOrderTaylorApproximation)
 
 from drake_quad.plants import (
     PlantConfig, QuadrotorParams, QuadrotorPlant, ground_effect, hover_state,
     quadrotor_dynamics)
 from drake_quad.plants.quadrotor import P
-
-CFG_A = PlantConfig(model="A", ground_contact=False)
-CFG_B = PlantConfig(model="B", ground_contact=False)
-
-
-def _context(plant, x, U):
-    context = plant.CreateDefaultContext()
-    context.SetContinuousState(x)
-    plant.get_input_port(0).FixValue(context, U)
-    return context
-
-
-def _xdot(plant, context):
-    return plant.EvalTimeDerivatives(context).CopyToVector()
+from plant_eval import CFG_A, CFG_B, context_at, xdot
 
 
 def test_ports_names_and_sizes():
@@ -91,335 +81,11 @@ def test_plant_a_grid_against_independent_model():
         U = [15.0 + rng.normal(), 0.3 * rng.normal(), 0.3 * rng.normal(),
              0.05 * rng.normal()]
         Omega_r = 40.0 * rng.normal()
-        context = _context(plant, x, U)
+        context = context_at(plant, x, U)
         plant.get_input_port(1).FixValue(context, [Omega_r])
         np.testing.assert_allclose(
-            _xdot(plant, context), _independent_xdot_A(x, U, q, Omega_r),
+            xdot(plant, context), _independent_xdot_A(x, U, q, Omega_r),
             rtol=1e-12, atol=1e-12, err_msg=f"phi={phi} theta={th} psi={psi}")
-
-
-def test_hover_has_zero_derivatives():
-    a = QuadrotorPlant(CFG_A)
-    xa = _xdot(a, _context(a, hover_state(5.0, 1.0, -2.0, 0.7),
-                           [1.6 * 9.81, 0, 0, 0]))
-    np.testing.assert_allclose(xa, 0.0, atol=1e-12)
-    b = QuadrotorPlant(CFG_B)
-    q = CFG_B.quad
-    for attached, mass in ((True, 2.0), (False, 1.8)):
-        G = ground_effect(5.0, q.ground_effect_rho, q.rotor_radius,
-                          q.ground_effect_max)
-        context = _context(b, hover_state(5.0), [mass * 9.81 / G, 0, 0, 0])
-        b.GetInputPort("payload_attached").FixValue(
-            context, [1.0 if attached else 0.0])
-        np.testing.assert_allclose(_xdot(b, context), 0.0, atol=1e-12)
-        assert CFG_B.mass(attached) == pytest.approx(mass)
-
-
-def test_free_fall_plant_a_and_drag_plant_b():
-    """U = 0: Plant A falls as z0 - g t^2/2; Plant B with linear drag k as
-    z0 - (g/k) t + (g/k^2)(1 - exp(-k t))."""
-    T = 1.0
-    for cfg in (CFG_A, CFG_B):
-        builder = DiagramBuilder()
-        plant = builder.AddSystem(QuadrotorPlant(cfg))
-        zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
-        builder.Connect(zero.get_output_port(), plant.get_input_port(0))
-        diagram = builder.Build()
-        simulator = Simulator(diagram)
-        simulator.get_mutable_context().SetContinuousState(hover_state(10.0))
-        simulator.get_mutable_integrator().set_target_accuracy(1e-10)
-        simulator.AdvanceTo(T)
-        z = simulator.get_context().get_continuous_state_vector().GetAtIndex(6)
-        g, k = 9.81, cfg.quad.drag_translation
-        if cfg.model == "A":
-            expected = 10.0 - 0.5 * g * T**2
-        else:
-            expected = 10.0 - g / k * T + g / k**2 * (1 - math.exp(-k * T))
-        # G(z) multiplies U1 = 0, so it does not matter here.
-        assert z == pytest.approx(expected, abs=1e-6), cfg.model
-
-
-def test_linearisation_at_hover_has_thesis_structure():
-    for cfg in (CFG_A, CFG_B):
-        plant = QuadrotorPlant(cfg)
-        q = cfg.quad
-        z = 5.0
-        G = ground_effect(z, q.ground_effect_rho, q.rotor_radius,
-                          q.ground_effect_max) if cfg.model == "B" else 1.0
-        m = cfg.mass()
-        context = _context(plant, hover_state(z), [m * 9.81 / G, 0, 0, 0])
-        plant.get_input_port(1).FixValue(context, [0.0])
-        lin = FirstOrderTaylorApproximation(
-            plant, context, input_port_index=plant.get_input_port(0).get_index(),
-            output_port_index=plant.get_output_port(0).get_index())
-        A, B = lin.A(), lin.B()
-        # Chains of integrators: position rows are the velocities.
-        for i in range(0, 12, 2):
-            expected = np.zeros(12)
-            expected[i + 1] = 1.0
-            np.testing.assert_allclose(A[i], expected, atol=1e-12)
-        if cfg.model == "A":
-            Ixx, Iyy, Izz = q.Ixx, q.Iyy, q.Izz
-            np.testing.assert_allclose(B[1], [0, q.arm_length / Ixx, 0, 0])
-            np.testing.assert_allclose(B[3], [0, 0, q.arm_length / Iyy, 0])
-            np.testing.assert_allclose(B[5], [0, 0, 0, 1 / Izz])
-            np.testing.assert_allclose(B[7], [1 / m, 0, 0, 0])
-            # Tilt couples into x/y through g: x'' = g theta, y'' = -g phi.
-            assert A[9, 2] == pytest.approx(9.81)
-            assert A[11, 0] == pytest.approx(-9.81)
-            assert np.count_nonzero(np.abs(B) > 1e-12) == 4
-        else:
-            # Plant B: drag on the diagonal of the velocity rows.
-            for i in (1, 3, 5, 7, 9, 11):
-                assert A[i, i] < 0
-            assert B[7, 0] == pytest.approx(G / m)
-
-
-def test_linearize_at_equilibrium_plant_a():
-    plant = QuadrotorPlant(CFG_A)
-    context = _context(plant, hover_state(5.0), [1.6 * 9.81, 0, 0, 0])
-    plant.get_input_port(1).FixValue(context, [0.0])
-    lin = Linearize(plant, context,
-                    input_port_index=plant.get_input_port(0).get_index(),
-                    output_port_index=plant.get_output_port(0).get_index())
-    assert lin.A().shape == (12, 12)
-    # The linearisation is a chain of 6 double integrators (+ tilt coupling):
-    # every eigenvalue is zero.
-    np.testing.assert_allclose(np.linalg.eigvals(lin.A()), 0.0, atol=1e-6)
-
-
-def test_autodiff_and_symbolic_conversion():
-    for cfg in (PlantConfig(model="A"), PlantConfig(model="B")):
-        plant = QuadrotorPlant(cfg)
-        x = hover_state(3.0)
-        x[[0, 1, 3, 9]] = 0.1, 0.2, -0.3, 1.0
-        U = [18.0, 0.2, -0.1, 0.01]
-        ref = _xdot(plant, _context(plant, x, U))
-        ad = plant.ToAutoDiffXd()
-        ad_ctx = ad.CreateDefaultContext()
-        ad_ctx.SetContinuousState(x)
-        ad.get_input_port(0).FixValue(ad_ctx, np.array(U))
-        got = [v.value() for v in
-               ad.EvalTimeDerivatives(ad_ctx).CopyToVector()]
-        np.testing.assert_allclose(got, ref, rtol=1e-12)
-        sym = plant.ToSymbolic()
-        s_ctx = sym.CreateDefaultContext()
-        xs = [Variable(f"x{i}") for i in range(12)]
-        s_ctx.SetContinuousState([Expression(v) for v in xs])
-        sym.get_input_port(0).FixValue(s_ctx, np.array(U, dtype=float))
-        expr = sym.EvalTimeDerivatives(s_ctx).CopyToVector()
-        env = dict(zip(xs, x))
-        got = [e.Evaluate(env) for e in expr]
-        np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12)
-        # The kinematic rows are exact.
-        for i in range(0, 12, 2):
-            assert expr[i].EqualTo(Expression(xs[i + 1]))
-
-
-def test_ground_effect_against_formula():
-    q = QuadrotorParams()
-    rho, r = q.ground_effect_rho, q.rotor_radius
-    for z in (0.25, 0.3, 0.5, 1.0, 2.0, 5.0):
-        expected = 1.0 / (1.0 - rho * (r / (4 * z)) ** 2)
-        assert ground_effect(z, rho, r, q.ground_effect_max) == \
-            pytest.approx(expected, rel=1e-14)
-    # Values from the formula by hand: z = 0.5 m -> 1/(1 - 8.6*0.09525^2).
-    assert ground_effect(0.5, rho, r, 2.0) == pytest.approx(
-        1 / (1 - 8.6 * 0.09525 ** 2))
-    # Singular at (r/4) sqrt(rho) = 0.1397 m; capped at G_max below 0.1976 m.
-    assert q.ground_effect_singular_height() == pytest.approx(0.139667, 1e-4)
-    z_cap = r / 4 * math.sqrt(rho / (1 - 1 / 2.0))
-    assert z_cap == pytest.approx(0.19751, rel=1e-4)
-    for z in (0.0, 0.1, 0.1397, 0.15, z_cap):
-        assert ground_effect(z, rho, r, 2.0) == pytest.approx(2.0)
-    assert 1.0 < ground_effect(0.2, rho, r, 2.0) < 2.0
-    # Monotone decreasing towards 1 with height.
-    zs = np.linspace(0.2, 5, 50)
-    G = [ground_effect(z, rho, r, 2.0) for z in zs]
-    assert all(a > b for a, b in zip(G, G[1:]))
-
-
-def test_com_coupling_is_solved_exactly():
-    """The accelerations returned satisfy the implicit small-angle rows of
-    Eq 4.4 (z-up) at zero attitude, where R_WB = Rz(psi) only."""
-    cfg = CFG_B
-    p = cfg.parameter_vector()
-    rng = np.random.default_rng(1)
-    for _ in range(20):
-        x = rng.normal(size=12)
-        x[[0, 2]] = 0.0
-        x[6] = 3.0
-        U = [20 + rng.normal(), rng.normal(), rng.normal(), 0.1 * rng.normal()]
-        wind = rng.normal(size=6)
-        s = float(rng.integers(0, 2))
-        kw = dict(model_b=True, ground_contact=False, Omega_r=10.0,
-                  wind=wind.tolist(), payload=s)
-        xd = quadrotor_dynamics(x.tolist(), U, p.tolist(), **kw)
-        # The same dynamics with z_G = 0 give the CoM's accelerations.
-        p0 = p.copy()
-        p0[P["zG0"]] = p0[P["zG1"]] = 0.0
-        base = quadrotor_dynamics(x.tolist(), U, p0.tolist(), **kw)
-        zG = p[P["zG0"]] + s * (p[P["zG1"]] - p[P["zG0"]])
-        dphi, dth, dpsi = x[1], x[3], x[5]
-        c, sn = math.cos(x[4]), math.sin(x[4])
-        # Body-frame offset terms, rotated by yaw only.
-        v0 = -zG * (xd[3] + dphi * dpsi)
-        v1 = zG * (xd[1] - dth * dpsi)
-        r_x = xd[9] - (base[9] - (c * v0 - sn * v1))
-        r_y = xd[11] - (base[11] - (sn * v0 + c * v1))
-        r_z = xd[7] - (base[7] - zG * (dphi ** 2 + dth ** 2))
-        np.testing.assert_allclose([r_x, r_y, r_z], 0.0, atol=1e-12)
-        # Rotations about the CoM do not depend on z_G.
-        np.testing.assert_allclose(xd[:6], base[:6], atol=1e-12)
-        # The coupling is not negligible: it changes the answer.
-        assert abs(xd[9] - base[9]) > 1e-6
-
-
-def test_offset_com_adds_no_spurious_pendulum_mode():
-    """Thrust passes through the CoM's axis: a tilted vehicle at rest has no
-    angular acceleration, whatever z_G, and Plant B linearised at hover has
-    no unstable eigenvalue (Eq 4.4's rotational rows as printed would give
-    +sqrt(m g z_G / (I - m z_G^2)) = 6.2 rad/s)."""
-    plant = QuadrotorPlant(CFG_B)
-    G = ground_effect(5.0, 8.6, 0.1905, 2.0)
-    x = hover_state(5.0)
-    x[0], x[2] = 0.2, -0.15
-    xd = _xdot(plant, _context(plant, x, [2.0 * 9.81 / G, 0, 0, 0]))
-    assert xd[1] == pytest.approx(0.0, abs=1e-12)
-    assert xd[3] == pytest.approx(0.0, abs=1e-12)
-    context = _context(plant, hover_state(5.0), [2.0 * 9.81 / G, 0, 0, 0])
-    plant.get_input_port(1).FixValue(context, [0.0])
-    lin = FirstOrderTaylorApproximation(
-        plant, context, input_port_index=plant.get_input_port(0).get_index(),
-        output_port_index=plant.get_output_port(0).get_index())
-    assert np.linalg.eigvals(lin.A()).real.max() < 1e-9
-
-
-def test_origin_acceleration_is_second_derivative_of_offset():
-    """Independent check of a_o = a_c - d^2/dt^2 (R r_c): for a rotation
-    about one axis (where Euler rates are body rates exactly), finite
-    differences of R(eta(t)) r_c along eta(t) = eta0 + w t + a t^2 / 2 match
-    the plant's a_o - a_c."""
-    cfg = CFG_B
-    p = cfg.parameter_vector()
-    zG = p[P["zG1"]]
-    r_c = np.array([0.0, 0.0, -zG])
-    p0 = p.copy()
-    p0[P["zG0"]] = p0[P["zG1"]] = 0.0
-    for axis, (i_ang, i_rate) in {"roll": (0, 1), "pitch": (2, 3)}.items():
-        x = hover_state(3.0)
-        x[i_ang], x[i_rate] = 0.3, 1.5
-        if axis == "pitch":
-            x[4] = 0.7  # yaw is fine: R = Rz(psi) Ry(theta) is exact
-        # Only the moving axis is actuated (the other stays at rest).
-        U = [18.0, 0.7, 0.0, 0.0] if axis == "roll" else [18.0, 0.0, -0.4, 0.0]
-        kw = dict(model_b=True, ground_contact=False, Omega_r=0.0,
-                  payload=1.0)
-        xd = quadrotor_dynamics(x.tolist(), U, p.tolist(), **kw)
-        base = quadrotor_dynamics(x.tolist(), U, p0.tolist(), **kw)
-        alpha = xd[i_rate]
-
-        def offset(t):
-            ang = x[i_ang] + x[i_rate] * t + 0.5 * alpha * t * t
-            rpy = [ang, 0.0, 0.0] if axis == "roll" else [0.0, ang, x[4]]
-            return RollPitchYaw(*rpy).ToRotationMatrix().matrix() @ r_c
-
-        h = 1e-4
-        dd = (offset(h) - 2 * offset(0.0) + offset(-h)) / h ** 2
-        a_o_minus_a_c = np.array([xd[9] - base[9], xd[11] - base[11],
-                                  xd[7] - base[7]])
-        # p_o = p_c - R r_c  =>  a_o - a_c = -d^2/dt^2 (R r_c)
-        np.testing.assert_allclose(a_o_minus_a_c, -dd, atol=1e-6,
-                                   err_msg=axis)
-
-
-def test_payload_port_changes_mass():
-    plant = QuadrotorPlant(CFG_B)
-    G = ground_effect(5.0, 8.6, 0.1905, 2.0)
-    U = [2.0 * 9.81 / G, 0, 0, 0]
-    context = _context(plant, hover_state(5.0), U)
-    plant.GetInputPort("payload_attached").FixValue(context, [0.0])
-    # Without the capsule (1.8 kg) the same thrust accelerates upwards.
-    assert _xdot(plant, context)[7] == pytest.approx(
-        G * U[0] / 1.8 - 9.81, rel=1e-12)
-
-
-def test_wind_and_external_force_enter_as_accelerations():
-    plant = QuadrotorPlant(CFG_B)
-    x = hover_state(5.0)
-    G = ground_effect(5.0, 8.6, 0.1905, 2.0)
-    context = _context(plant, x, [2.0 * 9.81 / G, 0, 0, 0])
-    plant.GetInputPort("wind").FixValue(context, [0, 0, 0.5, 0.7, 0, 0])
-    plant.GetInputPort("external_force").FixValue(context, [0, 0, -0.98])
-    xd = _xdot(plant, context)
-    assert xd[5] == pytest.approx(0.5)
-    assert xd[7] == pytest.approx(0.7 - 0.98 / 2.0)
-
-
-def _rotors_off_simulator(cfg, wind=None):
-    """A Simulator of the plant alone with U = 0 (and a constant ``wind``
-    input, 6 entries, if given)."""
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(QuadrotorPlant(cfg))
-    zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
-    builder.Connect(zero.get_output_port(), plant.get_input_port(0))
-    if wind is not None:
-        w = builder.AddSystem(ConstantVectorSource(np.asarray(wind, float)))
-        builder.Connect(w.get_output_port(), plant.GetInputPort("wind"))
-    return Simulator(builder.Build())
-
-
-def test_vehicle_cannot_pass_through_ground():
-    """Dropped from 2 m with the rotors off: lands on its skids, bounces at
-    most a little, never goes below z = 0, and comes to rest at the skid
-    height (within the contact's static sag)."""
-    cfg = PlantConfig(model="B")
-    simulator = _rotors_off_simulator(cfg)
-    context = simulator.get_mutable_context()
-    x0 = hover_state(2.0)
-    x0[9] = 1.0  # sliding sideways on arrival
-    context.SetContinuousState(x0)
-    z_min = math.inf
-    t = 0.0
-    while t < 3.0:
-        t += 0.005
-        simulator.AdvanceTo(t)
-        z_min = min(z_min, context.get_continuous_state_vector().GetAtIndex(6))
-    x = context.get_continuous_state_vector().CopyToVector()
-    assert z_min > 0.05
-    w = cfg.ground.vertical_frequency
-    sag = 9.81 / w**2
-    assert x[6] == pytest.approx(0.15 - sag, abs=1e-3)
-    assert abs(x[7]) < 1e-3 and abs(x[9]) < 1e-2
-
-
-def test_disconnected_optional_inputs_equal_zero_inputs():
-    plant = QuadrotorPlant(CFG_B)
-    x = hover_state(2.0)
-    x[[1, 3]] = 0.3, -0.2
-    U = [19.0, 0.1, 0.2, 0.0]
-    c1 = _context(plant, x, U)
-    c2 = _context(plant, x, U)
-    plant.GetInputPort("wind").FixValue(c2, np.zeros(6))
-    plant.GetInputPort("external_force").FixValue(c2, np.zeros(3))
-    plant.GetInputPort("payload_attached").FixValue(c2, [1.0])
-    np.testing.assert_array_equal(_xdot(plant, c1), _xdot(plant, c2))
-    # Omega_r disconnected = Omega_r of the (saturated) mixer speeds.
-    from drake_quad.plants import rotor_speeds_from_U
-    w, _, _ = rotor_speeds_from_U(U, CFG_B.quad)
-    plant.GetInputPort("Omega_r").FixValue(c2, [-w[0] + w[1] - w[2] + w[3]])
-    np.testing.assert_allclose(_xdot(plant, c1), _xdot(plant, c2),
-                               rtol=1e-9, atol=1e-9)
-
-
-def test_bad_config_is_rejected():
-    with pytest.raises(ValueError, match="PlantConfig.model"):
-        PlantConfig(model="C")
-    with pytest.raises(ValueError, match="must be a PlantConfig"):
-        QuadrotorPlant({"model": "A"})
-    from drake_quad.plants import ArmParams
-    with pytest.raises(ValueError, match="ArmParams.z_G"):
-        PlantConfig(arm=ArmParams(z_G=0.2))
 
 
 def _independent_xdot_B(x, U, cfg, Omega_r, wind, f_ext, attached):
@@ -470,79 +136,202 @@ def test_plant_b_grid_against_independent_model():
                 Omega_r = 30 * rng.normal()
                 wind = rng.normal(size=6)
                 f_ext = rng.normal(size=3)
-                context = _context(plant, x, U)
+                context = context_at(plant, x, U)
                 plant.GetInputPort("Omega_r").FixValue(context, [Omega_r])
                 plant.GetInputPort("wind").FixValue(context, wind)
                 plant.GetInputPort("external_force").FixValue(context, f_ext)
                 plant.GetInputPort("payload_attached").FixValue(
                     context, [1.0 if attached else 0.0])
                 np.testing.assert_allclose(
-                    _xdot(plant, context),
+                    xdot(plant, context),
                     _independent_xdot_B(x, U, CFG_B, Omega_r, wind, f_ext,
                                         attached),
                     rtol=1e-9, atol=1e-9,
                     err_msg=f"z={z} attached={attached}")
 
 
-def test_hard_touchdown_is_stable_with_10ms_explicit_steps():
-    """A 4 m drop with the rotors off under fixed-step RK2 at 10 ms (the
-    mission's integrator): the capped skid friction/levelling keeps the
-    contact integrable; the vehicle ends at rest on its skids, level."""
-    from pydrake.systems.analysis import ApplySimulatorConfig, SimulatorConfig
-    cfg = PlantConfig(model="B")
-    simulator = _rotors_off_simulator(cfg)
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme="runge_kutta2", max_step_size=0.01,
-        use_error_control=False), simulator)
-    context = simulator.get_mutable_context()
-    x0 = hover_state(4.0)
-    x0[[0, 2, 9, 11]] = 0.15, -0.1, 1.5, -1.0  # tilted, sliding
-    context.SetContinuousState(x0)
-    simulator.AdvanceTo(4.0)
-    x = context.get_continuous_state_vector().CopyToVector()
-    assert np.all(np.isfinite(x))
-    assert x[6] == pytest.approx(0.15 - 9.81 / 60.0 ** 2, abs=2e-3)
-    assert np.abs(x[[0, 2]]).max() < 1e-3
-    assert np.abs(x[[1, 3, 7, 9, 11]]).max() < 1e-2
+def test_hover_has_zero_derivatives():
+    a = QuadrotorPlant(CFG_A)
+    xa = xdot(a, context_at(a, hover_state(5.0, 1.0, -2.0, 0.7),
+                           [1.6 * 9.81, 0, 0, 0]))
+    np.testing.assert_allclose(xa, 0.0, atol=1e-12)
+    b = QuadrotorPlant(CFG_B)
+    q = CFG_B.quad
+    for attached, mass in ((True, 2.0), (False, 1.8)):
+        G = ground_effect(5.0, q.ground_effect_rho, q.rotor_radius,
+                          q.ground_effect_max)
+        context = context_at(b, hover_state(5.0), [mass * 9.81 / G, 0, 0, 0])
+        b.GetInputPort("payload_attached").FixValue(
+            context, [1.0 if attached else 0.0])
+        np.testing.assert_allclose(xdot(b, context), 0.0, atol=1e-12)
+        assert CFG_B.mass(attached) == pytest.approx(mass)
 
 
-def _rest_under_side_force(a_side, T=4.0):
-    """Plant B resting on its skids, rotors off, a constant side
-    acceleration a_side along x through the wind input; final state."""
-    cfg = PlantConfig(model="B")
-    simulator = _rotors_off_simulator(
-        cfg, wind=[0.0, 0.0, 0.0, 0.0, a_side, 0.0])
-    context = simulator.get_mutable_context()
-    x0 = np.zeros(12)
-    x0[6] = 0.15 - 9.81 / 60.0 ** 2
-    context.SetContinuousState(x0)
-    simulator.AdvanceTo(T)
-    return context.get_continuous_state_vector().CopyToVector(), cfg.ground
+def test_free_fall_plant_a_and_drag_plant_b():
+    """U = 0: Plant A falls as z0 - g t^2/2; Plant B with linear drag k as
+    z0 - (g/k) t + (g/k^2)(1 - exp(-k t))."""
+    T = 1.0
+    for cfg in (CFG_A, CFG_B):
+        builder = DiagramBuilder()
+        plant = builder.AddSystem(QuadrotorPlant(cfg))
+        zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
+        builder.Connect(zero.get_output_port(), plant.get_input_port(0))
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        simulator.get_mutable_context().SetContinuousState(hover_state(10.0))
+        simulator.get_mutable_integrator().set_target_accuracy(1e-10)
+        simulator.AdvanceTo(T)
+        z = simulator.get_context().get_continuous_state_vector().GetAtIndex(6)
+        g, k = 9.81, cfg.quad.drag_translation
+        if cfg.model == "A":
+            expected = 10.0 - 0.5 * g * T**2
+        else:
+            expected = 10.0 - g / k * T + g / k**2 * (1 - math.exp(-k * T))
+        # G(z) multiplies U1 = 0, so it does not matter here.
+        assert z == pytest.approx(expected, abs=1e-6), cfg.model
 
 
-@pytest.mark.parametrize("a_side", [0.5, 3.0, 7.0])
-def test_skid_friction_against_the_regularised_coulomb_closed_form(a_side):
-    """Resting (load 1), a steady side force settles at the speed v that
-    solves a = c v + mu g v / sqrt(v^2 + v_s^2): creep far below v_s under
-    mu g = 4.9 m/s^2, sliding beyond it."""
-    import scipy.optimize
-    x, ground = _rest_under_side_force(a_side)
-    c, mu, vs = (ground.lateral_damping, ground.friction_coefficient,
-                 ground.stiction_speed)
-    g = 9.81
-    v = scipy.optimize.brentq(
-        lambda v: c * v + mu * g * v / math.sqrt(v * v + vs * vs) - a_side,
-        0.0, 10.0)
-    assert x[9] == pytest.approx(v, rel=0.02)
-    if a_side < mu * g:
-        # Held: the viscous term alone (a / c) would slide 3-8x faster.
-        assert x[9] < 0.35 * a_side / c
-    assert x[6] == pytest.approx(0.15 - g / 60.0 ** 2, abs=1e-3)
+def test_payload_port_changes_mass():
+    plant = QuadrotorPlant(CFG_B)
+    G = ground_effect(5.0, 8.6, 0.1905, 2.0)
+    U = [2.0 * 9.81 / G, 0, 0, 0]
+    context = context_at(plant, hover_state(5.0), U)
+    plant.GetInputPort("payload_attached").FixValue(context, [0.0])
+    # Without the capsule (1.8 kg) the same thrust accelerates upwards.
+    assert xdot(plant, context)[7] == pytest.approx(
+        G * U[0] / 1.8 - 9.81, rel=1e-12)
 
 
-def test_ground_friction_parameters_validate():
-    from drake_quad.plants.quadrotor import GroundParams
-    with pytest.raises(ValueError, match="GroundParams.friction_coefficient"):
-        GroundParams(friction_coefficient=-0.1)
-    with pytest.raises(ValueError, match="GroundParams.stiction_speed"):
-        GroundParams(stiction_speed=0.0)
+def test_wind_and_external_force_enter_as_accelerations():
+    plant = QuadrotorPlant(CFG_B)
+    x = hover_state(5.0)
+    G = ground_effect(5.0, 8.6, 0.1905, 2.0)
+    context = context_at(plant, x, [2.0 * 9.81 / G, 0, 0, 0])
+    plant.GetInputPort("wind").FixValue(context, [0, 0, 0.5, 0.7, 0, 0])
+    plant.GetInputPort("external_force").FixValue(context, [0, 0, -0.98])
+    xd = xdot(plant, context)
+    assert xd[5] == pytest.approx(0.5)
+    assert xd[7] == pytest.approx(0.7 - 0.98 / 2.0)
+
+
+def test_disconnected_optional_inputs_equal_zero_inputs():
+    plant = QuadrotorPlant(CFG_B)
+    x = hover_state(2.0)
+    x[[1, 3]] = 0.3, -0.2
+    U = [19.0, 0.1, 0.2, 0.0]
+    c1 = context_at(plant, x, U)
+    c2 = context_at(plant, x, U)
+    plant.GetInputPort("wind").FixValue(c2, np.zeros(6))
+    plant.GetInputPort("external_force").FixValue(c2, np.zeros(3))
+    plant.GetInputPort("payload_attached").FixValue(c2, [1.0])
+    np.testing.assert_array_equal(xdot(plant, c1), xdot(plant, c2))
+    # Omega_r disconnected = Omega_r of the (saturated) mixer speeds.
+    from drake_quad.plants import rotor_speeds_from_U
+    w, _, _ = rotor_speeds_from_U(U, CFG_B.quad)
+    plant.GetInputPort("Omega_r").FixValue(c2, [-w[0] + w[1] - w[2] + w[3]])
+    np.testing.assert_allclose(xdot(plant, c1), xdot(plant, c2),
+                               rtol=1e-9, atol=1e-9)
+
+
+def test_bad_config_is_rejected():
+    with pytest.raises(ValueError, match="PlantConfig.model"):
+        PlantConfig(model="C")
+    with pytest.raises(ValueError, match="must be a PlantConfig"):
+        QuadrotorPlant({"model": "A"})
+    from drake_quad.plants import ArmParams
+    with pytest.raises(ValueError, match="ArmParams.z_G"):
+        PlantConfig(arm=ArmParams(z_G=0.2))
+
+
+def test_com_coupling_is_solved_exactly():
+    """The accelerations returned satisfy the implicit small-angle rows of
+    Eq 4.4 (z-up) at zero attitude, where R_WB = Rz(psi) only."""
+    cfg = CFG_B
+    p = cfg.parameter_vector()
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        x = rng.normal(size=12)
+        x[[0, 2]] = 0.0
+        x[6] = 3.0
+        U = [20 + rng.normal(), rng.normal(), rng.normal(), 0.1 * rng.normal()]
+        wind = rng.normal(size=6)
+        s = float(rng.integers(0, 2))
+        kw = dict(model_b=True, ground_contact=False, Omega_r=10.0,
+                  wind=wind.tolist(), payload=s)
+        xd = quadrotor_dynamics(x.tolist(), U, p.tolist(), **kw)
+        # The same dynamics with z_G = 0 give the CoM's accelerations.
+        p0 = p.copy()
+        p0[P["zG0"]] = p0[P["zG1"]] = 0.0
+        base = quadrotor_dynamics(x.tolist(), U, p0.tolist(), **kw)
+        zG = p[P["zG0"]] + s * (p[P["zG1"]] - p[P["zG0"]])
+        dphi, dth, dpsi = x[1], x[3], x[5]
+        c, sn = math.cos(x[4]), math.sin(x[4])
+        # Body-frame offset terms, rotated by yaw only.
+        v0 = -zG * (xd[3] + dphi * dpsi)
+        v1 = zG * (xd[1] - dth * dpsi)
+        r_x = xd[9] - (base[9] - (c * v0 - sn * v1))
+        r_y = xd[11] - (base[11] - (sn * v0 + c * v1))
+        r_z = xd[7] - (base[7] - zG * (dphi ** 2 + dth ** 2))
+        np.testing.assert_allclose([r_x, r_y, r_z], 0.0, atol=1e-12)
+        # Rotations about the CoM do not depend on z_G.
+        np.testing.assert_allclose(xd[:6], base[:6], atol=1e-12)
+        # The coupling is not negligible: it changes the answer.
+        assert abs(xd[9] - base[9]) > 1e-6
+
+
+def test_offset_com_adds_no_spurious_pendulum_mode():
+    """Thrust passes through the CoM's axis: a tilted vehicle at rest has no
+    angular acceleration, whatever z_G, and Plant B linearised at hover has
+    no unstable eigenvalue (Eq 4.4's rotational rows as printed would give
+    +sqrt(m g z_G / (I - m z_G^2)) = 6.2 rad/s)."""
+    plant = QuadrotorPlant(CFG_B)
+    G = ground_effect(5.0, 8.6, 0.1905, 2.0)
+    x = hover_state(5.0)
+    x[0], x[2] = 0.2, -0.15
+    xd = xdot(plant, context_at(plant, x, [2.0 * 9.81 / G, 0, 0, 0]))
+    assert xd[1] == pytest.approx(0.0, abs=1e-12)
+    assert xd[3] == pytest.approx(0.0, abs=1e-12)
+    context = context_at(plant, hover_state(5.0), [2.0 * 9.81 / G, 0, 0, 0])
+    plant.get_input_port(1).FixValue(context, [0.0])
+    lin = FirstOrderTaylorApproximation(
+        plant, context, input_port_index=plant.get_input_port(0).get_index(),
+        output_port_index=plant.get_output_port(0).get_index())
+    assert np.linalg.eigvals(lin.A()).real.max() < 1e-9
+
+
+def test_origin_acceleration_is_second_derivative_of_offset():
+    """Independent check of a_o = a_c - d^2/dt^2 (R r_c): for a rotation
+    about one axis (where Euler rates are body rates exactly), finite
+    differences of R(eta(t)) r_c along eta(t) = eta0 + w t + a t^2 / 2 match
+    the plant's a_o - a_c."""
+    cfg = CFG_B
+    p = cfg.parameter_vector()
+    zG = p[P["zG1"]]
+    r_c = np.array([0.0, 0.0, -zG])
+    p0 = p.copy()
+    p0[P["zG0"]] = p0[P["zG1"]] = 0.0
+    for axis, (i_ang, i_rate) in {"roll": (0, 1), "pitch": (2, 3)}.items():
+        x = hover_state(3.0)
+        x[i_ang], x[i_rate] = 0.3, 1.5
+        if axis == "pitch":
+            x[4] = 0.7  # yaw is fine: R = Rz(psi) Ry(theta) is exact
+        # Only the moving axis is actuated (the other stays at rest).
+        U = [18.0, 0.7, 0.0, 0.0] if axis == "roll" else [18.0, 0.0, -0.4, 0.0]
+        kw = dict(model_b=True, ground_contact=False, Omega_r=0.0,
+                  payload=1.0)
+        xd = quadrotor_dynamics(x.tolist(), U, p.tolist(), **kw)
+        base = quadrotor_dynamics(x.tolist(), U, p0.tolist(), **kw)
+        alpha = xd[i_rate]
+
+        def offset(t):
+            ang = x[i_ang] + x[i_rate] * t + 0.5 * alpha * t * t
+            rpy = [ang, 0.0, 0.0] if axis == "roll" else [0.0, ang, x[4]]
+            return RollPitchYaw(*rpy).ToRotationMatrix().matrix() @ r_c
+
+        h = 1e-4
+        dd = (offset(h) - 2 * offset(0.0) + offset(-h)) / h ** 2
+        a_o_minus_a_c = np.array([xd[9] - base[9], xd[11] - base[11],
+                                  xd[7] - base[7]])
+        # p_o = p_c - R r_c  =>  a_o - a_c = -d^2/dt^2 (R r_c)
+        np.testing.assert_allclose(a_o_minus_a_c, -dd, atol=1e-6,
+                                   err_msg=axis)
