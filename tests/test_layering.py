@@ -1,8 +1,11 @@
 """The package's layers: every import (module level or inside a function)
-points down a floor, and no modules import each other in a loop.
+points down a floor, and no modules import each other in a loop; and its
+classes' size: none runs over MAX_CLASS_LINES lines.
 
 Read from the source with ``ast`` (nothing is imported), so a function-local
-import that would hide a cycle at run time is seen like any other.
+import that would hide a cycle at run time is seen like any other, and a
+class defined inside a function (a TemplateSystem's ``Impl``) is measured
+like a module-level one.
 """
 
 import ast
@@ -161,3 +164,66 @@ def test_closed_loop_factories_sit_above_control(mod):
     graph = module_graph()
     assert any(t.startswith("drake_quad.control") for t in graph[mod])
     assert FLOORS[_package(mod)] > FLOORS["control"]
+
+
+# [lines] the longest a class may be (from its ``class`` line, decorators
+# excluded, to its last line).
+MAX_CLASS_LINES = 300
+# The classes over the limit, each to be split: the check fails on
+# any other class over it, and on one of these once it fits (then it
+# leaves this list).
+OVER_LIMIT = {
+    "drake_quad.control.adrc.AdrcController_.Impl",
+    "drake_quad.mission.capsules.sensor_capsules.SensorCapsules",
+    "drake_quad.planning.online_planner.OnlinePlanner",
+}
+
+
+def long_classes(root: pathlib.Path = ROOT,
+                 limit: int = MAX_CLASS_LINES) -> dict[str, int]:
+    """module.Qualified.Name -> lines of every class longer than ``limit``
+    lines (nested in classes or functions too)."""
+    out = {}
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            name = prefix
+            if isinstance(child, (ast.ClassDef, ast.FunctionDef,
+                                  ast.AsyncFunctionDef)):
+                name = f"{prefix}.{child.name}"
+            if isinstance(child, ast.ClassDef):
+                lines = child.end_lineno - child.lineno + 1
+                if lines > limit:
+                    out[name] = lines
+            visit(child, name)
+
+    for path in sorted(root.rglob("*.py")):
+        visit(ast.parse(path.read_text(), str(path)),
+              _module_name(path, root))
+    return out
+
+
+def test_no_class_runs_over_the_limit():
+    assert set(long_classes()) == OVER_LIMIT, long_classes()
+
+
+def test_the_class_check_measures_nested_classes(tmp_path):
+    # A 3-line class and a 4-line one inside a function (a TemplateSystem's
+    # Impl).
+    pkg = tmp_path / "drake_quad"
+    pkg.mkdir()
+    (pkg / "m.py").write_text(
+        "class Short:\n"
+        "    a = 1\n"
+        "    b = 2\n"
+        "\n\n"
+        "def Template_(T):\n"
+        "    class Impl:\n"
+        "        a = 1\n"
+        "        b = 2\n"
+        "        c = 3\n"
+        "    return Impl\n")
+    assert long_classes(pkg, limit=3) == {"drake_quad.m.Template_.Impl": 4}
+    assert long_classes(pkg, limit=2) == {"drake_quad.m.Short": 3,
+                                          "drake_quad.m.Template_.Impl": 4}
+    assert long_classes(pkg, limit=4) == {}
