@@ -343,12 +343,6 @@ def MakeAdrcClosedLoop(*, plant_config: PlantConfig | None = None,
     return diagram
 
 
-def MakeFastAdrcClosedLoop(**kwargs) -> Diagram:
-    """:func:`MakeAdrcClosedLoop` with ``fast=True`` (all C++)."""
-    kwargs["fast"] = True
-    return MakeAdrcClosedLoop(**kwargs)
-
-
 def set_closed_loop_state(diagram: Diagram, context, state,
                           seed: int | None = 0) -> None:
     """Seeds the noise, then puts the plant at ``state`` with the ESO

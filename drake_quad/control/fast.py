@@ -102,7 +102,6 @@ class FastAdrcController(Diagram):
         out = list(U) + list(v) + list(att) + list(est) + list(dist)
         svs = SymbolicVectorSystem(state=z, input=u, dynamics=dyn,
                                    output=np.array(out))
-        x0 = ref_sys.initial_eso_state(ref_sys._kwargs["initial_state"])
         b = DiagramBuilder()
         self.law = b.AddNamedSystem("adrc_law", svs)
         mux = b.AddNamedSystem("inputs", Multiplexer(
@@ -137,7 +136,6 @@ class FastAdrcController(Diagram):
             b.ExportOutput(est_demux.get_output_port(1), "total_disturbance")
             b.ExportOutput(hold_demux.get_output_port(2), "attitude_setpoint")
         b.BuildInto(self)
-        self._x0 = np.asarray(x0, dtype=float)
 
     def SetInitialEstimate(self, root_context, state,
                            total_disturbance=None) -> None:

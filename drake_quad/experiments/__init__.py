@@ -19,6 +19,6 @@ from drake_quad.experiments.scenario import (  # noqa: F401
     Scenario, figure_file, initial_state, load_scenario, noise_params,
     plant_config, reference_values, validate, wind_params)
 from drake_quad.experiments.catalog import (  # noqa: F401
-    is_closed_loop_scenario, list_scenarios, scenario_path)
+    is_closed_loop_scenario, list_scenarios)
 from drake_quad.experiments.diagrams import (  # noqa: F401
     LOGGERS, MakeClosedLoopDiagram)

@@ -9,7 +9,7 @@ import pathlib
 import yaml
 
 from drake_quad.experiments.scenario import Scenario
-from drake_quad.scenario.catalog import description, find_scenario, scenarios_dir
+from drake_quad.scenario.catalog import description, scenarios_dir
 from drake_quad.scenario.loading import yaml_load
 
 
@@ -37,8 +37,3 @@ def list_scenarios(directory: pathlib.Path | None = None
         text = description(path)
         rows.append((path.stem, f"[{section}] {text}" if section else text))
     return rows
-
-
-def scenario_path(name_or_path: str) -> pathlib.Path:
-    """A file path as given, else the shipped scenario of that name."""
-    return find_scenario(name_or_path)

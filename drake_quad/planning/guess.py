@@ -15,7 +15,6 @@
   follow that route.
 - :func:`shifted_guess` : a previous solution re-timed from a current time
   (re-planning warm start).
-- :func:`simulation_guess` : samples of a closed-loop simulation.
 """
 
 from __future__ import annotations
@@ -187,13 +186,6 @@ def shifted_guess(x_traj, u_traj, t_now: float):
     ts0 = ts - t_now
     return (PiecewisePolynomial.FirstOrderHold(ts0, X),
             PiecewisePolynomial.FirstOrderHold(ts0, U))
-
-
-def simulation_guess(times, states, inputs):
-    """Samples of a closed-loop simulation as a guess (times from 0)."""
-    times = np.asarray(times, float) - float(times[0])
-    return (PiecewisePolynomial.FirstOrderHold(times, np.asarray(states)),
-            PiecewisePolynomial.FirstOrderHold(times, np.asarray(inputs)))
 
 
 def problem_guess(problem, config: PlantConfig, initial_guess):

@@ -103,7 +103,6 @@ class HorizonProblem:
                  N, N, N)
         off = np.concatenate([[0], np.cumsum(sizes)])
         self.n_vars = int(off[-1])
-        self._n_plan = int(off[-2])       # the plan's own variables
         self._iw = off[5] + np.arange(N)
         # Corridor slack of knots 1..N (an exact penalty: zero whenever
         # the corridors can be kept).

@@ -92,7 +92,6 @@ def PrismaticArm_(T):
             check_range("PrismaticArm.gravity", gravity, 0.0, 100.0,
                         unit="m/s^2")
             self._params = params
-            self._arms = arms
             self.n = n
             self._gravity = float(gravity)
             self._mass, self._lo, self._hi = _arm_rows(arms, n)

@@ -48,7 +48,6 @@ from drake_quad.plants.plant_config import (  # noqa: F401
 from drake_quad.plants.state import STATE_NAMES  # noqa: E402
 from drake_quad.plants.width import (  # noqa: E402
     FROZEN_PORT, check_width, frozen_mask, rows)
-INPUT_NAMES = ("U1", "U2", "U3", "U4")
 # Wind enters the six velocity rows of Eq 4.2, in state order.
 WIND_NAMES = ("w_phi", "w_theta", "w_psi", "w_z", "w_x", "w_y")
 
@@ -293,7 +292,7 @@ def QuadrotorPlant_(T):
             self._frozen = self.DeclareVectorInputPort(FROZEN_PORT, n)
             p0 = config.parameter_vector()
             self._n_p = p0.size
-            self._p_index = self.DeclareNumericParameter(BasicVector_[T](
+            self.DeclareNumericParameter(BasicVector_[T](
                 p0 if n == 1 else np.repeat(p0[:, None], n, axis=1).ravel()))
             if T is float:
                 # The parameters as Python floats (n = 1) or rows (n > 1),

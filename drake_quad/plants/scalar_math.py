@@ -16,15 +16,10 @@ import pydrake.math as dm
 from pydrake.symbolic import Expression, if_then_else
 
 
-def _is_batch(v) -> bool:
-    """True for a float ndarray (one entry per sample of a batch)."""
-    return isinstance(v, np.ndarray) and v.dtype.kind == "f"
-
-
 def sin(v):
     if isinstance(v, float):
         return math.sin(v)
-    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # _is_batch
+    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # a batch (float rows)
         return np.sin(v)
     return dm.sin(v)
 
@@ -32,7 +27,7 @@ def sin(v):
 def cos(v):
     if isinstance(v, float):
         return math.cos(v)
-    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # _is_batch
+    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # a batch (float rows)
         return np.cos(v)
     return dm.cos(v)
 
@@ -40,7 +35,7 @@ def cos(v):
 def sqrt(v):
     if isinstance(v, float):
         return math.sqrt(v)
-    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # _is_batch
+    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # a batch (float rows)
         return np.sqrt(v)
     return dm.sqrt(v)
 
@@ -49,7 +44,7 @@ def where_positive(v, a, b):
     """``a`` where ``v > 0`` else ``b`` (a symbolic if-then-else on Expression)."""
     if isinstance(v, float):
         return a if v > 0.0 else b
-    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # _is_batch, inline
+    if isinstance(v, np.ndarray) and v.dtype.kind == "f":  # a batch (float rows)
         return np.where(v > 0.0, a, b)
     if isinstance(v, Expression):
         return if_then_else(v > 0.0, a, b)

@@ -70,8 +70,6 @@ FT = 0.3048            # [m] per foot
 KNOT = 0.514444        # [m/s] per knot
 DRAG_K = 0.3729        # [1/s] Table 6.1 row 4 (translational drag)
 W20_LIGHT = 15.0 * KNOT
-W20_MODERATE = 30.0 * KNOT
-W20_SEVERE = 45.0 * KNOT
 _Z0_FT = 0.15          # [ft] MIL-HDBK-1797 roughness, terminal flight phase
 WHITE_NOISE_INTENSITY = math.pi  # q of the driving noise (see module doc)
 

@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 
 def backstepping_altitude_offset(*, gravity: float, plant_mass: float,
                                  model_mass: float, pa: float,
@@ -21,14 +19,6 @@ def backstepping_altitude_offset(*, gravity: float, plant_mass: float,
     if plant_mass <= 0 or model_mass <= 0:
         raise ValueError("plant_mass and model_mass must be > 0")
     return -gravity * (plant_mass / model_mass - 1.0) / (pa * pb + 1.0)
-
-
-def backstepping_slowest_pole(pa: float, pb: float) -> float:
-    """[rad/s] the slower root of s^2 + (pa + pb) s + (pa pb + 1), the
-    error dynamics of every backstepping channel (closed_forms.md,
-    "Backstepping altitude offset")."""
-    r = np.roots([1.0, pa + pb, pa * pb + 1.0])
-    return float(np.max(r.real))
 
 
 def eso_disturbance_lag(p, omega: float) -> float:

@@ -169,7 +169,3 @@ def reached(run, mode: Mode) -> bool:
     return any(m == mode for _, _, m in mode_spans(run))
 
 
-def distance_at(run, mode: Mode) -> float:
-    """|(x, y)| of the vehicle half-way through ``mode`` (nan if never)."""
-    x = state_in_mode(run, mode)
-    return math.nan if x is None else float(math.hypot(x[8], x[10]))
