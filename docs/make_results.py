@@ -32,9 +32,14 @@ CAMPAIGNS = (
     ("mc_landing_dryden_light_imu_aided", "drake-quad montecarlo mc_landing_dryden_light_imu_aided"),
     ("mc_mission_thesis_wind_imu_aided", "drake-quad montecarlo mc_mission_thesis_wind_imu_aided"),
     ("mc_mission_dryden_light_imu_aided", "drake-quad montecarlo mc_mission_dryden_light_imu_aided"),
+    ("mc_mission_default_dryden_light_imu_aided", "drake-quad montecarlo mc_mission_default_dryden_light_imu_aided"),
     ("mc_mission_faults", "drake-quad montecarlo mc_mission_faults"),
     ("mc_mission_forest_dryden_light_imu_aided", "drake-quad montecarlo mc_mission_forest_dryden_light_imu_aided"),
 )
+# The landing-precision target of a campaign (touchdown error P95 and max
+# [m]): the default mission under light Dryden lands with room to spare in
+# the 0.12 m zone of reach.
+PRECISION_TARGETS = {"mc_mission_default_dryden_light_imu_aided": (0.06, 0.09)}
 PAGES = (("reliability", "Reliability"), ("detection", "Detection"),
          ("speed", "Speed"), ("transit", "Transit legs and the online planner"),
          ("trial", "The thesis's controllers on trial"),
@@ -92,12 +97,42 @@ def reliability(outputs: pathlib.Path) -> list[str]:
                     f"{fault['expected']}, got {fault['final_mode']}: "
                     f"{'ok' if fault['ok'] else 'FAILED'} | | | | | | |")
         lines.append("")
+        lines += _phases(found)
     have = {f.parent.name for f in found}
     absent = [cmd + f" --out {outputs}/campaigns/{name}"
               for name, cmd in CAMPAIGNS if name not in have]
     if absent:
         lines += _missing(absent)
     return lines
+
+
+def _phases(found) -> list[str]:
+    """Mission campaigns: the landing error at the end of ALIGN, 1 m up and
+    at touchdown, with the precision target's verdict where one is set."""
+    rows = []
+    for f in found:
+        s = json.loads(f.read_text())
+        by = s.get("landing_error_by_phase") or {}
+        if not any(d.get("count") for d in by.values()):
+            continue
+        le = s["landing_error"]
+        target = PRECISION_TARGETS.get(f.parent.name)
+        verdict = "-" if target is None else (
+            f"P95 <= {target[0]:g}, max <= {target[1]:g}: " + (
+                "met" if le["p95"] <= target[0] and le["max"] <= target[1]
+                else "not met"))
+        rows.append(f"| `{f.parent.name}` | {s['samples']} | "
+                    f"{_dist(by.get('align_end'))} | {_dist(by.get('at_1m'))} "
+                    f"| {_dist(le)} | {verdict} |")
+    if not rows:
+        return []
+    return ["Where the landing error is spent (mission kinds): the "
+            "horizontal distance from the capsule at the end of ALIGN, 1 m "
+            "up in the descent and at touchdown (`mission.json`: "
+            "`landing_error_by_phase`).", "",
+            "| campaign | n | end of ALIGN P50 / P95 / max [m] | at 1 m "
+            "[m] | touchdown [m] | target |", "|---|---|---|---|---|---|",
+            *rows, ""]
 
 
 def detection(outputs: pathlib.Path) -> list[str]:
