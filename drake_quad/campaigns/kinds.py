@@ -37,8 +37,8 @@ from drake_quad.mission.diagram import shared_groups
 from drake_quad.mission.fly import fly_missions
 from drake_quad.mission.resolve import resolve_mission
 from drake_quad.mission.supervisor.mode_spec import DESCENT_MODES
-from drake_quad.mission.run import (LANDING_PHASES, mission_report,
-                                   simulate_mission)
+from drake_quad.mission.run import (LANDING_PHASES, cap_point,
+                                   mission_report, simulate_mission)
 
 
 def _blank_row(sample: dict) -> dict:
@@ -167,11 +167,12 @@ def mission_row(config: MonteCarloConfig, run, sample: dict) -> dict:
     if impact is None and not run.scenario.deploy and \
             run.scenario.faults.ground_capsules:
         impact = run.scenario.faults.ground_capsules[0]
-    if touches and impact is not None:
+    cap_xy = cap_point(run, 0, impact)
+    if touches and cap_xy is not None:
         ts, xs = run.logs["logger_state"]
         t = touches[-1]["t"]
-        row["landing_dx"] = float(np.interp(t, ts, xs[:, 8]) - impact[0])
-        row["landing_dy"] = float(np.interp(t, ts, xs[:, 10]) - impact[1])
+        row["landing_dx"] = float(np.interp(t, ts, xs[:, 8]) - cap_xy[0])
+        row["landing_dy"] = float(np.interp(t, ts, xs[:, 10]) - cap_xy[1])
         row["touchdown_time"] = float(t)
     if run.fault is not None:
         row.update(outcome="crash", failure_reason=run.fault,

@@ -49,7 +49,9 @@ from drake_quad.plants import NoiseParams, PlantConfig, WindParams
 from drake_quad.plants.imu import ImuParams
 from drake_quad.scenario.loading import config_values, dump_data
 from drake_quad.vision.camera import HandCameraConfig
+from drake_quad.vision.capsule_geometry import cap_lean
 from drake_quad.vision.field import FieldConfig
+from drake_quad.vision.mission_field import mission_burials
 from drake_quad.vision.vehicle_shape import VehicleShape
 
 @dc.dataclass(frozen=True, kw_only=True)
@@ -207,17 +209,29 @@ def resolve_supervisor(scenario: MissionScenario,
         raise ValueError(f"mission.supervisor: {e}") from None
 
 
-def _capsule_layout(scenario: MissionScenario) -> CapsuleLayout:
+def _capsule_layout(scenario: MissionScenario, plant: PlantConfig,
+                    release_height: float) -> CapsuleLayout:
     n, initial = len(scenario.survey_points), None
     if not scenario.deploy:
         gc = tuple(tuple(p) for p in scenario.faults.ground_capsules)
         n, initial = max(1, len(gc)), (gc or None)
+    # How each capsule rests in a realistic field's soil: the burial the
+    # camera scene draws them with (vision.mission_field), whose lean puts
+    # the cap, where the hand closes, beside the base point.
+    cap = plant.capsule
+    burials = mission_burials(
+        scenario.field, seed=scenario.seed, n_capsules=n,
+        release_height=release_height, capsule_mass=cap.mass,
+        gravity=plant.quad.gravity, body_radius=cap.body_radius,
+        body_length=cap.body_length)
     # The first capsule in the hand, the rest in the rack beside the base
     # (1 m back, 1 m to the side, clear of the landing).
     return CapsuleLayout(count=n, initial_positions=initial,
                          in_hand=1 if scenario.deploy else 0,
                          rack_xy=(scenario.base[0] - 1.0,
-                                  scenario.base[1] - 1.0))
+                                  scenario.base[1] - 1.0),
+                         lean_offsets=tuple(cap_lean(b) for b in burials)
+                         if burials else None)
 
 
 def resolve_mission(scenario: MissionScenario | None = None,
@@ -246,7 +260,7 @@ def resolve_mission(scenario: MissionScenario | None = None,
         capsule_world=CapsuleWorld(gravity=plant.quad.gravity,
                                    reach_radius=plant.arm.reach_radius,
                                    rate_hz=s.capsule_rate),
-        capsules=_capsule_layout(s),
+        capsules=_capsule_layout(s, plant, plan.release_height),
         wind=None if s.wind is None else s.wind.params("mission.wind"),
         noise=None if s.noise is None else s.noise.params("mission.noise"),
         imu=(None if landing.altitude_imu is None

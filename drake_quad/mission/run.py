@@ -143,13 +143,23 @@ def _xy(x: QuadrotorState) -> tuple:
     return (x.x, x.y)
 
 
+def cap_point(run: MissionRun, k: int, impact) -> tuple | None:
+    """[m] (x, y) of capsule k's cap at rest: its base point ``impact`` plus
+    its lean in the soil (CapsuleLayout.lean), where the camera sees it and
+    the hand closes; what the landing error is measured to."""
+    if impact is None:
+        return None
+    dx, dy = run.resolved.capsules.lean(k)
+    return (impact[0] + dx, impact[1] + dy)
+
+
 #: Where a retrieval's horizontal error over the capsule is read: the end of
 #: ALIGN (the hover over the fix), 1 m up in the descent, the touchdown.
 LANDING_PHASES = ("align_end", "at_1m", "touchdown")
 
 
 def landing_error_by_phase(logs, t_touch: float, impact) -> dict:
-    """[m] Horizontal distance of the vehicle from ``impact`` (the capsule)
+    """[m] Horizontal distance of the vehicle from ``impact`` (the cap)
     at the :data:`LANDING_PHASES` of the descent that touched down at
     ``t_touch``: the last logged instant of ALIGN before it, the first of
     the descent below 1 m after that, and ``t_touch`` (None where the
@@ -213,13 +223,16 @@ def mission_report(run: MissionRun) -> dict:
                             and e["kind"] in ("touchdown", "zor_check",
                                               "grasp", "aligned")]
         touch = [e for e in retrieval_events if e["kind"] == "touchdown"]
-        if touch and impact is not None:
+        cap = cap_point(run, k, impact)
+        if cap is not None:
+            entry["cap_point"] = list(cap)
+        if touch and cap is not None:
             x = _interp_state(run.logs, touch[-1]["t"])
-            entry["landing_error"] = math.dist((x.x, x.y), impact[:2])
+            entry["landing_error"] = math.dist((x.x, x.y), cap)
             entry["landing_error_by_phase"] = landing_error_by_phase(
-                run.logs, touch[-1]["t"], impact)
+                run.logs, touch[-1]["t"], cap)
             entry["landing_error_all_attempts"] = [
-                math.dist(_xy(_interp_state(run.logs, e["t"])), impact[:2])
+                math.dist(_xy(_interp_state(run.logs, e["t"])), cap)
                 for e in touch]
         zor = [e for e in retrieval_events if e["kind"] == "zor_check"]
         if zor:

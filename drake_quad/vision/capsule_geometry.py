@@ -67,6 +67,24 @@ class CapsuleShape:
         return self.body_height + self.cap_thickness
 
 
+def burial_transform(burial) -> RigidTransform:
+    """X_SB of a capsule at rest in the soil (field.Burial): tilted by ``tilt`` about the
+    horizontal axis at ``azimuth`` through its base centre, then ``depth`` down."""
+    b = burial
+    return RigidTransform(
+        RotationMatrix(AngleAxis(b.tilt, [np.cos(b.azimuth), np.sin(b.azimuth), 0.0])),
+        [0.0, 0.0, -b.depth])
+
+
+def cap_lean(burial, shape: CapsuleShape = CapsuleShape()) -> tuple:
+    """[m] (x, y) of the cap's top centre from the capsule's base point once at rest with
+    ``burial`` (None: upright, (0, 0)): where the camera sees the cap and the hand closes."""
+    if burial is None:
+        return (0.0, 0.0)
+    p = burial_transform(burial).multiply(np.array([0.0, 0.0, shape.cap_top_height]))
+    return (float(p[0]), float(p[1]))
+
+
 class CapsuleGeometry(LeafSystem):
     """Registers the sensor capsule with SceneGraph at a fixed or an input pose.
 
@@ -111,9 +129,7 @@ class CapsuleGeometry(LeafSystem):
                              lambda v: not isinstance(v, (list, tuple)))
         if any(b is not None for b in burials) and pose_size != 3:
             raise ValueError("burial applies to 3-vector poses only (pose_size=3)")
-        self._burial = [None if b is None else RigidTransform(
-            RotationMatrix(AngleAxis(b.tilt, [np.cos(b.azimuth), np.sin(b.azimuth), 0.0])),
-            [0.0, 0.0, -b.depth]) for b in burials]
+        self._burial = [None if b is None else burial_transform(b) for b in burials]
         p = np.asarray(position, dtype=float).reshape(-1)
         if p.shape[0] != 3 or not np.all(np.isfinite(p)):
             raise ValueError(f"position must be 3 finite numbers, got {position!r}")
@@ -213,4 +229,5 @@ class CapsuleGeometry(LeafSystem):
         return system
 
 
-__all__ = ["CAPSULE_BODY_RGB", "CAP_RGB", "CapsuleGeometry", "CapsuleShape", "RegisterCapsule"]
+__all__ = ["CAPSULE_BODY_RGB", "CAP_RGB", "CapsuleGeometry", "CapsuleShape", "RegisterCapsule",
+           "burial_transform", "cap_lean"]

@@ -33,6 +33,20 @@ class MissionField:
         return self.burials[i] if self.burials else None
 
 
+def mission_burials(field: FieldConfig, *, seed: int, n_capsules: int,
+                    release_height: float, capsule_mass: float, gravity: float,
+                    body_radius: float, body_length: float) -> list:
+    """How each of a mission's capsules rests in the soil of a realistic ``field``
+    (field.draw_burial from the drop's impact energy m g h; [] for the flat field): the
+    draws :func:`AddMissionField` gives the capsule geometry, and the capsules' lean."""
+    if not field.realistic:
+        return []
+    rng = np.random.default_rng([field.seed, 2, int(seed)])
+    energy = capsule_mass * gravity * release_height
+    return [draw_burial(field, rng, impact_energy=energy, body_radius=body_radius,
+                        body_length=body_length) for _ in range(n_capsules)]
+
+
 def AddMissionField(scene_graph, field: FieldConfig, *, seed: int, base, cap_sites,
                     n_capsules: int, release_height: float, capsule_mass: float,
                     body_radius: float, body_length: float, gravity: float = 9.81,
@@ -45,13 +59,14 @@ def AddMissionField(scene_graph, field: FieldConfig, *, seed: int, base, cap_sit
     if not field.realistic:
         return MissionField(layout=layout, burials=[], vision_kwargs={})
     energy = capsule_mass * gravity * release_height
-    rng = np.random.default_rng([field.seed, 2, int(seed)])
-    burials = [draw_burial(field, rng, impact_energy=energy, body_radius=body_radius,
-                           body_length=body_length) for _ in range(n_capsules)]
+    burials = mission_burials(field, seed=seed, n_capsules=n_capsules,
+                              release_height=release_height, capsule_mass=capsule_mass,
+                              gravity=gravity, body_radius=body_radius,
+                              body_length=body_length)
     q_mid = math.sqrt(field.soil_resistance[0] * field.soil_resistance[1])
     expected = min(burial_depth(energy, q_mid, body_radius), 0.8 * body_length)
     return MissionField(layout=layout, burials=burials, vision_kwargs=dict(
         effects=ImageEffects.from_field(field), seed=int(seed), burial_depth=expected))
 
 
-__all__ = ["AddMissionField", "MissionField"]
+__all__ = ["AddMissionField", "MissionField", "mission_burials"]

@@ -100,11 +100,30 @@ class CapsuleLayout:
     in_hand: int | None = None
     # [m] (x, y) of the rack beside the base (rack_position).
     rack_xy: tuple = (0.0, 0.0)
+    # [m] (x, y) of each capsule's cap from its base point once it rests
+    # on the ground (count entries: a capsule leaning in the soil of the
+    # realistic field, vision.capsule_geometry.cap_lean); the hand closes
+    # on the cap, so the zone of reach (Eq 5.1) is measured to it. None:
+    # upright capsules, the cap over the base.
+    lean_offsets: tuple | None = None
 
     def __post_init__(self):
         check_capsule_layout("CapsuleLayout", self.count,
                              self.initial_positions, self.in_hand,
                              self.rack_xy)
+        if self.lean_offsets is not None:
+            if len(self.lean_offsets) != self.count:
+                raise ValueError(
+                    f"CapsuleLayout.lean_offsets: {len(self.lean_offsets)} "
+                    f"entries; needs count = {self.count}")
+            for i, d in enumerate(self.lean_offsets):
+                check_range(f"CapsuleLayout.lean_offsets[{i}]",
+                            math.hypot(*d), 0.0, 0.5, unit="m")
+
+    def lean(self, i: int) -> tuple:
+        """[m] (x, y) of capsule i's cap from its base point at rest."""
+        return (0.0, 0.0) if self.lean_offsets is None \
+            else tuple(self.lean_offsets[i])
 
 
 # Discrete record per capsule.
@@ -157,14 +176,16 @@ def _settle_impacts(rec, xc, status, n, t, gravity):
         status[i] = CapsuleStatus.ON_GROUND
 
 
-def _nearest_in_reach(xc, status, n, x, reach_radius):
+def _nearest_in_reach(xc, status, n, x, reach_radius, lean):
     """(index, horizontal distance) of the nearest capsule on the ground
-    inside the zone of reach (Eq 5.1) of the hand axis; (-1, inf) if none."""
+    whose cap (its base point + ``lean(i)``) is inside the zone of reach
+    (Eq 5.1) of the hand axis; (-1, inf) if none."""
     best, best_d = -1, math.inf
     for i in range(n):
         if status[i] != CapsuleStatus.ON_GROUND:
             continue
-        off = xc[6 * i:6 * i + 2] - np.array([x[8], x[10]])
+        off = xc[6 * i:6 * i + 2] + np.asarray(lean(i)) - np.array(
+            [x[8], x[10]])
         dist = float(np.hypot(*off))
         if in_zone_of_reach(off, reach_radius) and dist < best_d:
             best, best_d = i, dist
@@ -172,14 +193,16 @@ def _nearest_in_reach(xc, status, n, x, reach_radius):
 
 
 def attachment_step(rec, xc, *, n, world, x, t, release, gripper, arm_q,
-                    reload, unload, hand, rack_position) -> None:
+                    reload, unload, hand, rack_position,
+                    lean=lambda i: (0.0, 0.0)) -> None:
     """One update of the attachment logic, in place on the record ``rec``
     (n records + the globals) and the continuous state ``xc``.
 
     ``x``: the true vehicle state (12); ``release``, ``gripper``, ``reload``,
     ``unload``: the inputs' levels (bool); ``arm_q``: the arm stroke [m]
     (inf when not connected); ``hand``: :func:`hand_position` at ``x``;
-    ``rack_position(i)``: where capsule i is kept at base."""
+    ``rack_position(i)``: where capsule i is kept at base; ``lean(i)``:
+    its cap's (x, y) from its base point at rest (CapsuleLayout.lean)."""
     w = world
     g0 = _NREC * n
     prev_release = rec[g0 + _PREV_RELEASE] > 0.5
@@ -205,7 +228,8 @@ def attachment_step(rec, xc, *, n, world, x, t, release, gripper, arm_q,
     if gripper and not prev_gripper:
         landed = x[6] < w.grasp_max_altitude
         extended = arm_q >= w.grasp_min_stroke
-        best, best_d = _nearest_in_reach(xc, status, n, x, w.reach_radius)
+        best, best_d = _nearest_in_reach(xc, status, n, x, w.reach_radius,
+                                         lean)
         if landed and extended and best >= 0:
             r = _NREC * best
             rec[r + _STATUS] = CapsuleStatus.COUPLED

@@ -328,7 +328,8 @@ class SensorCapsules(LeafSystem):
                 gripper=levels["gripper_command"][j], arm_q=arm_q[j],
                 reload=levels["reload"][j], unload=levels["unload"][j],
                 hand=hand_position(x_j, self.params[j].attach_depth),
-                rack_position=lambda i, xy=xy: rack_position(xy, i))
+                rack_position=lambda i, xy=xy: rack_position(xy, i),
+                lean=self.layouts[j].lean)
             rec[:, j], xc[:, j] = rec_j, xc_j
         state.get_mutable_discrete_state(self._xd_index).SetFromVector(
             rec.ravel())
