@@ -12,7 +12,7 @@
 description: default missions, imu_aided landing controller, realistic field, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: mission
 n: 100
-seed: 40417
+seed: 40423
 workers: 2
 # The base mission: the sections of drake-quad mission (MissionScenario) at
 # their defaults but for the integrator, the disturbances and the outputs.
