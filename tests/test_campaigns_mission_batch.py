@@ -6,9 +6,17 @@ noise, mass/inertia and rotor-limit draws), flat field.
 Tolerance of batch == single:
 - fixed step (the mission scenario's RK2, 10 ms): every sample takes the
   steps it takes alone, so outcome, failure reason, final mode, transitions,
-  simulated time, frames and retries are identical and the errors and
-  speeds agree within 1e-9 (numpy's summation order against the scalar
-  path's, ~1e-16 relative per step);
+  simulated time, frames and retries are identical, and the states agree
+  within 1e-9 (numpy's summation order against the scalar path's, ~1e-16
+  relative per step) until the camera's first fix. From then on the fix is
+  a function of the pixel image and the vehicle's pose at the frame: a pose
+  difference far below a pixel leaves the image as it was and moves the
+  attitude-compensated fix by the depth times the tilt difference (5 m per
+  rad), while the position loop (5 rad/s) answers a set-point change with a
+  tilt of k1/g = 2.5 rad per metre. Below a pixel that loop gains more than
+  1 per frame, so rounding differences grow to the centroid's resolution
+  (measured: 1e-14 m at the first fix, 7 mm at most mid-descent), and the
+  errors and speeds agree within 1 mm;
 - error control (RK3, accuracy 1e-3, what the campaign flies): the batch's
   steps are set by its worst sample, so each sample is integrated at least
   as finely as alone but not on the same steps. Outcomes, frames within 5 %,
@@ -26,6 +34,7 @@ import dataclasses
 import json
 import math
 
+import numpy as np
 import pytest
 import yaml
 
@@ -46,6 +55,8 @@ from drake_quad.vision.field import FieldConfig
 
 YAML = scenario_file("mc_mission_dryden_light_imu_aided")
 TOL = 1e-9
+# [m, m/s] batch against single once camera fixes steer (module doc).
+CAMERA_TOL = 1e-3
 NUMBERS = ("landing_error", "landing_dx", "landing_dy", "release_error",
            "touchdown_speed", "touchdown_time")
 
@@ -136,12 +147,23 @@ def test_fixed_step_batch_gives_each_mission_its_single_run():
     for k in ("outcome", "failure_reason", "final_mode", "sim_time",
               "camera_frames", "retries"):
         assert b[k] == s[k], (k, b[k], s[k])
+    # The deployment, flown before any fix: to 1e-9.
+    assert _same(b["release_error"], s["release_error"], TOL)
+    tb, xb = runs[0].logs["logger_state"]
+    ts, xs = single.logs["logger_state"]
+    tv, vision = single.logs["logger_vision"]
+    first_fix = tv[np.argmax(vision[:, 3] > 0.5)]
+    before = ts < first_fix
+    assert before.sum() > 1000 and np.array_equal(tb[before], ts[before])
+    assert np.abs(xb[before] - xs[before]).max() < TOL
+    assert b["touchdown_time"] == s["touchdown_time"]
     for k in NUMBERS:
-        assert _same(b[k], s[k], TOL), (k, b[k], s[k])
+        assert _same(b[k], s[k], CAMERA_TOL), (k, b[k], s[k])
     rb, rs = mission_report(runs[0]), mission_report(single)
     assert rb["transitions"] == rs["transitions"]
     assert rb["success"] and rb["final_mode"] == "DONE"
-    assert _same(rb["thrust_integral"], rs["thrust_integral"], 1e-6)
+    assert _same(rb["thrust_integral"], rs["thrust_integral"],
+                 1e-6 * rs["thrust_integral"])
     # The logs stop where the sample stopped.
     for name, (t, _) in runs[0].logs.items():
         assert t[-1] <= runs[0].final_time + 1e-9, name
