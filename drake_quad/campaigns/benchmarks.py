@@ -1,7 +1,8 @@
 """``drake-quad bench`` rows of the campaigns: the 2-worker speed-up of a
 fixed small Monte Carlo campaign (target >= 1.9x) and the time per
 sample, the landing-campaign throughput of the batched path, and
-the whole-mission rows of :mod:`~drake_quad.campaigns.mission_benchmarks`.
+the whole-mission rows of :mod:`~drake_quad.campaigns.mission_benchmarks`
+(the peak memory of a worker's batch of realistic missions among them).
 Each pool is started and warmed (one sample per worker, so every worker has
 imported the package) before the campaign is timed; the start-up cost is
 reported in its own row."""
@@ -13,7 +14,7 @@ import time
 
 
 from drake_quad.campaigns.mission_benchmarks import (
-    flat_mission_rows, mission_campaign_rows)
+    batch_memory_rows, flat_mission_rows, mission_campaign_rows)
 
 # A fixed campaign: short retrieval landings in light Dryden turbulence.
 _CAMPAIGN = {"description": "bench", "kind": "landing", "seed": 7,
@@ -59,7 +60,8 @@ def bench_rows(quick: bool) -> list[dict]:
          "value": s2, "unit": "s", "target": None,
          "note": "forkserver with pydrake preloaded; first sample per worker "
                  "imports drake_quad"},
-    ] + flat_mission_rows(quick) + mission_campaign_rows(quick)
+    ] + flat_mission_rows(quick) + mission_campaign_rows(quick) + \
+        batch_memory_rows(quick)
 
 
 # Batch sizes of the landing-campaign throughput rows.

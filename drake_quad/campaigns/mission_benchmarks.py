@@ -10,13 +10,19 @@ the loop).
 - :func:`mission_campaign_rows`: 40 missions of the campaign as written
   (realistic field) on 2 workers through the Monte Carlo CLI's default
   path (batched), timed after a warm-up; 300 extrapolated;
-- :func:`camera_floor_rows`: what the camera alone costs 300 missions.
+- :func:`camera_floor_rows`: what the camera alone costs 300 missions;
+- :func:`batch_memory_rows`: the peak resident memory of a worker flying a
+  batch of :data:`MEMORY_BATCH` realistic missions (a child process).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
+import pathlib
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -203,5 +209,85 @@ def camera_floor_rows(config, rows: list[dict], workers: int) -> list[dict]:
     return out
 
 
-__all__ = ["MISSION_BATCH_SIZES", "camera_floor_rows", "flat_mission_rows",
-           "mission_campaign_rows"]
+# The campaign's default batch size (mc_schema: batch_size) that the memory
+# row flies in one worker.
+MEMORY_BATCH = 16
+# A worker flying one batch in a fresh process: VmHWM (the peak resident set
+# of the process's own address space; getrusage's ru_maxrss would also count
+# the parent's memory at the fork) after the diagram is built, after every
+# sample's camera has rendered once (the render engines upload their
+# textures), and after the flight.
+_PEAK_CHILD = """
+import dataclasses, json, sys
+from drake_quad.campaigns import montecarlo as mc
+from drake_quad.campaigns.sampling import mission_scenario_for
+from drake_quad.mission.fly import run_missions, start_missions
+from drake_quad.mission.resolve import resolve_mission
+
+def hwm():
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM"):
+            return int(line.split()[1]) / 1024.0
+
+config = mc.load_montecarlo(sys.argv[1])
+k, duration = int(sys.argv[2]), float(sys.argv[3])
+samples = [mc.draw_sample(config, mc.sample_seed(config.seed, i)) for i in range(k)]
+scenarios = [mission_scenario_for(config, s) for s in samples]
+if duration > 0:
+    scenarios = [dataclasses.replace(s, duration=duration) for s in scenarios]
+flight = start_missions([resolve_mission(s) for s in scenarios])
+out = {"built": hwm()}
+for j in range(k):
+    cam = flight.diagram.GetSubsystemByName(
+        "eye_in_hand_camera" if k == 1 else f"eye_in_hand_camera_{j}")
+    cam.color_image_output_port().Eval(cam.GetMyContextFromRoot(flight.context))
+out["rendered"] = hwm()
+runs = run_missions(flight, scenarios)
+out["flown"] = hwm()
+out["sim_time"] = sum(r.final_time for r in runs)
+print(json.dumps(out))
+"""
+
+
+def peak_batch_memory(path, k: int, duration: float = 0.0) -> dict:
+    """[MB] VmHWM of a fresh process flying the first ``k`` samples of the
+    campaign file ``path`` as one batch (``duration`` > 0: each mission cut
+    to that many seconds): {"built", "rendered", "flown"} and the simulated
+    ``sim_time`` [s]."""
+    root = str(pathlib.Path(__file__).resolve().parents[2])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [root] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    proc = subprocess.run([sys.executable, "-c", _PEAK_CHILD, str(path), str(k),
+                           str(duration)], env=env, capture_output=True,
+                          text=True, timeout=7200)
+    if proc.returncode != 0:
+        raise RuntimeError(f"batch memory child failed: {proc.stderr[-2000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def batch_memory_rows(quick: bool) -> list[dict]:
+    """Peak resident memory of a worker flying a batch of
+    :data:`MEMORY_BATCH` missions of mc_mission_dryden_light_imu_aided (the
+    realistic field) in a fresh child process, against the campaign's
+    batch estimate (campaigns.memory); ``quick``: every camera renders once
+    and the batch flies 2 s (the render engines' memory, not the logs')."""
+    from drake_quad.campaigns import memory
+    config = _load()
+    peak = peak_batch_memory(_MISSION_YAML, MEMORY_BATCH, 2.0 if quick else 0.0)
+    estimate = memory.batch_memory_mb(config, MEMORY_BATCH)
+    return [{
+        "name": f"campaigns: peak resident memory of a worker flying a batch "
+                f"of {MEMORY_BATCH} realistic missions",
+        "value": peak["flown"], "unit": "MB", "target": "<= 1500",
+        "note": f"VmHWM of a child process flying samples 0-{MEMORY_BATCH - 1} "
+                f"of {_MISSION_YAML.name} (seed {config.seed}) as one diagram; "
+                f"{peak['built']:.0f} MB with the diagram built, "
+                f"{peak['rendered']:.0f} MB once every camera has rendered, "
+                f"{peak['sim_time'] / MEMORY_BATCH:.0f} s simulated per mission"
+                + ("" if not quick else " (quick: 2 s)")
+                + f"; campaigns.memory estimates {estimate:.0f} MB"}]
+
+
+__all__ = ["MEMORY_BATCH", "MISSION_BATCH_SIZES", "batch_memory_rows",
+           "camera_floor_rows", "flat_mission_rows", "mission_campaign_rows",
+           "peak_batch_memory"]
