@@ -1,5 +1,5 @@
 """The meshes and files of the realistic field (drake_quad.vision.terrain): the
-textured ground tiles, the shared lumpy stones and the merged grass blades as
+textured ground tiles, the lumpy stones and the grass blades (merged per colour) as
 OBJ text, written once into a cache directory (atomic writes, so parallel
 campaign workers never read a half-written file)."""
 
@@ -79,7 +79,7 @@ def plate_obj(outer, inner=None, thickness: float = 0.004) -> str:
     return "\n".join(lines) + "\n"
 
 
-STONE_SHAPES = 4  # lumpy low-poly stone meshes, shared by every stone (scaled per stone)
+STONE_SHAPES = 4  # lumpy low-poly unit stones (each stone one of them, scaled and posed)
 
 
 def _icosphere(levels: int):
@@ -108,11 +108,11 @@ def _icosphere(levels: int):
     return np.array(v), np.array(f)
 
 
-def stone_mesh_obj(variant: int) -> str:
-    """OBJ text of a lumpy unit stone (an icosphere with 320 faces, radius jittered by smooth
-    seeded noise within +-12 %, vertex normals): a shared low-poly mesh that ``Mesh(scale3)``
-    stretches to each stone's semi-axes (Drake's Ellipsoid tessellates ~20x finer and every
-    triangle is drawn again in each shadow pass)."""
+def _stone_mesh(variant: int):
+    """(vertices, vertex normals, triangles) of a lumpy unit stone: an icosphere with 320
+    faces, radius jittered by smooth seeded noise within +-12 %, vertex normals (a low-poly
+    mesh: Drake's Ellipsoid tessellates ~20x finer and every triangle is drawn again in each
+    shadow pass)."""
     v, f = _icosphere(2)
     rng = np.random.default_rng([7, int(variant)])
     k = rng.normal(size=(6, 3))
@@ -123,23 +123,36 @@ def stone_mesh_obj(variant: int) -> str:
         fn = np.cross(v[b] - v[a], v[c] - v[a])
         n[[a, b, c]] += fn
     n /= np.linalg.norm(n, axis=1, keepdims=True)
-    lines = [f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in v]
-    lines += [f"vn {x:.5f} {y:.5f} {z:.5f}" for x, y, z in n]
-    lines += [f"f {a + 1}//{a + 1} {b + 1}//{b + 1} {c + 1}//{c + 1}" for a, b, c in f]
+    return v, n, f
+
+
+# Stones are merged into STONE_GREYS meshes per site, grouped by grey level (each stone in
+# the group of its grey's band, the group drawn in its stones' mean colour): every separate
+# geometry costs RenderEngineVtk about 0.5 MB (a polydata and an actor, mapper and buffers in
+# each of its colour, depth and label pipelines) in every sample's engine, and a draw call in
+# the colour and the shadow pass.
+STONE_GREYS = 4
+
+
+def stones_obj(stones) -> str:
+    """OBJ text of the stones ``(variant, X_WG, semi-axes (a, b, c))``: each the unit stone
+    ``variant`` (one of STONE_SHAPES lumpy unit stones) scaled by its semi-axes and posed
+    at X_WG (the normals mapped by the inverse transpose and normalised, as Mesh(scale3)
+    does)."""
+    lines, nv = [], 0
+    for variant, X, abc in stones:
+        v, n, f = _stone_mesh(variant)
+        R, t = X.rotation().matrix(), X.translation()
+        S = np.asarray(abc, float)
+        vw = (v * S) @ R.T + t
+        nw = (n / S) @ R.T
+        nw /= np.linalg.norm(nw, axis=1, keepdims=True)
+        lines += [f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in vw]
+        lines += [f"vn {x:.5f} {y:.5f} {z:.5f}" for x, y, z in nw]
+        lines += [f"f {a + nv + 1}//{a + nv + 1} {b + nv + 1}//{b + nv + 1} "
+                  f"{c + nv + 1}//{c + nv + 1}" for a, b, c in f]
+        nv += len(v)
     return "\n".join(lines) + "\n"
-
-
-def stone_files(cache_dir) -> list:
-    d = pathlib.Path(cache_dir) if cache_dir is not None else default_cache_dir()
-    d.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for i in range(STONE_SHAPES):
-        path = d / f"stone_{i}.obj"
-        if not path.exists():
-            text = stone_mesh_obj(i)
-            write_atomic(path, lambda p: p.write_text(text))
-        paths.append(path)
-    return paths
 
 
 # Grass blades are merged into TUFT_COLOURS meshes per site (each blade one 6 x 20 mm x h box;
@@ -179,5 +192,5 @@ def cached_obj(cache_dir, stem: str, text: str) -> pathlib.Path:
     return path
 
 
-__all__ = ["STONE_SHAPES", "TUFT_COLOURS", "blades_obj", "cached_obj", "default_cache_dir",
-           "plate_obj", "stone_files", "stone_mesh_obj", "tiles_obj", "write_atomic"]
+__all__ = ["STONE_GREYS", "STONE_SHAPES", "TUFT_COLOURS", "blades_obj", "cached_obj", "default_cache_dir",
+           "plate_obj", "stones_obj", "tiles_obj", "write_atomic"]

@@ -38,7 +38,8 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from drake_quad.vision.camera import SKY_RGB, AddGlRenderer, AddVtkRenderer, gl_params, vtk_params
 from drake_quad.vision.field import FieldConfig, Sun, draw_sun, validate_field
 from drake_quad.vision.field_meshes import (
-    TUFT_COLOURS, blades_obj, cached_obj, default_cache_dir, stone_files, tiles_obj, write_atomic)
+    STONE_GREYS, STONE_SHAPES, TUFT_COLOURS, blades_obj, cached_obj, default_cache_dir,
+    stones_obj, tiles_obj, write_atomic)
 from drake_quad.vision.scene import SOIL_RGB, AddGround, _add_anchored, _label
 
 TEXTURE_KINDS = ("soil", "grass", "gravel")
@@ -307,22 +308,33 @@ def _scatter(rng, centre, r_min, r_max, clear=(), margin=0.0):
     return None
 
 
+# [-] the stones' grey level (their red channel; green and blue a little lower).
+STONE_GREY_RANGE = (0.35, 0.75)
+
+
 def _add_clutter(scene_graph, sid, f: FieldConfig, site, keep_out, rng, layout, tag,
                  cache_dir, clear):
-    stones = stone_files(cache_dir)
     area = math.pi * (f.clutter_radius**2 - keep_out**2)
+    stones = [[] for _ in range(STONE_GREYS)]  # (variant, X_WG, semi-axes, rgb) per grey band
     for i in range(int(rng.poisson(f.stone_density * area))):
         xy = _scatter(rng, site, keep_out, f.clutter_radius, clear)
         if xy is None:
             continue
         x, y = xy
         a, b, c = rng.uniform(0.02, 0.12), rng.uniform(0.02, 0.10), rng.uniform(0.015, 0.06)
-        grey = rng.uniform(0.35, 0.75)
+        grey = rng.uniform(*STONE_GREY_RANGE)
         rgb = (grey, grey * rng.uniform(0.92, 1.0), grey * rng.uniform(0.8, 0.95))
         X = RigidTransform(RollPitchYaw(0, 0, rng.uniform(0, math.pi)), [x, y, 0.0])
-        shape = Mesh(str(stones[i % len(stones)]), scale3=np.array([a, b, c]))
-        _add_anchored(scene_graph, sid, X, shape, f"{tag}_stone_{i}", rgb)
+        lo, hi = STONE_GREY_RANGE
+        band = min(int((grey - lo) / (hi - lo) * STONE_GREYS), STONE_GREYS - 1)
+        stones[band].append((i % STONE_SHAPES, X, (a, b, c), rgb))
         layout.footprints.append((x, y, max(a, b)))
+    for k, group in enumerate(stones):
+        if group:
+            rgb = tuple(float(c) for c in np.mean([s[3] for s in group], axis=0))
+            obj = cached_obj(cache_dir, f"stones_{tag}", stones_obj([s[:3] for s in group]))
+            _add_anchored(scene_graph, sid, RigidTransform(), Mesh(str(obj)),
+                          f"{tag}_stones_{k}", rgb)
     blades = [[] for _ in range(TUFT_COLOURS)]  # (X_WG, height, rgb) per colour group
     for i in range(int(rng.poisson(f.tuft_density * area))):
         xy = _scatter(rng, site, keep_out, f.clutter_radius, clear)
