@@ -261,7 +261,7 @@ def test_a_batch_that_would_not_fit_in_memory_is_split_or_refused(
         tmp_path, monkeypatch):
     config = mc.load_montecarlo(
         scenario_file("mc_mission_dryden_light_imu_aided.yaml"))
-    per = memory.PER_SAMPLE_MB["mission_realistic"]
+    per = memory.per_sample_mb(config)
     share = memory.MEMORY_MARGIN * 4000.0 / 2
     fit = int((share - memory.BASE_MB) // per)
     assert memory.fit_batch_size(config, 256, workers=2,

@@ -2,10 +2,12 @@
 
 A worker flying a batch of ``k`` samples peaks at about ``BASE_MB + k *
 per-sample`` MB of resident memory (:func:`batch_memory_mb`), the
-per-sample figure by kind and, for missions, by survey field (each
-mission keeps its own camera scene and rendered images). The figures are
-peak resident set sizes (``ru_maxrss``) of a fresh process flying one
-batch (docs/decisions.md: "Batch memory"). A mission also leaves memory
+per-sample figure by kind and, for missions, by survey field: each
+mission keeps its own camera scene, and on the realistic field its own
+RenderEngineVtk (its own sun and shadows), which holds its own copy of
+every ground texture (:func:`realistic_texture_mb`). The figures are
+peak resident set sizes (VmHWM) of a fresh process flying one batch
+(docs/decisions.md: "Batch memory"). A mission also leaves memory
 behind in its process when it ends (about 9 MB on the flat field, 45 MB
 on the realistic one, per mission flown), so a mission campaign gives
 every task a fresh worker (``CampaignPool(tasks_per_worker=1)``) and a
@@ -33,23 +35,45 @@ from drake_quad.campaigns.mc_schema import MonteCarloConfig
 #: while the test suite ran beside it, so the estimate keeps the higher).
 BASE_MB = 450.0
 #: [MB] peak resident memory each sample of a batch adds (measured 0.39
-#: per landing, 29 per flat and 133-146 per realistic field mission).
+#: per landing, 29 per flat field mission; a realistic field mission 80
+#: plus its ground textures, :func:`realistic_texture_mb`).
 PER_SAMPLE_MB = {
     "landing": 0.4,            # the landing loop: states and logs only
     "mission_flat": 30.0,      # the thesis's plain scene
-    "mission_realistic": 150.0,  # the realistic field (textured, cluttered)
+    # the realistic field less its ground textures: its render engine (the
+    # colour pipeline and the sun's shadow passes, about 45 MB once
+    # rendered), the clutter's geometry in the engine (about 0.5 MB a
+    # geometry) and the mission's systems and logs
+    "mission_realistic": 80.0,
 }
+#: Distinct ground textures of a mission's realistic field: one per corner
+#: pattern with the blended ground (measured 34 on the short missions'
+#: field, 8 m margin), one per kind without.
+FIELD_TEXTURES = {True: 34, False: 3}
+#: [B] resident bytes per texel of a ground texture in a render engine:
+#: RGB from the PNG reader and again from its cast (3 + 3, kept by VTK's
+#: pipeline) and the RGBA copy the GL driver keeps once it is drawn (4).
+TEXEL_BYTES = 10.4
 #: Share of the available memory a campaign's workers may plan to use.
 MEMORY_MARGIN = 0.85
+
+
+def realistic_texture_mb(field) -> float:
+    """[MB] the ground textures one sample's render engine holds on the
+    realistic ``field`` (vision.field.FieldConfig): FIELD_TEXTURES x
+    texture_px^2 x TEXEL_BYTES (e.g. 354 MB at 1024 px, 22 MB at 256 px)."""
+    return (FIELD_TEXTURES[bool(field.ground_blend)] * field.texture_px**2
+            * TEXEL_BYTES / 2**20)
 
 
 def per_sample_mb(config: MonteCarloConfig) -> float:
     """[MB] what one more sample of a batch holds."""
     if config.kind == "landing":
         return PER_SAMPLE_MB["landing"]
-    realistic = config.scenario.field.realistic
-    return PER_SAMPLE_MB["mission_realistic" if realistic else
-                         "mission_flat"]
+    field = config.scenario.field
+    if not field.realistic:
+        return PER_SAMPLE_MB["mission_flat"]
+    return PER_SAMPLE_MB["mission_realistic"] + realistic_texture_mb(field)
 
 
 def batch_memory_mb(config: MonteCarloConfig, size: int) -> float:
@@ -98,5 +122,6 @@ def fit_batch_size(config: MonteCarloConfig, size: int, *, workers: int,
     return fit
 
 
-__all__ = ["BASE_MB", "MEMORY_MARGIN", "PER_SAMPLE_MB", "batch_memory_mb",
-           "fit_batch_size", "memory_available_mb", "per_sample_mb"]
+__all__ = ["BASE_MB", "FIELD_TEXTURES", "MEMORY_MARGIN", "PER_SAMPLE_MB",
+           "TEXEL_BYTES", "batch_memory_mb", "fit_batch_size",
+           "memory_available_mb", "per_sample_mb", "realistic_texture_mb"]

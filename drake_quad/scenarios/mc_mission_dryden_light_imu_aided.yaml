@@ -41,8 +41,13 @@ scenario:
     # Dryden turbulence: [m/s] W20 = 15 kt (light); [m] the cruise altitude.
     turbulence: {wind_speed_20ft: 7.716666, altitude: 3.0}
   # The survey field the camera sees: realistic (textured ground, clutter,
-  # blue decoys, the sun and its shadows, image effects, buried caps).
-  field: {realistic: true}
+  # blue decoys, the sun and its shadows, image effects, buried caps), its
+  # ground textures at 256 px per 2 m tile (7.8 mm a texel): each sample's
+  # render engine holds its own copy of the field's ~34 textures, 0.7 MB
+  # each at 256 px against 10.4 MB at 1024 px (campaigns.memory), and the
+  # detector finds the same caps with the same false positives on the same
+  # frames at 0.5-5 m as at 1024 px.
+  field: {realistic: true, texture_px: 256}
   # A campaign's samples record no replay.
   meshcat_period: 0.0
   save_frames: false
