@@ -251,12 +251,15 @@ print(json.dumps(out))
 
 def peak_batch_memory(path, k: int, duration: float = 0.0) -> dict:
     """[MB] VmHWM of a fresh process flying the first ``k`` samples of the
-    campaign file ``path`` as one batch (``duration`` > 0: each mission cut
-    to that many seconds): {"built", "rendered", "flown"} and the simulated
+    campaign file ``path`` as one batch, with a campaign worker's
+    environment (campaigns.runner.ONE_CORE_ENV; ``duration`` > 0: each
+    mission cut to that many seconds): {"built", "rendered", "flown"} and the simulated
     ``sim_time`` [s]."""
+    from drake_quad.campaigns.runner import ONE_CORE_ENV
     root = str(pathlib.Path(__file__).resolve().parents[2])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [root] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    env.update({var: "1" for var in ONE_CORE_ENV})  # as a pool worker has it
     proc = subprocess.run([sys.executable, "-c", _PEAK_CHILD, str(path), str(k),
                            str(duration)], env=env, capture_output=True,
                           text=True, timeout=7200)

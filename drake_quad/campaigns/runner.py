@@ -93,10 +93,19 @@ def _safe_call(fn: Callable, payload: dict) -> dict:
     return out
 
 
+# One core per worker: the thread pools of BLAS and of Mesa's llvmpipe (the
+# render engines' software GL, one rasteriser thread per core by default,
+# each render engine's threads holding a little memory of their own: a
+# batch of 16 realistic missions peaked 26 MB lower on one thread; the
+# images are the same on any number of threads).
+ONE_CORE_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+                "LP_NUM_THREADS")
+
+
 def _mp_context():
-    # One core per worker: BLAS thread pools are sized when numpy loads,
-    # which happens in the fork server (preload), so set it before it starts.
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    # BLAS thread pools are sized when numpy loads, which happens in the
+    # fork server (preload), so set them before it starts.
+    for var in ONE_CORE_ENV:
         os.environ.setdefault(var, "1")
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
@@ -107,8 +116,8 @@ def _mp_context():
 
 
 def _worker_init():
-    # One core per worker: keep BLAS from oversubscribing.
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    # One core per worker: keep BLAS and llvmpipe from oversubscribing.
+    for var in ONE_CORE_ENV:
         os.environ[var] = "1"
     # Ctrl-C reaches the whole process group: the parent stops the
     # campaign (and its workers) in order.
