@@ -7,6 +7,7 @@ Every one must end with the rows of an uninterrupted run of the same seeds
 (every field but the timings, bit for bit) and every sample exactly once.
 """
 
+import dataclasses
 import json
 import os
 import pathlib
@@ -383,3 +384,35 @@ def test_the_memory_estimate_covers_a_flat_field_mission_batch():
     slope = (peak[3] - peak[1]) / 2
     per = memory.PER_SAMPLE_MB["mission_flat"]
     assert 0.5 * per <= slope <= 1.5 * per, slope
+
+
+def test_the_memory_estimate_covers_a_realistic_field_mission_batch(tmp_path):
+    # Peak resident memory (VmHWM, a fresh child process each, every camera
+    # rendered once, 2 s flown) of batches of 1 and 3 realistic field
+    # missions with the ground textures at 256 px, and of 1 at 1024 px:
+    # each under the estimate the campaign plans with, the 1024 - 256 px
+    # step within 25 % of the texture model's (34 textures x (1024^2 -
+    # 256^2) texels x 10.4 B = 332 MB).
+    from drake_quad.campaigns import memory
+    from drake_quad.campaigns.mc_schema import with_scenario
+    from drake_quad.campaigns.mission_benchmarks import peak_batch_memory
+    path = scenario_file("mc_mission_dryden_light_imu_aided.yaml")
+    config = mc.load_montecarlo(path)
+    assert config.scenario.field.realistic
+    fine = with_scenario(config, field=dataclasses.replace(
+        config.scenario.field, texture_px=1024))
+    fine_path = tmp_path / "fine.yaml"
+    fine_path.write_text(yaml.safe_dump(mc.config_to_dict(fine)))
+    peak = {}
+    for name, p, c, k in (("256x1", path, config, 1), ("256x3", path, config, 3),
+                          ("1024x1", fine_path, fine, 1)):
+        peak[name] = peak_batch_memory(p, k, 2.0)["flown"]
+        estimate = memory.batch_memory_mb(c, k)
+        assert 0.6 * estimate <= peak[name] <= estimate, (name, peak, estimate)
+    slope = (peak["256x3"] - peak["256x1"]) / 2
+    per = memory.per_sample_mb(config)
+    assert 0.5 * per <= slope <= 1.2 * per, (slope, per)
+    step = peak["1024x1"] - peak["256x1"]
+    model = memory.realistic_texture_mb(fine.scenario.field) - \
+        memory.realistic_texture_mb(config.scenario.field)
+    assert abs(step - model) <= 0.25 * model, (step, model)
