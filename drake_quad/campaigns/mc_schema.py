@@ -55,7 +55,8 @@ KINDS = ("landing", "mission", "faults")
 ROOT = "montecarlo"
 #: Samples flown together when ``batch_size`` is null, by kind (a mission
 #: sample keeps its own camera scene, about 30 MB on the flat field and
-#: 150 MB on the realistic one once it has rendered: campaigns.memory
+#: on the realistic one 80 MB plus its ground textures (about 100 MB at
+#: 256 px, 430 MB at 1024 px) once it has rendered: campaigns.memory
 #: splits a batch that would not fit).
 DEFAULT_BATCH_SIZES = {"landing": 256, "mission": 16, "faults": 16}
 #: The scenario fields each sample's draw replaces (``faults.*`` inside the
