@@ -287,8 +287,7 @@ def batch_memory_rows(quick: bool) -> list[dict]:
                 f"{peak['built']:.0f} MB with the diagram built, "
                 f"{peak['rendered']:.0f} MB once every camera has rendered, "
                 f"{peak['sim_time'] / MEMORY_BATCH:.0f} s simulated per mission"
-                + ("" if not quick else " (quick: 2 s)")
-                + f"; campaigns.memory estimates {estimate:.0f} MB"}]
+                f"; campaigns.memory estimates {estimate:.0f} MB"}]
 
 
 __all__ = ["MEMORY_BATCH", "MISSION_BATCH_SIZES", "batch_memory_rows",
