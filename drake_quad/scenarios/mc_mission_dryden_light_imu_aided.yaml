@@ -11,7 +11,7 @@
 description: short missions, imu_aided landing controller, realistic field, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: mission
 n: 100
-seed: 2029
+seed: 40441
 workers: 2
 # The base mission: the sections of drake-quad mission (MissionScenario),
 # the short mission (a survey point near (2, 1.5), 3 m cruise, short dwells).
