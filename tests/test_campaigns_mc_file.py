@@ -20,7 +20,7 @@ from drake_quad.scenario.catalog import scenario_file
 
 from drake_quad.campaigns import montecarlo as mc
 from drake_quad.campaigns.mc_legacy import CAMPAIGN_RUN
-from drake_quad.campaigns.mc_schema import DRAWN_FIELDS
+from drake_quad.campaigns.mc_schema import DRAWN_FIELDS, with_scenario
 from drake_quad.cli import main
 from drake_quad.mission.resolve import print_config_yaml, resolve_mission
 from drake_quad.mission.scenario import MissionScenario, load_mission
@@ -302,7 +302,7 @@ kind: mission
 mission: short
 field: realistic
 n: 100
-seed: 2029
+seed: 40441
 workers: 2
 mission_integrator: rk3_error_controlled
 capsule_x: [1.5, 2.5]
@@ -342,6 +342,10 @@ def test_a_flat_file_flies_what_its_sectioned_file_flies(text, shipped):
     flat, messages = _flat(yaml.safe_load(text))
     assert messages
     new = mc.load_montecarlo(scenario_file(shipped))
+    # The flat files never set the field's texture size (the shipped short
+    # missions draw theirs at 256 px to fit 16 missions a worker).
+    flat = with_scenario(flat, field=dataclasses.replace(
+        flat.scenario.field, texture_px=new.scenario.field.texture_px))
     a, b = mc.config_to_dict(flat), mc.config_to_dict(new)
     assert {k for k in a if a[k] != b[k]} <= {"description"}
     if new.kind == "faults":

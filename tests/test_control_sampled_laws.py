@@ -24,6 +24,7 @@ from drake_quad.control.model import ControllerModel
 from drake_quad.mission.diagram import MakeMissionDiagram, \
     SetMissionInitialState
 from drake_quad.mission.resolve import resolve_mission
+from drake_quad.mission.supervisor.modes import ControllerMode
 from drake_quad.mission.scenario import short_scenario
 from drake_quad.plants import PlantConfig, hover_state
 from closed_loop import reference_loop, simulate_fixed_step
@@ -148,8 +149,9 @@ def test_lazy_law_flies_the_same_trajectory_as_the_law_in_the_update(kind):
 
 def test_mission_evaluates_only_the_flying_controllers_law(monkeypatch):
     # Count the real law (and mixing) calls over the first 15 s of the
-    # short mission: backstepping flies 0.5-12 s, the landing ADRC 12-14.4 s
-    # (controller_mode, Fig 5.1). At most one law per 10 ms tick (the eager
+    # short mission against the ticks each controller flies (the logged
+    # controller_mode, Fig 5.1: backstepping from the take-off, the landing
+    # ADRC over the release). At most one law per 10 ms tick (the eager
     # formulation runs both laws at every tick and the mixer at every
     # integrator stage).
     counts = {"bs": 0, "adrc": 0, "mix": 0}
@@ -175,8 +177,15 @@ def test_mission_evaluates_only_the_flying_controllers_law(monkeypatch):
     T = 15.0
     sim.AdvanceTo(T)
     ticks = round(T / r.controllers.period) + 1
-    assert counts["bs"] >= 0.9 * (12.0 - 0.5) / r.controllers.period
-    assert counts["adrc"] >= 0.9 * (14.36 - 12.0) / r.controllers.period
+    log = d.GetSubsystemByName("logger_controller_mode").FindLog(ctx)
+    modes = log.data()[0]
+    # [s] time each controller flies (the logger samples every log period).
+    flying = {key: np.count_nonzero(modes == mode) * r.run.log_period
+              for key, mode in (("bs", ControllerMode.FLIGHT),
+                                ("adrc", ControllerMode.LANDING_ADRC))}
+    assert flying["bs"] > 5.0 and flying["adrc"] > 1.0
+    for key in ("bs", "adrc"):
+        assert counts[key] >= 0.9 * flying[key] / r.controllers.period
     assert counts["bs"] + counts["adrc"] <= ticks + 2
     stages = sim.get_integrator().get_num_derivative_evaluations()
     assert stages > 2 * ticks
