@@ -86,7 +86,7 @@ def reliability(outputs: pathlib.Path) -> list[str]:
             s = json.loads(f.read_text())
             lines.append(
                 f"| `{f.parent.name}`: {s.get('description', '')} | "
-                f"{s.get('kind')} | {s.get('samples')} | {s.get('base_seed')} "
+                f"{s.get('kind')} | {_n(s)} | {s.get('base_seed')} "
                 f"| {_pct(s['success'])} | {_pct(s['inside_zone'])} | "
                 f"{s['crashes']['successes']} | {_dist(s['landing_error'])} | "
                 f"{_dist(s['touchdown_speed'])} | "
@@ -106,6 +106,15 @@ def reliability(outputs: pathlib.Path) -> list[str]:
     return lines
 
 
+def _n(summary) -> str:
+    """The sample count, and the planned one of a campaign still partial
+    (its journal lacks samples: resumable with ``--resume``)."""
+    j = summary.get("journal") or {}
+    if j and not j.get("complete", True):
+        return f"{summary['samples']} (partial: of {j['planned']} planned)"
+    return str(summary.get("samples"))
+
+
 def _phases(found) -> list[str]:
     """Mission campaigns: the landing error at the end of ALIGN, 1 m up and
     at touchdown, with the precision target's verdict where one is set."""
@@ -121,13 +130,13 @@ def _phases(found) -> list[str]:
             f"P95 <= {target[0]:g}, max <= {target[1]:g}: " + (
                 "met" if le["p95"] <= target[0] and le["max"] <= target[1]
                 else "not met"))
-        rows.append(f"| `{f.parent.name}` | {s['samples']} | "
+        rows.append(f"| `{f.parent.name}` | {_n(s)} | "
                     f"{_dist(by.get('align_end'))} | {_dist(by.get('at_1m'))} "
                     f"| {_dist(le)} | {verdict} |")
     if not rows:
         return []
     return ["Where the landing error is spent (mission kinds): the "
-            "horizontal distance from the capsule at the end of ALIGN, 1 m "
+            "horizontal distance from the capsule's cap at the end of ALIGN, 1 m "
             "up in the descent and at touchdown (`mission.json`: "
             "`landing_error_by_phase`).", "",
             "| campaign | n | end of ALIGN P50 / P95 / max [m] | at 1 m "
