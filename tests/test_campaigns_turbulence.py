@@ -142,3 +142,32 @@ def test_bad_parameters_name_the_field():
         DrydenParams(noise_interval=0.5)
     with pytest.raises(ValueError, match="component"):
         dryden_psd(1.0, sigma=1, L=1, V=1, component="x")
+
+
+def test_a_batch_refuses_samples_whose_turbulence_scales_differ():
+    # The Dryden filters of a batch are one system: its samples share the
+    # wind speed, altitude and advection (their headings are their own).
+    import dataclasses
+    from drake_quad.campaigns.landing_loop import landing_loops
+    from drake_quad.campaigns.mc_schema import load_montecarlo
+    from drake_quad.campaigns.sampling import (
+        draw_sample, landing_loop_for, sample_seed)
+    from drake_quad.mission.diagram import check_shared
+    from drake_quad.mission.resolve import resolve_mission
+    from drake_quad.mission.scenario import FaultSection, short_scenario
+    from drake_quad.scenario.sections import DrydenSection
+    light = short_scenario(faults=FaultSection(turbulence=DrydenSection()))
+    strong = short_scenario(faults=FaultSection(
+        turbulence=DrydenSection(wind_speed_20ft=15.0)))
+    check_shared([resolve_mission(light), resolve_mission(light)])
+    with pytest.raises(ValueError, match=r"missions\[1\]\.faults\."
+                       r"turbulence .*differs"):
+        check_shared([resolve_mission(light), resolve_mission(strong)])
+    cfg = load_montecarlo("mc_landing_dryden_light_imu_aided")
+    a = landing_loop_for(cfg, draw_sample(cfg, sample_seed(cfg.seed, 0)))
+    b = dataclasses.replace(a, sections=dataclasses.replace(
+        a.sections, faults=dataclasses.replace(
+            a.sections.faults, turbulence=DrydenSection(altitude=3.0))))
+    with pytest.raises(ValueError, match=r"loops\[1\]\.sections\.faults\."
+                       r"turbulence .*differs"):
+        landing_loops([a, b])

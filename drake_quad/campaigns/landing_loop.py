@@ -150,11 +150,9 @@ def _check_shared(loops) -> None:
             raise ValueError(f"MakeLandingLoopDiagram: loops[{k}].sections."
                              "imu.sigma differs from loops[0]'s; a batch "
                              "shares it")
-        if not faults.turbulence_shared(a.faults.turbulence,
-                                        b.faults.turbulence):
-            raise ValueError(f"MakeLandingLoopDiagram: loops[{k}].sections."
-                             "faults.turbulence (speed, altitude, advection) "
-                             "differs from loops[0]'s; a batch shares it")
+        faults.check_turbulence_shared(
+            a.faults.turbulence, b.faults.turbulence,
+            f"MakeLandingLoopDiagram: loops[{k}].sections")
 
 
 def landing_loops(loop_or_list) -> list:

@@ -140,11 +140,8 @@ def check_shared(missions: list) -> None:
             if mine != theirs:
                 raise ValueError(f"{where}.{name} differs from "
                                  "missions[0]'s; a batch shares it")
-        if not faults.turbulence_shared(r.faults.turbulence,
-                                        first.faults.turbulence):
-            raise ValueError(f"{where}.faults.turbulence (speed, altitude, "
-                             "advection) differs from missions[0]'s; a batch "
-                             "shares it")
+        faults.check_turbulence_shared(r.faults.turbulence,
+                                       first.faults.turbulence, where)
 
 
 def shared_groups(missions: list) -> list:

@@ -332,6 +332,16 @@ def turbulence_shared(a, b) -> bool:
         b.wind_speed_20ft, b.altitude, b.min_advection_speed)
 
 
+def check_turbulence_shared(a, b, where: str) -> None:
+    """ValueError naming ``where`` unless turbulence sections ``a`` (a
+    sample's) and ``b`` (the batch's first) can fly one batch
+    (:func:`turbulence_shared`)."""
+    if not turbulence_shared(a, b):
+        raise ValueError(f"{where}.faults.turbulence (speed, altitude, "
+                         "advection) differs from the batch's first sample's; "
+                         "a batch shares it")
+
+
 def true_parameters(nominal: np.ndarray, faults: FaultSection | list,
                     capsule_mass: float) -> np.ndarray:
     """The plant's numeric parameters of the true vehicle: masses m0, m1 and
@@ -375,6 +385,7 @@ def SetFaultInitialState(diagram, context,
 
 
 __all__ = ["AddWind", "CameraBlackout", "GateCamera", "ModeTriggeredGust",
-           "SetFaultInitialState", "dryden_params", "fault_sections",
+           "SetFaultInitialState", "check_turbulence_shared", "dryden_params",
+           "fault_sections",
            "gust_speed", "rotor_limits", "true_parameters",
            "turbulence_shared"]

@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import sys
 
 # The Xvfb this process started, its handle kept for the life of the process (empty:
 # none started, or DISPLAY was already set).
@@ -26,13 +27,12 @@ _server: list = []
 def _die_with_parent() -> None:
     """In the Xvfb child before exec: SIGTERM when this process dies, even by SIGKILL
     (Linux prctl PR_SET_PDEATHSIG; elsewhere ``-terminate`` alone ends it)."""
-    try:
-        import ctypes
-        import signal
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
 
-        ctypes.CDLL(None).prctl(1, int(signal.SIGTERM))  # 1 = PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
+    ctypes.CDLL(None).prctl(1, int(signal.SIGTERM))  # 1 = PR_SET_PDEATHSIG
 
 
 def ensure_display(*, timeout: float = 10.0) -> str:
