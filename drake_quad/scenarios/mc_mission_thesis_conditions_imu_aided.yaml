@@ -9,8 +9,8 @@
 #   drake-quad montecarlo drake_quad/scenarios/mc_mission_thesis_conditions_imu_aided.yaml --out out/mission_imu_aided
 description: short missions, imu_aided landing controller, thesis conditions (thesis wind, sigma_z 0.14 m, plain scene)
 kind: mission
-n: 300
-seed: 8123
+n: 1000
+seed: 61003
 workers: 2
 # The base mission: the sections of drake-quad mission (MissionScenario),
 # the short mission (a survey point near (2, 1.5), 3 m cruise, short dwells).

@@ -11,7 +11,7 @@
 description: short missions, thesis landing controller (Tables 6.3/6.4 as printed), thesis conditions (thesis wind, sigma_z 0.14 m, plain scene)
 kind: mission
 n: 300
-seed: 8123
+seed: 61003
 workers: 2
 # The base mission: the sections of drake-quad mission (MissionScenario),
 # the short mission (a survey point near (2, 1.5), 3 m cruise, short dwells).
