@@ -5,6 +5,7 @@ campaign workers never read a half-written file)."""
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import os
@@ -108,11 +109,13 @@ def _icosphere(levels: int):
     return np.array(v), np.array(f)
 
 
+@functools.lru_cache(maxsize=STONE_SHAPES)
 def _stone_mesh(variant: int):
     """(vertices, vertex normals, triangles) of a lumpy unit stone: an icosphere with 320
     faces, radius jittered by smooth seeded noise within +-12 %, vertex normals (a low-poly
     mesh: Drake's Ellipsoid tessellates ~20x finer and every triangle is drawn again in each
-    shadow pass)."""
+    shadow pass). Made once per variant and process (read-only arrays): a field of ~70
+    stones asked for them ~70 times, 3 s of a realistic mission's build."""
     v, f = _icosphere(2)
     rng = np.random.default_rng([7, int(variant)])
     k = rng.normal(size=(6, 3))
@@ -123,6 +126,8 @@ def _stone_mesh(variant: int):
         fn = np.cross(v[b] - v[a], v[c] - v[a])
         n[[a, b, c]] += fn
     n /= np.linalg.norm(n, axis=1, keepdims=True)
+    for a in (v, n, f):
+        a.flags.writeable = False
     return v, n, f
 
 
