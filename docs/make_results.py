@@ -30,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 CAMPAIGNS = (
     ("mc_landing_thesis_conditions_imu_aided", "drake-quad montecarlo mc_landing_thesis_conditions_imu_aided"),
     ("mc_landing_dryden_light_imu_aided", "drake-quad montecarlo mc_landing_dryden_light_imu_aided"),
+    ("mc_mission_thesis_conditions_imu_aided", "drake-quad montecarlo mc_mission_thesis_conditions_imu_aided"),
     ("mc_mission_thesis_wind_imu_aided", "drake-quad montecarlo mc_mission_thesis_wind_imu_aided"),
     ("mc_mission_dryden_light_imu_aided", "drake-quad montecarlo mc_mission_dryden_light_imu_aided"),
     ("mc_mission_default_dryden_light_imu_aided", "drake-quad montecarlo mc_mission_default_dryden_light_imu_aided"),

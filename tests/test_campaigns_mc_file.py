@@ -301,7 +301,7 @@ description: short missions, light Dryden + thesis wind
 kind: mission
 mission: short
 field: realistic
-n: 100
+n: 1000
 seed: 40441
 workers: 2
 mission_integrator: rk3_error_controlled

@@ -11,8 +11,8 @@
 #   drake-quad montecarlo mc_mission_default_dryden_light_imu_aided --out out/mission_default_dryden
 description: default missions, imu_aided landing controller, realistic field, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: mission
-n: 100
-seed: 40423
+n: 1000
+seed: 61017
 workers: 2
 # The base mission: the sections of drake-quad mission (MissionScenario) at
 # their defaults but for the integrator, the disturbances and the outputs.
@@ -29,8 +29,12 @@ scenario:
   faults:
     # Dryden turbulence: [m/s] W20 = 15 kt (light); [m] the cruise altitude.
     turbulence: {wind_speed_20ft: 7.716666, altitude: 5.0}
-  # The realistic survey field (the default of drake-quad mission).
-  field: {realistic: true}
+  # The realistic survey field of drake-quad mission, its ground textures at
+  # 256 px per 2 m tile (7.8 mm a texel) as in mc_mission_dryden_light_imu_aided:
+  # each sample's render engine holds its own ~34 textures, 0.7 MB each at
+  # 256 px against 10.4 MB at 1024 px, and the detector finds the same caps
+  # with the same false positives at 0.5-5 m at either size.
+  field: {realistic: true, texture_px: 256}
   # A campaign's samples record no replay.
   meshcat_period: 0.0
   save_frames: false

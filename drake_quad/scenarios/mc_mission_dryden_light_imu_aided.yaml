@@ -10,7 +10,7 @@
 #   drake-quad montecarlo drake_quad/scenarios/mc_mission_dryden_light_imu_aided.yaml --out out/mission_dryden
 description: short missions, imu_aided landing controller, realistic field, light Dryden + thesis wind, mass/inertia +-10 %, rotor limits
 kind: mission
-n: 100
+n: 1000
 seed: 40441
 workers: 2
 # The base mission: the sections of drake-quad mission (MissionScenario),
