@@ -41,6 +41,12 @@ CAMPAIGNS = (
 # [m]): the default mission under light Dryden lands with room to spare in
 # the 0.12 m zone of reach.
 PRECISION_TARGETS = {"mc_mission_default_dryden_light_imu_aided": (0.06, 0.09)}
+# The reliability target of the whole missions under light Dryden: at least
+# 1000 missions, at least 99.5 % of them inside the zone of reach with the
+# rate's lower Clopper-Pearson 95 % bound at least 99 %, and no crash.
+RELIABILITY_TARGET = {"samples": 1000, "rate": 0.995, "ci_low": 0.99}
+RELIABILITY_TARGETS = ("mc_mission_dryden_light_imu_aided",
+                       "mc_mission_default_dryden_light_imu_aided")
 PAGES = (("reliability", "Reliability"), ("detection", "Detection"),
          ("speed", "Speed"), ("transit", "Transit legs and the online planner"),
          ("trial", "The thesis's controllers on trial"),
@@ -91,13 +97,15 @@ def reliability(outputs: pathlib.Path) -> list[str]:
                 f"| {_pct(s['success'])} | {_pct(s['inside_zone'])} | "
                 f"{s['crashes']['successes']} | {_dist(s['landing_error'])} | "
                 f"{_dist(s['touchdown_speed'])} | "
-                f"{_dist(s.get('release_error'))} | {_stamp(f, outputs)} |")
+                f"{_dist(s.get('release_error'))} | {_stamp(f, outputs)}"
+                f"{_revision(s)} |")
             for fault in s.get("faults", []):
                 lines.append(
                     f"| &nbsp;&nbsp;fault `{fault['fault']}` | | | | expected "
                     f"{fault['expected']}, got {fault['final_mode']}: "
                     f"{'ok' if fault['ok'] else 'FAILED'} | | | | | | |")
         lines.append("")
+        lines += _targets(found)
         lines += _phases(found)
     have = {f.parent.name for f in found}
     absent = [cmd + f" --out {outputs}/campaigns/{name}"
@@ -114,6 +122,43 @@ def _n(summary) -> str:
     if j and not j.get("complete", True):
         return f"{summary['samples']} (partial: of {j['planned']} planned)"
     return str(summary.get("samples"))
+
+
+def _revision(summary) -> str:
+    """The code the campaign flew: its git revision (and a mark when the
+    package had uncommitted changes), from the journal's header."""
+    v = (summary.get("journal") or {}).get("code_version") or {}
+    rev = v.get("git_revision")
+    if not rev:
+        return ""
+    return f", code {rev[:7]}" + ("+modified" if v.get("git_modified") else "")
+
+
+def _targets(found) -> list[str]:
+    """The light-Dryden whole-mission campaigns against the reliability
+    target, each clause with its verdict."""
+    t = RELIABILITY_TARGET
+    rows = []
+    for f in found:
+        if f.parent.name not in RELIABILITY_TARGETS:
+            continue
+        s = json.loads(f.read_text())
+        z, crashes = s["inside_zone"], s["crashes"]["successes"]
+        checks = [(f"n >= {t['samples']}", s["samples"] >= t["samples"]),
+                  (f"inside >= {100 * t['rate']:g} %", z["rate"] >= t["rate"]),
+                  (f"lower bound >= {100 * t['ci_low']:g} %",
+                   z["ci_low"] >= t["ci_low"]),
+                  ("0 crashes", crashes == 0)]
+        verdict = "; ".join(f"{c}: {'met' if ok else 'not met'}"
+                            for c, ok in checks)
+        rows.append(f"| `{f.parent.name}` | {_n(s)} | {_pct(z)} | {crashes} "
+                    f"| {verdict} |")
+    if not rows:
+        return []
+    return (["The reliability target of the whole missions under light "
+             "Dryden:", "",
+             "| campaign | n | inside the zone of reach (95 %) | crashes | "
+             "target |", "|---|---|---|---|---|"] + rows + [""])
 
 
 def _phases(found) -> list[str]:

@@ -45,3 +45,46 @@ def test_a_bench_output_becomes_the_speed_table(tmp_path):
     text = (pages / "speed.md").read_text()
     assert "| plants | plant derivative | 17.25 | us | <= 20 |" in text
     assert "quick smoke run" in text and "Not measured yet" not in text
+
+
+def _rate(k, n):
+    from drake_quad.campaigns.statistics import clopper_pearson
+    lo, hi = clopper_pearson(k, n)
+    return {"successes": k, "trials": n, "rate": k / n, "ci_low": lo,
+            "ci_high": hi, "confidence": 0.95}
+
+
+def _summary(k, n, crashes, planned):
+    dist = {"count": n, "p50": 0.02, "p95": 0.05, "max": 0.08, "mean": 0.03}
+    return {"description": "whole missions", "kind": "mission", "samples": n,
+            "base_seed": 7, "success": _rate(k, n),
+            "inside_zone": _rate(k, n),
+            "crashes": _rate(crashes, n), "landing_error": dist,
+            "touchdown_speed": dist,
+            "journal": {"rows": n, "planned": planned,
+                        "complete": n == planned,
+                        "code_version": {"git_revision": "a" * 40,
+                                         "git_modified": None}}}
+
+
+def test_the_reliability_target_gets_a_verdict_per_clause(tmp_path):
+    # 998 of 1000 inside (Clopper-Pearson lower bound 99.28 %) meets every
+    # clause; 437 of 438 (lower bound 98.7 %) of a partial campaign meets
+    # neither the size nor the bound, and 1 crash fails the crash clause.
+    base = tmp_path / "out" / "campaigns"
+    cases = {"mc_mission_dryden_light_imu_aided": (998, 1000, 0, 1000),
+             "mc_mission_default_dryden_light_imu_aided": (437, 438, 1, 1000)}
+    for name, args in cases.items():
+        (base / name).mkdir(parents=True)
+        (base / name / "summary.json").write_text(json.dumps(_summary(*args)))
+    pages = tmp_path / "pages"
+    _maker().write_pages(tmp_path / "out", pages)
+    text = (pages / "reliability.md").read_text()
+    short = next(x for x in text.splitlines()
+                 if x.startswith("| `mc_mission_dryden_light_imu_aided` | 1000 |"))
+    assert short.count(": met") == 4 and "not met" not in short
+    default = next(x for x in text.splitlines()
+                   if x.startswith("| `mc_mission_default_dryden_light_imu_aided` | 438"))
+    assert "n >= 1000: not met" in default and "0 crashes: not met" in default
+    assert "lower bound >= 99 %: not met" in default
+    assert ", code aaaaaaa |" in text
