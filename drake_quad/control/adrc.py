@@ -4,7 +4,10 @@ The controller :class:`AdrcController` (a Drake TemplateSystem): one
 extended state observer (ESO) per actuated channel (phi, theta, psi, z),
 told nothing of the disturbances (Eq 4.63-4.66, 4.75/4.76, 4.80/4.81:
 drake_quad.control.eso), and the law of Eq 4.67 with the PD of Eq 4.83
-(drake_quad.control.adrc_law).
+(drake_quad.control.adrc_law). Here: the options, ports and the helpers
+both forms share; the continuous ESO (no ``period``) is
+drake_quad.control.adrc_continuous, the sampled one
+drake_quad.control.adrc_sampled.
 
 Optionally (``altitude_imu``, beyond the thesis) the altitude is observed
 with the IMU's accelerometer (drake_quad.plants.imu): a third-order
@@ -25,11 +28,10 @@ PD offset F/k1.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import (
-    BasicVector_, LeafSystem_, SystemScalarConverter, ValueProducer)
+from pydrake.systems.framework import LeafSystem_, SystemScalarConverter
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_quad.control.adrc_continuous import ContinuousAdrc
 from drake_quad.control.adrc_law import adrc_law, applied_virtual_controls
 from drake_quad.control.adrc_sampled import SampledAdrc
 from drake_quad.control.eso import (
@@ -99,7 +101,7 @@ def _checked_options(*, plant_config, gains, landing, position_eso,
 @TemplateSystem.define("AdrcController_")
 def AdrcController_(T):
 
-    class Impl(SampledAdrc, LeafSystem_[T]):
+    class Impl(SampledAdrc, ContinuousAdrc, LeafSystem_[T]):
         """ADRC of Section 4.3 (ESO Eq 4.66 or 4.76, law Eq 4.67 + PD Eq
         4.83) on phi, theta, psi, z, with the position loop of Eq 4.44-4.45,
         for ``n`` samples side by side.
@@ -229,34 +231,6 @@ def AdrcController_(T):
             else:
                 self._declare_sampled(eso0)
 
-        def _declare_continuous(self, eso0):
-            n = self.n
-            self._eso_index = self.DeclareContinuousState(
-                BasicVector_[T](eso0), 0, 0, eso0.size)
-            # The law (U, v, set-points), evaluated once per (state,
-            # reference, ESO) and shared by U_command, attitude_setpoint
-            # and the ESO derivatives.
-            self._law_cache = self.DeclareCacheEntry(
-                description="adrc law",
-                value_producer=ValueProducer(
-                    allocate=AbstractValue.Make(()).Clone,
-                    calc=self._calc_law_cache),
-                prerequisites_of_calc={
-                    self._state.ticket(), self._ref.ticket(),
-                    self.xc_ticket()})
-            law = {self._law_cache.ticket()}
-            out = (lambda v: v) if n == 1 else flat
-            self.DeclareVectorOutputPort(
-                "U_command", 4 * n, lambda c, o: o.SetFromVector(
-                    out(self._law_cache.Eval(c)[1][0])),
-                prerequisites_of_calc=law)
-            eso_ticket = self.all_state_ticket()
-            self._declare_estimates({eso_ticket})
-            self.DeclareVectorOutputPort(
-                "attitude_setpoint", 2 * n, lambda c, o: o.SetFromVector(
-                    out(self._law_cache.Eval(c)[1][2])),
-                prerequisites_of_calc=law)
-
         def _declare_estimates(self, ticket):
             self.DeclareVectorOutputPort(
                 "estimated_state", 12 * self.n, self._calc_est,
@@ -345,12 +319,9 @@ def AdrcController_(T):
                 acceleration_feedforward=self.acceleration_feedforward)
 
         def _law(self, context, eso):
+            """(state rows, law) of the inputs and ``eso`` rows."""
             x, ref = self._inputs(context)
-            return x, adrc_law(
-                x, ref, eso, self.layout, self.model, self.gains,
-                landing=self.landing,
-                use_position_loop=self.use_position_loop,
-                acceleration_feedforward=self.acceleration_feedforward)
+            return x, self._law_of(x, ref, eso)
 
         def _y(self, x, context=None, v_last=None):
             """The ESO's measurement rows (EsoLayout.measurement_size);
@@ -373,39 +344,7 @@ def AdrcController_(T):
                 x, self._rows(self._U_applied, 4, context), eso,
                 self.layout, self.model, landing=self.landing is not None)
 
-        # -- continuous ------------------------------------------------
-        def _calc_law_cache(self, context, value):
-            if self._float_one:   # the float fast path
-                value.set_value(self._law(
-                    context, context.get_continuous_state_vector().value()
-                    .tolist()))
-                return
-            eso = self._list(self._rows_of(context))
-            if self.n == 1:
-                value.set_value(self._law(context, eso))
-                return
-            with np.errstate(all="ignore"):  # a diverged sample stays its own
-                value.set_value(self._law(context, eso))
-
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            if self.period is not None:
-                return  # discrete: no continuous state
-            x, (U, v, _) = self._law_cache.Eval(context)
-            eso = self._rows_of(context)
-            v = self._v_driving_eso(context, x, v, eso)
-            if T is float:
-                # One product with [A | B_y | B_v] (the same matrices) on
-                # the (ESO, y, v) rows of every sample.
-                xdot = self._ABB @ np.concatenate((eso, self._y(x), v))
-                derivatives.SetFromVector(
-                    xdot if self.n == 1 else xdot.ravel())
-                return
-            with np.errstate(invalid="ignore"):  # object arrays
-                xdot = (self._A.dot(eso)
-                        + self._By.dot(np.array(self._y(x)))
-                        + self._Bv.dot(np.array(v)))
-            derivatives.get_mutable_vector().SetFromVector(xdot)
-
+        # -- outputs ---------------------------------------------------
         def _calc_est(self, context, output):
             x = self._rows(self._state, 12, context)
             est, _ = estimated_state_and_disturbance(
