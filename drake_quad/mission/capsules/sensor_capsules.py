@@ -61,6 +61,74 @@ _LEVELS = (("release", _PREV_RELEASE), ("gripper_command", _PREV_GRIPPER),
            ("reload", _PREV_RELOAD), ("unload", _PREV_UNLOAD))
 
 
+def capsule_samples(layout, params, world, n: int) -> tuple:
+    """SensorCapsules' (layouts, params, worlds), n of each (one argument
+    for every sample, or a sequence of n), checked: ValueError naming the
+    argument unless every sample has the same ``count`` and
+    ``world.rate_hz`` (one state layout, one event)."""
+    layouts = per_sample(layout, n, CapsuleLayout, f"{_OWNER}.layout")
+    params = per_sample(params, n, CapsuleParams, f"{_OWNER}.params")
+    worlds = per_sample(world, n, CapsuleWorld, f"{_OWNER}.world")
+    count, rate = layouts[0].count, worlds[0].rate_hz
+    for j, (lay, w) in enumerate(zip(layouts, worlds)):
+        if lay.count != count:
+            raise ValueError(f"{_OWNER}.layout[{j}].count = {lay.count};"
+                             f" every sample needs count = {count}")
+        if w.rate_hz != rate:
+            raise ValueError(f"{_OWNER}.world[{j}].rate_hz = {w.rate_hz}"
+                             f"; every sample needs {rate} (one event)")
+    return layouts, params, worlds
+
+
+def fall_rows(params, worlds) -> tuple:
+    """Each sample's (mass [kg], gravity [m/s^2], drag constant, soil pull
+    [N]) as rows: floats at n = 1, (n,) arrays else."""
+    def row(values):
+        return values[0] if len(values) == 1 else np.array(values)
+    return (row([p.mass for p in params]), row([w.gravity for w in worlds]),
+            row([capsule_drag_constant(p, w) for p, w in zip(params, worlds)]),
+            row([w.coupling_force for w in worlds]))
+
+
+def falling_capsules(status, still) -> tuple:
+    """The falling capsules of the samples not frozen, from the status rows
+    (one a capsule: a code at n = 1, (n,) codes else) and ``still`` (True,
+    a bool or (n,) bools: not frozen): ((capsule, sample mask, or None for
+    every sample), ...), capsules with no such sample left out."""
+    falling = []
+    for i, s in enumerate(status):
+        mask = (s == CapsuleStatus.FALLING) & still
+        if not isinstance(mask, np.ndarray):      # one sample
+            if mask:
+                falling.append((i, None))
+        elif mask.all():
+            falling.append((i, None))
+        elif mask.any():
+            falling.append((i, mask))
+    return tuple(falling)
+
+
+def samples_to_update(rec, count: int, levels, still) -> list:
+    """The samples whose attachment update can change something: not
+    frozen (``still`` as in :func:`falling_capsules`), and a capsule
+    falling or coupled, or an input level that differs from the one held.
+    ``rec``: the record rows (9 count + 5; floats at n = 1, (n,) else);
+    ``levels``: (record slot of the held level, the input's level row)
+    per input."""
+    g0 = _NREC * count
+    active = False
+    for i in range(count):
+        s = rec[_NREC * i + _STATUS]
+        active = active | (s == CapsuleStatus.FALLING) | (
+            s == CapsuleStatus.COUPLED)
+    for k, level in levels:
+        active = active | (level != (rec[g0 + k] > 0.5))
+    active = active & still
+    if not isinstance(active, np.ndarray):        # one sample
+        return [0] if active else []
+    return np.flatnonzero(active).tolist()
+
+
 class SensorCapsules(LeafSystem):
     """The sensor capsules: carried, falling, on the ground, or grasped;
     for each of n vehicles (samples).
@@ -133,31 +201,13 @@ class SensorCapsules(LeafSystem):
                  world=CapsuleWorld(), n: int = 1):
         super().__init__()
         n = self.n = check_width(n, _OWNER)
-        self.layouts = per_sample(layout, n, CapsuleLayout, f"{_OWNER}.layout")
-        self.params = per_sample(params, n, CapsuleParams, f"{_OWNER}.params")
-        self.worlds = per_sample(world, n, CapsuleWorld, f"{_OWNER}.world")
+        self.layouts, self.params, self.worlds = capsule_samples(
+            layout, params, world, n)
         count = self.count = self.layouts[0].count
-        rate = self.worlds[0].rate_hz
-        for j, (lay, w) in enumerate(zip(self.layouts, self.worlds)):
-            if lay.count != count:
-                raise ValueError(f"{_OWNER}.layout[{j}].count = {lay.count};"
-                                 f" every sample needs count = {count}")
-            if w.rate_hz != rate:
-                raise ValueError(f"{_OWNER}.world[{j}].rate_hz = {w.rate_hz}"
-                                 f"; every sample needs {rate} (one event)")
         self._rack_xy = [(float(lay.rack_xy[0]), float(lay.rack_xy[1]))
                          for lay in self.layouts]
-
-        def row(values):
-            """Per-sample constants as a row: a float at n = 1, else (n,)."""
-            return values[0] if n == 1 else np.array(values)
-
-        # Each sample's fall constants.
-        self._mass = row([p.mass for p in self.params])
-        self._gravity = row([w.gravity for w in self.worlds])
-        self._drag_k = row([capsule_drag_constant(p, w)
-                            for p, w in zip(self.params, self.worlds)])
-        self._coupling = row([w.coupling_force for w in self.worlds])
+        self._mass, self._gravity, self._drag_k, self._coupling = (
+            fall_rows(self.params, self.worlds))
         self._ports = {name: self.DeclareVectorInputPort(name, size * n)
                        for name, size in (
                            ("state", 12), ("release", 1),
@@ -173,7 +223,7 @@ class SensorCapsules(LeafSystem):
         self._xd_index = self.DeclareDiscreteState(
             stack_samples([s[1] for s in starts]))
         self.DeclarePeriodicUnrestrictedUpdateEvent(
-            1.0 / rate, 0.0, self._update)
+            1.0 / self.worlds[0].rate_hz, 0.0, self._update)
 
         xd = {self.xd_ticket()}
         # Everything read from the records alone, row-wise: the statuses,
@@ -229,6 +279,14 @@ class SensorCapsules(LeafSystem):
         return context.get_discrete_state(self._xd_index).get_value() \
             .reshape(self._n_rec, self.n)
 
+    def _still(self, context):
+        """The samples not frozen, row-wise (True: ``frozen``
+        disconnected)."""
+        frozen = self._ports[FROZEN_PORT]
+        if not frozen.HasValue(context):
+            return True
+        return rows(frozen.Eval(context), 1, self.n)[0] <= 0.5
+
     def _levels(self, name, context):
         """The n levels (> 0.5) of input ``name`` (False: disconnected)."""
         port = self._ports[name]
@@ -244,21 +302,8 @@ class SensorCapsules(LeafSystem):
 
     # ------------------------------------------------------------ dynamics
     def _calc_falling(self, context, value):
-        status = self._readings.Eval(context)[0]
-        frozen = self._ports[FROZEN_PORT]
-        still = (rows(frozen.Eval(context), 1, self.n)[0] <= 0.5
-                 if frozen.HasValue(context) else True)
-        falling = []
-        for i, s in enumerate(status):
-            mask = (s == CapsuleStatus.FALLING) & still
-            if not isinstance(mask, np.ndarray):      # one sample
-                if mask:
-                    falling.append((i, None))
-            elif mask.all():
-                falling.append((i, None))
-            elif mask.any():
-                falling.append((i, mask))
-        value.set_value(tuple(falling))
+        value.set_value(falling_capsules(self._readings.Eval(context)[0],
+                                         self._still(context)))
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         falling = self._falling.Eval(context)
@@ -279,30 +324,17 @@ class SensorCapsules(LeafSystem):
         derivatives.get_mutable_vector().SetFromVector(d)
 
     def _active(self, context) -> list:
-        """The samples whose update can change something (class doc): not
-        frozen, and a capsule falling or coupled or an input level that
-        differs from the one held. Row-wise: bools at n = 1, (n,) arrays
-        else."""
+        """The samples whose update can change something (class doc,
+        :func:`samples_to_update`)."""
         n = self.n
-        rec = rows(context.get_discrete_state(self._xd_index).get_value(),
-                   self._n_rec, n)
-        g0 = _NREC * self.count
-        active = False
-        for i in range(self.count):
-            s = rec[_NREC * i + _STATUS]
-            active = active | (s == CapsuleStatus.FALLING) | (
-                s == CapsuleStatus.COUPLED)
+        levels = []
         for name, k in _LEVELS:
             port = self._ports[name]
-            level = (rows(port.Eval(context), 1, n)[0] > 0.5
-                     if port.HasValue(context) else False)
-            active = active | (level != (rec[g0 + k] > 0.5))
-        frozen = self._ports[FROZEN_PORT]
-        if frozen.HasValue(context):
-            active = active & (rows(frozen.Eval(context), 1, n)[0] <= 0.5)
-        if n == 1:
-            return [0] if active else []
-        return np.flatnonzero(active).tolist()
+            levels.append((k, rows(port.Eval(context), 1, n)[0] > 0.5
+                           if port.HasValue(context) else False))
+        return samples_to_update(
+            rows(context.get_discrete_state(self._xd_index).get_value(),
+                 self._n_rec, n), self.count, levels, self._still(context))
 
     def _update(self, context, state):
         n = self.n
@@ -393,4 +425,5 @@ class SensorCapsules(LeafSystem):
         return self._position_ports[i]
 
 
-__all__ = ["SensorCapsules"]
+__all__ = ["SensorCapsules", "capsule_samples", "fall_rows",
+           "falling_capsules", "samples_to_update"]
