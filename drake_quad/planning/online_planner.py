@@ -42,29 +42,15 @@ from drake_quad.planning.corridors import keep_out_discs, plan_route
 from drake_quad.planning.horizon import HorizonProblem
 from drake_quad.planning.horizon_model import shifted
 from drake_quad.planning.online_settings import PlannerSettings
+from drake_quad.planning.planner_state import (
+    SLACK_TOLERANCE, STATS_SIZE, count_failure, count_step, hold_plan,
+    pack_plan, plan_size, split_plan, statistics_of)
 from drake_quad.planning.route_following import (assign_corridors,
                                                  knot_targets,
                                                  start_corridor)
 
 # Reference indices of the z, x, y values (rate +1, acceleration +2).
 _REF = {axis: reference_index(axis) for axis in ("x", "y", "z")}
-# Plan header: active, t_plan, segment t0, goal (x, y, z), j_min, the
-# wind (x, y) the plan was made with.
-_H = 9
-# Statistics: solves, failures, routes, re-routes, resets, last failure
-# time, max / sum of the step times (wall and process CPU), max route
-# time (wall); then the histograms of the step's wall and CPU times (0.5 ms
-# bins to 250 ms, the last bin open). A step is the build and solve of the
-# horizon problem; on a shared machine its CPU time is what it costs, its
-# wall time what it waited too.
-STAT_NAMES = ("solves", "failures", "routes", "reroutes", "resets",
-              "last_failure_time", "max_step_time", "sum_step_time",
-              "max_step_cpu", "sum_step_cpu", "max_route_time",
-              "slack_steps", "max_slack")
-#: [m] a plan with a knot this far out of its corridor is counted.
-SLACK_TOLERANCE = 0.01
-HISTOGRAM_BIN = 5e-4
-HISTOGRAM_BINS = 501
 #: Events kept in the log (the counts go on beyond).
 MAX_EVENTS = 64
 
@@ -79,17 +65,17 @@ class _Memory:
         return self                  # frozen
 
 
-def histogram_percentile(hist, q: float) -> float:
-    """[s] The ``q`` percentile (0..100) of the step times in ``hist``
-    (bin upper edges; the last bin is open and reported at its lower
-    edge)."""
-    hist = np.asarray(hist, float)
-    total = hist.sum()
-    if total <= 0:
-        return math.nan
-    k = int(np.searchsorted(np.cumsum(hist), q / 100.0 * total))
-    return (min(k, len(hist) - 1) + (1 if k < len(hist) - 1 else 0)) \
-        * HISTOGRAM_BIN
+def plan_start(ref, wind, drag: float) -> tuple:
+    """(p0, v0, f0, df0, u_prev) of a new transfer's plan: the position,
+    velocity and acceleration of the ``reference`` input (18), the
+    horizontal specific force that gives that acceleration against the
+    ``drag`` [1/s] and the held ``wind`` (x, y) [m/s^2], at rest in its
+    rate."""
+    p0 = np.array([ref[_REF[a]] for a in ("x", "y", "z")])
+    v0 = np.array([ref[_REF[a] + 1] for a in ("x", "y", "z")])
+    a0 = np.array([ref[_REF[a] + 2] for a in ("x", "y", "z")])
+    f0, df0 = a0[:2] + drag * v0[:2] - wind, np.zeros(2)
+    return p0, v0, f0, df0, np.array([*f0, a0[2]])
 
 
 class OnlinePlanner(LeafSystem):
@@ -160,14 +146,9 @@ class OnlinePlanner(LeafSystem):
         self._seg = self.DeclareVectorInputPort("segment", 8)
         self._mode = self.DeclareVectorInputPort("mode", 1)
         self._wind = self.DeclareVectorInputPort("wind", 6)
-        # Plan: header, p (N+1, 3), v (N+1, 3), f (N+1, 2), df (N+1, 2),
-        # u (N, 3), assignment (N).
-        self._sizes = (3 * (N + 1), 3 * (N + 1), 2 * (N + 1), 2 * (N + 1),
-                       3 * N, N)
-        self._plan_size = _H + sum(self._sizes)
-        self._plan = self.DeclareDiscreteState(self._plan_size)
-        self._stats = self.DeclareDiscreteState(
-            len(STAT_NAMES) + 2 * HISTOGRAM_BINS)
+        # The plan and the statistics (layouts: planning.planner_state).
+        self._plan = self.DeclareDiscreteState(plan_size(N))
+        self._stats = self.DeclareDiscreteState(STATS_SIZE)
         self._known = self.DeclareDiscreteState(np.array(
             self.known_at_start, float) if n_obs else np.zeros(0))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(
@@ -186,23 +167,10 @@ class OnlinePlanner(LeafSystem):
                 self.discrete_state_ticket(self._known)})
 
     # ------------------------------------------------------------ layout
-    def _split(self, vec):
-        """(p, v, f, df, u, assignment) of a stored plan vector."""
-        shapes = ((-1, 3), (-1, 3), (-1, 2), (-1, 2), (-1, 3), (-1,))
-        out, o = [], _H
-        for size, shape in zip(self._sizes, shapes):
-            out.append(np.asarray(vec[o:o + size]).reshape(shape))
-            o += size
-        return tuple(out)
-
-    def _pack(self, header, p, v, f, df, u, assignment):
-        return np.concatenate([header, *(np.ravel(x) for x in (
-            p, v, f, df, u, np.asarray(assignment, float)))])
-
     def plan_at(self, plan_vector, t):
         """(p (3), v (3), f (2), df (2), u (3)) of a stored plan at time
         ``t`` (held commands; at rest at the last knot after it)."""
-        return self._problem.state_at(self._split(plan_vector)[:5],
+        return self._problem.state_at(split_plan(plan_vector, self._N)[:5],
                                       t - plan_vector[1], plan_vector[7:9])
 
     # ----------------------------------------------------------- outputs
@@ -232,17 +200,8 @@ class OnlinePlanner(LeafSystem):
         P95 step time [s] (build + solve of the horizon problem; wall
         ``*_step_time`` and process CPU ``*_step_cpu``), the max route time
         [s], and both histograms (``histogram``, ``histogram_cpu``)."""
-        st = np.array(context.get_discrete_state(self._stats).get_value())
-        out = {name: float(st[i]) for i, name in enumerate(STAT_NAMES)}
-        n = len(STAT_NAMES)
-        wall, cpu = st[n:n + HISTOGRAM_BINS], st[n + HISTOGRAM_BINS:]
-        out["median_step_time"] = histogram_percentile(wall, 50.0)
-        out["p95_step_time"] = histogram_percentile(wall, 95.0)
-        out["median_step_cpu"] = histogram_percentile(cpu, 50.0)
-        out["p95_step_cpu"] = histogram_percentile(cpu, 95.0)
-        out["histogram"] = wall.tolist()
-        out["histogram_cpu"] = cpu.tolist()
-        return out
+        return statistics_of(np.array(
+            context.get_discrete_state(self._stats).get_value()))
 
     def events(self, context) -> list[dict]:
         """Routes, re-routes, resets and failed solves, in time order (at
@@ -312,19 +271,15 @@ class OnlinePlanner(LeafSystem):
 
         new_leg = (plan[0] < 0.5 or plan[2] != seg[6]
                    or np.any(plan[3:6] != goal))
-        kd = s.horizon.drag
         if new_leg:
-            ref = np.asarray(self._ref.Eval(context), float)
-            p0 = np.array([ref[_REF[a]] for a in ("x", "y", "z")])
-            v0 = np.array([ref[_REF[a] + 1] for a in ("x", "y", "z")])
-            a0 = np.array([ref[_REF[a] + 2] for a in ("x", "y", "z")])
-            f0, df0 = a0[:2] + kd * v0[:2] - wind, np.zeros(2)
-            u_prev = np.array([*f0, a0[2]])
+            p0, v0, f0, df0, u_prev = plan_start(
+                np.asarray(self._ref.Eval(context), float), wind,
+                s.horizon.drag)
             route = new_route(p0, "route")
             warm = None
         else:
             p0, v0, f0, df0, u_prev = self.plan_at(plan, t)
-            warm = shifted(*self._split(plan)[:5], plan[7:9]) \
+            warm = shifted(*split_plan(plan, N)[:5], plan[7:9]) \
                 if abs(t - plan[1] - s.horizon.step) < 1e-6 else None
         # Obstacles that come into sensing range.
         if len(known):
@@ -350,10 +305,9 @@ class OnlinePlanner(LeafSystem):
         header = np.array([1.0, t, seg[6], *goal, 0.0, *wind])
         if route is None:
             # No way to the goal: hold where the plan is, at rest.
-            stats[1] += 1
-            stats[5] = t
+            count_failure(stats, t)
             log("no_route")
-            plan_out.SetFromVector(self._hold(header, p0))
+            plan_out.SetFromVector(hold_plan(header, p0, N))
             self._store(state, stats, known, route, events)
             return
         if warm is None:
@@ -369,17 +323,7 @@ class OnlinePlanner(LeafSystem):
             [route.corridors[j] for j in assignment],
             guess=None if warm is None else self._problem.pack(*warm),
             wind=wind)
-        step_time = sol.build_time + sol.solve_time
-        stats[0] += 1
-        stats[6] = max(stats[6], step_time)
-        stats[7] += step_time
-        stats[8] = max(stats[8], sol.cpu_time)
-        stats[9] += sol.cpu_time
-        n = len(STAT_NAMES)
-        for offset, value in ((n, step_time),
-                              (n + HISTOGRAM_BINS, sol.cpu_time)):
-            stats[offset + min(int(value / HISTOGRAM_BIN),
-                               HISTOGRAM_BINS - 1)] += 1
+        count_step(stats, sol.build_time + sol.solve_time, sol.cpu_time)
         if sol.success:
             slack = float(np.max(sol.slack))
             if slack > SLACK_TOLERANCE:
@@ -387,27 +331,15 @@ class OnlinePlanner(LeafSystem):
                 stats[12] = max(stats[12], slack)
                 log("corridor_slack", slack=slack)
             header[6] = assignment[0]
-            plan_out.SetFromVector(self._pack(header, sol.p, sol.v, sol.f,
-                                              sol.df, sol.u, assignment))
+            plan_out.SetFromVector(pack_plan(header, sol.p, sol.v, sol.f,
+                                             sol.df, sol.u, assignment))
         else:
-            stats[1] += 1
-            stats[5] = t
+            count_failure(stats, t)
             log("solve_failed", status=sol.status)
             if new_leg:
                 # Nothing to keep yet: hold the start, at rest.
-                plan_out.SetFromVector(self._hold(header, p0))
+                plan_out.SetFromVector(hold_plan(header, p0, N))
         self._store(state, stats, known, route, events)
-
-    def _hold(self, header, p0):
-        """A plan at rest at ``p0`` (no wind in its model: the flight
-        controller's feedback holds the point)."""
-        N = self._N
-        header = np.array(header, float)
-        header[7:9] = 0.0
-        return self._pack(header, np.tile(p0, (N + 1, 1)),
-                          np.zeros((N + 1, 3)), np.zeros((N + 1, 2)),
-                          np.zeros((N + 1, 2)), np.zeros((N, 3)),
-                          np.zeros(N))
 
     def _store(self, state, stats, known, route, events):
         state.get_mutable_discrete_state(self._stats).SetFromVector(stats)
@@ -418,5 +350,4 @@ class OnlinePlanner(LeafSystem):
             _Memory(route=route, events=events))
 
 
-__all__ = ["HISTOGRAM_BIN", "HISTOGRAM_BINS", "MAX_EVENTS", "OnlinePlanner",
-           "STAT_NAMES", "histogram_percentile"]
+__all__ = ["MAX_EVENTS", "OnlinePlanner", "plan_start"]
