@@ -169,14 +169,6 @@ def test_closed_loop_factories_sit_above_control(mod):
 # [lines] the longest a class may be (from its ``class`` line, decorators
 # excluded, to its last line).
 MAX_CLASS_LINES = 300
-# The classes over the limit, each to be split: the check fails on
-# any other class over it, and on one of these once it fits (then it
-# leaves this list).
-OVER_LIMIT = {
-    "drake_quad.control.adrc.AdrcController_.Impl",
-    "drake_quad.mission.capsules.sensor_capsules.SensorCapsules",
-    "drake_quad.planning.online_planner.OnlinePlanner",
-}
 
 
 def long_classes(root: pathlib.Path = ROOT,
@@ -204,7 +196,7 @@ def long_classes(root: pathlib.Path = ROOT,
 
 
 def test_no_class_runs_over_the_limit():
-    assert set(long_classes()) == OVER_LIMIT, long_classes()
+    assert long_classes() == {}
 
 
 def test_the_class_check_measures_nested_classes(tmp_path):
