@@ -299,3 +299,34 @@ def test_position_eso_gains_and_variants_validate():
     assert imu.altitude_imu is not None
     with pytest.raises(ValueError, match="position_eso"):
         AdrcController(position_eso=AdrcGains())
+
+
+@pytest.mark.parametrize("applied", [True, False])
+def test_the_sampled_adrc_converts_to_autodiff_and_symbolic(applied):
+    # After a tick the held law (U_applied connected: the lazy flag is 1,
+    # the law of the sampled inputs; else the U held in the state) is what
+    # the float system outputs, in AutoDiffXd and in Expression.
+    cfg = PlantConfig(model="B", payload_attached=False)
+    ctrl = AdrcController(plant_config=cfg, gains=AdrcGains(),
+                          landing=LandingAdrcGains(), period=0.01)
+    inputs = {"state": hover_state(5.0) + 0.01 * np.arange(12),
+              "reference": make_reference(z=5.2, x=0.1),
+              "U_applied": np.array([9.0, 0.01, -0.02, 0.0])}
+    if not applied:
+        del inputs["U_applied"]
+    ctx = ctrl.CreateDefaultContext()
+    for name, v in inputs.items():
+        ctrl.GetInputPort(name).FixValue(ctx, v)
+    ctx.SetDiscreteState(ctrl.EvalUniquePeriodicDiscreteUpdate(ctx))
+    assert ctx.get_discrete_state_vector().CopyToVector()[-1] == float(applied)
+    ports = ("U_command", "attitude_setpoint")
+    want = {p: ctrl.GetOutputPort(p).Eval(ctx) for p in ports}
+    for system in (ctrl.ToAutoDiffXd(), ctrl.ToSymbolic()):
+        c = system.CreateDefaultContext()
+        c.SetTimeStateAndParametersFrom(ctx)
+        for name, v in inputs.items():
+            system.GetInputPort(name).FixValue(c, v.astype(object))
+        for p in ports:
+            got = [float(e.value()) if hasattr(e, "value") else e.Evaluate()
+                   for e in system.GetOutputPort(p).Eval(c)]
+            np.testing.assert_allclose(got, want[p], rtol=0, atol=1e-12)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from pydrake.symbolic import Formula, if_then_else
 from pydrake.systems.framework import BasicVector_, ValueProducer
 
 from drake_quad.control.adrc_law import (
@@ -139,6 +140,10 @@ class SampledAdrc:
         vec = self._rows_of(context)
         lazy = vec[self._flag] > 0.5
         if self.n == 1:
+            if isinstance(lazy, Formula):  # T = Expression: select per entry
+                law = self._held_law.Eval(context)[a:b]
+                return np.array([if_then_else(lazy, u, h) for u, h
+                                 in zip(law, vec[ne + a:ne + b])])
             if not lazy:
                 return vec[ne + a:ne + b]
             return self._held_law.Eval(context)[a:b]
