@@ -383,3 +383,11 @@ def test_gust_speed_is_the_one_cosine_per_sample():
             0.5 * 2.0 * (1 - math.cos(2 * math.pi * 0.25))]
     np.testing.assert_allclose(gust.speed(tau), want, rtol=1e-15)
     assert gust.speed(np.array([-1.0, 0.1, 2.0]))[[0, 2]].tolist() == [0, 0]
+
+
+def test_a_sample_index_is_an_integer_below_the_width():
+    from drake_quad.plants.width import check_sample
+    assert [check_sample(j, 3, "X") for j in (0, np.int64(2))] == [0, 2]
+    for bad in (-1, 3, True, 1.0, "1"):
+        with pytest.raises(ValueError, match=r"X: sample j = .* \[0, 3\)"):
+            check_sample(bad, 3, "X")

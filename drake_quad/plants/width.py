@@ -46,6 +46,16 @@ def check_width(n, owner: str) -> int:
     return int(n)
 
 
+def check_sample(j, n: int, owner: str) -> int:
+    """Sample index ``j`` as an int in [0, n), else ValueError naming
+    ``owner``."""
+    if isinstance(j, bool) or not (isinstance(j, (int, np.integer))
+                                   and 0 <= j < n):
+        raise ValueError(f"{owner}: sample j = {j!r} must be an integer in "
+                         f"[0, {n})")
+    return int(j)
+
+
 def per_sample(value, n: int, kind, owner: str) -> list:
     """The ``n`` per-sample values of a constructor argument: ``value`` n
     times when it is one ``kind`` (every sample's), else its entries (a
@@ -144,7 +154,7 @@ def frozen_samples(diagram, root_context) -> np.ndarray:
     return mask.get_source_value(ctx).get_value() > 0.5
 
 
-__all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK",
+__all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK", "check_sample",
            "check_width", "flat", "frozen_mask", "frozen_samples",
            "per_sample", "row_of", "rows", "sample_column", "set_output",
            "stack_samples"]

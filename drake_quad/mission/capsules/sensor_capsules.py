@@ -52,7 +52,7 @@ from drake_quad.mission.capsules.physics import (
     record_readings)
 from drake_quad.plants.parameters import CapsuleParams
 from drake_quad.plants.width import (
-    FROZEN_PORT, check_width, flat, per_sample, rows, set_output,
+    FROZEN_PORT, check_sample, check_width, flat, per_sample, rows, set_output,
     stack_samples)
 
 _OWNER = "SensorCapsules"
@@ -267,13 +267,6 @@ class SensorCapsules(LeafSystem):
                 self._ports["state"].ticket()}) for i in range(count)]
 
     # ------------------------------------------------------------ helpers
-    def _sample(self, j) -> int:
-        if isinstance(j, bool) or not (isinstance(j, (int, np.integer))
-                                       and 0 <= j < self.n):
-            raise ValueError(f"{_OWNER}: sample j = {j!r} must be an "
-                             f"integer in [0, {self.n})")
-        return int(j)
-
     def _records(self, context) -> np.ndarray:
         """The records, (9 count + 5, n)."""
         return context.get_discrete_state(self._xd_index).get_value() \
@@ -298,7 +291,7 @@ class SensorCapsules(LeafSystem):
         """[m] Where capsule i of sample j is kept at base: a stowage pit
         below the ground at its ``rack_xy`` (out of the camera's view, and
         not graspable)."""
-        return rack_position(self._rack_xy[self._sample(j)], i)
+        return rack_position(self._rack_xy[check_sample(j, self.n, _OWNER)], i)
 
     # ------------------------------------------------------------ dynamics
     def _calc_falling(self, context, value):
@@ -410,13 +403,13 @@ class SensorCapsules(LeafSystem):
         """Sample j's capsules: per capsule, status, impact (time, point,
         speed, energy), grasp (time, horizontal offset from the hand axis),
         delivery to the rack (time)."""
-        j = self._sample(j)
+        j = check_sample(j, self.n, _OWNER)
         return capsule_records(self._records(context)[:, j], self.count,
                                self.params[j].mass)
 
     def statuses(self, context, j: int = 0) -> list[int]:
         """The CapsuleStatus codes of sample j's capsules."""
-        j = self._sample(j)
+        j = check_sample(j, self.n, _OWNER)
         return [int(self._sample_rows(s)[j])
                 for s in self._readings.Eval(context)[0]]
 

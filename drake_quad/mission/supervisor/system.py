@@ -54,7 +54,8 @@ from drake_quad.mission.supervisor.modes import Mode
 from drake_quad.mission.supervisor.monitor import StateMonitor
 from drake_quad.mission.supervisor.params import MissionPlan, SupervisorParams
 from drake_quad.mission.supervisor.setpoints import SetpointGenerator, thrust_limit
-from drake_quad.plants.width import FROZEN_PORT, check_width, per_sample
+from drake_quad.plants.width import (
+    FROZEN_PORT, check_sample, check_width, per_sample)
 
 # The inputs of the mission logic and the outputs of the set-point
 # generator, exported under their own names (in this order).
@@ -146,13 +147,6 @@ class Supervisor(Diagram):
         self.set_name("supervisor")
 
     # ------------------------------------------------------------ accessors
-    def _sample(self, j) -> int:
-        if isinstance(j, bool) or not (isinstance(j, (int, np.integer))
-                                       and 0 <= j < self.n):
-            raise ValueError(f"Supervisor: sample j = {j!r} must be an "
-                             f"integer in [0, {self.n})")
-        return int(j)
-
     def supervisor_states(self, context) -> tuple:
         """The n mission states (``context``: this diagram's)."""
         return self._logic.mission_states(
@@ -161,7 +155,7 @@ class Supervisor(Diagram):
     def supervisor_state(self, context, j: int = 0) -> MissionState:
         """Sample ``j``'s mission state (the mission logic's abstract
         state)."""
-        return self.supervisor_states(context)[self._sample(j)]
+        return self.supervisor_states(context)[check_sample(j, self.n, "Supervisor")]
 
     def mission_state(self, context, j: int = 0) -> MissionState:
         """:meth:`supervisor_state`."""
@@ -176,7 +170,7 @@ class Supervisor(Diagram):
                              j: int = 0) -> None:
         """Sets sample ``j``'s mission state."""
         states = list(self.supervisor_states(context))
-        states[self._sample(j)] = state
+        states[check_sample(j, self.n, "Supervisor")] = state
         self.set_supervisor_states(context, states)
 
     def modes(self, context) -> list[Mode]:
