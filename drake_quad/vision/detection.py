@@ -55,6 +55,8 @@ import math
 import numpy as np
 
 from drake_quad.checks.ranges import check_bool, check_int, check_range
+from drake_quad.vision.cap_gates import (RING_OUTER_PX, blue_coverage, coverage_moments,
+                                         coverage_outline, outline_measures)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -69,13 +71,21 @@ class DetectionParams:
     blur_sigma_per_radius: float = 0.5  # sigma <= this x blob radius (so small caps survive)
     min_area_px: int = 4  # px, smallest accepted blob (the cap at 5 m is ~ 10 px)
     max_area_fraction: float = 0.25  # of the image: larger blue regions are not the cap
-    min_roundness: float = 0.45  # minor/major axis ratio from second moments (disc = 1)
-    min_circularity: float = 0.98  # of a large blob's convex outline (outline_measures)
-    circularity_slack_px: float = 1.0  # px: a blob D px across needs min - slack / D
-    min_solidity: float = 0.84  # blob pixels / pixels of its convex hull (disc 1, ring < 0.8)
-    shape_min_diameter_px: float = 7.0  # px, circularity and solidity gate blobs this large
-    size_ratio_min: float = 0.5  # equivalent diameter / expected cap diameter, lower gate
-    size_ratio_max: float = 1.7  # upper gate (blur and a low cap grow it; decoys are >= 2x)
+    min_roundness: float = 0.45  # minor/major axis ratio of the binary blob (disc = 1), coarse
+    # The gates below are taken on the blob's cap coverage (drake_quad.vision.cap_gates); D
+    # is its equivalent diameter sqrt(4 sum(alpha) / pi) [px]. Each threshold's reason is the
+    # measured spread of the cap against the cap-blue plates (module docstring).
+    min_soft_roundness: float = 0.78  # alpha^2-weighted axis ratio >= this - slack / D
+    soft_roundness_slack_px: float = 0.5  # px: 0.65 at 3.7 px, 0.73 at 10 px (12:7: 0.58)
+    min_circularity: float = 0.975  # of the upsampled coverage outline, >= this - slack / D
+    circularity_slack_px: float = 0.25  # px: 0.91 at 3.7 px, 0.95 at 10 px (square 0.79)
+    min_solidity: float = 0.93  # upsampled outline / its convex hull, >= this - slack / D
+    solidity_slack_px: float = 0.1  # px (a ring of inner / outer radius 1/2: 0.75)
+    size_ratio_min: float = 0.5  # binary equivalent diameter / expected cap diameter, coarse
+    size_ratio_max: float = 1.7  # coarse upper gate on the binary blob (mixed rim pixels count)
+    soft_area_ratio_min: float = 0.5  # sum(alpha) / expected cap area (burial, tilt: < 1)
+    soft_area_ratio_max: float = 1.15  # the cap <= 1.15 (camera tilt at the image edge);
+    #                                    plates of 1.5x the cap's area read >= 1.1 at 2-3 m
     reject_border: bool = True  # a blob touching the image border is not trusted
     min_confidence: float = 0.2  # below it: "no cap"
 
@@ -90,16 +100,18 @@ class DetectionParams:
         check_int("DetectionParams.min_area_px", self.min_area_px, 1, 100000, unit="px")
         check_range("DetectionParams.max_area_fraction", self.max_area_fraction, 0.0, 1.0,
                     lo_open=True)
-        for f in ("min_roundness", "min_circularity", "min_solidity"):
+        for f in ("min_roundness", "min_soft_roundness", "min_circularity", "min_solidity"):
             check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 1.0)
-        check_range("DetectionParams.circularity_slack_px", self.circularity_slack_px, 0.0,
-                    10.0, unit="px")
-        check_range("DetectionParams.shape_min_diameter_px", self.shape_min_diameter_px, 3.0,
-                    1000.0, unit="px", note="an outline needs a few pixels")
+        for f in ("soft_roundness_slack_px", "circularity_slack_px", "solidity_slack_px"):
+            check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 10.0, unit="px")
         check_range("DetectionParams.size_ratio_min", self.size_ratio_min, 0.05, 1.0,
                     hi_open=True)
         check_range("DetectionParams.size_ratio_max", self.size_ratio_max, 1.0, 20.0,
                     lo_open=True)
+        check_range("DetectionParams.soft_area_ratio_min", self.soft_area_ratio_min, 0.0, 1.0,
+                    hi_open=True)
+        check_range("DetectionParams.soft_area_ratio_max", self.soft_area_ratio_max, 1.0,
+                    400.0, lo_open=True)
         check_bool("DetectionParams.reject_border", self.reject_border)
         check_range("DetectionParams.min_confidence", self.min_confidence, 0.0, 1.0,
                     hi_open=True)
@@ -166,36 +178,24 @@ def _roundness(mu20, mu02, mu11) -> float:
     return float(np.sqrt(max(lam_min, 0.0) / lam_max))
 
 
-def outline_measures(blob) -> tuple[float, float]:
-    """(circularity, solidity) of one 8-connected blob (uint8 image, nonzero inside).
+def _passes_size_and_roundness(area_px, roundness, p: DetectionParams,
+                               expected_diameter_px) -> bool:
+    """The coverage size gate (with an expected diameter) and roundness gate of ``p``."""
+    if area_px <= 0.0:
+        return False
+    if expected_diameter_px is not None:
+        ratio = area_px / (0.25 * math.pi * expected_diameter_px**2)
+        if not p.soft_area_ratio_min <= ratio <= p.soft_area_ratio_max:
+            return False
+    d = math.sqrt(4.0 * area_px / math.pi)
+    return roundness >= p.min_soft_roundness - p.soft_roundness_slack_px / d
 
-    circularity: 4 pi A / P^2 of its convex hull (the polygon through its outermost boundary
-    pixels: a noisy dent does not lengthen it) after the linear map that makes the blob's
-    second moments isotropic. A disc seen at any tilt or obliquity is an ellipse, which that
-    map turns back into a disc: 1; any rectangle becomes a square: pi / 4 = 0.79; a
-    half-disc 0.85. solidity: its pixels over the pixels of that hull: 1 for a convex shape,
-    1 - (r_i / r_o)^2 for a ring."""
-    cv2 = _cv2()
-    b = np.ascontiguousarray(blob, dtype=np.uint8)
-    contours, _ = cv2.findContours(b, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    if not contours:
-        return 0.0, 0.0
-    hull = cv2.convexHull(np.vstack(contours))
-    filled = np.zeros_like(b)
-    cv2.fillConvexPoly(filled, hull, 1)
-    solidity = cv2.countNonZero(b) / max(cv2.countNonZero(filled), 1)
-    m = cv2.moments(b, binaryImage=True)
-    cov = np.array([[m["mu20"], m["mu11"]], [m["mu11"], m["mu02"]]]) / max(m["m00"], 1.0)
-    w, v = np.linalg.eigh(cov)
-    if len(hull) < 3 or w[0] <= 1e-9:
-        return 0.0, float(solidity)
-    # hull vertices in the blob's principal axes, each axis scaled by 1 / its sigma
-    p = (hull.reshape(-1, 2) - (m["m10"] / m["m00"], m["m01"] / m["m00"])) @ v / np.sqrt(w)
-    q = np.roll(p, -1, axis=0)
-    area = 0.5 * abs(float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1])))
-    perimeter = float(np.sum(np.hypot(*(q - p).T)))
-    circularity = 4.0 * math.pi * area / perimeter**2 if perimeter > 0 else 0.0
-    return float(circularity), float(solidity)
+
+def _passes_outline(area_px, circularity, solidity, p: DetectionParams) -> bool:
+    """The circularity and solidity gates of ``p`` on the upsampled coverage outline."""
+    d = math.sqrt(4.0 * area_px / math.pi)
+    return (circularity >= p.min_circularity - p.circularity_slack_px / d
+            and solidity >= p.min_solidity - p.solidity_slack_px / d)
 
 
 def _as_rgb(image) -> np.ndarray:
@@ -276,6 +276,7 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         ratio = np.sqrt(4.0 * area_all / np.pi) / expected_diameter_px
         ok &= (ratio >= p.size_ratio_min) & (ratio <= p.size_ratio_max)
     best, best_score = None, -1.0
+    pad = RING_OUTER_PX + 1
     for i in np.flatnonzero(ok):
         area = int(area_all[i])
         x0, y0, w, h = (int(left[i]), int(top[i]), int(stats[i, cv2.CC_STAT_WIDTH]),
@@ -285,15 +286,20 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         r = _roundness(m["mu20"], m["mu02"], m["mu11"]) if area >= 3 else 0.0
         if r < p.min_roundness:
             continue
-        diameter = math.sqrt(4.0 * area / math.pi)
-        circularity = 1.0
-        if diameter >= p.shape_min_diameter_px:
-            circularity, solidity = outline_measures(comp)
-            if (circularity < p.min_circularity - p.circularity_slack_px / diameter
-                    or solidity < p.min_solidity):
-                continue
-        score = (area * r if expected_diameter_px is None
-                 else r * circularity * size_score(area, expected_diameter_px))
+        # the gates on the cap coverage of a window around the blob (cap_gates)
+        xa, ya = max(x0 - pad, 0), max(y0 - pad, 0)
+        xb, yb = min(x0 + w + pad, W), min(y0 + h + pad, H)
+        blob = np.zeros((yb - ya, xb - xa), np.uint8)
+        blob[y0 - ya:y0 - ya + h, x0 - xa:x0 - xa + w] = comp
+        alpha = blue_coverage(rgb3[ya:yb, xa:xb], blob)
+        soft_area, soft_round = coverage_moments(alpha)
+        if not _passes_size_and_roundness(soft_area, soft_round, p, expected_diameter_px):
+            continue
+        circularity, solidity = coverage_outline(alpha, soft_area)
+        if not _passes_outline(soft_area, circularity, solidity, p):
+            continue
+        score = (soft_area * soft_round if expected_diameter_px is None
+                 else soft_round * circularity * size_score(soft_area, expected_diameter_px))
         if score > best_score:
             best, best_score = (i, area, x0, y0, w, h), score
     if best is None:

@@ -1,0 +1,177 @@
+"""The cap's soft (grey-level) blob measures: what the detector's gates test.
+
+The renderer samples each pixel at its centre (no anti-aliasing), so a blob a few pixels
+across has a staircase outline whose binary area, axis ratio and circularity depend on
+where the pixel grid falls; the lens remap and motion blur then mix the cap's blue with
+what lies next to it. The gates are taken on the cap's *coverage* instead: per pixel, the
+fraction of the pixel's light that comes from the cap's blue,
+
+    alpha = clip(min(1 - (R + G) / (R + G)_bg, (B - k (R + G)) / e_ref), 0, 1),
+    k = B_bg / (R + G)_bg,
+
+with the background (..)_bg the median over a ring of pixels around the blob and e_ref the
+blue excess B - k (R + G) of the blob's brightest pixels (its 90th percentile). The cap's
+blue has R = G = 0 (thesis 5.4.4: R = 0, G = 0, B = 255), so a mix of a fraction alpha of
+cap and 1 - alpha of background gives alpha in both terms: the first is the red+green the
+cap hides, the second the blue it adds. The minimum of the two keeps the capsule's own
+surroundings out: its shadow (dark in R + G, no blue excess) and its grey body (bright in
+R + G, a blue excess of ~ 0.2 of the cap's) each fail one of them. Both are linear in the
+image, so the sum of alpha is the cap's area in pixels whatever the blur, and the
+coverage-weighted moments are the cap's own.
+
+From alpha (``soft_measures``):
+
+* area: sum of alpha [px];
+* roundness: the minor/major axis ratio of the alpha^2-weighted second moments (the square
+  weighs the cap's pure pixels over the mixed ones at its rim, where a grey body or a
+  shadow touches it);
+* circularity and solidity (``outline_measures``) of the outline alpha = 1/2 of
+  alpha upsampled bilinearly by ``upsample_factor`` (4 below 12 px across): the staircase
+  of a point-sampled disc becomes a smooth curve, so a disc 10 px across reads >= 0.96 and a
+  rectangle or a half-disc of the same size <= 0.94.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+RING_INNER_PX = 2  # [px] the ring for the background starts this far outside the blob
+RING_OUTER_PX = 4  # [px] ... and ends here (enough soil pixels for a median)
+EREF_PERCENTILE = 90.0  # [%] of the blob's blue excess taken as a pure cap pixel's
+BLUE_FLOOR = 0.25  # [-] of e_ref: a covered pixel adds at least this much blue per unit alpha
+GREY_BLUE_PER_RG = 0.55  # [-] B / (R + G) of a grey surface (the capsule body: 0.52)
+UPSAMPLED_DIAMETER_PX = 48.0  # [px] the outline is upsampled until about this many across
+
+
+@dataclasses.dataclass(frozen=True)
+class SoftMeasures:
+    """A blob's coverage measures (see the module docstring); pixel units."""
+
+    area_px: float  # sum of the coverage alpha [px]
+    roundness: float  # minor/major axis ratio of the alpha^2-weighted moments (disc 1)
+    circularity: float  # 4 pi A / P^2 of the upsampled outline, isotropised (disc 1)
+    solidity: float  # upsampled outline's pixels / its convex hull's (ring 1 - (r/R)^2)
+    centroid_px: tuple[float, float]  # (u, v) alpha-weighted, in the window's pixels
+
+
+def upsample_factor(diameter_px: float) -> int:
+    """1 to 4: the outline is measured about UPSAMPLED_DIAMETER_PX across."""
+    return int(min(4, max(1, math.ceil(UPSAMPLED_DIAMETER_PX / max(diameter_px, 1.0)))))
+
+
+def blue_coverage(window_rgb, blob) -> np.ndarray:
+    """alpha (float32, the window's shape) of the cap's blue in an RGB window around one
+    blob (``blob``: uint8, nonzero on the blob's segmented pixels, the window's shape);
+    zero beyond RING_INNER_PX of the blob. The window must reach RING_OUTER_PX past it."""
+    import cv2
+
+    w = np.asarray(window_rgb, np.float32)
+    b = np.ascontiguousarray(blob, np.uint8)
+    k3 = np.ones((3, 3), np.uint8)
+    near = cv2.dilate(b, k3, iterations=RING_INNER_PX) > 0
+    ring = (cv2.dilate(b, k3, iterations=RING_OUTER_PX) > 0) & ~near
+    rg = w[..., 0] + w[..., 1]
+    blue = w[..., 2]
+    if ring.any():
+        bg_rg = float(np.median(rg[ring]))
+        bg_b = float(np.median(blue[ring]))
+    else:  # a blob filling its window: no background to compare with
+        bg_rg, bg_b = float(rg.max()), 0.0
+    bg_rg = max(bg_rg, 1.0)
+    excess = blue - max(bg_b / bg_rg, GREY_BLUE_PER_RG) * rg
+    inside = b > 0
+    e_ref = max(float(np.percentile(excess[inside], EREF_PERCENTILE)) if inside.any()
+                else 0.0, 1.0)
+    alpha = np.minimum(1.0 - rg / bg_rg, excess / (BLUE_FLOOR * e_ref))
+    np.clip(alpha, 0.0, 1.0, out=alpha)
+    alpha[~near] = 0.0
+    return alpha.astype(np.float32)
+
+
+def outline_measures(blob) -> tuple[float, float]:
+    """(circularity, solidity) of one 8-connected blob (uint8 image, nonzero inside).
+
+    circularity: 4 pi A / P^2 of its convex hull (the polygon through its outermost boundary
+    pixels: a noisy dent does not lengthen it) after the linear map that makes the blob's
+    second moments isotropic. A disc seen at any tilt or obliquity is an ellipse, which that
+    map turns back into a disc: 1; any rectangle becomes a square: pi / 4 = 0.79; a
+    half-disc 0.85. solidity: its pixels over the pixels of that hull: 1 for a convex shape,
+    1 - (r_i / r_o)^2 for a ring."""
+    import cv2
+
+    b = np.ascontiguousarray(blob, dtype=np.uint8)
+    contours, _ = cv2.findContours(b, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return 0.0, 0.0
+    hull = cv2.convexHull(np.vstack(contours))
+    filled = np.zeros_like(b)
+    cv2.fillConvexPoly(filled, hull, 1)
+    solidity = cv2.countNonZero(b) / max(cv2.countNonZero(filled), 1)
+    m = cv2.moments(b, binaryImage=True)
+    cov = np.array([[m["mu20"], m["mu11"]], [m["mu11"], m["mu02"]]]) / max(m["m00"], 1.0)
+    w, v = np.linalg.eigh(cov)
+    if len(hull) < 3 or w[0] <= 1e-9:
+        return 0.0, float(solidity)
+    # hull vertices in the blob's principal axes, each axis scaled by 1 / its sigma
+    p = (hull.reshape(-1, 2) - (m["m10"] / m["m00"], m["m01"] / m["m00"])) @ v / np.sqrt(w)
+    q = np.roll(p, -1, axis=0)
+    area = 0.5 * abs(float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1])))
+    perimeter = float(np.sum(np.hypot(*(q - p).T)))
+    circularity = 4.0 * math.pi * area / perimeter**2 if perimeter > 0 else 0.0
+    return float(circularity), float(solidity)
+
+
+def _roundness(mu20, mu02, mu11) -> float:
+    tr = mu20 + mu02
+    d = math.sqrt(max((mu20 - mu02) ** 2 + 4.0 * mu11**2, 0.0))
+    hi, lo = 0.5 * (tr + d), 0.5 * (tr - d)
+    return math.sqrt(max(lo, 0.0) / hi) if hi > 0.0 else 0.0
+
+
+def coverage_moments(alpha) -> tuple[float, float]:
+    """(area [px], roundness) of a coverage ``alpha``: sum(alpha) and the minor/major axis
+    ratio of the alpha^2-weighted second moments."""
+    import cv2
+
+    a = np.ascontiguousarray(alpha, np.float32)
+    area = float(cv2.sumElems(a)[0])
+    if area <= 0.0:
+        return 0.0, 0.0
+    m2 = cv2.moments(a * a)
+    return area, _roundness(m2["mu20"], m2["mu02"], m2["mu11"])
+
+
+def coverage_outline(alpha, area_px: float) -> tuple[float, float]:
+    """(circularity, solidity) of the outline alpha = 1/2 of ``alpha`` upsampled bilinearly
+    (``upsample_factor`` of the blob's equivalent diameter), its largest component's."""
+    import cv2
+
+    a = np.ascontiguousarray(alpha, np.float32)
+    f = upsample_factor(math.sqrt(4.0 * max(area_px, 0.0) / math.pi))
+    up = a if f == 1 else cv2.resize(a, None, fx=f, fy=f, interpolation=cv2.INTER_LINEAR)
+    outline = (up >= 0.5).astype(np.uint8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(outline, connectivity=8)
+    if n <= 1:
+        return 0.0, 0.0
+    j = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    return outline_measures((labels == j).astype(np.uint8))
+
+
+def soft_measures(alpha) -> SoftMeasures:
+    """All coverage measures of ``alpha`` (``blue_coverage``) for one blob."""
+    import cv2
+
+    area, roundness = coverage_moments(alpha)
+    if area <= 0.0:
+        return SoftMeasures(0.0, 0.0, 0.0, 0.0, (0.0, 0.0))
+    m = cv2.moments(np.ascontiguousarray(alpha, np.float32))
+    circularity, solidity = coverage_outline(alpha, area)
+    return SoftMeasures(area, roundness, circularity, solidity,
+                        (m["m10"] / m["m00"], m["m01"] / m["m00"]))
+
+
+__all__ = ["SoftMeasures", "blue_coverage", "coverage_moments", "coverage_outline",
+           "outline_measures", "soft_measures", "upsample_factor"]
