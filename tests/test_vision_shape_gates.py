@@ -6,7 +6,6 @@ about its area refused where the cap spans enough pixels to show its outline."""
 
 import math
 
-import cv2
 import numpy as np
 import pytest
 
@@ -95,10 +94,11 @@ def test_outline_measures_match_their_closed_forms():
 
 @pytest.mark.parametrize("altitude", [0.5, 1.0, 2.0, 3.0, 5.0])
 def test_discs_of_the_cap_pass_at_the_mission_s_sizes_and_blur(altitude):
+    # tilts of the field's |N(0, 15 deg)| up to 35 deg (2.3 sigma)
     rng = np.random.default_rng([3, int(10 * altitude)])
     d, blur = _view(altitude)
     for _ in range(12):
-        tilt = min(abs(rng.normal(0.0, math.radians(20.0))), math.radians(55.0))
+        tilt = min(abs(rng.normal(0.0, math.radians(15.0))), math.radians(35.0))
         out, uv = _frame(_shape("disc", d, rng, aspect=math.cos(tilt)), rng,
                          rng.uniform(0, blur), rng.uniform(0.45, 1.0))
         det = detect_capsule(out, K, FX.dist_array, expected_diameter_px=d)
@@ -107,14 +107,13 @@ def test_discs_of_the_cap_pass_at_the_mission_s_sizes_and_blur(altitude):
         assert math.hypot(det.centroid_px[0] - uv[0], det.centroid_px[1] - uv[1]) < 2.0
 
 
-# (kind, area / cap's, aspect, body altitude [m]): where the cap spans 14 px or more (from
-# 1.5 m down); a square's outline (circularity 0.79) is told from a disc's from 1 m down (23 px)
-DECOYS = [(kind, ratio, aspect, altitude) for altitude in (0.5, 1.0, 1.5)
-          for kind, ratio, aspect in (("box", 1.0, 12 / 7), ("box", 1.5, 12 / 7),
-                                      ("box", 2.5, 12 / 7), ("box", 1.5, 3.0),
-                                      ("ring", 1.3, 0.5), ("ring", 1.6, 0.65),
-                                      ("half_disc", 1.5, 1.0), ("half_disc", 2.5, 1.0))]
-DECOYS += [("box", 1.5, 1.0, 0.5), ("box", 1.0, 1.0, 1.0), ("box", 1.5, 1.0, 1.0)]
+# (kind, area / cap's, aspect, body altitude [m]): from 3 m down (the cap 6.4 px across or
+# more) every plate of the cap's blue is refused
+PLATES = (("box", 1.0, 12 / 7), ("box", 1.5, 12 / 7), ("box", 2.5, 12 / 7), ("box", 1.5, 3.0),
+          ("box", 1.5, 1.0), ("ring", 1.3, 0.5), ("ring", 1.6, 0.65), ("half_disc", 1.5, 1.0),
+          ("half_disc", 2.5, 1.0))
+DECOYS = [(kind, ratio, aspect, altitude) for altitude in (0.5, 1.0, 2.0, 3.0)
+          for kind, ratio, aspect in PLATES]
 
 
 @pytest.mark.parametrize("kind, area_ratio, aspect, altitude", DECOYS)
@@ -128,38 +127,38 @@ def test_shapes_of_the_cap_s_colour_and_size_are_refused(kind, area_ratio, aspec
             f"{kind} {area_ratio}x {aspect:.2f} taken for the cap at {altitude} m"
 
 
-def test_the_gates_are_what_refuses_them():
-    # the 12:7 rectangle at 1.5x the cap's area passes the axis-ratio gate (0.58 > 0.45) and
-    # the size gate; only the outline gates refuse it, and a ring only the solidity gate
+OFF = dict(soft_area_ratio_max=400.0, min_soft_roundness=0.0, soft_roundness_slack_px=0.0,
+           min_circularity=0.0, circularity_slack_px=0.0, min_solidity=0.0,
+           solidity_slack_px=0.0)
+ON = {"size": dict(soft_area_ratio_max=DetectionParams().soft_area_ratio_max),
+      "roundness": {g: getattr(DetectionParams(), g)
+                    for g in ("min_soft_roundness", "soft_roundness_slack_px")},
+      "circularity": {g: getattr(DetectionParams(), g)
+                      for g in ("min_circularity", "circularity_slack_px")},
+      "solidity": {g: getattr(DetectionParams(), g)
+                   for g in ("min_solidity", "solidity_slack_px")}}
+
+
+@pytest.mark.parametrize("kind, area_ratio, aspect, gate", [
+    ("disc", 1.5, 1.0, "size"), ("box", 1.0, 12 / 7, "roundness"),
+    ("box", 1.0, 1.0, "circularity"), ("ring", 1.0, 0.5, "solidity")])
+def test_each_gate_refuses_what_the_others_pass(kind, area_ratio, aspect, gate):
+    # a 23 px cap (1 m): with every coverage gate off the plate is taken; the one gate on
+    # alone refuses it, and passes the cap's disc
+    d, _ = _view(1.0)
     rng = np.random.default_rng(8)
-    d, _ = _view(0.75)
-    off = DetectionParams(min_circularity=0.0, min_solidity=0.0)
-    for kind, ratio, aspect, gate in (("box", 1.5, 12 / 7, "min_circularity"),
-                                      ("ring", 1.3, 0.5, "min_solidity")):
-        out, _ = _frame(_shape(kind, d, rng, area_ratio=ratio, aspect=aspect), rng, 0.0, 1.0)
-        assert detect_capsule(out, K, params=off, expected_diameter_px=d) is not None
-        one = DetectionParams(**{gate: getattr(DetectionParams(), gate),
-                                 **{g: 0.0 for g in ("min_circularity", "min_solidity")
-                                    if g != gate}})
-        assert detect_capsule(out, K, params=one, expected_diameter_px=d) is None
-
-
-def test_small_blobs_skip_the_outline_gates():
-    # below shape_min_diameter_px an outline has too few pixels to tell a disc from a box
-    rng = np.random.default_rng(9)
-    box = _shape("box", 6.0, rng, area_ratio=1.0, aspect=12 / 7).astype(np.uint8)
-    c, _ = outline_measures(box)
-    assert math.sqrt(4 * box.sum() / math.pi) < DetectionParams().shape_min_diameter_px
-    img = SOIL.copy()
-    img[200:200 + box.shape[0], 300:300 + box.shape[1]][box > 0] = (0, 0, 255)
-    assert detect_capsule(img, K, expected_diameter_px=6.0) is not None
-    assert cv2.countNonZero(box) > 0 and c < 1.0
+    plate, _ = _frame(_shape(kind, d, rng, area_ratio=area_ratio, aspect=aspect), rng, 0.0, 1.0)
+    cap, _ = _frame(_shape("disc", d, rng), rng, 0.0, 1.0)
+    off, one = DetectionParams(**OFF), DetectionParams(**{**OFF, **ON[gate]})
+    assert detect_capsule(plate, K, params=off, expected_diameter_px=d) is not None
+    assert detect_capsule(plate, K, params=one, expected_diameter_px=d) is None
+    assert detect_capsule(cap, K, params=one, expected_diameter_px=d) is not None
 
 
 def test_bad_shape_parameters_name_the_field_and_range():
     with pytest.raises(ValueError, match=r"DetectionParams\.min_circularity = 1\.5 is "
                                          r"outside \[0\.0, 1\.0\]"):
         DetectionParams(min_circularity=1.5)
-    with pytest.raises(ValueError, match=r"DetectionParams\.shape_min_diameter_px = 1\.0 is "
-                                         r"outside \[3\.0, 1000\.0\] px"):
-        DetectionParams(shape_min_diameter_px=1.0)
+    with pytest.raises(ValueError, match=r"DetectionParams\.soft_area_ratio_max = 0\.9 is "
+                                         r"outside \(1\.0, 400\.0\]"):
+        DetectionParams(soft_area_ratio_max=0.9)

@@ -78,7 +78,7 @@ class DetectionParams:
     min_soft_roundness: float = 0.78  # alpha^2-weighted axis ratio >= this - slack / D
     soft_roundness_slack_px: float = 0.5  # px: 0.65 at 3.7 px, 0.73 at 10 px (12:7: 0.58)
     min_circularity: float = 0.975  # of the upsampled coverage outline, >= this - slack / D
-    circularity_slack_px: float = 0.25  # px: 0.91 at 3.7 px, 0.95 at 10 px (square 0.79)
+    circularity_slack_px: float = 0.35  # px: 0.88 at 3.7 px, 0.94 at 10 px (square 0.79)
     min_solidity: float = 0.93  # upsampled outline / its convex hull, >= this - slack / D
     solidity_slack_px: float = 0.1  # px (a ring of inner / outer radius 1/2: 0.75)
     size_ratio_min: float = 0.5  # binary equivalent diameter / expected cap diameter, coarse
