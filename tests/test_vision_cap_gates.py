@@ -1,0 +1,112 @@
+"""The cap-coverage measures (drake_quad.vision.cap_gates) against their closed forms, on
+shapes sampled at pixel centres (as the renderer does) on the field's soil, through the
+camera's motion blur (a line kernel: it moves light, it keeps its sum)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from drake_quad.vision.cap_gates import (blue_coverage, coverage_moments, coverage_outline,
+                                         upsample_factor)
+from drake_quad.vision.capsule_geometry import CAPSULE_BODY_RGB
+from drake_quad.vision.optics import _line_kernel, _motion_blur
+from drake_quad.vision.terrain import ground_texture
+
+SOIL = ground_texture("soil", 128, seed=4)[:96, :96].astype(np.float32)
+C = 48.0  # [px] where the shapes are drawn
+
+
+def _mask(kind, d_px, rng, area_ratio=1.0, aspect=1.0, n=96):
+    """Boolean mask of a shape of area_ratio x a disc d_px across, random angle and sub-pixel
+    offset about C, sampled at pixel centres."""
+    c = C + rng.uniform(-0.5, 0.5, 2)
+    yy, xx = np.mgrid[0:n, 0:n].astype(float)
+    a = rng.uniform(0.0, math.pi)
+    x = (xx - c[0]) * math.cos(a) + (yy - c[1]) * math.sin(a)
+    y = -(xx - c[0]) * math.sin(a) + (yy - c[1]) * math.cos(a)
+    area = area_ratio * math.pi * d_px**2 / 4
+    if kind == "disc":
+        r = math.sqrt(area / math.pi)
+        return np.hypot(x, y) <= r
+    if kind == "box":
+        s = math.sqrt(area / aspect)
+        return (np.abs(x) <= aspect * s / 2) & (np.abs(y) <= s / 2)
+    r = math.sqrt(area / (math.pi * (1 - aspect**2)))  # ring
+    return (np.hypot(x, y) <= r) & (np.hypot(x, y) >= aspect * r)
+
+
+def _image(mask, rng, blur_px=0.0, shade=1.0, body=None):
+    """The soil with the mask in the cap's blue (shade x 255), optionally the capsule's grey
+    body and its shadow beside it (``body``: a mask), then a motion blur of blur_px."""
+    img = SOIL.copy()
+    if body is not None:
+        img[body] = 255.0 * np.asarray(CAPSULE_BODY_RGB) * rng.uniform(0.3, 1.0)
+    img[mask] = (0.0, 0.0, 255.0 * shade)
+    if blur_px >= 0.5:
+        a = rng.uniform(0, 2 * math.pi)
+        img = _motion_blur(img, _line_kernel(blur_px * math.cos(a), blur_px * math.sin(a)),
+                           np.empty_like(img))
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+def _coverage(img):
+    blue = (img[..., 2].astype(int) - img[..., :2].astype(int).sum(axis=2) > 40)
+    return blue_coverage(img, blue.astype(np.uint8))
+
+
+@pytest.mark.parametrize("d_px", [4.0, 6.0, 10.0, 23.0])
+@pytest.mark.parametrize("kind, aspect", [("disc", 1.0), ("box", 12 / 7), ("box", 1.0)])
+def test_coverage_area_is_the_shape_s_pixel_count_through_blur_and_shade(d_px, kind, aspect):
+    # a blur moves the cap's light between pixels and keeps its sum; the cap in shade (0.5)
+    # hides the soil's red and green all the same. Rim pixels covered less than ~ 15 % fail
+    # the blue-excess term (the grey floor B / (R + G) = 0.55 over the soil's ~ 0.32), so the
+    # sum reads up to 16 % low at 4 px (a perimeter effect: 10 % at 6 px, 5 % at 23 px)
+    rng = np.random.default_rng([1, int(d_px), int(10 * aspect)])
+    for blur, shade in ((0.0, 1.0), (1.5, 1.0), (1.0, 0.5)):
+        m = _mask(kind, d_px, rng, aspect=aspect)
+        area, _ = coverage_moments(_coverage(_image(m, rng, blur, shade)))
+        assert m.sum() * (1.0 - 0.65 / math.sqrt(m.sum())) <= area <= 1.03 * m.sum() + 0.5
+
+
+def test_the_capsule_s_body_and_shadow_are_not_cap():
+    # a grey (0.55, 0.55, 0.57) body and a dark shadow beside a 6 px cap add < 10 % of its
+    # area: the body fails the blue excess, the shadow both terms' minimum
+    rng = np.random.default_rng(2)
+    for _ in range(8):
+        m = _mask("disc", 6.0, rng)
+        yy, xx = np.mgrid[0:96, 0:96]
+        body = (np.abs(yy - C) <= 3) & (xx > C) & (xx < C + 10) & ~m
+        area, _ = coverage_moments(_coverage(_image(m, rng, 0.8, 1.0, body=body)))
+        assert area == pytest.approx(m.sum(), rel=0.1)
+
+
+@pytest.mark.parametrize("d_px, tol", [(10.0, 0.06), (23.0, 0.03)])
+def test_roundness_is_the_side_ratio_of_a_rectangle_and_one_for_a_disc(d_px, tol):
+    # the second moments of a rectangle are L^2 / 12 along each side: axis ratio 7 / 12
+    rng = np.random.default_rng(3)
+    _, r_box = coverage_moments(_coverage(_image(_mask("box", d_px, rng, aspect=12 / 7), rng)))
+    _, r_disc = coverage_moments(_coverage(_image(_mask("disc", d_px, rng), rng)))
+    assert r_box == pytest.approx(7 / 12, abs=tol)
+    assert r_disc == pytest.approx(1.0, abs=tol)
+
+
+def test_upsampled_outline_circularity_and_solidity():
+    # disc 1 (0.93 at 10 px unblurred: the staircase); a square pi / 4 (its corners rounded by the upsampling at 23 px); a ring of
+    # inner / outer radius 1/2 has solidity 1 - 1/4
+    rng = np.random.default_rng(4)
+    for d_px, c_disc in ((10.0, 0.93), (23.0, 0.96)):
+        a = _coverage(_image(_mask("disc", d_px, rng), rng))
+        c, s = coverage_outline(a, a.sum())
+        assert c >= c_disc and s >= 0.96
+        a = _coverage(_image(_mask("box", d_px, rng, aspect=1.0), rng))
+        c, _ = coverage_outline(a, a.sum())
+        assert math.pi / 4 - 0.01 <= c <= 0.93
+    a = _coverage(_image(_mask("ring", 23.0, rng, area_ratio=1.6, aspect=0.5), rng))
+    _, s = coverage_outline(a, a.sum())
+    assert s == pytest.approx(0.75, abs=0.04)
+
+
+def test_upsample_factor():
+    assert [upsample_factor(d) for d in (3.7, 12.0, 16.0, 24.0, 48.0, 66.0)] == [4, 4, 3, 2,
+                                                                                1, 1]
