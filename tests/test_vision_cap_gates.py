@@ -110,3 +110,39 @@ def test_upsampled_outline_circularity_and_solidity():
 def test_upsample_factor():
     assert [upsample_factor(d) for d in (3.7, 12.0, 16.0, 24.0, 48.0, 66.0)] == [4, 4, 3, 2,
                                                                                 1, 1]
+
+
+@pytest.mark.parametrize("tilt_deg, uv", [(0.0, (400.0, 120.0)), (5.0, (255.5, 255.5)),
+                                          (5.0, (60.0, 300.0)), (12.0, (450.0, 450.0))])
+def test_local_expected_diameter_is_the_projected_disc_s(tilt_deg, uv):
+    # an independent model: a 0.04 m disc on the ground projected through the distorted
+    # pinhole (cv2.projectPoints) at the ray through uv; its image's equivalent diameter
+    # against f d / Z along the optical axis, scaled by local_expected_diameter_px
+    import cv2
+
+    from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
+    from drake_quad.vision.detection import local_expected_diameter_px
+    from drake_quad.vision.field import FieldConfig
+
+    K = camera_intrinsics(HandCameraConfig())
+    dist = np.asarray(FieldConfig().lens_distortion, float)
+    t = math.radians(tilt_deg)
+    # camera 3 m above the ground looking down (z_C = -z_W), pitched by t about x_W
+    R_WC = np.array([[1, 0, 0], [0, -1, 0], [0, 0, -1]], float) @ np.array(
+        [[1, 0, 0], [0, math.cos(t), -math.sin(t)], [0, math.sin(t), math.cos(t)]])
+    p_WC = np.array([0.0, 0.0, 3.0])
+    und = cv2.undistortPoints(np.array([[uv]], float), K, dist).reshape(2)
+    ray_W = R_WC @ np.array([und[0], und[1], 1.0])
+    centre = p_WC + ray_W * (-p_WC[2] / ray_W[2])
+    a = np.linspace(0, 2 * math.pi, 720, endpoint=False)
+    pts_W = centre + 0.02 * np.stack([np.cos(a), np.sin(a), 0 * a], axis=1)
+    rvec, _ = cv2.Rodrigues(R_WC.T)
+    img, _ = cv2.projectPoints(pts_W, rvec, -R_WC.T @ p_WC, K, dist)
+    x, y = img.reshape(-1, 2).T
+    area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    d0 = K[0, 0] * 0.04 / (p_WC[2] / -R_WC[2, 2])
+    d = local_expected_diameter_px(d0, (x.mean(), y.mean()), K, dist, R_WC[2, :])
+    assert d == pytest.approx(math.sqrt(4 * area / math.pi), rel=0.005)
+    if tilt_deg == 0.0:  # a level camera: the lens alone (it shrinks the image's edges)
+        assert local_expected_diameter_px(d0, (x.mean(), y.mean()), K) == d0
+        assert d < d0

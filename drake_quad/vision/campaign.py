@@ -12,7 +12,8 @@ rectangles, a square, strips, rings, half-discs, once to 2.5 times the cap's are
 in view clear of the cap, and the image effects (with the vehicle's shadow: the renderer
 leaves the vehicle out, as the mission's camera scene does).
 The rendered frame (a copy) is degraded (``optics.apply_image_effects``) and given to
-``detect_capsule`` with the expected cap size at the current height.
+``detect_capsule`` with the expected cap size at the current height and the ground's normal
+in the camera frame (the vehicle's attitude: the perspective of a tilted camera).
 
 Per frame the record holds: whether the cap was in view, whether the detector reported a
 cap, whether that report is the cap (within ``match_radius_px`` of the true pixel), the
@@ -217,7 +218,8 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
                 -X_WC.rotation().matrix()[2, 2], 1e-3)
             expected = expected_cap_diameter_px(K, depth, shape.cap_diameter)
             t0 = time.perf_counter()
-            det = detect_capsule(rgb, K, effects.dist_array, expected_diameter_px=expected)
+            det = detect_capsule(rgb, K, effects.dist_array, expected_diameter_px=expected,
+                                 ground_normal_camera=X_WC.rotation().matrix()[2, :])
             dt = time.perf_counter() - t0
             rec = dict(scene=scene, frame=frame, altitude=float(alt), present=bool(present),
                        detected=det is not None, correct=False, centroid_error_px=None,

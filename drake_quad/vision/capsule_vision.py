@@ -100,7 +100,8 @@ class CapsuleVision(LeafSystem):
     for every sample or a sequence of n (each sample's scene); the rest is shared.
 
     Field gates (beyond the thesis): the detector gets the cap's expected diameter in
-    pixels at the current height (``size_gate``); a detection counts only once
+    pixels at the current height (``size_gate``) and the ground's normal in the camera frame
+    (the perspective of the tilted camera, detection.local_expected_diameter_px); a detection counts only once
     ``confirm_frames`` consecutive frames agree within ``0.05 m + 0.03 h`` on the ground
     (temporal consistency: one stray blue blob never becomes a set-point). ``effects``
     (ImageEffects) degrades each rendered frame first (exposure, noise, lens distortion,
@@ -239,12 +240,15 @@ class CapsuleVision(LeafSystem):
                 shadow = effects.vehicle_shadow.mask(X_WB, X_WC, self._K, *size)
             rgb = apply_image_effects(rgb, effects, rng, K=self._K, blur_px=blur,
                                       shadow=shadow)
-        expected = None
-        depth = (X_WC.translation()[2] - plane) / max(-X_WC.rotation().matrix()[2, 2], 1e-3)
+        expected = normal = None
+        R_WC = X_WC.rotation().matrix()
+        depth = (X_WC.translation()[2] - plane) / max(-R_WC[2, 2], 1e-3)
         if self._size_gate and depth > 0.0:
             expected = expected_cap_diameter_px(self._K, depth, self._cap_diameter)
+            if abs(R_WC[2, 2]) >= 0.1:  # the ground's normal in C: the gates' perspective
+                normal = R_WC[2, :] / np.linalg.norm(R_WC[2, :])
         det = detect_capsule(rgb, self._K, self._dist[j], self._detection_params,
-                             expected_diameter_px=expected)
+                             expected_diameter_px=expected, ground_normal_camera=normal)
         p_W = None
         if det is not None:
             try:

@@ -26,25 +26,32 @@ Design choices (documented in the README's thesis-to-code table):
   touching the image border may be a cut-off larger object and is refused; the confidence
   is roundness x mean saturation x a size score exp(-ln(ratio)^2 / (2 0.35^2)), and a best
   blob below ``min_confidence`` gives None.
-* Shape gates (beyond the thesis): the axis ratio passes a rectangle (0.58 for 12:7), so a
-  blob at least ``shape_min_diameter_px`` across must also have a convex outline of
-  circularity >= min_circularity - circularity_slack_px / D (D its equivalent diameter:
-  0.98 - 1.0 / D) and a solidity >= min_solidity (0.84), both of ``outline_measures``: the
-  circularity 4 pi A / P^2 is taken after the map that makes the blob's second moments
-  isotropic, so the cap tilted in the soil or seen obliquely (an ellipse) reads as a disc,
-  1, and every rectangle as a square, 0.79. Among the blobs that pass, the cap is the best
-  roundness x circularity x size score. The thresholds come from the cap's disc as the
-  mission sees it: synthetic frames of the cap's blue disc sampled at pixel centres (the
-  renderer has no anti-aliasing), tilted |N(0, 20 deg)| up to 55 deg, shaded 0.45-1, with
-  the field's gain, noise and distortion and up to 1 m/s of motion blur over the 8 ms
-  exposure, 150 per altitude: the lowest circularity was 0.988 at 0.5 m (D = 66 px), 0.968
-  at 1 m (23 px), 0.945 at 1.5 m (14 px), 0.910 at 2 m (10 px), 0.878 at 2.5 m (7.8 px),
-  0.013-0.03 above the gate; the lowest solidity 0.86. In 50 frames each, rectangles 12:7
-  and square of once and 1.5 times the cap's area read at most 0.86 at 0.5 m and 0.89 at
-  1 m, half-discs 0.88 and 0.90 (refused), and from 1.5 m (a 14 px cap) up to 0.90-0.93:
-  there a rectangle of the cap's size is no longer told from it by its outline. A ring of
-  inner radius 0.6 x the outer has solidity <= 0.82. Below 7 px across (the cap beyond
-  2.8 m) an outline is a few pixels and the two gates are off.
+* Shape gates (beyond the thesis), on the blob's cap coverage alpha (drake_quad.vision.
+  cap_gates: per pixel the red+green the cap's pure blue hides and the blue it adds, against
+  a ring of background around the blob; the capsule's grey body and its shadow fail one of
+  the two), D = sqrt(4 sum(alpha) / pi): sum(alpha) / the expected cap area in
+  [soft_area_ratio_min, soft_area_ratio_max] = [0.5, 1.15]; the alpha^2-weighted axis ratio
+  >= 0.78 - 0.5 / D (a 12:7 rectangle 0.58); the circularity (isotropised, disc 1, any
+  rectangle 0.79) of the outline alpha = 1/2 upsampled bilinearly to ~ 48 px >= 0.975 -
+  0.35 / D; its solidity >= 0.93 - 0.1 / D (a ring of inner radius half the outer: 0.75).
+  Among the blobs that pass, the cap is the best axis ratio x circularity x size score.
+  The thresholds come from rendered campaign frames (the realistic field, 60-64 caps and
+  ~ 150 cap-blue plates per altitude: rectangles 12:7 of 1, 1.5, 2.5 times the cap's area, a
+  square and a half-disc of 1.5, strips, rings; the plates lie on the ground, 0.12 m below
+  the cap's top, so they read (Z_cap / Z_ground)^2 = 0.48 of their area at 0.5 m, 0.88 at
+  2 m, 0.95 at 5 m). The cap's lowest circularity was 0.982 at 0.5 m (66 px), 0.976 at 1 m
+  (23 px), 0.963 at 2 m (10 px), 0.943 at 3 m (6.4 px), 0.90 at 5 m (3.7 px); the plates'
+  highest at 2 m 0.93 (rings aside, refused by solidity <= 0.82 against the cap's >= 0.94);
+  the cap's coverage area <= 1.15 of the expected from 0.5 to 3 m (the camera's 5 deg tilt
+  makes a cap at the image edge 4 % nearer than the image centre's depth), the 1.5x plates'
+  >= 1.11 at 2-3 m; the cap's axis ratio >= 0.79 at 3 m, a 12:7 rectangle's <= 0.68. At
+  5 m (3.7 px) no shape is resolved: the pixel grid alone makes an upright disc read 4 x 3
+  pixels (axis ratio 0.73) or 3 x 3 (1.0) by where its centre falls, a 12:7 rectangle of
+  the cap's area 4 x 2 (0.45) to 4 x 3 (0.73), and a disc's pixel count runs 9 to 12 for
+  its 10.7 px of area: there the cap's and the plates' coverage areas (0.62-1.23 and
+  0.94-1.33 for the 1.5x plates) and axis ratios (0.64-0.97 and, for the rectangle,
+  0.45-0.77) overlap, and the gates trade misses against false reports (module
+  cap_gates and the campaign's table give the measured rates).
 """
 
 from __future__ import annotations
@@ -84,8 +91,8 @@ class DetectionParams:
     size_ratio_min: float = 0.5  # binary equivalent diameter / expected cap diameter, coarse
     size_ratio_max: float = 1.7  # coarse upper gate on the binary blob (mixed rim pixels count)
     soft_area_ratio_min: float = 0.5  # sum(alpha) / expected cap area (burial, tilt: < 1)
-    soft_area_ratio_max: float = 1.15  # the cap <= 1.15 (camera tilt at the image edge);
-    #                                    plates of 1.5x the cap's area read >= 1.1 at 2-3 m
+    soft_area_ratio_max: float = 1.15  # the cap <= 1.15 at 0.5-3 m (its 5 mm blue side seen
+    #                                    obliquely); the 1.5x plates >= 1.17 at 2 m, 1.1 at 3 m
     reject_border: bool = True  # a blob touching the image border is not trusted
     min_confidence: float = 0.2  # below it: "no cap"
 
@@ -178,16 +185,42 @@ def _roundness(mu20, mu02, mu11) -> float:
     return float(np.sqrt(max(lam_min, 0.0) / lam_max))
 
 
+def local_expected_diameter_px(expected_diameter_px: float, uv, K, dist=None,
+                               ground_normal_camera=None) -> float:
+    """The cap's expected diameter [px] at the (distorted) pixel ``uv``, from its value
+    along the optical axis (f d_s / Z): times sqrt(1 / det J) of the undistortion map J
+    at uv (``dist``: the lens shrinks an image towards its edges), and, with the ground's
+    unit normal n in the camera frame, times |n . (x / f_x, y / f_y, 1)|^(3/2) / |n_z| at
+    the undistorted pixel (x, y from the principal point): a disc on the ground images to
+    f^2 A |n . r|^3 / (h^2 cos^3 a) (r the unit ray at angle a from the axis, h the
+    camera's height over the ground) against f^2 A n_z^2 / h^2 along the axis."""
+    K = np.asarray(K, float)
+    u, v = float(uv[0]), float(uv[1])
+    scale = 1.0
+    if dist is not None:
+        cv2 = _cv2()
+        pts = np.array([[[u, v], [u + 1.0, v], [u, v + 1.0]]], np.float64)
+        q = cv2.undistortPoints(pts, K, np.asarray(dist, float), P=K).reshape(3, 2)
+        det = (q[1, 0] - q[0, 0]) * (q[2, 1] - q[0, 1]) - (q[2, 0] - q[0, 0]) * (q[1, 1] - q[0, 1])
+        scale = 1.0 / math.sqrt(max(det, 1e-6))
+        u, v = float(q[0, 0]), float(q[0, 1])
+    if ground_normal_camera is not None:
+        n = ground_normal_camera
+        x, y = (u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1]
+        scale *= abs(n[0] * x + n[1] * y + n[2]) ** 1.5 / abs(n[2])
+    return expected_diameter_px * scale
+
+
 def _passes_size_and_roundness(area_px, roundness, p: DetectionParams,
                                expected_diameter_px) -> bool:
     """The coverage size gate (with an expected diameter) and roundness gate of ``p``."""
     if area_px <= 0.0:
         return False
+    d = math.sqrt(4.0 * area_px / math.pi)
     if expected_diameter_px is not None:
         ratio = area_px / (0.25 * math.pi * expected_diameter_px**2)
         if not p.soft_area_ratio_min <= ratio <= p.soft_area_ratio_max:
             return False
-    d = math.sqrt(4.0 * area_px / math.pi)
     return roundness >= p.min_soft_roundness - p.soft_roundness_slack_px / d
 
 
@@ -209,14 +242,19 @@ def _as_rgb(image) -> np.ndarray:
 
 
 def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = DetectionParams(),
-                   *, expected_diameter_px: float | None = None,
+                   *, expected_diameter_px: float | None = None, ground_normal_camera=None,
                    debug: bool = False) -> Detection | None:
     """Finds the blue cap in an RGB(A) uint8 image; None if there is none.
 
     ``K`` (3x3) gives the image centre (c_x, c_y) for the vector and is needed with ``dist``
     (OpenCV distortion coefficients) to undistort the centroid. Without K the centre is
     ((W-1)/2, (H-1)/2). ``expected_diameter_px`` (``expected_cap_diameter_px``) turns the
-    size gate on. OpenCV runs single-threaded (``_cv2``).
+    size gate on; it is the cap's diameter at the plane it lies on, along the optical axis
+    (f d_s / Z). At a blob away from the image centre the gates expect it scaled
+    (``local_expected_diameter_px``) by the lens distortion's local magnification (with
+    ``dist``) and, given ``ground_normal_camera`` (the unit normal of the ground in the
+    camera frame, R_CW [0, 0, 1]), by the perspective of a tilted camera. OpenCV runs
+    single-threaded (``_cv2``).
     """
     cv2 = _cv2()
 
@@ -234,6 +272,14 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
     if expected_diameter_px is not None:
         check_range("expected_diameter_px", expected_diameter_px, 0.0, math.inf,
                     lo_open=True, unit="px")
+    if ground_normal_camera is not None:
+        n_C = np.asarray(ground_normal_camera, float).reshape(-1)
+        if n_C.shape != (3,) or not abs(np.linalg.norm(n_C) - 1.0) < 1e-6 or abs(n_C[2]) < 0.1:
+            raise ValueError(f"ground_normal_camera must be a unit 3-vector with |z| >= 0.1 "
+                             f"(the ground seen by the camera), got {ground_normal_camera!r}")
+        if K is None or expected_diameter_px is None:
+            raise ValueError("ground_normal_camera needs K and expected_diameter_px")
+        ground_normal_camera = n_C
     p = params
     stages = {} if debug else None
 
@@ -293,13 +339,18 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         blob[y0 - ya:y0 - ya + h, x0 - xa:x0 - xa + w] = comp
         alpha = blue_coverage(rgb3[ya:yb, xa:xb], blob)
         soft_area, soft_round = coverage_moments(alpha)
-        if not _passes_size_and_roundness(soft_area, soft_round, p, expected_diameter_px):
+        expected = expected_diameter_px
+        if expected is not None and (dist is not None or ground_normal_camera is not None):
+            expected = local_expected_diameter_px(
+                expected, (x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]), K, dist,
+                ground_normal_camera)
+        if not _passes_size_and_roundness(soft_area, soft_round, p, expected):
             continue
         circularity, solidity = coverage_outline(alpha, soft_area)
         if not _passes_outline(soft_area, circularity, solidity, p):
             continue
-        score = (soft_area * soft_round if expected_diameter_px is None
-                 else soft_round * circularity * size_score(soft_area, expected_diameter_px))
+        score = (soft_area * soft_round if expected is None
+                 else soft_round * circularity * size_score(soft_area, expected))
         if score > best_score:
             best, best_score = (i, area, x0, y0, w, h), score
     if best is None:
@@ -416,4 +467,5 @@ def draw_detection(image_rgb, detection: Detection | None, K=None) -> np.ndarray
 
 
 __all__ = ["Detection", "DetectionParams", "detect_capsule", "draw_detection",
-           "expected_cap_diameter_px", "outline_measures", "size_score"]
+           "expected_cap_diameter_px", "local_expected_diameter_px", "outline_measures",
+           "size_score"]
