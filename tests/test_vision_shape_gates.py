@@ -139,13 +139,13 @@ ON = {"size": dict(soft_area_ratio_max=DetectionParams().soft_area_ratio_max),
                    for g in ("min_solidity", "solidity_slack_px")}}
 
 
-@pytest.mark.parametrize("kind, area_ratio, aspect, gate", [
-    ("disc", 1.5, 1.0, "size"), ("box", 1.0, 12 / 7, "roundness"),
-    ("box", 1.0, 1.0, "circularity"), ("ring", 1.0, 0.5, "solidity")])
-def test_each_gate_refuses_what_the_others_pass(kind, area_ratio, aspect, gate):
-    # a 23 px cap (1 m): with every coverage gate off the plate is taken; the one gate on
-    # alone refuses it, and passes the cap's disc
-    d, _ = _view(1.0)
+@pytest.mark.parametrize("kind, area_ratio, aspect, gate, altitude", [
+    ("disc", 1.5, 1.0, "size", 1.0), ("box", 1.0, 12 / 7, "roundness", 3.0),
+    ("box", 1.0, 1.0, "circularity", 1.0), ("ring", 1.0, 0.5, "solidity", 1.0)])
+def test_each_gate_refuses_what_the_others_pass(kind, area_ratio, aspect, gate, altitude):
+    # with every coverage gate off the plate is taken; the one gate on alone refuses it and
+    # passes the cap's disc (the axis ratio gates blobs under 14 px: the cap 6.4 px at 3 m)
+    d, _ = _view(altitude)
     rng = np.random.default_rng(8)
     plate, _ = _frame(_shape(kind, d, rng, area_ratio=area_ratio, aspect=aspect), rng, 0.0, 1.0)
     cap, _ = _frame(_shape("disc", d, rng), rng, 0.0, 1.0)
@@ -153,6 +153,18 @@ def test_each_gate_refuses_what_the_others_pass(kind, area_ratio, aspect, gate):
     assert detect_capsule(plate, K, params=off, expected_diameter_px=d) is not None
     assert detect_capsule(plate, K, params=one, expected_diameter_px=d) is None
     assert detect_capsule(cap, K, params=one, expected_diameter_px=d) is not None
+
+
+def test_a_steeply_tilted_cap_passes_where_its_outline_is_resolved():
+    # a disc tilted 50 deg (axis ratio 0.64) 23 px across: its isotropised outline is a disc;
+    # 6.4 px across only the axis ratio tells it from a 12:7 rectangle, and refuses both
+    rng = np.random.default_rng(10)
+    for altitude, taken in ((1.0, True), (3.0, False)):
+        d, _ = _view(altitude)
+        out, _ = _frame(_shape("disc", d, rng, aspect=math.cos(math.radians(50.0))), rng, 0.0,
+                        1.0)
+        det = detect_capsule(out, K, FX.dist_array, expected_diameter_px=d)
+        assert (det is not None) == taken, f"50 deg cap at {altitude} m"
 
 
 def test_bad_shape_parameters_name_the_field_and_range():

@@ -84,6 +84,9 @@ class DetectionParams:
     # measured spread of the cap against the cap-blue plates (module docstring).
     min_soft_roundness: float = 0.78  # alpha^2-weighted axis ratio >= this - slack / D
     soft_roundness_slack_px: float = 0.5  # px: 0.65 at 3.7 px, 0.73 at 10 px (12:7: 0.58)
+    # px: from this D up, the outline's circularity refuses a rectangle (<= 0.91 at 23 px
+    # against 0.96) and the axis ratio gate is off: it would refuse caps tilted beyond ~ 38 deg
+    soft_roundness_max_diameter_px: float = 14.0
     min_circularity: float = 0.975  # of the upsampled coverage outline, >= this - slack / D
     circularity_slack_px: float = 0.35  # px: 0.88 at 3.7 px, 0.94 at 10 px (square 0.79)
     min_solidity: float = 0.93  # upsampled outline / its convex hull, >= this - slack / D
@@ -111,6 +114,8 @@ class DetectionParams:
             check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 1.0)
         for f in ("soft_roundness_slack_px", "circularity_slack_px", "solidity_slack_px"):
             check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 10.0, unit="px")
+        check_range("DetectionParams.soft_roundness_max_diameter_px",
+                    self.soft_roundness_max_diameter_px, 0.0, math.inf, unit="px")
         check_range("DetectionParams.size_ratio_min", self.size_ratio_min, 0.05, 1.0,
                     hi_open=True)
         check_range("DetectionParams.size_ratio_max", self.size_ratio_max, 1.0, 20.0,
@@ -221,7 +226,8 @@ def _passes_size_and_roundness(area_px, roundness, p: DetectionParams,
         ratio = area_px / (0.25 * math.pi * expected_diameter_px**2)
         if not p.soft_area_ratio_min <= ratio <= p.soft_area_ratio_max:
             return False
-    return roundness >= p.min_soft_roundness - p.soft_roundness_slack_px / d
+    return (d >= p.soft_roundness_max_diameter_px
+            or roundness >= p.min_soft_roundness - p.soft_roundness_slack_px / d)
 
 
 def _passes_outline(area_px, circularity, solidity, p: DetectionParams) -> bool:
