@@ -6,18 +6,22 @@ where the pixel grid falls; the lens remap and motion blur then mix the cap's bl
 what lies next to it. The gates are taken on the cap's *coverage* instead: per pixel, the
 fraction of the pixel's light that comes from the cap's blue,
 
-    alpha = clip(min(1 - (R + G) / (R + G)_bg, (B - k (R + G)) / e_ref), 0, 1),
-    k = B_bg / (R + G)_bg,
+    alpha = clip(min(1 - (R + G) / (R + G)_bg, (B - k (R + G)) / (0.25 e_ref)), 0, 1),
+    k = max(B_bg / (R + G)_bg, 0.55),
 
-with the background (..)_bg the median over a ring of pixels around the blob and e_ref the
+with the background (..)_bg the median over a ring 2-4 px outside the blob and e_ref the
 blue excess B - k (R + G) of the blob's brightest pixels (its 90th percentile). The cap's
-blue has R = G = 0 (thesis 5.4.4: R = 0, G = 0, B = 255), so a mix of a fraction alpha of
-cap and 1 - alpha of background gives alpha in both terms: the first is the red+green the
-cap hides, the second the blue it adds. The minimum of the two keeps the capsule's own
-surroundings out: its shadow (dark in R + G, no blue excess) and its grey body (bright in
-R + G, a blue excess of ~ 0.2 of the cap's) each fail one of them. Both are linear in the
-image, so the sum of alpha is the cap's area in pixels whatever the blur, and the
-coverage-weighted moments are the cap's own.
+blue has R = G = 0 (thesis 5.4.4: R = 0, G = 0, B = 255), so a pixel of which a fraction
+alpha is cap and the rest background hides alpha of the background's red+green whatever
+the cap's shading (the first term: the cap in the vehicle's shadow counts whole); the
+second term asks that the pixel also add blue, at least a quarter of the cap's brightest
+per unit alpha. That keeps the capsule's own surroundings out: its shadow darkens red,
+green and blue alike (no blue excess), and its grey body (B / (R + G) = 0.57 / 1.10 = 0.52,
+hence k >= 0.55 rather than the soil's ~ 0.32) is brighter in red+green than the soil where
+it is lit and adds no excess where it is dark. Rim pixels covered under ~ 15 % fail the
+second term, so sum(alpha) reads the cap's area up to ~ 15 % low at 4 px (a perimeter
+effect, the same for the plates); blur and the lens remap move light between pixels and
+keep its sum.
 
 From alpha (``soft_measures``):
 
@@ -38,7 +42,7 @@ import math
 
 import numpy as np
 
-RING_INNER_PX = 2  # [px] the ring for the background starts this far outside the blob
+RING_INNER_PX = 2  # [px] alpha is taken this far out; the background ring starts beyond
 RING_OUTER_PX = 4  # [px] ... and ends here (enough soil pixels for a median)
 EREF_PERCENTILE = 90.0  # [%] of the blob's blue excess taken as a pure cap pixel's
 BLUE_FLOOR = 0.25  # [-] of e_ref: a covered pixel adds at least this much blue per unit alpha
@@ -62,6 +66,12 @@ def upsample_factor(diameter_px: float) -> int:
     return int(min(4, max(1, math.ceil(UPSAMPLED_DIAMETER_PX / max(diameter_px, 1.0)))))
 
 
+def _order_stat(values, q: float) -> float:
+    """The value of rank round(q (n - 1)) of a 1-D array (a quantile without interpolation)."""
+    k = int(round(q * (values.size - 1)))
+    return float(np.partition(values, k)[k])
+
+
 def blue_coverage(window_rgb, blob) -> np.ndarray:
     """alpha (float32, the window's shape) of the cap's blue in an RGB window around one
     blob (``blob``: uint8, nonzero on the blob's segmented pixels, the window's shape);
@@ -76,14 +86,13 @@ def blue_coverage(window_rgb, blob) -> np.ndarray:
     rg = w[..., 0] + w[..., 1]
     blue = w[..., 2]
     if ring.any():
-        bg_rg = float(np.median(rg[ring]))
-        bg_b = float(np.median(blue[ring]))
+        bg_rg, bg_b = _order_stat(rg[ring], 0.5), _order_stat(blue[ring], 0.5)
     else:  # a blob filling its window: no background to compare with
         bg_rg, bg_b = float(rg.max()), 0.0
     bg_rg = max(bg_rg, 1.0)
     excess = blue - max(bg_b / bg_rg, GREY_BLUE_PER_RG) * rg
     inside = b > 0
-    e_ref = max(float(np.percentile(excess[inside], EREF_PERCENTILE)) if inside.any()
+    e_ref = max(_order_stat(excess[inside], EREF_PERCENTILE / 100.0) if inside.any()
                 else 0.0, 1.0)
     alpha = np.minimum(1.0 - rg / bg_rg, excess / (BLUE_FLOOR * e_ref))
     np.clip(alpha, 0.0, 1.0, out=alpha)
