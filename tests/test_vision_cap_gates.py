@@ -65,7 +65,7 @@ def test_coverage_area_is_the_shape_s_pixel_count_through_blur_and_shade(d_px, k
     rng = np.random.default_rng([1, int(d_px), int(10 * aspect)])
     for blur, shade in ((0.0, 1.0), (1.5, 1.0), (1.0, 0.5)):
         m = _mask(kind, d_px, rng, aspect=aspect)
-        area, _ = coverage_moments(_coverage(_image(m, rng, blur, shade)))
+        area, _, _ = coverage_moments(_coverage(_image(m, rng, blur, shade)))
         assert m.sum() * (1.0 - 0.65 / math.sqrt(m.sum())) <= area <= 1.03 * m.sum() + 0.5
 
 
@@ -77,7 +77,7 @@ def test_the_capsule_s_body_and_shadow_are_not_cap():
         m = _mask("disc", 6.0, rng)
         yy, xx = np.mgrid[0:96, 0:96]
         body = (np.abs(yy - C) <= 3) & (xx > C) & (xx < C + 10) & ~m
-        area, _ = coverage_moments(_coverage(_image(m, rng, 0.8, 1.0, body=body)))
+        area, _, _ = coverage_moments(_coverage(_image(m, rng, 0.8, 1.0, body=body)))
         assert area == pytest.approx(m.sum(), rel=0.1)
 
 
@@ -85,10 +85,30 @@ def test_the_capsule_s_body_and_shadow_are_not_cap():
 def test_roundness_is_the_side_ratio_of_a_rectangle_and_one_for_a_disc(d_px, tol):
     # the second moments of a rectangle are L^2 / 12 along each side: axis ratio 7 / 12
     rng = np.random.default_rng(3)
-    _, r_box = coverage_moments(_coverage(_image(_mask("box", d_px, rng, aspect=12 / 7), rng)))
-    _, r_disc = coverage_moments(_coverage(_image(_mask("disc", d_px, rng), rng)))
+    _, r_box, _ = coverage_moments(_coverage(_image(_mask("box", d_px, rng, aspect=12 / 7),
+                                                    rng)))
+    _, r_disc, _ = coverage_moments(_coverage(_image(_mask("disc", d_px, rng), rng)))
     assert r_box == pytest.approx(7 / 12, abs=tol)
     assert r_disc == pytest.approx(1.0, abs=tol)
+
+
+@pytest.mark.parametrize("d_px, tol", [(10.0, 0.1), (23.0, 0.04)])
+def test_cornerness_is_three_sevenths_for_a_rectangle_and_zero_for_an_ellipse(d_px, tol):
+    # the isotropising map turns any rectangle into a square (3/7) and any ellipse, i.e. the
+    # cap at any tilt, into a disc (0); the pixel grid's staircase is the rest
+    rng = np.random.default_rng(5)
+    for aspect in (1.0, 12 / 7, 3.0):
+        _, _, q = coverage_moments(_coverage(_image(_mask("box", d_px, rng, aspect=aspect),
+                                                    rng)))
+        assert q == pytest.approx(3 / 7, abs=tol)
+    for aspect in (1.0, 0.7):
+        m = _mask("disc", d_px, rng)
+        if aspect < 1.0:  # an ellipse of the disc's area
+            yy, xx = np.mgrid[0:96, 0:96].astype(float)
+            r = d_px / 2
+            m = ((xx - C) / (r / math.sqrt(aspect))) ** 2 + ((yy - C) / (r * math.sqrt(aspect))) ** 2 <= 1
+        _, _, q = coverage_moments(_coverage(_image(m, rng)))
+        assert q <= tol
 
 
 def test_upsampled_outline_circularity_and_solidity():

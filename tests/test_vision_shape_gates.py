@@ -128,11 +128,13 @@ def test_shapes_of_the_cap_s_colour_and_size_are_refused(kind, area_ratio, aspec
 
 
 OFF = dict(soft_area_ratio_max=400.0, min_soft_roundness=0.0, soft_roundness_slack_px=0.0,
-           min_circularity=0.0, circularity_slack_px=0.0, min_solidity=0.0,
-           solidity_slack_px=0.0)
+           max_cornerness=1.0, cornerness_slack_px=0.0, min_circularity=0.0,
+           circularity_slack_px=0.0, min_solidity=0.0, solidity_slack_px=0.0)
 ON = {"size": dict(soft_area_ratio_max=DetectionParams().soft_area_ratio_max),
       "roundness": {g: getattr(DetectionParams(), g)
                     for g in ("min_soft_roundness", "soft_roundness_slack_px")},
+      "cornerness": {g: getattr(DetectionParams(), g)
+                     for g in ("max_cornerness", "cornerness_slack_px")},
       "circularity": {g: getattr(DetectionParams(), g)
                       for g in ("min_circularity", "circularity_slack_px")},
       "solidity": {g: getattr(DetectionParams(), g)
@@ -141,7 +143,8 @@ ON = {"size": dict(soft_area_ratio_max=DetectionParams().soft_area_ratio_max),
 
 @pytest.mark.parametrize("kind, area_ratio, aspect, gate, altitude", [
     ("disc", 1.5, 1.0, "size", 1.0), ("box", 1.0, 12 / 7, "roundness", 3.0),
-    ("box", 1.0, 1.0, "circularity", 1.0), ("ring", 1.0, 0.5, "solidity", 1.0)])
+    ("box", 1.0, 1.0, "cornerness", 2.0), ("box", 1.0, 1.0, "circularity", 1.0),
+    ("ring", 1.0, 0.5, "solidity", 1.0)])
 def test_each_gate_refuses_what_the_others_pass(kind, area_ratio, aspect, gate, altitude):
     # with every coverage gate off the plate is taken; the one gate on alone refuses it and
     # passes the cap's disc (the axis ratio gates blobs under 14 px: the cap 6.4 px at 3 m)

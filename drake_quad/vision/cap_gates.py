@@ -29,6 +29,10 @@ From alpha (``soft_measures``):
 * roundness: the minor/major axis ratio of the alpha^2-weighted second moments (the square
   weighs the cap's pure pixels over the mixed ones at its rim, where a grey body or a
   shadow touches it);
+* cornerness: the 4-fold harmonic |sum w z^4| / sum w |z|^4 of w = alpha^2 at the
+  positions z that make its second moments isotropic (``coverage_moments``): 0 for any
+  ellipse, 3/7 for any rectangle; from sums over alpha, it sees a square's corners where
+  its outline is a few pixels (0.19-0.46 at 6.6 px against the cap's <= 0.19);
 * circularity and solidity (``outline_measures``) of the outline alpha = 1/2 of
   alpha upsampled bilinearly by ``upsample_factor`` (4 below 12 px across): the staircase
   of a point-sampled disc becomes a smooth curve, so a disc 10 px across reads >= 0.96 and a
@@ -56,6 +60,7 @@ class SoftMeasures:
 
     area_px: float  # sum of the coverage alpha [px]
     roundness: float  # minor/major axis ratio of the alpha^2-weighted moments (disc 1)
+    cornerness: float  # 4-fold harmonic of the isotropised alpha^2 (ellipse 0, rectangle 3/7)
     circularity: float  # 4 pi A / P^2 of the upsampled outline, isotropised (disc 1)
     solidity: float  # upsampled outline's pixels / its convex hull's (ring 1 - (r/R)^2)
     centroid_px: tuple[float, float]  # (u, v) alpha-weighted, in the window's pixels
@@ -140,17 +145,33 @@ def _roundness(mu20, mu02, mu11) -> float:
     return math.sqrt(max(lo, 0.0) / hi) if hi > 0.0 else 0.0
 
 
-def coverage_moments(alpha) -> tuple[float, float]:
-    """(area [px], roundness) of a coverage ``alpha``: sum(alpha) and the minor/major axis
-    ratio of the alpha^2-weighted second moments."""
+def coverage_moments(alpha) -> tuple[float, float, float]:
+    """(area [px], roundness, cornerness) of a coverage ``alpha``: sum(alpha); the
+    minor/major axis ratio of the alpha^2-weighted second moments; and the 4-fold harmonic
+    |sum w z^4| / sum w |z|^4 (w = alpha^2, z the pixel's position in the map that makes
+    those second moments isotropic, as a complex number): 0 for any ellipse (a disc at any
+    tilt), 3/7 for any rectangle (the unit square's integrals of Re z^4 = x^4 - 6 x^2 y^2
+    + y^4 and of |z|^4 are -16/15 and 112/45)."""
     import cv2
 
     a = np.ascontiguousarray(alpha, np.float32)
     area = float(cv2.sumElems(a)[0])
     if area <= 0.0:
-        return 0.0, 0.0
-    m2 = cv2.moments(a * a)
-    return area, _roundness(m2["mu20"], m2["mu02"], m2["mu11"])
+        return 0.0, 0.0, 0.0
+    w = a * a
+    m2 = cv2.moments(w)
+    roundness = _roundness(m2["mu20"], m2["mu02"], m2["mu11"])
+    cov = np.array([[m2["mu20"], m2["mu11"]], [m2["mu11"], m2["mu02"]]]) / m2["m00"]
+    lam, vec = np.linalg.eigh(cov)
+    if lam[0] <= 1e-9:
+        return area, roundness, 1.0
+    ys, xs = np.nonzero(w)
+    p = (np.stack([xs - m2["m10"] / m2["m00"], ys - m2["m01"] / m2["m00"]], axis=1) @ vec
+         / np.sqrt(lam))
+    z2 = (p[:, 0] + 1j * p[:, 1]) ** 2
+    wi = w[ys, xs]
+    cornerness = float(abs(np.sum(wi * z2 * z2)) / max(np.sum(wi * np.abs(z2) ** 2), 1e-12))
+    return area, roundness, cornerness
 
 
 def coverage_outline(alpha, area_px: float) -> tuple[float, float]:
@@ -173,12 +194,12 @@ def soft_measures(alpha) -> SoftMeasures:
     """All coverage measures of ``alpha`` (``blue_coverage``) for one blob."""
     import cv2
 
-    area, roundness = coverage_moments(alpha)
+    area, roundness, cornerness = coverage_moments(alpha)
     if area <= 0.0:
-        return SoftMeasures(0.0, 0.0, 0.0, 0.0, (0.0, 0.0))
+        return SoftMeasures(0.0, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0))
     m = cv2.moments(np.ascontiguousarray(alpha, np.float32))
     circularity, solidity = coverage_outline(alpha, area)
-    return SoftMeasures(area, roundness, circularity, solidity,
+    return SoftMeasures(area, roundness, cornerness, circularity, solidity,
                         (m["m10"] / m["m00"], m["m01"] / m["m00"]))
 
 

@@ -29,29 +29,33 @@ Design choices (documented in the README's thesis-to-code table):
 * Shape gates (beyond the thesis), on the blob's cap coverage alpha (drake_quad.vision.
   cap_gates: per pixel the red+green the cap's pure blue hides and the blue it adds, against
   a ring of background around the blob; the capsule's grey body and its shadow fail one of
-  the two), D = sqrt(4 sum(alpha) / pi): sum(alpha) / the expected cap area in
-  [soft_area_ratio_min, soft_area_ratio_max] = [0.5, 1.15]; the alpha^2-weighted axis ratio
-  >= 0.78 - 0.5 / D (a 12:7 rectangle 0.58); the circularity (isotropised, disc 1, any
-  rectangle 0.79) of the outline alpha = 1/2 upsampled bilinearly to ~ 48 px >= 0.975 -
-  0.35 / D; its solidity >= 0.93 - 0.1 / D (a ring of inner radius half the outer: 0.75).
-  Among the blobs that pass, the cap is the best axis ratio x circularity x size score.
+  the two), D = sqrt(4 sum(alpha) / pi): sum(alpha) over the cap's expected area at the
+  blob (``local_expected_diameter_px``: the lens's local scale and, given the ground's
+  normal, the tilted camera's perspective, up to +-12 % in area at the image's edge for a
+  5 deg tilt) in [soft_area_ratio_min, soft_area_ratio_max] = [0.5, 1.15]; under 14 px the
+  alpha^2-weighted axis ratio >= 0.78 - 0.5 / D (a 12:7 rectangle 0.58); the circularity
+  (isotropised: any ellipse 1, any rectangle 0.79) of the outline alpha = 1/2 upsampled
+  bilinearly to ~ 48 px across >= 0.975 - 0.35 / D; its solidity >= 0.93 - 0.1 / D (a ring
+  of inner radius half the outer: 0.75). Among the blobs that pass, the cap is the best axis
+  ratio x circularity x size score.
   The thresholds come from rendered campaign frames (the realistic field, 60-64 caps and
   ~ 150 cap-blue plates per altitude: rectangles 12:7 of 1, 1.5, 2.5 times the cap's area, a
-  square and a half-disc of 1.5, strips, rings; the plates lie on the ground, 0.12 m below
-  the cap's top, so they read (Z_cap / Z_ground)^2 = 0.48 of their area at 0.5 m, 0.88 at
-  2 m, 0.95 at 5 m). The cap's lowest circularity was 0.982 at 0.5 m (66 px), 0.976 at 1 m
-  (23 px), 0.963 at 2 m (10 px), 0.943 at 3 m (6.4 px), 0.90 at 5 m (3.7 px); the plates'
-  highest at 2 m 0.93 (rings aside, refused by solidity <= 0.82 against the cap's >= 0.94);
-  the cap's coverage area <= 1.15 of the expected from 0.5 to 3 m (the camera's 5 deg tilt
-  makes a cap at the image edge 4 % nearer than the image centre's depth), the 1.5x plates'
-  >= 1.11 at 2-3 m; the cap's axis ratio >= 0.79 at 3 m, a 12:7 rectangle's <= 0.68. At
-  5 m (3.7 px) no shape is resolved: the pixel grid alone makes an upright disc read 4 x 3
-  pixels (axis ratio 0.73) or 3 x 3 (1.0) by where its centre falls, a 12:7 rectangle of
-  the cap's area 4 x 2 (0.45) to 4 x 3 (0.73), and a disc's pixel count runs 9 to 12 for
-  its 10.7 px of area: there the cap's and the plates' coverage areas (0.62-1.23 and
-  0.94-1.33 for the 1.5x plates) and axis ratios (0.64-0.97 and, for the rectangle,
-  0.45-0.77) overlap, and the gates trade misses against false reports (module
-  cap_gates and the campaign's table give the measured rates).
+  square and half-discs, strips, rings; the plates lie on the ground, 0.12 m below the cap's
+  top, so they read (Z_cap / Z_ground)^2 = 0.48 of their area at 0.5 m, 0.88 at 2 m, 0.95
+  at 5 m). The cap's lowest circularity was 0.982 at 0.5 m (66 px), 0.976 at 1 m (23 px),
+  0.963 at 2 m (10 px), 0.943 at 3 m (6.4 px), 0.90 at 5 m (3.7 px); the plates' highest
+  0.88 at 0.5 m, 0.90 at 1 m, 0.93 at 2 m (rings aside: solidity <= 0.82 against the cap's
+  >= 0.94). The cap's coverage area over the local expected one was <= 1.09 at 2 m and
+  <= 1.15 at 3 m (its 5 mm blue side seen obliquely adds up to 7 %), the 1.5x plates' >= 1.17
+  and >= 1.10; the cap's axis ratio >= 0.79 at 3 m, a 12:7 rectangle's <= 0.68 (from 14 px,
+  where the outline is resolved, the axis-ratio gate is off: it would refuse a cap tilted
+  beyond ~ 38 deg, which reads like the rectangle, 0.6). At 5 m (3.7 px) no shape is
+  resolved: the pixel grid alone makes an upright disc read 4 x 3 pixels (axis ratio 0.73)
+  or 3 x 3 (1.0) by where its centre falls, a 12:7 rectangle of the cap's area 4 x 2 (0.45)
+  to 4 x 3 (0.73), and a disc's pixel count runs 9 to 12 for its 10.7 px of area; there the
+  cap's and the plates' coverage areas (0.67-1.25 and, for the 1.5x plates, 0.98-1.38) and
+  axis ratios (0.64-0.97; the rectangle 0.45-0.77) overlap, and the gates trade misses
+  against false reports (the vision campaign's table gives both).
 """
 
 from __future__ import annotations
@@ -87,6 +91,10 @@ class DetectionParams:
     # px: from this D up, the outline's circularity refuses a rectangle (<= 0.91 at 23 px
     # against 0.96) and the axis ratio gate is off: it would refuse caps tilted beyond ~ 38 deg
     soft_roundness_max_diameter_px: float = 14.0
+    max_cornerness: float = 0.12  # the coverage's 4-fold harmonic <= this + slack / D
+    cornerness_slack_px: float = 0.5  # px: 0.2 at 6.4 px, 0.17 at 10 px (rectangle 3/7)
+    cornerness_min_diameter_px: float = 5.0  # px: below, the pixel grid's own 4-fold pattern
+    #                                          reads as much (the cap at 3.7 px: up to 0.34)
     min_circularity: float = 0.975  # of the upsampled coverage outline, >= this - slack / D
     circularity_slack_px: float = 0.35  # px: 0.88 at 3.7 px, 0.94 at 10 px (square 0.79)
     min_solidity: float = 0.93  # upsampled outline / its convex hull, >= this - slack / D
@@ -94,8 +102,8 @@ class DetectionParams:
     size_ratio_min: float = 0.5  # binary equivalent diameter / expected cap diameter, coarse
     size_ratio_max: float = 1.7  # coarse upper gate on the binary blob (mixed rim pixels count)
     soft_area_ratio_min: float = 0.5  # sum(alpha) / expected cap area (burial, tilt: < 1)
-    soft_area_ratio_max: float = 1.15  # the cap <= 1.15 at 0.5-3 m (its 5 mm blue side seen
-    #                                    obliquely); the 1.5x plates >= 1.17 at 2 m, 1.1 at 3 m
+    soft_area_ratio_max: float = 1.2  # the cap <= 1.19 at 0.5-3 m (its 5 mm blue side seen
+    #                                   obliquely); the 1.5x plates >= 1.14 at 2 m, 0.94 at 3 m
     reject_border: bool = True  # a blob touching the image border is not trusted
     min_confidence: float = 0.2  # below it: "no cap"
 
@@ -112,7 +120,11 @@ class DetectionParams:
                     lo_open=True)
         for f in ("min_roundness", "min_soft_roundness", "min_circularity", "min_solidity"):
             check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 1.0)
-        for f in ("soft_roundness_slack_px", "circularity_slack_px", "solidity_slack_px"):
+        check_range("DetectionParams.max_cornerness", self.max_cornerness, 0.0, 1.0)
+        check_range("DetectionParams.cornerness_min_diameter_px",
+                    self.cornerness_min_diameter_px, 0.0, math.inf, unit="px")
+        for f in ("soft_roundness_slack_px", "cornerness_slack_px", "circularity_slack_px",
+                  "solidity_slack_px"):
             check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 10.0, unit="px")
         check_range("DetectionParams.soft_roundness_max_diameter_px",
                     self.soft_roundness_max_diameter_px, 0.0, math.inf, unit="px")
@@ -216,9 +228,9 @@ def local_expected_diameter_px(expected_diameter_px: float, uv, K, dist=None,
     return expected_diameter_px * scale
 
 
-def _passes_size_and_roundness(area_px, roundness, p: DetectionParams,
+def _passes_size_and_roundness(area_px, roundness, cornerness, p: DetectionParams,
                                expected_diameter_px) -> bool:
-    """The coverage size gate (with an expected diameter) and roundness gate of ``p``."""
+    """The coverage size gate (with an expected diameter), roundness and cornerness gates."""
     if area_px <= 0.0:
         return False
     d = math.sqrt(4.0 * area_px / math.pi)
@@ -226,6 +238,9 @@ def _passes_size_and_roundness(area_px, roundness, p: DetectionParams,
         ratio = area_px / (0.25 * math.pi * expected_diameter_px**2)
         if not p.soft_area_ratio_min <= ratio <= p.soft_area_ratio_max:
             return False
+    if d >= p.cornerness_min_diameter_px and (
+            cornerness > p.max_cornerness + p.cornerness_slack_px / d):
+        return False
     return (d >= p.soft_roundness_max_diameter_px
             or roundness >= p.min_soft_roundness - p.soft_roundness_slack_px / d)
 
@@ -344,13 +359,13 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         blob = np.zeros((yb - ya, xb - xa), np.uint8)
         blob[y0 - ya:y0 - ya + h, x0 - xa:x0 - xa + w] = comp
         alpha = blue_coverage(rgb3[ya:yb, xa:xb], blob)
-        soft_area, soft_round = coverage_moments(alpha)
+        soft_area, soft_round, corners = coverage_moments(alpha)
         expected = expected_diameter_px
         if expected is not None and (dist is not None or ground_normal_camera is not None):
             expected = local_expected_diameter_px(
                 expected, (x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]), K, dist,
                 ground_normal_camera)
-        if not _passes_size_and_roundness(soft_area, soft_round, p, expected):
+        if not _passes_size_and_roundness(soft_area, soft_round, corners, p, expected):
             continue
         circularity, solidity = coverage_outline(alpha, soft_area)
         if not _passes_outline(soft_area, circularity, solidity, p):
