@@ -32,11 +32,12 @@ From alpha (``soft_measures``):
 * cornerness: the 4-fold harmonic |sum w z^4| / sum w |z|^4 of w = alpha^2 at the
   positions z that make its second moments isotropic (``coverage_moments``): 0 for any
   ellipse, 3/7 for any rectangle; from sums over alpha, it sees a square's corners where
-  its outline is a few pixels (0.19-0.46 at 6.6 px against the cap's <= 0.19);
+  its outline is a few pixels (a 6.6 px square >= 0.19 in 95 % of frames, the cap
+  6.4 px across <= 0.19);
 * circularity and solidity (``outline_measures``) of the outline alpha = 1/2 of
   alpha upsampled bilinearly by ``upsample_factor`` (4 below 12 px across): the staircase
-  of a point-sampled disc becomes a smooth curve, so a disc 10 px across reads >= 0.96 and a
-  rectangle or a half-disc of the same size <= 0.94.
+  of a point-sampled disc becomes a smooth curve: a disc 23 px across reads >= 0.978, a
+  rectangle or a half-disc of that size <= 0.9 (10 px across: >= 0.95 against up to 0.96).
 """
 
 from __future__ import annotations

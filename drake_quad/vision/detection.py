@@ -29,33 +29,37 @@ Design choices (documented in the README's thesis-to-code table):
 * Shape gates (beyond the thesis), on the blob's cap coverage alpha (drake_quad.vision.
   cap_gates: per pixel the red+green the cap's pure blue hides and the blue it adds, against
   a ring of background around the blob; the capsule's grey body and its shadow fail one of
-  the two), D = sqrt(4 sum(alpha) / pi): sum(alpha) over the cap's expected area at the
-  blob (``local_expected_diameter_px``: the lens's local scale and, given the ground's
-  normal, the tilted camera's perspective, up to +-12 % in area at the image's edge for a
-  5 deg tilt) in [soft_area_ratio_min, soft_area_ratio_max] = [0.5, 1.15]; under 14 px the
-  alpha^2-weighted axis ratio >= 0.78 - 0.5 / D (a 12:7 rectangle 0.58); the circularity
-  (isotropised: any ellipse 1, any rectangle 0.79) of the outline alpha = 1/2 upsampled
-  bilinearly to ~ 48 px across >= 0.975 - 0.35 / D; its solidity >= 0.93 - 0.1 / D (a ring
-  of inner radius half the outer: 0.75). Among the blobs that pass, the cap is the best axis
-  ratio x circularity x size score.
-  The thresholds come from rendered campaign frames (the realistic field, 60-64 caps and
-  ~ 150 cap-blue plates per altitude: rectangles 12:7 of 1, 1.5, 2.5 times the cap's area, a
-  square and half-discs, strips, rings; the plates lie on the ground, 0.12 m below the cap's
-  top, so they read (Z_cap / Z_ground)^2 = 0.48 of their area at 0.5 m, 0.88 at 2 m, 0.95
-  at 5 m). The cap's lowest circularity was 0.982 at 0.5 m (66 px), 0.976 at 1 m (23 px),
-  0.963 at 2 m (10 px), 0.943 at 3 m (6.4 px), 0.90 at 5 m (3.7 px); the plates' highest
-  0.88 at 0.5 m, 0.90 at 1 m, 0.93 at 2 m (rings aside: solidity <= 0.82 against the cap's
-  >= 0.94). The cap's coverage area over the local expected one was <= 1.09 at 2 m and
-  <= 1.15 at 3 m (its 5 mm blue side seen obliquely adds up to 7 %), the 1.5x plates' >= 1.17
-  and >= 1.10; the cap's axis ratio >= 0.79 at 3 m, a 12:7 rectangle's <= 0.68 (from 14 px,
-  where the outline is resolved, the axis-ratio gate is off: it would refuse a cap tilted
-  beyond ~ 38 deg, which reads like the rectangle, 0.6). At 5 m (3.7 px) no shape is
+  the two), D = sqrt(4 sum(alpha) / pi) [px]:
+  - size: sum(alpha) over the cap's expected area at the blob (``local_expected_diameter_px``:
+    the lens's local scale and, given the ground's normal, the tilted camera's perspective,
+    +-12 % in area at the image's edge for a 5 deg tilt) in [0.5, 1.2];
+  - axis ratio of alpha^2 >= 0.78 - 0.5 / D under 14 px (a 12:7 rectangle 0.58; from 14 px
+    the outline refuses rectangles, and the gate would refuse a cap tilted beyond ~ 38 deg);
+  - cornerness, the 4-fold harmonic of the isotropised alpha^2 (any ellipse 0, any
+    rectangle 3/7), <= 0.12 + 0.5 / D from 5 px (below, the pixel grid's own 4-fold
+    pattern reads as much);
+  - circularity (isotropised: any ellipse 1, any rectangle 0.79) of the outline alpha = 1/2
+    upsampled bilinearly to ~ 48 px across >= 0.975 - 0.35 / D, its solidity >= 0.93 -
+    0.1 / D (a ring of inner radius half the outer: 0.75).
+  Among the blobs that pass, the cap is the best axis ratio x circularity x size score.
+  The thresholds come from rendered campaign frames (the realistic field, three seeds,
+  196-211 caps and 528-558 cap-blue plates in view per altitude: rectangles 12:7 of 1, 1.5
+  and 2.5 times the cap's area, a square and half-discs, strips, rings; the plates lie on
+  the ground, 0.12 m below the cap's top, so they read (Z_cap / Z_ground)^2 = 0.48 of
+  their area at 0.5 m, 0.88 at 2 m, 0.95 at 5 m). Lowest of the cap / highest of the plates:
+  circularity 0.985 / 0.885 at 0.5 m (66 px), 0.978 / 0.895 at 1 m (23 px), 0.953 / 0.961
+  at 2 m (10 px), 0.940 / 0.977 at 3 m (6.4 px); solidity 0.94-0.97 / the rings' 0.77-0.88
+  at 0.5-3 m; highest cornerness of the cap 0.05, 0.09, 0.15, 0.19 at 0.5, 1, 2, 3 m against
+  the square's lowest 0.30, 0.37, 0.24, 0.11 (5th percentile 0.19 at 3 m); highest coverage
+  area of the cap 1.02, 1.09, 1.18, 1.19 (its 5 mm blue side seen obliquely) against the 1.5x
+  plates' lowest 0.48 (their depth), 1.01, 1.09, 0.91. At 5 m (3.7 px) no shape is
   resolved: the pixel grid alone makes an upright disc read 4 x 3 pixels (axis ratio 0.73)
   or 3 x 3 (1.0) by where its centre falls, a 12:7 rectangle of the cap's area 4 x 2 (0.45)
   to 4 x 3 (0.73), and a disc's pixel count runs 9 to 12 for its 10.7 px of area; there the
-  cap's and the plates' coverage areas (0.67-1.25 and, for the 1.5x plates, 0.98-1.38) and
-  axis ratios (0.64-0.97; the rectangle 0.45-0.77) overlap, and the gates trade misses
-  against false reports (the vision campaign's table gives both).
+  cap's and the plates' coverage areas (cap up to 1.29, the 1.5x plates from 0.82), axis
+  ratios (cap from 0.64, the rectangle up to 0.77) and outlines (cap's circularity from
+  0.90, the plates' up to 0.97) overlap, and the gates trade misses against false reports
+  (the vision campaign's table gives both).
 """
 
 from __future__ import annotations
