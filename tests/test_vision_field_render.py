@@ -99,6 +99,14 @@ def test_a_degraded_realistic_frame_shows_the_cap_from_2_m(tmp_path, renderer):
     assert max(found) < 1.5, found
 
 
+def _disc(img, centre, diameter, rgb):
+    """Paints a disc ``diameter`` px across about ``centre`` (u, v) at the pixels whose
+    centres it covers, as the renderer samples (cv2.circle's integer radius draws a disc up
+    to half a pixel wider: 1.2 times the cap's area at 10 px)."""
+    v, u = np.mgrid[0:img.shape[0], 0:img.shape[1]]
+    img[np.hypot(u - centre[0], v - centre[1]) <= diameter / 2] = rgb
+
+
 def test_size_gate_and_border_refuse_decoys_but_keep_the_cap():
     import cv2
     bg = np.full((512, 512, 3), (150, 120, 85), np.uint8)
@@ -108,12 +116,12 @@ def test_size_gate_and_border_refuse_decoys_but_keep_the_cap():
     assert detect_capsule(big, K) is not None  # no gate: the thesis pipeline takes it
     assert detect_capsule(big, K, expected_diameter_px=d) is None
     cap = big.copy()
-    cv2.circle(cap, (120, 380), int(round(d / 2)), (0, 0, 255), -1)
+    _disc(cap, (120, 380), d, (0, 0, 255))
     det = detect_capsule(cap, K, expected_diameter_px=d)
     assert det is not None and np.hypot(det.centroid_px[0] - 120, det.centroid_px[1] - 380) < 0.5
     assert 0.5 < det.confidence <= 1.0
     edge = bg.copy()
-    cv2.circle(edge, (2, 250), int(round(d / 2)), (0, 0, 255), -1)  # cut by the border
+    _disc(edge, (2, 250), d, (0, 0, 255))  # cut by the border
     assert detect_capsule(edge, K, expected_diameter_px=d) is None
     with pytest.raises(ValueError, match="expected_diameter_px"):
         detect_capsule(cap, K, expected_diameter_px=0.0)
@@ -154,12 +162,10 @@ def test_capsule_vision_with_image_effects_still_finds_the_cap():
 
 
 def test_detect_at_altitude_gates_by_the_height():
-    import cv2
-
     from drake_quad.vision.capsule_vision import detect_at_altitude
     img = np.full((512, 512, 3), (150, 120, 85), np.uint8)
     d = expected_cap_diameter_px(K, 2.0 - 0.11 - 0.12)  # body at 2 m, camera 0.11 m lower
-    cv2.circle(img, (300, 200), int(round(d / 2)), (0, 0, 255), -1)
+    _disc(img, (300, 200), d, (0, 0, 255))
     assert detect_at_altitude(img, 2.0) is not None
     assert detect_at_altitude(img, 6.0) is None  # 3.4x too large for a cap seen from 6 m
 

@@ -34,10 +34,12 @@ From alpha (``soft_measures``):
   ellipse, 3/7 for any rectangle; from sums over alpha, it sees a square's corners where
   its outline is a few pixels (a 6.6 px square >= 0.19 in 95 % of frames, the cap
   6.4 px across <= 0.19);
-* circularity and solidity (``outline_measures``) of the outline alpha = 1/2 of
-  alpha upsampled bilinearly by ``upsample_factor`` (4 below 12 px across): the staircase
-  of a point-sampled disc becomes a smooth curve: a disc 23 px across reads >= 0.978, a
-  rectangle or a half-disc of that size <= 0.9 (10 px across: >= 0.95 against up to 0.96).
+* circularity and solidity (``outline_measures``) of the outline alpha = 1/2 of alpha
+  smoothed by a Gaussian of OUTLINE_SIGMA_PX and upsampled bilinearly by
+  ``upsample_factor`` (4 below 12 px across): the staircase of a point-sampled disc becomes
+  a smooth curve, also in a render without blur or lens remap (a disc 4 px across there
+  reads >= 0.90 and 0.93): a disc 23 px across reads >= 0.98, a rectangle or a half-disc of
+  that size <= 0.9 (10 px across: >= 0.96 against up to 0.97).
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ RING_OUTER_PX = 4  # [px] ... and ends here (enough soil pixels for a median)
 EREF_PERCENTILE = 90.0  # [%] of the blob's blue excess taken as a pure cap pixel's
 BLUE_FLOOR = 0.25  # [-] of e_ref: a covered pixel adds at least this much blue per unit alpha
 GREY_BLUE_PER_RG = 0.55  # [-] B / (R + G) of a grey surface (the capsule body: 0.52)
+OUTLINE_SIGMA_PX = 0.5  # [px] alpha is smoothed so before the outline is drawn
 UPSAMPLED_DIAMETER_PX = 48.0  # [px] the outline is upsampled until about this many across
 
 
@@ -180,7 +183,7 @@ def coverage_outline(alpha, area_px: float) -> tuple[float, float]:
     (``upsample_factor`` of the blob's equivalent diameter), its largest component's."""
     import cv2
 
-    a = np.ascontiguousarray(alpha, np.float32)
+    a = cv2.GaussianBlur(np.ascontiguousarray(alpha, np.float32), (0, 0), OUTLINE_SIGMA_PX)
     f = upsample_factor(math.sqrt(4.0 * max(area_px, 0.0) / math.pi))
     up = a if f == 1 else cv2.resize(a, None, fx=f, fy=f, interpolation=cv2.INTER_LINEAR)
     outline = (up >= 0.5).astype(np.uint8)

@@ -39,16 +39,16 @@ Design choices (documented in the README's thesis-to-code table):
     rectangle 3/7), <= 0.12 + 0.5 / D from 5 px (below, the pixel grid's own 4-fold
     pattern reads as much);
   - circularity (isotropised: any ellipse 1, any rectangle 0.79) of the outline alpha = 1/2
-    upsampled bilinearly to ~ 48 px across >= 0.975 - 0.35 / D, its solidity >= 0.93 -
-    0.1 / D (a ring of inner radius half the outer: 0.75).
+    (smoothed by 0.5 px, upsampled bilinearly to ~ 48 px across) >= 0.975 - 0.35 / D, its
+    solidity >= 0.93 - 0.1 / D (a ring of inner radius half the outer: 0.75).
   Among the blobs that pass, the cap is the best axis ratio x circularity x size score.
   The thresholds come from rendered campaign frames (the realistic field, three seeds,
   196-211 caps and 528-558 cap-blue plates in view per altitude: rectangles 12:7 of 1, 1.5
   and 2.5 times the cap's area, a square and half-discs, strips, rings; the plates lie on
   the ground, 0.12 m below the cap's top, so they read (Z_cap / Z_ground)^2 = 0.48 of
   their area at 0.5 m, 0.88 at 2 m, 0.95 at 5 m). Lowest of the cap / highest of the plates:
-  circularity 0.985 / 0.885 at 0.5 m (66 px), 0.978 / 0.895 at 1 m (23 px), 0.953 / 0.961
-  at 2 m (10 px), 0.940 / 0.977 at 3 m (6.4 px); solidity 0.94-0.97 / the rings' 0.77-0.88
+  circularity 0.985 / 0.885 at 0.5 m (66 px), 0.980 / 0.899 at 1 m (23 px), 0.964 / 0.966
+  at 2 m (10 px), 0.950 / 0.975 at 3 m (6.4 px); solidity 0.95-0.98 / the rings' 0.77-0.87
   at 0.5-3 m; highest cornerness of the cap 0.05, 0.09, 0.15, 0.19 at 0.5, 1, 2, 3 m against
   the square's lowest 0.30, 0.37, 0.24, 0.11 (5th percentile 0.19 at 3 m); highest coverage
   area of the cap 1.02, 1.09, 1.18, 1.19 (its 5 mm blue side seen obliquely) against the 1.5x
@@ -58,7 +58,7 @@ Design choices (documented in the README's thesis-to-code table):
   to 4 x 3 (0.73), and a disc's pixel count runs 9 to 12 for its 10.7 px of area; there the
   cap's and the plates' coverage areas (cap up to 1.29, the 1.5x plates from 0.82), axis
   ratios (cap from 0.64, the rectangle up to 0.77) and outlines (cap's circularity from
-  0.90, the plates' up to 0.97) overlap, and the gates trade misses against false reports
+  0.88, the plates' up to 0.98) overlap, and the gates trade misses against false reports
   (the vision campaign's table gives both).
 """
 
