@@ -26,25 +26,40 @@ Design choices (documented in the README's thesis-to-code table):
   touching the image border may be a cut-off larger object and is refused; the confidence
   is roundness x mean saturation x a size score exp(-ln(ratio)^2 / (2 0.35^2)), and a best
   blob below ``min_confidence`` gives None.
-* Shape gates (beyond the thesis): the axis ratio passes a rectangle (0.58 for 12:7), so a
-  blob at least ``shape_min_diameter_px`` across must also have a convex outline of
-  circularity >= min_circularity - circularity_slack_px / D (D its equivalent diameter:
-  0.98 - 1.0 / D) and a solidity >= min_solidity (0.84), both of ``outline_measures``: the
-  circularity 4 pi A / P^2 is taken after the map that makes the blob's second moments
-  isotropic, so the cap tilted in the soil or seen obliquely (an ellipse) reads as a disc,
-  1, and every rectangle as a square, 0.79. Among the blobs that pass, the cap is the best
-  roundness x circularity x size score. The thresholds come from the cap's disc as the
-  mission sees it: synthetic frames of the cap's blue disc sampled at pixel centres (the
-  renderer has no anti-aliasing), tilted |N(0, 20 deg)| up to 55 deg, shaded 0.45-1, with
-  the field's gain, noise and distortion and up to 1 m/s of motion blur over the 8 ms
-  exposure, 150 per altitude: the lowest circularity was 0.988 at 0.5 m (D = 66 px), 0.968
-  at 1 m (23 px), 0.945 at 1.5 m (14 px), 0.910 at 2 m (10 px), 0.878 at 2.5 m (7.8 px),
-  0.013-0.03 above the gate; the lowest solidity 0.86. In 50 frames each, rectangles 12:7
-  and square of once and 1.5 times the cap's area read at most 0.86 at 0.5 m and 0.89 at
-  1 m, half-discs 0.88 and 0.90 (refused), and from 1.5 m (a 14 px cap) up to 0.90-0.93:
-  there a rectangle of the cap's size is no longer told from it by its outline. A ring of
-  inner radius 0.6 x the outer has solidity <= 0.82. Below 7 px across (the cap beyond
-  2.8 m) an outline is a few pixels and the two gates are off.
+* Shape gates (beyond the thesis), on the blob's cap coverage alpha (drake_quad.vision.
+  cap_gates: per pixel the red+green the cap's pure blue hides and the blue it adds, against
+  a ring of background around the blob; the capsule's grey body and its shadow fail one of
+  the two), D = sqrt(4 sum(alpha) / pi) [px]:
+  - size: sum(alpha) over the cap's expected area at the blob (``local_expected_diameter_px``:
+    the lens's local scale and, given the ground's normal, the tilted camera's perspective,
+    +-12 % in area at the image's edge for a 5 deg tilt) in [0.5, 1.2];
+  - axis ratio of alpha^2 >= 0.78 - 0.5 / D under 14 px (a 12:7 rectangle 0.58; from 14 px
+    the outline refuses rectangles, and the gate would refuse a cap tilted beyond ~ 38 deg);
+  - cornerness, the 4-fold harmonic of the isotropised alpha^2 (any ellipse 0, any
+    rectangle 3/7), <= 0.12 + 0.5 / D from 5 px (below, the pixel grid's own 4-fold
+    pattern reads as much);
+  - circularity (isotropised: any ellipse 1, any rectangle 0.79) of the outline alpha = 1/2
+    (smoothed by 0.5 px, upsampled bilinearly to ~ 48 px across) >= 0.975 - 0.35 / D, its
+    solidity >= 0.93 - 0.1 / D (a ring of inner radius half the outer: 0.75).
+  Among the blobs that pass, the cap is the best axis ratio x circularity x size score.
+  The thresholds come from rendered campaign frames (the realistic field, three seeds,
+  196-211 caps and 528-558 cap-blue plates in view per altitude: rectangles 12:7 of 1, 1.5
+  and 2.5 times the cap's area, a square and half-discs, strips, rings; the plates lie on
+  the ground, 0.12 m below the cap's top, so they read (Z_cap / Z_ground)^2 = 0.48 of
+  their area at 0.5 m, 0.88 at 2 m, 0.95 at 5 m). Lowest of the cap / highest of the plates:
+  circularity 0.985 / 0.885 at 0.5 m (66 px), 0.980 / 0.899 at 1 m (23 px), 0.964 / 0.966
+  at 2 m (10 px), 0.950 / 0.975 at 3 m (6.4 px); solidity 0.95-0.98 / the rings' 0.77-0.87
+  at 0.5-3 m; highest cornerness of the cap 0.05, 0.09, 0.15, 0.19 at 0.5, 1, 2, 3 m against
+  the square's lowest 0.30, 0.37, 0.24, 0.11 (5th percentile 0.19 at 3 m); highest coverage
+  area of the cap 1.02, 1.09, 1.18, 1.19 (its 5 mm blue side seen obliquely) against the 1.5x
+  plates' lowest 0.48 (their depth), 1.01, 1.09, 0.91. At 5 m (3.7 px) no shape is
+  resolved: the pixel grid alone makes an upright disc read 4 x 3 pixels (axis ratio 0.73)
+  or 3 x 3 (1.0) by where its centre falls, a 12:7 rectangle of the cap's area 4 x 2 (0.45)
+  to 4 x 3 (0.73), and a disc's pixel count runs 9 to 12 for its 10.7 px of area; there the
+  cap's and the plates' coverage areas (cap up to 1.29, the 1.5x plates from 0.82), axis
+  ratios (cap from 0.64, the rectangle up to 0.77) and outlines (cap's circularity from
+  0.88, the plates' up to 0.98) overlap, and the gates trade misses against false reports
+  (the vision campaign's table gives both).
 """
 
 from __future__ import annotations
@@ -55,6 +70,8 @@ import math
 import numpy as np
 
 from drake_quad.checks.ranges import check_bool, check_int, check_range
+from drake_quad.vision.cap_gates import (RING_OUTER_PX, blue_coverage, coverage_moments,
+                                         coverage_outline, outline_measures)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -69,13 +86,28 @@ class DetectionParams:
     blur_sigma_per_radius: float = 0.5  # sigma <= this x blob radius (so small caps survive)
     min_area_px: int = 4  # px, smallest accepted blob (the cap at 5 m is ~ 10 px)
     max_area_fraction: float = 0.25  # of the image: larger blue regions are not the cap
-    min_roundness: float = 0.45  # minor/major axis ratio from second moments (disc = 1)
-    min_circularity: float = 0.98  # of a large blob's convex outline (outline_measures)
-    circularity_slack_px: float = 1.0  # px: a blob D px across needs min - slack / D
-    min_solidity: float = 0.84  # blob pixels / pixels of its convex hull (disc 1, ring < 0.8)
-    shape_min_diameter_px: float = 7.0  # px, circularity and solidity gate blobs this large
-    size_ratio_min: float = 0.5  # equivalent diameter / expected cap diameter, lower gate
-    size_ratio_max: float = 1.7  # upper gate (blur and a low cap grow it; decoys are >= 2x)
+    min_roundness: float = 0.45  # minor/major axis ratio of the binary blob (disc = 1), coarse
+    # The gates below are taken on the blob's cap coverage (drake_quad.vision.cap_gates); D
+    # is its equivalent diameter sqrt(4 sum(alpha) / pi) [px]. Each threshold's reason is the
+    # measured spread of the cap against the cap-blue plates (module docstring).
+    min_soft_roundness: float = 0.78  # alpha^2-weighted axis ratio >= this - slack / D
+    soft_roundness_slack_px: float = 0.5  # px: 0.65 at 3.7 px, 0.73 at 10 px (12:7: 0.58)
+    # px: from this D up, the outline's circularity refuses a rectangle (<= 0.91 at 23 px
+    # against 0.96) and the axis ratio gate is off: it would refuse caps tilted beyond ~ 38 deg
+    soft_roundness_max_diameter_px: float = 14.0
+    max_cornerness: float = 0.12  # the coverage's 4-fold harmonic <= this + slack / D
+    cornerness_slack_px: float = 0.5  # px: 0.2 at 6.4 px, 0.17 at 10 px (rectangle 3/7)
+    cornerness_min_diameter_px: float = 5.0  # px: below, the pixel grid's own 4-fold pattern
+    #                                          reads as much (the cap at 3.7 px: up to 0.34)
+    min_circularity: float = 0.975  # of the upsampled coverage outline, >= this - slack / D
+    circularity_slack_px: float = 0.35  # px: 0.88 at 3.7 px, 0.94 at 10 px (square 0.79)
+    min_solidity: float = 0.93  # upsampled outline / its convex hull, >= this - slack / D
+    solidity_slack_px: float = 0.1  # px (a ring of inner / outer radius 1/2: 0.75)
+    size_ratio_min: float = 0.5  # binary equivalent diameter / expected cap diameter, coarse
+    size_ratio_max: float = 1.7  # coarse upper gate on the binary blob (mixed rim pixels count)
+    soft_area_ratio_min: float = 0.5  # sum(alpha) / expected cap area (burial, tilt: < 1)
+    soft_area_ratio_max: float = 1.2  # the cap <= 1.19 at 0.5-3 m (its 5 mm blue side seen
+    #                                   obliquely); the 1.5x plates >= 1.14 at 2 m, 0.94 at 3 m
     reject_border: bool = True  # a blob touching the image border is not trusted
     min_confidence: float = 0.2  # below it: "no cap"
 
@@ -90,16 +122,24 @@ class DetectionParams:
         check_int("DetectionParams.min_area_px", self.min_area_px, 1, 100000, unit="px")
         check_range("DetectionParams.max_area_fraction", self.max_area_fraction, 0.0, 1.0,
                     lo_open=True)
-        for f in ("min_roundness", "min_circularity", "min_solidity"):
+        for f in ("min_roundness", "min_soft_roundness", "min_circularity", "min_solidity"):
             check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 1.0)
-        check_range("DetectionParams.circularity_slack_px", self.circularity_slack_px, 0.0,
-                    10.0, unit="px")
-        check_range("DetectionParams.shape_min_diameter_px", self.shape_min_diameter_px, 3.0,
-                    1000.0, unit="px", note="an outline needs a few pixels")
+        check_range("DetectionParams.max_cornerness", self.max_cornerness, 0.0, 1.0)
+        check_range("DetectionParams.cornerness_min_diameter_px",
+                    self.cornerness_min_diameter_px, 0.0, math.inf, unit="px")
+        for f in ("soft_roundness_slack_px", "cornerness_slack_px", "circularity_slack_px",
+                  "solidity_slack_px"):
+            check_range(f"DetectionParams.{f}", getattr(self, f), 0.0, 10.0, unit="px")
+        check_range("DetectionParams.soft_roundness_max_diameter_px",
+                    self.soft_roundness_max_diameter_px, 0.0, math.inf, unit="px")
         check_range("DetectionParams.size_ratio_min", self.size_ratio_min, 0.05, 1.0,
                     hi_open=True)
         check_range("DetectionParams.size_ratio_max", self.size_ratio_max, 1.0, 20.0,
                     lo_open=True)
+        check_range("DetectionParams.soft_area_ratio_min", self.soft_area_ratio_min, 0.0, 1.0,
+                    hi_open=True)
+        check_range("DetectionParams.soft_area_ratio_max", self.soft_area_ratio_max, 1.0,
+                    400.0, lo_open=True)
         check_bool("DetectionParams.reject_border", self.reject_border)
         check_range("DetectionParams.min_confidence", self.min_confidence, 0.0, 1.0,
                     hi_open=True)
@@ -166,36 +206,54 @@ def _roundness(mu20, mu02, mu11) -> float:
     return float(np.sqrt(max(lam_min, 0.0) / lam_max))
 
 
-def outline_measures(blob) -> tuple[float, float]:
-    """(circularity, solidity) of one 8-connected blob (uint8 image, nonzero inside).
+def local_expected_diameter_px(expected_diameter_px: float, uv, K, dist=None,
+                               ground_normal_camera=None) -> float:
+    """The cap's expected diameter [px] at the (distorted) pixel ``uv``, from its value
+    along the optical axis (f d_s / Z): times sqrt(1 / det J) of the undistortion map J
+    at uv (``dist``: the lens shrinks an image towards its edges), and, with the ground's
+    unit normal n in the camera frame, times |n . (x / f_x, y / f_y, 1)|^(3/2) / |n_z| at
+    the undistorted pixel (x, y from the principal point): a disc on the ground images to
+    f^2 A |n . r|^3 / (h^2 cos^3 a) (r the unit ray at angle a from the axis, h the
+    camera's height over the ground) against f^2 A n_z^2 / h^2 along the axis."""
+    K = np.asarray(K, float)
+    u, v = float(uv[0]), float(uv[1])
+    scale = 1.0
+    if dist is not None:
+        cv2 = _cv2()
+        pts = np.array([[[u, v], [u + 1.0, v], [u, v + 1.0]]], np.float64)
+        q = cv2.undistortPoints(pts, K, np.asarray(dist, float), P=K).reshape(3, 2)
+        det = (q[1, 0] - q[0, 0]) * (q[2, 1] - q[0, 1]) - (q[2, 0] - q[0, 0]) * (q[1, 1] - q[0, 1])
+        scale = 1.0 / math.sqrt(max(det, 1e-6))
+        u, v = float(q[0, 0]), float(q[0, 1])
+    if ground_normal_camera is not None:
+        n = ground_normal_camera
+        x, y = (u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1]
+        scale *= abs(n[0] * x + n[1] * y + n[2]) ** 1.5 / abs(n[2])
+    return expected_diameter_px * scale
 
-    circularity: 4 pi A / P^2 of its convex hull (the polygon through its outermost boundary
-    pixels: a noisy dent does not lengthen it) after the linear map that makes the blob's
-    second moments isotropic. A disc seen at any tilt or obliquity is an ellipse, which that
-    map turns back into a disc: 1; any rectangle becomes a square: pi / 4 = 0.79; a
-    half-disc 0.85. solidity: its pixels over the pixels of that hull: 1 for a convex shape,
-    1 - (r_i / r_o)^2 for a ring."""
-    cv2 = _cv2()
-    b = np.ascontiguousarray(blob, dtype=np.uint8)
-    contours, _ = cv2.findContours(b, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    if not contours:
-        return 0.0, 0.0
-    hull = cv2.convexHull(np.vstack(contours))
-    filled = np.zeros_like(b)
-    cv2.fillConvexPoly(filled, hull, 1)
-    solidity = cv2.countNonZero(b) / max(cv2.countNonZero(filled), 1)
-    m = cv2.moments(b, binaryImage=True)
-    cov = np.array([[m["mu20"], m["mu11"]], [m["mu11"], m["mu02"]]]) / max(m["m00"], 1.0)
-    w, v = np.linalg.eigh(cov)
-    if len(hull) < 3 or w[0] <= 1e-9:
-        return 0.0, float(solidity)
-    # hull vertices in the blob's principal axes, each axis scaled by 1 / its sigma
-    p = (hull.reshape(-1, 2) - (m["m10"] / m["m00"], m["m01"] / m["m00"])) @ v / np.sqrt(w)
-    q = np.roll(p, -1, axis=0)
-    area = 0.5 * abs(float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1])))
-    perimeter = float(np.sum(np.hypot(*(q - p).T)))
-    circularity = 4.0 * math.pi * area / perimeter**2 if perimeter > 0 else 0.0
-    return float(circularity), float(solidity)
+
+def _passes_size_and_roundness(area_px, roundness, cornerness, p: DetectionParams,
+                               expected_diameter_px) -> bool:
+    """The coverage size gate (with an expected diameter), roundness and cornerness gates."""
+    if area_px <= 0.0:
+        return False
+    d = math.sqrt(4.0 * area_px / math.pi)
+    if expected_diameter_px is not None:
+        ratio = area_px / (0.25 * math.pi * expected_diameter_px**2)
+        if not p.soft_area_ratio_min <= ratio <= p.soft_area_ratio_max:
+            return False
+    if d >= p.cornerness_min_diameter_px and (
+            cornerness > p.max_cornerness + p.cornerness_slack_px / d):
+        return False
+    return (d >= p.soft_roundness_max_diameter_px
+            or roundness >= p.min_soft_roundness - p.soft_roundness_slack_px / d)
+
+
+def _passes_outline(area_px, circularity, solidity, p: DetectionParams) -> bool:
+    """The circularity and solidity gates of ``p`` on the upsampled coverage outline."""
+    d = math.sqrt(4.0 * area_px / math.pi)
+    return (circularity >= p.min_circularity - p.circularity_slack_px / d
+            and solidity >= p.min_solidity - p.solidity_slack_px / d)
 
 
 def _as_rgb(image) -> np.ndarray:
@@ -209,14 +267,19 @@ def _as_rgb(image) -> np.ndarray:
 
 
 def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = DetectionParams(),
-                   *, expected_diameter_px: float | None = None,
+                   *, expected_diameter_px: float | None = None, ground_normal_camera=None,
                    debug: bool = False) -> Detection | None:
     """Finds the blue cap in an RGB(A) uint8 image; None if there is none.
 
     ``K`` (3x3) gives the image centre (c_x, c_y) for the vector and is needed with ``dist``
     (OpenCV distortion coefficients) to undistort the centroid. Without K the centre is
     ((W-1)/2, (H-1)/2). ``expected_diameter_px`` (``expected_cap_diameter_px``) turns the
-    size gate on. OpenCV runs single-threaded (``_cv2``).
+    size gate on; it is the cap's diameter at the plane it lies on, along the optical axis
+    (f d_s / Z). At a blob away from the image centre the gates expect it scaled
+    (``local_expected_diameter_px``) by the lens distortion's local magnification (with
+    ``dist``) and, given ``ground_normal_camera`` (the unit normal of the ground in the
+    camera frame, R_CW [0, 0, 1]), by the perspective of a tilted camera. OpenCV runs
+    single-threaded (``_cv2``).
     """
     cv2 = _cv2()
 
@@ -234,6 +297,14 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
     if expected_diameter_px is not None:
         check_range("expected_diameter_px", expected_diameter_px, 0.0, math.inf,
                     lo_open=True, unit="px")
+    if ground_normal_camera is not None:
+        n_C = np.asarray(ground_normal_camera, float).reshape(-1)
+        if n_C.shape != (3,) or not abs(np.linalg.norm(n_C) - 1.0) < 1e-6 or abs(n_C[2]) < 0.1:
+            raise ValueError(f"ground_normal_camera must be a unit 3-vector with |z| >= 0.1 "
+                             f"(the ground seen by the camera), got {ground_normal_camera!r}")
+        if K is None or expected_diameter_px is None:
+            raise ValueError("ground_normal_camera needs K and expected_diameter_px")
+        ground_normal_camera = n_C
     p = params
     stages = {} if debug else None
 
@@ -276,6 +347,7 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         ratio = np.sqrt(4.0 * area_all / np.pi) / expected_diameter_px
         ok &= (ratio >= p.size_ratio_min) & (ratio <= p.size_ratio_max)
     best, best_score = None, -1.0
+    pad = RING_OUTER_PX + 1
     for i in np.flatnonzero(ok):
         area = int(area_all[i])
         x0, y0, w, h = (int(left[i]), int(top[i]), int(stats[i, cv2.CC_STAT_WIDTH]),
@@ -285,15 +357,25 @@ def detect_capsule(image_rgb, K=None, dist=None, params: DetectionParams = Detec
         r = _roundness(m["mu20"], m["mu02"], m["mu11"]) if area >= 3 else 0.0
         if r < p.min_roundness:
             continue
-        diameter = math.sqrt(4.0 * area / math.pi)
-        circularity = 1.0
-        if diameter >= p.shape_min_diameter_px:
-            circularity, solidity = outline_measures(comp)
-            if (circularity < p.min_circularity - p.circularity_slack_px / diameter
-                    or solidity < p.min_solidity):
-                continue
-        score = (area * r if expected_diameter_px is None
-                 else r * circularity * size_score(area, expected_diameter_px))
+        # the gates on the cap coverage of a window around the blob (cap_gates)
+        xa, ya = max(x0 - pad, 0), max(y0 - pad, 0)
+        xb, yb = min(x0 + w + pad, W), min(y0 + h + pad, H)
+        blob = np.zeros((yb - ya, xb - xa), np.uint8)
+        blob[y0 - ya:y0 - ya + h, x0 - xa:x0 - xa + w] = comp
+        alpha = blue_coverage(rgb3[ya:yb, xa:xb], blob)
+        soft_area, soft_round, corners = coverage_moments(alpha)
+        expected = expected_diameter_px
+        if expected is not None and (dist is not None or ground_normal_camera is not None):
+            expected = local_expected_diameter_px(
+                expected, (x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"]), K, dist,
+                ground_normal_camera)
+        if not _passes_size_and_roundness(soft_area, soft_round, corners, p, expected):
+            continue
+        circularity, solidity = coverage_outline(alpha, soft_area)
+        if not _passes_outline(soft_area, circularity, solidity, p):
+            continue
+        score = (soft_area * soft_round if expected is None
+                 else soft_round * circularity * size_score(soft_area, expected))
         if score > best_score:
             best, best_score = (i, area, x0, y0, w, h), score
     if best is None:
@@ -410,4 +492,5 @@ def draw_detection(image_rgb, detection: Detection | None, K=None) -> np.ndarray
 
 
 __all__ = ["Detection", "DetectionParams", "detect_capsule", "draw_detection",
-           "expected_cap_diameter_px", "outline_measures", "size_score"]
+           "expected_cap_diameter_px", "local_expected_diameter_px", "outline_measures",
+           "size_score"]
