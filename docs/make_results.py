@@ -97,8 +97,7 @@ def reliability(outputs: pathlib.Path) -> list[str]:
                 f"| {_pct(s['success'])} | {_pct(s['inside_zone'])} | "
                 f"{s['crashes']['successes']} | {_dist(s['landing_error'])} | "
                 f"{_dist(s['touchdown_speed'])} | "
-                f"{_dist(s.get('release_error'))} | {_stamp(f, outputs)}"
-                f"{_revision(s)} |")
+                f"{_dist(s.get('release_error'))} | {_stamp(f, outputs)} |")
             for fault in s.get("faults", []):
                 lines.append(
                     f"| &nbsp;&nbsp;fault `{fault['fault']}` | | | | expected "
@@ -122,16 +121,6 @@ def _n(summary) -> str:
     if j and not j.get("complete", True):
         return f"{summary['samples']} (partial: of {j['planned']} planned)"
     return str(summary.get("samples"))
-
-
-def _revision(summary) -> str:
-    """The code the campaign flew: its git revision (and a mark when the
-    package had uncommitted changes), from the journal's header."""
-    v = (summary.get("journal") or {}).get("code_version") or {}
-    rev = v.get("git_revision")
-    if not rev:
-        return ""
-    return f", code {rev[:7]}" + ("+modified" if v.get("git_modified") else "")
 
 
 def _targets(found) -> list[str]:

@@ -87,4 +87,3 @@ def test_the_reliability_target_gets_a_verdict_per_clause(tmp_path):
                    if x.startswith("| `mc_mission_default_dryden_light_imu_aided` | 438"))
     assert "n >= 1000: not met" in default and "0 crashes: not met" in default
     assert "lower bound >= 99 %: not met" in default
-    assert ", code aaaaaaa |" in text
