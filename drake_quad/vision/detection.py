@@ -30,6 +30,7 @@ Design choices (documented in the README's thesis-to-code table):
   cap_gates: per pixel the red+green the cap's pure blue hides and the blue it adds, against
   a ring of background around the blob; the capsule's grey body and its shadow fail one of
   the two), D = sqrt(4 sum(alpha) / pi) [px]:
+
   - size: sum(alpha) over the cap's expected area at the blob (``local_expected_diameter_px``:
     the lens's local scale and, given the ground's normal, the tilted camera's perspective,
     +-12 % in area at the image's edge for a 5 deg tilt) in [0.5, 1.2];
@@ -41,6 +42,7 @@ Design choices (documented in the README's thesis-to-code table):
   - circularity (isotropised: any ellipse 1, any rectangle 0.79) of the outline alpha = 1/2
     (smoothed by 0.5 px, upsampled bilinearly to ~ 48 px across) >= 0.975 - 0.35 / D, its
     solidity >= 0.93 - 0.1 / D (a ring of inner radius half the outer: 0.75).
+
   Among the blobs that pass, the cap is the best axis ratio x circularity x size score.
   The thresholds come from rendered campaign frames (the realistic field, three seeds,
   196-211 caps and 528-558 cap-blue plates in view per altitude: rectangles 12:7 of 1, 1.5
