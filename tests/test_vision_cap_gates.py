@@ -141,7 +141,9 @@ def test_local_expected_diameter_is_the_projected_disc_s(tilt_deg, uv):
     import cv2
 
     from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
-    from drake_quad.vision.detection import local_expected_diameter_px
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    from drake_quad.vision.detection import ground_gate_view, local_expected_diameter_px
     from drake_quad.vision.field import FieldConfig
 
     K = camera_intrinsics(HandCameraConfig())
@@ -161,8 +163,31 @@ def test_local_expected_diameter_is_the_projected_disc_s(tilt_deg, uv):
     x, y = img.reshape(-1, 2).T
     area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
     d0 = K[0, 0] * 0.04 / (p_WC[2] / -R_WC[2, 2])
-    d = local_expected_diameter_px(d0, (x.mean(), y.mean()), K, dist, R_WC[2, :])
+    depth, expected, n_C = ground_gate_view(K, RigidTransform(RotationMatrix(R_WC), p_WC), 0.0)
+    assert depth == pytest.approx(3.0 / math.cos(t), rel=1e-12)
+    assert expected == pytest.approx(d0, rel=1e-12)
+    np.testing.assert_allclose(n_C, R_WC.T @ [0.0, 0.0, 1.0], atol=1e-15)
+    d = local_expected_diameter_px(expected, (x.mean(), y.mean()), K, dist, n_C)
     assert d == pytest.approx(math.sqrt(4 * area / math.pi), rel=0.005)
     if tilt_deg == 0.0:  # a level camera: the lens alone (it shrinks the image's edges)
         assert local_expected_diameter_px(d0, (x.mean(), y.mean()), K) == d0
         assert d < d0
+
+
+def test_the_gates_know_nothing_of_a_ground_behind_or_edge_on():
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
+    from drake_quad.vision.detection import ground_gate_view
+
+    K = camera_intrinsics(HandCameraConfig())
+    down = RollPitchYaw(math.pi, 0.0, 0.0)  # z_C = -z_W
+    # below the plane: no expected size; looking down, a normal all the same
+    _, expected, n_C = ground_gate_view(K, RigidTransform(down, [0.0, 0.0, -1.0]), 0.0)
+    assert expected is None and n_C == pytest.approx([0.0, 0.0, -1.0])
+    # tilted 85 deg from the vertical: |n_z| = cos 85 deg < 0.1, no normal
+    edge_on = RollPitchYaw(math.pi - math.radians(85.0), 0.0, 0.0)
+    depth, expected, n_C = ground_gate_view(K, RigidTransform(edge_on, [0.0, 0.0, 2.0]), 0.0)
+    assert depth == pytest.approx(2.0 / math.cos(math.radians(85.0)))
+    assert n_C is None
+    assert expected == pytest.approx(K[0, 0] * 0.04 * math.cos(math.radians(85.0)) / 2.0)

@@ -40,7 +40,8 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_quad.checks.ranges import check_int, check_interval, check_range
 from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
-from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
+from drake_quad.vision.detection import (detect_capsule, expected_cap_diameter_px,
+                                         ground_gate_view)
 from drake_quad.vision.field import FieldConfig, burial_depth, draw_burial, validate_field
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
@@ -214,12 +215,11 @@ def run_scene(cfg: VisionCampaignConfig, scene: int, cache_dir=None, on_frame=No
                 X_WB_from_state(s), X_WC, K, W, H)
             rgb = apply_image_effects(image.data, effects, rng_fx, K=K, blur_px=blur,
                                       shadow=shadow)
-            depth = (X_WC.translation()[2] - shape.cap_top_height) / max(
-                -X_WC.rotation().matrix()[2, 2], 1e-3)
-            expected = expected_cap_diameter_px(K, depth, shape.cap_diameter)
+            _, expected, normal = ground_gate_view(K, X_WC, shape.cap_top_height,
+                                                   shape.cap_diameter)
             t0 = time.perf_counter()
             det = detect_capsule(rgb, K, effects.dist_array, expected_diameter_px=expected,
-                                 ground_normal_camera=X_WC.rotation().matrix()[2, :])
+                                 ground_normal_camera=normal)
             dt = time.perf_counter() - t0
             rec = dict(scene=scene, frame=frame, altitude=float(alt), present=bool(present),
                        detected=det is not None, correct=False, centroid_error_px=None,

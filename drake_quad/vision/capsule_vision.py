@@ -22,7 +22,7 @@ from pydrake.systems.sensors import ImageRgba8U
 from drake_quad.plants.width import FROZEN_PORT, check_width, frozen_mask
 from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import (DetectionParams, detect_capsule,
-                                         expected_cap_diameter_px)
+                                         expected_cap_diameter_px, ground_gate_view)
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
 from drake_quad.vision.projection import pixel_to_ground
 from drake_quad.vision.capsule_geometry import CapsuleShape
@@ -240,13 +240,9 @@ class CapsuleVision(LeafSystem):
                 shadow = effects.vehicle_shadow.mask(X_WB, X_WC, self._K, *size)
             rgb = apply_image_effects(rgb, effects, rng, K=self._K, blur_px=blur,
                                       shadow=shadow)
-        expected = normal = None
-        R_WC = X_WC.rotation().matrix()
-        depth = (X_WC.translation()[2] - plane) / max(-R_WC[2, 2], 1e-3)
-        if self._size_gate and depth > 0.0:
-            expected = expected_cap_diameter_px(self._K, depth, self._cap_diameter)
-            if abs(R_WC[2, 2]) >= 0.1:  # the ground's normal in C: the gates' perspective
-                normal = R_WC[2, :] / np.linalg.norm(R_WC[2, :])
+        depth, expected, normal = ground_gate_view(self._K, X_WC, plane, self._cap_diameter)
+        if not self._size_gate:
+            expected = normal = None
         det = detect_capsule(rgb, self._K, self._dist[j], self._detection_params,
                              expected_diameter_px=expected, ground_normal_camera=normal)
         p_W = None
