@@ -143,7 +143,8 @@ def test_local_expected_diameter_is_the_projected_disc_s(tilt_deg, uv):
     from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
     from pydrake.math import RigidTransform, RotationMatrix
 
-    from drake_quad.vision.detection import ground_gate_view, local_expected_diameter_px
+    from drake_quad.vision.detection import local_expected_diameter_px
+    from drake_quad.vision.projection import ground_gate_view
     from drake_quad.vision.field import FieldConfig
 
     K = camera_intrinsics(HandCameraConfig())
@@ -178,7 +179,7 @@ def test_the_gates_know_nothing_of_a_ground_behind_or_edge_on():
     from pydrake.math import RigidTransform, RollPitchYaw
 
     from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
-    from drake_quad.vision.detection import ground_gate_view
+    from drake_quad.vision.projection import ground_gate_view
 
     K = camera_intrinsics(HandCameraConfig())
     down = RollPitchYaw(math.pi, 0.0, 0.0)  # z_C = -z_W

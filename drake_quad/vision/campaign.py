@@ -40,11 +40,10 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_quad.checks.ranges import check_int, check_interval, check_range
 from drake_quad.vision.camera import AddEyeInHandCamera, HandCameraConfig, camera_intrinsics
-from drake_quad.vision.detection import (detect_capsule, expected_cap_diameter_px,
-                                         ground_gate_view)
+from drake_quad.vision.detection import detect_capsule, expected_cap_diameter_px
 from drake_quad.vision.field import FieldConfig, burial_depth, draw_burial, validate_field
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
-from drake_quad.vision.projection import pixel_to_ground, world_to_pixel
+from drake_quad.vision.projection import ground_gate_view, pixel_to_ground, world_to_pixel
 from drake_quad.vision.capsule_geometry import CapsuleGeometry, CapsuleShape
 from drake_quad.vision.scene import RegisterVehicle, VehicleGeometry, X_WB_from_state
 from drake_quad.vision.shape_decoys import (HIDDEN_Z, PLATE_THICKNESS, SHAPE_DECOYS,

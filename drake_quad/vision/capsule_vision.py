@@ -22,9 +22,9 @@ from pydrake.systems.sensors import ImageRgba8U
 from drake_quad.plants.width import FROZEN_PORT, check_width, frozen_mask
 from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
 from drake_quad.vision.detection import (DetectionParams, detect_capsule,
-                                         expected_cap_diameter_px, ground_gate_view)
+                                         expected_cap_diameter_px)
 from drake_quad.vision.optics import ImageEffects, apply_image_effects, image_motion_px
-from drake_quad.vision.projection import pixel_to_ground
+from drake_quad.vision.projection import ground_gate_view, pixel_to_ground
 from drake_quad.vision.capsule_geometry import CapsuleShape
 from drake_quad.vision.scene import X_WB_from_state, per_sample
 

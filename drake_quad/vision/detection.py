@@ -68,7 +68,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import typing
 
 import numpy as np
 
@@ -165,28 +164,6 @@ def expected_cap_diameter_px(K, height_above_cap: float, cap_diameter: float = 0
     check_range("height_above_cap", height_above_cap, 0.0, math.inf, lo_open=True, unit="m")
     K = np.asarray(K, float)
     return float(0.5 * (K[0, 0] + K[1, 1]) * cap_diameter / height_above_cap)
-
-
-class GroundView(typing.NamedTuple):
-    """The ground plane as the size gates see it (``ground_gate_view``)."""
-
-    depth: float  # [m] from the camera to the plane along the optical axis
-    expected_diameter_px: float | None  # [px] the cap's diameter along the axis, f d_s / depth
-    normal_C: np.ndarray | None  # the ground's unit normal in the camera frame
-
-
-def ground_gate_view(K, X_WC, plane_height: float, cap_diameter: float = 0.04) -> GroundView:
-    """What the size gates know of a cap lying on the ground plane z = ``plane_height``
-    [m, world] seen from the camera pose ``X_WC``. The depth along the optical axis is the
-    camera's height over the plane over cos of its tilt, -R_WC[2, 2]; the normal is the
-    world z axis in C, R_WC[2, :] (a row of a rotation, already unit). The expected
-    diameter is None for a camera at or below the plane, the normal for a camera tilted
-    past |n_z| < 0.1 (the ground nearly edge-on)."""
-    R_WC = np.asarray(X_WC.rotation().matrix(), float)
-    depth = (float(X_WC.translation()[2]) - plane_height) / max(-R_WC[2, 2], 1e-3)
-    expected = expected_cap_diameter_px(K, depth, cap_diameter) if depth > 0.0 else None
-    normal = R_WC[2, :].copy() if abs(R_WC[2, 2]) >= 0.1 else None
-    return GroundView(depth, expected, normal)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -517,5 +494,5 @@ def draw_detection(image_rgb, detection: Detection | None, K=None) -> np.ndarray
 
 
 __all__ = ["Detection", "DetectionParams", "detect_capsule", "draw_detection",
-           "expected_cap_diameter_px", "GroundView", "ground_gate_view", "local_expected_diameter_px", "outline_measures",
+           "expected_cap_diameter_px", "local_expected_diameter_px", "outline_measures",
            "size_score"]

@@ -9,12 +9,19 @@ Image -> world: Eq 5.7 has no unique inverse (5.4.3); it becomes unique once the
 known to lie on a horizontal plane z_W = h (the cap's top face). The pixel is turned into
 a ray d_C = K^-1 [u, v, 1]^T, rotated into W with the full attitude R_WC (the thesis
 assumes R = I at hover; we do not), and intersected with the plane.
+
+The same plane seen from the camera (``ground_gate_view``) gives the detector's size gates
+their expected cap diameter and the ground's normal in the camera frame.
 """
 
 from __future__ import annotations
 
+import typing
+
 import numpy as np
 from pydrake.math import RigidTransform
+
+from drake_quad.vision.detection import expected_cap_diameter_px
 
 
 def _K(K) -> np.ndarray:
@@ -79,4 +86,27 @@ def pixel_to_ground(uv, X_WC: RigidTransform, K, *, plane_height: float = 0.0) -
     return p_WC + t * d_W
 
 
-__all__ = ["pixel_to_ground", "projection_matrix", "world_to_pixel"]
+class GroundView(typing.NamedTuple):
+    """The ground plane as the size gates see it (``ground_gate_view``)."""
+
+    depth: float  # [m] from the camera to the plane along the optical axis
+    expected_diameter_px: float | None  # [px] the cap's diameter along the axis, f d_s / depth
+    normal_C: np.ndarray | None  # the ground's unit normal in the camera frame
+
+
+def ground_gate_view(K, X_WC, plane_height: float, cap_diameter: float = 0.04) -> GroundView:
+    """What the size gates know of a cap lying on the ground plane z = ``plane_height``
+    [m, world] seen from the camera pose ``X_WC``. The depth along the optical axis is the
+    camera's height over the plane over cos of its tilt, -R_WC[2, 2]; the normal is the
+    world z axis in C, R_WC[2, :] (a row of a rotation, already unit). The expected
+    diameter is None for a camera at or below the plane, the normal for a camera tilted
+    past |n_z| < 0.1 (the ground nearly edge-on)."""
+    R_WC = np.asarray(X_WC.rotation().matrix(), float)
+    depth = (float(X_WC.translation()[2]) - plane_height) / max(-R_WC[2, 2], 1e-3)
+    expected = expected_cap_diameter_px(K, depth, cap_diameter) if depth > 0.0 else None
+    normal = R_WC[2, :].copy() if abs(R_WC[2, 2]) >= 0.1 else None
+    return GroundView(depth, expected, normal)
+
+
+__all__ = ["GroundView", "ground_gate_view", "pixel_to_ground", "projection_matrix",
+           "world_to_pixel"]
