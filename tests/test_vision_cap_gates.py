@@ -179,13 +179,17 @@ def test_the_gates_know_nothing_of_a_ground_behind_or_edge_on():
     from pydrake.math import RigidTransform, RollPitchYaw
 
     from drake_quad.vision.camera import HandCameraConfig, camera_intrinsics
+    from drake_quad.vision.detection import detect_capsule
     from drake_quad.vision.projection import ground_gate_view
 
     K = camera_intrinsics(HandCameraConfig())
     down = RollPitchYaw(math.pi, 0.0, 0.0)  # z_C = -z_W
-    # below the plane: no expected size; looking down, a normal all the same
+    # below the plane: neither (the gates take a normal only with an expected size)
     _, expected, n_C = ground_gate_view(K, RigidTransform(down, [0.0, 0.0, -1.0]), 0.0)
-    assert expected is None and n_C == pytest.approx([0.0, 0.0, -1.0])
+    assert expected is None and n_C is None
+    det = detect_capsule(np.zeros((8, 8, 3), np.uint8), K, expected_diameter_px=expected,
+                         ground_normal_camera=n_C)
+    assert det is None
     # tilted 85 deg from the vertical: |n_z| = cos 85 deg < 0.1, no normal
     edge_on = RollPitchYaw(math.pi - math.radians(85.0), 0.0, 0.0)
     depth, expected, n_C = ground_gate_view(K, RigidTransform(edge_on, [0.0, 0.0, 2.0]), 0.0)

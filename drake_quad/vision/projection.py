@@ -99,11 +99,13 @@ def ground_gate_view(K, X_WC, plane_height: float, cap_diameter: float = 0.04) -
     [m, world] seen from the camera pose ``X_WC``. The depth along the optical axis is the
     camera's height over the plane over cos of its tilt, -R_WC[2, 2]; the normal is the
     world z axis in C, R_WC[2, :] (a row of a rotation, already unit). The expected
-    diameter is None for a camera at or below the plane, the normal for a camera tilted
-    past |n_z| < 0.1 (the ground nearly edge-on)."""
+    diameter and the normal are None for a camera at or below the plane (no cap to see),
+    the normal also for a camera tilted past |n_z| < 0.1 (the ground nearly edge-on)."""
     R_WC = np.asarray(X_WC.rotation().matrix(), float)
     depth = (float(X_WC.translation()[2]) - plane_height) / max(-R_WC[2, 2], 1e-3)
-    expected = expected_cap_diameter_px(K, depth, cap_diameter) if depth > 0.0 else None
+    if depth <= 0.0:
+        return GroundView(depth, None, None)
+    expected = expected_cap_diameter_px(K, depth, cap_diameter)
     normal = R_WC[2, :].copy() if abs(R_WC[2, 2]) >= 0.1 else None
     return GroundView(depth, expected, normal)
 
