@@ -235,7 +235,7 @@ def test_supervisor_ports_initial_position_and_bad_input():
     Supervisor(plan=BASE, params=[P, dataclasses.replace(
         P, descent_offset=(0.3, 0.0))], n=2)
     with pytest.raises(ValueError, match=r"Supervisor\.params\[1\] differs "
-                       "from params\[0\] in more than descent_offset"):
+                       r"from params\[0\] in more than descent_offset"):
         Supervisor(plan=BASE, params=[P, dataclasses.replace(
             P, landing_beta=P.landing_beta + 1.0)], n=2)
     with pytest.raises(ValueError, match="xyz"):

@@ -248,6 +248,38 @@ def test_mixer_frozen_sample_skips_its_fallback_alone(k):
     assert free[0, mask][0] < 0.9 * U[1][0]
 
 
+def test_the_sample_mask_is_a_parameter_not_a_function_of_time():
+    # The mask feeds the mixer's one cache entry: a new time (an integrator
+    # stage) leaves the mix valid, a frozen sample invalidates it.
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_quad.plants.width import (
+        SAMPLE_MASK, AddSampleMask, FreezeSamples, frozen_samples)
+    q, limits, U = _mixer_case()
+    b = DiagramBuilder()
+    mask = AddSampleMask(b, 3)
+    m = b.AddNamedSystem("mixer", RotorMixer(params=q, limits=limits, n=3))
+    b.Connect(mask.get_output_port(), m.GetInputPort("frozen"))
+    b.ExportInput(m.GetInputPort("U_command"), "U_command")
+    d = b.Build()
+    root = d.CreateDefaultContext()
+    d.get_input_port().FixValue(root, stack(U))
+    c = m.GetMyContextFromRoot(root)
+    free = m.GetOutputPort("U").Eval(c).copy()
+    mix = m.GetOutputPort("U").cache_entry()
+    root.SetTime(0.01)
+    assert not mix.is_out_of_date(c)
+    FreezeSamples(d, root, [1])
+    assert mix.is_out_of_date(c)
+    assert frozen_samples(d, root).tolist() == [False, True, False]
+    assert d.GetSubsystemByName(SAMPLE_MASK).get_output_port().Eval(
+        mask.GetMyContextFromRoot(root)).tolist() == [0.0, 1.0, 0.0]
+    held = m.GetOutputPort("U").Eval(c).reshape(4, 3)
+    np.testing.assert_array_equal(held[:, [0, 2]], free.reshape(4, 3)[:, [0, 2]])
+    # two contexts of one diagram: the other still flies all three
+    assert not frozen_samples(d, d.CreateDefaultContext()).any()
+
+
 def test_mixer_limits_are_shared_or_per_sample():
     q, limits, _ = _mixer_case()
     # Limits: one row shared or one per sample, else named.

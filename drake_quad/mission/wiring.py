@@ -103,11 +103,11 @@ MISSION_WIRES = (
     ("arm", "arm_state", "capsules", "arm_state"),
     ("plant", "state", "obstacle_monitor", "state"),
     # A diagram of width n > 1: the per-sample frozen flags (plants.width).
-    (SAMPLE_MASK, "y0", "plant", FROZEN_PORT),
-    (SAMPLE_MASK, "y0", "mixer", FROZEN_PORT),
-    (SAMPLE_MASK, "y0", "supervisor", FROZEN_PORT),
-    (SAMPLE_MASK, "y0", "capsules", FROZEN_PORT),
-    (SAMPLE_MASK, "y0", "transit_controller", FROZEN_PORT),
+    (SAMPLE_MASK, FROZEN_PORT, "plant", FROZEN_PORT),
+    (SAMPLE_MASK, FROZEN_PORT, "mixer", FROZEN_PORT),
+    (SAMPLE_MASK, FROZEN_PORT, "supervisor", FROZEN_PORT),
+    (SAMPLE_MASK, FROZEN_PORT, "capsules", FROZEN_PORT),
+    (SAMPLE_MASK, FROZEN_PORT, "transit_controller", FROZEN_PORT),
 )
 
 

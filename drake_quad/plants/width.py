@@ -20,17 +20,20 @@ the mixer's per-sample desaturation, the mission logic's transitions, the
 capsules' attachment steps, the camera's renders) have an optional vector
 input port ``frozen`` (n entries, > 0.5 = frozen; disconnected: no sample
 is frozen). A diagram of width n > 1 feeds them all from one
-``ConstantVectorSource`` named ``sample_frozen`` (:func:`AddSampleMask`);
-the run loop freezes samples by setting that source's value in the context
+:class:`SampleMask` named ``sample_frozen`` (:func:`AddSampleMask`); the
+run loop freezes samples by setting that source's parameter in the context
 (:func:`FreezeSamples`), so the flags live in the Context like every other
 run-time value: a change invalidates what depends on it, and two contexts
-of one diagram never share them.
+of one diagram never share them. The mask's output depends on its
+parameter alone, not on time (a ``ConstantVectorSource``'s output does, by
+Drake's default prerequisites), so the caches fed by it (the mixer's mix,
+the supervisor's outputs) stay valid across the integrator's stages.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
 # The input port name of a block's per-sample frozen flags.
 FROZEN_PORT = "frozen"
@@ -127,22 +130,44 @@ def frozen_mask(port, context, n: int) -> np.ndarray:
     return port.Eval(context) > 0.5
 
 
-def AddSampleMask(builder, n: int) -> ConstantVectorSource:
+class SampleMask(LeafSystem):
+    """The per-sample frozen flags of a diagram of width n (0: flying,
+    1: frozen), a numeric parameter of the context.
+
+    .. pydrake_system::
+
+        name: SampleMask
+        output_ports:
+        - frozen
+
+    ``frozen`` (n) is the parameter, computed only when it changes (its one
+    prerequisite); set it with :func:`FreezeSamples`."""
+
+    def __init__(self, n: int):
+        super().__init__()
+        self.n = n = check_width(n, SAMPLE_MASK)
+        index = self.DeclareNumericParameter(BasicVector(np.zeros(n)))
+        self.DeclareVectorOutputPort(
+            FROZEN_PORT, n, lambda c, out: out.SetFromVector(
+                c.get_numeric_parameter(index).value()),
+            prerequisites_of_calc={self.numeric_parameter_ticket(
+                NumericParameterIndex(index))})
+
+
+def AddSampleMask(builder, n: int) -> SampleMask:
     """Adds the diagram's one source of frozen flags (``sample_frozen``, n
     zeros) to ``builder`` and returns it; connect its output to every
     block's ``frozen`` input."""
-    mask = ConstantVectorSource(np.zeros(check_width(n, SAMPLE_MASK)))
-    return builder.AddNamedSystem(SAMPLE_MASK, mask)
+    return builder.AddNamedSystem(SAMPLE_MASK, SampleMask(n))
 
 
 def FreezeSamples(diagram, root_context, samples) -> None:
     """Freezes ``samples`` (indices) of ``diagram``'s batch in
-    ``root_context``: sets their entries of the ``sample_frozen`` source's
-    value (a parameter of the context) to 1."""
+    ``root_context``: sets their entries of the ``sample_frozen`` mask's
+    parameter to 1."""
     mask = diagram.GetSubsystemByName(SAMPLE_MASK)
-    ctx = mask.GetMyMutableContextFromRoot(root_context)
-    value = mask.get_mutable_source_value(ctx)
-    v = value.get_value().copy()
+    value = mask.GetMyMutableContextFromRoot(root_context).get_mutable_numeric_parameter(0)
+    v = value.value().copy()
     v[np.asarray(list(samples), dtype=int)] = 1.0
     value.SetFromVector(v)
 
@@ -151,10 +176,10 @@ def frozen_samples(diagram, root_context) -> np.ndarray:
     """The (n,) boolean flags held by ``diagram``'s ``sample_frozen``."""
     mask = diagram.GetSubsystemByName(SAMPLE_MASK)
     ctx = mask.GetMyContextFromRoot(root_context)
-    return mask.get_source_value(ctx).get_value() > 0.5
+    return ctx.get_numeric_parameter(0).value() > 0.5
 
 
-__all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK", "check_sample",
-           "check_width", "flat", "frozen_mask", "frozen_samples",
+__all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK", "SampleMask",
+           "check_sample", "check_width", "flat", "frozen_mask", "frozen_samples",
            "per_sample", "row_of", "rows", "sample_column", "set_output",
            "stack_samples"]
