@@ -161,10 +161,9 @@ def _phases(found) -> list[str]:
             continue
         le = s["landing_error"]
         target = PRECISION_TARGETS.get(f.parent.name)
-        verdict = "-" if target is None else (
-            f"P95 <= {target[0]:g}, max <= {target[1]:g}: " + (
-                "met" if le["p95"] <= target[0] and le["max"] <= target[1]
-                else "not met"))
+        verdict = "-" if target is None else "; ".join(
+            f"{name} <= {limit:g}: " + ("met" if le[key] <= limit else "not met")
+            for name, key, limit in (("P95", "p95", target[0]), ("max", "max", target[1])))
         rows.append(f"| `{f.parent.name}` | {_n(s)} | "
                     f"{_dist(by.get('align_end'))} | {_dist(by.get('at_1m'))} "
                     f"| {_dist(le)} | {verdict} |")

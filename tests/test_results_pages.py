@@ -6,6 +6,8 @@ import importlib.util
 import json
 import pathlib
 
+import pytest
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
@@ -87,3 +89,21 @@ def test_the_reliability_target_gets_a_verdict_per_clause(tmp_path):
                    if x.startswith("| `mc_mission_default_dryden_light_imu_aided` | 438"))
     assert "n >= 1000: not met" in default and "0 crashes: not met" in default
     assert "lower bound >= 99 %: not met" in default
+
+
+@pytest.mark.parametrize("p95, worst, verdict", [
+    (0.05, 0.08, "P95 <= 0.06: met; max <= 0.09: met"),
+    (0.05, 0.101, "P95 <= 0.06: met; max <= 0.09: not met"),
+    (0.07, 0.08, "P95 <= 0.06: not met; max <= 0.09: met")])
+def test_the_precision_target_gets_a_verdict_per_clause(tmp_path, p95, worst, verdict):
+    name = "mc_mission_default_dryden_light_imu_aided"
+    s = _summary(1000, 1000, 0, 1000)
+    s["landing_error"] = dict(s["landing_error"], p95=p95, max=worst)
+    s["landing_error_by_phase"] = {"align_end": s["landing_error"],
+                                   "at_1m": s["landing_error"]}
+    (tmp_path / "out" / "campaigns" / name).mkdir(parents=True)
+    (tmp_path / "out" / "campaigns" / name / "summary.json").write_text(json.dumps(s))
+    _maker().write_pages(tmp_path / "out", tmp_path / "pages")
+    row = [x for x in (tmp_path / "pages" / "reliability.md").read_text().splitlines()
+           if x.startswith(f"| `{name}` | 1000 |") and "P95 <=" in x]
+    assert len(row) == 1 and row[0].endswith(f"| {verdict} |")
