@@ -280,6 +280,19 @@ def test_the_sample_mask_is_a_parameter_not_a_function_of_time():
     assert not frozen_samples(d, d.CreateDefaultContext()).any()
 
 
+def test_frozen_indices_are_none_unless_a_sample_is_frozen():
+    from drake_quad.plants.width import frozen_indices, frozen_mask
+    m = RotorMixer(n=3)
+    c = m.CreateDefaultContext()
+    port = m.GetInputPort("frozen")
+    assert frozen_indices(port, c) is None  # disconnected
+    for flags, expected in (([0.0, 0.0, 0.0], None), ([0.0, 1.0, 0.7], [1, 2])):
+        port.FixValue(c, flags)
+        got = frozen_indices(port, c)
+        assert (got is None) if expected is None else got.tolist() == expected
+        assert np.flatnonzero(frozen_mask(port, c, 3)).tolist() == (expected or [])
+
+
 def test_mixer_limits_are_shared_or_per_sample():
     q, limits, _ = _mixer_case()
     # Limits: one row shared or one per sample, else named.

@@ -47,7 +47,7 @@ from drake_quad.plants.plant_config import (  # noqa: F401
 
 from drake_quad.plants.state import STATE_NAMES  # noqa: E402
 from drake_quad.plants.width import (  # noqa: E402
-    FROZEN_PORT, check_width, frozen_mask, rows)
+    FROZEN_PORT, check_width, frozen_indices, rows)
 # Wind enters the six velocity rows of Eq 4.2, in state order.
 WIND_NAMES = ("w_phi", "w_theta", "w_psi", "w_z", "w_x", "w_y")
 
@@ -387,7 +387,7 @@ def QuadrotorPlant_(T):
             # (Port.Eval returns a fresh array: the rows need no copy.)
             n = self.n
             U = rows(self._U.Eval(context), 4, n)
-            Omega_r = payload = f_ext = frozen = None
+            Omega_r = payload = f_ext = None
             if self._Omega_r.HasValue(context):
                 Omega_r = self._Omega_r.Eval(context)
                 Omega_r = Omega_r[0].item() if n == 1 else Omega_r
@@ -398,9 +398,7 @@ def QuadrotorPlant_(T):
                     payload = payload[0].item() if n == 1 else payload
                 f_ext = (rows(self._f_ext.Eval(context), 3, n)
                          if self._f_ext.HasValue(context) else None)
-            mask = frozen_mask(self._frozen, context, n)
-            if mask.any():
-                frozen = np.flatnonzero(mask)
+            frozen = frozen_indices(self._frozen, context)
             value.set_value((U, Omega_r, payload, f_ext, frozen))
 
         def _calc_float(self, context, derivatives):

@@ -130,6 +130,16 @@ def frozen_mask(port, context, n: int) -> np.ndarray:
     return port.Eval(context) > 0.5
 
 
+def frozen_indices(port, context):
+    """The indices of the frozen samples read from a block's ``frozen`` input
+    ``port``, or None when it is disconnected or none is frozen (the cheap
+    answer on a single simulation's per-evaluation path)."""
+    if not port.HasValue(context):
+        return None
+    frozen = np.flatnonzero(port.Eval(context) > 0.5)
+    return frozen if frozen.size else None
+
+
 class SampleMask(LeafSystem):
     """The per-sample frozen flags of a diagram of width n (0: flying,
     1: frozen), a numeric parameter of the context.
@@ -180,6 +190,7 @@ def frozen_samples(diagram, root_context) -> np.ndarray:
 
 
 __all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK", "SampleMask",
-           "check_sample", "check_width", "flat", "frozen_mask", "frozen_samples",
+           "check_sample", "check_width", "flat", "frozen_indices", "frozen_mask",
+           "frozen_samples",
            "per_sample", "row_of", "rows", "sample_column", "set_output",
            "stack_samples"]
