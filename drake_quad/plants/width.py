@@ -151,17 +151,29 @@ class SampleMask(LeafSystem):
         - frozen
 
     ``frozen`` (n) is the parameter, computed only when it changes (its one
-    prerequisite); set it with :func:`FreezeSamples`."""
+    prerequisite); :meth:`Freeze` sets it, :meth:`frozen` reads it."""
 
     def __init__(self, n: int):
         super().__init__()
         self.n = n = check_width(n, SAMPLE_MASK)
-        index = self.DeclareNumericParameter(BasicVector(np.zeros(n)))
+        self._index = NumericParameterIndex(
+            self.DeclareNumericParameter(BasicVector(np.zeros(n))))
         self.DeclareVectorOutputPort(
             FROZEN_PORT, n, lambda c, out: out.SetFromVector(
-                c.get_numeric_parameter(index).value()),
-            prerequisites_of_calc={self.numeric_parameter_ticket(
-                NumericParameterIndex(index))})
+                c.get_numeric_parameter(self._index).value()),
+            prerequisites_of_calc={self.numeric_parameter_ticket(self._index)})
+
+    def Freeze(self, context, samples) -> None:
+        """Sets the flags of ``samples`` (indices) to 1 in this system's
+        ``context``."""
+        value = context.get_mutable_numeric_parameter(self._index)
+        v = value.value().copy()
+        v[np.asarray(list(samples), dtype=int)] = 1.0
+        value.SetFromVector(v)
+
+    def frozen(self, context) -> np.ndarray:
+        """The (n,) boolean flags held in this system's ``context``."""
+        return context.get_numeric_parameter(self._index).value() > 0.5
 
 
 def AddSampleMask(builder, n: int) -> SampleMask:
@@ -173,20 +185,15 @@ def AddSampleMask(builder, n: int) -> SampleMask:
 
 def FreezeSamples(diagram, root_context, samples) -> None:
     """Freezes ``samples`` (indices) of ``diagram``'s batch in
-    ``root_context``: sets their entries of the ``sample_frozen`` mask's
-    parameter to 1."""
+    ``root_context`` (:meth:`SampleMask.Freeze` of its ``sample_frozen``)."""
     mask = diagram.GetSubsystemByName(SAMPLE_MASK)
-    value = mask.GetMyMutableContextFromRoot(root_context).get_mutable_numeric_parameter(0)
-    v = value.value().copy()
-    v[np.asarray(list(samples), dtype=int)] = 1.0
-    value.SetFromVector(v)
+    mask.Freeze(mask.GetMyMutableContextFromRoot(root_context), samples)
 
 
 def frozen_samples(diagram, root_context) -> np.ndarray:
     """The (n,) boolean flags held by ``diagram``'s ``sample_frozen``."""
     mask = diagram.GetSubsystemByName(SAMPLE_MASK)
-    ctx = mask.GetMyContextFromRoot(root_context)
-    return ctx.get_numeric_parameter(0).value() > 0.5
+    return mask.frozen(mask.GetMyContextFromRoot(root_context))
 
 
 __all__ = ["AddSampleMask", "FROZEN_PORT", "FreezeSamples", "SAMPLE_MASK", "SampleMask",
